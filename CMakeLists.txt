@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.16)
+project(eodm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(EODM_BUILD_COMPILER "Build the eodmc compiler (needs CLI11)" ON)
+option(EODM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(EODM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(EODM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(EODM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The format: one header both sides include.
+add_library(eodm_format INTERFACE)
+target_include_directories(eodm_format INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/format/include>)
+add_library(eodm::format ALIAS eodm_format)
+
+add_subdirectory(runtime)
+if(EODM_BUILD_COMPILER)
+  add_subdirectory(compiler)
+endif()
+if(EODM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EODM_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ skipped")
+  endif()
+endif()

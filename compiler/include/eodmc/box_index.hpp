@@ -1,0 +1,129 @@
+// A bounding-volume hierarchy over the obstacle boxes, for the two searches the sparse build
+// needs (math note, Facts 5-6): the nearest obstacle from a leaf centre, and the obstacles
+// within a radius of a face that lie wholly beyond it. Distances in half voxels.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "eodmc/box.hpp"
+
+namespace eodmc {
+
+template <int D>
+class BoxIndex {
+ public:
+  explicit BoxIndex(std::vector<Box<D>> boxes) : boxes_(std::move(boxes)) {
+    if (boxes_.empty()) return;
+    order_.resize(boxes_.size());
+    std::iota(order_.begin(), order_.end(), 0u);
+    nodes_.reserve(2 * boxes_.size() / kLeafSize + 2);
+    build(0, static_cast<uint32_t>(boxes_.size()));
+    std::vector<Box<D>> sorted(boxes_.size());
+    for (size_t i = 0; i < order_.size(); ++i) sorted[i] = boxes_[order_[i]];
+    boxes_.swap(sorted);
+  }
+
+  const std::vector<Box<D>>& boxes() const { return boxes_; }
+
+  // Smallest L1 distance from p (half voxels) to any box; kFar when there is none.
+  int64_t nearest(const int64_t* p) const {
+    int64_t best = kFar;
+    if (!nodes_.empty()) nearest(0, p, best);
+    return best;
+  }
+
+  // Calls f(box) for every box with L1(p, box) <= radius (half voxels) that lies wholly in the
+  // closed half-space beyond the plane x_axis = plane (voxels): lo >= plane when `upper`, else
+  // hi <= plane.
+  template <class F>
+  void beyond(const int64_t* p, int64_t radius, int axis, bool upper, int32_t plane, F&& f) const {
+    if (!nodes_.empty()) beyond(0, p, radius, axis, upper, plane, f);
+  }
+
+ private:
+  static constexpr uint32_t kLeafSize = 4;
+
+  struct Node {
+    Box<D> bounds;
+    uint32_t first, count;  // boxes [first, first+count) when count > 0
+    uint32_t right;         // second child (first child is the next node) when count == 0
+  };
+
+  static int64_t distance(const int64_t* p, const Box<D>& b) {
+    int64_t lo[D], hi[D];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{b.lo[a]}, hi[a] = 2 * int64_t{b.hi[a]};
+    return l1PointBox<D>(p, lo, hi);
+  }
+
+  uint32_t build(uint32_t first, uint32_t count) {
+    const uint32_t index = static_cast<uint32_t>(nodes_.size());
+    nodes_.push_back({});
+    Box<D> bounds = boxes_[order_[first]];
+    for (uint32_t i = first + 1; i < first + count; ++i)
+      for (int a = 0; a < D; ++a) {
+        bounds.lo[a] = std::min(bounds.lo[a], boxes_[order_[i]].lo[a]);
+        bounds.hi[a] = std::max(bounds.hi[a], boxes_[order_[i]].hi[a]);
+      }
+    nodes_[index].bounds = bounds;
+    if (count <= kLeafSize) {
+      nodes_[index].first = first;
+      nodes_[index].count = count;
+      return index;
+    }
+    int axis = 0;
+    for (int a = 1; a < D; ++a)
+      if (bounds.hi[a] - bounds.lo[a] > bounds.hi[axis] - bounds.lo[axis]) axis = a;
+    const uint32_t half = count / 2;
+    auto centre = [&](uint32_t i) { return int64_t{boxes_[i].lo[axis]} + boxes_[i].hi[axis]; };
+    std::nth_element(order_.begin() + first, order_.begin() + first + half, order_.begin() + first + count,
+                     [&](uint32_t x, uint32_t y) { return centre(x) < centre(y); });
+    nodes_[index].count = 0;
+    build(first, half);
+    const uint32_t right = build(first + half, count - half);
+    nodes_[index].right = right;
+    return index;
+  }
+
+  void nearest(uint32_t n, const int64_t* p, int64_t& best) const {
+    const Node& node = nodes_[n];
+    if (distance(p, node.bounds) >= best) return;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) best = std::min(best, distance(p, boxes_[i]));
+      return;
+    }
+    const uint32_t a = n + 1, b = node.right;
+    const int64_t da = distance(p, nodes_[a].bounds), db = distance(p, nodes_[b].bounds);
+    if (da <= db) {
+      nearest(a, p, best);
+      nearest(b, p, best);
+    } else {
+      nearest(b, p, best);
+      nearest(a, p, best);
+    }
+  }
+
+  template <class F>
+  void beyond(uint32_t n, const int64_t* p, int64_t radius, int axis, bool upper, int32_t plane, F& f) const {
+    const Node& node = nodes_[n];
+    if (distance(p, node.bounds) > radius) return;
+    if (upper ? node.bounds.hi[axis] < plane : node.bounds.lo[axis] > plane) return;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        const Box<D>& b = boxes_[i];
+        if ((upper ? b.lo[axis] >= plane : b.hi[axis] <= plane) && distance(p, b) <= radius) f(b);
+      }
+      return;
+    }
+    beyond(n + 1, p, radius, axis, upper, plane, f);
+    beyond(node.right, p, radius, axis, upper, plane, f);
+  }
+
+  std::vector<Box<D>> boxes_;
+  std::vector<uint32_t> order_;
+  std::vector<Node> nodes_;
+};
+
+}  // namespace eodmc

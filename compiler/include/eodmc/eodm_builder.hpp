@@ -1,0 +1,26 @@
+// The EODM construction (thesis ch. 2-3, math note Facts 1-6) over a normalised octree:
+// per white leaf, the exact distance at its centre, a lower bound over it, and for each face
+// the distance function of the obstacles beyond that face.
+//
+// Sparse by construction: a face only ever sees the obstacle boxes within the radius of Fact 5
+// around it, found in a bounding-volume hierarchy; no pass over empty space, so time and memory
+// follow the number of leaves and the obstacle surface, not the world's volume.
+#pragma once
+
+#include "eodmc/map_image.hpp"
+#include "eodmc/node_list.hpp"
+#include "eodmc/octree.hpp"
+
+namespace eodmc {
+
+struct BuildStats {
+  uint64_t obstacleBoxes = 0;  // after merging black leaves
+  uint64_t facesStored = 0;    // faces with a function (others are never the nearest)
+  uint64_t facesPruned = 0;
+  double octreeSeconds = 0, mergeSeconds = 0, facesSeconds = 0;
+};
+
+MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr);
+MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* stats = nullptr);
+
+}  // namespace eodmc

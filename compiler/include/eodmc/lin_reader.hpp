@@ -1,0 +1,32 @@
+// Reader for the thesis' .lin octree lists (appendix C):
+//   line 1: the number of levels n (optionally written "levels n"), 1 <= n <= 16
+//   line 2: "sx sy sz", each 2^n, except sz = 0 for a 2D (quadtree) world
+//   then one black node per line: "LC depth", LC the locational code written as an integer
+//   (digits 0..3 in 2D, 0..7 in 3D, root first, leading zeros dropped), depth from the root.
+// Blank lines and '#' comments are allowed anywhere. Any other content is an InputError with
+// "file:line: reason".
+#pragma once
+
+#include <istream>
+#include <string>
+
+#include "eodmc/node_list.hpp"
+
+namespace eodmc {
+
+// How the second number of a node line counts: from the root (the thesis' files) or from the
+// leaves (height = levels - depth), for tools that write it that way.
+enum class LevelConvention { Depth, Height };
+
+class LinReader {
+ public:
+  explicit LinReader(LevelConvention convention = LevelConvention::Depth) : convention_(convention) {}
+
+  NodeList read(std::istream& in, const std::string& name) const;
+  NodeList readFile(const std::string& path) const;
+
+ private:
+  LevelConvention convention_;
+};
+
+}  // namespace eodmc

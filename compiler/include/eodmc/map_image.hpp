@@ -1,0 +1,60 @@
+// A compiled map in memory, section by section, and its serialisation to the .eodm layout of
+// format/include/eodm/format.hpp.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eodm/format.hpp"
+
+namespace eodmc {
+
+struct MapImage {
+  int dimension = 0;
+  int levels = 0;
+  int topLevels = 0;
+  double origin[3] = {0, 0, 0};
+  double voxelSize = 1.0;
+  uint64_t blackCount = 0;
+  std::vector<uint64_t> leafCodes;
+  std::vector<uint32_t> leafRefs;
+  std::vector<uint32_t> topTable;
+  std::vector<int32_t> white;  // WhiteRecord<dimension> words, 2 + 4*dimension per record
+  std::vector<eodm::format::Cell1> cell1;
+  std::vector<eodm::format::Inner1> inner1;
+  std::vector<eodm::format::Cell2> cell2;
+  std::vector<eodm::format::Inner2> inner2;
+
+  uint64_t whiteCount() const { return white.size() / (2 + 4 * dimension); }
+};
+
+struct SectionSize {
+  const char* name;
+  uint64_t bytes;
+};
+
+// The bytes of the file; 64-byte aligned in memory so eodm::Map::view can read it in place.
+class AlignedBytes {
+ public:
+  explicit AlignedBytes(size_t size = 0) : words_((size + 63) / 64), size_(size) {}
+  unsigned char* data() { return reinterpret_cast<unsigned char*>(words_.data()); }
+  const unsigned char* data() const { return reinterpret_cast<const unsigned char*>(words_.data()); }
+  size_t size() const { return size_; }
+
+ private:
+  struct alignas(64) Block {
+    unsigned char bytes[64];
+  };
+  std::vector<Block> words_;
+  size_t size_;
+};
+
+AlignedBytes serialize(const MapImage& image);
+std::vector<SectionSize> sectionSizes(const MapImage& image);
+
+// Writes through a temporary file in the same directory and renames it into place, so readers
+// see the old file or the new one, never a partial file. Throws std::runtime_error.
+void writeFileAtomically(const std::string& path, const unsigned char* data, size_t size);
+
+}  // namespace eodmc

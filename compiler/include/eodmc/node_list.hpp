@@ -1,0 +1,31 @@
+// The compiler's input, whatever file it came from: a world of 2^levels voxels per axis and a
+// list of black octree nodes (possibly overlapping or repeated; their union is the obstacle set).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace eodmc {
+
+// A malformed input file. what() names the file and line (or byte offset) and the reason.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct BlackNode {
+  uint64_t morton;  // Morton code of the node's base voxel at the finest level
+  int depth;        // 0 = the whole world, levels = one voxel
+};
+
+struct NodeList {
+  int dimension = 0;  // 2 or 3
+  int levels = 0;     // n: 2^n voxels per axis, 1 <= n <= 16
+  std::vector<BlackNode> nodes;
+  double origin[3] = {0, 0, 0};  // world coordinates of voxel corner (0,0,0)
+  double voxelSize = 1.0;        // world units per voxel
+};
+
+}  // namespace eodmc

@@ -1,0 +1,100 @@
+// Building the distance function of a K-dimensional region (a white leaf's face, K = d-1, and
+// recursively the edges of its cells) from the weighted obstacle projections that can reach it.
+//
+// The construction is the math note's Facts 1-3 applied one dimension at a time, in exact
+// integer arithmetic (half voxels):
+//   * Split the region into 2^K quadrants until, in each, the lowest projection touching it
+//     covers all of it: there the nearest height eta is constant (Fact 2's Z-buffer). Heavier
+//     projections that only partly cover the cell are never below eta, so they drop out.
+//   * A cell then keeps eta and, for each of its 2K faces, the function of the projections
+//     lying wholly beyond that face, one dimension down, their weights grown by the normal gap
+//     (Fact 1 inside the plane). At K = 0 that function is a single number.
+//   * Anything whose value cannot fall below `cap` is dropped (Fact 4's exact pruning): the
+//     caller guarantees that values at or above the cap are never the answer.
+// Identical nodes are stored once (hash-consing): the functions are highly repetitive.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "eodm/format.hpp"
+#include "eodmc/box.hpp"
+
+namespace eodmc {
+
+// The node tables of the file, with each distinct node stored once.
+class FunctionStore {
+ public:
+  std::vector<eodm::format::Cell1> cell1;
+  std::vector<eodm::format::Inner1> inner1;
+  std::vector<eodm::format::Cell2> cell2;
+  std::vector<eodm::format::Inner2> inner2;
+
+  uint32_t add(const eodm::format::Cell1& c) { return intern(cell1, cell1Index_, c, {u(c.eta), u(c.end[0]), u(c.end[1])}, 0); }
+  uint32_t add(const eodm::format::Inner1& c) { return intern(inner1, inner1Index_, c, {c.child[0], c.child[1]}, eodm::format::kInnerBit); }
+  uint32_t add(const eodm::format::Cell2& c) {
+    return intern(cell2, cell2Index_, c, {u(c.eta), c.edge[0], c.edge[1], c.edge[2], c.edge[3]}, 0);
+  }
+  uint32_t add(const eodm::format::Inner2& c) {
+    return intern(inner2, inner2Index_, c, {c.child[0], c.child[1], c.child[2], c.child[3]}, eodm::format::kInnerBit);
+  }
+
+ private:
+  template <size_t N>
+  struct KeyHash {
+    size_t operator()(const std::array<uint32_t, N>& k) const {
+      uint64_t h = 0x9E3779B97F4A7C15ull;
+      for (uint32_t v : k) h = (h ^ v) * 0xff51afd7ed558ccdull, h ^= h >> 32;
+      return static_cast<size_t>(h);
+    }
+  };
+  template <size_t N>
+  using Index = std::unordered_map<std::array<uint32_t, N>, uint32_t, KeyHash<N>>;
+
+  static uint32_t u(int32_t v) { return static_cast<uint32_t>(v); }
+
+  template <class T, size_t N>
+  static uint32_t intern(std::vector<T>& table, Index<N>& index, const T& value, const std::array<uint32_t, N>& key,
+                         uint32_t tag) {
+    auto [it, inserted] = index.try_emplace(key, static_cast<uint32_t>(table.size()));
+    if (inserted) table.push_back(value);
+    return it->second | tag;
+  }
+
+  Index<3> cell1Index_;
+  Index<2> inner1Index_;
+  Index<5> cell2Index_;
+  Index<4> inner2Index_;
+};
+
+// An upper bound on the answer that varies over the region (Fact 4 at the face level): for a
+// face point q the leaf's distance never exceeds base + L1(q, point). Regions whose function
+// stays at or above it everywhere are dropped.
+template <int K>
+struct Anchor {
+  int64_t base;
+  int64_t point[K];
+};
+
+struct BuiltFunction {
+  uint32_t ref = eodm::format::kNoRef;
+  int64_t min = kFar;  // minimum of the stored function over the region (half voxels)
+};
+
+class RegionBuilder {
+ public:
+  explicit RegionBuilder(FunctionStore& store) : store_(store) {}
+
+  // The function over the region [lo, lo+size]^K (half voxels) of the projections `boxes`;
+  // values >= cap (and, with an anchor, >= its bound) are not kept. `boxes` is consumed.
+  template <int K>
+  BuiltFunction build(const int64_t* lo, int64_t size, std::vector<WeightedBox<K>>& boxes, int64_t cap,
+                      const Anchor<K>* anchor);
+
+ private:
+  FunctionStore& store_;
+};
+
+}  // namespace eodmc

@@ -1,0 +1,140 @@
+#include "eodmc/lin_reader.hpp"
+
+#include <cctype>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace eodmc {
+
+namespace {
+
+class LineParser {
+ public:
+  LineParser(const std::string& name, long line) : name_(name), line_(line) {}
+
+  [[noreturn]] void fail(const std::string& why) const {
+    throw InputError(name_ + ":" + std::to_string(line_) + ": " + why);
+  }
+
+  // Splits on blanks; rejects bytes that cannot be part of a text .lin file.
+  std::vector<std::string> fields(const std::string& text) const {
+    std::vector<std::string> out;
+    std::string cur;
+    for (unsigned char c : text) {
+      if (c == ' ' || c == '\t' || c == '\r') {
+        if (!cur.empty()) out.push_back(cur), cur.clear();
+      } else if (c < 0x20 || c >= 0x7f) {
+        fail("binary data (byte 0x" + hex(c) + ") in a text file");
+      } else {
+        cur.push_back(static_cast<char>(c));
+      }
+    }
+    if (!cur.empty()) out.push_back(cur);
+    return out;
+  }
+
+  long integer(const std::string& s, const char* what) const {
+    if (s.empty() || s.size() > 9) fail(std::string(what) + " '" + s + "' is not a number in range");
+    size_t i = (s[0] == '-' || s[0] == '+') ? 1 : 0;
+    if (i == s.size()) fail(std::string(what) + " '" + s + "' is not a number");
+    for (size_t j = i; j < s.size(); ++j)
+      if (!std::isdigit(static_cast<unsigned char>(s[j])))
+        fail(std::string(what) + " '" + s + "' is not a number");
+    return std::stol(s);
+  }
+
+ private:
+  static std::string hex(unsigned char c) {
+    const char* d = "0123456789abcdef";
+    return {d[c >> 4], d[c & 15]};
+  }
+  const std::string& name_;
+  long line_;
+};
+
+std::string stripComment(const std::string& line) {
+  const size_t hash = line.find('#');
+  return hash == std::string::npos ? line : line.substr(0, hash);
+}
+
+}  // namespace
+
+NodeList LinReader::read(std::istream& in, const std::string& name) const {
+  NodeList list;
+  std::string raw;
+  long lineNo = 0;
+  int headerLines = 0;
+  while (std::getline(in, raw)) {
+    ++lineNo;
+    LineParser p(name, lineNo);
+    const std::vector<std::string> f = p.fields(stripComment(raw));
+    if (f.empty()) continue;
+
+    if (headerLines == 0) {
+      size_t i = 0;
+      if (f[0] == "levels") i = 1;
+      if (f.size() != i + 1) p.fail("expected the number of levels alone on the first line");
+      const long n = p.integer(f[i], "levels");
+      if (n < 1 || n > 16) p.fail("levels must be between 1 and 16, got " + std::to_string(n));
+      list.levels = static_cast<int>(n);
+      ++headerLines;
+      continue;
+    }
+    if (headerLines == 1) {
+      if (f.size() != 3) p.fail("expected the world size 'sx sy sz' on the second line");
+      const long expected = 1L << list.levels;
+      long s[3];
+      for (int a = 0; a < 3; ++a) s[a] = p.integer(f[a], "size");
+      for (int a = 0; a < 2; ++a)
+        if (s[a] != expected)
+          p.fail("size " + std::to_string(s[a]) + " does not match 2^levels = " + std::to_string(expected));
+      if (s[2] != 0 && s[2] != expected)
+        p.fail("sz must be 2^levels = " + std::to_string(expected) + " or 0 (2D), got " +
+               std::to_string(s[2]));
+      list.dimension = s[2] == 0 ? 2 : 3;
+      ++headerLines;
+      continue;
+    }
+
+    if (f.size() < 2) p.fail("expected 'LC depth', got one field");
+    if (f.size() > 2) p.fail("expected 'LC depth', got " + std::to_string(f.size()) + " fields");
+    const long level = p.integer(f[1], "depth");
+    const long depth = convention_ == LevelConvention::Depth ? level : list.levels - level;
+    if (depth < 0 || depth > list.levels)
+      p.fail((convention_ == LevelConvention::Depth ? "depth " : "height ") + std::to_string(level) +
+             " is outside 0.." + std::to_string(list.levels));
+    const std::string& lc = f[0];
+    for (char c : lc)
+      if (!std::isdigit(static_cast<unsigned char>(c))) p.fail("locational code '" + lc + "' is not a number");
+    size_t first = lc.find_first_not_of('0');
+    const std::string digits = first == std::string::npos ? std::string() : lc.substr(first);
+    const int base = 1 << list.dimension;
+    if (static_cast<long>(digits.size()) > depth)
+      p.fail("locational code '" + lc + "' has " + std::to_string(digits.size()) + " digits, more than depth " +
+             std::to_string(depth));
+    uint64_t code = 0;
+    for (char c : digits) {
+      const int digit = c - '0';
+      if (digit >= base)
+        p.fail("digit " + std::string(1, c) + " in locational code '" + lc + "' is out of range for a " +
+               std::to_string(list.dimension) + "D tree (0.." + std::to_string(base - 1) + ")");
+      code = code * base + digit;
+    }
+    // The code has `depth` digits (left-padded); shift it to the finest level.
+    list.nodes.push_back({code << (list.dimension * (list.levels - depth)), static_cast<int>(depth)});
+  }
+  if (in.bad()) throw InputError(name + ": read error");
+  if (headerLines == 0) throw InputError(name + ":" + std::to_string(lineNo) + ": empty file (no levels line)");
+  if (headerLines == 1)
+    throw InputError(name + ":" + std::to_string(lineNo) + ": missing the world size line 'sx sy sz'");
+  return list;
+}
+
+NodeList LinReader::readFile(const std::string& path) const {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  return read(in, path);
+}
+
+}  // namespace eodmc

@@ -1,0 +1,103 @@
+#include "eodmc/map_image.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace eodmc {
+
+namespace fmt = eodm::format;
+
+namespace {
+
+struct Part {
+  const void* data;
+  uint64_t bytes;
+};
+
+std::vector<Part> parts(const MapImage& m) {
+  return {{m.leafCodes.data(), m.leafCodes.size() * sizeof(uint64_t)},
+          {m.leafRefs.data(), m.leafRefs.size() * sizeof(uint32_t)},
+          {m.topTable.data(), m.topTable.size() * sizeof(uint32_t)},
+          {m.white.data(), m.white.size() * sizeof(int32_t)},
+          {m.cell1.data(), m.cell1.size() * sizeof(fmt::Cell1)},
+          {m.inner1.data(), m.inner1.size() * sizeof(fmt::Inner1)},
+          {m.cell2.data(), m.cell2.size() * sizeof(fmt::Cell2)},
+          {m.inner2.data(), m.inner2.size() * sizeof(fmt::Inner2)}};
+}
+
+}  // namespace
+
+std::vector<SectionSize> sectionSizes(const MapImage& m) {
+  static const char* names[] = {"LeafCodes", "LeafRefs", "TopTable", "White", "Cell1", "Inner1", "Cell2", "Inner2"};
+  std::vector<SectionSize> out;
+  const std::vector<Part> p = parts(m);
+  for (size_t i = 0; i < p.size(); ++i) out.push_back({names[i], p[i].bytes});
+  return out;
+}
+
+AlignedBytes serialize(const MapImage& m) {
+  static_assert(fmt::kSectionCount == 8);
+  const std::vector<Part> p = parts(m);
+  fmt::Header h;
+  std::memset(&h, 0, sizeof h);
+  std::memcpy(h.magic, fmt::kMagic, 8);
+  h.versionMajor = fmt::kVersionMajor;
+  h.versionMinor = fmt::kVersionMinor;
+  h.dimension = static_cast<uint8_t>(m.dimension);
+  h.levels = static_cast<uint8_t>(m.levels);
+  h.topLevels = static_cast<uint8_t>(m.topLevels);
+  h.headerSize = fmt::kHeaderSize;
+  h.sectionCount = fmt::kSectionCount;
+  for (int a = 0; a < 3; ++a) h.origin[a] = m.origin[a];
+  h.voxelSize = m.voxelSize;
+  h.leafCount = m.leafCodes.size();
+  h.whiteCount = m.whiteCount();
+  h.blackCount = m.blackCount;
+  uint64_t offset = fmt::alignUp(fmt::kHeaderSize);
+  for (uint32_t i = 0; i < fmt::kSectionCount; ++i) {
+    h.sections[i] = {i + 1, 0, offset, p[i].bytes};
+    offset = fmt::alignUp(offset + p[i].bytes);
+  }
+  h.fileSize = offset;
+  AlignedBytes out(offset);
+  std::memset(out.data(), 0, offset);
+  std::memcpy(out.data(), &h, sizeof h);
+  for (uint32_t i = 0; i < fmt::kSectionCount; ++i)
+    if (p[i].bytes) std::memcpy(out.data() + h.sections[i].offset, p[i].data, p[i].bytes);
+  return out;
+}
+
+void writeFileAtomically(const std::string& path, const unsigned char* data, size_t size) {
+  std::string tmp = path + ".tmp.XXXXXX";
+  int fd = ::mkstemp(tmp.data());
+  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
+  size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd, data + done, size - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error(path + ": write failed: " + std::strerror(e));
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0 || ::close(fd) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(path + ": cannot finish writing: " + std::strerror(e));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename the temporary file into place: " + std::strerror(e));
+  }
+}
+
+}  // namespace eodmc

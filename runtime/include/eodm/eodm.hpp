@@ -1,0 +1,122 @@
+// EODM runtime: exact L1 distance and sphere-collision queries against a compiled .eodm map.
+//
+//   eodm::Map map = eodm::Map::open("scan.eodm");   // maps the file read-only, validates it
+//   double p[3] = {1.0, 2.5, 0.75};
+//   double d = map.distance(p);                      // exact L1 distance to the nearest obstacle
+//   bool hit = map.collides(p, 0.3);                 // r >= distance(p): contact is a collision
+//
+// Points are `const double*` with dimension() coordinates, in the map's world units (voxels for
+// maps compiled from .lin files). Every query is const, thread-safe and allocation-free. The
+// world is the closed box [origin, origin + voxelSize * 2^levels]^d; a point outside it, or with
+// a NaN coordinate, is reported as Status::Outside (distance() returns NaN for it).
+//
+// The metric is L1 (the thesis' Manhattan robot): a "sphere" of radius r is the set of points
+// within L1 distance r, a diamond in 2D and an octahedron in 3D.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace eodm {
+
+// Every failure to open or validate a map. what() says what is wrong and where (file, byte offset).
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Status : uint8_t { Free, Collision, Outside };
+
+const char* toString(Status s);
+
+// The answer of closest(): the exact distance and one black octree node at exactly that distance.
+struct Hit {
+  Status status = Status::Outside;  // Collision when distance == 0, Free otherwise
+  double distance = 0.0;            // world units; +inf when the map has no obstacle
+  uint64_t morton = 0;              // Morton code of the node's base voxel (finest level)
+  int depth = -1;                   // node depth from the root; -1 when there is no node
+
+  bool found() const { return depth >= 0; }
+};
+
+class Map {
+ public:
+  // Maps `path` read-only and shared (MAP_SHARED): processes opening the same file share its
+  // pages. Throws Error on anything that is not a well-formed map.
+  static Map open(const std::string& path);
+
+  // A map over bytes the caller owns and keeps alive for the Map's lifetime (a build in memory,
+  // an embedded resource). Validated exactly like open().
+  static Map view(const void* data, size_t size);
+
+  Map(Map&& other) noexcept;
+  Map& operator=(Map&& other) noexcept;
+  Map(const Map&) = delete;
+  Map& operator=(const Map&) = delete;
+  ~Map();
+
+  int dimension() const { return dimension_; }
+  int levels() const { return levels_; }
+  double voxelSize() const { return voxelSize_; }
+  const double* origin() const { return origin_; }
+  uint64_t leafCount() const { return leafCount_; }
+  uint64_t whiteCount() const { return whiteCount_; }
+  size_t byteSize() const { return size_; }
+  const void* data() const { return data_; }
+
+  // Exact L1 distance from p to the nearest obstacle; 0 inside or on one; +inf when the map has
+  // no obstacle; NaN when p is outside the world.
+  double distance(const double* p) const;
+
+  // r >= distance(p), answered by the cheapest path that is still exact. Outside: true (a
+  // planner must not leave the map); use check() to tell the two apart.
+  bool collides(const double* p, double r) const;
+
+  // Free, Collision (r >= distance) or Outside.
+  Status check(const double* p, double r) const;
+
+  // The distance and one black node at exactly that distance.
+  Hit closest(const double* p) const;
+
+  // The locational code of a node as the thesis writes it: `depth` digits, root first, each
+  // 4z+2y+x (base 4 in 2D, base 8 in 3D). "" for the root.
+  std::string locationalCode(uint64_t morton, int depth) const;
+
+ private:
+  Map() = default;
+  void release();
+  void bind(const void* data, size_t size, const std::string& name);
+
+  // Raw section pointers, set once by bind() after validation (see map_open.cpp).
+  const void* data_ = nullptr;
+  size_t size_ = 0;
+  bool mapped_ = false;
+  int dimension_ = 0;
+  int levels_ = 0;
+  int topLevels_ = 0;
+  double origin_[3] = {0, 0, 0};
+  double voxelSize_ = 1.0;
+  double invVoxelSize_ = 1.0;
+  uint64_t leafCount_ = 0;
+  uint64_t whiteCount_ = 0;
+  const uint64_t* leafCodes_ = nullptr;
+  const uint32_t* leafRefs_ = nullptr;
+  const uint32_t* topTable_ = nullptr;
+  uint64_t topTableSize_ = 0;
+  const void* white_ = nullptr;
+  const void* cell1_ = nullptr;
+  uint64_t cell1Count_ = 0;
+  const void* inner1_ = nullptr;
+  uint64_t inner1Count_ = 0;
+  const void* cell2_ = nullptr;
+  uint64_t cell2Count_ = 0;
+  const void* inner2_ = nullptr;
+  uint64_t inner2Count_ = 0;
+
+  template <int D>
+  friend struct QueryEngine;
+};
+
+}  // namespace eodm

@@ -1,0 +1,173 @@
+// Every answer against the brute-force oracle, on hundreds of random 2D and 3D maps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "eodm/eodm.hpp"
+#include "eodmc/eodm_builder.hpp"
+#include "eodmc/map_image.hpp"
+#include "eodmc/octree.hpp"
+#include "oracle.hpp"
+
+namespace {
+
+using eodm::test::Oracle;
+
+struct Compiled {
+  eodmc::LeafSet leaves;
+  eodmc::AlignedBytes bytes;
+  eodm::Map map;
+};
+
+Compiled compile(const eodmc::NodeList& list) {
+  eodmc::LeafSet leaves = eodmc::buildOctree(list);
+  eodmc::MapImage image = eodmc::buildEodm(leaves, list);
+  eodmc::AlignedBytes bytes = eodmc::serialize(image);
+  eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  return {std::move(leaves), std::move(bytes), std::move(map)};
+}
+
+bool near(double a, double b) {
+  if (std::isinf(a) || std::isinf(b)) return a == b;
+  return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b));
+}
+
+// Checks distance, collides and closest at `count` points of every kind.
+void checkMap(const eodmc::NodeList& list, int count, uint32_t seed, const std::string& what) {
+  const Oracle oracle = eodm::test::oracleOf(list);
+  Compiled c = compile(list);
+  std::mt19937 rng(seed);
+  const auto pts = eodm::test::queryPoints(c.leaves, count, rng);
+  int failures = 0;
+  for (const auto& p : pts) {
+    const double expect = oracle.distance(p.data());
+    const double got = c.map.distance(p.data());
+    if (!near(got, expect)) {
+      if (++failures <= 5)
+        ADD_FAILURE() << what << ": distance at (" << p[0] << ", " << p[1] << ", " << p[2] << ") = " << got
+                      << ", oracle " << expect;
+      continue;
+    }
+    // collides agrees with r >= distance just below and above it, and at contact wherever the
+    // arithmetic is exact (points on the half-voxel grid).
+    if (std::isfinite(expect)) {
+      bool halfGrid = true;
+      for (int a = 0; a < list.dimension; ++a) halfGrid &= p[a] * 2 == std::floor(p[a] * 2);
+      struct Probe { double r; bool want; };
+      const Probe probes[] = {{expect * (1 - 1e-9) - 1e-9, false}, {expect * (1 + 1e-9) + 1e-9, true},
+                              {expect, true}};
+      for (const Probe& pr : probes) {
+        if (pr.r < 0 || (pr.r == expect && !halfGrid)) continue;
+        const bool hit = c.map.collides(p.data(), pr.r);
+        if (hit != pr.want && ++failures <= 5)
+          ADD_FAILURE() << what << ": collides r=" << pr.r << " at (" << p[0] << ", " << p[1] << ", " << p[2]
+                        << ") = " << hit << ", distance " << expect;
+      }
+      const eodm::Hit h = c.map.closest(p.data());
+      if (!h.found() || !near(h.distance, expect)) {
+        if (++failures <= 5) ADD_FAILURE() << what << ": closest found=" << h.found() << " d=" << h.distance;
+      } else {
+        // The reported node is black and at exactly that distance.
+        uint32_t base[3] = {0, 0, 0};
+        if (list.dimension == 2) eodm::morton::decode<2>(h.morton, base);
+        else eodm::morton::decode<3>(h.morton, base);
+        eodm::test::OracleBox b{};
+        const double s = std::ldexp(1.0, list.levels - h.depth);
+        for (int a = 0; a < list.dimension; ++a) b.lo[a] = base[a], b.hi[a] = base[a] + s;
+        if (!near(eodm::test::l1ToBox(p.data(), b, list.dimension), expect) && ++failures <= 5)
+          ADD_FAILURE() << what << ": closest node is not at the distance";
+        double centre[3];
+        for (int a = 0; a < 3; ++a) centre[a] = (b.lo[a] + b.hi[a]) / 2;
+        if (list.dimension == 2) centre[2] = 0;
+        if (oracle.distance(centre) != 0.0 && ++failures <= 5) ADD_FAILURE() << what << ": closest node is not black";
+      }
+    } else {
+      EXPECT_FALSE(c.map.collides(p.data(), 1e9));
+    }
+  }
+  EXPECT_EQ(failures, 0) << what;
+}
+
+TEST(Exactness, RandomBoxes2D) {
+  std::mt19937 rng(1);
+  for (int i = 0; i < 150; ++i) {
+    const int levels = 1 + i % 8;
+    auto list = eodm::test::randomBoxes(2, levels, 1 + rng() % 12, 1 + rng() % (1 << levels), rng);
+    checkMap(list, 300, 1000 + i, "2D boxes #" + std::to_string(i));
+  }
+}
+
+TEST(Exactness, RandomBoxes3D) {
+  std::mt19937 rng(2);
+  for (int i = 0; i < 120; ++i) {
+    const int levels = 1 + i % 7;
+    auto list = eodm::test::randomBoxes(3, levels, 1 + rng() % 10, 1 + rng() % (1 << levels), rng);
+    checkMap(list, 250, 2000 + i, "3D boxes #" + std::to_string(i));
+  }
+}
+
+TEST(Exactness, OverlappingRandomNodes) {
+  std::mt19937 rng(3);
+  for (int i = 0; i < 60; ++i) {
+    const int d = 2 + i % 2;
+    const int levels = 2 + i % 5;
+    auto list = eodm::test::randomNodes(d, levels, 1 + rng() % 40, rng);
+    checkMap(list, 200, 3000 + i, "nodes #" + std::to_string(i));
+  }
+}
+
+TEST(Exactness, Chessboards) {
+  for (int d = 2; d <= 3; ++d)
+    for (int levels = 1; levels <= (d == 2 ? 6 : 4); ++levels)
+      for (int h = 0; h < levels; ++h)
+        checkMap(eodm::test::chessboard(d, levels, h), 300, 40 + levels,
+                 "chessboard d=" + std::to_string(d) + " n=" + std::to_string(levels) + " h=" + std::to_string(h));
+}
+
+TEST(Exactness, SpecialMaps) {
+  for (int d = 2; d <= 3; ++d) {
+    for (int levels : {1, 3, 6}) {
+      eodmc::NodeList empty;
+      empty.dimension = d;
+      empty.levels = levels;
+      checkMap(empty, 100, 7, "empty");
+      eodmc::NodeList full = empty;
+      full.nodes.push_back({0, 0});
+      checkMap(full, 100, 8, "full");
+      eodmc::NodeList voxel = empty;
+      voxel.nodes.push_back({5 % (uint64_t{1} << (d * levels)), levels});
+      checkMap(voxel, 300, 9, "one voxel");
+      // Obstacles in the world's corners and along its walls.
+      eodmc::NodeList corners = empty;
+      const uint64_t last = (uint64_t{1} << (d * levels)) - 1;
+      corners.nodes.push_back({0, levels});
+      corners.nodes.push_back({last, levels});
+      checkMap(corners, 300, 10, "corners");
+      eodmc::NodeList wall = empty;
+      const uint32_t n = 1u << levels;
+      uint32_t lo[3] = {0, 0, 0}, hi[3] = {n, n, n};
+      hi[0] = 1;
+      eodm::test::addBox(wall, lo, hi);
+      checkMap(wall, 300, 11, "wall");
+    }
+  }
+}
+
+TEST(Exactness, OutsideAndNaN) {
+  std::mt19937 rng(5);
+  auto list = eodm::test::randomBoxes(3, 4, 3, 5, rng);
+  Compiled c = compile(list);
+  const double nan = std::nan("");
+  const double bad[][3] = {{-0.001, 1, 1}, {1, 16.0001, 1}, {nan, 1, 1}, {1, 1, -1e300}};
+  for (const auto& p : bad) {
+    EXPECT_EQ(c.map.check(p, 1.0), eodm::Status::Outside);
+    EXPECT_TRUE(std::isnan(c.map.distance(p)));
+    EXPECT_TRUE(c.map.collides(p, 0.0));
+    EXPECT_EQ(c.map.closest(p).status, eodm::Status::Outside);
+  }
+  const double corner[3] = {16, 16, 16};
+  EXPECT_NE(c.map.check(corner, 0.0), eodm::Status::Outside);
+}
+
+}  // namespace
