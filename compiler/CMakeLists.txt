@@ -3,6 +3,7 @@
 add_library(eodm_compiler
   src/lin_reader.cpp
   src/octree.cpp
+  src/box_nodes.cpp
   src/black_box_merger.cpp
   src/region_builder.cpp
   src/eodm_builder.cpp
@@ -12,9 +13,8 @@ target_include_directories(eodm_compiler PUBLIC
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
 add_library(eodm::compiler ALIAS eodm_compiler)
 
-find_package(CLI11 CONFIG QUIET)
+# The command line (tools/eodmc.cpp); docs/cli.md describes it.
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc tools/eodmc.cpp)
-target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime)
-if(CLI11_FOUND)
-  target_link_libraries(eodmc PRIVATE CLI11::CLI11)
-endif()
+target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)
+target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}")

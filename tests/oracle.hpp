@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eodm/morton.hpp"
+#include "eodmc/box_nodes.hpp"
 #include "eodmc/node_list.hpp"
 #include "eodmc/octree.hpp"
 
@@ -55,36 +56,8 @@ inline Oracle oracleOf(const eodmc::NodeList& list) {
   return o;
 }
 
-// Adds the octree nodes tiling the integer box [lo, hi) (voxels) to the list.
 inline void addBox(eodmc::NodeList& list, const uint32_t* lo, const uint32_t* hi) {
-  const int d = list.dimension;
-  // Recursive cover from the root, emitting nodes wholly inside.
-  struct Rec {
-    static void go(eodmc::NodeList& l, const uint32_t* lo, const uint32_t* hi, uint32_t* base, int depth) {
-      const int d = l.dimension;
-      const uint32_t size = 1u << (l.levels - depth);
-      bool inside = true, meets = true;
-      for (int a = 0; a < d; ++a) {
-        inside &= base[a] >= lo[a] && base[a] + size <= hi[a];
-        meets &= base[a] < hi[a] && base[a] + size > lo[a];
-      }
-      if (!meets) return;
-      if (inside) {
-        const uint64_t code = d == 2 ? eodm::morton::encode<2>(base) : eodm::morton::encode<3>(base);
-        l.nodes.push_back({code, depth});
-        return;
-      }
-      const uint32_t half = size / 2;
-      for (int c = 0; c < (1 << d); ++c) {
-        uint32_t child[3];
-        for (int a = 0; a < d; ++a) child[a] = base[a] + (((c >> a) & 1) ? half : 0);
-        go(l, lo, hi, child, depth + 1);
-      }
-    }
-  };
-  uint32_t root[3] = {0, 0, 0};
-  (void)d;
-  Rec::go(list, lo, hi, root, 0);
+  eodmc::appendBoxNodes(list, lo, hi);
 }
 
 inline eodmc::NodeList randomBoxes(int d, int levels, int count, int maxSide, std::mt19937& rng) {

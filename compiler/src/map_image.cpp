@@ -20,10 +20,9 @@ struct Part {
 };
 
 std::vector<Part> parts(const MapImage& m) {
-  return {{m.leafCodes.data(), m.leafCodes.size() * sizeof(uint64_t)},
-          {m.leafRefs.data(), m.leafRefs.size() * sizeof(uint32_t)},
+  return {{m.leaves.data(), m.leaves.size() * sizeof(fmt::LeafEntry)},
           {m.topTable.data(), m.topTable.size() * sizeof(uint32_t)},
-          {m.white.data(), m.white.size() * sizeof(int32_t)},
+          {m.faces.data(), m.faces.size() * sizeof(fmt::FaceEntry)},
           {m.cell1.data(), m.cell1.size() * sizeof(fmt::Cell1)},
           {m.inner1.data(), m.inner1.size() * sizeof(fmt::Inner1)},
           {m.cell2.data(), m.cell2.size() * sizeof(fmt::Cell2)},
@@ -33,7 +32,7 @@ std::vector<Part> parts(const MapImage& m) {
 }  // namespace
 
 std::vector<SectionSize> sectionSizes(const MapImage& m) {
-  static const char* names[] = {"LeafCodes", "LeafRefs", "TopTable", "White", "Cell1", "Inner1", "Cell2", "Inner2"};
+  static const char* names[] = {"Leaves", "TopTable", "Faces", "Cell1", "Inner1", "Cell2", "Inner2"};
   std::vector<SectionSize> out;
   const std::vector<Part> p = parts(m);
   for (size_t i = 0; i < p.size(); ++i) out.push_back({names[i], p[i].bytes});
@@ -41,7 +40,7 @@ std::vector<SectionSize> sectionSizes(const MapImage& m) {
 }
 
 AlignedBytes serialize(const MapImage& m) {
-  static_assert(fmt::kSectionCount == 8);
+  static_assert(fmt::kSectionCount == 7);
   const std::vector<Part> p = parts(m);
   fmt::Header h;
   std::memset(&h, 0, sizeof h);
@@ -51,11 +50,13 @@ AlignedBytes serialize(const MapImage& m) {
   h.dimension = static_cast<uint8_t>(m.dimension);
   h.levels = static_cast<uint8_t>(m.levels);
   h.topLevels = static_cast<uint8_t>(m.topLevels);
+  h.boundShift = static_cast<uint8_t>(m.boundShift);
   h.headerSize = fmt::kHeaderSize;
   h.sectionCount = fmt::kSectionCount;
   for (int a = 0; a < 3; ++a) h.origin[a] = m.origin[a];
   h.voxelSize = m.voxelSize;
-  h.leafCount = m.leafCodes.size();
+  h.leafCount = m.leaves.size();
+  h.faceCount = m.faces.size();
   h.whiteCount = m.whiteCount();
   h.blackCount = m.blackCount;
   uint64_t offset = fmt::alignUp(fmt::kHeaderSize);

@@ -26,10 +26,9 @@ namespace {
 
 const char* sectionName(uint32_t id) {
   switch (static_cast<fmt::SectionId>(id)) {
-    case fmt::SectionId::LeafCodes: return "LeafCodes";
-    case fmt::SectionId::LeafRefs: return "LeafRefs";
+    case fmt::SectionId::Leaves: return "Leaves";
     case fmt::SectionId::TopTable: return "TopTable";
-    case fmt::SectionId::White: return "White";
+    case fmt::SectionId::Faces: return "Faces";
     case fmt::SectionId::Cell1: return "Cell1";
     case fmt::SectionId::Inner1: return "Inner1";
     case fmt::SectionId::Cell2: return "Cell2";
@@ -115,6 +114,8 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     fail(name, offsetof(fmt::Header, levels), "levels " + std::to_string(h.levels));
   if (h.topLevels > h.levels || h.topLevels * h.dimension > 24)
     fail(name, offsetof(fmt::Header, topLevels), "top table levels " + std::to_string(h.topLevels));
+  if (h.boundShift > 16)
+    fail(name, offsetof(fmt::Header, boundShift), "bound shift " + std::to_string(h.boundShift));
   if (h.sectionCount != fmt::kSectionCount)
     fail(name, offsetof(fmt::Header, sectionCount), "section count " + std::to_string(h.sectionCount));
   if (!(h.voxelSize > 0) || !std::isfinite(h.voxelSize))
@@ -129,7 +130,6 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     fail(name, offsetof(fmt::Header, whiteCount), "white and black counts do not add up to the leaf count");
 
   // Sections: in id order, aligned, inside the file, not overlapping each other or the header.
-  const size_t recordSize = h.dimension == 2 ? sizeof(fmt::WhiteRecord<2>) : sizeof(fmt::WhiteRecord<3>);
   const uint64_t topEntries = (uint64_t{1} << (h.dimension * h.topLevels)) + 1;
   uint64_t previousEnd = fmt::kHeaderSize;
   const unsigned char* base = static_cast<const unsigned char*>(data);
@@ -147,10 +147,9 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     previousEnd = s.offset + s.size;
     uint64_t elem = 1, expected = UINT64_MAX;
     switch (static_cast<fmt::SectionId>(s.id)) {
-      case fmt::SectionId::LeafCodes: elem = 8; expected = h.leafCount; break;
-      case fmt::SectionId::LeafRefs: elem = 4; expected = h.leafCount; break;
+      case fmt::SectionId::Leaves: elem = sizeof(fmt::LeafEntry); expected = h.leafCount; break;
       case fmt::SectionId::TopTable: elem = 4; expected = topEntries; break;
-      case fmt::SectionId::White: elem = recordSize; expected = h.whiteCount; break;
+      case fmt::SectionId::Faces: elem = sizeof(fmt::FaceEntry); expected = h.faceCount; break;
       case fmt::SectionId::Cell1: elem = sizeof(fmt::Cell1); break;
       case fmt::SectionId::Inner1: elem = sizeof(fmt::Inner1); break;
       case fmt::SectionId::Cell2: elem = sizeof(fmt::Cell2); break;
@@ -161,10 +160,10 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     if (expected != UINT64_MAX && count[s.id] != expected)
       fail(name, at + 16, what + " holds " + std::to_string(count[s.id]) + " records, expected " +
                               std::to_string(expected));
-    if (count[s.id] >= fmt::kInnerBit && s.id >= 5) fail(name, at + 16, what + " has too many records");
+    if (count[s.id] >= fmt::kInnerBit) fail(name, at + 16, what + " has too many records");
     ptr[s.id] = base + s.offset;
   }
-  if (h.dimension == 2 && (count[7] != 0 || count[8] != 0))
+  if (h.dimension == 2 && (count[6] != 0 || count[7] != 0))
     fail(name, offsetof(fmt::Header, sections), "a 2D map has 2D cell sections");
 
   dimension_ = h.dimension;
@@ -173,21 +172,21 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
   for (int a = 0; a < 3; ++a) origin_[a] = h.origin[a];
   voxelSize_ = h.voxelSize;
   invVoxelSize_ = 1.0 / h.voxelSize;
+  boundShift_ = h.boundShift;
   leafCount_ = h.leafCount;
   whiteCount_ = h.whiteCount;
-  leafCodes_ = static_cast<const uint64_t*>(ptr[1]);
-  leafRefs_ = static_cast<const uint32_t*>(ptr[2]);
-  topTable_ = static_cast<const uint32_t*>(ptr[3]);
-  topTableSize_ = count[3];
-  white_ = ptr[4];
-  cell1_ = ptr[5];
-  cell1Count_ = count[5];
-  inner1_ = ptr[6];
-  inner1Count_ = count[6];
-  cell2_ = ptr[7];
-  cell2Count_ = count[7];
-  inner2_ = ptr[8];
-  inner2Count_ = count[8];
+  leaves_ = ptr[1];
+  topTable_ = static_cast<const uint32_t*>(ptr[2]);
+  faces_ = ptr[3];
+  faceCount_ = count[3];
+  cell1_ = ptr[4];
+  cell1Count_ = count[4];
+  inner1_ = ptr[5];
+  inner1Count_ = count[5];
+  cell2_ = ptr[6];
+  cell2Count_ = count[6];
+  inner2_ = ptr[7];
+  inner2Count_ = count[7];
 }
 
 void Map::release() {

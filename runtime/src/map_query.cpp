@@ -36,31 +36,36 @@ struct QueryEngine {
     return true;
   }
 
+  const fmt::LeafEntry* entries() const { return static_cast<const fmt::LeafEntry*>(m.leaves_); }
+
   Leaf findLeaf(const double* v) const {
     const uint32_t last = (uint32_t{1} << m.levels_) - 1;
     uint32_t cell[D];
     for (int a = 0; a < D; ++a) cell[a] = std::min(static_cast<uint32_t>(v[a]), last);
-    const uint64_t code = morton::encode<D>(cell);
+    return leafOf(morton::encode<D>(cell));
+  }
+
+  Leaf leafOf(uint64_t code) const {
     // The top table names the leaf holding the first voxel of each top cell; the leaf holding
     // `code` lies between that entry and the next one.
-    const int shift = D * (m.levels_ - m.topLevels_);
-    const uint64_t top = code >> shift;
-    uint64_t lo = m.topTable_[top], hi = m.topTable_[top + 1];
+    const fmt::LeafEntry* e = entries();
+    const uint64_t top = code >> (D * (m.levels_ - m.topLevels_));
     const uint64_t maxIndex = m.leafCount_ - 1;
-    lo = std::min<uint64_t>(lo, maxIndex);
-    hi = std::min<uint64_t>(std::max(hi, lo), maxIndex);
-    // last index in [lo, hi] whose code <= code
-    const uint64_t* first = m.leafCodes_ + lo + 1;
-    const uint64_t* it = std::upper_bound(first, m.leafCodes_ + hi + 1, code);
+    uint64_t lo = std::min<uint64_t>(m.topTable_[top], maxIndex);
+    uint64_t hi = std::min<uint64_t>(std::max<uint64_t>(m.topTable_[top + 1], lo), maxIndex);
+    // Last index in [lo, hi] whose code is <= code.
+    while (lo < hi) {
+      const uint64_t mid = (lo + hi + 1) / 2;
+      if ((e[mid].key & fmt::kCodeMask) <= code) lo = mid;
+      else hi = mid - 1;
+    }
     Leaf leaf;
-    leaf.index = static_cast<uint64_t>(it - m.leafCodes_) - 1;
-    const uint64_t start = m.leafCodes_[leaf.index];
-    const uint64_t end = leaf.index + 1 < m.leafCount_ ? m.leafCodes_[leaf.index + 1]
-                                                       : uint64_t{1} << (D * m.levels_);
+    leaf.index = lo;
+    const uint64_t start = e[lo].key & fmt::kCodeMask;
+    const uint64_t end = lo < maxIndex ? e[lo + 1].key & fmt::kCodeMask : uint64_t{1} << (D * m.levels_);
     // A leaf of height h covers 2^(D*h) codes; derive h from the span (clamped for bad files).
     const uint64_t span = end > start ? end - start : 1;
-    int h = (63 - __builtin_clzll(span)) / D;
-    h = std::min(h, static_cast<int>(m.levels_));
+    const int h = std::min((63 - __builtin_clzll(span)) / D, static_cast<int>(m.levels_));
     leaf.size = uint32_t{1} << h;
     morton::decode<D>(start, leaf.base);
     return leaf;
@@ -73,12 +78,6 @@ struct QueryEngine {
             static_cast<const fmt::Inner2*>(m.inner2_), m.inner2Count_};
   }
 
-  const fmt::WhiteRecord<D>* whiteRecord(const Leaf& leaf) const {
-    const uint32_t ref = m.leafRefs_[leaf.index];
-    if (ref == fmt::kBlackLeaf || ref >= m.whiteCount_) return nullptr;
-    return static_cast<const fmt::WhiteRecord<D>*>(m.white_) + ref;
-  }
-
   // L1 distance from v to the leaf's centre, in voxels.
   static double centreOffset(const Leaf& leaf, const double* v) {
     double s = 0;
@@ -86,28 +85,67 @@ struct QueryEngine {
     return s;
   }
 
-  // Distance through the faces, in half voxels, exact when it is at most `limit` (otherwise some
-  // number above the limit). `best` starts at the upper bound of Fact 4.
-  double throughFaces(const fmt::WhiteRecord<D>& w, const Leaf& leaf, const double* v, double best,
-                      double limit) const {
+  // Fact 4's bounds at v for a white leaf, in half voxels.
+  struct Bounds {
+    double upper;  // distance(v) <= upper, and the stored faces give the rest exactly
+    double lower;  // distance(v) >= lower
+  };
+  Bounds bounds(const fmt::LeafEntry& e, const Leaf& leaf, const double* v) const {
+    const double offset = 2.0 * centreOffset(leaf, v);
+    const double unit = static_cast<double>(1u << m.boundShift_);
+    Bounds b;
+    if (e.centre == fmt::kUnbounded) {
+      b.upper = kInf;
+      b.lower = kInf;  // no obstacle anywhere
+      return b;
+    }
+    b.upper = e.centre * unit + offset;
+    const double centreLow = e.centre > 0 ? (e.centre - 1) * unit : 0.0;  // ceil() lost < 1 unit
+    b.lower = std::max(centreLow - offset, e.lower * unit);
+    return b;
+  }
+
+  // The minimum over the leaf's stored faces and `best`, in half voxels; exact when it is at
+  // most `limit`. Stops early once a value at most `stopBelow` is found (collision queries).
+  double throughFaces(const fmt::LeafEntry& e, const Leaf& leaf, const double* v, double best, double limit,
+                      double stopAt) const {
     const detail::RegionTables T = tables();
+    const uint64_t first = e.firstFace;
+    const uint64_t count = std::min<uint64_t>((e.key >> fmt::kFaceCountShift) & 7, 2 * D);
+    if (first > m.faceCount_ || count > m.faceCount_ - first) return best;
+    const fmt::FaceEntry* faces = static_cast<const fmt::FaceEntry*>(m.faces_) + first;
+    // Visit faces by increasing lower bound: the first ones usually settle the answer.
+    double lowerOf[2 * D];
+    int order[2 * D];
     const double s = leaf.size;
-    for (int f = 0; f < 2 * D; ++f) {
-      const uint32_t ref = w.faceRef[f];
-      if (ref == fmt::kNoRef) continue;
-      const int a = f >> 1;
+    for (uint64_t i = 0; i < count; ++i) {
+      const int f = faces[i].minFace & 7;
+      const int a = std::min(f >> 1, D - 1);
       const double gap = 2.0 * ((f & 1) ? leaf.base[a] + s - v[a] : v[a] - leaf.base[a]);
+      lowerOf[i] = gap + static_cast<double>(faces[i].minFace >> 3);
+      int j = static_cast<int>(i);
+      while (j > 0 && lowerOf[order[j - 1]] > lowerOf[i]) order[j] = order[j - 1], --j;
+      order[j] = static_cast<int>(i);
+    }
+    for (uint64_t k = 0; k < count; ++k) {
+      const int i = order[k];
       const double bound = std::min(best, limit);
-      if (gap + halfUnits(w.faceMin[f]) > bound) continue;
+      if (lowerOf[i] > bound) break;  // sorted: no later face can do better
+      const int f = faces[i].minFace & 7;
+      const int a = std::min(f >> 1, D - 1);
+      const double gap = 2.0 * ((f & 1) ? leaf.base[a] + s - v[a] : v[a] - leaf.base[a]);
       double q[D - 1];
-      for (int b = 0, k = 0; b < D; ++b)
-        if (b != a) q[k++] = v[b] - leaf.base[b];
+      for (int b = 0, j = 0; b < D; ++b)
+        if (b != a) q[j++] = v[b] - leaf.base[b];
       double value;
       if constexpr (D == 2)
-        value = gap + detail::RegionFunction<1>::eval(T, ref, q[0], s, bound - gap);
+        value = gap + detail::RegionFunction<1>::eval(T, faces[i].ref, q[0], s, bound - gap);
       else
-        value = gap + detail::RegionFunction<2>::eval(T, ref, q[0], q[1], s, bound - gap);
-      if (value < best) best = value;
+        value = gap + detail::RegionFunction<2>::eval(T, faces[i].ref, q[0], q[1], s, bound - gap);
+      if (value < best) {
+        best = value;
+        if (best <= stopAt) break;
+      }
     }
     return best;
   }
@@ -115,10 +153,11 @@ struct QueryEngine {
   // Exact distance in voxels for a point inside the world (v in voxels).
   double distanceVoxels(const double* v) const {
     const Leaf leaf = findLeaf(v);
-    const fmt::WhiteRecord<D>* w = whiteRecord(leaf);
-    if (w == nullptr) return 0.0;
-    const double upper = halfUnits(w->centreDistance) + 2.0 * centreOffset(leaf, v);
-    return 0.5 * throughFaces(*w, leaf, v, upper, kInf);
+    const fmt::LeafEntry& e = entries()[leaf.index];
+    if (e.key & fmt::kBlackBit) return 0.0;
+    const Bounds b = bounds(e, leaf, v);
+    if (std::isinf(b.lower)) return kInf;
+    return 0.5 * throughFaces(e, leaf, v, b.upper, kInf, -1.0);
   }
 
   Status check(const double* p, double r) const {
@@ -126,13 +165,12 @@ struct QueryEngine {
     if (!toVoxels(p, v)) return Status::Outside;
     const double r2 = 2.0 * r * m.invVoxelSize_;  // radius in half voxels
     const Leaf leaf = findLeaf(v);
-    const fmt::WhiteRecord<D>* w = whiteRecord(leaf);
-    if (w == nullptr) return Status::Collision;
-    const double offset = 2.0 * centreOffset(leaf, v);
-    const double centre = halfUnits(w->centreDistance);
-    if (r2 >= centre + offset) return Status::Collision;  // upper bound reached
-    if (r2 < halfUnits(w->lowerBound) || r2 < centre - offset) return Status::Free;
-    return throughFaces(*w, leaf, v, centre + offset, r2) <= r2 ? Status::Collision : Status::Free;
+    const fmt::LeafEntry& e = entries()[leaf.index];
+    if (e.key & fmt::kBlackBit) return Status::Collision;
+    const Bounds b = bounds(e, leaf, v);
+    if (r2 >= b.upper) return Status::Collision;
+    if (r2 < b.lower) return Status::Free;
+    return throughFaces(e, leaf, v, b.upper, r2, r2) <= r2 ? Status::Collision : Status::Free;
   }
 
   double distance(const double* p) const {
@@ -166,12 +204,10 @@ struct QueryEngine {
     const double size = static_cast<double>(uint64_t{1} << height);
     const double d = boxDistance(v, base, size);
     if (d > s.radius || d >= s.best) return;
-    double cellCentre[D];
-    for (int a = 0; a < D; ++a) cellCentre[a] = base[a] + 0.5;
-    const Leaf leaf = findLeaf(cellCentre);
+    const Leaf leaf = leafOf(code);
     const uint64_t span = uint64_t{1} << (D * height);
     if (uint64_t{leaf.size} >= (uint64_t{1} << height) || height == 0) {
-      if (m.leafRefs_[leaf.index] == fmt::kBlackLeaf) {
+      if (entries()[leaf.index].key & fmt::kBlackBit) {
         const double dl = boxDistance(v, leaf.base, leaf.size);
         if (dl < s.best) {
           s.best = dl;
@@ -199,14 +235,8 @@ struct QueryEngine {
     s.radius = dist + 1e-9 * (1.0 + dist);
     searchBlack(v, 0, m.levels_, s);
     if (s.best <= s.radius) {
-      const Leaf leaf = [&] {
-        double c[D];
-        uint32_t b[D];
-        morton::decode<D>(m.leafCodes_[s.bestLeaf], b);
-        for (int a = 0; a < D; ++a) c[a] = b[a] + 0.5;
-        return findLeaf(c);
-      }();
-      hit.morton = m.leafCodes_[leaf.index];
+      const Leaf leaf = leafOf(entries()[s.bestLeaf].key & fmt::kCodeMask);
+      hit.morton = entries()[leaf.index].key & fmt::kCodeMask;
       hit.depth = m.levels_ - (31 - __builtin_clz(leaf.size));
     }
     return hit;

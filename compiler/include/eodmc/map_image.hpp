@@ -14,19 +14,19 @@ struct MapImage {
   int dimension = 0;
   int levels = 0;
   int topLevels = 0;
+  int boundShift = 0;
   double origin[3] = {0, 0, 0};
   double voxelSize = 1.0;
   uint64_t blackCount = 0;
-  std::vector<uint64_t> leafCodes;
-  std::vector<uint32_t> leafRefs;
+  std::vector<eodm::format::LeafEntry> leaves;
   std::vector<uint32_t> topTable;
-  std::vector<int32_t> white;  // WhiteRecord<dimension> words, 2 + 4*dimension per record
+  std::vector<eodm::format::FaceEntry> faces;
   std::vector<eodm::format::Cell1> cell1;
   std::vector<eodm::format::Inner1> inner1;
   std::vector<eodm::format::Cell2> cell2;
   std::vector<eodm::format::Inner2> inner2;
 
-  uint64_t whiteCount() const { return white.size() / (2 + 4 * dimension); }
+  uint64_t whiteCount() const { return leaves.size() - blackCount; }
 };
 
 struct SectionSize {

@@ -6,20 +6,22 @@
 // little-endian and pointer-free: sections refer to each other only by indices.
 //
 // What the sections hold (see docs/format.md and ../shared/eodm-math.md):
-//   LeafCodes   uint64 Morton code of every octree leaf's base voxel, sorted; leaf i covers the
-//               codes [code[i], code[i+1]) so its size follows from its neighbour.
-//   LeafRefs    uint32 per leaf: the index of its WhiteRecord, or kBlackLeaf.
-//   TopTable    uint32 per top-level cell (2^(d*topLevels) + 1 entries): the leaf containing the
-//               cell's first voxel; narrows the leaf search to a few entries.
-//   White       one WhiteRecord per white leaf: the distance at its centre, a lower bound over it,
-//               and per face a lower bound and a reference to the face's distance function.
+//   Leaves     one LeafEntry per octree leaf, sorted by Morton code; leaf i covers the codes
+//              [code[i], code[i+1]), so its size follows from its neighbour. It carries the
+//              leaf's colour, the bounds of Fact 4 and where its faces are.
+//   TopTable   uint32 per top-level cell (2^(d*topLevels) + 1 entries): the leaf containing the
+//              cell's first voxel; narrows the leaf search to a few entries.
+//   Faces      the kept faces of every white leaf, a leaf's faces contiguous: which face, a lower
+//              bound of its function and a reference to that function. Faces that can never
+//              give the distance are not stored.
 //   Cell1/Inner1, Cell2/Inner2
-//               distance functions over 1D and 2D regions (faces of white leaves and the edges
-//               of face cells): a region tree whose leaves are cells of constant obstacle height
-//               eta, each with references to the functions on its own faces one dimension down
-//               (math note, Facts 1-3). Cell1 stores its two 0-dimensional end values inline.
+//              distance functions over 1D and 2D regions (faces of white leaves and the edges of
+//              face cells): a region tree whose leaves are cells of constant obstacle height
+//              eta, each with references to the functions on its own faces one dimension down
+//              (math note, Facts 1-3). Cell1 stores its two 0-dimensional end values inline.
 //
-// All distances are int32 in half-voxel units; kInfinity means "no obstacle within reach".
+// Distances in the function tables are int32 in half-voxel units; kInfinity means "no obstacle
+// within reach". The per-leaf bounds are uint16 in units of 2^boundShift half voxels.
 #pragma once
 
 #include <cstddef>
@@ -38,19 +40,17 @@ inline constexpr uint32_t kMaxLevels = 16;
 inline constexpr int32_t kInfinity = INT32_MAX;
 inline constexpr uint32_t kNoRef = 0xFFFFFFFFu;      // function identically +infinity
 inline constexpr uint32_t kInnerBit = 0x80000000u;   // ref names an Inner node, else a Cell
-inline constexpr uint32_t kBlackLeaf = 0xFFFFFFFFu;  // LeafRefs entry of a black leaf
 
 enum class SectionId : uint32_t {
-  LeafCodes = 1,
-  LeafRefs = 2,
-  TopTable = 3,
-  White = 4,
-  Cell1 = 5,
-  Inner1 = 6,
-  Cell2 = 7,
-  Inner2 = 8,
+  Leaves = 1,
+  TopTable = 2,
+  Faces = 3,
+  Cell1 = 4,
+  Inner1 = 5,
+  Cell2 = 6,
+  Inner2 = 7,
 };
-inline constexpr uint32_t kSectionCount = 8;
+inline constexpr uint32_t kSectionCount = 7;
 
 struct SectionEntry {
   uint32_t id;        // SectionId
@@ -67,7 +67,7 @@ struct Header {
   uint8_t dimension;   // 2 or 3
   uint8_t levels;      // n: the world is [0, 2^n]^d voxels
   uint8_t topLevels;   // TopTable resolution: 2^(d*topLevels) cells
-  uint8_t reserved0;
+  uint8_t boundShift;  // LeafEntry bounds are in units of 2^boundShift half voxels
   uint32_t headerSize;    // kHeaderSize
   uint32_t sectionCount;  // kSectionCount
   uint64_t fileSize;      // bytes of the whole file
@@ -76,8 +76,7 @@ struct Header {
   uint64_t leafCount;
   uint64_t whiteCount;
   uint64_t blackCount;
-  uint32_t flags;       // reserved, zero
-  uint32_t reserved1;
+  uint64_t faceCount;  // FaceEntry records
   SectionEntry sections[kSectionCount];
   unsigned char reserved2[kHeaderSize - 96 - kSectionCount * sizeof(SectionEntry)];
 };
@@ -89,19 +88,40 @@ static_assert(offsetof(Header, fileSize) == 24);
 static_assert(offsetof(Header, origin) == 32);
 static_assert(offsetof(Header, voxelSize) == 56);
 static_assert(offsetof(Header, leafCount) == 64);
-static_assert(offsetof(Header, flags) == 88);
+static_assert(offsetof(Header, faceCount) == 88);
 static_assert(offsetof(Header, sections) == 96);
 
-// Per white leaf. D faces: face 2*a is the low face along axis a, 2*a+1 the high face.
-template <int D>
-struct WhiteRecord {
-  int32_t centreDistance;  // exact distance at the leaf's centre (half voxels)
-  int32_t lowerBound;      // no point of the leaf is closer to an obstacle (half voxels)
-  int32_t faceMin[2 * D];  // lower bound of the face's function over the face (half voxels)
-  uint32_t faceRef[2 * D]; // Cell/Inner ref of dimension D-1, or kNoRef
+// One octree leaf.
+struct LeafEntry {
+  uint64_t key;        // bits 0-47: Morton code of the base voxel; 56-58: face count; 63: black
+  uint32_t firstFace;  // index of the leaf's first FaceEntry (white leaves)
+  // Fact 4 bounds, in units of 2^boundShift half voxels: centre = ceil(distance at the leaf's
+  // centre), lower = floor(minimum distance over the leaf). kUnbounded: no obstacle at all.
+  uint16_t centre;
+  uint16_t lower;
 };
-static_assert(sizeof(WhiteRecord<2>) == 40);
-static_assert(sizeof(WhiteRecord<3>) == 56);
+static_assert(sizeof(LeafEntry) == 16);
+
+inline constexpr uint64_t kCodeMask = (uint64_t{1} << 48) - 1;
+inline constexpr int kFaceCountShift = 56;
+inline constexpr uint64_t kBlackBit = uint64_t{1} << 63;
+inline constexpr uint16_t kUnbounded = 0xFFFF;
+
+// A kept face of a white leaf. Face 2a is the low face along axis a, 2a+1 the high one.
+struct FaceEntry {
+  uint32_t ref;      // Cell/Inner ref of dimension D-1
+  uint32_t minFace;  // (lower bound of the function in half voxels) << 3 | face
+};
+static_assert(sizeof(FaceEntry) == 8);
+inline constexpr uint32_t kMaxFaceMin = (1u << 29) - 1;
+
+// The smallest shift at which any finite distance of a d-dimensional 2^levels world (at most
+// d * 2^levels voxels) fits below kUnbounded.
+constexpr int boundShiftFor(int d, int levels) {
+  int shift = 0;
+  while (((uint64_t{2} * d) << levels) >> shift >= kUnbounded) ++shift;
+  return shift;
+}
 
 // A 1D cell [lo, lo+s]: f(t) = min(eta, (t-lo) + end[0], (lo+s-t) + end[1]).
 struct Cell1 {

@@ -99,13 +99,13 @@ class Map {
   double origin_[3] = {0, 0, 0};
   double voxelSize_ = 1.0;
   double invVoxelSize_ = 1.0;
+  int boundShift_ = 0;
   uint64_t leafCount_ = 0;
   uint64_t whiteCount_ = 0;
-  const uint64_t* leafCodes_ = nullptr;
-  const uint32_t* leafRefs_ = nullptr;
+  const void* leaves_ = nullptr;     // format::LeafEntry[leafCount_]
   const uint32_t* topTable_ = nullptr;
-  uint64_t topTableSize_ = 0;
-  const void* white_ = nullptr;
+  const void* faces_ = nullptr;      // format::FaceEntry[faceCount_]
+  uint64_t faceCount_ = 0;
   const void* cell1_ = nullptr;
   uint64_t cell1Count_ = 0;
   const void* inner1_ = nullptr;

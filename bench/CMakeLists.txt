@@ -1,0 +1,2 @@
+add_executable(eodm_query_bench query_bench.cpp)
+target_link_libraries(eodm_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)

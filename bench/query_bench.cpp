@@ -1,0 +1,128 @@
+// Query time of the EODM against the dense distance map, measured side by side in one run on
+// the same map and the same points (issue #2's performance targets).
+//
+//   build/bench/eodm_query_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// Worlds: 256^3 with 500 random boxes (sides 2-16, seed 1) and 256^2 with 100 boxes. Points:
+// uniform in the world, and "near": free points whose voxel is within 3 of an obstacle.
+// Radii uniform in [1, 2].
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <random>
+
+#include "dense_distance_map.hpp"
+#include "eodm/eodm.hpp"
+#include "eodmc/eodm_builder.hpp"
+#include "random_box_world.hpp"
+
+namespace {
+
+struct Query {
+  double p[3];
+  double r;
+};
+
+template <int D>
+struct Fixture {
+  eodmc::AlignedBytes bytes;
+  std::unique_ptr<eodm::Map> map;
+  std::unique_ptr<eodm::bench::DenseDistanceMap<D>> dense;
+  std::vector<Query> uniform, near;
+
+  Fixture(int levels, int boxes) {
+    const auto world = eodm::bench::randomBoxWorld(D, levels, boxes, 2, 16, 1);
+    auto t0 = std::chrono::steady_clock::now();
+    eodmc::BuildStats stats;
+    const eodmc::MapImage image = eodmc::buildEodm(world.nodes, &stats);
+    bytes = eodmc::serialize(image);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    map = std::make_unique<eodm::Map>(eodm::Map::view(bytes.data(), bytes.size()));
+    dense = std::make_unique<eodm::bench::DenseDistanceMap<D>>(levels, world.boxes);
+    std::fprintf(stderr, "%dD 2^%d world, %d boxes: %llu leaves (%llu white), EODM %.2f MiB built in %.2f s; dense map %.2f MiB\n",
+                 D, levels, boxes, (unsigned long long)map->leafCount(), (unsigned long long)map->whiteCount(),
+                 bytes.size() / 1048576.0, seconds, dense->bytes() / 1048576.0);
+    for (const auto& sec : eodmc::sectionSizes(image))
+      std::fprintf(stderr, "  %-10s %10.2f MiB\n", sec.name, sec.bytes / 1048576.0);
+    std::fprintf(stderr, "  obstacle boxes %llu, faces stored %llu, pruned %llu\n",
+                 (unsigned long long)stats.obstacleBoxes, (unsigned long long)stats.facesStored,
+                 (unsigned long long)stats.facesPruned);
+    std::mt19937 rng(7);
+    const double n = 1u << levels;
+    std::uniform_real_distribution<double> u(0, n), radius(1, 2);
+    while (uniform.size() < 1000000 || near.size() < 1000000) {
+      Query q{{0, 0, 0}, radius(rng)};
+      for (int a = 0; a < D; ++a) q.p[a] = u(rng);
+      if (uniform.size() < 1000000) uniform.push_back(q);
+      const uint16_t v = dense->at(q.p);
+      if (v >= 1 && v <= 3 && near.size() < 1000000) near.push_back(q);
+    }
+  }
+};
+
+template <int D>
+Fixture<D>& fixture() {
+  static Fixture<D> f(D == 3 ? 8 : 8, D == 3 ? 500 : 100);
+  return f;
+}
+
+template <int D, class F>
+void run(benchmark::State& state, const std::vector<Query>& qs, F&& f) {
+  size_t i = 0;
+  for (auto _ : state) {
+    const Query& q = qs[i];
+    benchmark::DoNotOptimize(f(q));
+    if (++i == qs.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+template <int D>
+void DenseCollidesUniform(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.uniform, [&](const Query& q) { return f.dense->collides(q.p, q.r); });
+}
+template <int D>
+void EodmCollidesUniform(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.uniform, [&](const Query& q) { return f.map->collides(q.p, q.r); });
+}
+template <int D>
+void EodmDistanceUniform(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.uniform, [&](const Query& q) { return f.map->distance(q.p); });
+}
+template <int D>
+void DenseCollidesNear(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.near, [&](const Query& q) { return f.dense->collides(q.p, q.r); });
+}
+template <int D>
+void EodmCollidesNear(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.near, [&](const Query& q) { return f.map->collides(q.p, q.r); });
+}
+template <int D>
+void EodmDistanceNear(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.near, [&](const Query& q) { return f.map->distance(q.p); });
+}
+
+BENCHMARK_TEMPLATE(DenseCollidesUniform, 3);
+BENCHMARK_TEMPLATE(EodmCollidesUniform, 3);
+BENCHMARK_TEMPLATE(EodmDistanceUniform, 3);
+BENCHMARK_TEMPLATE(DenseCollidesNear, 3);
+BENCHMARK_TEMPLATE(EodmCollidesNear, 3);
+BENCHMARK_TEMPLATE(EodmDistanceNear, 3);
+BENCHMARK_TEMPLATE(DenseCollidesUniform, 2);
+BENCHMARK_TEMPLATE(EodmCollidesUniform, 2);
+BENCHMARK_TEMPLATE(EodmDistanceUniform, 2);
+BENCHMARK_TEMPLATE(DenseCollidesNear, 2);
+BENCHMARK_TEMPLATE(EodmCollidesNear, 2);
+BENCHMARK_TEMPLATE(EodmDistanceNear, 2);
+
+}  // namespace
+
+BENCHMARK_MAIN();

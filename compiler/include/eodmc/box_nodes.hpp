@@ -1,0 +1,14 @@
+// The octree nodes that tile an integer box, for generated maps (tests, benchmarks, bench maps).
+// A cover from the root visits only nodes that straddle the box's surface: O(surface) work.
+#pragma once
+
+#include <cstdint>
+
+#include "eodmc/node_list.hpp"
+
+namespace eodmc {
+
+// Appends the maximal octree nodes inside the voxel box [lo, hi) to list.nodes.
+void appendBoxNodes(NodeList& list, const uint32_t* lo, const uint32_t* hi);
+
+}  // namespace eodmc
