@@ -1,1 +1,545 @@
-int main() { return 0; }
+// eodmc: the EODM command line.
+//
+//   eodmc build IN.lin -o OUT.eodm     compile a .lin octree list into a .eodm map
+//   eodmc info MAP.eodm                header fields and section table of a map
+//   eodmc query MAP.eodm --in FILE     exact distance / sphere-collision queries, CSV out
+//
+// Every failure is one line on stderr ("eodmc: error: ...") and a non-zero exit status. No
+// command leaves a partial output file behind: outputs go through a temporary file in the
+// target's directory that is renamed into place only once it is complete.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
+#include "eodmc/eodm_builder.hpp"
+#include "eodmc/lin_reader.hpp"
+#include "eodmc/map_image.hpp"
+
+#ifndef EODMC_VERSION
+#define EODMC_VERSION "unknown"
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// ---------------------------------------------------------------------------------------------
+// eodmc build
+
+struct BuildOptions {
+  std::string input;
+  std::string output;
+  std::string convention = "depth";  // or "height"
+};
+
+struct BuildTimes {
+  double read = 0, write = 0, total = 0;
+};
+
+void printBuildSummary(const BuildOptions& o, const eodmc::MapImage& image, const eodmc::BuildStats& stats,
+                       size_t fileBytes, const BuildTimes& t) {
+  const long edge = 1L << image.levels;
+  std::printf("built %s from %s\n", o.output.c_str(), o.input.c_str());
+  std::printf("  dimension       %d\n", image.dimension);
+  std::printf("  levels          %d (%ld^%d voxels)\n", image.levels, edge, image.dimension);
+  std::printf("  leaves          %llu (white %llu, black %llu)\n",
+              static_cast<unsigned long long>(image.whiteCount() + image.blackCount),
+              static_cast<unsigned long long>(image.whiteCount()),
+              static_cast<unsigned long long>(image.blackCount));
+  std::printf("  obstacle boxes  %llu\n", static_cast<unsigned long long>(stats.obstacleBoxes));
+  std::printf("  faces           %llu stored, %llu pruned\n", static_cast<unsigned long long>(stats.facesStored),
+              static_cast<unsigned long long>(stats.facesPruned));
+  std::printf("  sections (bytes)\n");
+  for (const eodmc::SectionSize& s : eodmc::sectionSizes(image))
+    std::printf("    %-10s %12llu\n", s.name, static_cast<unsigned long long>(s.bytes));
+  std::printf("  file            %zu bytes\n", fileBytes);
+  std::printf("  time (s)        read %.3f, octree %.3f, merge %.3f, faces %.3f, write %.3f, total %.3f\n", t.read,
+              stats.octreeSeconds, stats.mergeSeconds, stats.facesSeconds, t.write, t.total);
+}
+
+int runBuild(const BuildOptions& o) {
+  const Clock::time_point start = Clock::now();
+  BuildTimes t;
+  const eodmc::LevelConvention convention =
+      o.convention == "height" ? eodmc::LevelConvention::Height : eodmc::LevelConvention::Depth;
+  const eodmc::NodeList list = eodmc::LinReader(convention).readFile(o.input);
+  t.read = secondsSince(start);
+
+  eodmc::BuildStats stats;
+  const eodmc::MapImage image = eodmc::buildEodm(list, &stats);
+
+  const Clock::time_point writeStart = Clock::now();
+  const eodmc::AlignedBytes bytes = eodmc::serialize(image);
+  eodmc::writeFileAtomically(o.output, bytes.data(), bytes.size());
+  t.write = secondsSince(writeStart);
+  t.total = secondsSince(start);
+
+  printBuildSummary(o, image, stats, bytes.size(), t);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// eodmc info
+
+// Section names come from the compiler library, which writes section i + 1 of a file in the
+// i-th place of sectionSizes(): one list of names for both build and info.
+std::string sectionName(uint32_t id) {
+  static const std::vector<eodmc::SectionSize> sections = eodmc::sectionSizes(eodmc::MapImage{});
+  if (id >= 1 && id <= sections.size()) return sections[id - 1].name;
+  return "section " + std::to_string(id);
+}
+
+int runInfo(const std::string& path) {
+  const eodm::Map map = eodm::Map::open(path);  // validates; throws eodm::Error
+  // Map::open has checked the header, so reading it back from the mapping is safe.
+  eodm::format::Header h;
+  std::memcpy(&h, map.data(), sizeof h);
+
+  const int d = map.dimension();
+  const long edge = 1L << map.levels();
+  std::printf("map          %s\n", path.c_str());
+  std::printf("format       %u.%u\n", unsigned{h.versionMajor}, unsigned{h.versionMinor});
+  std::printf("dimension    %d\n", d);
+  std::printf("levels       %d (%ld^%d voxels)\n", map.levels(), edge, d);
+  std::printf("origin      ");
+  for (int a = 0; a < d; ++a) std::printf(" %.17g", map.origin()[a]);
+  std::printf("\n");
+  std::printf("voxel size   %.17g\n", map.voxelSize());
+  std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(map.leafCount()),
+              static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
+  std::printf("top table    %u levels\n", unsigned{h.topLevels});
+  std::printf("file         %zu bytes\n", map.byteSize());
+  std::printf("\n%-10s %12s %12s\n", "section", "offset", "bytes");
+  for (const eodm::format::SectionEntry& s : h.sections)
+    std::printf("%-10s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),
+                static_cast<unsigned long long>(s.size));
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// eodmc query: input
+
+struct Sphere {
+  double p[3] = {0, 0, 0};
+  double r = 0;
+  long line = 0;  // input line, 0 for generated spheres
+};
+
+[[noreturn]] void failAt(const std::string& name, long line, const std::string& why) {
+  throw eodmc::InputError(name + ":" + std::to_string(line) + ": " + why);
+}
+
+// Splits a line into fields separated by blanks and/or single commas ("1 2 3", "1,2,3",
+// "1, 2, 3"). Two commas in a row, or a comma at either end, would silently hide a missing
+// value, so they are errors.
+std::vector<std::string> splitFields(const std::string& text, const std::string& name, long line) {
+  std::vector<std::string> fields;
+  std::string current;
+  bool comma = false;  // a comma since the last field
+  bool first = true;
+  auto endField = [&] {
+    if (current.empty()) return;
+    fields.push_back(current);
+    current.clear();
+    comma = false;
+    first = false;
+  };
+  for (char c : text) {
+    if (c == ' ' || c == '\t' || c == '\r') {
+      endField();
+    } else if (c == ',') {
+      endField();
+      if (comma || first) failAt(name, line, "empty field (misplaced comma)");
+      comma = true;
+    } else {
+      current.push_back(c);
+    }
+  }
+  endField();
+  if (comma) failAt(name, line, "empty field (trailing comma)");
+  return fields;
+}
+
+// A finite number written in full; strtod alone would accept "1x" as 1, "nan" and "inf".
+double parseNumber(const std::string& s, const std::string& name, long line, const char* what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size()) failAt(name, line, std::string(what) + " '" + s + "' is not a number");
+  if (!std::isfinite(v)) failAt(name, line, std::string(what) + " '" + s + "' is not finite");
+  return v;
+}
+
+Sphere parseSphere(const std::vector<std::string>& f, int d, const std::string& name, long line) {
+  static const char* const kAxis[] = {"x", "y", "z"};
+  if (static_cast<int>(f.size()) != d + 1)
+    failAt(name, line, std::string("expected ") + (d == 2 ? "'x y r'" : "'x y z r'") + " (" +
+                           std::to_string(d + 1) + " numbers), got " + std::to_string(f.size()) + " fields");
+  Sphere s;
+  s.line = line;
+  for (int a = 0; a < d; ++a) s.p[a] = parseNumber(f[a], name, line, kAxis[a]);
+  s.r = parseNumber(f[d], name, line, "radius");
+  if (s.r < 0) failAt(name, line, "radius " + f[d] + " is negative");
+  return s;
+}
+
+// Reads and validates the whole input before any query runs, so that a malformed line produces
+// an error and no output at all.
+std::vector<Sphere> readSpheres(std::istream& in, const std::string& name, int d) {
+  std::vector<Sphere> spheres;
+  std::string raw;
+  long line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const size_t hash = raw.find('#');
+    const std::vector<std::string> f = splitFields(hash == std::string::npos ? raw : raw.substr(0, hash), name, line);
+    if (!f.empty()) spheres.push_back(parseSphere(f, d, name, line));
+  }
+  if (in.bad()) throw eodmc::InputError(name + ": read error");
+  return spheres;
+}
+
+std::vector<Sphere> readSphereFile(const std::string& path, int d) {
+  if (path == "-") return readSpheres(std::cin, "<stdin>", d);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw eodmc::InputError(path + ": cannot open for reading");
+  return readSpheres(in, path, d);
+}
+
+// "A:B" or a single "A" (a fixed radius), 0 <= A <= B.
+std::pair<double, double> parseRadiusRange(const std::string& text) {
+  const size_t colon = text.find(':');
+  const std::string lo = text.substr(0, colon);
+  const std::string hi = colon == std::string::npos ? lo : text.substr(colon + 1);
+  const double a = parseNumber(lo, "--radius", 1, "radius");
+  const double b = parseNumber(hi, "--radius", 1, "radius");
+  if (a < 0 || b < a) throw std::runtime_error("--radius " + text + ": need 0 <= A <= B");
+  return {a, b};
+}
+
+// The thesis' random robot test: uniform points in the world box with uniform radii. Doubles
+// come straight from the 53 high bits of mt19937_64 (a fully specified engine) so a seed gives
+// the same spheres with every standard library.
+class RandomSpheres {
+ public:
+  RandomSpheres(const eodm::Map& map, uint64_t seed, std::pair<double, double> radius)
+      : rng_(seed), d_(map.dimension()), radius_(radius) {
+    const double world = std::ldexp(map.voxelSize(), map.levels());
+    for (int a = 0; a < d_; ++a) lo_[a] = map.origin()[a], size_[a] = world;
+  }
+
+  Sphere next() {
+    Sphere s;
+    for (int a = 0; a < d_; ++a) s.p[a] = lo_[a] + size_[a] * unit();
+    s.r = radius_.first + (radius_.second - radius_.first) * unit();
+    return s;
+  }
+
+ private:
+  double unit() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }
+
+  std::mt19937_64 rng_;
+  int d_;
+  std::pair<double, double> radius_;
+  double lo_[3] = {0, 0, 0};
+  double size_[3] = {0, 0, 0};
+};
+
+// ---------------------------------------------------------------------------------------------
+// eodmc query: output
+
+// stdout, or a temporary file beside `path` that commit() renames into place. Without a
+// commit (an error on the way) the temporary is removed, so no partial CSV is ever left.
+class Output {
+ public:
+  explicit Output(const std::string& path) : path_(path) {
+    if (path == "-") {
+      file_ = stdout;
+      return;
+    }
+    tmp_ = path + ".tmp.XXXXXX";
+    const int fd = ::mkstemp(tmp_.data());
+    if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
+    file_ = ::fdopen(fd, "w");
+    if (file_ == nullptr) {
+      ::close(fd);
+      ::unlink(tmp_.c_str());
+      throw std::runtime_error(path + ": cannot open the temporary file: " + std::strerror(errno));
+    }
+  }
+  Output(const Output&) = delete;
+  Output& operator=(const Output&) = delete;
+
+  ~Output() {
+    if (file_ == nullptr || file_ == stdout) return;
+    std::fclose(file_);
+    ::unlink(tmp_.c_str());
+  }
+
+  FILE* get() const { return file_; }
+
+  void commit() {
+    if (std::fflush(file_) != 0 || std::ferror(file_))
+      throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
+    if (file_ == stdout) return;
+    const int fd = ::fileno(file_);
+    const bool ok = ::fchmod(fd, 0644) == 0 && ::fsync(fd) == 0;
+    const int error = errno;
+    const bool closed = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!ok || !closed) {
+      ::unlink(tmp_.c_str());
+      throw std::runtime_error(path_ + ": cannot finish writing: " + std::strerror(ok ? errno : error));
+    }
+    if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+      const int e = errno;
+      ::unlink(tmp_.c_str());
+      throw std::runtime_error(path_ + ": cannot rename the temporary file into place: " + std::strerror(e));
+    }
+  }
+
+ private:
+  std::string path_;
+  std::string tmp_;
+  FILE* file_ = nullptr;
+};
+
+// The shortest text that reads back as the same double: input coordinates echo as written.
+std::string shortest(double v) {
+  char buf[32];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string distanceText(const eodm::Hit& hit) {
+  if (hit.status == eodm::Status::Outside || std::isnan(hit.distance)) return "nan";
+  if (std::isinf(hit.distance)) return "inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", hit.distance);
+  return buf;
+}
+
+// The node as the thesis writes it: its locational code, root digit first. The root's code has
+// no digits; it is written "0" as in .lin files ("0 0"), so the field is never empty.
+std::string obstacleText(const eodm::Map& map, const eodm::Hit& hit) {
+  if (!hit.found()) return "-";
+  const std::string lc = map.locationalCode(hit.morton, hit.depth);
+  return lc.empty() ? "0" : lc;
+}
+
+void writeHeader(FILE* out, int d) {
+  std::fputs(d == 2 ? "x,y,r,status,distance,obstacle,depth\n" : "x,y,z,r,status,distance,obstacle,depth\n", out);
+}
+
+void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status status, const eodm::Hit& hit) {
+  std::string row;
+  for (int a = 0; a < map.dimension(); ++a) row += shortest(s.p[a]) + ",";
+  row += shortest(s.r) + ",";
+  row += eodm::toString(status);
+  row += "," + distanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth) + "\n";
+  std::fwrite(row.data(), 1, row.size(), out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// eodmc query: running
+
+struct QueryOptions {
+  std::string map;
+  std::string in;
+  std::string out = "-";
+  uint64_t random = 0;
+  uint64_t seed = 1;
+  std::string radius;
+  bool firstHit = false;
+};
+
+struct QuerySummary {
+  uint64_t queries = 0, collisions = 0, outside = 0;
+  double nanoseconds = 0;  // inside check() and closest() only
+  std::optional<Sphere> firstHit;
+};
+
+// Answers spheres in batches: the map calls of a batch are timed together, away from parsing
+// and formatting, so the summary measures the runtime and not this tool.
+class QueryRunner {
+ public:
+  QueryRunner(const eodm::Map& map, FILE* out, bool firstHit) : map_(map), out_(out), firstHit_(firstHit) {}
+
+  static constexpr size_t kBatch = 4096;
+
+  // Returns false once --first-hit has found its sphere: nothing after it is answered.
+  bool run(const Sphere* spheres, size_t n) {
+    status_.resize(n);
+    hits_.resize(n);
+    size_t done = 0;
+    bool stop = false;
+    const Clock::time_point start = Clock::now();
+    for (; done < n && !stop; ++done) {
+      status_[done] = map_.check(spheres[done].p, spheres[done].r);
+      hits_[done] = map_.closest(spheres[done].p);
+      stop = firstHit_ && status_[done] != eodm::Status::Free;
+    }
+    summary_.nanoseconds += std::chrono::duration<double, std::nano>(Clock::now() - start).count();
+    for (size_t i = 0; i < done; ++i) record(spheres[i], status_[i], hits_[i]);
+    if (stop) summary_.firstHit = spheres[done - 1];
+    return !stop;
+  }
+
+  const QuerySummary& summary() const { return summary_; }
+
+ private:
+  void record(const Sphere& s, eodm::Status status, const eodm::Hit& hit) {
+    ++summary_.queries;
+    if (status == eodm::Status::Collision) ++summary_.collisions;
+    if (status == eodm::Status::Outside) ++summary_.outside;
+    writeRow(out_, map_, s, status, hit);
+  }
+
+  const eodm::Map& map_;
+  FILE* out_;
+  bool firstHit_;
+  std::vector<eodm::Status> status_;
+  std::vector<eodm::Hit> hits_;
+  QuerySummary summary_;
+};
+
+void printQuerySummary(const QuerySummary& s, const std::string& inputName) {
+  const double mean = s.queries ? s.nanoseconds / static_cast<double>(s.queries) : 0.0;
+  std::fprintf(stderr, "%llu queries, %llu collisions, %llu outside; check+closest %.0f ns total, %.1f ns/query\n",
+               static_cast<unsigned long long>(s.queries), static_cast<unsigned long long>(s.collisions),
+               static_cast<unsigned long long>(s.outside), s.nanoseconds, mean);
+  if (!s.firstHit) return;
+  if (s.firstHit->line > 0)
+    std::fprintf(stderr, "first hit: sphere %llu (%s:%ld)\n", static_cast<unsigned long long>(s.queries),
+                 inputName.c_str(), s.firstHit->line);
+  else
+    std::fprintf(stderr, "first hit: sphere %llu\n", static_cast<unsigned long long>(s.queries));
+}
+
+void answerFile(QueryRunner& runner, const std::vector<Sphere>& spheres) {
+  for (size_t i = 0; i < spheres.size(); i += QueryRunner::kBatch)
+    if (!runner.run(spheres.data() + i, std::min(QueryRunner::kBatch, spheres.size() - i))) return;
+}
+
+void answerRandom(QueryRunner& runner, RandomSpheres& gen, uint64_t count) {
+  std::vector<Sphere> batch;
+  while (count > 0) {
+    batch.clear();
+    for (; batch.size() < QueryRunner::kBatch && count > 0; --count) batch.push_back(gen.next());
+    if (!runner.run(batch.data(), batch.size())) return;
+  }
+}
+
+int runQuery(const QueryOptions& o) {
+  const eodm::Map map = eodm::Map::open(o.map);
+  const bool random = o.random > 0;
+  // Parse everything before touching the output: bad input gives no output at all.
+  std::vector<Sphere> input;
+  std::pair<double, double> radius{0, 0};
+  if (random) radius = parseRadiusRange(o.radius);
+  else input = readSphereFile(o.in, map.dimension());
+
+  Output out(o.out);
+  writeHeader(out.get(), map.dimension());
+  QueryRunner runner(map, out.get(), o.firstHit);
+  if (random) {
+    RandomSpheres gen(map, o.seed, radius);
+    answerRandom(runner, gen, o.random);
+  } else {
+    answerFile(runner, input);
+  }
+  out.commit();
+  printQuerySummary(runner.summary(), o.in == "-" ? "<stdin>" : o.in);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Command line
+
+CLI::App* addBuild(CLI::App& app, BuildOptions& o) {
+  CLI::App* cmd = app.add_subcommand("build", "Compile a .lin octree list into a .eodm map");
+  cmd->add_option("input", o.input, ".lin file: levels line, 'sx sy sz' line, then one 'LC depth' per black node")
+      ->required();
+  cmd->add_option("-o,--output", o.output, "the .eodm file to write (replaced atomically)")->required();
+  cmd->add_option("--level-convention", o.convention,
+                  "how a node line's second number counts: depth from the root (thesis files) or height "
+                  "from the leaves")
+      ->check(CLI::IsMember({"depth", "height"}))
+      ->capture_default_str();
+  return cmd;
+}
+
+CLI::App* addInfo(CLI::App& app, std::string& path) {
+  CLI::App* cmd = app.add_subcommand("info", "Validate a .eodm map and print its header and section table");
+  cmd->add_option("map", path, ".eodm file")->required();
+  return cmd;
+}
+
+CLI::App* addQuery(CLI::App& app, QueryOptions& o) {
+  CLI::App* cmd = app.add_subcommand("query", "Answer distance and sphere-collision queries, as CSV");
+  cmd->add_option("map", o.map, ".eodm file")->required();
+  CLI::Option_group* source = cmd->add_option_group("source", "where the spheres come from (exactly one)");
+  source->add_option("--in", o.in,
+                     "file of spheres, one 'x y r' (2D) or 'x y z r' (3D) per line, blanks or commas between; "
+                     "'-' for stdin");
+  CLI::Option* random =
+      source->add_option("--random", o.random, "N uniform random spheres in the world box")->check(CLI::PositiveNumber);
+  source->require_option(1);
+  CLI::Option* radius = cmd->add_option("--radius", o.radius, "with --random: radius range A:B (or a fixed A)");
+  cmd->add_option("--seed", o.seed, "with --random: random seed")->capture_default_str()->needs(random);
+  random->needs(radius);
+  radius->needs(random);
+  cmd->add_option("--out", o.out, "CSV output file, '-' for stdout")->capture_default_str();
+  cmd->add_flag("--first-hit", o.firstHit,
+                "the spheres are one robot: stop after the first one that is not free (collision or outside)");
+  return cmd;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"eodmc " EODMC_VERSION ": compile octree maps into exact L1 distance maps (.eodm) and query them",
+               "eodmc"};
+  app.set_version_flag("--version", EODMC_VERSION);
+  app.require_subcommand(1);
+  BuildOptions build;
+  std::string infoPath;
+  QueryOptions query;
+  CLI::App* buildCmd = addBuild(app, build);
+  CLI::App* infoCmd = addInfo(app, infoPath);
+  CLI::App* queryCmd = addQuery(app, query);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (buildCmd->parsed()) return runBuild(build);
+    if (infoCmd->parsed()) return runInfo(infoPath);
+    if (queryCmd->parsed()) return runQuery(query);
+  } catch (const std::exception& e) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "eodmc: error: %s\n", e.what());
+    return 1;
+  }
+  return 1;
+}
