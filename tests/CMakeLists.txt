@@ -6,3 +6,21 @@ add_executable(eodm_tests
 target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
 target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)
+
+# The compiler's front end: the .lin reader and the canonical octree.
+add_executable(eodm_unit_tests
+  lin_reader_test.cpp
+  octree_test.cpp)
+target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
+target_include_directories(eodm_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
+
+# The eodmc binary end to end; it runs the binary, so it must be built first.
+if(TARGET eodmc)
+  add_executable(eodm_cli_tests cli_test.cpp)
+  target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
+  target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(eodm_cli_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
+  add_dependencies(eodm_cli_tests eodmc)
+  gtest_discover_tests(eodm_cli_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,444 @@
+// The eodmc binary end to end: malformed inputs fail cleanly (message naming file:line, no
+// output file, no temporary left behind), and build -> info -> query gives the oracle's answers.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "eodm/format.hpp"
+#include "eodmc/lin_reader.hpp"
+#include "lin_cases.hpp"
+#include "oracle.hpp"
+
+#ifndef EODMC_PATH
+#error "EODMC_PATH must name the eodmc binary"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;  // exit status, -1 if it did not exit normally
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::vector<std::string> splitLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> splitCsv(const std::string& row) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(row);
+  while (std::getline(in, field, ',')) fields.push_back(field);
+  if (!row.empty() && row.back() == ',') fields.push_back("");
+  return fields;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// Each test gets a scratch directory: `in/` for inputs, `out/` for outputs (checked to hold
+// nothing unexpected afterwards) and the captured streams beside them.
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/eodmc_cli_test_XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    fs::create_directory(dir_ / "in");
+    fs::create_directory(dir_ / "out");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path in(const std::string& name) const { return dir_ / "in" / name; }
+  fs::path out(const std::string& name) const { return dir_ / "out" / name; }
+
+  fs::path writeInput(const std::string& name, const std::string& text) const {
+    spit(in(name), text);
+    return in(name);
+  }
+
+  // Runs eodmc with `args` (already quoted where needed), stdin from `stdinFile` or /dev/null.
+  Result run(const std::string& args, const fs::path& stdinFile = "/dev/null") const {
+    const fs::path outFile = dir_ / "stdout", errFile = dir_ / "stderr";
+    const std::string cmd = quote(EODMC_PATH) + " " + args + " <" + quote(stdinFile.string()) + " >" +
+                            quote(outFile.string()) + " 2>" + quote(errFile.string());
+    const int rc = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    r.out = slurp(outFile);
+    r.err = slurp(errFile);
+    return r;
+  }
+
+  // Paths convert implicitly; the test's own paths hold no quote characters.
+  static std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+  std::vector<std::string> outputFiles() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_ / "out")) names.push_back(e.path().filename().string());
+    return names;
+  }
+
+  // Compiles `lin` into out/<name>.eodm and returns its path.
+  fs::path build(const std::string& name, const std::string& lin) {
+    const fs::path src = writeInput(name + ".lin", lin);
+    const fs::path dst = out(name + ".eodm");
+    const Result r = run("build " + quote(src) + " -o " + quote(dst));
+    EXPECT_EQ(r.status, 0) << r.err;
+    return dst;
+  }
+
+  fs::path dir_;
+};
+
+// A 16x16 quadtree: the thesis node 2301, the bottom-left quarter's first quadrant, and the
+// top-right quadrant of the top-right quarter.
+const char* const k2D = "4\n16 16 0\n2301 4\n0 2\n33 2\n";
+// An 8x8x8 octree: the voxel at (5,5,5) (digits 7, 0, 7) and the block x,y,z in [0,2).
+const char* const k3D = "3\n8 8 8\n707 3\n0 2\n";
+
+eodm::test::Oracle oracleOf(const std::string& lin) {
+  std::istringstream in(lin);
+  return eodm::test::oracleOf(eodmc::LinReader().read(in, "oracle"));
+}
+
+// The box of the node a query row names: `lc` (root digit first) and `depth`.
+eodm::test::OracleBox nodeBox(const std::string& lc, int depth, int d, int levels) {
+  eodm::test::OracleBox b{};
+  const double size = std::ldexp(1.0, levels - depth);
+  for (int a = 0; a < d; ++a) b.lo[a] = 0;
+  for (int j = 0; j < depth; ++j) {
+    const int digit = lc.at(j) - '0';
+    for (int a = 0; a < d; ++a) b.lo[a] += ((digit >> a) & 1) * std::ldexp(1.0, levels - 1 - j);
+  }
+  for (int a = 0; a < d; ++a) b.hi[a] = b.lo[a] + size;
+  return b;
+}
+
+// Checks one query row (after the coordinates and radius) against the oracle.
+void checkRow(const std::vector<std::string>& f, int d, int levels, const eodm::test::Oracle& oracle) {
+  ASSERT_EQ(f.size(), static_cast<size_t>(d + 5));
+  double p[3] = {0, 0, 0};
+  for (int a = 0; a < d; ++a) p[a] = std::stod(f[a]);
+  const double r = std::stod(f[d]);
+  const std::string& status = f[d + 1];
+  const double expect = oracle.distance(p);
+  const double got = std::strtod(f[d + 2].c_str(), nullptr);
+  EXPECT_NEAR(got, expect, 1e-9 * std::max(1.0, expect)) << "at " << f[0] << "," << f[1];
+  EXPECT_EQ(status, r >= expect ? "collision" : "free");
+  const int depth = std::stoi(f[d + 4]);
+  ASSERT_GE(depth, 0);
+  const std::string lc = depth == 0 ? "" : f[d + 3];
+  if (depth == 0) {
+    EXPECT_EQ(f[d + 3], "0");
+  }
+  ASSERT_EQ(lc.size(), static_cast<size_t>(depth));
+  EXPECT_NEAR(eodm::test::l1ToBox(p, nodeBox(lc, depth, d, levels), d), expect, 1e-9 * std::max(1.0, expect))
+      << "the named node is not at the distance";
+}
+
+// ----------------------------------------------------------------------------------------------
+
+TEST_F(Cli, EveryMalformedLinFailsWithFileLineAndNoOutput) {
+  for (const eodm::test::BadLin& c : eodm::test::badLinCases()) {
+    SCOPED_TRACE(c.name);
+    const fs::path src = writeInput(std::string(c.name) + ".lin", c.text);
+    const fs::path dst = out(std::string(c.name) + ".eodm");
+    const Result r = run("build " + quote(src) + " -o " + quote(dst));
+    EXPECT_NE(r.status, 0);
+    EXPECT_TRUE(contains(r.err, src.string() + ":" + std::to_string(c.line) + ": ")) << r.err;
+    EXPECT_TRUE(contains(r.err, c.reason)) << r.err;
+    EXPECT_FALSE(fs::exists(dst));
+  }
+  EXPECT_TRUE(outputFiles().empty()) << "left behind: " << outputFiles().front();
+}
+
+TEST_F(Cli, FailedBuildLeavesAnExistingOutputUntouched) {
+  const fs::path dst = out("map.eodm");
+  spit(dst, "previous contents");
+  const fs::path src = writeInput("bad.lin", "4\n16 16 0\n2301 4\n2341 4\n");
+  const Result r = run("build " + quote(src) + " -o " + quote(dst));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, src.string() + ":4: ")) << r.err;
+  EXPECT_EQ(slurp(dst), "previous contents");
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"map.eodm"});
+}
+
+TEST_F(Cli, MissingInputAndUnwritableOutputAreErrors) {
+  Result r = run("build " + quote(in("nope.lin")) + " -o " + quote(out("a.eodm")));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, in("nope.lin").string() + ": cannot open")) << r.err;
+
+  const fs::path src = writeInput("ok.lin", k2D);
+  r = run("build " + quote(src) + " -o " + quote(out("no/such/dir/a.eodm")));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "eodmc: error: ")) << r.err;
+  EXPECT_TRUE(outputFiles().empty());
+}
+
+TEST_F(Cli, BuildReportsWhatItBuilt) {
+  const fs::path src = writeInput("map.lin", k2D);
+  const Result r = run("build " + quote(src) + " -o " + quote(out("map.eodm")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* field : {"dimension       2", "levels          4", "leaves", "white", "black", "obstacle boxes",
+                            "faces", "stored", "pruned", "sections (bytes)", "octree", "merge", "total"})
+    EXPECT_TRUE(contains(r.out, field)) << field << " missing from:\n" << r.out;
+  const uintmax_t bytes = fs::file_size(out("map.eodm"));
+  EXPECT_TRUE(contains(r.out, "file            " + std::to_string(bytes) + " bytes")) << r.out;
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"map.eodm"});
+}
+
+TEST_F(Cli, InfoPrintsHeaderAndSectionTable) {
+  const fs::path map = build("map", k2D);
+  const Result r = run("info " + quote(map));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "dimension    2\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "levels       4 (16^2 voxels)\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "origin       0 0\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "voxel size   1\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "format       " + std::to_string(eodm::format::kVersionMajor) + ".")) << r.out;
+  EXPECT_TRUE(contains(r.out, "file         " + std::to_string(fs::file_size(map)) + " bytes")) << r.out;
+
+  // The section table: one row per section, offsets aligned, in order, inside the file.
+  const std::vector<std::string> lines = splitLines(r.out);
+  size_t row = 0;
+  while (row < lines.size() && lines[row].rfind("section", 0) != 0) ++row;
+  ASSERT_LT(row, lines.size()) << r.out;
+  ASSERT_EQ(lines.size() - row - 1, eodm::format::kSectionCount) << r.out;
+  uint64_t previousEnd = 0;
+  for (++row; row < lines.size(); ++row) {
+    std::istringstream fields(lines[row]);
+    std::string name;
+    uint64_t offset = 0, bytes = 0;
+    ASSERT_TRUE(fields >> name >> offset >> bytes) << lines[row];
+    EXPECT_EQ(offset % eodm::format::kSectionAlignment, 0u) << lines[row];
+    EXPECT_GE(offset, previousEnd) << lines[row];
+    EXPECT_LE(offset + bytes, fs::file_size(map)) << lines[row];
+    previousEnd = offset + bytes;
+  }
+}
+
+TEST_F(Cli, InfoRejectsAFileThatIsNotAMap) {
+  const fs::path bogus = writeInput("bogus.eodm", std::string(400, 'x'));
+  const Result r = run("info " + quote(bogus));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "eodmc: error: " + bogus.string())) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+TEST_F(Cli, Query2DMatchesTheOracle) {
+  const fs::path map = build("map", k2D);
+  // Inside the node, on its boundary, free space, the world corner, mixed separators.
+  const fs::path spheres = writeInput("q.txt",
+                                      "# x y r\n5.5 12.5 0\n6 13 0.25\n\n8 8 5.5\n8,8,6\n 8 , 8 , 6.5 # comma\n"
+                                      "0.1 15.9 2\n16 16 0\n3.25\t7.75\t1\n");
+  const Result r = run("query " + quote(map) + " --in " + quote(spheres));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = splitLines(r.out);
+  ASSERT_EQ(lines.size(), 9u) << r.out;
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[1], "5.5,12.5,0,collision,0,2301,4");
+  // (8,8) is 6 from the node at (5..6, 12..13) and 8 from the others.
+  EXPECT_EQ(lines[3], "8,8,5.5,free,6,2301,4");
+  EXPECT_EQ(lines[4], "8,8,6,collision,6,2301,4");
+  const eodm::test::Oracle oracle = oracleOf(k2D);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    SCOPED_TRACE(lines[i]);
+    checkRow(splitCsv(lines[i]), 2, 4, oracle);
+  }
+  EXPECT_TRUE(contains(r.err, "8 queries, ")) << r.err;
+  EXPECT_TRUE(contains(r.err, "ns/query")) << r.err;
+}
+
+TEST_F(Cli, Query3DMatchesTheOracle) {
+  const fs::path map = build("map", k3D);
+  const fs::path spheres = writeInput("q.txt", "5.5 5.5 5.5 0\n1 1 1 0\n4 4 4 1.5\n8 8 8 5\n0.5 7.5 3 2\n");
+  const Result r = run("query " + quote(map) + " --in " + quote(spheres));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = splitLines(r.out);
+  ASSERT_EQ(lines.size(), 6u) << r.out;
+  EXPECT_EQ(lines[0], "x,y,z,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[1], "5.5,5.5,5.5,0,collision,0,707,3");
+  const eodm::test::Oracle oracle = oracleOf(k3D);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    SCOPED_TRACE(lines[i]);
+    checkRow(splitCsv(lines[i]), 3, 3, oracle);
+  }
+}
+
+TEST_F(Cli, QueryOutsideEmptyAndFullMaps) {
+  const fs::path map = build("map", k2D);
+  const fs::path spheres = writeInput("q.txt", "-1 3 1\n3 16.5 0\n");
+  Result r = run("query " + quote(map) + " --in " + quote(spheres));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, "x,y,r,status,distance,obstacle,depth\n-1,3,1,outside,nan,-,-1\n3,16.5,0,outside,nan,-,-1\n");
+
+  const fs::path empty = build("empty", "4\n16 16 0\n");
+  r = run("query " + quote(empty) + " --in " + quote(writeInput("p.txt", "3 3 100\n")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(splitLines(r.out).at(1), "3,3,100,free,inf,-,-1");
+
+  const fs::path full = build("full", "4\n16 16 0\n0 0\n");
+  r = run("query " + quote(full) + " --in " + quote(writeInput("p.txt", "3 3 0\n")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(splitLines(r.out).at(1), "3,3,0,collision,0,0,0");  // the root is written 0
+}
+
+TEST_F(Cli, QueryToFileAndFromStdin) {
+  const fs::path map = build("map", k2D);
+  const fs::path spheres = writeInput("q.txt", "8 8 1\n5 12 0\n");
+  const Result toStdout = run("query " + quote(map) + " --in " + quote(spheres));
+  ASSERT_EQ(toStdout.status, 0) << toStdout.err;
+  const Result toFile = run("query " + quote(map) + " --in - --out " + quote(out("q.csv")), spheres);
+  ASSERT_EQ(toFile.status, 0) << toFile.err;
+  EXPECT_TRUE(toFile.out.empty());
+  EXPECT_EQ(slurp(out("q.csv")), toStdout.out);
+}
+
+TEST_F(Cli, MalformedQueryInputFailsWithFileLineAndNoOutput) {
+  const fs::path map = build("map", k2D);
+  struct Case {
+    const char* text;
+    int line;
+    const char* reason;
+  };
+  const Case cases[] = {
+      {"8 8 1\n8 8\n", 2, "expected 'x y r' (3 numbers), got 2 fields"},
+      {"# c\n8 8 1 1\n", 2, "got 4 fields"},
+      {"8 x 1\n", 1, "y 'x' is not a number"},
+      {"8 8 1e999\n", 1, "not finite"},
+      {"nan 8 1\n", 1, "not finite"},
+      {"8,,8,1\n", 1, "empty field"},
+      {",8,8,1\n", 1, "empty field"},
+      {"8,8,1,\n", 1, "empty field"},
+      {"\n\n8 8 -1\n", 3, "radius -1 is negative"},
+      {"8 8 1\n8 8 1x\n", 2, "radius '1x' is not a number"},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    const fs::path spheres = writeInput("q" + std::to_string(i++) + ".txt", c.text);
+    const fs::path csv = out("q.csv");
+    Result r = run("query " + quote(map) + " --in " + quote(spheres) + " --out " + quote(csv));
+    EXPECT_NE(r.status, 0);
+    EXPECT_TRUE(contains(r.err, spheres.string() + ":" + std::to_string(c.line) + ": ")) << r.err;
+    EXPECT_TRUE(contains(r.err, c.reason)) << r.err;
+    EXPECT_FALSE(fs::exists(csv));
+    // To stdout: nothing at all, not even the header, since the input is checked first.
+    r = run("query " + quote(map) + " --in " + quote(spheres));
+    EXPECT_NE(r.status, 0);
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"map.eodm"});
+}
+
+TEST_F(Cli, FirstHitStopsAtTheFirstCollision) {
+  const fs::path map = build("map", k2D);
+  const fs::path robot = writeInput("robot.txt", "# one robot\n8 8 1\n9 9 1\n\n6 11 1\n7 10 3\n5.5 12.5 0\n");
+  const Result r = run("query " + quote(map) + " --in " + quote(robot) + " --first-hit");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = splitLines(r.out);
+  ASSERT_EQ(lines.size(), 4u) << r.out;  // header, two free spheres, the hit
+  EXPECT_EQ(lines[1].substr(0, 11), "8,8,1,free,");
+  EXPECT_EQ(lines[2].substr(0, 11), "9,9,1,free,");
+  EXPECT_EQ(lines[3], "6,11,1,collision,1,2301,4");
+  EXPECT_TRUE(contains(r.err, "first hit: sphere 3 (" + robot.string() + ":5)")) << r.err;
+
+  // No collision: every sphere is answered.
+  const Result all = run("query " + quote(map) + " --in " + quote(writeInput("free.txt", "8 8 1\n9 9 1\n")) +
+                         " --first-hit");
+  ASSERT_EQ(all.status, 0) << all.err;
+  EXPECT_EQ(splitLines(all.out).size(), 3u);
+  EXPECT_FALSE(contains(all.err, "first hit")) << all.err;
+}
+
+TEST_F(Cli, RandomQueriesAreReproducibleAndInTheWorld) {
+  const fs::path map = build("map", k2D);
+  const std::string args = "query " + quote(map) + " --random 200 --radius 0.5:1.5 --seed ";
+  const Result a = run(args + "7"), b = run(args + "7"), c = run(args + "8");
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+  const std::vector<std::string> lines = splitLines(a.out);
+  ASSERT_EQ(lines.size(), 201u);
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth");
+  const eodm::test::Oracle oracle = oracleOf(k2D);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    SCOPED_TRACE(lines[i]);
+    const std::vector<std::string> f = splitCsv(lines[i]);
+    ASSERT_EQ(f.size(), 7u);
+    for (int axis = 0; axis < 2; ++axis) {
+      EXPECT_GE(std::stod(f[axis]), 0.0);
+      EXPECT_LE(std::stod(f[axis]), 16.0);
+    }
+    EXPECT_GE(std::stod(f[2]), 0.5);
+    EXPECT_LE(std::stod(f[2]), 1.5);
+    checkRow(f, 2, 4, oracle);
+  }
+  EXPECT_TRUE(contains(a.err, "200 queries, ")) << a.err;
+}
+
+TEST_F(Cli, QueryOptionErrors) {
+  const fs::path map = build("map", k2D);
+  const fs::path spheres = writeInput("q.txt", "1 1 1\n");
+  for (const std::string& args : {std::string("query ") + quote(map),  // no source
+                                  "query " + quote(map) + " --in " + quote(spheres) + " --random 3 --radius 1",
+                                  "query " + quote(map) + " --random 3",  // no radius
+                                  "query " + quote(map) + " --random 3 --radius 2:1",
+                                  "query " + quote(map) + " --random 0 --radius 1",
+                                  "query " + quote(map) + " --in " + quote(in("missing.txt")),
+                                  "query " + quote(out("missing.eodm")) + " --in " + quote(spheres)}) {
+    SCOPED_TRACE(args);
+    const Result r = run(args);
+    EXPECT_NE(r.status, 0);
+    EXPECT_FALSE(r.err.empty());
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
+TEST_F(Cli, HelpForEverySubcommand) {
+  const struct {
+    const char* command;
+    std::vector<const char*> mentions;
+  } cases[] = {
+      {"", {"Usage: eodmc", "build", "info", "query"}},
+      {"build", {"Usage: eodmc build", "--output", "--level-convention"}},
+      {"info", {"Usage: eodmc info", "map"}},
+      {"query", {"Usage: eodmc query", "--in", "--out", "--random", "--seed", "--radius", "--first-hit"}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.command);
+    const Result r = run(std::string(c.command) + " --help");
+    EXPECT_EQ(r.status, 0) << r.err;
+    for (const char* m : c.mentions) EXPECT_TRUE(contains(r.out, m)) << m << " missing from:\n" << r.out;
+  }
+  const Result none = run("");
+  EXPECT_NE(none.status, 0);
+  EXPECT_TRUE(contains(none.err, "subcommand")) << none.err;
+}
+
+}  // namespace
