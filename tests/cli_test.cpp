@@ -20,6 +20,9 @@
 #ifndef EODMC_PATH
 #error "EODMC_PATH must name the eodmc binary"
 #endif
+#ifndef EODM_MAPS_DIR
+#error "EODM_MAPS_DIR must name the bundled maps/ directory"
+#endif
 
 namespace {
 
@@ -400,6 +403,32 @@ TEST_F(Cli, RandomQueriesAreReproducibleAndInTheWorld) {
     checkRow(f, 2, 4, oracle);
   }
   EXPECT_TRUE(contains(a.err, "200 queries, ")) << a.err;
+}
+
+// The bundled sample maps compile, and random robots on them get the oracle's answers.
+TEST_F(Cli, SampleMapsMatchTheOracle) {
+  const struct {
+    const char* file;
+    int d, levels;
+  } maps[] = {{"rooms-64.lin", 3, 6}, {"maze-128.lin", 2, 7}};
+  for (const auto& m : maps) {
+    SCOPED_TRACE(m.file);
+    const fs::path src = fs::path(EODM_MAPS_DIR) / m.file;
+    const fs::path map = out(std::string(m.file) + ".eodm");
+    const Result built = run("build " + quote(src) + " -o " + quote(map));
+    ASSERT_EQ(built.status, 0) << built.err;
+    EXPECT_TRUE(contains(built.out, "dimension       " + std::to_string(m.d))) << built.out;
+    const Result r = run("query " + quote(map) + " --random 300 --seed 5 --radius 0:3");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::vector<std::string> lines = splitLines(r.out);
+    ASSERT_EQ(lines.size(), 301u);
+    const eodm::test::Oracle oracle = oracleOf(slurp(src));
+    for (size_t i = 1; i < lines.size(); ++i) {
+      SCOPED_TRACE(lines[i]);
+      checkRow(splitCsv(lines[i]), m.d, m.levels, oracle);
+      if (HasFailure()) return;
+    }
+  }
 }
 
 TEST_F(Cli, QueryOptionErrors) {
