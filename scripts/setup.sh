@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# One command from a fresh Debian (12 or later) machine to a working eodmc: installs the build
+# dependencies, configures and builds everything, compiles the bundled 3D sample map and runs
+# ten random robot queries on it.
+#
+# Safe to run again: packages already installed are not fetched again (no apt-get update then),
+# the build is incremental and the sample map is simply rebuilt. Runs as root or as a user with
+# sudo. Set CMAKE_BUILD_PARALLEL_LEVEL to limit the build's parallelism.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(cmake g++ ninja-build libeigen3-dev libcli11-dev libzstd-dev libgtest-dev libgmock-dev
+          libbenchmark-dev liboctomap-dev)
+
+sudo=()
+if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
+
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q 'install ok installed'; }
+
+missing=()
+for p in "${packages[@]}"; do
+  installed "$p" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  "${sudo[@]}" apt-get update
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y "${packages[@]}"
+fi
+
+cmake -S . -B build -G Ninja
+cmake --build build
+./build/compiler/eodmc build maps/rooms-64.lin -o build/rooms-64.eodm
+./build/compiler/eodmc query build/rooms-64.eodm --random 10 --seed 1 --radius 1:2
