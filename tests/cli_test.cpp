@@ -1,9 +1,11 @@
 // The eodmc binary end to end: malformed inputs fail cleanly (message naming file:line, no
 // output file, no temporary left behind), and build -> info -> query gives the oracle's answers.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -320,6 +322,33 @@ TEST_F(Cli, QueryToFileAndFromStdin) {
   ASSERT_EQ(toFile.status, 0) << toFile.err;
   EXPECT_TRUE(toFile.out.empty());
   EXPECT_EQ(slurp(out("q.csv")), toStdout.out);
+}
+
+// Devices and pipes are written in place: renaming a temporary over them would replace them
+// with a regular file (as root, even /dev/null). A FIFO stands in for both here.
+TEST_F(Cli, OutputsToAPipeAreWrittenInPlace) {
+  const fs::path map = build("map", k2D);
+  const fs::path fifo = out("fifo"), captured = dir_ / "captured";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // The timeout keeps a regression from hanging the test: with the FIFO renamed away, no writer
+  // would ever open it.
+  const std::string reader = "timeout 10 cat " + quote(fifo) + " > " + quote(captured) + " & ";
+  const std::string eodmc = quote(EODMC_PATH);
+
+  std::string cmd = reader + eodmc + " query " + quote(map) + " --random 5 --radius 1 --out " + quote(fifo) +
+                    " 2>/dev/null; status=$?; wait; exit $status";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(splitLines(slurp(captured)).size(), 6u);
+
+  const fs::path src = writeInput("map.lin", k2D);
+  cmd = reader + eodmc + " build " + quote(src) + " -o " + quote(fifo) + " >/dev/null; status=$?; wait; exit $status";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(slurp(captured), slurp(map));
+  std::vector<std::string> files = outputFiles();
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"fifo", "map.eodm"}));
 }
 
 TEST_F(Cli, MalformedQueryInputFailsWithFileLineAndNoOutput) {

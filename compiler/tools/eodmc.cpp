@@ -6,7 +6,8 @@
 //
 // Every failure is one line on stderr ("eodmc: error: ...") and a non-zero exit status. No
 // command leaves a partial output file behind: outputs go through a temporary file in the
-// target's directory that is renamed into place only once it is complete.
+// target's directory that is renamed into place only once it is complete (except stdout,
+// devices and pipes, which are written directly).
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -44,6 +45,21 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// An existing path that is not a regular file: /dev/null, a FIFO, a terminal. Such outputs are
+// written in place: renaming a temporary over them would replace the device or pipe itself
+// with a regular file (as root, even /dev/null).
+bool isSpecialFile(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+}
+
+void writeInPlace(const std::string& path, const unsigned char* data, size_t size) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+  const bool written = std::fwrite(data, 1, size, f) == size;
+  if (std::fclose(f) != 0 || !written) throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -93,7 +109,8 @@ int runBuild(const BuildOptions& o) {
 
   const Clock::time_point writeStart = Clock::now();
   const eodmc::AlignedBytes bytes = eodmc::serialize(image);
-  eodmc::writeFileAtomically(o.output, bytes.data(), bytes.size());
+  if (isSpecialFile(o.output)) writeInPlace(o.output, bytes.data(), bytes.size());
+  else eodmc::writeFileAtomically(o.output, bytes.data(), bytes.size());
   t.write = secondsSince(writeStart);
   t.total = secondsSince(start);
 
@@ -270,23 +287,19 @@ class RandomSpheres {
 // ---------------------------------------------------------------------------------------------
 // eodmc query: output
 
-// stdout, or a temporary file beside `path` that commit() renames into place. Without a
-// commit (an error on the way) the temporary is removed, so no partial CSV is ever left.
+// Where query rows go. A regular file is written as a temporary beside it that commit()
+// renames into place; without a commit (an error on the way) the temporary is removed, so no
+// partial CSV is ever left. stdout ("-") and special files are written directly.
 class Output {
  public:
   explicit Output(const std::string& path) : path_(path) {
     if (path == "-") {
       file_ = stdout;
-      return;
-    }
-    tmp_ = path + ".tmp.XXXXXX";
-    const int fd = ::mkstemp(tmp_.data());
-    if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
-    file_ = ::fdopen(fd, "w");
-    if (file_ == nullptr) {
-      ::close(fd);
-      ::unlink(tmp_.c_str());
-      throw std::runtime_error(path + ": cannot open the temporary file: " + std::strerror(errno));
+    } else if (isSpecialFile(path)) {
+      file_ = std::fopen(path.c_str(), "w");
+      if (file_ == nullptr) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+    } else {
+      openTemporary();
     }
   }
   Output(const Output&) = delete;
@@ -295,34 +308,58 @@ class Output {
   ~Output() {
     if (file_ == nullptr || file_ == stdout) return;
     std::fclose(file_);
-    ::unlink(tmp_.c_str());
+    if (!tmp_.empty()) ::unlink(tmp_.c_str());
   }
 
   FILE* get() const { return file_; }
 
   void commit() {
-    if (std::fflush(file_) != 0 || std::ferror(file_))
-      throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
+    if (std::fflush(file_) != 0 || std::ferror(file_)) fail("write failed");
     if (file_ == stdout) return;
-    const int fd = ::fileno(file_);
-    const bool ok = ::fchmod(fd, 0644) == 0 && ::fsync(fd) == 0;
-    const int error = errno;
-    const bool closed = std::fclose(file_) == 0;
+    // 0644 as for .eodm files (mkstemp creates 0600); fsync before the rename makes it atomic
+    // across a crash too.
+    const bool synced = tmp_.empty() || (::fchmod(::fileno(file_), 0644) == 0 && ::fsync(::fileno(file_)) == 0);
+    const int syncError = errno;
+    FILE* f = file_;
     file_ = nullptr;
-    if (!ok || !closed) {
-      ::unlink(tmp_.c_str());
-      throw std::runtime_error(path_ + ": cannot finish writing: " + std::strerror(ok ? errno : error));
+    if (std::fclose(f) != 0 || !synced) {
+      if (!synced) errno = syncError;
+      if (!tmp_.empty()) ::unlink(tmp_.c_str());
+      fail("cannot finish writing");
     }
+    if (tmp_.empty()) return;
     if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
       const int e = errno;
       ::unlink(tmp_.c_str());
-      throw std::runtime_error(path_ + ": cannot rename the temporary file into place: " + std::strerror(e));
+      errno = e;
+      fail("cannot rename the temporary file into place");
     }
   }
 
  private:
+  void openTemporary() {
+    tmp_ = path_ + ".tmp.XXXXXX";
+    const int fd = ::mkstemp(tmp_.data());
+    if (fd < 0) {
+      tmp_.clear();
+      fail("cannot create a temporary file");
+    }
+    file_ = ::fdopen(fd, "w");
+    if (file_ == nullptr) {
+      const int e = errno;
+      ::close(fd);
+      ::unlink(tmp_.c_str());
+      errno = e;
+      fail("cannot open the temporary file");
+    }
+  }
+
+  [[noreturn]] void fail(const char* what) const {
+    throw std::runtime_error(path_ + ": " + what + ": " + std::strerror(errno));
+  }
+
   std::string path_;
-  std::string tmp_;
+  std::string tmp_;  // empty when writing directly
   FILE* file_ = nullptr;
 };
 
