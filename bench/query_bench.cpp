@@ -30,7 +30,7 @@ struct Fixture {
   eodmc::AlignedBytes bytes;
   std::unique_ptr<eodm::Map> map;
   std::unique_ptr<eodm::bench::DenseDistanceMap<D>> dense;
-  std::vector<Query> uniform, near;
+  std::vector<Query> uniform, near, inside;
 
   Fixture(int levels, int boxes) {
     const auto world = eodm::bench::randomBoxWorld(D, levels, boxes, 2, 16, 1);
@@ -46,18 +46,19 @@ struct Fixture {
                  bytes.size() / 1048576.0, seconds, dense->bytes() / 1048576.0);
     for (const auto& sec : eodmc::sectionSizes(image))
       std::fprintf(stderr, "  %-10s %10.2f MiB\n", sec.name, sec.bytes / 1048576.0);
-    std::fprintf(stderr, "  obstacle boxes %llu, faces stored %llu, pruned %llu\n",
-                 (unsigned long long)stats.obstacleBoxes, (unsigned long long)stats.facesStored,
+    std::fprintf(stderr, "  obstacle boxes %llu, list leaves %llu, faces stored %llu, pruned %llu\n",
+                 (unsigned long long)stats.obstacleBoxes, (unsigned long long)stats.listLeaves, (unsigned long long)stats.facesStored,
                  (unsigned long long)stats.facesPruned);
     std::mt19937 rng(7);
     const double n = 1u << levels;
     std::uniform_real_distribution<double> u(0, n), radius(1, 2);
-    while (uniform.size() < 1000000 || near.size() < 1000000) {
+    while (uniform.size() < 1000000 || near.size() < 1000000 || inside.size() < 100000) {
       Query q{{0, 0, 0}, radius(rng)};
       for (int a = 0; a < D; ++a) q.p[a] = u(rng);
       if (uniform.size() < 1000000) uniform.push_back(q);
       const uint16_t v = dense->at(q.p);
       if (v >= 1 && v <= 3 && near.size() < 1000000) near.push_back(q);
+      if (v == 0 && inside.size() < 100000) inside.push_back(q);
     }
   }
 };
@@ -110,6 +111,18 @@ void EodmDistanceNear(benchmark::State& s) {
   run<D>(s, f.near, [&](const Query& q) { return f.map->distance(q.p); });
 }
 
+template <int D>
+void EodmCollidesInside(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.inside, [&](const Query& q) { return f.map->collides(q.p, q.r); });
+}
+template <int D>
+void DenseCollidesInside(benchmark::State& s) {
+  auto& f = fixture<D>();
+  run<D>(s, f.inside, [&](const Query& q) { return f.dense->collides(q.p, q.r); });
+}
+BENCHMARK_TEMPLATE(DenseCollidesInside, 3);
+BENCHMARK_TEMPLATE(EodmCollidesInside, 3);
 BENCHMARK_TEMPLATE(DenseCollidesUniform, 3);
 BENCHMARK_TEMPLATE(EodmCollidesUniform, 3);
 BENCHMARK_TEMPLATE(EodmDistanceUniform, 3);

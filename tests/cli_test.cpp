@@ -467,6 +467,8 @@ TEST_F(Cli, QueryOptionErrors) {
                                   "query " + quote(map) + " --in " + quote(spheres) + " --random 3 --radius 1",
                                   "query " + quote(map) + " --random 3",  // no radius
                                   "query " + quote(map) + " --random 3 --radius 2:1",
+                                  "query " + quote(map) + " --random 3 --radius :2",
+                                  "query " + quote(map) + " --random 3 --radius 1:x",
                                   "query " + quote(map) + " --random 0 --radius 1",
                                   "query " + quote(map) + " --in " + quote(in("missing.txt")),
                                   "query " + quote(out("missing.eodm")) + " --in " + quote(spheres)}) {

@@ -20,9 +20,16 @@ struct Compiled {
   eodm::Map map;
 };
 
-Compiled compile(const eodmc::NodeList& list) {
+// Which encoding of the white leaves a test exercises: the default mix, faces only (Facts 1-4)
+// or candidate lists wherever possible (Fact 6).
+enum class Encoding { Mixed, Faces, Lists };
+
+Compiled compile(const eodmc::NodeList& list, Encoding encoding = Encoding::Mixed) {
   eodmc::LeafSet leaves = eodmc::buildOctree(list);
-  eodmc::MapImage image = eodmc::buildEodm(leaves, list);
+  eodmc::BuildOptions options;
+  if (encoding == Encoding::Faces) options.maxListLength = 0;
+  if (encoding == Encoding::Lists) options.maxListLength = 63;
+  eodmc::MapImage image = eodmc::buildEodm(leaves, list, nullptr, options);
   eodmc::AlignedBytes bytes = eodmc::serialize(image);
   eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
   return {std::move(leaves), std::move(bytes), std::move(map)};
@@ -34,9 +41,11 @@ bool near(double a, double b) {
 }
 
 // Checks distance, collides and closest at `count` points of every kind.
-void checkMap(const eodmc::NodeList& list, int count, uint32_t seed, const std::string& what) {
+void checkMap(const eodmc::NodeList& list, int count, uint32_t seed, const std::string& what);
+
+void checkMapEncoded(const eodmc::NodeList& list, int count, uint32_t seed, const std::string& what, Encoding enc) {
   const Oracle oracle = eodm::test::oracleOf(list);
-  Compiled c = compile(list);
+  Compiled c = compile(list, enc);
   std::mt19937 rng(seed);
   const auto pts = eodm::test::queryPoints(c.leaves, count, rng);
   int failures = 0;
@@ -87,6 +96,12 @@ void checkMap(const eodmc::NodeList& list, int count, uint32_t seed, const std::
     }
   }
   EXPECT_EQ(failures, 0) << what;
+}
+
+void checkMap(const eodmc::NodeList& list, int count, uint32_t seed, const std::string& what) {
+  checkMapEncoded(list, count, seed, what + " [faces]", Encoding::Faces);
+  checkMapEncoded(list, count, seed, what + " [mixed]", Encoding::Mixed);
+  checkMapEncoded(list, count / 2, seed, what + " [lists]", Encoding::Lists);
 }
 
 TEST(Exactness, RandomBoxes2D) {

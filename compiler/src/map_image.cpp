@@ -21,8 +21,11 @@ struct Part {
 
 std::vector<Part> parts(const MapImage& m) {
   return {{m.leaves.data(), m.leaves.size() * sizeof(fmt::LeafEntry)},
-          {m.topTable.data(), m.topTable.size() * sizeof(uint32_t)},
+          {m.topCells.data(), m.topCells.size() * sizeof(fmt::TopCell)},
+          {m.indexBlocks.data(), m.indexBlocks.size() * sizeof(uint32_t)},
           {m.faces.data(), m.faces.size() * sizeof(fmt::FaceEntry)},
+          {m.lists.data(), m.lists.size() * sizeof(uint32_t)},
+          {m.boxes.data(), m.boxes.size() * sizeof(int32_t)},
           {m.cell1.data(), m.cell1.size() * sizeof(fmt::Cell1)},
           {m.inner1.data(), m.inner1.size() * sizeof(fmt::Inner1)},
           {m.cell2.data(), m.cell2.size() * sizeof(fmt::Cell2)},
@@ -32,7 +35,7 @@ std::vector<Part> parts(const MapImage& m) {
 }  // namespace
 
 std::vector<SectionSize> sectionSizes(const MapImage& m) {
-  static const char* names[] = {"Leaves", "TopTable", "Faces", "Cell1", "Inner1", "Cell2", "Inner2"};
+  static const char* names[] = {"Leaves", "TopCells", "IndexBlocks", "Faces", "Lists", "Boxes", "Cell1", "Inner1", "Cell2", "Inner2"};
   std::vector<SectionSize> out;
   const std::vector<Part> p = parts(m);
   for (size_t i = 0; i < p.size(); ++i) out.push_back({names[i], p[i].bytes});
@@ -40,7 +43,7 @@ std::vector<SectionSize> sectionSizes(const MapImage& m) {
 }
 
 AlignedBytes serialize(const MapImage& m) {
-  static_assert(fmt::kSectionCount == 7);
+  static_assert(fmt::kSectionCount == 10);
   const std::vector<Part> p = parts(m);
   fmt::Header h;
   std::memset(&h, 0, sizeof h);
@@ -56,7 +59,8 @@ AlignedBytes serialize(const MapImage& m) {
   for (int a = 0; a < 3; ++a) h.origin[a] = m.origin[a];
   h.voxelSize = m.voxelSize;
   h.leafCount = m.leaves.size();
-  h.faceCount = m.faces.size();
+  h.faceCount = static_cast<uint32_t>(m.faces.size());
+  h.boxCount = static_cast<uint32_t>(m.boxes.size() / (2 * m.dimension));
   h.whiteCount = m.whiteCount();
   h.blackCount = m.blackCount;
   uint64_t offset = fmt::alignUp(fmt::kHeaderSize);

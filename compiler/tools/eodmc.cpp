@@ -200,12 +200,19 @@ std::vector<std::string> splitFields(const std::string& text, const std::string&
   return fields;
 }
 
-// A finite number written in full; strtod alone would accept "1x" as 1, "nan" and "inf".
-double parseNumber(const std::string& s, const std::string& name, long line, const char* what) {
+// Why `s` is not a finite number written in full, or nullptr when it is one (stored in v).
+// strtod alone would read "1x" as 1, "" as 0, and accept "nan" and "inf".
+const char* numberError(const std::string& s, double& v) {
   char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size()) failAt(name, line, std::string(what) + " '" + s + "' is not a number");
-  if (!std::isfinite(v)) failAt(name, line, std::string(what) + " '" + s + "' is not finite");
+  v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) return "is not a number";
+  if (!std::isfinite(v)) return "is not finite";
+  return nullptr;
+}
+
+double parseNumber(const std::string& s, const std::string& name, long line, const char* what) {
+  double v = 0;
+  if (const char* why = numberError(s, v)) failAt(name, line, std::string(what) + " '" + s + "' " + why);
   return v;
 }
 
@@ -248,12 +255,13 @@ std::vector<Sphere> readSphereFile(const std::string& path, int d) {
 // "A:B" or a single "A" (a fixed radius), 0 <= A <= B.
 std::pair<double, double> parseRadiusRange(const std::string& text) {
   const size_t colon = text.find(':');
-  const std::string lo = text.substr(0, colon);
-  const std::string hi = colon == std::string::npos ? lo : text.substr(colon + 1);
-  const double a = parseNumber(lo, "--radius", 1, "radius");
-  const double b = parseNumber(hi, "--radius", 1, "radius");
-  if (a < 0 || b < a) throw std::runtime_error("--radius " + text + ": need 0 <= A <= B");
-  return {a, b};
+  const std::string bounds[2] = {text.substr(0, colon), colon == std::string::npos ? text : text.substr(colon + 1)};
+  double v[2] = {0, 0};
+  for (int i = 0; i < 2; ++i)
+    if (const char* why = numberError(bounds[i], v[i]))
+      throw std::runtime_error("--radius " + text + ": '" + bounds[i] + "' " + why);
+  if (v[0] < 0 || v[1] < v[0]) throw std::runtime_error("--radius " + text + ": need 0 <= A <= B");
+  return {v[0], v[1]};
 }
 
 // The thesis' random robot test: uniform points in the world box with uniform radii. Doubles

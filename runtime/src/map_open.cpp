@@ -27,8 +27,11 @@ namespace {
 const char* sectionName(uint32_t id) {
   switch (static_cast<fmt::SectionId>(id)) {
     case fmt::SectionId::Leaves: return "Leaves";
-    case fmt::SectionId::TopTable: return "TopTable";
+    case fmt::SectionId::TopCells: return "TopCells";
+    case fmt::SectionId::IndexBlocks: return "IndexBlocks";
     case fmt::SectionId::Faces: return "Faces";
+    case fmt::SectionId::Lists: return "Lists";
+    case fmt::SectionId::Boxes: return "Boxes";
     case fmt::SectionId::Cell1: return "Cell1";
     case fmt::SectionId::Inner1: return "Inner1";
     case fmt::SectionId::Cell2: return "Cell2";
@@ -112,7 +115,7 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     fail(name, offsetof(fmt::Header, dimension), "dimension " + std::to_string(h.dimension));
   if (h.levels < 1 || h.levels > fmt::kMaxLevels)
     fail(name, offsetof(fmt::Header, levels), "levels " + std::to_string(h.levels));
-  if (h.topLevels > h.levels || h.topLevels * h.dimension > 24)
+  if (h.topLevels > h.levels || h.topLevels * h.dimension > 27)
     fail(name, offsetof(fmt::Header, topLevels), "top table levels " + std::to_string(h.topLevels));
   if (h.boundShift > 16)
     fail(name, offsetof(fmt::Header, boundShift), "bound shift " + std::to_string(h.boundShift));
@@ -130,7 +133,7 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     fail(name, offsetof(fmt::Header, whiteCount), "white and black counts do not add up to the leaf count");
 
   // Sections: in id order, aligned, inside the file, not overlapping each other or the header.
-  const uint64_t topEntries = (uint64_t{1} << (h.dimension * h.topLevels)) + 1;
+  const uint64_t topEntries = uint64_t{1} << (h.dimension * h.topLevels);
   uint64_t previousEnd = fmt::kHeaderSize;
   const unsigned char* base = static_cast<const unsigned char*>(data);
   const void* ptr[fmt::kSectionCount + 1] = {};
@@ -148,8 +151,11 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     uint64_t elem = 1, expected = UINT64_MAX;
     switch (static_cast<fmt::SectionId>(s.id)) {
       case fmt::SectionId::Leaves: elem = sizeof(fmt::LeafEntry); expected = h.leafCount; break;
-      case fmt::SectionId::TopTable: elem = 4; expected = topEntries; break;
+      case fmt::SectionId::TopCells: elem = sizeof(fmt::TopCell); expected = topEntries; break;
+      case fmt::SectionId::IndexBlocks: elem = 4u << h.dimension; break;
       case fmt::SectionId::Faces: elem = sizeof(fmt::FaceEntry); expected = h.faceCount; break;
+      case fmt::SectionId::Lists: elem = 4; break;
+      case fmt::SectionId::Boxes: elem = 8 * h.dimension; expected = h.boxCount; break;
       case fmt::SectionId::Cell1: elem = sizeof(fmt::Cell1); break;
       case fmt::SectionId::Inner1: elem = sizeof(fmt::Inner1); break;
       case fmt::SectionId::Cell2: elem = sizeof(fmt::Cell2); break;
@@ -163,7 +169,10 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     if (count[s.id] >= fmt::kInnerBit) fail(name, at + 16, what + " has too many records");
     ptr[s.id] = base + s.offset;
   }
-  if (h.dimension == 2 && (count[6] != 0 || count[7] != 0))
+  using Id = fmt::SectionId;
+  auto at = [&](Id id) { return ptr[static_cast<uint32_t>(id)]; };
+  auto records = [&](Id id) { return count[static_cast<uint32_t>(id)]; };
+  if (h.dimension == 2 && (records(Id::Cell2) != 0 || records(Id::Inner2) != 0))
     fail(name, offsetof(fmt::Header, sections), "a 2D map has 2D cell sections");
 
   dimension_ = h.dimension;
@@ -175,18 +184,24 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
   boundShift_ = h.boundShift;
   leafCount_ = h.leafCount;
   whiteCount_ = h.whiteCount;
-  leaves_ = ptr[1];
-  topTable_ = static_cast<const uint32_t*>(ptr[2]);
-  faces_ = ptr[3];
-  faceCount_ = count[3];
-  cell1_ = ptr[4];
-  cell1Count_ = count[4];
-  inner1_ = ptr[5];
-  inner1Count_ = count[5];
-  cell2_ = ptr[6];
-  cell2Count_ = count[6];
-  inner2_ = ptr[7];
-  inner2Count_ = count[7];
+  leaves_ = at(Id::Leaves);
+  topCells_ = at(Id::TopCells);
+  indexBlocks_ = static_cast<const uint32_t*>(at(Id::IndexBlocks));
+  indexBlockCount_ = records(Id::IndexBlocks);
+  faces_ = at(Id::Faces);
+  faceCount_ = records(Id::Faces);
+  lists_ = static_cast<const uint32_t*>(at(Id::Lists));
+  listCount_ = records(Id::Lists);
+  boxes_ = static_cast<const int32_t*>(at(Id::Boxes));
+  boxCount_ = records(Id::Boxes);
+  cell1_ = at(Id::Cell1);
+  cell1Count_ = records(Id::Cell1);
+  inner1_ = at(Id::Inner1);
+  inner1Count_ = records(Id::Inner1);
+  cell2_ = at(Id::Cell2);
+  cell2Count_ = records(Id::Cell2);
+  inner2_ = at(Id::Inner2);
+  inner2Count_ = records(Id::Inner2);
 }
 
 void Map::release() {

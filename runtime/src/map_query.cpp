@@ -38,37 +38,53 @@ struct QueryEngine {
 
   const fmt::LeafEntry* entries() const { return static_cast<const fmt::LeafEntry*>(m.leaves_); }
 
-  Leaf findLeaf(const double* v) const {
+  const fmt::TopCell* topCells() const { return static_cast<const fmt::TopCell*>(m.topCells_); }
+
+  // The voxel holding v (the upper world boundary belongs to the last voxel) and its code.
+  uint64_t voxelOf(const double* v, uint32_t* cell) const {
     const uint32_t last = (uint32_t{1} << m.levels_) - 1;
-    uint32_t cell[D];
     for (int a = 0; a < D; ++a) cell[a] = std::min(static_cast<uint32_t>(v[a]), last);
-    return leafOf(morton::encode<D>(cell));
+    return morton::encode<D>(cell);
+  }
+
+  Leaf findLeaf(const double* v) const {
+    uint32_t cell[D];
+    const uint64_t code = voxelOf(v, cell);
+    const int topShift = D * (m.levels_ - m.topLevels_);
+    return leafAt(leafIndex(code, topCells()[code >> topShift].index, topShift), cell);
   }
 
   Leaf leafOf(uint64_t code) const {
-    // The top table names the leaf holding the first voxel of each top cell; the leaf holding
-    // `code` lies between that entry and the next one.
-    const fmt::LeafEntry* e = entries();
-    const uint64_t top = code >> (D * (m.levels_ - m.topLevels_));
-    const uint64_t maxIndex = m.leafCount_ - 1;
-    uint64_t lo = std::min<uint64_t>(m.topTable_[top], maxIndex);
-    uint64_t hi = std::min<uint64_t>(std::max<uint64_t>(m.topTable_[top + 1], lo), maxIndex);
-    // Last index in [lo, hi] whose code is <= code.
-    while (lo < hi) {
-      const uint64_t mid = (lo + hi + 1) / 2;
-      if ((e[mid].key & fmt::kCodeMask) <= code) lo = mid;
-      else hi = mid - 1;
-    }
+    uint32_t cell[D];
+    morton::decode<D>(code, cell);
+    const int topShift = D * (m.levels_ - m.topLevels_);
+    return leafAt(leafIndex(code, topCells()[code >> topShift].index, topShift), cell);
+  }
+
+  // The leaf at `index`, which holds voxel `cell`: leaves are aligned, so its base is the cell
+  // with the low bits cleared.
+  Leaf leafAt(uint64_t index, const uint32_t* cell) const {
     Leaf leaf;
-    leaf.index = lo;
-    const uint64_t start = e[lo].key & fmt::kCodeMask;
-    const uint64_t end = lo < maxIndex ? e[lo + 1].key & fmt::kCodeMask : uint64_t{1} << (D * m.levels_);
-    // A leaf of height h covers 2^(D*h) codes; derive h from the span (clamped for bad files).
-    const uint64_t span = end > start ? end - start : 1;
-    const int h = std::min((63 - __builtin_clzll(span)) / D, static_cast<int>(m.levels_));
+    leaf.index = index;
+    const uint32_t h = std::min<uint32_t>((entries()[index].key >> fmt::kHeightShift) & 31, m.levels_);
     leaf.size = uint32_t{1} << h;
-    morton::decode<D>(start, leaf.base);
+    for (int a = 0; a < D; ++a) leaf.base[a] = cell[a] & ~(leaf.size - 1);
     return leaf;
+  }
+
+  // Descends the radix index from `entry` (the index entry of the cell of `code`, whose voxels
+  // are the low `shift` bits of the code) to the leaf holding `code`.
+  uint64_t leafIndex(uint64_t code, uint32_t entry, int shift) const {
+    while ((entry & fmt::kIndexBlock) && shift >= D) {
+      shift -= D;
+      const uint64_t block = entry & ~fmt::kIndexBlock;
+      entry = block < m.indexBlockCount_ ? m.indexBlocks_[(block << D) + ((code >> shift) & ((1u << D) - 1))] : 0;
+    }
+    // The cell is tiled by 2^(D*j) equal leaves in code order: the one holding `code` follows
+    // from the code's bits.
+    const int split = D * std::min<int>((entry >> fmt::kIndexSplitShift) & 7, shift / D);
+    const uint64_t offset = (code >> (shift - split)) & ((uint64_t{1} << split) - 1);
+    return std::min<uint64_t>((entry & fmt::kIndexLeafMask) + offset, m.leafCount_ - 1);
   }
 
   detail::RegionTables tables() const {
@@ -105,13 +121,47 @@ struct QueryEngine {
     return b;
   }
 
+  // The leaf's items: faces (Facts 1-3) or a candidate list of boxes (Fact 6).
+  double throughItems(const fmt::LeafEntry& e, const Leaf& leaf, const double* v, double best, double limit,
+                      double stopAt) const {
+    return (e.key & fmt::kListBit) ? throughList(e, v, best, stopAt) : throughFaces(e, leaf, v, best, limit, stopAt);
+  }
+
+  // L1 distance in half voxels from v to box b of the Boxes section (b < boxCount_).
+  double boxDistance2(uint64_t b, const double* v) const {
+    const int32_t* box = m.boxes_ + 2 * D * b;
+    double d = 0;
+    for (int a = 0; a < D; ++a) d += std::max(0.0, box[a] - v[a]) + std::max(0.0, v[a] - box[D + a]);
+    return 2.0 * d;
+  }
+
+  // The minimum over the listed boxes and `best`, in half voxels (exact). A list of one box
+  // names it in the entry itself.
+  double throughList(const fmt::LeafEntry& e, const double* v, double best, double stopAt) const {
+    const uint64_t count = (e.key >> fmt::kCountShift) & fmt::kCountMask;
+    if (count == 1) return e.first < m.boxCount_ ? std::min(best, boxDistance2(e.first, v)) : best;
+    const uint64_t first = e.first;
+    if (first > m.listCount_ || count > m.listCount_ - first) return best;
+    const uint32_t* items = m.lists_ + first;
+    for (uint64_t i = 0; i < count; ++i) {
+      const uint64_t b = items[i];
+      if (b >= m.boxCount_) continue;
+      const double d = boxDistance2(b, v);
+      if (d < best) {
+        best = d;
+        if (best <= stopAt) break;
+      }
+    }
+    return best;
+  }
+
   // The minimum over the leaf's stored faces and `best`, in half voxels; exact when it is at
-  // most `limit`. Stops early once a value at most `stopBelow` is found (collision queries).
+  // most `limit`. Stops early once a value at most `stopAt` is found (collision queries).
   double throughFaces(const fmt::LeafEntry& e, const Leaf& leaf, const double* v, double best, double limit,
                       double stopAt) const {
     const detail::RegionTables T = tables();
-    const uint64_t first = e.firstFace;
-    const uint64_t count = std::min<uint64_t>((e.key >> fmt::kFaceCountShift) & 7, 2 * D);
+    const uint64_t first = e.first;
+    const uint64_t count = std::min<uint64_t>((e.key >> fmt::kCountShift) & fmt::kCountMask, 2 * D);
     if (first > m.faceCount_ || count > m.faceCount_ - first) return best;
     const fmt::FaceEntry* faces = static_cast<const fmt::FaceEntry*>(m.faces_) + first;
     // Visit faces by increasing lower bound: the first ones usually settle the answer.
@@ -157,20 +207,30 @@ struct QueryEngine {
     if (e.key & fmt::kBlackBit) return 0.0;
     const Bounds b = bounds(e, leaf, v);
     if (std::isinf(b.lower)) return kInf;
-    return 0.5 * throughFaces(e, leaf, v, b.upper, kInf, -1.0);
+    return 0.5 * throughItems(e, leaf, v, b.upper, kInf, -1.0);
   }
 
   Status check(const double* p, double r) const {
     double v[D];
     if (!toVoxels(p, v)) return Status::Outside;
     const double r2 = 2.0 * r * m.invVoxelSize_;  // radius in half voxels
-    const Leaf leaf = findLeaf(v);
+    // The top cell alone settles most queries far from obstacles and inside large ones.
+    uint32_t cell[D];
+    const uint64_t code = voxelOf(v, cell);
+    const int topShift = D * (m.levels_ - m.topLevels_);
+    const fmt::TopCell& top = topCells()[code >> topShift];
+    if (top.flags & fmt::kCellBlack) return Status::Collision;
+    if (r2 < static_cast<double>(uint32_t{top.lower} << m.boundShift_)) return Status::Free;
+    const Leaf leaf = leafAt(leafIndex(code, top.index, topShift), cell);
     const fmt::LeafEntry& e = entries()[leaf.index];
     if (e.key & fmt::kBlackBit) return Status::Collision;
+    // A one-box candidate list is exact and cheaper than the bounds (Fact 6).
+    if ((e.key & fmt::kListBit) && ((e.key >> fmt::kCountShift) & fmt::kCountMask) == 1)
+      return throughList(e, v, kInf, -1.0) <= r2 ? Status::Collision : Status::Free;
     const Bounds b = bounds(e, leaf, v);
     if (r2 >= b.upper) return Status::Collision;
     if (r2 < b.lower) return Status::Free;
-    return throughFaces(e, leaf, v, b.upper, r2, r2) <= r2 ? Status::Collision : Status::Free;
+    return throughItems(e, leaf, v, b.upper, r2, r2) <= r2 ? Status::Collision : Status::Free;
   }
 
   double distance(const double* p) const {

@@ -43,6 +43,13 @@ class BoxIndex {
     if (!nodes_.empty()) beyond(0, p, radius, axis, upper, plane, f);
   }
 
+  // Calls f(index) for every box within L1 distance `radius` of the box [lo, hi] (half voxels),
+  // index into boxes(), while f returns true.
+  template <class F>
+  void within(const int64_t* lo, const int64_t* hi, int64_t radius, F&& f) const {
+    if (!nodes_.empty()) within(0, lo, hi, radius, f);
+  }
+
  private:
   static constexpr uint32_t kLeafSize = 4;
 
@@ -51,6 +58,24 @@ class BoxIndex {
     uint32_t first, count;  // boxes [first, first+count) when count > 0
     uint32_t right;         // second child (first child is the next node) when count == 0
   };
+
+  static int64_t distance(const int64_t* lo, const int64_t* hi, const Box<D>& b) {
+    int64_t blo[D], bhi[D];
+    for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
+    return l1BoxBox<D>(lo, hi, blo, bhi);
+  }
+
+  template <class F>
+  bool within(uint32_t n, const int64_t* lo, const int64_t* hi, int64_t radius, F& f) const {
+    const Node& node = nodes_[n];
+    if (distance(lo, hi, node.bounds) > radius) return true;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i)
+        if (distance(lo, hi, boxes_[i]) <= radius && !f(i)) return false;
+      return true;
+    }
+    return within(n + 1, lo, hi, radius, f) && within(node.right, lo, hi, radius, f);
+  }
 
   static int64_t distance(const int64_t* p, const Box<D>& b) {
     int64_t lo[D], hi[D];

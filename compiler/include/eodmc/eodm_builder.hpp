@@ -17,10 +17,18 @@ struct BuildStats {
   uint64_t obstacleBoxes = 0;  // after merging black leaves
   uint64_t facesStored = 0;    // faces with a function (others are never the nearest)
   uint64_t facesPruned = 0;
+  uint64_t listLeaves = 0;     // white leaves encoded by a candidate list (Fact 6)
   double octreeSeconds = 0, mergeSeconds = 0, facesSeconds = 0;
 };
 
-MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr);
-MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* stats = nullptr);
+struct BuildOptions {
+  // White leaves whose candidate list (Fact 6) has at most this many boxes store the list;
+  // the others store face functions. 0 stores faces everywhere (tests use it to cover both).
+  uint32_t maxListLength = 16;
+};
+
+MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});
+MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* stats = nullptr,
+                   const BuildOptions& options = {});
 
 }  // namespace eodmc

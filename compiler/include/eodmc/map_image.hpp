@@ -19,8 +19,11 @@ struct MapImage {
   double voxelSize = 1.0;
   uint64_t blackCount = 0;
   std::vector<eodm::format::LeafEntry> leaves;
-  std::vector<uint32_t> topTable;
+  std::vector<eodm::format::TopCell> topCells;
+  std::vector<uint32_t> indexBlocks;
   std::vector<eodm::format::FaceEntry> faces;
+  std::vector<uint32_t> lists;
+  std::vector<int32_t> boxes;  // lo[d], hi[d] per box
   std::vector<eodm::format::Cell1> cell1;
   std::vector<eodm::format::Inner1> inner1;
   std::vector<eodm::format::Cell2> cell2;

@@ -2,18 +2,26 @@
 // (reader). docs/format.md describes the same bytes in prose; tests/format_layout_test.cpp checks
 // that the two agree.
 //
-// A file is a fixed 320-byte header followed by 64-byte-aligned sections. Everything is
+// A file is a fixed 384-byte header followed by 64-byte-aligned sections. Everything is
 // little-endian and pointer-free: sections refer to each other only by indices.
 //
 // What the sections hold (see docs/format.md and ../shared/eodm-math.md):
 //   Leaves     one LeafEntry per octree leaf, sorted by Morton code; leaf i covers the codes
 //              [code[i], code[i+1]), so its size follows from its neighbour. It carries the
 //              leaf's colour, the bounds of Fact 4 and where its faces are.
-//   TopTable   uint32 per top-level cell (2^(d*topLevels) + 1 entries): the leaf containing the
-//              cell's first voxel; narrows the leaf search to a few entries.
-//   Faces      the kept faces of every white leaf, a leaf's faces contiguous: which face, a lower
-//              bound of its function and a reference to that function. Faces that can never
-//              give the distance are not stored.
+//   TopCells   one TopCell per top-level cell (2^(d*topLevels) of them): the root of a radix
+//              index over the leaves, and a lower bound of the distance over the cell, so that
+//              most queries far from obstacles end after this one read.
+//   IndexBlocks blocks of 2^d uint32 entries refining dense cells one level at a time. An index
+//              entry is either kIndexBlock | block number, or (j << 28) | the index of the
+//              cell's first leaf, the cell being tiled by 2^(d*j) equal leaves in Morton order
+//              (j = 0: it lies inside one leaf). A lookup is table reads and arithmetic only.
+//   Faces      the kept faces of the white leaves encoded by faces, a leaf's faces contiguous:
+//              which face, a lower bound of its function and a reference to that function.
+//              Faces that can never give the distance are not stored.
+//   Lists      uint32 indices into Boxes: for the white leaves encoded by a candidate list (math
+//              note, Fact 6), the obstacle boxes among which every point's nearest one lies.
+//   Boxes      the obstacle boxes (disjoint, their union is the black set), int32 lo[d], hi[d].
 //   Cell1/Inner1, Cell2/Inner2
 //              distance functions over 1D and 2D regions (faces of white leaves and the edges of
 //              face cells): a region tree whose leaves are cells of constant obstacle height
@@ -33,24 +41,31 @@ namespace eodm::format {
 inline constexpr unsigned char kMagic[8] = {'E', 'O', 'D', 'M', '\r', '\n', 0x1a, '\n'};
 inline constexpr uint16_t kVersionMajor = 1;  // readers refuse a major they do not know
 inline constexpr uint16_t kVersionMinor = 0;  // compatible additions
-inline constexpr uint32_t kHeaderSize = 320;
+inline constexpr uint32_t kHeaderSize = 384;
 inline constexpr uint32_t kSectionAlignment = 64;
 inline constexpr uint32_t kMaxLevels = 16;
 
 inline constexpr int32_t kInfinity = INT32_MAX;
 inline constexpr uint32_t kNoRef = 0xFFFFFFFFu;      // function identically +infinity
 inline constexpr uint32_t kInnerBit = 0x80000000u;   // ref names an Inner node, else a Cell
+inline constexpr uint32_t kIndexBlock = 0x80000000u; // index entry names a block
+inline constexpr int kIndexSplitShift = 28;           // bits 28-30: j
+inline constexpr uint32_t kIndexLeafMask = (1u << 28) - 1;
+inline constexpr uint64_t kMaxLeaves = uint64_t{1} << 28;
 
 enum class SectionId : uint32_t {
   Leaves = 1,
-  TopTable = 2,
-  Faces = 3,
-  Cell1 = 4,
-  Inner1 = 5,
-  Cell2 = 6,
-  Inner2 = 7,
+  TopCells = 2,
+  IndexBlocks = 3,
+  Faces = 4,
+  Lists = 5,
+  Boxes = 6,
+  Cell1 = 7,
+  Inner1 = 8,
+  Cell2 = 9,
+  Inner2 = 10,
 };
-inline constexpr uint32_t kSectionCount = 7;
+inline constexpr uint32_t kSectionCount = 10;
 
 struct SectionEntry {
   uint32_t id;        // SectionId
@@ -66,7 +81,7 @@ struct Header {
   uint16_t versionMinor;
   uint8_t dimension;   // 2 or 3
   uint8_t levels;      // n: the world is [0, 2^n]^d voxels
-  uint8_t topLevels;   // TopTable resolution: 2^(d*topLevels) cells
+  uint8_t topLevels;   // TopCells resolution: 2^(d*topLevels) cells
   uint8_t boundShift;  // LeafEntry bounds are in units of 2^boundShift half voxels
   uint32_t headerSize;    // kHeaderSize
   uint32_t sectionCount;  // kSectionCount
@@ -76,7 +91,8 @@ struct Header {
   uint64_t leafCount;
   uint64_t whiteCount;
   uint64_t blackCount;
-  uint64_t faceCount;  // FaceEntry records
+  uint32_t faceCount;  // FaceEntry records
+  uint32_t boxCount;   // Boxes records
   SectionEntry sections[kSectionCount];
   unsigned char reserved2[kHeaderSize - 96 - kSectionCount * sizeof(SectionEntry)];
 };
@@ -91,10 +107,22 @@ static_assert(offsetof(Header, leafCount) == 64);
 static_assert(offsetof(Header, faceCount) == 88);
 static_assert(offsetof(Header, sections) == 96);
 
+// A top-level cell: where its leaves are, and how far obstacles are at least.
+struct TopCell {
+  uint32_t index;  // index entry (see IndexBlocks)
+  uint16_t lower;  // floor(minimum distance over the cell), units of 2^boundShift half voxels
+  uint16_t flags;  // kCellBlack: the cell lies inside one black leaf
+};
+static_assert(sizeof(TopCell) == 8);
+inline constexpr uint16_t kCellBlack = 1;
+
 // One octree leaf.
 struct LeafEntry {
-  uint64_t key;        // bits 0-47: Morton code of the base voxel; 56-58: face count; 63: black
-  uint32_t firstFace;  // index of the leaf's first FaceEntry (white leaves)
+  uint64_t key;    // bits 0-47: Morton code of the base voxel; 48-52: height (edge 2^height
+                   // voxels); 56-61: item count; 62: the items are a candidate list (else
+                   // faces); 63: black
+  uint32_t first;  // index of the leaf's first FaceEntry or first Lists entry; for a list of
+                   // one box (the common case near obstacles), that box's index
   // Fact 4 bounds, in units of 2^boundShift half voxels: centre = ceil(distance at the leaf's
   // centre), lower = floor(minimum distance over the leaf). kUnbounded: no obstacle at all.
   uint16_t centre;
@@ -103,7 +131,10 @@ struct LeafEntry {
 static_assert(sizeof(LeafEntry) == 16);
 
 inline constexpr uint64_t kCodeMask = (uint64_t{1} << 48) - 1;
-inline constexpr int kFaceCountShift = 56;
+inline constexpr int kHeightShift = 48;
+inline constexpr int kCountShift = 56;
+inline constexpr uint64_t kCountMask = 63;
+inline constexpr uint64_t kListBit = uint64_t{1} << 62;
 inline constexpr uint64_t kBlackBit = uint64_t{1} << 63;
 inline constexpr uint16_t kUnbounded = 0xFFFF;
 

@@ -103,9 +103,15 @@ class Map {
   uint64_t leafCount_ = 0;
   uint64_t whiteCount_ = 0;
   const void* leaves_ = nullptr;     // format::LeafEntry[leafCount_]
-  const uint32_t* topTable_ = nullptr;
+  const void* topCells_ = nullptr;   // format::TopCell[2^(d*topLevels)]
+  const uint32_t* indexBlocks_ = nullptr;
+  uint64_t indexBlockCount_ = 0;     // blocks of 2^d entries
   const void* faces_ = nullptr;      // format::FaceEntry[faceCount_]
   uint64_t faceCount_ = 0;
+  const uint32_t* lists_ = nullptr;
+  uint64_t listCount_ = 0;
+  const int32_t* boxes_ = nullptr;  // lo[d], hi[d] per box
+  uint64_t boxCount_ = 0;
   const void* cell1_ = nullptr;
   uint64_t cell1Count_ = 0;
   const void* inner1_ = nullptr;
