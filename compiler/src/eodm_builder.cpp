@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
@@ -202,6 +204,9 @@ void buildLeafEntries(const LeafSet& leaves, const BuildOptions& options, MapIma
 }  // namespace
 
 MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* statsOut, const BuildOptions& options) {
+  if (leaves.leaves.size() > fmt::kMaxLeaves)
+    throw std::runtime_error("the map has " + std::to_string(leaves.leaves.size()) +
+                             " octree leaves; the .eodm format holds at most 2^28");
   BuildStats local;
   BuildStats& stats = statsOut ? *statsOut : local;
   MapImage image;

@@ -6,9 +6,8 @@
 // little-endian and pointer-free: sections refer to each other only by indices.
 //
 // What the sections hold (see docs/format.md and ../shared/eodm-math.md):
-//   Leaves     one LeafEntry per octree leaf, sorted by Morton code; leaf i covers the codes
-//              [code[i], code[i+1]), so its size follows from its neighbour. It carries the
-//              leaf's colour, the bounds of Fact 4 and where its faces are.
+//   Leaves     one LeafEntry per octree leaf, sorted by Morton code, tiling the world: its base
+//              code, height, colour, the bounds of Fact 4 and where its faces or list are.
 //   TopCells   one TopCell per top-level cell (2^(d*topLevels) of them): the root of a radix
 //              index over the leaves, and a lower bound of the distance over the cell, so that
 //              most queries far from obstacles end after this one read.

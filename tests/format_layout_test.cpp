@@ -1,0 +1,96 @@
+// docs/format.md and format/include/eodm/format.hpp describe the same bytes: every row of the
+// doc's struct tables ("| offset | size | type | field | meaning |") is checked against
+// offsetof/sizeof of the header's structs.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "eodm/format.hpp"
+
+namespace {
+
+namespace fmt = eodm::format;
+
+struct Field {
+  size_t offset, size;
+};
+
+// The real layout, by the names the doc uses (Struct.field, or the bare field for Header).
+std::map<std::string, Field> layout() {
+#define EODM_FIELD(name, S, f) {name, {offsetof(S, f), sizeof(S::f)}}
+  return {
+      EODM_FIELD("magic", fmt::Header, magic), EODM_FIELD("versionMajor", fmt::Header, versionMajor),
+      EODM_FIELD("versionMinor", fmt::Header, versionMinor), EODM_FIELD("dimension", fmt::Header, dimension),
+      EODM_FIELD("levels", fmt::Header, levels), EODM_FIELD("topLevels", fmt::Header, topLevels),
+      EODM_FIELD("boundShift", fmt::Header, boundShift), EODM_FIELD("headerSize", fmt::Header, headerSize),
+      EODM_FIELD("sectionCount", fmt::Header, sectionCount), EODM_FIELD("fileSize", fmt::Header, fileSize),
+      EODM_FIELD("origin", fmt::Header, origin), EODM_FIELD("voxelSize", fmt::Header, voxelSize),
+      EODM_FIELD("leafCount", fmt::Header, leafCount), EODM_FIELD("whiteCount", fmt::Header, whiteCount),
+      EODM_FIELD("blackCount", fmt::Header, blackCount), EODM_FIELD("faceCount", fmt::Header, faceCount),
+      EODM_FIELD("boxCount", fmt::Header, boxCount), EODM_FIELD("sections", fmt::Header, sections),
+      EODM_FIELD("reserved2", fmt::Header, reserved2),
+      EODM_FIELD("id", fmt::SectionEntry, id), EODM_FIELD("reserved", fmt::SectionEntry, reserved),
+      EODM_FIELD("offset", fmt::SectionEntry, offset), EODM_FIELD("size", fmt::SectionEntry, size),
+      EODM_FIELD("key", fmt::LeafEntry, key), EODM_FIELD("first", fmt::LeafEntry, first),
+      EODM_FIELD("centre", fmt::LeafEntry, centre), EODM_FIELD("lower", fmt::LeafEntry, lower),
+      EODM_FIELD("index", fmt::TopCell, index), EODM_FIELD("lower@TopCell", fmt::TopCell, lower),
+      EODM_FIELD("flags", fmt::TopCell, flags),
+      EODM_FIELD("ref", fmt::FaceEntry, ref), EODM_FIELD("minFace", fmt::FaceEntry, minFace),
+      EODM_FIELD("Cell1.eta", fmt::Cell1, eta), EODM_FIELD("Cell1.end", fmt::Cell1, end),
+      EODM_FIELD("Cell2.eta", fmt::Cell2, eta), EODM_FIELD("Cell2.edge", fmt::Cell2, edge),
+      EODM_FIELD("Inner1.child", fmt::Inner1, child), EODM_FIELD("Inner2.child", fmt::Inner2, child),
+  };
+#undef EODM_FIELD
+}
+
+std::vector<std::string> cells(const std::string& row) {
+  std::vector<std::string> out;
+  std::stringstream ss(row);
+  std::string cell;
+  std::getline(ss, cell, '|');  // before the first bar
+  while (std::getline(ss, cell, '|')) {
+    const size_t a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
+    out.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
+  }
+  return out;
+}
+
+TEST(FormatLayout, DocTablesMatchTheHeader) {
+  std::ifstream doc(EODM_FORMAT_DOC);
+  ASSERT_TRUE(doc) << "cannot read " << EODM_FORMAT_DOC;
+  const auto real = layout();
+  std::string line, section;
+  int checked = 0;
+  while (std::getline(doc, line)) {
+    if (line.rfind("### ", 0) == 0 || line.rfind("## ", 0) == 0) section = line;
+    if (line.empty() || line[0] != '|') continue;
+    const auto c = cells(line);
+    if (c.size() < 5 || c[0].empty() || !std::isdigit(static_cast<unsigned char>(c[0][0])) ||
+        !std::isdigit(static_cast<unsigned char>(c[1][0])))
+      continue;  // header and rule rows, and the section table (its second column is a name)
+    std::string name = c[3];
+    if (section.find("TopCell") != std::string::npos && name == "lower") name = "lower@TopCell";
+    const auto it = real.find(name);
+    ASSERT_NE(it, real.end()) << "docs/format.md names a field the header does not have: " << name;
+    EXPECT_EQ(std::stoul(c[0]), it->second.offset) << name << " offset";
+    EXPECT_EQ(std::stoul(c[1]), it->second.size) << name << " size";
+    ++checked;
+  }
+  EXPECT_EQ(checked, static_cast<int>(real.size())) << "every field is documented once";
+}
+
+TEST(FormatLayout, SizesTheDocStates) {
+  EXPECT_EQ(sizeof(fmt::Header), 384u);
+  EXPECT_EQ(sizeof(fmt::LeafEntry), 16u);
+  EXPECT_EQ(sizeof(fmt::TopCell), 8u);
+  EXPECT_EQ(sizeof(fmt::FaceEntry), 8u);
+  EXPECT_EQ(sizeof(fmt::Cell1), 12u);
+  EXPECT_EQ(sizeof(fmt::Cell2), 20u);
+  EXPECT_EQ(fmt::kSectionCount, 10u);
+}
+
+}  // namespace
