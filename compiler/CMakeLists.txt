@@ -7,6 +7,7 @@ add_library(eodm_compiler
   src/black_box_merger.cpp
   src/region_builder.cpp
   src/eodm_builder.cpp
+  src/white_leaf_encoder.cpp
   src/map_image.cpp)
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -10,6 +10,7 @@
 #include "eodmc/black_box_merger.hpp"
 #include "eodmc/box_index.hpp"
 #include "eodmc/region_builder.hpp"
+#include "eodmc/white_leaf_encoder.hpp"
 
 namespace eodmc {
 
@@ -81,17 +82,6 @@ class LeafIndexBuilder {
   int d_;
 };
 
-// Fact 4's bounds as stored: the centre distance rounded up (it serves as an upper bound, and
-// the faces are pruned against exactly this value), the lower bound rounded down.
-uint16_t roundedUp(int64_t v, int shift) {
-  if (v >= kFar) return fmt::kUnbounded;
-  return static_cast<uint16_t>((v + (int64_t{1} << shift) - 1) >> shift);
-}
-uint16_t roundedDown(int64_t v, int shift) {
-  if (v >= kFar) return fmt::kUnbounded;
-  return static_cast<uint16_t>(std::min<int64_t>(v >> shift, fmt::kUnbounded));
-}
-
 template <int D>
 void buildLeafEntries(const LeafSet& leaves, const BuildOptions& options, MapImage& image, BuildStats& stats) {
   auto t0 = Clock::now();
@@ -99,100 +89,20 @@ void buildLeafEntries(const LeafSet& leaves, const BuildOptions& options, MapIma
   stats.obstacleBoxes = index.boxes().size();
   stats.mergeSeconds = seconds(t0);
   t0 = Clock::now();
-
   for (const Box<D>& b : index.boxes()) {
     image.boxes.insert(image.boxes.end(), b.lo, b.lo + D);
     image.boxes.insert(image.boxes.end(), b.hi, b.hi + D);
   }
-  const int shift = image.boundShift;
-  const size_t maxList = std::min<uint32_t>(options.maxListLength, fmt::kCountMask);
   FunctionStore store;
-  std::vector<uint32_t> list;
-  RegionBuilder builder(store);
-  std::vector<WeightedBox<D - 1>> candidates;
+  WhiteLeafEncoder<D> encoder(index, options, image, store, stats);
   for (const Leaf& leaf : leaves.leaves) {
-    fmt::LeafEntry entry{leaf.morton | (uint64_t{leaf.height} << fmt::kHeightShift),
-                         static_cast<uint32_t>(image.faces.size()), 0, 0};
     if (leaf.black) {
-      entry.key |= fmt::kBlackBit;
-      image.leaves.push_back(entry);
+      image.leaves.push_back({leaf.morton | (uint64_t{leaf.height} << fmt::kHeightShift) | fmt::kBlackBit, 0, 0, 0});
       continue;
     }
     uint32_t base[D];
     eodm::morton::decode<D>(leaf.morton, base);
-    const int64_t s = int64_t{1} << leaf.height;  // voxels; also the centre offset in half voxels
-    int64_t centre[D];
-    for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{base[a]} + s;
-    const int64_t exact = index.nearest(centre);
-    entry.centre = roundedUp(exact, shift);
-    // The runtime's upper bound U(p) = dc + L1(p - centre) uses the rounded value; prune with it.
-    const int64_t dc = exact >= kFar ? kFar : int64_t{entry.centre} << shift;
-    int64_t lower = exact;
-    // Fact 6: near obstacles a short list of boxes is exact and cheaper than face functions.
-    // Every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half voxels).
-    if (dc < kFar && options.maxListLength > 0) {
-      int64_t lo[D], hi[D];
-      for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + 2 * s;
-      list.clear();
-      index.within(lo, hi, dc + D * s, [&](uint32_t i) {
-        list.push_back(i);
-        return list.size() <= maxList;
-      });
-      if (list.size() <= maxList) {
-        entry.first = static_cast<uint32_t>(image.lists.size());
-        entry.key |= fmt::kListBit | (uint64_t{list.size()} << fmt::kCountShift);
-        lower = kFar;
-        for (uint32_t i : list) {
-          const Box<D>& b = index.boxes()[i];
-          int64_t blo[D], bhi[D];
-          for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
-          lower = std::min(lower, l1BoxBox<D>(lo, hi, blo, bhi));
-        }
-        if (list.size() == 1) entry.first = list[0];
-        else image.lists.insert(image.lists.end(), list.begin(), list.end());
-        entry.lower = roundedDown(lower, shift);
-        image.leaves.push_back(entry);
-        ++stats.listLeaves;
-        continue;
-      }
-    }
-    uint64_t kept = 0;
-    for (int f = 0; f < 2 * D && dc < kFar; ++f) {
-      const int a = f >> 1;
-      const bool upper = f & 1;
-      const int32_t plane = static_cast<int32_t>(base[a] + (upper ? s : 0));
-      int64_t faceCentre[D];
-      std::copy(centre, centre + D, faceCentre);
-      faceCentre[a] = 2 * int64_t{plane};
-      // Fact 5 with the leaf's own bound: only boxes this close can be nearest on the face.
-      const int64_t radius = dc + s + 2 * (D - 1) * s;
-      candidates.clear();
-      index.beyond(faceCentre, radius, a, upper, plane, [&](const Box<D>& b) {
-        WeightedBox<D - 1> w;
-        w.w = upper ? 2 * int64_t{b.lo[a] - plane} : 2 * int64_t{plane - b.hi[a]};
-        for (int x = 0, k = 0; x < D; ++x)
-          if (x != a) w.lo[k] = 2 * int64_t{b.lo[x]}, w.hi[k] = 2 * int64_t{b.hi[x]}, ++k;
-        candidates.push_back(w);
-      });
-      int64_t faceLo[D - 1];
-      Anchor<D - 1> anchor;
-      anchor.base = dc + s;  // U(q) = dc + L1(q - centre) on the face
-      for (int x = 0, k = 0; x < D; ++x)
-        if (x != a) faceLo[k] = 2 * int64_t{base[x]}, anchor.point[k] = centre[x], ++k;
-      const BuiltFunction fn = builder.build<D - 1>(faceLo, 2 * s, candidates, kFar, &anchor);
-      if (fn.ref == fmt::kNoRef) {
-        ++stats.facesPruned;
-        continue;
-      }
-      ++stats.facesStored;
-      ++kept;
-      lower = std::min(lower, fn.min);
-      const uint32_t min = static_cast<uint32_t>(std::min<int64_t>(fn.min, fmt::kMaxFaceMin));
-      image.faces.push_back({fn.ref, (min << 3) | static_cast<uint32_t>(f)});
-    }
-    entry.key |= kept << fmt::kCountShift;
-    entry.lower = roundedDown(lower, shift);
-    image.leaves.push_back(entry);
+    encoder.encode(base, leaf.height);
   }
   image.cell1 = std::move(store.cell1);
   image.inner1 = std::move(store.inner1);
@@ -204,9 +114,6 @@ void buildLeafEntries(const LeafSet& leaves, const BuildOptions& options, MapIma
 }  // namespace
 
 MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* statsOut, const BuildOptions& options) {
-  if (leaves.leaves.size() > fmt::kMaxLeaves)
-    throw std::runtime_error("the map has " + std::to_string(leaves.leaves.size()) +
-                             " octree leaves; the .eodm format holds at most 2^28");
   BuildStats local;
   BuildStats& stats = statsOut ? *statsOut : local;
   MapImage image;
@@ -219,6 +126,9 @@ MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* sta
   image.leaves.reserve(leaves.leaves.size());
   if (leaves.dimension == 2) buildLeafEntries<2>(leaves, options, image, stats);
   else buildLeafEntries<3>(leaves, options, image, stats);
+  if (image.leaves.size() > fmt::kMaxLeaves)
+    throw std::runtime_error("the map has " + std::to_string(image.leaves.size()) +
+                             " leaves; the .eodm format holds at most 2^28");
   LeafIndexBuilder(image).build();
   return image;
 }

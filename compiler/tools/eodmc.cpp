@@ -65,17 +65,18 @@ void writeInPlace(const std::string& path, const unsigned char* data, size_t siz
 // ---------------------------------------------------------------------------------------------
 // eodmc build
 
-struct BuildOptions {
+struct BuildArgs {
   std::string input;
   std::string output;
   std::string convention = "depth";  // or "height"
+  eodmc::BuildOptions options;
 };
 
 struct BuildTimes {
   double read = 0, write = 0, total = 0;
 };
 
-void printBuildSummary(const BuildOptions& o, const eodmc::MapImage& image, const eodmc::BuildStats& stats,
+void printBuildSummary(const BuildArgs& o, const eodmc::MapImage& image, const eodmc::BuildStats& stats,
                        size_t fileBytes, const BuildTimes& t) {
   const long edge = 1L << image.levels;
   std::printf("built %s from %s\n", o.output.c_str(), o.input.c_str());
@@ -86,6 +87,8 @@ void printBuildSummary(const BuildOptions& o, const eodmc::MapImage& image, cons
               static_cast<unsigned long long>(image.whiteCount()),
               static_cast<unsigned long long>(image.blackCount));
   std::printf("  obstacle boxes  %llu\n", static_cast<unsigned long long>(stats.obstacleBoxes));
+  std::printf("  list leaves     %llu (white leaves answered from a candidate list)\n",
+              static_cast<unsigned long long>(stats.listLeaves));
   std::printf("  faces           %llu stored, %llu pruned\n", static_cast<unsigned long long>(stats.facesStored),
               static_cast<unsigned long long>(stats.facesPruned));
   std::printf("  sections (bytes)\n");
@@ -96,7 +99,7 @@ void printBuildSummary(const BuildOptions& o, const eodmc::MapImage& image, cons
               stats.octreeSeconds, stats.mergeSeconds, stats.facesSeconds, t.write, t.total);
 }
 
-int runBuild(const BuildOptions& o) {
+int runBuild(const BuildArgs& o) {
   const Clock::time_point start = Clock::now();
   BuildTimes t;
   const eodmc::LevelConvention convention =
@@ -105,7 +108,7 @@ int runBuild(const BuildOptions& o) {
   t.read = secondsSince(start);
 
   eodmc::BuildStats stats;
-  const eodmc::MapImage image = eodmc::buildEodm(list, &stats);
+  const eodmc::MapImage image = eodmc::buildEodm(list, &stats, o.options);
 
   const Clock::time_point writeStart = Clock::now();
   const eodmc::AlignedBytes bytes = eodmc::serialize(image);
@@ -410,7 +413,7 @@ void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status sta
 // ---------------------------------------------------------------------------------------------
 // eodmc query: running
 
-struct QueryOptions {
+struct QueryArgs {
   std::string map;
   std::string in;
   std::string out = "-";
@@ -497,7 +500,7 @@ void answerRandom(QueryRunner& runner, RandomSpheres& gen, uint64_t count) {
   }
 }
 
-int runQuery(const QueryOptions& o) {
+int runQuery(const QueryArgs& o) {
   const eodm::Map map = eodm::Map::open(o.map);
   const bool random = o.random > 0;
   // Parse everything before touching the output: bad input gives no output at all.
@@ -523,7 +526,7 @@ int runQuery(const QueryOptions& o) {
 // ---------------------------------------------------------------------------------------------
 // Command line
 
-CLI::App* addBuild(CLI::App& app, BuildOptions& o) {
+CLI::App* addBuild(CLI::App& app, BuildArgs& o) {
   CLI::App* cmd = app.add_subcommand("build", "Compile a .lin octree list into a .eodm map");
   cmd->add_option("input", o.input, ".lin file: levels line, 'sx sy sz' line, then one 'LC depth' per black node")
       ->required();
@@ -532,6 +535,10 @@ CLI::App* addBuild(CLI::App& app, BuildOptions& o) {
                   "how a node line's second number counts: depth from the root (thesis files) or height "
                   "from the leaves")
       ->check(CLI::IsMember({"depth", "height"}))
+      ->capture_default_str();
+  cmd->add_option("--max-list-length", o.options.maxListLength,
+                  "white leaves whose candidate list has at most this many obstacle boxes store the list, the "
+                  "others face functions; 0 stores face functions everywhere")
       ->capture_default_str();
   return cmd;
 }
@@ -542,7 +549,7 @@ CLI::App* addInfo(CLI::App& app, std::string& path) {
   return cmd;
 }
 
-CLI::App* addQuery(CLI::App& app, QueryOptions& o) {
+CLI::App* addQuery(CLI::App& app, QueryArgs& o) {
   CLI::App* cmd = app.add_subcommand("query", "Answer distance and sphere-collision queries, as CSV");
   cmd->add_option("map", o.map, ".eodm file")->required();
   CLI::Option_group* source = cmd->add_option_group("source", "where the spheres come from (exactly one)");
@@ -569,9 +576,9 @@ int main(int argc, char** argv) {
                "eodmc"};
   app.set_version_flag("--version", EODMC_VERSION);
   app.require_subcommand(1);
-  BuildOptions build;
+  BuildArgs build;
   std::string infoPath;
-  QueryOptions query;
+  QueryArgs query;
   CLI::App* buildCmd = addBuild(app, build);
   CLI::App* infoCmd = addInfo(app, infoPath);
   CLI::App* queryCmd = addQuery(app, query);

@@ -18,6 +18,7 @@ struct BuildStats {
   uint64_t facesStored = 0;    // faces with a function (others are never the nearest)
   uint64_t facesPruned = 0;
   uint64_t listLeaves = 0;     // white leaves encoded by a candidate list (Fact 6)
+  uint64_t splitLeaves = 0;    // white octree leaves stored as several smaller ones
   double octreeSeconds = 0, mergeSeconds = 0, facesSeconds = 0;
 };
 
@@ -25,6 +26,9 @@ struct BuildOptions {
   // White leaves whose candidate list (Fact 6) has at most this many boxes store the list;
   // the others store face functions. 0 stores faces everywhere (tests use it to cover both).
   uint32_t maxListLength = 16;
+  // A white leaf whose list is longer may be split into its children, this many levels deep,
+  // before it falls back to face functions.
+  int maxSplitLevels = 3;
 };
 
 MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});
