@@ -210,7 +210,8 @@ TEST_F(Cli, BuildReportsWhatItBuilt) {
   const Result r = run("build " + quote(src) + " -o " + quote(out("map.eodm")));
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* field : {"dimension       2", "levels          4", "leaves", "white", "black", "obstacle boxes",
-                            "faces", "stored", "pruned", "sections (bytes)", "octree", "merge", "total"})
+                            "list leaves", "faces", "stored", "pruned", "sections (bytes)", "octree", "merge",
+                            "total"})
     EXPECT_TRUE(contains(r.out, field)) << field << " missing from:\n" << r.out;
   const uintmax_t bytes = fs::file_size(out("map.eodm"));
   EXPECT_TRUE(contains(r.out, "file            " + std::to_string(bytes) + " bytes")) << r.out;
@@ -434,28 +435,34 @@ TEST_F(Cli, RandomQueriesAreReproducibleAndInTheWorld) {
   EXPECT_TRUE(contains(a.err, "200 queries, ")) << a.err;
 }
 
-// The bundled sample maps compile, and random robots on them get the oracle's answers.
+// The bundled sample maps compile, with candidate lists (the default) and with face functions
+// only, and random robots on them get the oracle's answers either way.
 TEST_F(Cli, SampleMapsMatchTheOracle) {
   const struct {
     const char* file;
     int d, levels;
   } maps[] = {{"rooms-64.lin", 3, 6}, {"maze-128.lin", 2, 7}};
   for (const auto& m : maps) {
-    SCOPED_TRACE(m.file);
     const fs::path src = fs::path(EODM_MAPS_DIR) / m.file;
-    const fs::path map = out(std::string(m.file) + ".eodm");
-    const Result built = run("build " + quote(src) + " -o " + quote(map));
-    ASSERT_EQ(built.status, 0) << built.err;
-    EXPECT_TRUE(contains(built.out, "dimension       " + std::to_string(m.d))) << built.out;
-    const Result r = run("query " + quote(map) + " --random 300 --seed 5 --radius 0:3");
-    ASSERT_EQ(r.status, 0) << r.err;
-    const std::vector<std::string> lines = splitLines(r.out);
-    ASSERT_EQ(lines.size(), 301u);
     const eodm::test::Oracle oracle = oracleOf(slurp(src));
-    for (size_t i = 1; i < lines.size(); ++i) {
-      SCOPED_TRACE(lines[i]);
-      checkRow(splitCsv(lines[i]), m.d, m.levels, oracle);
-      if (HasFailure()) return;
+    for (const std::string& options : {std::string(), std::string(" --max-list-length 0")}) {
+      SCOPED_TRACE(m.file + options);
+      const fs::path map = out(std::string(m.file) + ".eodm");
+      const Result built = run("build " + quote(src) + " -o " + quote(map) + options);
+      ASSERT_EQ(built.status, 0) << built.err;
+      EXPECT_TRUE(contains(built.out, "dimension       " + std::to_string(m.d))) << built.out;
+      if (!options.empty()) {
+        EXPECT_TRUE(contains(built.out, "list leaves     0 ")) << built.out;
+      }
+      const Result r = run("query " + quote(map) + " --random 300 --seed 5 --radius 0:3");
+      ASSERT_EQ(r.status, 0) << r.err;
+      const std::vector<std::string> lines = splitLines(r.out);
+      ASSERT_EQ(lines.size(), 301u);
+      for (size_t i = 1; i < lines.size(); ++i) {
+        SCOPED_TRACE(lines[i]);
+        checkRow(splitCsv(lines[i]), m.d, m.levels, oracle);
+        if (HasFailure()) return;
+      }
     }
   }
 }
