@@ -122,6 +122,31 @@ TEST(Exactness, RandomBoxes3D) {
   }
 }
 
+// Large, mostly empty worlds: deep trees, distances in the tens of thousands, and bounds stored
+// with a coarser unit (boundShift > 0), whose rounding must not cost exactness.
+TEST(Exactness, LargeSparseWorlds) {
+  std::mt19937 rng(4);
+  for (int i = 0; i < 16; ++i) {
+    const int d = 2 + i % 2;
+    const int levels = 12 + i % 5;
+    eodmc::NodeList list;
+    list.dimension = d;
+    list.levels = levels;
+    const uint32_t n = 1u << levels;
+    const int boxes = 1 + static_cast<int>(rng() % 4);
+    for (int b = 0; b < boxes; ++b) {
+      uint32_t lo[3], hi[3];
+      for (int a = 0; a < d; ++a) {
+        const uint32_t side = 1 + rng() % 40;
+        lo[a] = rng() % (n - side);
+        hi[a] = lo[a] + side;
+      }
+      eodm::test::addBox(list, lo, hi);
+    }
+    checkMap(list, 300, 5000 + i, "sparse d=" + std::to_string(d) + " n=" + std::to_string(levels));
+  }
+}
+
 TEST(Exactness, OverlappingRandomNodes) {
   std::mt19937 rng(3);
   for (int i = 0; i < 60; ++i) {
