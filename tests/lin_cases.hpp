@@ -42,7 +42,7 @@ inline const std::vector<BadLin>& badLinCases() {
       {"node_extra_field", "4\n16 16 0\n2301 4 1\n", 3, "got 3 fields"},
       {"levels_extra_field", "4 4\n16 16 0\n", 1, "alone on the first line"},
       {"size_extra_field", "4\n16 16 0 0\n", 2, "world size"},
-      {"empty_file", "", 0, "empty file"},
+      {"empty_file", "", 1, "empty file"},
       {"only_comments", "# nothing here\n\n", 2, "empty file"},
       {"only_levels_line", "4\n", 1, "missing the world size"},
       {"only_levels_and_comment", "levels 4\n# no size line\n", 2, "missing the world size"},
@@ -50,7 +50,8 @@ inline const std::vector<BadLin>& badLinCases() {
       {"binary_ff", "4\n16 16 0\n\xff\xfe 4\n", 3, "binary data (byte 0xff)"},
       {"levels_0", "0\n1 1 0\n", 1, "between 1 and 16"},
       {"levels_17", "17\n131072 131072 0\n", 1, "between 1 and 16"},
-      {"levels_overflow", "99999999999\n", 1, "not a number in range"},
+      {"levels_overflow", "99999999999\n", 1, "out of range"},
+      {"levels_plus_sign", "+4\n16 16 0\n", 1, "not a number"},
       // Line numbers count comments and blank lines too.
       {"error_after_comments", "# header\n\nlevels 4 # four\n16 16 0\n\n2301 4\n# c\n5 4\n", 8,
        "out of range for a 2D tree"},

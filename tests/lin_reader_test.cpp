@@ -135,3 +135,14 @@ INSTANTIATE_TEST_SUITE_P(AllCases, BadLinFile, ::testing::ValuesIn(eodm::test::b
                          [](const ::testing::TestParamInfo<eodm::test::BadLin>& info) { return info.param.name; });
 
 }  // namespace
+
+namespace {
+
+TEST(LinReader, NumbersMayHaveLeadingZerosAndFormFeedsAreBlanks) {
+  const NodeList list = read("levels 0004\n016 16\f0\n2301\v0000000004\n");
+  EXPECT_EQ(list.levels, 4);
+  ASSERT_EQ(list.nodes.size(), 1u);
+  EXPECT_EQ(baseOf(list, 0), (Base{5, 12, 0}));
+}
+
+}  // namespace

@@ -1,5 +1,6 @@
 #include "eodmc/lin_reader.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <fstream>
 #include <string>
@@ -22,7 +23,7 @@ class LineParser {
     std::vector<std::string> out;
     std::string cur;
     for (unsigned char c : text) {
-      if (c == ' ' || c == '\t' || c == '\r') {
+      if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
         if (!cur.empty()) out.push_back(cur), cur.clear();
       } else if (c < 0x20 || c >= 0x7f) {
         fail("binary data (byte 0x" + hex(c) + ") in a text file");
@@ -34,14 +35,17 @@ class LineParser {
     return out;
   }
 
+  // A decimal integer, optionally negative (so that "-1" can be reported as out of range);
+  // leading zeros are fine.
   long integer(const std::string& s, const char* what) const {
-    if (s.empty() || s.size() > 9) fail(std::string(what) + " '" + s + "' is not a number in range");
-    size_t i = (s[0] == '-' || s[0] == '+') ? 1 : 0;
-    if (i == s.size()) fail(std::string(what) + " '" + s + "' is not a number");
-    for (size_t j = i; j < s.size(); ++j)
-      if (!std::isdigit(static_cast<unsigned char>(s[j])))
-        fail(std::string(what) + " '" + s + "' is not a number");
-    return std::stol(s);
+    const size_t start = (!s.empty() && s[0] == '-') ? 1 : 0;
+    if (start == s.size()) fail(std::string(what) + " '" + s + "' is not a number");
+    for (size_t j = start; j < s.size(); ++j)
+      if (!std::isdigit(static_cast<unsigned char>(s[j]))) fail(std::string(what) + " '" + s + "' is not a number");
+    const size_t first = std::min(s.find_first_not_of('0', start), s.size() - 1);
+    if (s.size() - first > 9) fail(std::string(what) + " '" + s + "' is out of range");
+    const long v = std::stol(s.substr(first));
+    return start ? -v : v;
   }
 
  private:
@@ -125,7 +129,8 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
     list.nodes.push_back({code << (list.dimension * (list.levels - depth)), static_cast<int>(depth)});
   }
   if (in.bad()) throw InputError(name + ": read error");
-  if (headerLines == 0) throw InputError(name + ":" + std::to_string(lineNo) + ": empty file (no levels line)");
+  if (headerLines == 0)
+    throw InputError(name + ":" + std::to_string(std::max(lineNo, 1L)) + ": empty file (no levels line)");
   if (headerLines == 1)
     throw InputError(name + ":" + std::to_string(lineNo) + ": missing the world size line 'sx sy sz'");
   return list;

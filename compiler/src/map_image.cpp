@@ -77,10 +77,9 @@ AlignedBytes serialize(const MapImage& m) {
   return out;
 }
 
-void writeFileAtomically(const std::string& path, const unsigned char* data, size_t size) {
-  std::string tmp = path + ".tmp.XXXXXX";
-  int fd = ::mkstemp(tmp.data());
-  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
+namespace {
+
+void writeAll(int fd, const unsigned char* data, size_t size, const std::string& path, const std::string& tmp) {
   size_t done = 0;
   while (done < size) {
     const ssize_t n = ::write(fd, data + done, size - done);
@@ -88,13 +87,35 @@ void writeFileAtomically(const std::string& path, const unsigned char* data, siz
       if (errno == EINTR) continue;
       const int e = errno;
       ::close(fd);
-      ::unlink(tmp.c_str());
+      if (!tmp.empty()) ::unlink(tmp.c_str());
       throw std::runtime_error(path + ": write failed: " + std::strerror(e));
     }
     done += static_cast<size_t>(n);
   }
-  if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int e = errno;
+}
+
+}  // namespace
+
+void writeFileAtomically(const std::string& path, const unsigned char* data, size_t size) {
+  // A device, FIFO or terminal is written in place: renaming over it would replace the device
+  // itself with a regular file (as root, even /dev/null).
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    if (S_ISDIR(st.st_mode)) throw std::runtime_error(path + ": is a directory");
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+    writeAll(fd, data, size, path, "");
+    if (::close(fd) != 0) throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
+    return;
+  }
+  std::string tmp = path + ".tmp.XXXXXX";
+  int fd = ::mkstemp(tmp.data());
+  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
+  writeAll(fd, data, size, path, tmp);
+  const bool synced = ::fchmod(fd, 0644) == 0 && ::fsync(fd) == 0;
+  const int syncError = errno;
+  if (::close(fd) != 0 || !synced) {
+    const int e = synced ? errno : syncError;
     ::unlink(tmp.c_str());
     throw std::runtime_error(path + ": cannot finish writing: " + std::strerror(e));
   }

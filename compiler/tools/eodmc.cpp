@@ -55,13 +55,6 @@ bool isSpecialFile(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
 }
 
-void writeInPlace(const std::string& path, const unsigned char* data, size_t size) {
-  FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
-  const bool written = std::fwrite(data, 1, size, f) == size;
-  if (std::fclose(f) != 0 || !written) throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
-}
-
 // ---------------------------------------------------------------------------------------------
 // eodmc build
 
@@ -112,8 +105,7 @@ int runBuild(const BuildArgs& o) {
 
   const Clock::time_point writeStart = Clock::now();
   const eodmc::AlignedBytes bytes = eodmc::serialize(image);
-  if (isSpecialFile(o.output)) writeInPlace(o.output, bytes.data(), bytes.size());
-  else eodmc::writeFileAtomically(o.output, bytes.data(), bytes.size());
+  eodmc::writeFileAtomically(o.output, bytes.data(), bytes.size());
   t.write = secondsSince(writeStart);
   t.total = secondsSince(start);
 

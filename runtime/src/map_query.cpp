@@ -116,7 +116,8 @@ struct QueryEngine {
       return b;
     }
     b.upper = e.centre * unit + offset;
-    const double centreLow = e.centre > 0 ? (e.centre - 1) * unit : 0.0;  // ceil() lost < 1 unit
+    // Stored rounded up: exact when the unit is one half voxel, otherwise within one unit.
+    const double centreLow = m.boundShift_ == 0 ? e.centre : std::max(0, e.centre - 1) * unit;
     b.lower = std::max(centreLow - offset, e.lower * unit);
     return b;
   }

@@ -57,7 +57,8 @@ AlignedBytes serialize(const MapImage& image);
 std::vector<SectionSize> sectionSizes(const MapImage& image);
 
 // Writes through a temporary file in the same directory and renames it into place, so readers
-// see the old file or the new one, never a partial file. Throws std::runtime_error.
+// see the old file or the new one, never a partial file. An existing device or FIFO (say
+// /dev/null) is written in place instead. Throws std::runtime_error.
 void writeFileAtomically(const std::string& path, const unsigned char* data, size_t size);
 
 }  // namespace eodmc
