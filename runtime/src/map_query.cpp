@@ -281,6 +281,33 @@ struct QueryEngine {
     for (uint64_t c = 0; c < (uint64_t{1} << D); ++c) searchBlack(v, code + c * childSpan, height - 1, s);
   }
 
+  static constexpr uint64_t kNoNode = ~uint64_t{0};
+
+  // A black leaf at distance `dist` from v found without a search: the leaf itself when it is
+  // black; for a list leaf, the leaf holding the point of the nearest listed box closest to v.
+  uint64_t nodeAtDistance(const Leaf& leaf, const double* v, double dist) const {
+    const fmt::LeafEntry& e = entries()[leaf.index];
+    if (e.key & fmt::kBlackBit) return leaf.index;
+    if (!(e.key & fmt::kListBit) || m.boxCount_ == 0) return kNoNode;
+    const uint64_t count = (e.key >> fmt::kCountShift) & fmt::kCountMask;
+    const uint32_t* items = count == 1 ? &e.first : m.lists_ + std::min<uint64_t>(e.first, m.listCount_);
+    if (count > 1 && count > m.listCount_ - std::min<uint64_t>(e.first, m.listCount_)) return kNoNode;
+    for (uint64_t i = 0; i < count; ++i) {
+      const uint64_t b = std::min<uint64_t>(items[i], m.boxCount_ - 1);
+      if (0.5 * boxDistance2(b, v) != dist) continue;
+      // The voxel of the box nearest to v: inside the box, so inside a black leaf.
+      const int32_t* box = m.boxes_ + 2 * D * b;
+      uint32_t cell[D];
+      for (int a = 0; a < D; ++a) {
+        const double c = std::floor(std::min<double>(std::max<double>(v[a], box[a]), box[D + a] - 0.5));
+        cell[a] = static_cast<uint32_t>(std::max<double>(c, box[a]));
+      }
+      const Leaf black = leafOf(morton::encode<D>(cell));
+      if (entries()[black.index].key & fmt::kBlackBit) return black.index;
+    }
+    return kNoNode;
+  }
+
   Hit closest(const double* p) const {
     Hit hit;
     double v[D];
@@ -292,6 +319,14 @@ struct QueryEngine {
     hit.distance = dist * m.voxelSize_;
     hit.status = dist == 0.0 ? Status::Collision : Status::Free;
     if (!std::isfinite(dist)) return hit;
+    const Leaf leaf = findLeaf(v);
+    const uint64_t node = nodeAtDistance(leaf, v, dist);
+    if (node != kNoNode) {
+      const Leaf black = leafOf(entries()[node].key & fmt::kCodeMask);
+      hit.morton = entries()[black.index].key & fmt::kCodeMask;
+      hit.depth = m.levels_ - (31 - __builtin_clz(black.size));
+      return hit;
+    }
     Search s;
     s.radius = dist + 1e-9 * (1.0 + dist);
     searchBlack(v, 0, m.levels_, s);
