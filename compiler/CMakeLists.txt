@@ -14,8 +14,13 @@ target_include_directories(eodm_compiler PUBLIC
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
 add_library(eodm::compiler ALIAS eodm_compiler)
 
-# The command line (tools/eodmc.cpp); docs/cli.md describes it.
+# The command line: main.cpp plus one file per subcommand, each registering itself (see
+# tools/eodmc/command.hpp); docs/cli.md describes them. A new subcommand is a new file here.
 find_package(CLI11 CONFIG REQUIRED)
-add_executable(eodmc tools/eodmc.cpp)
+add_executable(eodmc
+  tools/eodmc/main.cpp
+  tools/eodmc/build_command.cpp
+  tools/eodmc/info_command.cpp
+  tools/eodmc/query_command.cpp)
 target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)
 target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}")

@@ -1,21 +1,11 @@
-// eodmc: the EODM command line.
-//
-//   eodmc build IN.lin -o OUT.eodm     compile a .lin octree list into a .eodm map
-//   eodmc info MAP.eodm                header fields and section table of a map
-//   eodmc query MAP.eodm --in FILE     exact distance / sphere-collision queries, CSV out
-//
-// Every failure is one line on stderr ("eodmc: error: ...") and a non-zero exit status. No
-// command leaves a partial output file behind: outputs go through a temporary file in the
-// target's directory that is renamed into place only once it is complete (except stdout,
-// devices and pipes, which are written directly).
+// eodmc query: exact distance and sphere-collision queries against a .eodm map, as CSV.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -23,29 +13,21 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "command.hpp"
 #include "eodm/eodm.hpp"
-#include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/lin_reader.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/node_list.hpp"
 
-#ifndef EODMC_VERSION
-#define EODMC_VERSION "unknown"
-#endif
+namespace eodmc::cli {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // An existing path that is not a regular file: /dev/null, a FIFO, a terminal. Such outputs are
 // written in place: renaming a temporary over them would replace the device or pipe itself
@@ -53,102 +35,6 @@ double secondsSince(Clock::time_point start) {
 bool isSpecialFile(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
-}
-
-// ---------------------------------------------------------------------------------------------
-// eodmc build
-
-struct BuildArgs {
-  std::string input;
-  std::string output;
-  std::string convention = "depth";  // or "height"
-  eodmc::BuildOptions options;
-};
-
-struct BuildTimes {
-  double read = 0, write = 0, total = 0;
-};
-
-void printBuildSummary(const BuildArgs& o, const eodmc::MapImage& image, const eodmc::BuildStats& stats,
-                       size_t fileBytes, const BuildTimes& t) {
-  const long edge = 1L << image.levels;
-  std::printf("built %s from %s\n", o.output.c_str(), o.input.c_str());
-  std::printf("  dimension       %d\n", image.dimension);
-  std::printf("  levels          %d (%ld^%d voxels)\n", image.levels, edge, image.dimension);
-  std::printf("  leaves          %llu (white %llu, black %llu)\n",
-              static_cast<unsigned long long>(image.whiteCount() + image.blackCount),
-              static_cast<unsigned long long>(image.whiteCount()),
-              static_cast<unsigned long long>(image.blackCount));
-  std::printf("  obstacle boxes  %llu\n", static_cast<unsigned long long>(stats.obstacleBoxes));
-  std::printf("  list leaves     %llu (white leaves answered from a candidate list)\n",
-              static_cast<unsigned long long>(stats.listLeaves));
-  std::printf("  faces           %llu stored, %llu pruned\n", static_cast<unsigned long long>(stats.facesStored),
-              static_cast<unsigned long long>(stats.facesPruned));
-  std::printf("  sections (bytes)\n");
-  for (const eodmc::SectionSize& s : eodmc::sectionSizes(image))
-    std::printf("    %-10s %12llu\n", s.name, static_cast<unsigned long long>(s.bytes));
-  std::printf("  file            %zu bytes\n", fileBytes);
-  std::printf("  time (s)        read %.3f, octree %.3f, merge %.3f, faces %.3f, write %.3f, total %.3f\n", t.read,
-              stats.octreeSeconds, stats.mergeSeconds, stats.facesSeconds, t.write, t.total);
-}
-
-int runBuild(const BuildArgs& o) {
-  const Clock::time_point start = Clock::now();
-  BuildTimes t;
-  const eodmc::LevelConvention convention =
-      o.convention == "height" ? eodmc::LevelConvention::Height : eodmc::LevelConvention::Depth;
-  const eodmc::NodeList list = eodmc::LinReader(convention).readFile(o.input);
-  t.read = secondsSince(start);
-
-  eodmc::BuildStats stats;
-  const eodmc::MapImage image = eodmc::buildEodm(list, &stats, o.options);
-
-  const Clock::time_point writeStart = Clock::now();
-  const eodmc::AlignedBytes bytes = eodmc::serialize(image);
-  eodmc::writeFileAtomically(o.output, bytes.data(), bytes.size());
-  t.write = secondsSince(writeStart);
-  t.total = secondsSince(start);
-
-  printBuildSummary(o, image, stats, bytes.size(), t);
-  return 0;
-}
-
-// ---------------------------------------------------------------------------------------------
-// eodmc info
-
-// Section names come from the compiler library, which writes section i + 1 of a file in the
-// i-th place of sectionSizes(): one list of names for both build and info.
-std::string sectionName(uint32_t id) {
-  static const std::vector<eodmc::SectionSize> sections = eodmc::sectionSizes(eodmc::MapImage{});
-  if (id >= 1 && id <= sections.size()) return sections[id - 1].name;
-  return "section " + std::to_string(id);
-}
-
-int runInfo(const std::string& path) {
-  const eodm::Map map = eodm::Map::open(path);  // validates; throws eodm::Error
-  // Map::open has checked the header, so reading it back from the mapping is safe.
-  eodm::format::Header h;
-  std::memcpy(&h, map.data(), sizeof h);
-
-  const int d = map.dimension();
-  const long edge = 1L << map.levels();
-  std::printf("map          %s\n", path.c_str());
-  std::printf("format       %u.%u\n", unsigned{h.versionMajor}, unsigned{h.versionMinor});
-  std::printf("dimension    %d\n", d);
-  std::printf("levels       %d (%ld^%d voxels)\n", map.levels(), edge, d);
-  std::printf("origin      ");
-  for (int a = 0; a < d; ++a) std::printf(" %.17g", map.origin()[a]);
-  std::printf("\n");
-  std::printf("voxel size   %.17g\n", map.voxelSize());
-  std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(map.leafCount()),
-              static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
-  std::printf("top table    %u levels\n", unsigned{h.topLevels});
-  std::printf("file         %zu bytes\n", map.byteSize());
-  std::printf("\n%-10s %12s %12s\n", "section", "offset", "bytes");
-  for (const eodm::format::SectionEntry& s : h.sections)
-    std::printf("%-10s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),
-                static_cast<unsigned long long>(s.size));
-  return 0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -161,7 +47,7 @@ struct Sphere {
 };
 
 [[noreturn]] void failAt(const std::string& name, long line, const std::string& why) {
-  throw eodmc::InputError(name + ":" + std::to_string(line) + ": " + why);
+  throw InputError(name + ":" + std::to_string(line) + ": " + why);
 }
 
 // Splits a line into fields separated by blanks and/or single commas ("1 2 3", "1,2,3",
@@ -236,14 +122,14 @@ std::vector<Sphere> readSpheres(std::istream& in, const std::string& name, int d
     const std::vector<std::string> f = splitFields(hash == std::string::npos ? raw : raw.substr(0, hash), name, line);
     if (!f.empty()) spheres.push_back(parseSphere(f, d, name, line));
   }
-  if (in.bad()) throw eodmc::InputError(name + ": read error");
+  if (in.bad()) throw InputError(name + ": read error");
   return spheres;
 }
 
 std::vector<Sphere> readSphereFile(const std::string& path, int d) {
   if (path == "-") return readSpheres(std::cin, "<stdin>", d);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw eodmc::InputError(path + ": cannot open for reading");
+  if (!in) throw InputError(path + ": cannot open for reading");
   return readSpheres(in, path, d);
 }
 
@@ -516,74 +402,38 @@ int runQuery(const QueryArgs& o) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Command line
+// eodmc query: command line
 
-CLI::App* addBuild(CLI::App& app, BuildArgs& o) {
-  CLI::App* cmd = app.add_subcommand("build", "Compile a .lin octree list into a .eodm map");
-  cmd->add_option("input", o.input, ".lin file: levels line, 'sx sy sz' line, then one 'LC depth' per black node")
-      ->required();
-  cmd->add_option("-o,--output", o.output, "the .eodm file to write (replaced atomically)")->required();
-  cmd->add_option("--level-convention", o.convention,
-                  "how a node line's second number counts: depth from the root (thesis files) or height "
-                  "from the leaves")
-      ->check(CLI::IsMember({"depth", "height"}))
-      ->capture_default_str();
-  cmd->add_option("--max-list-length", o.options.maxListLength,
-                  "white leaves whose candidate list has at most this many obstacle boxes store the list, the "
-                  "others face functions; 0 stores face functions everywhere")
-      ->capture_default_str();
-  return cmd;
-}
+class QueryCommand : public Command {
+ public:
+  void addOptions(CLI::App& cmd) override {
+    QueryArgs& o = args_;
+    cmd.add_option("map", o.map, ".eodm file")->required();
+    CLI::Option_group* source = cmd.add_option_group("source", "where the spheres come from (exactly one)");
+    source->add_option("--in", o.in,
+                       "file of spheres, one 'x y r' (2D) or 'x y z r' (3D) per line, blanks or commas between; "
+                       "'-' for stdin");
+    CLI::Option* random = source->add_option("--random", o.random, "N uniform random spheres in the world box")
+                              ->check(CLI::PositiveNumber);
+    source->require_option(1);
+    CLI::Option* radius = cmd.add_option("--radius", o.radius, "with --random: radius range A:B (or a fixed A)");
+    cmd.add_option("--seed", o.seed, "with --random: random seed")->capture_default_str()->needs(random);
+    random->needs(radius);
+    radius->needs(random);
+    cmd.add_option("--out", o.out, "CSV output file, '-' for stdout")->capture_default_str();
+    cmd.add_flag("--first-hit", o.firstHit,
+                 "the spheres are one robot: stop after the first one that is not free (collision or outside)");
+  }
 
-CLI::App* addInfo(CLI::App& app, std::string& path) {
-  CLI::App* cmd = app.add_subcommand("info", "Validate a .eodm map and print its header and section table");
-  cmd->add_option("map", path, ".eodm file")->required();
-  return cmd;
-}
+  int run() override { return runQuery(args_); }
 
-CLI::App* addQuery(CLI::App& app, QueryArgs& o) {
-  CLI::App* cmd = app.add_subcommand("query", "Answer distance and sphere-collision queries, as CSV");
-  cmd->add_option("map", o.map, ".eodm file")->required();
-  CLI::Option_group* source = cmd->add_option_group("source", "where the spheres come from (exactly one)");
-  source->add_option("--in", o.in,
-                     "file of spheres, one 'x y r' (2D) or 'x y z r' (3D) per line, blanks or commas between; "
-                     "'-' for stdin");
-  CLI::Option* random =
-      source->add_option("--random", o.random, "N uniform random spheres in the world box")->check(CLI::PositiveNumber);
-  source->require_option(1);
-  CLI::Option* radius = cmd->add_option("--radius", o.radius, "with --random: radius range A:B (or a fixed A)");
-  cmd->add_option("--seed", o.seed, "with --random: random seed")->capture_default_str()->needs(random);
-  random->needs(radius);
-  radius->needs(random);
-  cmd->add_option("--out", o.out, "CSV output file, '-' for stdout")->capture_default_str();
-  cmd->add_flag("--first-hit", o.firstHit,
-                "the spheres are one robot: stop after the first one that is not free (collision or outside)");
-  return cmd;
-}
+ private:
+  QueryArgs args_;
+};
+
+const Registration kQuery{"query", "Answer distance and sphere-collision queries, as CSV",
+                          [] { return std::make_unique<QueryCommand>(); }};
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app{"eodmc " EODMC_VERSION ": compile octree maps into exact L1 distance maps (.eodm) and query them",
-               "eodmc"};
-  app.set_version_flag("--version", EODMC_VERSION);
-  app.require_subcommand(1);
-  BuildArgs build;
-  std::string infoPath;
-  QueryArgs query;
-  CLI::App* buildCmd = addBuild(app, build);
-  CLI::App* infoCmd = addInfo(app, infoPath);
-  CLI::App* queryCmd = addQuery(app, query);
-  CLI11_PARSE(app, argc, argv);
-
-  try {
-    if (buildCmd->parsed()) return runBuild(build);
-    if (infoCmd->parsed()) return runInfo(infoPath);
-    if (queryCmd->parsed()) return runQuery(query);
-  } catch (const std::exception& e) {
-    std::fflush(stdout);
-    std::fprintf(stderr, "eodmc: error: %s\n", e.what());
-    return 1;
-  }
-  return 1;
-}
+}  // namespace eodmc::cli

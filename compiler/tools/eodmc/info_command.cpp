@@ -1,0 +1,66 @@
+// eodmc info: validate a .eodm map the way the runtime does and print its header and sections.
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
+#include "eodmc/map_image.hpp"
+
+namespace eodmc::cli {
+
+namespace {
+
+// Section names come from the compiler library, which writes section i + 1 of a file in the
+// i-th place of sectionSizes(): one list of names for both build and info.
+std::string sectionName(uint32_t id) {
+  static const std::vector<SectionSize> sections = sectionSizes(MapImage{});
+  if (id >= 1 && id <= sections.size()) return sections[id - 1].name;
+  return "section " + std::to_string(id);
+}
+
+class InfoCommand : public Command {
+ public:
+  void addOptions(CLI::App& cmd) override { cmd.add_option("map", path_, ".eodm file")->required(); }
+
+  int run() override {
+    const eodm::Map map = eodm::Map::open(path_);  // validates; throws eodm::Error
+    // Map::open has checked the header, so reading it back from the mapping is safe.
+    eodm::format::Header h;
+    std::memcpy(&h, map.data(), sizeof h);
+
+    const int d = map.dimension();
+    const long edge = 1L << map.levels();
+    std::printf("map          %s\n", path_.c_str());
+    std::printf("format       %u.%u\n", unsigned{h.versionMajor}, unsigned{h.versionMinor});
+    std::printf("dimension    %d\n", d);
+    std::printf("levels       %d (%ld^%d voxels)\n", map.levels(), edge, d);
+    std::printf("origin      ");
+    for (int a = 0; a < d; ++a) std::printf(" %.17g", map.origin()[a]);
+    std::printf("\n");
+    std::printf("voxel size   %.17g\n", map.voxelSize());
+    std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(map.leafCount()),
+                static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
+    std::printf("top table    %u levels\n", unsigned{h.topLevels});
+    std::printf("file         %zu bytes\n", map.byteSize());
+    std::printf("\n%-10s %12s %12s\n", "section", "offset", "bytes");
+    for (const eodm::format::SectionEntry& s : h.sections)
+      std::printf("%-10s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),
+                  static_cast<unsigned long long>(s.size));
+    return 0;
+  }
+
+ private:
+  std::string path_;
+};
+
+const Registration kInfo{"info", "Validate a .eodm map and print its header and section table",
+                         [] { return std::make_unique<InfoCommand>(); }};
+
+}  // namespace
+
+}  // namespace eodmc::cli
