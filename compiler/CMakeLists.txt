@@ -1,7 +1,11 @@
 # The compiler library: everything that reads maps and builds .eodm files. The runtime never
-# links it.
+# links it, nor liboctomap, which only this library uses (for .bt/.ot input).
 add_library(eodm_compiler
   src/lin_reader.cpp
+  src/map_input.cpp
+  src/memory_budget.cpp
+  src/octomap_file.cpp
+  src/octomap_reader.cpp
   src/octree.cpp
   src/box_nodes.cpp
   src/black_box_merger.cpp
@@ -12,6 +16,9 @@ add_library(eodm_compiler
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
+find_package(octomap REQUIRED)
+target_include_directories(eodm_compiler SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(eodm_compiler PRIVATE ${OCTOMAP_LIBRARIES})
 add_library(eodm::compiler ALIAS eodm_compiler)
 
 # The command line: main.cpp plus one file per subcommand, each registering itself (see

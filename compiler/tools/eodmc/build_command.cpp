@@ -1,13 +1,17 @@
 // eodmc build: compile a map into a .eodm file and print what was built.
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "command.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/lin_reader.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/map_input.hpp"
+#include "eodmc/memory_budget.hpp"
 
 namespace eodmc::cli {
 
@@ -20,30 +24,56 @@ struct BuildTimes {
 class BuildCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    cmd.add_option("input", input_, ".lin file: levels line, 'sx sy sz' line, then one 'LC depth' per black node")
+    cmd.add_option("input", input_,
+                   "the map: a .lin octree list (voxel units) or an OctoMap .bt/.ot file (world units)")
         ->required();
     cmd.add_option("-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
-    cmd.add_option("--level-convention", convention_,
-                   "how a node line's second number counts: depth from the root (thesis files) or height "
-                   "from the leaves")
-        ->check(CLI::IsMember({"depth", "height"}))
-        ->capture_default_str();
+    linOnly_.push_back(cmd.add_option("--level-convention", convention_,
+                                      ".lin: how a node line's second number counts: depth from the root (thesis "
+                                      "files) or height from the leaves")
+                           ->check(CLI::IsMember({"depth", "height"}))
+                           ->capture_default_str());
     cmd.add_option("--max-list-length", options_.maxListLength,
                    "white leaves whose candidate list has at most this many obstacle boxes store the list, the "
                    "others face functions; 0 stores face functions everywhere")
         ->capture_default_str();
+    octomapOnly_.push_back(cmd.add_option("--unknown", unknown_,
+                                          "OctoMap: unmapped space is free, or occupied (the conservative choice: "
+                                          "every unmapped node in the crop is an obstacle)")
+                               ->check(CLI::IsMember({"free", "occupied"}))
+                               ->capture_default_str());
+    octomapOnly_.push_back(cmd.add_option("--occupied-threshold", threshold_,
+                                          "OctoMap: a leaf is occupied when its probability is >= P (default: "
+                                          "the tree's own threshold)")
+                               ->check(CLI::Range(0.0, 1.0)));
+    octomapOnly_.push_back(cmd.add_option("--margin", octomap().margin,
+                                          "OctoMap: free voxels around the occupied leaves' bounding box")
+                               ->capture_default_str());
+    octomapOnly_.push_back(cmd.add_option("--bbox", bbox_,
+                                          "OctoMap: crop to this box instead, world units (metres): xmin ymin "
+                                          "zmin xmax ymax zmax")
+                               ->expected(6)
+                               ->allow_extra_args(false));
+    cmd.add_option("--max-memory", maxMemory_,
+                   "refuse a build estimated (~1 KiB per input node) to need more memory than this: bytes or "
+                   "K/M/G/T; default half the physical memory, 0 no limit");
   }
 
   int run() override {
     const Clock::time_point start = Clock::now();
     BuildTimes t;
-    const LevelConvention convention =
-        convention_ == "height" ? LevelConvention::Height : LevelConvention::Depth;
-    const NodeList list = LinReader(convention).readFile(input_);
+    const InputFormat format = inputFormatOf(input_);
+    checkOptionsApply(format);
+    inputOptions_.convention = convention_ == "height" ? LevelConvention::Height : LevelConvention::Depth;
+    octomap().unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
+    if (!bbox_.empty()) octomap().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};
+    if (threshold_ >= 0) octomap().occupiedThreshold = threshold_;
+    inputOptions_.maxMemory = memoryBudget();
+    const MapInput input = readMapInput(input_, format, inputOptions_);
     t.read = secondsSince(start);
 
     BuildStats stats;
-    const MapImage image = buildEodm(list, &stats, options_);
+    const MapImage image = buildEodm(input.list, &stats, options_);
 
     const Clock::time_point writeStart = Clock::now();
     const AlignedBytes bytes = serialize(image);
@@ -51,16 +81,40 @@ class BuildCommand : public Command {
     t.write = secondsSince(writeStart);
     t.total = secondsSince(start);
 
-    printSummary(image, stats, bytes.size(), t);
+    printSummary(input, image, stats, bytes.size(), t);
     return 0;
   }
 
  private:
-  void printSummary(const MapImage& image, const BuildStats& stats, size_t fileBytes, const BuildTimes& t) const {
+  OctomapOptions& octomap() { return inputOptions_.octomap; }
+
+  // An option of another input format would be silently ignored: refuse it instead.
+  void checkOptionsApply(InputFormat format) const {
+    const std::vector<CLI::Option*>& foreign = format == InputFormat::Lin ? octomapOnly_ : linOnly_;
+    for (const CLI::Option* o : foreign)
+      if (o->count() > 0)
+        throw std::runtime_error(o->get_name() + " does not apply to " + inputFormatName(format) + " input " + input_);
+  }
+
+  uint64_t memoryBudget() const {
+    if (maxMemory_.empty()) return defaultMemoryBudget();
+    try {
+      return parseByteSize(maxMemory_);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--max-memory ") + e.what());
+    }
+  }
+
+  void printSummary(const MapInput& input, const MapImage& image, const BuildStats& stats, size_t fileBytes,
+                    const BuildTimes& t) const {
     const long edge = 1L << image.levels;
     std::printf("built %s from %s\n", output_.c_str(), input_.c_str());
+    for (const SummaryLine& line : input.notes) std::printf("  %-15s %s\n", line.label.c_str(), line.value.c_str());
     std::printf("  dimension       %d\n", image.dimension);
     std::printf("  levels          %d (%ld^%d voxels)\n", image.levels, edge, image.dimension);
+    std::printf("  origin         ");
+    for (int a = 0; a < image.dimension; ++a) std::printf(" %.17g", image.origin[a]);
+    std::printf("\n  voxel size      %.17g\n", image.voxelSize);
     std::printf("  leaves          %llu (white %llu, black %llu)\n",
                 static_cast<unsigned long long>(image.whiteCount() + image.blackCount),
                 static_cast<unsigned long long>(image.whiteCount()),
@@ -81,10 +135,16 @@ class BuildCommand : public Command {
   std::string input_;
   std::string output_;
   std::string convention_ = "depth";  // or "height"
+  std::string unknown_ = "free";      // or "occupied"
+  double threshold_ = -1;             // < 0: the tree's own
+  std::vector<double> bbox_;
+  std::string maxMemory_;             // empty: defaultMemoryBudget()
+  InputOptions inputOptions_;
   BuildOptions options_;
+  std::vector<CLI::Option*> linOnly_, octomapOnly_;
 };
 
-const Registration kBuild{"build", "Compile a .lin octree list into a .eodm map",
+const Registration kBuild{"build", "Compile a map (.lin octree list, OctoMap .bt/.ot) into a .eodm map",
                           [] { return std::make_unique<BuildCommand>(); }};
 
 }  // namespace

@@ -1,0 +1,40 @@
+// Every input eodmc build reads, chosen by the file's extension, as a NodeList plus what the
+// build summary should say about how it was read.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eodmc/lin_reader.hpp"
+#include "eodmc/node_list.hpp"
+#include "eodmc/octomap_reader.hpp"
+
+namespace eodmc {
+
+enum class InputFormat {
+  Lin,      // .lin octree list, voxel units (origin 0, voxel size 1)
+  Octomap,  // .bt / .ot, world units (OctomapReader)
+};
+
+// By extension, case-insensitively. Throws InputError naming the file for any other.
+InputFormat inputFormatOf(const std::string& path);
+const char* inputFormatName(InputFormat format);
+
+struct InputOptions {
+  LevelConvention convention = LevelConvention::Depth;  // .lin
+  OctomapOptions octomap;                               // .bt / .ot
+  uint64_t maxMemory = 0;  // bytes, 0 = no limit; checked on the nodes handed to the builder
+};
+
+struct SummaryLine {
+  std::string label, value;
+};
+
+struct MapInput {
+  NodeList list;
+  std::vector<SummaryLine> notes;  // format-specific lines for the build summary
+};
+
+MapInput readMapInput(const std::string& path, InputFormat format, const InputOptions& options);
+
+}  // namespace eodmc

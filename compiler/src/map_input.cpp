@@ -1,0 +1,83 @@
+#include "eodmc/map_input.hpp"
+
+#include <cctype>
+#include <charconv>
+#include <cstdio>
+
+#include "eodmc/memory_budget.hpp"
+
+namespace eodmc {
+
+namespace {
+
+std::string extensionOf(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+// The shortest text that reads back as the same double: 0.05, not 0.050000000000000003.
+std::string number(double v) {
+  char buf[32];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OctomapOptions& o) {
+  std::vector<SummaryLine> notes;
+  notes.push_back({"input", "OctoMap " + s.treeType + (s.binary ? " (.bt)" : " (.ot)") + ", resolution " +
+                                number(s.resolution) + ", " + std::to_string(s.treeNodes) + " nodes, " +
+                                std::to_string(s.occupiedLeaves) + " occupied leaves"});
+  char threshold[32];  // the library keeps it as a float log-odds: 0.6 reads back as 0.59999999...
+  std::snprintf(threshold, sizeof threshold, "%.6g", s.threshold);
+  notes.push_back({"occupied", std::string("p >= ") + threshold +
+                                   (s.thresholdOverridden ? " (--occupied-threshold)"
+                                                          : " (the tree's threshold, liboctomap isNodeOccupied)")});
+  notes.push_back({"unknown space", o.unknown == UnknownSpace::Free
+                                        ? std::string("free")
+                                        : "occupied (" + std::to_string(s.unknownNodes) + " black nodes)"});
+  std::string crop = o.bbox ? "--bbox" : "occupied leaves + " + std::to_string(o.margin) + " voxel margin";
+  crop += ": voxels";
+  for (int a = 0; a < 3; ++a)
+    crop += std::string(a ? " x " : " ") + "[" + std::to_string(s.cropLo[a]) + ", " + std::to_string(s.cropHi[a]) + ")";
+  notes.push_back({"crop", crop});
+  return notes;
+}
+
+}  // namespace
+
+InputFormat inputFormatOf(const std::string& path) {
+  const std::string ext = extensionOf(path);
+  if (ext == ".lin") return InputFormat::Lin;
+  if (ext == ".bt" || ext == ".ot") return InputFormat::Octomap;
+  throw InputError(path + ": unknown input format " + (ext.empty() ? "(no extension)" : "'" + ext + "'") +
+                   "; eodmc build reads .lin, .bt and .ot files");
+}
+
+const char* inputFormatName(InputFormat format) {
+  switch (format) {
+    case InputFormat::Lin: return ".lin";
+    case InputFormat::Octomap: return "OctoMap";
+  }
+  return "?";
+}
+
+MapInput readMapInput(const std::string& path, InputFormat format, const InputOptions& options) {
+  MapInput in;
+  if (format == InputFormat::Lin) {
+    in.list = LinReader(options.convention).readFile(path);
+  } else {
+    OctomapOptions octomap = options.octomap;
+    octomap.maxMemory = options.maxMemory;
+    OctomapSummary summary;
+    in.list = OctomapReader(octomap).readFile(path, &summary);
+    in.notes = octomapNotes(summary, octomap);
+  }
+  checkMemoryBudget(path, in.list.nodes.size(), "black nodes", options.maxMemory);
+  return in;
+}
+
+}  // namespace eodmc

@@ -1,0 +1,236 @@
+#include "eodmc/octomap_reader.hpp"
+
+#include <octomap/AbstractOcTree.h>
+#include <octomap/AbstractOccupancyOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include "eodm/morton.hpp"
+#include "eodmc/box_nodes.hpp"
+#include "eodmc/memory_budget.hpp"
+#include "eodmc/octomap_file.hpp"
+
+namespace eodmc {
+
+namespace {
+
+constexpr int kKeyBits = 16;                        // OctoMap keys: 16 bits per axis
+constexpr uint32_t kKeySpace = 1u << kKeyBits;      // keys 0 .. 65535
+constexpr uint32_t kKeyCentre = kKeySpace / 2;      // the key of world coordinate 0
+
+// An OctoMap node in key space: the keys [lo, lo + 2^(16 - depth)) along each axis.
+struct KeyNode {
+  uint32_t lo[3];
+  int depth;
+  uint32_t size() const { return 1u << (kKeyBits - depth); }
+};
+
+struct KeyBox {
+  uint32_t lo[3], hi[3];  // [lo, hi), hi <= 2^16
+};
+
+// liboctomap reports on std::cerr (debug chatter included); captured while it runs, so that
+// eodmc's output stays its own and a failure can quote what the library said.
+class CerrCapture {
+ public:
+  CerrCapture() : old_(std::cerr.rdbuf(text_.rdbuf())) {}
+  ~CerrCapture() { std::cerr.rdbuf(old_); }
+  CerrCapture(const CerrCapture&) = delete;
+  CerrCapture& operator=(const CerrCapture&) = delete;
+
+  std::string text() const {
+    std::string s = text_.str();
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    return s.empty() ? "" : " (liboctomap: " + s + ")";
+  }
+
+ private:
+  std::ostringstream text_;
+  std::streambuf* old_;
+};
+
+[[noreturn]] void fail(const std::string& name, const std::string& why) { throw InputError(name + ": " + why); }
+
+// The file's tree as an OcTree, its leaves classified by `threshold` (or the tree's own).
+// Other occupancy tree types (ColorOcTree, OcTreeStamped, any registered id) go through the
+// library's own binary encoding: it writes each leaf as occupied or free by the tree's
+// isNodeOccupied, keeping the structure, which is all the compiler needs.
+std::unique_ptr<octomap::OcTree> loadTree(const OctomapFile& file, std::optional<double> threshold,
+                                          OctomapSummary& summary) {
+  std::istringstream in(file.bytes);
+  if (file.encoding == OctomapEncoding::Binary) {
+    auto tree = std::make_unique<octomap::OcTree>(file.resolution);
+    CerrCapture cerr;
+    if (!tree->readBinary(in)) fail(file.name, "liboctomap cannot read this .bt file" + cerr.text());
+    if (threshold) tree->setOccupancyThres(*threshold);
+    summary.threshold = tree->getOccupancyThres();
+    return tree;
+  }
+
+  CerrCapture cerr;
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(in));
+  if (!any) fail(file.name, "liboctomap cannot read tree type '" + file.id + "'" + cerr.text());
+  if (any->size() != file.nodes)
+    fail(file.name, "truncated or corrupt: the header declares " + std::to_string(file.nodes) +
+                        " nodes but liboctomap read " + std::to_string(any->size()));
+  auto* occupancy = dynamic_cast<octomap::AbstractOccupancyOcTree*>(any.get());
+  if (occupancy == nullptr) fail(file.name, "tree type '" + file.id + "' holds no occupancy");
+  if (threshold) occupancy->setOccupancyThres(*threshold);
+  summary.threshold = occupancy->getOccupancyThres();
+  if (dynamic_cast<octomap::OcTree*>(any.get()) != nullptr)
+    return std::unique_ptr<octomap::OcTree>(static_cast<octomap::OcTree*>(any.release()));
+
+  std::stringstream binary;
+  occupancy->writeBinaryConst(binary);
+  auto tree = std::make_unique<octomap::OcTree>(file.resolution);
+  if (!tree->readBinary(binary)) fail(file.name, "cannot convert tree type '" + file.id + "'" + cerr.text());
+  return tree;
+}
+
+struct Collected {
+  std::vector<KeyNode> occupied;
+  std::vector<KeyNode> unknown;  // children the tree does not have
+};
+
+void collect(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const KeyNode& at, bool wantUnknown,
+             Collected& out) {
+  if (!tree.nodeHasChildren(node)) {
+    if (tree.isNodeOccupied(node)) out.occupied.push_back(at);
+    return;
+  }
+  const uint32_t half = at.size() / 2;
+  for (unsigned i = 0; i < 8; ++i) {
+    // OctoMap's child index: bit 0 is x, bit 1 y, bit 2 z (as in our Morton order).
+    KeyNode child{{at.lo[0] + (i & 1) * half, at.lo[1] + ((i >> 1) & 1) * half, at.lo[2] + ((i >> 2) & 1) * half},
+                  at.depth + 1};
+    if (tree.nodeChildExists(node, i)) collect(tree, tree.getNodeChild(node, i), child, wantUnknown, out);
+    else if (wantUnknown) out.unknown.push_back(child);
+  }
+}
+
+bool intersects(const KeyNode& n, const KeyBox& b) {
+  for (int a = 0; a < 3; ++a)
+    if (n.lo[a] >= b.hi[a] || n.lo[a] + n.size() <= b.lo[a]) return false;
+  return true;
+}
+
+// The occupied leaves' bounding box, padded by `margin` voxels (clamped to the key space).
+KeyBox occupiedBounds(const std::vector<KeyNode>& occupied, uint32_t margin) {
+  KeyBox b{{kKeySpace, kKeySpace, kKeySpace}, {0, 0, 0}};
+  for (const KeyNode& n : occupied)
+    for (int a = 0; a < 3; ++a) b.lo[a] = std::min(b.lo[a], n.lo[a]), b.hi[a] = std::max(b.hi[a], n.lo[a] + n.size());
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = b.lo[a] > margin ? b.lo[a] - margin : 0;
+    b.hi[a] = std::min<uint64_t>(uint64_t{b.hi[a]} + margin, kKeySpace);
+  }
+  return b;
+}
+
+// The voxels a world box [min, max] touches, as keys (the library's coordToKey: floor).
+KeyBox bboxKeys(const std::string& name, const std::array<double, 6>& box, double resolution) {
+  KeyBox b{};
+  static const char* const kAxis = "xyz";
+  for (int a = 0; a < 3; ++a) {
+    const double lo = box[a], hi = box[a + 3];
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
+      fail(name, std::string("--bbox: need ") + kAxis[a] + "min < " + kAxis[a] + "max");
+    const double kLo = std::floor(lo / resolution) + kKeyCentre, kHi = std::ceil(hi / resolution) + kKeyCentre;
+    if (kHi <= 0 || kLo >= kKeySpace) fail(name, std::string("--bbox lies outside the tree's key space along ") + kAxis[a]);
+    b.lo[a] = static_cast<uint32_t>(std::max(kLo, 0.0));
+    b.hi[a] = static_cast<uint32_t>(std::min(kHi, double{kKeySpace}));
+  }
+  return b;
+}
+
+int log2Ceil(uint64_t v) {
+  int l = 0;
+  while ((uint64_t{1} << l) < v) ++l;
+  return l;
+}
+
+}  // namespace
+
+NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summaryOut) const {
+  if (options_.occupiedThreshold && !(*options_.occupiedThreshold > 0 && *options_.occupiedThreshold < 1))
+    fail(path, "--occupied-threshold must be a probability strictly between 0 and 1");
+  const OctomapFile file = readOctomapFile(path);
+  // Before the library allocates the tree: its nodes are the first cost.
+  checkMemoryBudget(path, file.nodes, "OctoMap tree nodes", options_.maxMemory);
+
+  OctomapSummary summary;
+  summary.treeType = file.id;
+  summary.binary = file.encoding == OctomapEncoding::Binary;
+  summary.resolution = file.resolution;
+  summary.treeNodes = file.nodes;
+  summary.thresholdOverridden = options_.occupiedThreshold.has_value();
+  const std::unique_ptr<octomap::OcTree> tree = loadTree(file, options_.occupiedThreshold, summary);
+
+  Collected found;
+  const bool wantUnknown = options_.unknown == UnknownSpace::Occupied;
+  collect(*tree, tree->getRoot(), KeyNode{{0, 0, 0}, 0}, wantUnknown, found);
+  summary.occupiedLeaves = found.occupied.size();
+
+  if (!options_.bbox && found.occupied.empty())
+    fail(path, "no occupied voxels at occupancy threshold " + std::to_string(summary.threshold) +
+                   ": nothing to crop to (give --bbox to choose the region)");
+  const KeyBox crop = options_.bbox ? bboxKeys(path, *options_.bbox, file.resolution)
+                                    : occupiedBounds(found.occupied, options_.margin);
+
+  // The cube: low corner at a multiple of the largest occupied leaf in the crop, so that leaf
+  // and every smaller one is one node of our tree; edge the least power of two that reaches.
+  uint32_t align = 1;
+  for (const KeyNode& n : found.occupied)
+    if (intersects(n, crop)) align = std::max(align, n.size());
+  uint32_t corner[3];
+  uint64_t reach = 2;  // at least 2 voxels: levels >= 1
+  for (int a = 0; a < 3; ++a) {
+    corner[a] = crop.lo[a] / align * align;
+    reach = std::max<uint64_t>(reach, crop.hi[a] - corner[a]);
+  }
+  const int levels = std::max(log2Ceil(reach), log2Ceil(align));
+  const uint64_t edge = uint64_t{1} << levels;
+
+  // Where obstacles may be: the crop box for --bbox, else the whole cube (clipped to the key
+  // space, outside of which OctoMap has no voxels).
+  KeyBox region = crop;
+  if (!options_.bbox)
+    for (int a = 0; a < 3; ++a) region.lo[a] = corner[a], region.hi[a] = std::min<uint64_t>(corner[a] + edge, kKeySpace);
+
+  NodeList list;
+  list.dimension = 3;
+  list.levels = levels;
+  list.voxelSize = file.resolution;
+  for (int a = 0; a < 3; ++a)
+    list.origin[a] = tree->keyToCoord(static_cast<octomap::key_type>(corner[a])) - file.resolution / 2;
+
+  auto emit = [&](const KeyNode& n) {
+    uint32_t lo[3], hi[3];
+    bool whole = true;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(n.lo[a], region.lo[a]);
+      hi[a] = std::min(n.lo[a] + n.size(), region.hi[a]);
+      if (lo[a] >= hi[a]) return;
+      whole &= lo[a] == n.lo[a] && hi[a] == n.lo[a] + n.size() && (n.lo[a] - corner[a]) % n.size() == 0;
+      lo[a] -= corner[a];
+      hi[a] -= corner[a];
+    }
+    if (whole) list.nodes.push_back({eodm::morton::encode<3>(lo), levels - (kKeyBits - n.depth)});
+    else appendBoxNodes(list, lo, hi);
+  };
+  for (const KeyNode& n : found.occupied) emit(n);
+  const size_t beforeUnknown = list.nodes.size();
+  for (const KeyNode& n : found.unknown) emit(n);
+  summary.unknownNodes = list.nodes.size() - beforeUnknown;
+  for (int a = 0; a < 3; ++a) summary.cropLo[a] = crop.lo[a] - corner[a], summary.cropHi[a] = crop.hi[a] - corner[a];
+
+  if (summaryOut) *summaryOut = summary;
+  return list;
+}
+
+}  // namespace eodmc
