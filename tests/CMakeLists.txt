@@ -28,3 +28,23 @@ if(TARGET eodmc)
   add_dependencies(eodm_cli_tests eodmc)
   gtest_discover_tests(eodm_cli_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# OctoMap input end to end (it runs the eodmc binary, and makes its trees with liboctomap). The
+# real maps of ../shared/maps/octomap/ beyond a few thousand nodes take from tens of seconds to
+# minutes each to compile: they carry the label "large", which scripts/test.sh leaves out
+# unless asked (EODM_LARGE_TESTS=1).
+if(TARGET eodmc)
+  find_package(octomap REQUIRED)
+  set(EODM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+      "The shared test data (maps/octomap/ ...); tests that need it skip when it is absent")
+  add_executable(eodm_octomap_tests octomap_test.cpp)
+  target_include_directories(eodm_octomap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_octomap_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(eodm_octomap_tests PRIVATE eodm::runtime ${OCTOMAP_LIBRARIES} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(eodm_octomap_tests PRIVATE
+    EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_SHARED_DIR="${EODM_SHARED_DIR}")
+  add_dependencies(eodm_octomap_tests eodmc)
+  gtest_discover_tests(eodm_octomap_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Files/LargeSharedOctomap.*")
+  gtest_discover_tests(eodm_octomap_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "Files/LargeSharedOctomap.*"
+    PROPERTIES LABELS large TIMEOUT 1800)
+endif()

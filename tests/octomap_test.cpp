@@ -1,0 +1,562 @@
+// OctoMap input end to end: trees made with liboctomap are written as .bt and .ot (and a
+// ColorOcTree .ot), compiled by the eodmc binary, and the compiled map's distance() and
+// check() at random world points are compared with a brute-force oracle over the tree's
+// occupied leaves as world boxes. Then the options (--unknown, --occupied-threshold, --bbox,
+// --max-memory), bad files, and the real maps of ../shared/maps/octomap/.
+#include <gtest/gtest.h>
+#include <octomap/AbstractOcTree.h>
+#include <octomap/ColorOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "eodm/eodm.hpp"
+#include "eodmc_runner.hpp"
+
+#ifndef EODM_SHARED_DIR
+#error "EODM_SHARED_DIR must name the shared data directory (it may be absent)"
+#endif
+
+namespace {
+
+using eodm::test::contains;
+using eodm::test::quote;
+using eodm::test::RunResult;
+using eodm::test::ScratchDir;
+namespace fs = std::filesystem;
+
+struct WorldBox {
+  double lo[3], hi[3];
+};
+
+double l1ToBox(const double* p, const WorldBox& b) {
+  double s = 0;
+  for (int a = 0; a < 3; ++a) s += std::max({0.0, b.lo[a] - p[a], p[a] - b.hi[a]});
+  return s;
+}
+
+double bruteForce(const double* p, const std::vector<WorldBox>& boxes) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const WorldBox& b : boxes) best = std::min(best, l1ToBox(p, b));
+  return best;
+}
+
+// The tree's occupied leaves (by its own isNodeOccupied), as world boxes from the library's
+// own node centres (keyToCoord, in double: the iterator's point3d is float) and sizes.
+template <class Tree>
+std::vector<WorldBox> occupiedLeaves(const Tree& tree) {
+  std::vector<WorldBox> boxes;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const double h = it.getSize() / 2;
+    WorldBox b{};
+    for (int a = 0; a < 3; ++a) {
+      const double c = tree.keyToCoord(it.getKey()[a], it.getDepth());
+      b.lo[a] = c - h, b.hi[a] = c + h;
+    }
+    boxes.push_back(b);
+  }
+  return boxes;
+}
+
+// Children the tree does not have, as world boxes: the root is [-2^15, 2^15]^3 voxels.
+void unmapped(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const WorldBox& box,
+              std::vector<WorldBox>& out) {
+  if (!tree.nodeHasChildren(node)) return;
+  const double half = (box.hi[0] - box.lo[0]) / 2;
+  for (unsigned i = 0; i < 8; ++i) {
+    WorldBox child = box;
+    for (int a = 0; a < 3; ++a) {
+      child.lo[a] = box.lo[a] + ((i >> a) & 1) * half;
+      child.hi[a] = child.lo[a] + half;
+    }
+    if (tree.nodeChildExists(node, i)) unmapped(tree, tree.getNodeChild(node, i), child, out);
+    else out.push_back(child);
+  }
+}
+
+std::vector<WorldBox> unmappedNodes(const octomap::OcTree& tree) {
+  const double r = tree.getResolution() * 32768;
+  std::vector<WorldBox> out;
+  unmapped(tree, tree.getRoot(), WorldBox{{-r, -r, -r}, {r, r, r}}, out);
+  return out;
+}
+
+// Boxes clipped to `clip`; empty intersections dropped.
+std::vector<WorldBox> clipped(const std::vector<WorldBox>& boxes, const WorldBox& clip) {
+  std::vector<WorldBox> out;
+  for (WorldBox b : boxes) {
+    bool empty = false;
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = std::max(b.lo[a], clip.lo[a]);
+      b.hi[a] = std::min(b.hi[a], clip.hi[a]);
+      empty |= b.lo[a] >= b.hi[a];
+    }
+    if (!empty) out.push_back(b);
+  }
+  return out;
+}
+
+WorldBox worldOf(const eodm::Map& map) {
+  const double edge = std::ldexp(map.voxelSize(), map.levels());
+  WorldBox w{};
+  for (int a = 0; a < 3; ++a) w.lo[a] = map.origin()[a], w.hi[a] = map.origin()[a] + edge;
+  return w;
+}
+
+// Marks every voxel whose centre lies in `box` as hit (or missed) `times` times.
+template <class Tree>
+void paint(Tree& tree, const WorldBox& box, bool occupied, int times = 1) {
+  const double res = tree.getResolution();
+  for (double x = std::ceil(box.lo[0] / res - 0.5) + 0.5; x * res < box.hi[0]; ++x)
+    for (double y = std::ceil(box.lo[1] / res - 0.5) + 0.5; y * res < box.hi[1]; ++y)
+      for (double z = std::ceil(box.lo[2] / res - 0.5) + 0.5; z * res < box.hi[2]; ++z)
+        for (int t = 0; t < times; ++t) tree.updateNode(octomap::point3d(x * res, y * res, z * res), occupied);
+}
+
+// Uniform points in `w`, and as many within a few voxels of random boxes (where answers are
+// hardest: at and around obstacle surfaces).
+std::vector<std::array<double, 3>> queryPoints(const WorldBox& w, const std::vector<WorldBox>& near, double voxel,
+                                               int count, std::mt19937& rng) {
+  std::vector<std::array<double, 3>> pts;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int i = 0; i < count; ++i) {
+    std::array<double, 3> p{};
+    if (i % 2 == 0 || near.empty()) {
+      for (int a = 0; a < 3; ++a) p[a] = w.lo[a] + (w.hi[a] - w.lo[a]) * unit(rng);
+    } else {
+      const WorldBox& b = near[std::uniform_int_distribution<size_t>(0, near.size() - 1)(rng)];
+      for (int a = 0; a < 3; ++a) {
+        // On the box's faces and voxel grid lines half the time, anywhere near it otherwise.
+        const double t = rng() % 2 ? std::round(unit(rng) * 4) / 4 : unit(rng);
+        const double v = b.lo[a] - 4 * voxel + t * (b.hi[a] - b.lo[a] + 8 * voxel);
+        p[a] = std::clamp(v, w.lo[a], w.hi[a]);
+      }
+    }
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+// Compares distance() and check() with `oracle` (a distance in world units) at every point.
+template <class Oracle>
+void expectMatches(const eodm::Map& map, const std::vector<std::array<double, 3>>& pts, Oracle oracle,
+                   std::mt19937& rng) {
+  int failures = 0;
+  for (const std::array<double, 3>& p : pts) {
+    const double got = map.distance(p.data());
+    const double expect = oracle(p.data(), got);
+    const double tol = 1e-9 * std::max(1.0, expect);
+    EXPECT_NEAR(got, expect, tol) << "at " << p[0] << " " << p[1] << " " << p[2];
+    const double r = std::uniform_real_distribution<double>(0.0, 2 * expect + map.voxelSize())(rng);
+    if (std::abs(r - expect) > tol) {
+      EXPECT_EQ(map.check(p.data(), r), r >= expect ? eodm::Status::Collision : eodm::Status::Free)
+          << "r " << r << " at " << p[0] << " " << p[1] << " " << p[2];
+    }
+    if (::testing::Test::HasFailure() && ++failures > 5) return;
+  }
+}
+
+void expectMatchesBruteForce(const eodm::Map& map, const std::vector<WorldBox>& boxes, int count, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const std::vector<std::array<double, 3>> pts = queryPoints(worldOf(map), boxes, map.voxelSize(), count, rng);
+  expectMatches(map, pts, [&](const double* p, double) { return bruteForce(p, boxes); }, rng);
+}
+
+class OctomapInput : public ::testing::Test {
+ protected:
+  // Compiles `input` into a map beside it; `options` go on the command line.
+  eodm::Map build(const fs::path& input, const std::string& options = "", RunResult* result = nullptr) {
+    const fs::path out = dir_ / (input.filename().string() + std::to_string(builds_++) + ".eodm");
+    const RunResult r = dir_.eodmc("build " + quote(input) + " -o " + quote(out) + " " + options);
+    if (result) *result = r;
+    EXPECT_EQ(r.status, 0) << r.err;
+    return eodm::Map::open(out);
+  }
+
+  // Runs a build that must fail: non-zero exit, a message naming the file, no output.
+  void expectBuildFails(const fs::path& input, const std::string& options, const std::string& reason) {
+    SCOPED_TRACE(input.filename().string() + " " + options);
+    const fs::path out = dir_ / "never.eodm";
+    const RunResult r = dir_.eodmc("build " + quote(input) + " -o " + quote(out) + " " + options);
+    EXPECT_NE(r.status, 0);
+    EXPECT_TRUE(contains(r.err, "eodmc: error: ")) << r.err;
+    EXPECT_TRUE(contains(r.err, input.string())) << r.err;
+    EXPECT_TRUE(contains(r.err, reason)) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+
+  ScratchDir dir_;
+  int builds_ = 0;
+};
+
+// Random boxes in world units, off the voxel grid and around negative coordinates, and one big
+// box that the tree aggregates into large leaves.
+std::vector<WorldBox> randomBoxes(double res, std::mt19937& rng) {
+  std::uniform_real_distribution<double> corner(-20 * res, 12 * res), side(0.6 * res, 5 * res);
+  std::vector<WorldBox> boxes;
+  for (int i = 0; i < 12; ++i) {
+    WorldBox b{};
+    for (int a = 0; a < 3; ++a) b.lo[a] = corner(rng), b.hi[a] = b.lo[a] + side(rng);
+    boxes.push_back(b);
+  }
+  boxes.push_back({{-16 * res, -16 * res, 0.0}, {0.0, 0.0, 16 * res}});  // 16^3 voxels, aligned: one leaf
+  return boxes;
+}
+
+TEST_F(OctomapInput, BtOtAndColorOtMatchTheOracle) {
+  for (const double res : {0.1, 0.05, 0.25, 0.137}) {
+    SCOPED_TRACE("resolution " + std::to_string(res));
+    std::mt19937 rng(static_cast<uint32_t>(res * 1000));
+    const std::vector<WorldBox> boxes = randomBoxes(res, rng);
+    octomap::OcTree tree(res);
+    octomap::ColorOcTree color(res);
+    for (const WorldBox& b : boxes) paint(tree, b, true), paint(color, b, true);
+    paint(tree, WorldBox{{-3 * res, -3 * res, -3 * res}, {3 * res, 3 * res, 3 * res}}, false, 3);  // some free leaves
+    tree.prune();
+    color.prune();
+    for (auto it = color.begin_leafs(); it != color.end_leafs(); ++it) it->setColor(200, 10, 30);
+
+    const fs::path bt = dir_ / "tree.bt", ot = dir_ / "tree.ot", colorOt = dir_ / "color.ot";
+    ASSERT_TRUE(tree.write(ot.string()));
+    ASSERT_TRUE(tree.writeBinary(bt.string()));  // (turns the tree to maximum likelihood first)
+    ASSERT_TRUE(color.write(colorOt.string()));
+    const std::vector<WorldBox> leaves = occupiedLeaves(tree);
+    ASSERT_LT(leaves.size(), boxes.size() * 125u) << "the big box was not aggregated";
+
+    for (const fs::path& file : {bt, ot}) {
+      SCOPED_TRACE(file.filename().string());
+      const eodm::Map map = build(file);
+      EXPECT_EQ(map.voxelSize(), res);
+      expectMatchesBruteForce(map, leaves, 2000, 7);
+    }
+    SCOPED_TRACE("ColorOcTree .ot");
+    RunResult r;
+    const eodm::Map map = build(colorOt, "", &r);
+    EXPECT_TRUE(contains(r.out, "OctoMap ColorOcTree (.ot)")) << r.out;
+    expectMatchesBruteForce(map, occupiedLeaves(color), 2000, 8);
+    if (HasFailure()) return;
+  }
+}
+
+TEST_F(OctomapInput, SummarySaysHowTheTreeWasRead) {
+  octomap::OcTree tree(0.1);
+  paint(tree, WorldBox{{0, 0, 0}, {0.3, 0.3, 0.3}}, true);
+  const fs::path bt = dir_ / "small.bt";
+  ASSERT_TRUE(tree.writeBinary(bt.string()));
+  RunResult r;
+  build(bt, "", &r);
+  for (const char* line : {"input           OctoMap OcTree (.bt), resolution 0.1, ", "occupied        p >= 0.5 (the tree",
+                           "unknown space   free\n", "crop            occupied leaves + 1 voxel margin: voxels"})
+    EXPECT_TRUE(contains(r.out, line)) << line << " missing from\n" << r.out;
+  EXPECT_TRUE(r.err.empty()) << "liboctomap's chatter leaked: " << r.err;
+  build(bt, "--unknown occupied --occupied-threshold 0.6 --margin 3", &r);
+  for (const char* line : {"occupied        p >= 0.6 (--occupied-threshold)", "unknown space   occupied (",
+                           "occupied leaves + 3 voxel margin"})
+    EXPECT_TRUE(contains(r.out, line)) << line << " missing from\n" << r.out;
+}
+
+// A small mapped region (occupied boxes in known free space) in a larger cube: with --unknown
+// occupied every unmapped node inside the cube is an obstacle too.
+TEST_F(OctomapInput, UnknownOccupiedMakesUnmappedSpaceBlack) {
+  const double res = 0.1;
+  octomap::OcTree tree(res);
+  paint(tree, WorldBox{{-0.8, -0.8, -0.4}, {0.8, 0.8, 0.4}}, false);  // known free
+  paint(tree, WorldBox{{-1.23, -0.31, -0.2}, {-1.0, 0.5, 0.3}}, true);
+  paint(tree, WorldBox{{0.3, 0.1, -0.1}, {0.5, 0.4, 0.1}}, true);
+  paint(tree, WorldBox{{1.2, 1.4, 0.7}, {1.3, 1.5, 0.8}}, true);  // far corner: a big crop cube
+  tree.prune();
+  const fs::path ot = dir_ / "partial.ot";
+  ASSERT_TRUE(tree.write(ot.string()));
+  const std::vector<WorldBox> occupied = occupiedLeaves(tree);
+
+  const eodm::Map free = build(ot);
+  expectMatchesBruteForce(free, occupied, 2000, 3);
+
+  const eodm::Map conservative = build(ot, "--unknown occupied");
+  std::vector<WorldBox> black = clipped(unmappedNodes(tree), worldOf(conservative));
+  ASSERT_FALSE(black.empty());
+  black.insert(black.end(), occupied.begin(), occupied.end());
+  expectMatchesBruteForce(conservative, black, 2000, 4);
+
+  // Known free space stays free; unmapped space is an obstacle only when asked.
+  const double knownFree[3] = {0.05, 0.0, 0.05}, unmappedPoint[3] = {-0.95, 1.35, 0.65};
+  EXPECT_GT(conservative.distance(knownFree), 0.0);
+  EXPECT_EQ(conservative.distance(unmappedPoint), 0.0);
+  EXPECT_GT(free.distance(unmappedPoint), 0.0);
+}
+
+// A .ot keeps every leaf's probability: a stricter threshold drops the weakly occupied box.
+TEST_F(OctomapInput, OccupiedThresholdChangesTheAnswer) {
+  octomap::OcTree tree(0.05);
+  paint(tree, WorldBox{{-0.42, -0.13, 0.07}, {-0.2, 0.1, 0.3}}, true, 6);  // p clamped at 0.97
+  paint(tree, WorldBox{{0.11, 0.2, -0.33}, {0.3, 0.38, -0.1}}, true, 1);   // p = 0.7, one hit
+  const fs::path ot = dir_ / "probabilities.ot";
+  ASSERT_TRUE(tree.write(ot.string()));
+  const double weak[3] = {0.2, 0.3, -0.2};
+
+  const eodm::Map lenient = build(ot);
+  const std::vector<WorldBox> both = occupiedLeaves(tree);
+  expectMatchesBruteForce(lenient, both, 2000, 5);
+  EXPECT_EQ(lenient.distance(weak), 0.0);
+
+  RunResult r;
+  // The same world as far as both boxes go: without the weak box the default crop would not
+  // reach `weak`.
+  const eodm::Map strict = build(ot, "--occupied-threshold 0.8 --bbox -0.5 -0.2 -0.4 0.4 0.4 0.35", &r);
+  EXPECT_TRUE(contains(r.out, "p >= 0.8")) << r.out;
+  tree.setOccupancyThres(0.8);
+  const std::vector<WorldBox> strong = occupiedLeaves(tree);
+  ASSERT_LT(strong.size(), both.size());
+  expectMatchesBruteForce(strict, strong, 2000, 6);
+  EXPECT_GT(strict.distance(weak), 0.0);
+
+  // Nothing is that likely: nothing to crop to.
+  expectBuildFails(ot, "--occupied-threshold 0.99", "no occupied voxels");
+  expectBuildFails(ot, "--occupied-threshold 1", "strictly between 0 and 1");
+}
+
+// --bbox crops to the voxels the box touches; leaves partly outside are clipped.
+TEST_F(OctomapInput, BboxClipsLeaves) {
+  const double res = 0.1;
+  octomap::OcTree tree(res);
+  std::mt19937 rng(11);
+  for (const WorldBox& b : randomBoxes(res, rng)) paint(tree, b, true);
+  tree.prune();
+  const fs::path bt = dir_ / "crop.bt";
+  ASSERT_TRUE(tree.writeBinary(bt.string()));
+  const WorldBox crop{{-1.23, -0.77, -0.5}, {0.71, 0.33, 1.04}};
+  const eodm::Map map = build(bt, "--bbox -1.23 -0.77 -0.5 0.71 0.33 1.04");
+  WorldBox voxels{};
+  for (int a = 0; a < 3; ++a)
+    voxels.lo[a] = std::floor(crop.lo[a] / res) * res, voxels.hi[a] = std::ceil(crop.hi[a] / res) * res;
+  const std::vector<WorldBox> inside = clipped(occupiedLeaves(tree), voxels);
+  ASSERT_FALSE(inside.empty());
+  ASSERT_LT(inside.size(), occupiedLeaves(tree).size());
+  expectMatchesBruteForce(map, inside, 2000, 12);
+
+  expectBuildFails(bt, "--bbox 1 0 0 0 1 1", "--bbox: need xmin < xmax");
+  expectBuildFails(bt, "--bbox 1e6 0 0 2e6 1 1", "outside");
+}
+
+TEST_F(OctomapInput, BadFilesFailWithTheFileNamedAndNoOutput) {
+  octomap::OcTree tree(0.1);
+  paint(tree, WorldBox{{-0.5, -0.5, -0.5}, {0.5, 0.3, 0.2}}, true);
+  paint(tree, WorldBox{{0.6, 0.6, 0.6}, {0.9, 0.9, 0.9}}, false);
+  const fs::path bt = dir_ / "good.bt", ot = dir_ / "good.ot";
+  ASSERT_TRUE(tree.write(ot.string()));
+  ASSERT_TRUE(tree.writeBinary(bt.string()));
+  const std::string btBytes = eodm::test::slurpFile(bt), otBytes = eodm::test::slurpFile(ot);
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  };
+  const size_t btData = btBytes.find("data\n") + 5, otData = otBytes.find("data\n") + 5;
+
+  expectBuildFails(write("half.bt", btBytes.substr(0, btData + (btBytes.size() - btData) / 2)), "", "truncated");
+  expectBuildFails(write("cut.bt", btBytes.substr(0, btBytes.size() - 1)), "", "truncated");
+  expectBuildFails(write("nodata.bt", btBytes.substr(0, btData)), "", "truncated");
+  expectBuildFails(write("half.ot", otBytes.substr(0, otData + (otBytes.size() - otData) / 2)), "", "truncated");
+  expectBuildFails(write("cut.ot", otBytes.substr(0, otBytes.size() - 1)), "", "truncated");
+  expectBuildFails(write("header.bt", btBytes.substr(0, 40)), "", "no 'data' line");
+  std::string wrong = btBytes;
+  wrong[2] = 'X';  // "# Xctomap ..."
+  expectBuildFails(write("wrong.bt", wrong), "", "not an OctoMap file");
+  expectBuildFails(write("text.bt", "just some text\n"), "", "not an OctoMap file");
+  expectBuildFails(write("zero.bt", ""), "", "not an OctoMap file");
+  std::string bigger = btBytes;
+  const size_t size = bigger.find("size ") + 5;
+  bigger.replace(size, bigger.find('\n', size) - size, "999");
+  expectBuildFails(write("count.bt", bigger), "", "the header declares 999 nodes but the stream holds");
+  std::string alien = otBytes;
+  alien.replace(alien.find("id OcTree"), 9, "id NoSuchTree");
+  expectBuildFails(write("alien.ot", alien), "", "NoSuchTree");
+  std::string badRes = btBytes;
+  const size_t res = badRes.find("res ") + 4;
+  badRes.replace(res, badRes.find('\n', res) - res, "-0.1");
+  expectBuildFails(write("res.bt", badRes), "", "resolution");
+
+  octomap::OcTree empty(0.1);
+  const fs::path emptyBt = dir_ / "empty.bt", emptyOt = dir_ / "empty.ot";
+  ASSERT_TRUE(empty.writeBinary(emptyBt.string()));
+  ASSERT_TRUE(empty.write(emptyOt.string()));
+  expectBuildFails(emptyBt, "", "empty OctoMap tree");
+  expectBuildFails(emptyOt, "", "empty OctoMap tree");
+  octomap::OcTree onlyFree(0.1);
+  paint(onlyFree, WorldBox{{0, 0, 0}, {0.5, 0.5, 0.5}}, false);
+  const fs::path freeBt = dir_ / "free.bt";
+  ASSERT_TRUE(onlyFree.writeBinary(freeBt.string()));
+  expectBuildFails(freeBt, "", "no occupied voxels");
+  expectBuildFails(dir_ / "missing.bt", "", "cannot open");
+  expectBuildFails(write("map.xyz", "x"), "", "unknown input format '.xyz'");
+}
+
+TEST_F(OctomapInput, OptionsOfOtherFormatsAndMemoryLimit) {
+  octomap::OcTree tree(0.1);
+  paint(tree, WorldBox{{0, 0, 0}, {0.5, 0.5, 0.5}}, true);
+  const fs::path bt = dir_ / "tree.bt";
+  ASSERT_TRUE(tree.writeBinary(bt.string()));
+  const fs::path lin = dir_ / "map.lin";
+  std::ofstream(lin) << "3\n8 8 8\n707 3\n";
+  expectBuildFails(bt, "--level-convention height", "--level-convention does not apply");
+  expectBuildFails(lin, "--unknown occupied", "--unknown does not apply");
+  expectBuildFails(lin, "--bbox 0 0 0 1 1 1", "--bbox does not apply");
+  expectBuildFails(bt, "--max-memory 1K", "more than --max-memory 1.0 KiB");
+  const RunResult badUnit = dir_.eodmc("build " + quote(bt) + " -o " + quote(dir_ / "x.eodm") + " --max-memory 12Q");
+  EXPECT_NE(badUnit.status, 0);
+  EXPECT_TRUE(contains(badUnit.err, "--max-memory '12Q': unknown unit")) << badUnit.err;
+  build(bt, "--max-memory 1G");
+  build(bt, "--max-memory 0");  // no limit
+  const eodm::Map voxels = build(lin);  // .lin keeps voxel units
+  EXPECT_EQ(voxels.voxelSize(), 1.0);
+  EXPECT_EQ(voxels.origin()[0], 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The real maps of ../shared/maps/octomap/.
+
+const fs::path kSharedOctomap = fs::path(EODM_SHARED_DIR) / "maps" / "octomap";
+
+// Files with fewer tree nodes than this run in the main suite; the others are labelled
+// "large" (see tests/CMakeLists.txt): each takes from tens of seconds to minutes to compile.
+constexpr uint64_t kLargeNodes = 20000;
+
+uint64_t headerNodes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  for (std::string token; in >> token && token != "data";)
+    if (token == "size" && in >> token) return std::stoull(token);
+  return 0;
+}
+
+std::vector<std::string> sharedMaps(bool large) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(kSharedOctomap, ec)) {
+    const std::string ext = e.path().extension().string();
+    if ((ext == ".bt" || ext == ".ot") && (headerNodes(e.path()) >= kLargeNodes) == large)
+      names.push_back(e.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// The occupied leaves in a bucket grid, for an oracle over only the leaves that can matter.
+class LeafBuckets {
+ public:
+  LeafBuckets(std::vector<WorldBox> leaves, double cell) : leaves_(std::move(leaves)), cell_(cell) {
+    for (int a = 0; a < 3; ++a) lo_[a] = std::numeric_limits<double>::infinity();
+    for (const WorldBox& b : leaves_)
+      for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], b.lo[a]);
+    for (uint32_t i = 0; i < leaves_.size(); ++i) {
+      int64_t c0[3], c1[3];
+      for (int a = 0; a < 3; ++a) c0[a] = cellOf(leaves_[i].lo[a], a), c1[a] = cellOf(leaves_[i].hi[a], a);
+      for (int64_t x = c0[0]; x <= c1[0]; ++x)
+        for (int64_t y = c0[1]; y <= c1[1]; ++y)
+          for (int64_t z = c0[2]; z <= c1[2]; ++z) buckets_[key(x, y, z)].push_back(i);
+      for (int a = 0; a < 3; ++a) maxCell_[a] = std::max(maxCell_[a], c1[a]);
+    }
+  }
+
+  // The least distance from p to a leaf within L1 distance `radius` (+inf if there is none).
+  double nearestWithin(const double* p, double radius) const {
+    int64_t c0[3], c1[3];
+    for (int a = 0; a < 3; ++a) {
+      c0[a] = std::max<int64_t>(0, cellOf(p[a] - radius, a));
+      c1[a] = std::min(maxCell_[a], cellOf(p[a] + radius, a));
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (int64_t x = c0[0]; x <= c1[0]; ++x)
+      for (int64_t y = c0[1]; y <= c1[1]; ++y)
+        for (int64_t z = c0[2]; z <= c1[2]; ++z) {
+          const auto it = buckets_.find(key(x, y, z));
+          if (it == buckets_.end()) continue;
+          for (uint32_t i : it->second) best = std::min(best, l1ToBox(p, leaves_[i]));
+        }
+    return best <= radius ? best : std::numeric_limits<double>::infinity();
+  }
+
+  const std::vector<WorldBox>& leaves() const { return leaves_; }
+
+ private:
+  int64_t cellOf(double v, int a) const { return static_cast<int64_t>(std::floor((v - lo_[a]) / cell_)); }
+  static uint64_t key(int64_t x, int64_t y, int64_t z) {
+    return (static_cast<uint64_t>(x) << 42) | (static_cast<uint64_t>(y) << 21) | static_cast<uint64_t>(z);
+  }
+
+  std::vector<WorldBox> leaves_;
+  double cell_;
+  double lo_[3];
+  int64_t maxCell_[3] = {0, 0, 0};
+  std::unordered_map<uint64_t, std::vector<uint32_t>> buckets_;
+};
+
+std::vector<WorldBox> fileLeaves(const fs::path& file) {
+  if (file.extension() == ".bt") {
+    octomap::OcTree tree(0.1);
+    EXPECT_TRUE(tree.readBinary(file.string()));
+    return occupiedLeaves(tree);
+  }
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(file.string()));
+  if (auto* t = dynamic_cast<octomap::OcTree*>(any.get())) return occupiedLeaves(*t);
+  if (auto* t = dynamic_cast<octomap::ColorOcTree*>(any.get())) return occupiedLeaves(*t);
+  ADD_FAILURE() << file << ": a tree type this test does not know";
+  return {};
+}
+
+void checkSharedMap(const std::string& name) {
+  const fs::path file = kSharedOctomap / name;
+  ScratchDir dir;
+  const fs::path out = dir / "map.eodm";
+  const RunResult r = dir.eodmc("build " + quote(file) + " -o " + quote(out));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const eodm::Map map = eodm::Map::open(out);
+  const LeafBuckets buckets(fileLeaves(file), 16 * map.voxelSize());
+  ASSERT_FALSE(buckets.leaves().empty());
+
+  // Points in the occupied leaves' bounding box (the map's own world can be up to twice as
+  // wide, all of it far from everything) and near random leaves.
+  WorldBox box{};
+  for (int a = 0; a < 3; ++a) box.lo[a] = std::numeric_limits<double>::infinity(), box.hi[a] = -box.lo[a];
+  for (const WorldBox& b : buckets.leaves())
+    for (int a = 0; a < 3; ++a) box.lo[a] = std::min(box.lo[a], b.lo[a]), box.hi[a] = std::max(box.hi[a], b.hi[a]);
+  std::mt19937 rng(21);
+  const std::vector<std::array<double, 3>> pts = queryPoints(box, buckets.leaves(), map.voxelSize(), 2000, rng);
+  // Every leaf that can be nearest lies within the map's own answer (plus a voxel, so that a
+  // wrong answer too small or too large shows).
+  expectMatches(map, pts,
+                [&](const double* p, double got) { return buckets.nearestWithin(p, got + map.voxelSize()); }, rng);
+}
+
+class SharedOctomap : public ::testing::TestWithParam<std::string> {};
+class LargeSharedOctomap : public ::testing::TestWithParam<std::string> {};
+
+TEST(SharedOctomapFiles, ArePresent) {
+  if (!fs::exists(kSharedOctomap)) GTEST_SKIP() << kSharedOctomap << " is absent: the real OctoMap files are not tested";
+  EXPECT_FALSE(sharedMaps(false).empty() && sharedMaps(true).empty()) << "no .bt/.ot file in " << kSharedOctomap;
+}
+
+TEST_P(SharedOctomap, CompilesAndMatchesTheOracle) { checkSharedMap(GetParam()); }
+TEST_P(LargeSharedOctomap, CompilesAndMatchesTheOracle) { checkSharedMap(GetParam()); }
+
+std::string fileTestName(const ::testing::TestParamInfo<std::string>& info) {
+  std::string name = info.param;
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, SharedOctomap, ::testing::ValuesIn(sharedMaps(false)), fileTestName);
+INSTANTIATE_TEST_SUITE_P(Files, LargeSharedOctomap, ::testing::ValuesIn(sharedMaps(true)), fileTestName);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(SharedOctomap);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(LargeSharedOctomap);
+
+}  // namespace
