@@ -1,11 +1,13 @@
 find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
 include(GoogleTest)
 
 add_executable(eodm_tests
   exactness_test.cpp
   format_layout_test.cpp
+  hostile_file_test.cpp
   map_file_test.cpp)
-target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
+target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)

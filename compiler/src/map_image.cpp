@@ -1,5 +1,7 @@
 #include "eodmc/map_image.hpp"
 
+#include "eodm/crc32c.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -65,10 +67,12 @@ AlignedBytes serialize(const MapImage& m) {
   h.blackCount = m.blackCount;
   uint64_t offset = fmt::alignUp(fmt::kHeaderSize);
   for (uint32_t i = 0; i < fmt::kSectionCount; ++i) {
-    h.sections[i] = {i + 1, 0, offset, p[i].bytes};
+    h.sections[i] = {i + 1, eodm::crc32c::compute(p[i].data, p[i].bytes), offset, p[i].bytes};
     offset = fmt::alignUp(offset + p[i].bytes);
   }
   h.fileSize = offset;
+  h.headerCrc = 0;
+  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
   AlignedBytes out(offset);
   std::memset(out.data(), 0, offset);
   std::memcpy(out.data(), &h, sizeof h);

@@ -11,18 +11,19 @@
 #include <cstring>
 #include <string>
 
+#include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
+#include "open_failure.hpp"
 
 namespace eodm {
 
 namespace fmt = eodm::format;
 
-namespace {
+using detail::fail;
+using detail::hex;
 
-[[noreturn]] void fail(const std::string& name, uint64_t offset, const std::string& what) {
-  throw Error(name + ": byte " + std::to_string(offset) + ": " + what);
-}
+namespace detail {
 
 const char* sectionName(uint32_t id) {
   switch (static_cast<fmt::SectionId>(id)) {
@@ -40,7 +41,7 @@ const char* sectionName(uint32_t id) {
   return "unknown";
 }
 
-}  // namespace
+}  // namespace detail
 
 const char* toString(Status s) {
   switch (s) {
@@ -51,7 +52,7 @@ const char* toString(Status s) {
   return "?";
 }
 
-Map Map::open(const std::string& path) {
+Map Map::open(const std::string& path, const OpenOptions& options) {
   int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
   struct stat st {};
@@ -78,22 +79,22 @@ Map Map::open(const std::string& path) {
   map.data_ = data;
   map.size_ = size;
   map.mapped_ = true;
-  map.bind(data, size, path);  // on throw, ~Map unmaps
+  map.bind(data, size, path, options);  // on throw, ~Map unmaps
   return map;
 }
 
-Map Map::view(const void* data, size_t size) {
+Map Map::view(const void* data, size_t size, const OpenOptions& options) {
   if (data == nullptr || size < fmt::kHeaderSize)
     fail("<memory>", 0, "buffer of " + std::to_string(size) + " bytes is shorter than the header");
   if (reinterpret_cast<uintptr_t>(data) % 8 != 0) fail("<memory>", 0, "buffer is not 8-byte aligned");
   Map map;
   map.data_ = data;
   map.size_ = size;
-  map.bind(data, size, "<memory>");
+  map.bind(data, size, "<memory>", options);
   return map;
 }
 
-void Map::bind(const void* data, size_t size, const std::string& name) {
+void Map::bind(const void* data, size_t size, const std::string& name, const OpenOptions& options) {
   fmt::Header h;
   std::memcpy(&h, data, sizeof h);
   static const unsigned char kSwapped[8] = {'M', 'D', 'O', 'E', '\n', '\r', '\n', 0x1a};
@@ -142,7 +143,7 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     const fmt::SectionEntry& s = h.sections[i];
     const uint64_t at = offsetof(fmt::Header, sections) + i * sizeof(fmt::SectionEntry);
     if (s.id != i + 1) fail(name, at, "section " + std::to_string(i) + " has id " + std::to_string(s.id));
-    const std::string what = std::string("section ") + sectionName(s.id);
+    const std::string what = std::string("section ") + detail::sectionName(s.id);
     if (s.offset % fmt::kSectionAlignment != 0) fail(name, at + 8, what + " is not 64-byte aligned");
     if (s.offset < previousEnd) fail(name, at + 8, what + " overlaps the header or the previous section");
     if (s.offset > size || s.size > size - s.offset)
@@ -169,6 +170,16 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
     if (count[s.id] >= fmt::kInnerBit) fail(name, at + 16, what + " has too many records");
     ptr[s.id] = base + s.offset;
   }
+  // Last: the field checks above name what is wrong; this catches damage that still looks valid.
+  {
+    fmt::Header zeroed = h;
+    zeroed.headerCrc = 0;
+    const uint32_t crc = crc32c::compute(&zeroed, sizeof zeroed);
+    if (crc != h.headerCrc)
+      fail(name, offsetof(fmt::Header, headerCrc),
+           "header checksum mismatch (stored " + hex(h.headerCrc) + ", computed " + hex(crc) + "): the header is damaged");
+  }
+
   using Id = fmt::SectionId;
   auto at = [&](Id id) { return ptr[static_cast<uint32_t>(id)]; };
   auto records = [&](Id id) { return count[static_cast<uint32_t>(id)]; };
@@ -202,6 +213,7 @@ void Map::bind(const void* data, size_t size, const std::string& name) {
   cell2Count_ = records(Id::Cell2);
   inner2_ = at(Id::Inner2);
   inner2Count_ = records(Id::Inner2);
+  if (options.verify == Verify::Full) verifyContents(name);
 }
 
 void Map::release() {

@@ -54,7 +54,9 @@ struct QueryEngine {
     return leafAt(leafIndex(code, topCells()[code >> topShift].index, topShift), cell);
   }
 
+  // The leaf holding `code`, which may come from the file: masked to the world first.
   Leaf leafOf(uint64_t code) const {
+    code &= (uint64_t{1} << (D * m.levels_)) - 1;
     uint32_t cell[D];
     morton::decode<D>(code, cell);
     const int topShift = D * (m.levels_ - m.topLevels_);

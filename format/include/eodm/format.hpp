@@ -3,7 +3,8 @@
 // that the two agree.
 //
 // A file is a fixed 384-byte header followed by 64-byte-aligned sections. Everything is
-// little-endian and pointer-free: sections refer to each other only by indices.
+// little-endian and pointer-free: sections refer to each other only by indices. The header and
+// every section carry a CRC-32C.
 //
 // What the sections hold (see docs/format.md and ../shared/eodm-math.md):
 //   Leaves     one LeafEntry per octree leaf, sorted by Morton code, tiling the world: its base
@@ -68,7 +69,7 @@ inline constexpr uint32_t kSectionCount = 10;
 
 struct SectionEntry {
   uint32_t id;        // SectionId
-  uint32_t reserved;  // zero
+  uint32_t crc32c;    // CRC-32C of the section's bytes (crc32c.hpp)
   uint64_t offset;    // from the start of the file, multiple of kSectionAlignment
   uint64_t size;      // bytes
 };
@@ -93,7 +94,8 @@ struct Header {
   uint32_t faceCount;  // FaceEntry records
   uint32_t boxCount;   // Boxes records
   SectionEntry sections[kSectionCount];
-  unsigned char reserved2[kHeaderSize - 96 - kSectionCount * sizeof(SectionEntry)];
+  uint32_t headerCrc;  // CRC-32C of the 384 header bytes with this field set to zero
+  unsigned char reserved2[kHeaderSize - 100 - kSectionCount * sizeof(SectionEntry)];
 };
 static_assert(sizeof(Header) == kHeaderSize);
 static_assert(offsetof(Header, versionMajor) == 8);
@@ -105,6 +107,7 @@ static_assert(offsetof(Header, voxelSize) == 56);
 static_assert(offsetof(Header, leafCount) == 64);
 static_assert(offsetof(Header, faceCount) == 88);
 static_assert(offsetof(Header, sections) == 96);
+static_assert(offsetof(Header, headerCrc) == 336);
 
 // A top-level cell: where its leaves are, and how far obstacles are at least.
 struct TopCell {

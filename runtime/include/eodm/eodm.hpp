@@ -32,6 +32,17 @@ enum class Status : uint8_t { Free, Collision, Outside };
 const char* toString(Status s);
 
 // The answer of closest(): the exact distance and one black octree node at exactly that distance.
+// How much of a file Map::open checks. Both are safe: after any successful open no query reads
+// outside the mapping or loops, whatever the bytes are (a damaged file gives wrong answers).
+enum class Verify : uint8_t {
+  Header,  // the header, its checksum and every section's bounds: O(1) in the file's size
+  Full,    // also every section's checksum and every stored index: O(file size)
+};
+
+struct OpenOptions {
+  Verify verify = Verify::Header;
+};
+
 struct Hit {
   Status status = Status::Outside;  // Collision when distance == 0, Free otherwise
   double distance = 0.0;            // world units; +inf when the map has no obstacle
@@ -45,11 +56,11 @@ class Map {
  public:
   // Maps `path` read-only and shared (MAP_SHARED): processes opening the same file share its
   // pages. Throws Error on anything that is not a well-formed map.
-  static Map open(const std::string& path);
+  static Map open(const std::string& path, const OpenOptions& options = {});
 
   // A map over bytes the caller owns and keeps alive for the Map's lifetime (a build in memory,
   // an embedded resource). Validated exactly like open().
-  static Map view(const void* data, size_t size);
+  static Map view(const void* data, size_t size, const OpenOptions& options = {});
 
   Map(Map&& other) noexcept;
   Map& operator=(Map&& other) noexcept;
@@ -87,7 +98,8 @@ class Map {
  private:
   Map() = default;
   void release();
-  void bind(const void* data, size_t size, const std::string& name);
+  void bind(const void* data, size_t size, const std::string& name, const OpenOptions& options);
+  void verifyContents(const std::string& name) const;  // Verify::Full, map_verify.cpp
 
   // Raw section pointers, set once by bind() after validation (see map_open.cpp).
   const void* data_ = nullptr;
