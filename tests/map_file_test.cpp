@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/eodm_builder.hpp"
@@ -135,6 +136,21 @@ TEST_F(BadFile, Directory) {
     message = e.what();
   }
   EXPECT_NE(message.find("not a regular file"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Crc32c, StandardVectorsAndChaining) {
+  EXPECT_EQ(eodm::crc32c::compute("123456789", 9), 0xE3069283u);
+  EXPECT_EQ(eodm::crc32c::compute("", 0), 0u);
+  const unsigned char zeros[32] = {};
+  EXPECT_EQ(eodm::crc32c::compute(zeros, 32), 0x8A9136AAu);  // RFC 3720 B.4
+  const std::string text = "the quick brown fox jumps over the lazy dog, twice over";
+  for (size_t cut = 0; cut <= text.size(); ++cut)
+    ASSERT_EQ(eodm::crc32c::extend(eodm::crc32c::compute(text.data(), cut), text.data() + cut, text.size() - cut),
+              eodm::crc32c::compute(text.data(), text.size()));
 }
 
 }  // namespace

@@ -85,7 +85,14 @@ BuiltFunction RegionBuilder::build(const int64_t* lo, int64_t size, std::vector<
     for (int c = 0; c < (1 << K); ++c) {
       int64_t clo[K];
       for (int b = 0; b < K; ++b) clo[b] = lo[b] + (((c >> b) & 1) ? half : 0);
-      std::vector<WeightedBox<K>> sub = boxes;
+      // Only what can go below the child's cap is handed down (the child filters again with its
+      // own, tighter cap; this pass just avoids copying everything).
+      int64_t chi[K];
+      for (int b = 0; b < K; ++b) chi[b] = clo[b] + half;
+      std::vector<WeightedBox<K>> sub;
+      sub.reserve(boxes.size());
+      for (const WeightedBox<K>& x : boxes)
+        if (x.w + l1BoxBox<K>(clo, chi, x.lo, x.hi) < cap) sub.push_back(x);
       const BuiltFunction f = build<K>(clo, half, sub, cap, anchor);
       child[c] = f.ref;
       any |= f.ref != fmt::kNoRef;

@@ -37,31 +37,53 @@ WhiteLeafEncoder<D>::WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptio
 
 template <int D>
 void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLeft) {
+  const size_t leavesBefore = image_.leaves.size(), listsBefore = image_.lists.size();
+  const uint64_t listLeavesBefore = stats_.listLeaves;
+  if (encodeAsLists(base, height, splitsLeft)) {
+    if (image_.leaves.size() - leavesBefore > 1) ++stats_.splitLeaves;
+    return;
+  }
+  // Some part needs faces: then the whole leaf gets faces, unsplit (a split that still needs
+  // faces multiplies the face work and the file instead of saving).
+  image_.leaves.resize(leavesBefore);
+  image_.lists.resize(listsBefore);
+  stats_.listLeaves = listLeavesBefore;
+  const int64_t s = int64_t{1} << height;
+  int64_t centre[D];
+  for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{base[a]} + s;
+  const int64_t exact = index_.nearest(centre);
+  fmt::LeafEntry entry = entryFor(base, height, exact);
+  emitFaces(entry, base, centre, s, exact >= kFar ? kFar : int64_t{entry.centre} << shift_, exact);
+}
+
+template <int D>
+fmt::LeafEntry WhiteLeafEncoder<D>::entryFor(const uint32_t* base, int height, int64_t exact) const {
+  return {eodm::morton::encode<D>(base) | (uint64_t(height) << fmt::kHeightShift), 0, roundedUp(exact, shift_), 0};
+}
+
+template <int D>
+bool WhiteLeafEncoder<D>::encodeAsLists(const uint32_t* base, int height, int splitsLeft) {
+  if (maxList_ == 0) return false;
   const int64_t s = int64_t{1} << height;  // voxels; also the centre offset in half voxels
   int64_t centre[D], lo[D];
   for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
   const int64_t exact = index_.nearest(centre);
-  fmt::LeafEntry entry{eodm::morton::encode<D>(base) | (uint64_t(height) << fmt::kHeightShift), 0,
-                       roundedUp(exact, shift_), 0};
-  // The runtime's upper bound U(p) = dc + L1(p - centre) uses the rounded value; prune with it.
-  const int64_t dc = exact >= kFar ? kFar : int64_t{entry.centre} << shift_;
-  if (dc < kFar && maxList_ > 0) {
-    if (candidates(lo, s, dc)) {
-      emitList(entry, lo, s);
-      return;
-    }
-    if (splitsLeft > 0 && height > 0) {
-      ++stats_.splitLeaves;
-      const uint32_t half = uint32_t{1} << (height - 1);
-      for (uint32_t c = 0; c < (1u << D); ++c) {
-        uint32_t child[D];
-        for (int a = 0; a < D; ++a) child[a] = base[a] + (((c >> a) & 1) ? half : 0);
-        encode(child, height - 1, splitsLeft - 1);
-      }
-      return;
-    }
+  if (exact >= kFar) return false;  // no obstacle at all: the face encoding stores nothing
+  fmt::LeafEntry entry = entryFor(base, height, exact);
+  // The runtime's upper bound U(p) = dc + L1(p - centre) uses the rounded value; so does the list.
+  const int64_t dc = int64_t{entry.centre} << shift_;
+  if (candidates(lo, s, dc)) {
+    emitList(entry, lo, s);
+    return true;
   }
-  emitFaces(entry, base, centre, s, dc, exact);
+  if (splitsLeft == 0 || height == 0) return false;
+  const uint32_t half = uint32_t{1} << (height - 1);
+  for (uint32_t c = 0; c < (1u << D); ++c) {
+    uint32_t child[D];
+    for (int a = 0; a < D; ++a) child[a] = base[a] + (((c >> a) & 1) ? half : 0);
+    if (!encodeAsLists(child, height - 1, splitsLeft - 1)) return false;
+  }
+  return true;
 }
 
 template <int D>

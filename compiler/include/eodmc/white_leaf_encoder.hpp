@@ -1,10 +1,11 @@
 // Encoding one white leaf of the octree as LeafEntries: the bounds of Fact 4, and either the
 // candidate list of Fact 6 or the face functions of Facts 1-3 (math note).
 //
-// A leaf whose list would be long is first split into its 2^d children, each encoded the same
-// way, up to `maxSplit` levels: near clutter the children's lists are short, and a short list is
-// both the smallest and the fastest exact encoding. The split leaves are still sorted by code and
-// tile the leaf, so the leaf index needs nothing special; black leaves are never split.
+// A leaf whose list would be long is split into its 2^d children, up to `maxSplit` levels, when
+// that makes every part a short list: near clutter the children's lists are short, and a short
+// list is both the smallest and the fastest exact encoding. Otherwise the leaf keeps its face
+// functions, unsplit. Split leaves are still sorted by code and tile the leaf, so the leaf index
+// needs nothing special; black leaves are never split.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +30,10 @@ class WhiteLeafEncoder {
 
  private:
   void encode(const uint32_t* base, int height, int splitsLeft);
+  // Appends the leaf as candidate lists, split into children where needed; false (with
+  // partial output the caller discards) when some part would still need faces.
+  bool encodeAsLists(const uint32_t* base, int height, int splitsLeft);
+  eodm::format::LeafEntry entryFor(const uint32_t* base, int height, int64_t exact) const;
   // The candidate list of the leaf [lo, lo + 2s] (half voxels) given the rounded centre
   // distance dc, or false when it has more than maxList boxes.
   bool candidates(const int64_t* lo, int64_t s, int64_t dc);
