@@ -111,6 +111,17 @@ void WhiteLeafEncoder<D>::emitList(fmt::LeafEntry& entry, const int64_t* lo, int
     for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
     lower = std::min(lower, l1BoxBox<D>(lo, hi, blo, bhi));
   }
+  // Nearest to the centre first: a collision query stops at the first box within its radius.
+  int64_t centre[D];
+  for (int a = 0; a < D; ++a) centre[a] = lo[a] + s;
+  auto centreDistance = [&](uint32_t i) {
+    const Box<D>& b = index_.boxes()[i];
+    int64_t blo[D], bhi[D];
+    for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
+    return l1PointBox<D>(centre, blo, bhi);
+  };
+  std::sort(list_.begin(), list_.end(),
+            [&](uint32_t x, uint32_t y) { return std::make_pair(centreDistance(x), x) < std::make_pair(centreDistance(y), y); });
   entry.key |= fmt::kListBit | (uint64_t{list_.size()} << fmt::kCountShift);
   if (list_.size() == 1) {
     entry.first = list_[0];
