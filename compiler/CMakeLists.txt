@@ -12,10 +12,13 @@ add_library(eodm_compiler
   src/region_builder.cpp
   src/eodm_builder.cpp
   src/white_leaf_encoder.cpp
-  src/map_image.cpp)
+  src/map_image.cpp
+  src/zstd_packing.cpp)
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
+find_package(zstd CONFIG REQUIRED)
+target_link_libraries(eodm_compiler PRIVATE zstd::libzstd_shared)
 find_package(octomap REQUIRED)
 target_include_directories(eodm_compiler SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(eodm_compiler PRIVATE ${OCTOMAP_LIBRARIES})
@@ -28,6 +31,9 @@ add_executable(eodmc
   tools/eodmc/main.cpp
   tools/eodmc/build_command.cpp
   tools/eodmc/info_command.cpp
-  tools/eodmc/query_command.cpp)
+  tools/eodmc/pack_command.cpp
+  tools/eodmc/query_command.cpp
+  tools/eodmc/unpack_command.cpp
+  tools/eodmc/verify_command.cpp)
 target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)
 target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}")

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -506,6 +507,70 @@ TEST_F(Cli, HelpForEverySubcommand) {
   const Result none = run("");
   EXPECT_NE(none.status, 0);
   EXPECT_TRUE(contains(none.err, "subcommand")) << none.err;
+}
+
+}  // namespace
+
+namespace {
+
+// Reads a file's bytes (for byte-for-byte comparisons).
+std::string bytesOf(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST_F(Cli, PackUnpackIsByteIdenticalAndInfoReadsPackedMaps) {
+  const fs::path map = build("map", k3D);
+  const Result packed = run("pack " + quote(map) + " -o " + quote(out("map.eodm.zst")));
+  ASSERT_EQ(packed.status, 0) << packed.err;
+  EXPECT_TRUE(contains(packed.out, "ratio")) << packed.out;
+  const Result unpacked = run("unpack " + quote(out("map.eodm.zst")) + " -o " + quote(out("back.eodm")));
+  ASSERT_EQ(unpacked.status, 0) << unpacked.err;
+  EXPECT_EQ(bytesOf(map), bytesOf(out("back.eodm")));
+  const Result info = run("info " + quote(out("map.eodm.zst")));
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_TRUE(contains(info.out, "packed")) << info.out;
+  // build --zstd writes the same packed map directly.
+  const fs::path src = writeInput("again.lin", k3D);
+  ASSERT_EQ(run("build " + quote(src) + " -o " + quote(out("direct.eodm.zst")) + " --zstd").status, 0);
+  ASSERT_EQ(run("unpack " + quote(out("direct.eodm.zst")) + " -o " + quote(out("direct.eodm"))).status, 0);
+  EXPECT_EQ(bytesOf(map), bytesOf(out("direct.eodm")));
+}
+
+TEST_F(Cli, VerifyReportsAndCatchesAFlippedBit) {
+  const fs::path map = build("map", k3D);
+  const Result good = run("verify " + quote(map));
+  EXPECT_EQ(good.status, 0) << good.out << good.err;
+  EXPECT_TRUE(contains(good.out, "indices    ok")) << good.out;
+  std::string bytes = bytesOf(map);
+  bytes[bytes.size() / 2] ^= 0x10;
+  {
+    std::ofstream bad(out("bad.eodm"), std::ios::binary);
+    bad << bytes;
+  }
+  const Result bad = run("verify " + quote(out("bad.eodm")));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_TRUE(contains(bad.out, "checksum mismatch")) << bad.out;
+  EXPECT_TRUE(contains(bad.out, "bad.eodm")) << bad.out;
+  // A damaged map is neither packed nor unpacked, and nothing is written.
+  EXPECT_NE(run("pack " + quote(out("bad.eodm")) + " -o " + quote(out("bad.zst"))).status, 0);
+  EXPECT_FALSE(fs::exists(out("bad.zst")));
+}
+
+TEST_F(Cli, UnpackRefusesWhatIsNotACompletePackedMap) {
+  const fs::path map = build("map", k2D);
+  ASSERT_EQ(run("pack " + quote(map) + " -o " + quote(out("map.zst"))).status, 0);
+  std::string packed = bytesOf(out("map.zst"));
+  {
+    std::ofstream cut(out("cut.zst"), std::ios::binary);
+    cut << packed.substr(0, packed.size() / 2);
+  }
+  for (const char* input : {"cut.zst", "map.eodm"}) {
+    const Result r = run(std::string("unpack ") + quote(out(input)) + " -o " + quote(out("x.eodm")));
+    EXPECT_NE(r.status, 0) << input;
+    EXPECT_TRUE(contains(r.err, input)) << r.err;
+    EXPECT_FALSE(fs::exists(out("x.eodm"))) << input;
+  }
 }
 
 }  // namespace

@@ -84,13 +84,14 @@ Map Map::open(const std::string& path, const OpenOptions& options) {
 }
 
 Map Map::view(const void* data, size_t size, const OpenOptions& options) {
+  const std::string name = options.name ? options.name : "<memory>";
   if (data == nullptr || size < fmt::kHeaderSize)
-    fail("<memory>", 0, "buffer of " + std::to_string(size) + " bytes is shorter than the header");
-  if (reinterpret_cast<uintptr_t>(data) % 8 != 0) fail("<memory>", 0, "buffer is not 8-byte aligned");
+    fail(name, 0, "buffer of " + std::to_string(size) + " bytes is shorter than the header");
+  if (reinterpret_cast<uintptr_t>(data) % 8 != 0) fail(name, 0, "buffer is not 8-byte aligned");
   Map map;
   map.data_ = data;
   map.size_ = size;
-  map.bind(data, size, "<memory>", options);
+  map.bind(data, size, options.name ? options.name : "<memory>", options);
   return map;
 }
 

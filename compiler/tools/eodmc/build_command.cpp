@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "eodmc/zstd_packing.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/map_input.hpp"
@@ -54,6 +55,7 @@ class BuildCommand : public Command {
                                           "zmin xmax ymax zmax")
                                ->expected(6)
                                ->allow_extra_args(false));
+    cmd.add_flag("--zstd", zstd_, "write the map packed with zstd (eodmc unpack restores the .eodm)");
     cmd.add_option("--max-memory", maxMemory_,
                    "refuse a build estimated (~1 KiB per input node) to need more memory than this: bytes or "
                    "K/M/G/T; default half the physical memory, 0 no limit");
@@ -77,11 +79,17 @@ class BuildCommand : public Command {
 
     const Clock::time_point writeStart = Clock::now();
     const AlignedBytes bytes = serialize(image);
-    writeFileAtomically(output_, bytes.data(), bytes.size());
+    if (zstd_) {
+      const AlignedBytes packed = packZstd(bytes.data(), bytes.size());
+      writeFileAtomically(output_, packed.data(), packed.size());
+    } else {
+      writeFileAtomically(output_, bytes.data(), bytes.size());
+    }
     t.write = secondsSince(writeStart);
     t.total = secondsSince(start);
 
     printSummary(input, image, stats, bytes.size(), t);
+    if (zstd_) std::printf("  packed (zstd)   %s\n", output_.c_str());
     return 0;
   }
 
@@ -134,6 +142,7 @@ class BuildCommand : public Command {
 
   std::string input_;
   std::string output_;
+  bool zstd_ = false;
   std::string convention_ = "depth";  // or "height"
   std::string unknown_ = "free";      // or "occupied"
   double threshold_ = -1;             // < 0: the tree's own

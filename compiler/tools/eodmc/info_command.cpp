@@ -10,6 +10,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/zstd_packing.hpp"
 
 namespace eodmc::cli {
 
@@ -28,7 +29,18 @@ class InfoCommand : public Command {
   void addOptions(CLI::App& cmd) override { cmd.add_option("map", path_, ".eodm file")->required(); }
 
   int run() override {
-    const eodm::Map map = eodm::Map::open(path_);  // validates; throws eodm::Error
+    // A packed map is unpacked in memory; a plain one is mapped, as a planner would.
+    const AlignedBytes head = readWholeFile(path_, 4);
+    const bool packed = isZstdFrame(head.data(), head.size());
+    AlignedBytes unpacked;
+    size_t packedBytes = 0;
+    if (packed) {
+      const AlignedBytes file = readWholeFile(path_);
+      packedBytes = file.size();
+      unpacked = unpackZstd(file.data(), file.size(), path_);
+    }
+    const eodm::Map map = packed ? eodm::Map::view(unpacked.data(), unpacked.size(), {eodm::Verify::Header, path_.c_str()})
+                                 : eodm::Map::open(path_);  // validates; throws eodm::Error
     // Map::open has checked the header, so reading it back from the mapping is safe.
     eodm::format::Header h;
     std::memcpy(&h, map.data(), sizeof h);
@@ -47,6 +59,9 @@ class InfoCommand : public Command {
                 static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
     std::printf("top table    %u levels\n", unsigned{h.topLevels});
     std::printf("file         %zu bytes\n", map.byteSize());
+    if (packed)
+      std::printf("packed       %zu bytes with zstd (%.1f%% of the map, ratio %.2f)\n", packedBytes,
+                  100.0 * packedBytes / map.byteSize(), static_cast<double>(map.byteSize()) / packedBytes);
     std::printf("\n%-10s %12s %12s\n", "section", "offset", "bytes");
     for (const eodm::format::SectionEntry& s : h.sections)
       std::printf("%-10s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),

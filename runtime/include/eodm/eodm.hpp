@@ -41,6 +41,7 @@ enum class Verify : uint8_t {
 
 struct OpenOptions {
   Verify verify = Verify::Header;
+  const char* name = nullptr;  // view(): what error messages call the buffer (default "<memory>")
 };
 
 struct Hit {

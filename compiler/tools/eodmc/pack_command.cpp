@@ -1,0 +1,46 @@
+// eodmc pack: a .eodm map packed with zstd, for shipping and storage. The map is verified in
+// full first, so a damaged map is never packed.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "eodm/eodm.hpp"
+#include "eodmc/map_image.hpp"
+#include "eodmc/zstd_packing.hpp"
+
+namespace eodmc::cli {
+
+namespace {
+
+class PackCommand : public Command {
+ public:
+  void addOptions(CLI::App& cmd) override {
+    cmd.add_option("map", input_, ".eodm file to pack")->required();
+    cmd.add_option("-o,--output", output_, "the packed file to write (replaced atomically), e.g. MAP.eodm.zst")
+        ->required();
+    cmd.add_option("--level", level_, "zstd level, 1 (fast) to 19 (small)")->check(CLI::Range(1, 19));
+  }
+
+  int run() override {
+    const Clock::time_point start = Clock::now();
+    const AlignedBytes bytes = readMapFile(input_);
+    eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});  // throws if damaged
+    const AlignedBytes packed = packZstd(bytes.data(), bytes.size(), level_);
+    writeFileAtomically(output_, packed.data(), packed.size());
+    std::printf("packed %s (%zu bytes) into %s (%zu bytes, %.1f%%, ratio %.2f) in %.3f s\n", input_.c_str(),
+                bytes.size(), output_.c_str(), packed.size(), 100.0 * packed.size() / bytes.size(),
+                static_cast<double>(bytes.size()) / packed.size(), secondsSince(start));
+    return 0;
+  }
+
+ private:
+  std::string input_, output_;
+  int level_ = 19;
+};
+
+const Registration kPack{"pack", "Pack a .eodm map with zstd", [] { return std::make_unique<PackCommand>(); }};
+
+}  // namespace
+
+}  // namespace eodmc::cli
