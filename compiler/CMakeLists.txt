@@ -6,6 +6,7 @@ add_library(eodm_compiler
   src/memory_budget.cpp
   src/octomap_file.cpp
   src/octomap_reader.cpp
+  src/occupancy_grid.cpp
   src/octree.cpp
   src/box_nodes.cpp
   src/black_box_merger.cpp
@@ -17,6 +18,8 @@ add_library(eodm_compiler
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
+find_package(PNG REQUIRED)
+target_link_libraries(eodm_compiler PRIVATE PNG::PNG)
 find_package(zstd CONFIG REQUIRED)
 target_link_libraries(eodm_compiler PRIVATE zstd::libzstd_shared)
 find_package(octomap REQUIRED)

@@ -53,3 +53,11 @@ if(TARGET eodmc)
       PROPERTIES LABELS large TIMEOUT 3600)
   endif()
 endif()
+
+# 2D occupancy grids (MovingAI, ROS map_server) against an exact oracle.
+find_package(PNG REQUIRED)
+add_executable(eodm_grid_tests grid_test.cpp)
+target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
+target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
+gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)

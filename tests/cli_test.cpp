@@ -574,3 +574,26 @@ TEST_F(Cli, UnpackRefusesWhatIsNotACompletePackedMap) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Cli, GridInputsBuildAndBadGridsLeaveNoOutput) {
+  const fs::path good = writeInput("g.map", "type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n");
+  const Result r = run("build " + quote(good) + " -o " + quote(out("g.eodm")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "MovingAI .map grid 3 x 2")) << r.out;
+  const fs::path bad = writeInput("bad.map", "type octile\nheight 2\nwidth 3\nmap\n.@.\n..\n");
+  const Result b = run("build " + quote(bad) + " -o " + quote(out("bad.eodm")));
+  EXPECT_NE(b.status, 0);
+  EXPECT_TRUE(contains(b.err, "bad.map:6: row has 2 cells")) << b.err;
+  EXPECT_FALSE(fs::exists(out("bad.eodm")));
+  const fs::path yaml = writeInput("r.yaml", "image: missing.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n");
+  const Result y = run("build " + quote(yaml) + " -o " + quote(out("r.eodm")) + " --unknown occupied");
+  EXPECT_NE(y.status, 0);
+  EXPECT_TRUE(contains(y.err, "does not exist")) << y.err;
+  EXPECT_FALSE(fs::exists(out("r.eodm")));
+  EXPECT_NE(run("build " + quote(good) + " -o " + quote(out("x.eodm")) + " --unknown occupied").status, 0)
+      << "--unknown does not apply to MovingAI maps";
+}
+
+}  // namespace

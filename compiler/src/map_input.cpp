@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "eodmc/memory_budget.hpp"
+#include "eodmc/occupancy_grid.hpp"
 
 namespace eodmc {
 
@@ -53,14 +54,18 @@ InputFormat inputFormatOf(const std::string& path) {
   const std::string ext = extensionOf(path);
   if (ext == ".lin") return InputFormat::Lin;
   if (ext == ".bt" || ext == ".ot") return InputFormat::Octomap;
+  if (ext == ".map") return InputFormat::MovingAi;
+  if (ext == ".yaml" || ext == ".yml") return InputFormat::RosMap;
   throw InputError(path + ": unknown input format " + (ext.empty() ? "(no extension)" : "'" + ext + "'") +
-                   "; eodmc build reads .lin, .bt and .ot files");
+                   "; eodmc build reads .lin, .bt, .ot, .map (MovingAI) and .yaml (ROS map_server) files");
 }
 
 const char* inputFormatName(InputFormat format) {
   switch (format) {
     case InputFormat::Lin: return ".lin";
     case InputFormat::Octomap: return "OctoMap";
+    case InputFormat::MovingAi: return "MovingAI .map";
+    case InputFormat::RosMap: return "ROS map_server";
   }
   return "?";
 }
@@ -69,6 +74,15 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
   MapInput in;
   if (format == InputFormat::Lin) {
     in.list = LinReader(options.convention).readFile(path);
+  } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
+    const bool unknownBlocked = options.octomap.unknown == UnknownSpace::Occupied;
+    const OccupancyGrid grid = format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked);
+    in.list = gridToNodeList(grid);
+    in.notes.push_back({"input", std::string(inputFormatName(format)) + " grid " + std::to_string(grid.width) + " x " +
+                                     std::to_string(grid.height) + ", resolution " + number(grid.resolution)});
+    if (format == InputFormat::RosMap)
+      in.notes.push_back({"unknown space", std::string(unknownBlocked ? "occupied" : "free") + " (" +
+                                               std::to_string(grid.unknownCells) + " unknown cells)"});
   } else {
     OctomapOptions octomap = options.octomap;
     octomap.maxMemory = options.maxMemory;

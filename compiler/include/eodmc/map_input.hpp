@@ -14,6 +14,8 @@ namespace eodmc {
 enum class InputFormat {
   Lin,      // .lin octree list, voxel units (origin 0, voxel size 1)
   Octomap,  // .bt / .ot, world units (OctomapReader)
+  MovingAi, // .map grid, voxel units (occupancy_grid.hpp)
+  RosMap,   // .yaml + .pgm/.png, world units (occupancy_grid.hpp)
 };
 
 // By extension, case-insensitively. Throws InputError naming the file for any other.

@@ -26,7 +26,8 @@ class BuildCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     cmd.add_option("input", input_,
-                   "the map: a .lin octree list (voxel units) or an OctoMap .bt/.ot file (world units)")
+                   "the map: a .lin octree list or a MovingAI .map grid (voxel units), an OctoMap .bt/.ot file or a ROS "
+                   "map_server .yaml (world units)")
         ->required();
     cmd.add_option("-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
     linOnly_.push_back(cmd.add_option("--level-convention", convention_,
@@ -98,7 +99,11 @@ class BuildCommand : public Command {
 
   // An option of another input format would be silently ignored: refuse it instead.
   void checkOptionsApply(InputFormat format) const {
-    const std::vector<CLI::Option*>& foreign = format == InputFormat::Lin ? octomapOnly_ : linOnly_;
+    std::vector<const CLI::Option*> foreign;
+    if (format != InputFormat::Lin) foreign.insert(foreign.end(), linOnly_.begin(), linOnly_.end());
+    for (const CLI::Option* o : octomapOnly_)  // --unknown also decides ROS maps' unknown pixels
+      if (format != InputFormat::Octomap && !(format == InputFormat::RosMap && o->get_name() == "--unknown"))
+        foreign.push_back(o);
     for (const CLI::Option* o : foreign)
       if (o->count() > 0)
         throw std::runtime_error(o->get_name() + " does not apply to " + inputFormatName(format) + " input " + input_);

@@ -1,0 +1,38 @@
+// 2D occupancy grids as compiler input (issue #3): MovingAI .map files and ROS map_server maps
+// (a .yaml naming a .pgm or .png image). A grid becomes a quadtree of 2^n x 2^n voxels, padded
+// with free space to the next power of two; each row's runs of blocked cells become boxes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eodmc/node_list.hpp"
+
+namespace eodmc {
+
+struct OccupancyGrid {
+  int width = 0, height = 0;
+  std::vector<uint8_t> blocked;  // row-major, row y at [y * width, (y+1) * width), y = voxel row
+  double origin[2] = {0, 0};     // world coordinates of the corner of cell (0, 0)
+  double resolution = 1.0;       // world units per cell
+  uint64_t unknownCells = 0;     // cells the source marked unknown (ROS maps)
+};
+
+// The grid as a NodeList in world units (origin and resolution carried through).
+NodeList gridToNodeList(const OccupancyGrid& grid);
+
+// MovingAI benchmark maps ("type octile", height, width, "map", then the rows): '@', 'O', 'T'
+// and 'W' are blocked, '.', 'G' and 'S' free. Row r of the file is voxel row r (the benchmark's
+// own y), in voxel units. CRLF and a missing final newline are fine; anything else malformed is
+// an InputError naming the file and line.
+OccupancyGrid readMovingAiMap(const std::string& path);
+
+// ROS map_server maps: the .yaml's image (PGM P2/P5 or PNG, relative to the .yaml), resolution,
+// origin [x, y, yaw] (yaw must be 0), negate, occupied_thresh, free_thresh, with map_server's
+// trinary rule: p = (255 - value) / 255 (value / 255 when negate), occupied when
+// p > occupied_thresh, free when p < free_thresh, unknown in between. The image's top row is
+// the world's highest y.
+OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied);
+
+}  // namespace eodmc

@@ -1,0 +1,276 @@
+#include "eodmc/occupancy_grid.hpp"
+
+#include <png.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "eodmc/box_nodes.hpp"
+
+namespace eodmc {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& where, const std::string& why) { throw InputError(where + ": " + why); }
+
+std::string trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
+  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+// A grayscale image, row 0 at the top, values 0..255.
+struct GrayImage {
+  int width = 0, height = 0;
+  std::vector<uint8_t> pixels;
+};
+
+// PGM, binary (P5) or text (P2), maxval up to 65535 (scaled to 0..255).
+GrayImage readPgm(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open the map image");
+  std::string magic;
+  in >> magic;
+  if (magic != "P5" && magic != "P2") fail(path, "not a PGM image (magic '" + magic.substr(0, 8) + "')");
+  auto next = [&]() {  // the next header number, skipping comments
+    for (;;) {
+      in >> std::ws;
+      if (in.peek() == '#') {
+        std::string comment;
+        std::getline(in, comment);
+        continue;
+      }
+      long v = -1;
+      if (!(in >> v) || v < 0) fail(path, "damaged PGM header");
+      return v;
+    }
+  };
+  GrayImage img;
+  const long w = next(), h = next(), maxval = next();
+  if (w <= 0 || h <= 0 || w > 65536 || h > 65536 || maxval <= 0 || maxval > 65535)
+    fail(path, "PGM size or maxval out of range");
+  img.width = static_cast<int>(w);
+  img.height = static_cast<int>(h);
+  img.pixels.resize(static_cast<size_t>(w) * h);
+  if (magic == "P5") {
+    in.get();  // the single whitespace after maxval
+    const int bytes = maxval > 255 ? 2 : 1;
+    std::vector<unsigned char> raw(img.pixels.size() * bytes);
+    if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
+      fail(path, "PGM pixel data is truncated");
+    for (size_t i = 0; i < img.pixels.size(); ++i) {
+      const long v = bytes == 2 ? (raw[2 * i] << 8 | raw[2 * i + 1]) : raw[i];
+      img.pixels[i] = static_cast<uint8_t>(v * 255 / maxval);
+    }
+  } else {
+    for (uint8_t& p : img.pixels) {
+      long v;
+      if (!(in >> v) || v < 0 || v > maxval) fail(path, "PGM pixel data is truncated or out of range");
+      p = static_cast<uint8_t>(v * 255 / maxval);
+    }
+  }
+  return img;
+}
+
+// PNG through libpng, converted to 8-bit gray (colour averaged as map_server does; alpha dropped).
+GrayImage readPng(const std::string& path) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) fail(path, "cannot open the map image");
+  unsigned char sig[8];
+  if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0) fail(path, "not a PNG image");
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) fail(path, "libpng: out of memory");
+  GrayImage img;
+  std::vector<png_bytep> rows;
+  std::vector<uint8_t> rgb;
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    fail(path, "damaged PNG image");
+  }
+  png_init_io(png, f.get());
+  png_set_sig_bytes(png, 8);
+  png_read_info(png, info);
+  png_set_strip_16(png);
+  png_set_strip_alpha(png);
+  png_set_palette_to_rgb(png);
+  png_set_expand_gray_1_2_4_to_8(png);
+  png_set_gray_to_rgb(png);  // one layout for every input; averaged below
+  png_read_update_info(png, info);
+  img.width = static_cast<int>(png_get_image_width(png, info));
+  img.height = static_cast<int>(png_get_image_height(png, info));
+  if (png_get_rowbytes(png, info) != static_cast<size_t>(img.width) * 3) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    fail(path, "unsupported PNG pixel format");
+  }
+  rgb.resize(static_cast<size_t>(img.width) * img.height * 3);
+  rows.resize(img.height);
+  for (int y = 0; y < img.height; ++y) rows[y] = rgb.data() + static_cast<size_t>(y) * img.width * 3;
+  png_read_image(png, rows.data());
+  png_destroy_read_struct(&png, &info, nullptr);
+  img.pixels.resize(static_cast<size_t>(img.width) * img.height);
+  for (size_t i = 0; i < img.pixels.size(); ++i)
+    img.pixels[i] = static_cast<uint8_t>((rgb[3 * i] + rgb[3 * i + 1] + rgb[3 * i + 2]) / 3);
+  return img;
+}
+
+}  // namespace
+
+NodeList gridToNodeList(const OccupancyGrid& g) {
+  NodeList list;
+  list.dimension = 2;
+  list.levels = 1;
+  while ((1 << list.levels) < std::max(g.width, g.height)) ++list.levels;
+  list.origin[0] = g.origin[0];
+  list.origin[1] = g.origin[1];
+  list.voxelSize = g.resolution;
+  for (int y = 0; y < g.height; ++y) {
+    const uint8_t* row = g.blocked.data() + static_cast<size_t>(y) * g.width;
+    for (int x = 0; x < g.width;) {
+      if (!row[x]) {
+        ++x;
+        continue;
+      }
+      int end = x;
+      while (end < g.width && row[end]) ++end;
+      const uint32_t lo[2] = {uint32_t(x), uint32_t(y)}, hi[2] = {uint32_t(end), uint32_t(y + 1)};
+      appendBoxNodes(list, lo, hi);
+      x = end;
+    }
+  }
+  return list;
+}
+
+OccupancyGrid readMovingAiMap(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  OccupancyGrid g;
+  std::string line;
+  long lineNo = 0;
+  auto where = [&] { return path + ":" + std::to_string(lineNo); };
+  bool sawMap = false;
+  while (!sawMap && std::getline(in, line)) {
+    ++lineNo;
+    const std::string t = trim(line);
+    if (t.empty()) continue;
+    std::istringstream f(t);
+    std::string key;
+    f >> key;
+    if (key == "type") continue;
+    if (key == "height" || key == "width") {
+      long v = 0;
+      if (!(f >> v) || v <= 0 || v > 65536) fail(where(), key + " must be a number from 1 to 65536");
+      (key == "height" ? g.height : g.width) = static_cast<int>(v);
+    } else if (key == "map") {
+      sawMap = true;
+    } else {
+      fail(where(), "unexpected header line '" + t.substr(0, 40) + "' (expected type, height, width, map)");
+    }
+  }
+  if (!sawMap) fail(path + ":" + std::to_string(std::max(lineNo, 1L)), "no 'map' line: not a MovingAI map");
+  if (g.width == 0 || g.height == 0) fail(where(), "the header gives no width or height");
+  g.blocked.assign(static_cast<size_t>(g.width) * g.height, 0);
+  for (int y = 0; y < g.height; ++y) {
+    if (!std::getline(in, line)) fail(path + ":" + std::to_string(lineNo), "the map has " + std::to_string(y) +
+                                                                           " rows, the header says " +
+                                                                           std::to_string(g.height));
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (static_cast<int>(line.size()) < g.width)
+      fail(where(), "row has " + std::to_string(line.size()) + " cells, the header says " + std::to_string(g.width));
+    for (int x = 0; x < g.width; ++x) {
+      const char c = line[x];
+      if (c == '@' || c == 'O' || c == 'T' || c == 'W') g.blocked[static_cast<size_t>(y) * g.width + x] = 1;
+      else if (c != '.' && c != 'G' && c != 'S')
+        fail(where(), std::string("unknown terrain '") + c + "' in column " + std::to_string(x + 1));
+    }
+  }
+  return g;
+}
+
+OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
+  std::ifstream in(yamlPath);
+  if (!in) throw InputError(yamlPath + ": cannot open for reading");
+  std::string image, line;
+  double resolution = 0, occupied = 0.65, free = 0.196, origin[3] = {0, 0, 0};
+  int negate = 0;
+  bool hasResolution = false, hasOrigin = false;
+  long lineNo = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    const std::string where = yamlPath + ":" + std::to_string(lineNo);
+    const std::string t = trim(line.substr(0, line.find('#')));
+    if (t.empty()) continue;
+    const size_t colon = t.find(':');
+    if (colon == std::string::npos) fail(where, "expected 'key: value'");
+    const std::string key = trim(t.substr(0, colon));
+    std::string value = trim(t.substr(colon + 1));
+    auto number = [&](double& out) {
+      char* end = nullptr;
+      out = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || trim(end) != "" || !std::isfinite(out)) fail(where, key + " is not a number");
+    };
+    if (key == "image") {
+      if (value.size() >= 2 && (value[0] == '"' || value[0] == '\'')) value = value.substr(1, value.size() - 2);
+      image = value;
+    } else if (key == "resolution") {
+      number(resolution);
+      hasResolution = true;
+    } else if (key == "origin") {
+      if (value.size() < 2 || value.front() != '[' || value.back() != ']') fail(where, "origin must be [x, y, yaw]");
+      std::string inner = value.substr(1, value.size() - 2);
+      for (char& c : inner)
+        if (c == ',') c = ' ';
+      std::istringstream f(inner);
+      if (!(f >> origin[0] >> origin[1] >> origin[2])) fail(where, "origin must be [x, y, yaw]");
+      hasOrigin = true;
+    } else if (key == "negate") {
+      double v;
+      number(v);
+      negate = v != 0;
+    } else if (key == "occupied_thresh") {
+      number(occupied);
+    } else if (key == "free_thresh") {
+      number(free);
+    }  // mode and other keys: the trinary rule is the only one used for obstacles
+  }
+  if (image.empty()) fail(yamlPath, "no 'image:' key");
+  if (!hasResolution || !(resolution > 0)) fail(yamlPath, "no positive 'resolution:'");
+  if (!hasOrigin) fail(yamlPath, "no 'origin:'");
+  if (origin[2] != 0) fail(yamlPath, "a rotated origin (yaw != 0) is not supported");
+  const std::string dir = yamlPath.find('/') == std::string::npos ? "" : yamlPath.substr(0, yamlPath.rfind('/') + 1);
+  const std::string imagePath = image[0] == '/' ? image : dir + image;
+  std::ifstream probe(imagePath, std::ios::binary);
+  if (!probe) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
+  unsigned char head[8] = {};
+  probe.read(reinterpret_cast<char*>(head), 8);
+  const bool png = head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
+  const bool pgm = head[0] == 'P' && (head[1] == '5' || head[1] == '2');
+  if (!png && !pgm) fail(imagePath, "the map image is neither PGM nor PNG");
+  const GrayImage img = png ? readPng(imagePath) : readPgm(imagePath);
+
+  OccupancyGrid g;
+  g.width = img.width;
+  g.height = img.height;
+  g.origin[0] = origin[0];
+  g.origin[1] = origin[1];
+  g.resolution = resolution;
+  g.blocked.assign(img.pixels.size(), 0);
+  for (int row = 0; row < img.height; ++row)
+    for (int x = 0; x < img.width; ++x) {
+      const double v = img.pixels[static_cast<size_t>(row) * img.width + x];
+      const double p = negate ? v / 255.0 : (255.0 - v) / 255.0;
+      const bool unknown = !(p > occupied) && !(p < free);
+      if (unknown) ++g.unknownCells;
+      const int y = img.height - 1 - row;  // the image's top row is the world's highest y
+      g.blocked[static_cast<size_t>(y) * img.width + x] = p > occupied || (unknown && unknownIsOccupied);
+    }
+  return g;
+}
+
+}  // namespace eodmc
