@@ -2,6 +2,7 @@
 # links it, nor liboctomap, which only this library uses (for .bt/.ot input).
 add_library(eodm_compiler
   src/lin_reader.cpp
+  src/lin_writer.cpp
   src/map_input.cpp
   src/memory_budget.cpp
   src/octomap_file.cpp
@@ -33,6 +34,7 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc
   tools/eodmc/main.cpp
   tools/eodmc/build_command.cpp
+  tools/eodmc/convert_command.cpp
   tools/eodmc/info_command.cpp
   tools/eodmc/pack_command.cpp
   tools/eodmc/query_command.cpp

@@ -597,3 +597,20 @@ TEST_F(Cli, GridInputsBuildAndBadGridsLeaveNoOutput) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Cli, ConvertWritesALinThatBuildsTheSameMap) {
+  const fs::path map = build("map", k3D);
+  ASSERT_EQ(run("convert " + quote(writeInput("in.lin", k3D)) + " -o " + quote(out("conv.lin"))).status, 0);
+  ASSERT_EQ(run("build " + quote(out("conv.lin")) + " -o " + quote(out("conv.eodm"))).status, 0);
+  EXPECT_EQ(bytesOf(map), bytesOf(out("conv.eodm")));
+  // A grid converts too (MovingAI maps are in voxel units, so the maps are identical).
+  const fs::path grid = writeInput("g.map", "type octile\nheight 3\nwidth 5\nmap\n.@...\n..TT.\n@....\n");
+  ASSERT_EQ(run("build " + quote(grid) + " -o " + quote(out("g.eodm"))).status, 0);
+  ASSERT_EQ(run("convert " + quote(grid) + " -o " + quote(out("g.lin"))).status, 0);
+  ASSERT_EQ(run("build " + quote(out("g.lin")) + " -o " + quote(out("g2.eodm"))).status, 0);
+  EXPECT_EQ(bytesOf(out("g.eodm")), bytesOf(out("g2.eodm")));
+}
+
+}  // namespace

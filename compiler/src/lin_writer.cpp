@@ -1,0 +1,29 @@
+#include "eodmc/lin_writer.hpp"
+
+#include <string>
+
+namespace eodmc {
+
+void writeLin(const LeafSet& leaves, const NodeList& placement, std::ostream& out) {
+  const int d = leaves.dimension, n = leaves.levels;
+  const long size = 1L << n;
+  out << "# written by eodmc convert: " << leaves.blackCount << " black nodes of the canonical octree\n";
+  out.precision(17);
+  out << "# world: origin " << placement.origin[0] << " " << placement.origin[1] << " " << placement.origin[2]
+      << ", voxel size " << placement.voxelSize << " (the .lin format itself is in voxels)\n";
+  out << n << "\n" << size << " " << size << " " << (d == 3 ? size : 0) << "\n";
+  std::string digits;
+  for (const Leaf& leaf : leaves.leaves) {
+    if (!leaf.black) continue;
+    const int depth = n - leaf.height;
+    digits.clear();
+    for (int j = 0; j < depth; ++j) {
+      const int shift = d * (n - 1 - j);
+      const int digit = static_cast<int>((leaf.morton >> shift) & ((1u << d) - 1));
+      if (!digits.empty() || digit != 0) digits.push_back(static_cast<char>('0' + digit));
+    }
+    out << (digits.empty() ? "0" : digits) << " " << depth << "\n";
+  }
+}
+
+}  // namespace eodmc
