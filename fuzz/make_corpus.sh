@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# Writes the fuzzers' seed corpora (docs/fuzzing.md):
+#   fuzz/corpus/lin/   .lin files: the bundled maps/*.lin and a few small generated ones
+#   fuzz/corpus/map/   those .lin files compiled by BUILD_DIR/compiler/eodmc, each twice: with
+#                      the default candidate lists and with --max-list-length 0 (faces only)
+# Seeds are (re)written under fixed names and nothing else is removed, so what the fuzzers have
+# added to the corpora survives. A compiled map larger than MAX_SEED_BYTES (default 64 KiB) is
+# left out: big seeds slow every execution down and the generated maps cover the same ground.
+#
+# Usage: bash fuzz/make_corpus.sh BUILD_DIR      (any build with eodmc, e.g. build or build-fuzz)
+set -euo pipefail
+
+if [ $# -ne 1 ]; then
+  echo "usage: $0 BUILD_DIR" >&2
+  exit 2
+fi
+build=$(cd "$1" && pwd)
+cd "$(dirname "$0")/.."
+eodmc="$build/compiler/eodmc"
+[ -x "$eodmc" ] || { echo "make_corpus: $eodmc not found: build it first" >&2; exit 1; }
+max_bytes=${MAX_SEED_BYTES:-65536}
+
+lin=fuzz/corpus/lin
+map=fuzz/corpus/map
+mkdir -p "$lin" "$map"
+
+# "D L" then box lines "lx ly [lz] hx hy [hz]" (half-open, voxels) -> a .lin file: each box as
+# the largest aligned nodes inside it, codes written base 2^D, root first, leading zeros dropped.
+boxes_to_lin() {
+  awk '
+    function lcText(lc) { sub(/^0+/, "", lc); return lc == "" ? "0" : lc }
+    function cover(bx, by, bz, depth, lc,    size, half, c) {
+      size = 2 ^ (L - depth)
+      if (bx >= hx || bx + size <= lx || by >= hy || by + size <= ly) return
+      if (D == 3 && (bz >= hz || bz + size <= lz)) return
+      if (bx >= lx && bx + size <= hx && by >= ly && by + size <= hy &&
+          (D == 2 || (bz >= lz && bz + size <= hz))) {
+        print lcText(lc), depth
+        return
+      }
+      half = size / 2
+      for (c = 0; c < 2 ^ D; c++)
+        cover(bx + (c % 2) * half, by + (int(c / 2) % 2) * half, bz + int(c / 4) * half, depth + 1, lc c)
+    }
+    NR == 1 { D = $1; L = $2; n = 2 ^ L; print "levels " L; print n, n, (D == 3 ? n : 0); next }
+    /^#/ || NF == 0 { next }
+    {
+      if (D == 2) { lx = $1; ly = $2; hx = $3; hy = $4; lz = 0; hz = 1 }
+      else { lx = $1; ly = $2; lz = $3; hx = $4; hy = $5; hz = $6 }
+      cover(0, 0, 0, 0, "")
+    }
+  '
+}
+
+# "D L COUNT SEED" -> COUNT overlapping random nodes of the deepest three levels (Park-Miller,
+# exact in awk's doubles, so the file is the same everywhere).
+random_nodes_lin() {
+  awk -v D="$1" -v L="$2" -v count="$3" -v seed="$4" '
+    function rnd(k) { seed = (seed * 16807) % 2147483647; return seed % k }
+    BEGIN {
+      n = 2 ^ L; print L; print n, n, (D == 3 ? n : 0)
+      for (i = 0; i < count; i++) {
+        depth = L - rnd(3); lc = ""
+        for (j = 0; j < depth; j++) lc = lc rnd(2 ^ D)
+        sub(/^0+/, "", lc); print (lc == "" ? "0" : lc), depth
+      }
+    }'
+}
+
+# The small generated maps: both dimensions, an empty world, a full one, walls off the octree
+# grid (many small nodes, long candidate lists and face functions), overlapping random nodes.
+printf 'levels 3\n8 8 0\n# a 2D corner and a wall\n0 1\n12 2\n13 3\n31 3\n' > "$lin/tiny-2d.lin"
+printf 'levels 3\n8 8 8\n7 1\n12 3\n\n# a comment\n25 2\n0 3\n' > "$lin/tiny-3d.lin"
+printf 'levels 4\n16 16 16\n# no obstacle at all\n' > "$lin/empty-3d.lin"
+printf '2\n4 4 0\n0 0\n' > "$lin/full-2d.lin"
+printf '1\n2 2 2\n3 1\n' > "$lin/one-voxel-3d.lin"
+boxes_to_lin > "$lin/walls-2d.lin" <<'EOF'
+2 6
+0 0 64 1
+0 0 1 64
+15 0 17 40
+31 20 33 64
+47 5 49 50
+20 44 28 52
+EOF
+boxes_to_lin > "$lin/rooms-3d.lin" <<'EOF'
+3 4
+0 0 0 16 16 1
+7 0 1 9 6 10
+7 9 1 9 16 10
+2 2 1 5 5 4
+11 11 5 13 13 8
+EOF
+random_nodes_lin 2 7 120 20240612 > "$lin/random-2d.lin"
+random_nodes_lin 3 4 40 4242 > "$lin/random-3d.lin"
+cp maps/*.lin "$lin/"
+
+made=0
+skipped=()
+for f in "$lin"/*.lin; do
+  name=$(basename "$f" .lin)
+  for variant in lists faces; do
+    out="$map/$name-$variant.eodm"
+    opts=()
+    [ "$variant" = faces ] && opts=(--max-list-length 0)
+    "$eodmc" build "$f" -o "$out" "${opts[@]}" > /dev/null
+    if [ "$(stat -c %s "$out")" -gt "$max_bytes" ]; then
+      rm -f "$out"
+      skipped+=("$name-$variant")
+    else
+      made=$((made + 1))
+    fi
+  done
+done
+echo "make_corpus: $(ls "$lin" | wc -l) files in $lin, $(ls "$map" | wc -l) in $map ($made seed maps written${skipped:+; over $max_bytes bytes, left out: ${skipped[*]}})"
