@@ -9,6 +9,7 @@ add_library(eodm_compiler
   src/octomap_reader.cpp
   src/occupancy_grid.cpp
   src/octree.cpp
+  src/png_image.cpp
   src/box_nodes.cpp
   src/black_box_merger.cpp
   src/region_builder.cpp
@@ -38,6 +39,7 @@ add_executable(eodmc
   tools/eodmc/info_command.cpp
   tools/eodmc/pack_command.cpp
   tools/eodmc/query_command.cpp
+  tools/eodmc/render_command.cpp
   tools/eodmc/unpack_command.cpp
   tools/eodmc/verify_command.cpp)
 target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)

@@ -614,3 +614,30 @@ TEST_F(Cli, ConvertWritesALinThatBuildsTheSameMap) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Cli, RenderWritesAPngOfTheRequestedSize) {
+  const fs::path map2 = build("map2", k2D);
+  std::ofstream(out("q.txt")) << "5 12 1.5\n# a comment\n12 3 0.5\n";
+  const Result r = run("render " + quote(map2) + " -o " + quote(out("m.png")) + " --size 64 --queries " +
+                       quote(out("q.txt")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "2 spheres")) << r.out;
+  const std::string png = bytesOf(out("m.png"));
+  ASSERT_GT(png.size(), 24u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  auto be32 = [&](size_t at) {
+    return (uint32_t(uint8_t(png[at])) << 24) | (uint32_t(uint8_t(png[at + 1])) << 16) |
+           (uint32_t(uint8_t(png[at + 2])) << 8) | uint32_t(uint8_t(png[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 64u);  // IHDR width
+  EXPECT_EQ(be32(20), 64u);  // IHDR height
+  const fs::path map3 = build("map3", k3D);
+  EXPECT_EQ(run("render " + quote(map3) + " -o " + quote(out("s.png")) + " --slice z=2.5 --size 32").status, 0);
+  EXPECT_NE(run("render " + quote(map3) + " -o " + quote(out("t.png")) + " --slice z=99").status, 0);
+  EXPECT_FALSE(fs::exists(out("t.png")));
+  EXPECT_NE(run("render " + quote(map2) + " -o " + quote(out("u.png")) + " --slice z=1").status, 0);
+}
+
+}  // namespace
