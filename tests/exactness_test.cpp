@@ -28,7 +28,8 @@ Compiled compile(const eodmc::NodeList& list, Encoding encoding = Encoding::Mixe
   eodmc::LeafSet leaves = eodmc::buildOctree(list);
   eodmc::BuildOptions options;
   if (encoding == Encoding::Faces) options.maxListLength = 0;
-  if (encoding == Encoding::Lists) options.maxListLength = 63;
+  if (encoding == Encoding::Lists) options.maxListLength = 511;
+  if (encoding == Encoding::Mixed) options.maxLongListLength = 24;  // long lists and faces both occur
   eodmc::MapImage image = eodmc::buildEodm(leaves, list, nullptr, options);
   eodmc::AlignedBytes bytes = eodmc::serialize(image);
   eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());

@@ -36,6 +36,7 @@ class Hostile : public ::testing::Test {
     list_ = eodm::test::randomBoxes(3, 6, 14, 12, rng);
     eodmc::BuildOptions options;
     options.maxListLength = 2;  // keep some face leaves too
+    options.maxLongListLength = 0;
     const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list_, nullptr, options));
     good_ = new std::vector<unsigned char>(bytes.data(), bytes.data() + bytes.size());
   }

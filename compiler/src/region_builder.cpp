@@ -60,6 +60,19 @@ BuiltFunction RegionBuilder::build(const int64_t* lo, int64_t size, std::vector<
                              [&](const WeightedBox<K>& x) { return x.w + l1BoxBox<K>(lo, hi, x.lo, x.hi) >= cap; }),
               boxes.end());
   if (boxes.empty()) return {};
+  // Fact 5 inside the region: any one box bounds the function from above everywhere in it (by
+  // its weight plus its farthest distance from the region); a box that stays above the best
+  // such bound everywhere is never the nearest here. Far from obstacles this drops most of
+  // thousands of candidates at once.
+  int64_t upper = kFar;
+  for (const WeightedBox<K>& x : boxes) {
+    int64_t far = x.w;
+    for (int b = 0; b < K; ++b) far += std::max<int64_t>({0, x.lo[b] - lo[b], hi[b] - x.hi[b]});
+    upper = std::min(upper, far);
+  }
+  boxes.erase(std::remove_if(boxes.begin(), boxes.end(),
+                             [&](const WeightedBox<K>& x) { return x.w + l1BoxBox<K>(lo, hi, x.lo, x.hi) > upper; }),
+              boxes.end());
 
   // The lowest projection meeting the region's interior, and whether one of that height covers it.
   int64_t eta = kFar;

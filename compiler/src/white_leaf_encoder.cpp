@@ -33,6 +33,7 @@ WhiteLeafEncoder<D>::WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptio
       stats_(stats),
       shift_(image.boundShift),
       maxList_(std::min<uint64_t>(options.maxListLength, fmt::kCountMask)),
+      maxLongList_(options.maxListLength > 0 ? std::min<uint64_t>(options.maxLongListLength, fmt::kCountMask) : 0),
       maxSplit_(options.maxListLength > 0 ? options.maxSplitLevels : 0) {}
 
 template <int D>
@@ -43,17 +44,23 @@ void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLef
     if (image_.leaves.size() - leavesBefore > 1) ++stats_.splitLeaves;
     return;
   }
-  // Some part needs faces: then the whole leaf gets faces, unsplit (a split that still needs
-  // faces multiplies the face work and the file instead of saving).
+  // Some part needs more: then the whole leaf, unsplit, gets a long list or, past that, faces (a
+  // split that still needs faces multiplies the face work and the file instead of saving).
   image_.leaves.resize(leavesBefore);
   image_.lists.resize(listsBefore);
   stats_.listLeaves = listLeavesBefore;
   const int64_t s = int64_t{1} << height;
-  int64_t centre[D];
-  for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{base[a]} + s;
+  int64_t centre[D], lo[D];
+  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
   const int64_t exact = index_.nearest(centre);
   fmt::LeafEntry entry = entryFor(base, height, exact);
-  emitFaces(entry, base, centre, s, exact >= kFar ? kFar : int64_t{entry.centre} << shift_, exact);
+  const int64_t dc = exact >= kFar ? kFar : int64_t{entry.centre} << shift_;
+  if (dc < kFar && maxLongList_ > maxList_ && candidates(lo, s, dc, maxLongList_)) {
+    emitList(entry, lo, s);
+    ++stats_.longListLeaves;
+    return;
+  }
+  emitFaces(entry, base, centre, s, dc, exact);
 }
 
 template <int D>
@@ -72,7 +79,7 @@ bool WhiteLeafEncoder<D>::encodeAsLists(const uint32_t* base, int height, int sp
   fmt::LeafEntry entry = entryFor(base, height, exact);
   // The runtime's upper bound U(p) = dc + L1(p - centre) uses the rounded value; so does the list.
   const int64_t dc = int64_t{entry.centre} << shift_;
-  if (candidates(lo, s, dc)) {
+  if (candidates(lo, s, dc, maxList_)) {
     emitList(entry, lo, s);
     return true;
   }
@@ -87,7 +94,7 @@ bool WhiteLeafEncoder<D>::encodeAsLists(const uint32_t* base, int height, int sp
 }
 
 template <int D>
-bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc) {
+bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit) {
   // Fact 6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half
   // voxels) of the point, so within that distance of the leaf.
   int64_t hi[D];
@@ -95,9 +102,9 @@ bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc) {
   list_.clear();
   index_.within(lo, hi, dc + D * s, [&](uint32_t i) {
     list_.push_back(i);
-    return list_.size() <= maxList_;
+    return list_.size() <= limit;
   });
-  return list_.size() <= maxList_;
+  return list_.size() <= limit;
 }
 
 template <int D>

@@ -19,6 +19,7 @@ struct BuildStats {
   uint64_t facesPruned = 0;
   uint64_t listLeaves = 0;     // white leaves encoded by a candidate list (Fact 6)
   uint64_t splitLeaves = 0;    // white octree leaves stored as several smaller ones
+  uint64_t longListLeaves = 0; // of the list leaves, those with a long list (maxLongListLength)
   double octreeSeconds = 0, mergeSeconds = 0, facesSeconds = 0;
 };
 
@@ -29,6 +30,10 @@ struct BuildOptions {
   // A white leaf whose list is longer may be split into its children, this many levels deep,
   // before it falls back to face functions.
   int maxSplitLevels = 3;
+  // A leaf that no split turns into short lists takes a list of up to this many boxes before it
+  // falls back to face functions: a long list is slower to query than faces but far cheaper to
+  // build where obstacles are many and small (real scans). 0: faces.
+  uint32_t maxLongListLength = 255;
 };
 
 MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});

@@ -36,7 +36,7 @@ class WhiteLeafEncoder {
   eodm::format::LeafEntry entryFor(const uint32_t* base, int height, int64_t exact) const;
   // The candidate list of the leaf [lo, lo + 2s] (half voxels) given the rounded centre
   // distance dc, or false when it has more than maxList boxes.
-  bool candidates(const int64_t* lo, int64_t s, int64_t dc);
+  bool candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit);
   void emitList(eodm::format::LeafEntry& entry, const int64_t* lo, int64_t s);
   void emitFaces(eodm::format::LeafEntry& entry, const uint32_t* base, const int64_t* centre, int64_t s, int64_t dc,
                  int64_t exact);
@@ -47,6 +47,7 @@ class WhiteLeafEncoder {
   BuildStats& stats_;
   const int shift_;
   const size_t maxList_;
+  const size_t maxLongList_;
   const int maxSplit_;
   std::vector<uint32_t> list_;
   std::vector<WeightedBox<D - 1>> projected_;

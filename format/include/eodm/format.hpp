@@ -121,7 +121,7 @@ inline constexpr uint16_t kCellBlack = 1;
 // One octree leaf.
 struct LeafEntry {
   uint64_t key;    // bits 0-47: Morton code of the base voxel; 48-52: height (edge 2^height
-                   // voxels); 56-61: item count; 62: the items are a candidate list (else
+                   // voxels); 53-61: item count; 62: the items are a candidate list (else
                    // faces); 63: black
   uint32_t first;  // index of the leaf's first FaceEntry or first Lists entry; for a list of
                    // one box (the common case near obstacles), that box's index
@@ -134,8 +134,8 @@ static_assert(sizeof(LeafEntry) == 16);
 
 inline constexpr uint64_t kCodeMask = (uint64_t{1} << 48) - 1;
 inline constexpr int kHeightShift = 48;
-inline constexpr int kCountShift = 56;
-inline constexpr uint64_t kCountMask = 63;
+inline constexpr int kCountShift = 53;
+inline constexpr uint64_t kCountMask = 511;
 inline constexpr uint64_t kListBit = uint64_t{1} << 62;
 inline constexpr uint64_t kBlackBit = uint64_t{1} << 63;
 inline constexpr uint16_t kUnbounded = 0xFFFF;
