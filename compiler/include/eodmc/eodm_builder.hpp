@@ -30,10 +30,11 @@ struct BuildOptions {
   // A white leaf whose list is longer may be split into its children, this many levels deep,
   // before it falls back to face functions.
   int maxSplitLevels = 3;
-  // A leaf that no split turns into short lists takes a list of up to this many boxes before it
-  // falls back to face functions: a long list is slower to query than faces but far cheaper to
-  // build where obstacles are many and small (real scans). 0: faces.
-  uint32_t maxLongListLength = 255;
+  // A leaf that no split turns into short lists may take a list of up to this many boxes
+  // before it falls back to face functions. Off by default: on geb079.bt faces build in 7.4 s
+  // instead of 5.6 s but give a smaller file (58 against 62 MB) and faster queries (distance
+  // 382 against 462 ns).
+  uint32_t maxLongListLength = 0;
 };
 
 MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});
