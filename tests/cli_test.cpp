@@ -17,12 +17,9 @@
 
 #include "eodm/format.hpp"
 #include "eodmc/lin_reader.hpp"
+#include "eodmc_runner.hpp"
 #include "lin_cases.hpp"
 #include "oracle.hpp"
-
-#ifndef EODMC_PATH
-#error "EODMC_PATH must name the eodmc binary"
-#endif
 #ifndef EODM_MAPS_DIR
 #error "EODM_MAPS_DIR must name the bundled maps/ directory"
 #endif
@@ -31,17 +28,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status = -1;  // exit status, -1 if it did not exit normally
-  std::string out, err;
-};
+using Result = eodm::test::RunResult;
+using eodm::test::contains;
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const fs::path& path) { return eodm::test::slurpFile(path); }
 
 void spit(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -64,20 +54,15 @@ std::vector<std::string> splitCsv(const std::string& row) {
   return fields;
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 // Each test gets a scratch directory: `in/` for inputs, `out/` for outputs (checked to hold
 // nothing unexpected afterwards) and the captured streams beside them.
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/eodmc_cli_test_XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
+    dir_ = scratch_.path();
     fs::create_directory(dir_ / "in");
     fs::create_directory(dir_ / "out");
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   fs::path in(const std::string& name) const { return dir_ / "in" / name; }
   fs::path out(const std::string& name) const { return dir_ / "out" / name; }
@@ -89,19 +74,10 @@ class Cli : public ::testing::Test {
 
   // Runs eodmc with `args` (already quoted where needed), stdin from `stdinFile` or /dev/null.
   Result run(const std::string& args, const fs::path& stdinFile = "/dev/null") const {
-    const fs::path outFile = dir_ / "stdout", errFile = dir_ / "stderr";
-    const std::string cmd = quote(EODMC_PATH) + " " + args + " <" + quote(stdinFile.string()) + " >" +
-                            quote(outFile.string()) + " 2>" + quote(errFile.string());
-    const int rc = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(outFile);
-    r.err = slurp(errFile);
-    return r;
+    return scratch_.eodmc(args, stdinFile);
   }
 
-  // Paths convert implicitly; the test's own paths hold no quote characters.
-  static std::string quote(const std::string& s) { return "'" + s + "'"; }
+  static std::string quote(const std::string& s) { return eodm::test::quote(s); }
 
   std::vector<std::string> outputFiles() const {
     std::vector<std::string> names;
@@ -118,6 +94,7 @@ class Cli : public ::testing::Test {
     return dst;
   }
 
+  eodm::test::ScratchDir scratch_;
   fs::path dir_;
 };
 

@@ -51,11 +51,11 @@ class ScratchDir {
   fs::path operator/(const std::string& name) const { return dir_ / name; }
   const fs::path& path() const { return dir_; }
 
-  // Runs eodmc with `args` (already quoted where needed), stdin from /dev/null.
-  RunResult eodmc(const std::string& args) const {
+  // Runs eodmc with `args` (already quoted where needed), stdin from `stdinFile`.
+  RunResult eodmc(const std::string& args, const fs::path& stdinFile = "/dev/null") const {
     const fs::path outFile = dir_ / ".stdout", errFile = dir_ / ".stderr";
-    const std::string cmd = quote(EODMC_PATH) + " " + args + " </dev/null >" + quote(outFile.string()) + " 2>" +
-                            quote(errFile.string());
+    const std::string cmd = quote(EODMC_PATH) + " " + args + " <" + quote(stdinFile.string()) + " >" +
+                            quote(outFile.string()) + " 2>" + quote(errFile.string());
     const int rc = std::system(cmd.c_str());
     RunResult r;
     r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
