@@ -16,7 +16,7 @@ option(EODM_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; instruments 
 
 add_compile_options(-Wall -Wextra)
 if(EODM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # Fuzzing (docs/fuzzing.md): every library is built with the sanitizers and libFuzzer's coverage

@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(eodm_tests
   exactness_test.cpp
   format_layout_test.cpp
+  fuzz_regression_test.cpp
   hostile_file_test.cpp
   map_file_test.cpp)
 target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)

@@ -299,10 +299,12 @@ struct QueryEngine {
       if (0.5 * boxDistance2(b, v) != dist) continue;
       // The voxel of the box nearest to v: inside the box, so inside a black leaf.
       const int32_t* box = m.boxes_ + 2 * D * b;
+      const double last = static_cast<double>((uint32_t{1} << m.levels_) - 1);
       uint32_t cell[D];
       for (int a = 0; a < D; ++a) {
         const double c = std::floor(std::min<double>(std::max<double>(v[a], box[a]), box[D + a] - 0.5));
-        cell[a] = static_cast<uint32_t>(std::max<double>(c, box[a]));
+        // Clamped to the world: a damaged box may lie outside it.
+        cell[a] = static_cast<uint32_t>(std::min(std::max({c, static_cast<double>(box[a]), 0.0}), last));
       }
       const Leaf black = leafOf(morton::encode<D>(cell));
       if (entries()[black.index].key & fmt::kBlackBit) return black.index;
