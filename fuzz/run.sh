@@ -29,6 +29,8 @@ fi
 cmake --build "$build" -j "${CMAKE_BUILD_PARALLEL_LEVEL:-1}"
 bash fuzz/make_corpus.sh "$build"
 
+# Sanitizer reports with a stack trace (the instrumented code already makes every UBSan report fatal).
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 found=0
 for target in "${targets[@]}"; do
   corpus=fuzz/corpus/${target%_fuzzer}
