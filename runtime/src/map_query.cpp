@@ -257,10 +257,15 @@ struct QueryEngine {
     double radius;  // voxels: nodes farther than this cannot hold the answer
     double best = kInf;
     uint64_t bestLeaf = 0;
+    // Nodes the search may still split. A node is split only when it holds more than one leaf:
+    // fewer than leafCount nodes in a well-formed file. A damaged index can make every node look
+    // split, and the search would visit every voxel within the radius; this bounds it by the file.
+    uint64_t splits;
   };
 
   // Bounded search of the implicit octree for the black leaf nearest to v (thesis: the node is
-  // reported after the distance is known). Recursion depth is at most `levels`.
+  // reported after the distance is known). Recursion depth is at most `levels`, splits at most
+  // leafCount.
   void searchBlack(const double* v, uint64_t code, int height, Search& s) const {
     uint32_t base[D];
     morton::decode<D>(code, base);
@@ -279,6 +284,8 @@ struct QueryEngine {
       }
       return;
     }
+    if (s.splits == 0) return;
+    --s.splits;
     const uint64_t childSpan = span >> D;
     for (uint64_t c = 0; c < (uint64_t{1} << D); ++c) searchBlack(v, code + c * childSpan, height - 1, s);
   }
@@ -333,6 +340,7 @@ struct QueryEngine {
     }
     Search s;
     s.radius = dist + 1e-9 * (1.0 + dist);
+    s.splits = m.leafCount_;
     searchBlack(v, 0, m.levels_, s);
     if (s.best <= s.radius) {
       const Leaf leaf = leafOf(entries()[s.bestLeaf].key & fmt::kCodeMask);
