@@ -33,9 +33,9 @@ if(TARGET eodmc)
 endif()
 
 # OctoMap input end to end (it runs the eodmc binary, and makes its trees with liboctomap). The
-# real maps of ../shared/maps/octomap/ beyond a few thousand nodes take from a minute to tens of
-# minutes each to compile: they are registered only with -DEODM_LARGE_TESTS=ON (so a plain
-# ctest stays fast), labelled "large"; `EODM_LARGE_TESTS=1 scripts/test.sh` runs them.
+# real maps of ../shared/maps/octomap/ take 8 s to 2 minutes each (about 5 minutes together,
+# factoryMapping.bt 3.5 GiB): labelled "large", registered unless -DEODM_LARGE_TESTS=OFF
+# (`EODM_LARGE_TESTS=0 scripts/test.sh` leaves them out for a quick run).
 if(TARGET eodmc)
   find_package(octomap REQUIRED)
   set(EODM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
@@ -48,7 +48,7 @@ if(TARGET eodmc)
     EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_SHARED_DIR="${EODM_SHARED_DIR}")
   add_dependencies(eodm_octomap_tests eodmc)
   gtest_discover_tests(eodm_octomap_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Files/LargeSharedOctomap.*")
-  option(EODM_LARGE_TESTS "Also register the tests labelled large (the big real OctoMap files)" OFF)
+  option(EODM_LARGE_TESTS "Also register the tests labelled large (the big real OctoMap files)" ON)
   if(EODM_LARGE_TESTS)
     gtest_discover_tests(eodm_octomap_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "Files/LargeSharedOctomap.*"
       PROPERTIES LABELS large TIMEOUT 3600)
