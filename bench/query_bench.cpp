@@ -80,61 +80,38 @@ void run(benchmark::State& state, const std::vector<Query>& qs, F&& f) {
   state.SetItemsProcessed(state.iterations());
 }
 
-template <int D>
-void DenseCollidesUniform(benchmark::State& s) {
+enum class Method { DenseCollides, EodmCollides, EodmDistance };
+enum class Points { Uniform, Near, Inside };
+
+template <int D, Method M, Points P>
+void Measure(benchmark::State& s) {
   auto& f = fixture<D>();
-  run<D>(s, f.uniform, [&](const Query& q) { return f.dense->collides(q.p, q.r); });
-}
-template <int D>
-void EodmCollidesUniform(benchmark::State& s) {
-  auto& f = fixture<D>();
-  run<D>(s, f.uniform, [&](const Query& q) { return f.map->collides(q.p, q.r); });
-}
-template <int D>
-void EodmDistanceUniform(benchmark::State& s) {
-  auto& f = fixture<D>();
-  run<D>(s, f.uniform, [&](const Query& q) { return f.map->distance(q.p); });
-}
-template <int D>
-void DenseCollidesNear(benchmark::State& s) {
-  auto& f = fixture<D>();
-  run<D>(s, f.near, [&](const Query& q) { return f.dense->collides(q.p, q.r); });
-}
-template <int D>
-void EodmCollidesNear(benchmark::State& s) {
-  auto& f = fixture<D>();
-  run<D>(s, f.near, [&](const Query& q) { return f.map->collides(q.p, q.r); });
-}
-template <int D>
-void EodmDistanceNear(benchmark::State& s) {
-  auto& f = fixture<D>();
-  run<D>(s, f.near, [&](const Query& q) { return f.map->distance(q.p); });
+  const std::vector<Query>& qs = P == Points::Uniform ? f.uniform : P == Points::Near ? f.near : f.inside;
+  run<D>(s, qs, [&](const Query& q) -> double {
+    if constexpr (M == Method::DenseCollides) return f.dense->collides(q.p, q.r);
+    else if constexpr (M == Method::EodmCollides) return f.map->collides(q.p, q.r);
+    else return f.map->distance(q.p);
+  });
 }
 
-template <int D>
-void EodmCollidesInside(benchmark::State& s) {
-  auto& f = fixture<D>();
-  run<D>(s, f.inside, [&](const Query& q) { return f.map->collides(q.p, q.r); });
-}
-template <int D>
-void DenseCollidesInside(benchmark::State& s) {
-  auto& f = fixture<D>();
-  run<D>(s, f.inside, [&](const Query& q) { return f.dense->collides(q.p, q.r); });
-}
-BENCHMARK_TEMPLATE(DenseCollidesInside, 3);
-BENCHMARK_TEMPLATE(EodmCollidesInside, 3);
-BENCHMARK_TEMPLATE(DenseCollidesUniform, 3);
-BENCHMARK_TEMPLATE(EodmCollidesUniform, 3);
-BENCHMARK_TEMPLATE(EodmDistanceUniform, 3);
-BENCHMARK_TEMPLATE(DenseCollidesNear, 3);
-BENCHMARK_TEMPLATE(EodmCollidesNear, 3);
-BENCHMARK_TEMPLATE(EodmDistanceNear, 3);
-BENCHMARK_TEMPLATE(DenseCollidesUniform, 2);
-BENCHMARK_TEMPLATE(EodmCollidesUniform, 2);
-BENCHMARK_TEMPLATE(EodmDistanceUniform, 2);
-BENCHMARK_TEMPLATE(DenseCollidesNear, 2);
-BENCHMARK_TEMPLATE(EodmCollidesNear, 2);
-BENCHMARK_TEMPLATE(EodmDistanceNear, 2);
+// Registered under the names docs/benchmarks.md quotes, baseline first within each point set.
+const int kRegistered = [] {
+  benchmark::RegisterBenchmark("DenseCollidesInside<3>", Measure<3, Method::DenseCollides, Points::Inside>);
+  benchmark::RegisterBenchmark("EodmCollidesInside<3>", Measure<3, Method::EodmCollides, Points::Inside>);
+  benchmark::RegisterBenchmark("DenseCollidesUniform<3>", Measure<3, Method::DenseCollides, Points::Uniform>);
+  benchmark::RegisterBenchmark("EodmCollidesUniform<3>", Measure<3, Method::EodmCollides, Points::Uniform>);
+  benchmark::RegisterBenchmark("EodmDistanceUniform<3>", Measure<3, Method::EodmDistance, Points::Uniform>);
+  benchmark::RegisterBenchmark("DenseCollidesNear<3>", Measure<3, Method::DenseCollides, Points::Near>);
+  benchmark::RegisterBenchmark("EodmCollidesNear<3>", Measure<3, Method::EodmCollides, Points::Near>);
+  benchmark::RegisterBenchmark("EodmDistanceNear<3>", Measure<3, Method::EodmDistance, Points::Near>);
+  benchmark::RegisterBenchmark("DenseCollidesUniform<2>", Measure<2, Method::DenseCollides, Points::Uniform>);
+  benchmark::RegisterBenchmark("EodmCollidesUniform<2>", Measure<2, Method::EodmCollides, Points::Uniform>);
+  benchmark::RegisterBenchmark("EodmDistanceUniform<2>", Measure<2, Method::EodmDistance, Points::Uniform>);
+  benchmark::RegisterBenchmark("DenseCollidesNear<2>", Measure<2, Method::DenseCollides, Points::Near>);
+  benchmark::RegisterBenchmark("EodmCollidesNear<2>", Measure<2, Method::EodmCollides, Points::Near>);
+  benchmark::RegisterBenchmark("EodmDistanceNear<2>", Measure<2, Method::EodmDistance, Points::Near>);
+  return 0;
+}();
 
 }  // namespace
 
