@@ -174,6 +174,38 @@ TEST_F(Hostile, FullVerificationCatchesAnyFlippedBit) {
   }
 }
 
+// Damage that keeps every checksum right (a buggy writer, not a flipped bit) is still found by
+// Verify::Full's index checks, each with its own message.
+TEST_F(Hostile, FullVerificationFindsBadIndicesBehindGoodChecksums) {
+  struct Case {
+    fmt::SectionId section;
+    size_t recordSize, field;  // which bytes of the first record to overwrite
+    uint32_t value;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {fmt::SectionId::Lists, 4, 0, 0x00FFFFFFu, "names a box past Boxes"},
+      {fmt::SectionId::Leaves, 16, 0, 12345u, "does not start where"},
+      {fmt::SectionId::IndexBlocks, 4, 0, 0x0FFFFFFFu, "names a leaf past Leaves"},
+      {fmt::SectionId::Inner2, 16, 0, 0x7FFFFFF0u, "Inner2 child does not exist"},
+      {fmt::SectionId::Cell2, 20, 4, 0x7FFFFFF0u, "Cell2 edge function does not exist"},
+  };
+  for (const Case& c : cases) {
+    std::vector<unsigned char> b = *good_;
+    fmt::Header h = header(b);
+    fmt::SectionEntry& s = h.sections[static_cast<uint32_t>(c.section) - 1];
+    ASSERT_GE(s.size, c.recordSize) << "the test map has no record in this section";
+    std::memcpy(b.data() + s.offset + c.field, &c.value, 4);
+    s.crc32c = eodm::crc32c::compute(b.data() + s.offset, s.size);
+    h.headerCrc = 0;
+    h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+    std::memcpy(b.data(), &h, sizeof h);
+    EXPECT_EQ(openError(b), "") << "the default open does not read the sections";
+    EXPECT_NE(openError(b, eodm::Verify::Full).find(c.expect), std::string::npos)
+        << "got \"" << openError(b, eodm::Verify::Full) << "\"";
+  }
+}
+
 TEST_F(Hostile, DamagedSectionsNeverCrashAQuery) {
   std::mt19937 rng(4);
   const eodmc::LeafSet leaves = eodmc::buildOctree(list_);

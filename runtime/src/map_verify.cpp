@@ -98,21 +98,19 @@ void Map::verifyContents(const std::string& name) const {
   for (uint64_t i = 0; i < faceCount_; ++i)
     if ((faces[i].minFace & 7) >= uint32_t(2 * dimension_) || !validRef(faces[i].ref, faceCells, faceInners))
       fail(name, section(fmt::SectionId::Faces, 8).at(i), "face entry names a face or function that does not exist");
-  const fmt::Inner1* inner1 = static_cast<const fmt::Inner1*>(inner1_);
-  for (uint64_t i = 0; i < inner1Count_; ++i)
-    for (uint32_t c : inner1[i].child)
-      if (!validRef(c, cell1Count_, inner1Count_))
-        fail(name, section(fmt::SectionId::Inner1, 8).at(i), "Inner1 child does not exist");
-  const fmt::Inner2* inner2 = static_cast<const fmt::Inner2*>(inner2_);
-  for (uint64_t i = 0; i < inner2Count_; ++i)
-    for (uint32_t c : inner2[i].child)
-      if (!validRef(c, cell2Count_, inner2Count_))
-        fail(name, section(fmt::SectionId::Inner2, 16).at(i), "Inner2 child does not exist");
-  const fmt::Cell2* cell2 = static_cast<const fmt::Cell2*>(cell2_);
-  for (uint64_t i = 0; i < cell2Count_; ++i)
-    for (uint32_t c : cell2[i].edge)
-      if (!validRef(c, cell1Count_, inner1Count_))
-        fail(name, section(fmt::SectionId::Cell2, 20).at(i), "Cell2 edge function does not exist");
+  // Every reference held by the records of one node table points into the tables it may name.
+  auto checkRefs = [&](const auto* records, uint64_t count, fmt::SectionId id, uint64_t cells, uint64_t inners,
+                       auto refsOf, const char* what) {
+    for (uint64_t i = 0; i < count; ++i)
+      for (uint32_t ref : refsOf(records[i]))
+        if (!validRef(ref, cells, inners)) fail(name, section(id, sizeof records[i]).at(i), what);
+  };
+  checkRefs(static_cast<const fmt::Inner1*>(inner1_), inner1Count_, fmt::SectionId::Inner1, cell1Count_, inner1Count_,
+            [](const fmt::Inner1& r) -> const auto& { return r.child; }, "Inner1 child does not exist");
+  checkRefs(static_cast<const fmt::Inner2*>(inner2_), inner2Count_, fmt::SectionId::Inner2, cell2Count_, inner2Count_,
+            [](const fmt::Inner2& r) -> const auto& { return r.child; }, "Inner2 child does not exist");
+  checkRefs(static_cast<const fmt::Cell2*>(cell2_), cell2Count_, fmt::SectionId::Cell2, cell1Count_, inner1Count_,
+            [](const fmt::Cell2& r) -> const auto& { return r.edge; }, "Cell2 edge function does not exist");
 }
 
 }  // namespace eodm
