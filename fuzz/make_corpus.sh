@@ -67,13 +67,17 @@ random_nodes_lin() {
     }'
 }
 
-# The small generated maps: both dimensions, an empty world, a full one, walls off the octree
-# grid (many small nodes, long candidate lists and face functions), overlapping random nodes.
+# The small generated maps: both dimensions, an empty world, a full one, large sparse worlds,
+# walls off the octree grid (many small nodes, long candidate lists and face functions),
+# overlapping random nodes.
 printf 'levels 3\n8 8 0\n# a 2D corner and a wall\n0 1\n12 2\n13 3\n31 3\n' > "$lin/tiny-2d.lin"
 printf 'levels 3\n8 8 8\n7 1\n12 3\n\n# a comment\n25 2\n0 3\n' > "$lin/tiny-3d.lin"
 printf 'levels 4\n16 16 16\n# no obstacle at all\n' > "$lin/empty-3d.lin"
 printf '2\n4 4 0\n0 0\n' > "$lin/full-2d.lin"
 printf '1\n2 2 2\n3 1\n' > "$lin/one-voxel-3d.lin"
+# Large sparse worlds (levels 16) in a few KB: deep descents, distances far beyond the leaves.
+printf 'levels 16\n65536 65536 65536\n1234567 16\n7 1\n' > "$lin/sparse-3d.lin"
+printf 'levels 16\n65536 65536 0\n123 16\n3210 16\n33333 16\n' > "$lin/sparse-2d.lin"
 boxes_to_lin > "$lin/walls-2d.lin" <<'EOF'
 2 6
 0 0 64 1
