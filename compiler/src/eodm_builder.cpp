@@ -121,6 +121,8 @@ MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* sta
   image.levels = leaves.levels;
   for (int a = 0; a < 3; ++a) image.origin[a] = input.origin[a];
   image.voxelSize = input.voxelSize;
+  image.sourceFlags = input.sourceFlags;
+  image.occupiedThreshold = input.occupiedThreshold;
   image.blackCount = leaves.blackCount;
   image.boundShift = fmt::boundShiftFor(leaves.dimension, leaves.levels);
   image.leaves.reserve(leaves.leaves.size());

@@ -60,6 +60,8 @@ AlignedBytes serialize(const MapImage& m) {
   h.sectionCount = fmt::kSectionCount;
   for (int a = 0; a < 3; ++a) h.origin[a] = m.origin[a];
   h.voxelSize = m.voxelSize;
+  h.sourceFlags = m.sourceFlags;
+  h.occupiedThreshold = m.occupiedThreshold;
   h.leafCount = m.leaves.size();
   h.faceCount = static_cast<uint32_t>(m.faces.size());
   h.boxCount = static_cast<uint32_t>(m.boxes.size() / (2 * m.dimension));

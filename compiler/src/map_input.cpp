@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cstdio>
 
+#include "eodm/format.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/occupancy_grid.hpp"
 
@@ -78,6 +79,10 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     const bool unknownBlocked = options.octomap.unknown == UnknownSpace::Occupied;
     const OccupancyGrid grid = format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked);
     in.list = gridToNodeList(grid);
+    if (format == InputFormat::RosMap) {
+      in.list.sourceFlags = eodm::format::kSourceHasUnknown | (unknownBlocked ? eodm::format::kSourceUnknownOccupied : 0);
+      in.list.occupiedThreshold = grid.occupiedThreshold;
+    }
     in.notes.push_back({"input", std::string(inputFormatName(format)) + " grid " + std::to_string(grid.width) + " x " +
                                      std::to_string(grid.height) + ", resolution " + number(grid.resolution)});
     if (format == InputFormat::RosMap)
@@ -88,6 +93,9 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     octomap.maxMemory = options.maxMemory;
     OctomapSummary summary;
     in.list = OctomapReader(octomap).readFile(path, &summary);
+    in.list.sourceFlags = eodm::format::kSourceHasUnknown |
+                          (octomap.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
+    in.list.occupiedThreshold = summary.threshold;
     in.notes = octomapNotes(summary, octomap);
   }
   checkMemoryBudget(path, in.list.nodes.size(), "black nodes", options.maxMemory);

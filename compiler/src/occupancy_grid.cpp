@@ -260,6 +260,7 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
   g.origin[0] = origin[0];
   g.origin[1] = origin[1];
   g.resolution = resolution;
+  g.occupiedThreshold = occupied;
   g.blocked.assign(img.pixels.size(), 0);
   for (int row = 0; row < img.height; ++row)
     for (int x = 0; x < img.width; ++x) {

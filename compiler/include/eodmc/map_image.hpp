@@ -17,6 +17,8 @@ struct MapImage {
   int boundShift = 0;
   double origin[3] = {0, 0, 0};
   double voxelSize = 1.0;
+  uint32_t sourceFlags = 0;
+  double occupiedThreshold = 0;
   uint64_t blackCount = 0;
   std::vector<eodm::format::LeafEntry> leaves;
   std::vector<eodm::format::TopCell> topCells;

@@ -26,6 +26,9 @@ struct NodeList {
   std::vector<BlackNode> nodes;
   double origin[3] = {0, 0, 0};  // world coordinates of voxel corner (0,0,0)
   double voxelSize = 1.0;        // world units per voxel
+  // How the source was read, recorded in the file (Header::sourceFlags, occupiedThreshold).
+  uint32_t sourceFlags = 0;
+  double occupiedThreshold = 0;
 };
 
 }  // namespace eodmc

@@ -17,6 +17,7 @@ struct OccupancyGrid {
   double origin[2] = {0, 0};     // world coordinates of the corner of cell (0, 0)
   double resolution = 1.0;       // world units per cell
   uint64_t unknownCells = 0;     // cells the source marked unknown (ROS maps)
+  double occupiedThreshold = 0;  // ROS maps: occupied_thresh
 };
 
 // The grid as a NodeList in world units (origin and resolution carried through).

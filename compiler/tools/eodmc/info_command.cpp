@@ -58,6 +58,9 @@ class InfoCommand : public Command {
     std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(map.leafCount()),
                 static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
     std::printf("top table    %u levels\n", unsigned{h.topLevels});
+    if (h.sourceFlags & eodm::format::kSourceHasUnknown)
+      std::printf("source       occupied above p = %.6g, unknown space %s\n", h.occupiedThreshold,
+                  (h.sourceFlags & eodm::format::kSourceUnknownOccupied) ? "occupied" : "free");
     std::printf("file         %zu bytes\n", map.byteSize());
     if (packed)
       std::printf("packed       %zu bytes with zstd (%.1f%% of the map, ratio %.2f)\n", packedBytes,

@@ -95,7 +95,9 @@ struct Header {
   uint32_t boxCount;   // Boxes records
   SectionEntry sections[kSectionCount];
   uint32_t headerCrc;  // CRC-32C of the 384 header bytes with this field set to zero
-  unsigned char reserved2[kHeaderSize - 100 - kSectionCount * sizeof(SectionEntry)];
+  uint32_t sourceFlags;        // how the source map was read: kSourceUnknownOccupied, ...
+  double occupiedThreshold;    // the occupancy probability above which a cell was black; 0: n/a
+  unsigned char reserved2[kHeaderSize - 112 - kSectionCount * sizeof(SectionEntry)];
 };
 static_assert(sizeof(Header) == kHeaderSize);
 static_assert(offsetof(Header, versionMajor) == 8);
@@ -108,6 +110,7 @@ static_assert(offsetof(Header, leafCount) == 64);
 static_assert(offsetof(Header, faceCount) == 88);
 static_assert(offsetof(Header, sections) == 96);
 static_assert(offsetof(Header, headerCrc) == 336);
+static_assert(offsetof(Header, occupiedThreshold) == 344);
 
 // A top-level cell: where its leaves are, and how far obstacles are at least.
 struct TopCell {
@@ -117,6 +120,10 @@ struct TopCell {
 };
 static_assert(sizeof(TopCell) == 8);
 inline constexpr uint16_t kCellBlack = 1;
+
+// Header::sourceFlags.
+inline constexpr uint32_t kSourceUnknownOccupied = 1;  // unknown (unmapped) space was made black
+inline constexpr uint32_t kSourceHasUnknown = 2;       // the source distinguishes unknown space
 
 // One octree leaf.
 struct LeafEntry {
