@@ -91,7 +91,7 @@ Map Map::view(const void* data, size_t size, const OpenOptions& options) {
   Map map;
   map.data_ = data;
   map.size_ = size;
-  map.bind(data, size, options.name ? options.name : "<memory>", options);
+  map.bind(data, size, name, options);
   return map;
 }
 
