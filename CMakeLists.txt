@@ -11,6 +11,7 @@ endif()
 option(EODM_BUILD_COMPILER "Build the eodmc compiler (needs CLI11)" ON)
 option(EODM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(EODM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(EODM_BUILD_ROBOT "Build eodm::robot, robot sphere models from URDF (needs urdfdom and Eigen)" ON)
 option(EODM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EODM_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; instruments everything with ASan, UBSan and coverage)" OFF)
 
@@ -39,6 +40,9 @@ target_include_directories(eodm_format INTERFACE
 add_library(eodm::format ALIAS eodm_format)
 
 add_subdirectory(runtime)
+if(EODM_BUILD_ROBOT)
+  add_subdirectory(robot)
+endif()
 if(EODM_BUILD_COMPILER)
   add_subdirectory(compiler)
 endif()

@@ -13,3 +13,6 @@ if(octomap_FOUND)
   target_include_directories(eodm_octomap_query_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
   target_link_libraries(eodm_octomap_query_bench PRIVATE eodm::runtime ${OCTOMAP_LIBRARIES})
 endif()
+
+# Today's peers (OctoMap, FCL, DynamicEDT3D), each built when its Debian package is present.
+add_subdirectory(peers)

@@ -62,3 +62,6 @@ target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler eodm::runtime PNG::
 target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
+
+# Embedding: the C API, and a consumer project built against the installed package.
+add_subdirectory(embedding)

@@ -1,0 +1,1 @@
+# eodm::robot: robot sphere models from URDF (issue #6). Filled in by the robot work.
