@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <vector>
 #include <random>
 
 #include "eodm/eodm.hpp"
@@ -50,8 +52,13 @@ void checkMapEncoded(const eodmc::NodeList& list, int count, uint32_t seed, cons
   std::mt19937 rng(seed);
   const auto pts = eodm::test::queryPoints(c.leaves, count, rng);
   int failures = 0;
+  // The same probes again through the batch calls, which must agree with the oracle too.
+  std::vector<double> batchPoints, batchRadii;
+  std::vector<bool> batchWant;
+  std::vector<double> batchDistance;
   for (const auto& p : pts) {
     const double expect = oracle.distance(p.data());
+    batchDistance.push_back(expect);
     const double got = c.map.distance(p.data());
     if (!near(got, expect)) {
       if (++failures <= 5)
@@ -70,6 +77,9 @@ void checkMapEncoded(const eodmc::NodeList& list, int count, uint32_t seed, cons
       for (const Probe& pr : probes) {
         if (pr.r < 0 || (pr.r == expect && !halfGrid)) continue;
         const bool hit = c.map.collides(p.data(), pr.r);
+        batchPoints.insert(batchPoints.end(), p.begin(), p.begin() + list.dimension);
+        batchRadii.push_back(pr.r);
+        batchWant.push_back(pr.want);
         if (hit != pr.want && ++failures <= 5)
           ADD_FAILURE() << what << ": collides r=" << pr.r << " at (" << p[0] << ", " << p[1] << ", " << p[2]
                         << ") = " << hit << ", distance " << expect;
@@ -96,6 +106,23 @@ void checkMapEncoded(const eodmc::NodeList& list, int count, uint32_t seed, cons
       EXPECT_FALSE(c.map.collides(p.data(), 1e9));
     }
   }
+  const size_t n = batchRadii.size();
+  std::unique_ptr<bool[]> hits(new bool[n]);
+  std::vector<eodm::Status> status(n);
+  c.map.collides(batchPoints.data(), batchRadii.data(), n, hits.get());
+  c.map.check(batchPoints.data(), batchRadii.data(), n, status.data());
+  for (size_t i = 0; i < n; ++i) {
+    const bool statusHit = status[i] == eodm::Status::Collision;
+    if ((hits[i] != batchWant[i] || statusHit != batchWant[i]) && ++failures <= 5)
+      ADD_FAILURE() << what << ": batch probe " << i << " of " << n << " r=" << batchRadii[i] << " collides "
+                    << hits[i] << " check " << eodm::toString(status[i]) << ", want " << batchWant[i];
+  }
+  std::vector<double> packed, distances(pts.size());
+  for (const auto& p : pts) packed.insert(packed.end(), p.begin(), p.begin() + list.dimension);
+  c.map.distance(packed.data(), pts.size(), distances.data());
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (!near(distances[i], batchDistance[i]) && ++failures <= 5)
+      ADD_FAILURE() << what << ": batch distance " << i << " = " << distances[i] << ", oracle " << batchDistance[i];
   EXPECT_EQ(failures, 0) << what;
 }
 
@@ -209,6 +236,18 @@ TEST(Exactness, OutsideAndNaN) {
   }
   const double corner[3] = {16, 16, 16};
   EXPECT_NE(c.map.check(corner, 0.0), eodm::Status::Outside);
+  // The batch calls mark outside points the same way, between inside ones.
+  const double mixed[] = {1, 1, 1, -0.001, 1, 1, 16, 16, 16, nan, 1, 1};
+  const double radii[] = {1, 1, 0, 1};
+  eodm::Status status[4];
+  bool hits[4];
+  c.map.check(mixed, radii, 4, status);
+  c.map.collides(mixed, radii, 4, hits);
+  EXPECT_EQ(status[0], c.map.check(mixed, 1.0));
+  EXPECT_EQ(status[1], eodm::Status::Outside);
+  EXPECT_EQ(status[2], c.map.check(corner, 0.0));
+  EXPECT_EQ(status[3], eodm::Status::Outside);
+  EXPECT_TRUE(hits[1] && hits[3]);
 }
 
 }  // namespace

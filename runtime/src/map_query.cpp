@@ -213,27 +213,113 @@ struct QueryEngine {
     return 0.5 * throughItems(e, leaf, v, b.upper, kInf, -1.0);
   }
 
-  Status check(const double* p, double r) const {
-    double v[D];
-    if (!toVoxels(p, v)) return Status::Outside;
-    const double r2 = 2.0 * r * m.invVoxelSize_;  // radius in half voxels
-    // The top cell alone settles most queries far from obstacles and inside large ones.
+  // check() in four steps, each ending in one memory read the next step needs: the voxel's
+  // code (its top cell), the top cell (its leaf), the leaf's bounds (its items), the items. check() runs
+  // them in a row; checkBatch() runs each step over a group of queries and prefetches the reads
+  // of the next one, so the reads of independent queries overlap instead of queueing.
+  struct Pending {
+    double v[D];  // the point in voxels
     uint32_t cell[D];
-    const uint64_t code = voxelOf(v, cell);
-    const int topShift = D * (m.levels_ - m.topLevels_);
-    const fmt::TopCell& top = topCells()[code >> topShift];
-    if (top.flags & fmt::kCellBlack) return Status::Collision;
-    if (r2 < static_cast<double>(uint32_t{top.lower} << m.boundShift_)) return Status::Free;
-    const Leaf leaf = leafAt(leafIndex(code, top.index, topShift), cell);
-    const fmt::LeafEntry& e = entries()[leaf.index];
-    if (e.key & fmt::kBlackBit) return Status::Collision;
+    uint64_t code;
+    double r2;  // radius in half voxels
+    Leaf leaf;     // set by decideByBounds()
+    double upper;  // Fact 4's upper bound at v, set by decideByBounds()
+  };
+
+  // Step 1: false when p is outside the world.
+  bool locate(const double* p, double r, Pending& q) const {
+    if (!toVoxels(p, q.v)) return false;
+    q.r2 = 2.0 * r * m.invVoxelSize_;
+    q.code = voxelOf(q.v, q.cell);
+    return true;
+  }
+
+  int topShift() const { return D * (m.levels_ - m.topLevels_); }
+
+  const fmt::TopCell& topCellOf(const Pending& q) const { return topCells()[q.code >> topShift()]; }
+
+  // Step 2: the top cell alone settles most queries far from obstacles and inside large ones.
+  // Returns true with `status` set when it does, otherwise sets `leaf`.
+  bool decideAtTop(const Pending& q, Status& status, uint64_t& leaf) const {
+    const fmt::TopCell& top = topCellOf(q);
+    if (top.flags & fmt::kCellBlack) return status = Status::Collision, true;
+    if (q.r2 < static_cast<double>(uint32_t{top.lower} << m.boundShift_)) return status = Status::Free, true;
+    leaf = leafIndex(q.code, top.index, topShift());
+    return false;
+  }
+
+  // Step 3: the leaf's bounds (Fact 4). Returns true with `status` set when they decide;
+  // otherwise the leaf's items (step 4) must be read, and `items` is where they start.
+  bool decideByBounds(Pending& q, uint64_t index, Status& status, const void*& items) const {
+    q.leaf = leafAt(index, q.cell);
+    const fmt::LeafEntry& e = entries()[q.leaf.index];
+    if (e.key & fmt::kBlackBit) return status = Status::Collision, true;
+    const bool list = e.key & fmt::kListBit;
+    const uint64_t count = (e.key >> fmt::kCountShift) & fmt::kCountMask;
     // A one-box candidate list is exact and cheaper than the bounds (Fact 6).
+    if (!(list && count == 1)) {
+      const Bounds b = bounds(e, q.leaf, q.v);
+      q.upper = b.upper;
+      if (q.r2 >= b.upper) return status = Status::Collision, true;
+      if (q.r2 < b.lower) return status = Status::Free, true;
+    }
+    // Only a hint for prefetching: never dereferenced here, and clamped to the sections.
+    if (list && count == 1) items = m.boxes_ + 2 * D * std::min<uint64_t>(e.first, m.boxCount_ ? m.boxCount_ - 1 : 0);
+    else if (list) items = m.lists_ + std::min<uint64_t>(e.first, m.listCount_);
+    else items = static_cast<const fmt::FaceEntry*>(m.faces_) + std::min<uint64_t>(e.first, m.faceCount_);
+    return false;
+  }
+
+  // Step 4: the leaf's items, exact (Facts 1-3, 6).
+  Status decideByItems(const Pending& q) const {
+    const fmt::LeafEntry& e = entries()[q.leaf.index];
     if ((e.key & fmt::kListBit) && ((e.key >> fmt::kCountShift) & fmt::kCountMask) == 1)
-      return throughList(e, v, kInf, -1.0) <= r2 ? Status::Collision : Status::Free;
-    const Bounds b = bounds(e, leaf, v);
-    if (r2 >= b.upper) return Status::Collision;
-    if (r2 < b.lower) return Status::Free;
-    return throughItems(e, leaf, v, b.upper, r2, r2) <= r2 ? Status::Collision : Status::Free;
+      return throughList(e, q.v, kInf, -1.0) <= q.r2 ? Status::Collision : Status::Free;
+    return throughItems(e, q.leaf, q.v, q.upper, q.r2, q.r2) <= q.r2 ? Status::Collision : Status::Free;
+  }
+
+  Status check(const double* p, double r) const {
+    Pending q;
+    if (!locate(p, r, q)) return Status::Outside;
+    Status status;
+    uint64_t leaf;
+    if (decideAtTop(q, status, leaf)) return status;
+    const void* items;
+    if (decideByBounds(q, leaf, status, items)) return status;
+    return decideByItems(q);
+  }
+
+  // check() over n points (D coordinates each, packed) and n radii, `emit(i, status)` for each.
+  template <class Emit>
+  void checkBatch(const double* points, const double* radii, size_t n, Emit emit) const {
+    constexpr size_t kGroup = 16;  // enough reads in flight to cover a miss; fits in registers' reach
+    Pending q[kGroup];
+    uint64_t leaf[kGroup];
+    bool decided[kGroup];
+    Status status[kGroup];
+    for (size_t g = 0; g < n; g += kGroup) {
+      const size_t k = std::min(kGroup, n - g);
+      for (size_t i = 0; i < k; ++i) {
+        status[i] = Status::Outside;
+        decided[i] = !locate(points + (g + i) * D, radii[g + i], q[i]);
+        if (!decided[i]) __builtin_prefetch(&topCellOf(q[i]));
+      }
+      for (size_t i = 0; i < k; ++i) {
+        if (decided[i]) continue;
+        decided[i] = decideAtTop(q[i], status[i], leaf[i]);
+        if (!decided[i]) __builtin_prefetch(&entries()[leaf[i]]);
+      }
+      for (size_t i = 0; i < k; ++i) {
+        const void* items;
+        if (decided[i]) continue;
+        decided[i] = decideByBounds(q[i], leaf[i], status[i], items);
+        if (!decided[i]) __builtin_prefetch(items);
+      }
+      for (size_t i = 0; i < k; ++i) {
+        if (!decided[i]) status[i] = decideByItems(q[i]);
+        emit(g + i, status[i]);
+      }
+    }
   }
 
   double distance(const double* p) const {
@@ -360,6 +446,22 @@ Status Map::check(const double* p, double r) const {
 }
 
 bool Map::collides(const double* p, double r) const { return check(p, r) != Status::Free; }
+
+void Map::check(const double* points, const double* radii, size_t n, Status* out) const {
+  const auto emit = [out](size_t i, Status s) { out[i] = s; };
+  if (dimension_ == 2) QueryEngine<2>{*this}.checkBatch(points, radii, n, emit);
+  else QueryEngine<3>{*this}.checkBatch(points, radii, n, emit);
+}
+
+void Map::collides(const double* points, const double* radii, size_t n, bool* out) const {
+  const auto emit = [out](size_t i, Status s) { out[i] = s != Status::Free; };
+  if (dimension_ == 2) QueryEngine<2>{*this}.checkBatch(points, radii, n, emit);
+  else QueryEngine<3>{*this}.checkBatch(points, radii, n, emit);
+}
+
+void Map::distance(const double* points, size_t n, double* out) const {
+  for (size_t i = 0; i < n; ++i) out[i] = distance(points + i * dimension_);
+}
 
 Hit Map::closest(const double* p) const {
   return dimension_ == 2 ? QueryEngine<2>{*this}.closest(p) : QueryEngine<3>{*this}.closest(p);

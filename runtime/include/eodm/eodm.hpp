@@ -92,6 +92,14 @@ class Map {
   // The distance and one black node at exactly that distance.
   Hit closest(const double* p) const;
 
+  // Batches: n points packed (dimension() coordinates each), n radii, n results; the same
+  // answers as the single-point calls. check() and collides() overlap the memory reads of
+  // independent queries, which raises throughput (docs/benchmarks.md, "Latency and throughput");
+  // a planner checking a robot's spheres or a motion's samples should pass them together.
+  void check(const double* points, const double* radii, size_t n, Status* out) const;
+  void collides(const double* points, const double* radii, size_t n, bool* out) const;
+  void distance(const double* points, size_t n, double* out) const;
+
   // The locational code of a node as the thesis writes it: `depth` digits, root first, each
   // 4z+2y+x (base 4 in 2D, base 8 in 3D). "" for the root.
   std::string locationalCode(uint64_t morton, int depth) const;
