@@ -4,14 +4,21 @@ project(eodm VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+
+# Added to another project with add_subdirectory(), only the runtime is built by default
+# (docs/embedding.md); the compiler, robot models, tests and benchmarks are for this project.
+set(EODM_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(EODM_TOP_LEVEL ON)
+endif()
+if(EODM_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-
-option(EODM_BUILD_COMPILER "Build the eodmc compiler (needs CLI11)" ON)
-option(EODM_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(EODM_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(EODM_BUILD_ROBOT "Build eodm::robot, robot sphere models from URDF (needs urdfdom and Eigen)" ON)
+option(EODM_BUILD_COMPILER "Build the eodmc compiler (needs CLI11)" ${EODM_TOP_LEVEL})
+option(EODM_BUILD_TESTS "Build the GoogleTest suite" ${EODM_TOP_LEVEL})
+option(EODM_BUILD_BENCH "Build the Google Benchmark programs" ${EODM_TOP_LEVEL})
+option(EODM_BUILD_ROBOT "Build eodm::robot, robot sphere models from URDF (needs urdfdom and Eigen)" ${EODM_TOP_LEVEL})
+option(EODM_INSTALL "Generate the install rules and the CMake/pkg-config packages" ${EODM_TOP_LEVEL})
 option(EODM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EODM_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; instruments everything with ASan, UBSan and coverage)" OFF)
 
@@ -35,8 +42,11 @@ endif()
 
 # The format: one header both sides include.
 add_library(eodm_format INTERFACE)
+include(GNUInstallDirs)
 target_include_directories(eodm_format INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/format/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/format/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(eodm_format PROPERTIES EXPORT_NAME format)
 add_library(eodm::format ALIAS eodm_format)
 
 add_subdirectory(runtime)
@@ -45,6 +55,9 @@ if(EODM_BUILD_ROBOT)
 endif()
 if(EODM_BUILD_COMPILER)
   add_subdirectory(compiler)
+endif()
+if(EODM_INSTALL)
+  include(cmake/install.cmake)
 endif()
 if(EODM_FUZZ_TARGETS)
   add_subdirectory(fuzz)

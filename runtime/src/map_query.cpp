@@ -13,6 +13,7 @@
 namespace eodm {
 
 namespace fmt = eodm::format;
+static_assert(Map::kMaxLevels == fmt::kMaxLevels, "eodm.hpp's kMaxLevels follows the format");
 using detail::halfUnits;
 using detail::kInf;
 
@@ -467,15 +468,21 @@ Hit Map::closest(const double* p) const {
   return dimension_ == 2 ? QueryEngine<2>{*this}.closest(p) : QueryEngine<3>{*this}.closest(p);
 }
 
-std::string Map::locationalCode(uint64_t morton, int depth) const {
-  std::string lc;
-  if (depth < 0) return lc;
+size_t Map::locationalCode(uint64_t morton, int depth, char* buffer, size_t size) const {
+  const int digits = std::max(0, std::min(depth, levels_));
   const int d = dimension_;
-  for (int j = 0; j < depth; ++j) {
+  for (int j = 0; j < digits; ++j) {
+    if (static_cast<size_t>(j) + 1 >= size) break;
     const int shift = d * (levels_ - 1 - j);
-    lc.push_back(static_cast<char>('0' + ((morton >> shift) & ((1u << d) - 1))));
+    buffer[j] = static_cast<char>('0' + ((morton >> shift) & ((1u << d) - 1)));
   }
-  return lc;
+  if (size > 0) buffer[std::min(static_cast<size_t>(digits), size - 1)] = '\0';
+  return static_cast<size_t>(digits);
+}
+
+std::string Map::locationalCode(uint64_t morton, int depth) const {
+  char buffer[kMaxLevels + 1];
+  return std::string(buffer, locationalCode(morton, depth, buffer, sizeof buffer));
 }
 
 }  // namespace eodm

@@ -104,6 +104,14 @@ class Map {
   // 4z+2y+x (base 4 in 2D, base 8 in 3D). "" for the root.
   std::string locationalCode(uint64_t morton, int depth) const;
 
+  // The same without allocating: writes at most `size` bytes including a terminating NUL and
+  // returns the code's length (truncated when the length >= size). Depth is clamped to
+  // [0, levels()].
+  size_t locationalCode(uint64_t morton, int depth, char* buffer, size_t size) const;
+
+  // The deepest tree the format holds (format::kMaxLevels).
+  static constexpr int kMaxLevels = 16;
+
  private:
   Map() = default;
   void release();

@@ -1,0 +1,96 @@
+/* EODM runtime, C API: a thin layer over eodm::Map (eodm/eodm.hpp), for planners written in C or
+ * bound from other languages. The C++ API is the primary one; this header adds nothing to it.
+ *
+ *   eodm_map* map = NULL;
+ *   if (eodm_open("scan.eodm", EODM_VERIFY_HEADER, &map) != EODM_OK) {
+ *     fprintf(stderr, "%s\n", eodm_last_error());   // names the file and the byte offset
+ *     return 1;
+ *   }
+ *   double p[3] = {1.0, 2.5, 0.75};
+ *   double d = eodm_distance(map, p);                 // exact L1 distance, NaN outside the world
+ *   int hit = eodm_collides(map, p, 0.3);             // 1 when 0.3 >= d (contact is a collision)
+ *   eodm_close(map);
+ *
+ * Units, metric and outside points are those of eodm.hpp: world units, L1, and a point outside
+ * the world box is EODM_OUTSIDE (eodm_collides() reports it as a collision).
+ *
+ * Errors: only eodm_open() and eodm_view() can fail. They return an eodm_result and leave a
+ * message for eodm_last_error(), which is per thread and valid until the thread's next failing
+ * call. No C++ exception crosses this interface. Queries never fail and never allocate, except
+ * eodm_locational_code(), which writes into the caller's buffer.
+ *
+ * Threads: queries on one eodm_map are safe from any number of threads at once; eodm_close()
+ * must not run concurrently with them. Processes opening the same file share its pages. */
+#ifndef EODM_EODM_H
+#define EODM_EODM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct eodm_map eodm_map;
+
+typedef enum eodm_result {
+  EODM_OK = 0,
+  EODM_ERROR_INVALID_ARGUMENT = 1, /* a NULL pointer or an unknown flag */
+  EODM_ERROR_BAD_MAP = 2,          /* not a readable, well-formed .eodm (eodm_last_error() says why) */
+  EODM_ERROR_OUT_OF_MEMORY = 3
+} eodm_result;
+
+typedef enum eodm_status { EODM_FREE = 0, EODM_COLLISION = 1, EODM_OUTSIDE = 2 } eodm_status;
+
+/* How much eodm_open() checks (eodm::Verify): the header and section bounds in O(1), or also
+ * every checksum and stored index in O(file size). Both make every later query safe. */
+enum { EODM_VERIFY_HEADER = 0, EODM_VERIFY_FULL = 1 };
+
+typedef struct eodm_hit {
+  eodm_status status; /* EODM_COLLISION when distance == 0, EODM_FREE otherwise, or EODM_OUTSIDE */
+  double distance;    /* world units; +inf when the map has no obstacle, NaN outside */
+  uint64_t morton;    /* Morton code of the node's base voxel (finest level) */
+  int depth;          /* node depth from the root; -1 when there is no node */
+} eodm_hit;
+
+/* Opening and closing. `flags` is EODM_VERIFY_HEADER or EODM_VERIFY_FULL. On success *out is a
+ * new map; on failure it is set to NULL. eodm_view() maps bytes the caller keeps alive and
+ * unchanged until eodm_close(); `name` (may be NULL) is what error messages call them. */
+eodm_result eodm_open(const char* path, unsigned flags, eodm_map** out);
+eodm_result eodm_view(const void* data, size_t size, const char* name, unsigned flags, eodm_map** out);
+void eodm_close(eodm_map* map); /* NULL is fine */
+
+/* The message of this thread's last failing call ("" when there was none). */
+const char* eodm_last_error(void);
+
+/* The map's shape: dimension 2 or 3, 2^levels voxels per side, voxel size and origin in world
+ * units (origin has dimension entries). */
+int eodm_dimension(const eodm_map* map);
+int eodm_levels(const eodm_map* map);
+double eodm_voxel_size(const eodm_map* map);
+const double* eodm_origin(const eodm_map* map);
+
+/* Single queries; p has eodm_dimension() coordinates. */
+double eodm_distance(const eodm_map* map, const double* p);
+int eodm_collides(const eodm_map* map, const double* p, double r); /* 1 or 0 */
+eodm_status eodm_check(const eodm_map* map, const double* p, double r);
+eodm_hit eodm_closest(const eodm_map* map, const double* p);
+
+/* Batches: n points packed (eodm_dimension() coordinates each), n radii, n results, answered as
+ * the single queries are but faster (the memory reads of independent queries overlap). */
+void eodm_collides_batch(const eodm_map* map, const double* points, const double* radii, size_t n,
+                         unsigned char* out);
+void eodm_check_batch(const eodm_map* map, const double* points, const double* radii, size_t n,
+                      eodm_status* out);
+void eodm_distance_batch(const eodm_map* map, const double* points, size_t n, double* out);
+
+/* The thesis' locational code of a node (eodm::Map::locationalCode): writes at most `size`
+ * bytes including the terminating NUL and returns the code's length; a return value >= size
+ * means the buffer was too small (and holds a truncated code). */
+size_t eodm_locational_code(const eodm_map* map, uint64_t morton, int depth, char* buffer, size_t size);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EODM_EODM_H */

@@ -1,0 +1,236 @@
+/* The C API (eodm/eodm.h) from C, against a brute-force oracle: random voxel maps in 2D and 3D
+ * are written as .lin files, compiled by eodmc, opened through eodm_open() and eodm_view(), and
+ * every query is compared with the exact L1 distance to the nearest black voxel. Also the error
+ * paths: missing and malformed files, NULL arguments.
+ *
+ *   eodm_c_api_test EODMC_PATH WORK_DIR */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "eodm/eodm.h"
+
+enum { kLevels = 4, kSide = 1 << kLevels };
+
+static int failures = 0;
+#define CHECK(cond, ...)                               \
+  do {                                                 \
+    if (!(cond)) {                                     \
+      if (++failures <= 10) {                          \
+        fprintf(stderr, "%s:%d: ", __FILE__, __LINE__); \
+        fprintf(stderr, __VA_ARGS__);                  \
+        fputc('\n', stderr);                           \
+      }                                                \
+    }                                                  \
+  } while (0)
+
+/* A deterministic generator, so a failure can be replayed. */
+static uint64_t rngState = 88172645463325252ull;
+static uint32_t next(void) {
+  rngState ^= rngState << 13;
+  rngState ^= rngState >> 7;
+  rngState ^= rngState << 17;
+  return (uint32_t)(rngState >> 11);
+}
+
+static unsigned char black[kSide * kSide * kSide];
+
+static int at(int d, const int* c) {
+  int i = 0;
+  for (int a = d - 1; a >= 0; --a) i = i * kSide + c[a];
+  return i;
+}
+
+/* Exact L1 distance from p to the nearest black unit voxel. */
+static double oracle(int d, const double* p) {
+  double best = INFINITY;
+  const int count = d == 2 ? kSide * kSide : kSide * kSide * kSide;
+  for (int i = 0; i < count; ++i) {
+    if (!black[i]) continue;
+    int c[3] = {i % kSide, (i / kSide) % kSide, i / (kSide * kSide)};
+    double s = 0;
+    for (int a = 0; a < d; ++a) {
+      if (p[a] < c[a]) s += c[a] - p[a];
+      else if (p[a] > c[a] + 1) s += p[a] - (c[a] + 1);
+    }
+    if (s < best) best = s;
+  }
+  return best;
+}
+
+/* The locational code of voxel c, root digit first, each digit 4z+2y+x. */
+static void voxelCode(int d, const int* c, char* out) {
+  for (int level = 0; level < kLevels; ++level) {
+    const int bit = kLevels - 1 - level;
+    int digit = 0;
+    for (int a = 0; a < d; ++a) digit |= ((c[a] >> bit) & 1) << a;
+    out[level] = (char)('0' + digit);
+  }
+  out[kLevels] = '\0';
+}
+
+static void writeLin(int d, const char* path) {
+  FILE* f = fopen(path, "w");
+  if (!f) {
+    perror(path);
+    exit(2);
+  }
+  fprintf(f, "levels %d\n%d %d %d\n", kLevels, kSide, kSide, d == 2 ? 0 : kSide); /* sz 0: a 2D map */
+  const int count = d == 2 ? kSide * kSide : kSide * kSide * kSide;
+  for (int i = 0; i < count; ++i) {
+    if (!black[i]) continue;
+    int c[3] = {i % kSide, (i / kSide) % kSide, i / (kSide * kSide)};
+    char code[kLevels + 1];
+    voxelCode(d, c, code);
+    fprintf(f, "%s %d\n", code, kLevels);
+  }
+  fclose(f);
+}
+
+static int near(double a, double b) {
+  if (isinf(a) || isinf(b)) return a == b;
+  return fabs(a - b) <= 1e-9 * (fabs(b) > 1 ? fabs(b) : 1);
+}
+
+/* A query point: on the voxel grid, on the half grid, or anywhere, so faces, edges and corners
+ * of the leaves all occur. */
+static double coordinate(void) {
+  switch (next() % 3) {
+    case 0: return (double)(next() % (kSide + 1));
+    case 1: return 0.5 * (next() % (2 * kSide + 1));
+    default: return kSide * (next() / 4294967296.0);
+  }
+}
+
+static void checkQueries(const eodm_map* map, int d) {
+  enum { kPoints = 400 };
+  double points[kPoints * 3], radii[kPoints], expect[kPoints];
+  for (int i = 0; i < kPoints; ++i) {
+    double* p = points + i * d;
+    for (int a = 0; a < d; ++a) p[a] = coordinate();
+    expect[i] = oracle(d, p);
+    radii[i] = (next() % 2) ? expect[i] : 0.5 * (next() % 8);
+    const double got = eodm_distance(map, p);
+    CHECK(near(got, expect[i]), "%dD distance %g, oracle %g", d, got, expect[i]);
+    const int want = radii[i] >= expect[i];
+    CHECK(eodm_collides(map, p, radii[i]) == want, "%dD collides r=%g d=%g", d, radii[i], expect[i]);
+    CHECK(eodm_check(map, p, radii[i]) == (want ? EODM_COLLISION : EODM_FREE), "%dD check", d);
+    const eodm_hit hit = eodm_closest(map, p);
+    CHECK(near(hit.distance, expect[i]), "%dD closest %g, oracle %g", d, hit.distance, expect[i]);
+    CHECK(hit.depth >= 0 && hit.depth <= kLevels, "%dD closest depth %d", d, hit.depth);
+  }
+  unsigned char hits[kPoints];
+  eodm_status status[kPoints];
+  double distances[kPoints];
+  eodm_collides_batch(map, points, radii, kPoints, hits);
+  eodm_check_batch(map, points, radii, kPoints, status);
+  eodm_distance_batch(map, points, kPoints, distances);
+  for (int i = 0; i < kPoints; ++i) {
+    const int want = radii[i] >= expect[i];
+    CHECK(hits[i] == want, "%dD batch collides %d", d, i);
+    CHECK(status[i] == (want ? EODM_COLLISION : EODM_FREE), "%dD batch check %d", d, i);
+    CHECK(near(distances[i], expect[i]), "%dD batch distance %d", d, i);
+  }
+  const double outside[3] = {-1, 1, 1};
+  CHECK(eodm_check(map, outside, 0) == EODM_OUTSIDE, "outside point");
+  CHECK(eodm_collides(map, outside, 0) == 1, "outside collides");
+  CHECK(isnan(eodm_distance(map, outside)), "outside distance");
+}
+
+static void checkMap(const char* eodmc, const char* work, int d, int round) {
+  memset(black, 0, sizeof black);
+  const int count = d == 2 ? kSide * kSide : kSide * kSide * kSide;
+  const int boxes = 1 + (int)(next() % 4);
+  for (int b = 0; b < boxes; ++b) {
+    int lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    for (int a = 0; a < d; ++a) {
+      lo[a] = (int)(next() % kSide);
+      hi[a] = lo[a] + 1 + (int)(next() % (kSide - lo[a]));
+    }
+    for (int i = 0; i < count; ++i) {
+      int c[3] = {i % kSide, (i / kSide) % kSide, i / (kSide * kSide)};
+      int in = 1;
+      for (int a = 0; a < d; ++a) in &= c[a] >= lo[a] && c[a] < hi[a];
+      if (in) black[at(d, c)] = 1;
+    }
+  }
+  char lin[4096], out[4096], command[9000];
+  snprintf(lin, sizeof lin, "%s/c_api_%dd_%d.lin", work, d, round);
+  snprintf(out, sizeof out, "%s/c_api_%dd_%d.eodm", work, d, round);
+  writeLin(d, lin);
+  snprintf(command, sizeof command, "'%s' build '%s' -o '%s' > /dev/null", eodmc, lin, out);
+  if (system(command) != 0) {
+    fprintf(stderr, "failed: %s\n", command);
+    exit(2);
+  }
+
+  eodm_map* map = NULL;
+  const eodm_result r = eodm_open(out, round % 2 ? EODM_VERIFY_FULL : EODM_VERIFY_HEADER, &map);
+  CHECK(r == EODM_OK && map != NULL, "eodm_open(%s): %s", out, eodm_last_error());
+  if (!map) return;
+  CHECK(eodm_dimension(map) == d && eodm_levels(map) == kLevels, "shape");
+  CHECK(eodm_voxel_size(map) == 1.0 && eodm_origin(map)[0] == 0.0, "units");
+  checkQueries(map, d);
+  char code[8];
+  const size_t length = eodm_locational_code(map, 0, kLevels, code, sizeof code);
+  CHECK(length == kLevels && strcmp(code, "0000") == 0, "locational code '%s'", code);
+  CHECK(eodm_locational_code(map, 0, kLevels, code, 2) == kLevels && strcmp(code, "0") == 0, "truncated code");
+  eodm_close(map);
+
+  /* The same bytes through eodm_view(). */
+  FILE* f = fopen(out, "rb");
+  fseek(f, 0, SEEK_END);
+  const long size = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  /* The format asks for 64-byte alignment of the buffer. */
+  void* bytes = aligned_alloc(64, (size_t)((size + 63) / 64 * 64));
+  CHECK(fread(bytes, 1, (size_t)size, f) == (size_t)size, "read %s", out);
+  fclose(f);
+  CHECK(eodm_view(bytes, (size_t)size, "in-memory", EODM_VERIFY_FULL, &map) == EODM_OK, "view: %s", eodm_last_error());
+  if (map) checkQueries(map, d);
+  eodm_close(map);
+  /* A truncated buffer is refused, and the message uses the given name. */
+  CHECK(eodm_view(bytes, (size_t)size / 2, "half", EODM_VERIFY_HEADER, &map) == EODM_ERROR_BAD_MAP && map == NULL,
+        "truncated view accepted");
+  CHECK(strstr(eodm_last_error(), "half") != NULL, "message '%s' does not name the buffer", eodm_last_error());
+  free(bytes);
+}
+
+static void checkErrors(const char* work) {
+  eodm_map* map = (eodm_map*)&failures; /* must be reset to NULL on failure */
+  char path[4096];
+  snprintf(path, sizeof path, "%s/no-such-file.eodm", work);
+  CHECK(eodm_open(path, EODM_VERIFY_HEADER, &map) == EODM_ERROR_BAD_MAP, "missing file opened");
+  CHECK(map == NULL, "*out not reset");
+  CHECK(strstr(eodm_last_error(), "no-such-file.eodm") != NULL, "message '%s' does not name the file", eodm_last_error());
+
+  snprintf(path, sizeof path, "%s/garbage.eodm", work);
+  FILE* f = fopen(path, "w");
+  fputs("this is not a map\n", f);
+  fclose(f);
+  CHECK(eodm_open(path, EODM_VERIFY_FULL, &map) == EODM_ERROR_BAD_MAP && map == NULL, "garbage opened");
+  CHECK(strstr(eodm_last_error(), "garbage.eodm") != NULL, "message '%s'", eodm_last_error());
+
+  CHECK(eodm_open(NULL, 0, &map) == EODM_ERROR_INVALID_ARGUMENT, "NULL path");
+  CHECK(eodm_open(path, 0, NULL) == EODM_ERROR_INVALID_ARGUMENT, "NULL out");
+  CHECK(eodm_open(path, 7, &map) == EODM_ERROR_INVALID_ARGUMENT, "bad flags");
+  CHECK(eodm_view(NULL, 10, NULL, 0, &map) == EODM_ERROR_INVALID_ARGUMENT, "NULL data");
+  eodm_close(NULL);
+}
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    fprintf(stderr, "usage: %s EODMC WORK_DIR\n", argv[0]);
+    return 2;
+  }
+  for (int round = 0; round < 12; ++round) checkMap(argv[1], argv[2], 2 + round % 2, round);
+  checkErrors(argv[2]);
+  if (failures) {
+    fprintf(stderr, "%d failures\n", failures);
+    return 1;
+  }
+  printf("C API: all checks passed\n");
+  return 0;
+}

@@ -1,0 +1,15 @@
+# A planner team's project using EODM, as docs/embedding.md tells them to: either the installed
+# package (find_package) or the source tree (add_subdirectory, EODM_SOURCE_DIR set).
+cmake_minimum_required(VERSION 3.16)
+project(eodm_consumer LANGUAGES C CXX)
+
+if(EODM_SOURCE_DIR)
+  add_subdirectory(${EODM_SOURCE_DIR} eodm)
+else()
+  find_package(eodm 0.1 CONFIG REQUIRED)
+endif()
+
+add_executable(consumer consumer.cpp)
+target_link_libraries(consumer PRIVATE eodm::runtime)
+add_executable(consumer_c consumer_c.c)
+target_link_libraries(consumer_c PRIVATE eodm::runtime)
