@@ -1,0 +1,2 @@
+# Examples of embedding EODM (docs/embedding.md).
+add_subdirectory(ompl_planner)

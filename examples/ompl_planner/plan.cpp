@@ -1,0 +1,212 @@
+// An OMPL planner for a spherical robot through a compiled map, with EODM as its collision
+// checker (or FCL's OcTree checker, as MoveIt uses, for comparison on the same map and seed).
+//
+//   ompl_planner MAP.eodm [--octomap MAP.bt] [--checker eodm|fcl] [--motion clearance|discrete]
+//                [--radius R] [--seed N]
+//                [--bounds x0,y0,z0,x1,y1,z1] [--start x,y,z --goal x,y,z] [--time SECONDS] [--planner rrtconnect|prm]
+//                [--path-out FILE]
+//
+// It prints the path and how many collision checks the planner made and how long they took,
+// as a share of the planning time. examples/ompl_planner/run.sh runs both checkers on
+// fr_078_tidyup; docs/embedding.md has its output.
+#include <CLI/CLI.hpp>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eodm/eodm.hpp"
+#include "eodm_checkers.hpp"
+#ifdef EODM_EXAMPLE_HAVE_FCL
+#include "fcl_checker.hpp"
+#endif
+#include <octomap/OcTree.h>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using eodm::examples::CheckStats;
+
+namespace {
+
+using Point = std::array<double, 3>;
+
+struct Box {
+  Point lo, hi;
+};
+
+// The planning bounds: the map's world, cut to the OctoMap's mapped extent when it is given
+// (the world cube of a scan is mostly far from everything).
+Box planningBounds(const eodm::Map& map, const octomap::OcTree* tree) {
+  Box b;
+  const double side = map.voxelSize() * std::ldexp(1.0, map.levels());
+  for (int a = 0; a < 3; ++a) b.lo[a] = map.origin()[a], b.hi[a] = map.origin()[a] + side;
+  if (tree) {
+    double lo[3], hi[3];
+    tree->getMetricMin(lo[0], lo[1], lo[2]);
+    tree->getMetricMax(hi[0], hi[1], hi[2]);
+    for (int a = 0; a < 3; ++a) b.lo[a] = std::max(b.lo[a], lo[a]), b.hi[a] = std::min(b.hi[a], hi[a]);
+  }
+  return b;
+}
+
+// Start and goal when none is given: of 400 seeded samples certainly free for the robot (with
+// a margin of one radius), the two farthest apart.
+std::pair<Point, Point> farthestFreePair(const eodm::Map& map, const Box& bounds, double radius, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<Point> free;
+  for (int i = 0; i < 20000 && free.size() < 400; ++i) {
+    Point p;
+    for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(bounds.lo[a], bounds.hi[a])(rng);
+    if (eodm::examples::l1Clearance(map, p.data(), 2 * radius) > 0) free.push_back(p);
+  }
+  if (free.size() < 2) throw std::runtime_error("no free start and goal found: give --start and --goal");
+  std::pair<Point, Point> best{free[0], free[1]};
+  double bestDistance = -1;
+  for (size_t i = 0; i < free.size(); ++i)
+    for (size_t j = i + 1; j < free.size(); ++j) {
+      double s = 0;
+      for (int a = 0; a < 3; ++a) s += (free[i][a] - free[j][a]) * (free[i][a] - free[j][a]);
+      if (s > bestDistance) bestDistance = s, best = {free[i], free[j]};
+    }
+  return best;
+}
+
+Point parsePoint(const std::string& text, const char* what) {
+  Point p;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf", &p[0], &p[1], &p[2]) != 3)
+    throw std::runtime_error(std::string(what) + " '" + text + "': expected x,y,z");
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Plans for a spherical robot through an EODM map with OMPL"};
+  std::string mapPath, octomapPath, checker = "eodm", plannerName = "rrtconnect", startText, goalText, pathOut,
+      boundsText, motion = "clearance";
+  double radius = 0, timeLimit = 10, resolution = 0;
+  unsigned seed = 1;
+  app.add_option("map", mapPath, "the compiled map (.eodm)")->required();
+  app.add_option("--octomap", octomapPath, "the .bt it was compiled from: planning bounds, and needed by --checker fcl");
+  app.add_option("--checker", checker, "eodm (L1 distance, conservative) or fcl (fcl::OcTree, as MoveIt)")
+      ->check(CLI::IsMember({"eodm", "fcl"}));
+  app.add_option("--motion", motion,
+                 "eodm: clearance (steps of the distance minus the radius) or discrete (OMPL's sampling, as fcl)")
+      ->check(CLI::IsMember({"clearance", "discrete"}));
+  app.add_option("--planner", plannerName, "rrtconnect or prm")->check(CLI::IsMember({"rrtconnect", "prm"}));
+  app.add_option("--radius", radius, "robot radius in world units (default: 2 voxels)");
+  app.add_option("--bounds", boundsText, "xmin,ymin,zmin,xmax,ymax,zmax: the planning box (default: the mapped extent)");
+  app.add_option("--start", startText, "x,y,z (default: see farthestFreePair)");
+  app.add_option("--goal", goalText, "x,y,z");
+  app.add_option("--seed", seed, "OMPL's and the start/goal sampler's seed");
+  app.add_option("--time", timeLimit, "planning time limit, seconds");
+  app.add_option("--resolution", resolution, "fcl: motion checking step in world units (default: half a voxel)");
+  app.add_option("--path-out", pathOut, "write the path's states, one 'x y z' line each");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    ompl::RNG::setSeed(seed);  // before any OMPL object draws a seed
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    const eodm::Map map = eodm::Map::open(mapPath);
+    if (map.dimension() != 3) throw std::runtime_error(mapPath + ": a 3D map is needed");
+    if (radius <= 0) radius = 2 * map.voxelSize();
+    if (resolution <= 0) resolution = 0.5 * map.voxelSize();
+    std::shared_ptr<const octomap::OcTree> tree;
+    if (!octomapPath.empty()) {
+      auto t = std::make_shared<octomap::OcTree>(0.1);
+      if (!t->readBinary(octomapPath)) throw std::runtime_error(octomapPath + ": not a readable OctoMap .bt file");
+      tree = t;
+    }
+    if (checker == "fcl" && !tree) throw std::runtime_error("--checker fcl needs --octomap MAP.bt");
+
+    Box bounds = planningBounds(map, tree.get());
+    if (!boundsText.empty()) {
+      Box b;
+      if (std::sscanf(boundsText.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &b.lo[0], &b.lo[1], &b.lo[2], &b.hi[0], &b.hi[1],
+                      &b.hi[2]) != 6)
+        throw std::runtime_error("--bounds '" + boundsText + "': expected xmin,ymin,zmin,xmax,ymax,zmax");
+      for (int a = 0; a < 3; ++a)
+        if (!(b.lo[a] < b.hi[a])) throw std::runtime_error("--bounds '" + boundsText + "': an empty box");
+      bounds = b;
+    }
+    auto [start, goal] = farthestFreePair(map, bounds, radius, seed);
+    if (!startText.empty()) start = parsePoint(startText, "--start");
+    if (!goalText.empty()) goal = parsePoint(goalText, "--goal");
+
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds ompBounds(3);
+    for (int a = 0; a < 3; ++a) ompBounds.setLow(a, bounds.lo[a]), ompBounds.setHigh(a, bounds.hi[a]);
+    space->setBounds(ompBounds);
+    og::SimpleSetup ss(space);
+    const ob::SpaceInformationPtr si = ss.getSpaceInformation();
+    CheckStats stats;
+    if (checker == "eodm") {
+      ss.setStateValidityChecker(std::make_shared<eodm::examples::EodmStateValidityChecker>(si, map, radius, stats));
+      if (motion == "clearance")
+        si->setMotionValidator(std::make_shared<eodm::examples::ClearanceMotionValidator>(si, map, radius, stats));
+      else
+        si->setStateValidityCheckingResolution(resolution / space->getMaximumExtent());
+    } else {
+#ifdef EODM_EXAMPLE_HAVE_FCL
+      ss.setStateValidityChecker(std::make_shared<eodm::examples::FclStateValidityChecker>(si, tree, radius, stats));
+      si->setStateValidityCheckingResolution(resolution / space->getMaximumExtent());
+#else
+      throw std::runtime_error("built without FCL (libfcl-dev)");
+#endif
+    }
+    ob::ScopedState<> s(space), g(space);
+    for (int a = 0; a < 3; ++a) s[a] = start[a], g[a] = goal[a];
+    ss.setStartAndGoalStates(s, g);
+    if (plannerName == "prm") ss.setPlanner(std::make_shared<og::PRM>(si));
+    else ss.setPlanner(std::make_shared<og::RRTConnect>(si));
+    ss.setup();
+    stats = CheckStats{};  // setup() may check states; count planning only
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const ob::PlannerStatus solved = ss.solve(timeLimit);
+    const double planning = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    std::printf("planner %s, checker %s, seed %u, radius %g\n", plannerName.c_str(),
+                checker == "eodm" ? (motion == "clearance" ? "eodm (L1 distance > sqrt(3) r; clearance-stepping motions)"
+                                                           : "eodm (L1 distance > sqrt(3) r; discrete motions)")
+                                  : "fcl (fcl::Sphere vs fcl::OcTree; discrete motions)",
+                seed, radius);
+    std::printf("start %.4f %.4f %.4f\ngoal  %.4f %.4f %.4f\n", start[0], start[1], start[2], goal[0], goal[1], goal[2]);
+    const bool exact = solved == ob::PlannerStatus::EXACT_SOLUTION;
+    if (exact) {
+      const og::PathGeometric& path = ss.getSolutionPath();
+      std::printf("path: %zu states, length %.4f\n", path.getStateCount(), path.length());
+      std::unique_ptr<std::ofstream> out;
+      if (!pathOut.empty()) out = std::make_unique<std::ofstream>(pathOut);
+      for (size_t i = 0; i < path.getStateCount(); ++i) {
+        const double* p = eodm::examples::coordinates(path.getState(i));
+        std::printf("  %.6f %.6f %.6f\n", p[0], p[1], p[2]);
+        if (out) *out << std::hexfloat << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+      }
+      if (out && !*out) throw std::runtime_error(pathOut + ": could not be written");
+    } else {
+      std::printf("no exact solution within %g s (%s)\n", timeLimit, solved.asString().c_str());
+    }
+    std::printf("planning %.6f s; collision checking %.6f s (%.1f%%): %llu state checks, %llu motion checks, "
+                "%llu map queries\n",
+                planning, stats.seconds, 100.0 * stats.seconds / planning, (unsigned long long)stats.stateChecks,
+                (unsigned long long)si->getMotionValidator()->getCheckedMotionCount(),
+                (unsigned long long)stats.queries);
+    return exact ? 0 : 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ompl_planner: error: %s\n", e.what());
+    return 1;
+  }
+}
