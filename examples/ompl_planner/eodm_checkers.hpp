@@ -6,9 +6,10 @@
 // sqrt(3) r: never a missed collision, at the price of some free states reported as blocked
 // (docs/robot.md, "Euclidean spheres and the L1 metric").
 //
-// The motion validator needs no sampling resolution: at a point with L1 clearance
-// c = distance - sqrt(3) r > 0, every point within L1 distance c of it is still valid (distance is
-// 1-Lipschitz in L1), so the robot may move c along the segment without another check.
+// The motion validator needs no sampling resolution and misses nothing between samples: at a
+// point with L1 clearance c = distance - sqrt(3) r > 0, every point within L1 distance c of it is
+// still valid (distance is 1-Lipschitz in L1), so the robot may move c along the segment without
+// another check (issue #6: a sphere of radius r at distance d may move d - r).
 #pragma once
 
 #include <ompl/base/MotionValidator.h>
@@ -16,6 +17,7 @@
 #include <ompl/base/StateValidityChecker.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "check_stats.hpp"
@@ -23,7 +25,9 @@
 
 namespace eodm::examples {
 
-inline constexpr double kSqrt3 = 1.7320508075688772;
+// sqrt(3) rounded up (and one double further, as eodm::robot::kL1PerEuclidean), so that
+// kSqrt3 * r is never below the true sqrt(3) r and a state found free is free.
+inline constexpr double kSqrt3 = 0x1.bb67ae8584cacp+0;
 
 // The L1 clearance of a Euclidean sphere of radius `radius` at p: > 0 means certainly free.
 // NaN (outside the world) compares false everywhere, so it is never free.
@@ -64,7 +68,8 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
       : MotionValidator(si), map_(map), radius_(radius), stats_(stats),
         // Below this clearance the walk gives up (the motion grazes an obstacle): a millionth of
         // a voxel, so a motion is never refused for want of steps unless it nearly touches.
-        minStep_(1e-6 * map.voxelSize()) {}
+        minStep_(1e-6 * map.voxelSize()),
+        initialStep_(0.5 * map.voxelSize()) {}
 
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {
     double t;
@@ -81,25 +86,37 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
   }
 
  private:
-  // Walks from a to b in steps of the current clearance. True when b is reached; otherwise `t`
-  // is the fraction of the segment known valid.
+  // Walks from a to b. At p, a free answer of collides(p, sqrt(3) r + s) means distance(p) >
+  // sqrt(3) r + s, so the next s of the segment (L1) is valid: the walk asks that cheap question
+  // with a step s that doubles while the answers are free, and asks for the exact clearance
+  // (distance) only when one is not, then steps by that. True when b is reached; otherwise `t`
+  // is the fraction of the segment known valid (0 when b itself is not valid).
   bool walk(const double* a, const double* b, double& t) const {
     CheckTimer timer(stats_);
     ++stats_.motionChecks;
     double length = 0;  // L1 length of the segment
     for (int i = 0; i < 3; ++i) length += std::fabs(b[i] - a[i]);
     t = 0;
+    // The end first: most refused motions end inside an obstacle, and this finds them at once.
+    ++stats_.queries;
+    if (map_.collides(b, kSqrt3 * radius_)) return false;
     double p[3] = {a[0], a[1], a[2]};
+    double step = initialStep_;
     for (;;) {
       ++stats_.queries;
-      const double c = l1Clearance(map_, p, radius_);
-      if (!(c > minStep_)) return false;
-      if (length == 0) return true;
-      const double next = t + c / length;
-      if (next >= 1) {
-        // The clearance at p covers b; b itself was checked only if it is within it strictly.
+      double advance;
+      if (!map_.collides(p, kSqrt3 * radius_ + step)) {
+        advance = step;
+        step *= 2;
+      } else {
         ++stats_.queries;
-        if (!(l1Clearance(map_, b, radius_) > 0)) return false;
+        advance = l1Clearance(map_, p, radius_);
+        if (!(advance > minStep_)) return false;
+        step = std::max(advance, initialStep_);
+      }
+      if (length == 0) return true;
+      const double next = t + advance / length;
+      if (next >= 1) {  // the last advance reaches b, which was checked first
         t = 1;
         return true;
       }
@@ -118,6 +135,7 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
   double radius_;
   CheckStats& stats_;
   double minStep_;
+  double initialStep_;  // the first step tried at each motion: half a voxel
 };
 
 }  // namespace eodm::examples
