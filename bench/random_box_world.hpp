@@ -1,5 +1,7 @@
-// The benchmark worlds of issue #2: random axis-aligned boxes in a 2^n world, deterministic in
-// the seed. Returns both the node list (for eodmc) and the boxes (for the baselines).
+// Benchmark worlds made of axis-aligned boxes in a 2^n world: the boxes (for the baselines and
+// the oracle) and the octree nodes that tile them (for eodmc). randomBoxWorld is issue #2's
+// world, deterministic in the seed; bench/standard_environments.hpp builds the thesis' worlds
+// (issue #5) from the same pieces.
 #pragma once
 
 #include <algorithm>
@@ -22,13 +24,20 @@ struct BoxWorld {
   std::vector<VoxelBox> boxes;
 };
 
+// The node list of a world of boxes: every box as the largest octree nodes inside it.
+inline eodmc::NodeList nodesOfBoxes(int d, int levels, const std::vector<VoxelBox>& boxes) {
+  eodmc::NodeList nodes;
+  nodes.dimension = d;
+  nodes.levels = levels;
+  for (const VoxelBox& b : boxes) eodmc::appendBoxNodes(nodes, b.lo, b.hi);
+  return nodes;
+}
+
 // `count` boxes with sides uniform in [minSide, maxSide], each coordinate multiplied by `scale`
 // (scale 16 gives the same octree four levels deeper).
 inline BoxWorld randomBoxWorld(int d, int levels, int count, uint32_t minSide, uint32_t maxSide, uint32_t seed,
                                uint32_t scale = 1) {
   BoxWorld w;
-  w.nodes.dimension = d;
-  w.nodes.levels = levels;
   std::mt19937 rng(seed);
   const uint32_t n = (1u << levels) / scale;
   std::uniform_int_distribution<uint32_t> side(minSide, maxSide);
@@ -40,8 +49,8 @@ inline BoxWorld randomBoxWorld(int d, int levels, int count, uint32_t minSide, u
       b.hi[a] = b.lo[a] + s * scale;
     }
     w.boxes.push_back(b);
-    eodmc::appendBoxNodes(w.nodes, b.lo, b.hi);
   }
+  w.nodes = nodesOfBoxes(d, levels, w.boxes);
   return w;
 }
 

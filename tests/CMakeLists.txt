@@ -63,5 +63,12 @@ target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
 
+# The thesis' baselines of bench/ (dense map, octree, ODM) and its standard environments,
+# against the brute-force oracle.
+add_executable(eodm_baseline_tests baseline_test.cpp)
+target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler GTest::gtest GTest::gtest_main)
+target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
+gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
+
 # Embedding: the C API, and a consumer project built against the installed package.
 add_subdirectory(embedding)
