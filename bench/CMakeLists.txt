@@ -4,6 +4,13 @@ add_executable(eodm_batch_query_bench batch_query_bench.cpp)
 target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
 add_executable(eodm_build_scaling build_scaling.cpp)
 target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
+# Thesis chapter 4 rerun (issue #5): the standard environments as .lin files, and the harness
+# measuring DM, octree, ODM and EODM on them (bench/experiments.sh runs both).
+add_executable(eodm_environments eodm_environments.cpp)
+target_link_libraries(eodm_environments PRIVATE eodm::compiler)
+add_executable(eodm_thesis_bench thesis_bench.cpp)
+target_include_directories(eodm_thesis_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # oracle.hpp
+target_link_libraries(eodm_thesis_bench PRIVATE eodm::compiler eodm::runtime)
 find_package(octomap QUIET)
 if(octomap_FOUND)
   add_executable(eodm_open_bench open_bench.cpp)

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The thesis' chapter 4 rerun (issue #5), from nothing to docs/benchmarks.md:
+#   1. builds eodm_environments, eodm_thesis_bench and eodmc (configures the build dir if needed);
+#   2. writes the ten standard environments as .lin files and compiles each with eodmc;
+#   3. runs the harness: every method on every standard environment, then the 3D scale series,
+#      CSV files into docs/benchmarks/data/ (with machine.txt: which machine, when, how long);
+#   4. checks that each .eodm file eodmc wrote has exactly the bytes the harness measured;
+#   5. draws the plots into docs/benchmarks/ and writes the tables into docs/benchmarks.md.
+#
+#   bash bench/experiments.sh [build-dir]      (default: build)
+#   QUERIES=20000 REPETITIONS=3 bash bench/experiments.sh    (a quicker, noisier run)
+#   JOBS=1 bash bench/experiments.sh                          (compile on one core)
+#
+# About 10 minutes on the project's 2-core machine (under 30 even when it is shared), of which
+# the scale series (worlds up to 65536^3, the DM up to 1024^3 = 2 GiB) takes half.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+queries=${QUERIES:-100000}
+repetitions=${REPETITIONS:-5}
+data=docs/benchmarks/data
+maps="$build/thesis-maps"
+python=/usr/bin/python3  # Debian's, which has python3-matplotlib
+start=$(date +%s)
+load=$(cut -d' ' -f1-3 /proc/loadavg)
+
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+cmake --build "$build" -j "${JOBS:-$(nproc)}" --target eodm_environments eodm_thesis_bench eodmc
+
+mkdir -p "$data" "$maps"
+"$build/bench/eodm_environments" "$maps"
+for lin in "$maps"/*.lin; do
+  "$build/compiler/eodmc" build "$lin" -o "${lin%.lin}.eodm" >/dev/null
+done
+
+"$build/bench/eodm_thesis_bench" "$data" --queries "$queries" --repetitions "$repetitions"
+
+# The harness measures EODM's memory as the bytes of the serialised map; eodmc's files from the
+# .lin files must be exactly that size.
+tail -n +2 "$data/methods.csv" | while IFS=, read -r env method _ bytes _; do
+  [ "$method" = EODM ] || continue
+  file=$(stat -c %s "$maps/$env.eodm")
+  if [ "$file" != "$bytes" ]; then
+    echo "error: $maps/$env.eodm has $file bytes, the harness measured $bytes" >&2
+    exit 1
+  fi
+done
+
+elapsed=$(( $(date +%s) - start ))
+{
+  echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+  echo "cores: $(nproc)"
+  echo "date: $(date -u +%F)"
+  echo "kernel: $(uname -sr)"
+  echo "load: $load"
+  echo "elapsed: $((elapsed / 60)) min $((elapsed % 60)) s"
+  echo "queries: $queries per point set, $repetitions repetitions"
+} > "$data/machine.txt"
+
+"$python" bench/plots.py "$data" docs/benchmarks
+"$python" bench/thesis_tables.py "$data" docs/benchmarks.md
+echo "done in $((elapsed / 60)) min $((elapsed % 60)) s: docs/benchmarks.md, docs/benchmarks/*.png, $data/"
