@@ -5,9 +5,10 @@
 // sphere of radius r is not the same set, so agreement with EODM is printed but is no measure
 // of correctness; each method is judged against the oracle of its own metric (peer_exactness.hpp).
 //
-//   build/bench/peers/eodm_peer_query_bench [--write-bt=PATH] [Google Benchmark flags]
+//   build/bench/peers/eodm_peer_query_bench [--write-bt=PATH] [--sides=MIN-MAX] [Google Benchmark flags]
 //
-// World: 256^3 voxels, 500 random boxes with sides 1-32 (randomBoxWorld, seed 1). Queries:
+// World: 256^3 voxels, 500 random boxes with sides 1-32 (randomBoxWorld, seed 1; --sides=2-16
+// gives query_bench.cpp's world, on which EODM's figures in docs/benchmarks.md are). Queries:
 // 100,000 uniform in the world and 100,000 "near" (free, the voxel within L1 distance 3 of an
 // obstacle, as in query_bench.cpp), radii uniform in [1, 2]; every method gets the same ones.
 // Before the benchmarks it prints each structure's build time and memory and each method's
@@ -46,7 +47,7 @@ using eodm::bench::SphereQuery;
 
 constexpr int kLevels = 8;
 constexpr int kBoxes = 500;
-constexpr uint32_t kMinSide = 1, kMaxSide = 32, kSeed = 1;
+constexpr uint32_t kSeed = 1;
 constexpr size_t kQueries = 100000;
 // FCL's distance takes about 1.5 ms a query here: its exactness is counted on the first queries.
 constexpr size_t kFclDistanceSample = 2000;
@@ -68,7 +69,9 @@ double secondsOf(F&& f) {
 }
 
 struct Peers {
-  eodm::bench::BoxWorld world = eodm::bench::randomBoxWorld(3, kLevels, kBoxes, kMinSide, kMaxSide, kSeed);
+  Peers(uint32_t minSide, uint32_t maxSide)
+      : world(eodm::bench::randomBoxWorld(3, kLevels, kBoxes, minSide, maxSide, kSeed)) {}
+  eodm::bench::BoxWorld world;
   eodmc::AlignedBytes eodmBytes;
   std::unique_ptr<eodm::Map> map;
   std::unique_ptr<eodm::bench::DenseDistanceMap<3>> dense;
@@ -369,19 +372,22 @@ void registerAll(const Peers& s) {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   const char* writeBt = nullptr;
+  uint32_t minSide = 1, maxSide = 32;
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--write-bt=", 11) == 0) {
       writeBt = argv[i] + 11;
-    } else {
-      std::fprintf(stderr, "unknown argument %s (usage: %s [--write-bt=PATH] [benchmark flags])\n", argv[i], argv[0]);
-      return 2;
+      continue;
     }
+    if (std::sscanf(argv[i], "--sides=%u-%u", &minSide, &maxSide) == 2 && minSide >= 1 && minSide <= maxSide) continue;
+    std::fprintf(stderr, "bad argument %s (usage: %s [--write-bt=PATH] [--sides=MIN-MAX] [benchmark flags])\n", argv[i],
+                 argv[0]);
+    return 2;
   }
 
-  static Peers s;
+  static Peers s(minSide, maxSide);
   std::printf("World: %d^3 voxels, %d random boxes with sides %u-%u (seed %u). Metrics: EODM and the dense DM\n"
               "are L1; OctoMap, FCL and DynamicEDT3D Euclidean (L2).\n",
-              1 << kLevels, kBoxes, kMinSide, kMaxSide, kSeed);
+              1 << kLevels, kBoxes, minSide, maxSide, kSeed);
 #ifndef EODM_HAVE_OCTOMAP
   std::printf("OctoMap not built in: no peers measured (see bench/peers/CMakeLists.txt)\n");
 #endif
