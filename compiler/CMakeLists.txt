@@ -37,6 +37,7 @@ add_executable(eodmc
   tools/eodmc/build_command.cpp
   tools/eodmc/convert_command.cpp
   tools/eodmc/info_command.cpp
+  tools/eodmc/output_file.cpp
   tools/eodmc/pack_command.cpp
   tools/eodmc/query_command.cpp
   tools/eodmc/render_command.cpp
@@ -44,3 +45,10 @@ add_executable(eodmc
   tools/eodmc/verify_command.cpp)
 target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)
 target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}")
+# `eodmc query --robot` when eodm::robot was built (robot/: urdfdom and Eigen found); without it
+# eodmc still builds and --robot says what is missing.
+if(TARGET eodm_robot)
+  target_sources(eodmc PRIVATE tools/eodmc/robot_query.cpp)
+  target_link_libraries(eodmc PRIVATE eodm::robot)
+  target_compile_definitions(eodmc PRIVATE EODMC_WITH_ROBOT)
+endif()

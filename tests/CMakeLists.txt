@@ -70,5 +70,24 @@ target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler GTest::gtest GT
 target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
 gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
 
+# eodm::robot (when urdfdom and Eigen were found): URDF loading, forward kinematics, the sqrt(3)
+# sphere rule against exact oracles, and `eodmc query --robot`. Needs ../shared's robot models.
+if(TARGET eodm_robot)
+  set(EODM_ROBOT_TEST_SOURCES robot_test.cpp)
+  if(TARGET eodmc)
+    list(APPEND EODM_ROBOT_TEST_SOURCES robot_cli_test.cpp)
+  endif()
+  add_executable(eodm_robot_tests ${EODM_ROBOT_TEST_SOURCES})
+  target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler GTest::gtest GTest::gtest_main)
+  target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
+  if(TARGET eodmc)
+    target_compile_definitions(eodm_robot_tests PRIVATE
+      EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+    add_dependencies(eodm_robot_tests eodmc)
+  endif()
+  gtest_discover_tests(eodm_robot_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 # Embedding: the C API, and a consumer project built against the installed package.
 add_subdirectory(embedding)

@@ -1,16 +1,9 @@
 // eodmc query: exact distance and sphere-collision queries against a .eodm map, as CSV.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -24,18 +17,13 @@
 #include "command.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/node_list.hpp"
+#include "number_text.hpp"
+#include "output_file.hpp"
+#include "robot_query.hpp"
 
 namespace eodmc::cli {
 
 namespace {
-
-// An existing path that is not a regular file: /dev/null, a FIFO, a terminal. Such outputs are
-// written in place: renaming a temporary over them would replace the device or pipe itself
-// with a regular file (as root, even /dev/null).
-bool isSpecialFile(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
-}
 
 // ---------------------------------------------------------------------------------------------
 // eodmc query: input
@@ -79,16 +67,6 @@ std::vector<std::string> splitFields(const std::string& text, const std::string&
   endField();
   if (comma) failAt(name, line, "empty field (trailing comma)");
   return fields;
-}
-
-// Why `s` is not a finite number written in full, or nullptr when it is one (stored in v).
-// strtod alone would read "1x" as 1, "" as 0, and accept "nan" and "inf".
-const char* numberError(const std::string& s, double& v) {
-  char* end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size()) return "is not a number";
-  if (!std::isfinite(v)) return "is not finite";
-  return nullptr;
 }
 
 double parseNumber(const std::string& s, const std::string& name, long line, const char* what) {
@@ -176,95 +154,8 @@ class RandomSpheres {
 // ---------------------------------------------------------------------------------------------
 // eodmc query: output
 
-// Where query rows go. A regular file is written as a temporary beside it that commit()
-// renames into place; without a commit (an error on the way) the temporary is removed, so no
-// partial CSV is ever left. stdout ("-") and special files are written directly.
-class Output {
- public:
-  explicit Output(const std::string& path) : path_(path) {
-    if (path == "-") {
-      file_ = stdout;
-    } else if (isSpecialFile(path)) {
-      file_ = std::fopen(path.c_str(), "w");
-      if (file_ == nullptr) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
-    } else {
-      openTemporary();
-    }
-  }
-  Output(const Output&) = delete;
-  Output& operator=(const Output&) = delete;
-
-  ~Output() {
-    if (file_ == nullptr || file_ == stdout) return;
-    std::fclose(file_);
-    if (!tmp_.empty()) ::unlink(tmp_.c_str());
-  }
-
-  FILE* get() const { return file_; }
-
-  void commit() {
-    if (std::fflush(file_) != 0 || std::ferror(file_)) fail("write failed");
-    if (file_ == stdout) return;
-    // 0644 as for .eodm files (mkstemp creates 0600); fsync before the rename makes it atomic
-    // across a crash too.
-    const bool synced = tmp_.empty() || (::fchmod(::fileno(file_), 0644) == 0 && ::fsync(::fileno(file_)) == 0);
-    const int syncError = errno;
-    FILE* f = file_;
-    file_ = nullptr;
-    if (std::fclose(f) != 0 || !synced) {
-      if (!synced) errno = syncError;
-      if (!tmp_.empty()) ::unlink(tmp_.c_str());
-      fail("cannot finish writing");
-    }
-    if (tmp_.empty()) return;
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
-      const int e = errno;
-      ::unlink(tmp_.c_str());
-      errno = e;
-      fail("cannot rename the temporary file into place");
-    }
-  }
-
- private:
-  void openTemporary() {
-    tmp_ = path_ + ".tmp.XXXXXX";
-    const int fd = ::mkstemp(tmp_.data());
-    if (fd < 0) {
-      tmp_.clear();
-      fail("cannot create a temporary file");
-    }
-    file_ = ::fdopen(fd, "w");
-    if (file_ == nullptr) {
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp_.c_str());
-      errno = e;
-      fail("cannot open the temporary file");
-    }
-  }
-
-  [[noreturn]] void fail(const char* what) const {
-    throw std::runtime_error(path_ + ": " + what + ": " + std::strerror(errno));
-  }
-
-  std::string path_;
-  std::string tmp_;  // empty when writing directly
-  FILE* file_ = nullptr;
-};
-
-// The shortest text that reads back as the same double: input coordinates echo as written.
-std::string shortest(double v) {
-  char buf[32];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-std::string distanceText(const eodm::Hit& hit) {
-  if (hit.status == eodm::Status::Outside || std::isnan(hit.distance)) return "nan";
-  if (std::isinf(hit.distance)) return "inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", hit.distance);
-  return buf;
+std::string hitDistanceText(const eodm::Hit& hit) {
+  return hit.status == eodm::Status::Outside ? "nan" : distanceText(hit.distance);
 }
 
 // The node as the thesis writes it: its locational code, root digit first. The root's code has
@@ -284,7 +175,7 @@ void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status sta
   for (int a = 0; a < map.dimension(); ++a) row += shortest(s.p[a]) + ",";
   row += shortest(s.r) + ",";
   row += eodm::toString(status);
-  row += "," + distanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth) + "\n";
+  row += "," + hitDistanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth) + "\n";
   std::fwrite(row.data(), 1, row.size(), out);
 }
 
@@ -299,6 +190,7 @@ struct QueryArgs {
   uint64_t seed = 1;
   std::string radius;
   bool firstHit = false;
+  RobotQueryArgs robot;  // --robot and its options (robot_query.hpp)
 };
 
 struct QuerySummary {
@@ -380,6 +272,13 @@ void answerRandom(QueryRunner& runner, RandomSpheres& gen, uint64_t count) {
 
 int runQuery(const QueryArgs& o) {
   const eodm::Map map = eodm::Map::open(o.map);
+  if (!o.robot.urdf.empty()) {
+#ifdef EODMC_WITH_ROBOT
+    return runRobotQuery(map, o.map, o.robot, o.out, o.firstHit);
+#else
+    throw std::runtime_error("--robot: this eodmc was built without eodm::robot (urdfdom or Eigen was not found)");
+#endif
+  }
   const bool random = o.random > 0;
   // Parse everything before touching the output: bad input gives no output at all.
   std::vector<Sphere> input;
@@ -415,14 +314,32 @@ class QueryCommand : public Command {
                        "'-' for stdin");
     CLI::Option* random = source->add_option("--random", o.random, "N uniform random spheres in the world box")
                               ->check(CLI::PositiveNumber);
+    CLI::Option* robot =
+        source->add_option("--robot", o.robot.urdf,
+                           "URDF with sphere collision geometry: its spheres at --joints, each free, near, collision or "
+                           "outside (docs/robot.md)");
     source->require_option(1);
     CLI::Option* radius = cmd.add_option("--radius", o.radius, "with --random: radius range A:B (or a fixed A)");
     cmd.add_option("--seed", o.seed, "with --random: random seed")->capture_default_str()->needs(random);
     random->needs(radius);
     radius->needs(random);
+    CLI::Option* joints = cmd.add_option("--joints", o.robot.joints,
+                                         "with --robot, required: joint values q1,...,qn in the URDF's joint order "
+                                         "(radians; metres for prismatic joints)");
+    robot->needs(joints);
+    joints->needs(robot);
+    cmd.add_option("--base", o.robot.base,
+                   "with --robot: the robot's base in the map, x,y,z[,roll,pitch,yaw] (map units, radians; default "
+                   "the origin, unrotated)")
+        ->needs(robot);
+    cmd.add_option("--units-per-metre", o.robot.unitsPerMetre,
+                   "with --robot: map units per URDF metre (1 for maps in metres, 50 for 2 cm voxels)")
+        ->capture_default_str()
+        ->needs(robot);
     cmd.add_option("--out", o.out, "CSV output file, '-' for stdout")->capture_default_str();
     cmd.add_flag("--first-hit", o.firstHit,
-                 "the spheres are one robot: stop after the first one that is not free (collision or outside)");
+                 "the spheres are one robot: stop after the first one that is not free (collision or outside; with --robot, "
+                 "near too)");
   }
 
   int run() override { return runQuery(args_); }

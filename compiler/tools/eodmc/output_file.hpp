@@ -1,0 +1,35 @@
+// Where eodmc's CSV results go: stdout, a device or pipe written in place, or a regular file
+// written as a temporary beside it and renamed into place only once complete (docs/cli.md, "No
+// partial outputs").
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+namespace eodmc::cli {
+
+// A regular file is written as a temporary beside it that commit() renames into place; without a
+// commit (an error on the way) the temporary is removed, so no partial CSV is ever left. stdout
+// ("-") and special files are written directly.
+class Output {
+ public:
+  explicit Output(const std::string& path);
+  Output(const Output&) = delete;
+  Output& operator=(const Output&) = delete;
+  ~Output();
+
+  FILE* get() const { return file_; }
+
+  // Flushes and, for a regular file, syncs and renames it into place. Throws on any failure.
+  void commit();
+
+ private:
+  void openTemporary();
+  [[noreturn]] void fail(const char* what) const;
+
+  std::string path_;
+  std::string tmp_;  // empty when writing directly
+  FILE* file_ = nullptr;
+};
+
+}  // namespace eodmc::cli

@@ -1,0 +1,27 @@
+// eodmc query --robot: a robot's collision spheres at one configuration, classified against the
+// map by eodm::robot's sqrt(3) rule (docs/robot.md), as CSV.
+//
+// robot_query.cpp is compiled only when eodm::robot is built (urdfdom and Eigen found); then
+// EODMC_WITH_ROBOT is defined and query_command.cpp calls runRobotQuery.
+#pragma once
+
+#include <string>
+
+#include "eodm/eodm.hpp"
+
+namespace eodmc::cli {
+
+struct RobotQueryArgs {
+  std::string urdf;                 // --robot
+  std::string joints;               // --joints q1,...,qn: radians (metres for prismatic joints)
+  std::string base;                 // --base x,y,z[,roll,pitch,yaw]: map units, radians
+  std::string unitsPerMetre = "1";  // --units-per-metre
+};
+
+// Loads the URDF and checks every argument before writing anything; then writes one row per
+// sphere to `out` ("-" for stdout) and the summary to stderr. With firstHit, stops after the
+// first sphere that is not free. Returns the exit status; throws on any error.
+int runRobotQuery(const eodm::Map& map, const std::string& mapName, const RobotQueryArgs& args,
+                  const std::string& out, bool firstHit);
+
+}  // namespace eodmc::cli

@@ -1,0 +1,108 @@
+// A robot as a tree of rigid bodies carrying collision spheres, read from a URDF whose
+// collision geometry is spheres (a "spherized" URDF), and its forward kinematics.
+//
+//   const eodm::robot::RobotModel panda = eodm::robot::RobotModel::load("panda_spherized.urdf");
+//   eodm::robot::RobotPose pose;                        // keep it: posing again never allocates
+//   const double q[7] = {0, -0.785, 0, -2.356, 0, 1.571, 0.785};
+//   panda.pose(q, eodm::robot::RobotPlacement{}, pose); // world-frame centres and radii
+//   bool hit = eodm::robot::collides(map, pose);        // sphere_check.hpp
+//
+// Joints: the movable joints (revolute, continuous, prismatic) that mimic no other joint are the
+// degrees of freedom, in the order they appear in the URDF file; q holds one value per joint in
+// that order (radians, metres). Fixed joints are folded into the bodies they join. A mimic joint
+// follows its leader: multiplier * q_leader + offset. Floating and planar joints are refused.
+//
+// Spheres: every <collision> of every link must be a sphere (a mesh or box would be a part of
+// the robot that no check sees, so it is refused, not skipped). Spheres are ordered by their
+// link's position in the file, then by their <collision> element's.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "eodm/robot/robot_pose.hpp"
+
+namespace eodm::robot {
+
+// Every failure to load a URDF. what() names the file and says what is wrong.
+class LoadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class JointType : uint8_t { Revolute, Continuous, Prismatic };
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::Revolute;
+  // From the URDF's <limit>; a continuous joint has [-pi, pi], which reaches every angle.
+  double lower = 0, upper = 0;
+};
+
+struct Sphere {
+  std::string link;             // the URDF link it belongs to
+  int indexInLink = 0;          // its position among the link's <collision> elements, from 0
+  Eigen::Vector3d centre{0, 0, 0};  // in the link's frame, metres
+  double radius = 0;            // metres (Euclidean)
+};
+
+class RobotModel {
+ public:
+  // Throws LoadError when the file cannot be read, is not a URDF urdfdom accepts, has a joint
+  // type or a collision geometry eodm::robot cannot model, or has no sphere at all.
+  static RobotModel load(const std::string& urdfPath);
+
+  const std::string& name() const { return name_; }  // the <robot name="...">
+
+  size_t dof() const { return joints_.size(); }
+  const std::vector<Joint>& joints() const { return joints_; }
+  std::vector<std::string> jointNames() const;
+  std::vector<double> lowerLimits() const;
+  std::vector<double> upperLimits() const;
+
+  size_t sphereCount() const { return spheres_.size(); }
+  const std::vector<Sphere>& spheres() const { return spheres_; }
+
+  // Forward kinematics: the world-frame spheres at joint values q[0 .. dof()-1]. Sizes `out`
+  // when its size differs from the model's, so a reused `out` is filled without allocating.
+  // Limits are not enforced (a planner's business). Throws std::invalid_argument when
+  // placement.unitsPerMetre is not positive and finite.
+  void pose(const double* q, const RobotPlacement& placement, RobotPose& out) const;
+
+  // The same into a new pose; throws std::invalid_argument unless q.size() == dof().
+  RobotPose pose(const std::vector<double>& q, const RobotPlacement& placement = {}) const;
+
+ private:
+  // A rigid body: the root link, or the child link of a movable joint, with every link hung
+  // below it by fixed joints. Its world frame is parent's * fixed * motion(value), with value
+  // = multiplier * q[dof] + offset (1 and 0 unless the joint mimics another).
+  struct Body {
+    Eigen::Isometry3d fixed = Eigen::Isometry3d::Identity();  // parent body -> joint, metres
+    Eigen::Vector3d axis{0, 0, 1};                             // unit, in the joint frame
+    // When axis is +-x, +-y or +-z (as in most URDFs): which one (0, 1, 2; -1 otherwise) and its
+    // sign. A turn about a frame axis mixes two columns only, cheaper than a rotation product.
+    int axisIndex = -1;
+    double axisSign = 1;
+    int parent = -1;                                           // < own index; -1 for the root
+    int dof = -1;
+    JointType type = JointType::Revolute;
+    double multiplier = 1, offset = 0;
+  };
+  struct BodySphere {
+    Eigen::Vector3d centre{0, 0, 0};  // in the body's frame, metres
+    double radius = 0;
+    int body = 0;
+  };
+
+  std::string name_;
+  std::vector<Joint> joints_;
+  std::vector<Sphere> spheres_;
+  std::vector<Body> bodies_;  // parents before children; bodies_[0] is the root
+  std::vector<BodySphere> bodySpheres_;  // parallel to spheres_
+};
+
+}  // namespace eodm::robot

@@ -1,0 +1,77 @@
+// Forward kinematics of a RobotModel: world-frame spheres from joint values.
+#include "eodm/robot/robot_model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace eodm::robot {
+
+std::vector<std::string> RobotModel::jointNames() const {
+  std::vector<std::string> names;
+  for (const Joint& j : joints_) names.push_back(j.name);
+  return names;
+}
+
+std::vector<double> RobotModel::lowerLimits() const {
+  std::vector<double> v;
+  for (const Joint& j : joints_) v.push_back(j.lower);
+  return v;
+}
+
+std::vector<double> RobotModel::upperLimits() const {
+  std::vector<double> v;
+  for (const Joint& j : joints_) v.push_back(j.upper);
+  return v;
+}
+
+// The chain is walked in map units: scaling every robot-side length by s before the base
+// transform is the same as scaling the whole robot frame (rotations do not change lengths), and
+// keeps every frame an isometry.
+void RobotModel::pose(const double* q, const RobotPlacement& placement, RobotPose& out) const {
+  const double s = placement.unitsPerMetre;
+  if (!(s > 0) || !std::isfinite(s))
+    throw std::invalid_argument("RobotPlacement::unitsPerMetre must be positive and finite");
+  // resize() of a vector already of that size neither allocates nor touches the elements.
+  out.frames.resize(bodies_.size());
+  out.centres.resize(bodySpheres_.size());
+  out.radii.resize(bodySpheres_.size());
+
+  out.frames[0] = placement.base;
+  for (size_t b = 1; b < bodies_.size(); ++b) {
+    const Body& body = bodies_[b];
+    Eigen::Isometry3d& frame = out.frames[b];
+    frame = out.frames[body.parent];
+    frame.translation() += frame.linear() * (s * body.fixed.translation());
+    frame.linear() = frame.linear() * body.fixed.linear();
+    const double value = body.multiplier * q[body.dof] + body.offset;
+    if (body.type == JointType::Prismatic) {
+      frame.translation() += frame.linear() * ((s * value) * body.axis);
+    } else if (body.axisIndex >= 0) {
+      // R * rotation(k, a): columns i, j (the other two axes, in cyclic order) turn by a.
+      const double a = body.axisSign * value, c = std::cos(a), sn = std::sin(a);
+      const int i = (body.axisIndex + 1) % 3, j = (body.axisIndex + 2) % 3;
+      const Eigen::Vector3d ci = frame.linear().col(i), cj = frame.linear().col(j);
+      frame.linear().col(i) = c * ci + sn * cj;
+      frame.linear().col(j) = c * cj - sn * ci;
+    } else {
+      frame.linear() = frame.linear() * Eigen::AngleAxisd(value, body.axis).toRotationMatrix();
+    }
+  }
+  for (size_t i = 0; i < bodySpheres_.size(); ++i) {
+    const BodySphere& sphere = bodySpheres_[i];
+    const Eigen::Isometry3d& frame = out.frames[sphere.body];
+    out.centres[i] = frame.linear() * (s * sphere.centre) + frame.translation();
+    out.radii[i] = s * sphere.radius;
+  }
+}
+
+RobotPose RobotModel::pose(const std::vector<double>& q, const RobotPlacement& placement) const {
+  if (q.size() != dof())
+    throw std::invalid_argument("robot '" + name_ + "' has " + std::to_string(dof()) + " joints, got " +
+                                std::to_string(q.size()) + " joint values");
+  RobotPose out;
+  pose(q.data(), placement, out);
+  return out;
+}
+
+}  // namespace eodm::robot

@@ -1,0 +1,235 @@
+// RobotModel::load: a URDF, read by urdfdom, turned into the flat body tree of robot_model.hpp.
+#include <tinyxml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <console_bridge/console.h>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+#include "eodm/robot/robot_model.hpp"
+
+namespace eodm::robot {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+[[noreturn]] void fail(const std::string& path, const std::string& why) { throw LoadError(path + ": " + why); }
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, std::string("cannot open for reading: ") + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail(path, "read error");
+  return text.str();
+}
+
+// urdfdom reports why it rejects a file through console_bridge, on stderr by default. While one
+// parse runs, errors are kept for the LoadError instead; anything milder goes where it went.
+// (console_bridge's handler is process-wide: loads are not meant to race other urdfdom users.)
+class ParseMessages : public console_bridge::OutputHandler {
+ public:
+  ParseMessages() : previous_(console_bridge::getOutputHandler()) { console_bridge::useOutputHandler(this); }
+  ~ParseMessages() override { console_bridge::restorePreviousOutputHandler(); }
+  ParseMessages(const ParseMessages&) = delete;
+  ParseMessages& operator=(const ParseMessages&) = delete;
+
+  void log(const std::string& text, console_bridge::LogLevel level, const char* file, int line) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (errors_.empty()) errors_ = text;
+    } else if (previous_ != nullptr) {
+      previous_->log(text, level, file, line);
+    }
+  }
+
+  const std::string& firstError() const { return errors_; }
+
+ private:
+  console_bridge::OutputHandler* previous_;
+  std::string errors_;
+};
+
+urdf::ModelInterfaceSharedPtr parse(const std::string& path, const std::string& xml) {
+  ParseMessages messages;
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    fail(path, std::string("not a valid URDF: ") + e.what());
+  }
+  if (!model) {
+    const std::string& why = messages.firstError();
+    fail(path, "not a valid URDF" + (why.empty() ? std::string() : ": " + why));
+  }
+  return model;
+}
+
+// The names of the <robot>'s <link> and <joint> elements in file order, which urdfdom (keeping
+// them in maps by name) forgets. urdfdom parses with TinyXML too, so the text is known to parse.
+struct FileOrder {
+  std::vector<std::string> links, joints;
+};
+
+FileOrder fileOrder(const std::string& xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  FileOrder order;
+  const TiXmlElement* robot = doc.RootElement();
+  for (const TiXmlElement* e = robot ? robot->FirstChildElement() : nullptr; e; e = e->NextSiblingElement()) {
+    const char* name = e->Attribute("name");
+    if (name == nullptr) continue;
+    if (std::strcmp(e->Value(), "link") == 0) order.links.push_back(name);
+    if (std::strcmp(e->Value(), "joint") == 0) order.joints.push_back(name);
+  }
+  return order;
+}
+
+Eigen::Isometry3d isometry(const urdf::Pose& pose) {
+  double x = 0, y = 0, z = 0, w = 1;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return t;
+}
+
+bool isMovable(const urdf::Joint& j) {
+  return j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS || j.type == urdf::Joint::PRISMATIC;
+}
+
+const char* geometryName(int type) {
+  switch (type) {
+    case urdf::Geometry::BOX: return "box";
+    case urdf::Geometry::CYLINDER: return "cylinder";
+    case urdf::Geometry::MESH: return "mesh";
+    default: return "non-sphere";
+  }
+}
+
+}  // namespace
+
+RobotModel RobotModel::load(const std::string& path) {
+  const std::string xml = readFile(path);
+  const urdf::ModelInterfaceSharedPtr urdfModel = parse(path, xml);
+  const FileOrder order = fileOrder(xml);
+
+  RobotModel model;
+  model.name_ = urdfModel->getName();
+
+  // Degrees of freedom: the movable joints that mimic nothing, in file order.
+  std::map<std::string, int> dofOf;
+  for (const std::string& name : order.joints) {
+    const urdf::JointConstSharedPtr j = urdfModel->getJoint(name);
+    if (!j) continue;
+    if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR || j->type == urdf::Joint::UNKNOWN)
+      fail(path, "joint '" + name + "' is " +
+                     (j->type == urdf::Joint::FLOATING ? "floating" : j->type == urdf::Joint::PLANAR ? "planar" : "of unknown type") +
+                     "; eodm::robot models revolute, continuous, prismatic and fixed joints");
+    if (!isMovable(*j) || j->mimic) continue;
+    Joint joint;
+    joint.name = name;
+    joint.type = j->type == urdf::Joint::REVOLUTE ? JointType::Revolute
+                 : j->type == urdf::Joint::CONTINUOUS ? JointType::Continuous
+                                                       : JointType::Prismatic;
+    if (joint.type == JointType::Continuous) {
+      joint.lower = -kPi, joint.upper = kPi;
+    } else {
+      if (!j->limits) fail(path, "joint '" + name + "' has no <limit>");
+      joint.lower = j->limits->lower, joint.upper = j->limits->upper;
+      if (!(joint.lower <= joint.upper)) fail(path, "joint '" + name + "' has lower limit above upper limit");
+    }
+    dofOf[name] = static_cast<int>(model.joints_.size());
+    model.joints_.push_back(joint);
+  }
+
+  // A movable joint's value as multiplier * q[dof] + offset, following mimic chains to a dof.
+  auto drive = [&](const urdf::Joint& joint, Body& body) {
+    const urdf::Joint* j = &joint;
+    for (size_t steps = 0; j->mimic; ++steps) {
+      const urdf::JointConstSharedPtr leader = urdfModel->getJoint(j->mimic->joint_name);
+      if (!leader || !isMovable(*leader))
+        fail(path, "joint '" + j->name + "' mimics '" + j->mimic->joint_name + "', which is not a movable joint");
+      if (steps > order.joints.size()) fail(path, "joint '" + joint.name + "' is in a cycle of mimic joints");
+      body.offset += body.multiplier * j->mimic->offset;
+      body.multiplier *= j->mimic->multiplier;
+      j = leader.get();
+    }
+    body.dof = dofOf.at(j->name);
+  };
+
+  // Bodies, parents first, by a walk from the root link. Each link is given the body it moves
+  // with and its frame in that body's frame (the product of the fixed joints between them).
+  struct Placed {
+    int body;
+    Eigen::Isometry3d inBody;
+  };
+  std::map<std::string, Placed> linkPlace;
+  model.bodies_.push_back(Body{});
+  std::vector<urdf::LinkConstSharedPtr> stack{urdfModel->getRoot()};
+  linkPlace[stack.back()->name] = {0, Eigen::Isometry3d::Identity()};
+  while (!stack.empty()) {
+    const urdf::LinkConstSharedPtr link = stack.back();
+    stack.pop_back();
+    const Placed here = linkPlace.at(link->name);
+    for (const urdf::JointSharedPtr& j : link->child_joints) {
+      const Eigen::Isometry3d jointInBody = here.inBody * isometry(j->parent_to_joint_origin_transform);
+      if (!isMovable(*j)) {
+        linkPlace[j->child_link_name] = {here.body, jointInBody};
+      } else {
+        Body body;
+        body.fixed = jointInBody;
+        body.parent = here.body;
+        body.type = j->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
+        const Eigen::Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
+        if (!(axis.norm() > 0) || !axis.allFinite()) fail(path, "joint '" + j->name + "' has no axis direction");
+        body.axis = axis.normalized();
+        for (int k = 0; k < 3; ++k)
+          if (std::fabs(body.axis[k]) == 1.0) body.axisIndex = k, body.axisSign = body.axis[k];
+        drive(*j, body);
+        linkPlace[j->child_link_name] = {static_cast<int>(model.bodies_.size()), Eigen::Isometry3d::Identity()};
+        model.bodies_.push_back(body);
+      }
+      stack.push_back(urdfModel->getLink(j->child_link_name));
+    }
+  }
+
+  // Spheres, by link in file order, then by <collision> element.
+  for (const std::string& name : order.links) {
+    const urdf::LinkConstSharedPtr link = urdfModel->getLink(name);
+    if (!link) continue;
+    const auto place = linkPlace.find(name);
+    if (place == linkPlace.end()) fail(path, "link '" + name + "' is not connected to the root link");
+    int index = 0;
+    for (const urdf::CollisionSharedPtr& c : link->collision_array) {
+      if (!c || !c->geometry) fail(path, "link '" + name + "' has a <collision> without geometry");
+      if (c->geometry->type != urdf::Geometry::SPHERE)
+        fail(path, "link '" + name + "' has a " + geometryName(c->geometry->type) +
+                       " collision geometry; eodm::robot checks spheres only (use a spherized URDF)");
+      const double radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
+      if (!(radius >= 0) || !std::isfinite(radius))
+        fail(path, "link '" + name + "' has a sphere of radius " + std::to_string(radius));
+      Sphere s;
+      s.link = name;
+      s.indexInLink = index++;
+      s.centre = Eigen::Vector3d(c->origin.position.x, c->origin.position.y, c->origin.position.z);
+      s.radius = radius;
+      if (!s.centre.allFinite()) fail(path, "link '" + name + "' has a sphere whose centre is not finite");
+      BodySphere b;
+      b.body = place->second.body;
+      b.centre = place->second.inBody * s.centre;
+      b.radius = radius;
+      model.spheres_.push_back(s);
+      model.bodySpheres_.push_back(b);
+    }
+  }
+  if (model.spheres_.empty())
+    fail(path, "no sphere collision geometry; eodm::robot needs a URDF whose <collision> elements are spheres");
+  return model;
+}
+
+}  // namespace eodm::robot

@@ -1,0 +1,544 @@
+// eodm::robot: URDF loading, forward kinematics against hand-computed frames, and the sqrt(3)
+// classification against exact oracles (Euclidean for soundness, L1 for the distances).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <new>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eodm/eodm.hpp"
+#include "eodm/robot/robot_model.hpp"
+#include "eodm/robot/sphere_check.hpp"
+#include "eodmc/eodm_builder.hpp"
+#include "eodmc/map_image.hpp"
+#include "oracle.hpp"
+
+#ifndef EODM_SHARED_DIR
+#error "EODM_SHARED_DIR must name the shared test data directory"
+#endif
+
+// Every allocation of this test program is counted, so that a test can state that a call does
+// not allocate. (GCC takes free() of what operator new returned for a mismatch even when both
+// are replaced together, as here.)
+namespace {
+std::atomic<long> gAllocations{0};
+}  // namespace
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  ++gAllocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+namespace {
+
+namespace fs = std::filesystem;
+using eodm::robot::RobotModel;
+using eodm::robot::RobotPlacement;
+using eodm::robot::RobotPose;
+using eodm::robot::SphereCheck;
+using eodm::robot::SphereStatus;
+
+const fs::path kRobots = fs::path(EODM_SHARED_DIR) / "maps" / "robots";
+const fs::path kPanda = kRobots / "vamp_panda_spherized.urdf";
+const fs::path kUr5 = kRobots / "vamp_ur5_spherized.urdf";
+
+#define SKIP_WITHOUT_SHARED()                                                                   \
+  if (!fs::exists(kPanda) || !fs::exists(kUr5))                                                 \
+  GTEST_SKIP() << "shared robot models not found under " << kRobots.string()                    \
+               << " (the ../shared test data is absent)"
+
+// The index of a link's n-th sphere in the model's order.
+size_t sphereIndex(const RobotModel& m, const std::string& link, int n) {
+  for (size_t i = 0; i < m.sphereCount(); ++i)
+    if (m.spheres()[i].link == link && m.spheres()[i].indexInLink == n) return i;
+  ADD_FAILURE() << "no sphere " << n << " on link " << link;
+  return 0;
+}
+
+void expectNear(const Eigen::Vector3d& got, const Eigen::Vector3d& want, const std::string& what, double tol = 1e-9) {
+  EXPECT_LT((got - want).norm(), tol) << what << ": got (" << got.transpose() << "), want (" << want.transpose()
+                                       << ")";
+}
+
+Eigen::Matrix3d rotZ(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+// A scratch directory for hand-written URDFs.
+class UrdfDir {
+ public:
+  UrdfDir() {
+    char tmpl[] = "/tmp/eodm_robot_test_XXXXXX";
+    if (::mkdtemp(tmpl) == nullptr) throw std::runtime_error("mkdtemp failed");
+    dir_ = tmpl;
+  }
+  ~UrdfDir() { fs::remove_all(dir_); }
+  UrdfDir(const UrdfDir&) = delete;
+  UrdfDir& operator=(const UrdfDir&) = delete;
+
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
+  }
+
+ private:
+  fs::path dir_;
+};
+
+std::string loadError(const std::string& path) {
+  try {
+    RobotModel::load(path);
+  } catch (const eodm::robot::LoadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Loading
+
+TEST(RobotModel, PandaJointsLimitsAndSpheres) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  EXPECT_EQ(m.name(), "panda");
+  ASSERT_EQ(m.dof(), 7u);
+  const std::vector<std::string> names = m.jointNames();
+  for (int j = 0; j < 7; ++j) EXPECT_EQ(names[j], "panda_joint" + std::to_string(j + 1));
+  // The <limit> values of the file.
+  const std::vector<double> lower = m.lowerLimits(), upper = m.upperLimits();
+  const double wantLower[7] = {-2.9671, -1.8326, -2.9671, -3.1416, -2.9671, -0.0873, -2.9671};
+  const double wantUpper[7] = {2.9671, 1.8326, 2.9671, 0.0873, 2.9671, 3.8223, 2.9671};
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_EQ(lower[j], wantLower[j]) << names[j];
+    EXPECT_EQ(upper[j], wantUpper[j]) << names[j];
+    EXPECT_EQ(m.joints()[j].type, eodm::robot::JointType::Revolute);
+  }
+  EXPECT_EQ(m.sphereCount(), 59u);
+  // File order: link0's one sphere first, the right finger's last.
+  EXPECT_EQ(m.spheres().front().link, "panda_link0");
+  EXPECT_EQ(m.spheres().front().radius, 0.08);
+  EXPECT_EQ(m.spheres().back().link, "panda_rightfinger");
+  EXPECT_EQ(m.spheres().back().indexInLink, 1);
+  expectNear(m.spheres()[sphereIndex(m, "panda_link5", 4)].centre, {0.01, 0.08, -0.14}, "link5 sphere 4 (link frame)");
+}
+
+TEST(RobotModel, Ur5JointsLimitsAndSpheres) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kUr5.string());
+  ASSERT_EQ(m.dof(), 6u);
+  const std::vector<std::string> want = {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                                         "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
+  EXPECT_EQ(m.jointNames(), want);
+  for (size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(m.lowerLimits()[j], -3.14159265);
+    EXPECT_EQ(m.upperLimits()[j], 3.14159265);
+  }
+  EXPECT_EQ(m.sphereCount(), 40u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Forward kinematics, against frames worked out by hand from the URDF's joint origins.
+
+TEST(RobotPose, PandaAtZero) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  const RobotPose pose = m.pose(std::vector<double>(7, 0.0));
+  ASSERT_EQ(pose.size(), 59u);
+  // At q = 0 the joint frames are (URDF origins chained; Rx(+-90) turns y into +-z):
+  //   joint1, joint2 at (0, 0, 0.333); joint3 at (0, 0, 0.649) (joint2's -0.316 along y is +z);
+  //   joint4 at (0.0825, 0, 0.649), rotation Rx(90); joint5, joint6 at (0, 0, 1.033);
+  //   joint7 at (0.088, 0, 1.033), rotation Rx(180); the flange (link8) at (0.088, 0, 0.926).
+  expectNear(pose.centres[sphereIndex(m, "panda_link0", 0)], {0, 0, 0.05}, "link0");
+  expectNear(pose.centres[sphereIndex(m, "panda_link1", 0)], {0, -0.08, 0.333}, "link1 #0");
+  expectNear(pose.centres[sphereIndex(m, "panda_link3", 2)], {0.08, 0.06, 0.649}, "link3 #2");
+  expectNear(pose.centres[sphereIndex(m, "panda_link4", 1)], {0.0825, -0.02, 0.649}, "link4 #1");  // Rx(90): z -> -y
+  expectNear(pose.centres[sphereIndex(m, "panda_link6", 0)], {0, 0, 1.033}, "link6 #0");
+  // link7 rotated Rx(180): (x, y, z) -> (x, -y, -z) about (0.088, 0, 1.033).
+  expectNear(pose.centres[sphereIndex(m, "panda_link7", 1)], {0.108, -0.04, 0.953}, "link7 #1");
+  // The hand: the flange frame turned by Rz(-45 deg); its sphere (0, 0.075, 0.01) is
+  // (0.075 sin 45, 0.075 cos 45, 0.01) in the flange frame, then Rx(180).
+  const double h = 0.075 * std::sqrt(0.5);
+  expectNear(pose.centres[sphereIndex(m, "panda_hand", 5)], {0.088 + h, -h, 0.926 - 0.01}, "hand #5");
+  EXPECT_EQ(pose.radii[sphereIndex(m, "panda_hand", 5)], 0.028);
+}
+
+TEST(RobotPose, PandaRotatedJoints) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  // joint1 = 90 deg: link1's sphere (0, -0.08, 0) turns by Rz(90) to (0.08, 0, 0).
+  RobotPose pose = m.pose({M_PI / 2, 0, 0, 0, 0, 0, 0});
+  expectNear(pose.centres[sphereIndex(m, "panda_link1", 0)], {0.08, 0, 0.333}, "q1 = 90: link1 #0");
+  // joint2 = 90 deg: the upper arm lies along +x. Frame 2 is Rx(-90) Rz(90); joint3's origin
+  // (0, -0.316, 0) goes to (0.316, 0, 0), so joint3 is at (0.316, 0, 0.333). Frame 3 is
+  // Rx(-90) Rz(90) Rx(90): link3's sphere (0, 0, -0.1) -> (0, 0.1, 0) -> (-0.1, 0, 0) -> (-0.1, 0, 0).
+  pose = m.pose({0, M_PI / 2, 0, 0, 0, 0, 0});
+  expectNear(pose.centres[sphereIndex(m, "panda_link3", 0)], {0.216, 0, 0.333}, "q2 = 90: link3 #0");
+  // link2's sphere (0, 0, 0.03): Rz(90) keeps z, Rx(-90) turns z into +y.
+  expectNear(pose.centres[sphereIndex(m, "panda_link2", 0)], {0, 0.03, 0.333}, "q2 = 90: link2 #0");
+}
+
+TEST(RobotPose, Ur5AtZero) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kUr5.string());
+  const RobotPose pose = m.pose(std::vector<double>(6, 0.0));
+  ASSERT_EQ(pose.size(), 40u);
+  // The UR5's zero pose in base_link: wrist_3 at (0.425 + 0.39225, 0.13585 - 0.1197 + 0.093,
+  // 0.089159 - 0.09465) = (0.81725, 0.10915, -0.005491), rotated Ry(180) (three Ry(90) joint
+  // origins); base_link stands on offset_link at z 0.9144, turned by Rz(1.57). The file writes
+  // 90 degrees as 1.570796325, 1.8e-9 short of pi/2, hence the tolerance.
+  const Eigen::Vector3d offset(0, 0, 0.9144);
+  const Eigen::Matrix3d yaw = rotZ(1.57);
+  expectNear(pose.centres[sphereIndex(m, "wrist_3_link", 0)], yaw * Eigen::Vector3d(0.81725, 0.10915 + 0.06, -0.005491) + offset,
+             "wrist_3 #0", 1e-8);
+  expectNear(pose.centres[sphereIndex(m, "base_link", 0)], offset, "base_link");
+  // upper_arm_link is Ry(90) at (0, 0.13585, 0.089159): its sphere (0, 0, 0.42) lies along +x.
+  expectNear(pose.centres[sphereIndex(m, "upper_arm_link", 3)], yaw * Eigen::Vector3d(0.42, 0.13585, 0.089159) + offset,
+             "upper_arm #3", 1e-8);
+}
+
+TEST(RobotPose, PlacementMovesAndScales) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+  const RobotPose inMetres = m.pose(q);
+  RobotPlacement placement;
+  placement.base = Eigen::Translation3d(32, 20, 4) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  placement.unitsPerMetre = 50;
+  const RobotPose placed = m.pose(q, placement);
+  for (size_t i = 0; i < m.sphereCount(); ++i) {
+    expectNear(placed.centres[i], placement.base * (50.0 * inMetres.centres[i]), "sphere " + std::to_string(i));
+    EXPECT_DOUBLE_EQ(placed.radii[i], 50.0 * m.spheres()[i].radius);
+  }
+  placement.unitsPerMetre = 0;
+  RobotPose out;
+  EXPECT_THROW(m.pose(q.data(), placement, out), std::invalid_argument);
+  EXPECT_THROW(m.pose(std::vector<double>(6, 0.0)), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hand-written URDFs: prismatic, continuous and mimic joints, fixed joints folded, and errors.
+
+std::string urdf(const std::string& body) { return "<?xml version=\"1.0\"?>\n<robot name=\"test\">\n" + body + "</robot>\n"; }
+
+std::string sphereLink(const std::string& name, const std::string& xyz, double r) {
+  return "<link name=\"" + name + "\"><collision><origin xyz=\"" + xyz +
+         "\"/><geometry><sphere radius=\"" + std::to_string(r) + "\"/></geometry></collision></link>\n";
+}
+
+std::string joint(const std::string& name, const std::string& type, const std::string& parent, const std::string& child,
+                  const std::string& xyz, const std::string& rpy, const std::string& extra) {
+  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent + "\"/><child link=\"" + child +
+         "\"/><origin xyz=\"" + xyz + "\" rpy=\"" + rpy + "\"/>" + extra + "</joint>\n";
+}
+
+TEST(RobotModel, PrismaticContinuousMimicAndFixedJoints) {
+  UrdfDir dir;
+  // base -slide(x, prismatic)-> carriage -fixed(+z 1, yaw 90)-> mount -spin(z, continuous)->
+  // rotor -follow(mimics spin, x2 + 0.5)-> tip. Joint "spin" is listed before "slide" in the file.
+  const std::string text = urdf(
+      sphereLink("base", "0 0 0", 0.1) + sphereLink("carriage", "0 0 0", 0.1) + sphereLink("mount", "1 0 0", 0.1) +
+      sphereLink("rotor", "1 0 0", 0.1) + sphereLink("tip", "1 0 0", 0.2) +
+      joint("spin", "continuous", "mount", "rotor", "0 0 0", "0 0 0", "<axis xyz=\"0 0 2\"/>") +
+      joint("slide", "prismatic", "base", "carriage", "0 0 0", "0 0 0",
+            "<axis xyz=\"1 0 0\"/><limit lower=\"-1\" upper=\"2\" effort=\"1\" velocity=\"1\"/>") +
+      joint("lift", "fixed", "carriage", "mount", "0 0 1", "0 0 1.5707963267948966", "") +
+      joint("follow", "revolute", "rotor", "tip", "1 0 0", "0 0 0",
+            "<axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/>"
+            "<mimic joint=\"spin\" multiplier=\"2\" offset=\"0.5\"/>"));
+  const RobotModel m = RobotModel::load(dir.write("chain.urdf", text));
+  ASSERT_EQ(m.dof(), 2u);
+  EXPECT_EQ(m.jointNames(), (std::vector<std::string>{"spin", "slide"}));  // file order
+  EXPECT_EQ(m.joints()[0].type, eodm::robot::JointType::Continuous);
+  EXPECT_EQ(m.lowerLimits()[0], -M_PI);
+  EXPECT_EQ(m.lowerLimits()[1], -1.0);
+  EXPECT_EQ(m.upperLimits()[1], 2.0);
+  ASSERT_EQ(m.sphereCount(), 5u);
+  const double spin = 0.3, slide = 0.7;
+  const RobotPose p = m.pose({spin, slide});
+  expectNear(p.centres[0], {0, 0, 0}, "base");
+  expectNear(p.centres[1], {slide, 0, 0}, "carriage");
+  // mount: carriage + (0, 0, 1), turned 90 deg about z, so its x is the world's y.
+  expectNear(p.centres[2], {slide, 1, 1}, "mount");
+  // rotor: mount turned by spin about z (the axis is normalised).
+  const Eigen::Matrix3d rotor = rotZ(M_PI / 2) * rotZ(spin);
+  const Eigen::Vector3d rotorAt(slide, 0, 1);
+  expectNear(p.centres[3], rotorAt + rotor * Eigen::Vector3d(1, 0, 0), "rotor");
+  // tip: at rotor's (1, 0, 0), turned by 2 * spin + 0.5.
+  expectNear(p.centres[4], rotorAt + rotor * (Eigen::Vector3d(1, 0, 0) + rotZ(2 * spin + 0.5) * Eigen::Vector3d(1, 0, 0)),
+             "tip");
+  EXPECT_EQ(p.radii[4], 0.2);
+}
+
+TEST(RobotModel, RevoluteAxesOfAnyDirection) {
+  UrdfDir dir;
+  // Two joints from the root: one about the diagonal (1, 1, 0), one about -z.
+  const std::string limit = "<limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/>";
+  const std::string text =
+      urdf(sphereLink("root", "0 0 0", 0.1) + sphereLink("diagonal", "1 0 0", 0.1) + sphereLink("down", "1 0 0", 0.1) +
+           joint("d", "revolute", "root", "diagonal", "0 0 0", "0 0 0", "<axis xyz=\"1 1 0\"/>" + limit) +
+           joint("n", "revolute", "root", "down", "0 0 0", "0 0 0", "<axis xyz=\"0 0 -1\"/>" + limit));
+  const RobotModel m = RobotModel::load(dir.write("axes.urdf", text));
+  ASSERT_EQ(m.dof(), 2u);
+  const RobotPose p = m.pose({0.8, 0.6});
+  expectNear(p.centres[1], Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 1, 0).normalized()) * Eigen::Vector3d(1, 0, 0),
+             "diagonal axis");
+  expectNear(p.centres[2], {std::cos(0.6), -std::sin(0.6), 0}, "axis -z");
+}
+
+TEST(RobotModel, LoadErrorsNameTheFile) {
+  UrdfDir dir;
+  const std::string missing = dir.write("present.urdf", "") + ".absent";
+  std::string e = loadError(missing);
+  EXPECT_NE(e.find(missing), std::string::npos) << e;
+  EXPECT_NE(e.find("cannot open"), std::string::npos) << e;
+
+  const std::string notXml = dir.write("not.urdf", "this is not a robot\n");
+  e = loadError(notXml);
+  EXPECT_NE(e.find(notXml + ": not a valid URDF"), std::string::npos) << e;
+
+  const std::string noSpheres = dir.write("bare.urdf", urdf("<link name=\"only\"/>\n"));
+  e = loadError(noSpheres);
+  EXPECT_NE(e.find(noSpheres + ": no sphere collision geometry"), std::string::npos) << e;
+
+  const std::string box = dir.write(
+      "box.urdf", urdf(sphereLink("a", "0 0 0", 0.1) +
+                       "<link name=\"b\"><collision><geometry><box size=\"1 1 1\"/></geometry></collision></link>\n" +
+                       joint("ab", "fixed", "a", "b", "0 0 0", "0 0 0", "")));
+  e = loadError(box);
+  EXPECT_NE(e.find(box + ": link 'b' has a box collision geometry"), std::string::npos) << e;
+
+  const std::string floating = dir.write(
+      "floating.urdf", urdf(sphereLink("a", "0 0 0", 0.1) + sphereLink("b", "0 0 0", 0.1) +
+                            joint("ab", "floating", "a", "b", "0 0 0", "0 0 0", "")));
+  e = loadError(floating);
+  EXPECT_NE(e.find(floating + ": joint 'ab' is floating"), std::string::npos) << e;
+
+  const std::string badMimic = dir.write(
+      "mimic.urdf",
+      urdf(sphereLink("a", "0 0 0", 0.1) + sphereLink("b", "0 0 0", 0.1) +
+           joint("ab", "revolute", "a", "b", "0 0 0", "0 0 0",
+                 "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/><mimic joint=\"nope\"/>")));
+  e = loadError(badMimic);
+  EXPECT_NE(e.find(badMimic + ": joint 'ab' mimics 'nope'"), std::string::npos) << e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The classification against exact oracles, on random maps and random poses.
+
+struct TestMap {
+  std::vector<eodm::test::OracleBox> boxes;
+  eodmc::AlignedBytes bytes;
+  eodm::Map map;
+};
+
+// Random boxes in a 2^levels cube, kept as boxes for the oracles (the compiler gets their nodes).
+TestMap randomMap(int levels, int count, uint32_t maxSide, std::mt19937& rng) {
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = levels;
+  std::vector<eodm::test::OracleBox> boxes;
+  const uint32_t n = 1u << levels;
+  for (int i = 0; i < count; ++i) {
+    uint32_t lo[3], hi[3];
+    eodm::test::OracleBox b{};
+    for (int a = 0; a < 3; ++a) {
+      const uint32_t side = std::uniform_int_distribution<uint32_t>(1, maxSide)(rng);
+      lo[a] = std::uniform_int_distribution<uint32_t>(0, n - side)(rng);
+      hi[a] = lo[a] + side;
+      b.lo[a] = lo[a], b.hi[a] = hi[a];
+    }
+    eodm::test::addBox(list, lo, hi);
+    boxes.push_back(b);
+  }
+  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  return {std::move(boxes), std::move(bytes), std::move(map)};
+}
+
+double l1Oracle(const std::vector<eodm::test::OracleBox>& boxes, const double* p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& b : boxes) best = std::min(best, eodm::test::l1ToBox(p, b, 3));
+  return best;
+}
+
+double euclideanOracle(const std::vector<eodm::test::OracleBox>& boxes, const double* p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& b : boxes) {
+    double s = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double g = std::max({0.0, b.lo[a] - p[a], p[a] - b.hi[a]});
+      s += g * g;
+    }
+    best = std::min(best, std::sqrt(s));
+  }
+  return best;
+}
+
+bool relNear(double a, double b) { return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b)); }
+
+std::vector<double> randomJoints(const RobotModel& m, std::mt19937& rng) {
+  std::vector<double> q;
+  for (size_t j = 0; j < m.dof(); ++j)
+    q.push_back(std::uniform_real_distribution<double>(m.lowerLimits()[j], m.upperLimits()[j])(rng));
+  return q;
+}
+
+// Half the poses are arbitrary (any rotation, any scale); the other half stand upright on an
+// integer voxel at a whole number of voxels per metre, with joints at multiples of 90 degrees,
+// which puts many centres on or near grid lines and faces.
+RobotPlacement randomPlacement(int levels, bool aligned, std::mt19937& rng, std::vector<double>& q) {
+  const double n = std::ldexp(1.0, levels);
+  std::uniform_real_distribution<double> u(0, 1);
+  RobotPlacement p;
+  if (aligned) {
+    p.unitsPerMetre = std::uniform_int_distribution<int>(8, 30)(rng);
+    const int yaw = std::uniform_int_distribution<int>(0, 3)(rng);
+    p.base = Eigen::Translation3d(std::floor(n * (0.25 + 0.5 * u(rng))), std::floor(n * (0.25 + 0.5 * u(rng))),
+                                  std::floor(n * 0.3 * u(rng))) *
+             Eigen::AngleAxisd(yaw * M_PI / 2, Eigen::Vector3d::UnitZ());
+    for (double& v : q) v = std::uniform_int_distribution<int>(-1, 1)(rng) * M_PI / 2;
+  } else {
+    p.unitsPerMetre = 8 + 20 * u(rng);
+    // Anywhere in the world: some spheres reach beyond its faces (Outside).
+    p.base = Eigen::Translation3d(n * u(rng), n * u(rng), n * u(rng)) *
+             Eigen::Quaterniond::UnitRandom();
+  }
+  return p;
+}
+
+TEST(SphereCheck, SoundAgainstEuclideanAndExactAgainstL1) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel robots[2] = {RobotModel::load(kPanda.string()), RobotModel::load(kUr5.string())};
+  const int levels = 6;
+  const double n = std::ldexp(1.0, levels);
+  std::mt19937 rng(20240611);
+  long seen[4] = {0, 0, 0, 0};
+  long nearTouching = 0, nearClear = 0, posesColliding = 0, posesFree = 0;
+  int failures = 0;
+  RobotPose pose;
+  std::vector<SphereCheck> checks;
+  for (int mapIndex = 0; mapIndex < 16 && failures < 10; ++mapIndex) {
+    const TestMap tm = randomMap(levels, std::uniform_int_distribution<int>(5, 60)(rng), 16, rng);
+    for (int poseIndex = 0; poseIndex < 40; ++poseIndex) {
+      const RobotModel& robot = robots[poseIndex % 2];
+      std::vector<double> q = randomJoints(robot, rng);
+      const RobotPlacement placement = randomPlacement(levels, poseIndex % 4 >= 2, rng, q);
+      robot.pose(q.data(), placement, pose);
+      checks.resize(pose.size());
+      const size_t notFree = eodm::robot::checkSpheres(tm.map, pose, checks.data());
+      size_t counted = 0;
+      for (size_t i = 0; i < pose.size(); ++i) {
+        const double* c = pose.centres[i].data();
+        const double r = pose.radii[i];
+        const SphereCheck& got = checks[i];
+        ++seen[static_cast<int>(got.status)];
+        counted += got.status != SphereStatus::Free;
+        const std::string where = "map " + std::to_string(mapIndex) + " pose " + std::to_string(poseIndex) + " sphere " +
+                                  std::to_string(i) + " (" + robot.spheres()[i].link + ")";
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) inside &= c[a] >= 0 && c[a] <= n;
+        if (!inside) {
+          EXPECT_EQ(got.status, SphereStatus::Outside) << where;
+          EXPECT_TRUE(std::isnan(got.distance)) << where;
+          continue;
+        }
+        const double l1 = l1Oracle(tm.boxes, c), euclid = euclideanOracle(tm.boxes, c);
+        if (!relNear(got.distance, l1) && ++failures <= 10)
+          ADD_FAILURE() << where << ": distance " << got.distance << ", L1 oracle " << l1;
+        // Soundness: Collision truly touches an obstacle, Free truly does not.
+        if (got.status == SphereStatus::Collision) {
+          EXPECT_LE(euclid, r * (1 + 1e-12)) << where << ": reported collision, Euclidean distance " << euclid << " > r " << r;
+        }
+        if (got.status == SphereStatus::Free) {
+          EXPECT_GT(euclid, r * (1 - 1e-12)) << where << ": reported free, Euclidean distance " << euclid << " <= r " << r;
+        }
+        if (got.status == SphereStatus::Near) ++(euclid <= r ? nearTouching : nearClear);
+        // The class is the rule's, away from its two thresholds.
+        const bool atThreshold = relNear(l1, r) || relNear(l1, eodm::robot::kL1PerEuclidean * r);
+        if (!atThreshold) {
+          EXPECT_EQ(got.status, eodm::robot::classify(l1, r)) << where << ": L1 " << l1 << ", r " << r;
+        }
+      }
+      EXPECT_EQ(notFree, counted);
+      const bool hit = eodm::robot::collides(tm.map, pose);
+      EXPECT_EQ(hit, counted > 0) << "map " << mapIndex << " pose " << poseIndex;
+      EXPECT_EQ(eodm::robot::countNotFree(tm.map, pose), counted) << "map " << mapIndex << " pose " << poseIndex;
+      ++(hit ? posesColliding : posesFree);
+    }
+  }
+  // Every class and both kinds of Near occurred, so none of the checks above ran empty.
+  for (int s = 0; s < 4; ++s)
+    EXPECT_GT(seen[s], 0) << eodm::robot::toString(static_cast<SphereStatus>(s)) << " never occurred";
+  EXPECT_GT(nearTouching, 0);
+  EXPECT_GT(nearClear, 0);
+  EXPECT_GT(posesColliding, 0);
+  EXPECT_GT(posesFree, 0);
+  std::printf("spheres: %ld free, %ld near (%ld touching, %ld clear), %ld collision, %ld outside; poses: %ld colliding, %ld free\n",
+              seen[0], seen[1], nearTouching, nearClear, seen[2], seen[3], posesColliding, posesFree);
+}
+
+TEST(SphereCheck, EmptyMapIsFreeAnd2DMapsAreRefused) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  RobotPlacement placement;
+  placement.base = Eigen::Translation3d(32, 32, 8) * Eigen::Isometry3d::Identity();
+  placement.unitsPerMetre = 20;
+  const RobotPose pose = m.pose(std::vector<double>(7, 0.0), placement);
+
+  eodmc::NodeList empty;
+  empty.dimension = 3;
+  empty.levels = 6;
+  const eodmc::AlignedBytes emptyBytes = eodmc::serialize(eodmc::buildEodm(empty));
+  const eodm::Map emptyMap = eodm::Map::view(emptyBytes.data(), emptyBytes.size());
+  std::vector<SphereCheck> checks(pose.size());
+  EXPECT_EQ(eodm::robot::checkSpheres(emptyMap, pose, checks.data()), 0u);
+  for (const SphereCheck& c : checks) EXPECT_TRUE(std::isinf(c.distance));
+  EXPECT_FALSE(eodm::robot::collides(emptyMap, pose));
+
+  eodmc::NodeList flat;
+  flat.dimension = 2;
+  flat.levels = 6;
+  const eodmc::AlignedBytes flatBytes = eodmc::serialize(eodmc::buildEodm(flat));
+  const eodm::Map flatMap = eodm::Map::view(flatBytes.data(), flatBytes.size());
+  EXPECT_THROW(eodm::robot::collides(flatMap, pose), std::invalid_argument);
+  EXPECT_THROW(eodm::robot::checkSpheres(flatMap, pose, checks.data()), std::invalid_argument);
+}
+
+TEST(SphereCheck, PosingAgainAndCheckingDoNotAllocate) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  std::mt19937 rng(7);
+  const TestMap tm = randomMap(6, 30, 12, rng);
+  RobotPlacement placement;
+  placement.base = Eigen::Translation3d(32, 32, 8) * Eigen::Isometry3d::Identity();
+  placement.unitsPerMetre = 20;
+  RobotPose pose;
+  std::vector<double> q = randomJoints(m, rng);
+  m.pose(q.data(), placement, pose);  // sizes the pose
+  std::vector<SphereCheck> checks(pose.size());
+  long hits = 0;
+  const long before = gAllocations.load();
+  for (int i = 0; i < 100; ++i) {
+    q[i % 7] += 0.1;
+    m.pose(q.data(), placement, pose);
+    hits += eodm::robot::collides(tm.map, pose);
+    hits += static_cast<long>(eodm::robot::countNotFree(tm.map, pose));
+    hits += static_cast<long>(eodm::robot::checkSpheres(tm.map, pose, checks.data()));
+  }
+  EXPECT_EQ(gAllocations.load() - before, 0) << "(" << hits << " hits)";
+}
+
+}  // namespace
