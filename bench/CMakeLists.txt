@@ -25,3 +25,9 @@ endif()
 
 # Today's peers (OctoMap, FCL, DynamicEDT3D), each built when its Debian package is present.
 add_subdirectory(peers)
+
+# Thesis Table 4.5 rerun: the spherized Panda against the thesis' methods (needs eodm::robot).
+if(TARGET eodm_robot)
+  add_executable(eodm_robot_arm_bench robot_arm_bench.cpp)
+  target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler eodm::runtime eodm::robot)
+endif()
