@@ -50,10 +50,8 @@ class Method {
   virtual void build(const BuildInput& input) = 0;
   virtual size_t memoryBytes() const = 0;
   virtual bool collides(const double* p, double r) const = 0;
-  // Queries [first, first + n) of q into out; by default one collides() call each.
-  virtual void collidesBatch(const QuerySet& q, size_t first, size_t n, bool* out) const {
-    for (size_t i = 0; i < n; ++i) out[i] = collides(q.point(first + i), q.radii[first + i]);
-  }
+  // Queries [first, first + n) of q into out (TimedMethod: one collides() call each).
+  virtual void collidesBatch(const QuerySet& q, size_t first, size_t n, bool* out) const = 0;
 
   // The timed passes over every query of q; each returns the number of collisions so that no
   // answer can be optimised away.
@@ -103,6 +101,12 @@ class TimedMethod : public Method {
     uint64_t hits = 0;
     for (size_t i = 0; i < q.size(); ++i) hits += m.Derived::collides(q.point(i), q.radii[i]);
     return hits;
+  }
+
+  // The default batch: one direct collides() call per query, like independentPass.
+  void collidesBatch(const QuerySet& q, size_t first, size_t n, bool* out) const override {
+    const Derived& m = static_cast<const Derived&>(*this);
+    for (size_t i = 0; i < n; ++i) out[i] = m.Derived::collides(q.point(first + i), q.radii[first + i]);
   }
 
   uint64_t repeatPass(const double* p, double r, int times) const final {

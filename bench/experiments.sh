@@ -11,8 +11,9 @@
 #   QUERIES=20000 REPETITIONS=3 bash bench/experiments.sh    (a quicker, noisier run)
 #   JOBS=1 bash bench/experiments.sh                          (compile on one core)
 #
-# About 10 minutes on the project's 2-core machine (under 30 even when it is shared), of which
-# the scale series (worlds up to 65536^3, the DM up to 1024^3 = 2 GiB) takes half.
+# About 5 minutes from nothing on the project's 2-core machine, compiling on one core included
+# (under 10 while the machine is shared); the scale series (worlds up to 65536^3, the DM up to
+# 1024^3 = 2 GiB of memory) takes half of it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}

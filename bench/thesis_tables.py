@@ -173,8 +173,8 @@ def latency_table(R, dim, points):
         dm = names.index("DM")
         cells = [f"{fmt(x)} ({ratio(x, lat[dm])})" for x in lat] + [f"{fmt(x)} ({ratio(x, thr[dm])})" for x in thr]
         batch = R.q(name, points, "EODM", "batch_ns")
-        batch_dm = R.q(name, points, "DM", "batch_ns")
-        out.append(f"| `{name}` | " + " | ".join(cells) + f" | {fmt(batch)} ({ratio(batch, batch_dm)}) |")
+        best_dm = min(thr[dm], R.q(name, points, "DM", "batch_ns"))  # the DM's faster loop
+        out.append(f"| `{name}` | " + " | ".join(cells) + f" | {fmt(batch)} ({ratio(batch, best_dm)}) |")
     return out
 
 
@@ -216,60 +216,72 @@ def scale_table(R):
     return out
 
 
+def names(envs):
+    return ", ".join(f"`{e}`" for e in envs)
+
+
+def compare(envs, ours, theirs, what):
+    """'wins on all five (a-b×)' or the environments where the other side is faster."""
+    r = [t / o for o, t in zip(ours, theirs)]
+    lost = [e for e, x in zip(envs, r) if x < 1]
+    if not lost:
+        return f"wins against {what} on all {len(envs)}: {what} takes {span(r)} EODM's time"
+    if len(lost) == len(envs):
+        return f"loses to {what} on all {len(envs)}: {what} takes {span(r)} EODM's time"
+    return f"{what} takes {span(r)} EODM's time; {what} is faster on {names(lost)}"
+
+
 def verdicts(R):
     """Where EODM wins and loses, computed from the tables so that it stays true."""
     lines = []
     for dim in (2, 3):
         envs = [e["environment"] for e in R.envs_of(dim)]
         mo = [R.bytes(e, "EODM") / R.bytes(e, "Octree") for e in envs]
-        md = [R.bytes(e, "EODM") / R.bytes(e, "DM") for e in envs]
+        modm = [R.bytes(e, "EODM") / R.bytes(e, "ODM") for e in envs]
+        mdm = [R.bytes(e, "EODM") / R.bytes(e, "DM") for e in envs]
         bo = [R.build_s(e, "EODM") / R.build_s(e, "ODM") for e in envs]
         over_dm = [e for e in envs if R.bytes(e, "EODM") > R.bytes(e, "DM")]
-        po = [R.protocol_ns(e, "Octree") / R.protocol_ns(e, "EODM") for e in envs]
-        pd = [R.protocol_ns(e, "ODM") / R.protocol_ns(e, "EODM") for e in envs]
+        proto = {m: [R.protocol_ns(e, m) for e in envs] for m in METHODS}
         lat = {m: [R.q(e, "uniform", m, "latency_ns") for e in envs] for m in METHODS}
         near = {m: [R.q(e, "near", m, "latency_ns") for e in envs] for m in METHODS}
-        thr = [R.q(e, "uniform", "EODM", "throughput_ns") / R.q(e, "uniform", "DM", "throughput_ns") for e in envs]
-        bat = [R.q(e, "uniform", "EODM", "batch_ns") / R.q(e, "uniform", "DM", "batch_ns") for e in envs]
-        odm_wins = [e for e, a, b in zip(envs, lat["ODM"], lat["EODM"]) if a < b]
-        near_odm_wins = [e for e, a, b in zip(envs, near["ODM"], near["EODM"]) if a < b]
-        dm_lat = [a / b for a, b in zip(lat["EODM"], lat["DM"])]
+        thr = {m: [R.q(e, "uniform", m, "throughput_ns") for e in envs] for m in METHODS}
+        bat = {m: [R.q(e, "uniform", m, "batch_ns") for e in envs] for m in METHODS}
+        bat["DM"] = [min(a, b) for a, b in zip(bat["DM"], thr["DM"])]  # the DM's faster loop
+        thesis_mo = [THESIS_MEMORY[dim][k][2] / THESIS_MEMORY[dim][k][0] for k in range(1, 6)]
         lines.append(f"**{dim}D (256^{dim}):**")
-        lines.append(f"- Loses on memory to the octree it is built from: {span(mo)} the octree's bytes (the thesis: "
-                     f"{span([THESIS_MEMORY[dim][k][2] / THESIS_MEMORY[dim][k][0] for k in range(1, 6)])}).")
-        if over_dm:
-            lines.append(f"- Loses on memory even to the dense map on {', '.join(f'`{e}`' for e in over_dm)}: "
-                         f"{span(md)} the DM's bytes over the five.")
-        else:
-            lines.append(f"- Wins on memory against the dense map: {span(md)} of its bytes.")
-        lines.append(f"- Loses on creation time to the ODM: {span(bo)} its time from the same octree.")
-        lines.append(f"- Wins on query time against the octree and the ODM under the thesis' protocol (a location "
-                     f"repeated 100 times, warm caches): the octree takes {span(po)} EODM's time, the ODM {span(pd)}.")
-        if odm_wins:
-            lines.append(f"- Latency on fresh uniform points: the ODM is faster than EODM on "
-                         f"{', '.join(f'`{e}`' for e in odm_wins)} (its min NSI settles most far queries in one "
-                         f"descent of a tree that fits in cache).")
-        if near_odm_wins:
-            lines.append(f"- Near obstacles the ODM is also faster on {', '.join(f'`{e}`' for e in near_odm_wins)}.")
-        lines.append(f"- Against the dense map: EODM's latency on uniform points is {span(dm_lat)} the DM's "
-                     f"(below 1 where EODM's map sits in a nearer cache level than the DM's "
-                     f"{fmt(R.bytes(envs[0], 'DM') / 1e6)} MB); throughput of independent calls {span(thr)} the DM's, through the batch "
-                     f"API {span(bat)}. The DM is fastest wherever queries can overlap — and it is not exact "
-                     f"(table above).")
+        lines.append(f"- Memory: EODM loses to the octree it is built from, {span(mo)} the octree's bytes (the "
+                     f"thesis: {span(thesis_mo)}), and to the ODM, {span(modm)} its bytes. Against the dense map: "
+                     f"{span(mdm)} of its bytes" +
+                     (f"; more than the DM on {names(over_dm)}." if over_dm else ", smaller on all five."))
+        lines.append(f"- Creation: EODM loses to the ODM, {span(bo)} the ODM's time from the same octree.")
+        lines.append(f"- Query time under the thesis' protocol (a location repeated 100 times, warm caches): EODM "
+                     f"{compare(envs, proto['EODM'], proto['Octree'], 'the octree')}; "
+                     f"{compare(envs, proto['EODM'], proto['ODM'], 'the ODM')}; the DM takes "
+                     f"{span([d / e for d, e in zip(proto['DM'], proto['EODM'])])} EODM's time.")
+        lines.append(f"- Latency on fresh uniform points: {compare(envs, lat['EODM'], lat['ODM'], 'the ODM')}; "
+                     f"{compare(envs, lat['EODM'], lat['DM'], 'the DM')}. Near obstacles: "
+                     f"{compare(envs, near['EODM'], near['ODM'], 'the ODM')}; "
+                     f"{compare(envs, near['EODM'], near['DM'], 'the DM')}.")
+        lines.append(f"- Throughput (independent calls): {compare(envs, thr['EODM'], thr['DM'], 'the DM')}; "
+                     f"through EODM's batch API: {compare(envs, bat['EODM'], bat['DM'], 'the DM')}. "
+                     f"And the DM is not exact (table above).")
         lines.append("")
     if R.scale:
         dense = [r for r in R.scale if r["method"] == "EODM" and r["series"] == "density"]
         fixed = [r for r in R.scale if r["method"] == "EODM" and r["series"] == "fixed"]
         octree = {r["environment"]: int(r["bytes"]) for r in R.scale if r["method"] == "Octree"}
+        odm = {r["environment"]: float(r["build_s"]) for r in R.scale if r["method"] == "ODM"}
         if dense and fixed:
             big = max(dense, key=lambda r: int(r["size"]))
             last = max(fixed, key=lambda r: int(r["size"]))
-            lines.append(f"**Scale:** at constant density EODM's memory grows with the obstacle surface like the "
-                         f"octree's ({fmt(int(big['bytes']) / octree[big['environment']])}× the octree at "
-                         f"{big['size']}³); with the obstacles fixed it grows only "
-                         f"{fmt(int(last['bytes']) / int(big['bytes']), 3)}× from {big['size']}³ to "
-                         f"{last['size']}³ (the DM would grow {fmt((int(last['size']) / int(big['size'])) ** 3)}×), "
-                         f"and its creation time {fmt(float(last['build_s']) / float(big['build_s']), 2)}×.")
+            lines.append(f"**Scale:** at constant density EODM's memory grows with the obstacle surface, as the "
+                         f"octree's does ({fmt(int(big['bytes']) / octree[big['environment']])}× the octree at "
+                         f"{big['size']}³, {fmt(int(big['bytes']) / 2 ** 31 * 100, 2)} % of the DM). With the "
+                         f"obstacles fixed, from {big['size']}³ to {last['size']}³ (the DM would grow "
+                         f"{fmt((int(last['size']) / int(big['size'])) ** 3)}×) its memory grows "
+                         f"{fmt(int(last['bytes']) / int(big['bytes']), 3)}× and its creation time "
+                         f"{fmt(float(last['build_s']) / float(big['build_s']), 2)}× (the ODM's "
+                         f"{fmt(odm[last['environment']] / odm[big['environment']], 2)}×).")
     return lines
 
 
@@ -307,7 +319,8 @@ def section(R):
           "(bench/thesis_bench.cpp); ns per query, in parentheses the ratio to the DM in the same run. "
           "**Latency**: each query's point index depends on the previous answer, so queries cannot overlap. "
           "**Throughput**: independent calls in a loop, which the CPU overlaps. **EODM batch**: the runtime's "
-          "batch API (`Map::collides(points, radii, n, out)`), in batches of 4096.", ""]
+          "batch API (`Map::collides(points, radii, n, out)`), in batches of 4096, against the DM's faster loop.",
+          ""]
     for dim in (2, 3):
         for points, what in (("uniform", "uniform points"), ("near", "free points within 3 of an obstacle")):
             L += [f"{dim}D, {what}:", ""]
@@ -344,7 +357,7 @@ def header(R):
             f"The thesis' chapter 4 rerun (issue #5; the section \"Thesis chapter 4 on today's hardware\" below, its "
             f"plots and `docs/benchmarks/data/`) is regenerated from nothing by",
             "",
-            "    bash bench/experiments.sh    # builds build/ if needed; about 10 minutes on 2 cores",
+            "    bash bench/experiments.sh    # builds build/ if needed; about 5 minutes from nothing here",
             "",
             f"last run on {m.get('cpu', '?')}, {m.get('cores', '?')} cores, {m.get('date', '?')}, in "
             f"{m.get('elapsed', '?')}.",
