@@ -1,6 +1,6 @@
 # `cmake --install`: the runtime library and its headers, the format headers, eodmc, an exported
-# CMake package (find_package(eodm CONFIG) -> eodm::runtime, eodm::format) with a version file,
-# and a pkg-config file (eodm.pc). docs/embedding.md shows both in use.
+# CMake package (find_package(eodm CONFIG) -> eodm::runtime, eodm::format; COMPONENTS robot ->
+# eodm::robot) with a version file, and a pkg-config file for the runtime (eodm.pc). docs/embedding.md shows both in use.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -13,6 +13,16 @@ install(FILES runtime/include/eodm/eodm.hpp runtime/include/eodm/eodm.h
 install(DIRECTORY format/include/eodm/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eodm FILES_MATCHING PATTERN "*.hpp")
 if(TARGET eodmc)
   install(TARGETS eodmc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+# eodm::robot, when built: the package's optional component "robot" (it needs Eigen and urdfdom,
+# which the config looks for only then).
+set(EODM_EXPORTS_ROBOT OFF)
+if(TARGET eodm_robot)
+  set(EODM_EXPORTS_ROBOT ON)
+  install(TARGETS eodm_robot EXPORT eodmTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY robot/include/eodm/robot DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eodm)
 endif()
 
 set(EODM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/eodm)

@@ -14,10 +14,11 @@ add_library(eodm_robot
   src/urdf_reader.cpp
   src/sphere_check.cpp)
 target_include_directories(eodm_robot PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(eodm_robot PUBLIC eodm::runtime Eigen3::Eigen)
 # urdfdom_model's link interface brings TinyXML (its parser, which urdf_parser.h exposes) and
 # console_bridge (its logging); urdf_reader.cpp uses both.
 target_link_libraries(eodm_robot PRIVATE urdfdom::urdfdom_model)
-set_target_properties(eodm_robot PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(eodm_robot PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME robot)
 add_library(eodm::robot ALIAS eodm_robot)

@@ -19,6 +19,12 @@ point=(10.25 20.5 4)
 "$cmake" --build "$work/package" >> "$work/package.log"
 expect=$("$work/package/consumer" "$work/rooms-64.eodm" "${point[@]}")
 test "$("$work/package/consumer_c" "$work/rooms-64.eodm" "${point[@]}")" = "$expect"
+# The robot component: a one-sphere arm at (10.25 - 3, 20.5, 4) in voxels, 10 voxels per metre,
+# puts its sphere at the point above; its distance must be the same.
+if [ -f "$prefix/include/eodm/robot/robot_model.hpp" ]; then
+  robot=$("$work/package/consumer_robot" "$work/rooms-64.eodm" "$consumer/one_sphere.urdf" 7.25 20.5 4 10)
+  test "${robot#* }" = "${expect#distance }"
+fi
 
 # 2. pkg-config (C++ and C; the C program links the C++ runtime through Libs.private)
 pc=$(dirname "$(find "$prefix" -name eodm.pc | head -1)")

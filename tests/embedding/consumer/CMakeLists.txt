@@ -6,10 +6,16 @@ project(eodm_consumer LANGUAGES C CXX)
 if(EODM_SOURCE_DIR)
   add_subdirectory(${EODM_SOURCE_DIR} eodm)
 else()
-  find_package(eodm 0.1 CONFIG REQUIRED)
+  find_package(eodm 0.1 CONFIG REQUIRED OPTIONAL_COMPONENTS robot)
 endif()
 
 add_executable(consumer consumer.cpp)
 target_link_libraries(consumer PRIVATE eodm::runtime)
 add_executable(consumer_c consumer_c.c)
 target_link_libraries(consumer_c PRIVATE eodm::runtime)
+
+# The robot component, when the package has it (the installed tree of this project does).
+if(TARGET eodm::robot)
+  add_executable(consumer_robot consumer_robot.cpp)
+  target_link_libraries(consumer_robot PRIVATE eodm::robot)
+endif()
