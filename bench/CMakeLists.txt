@@ -5,7 +5,8 @@ target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler eodm::runtim
 add_executable(eodm_build_scaling build_scaling.cpp)
 target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
 # Thesis chapter 4 rerun (issue #5): the standard environments as .lin files, and the harness
-# measuring DM, octree, ODM and EODM on them (bench/experiments.sh runs both).
+# measuring DM, octree, ODM and EODM on them, and the peers below on the 3D ones
+# (bench/experiments.sh runs both).
 add_executable(eodm_environments eodm_environments.cpp)
 target_link_libraries(eodm_environments PRIVATE eodm::compiler)
 add_executable(eodm_thesis_bench thesis_bench.cpp)
@@ -23,8 +24,10 @@ if(octomap_FOUND)
   target_link_libraries(eodm_octomap_query_bench PRIVATE eodm::runtime ${OCTOMAP_LIBRARIES})
 endif()
 
-# Today's peers (OctoMap, FCL, DynamicEDT3D), each built when its Debian package is present.
+# Today's peers (OctoMap, FCL, DynamicEDT3D), each built when its Debian package is present;
+# the harness runs those built as methods (peer_methods.hpp, EODM_HAVE_* from eodm_bench_peers).
 add_subdirectory(peers)
+target_link_libraries(eodm_thesis_bench PRIVATE eodm_bench_peers)
 
 # Thesis Table 4.5 rerun: the spherized Panda against the thesis' methods (needs eodm::robot).
 if(TARGET eodm_robot)

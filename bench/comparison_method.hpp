@@ -1,12 +1,13 @@
 // A method of the thesis comparison (bench/thesis_bench.cpp): anything that builds a
 // collision checker for a standard environment and answers the sphere query collides(p, r)
-// (L1 ball of radius r at p; contact counts as collision) on it. A new method (the peers of
-// bench/peers/, the robot-arm table) is a class with
+// (the ball of radius r at p in the method's metric; contact counts as collision) on it. A new
+// method (the peers of bench/peer_methods.hpp, the robot-arm table) is a class with
 //     const char* name() const;  bool exact() const;
 //     void build(const BuildInput&);  size_t memoryBytes() const;
 //     bool collides(const double* p, double r) const;
-// deriving from TimedMethod<itself>, which adds the timing loops with collides() called
-// directly (no virtual call inside a timed loop), and optionally overriding collidesBatch().
+// and, when it is not an L1 sphere test, metric() and pointQuery(); deriving from
+// TimedMethod<itself>, which adds the timing loops with collides() called directly (no virtual
+// call inside a timed loop), and optionally overriding collidesBatch().
 #pragma once
 
 #include <algorithm>
@@ -42,11 +43,24 @@ struct QuerySet {
   }
 };
 
+// Which ball a method's sphere is: the thesis' methods and EODM use the L1 ball, today's peers
+// (OctoMap, FCL, DynamicEDT3D) the Euclidean one. The harness judges each method against the
+// brute-force oracle of its own metric (tests/oracle.hpp, bench/peers/euclidean_box_oracle.hpp).
+enum class Metric { L1, Euclidean };
+
+inline const char* metricName(Metric m) { return m == Metric::L1 ? "L1" : "Euclidean"; }
+
 class Method {
  public:
   virtual ~Method() = default;
   virtual const char* name() const = 0;
-  virtual bool exact() const = 0;  // false for methods that answer for a voxel, not the point
+  // Whether every answer must equal its oracle's (the harness fails when one does not); false
+  // for methods that answer for a voxel, not the point, whose disagreement rate is reported.
+  virtual bool exact() const = 0;
+  virtual Metric metric() const { return Metric::L1; }
+  // True for a point lookup (OctoMap's OcTree::search): it answers collides(p, 0) whatever r is
+  // asked, and is judged against the oracle at r = 0.
+  virtual bool pointQuery() const { return false; }
   virtual void build(const BuildInput& input) = 0;
   virtual size_t memoryBytes() const = 0;
   virtual bool collides(const double* p, double r) const = 0;

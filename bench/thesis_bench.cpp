@@ -1,19 +1,24 @@
 // Thesis chapter 4 rerun (issue #5): every method of bench/thesis_methods.hpp on every standard
-// environment of bench/standard_environments.hpp, measured side by side in one process, and
-// the 3D scale series. Writes CSV files into OUT_DIR; bench/thesis_tables.py and bench/plots.py
-// turn them into docs/benchmarks.md's tables and docs/img/'s plots, bench/experiments.sh runs
-// the lot.
+// environment of bench/standard_environments.hpp, today's peers (bench/peer_methods.hpp:
+// OctoMap, FCL, DynamicEDT3D, when built) on the 3D ones, measured side by side in one
+// process, and the 3D scale series. Writes CSV files into OUT_DIR; bench/thesis_tables.py and
+// bench/plots.py turn them into docs/benchmarks.md's tables and docs/benchmarks/'s plots,
+// bench/experiments.sh runs the lot.
 //
 //   eodm_thesis_bench OUT_DIR [--part standard|scale|all] [--queries N] [--repetitions K]
+//                     [--environments NAME,NAME...]
 //
 // Per standard environment:
 //   environments.csv  the world: boxes, octree leaves, obstacle surface, octree build time
-//   methods.csv       per method: memory (bytes) and creation time (median of runs)
+//   methods.csv       per method: its metric, memory (bytes) and creation time (median of runs)
 //   queries.csv       per method and point set: ns per query as latency (dependent queries),
 //                     throughput (independent calls) and batch (collidesBatch), medians of K
 //                     passes over the same N queries, and each one's ratio to the DM's median
-//   exactness.csv     per method and point set: answers checked against the brute-force oracle,
-//                     and how many disagree (0 for exact methods; the DM's rate otherwise)
+//   exactness.csv     per method and point set: every answer checked against the brute-force
+//                     oracle of the method's metric (L1: tests/oracle.hpp; Euclidean:
+//                     bench/peers/euclidean_box_oracle.hpp; r = 0 for a point query), and how
+//                     many disagree, as missed and false collisions (0 for exact methods, or
+//                     the harness fails; the DM's and DynamicEDT3D's rates otherwise)
 //   locations.csv     the thesis' protocol (and its Figure 4.3): 100 single locations, each
 //                     queried 100 times over, median ns per query of K such runs
 // Scale series: scale.csv, memory and creation time of every method against world size and
@@ -35,8 +40,11 @@
 #include <vector>
 
 #include "comparison_method.hpp"
+#include "euclidean_box_oracle.hpp"
 #include "flat_octree.hpp"
 #include "oracle.hpp"
+#include "peer_exactness.hpp"
+#include "peer_methods.hpp"
 #include "standard_environments.hpp"
 #include "thesis_methods.hpp"
 
@@ -45,6 +53,7 @@ namespace {
 using eodm::bench::BuildInput;
 using eodm::bench::Environment;
 using eodm::bench::Method;
+using eodm::bench::Metric;
 using eodm::bench::QuerySet;
 using Clock = std::chrono::steady_clock;
 
@@ -53,6 +62,11 @@ struct Options {
   std::string part = "all";
   size_t queries = 100000;
   int repetitions = 5;
+  std::vector<std::string> environments;  // empty: all
+
+  bool wanted(const Environment& e) const {
+    return environments.empty() || std::find(environments.begin(), environments.end(), e.name) != environments.end();
+  }
 };
 
 bool exactMethodDisagreed = false;  // the exit status: an exact method must never disagree
@@ -147,16 +161,38 @@ QuerySet specialPoints(const eodmc::LeafSet& leaves, int count) {
   return q;
 }
 
+// Each query's verdict by each standard of correct: the L1 oracle, the Euclidean one (for the
+// peers; only when a method needs it) and r = 0 (inside a closed box) for point queries.
+class Truth {
+ public:
+  Truth(const QuerySet& q, const eodm::test::Oracle& l1, const eodm::bench::EuclideanBoxOracle* euclidean) {
+    for (size_t i = 0; i < q.size(); ++i) {
+      const double d = l1.distance(q.point(i));
+      l1_.push_back(q.radii[i] >= d);
+      point_.push_back(d == 0);
+      if (euclidean) euclidean_.push_back(euclidean->collides(q.point(i), q.radii[i]));
+    }
+  }
+  const std::vector<bool>& of(const Method& m) const {
+    if (m.pointQuery()) return point_;
+    return m.metric() == Metric::L1 ? l1_ : euclidean_;
+  }
+
+ private:
+  std::vector<bool> l1_, euclidean_, point_;
+};
+
 struct Standard {
   Csv environments, methods, queries, exactness, locations;
   explicit Standard(const std::string& dir)
       : environments(dir + "/environments.csv",
                      "environment,dimension,size,boxes,input_nodes,leaves,white,black,surface,octree_s,description"),
-        methods(dir + "/methods.csv", "environment,method,exact,bytes,build_s,build_runs"),
+        methods(dir + "/methods.csv", "environment,method,metric,exact,bytes,build_s,build_runs"),
         queries(dir + "/queries.csv",
                 "environment,points,method,queries,latency_ns,throughput_ns,batch_ns,latency_vs_dm,"
                 "throughput_vs_dm,batch_vs_dm,collisions"),
-        exactness(dir + "/exactness.csv", "environment,points,method,exact,checked,disagreements,rate"),
+        exactness(dir + "/exactness.csv",
+                  "environment,points,method,metric,query,exact,checked,disagreements,missed,false_collisions,rate"),
         locations(dir + "/locations.csv", "environment,location,method,ns") {}
 };
 
@@ -174,28 +210,38 @@ void runStandard(const Environment& env, const Options& opt, Standard& out) {
                        (unsigned long long)tree.obstacleSurface(), octreeSeconds, env.description.c_str());
 
   auto methods = eodm::bench::thesisMethods<D>();
+  if (D == 3)
+    for (auto& peer : eodm::bench::peerMethods()) methods.push_back(std::move(peer));
   const BuildInput input{env, nodes, leaves};
   for (auto& m : methods) {
     const auto [s, runs] = timedRuns([&] { m->build(input); }, 3, 20, 1.0);
-    out.methods.row("%s,%s,%d,%zu,%.9f,%d", env.name.c_str(), m->name(), m->exact(), m->memoryBytes(), s, runs);
-    std::fprintf(stderr, "  %-7s %12zu bytes, built in %.6f s\n", m->name(), m->memoryBytes(), s);
+    out.methods.row("%s,%s,%s,%d,%zu,%.9f,%d", env.name.c_str(), m->name(), metricName(m->metric()), m->exact(),
+                    m->memoryBytes(), s, runs);
+    std::fprintf(stderr, "  %-14s %12zu bytes, built in %.6f s\n", m->name(), m->memoryBytes(), s);
   }
 
   auto [uniform, near] = querySets<D>(tree, opt.queries);
   const QuerySet special = specialPoints(leaves, 20000);
   const eodm::test::Oracle oracle = oracleOf(env);
+  const bool anyEuclidean =
+      std::any_of(methods.begin(), methods.end(), [](const auto& m) { return m->metric() == Metric::Euclidean; });
+  const eodm::bench::EuclideanBoxOracle euclidean(anyEuclidean ? env.boxes : std::vector<eodm::bench::VoxelBox>{});
   const std::pair<const char*, const QuerySet*> sets[] = {{"uniform", &uniform}, {"near", &near}, {"special", &special}};
   for (const auto& [setName, set] : sets) {
-    std::vector<bool> truth(set->size());
-    for (size_t i = 0; i < set->size(); ++i) truth[i] = set->radii[i] >= oracle.distance(set->point(i));
-    for (const auto& m : methods) {
-      size_t wrong = 0;
-      for (size_t i = 0; i < set->size(); ++i) wrong += m->collides(set->point(i), set->radii[i]) != truth[i];
-      out.exactness.row("%s,%s,%s,%d,%zu,%zu,%.6g", env.name.c_str(), setName, m->name(), m->exact(), set->size(),
-                        wrong, double(wrong) / set->size());
-      if (wrong && m->exact()) exactMethodDisagreed = true;
-      if (wrong && m->exact())
-        std::fprintf(stderr, "  ERROR: %s disagrees with the oracle on %zu %s queries\n", m->name(), wrong, setName);
+    const Truth truth(*set, oracle, anyEuclidean ? &euclidean : nullptr);
+    for (const auto& method : methods) {
+      const Method& m = *method;
+      std::vector<bool> answers(set->size());
+      for (size_t i = 0; i < set->size(); ++i) answers[i] = m.collides(set->point(i), set->radii[i]);
+      const eodm::bench::Disagreement d = eodm::bench::countDisagreement(truth.of(m), answers);
+      out.exactness.row("%s,%s,%s,%s,%s,%d,%zu,%zu,%zu,%zu,%.6g", env.name.c_str(), setName, m.name(),
+                        metricName(m.metric()), m.pointQuery() ? "point" : "sphere", m.exact(), set->size(),
+                        d.total(), d.missedCollisions, d.falseCollisions, d.rate());
+      if (d.total() && m.exact()) {
+        exactMethodDisagreed = true;
+        std::fprintf(stderr, "  ERROR: %s disagrees with the %s oracle on %zu %s queries\n", m.name(),
+                     metricName(m.metric()), d.total(), setName);
+      }
     }
   }
 
@@ -228,7 +274,7 @@ void runStandard(const Environment& env, const Options& opt, Standard& out) {
       out.queries.row("%s,%s,%s,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%llu", env.name.c_str(), setName,
                       methods[i]->name(), set->size(), t[0], t[1], t[2], t[0] / dm[0], t[1] / dm[1], t[2] / dm[2],
                       (unsigned long long)hits[i]);
-      std::fprintf(stderr, "  %-7s %-7s latency %8.1f ns, throughput %8.1f ns, batch %8.1f ns\n", setName,
+      std::fprintf(stderr, "  %-7s %-14s latency %8.1f ns, throughput %8.1f ns, batch %8.1f ns\n", setName,
                    methods[i]->name(), t[0], t[1], t[2]);
     }
   }
@@ -296,13 +342,22 @@ Options parse(int argc, char** argv) {
     if (a == "--part") o.part = value();
     else if (a == "--queries") o.queries = std::stoul(value());
     else if (a == "--repetitions") o.repetitions = std::stoi(value());
+    else if (a == "--environments") {
+      std::string list = value();
+      for (size_t at = 0; at <= list.size();) {
+        const size_t comma = std::min(list.find(',', at), list.size());
+        o.environments.push_back(list.substr(at, comma - at));
+        at = comma + 1;
+      }
+    }
     else if (o.out.empty() && a[0] != '-') o.out = a;
     else throw std::invalid_argument("unknown argument " + a);
   }
   if (o.out.empty() || (o.part != "standard" && o.part != "scale" && o.part != "all") || o.queries == 0 ||
       o.repetitions < 1)
     throw std::invalid_argument(
-        "usage: eodm_thesis_bench OUT_DIR [--part standard|scale|all] [--queries N] [--repetitions K]");
+        "usage: eodm_thesis_bench OUT_DIR [--part standard|scale|all] [--queries N] [--repetitions K] "
+        "[--environments NAME,NAME...]");
   return o;
 }
 
@@ -312,9 +367,13 @@ int main(int argc, char** argv) {
   try {
     const Options opt = parse(argc, argv);
     if (opt.part != "scale") {
+      if (*eodm::bench::missingPeers())
+        std::fprintf(stderr, "peers not built, skipped: %s\n", eodm::bench::missingPeers());
       Standard out(opt.out);
-      for (const auto& env : eodm::bench::standardEnvironments(2)) runStandard<2>(env, opt, out);
-      for (const auto& env : eodm::bench::standardEnvironments(3)) runStandard<3>(env, opt, out);
+      for (const auto& env : eodm::bench::standardEnvironments(2))
+        if (opt.wanted(env)) runStandard<2>(env, opt, out);
+      for (const auto& env : eodm::bench::standardEnvironments(3))
+        if (opt.wanted(env)) runStandard<3>(env, opt, out);
     }
     if (opt.part != "standard") runScale(opt);
     return exactMethodDisagreed ? 1 : 0;
