@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
 # The thesis' chapter 4 rerun (issue #5), from nothing to docs/benchmarks.md:
-#   1. builds eodm_environments, eodm_thesis_bench and eodmc (configures the build dir if needed);
+#   1. builds eodm_environments, eodm_thesis_bench, eodmc and, when eodm::robot is built,
+#      eodm_robot_arm_bench (configures the build dir if needed);
 #   2. writes the ten standard environments as .lin files and compiles each with eodmc;
-#   3. runs the harness: every method on every standard environment, then the 3D scale series,
-#      CSV files into docs/benchmarks/data/ (with machine.txt: which machine, when, how long);
+#   3. runs the harness: every method (and on the 3D worlds today's peers, OctoMap, FCL and
+#      DynamicEDT3D, those whose packages are installed) on every standard environment, then
+#      the 3D scale series, CSV files into docs/benchmarks/data/ (with machine.txt: which
+#      machine, when, how long);
 #   4. checks that each .eodm file eodmc wrote has exactly the bytes the harness measured;
-#   5. draws the plots into docs/benchmarks/ and writes the tables into docs/benchmarks.md.
+#   5. thesis Table 4.5: the spherized Panda of ../shared/maps/robots/ in 3d-3-many
+#      (robot_arm.csv), skipped with a message when ../shared or eodm::robot is absent;
+#   6. draws the plots into docs/benchmarks/ and writes the tables into docs/benchmarks.md.
 #
 #   bash bench/experiments.sh [build-dir]      (default: build)
 #   QUERIES=20000 REPETITIONS=3 bash bench/experiments.sh    (a quicker, noisier run)
 #   JOBS=1 bash bench/experiments.sh                          (compile on one core)
 #
-# About 5 minutes from nothing on the project's 2-core machine, compiling on one core included
-# (under 10 while the machine is shared); the scale series (worlds up to 65536^3, the DM up to
-# 1024^3 = 2 GiB of memory) takes half of it.
+# About 12 minutes from nothing on the project's 2-core machine, compiling on one core included;
+# the peers (FCL: 3-11 us a query, DynamicEDT3D: seconds to build) and the scale series (worlds
+# up to 65536^3, the DM up to 1024^3 = 2 GiB of memory) take most of it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -22,13 +27,19 @@ repetitions=${REPETITIONS:-5}
 data=docs/benchmarks/data
 maps="$build/thesis-maps"
 python=/usr/bin/python3  # Debian's, which has python3-matplotlib
+arm=${EODM_SHARED_DIR:-../shared}/maps/robots/vamp_panda_spherized.urdf
 start=$(date +%s)
 load=$(cut -d' ' -f1-3 /proc/loadavg)
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi
-cmake --build "$build" -j "${JOBS:-$(nproc)}" --target eodm_environments eodm_thesis_bench eodmc
+targets="eodm_environments eodm_thesis_bench eodmc"
+# (grep reads all of the list: with -q, cmake could die of SIGPIPE and pipefail say no)
+if cmake --build "$build" --target help | grep '^eodm_robot_arm_bench:' >/dev/null; then
+  targets="$targets eodm_robot_arm_bench"
+fi
+cmake --build "$build" -j "${JOBS:-$(nproc)}" --target $targets
 
 mkdir -p "$data" "$maps"
 "$build/bench/eodm_environments" "$maps"
@@ -40,7 +51,7 @@ done
 
 # The harness measures EODM's memory as the bytes of the serialised map; eodmc's files from the
 # .lin files must be exactly that size.
-tail -n +2 "$data/methods.csv" | while IFS=, read -r env method _ bytes _; do
+tail -n +2 "$data/methods.csv" | while IFS=, read -r env method _metric _exact bytes _; do
   [ "$method" = EODM ] || continue
   file=$(stat -c %s "$maps/$env.eodm")
   if [ "$file" != "$bytes" ]; then
@@ -48,6 +59,17 @@ tail -n +2 "$data/methods.csv" | while IFS=, read -r env method _ bytes _; do
     exit 1
   fi
 done
+
+# Thesis Table 4.5. The base at the world's centre, 1 cm voxels (robot_arm_bench.cpp).
+rm -f "$data/robot_arm.csv"
+if [[ " $targets " != *" eodm_robot_arm_bench "* ]]; then
+  echo "robot arm (thesis Table 4.5) skipped: eodm::robot is not built (needs liburdfdom-dev, libeigen3-dev)" >&2
+elif [ ! -f "$arm" ]; then
+  echo "robot arm (thesis Table 4.5) skipped: $arm is absent (the shared data)" >&2
+else
+  "$build/bench/eodm_robot_arm_bench" "$arm" "$data/robot_arm.csv" --repetitions 7 \
+    --environment 3d-3-many --base 128,128,128
+fi
 
 elapsed=$(( $(date +%s) - start ))
 {

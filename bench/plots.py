@@ -5,7 +5,9 @@
 
 Writes into OUT_DIR (PNG, matplotlib's Agg backend; Debian's python3-matplotlib):
   thesis-tradeoff-2d.png, thesis-tradeoff-3d.png   memory against query time per environment,
-                                                   thesis Figures 4.2 and 4.4
+                                                   thesis Figures 4.2 and 4.4 (the thesis' four)
+  thesis-peers-3d.png                              the same in 3D with today's peers (OctoMap,
+                                                   FCL, DynamicEDT3D), when the harness ran them
   thesis-locations-3d.png, thesis-locations-2d.png single locations on the chessboard, each
                                                    queried 100 times over, thesis Figure 4.3
   thesis-scale-size.png                            memory and build time against world size
@@ -26,7 +28,13 @@ STYLE = {
     "Octree": dict(marker="D", color="tab:blue"),
     "ODM": dict(marker="s", color="tab:green"),
     "EODM": dict(marker="^", color="tab:red"),
+    # Today's peers (bench/peer_methods.hpp).
+    "OctoMap search": dict(marker="v", color="tab:purple"),
+    "OctoMap bbx": dict(marker="P", color="tab:purple"),
+    "FCL": dict(marker="X", color="tab:orange"),
+    "DynamicEDT3D": dict(marker="*", color="tab:brown"),
 }
+THESIS_METHODS = ("DM", "Octree", "ODM", "EODM")
 
 
 def style(method):
@@ -46,11 +54,15 @@ def methods_in(rows):
     return seen
 
 
-def tradeoff(results, out, dim):
+def tradeoff(results, out, dim, filename, title, with_peers):
     envs = [r for r in read(results, "environments.csv") if r["dimension"] == str(dim)]
+    if not envs:
+        return
     memory = {(r["environment"], r["method"]): int(r["bytes"]) for r in read(results, "methods.csv")}
-    queries = [r for r in read(results, "queries.csv") if r["points"] == "uniform"]
-    fig, axes = plt.subplots(1, len(envs), figsize=(3.2 * len(envs), 3.4), sharey=True)
+    queries = [r for r in read(results, "queries.csv")
+               if r["points"] == "uniform" and (with_peers or r["method"] in THESIS_METHODS)]
+    fig, axes = plt.subplots(1, len(envs), figsize=(3.2 * len(envs), 3.4), sharey=True, squeeze=False)
+    axes = axes[0]
     for ax, env in zip(axes, envs):
         name = env["environment"]
         for q in (q for q in queries if q["environment"] == name):
@@ -65,16 +77,17 @@ def tradeoff(results, out, dim):
         ax.set_xlabel("memory (bytes)")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("ns per query (filled: latency, hollow: throughput)")
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"{dim}D, 256^{dim}: memory against query time, r in [1, 2] (thesis Figure {'4.2' if dim == 2 else '4.4'})")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, f"thesis-tradeoff-{dim}d.png"), dpi=110)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center right", fontsize=8)  # beside the panels, clear of the points
+    fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0, 0.86 if with_peers else 0.9, 1))
+    fig.savefig(os.path.join(out, filename), dpi=110)
     plt.close(fig)
 
 
 def locations(results, out, dim):
     env = f"{dim}d-5-chessboard"
-    rows = [r for r in read(results, "locations.csv") if r["environment"] == env]
+    rows = [r for r in read(results, "locations.csv") if r["environment"] == env and r["method"] in THESIS_METHODS]
     if not rows:
         return
     fig, ax = plt.subplots(figsize=(9, 3.6))
@@ -133,8 +146,14 @@ def main():
     results, out = sys.argv[1], sys.argv[2]
     os.makedirs(out, exist_ok=True)
     for dim in (2, 3):
-        tradeoff(results, out, dim)
+        tradeoff(results, out, dim, f"thesis-tradeoff-{dim}d.png",
+                 f"{dim}D, 256^{dim}: memory against query time, r in [1, 2] (thesis Figure {'4.2' if dim == 2 else '4.4'})",
+                 with_peers=False)
         locations(results, out, dim)
+    if any(r["method"] not in THESIS_METHODS for r in read(results, "methods.csv")):
+        tradeoff(results, out, 3, "thesis-peers-3d.png",
+                 "3D, 256^3: memory against query time with today's peers (Euclidean; the point search r = 0)",
+                 with_peers=True)
     if os.path.exists(os.path.join(results, "scale.csv")):
         scale(results, out, "size", "world size (voxels per axis)", "thesis-scale-size.png",
               "3D scale series: density constant up to 1024^3 (solid), then a fixed obstacle set (dashed)")

@@ -158,7 +158,8 @@ int main(int argc, char** argv) {
 
     std::FILE* csv = std::fopen(argv[2], "w");
     if (!csv) throw std::runtime_error(std::string(argv[2]) + ": cannot write");
-    std::fprintf(csv, "configuration,q,spheres,not_free,certain,method,method_not_free,ns_all,ns_first_hit,ns_batch_all\n");
+    std::fprintf(csv, "environment,base,configuration,q,spheres,not_free,certain,method,method_not_free,ns_all,"
+                      "ns_first_hit,ns_batch_all\n");
     std::printf("%s: %zu spheres, environment %s; medians of %d runs of 2000 poses\n", arm.name().c_str(),
                 arm.sphereCount(), env.name.c_str(), repetitions);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -174,8 +175,9 @@ int main(int argc, char** argv) {
         const double all = nsPerPose<Mode::All>(*m, c, repetitions);
         const double first = nsPerPose<Mode::FirstHit>(*m, c, repetitions);
         const double batch = nsPerPose<Mode::Batch>(*m, c, repetitions);
-        std::fprintf(csv, "%zu,%s,%zu,%zu,%zu,%s,%zu,%.1f,%.1f,%.1f\n", k + 1, q.c_str(), c.radii.size(), c.notFree,
-                     c.certain, m->name(), count, all, first, batch);
+        std::fprintf(csv, "%s,%g %g %g,%zu,%s,%zu,%zu,%zu,%s,%zu,%.1f,%.1f,%.1f\n", env.name.c_str(), base[0], base[1],
+                     base[2], k + 1, q.c_str(), c.radii.size(), c.notFree, c.certain, m->name(), count, all, first,
+                     batch);
         std::printf("config %zu (%zu not free, %zu certain): %-6s %8.1f ns all, %8.1f ns first hit, %8.1f ns batch"
                     " (%zu not free)\n",
                     k + 1, c.notFree, c.certain, m->name(), all, first, batch, count);
