@@ -3,11 +3,15 @@
 // independent of EODM: the occupied leaves of the .bt (liboctomap) or the nodes of the .lin.
 //
 //   ompl_path_oracle SOURCE.bt|SOURCE.lin PATH_FILE RADIUS (l1|euclidean)
+//   ompl_path_oracle SOURCE.bt|SOURCE.lin PATH_FILE --arm URDF X,Y,Z UNITS_PER_METRE
 //
 // l1: the path of the EODM checker must keep L1 distance > sqrt(3) r (which implies the
 // Euclidean ball is free), at its states and along its segments. euclidean: the FCL checker's
 // states must keep Euclidean distance > r; its segments were only sampled (OMPL's discrete motion
 // checking), so segment points in collision are counted and reported, not failed.
+// --arm: the path of ompl_arm_planner (joint values); at every state each sphere of the posed
+// arm (eodm::robot's forward kinematics, tested on its own in tests/robot_test.cpp) must keep
+// Euclidean distance > its radius from every obstacle box.
 #include <octomap/OcTree.h>
 
 #include <algorithm>
@@ -15,11 +19,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "eodm/morton.hpp"
+#ifdef EODM_ORACLE_HAVE_ROBOT
+#include "eodm/robot/robot_model.hpp"
+#endif
 #include "eodmc/lin_reader.hpp"
 
 namespace {
@@ -72,9 +78,66 @@ double distanceToBoxes(const std::vector<Box>& boxes, const double* p, bool l1) 
   return best;
 }
 
+std::vector<std::vector<double>> readStates(const char* path) {
+  std::ifstream in(path);
+  std::vector<std::vector<double>> states;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<double> v;
+    size_t used = 0;
+    while (line.find_first_not_of(" \t") != std::string::npos) {
+      v.push_back(std::stod(line, &used));  // hexfloat: the states exactly as planned
+      line = line.substr(used);
+    }
+    states.push_back(v);
+  }
+  if (states.size() < 2) throw std::runtime_error(std::string(path) + ": fewer than two states");
+  return states;
+}
+
+#ifdef EODM_ORACLE_HAVE_ROBOT
+int checkArmPath(const std::vector<Box>& boxes, const char* pathFile, const char* urdf, const char* baseText,
+                 double unitsPerMetre) {
+  const eodm::robot::RobotModel arm = eodm::robot::RobotModel::load(urdf);
+  eodm::robot::RobotPlacement place;
+  place.unitsPerMetre = unitsPerMetre;
+  double b[3];
+  if (std::sscanf(baseText, "%lf,%lf,%lf", &b[0], &b[1], &b[2]) != 3) throw std::runtime_error("bad base");
+  place.base.translation() << b[0], b[1], b[2];
+  const auto states = readStates(pathFile);
+  size_t bad = 0, spheres = 0;
+  double least = INFINITY;
+  eodm::robot::RobotPose pose;
+  for (const auto& q : states) {
+    if (q.size() != arm.dof()) throw std::runtime_error("a state with the wrong number of joints");
+    arm.pose(q.data(), place, pose);
+    for (size_t i = 0; i < pose.size(); ++i, ++spheres) {
+      const double gap = distanceToBoxes(boxes, pose.centres[i].data(), false) - pose.radii[i];
+      least = std::min(least, gap);
+      if (!(gap > 0) && ++bad <= 5)
+        std::fprintf(stderr, "sphere %zu of a state: Euclidean gap %.9g\n", i, gap);
+    }
+  }
+  std::printf("arm path oracle: %zu states, %zu spheres checked against %zu obstacle boxes, least Euclidean gap "
+              "%.6g: %s\n",
+              states.size(), spheres, boxes.size(), least, bad ? "FAIL" : "ok");
+  return bad ? 1 : 0;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef EODM_ORACLE_HAVE_ROBOT
+  if (argc == 7 && std::string(argv[3]) == "--arm") {
+    try {
+      double voxel = 1;
+      return checkArmPath(obstacles(argv[1], voxel), argv[2], argv[4], argv[5], std::stod(argv[6]));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ompl_path_oracle: error: %s\n", e.what());
+      return 1;
+    }
+  }
+#endif
   if (argc != 5) {
     std::fprintf(stderr, "usage: %s SOURCE.bt|SOURCE.lin PATH_FILE RADIUS l1|euclidean\n", argv[0]);
     return 2;
@@ -85,18 +148,11 @@ int main(int argc, char** argv) {
     const double radius = std::stod(argv[3]);
     const bool l1 = std::string(argv[4]) == "l1";
     const double need = l1 ? std::sqrt(3.0) * radius : radius;
-    std::ifstream in(argv[2]);
     std::vector<std::array<double, 3>> path;
-    for (std::string line; std::getline(in, line);) {
-      std::array<double, 3> p;
-      for (int a = 0; a < 3; ++a) {
-        size_t used = 0;
-        p[a] = std::stod(line, &used);  // hexfloat: the states exactly as planned
-        line = line.substr(used);
-      }
-      path.push_back(p);
+    for (const auto& state : readStates(argv[2])) {
+      if (state.size() != 3) throw std::runtime_error(std::string(argv[2]) + ": a state without 3 coordinates");
+      path.push_back({state[0], state[1], state[2]});
     }
-    if (path.size() < 2) throw std::runtime_error(std::string(argv[2]) + ": fewer than two states");
     size_t checked = 0, bad = 0, badSegmentPoints = 0;
     double least = INFINITY;
     const auto check = [&](const double* p, bool state) {

@@ -3,13 +3,14 @@
 # (scripts/setup.sh), compiles fr_078_tidyup.bt from ../shared (or the bundled rooms-64 map when
 # ../shared is absent) and plans with RRTConnect for a sphere of radius 0.1 m across the room,
 # with the same seed three ways: EODM with clearance-stepping motions, EODM with OMPL's discrete
-# motion checking, and FCL's OcTree checker (as MoveIt) with the same discrete checking.
+# motion checking, and FCL's OcTree checker (as MoveIt) with the same discrete checking; then
+# the spherized Panda mounted in the room, with eodm::robot and with FCL.
 #   bash examples/ompl_planner/run.sh [seed]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seed=${1:-1}
 bash scripts/setup.sh > /dev/null
-cmake --build build --target ompl_planner
+cmake --build build --target ompl_planner ompl_arm_planner
 planner=build/examples/ompl_planner/ompl_planner
 tidyup=../shared/maps/octomap/fr_078_tidyup.bt
 if [ -f "$tidyup" ]; then
@@ -27,3 +28,13 @@ for c in "${checkers[@]}"; do
   "$planner" "${args[@]}" $c --seed "$seed" 2>&1 | grep -v '^Reading binary octree'
   echo
 done
+
+# The spherized Panda mounted at (-5, 1, 1) m among the furniture, the same two ways.
+panda=../shared/maps/robots/vamp_panda_spherized.urdf
+if [ -f "$tidyup" ] && [ -f "$panda" ] && [ -x build/examples/ompl_planner/ompl_arm_planner ]; then
+  for c in eodm fcl; do
+    build/examples/ompl_planner/ompl_arm_planner build/fr_078_tidyup.eodm "$panda" --base=-5,1,1.0 \
+      --octomap "$tidyup" --checker $c --seed "$seed" 2>&1 | grep -v '^Reading binary octree'
+    echo
+  done
+fi

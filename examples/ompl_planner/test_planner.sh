@@ -2,9 +2,11 @@
 # The planner example's test: plans through the bundled rooms-64 map and, when ../shared is
 # present, through fr_078_tidyup.bt, with the EODM checker (and the FCL one when built), and
 # checks every returned path with ompl_path_oracle's brute force.
-#   test_planner.sh EODMC PLANNER ORACLE SOURCE_DIR SHARED_DIR WORK_DIR HAVE_FCL
+# With ARM_PLANNER (built with eodm::robot), also plans for the spherized Panda mounted in the
+# scan, and checks every sphere of every state of the path against the obstacles.
+#   test_planner.sh EODMC PLANNER ORACLE SOURCE_DIR SHARED_DIR WORK_DIR HAVE_FCL [ARM_PLANNER]
 set -euo pipefail
-eodmc=$1 planner=$2 oracle=$3 src=$4 shared=$5 work=$6 fcl=$7
+eodmc=$1 planner=$2 oracle=$3 src=$4 shared=$5 work=$6 fcl=$7 arm=${8:-}
 rm -rf "$work" && mkdir -p "$work"
 
 plan() {  # plan NAME SOURCE EODM RADIUS CHECKER METRIC [planner args...]
@@ -34,4 +36,14 @@ tidy=(--octomap "$tidyup" --bounds=-10.5,-8.3,0.3,2.2,4.6,2.0)
 plan tidyup-eodm "$tidyup" "$work/tidyup.eodm" 0.1 eodm l1 "${tidy[@]}"
 if [ "$fcl" = 1 ]; then
   plan tidyup-fcl "$tidyup" "$work/tidyup.eodm" 0.1 fcl euclidean "${tidy[@]}"
+fi
+
+panda=$shared/maps/robots/vamp_panda_spherized.urdf
+if [ -n "$arm" ] && [ -f "$panda" ]; then
+  for checker in eodm $([ "$fcl" = 1 ] && echo fcl); do
+    "$arm" "$work/tidyup.eodm" "$panda" --base=-5,1,1.0 --octomap "$tidyup" --checker $checker --seed 1 \
+      --path-out "$work/arm-$checker.path" > "$work/arm-$checker.log"
+    tail -1 "$work/arm-$checker.log"
+    "$oracle" "$tidyup" "$work/arm-$checker.path" --arm "$panda" -5,1,1.0 1
+  done
 fi
