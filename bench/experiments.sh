@@ -16,9 +16,10 @@
 #   QUERIES=20000 REPETITIONS=3 bash bench/experiments.sh    (a quicker, noisier run)
 #   JOBS=1 bash bench/experiments.sh                          (compile on one core)
 #
-# About 12 minutes from nothing on the project's 2-core machine, compiling on one core included;
-# the peers (FCL: 3-11 us a query, DynamicEDT3D: seconds to build) and the scale series (worlds
-# up to 65536^3, the DM up to 1024^3 = 2 GiB of memory) take most of it.
+# About 10 minutes from nothing on the project's 2-core machine, compiling on one core included
+# (6 with the build up to date); the scale series (worlds up to 65536^3, the DM up to 1024^3 =
+# 2 GiB of memory) and the peers (FCL: 2-8 us a query, DynamicEDT3D: seconds to build) take
+# most of the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}

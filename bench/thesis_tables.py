@@ -444,7 +444,8 @@ def peers_section(R):
     L += peers_memory_table(R)
     L += ["", "Exactness against the Euclidean oracle (the point query against r = 0, inside a closed box). "
           "OctoMap's search answers for p's voxel, so a point on a box's upper face reads the next, free voxel; "
-          "DynamicEDT3D measures between voxel centres and answers -1 (a collision) on the world's upper faces; "
+          "DynamicEDT3D measures between voxel centres (its missed collisions) and answers -1, a collision, outside its "
+          "grid, which is where all its false collisions are (special points on the world's upper faces); "
           "the near points are all free, so there a point query cannot be wrong:", ""]
     L += peers_exactness_table(R)
     L += ["", "#### Where EODM wins and loses against the peers (computed from the tables above)", ""]
@@ -462,9 +463,9 @@ def arm_rows(R):
 
 def arm_table(R):
     methods = [m for m in METHODS if any(r["method"] == m for r in R.arm)]
-    out = ["| configuration | spheres not free (certain) | " + " | ".join(f"{m} all" for m in methods) + " | " +
-           " | ".join(f"{m} first hit" for m in methods) + " | Octree / EODM | ODM / EODM |",
-           "|---|---:|" + "---:|" * (2 * len(methods) + 2)]
+    out = ["| configuration | spheres not free / certain | " + " | ".join(f"{m} all" for m in methods) + " | " +
+           " | ".join(f"{m} first hit" for m in methods) + " | EODM batch | Octree / EODM | ODM / EODM |",
+           "|---|---:|" + "---:|" * (2 * len(methods) + 3)]
     for k, ms in sorted(arm_rows(R).items()):
         any_row = ms["EODM"]
         counts = f"{any_row['not_free']} / {any_row['certain']} of {any_row['spheres']}"
@@ -476,11 +477,11 @@ def arm_table(R):
         ro = f"{ratio(all_ns[methods.index('Octree')], all_ns[e])} ({ratio(first[methods.index('Octree')], first[e])})"
         rd = f"{ratio(all_ns[methods.index('ODM')], all_ns[e])} ({ratio(first[methods.index('ODM')], first[e])})"
         out.append(f"| {k} ours, ns per pose | {counts} | " + " | ".join(fmt(x) for x in all_ns) + " | " +
-                   " | ".join(fmt(x) for x in first) + f" | {ro} | {rd} |")
+                   " | ".join(fmt(x) for x in first) + f" | {fmt(float(any_row['ns_batch_all']))} | {ro} | {rd} |")
         t = THESIS_ARM[k]
         th = [fmt(x) for x in t[1:4]] + (["—"] if "DM" in methods else [])
         out.append(f"| {k} thesis, ms | {t[0] if t[0] else 'none'} of 159 in collision | " + " | ".join(th) + " | " +
-                   " | ".join("—" for _ in methods) + f" | {t[4]:.2f} | {t[5]:.2f} |")
+                   " | ".join("—" for _ in methods) + f" | — | {t[4]:.2f} | {t[5]:.2f} |")
     return out
 
 
@@ -505,7 +506,8 @@ def arm_section(R):
          "world: the first two with a sphere not free and the first two with all free, as the thesis' \"two in "
          "collision and two free\". Per method, ns per pose checking every sphere (\"all\", the thesis' protocol: "
          "\"we report on all the spheres in collision\") and stopping at the first sphere not free (\"first hit\"), "
-         "medians of 7 runs of 2,000 poses; ratios for all spheres, first hit in parentheses. The thesis' rows are "
+         "medians of 7 runs of 2,000 poses; EODM batch: all spheres in one call of the runtime's batch API; "
+         "ratios for all spheres, first hit in parentheses. The thesis' rows are "
          "its Table 4.5 as printed (total CPU ms for the 159 spheres on a 440 MHz UltraSPARC II; it did not time "
          "the DM).", ""]
     L += arm_table(R)
@@ -676,7 +678,7 @@ def header(R):
             f"The thesis' chapter 4 rerun (issue #5; the section \"Thesis chapter 4 on today's hardware\" below with "
             f"today's peers and the robot arm, its plots and `docs/benchmarks/data/`) is regenerated from nothing by",
             "",
-            "    bash bench/experiments.sh    # builds build/ if needed; about 12 minutes from nothing here",
+            "    bash bench/experiments.sh    # builds build/ if needed; about 10 minutes from nothing here",
             "",
             f"last run on {m.get('cpu', '?')}, {m.get('cores', '?')} cores, {m.get('date', '?')}, in "
             f"{m.get('elapsed', '?')}.",
