@@ -12,8 +12,10 @@ if(TARGET eodmc)
   add_test(NAME CApi.AgainstOracle COMMAND eodm_c_api_test $<TARGET_FILE:eodmc> ${work})
 endif()
 
-# Installs the current build into a scratch prefix, so it needs eodmc and the runtime built.
-if(TARGET eodmc AND EODM_INSTALL)
+# Installs the current build into a scratch prefix, so it needs eodmc and the runtime built. Not
+# in sanitizer or fuzzing builds: their installed libraries need the instrumented runtime that a
+# plain consumer project does not link; it checks packaging, which those builds do not change.
+if(TARGET eodmc AND EODM_INSTALL AND NOT EODM_SANITIZE AND NOT EODM_FUZZ)
   add_test(NAME Embedding.ConsumerProject
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
             ${PROJECT_SOURCE_DIR} ${CMAKE_GENERATOR} ${CMAKE_CURRENT_BINARY_DIR}/consumer_work)
