@@ -5,7 +5,7 @@
 //   eodm_robot_arm_bench URDF OUT.csv [--repetitions K] [--environment NAME] [--base x,y,z]
 //
 // The arm: the spherized Franka Panda (../shared/maps/robots/vamp_panda_spherized.urdf, 59
-// spheres) at 1 cm voxels (100 map units per metre), its base at voxel (128, 128, 64) of
+// spheres) at 1 cm voxels (100 map units per metre), its base at voxel (128, 128, 128) of
 // 3d-3-many (128 boxes, sides 8-32; bench/standard_environments.hpp). The thesis' arm had 159
 // L1 spheres; the Panda's are Euclidean, so every method is asked the same conservative
 // question per sphere, "is the L1 ball of radius sqrt(3) r free?" (docs/robot.md), answered
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
   }
   int repetitions = 7;
   std::string envName = "3d-3-many";
-  double base[3] = {128, 128, 64};
+  double base[3] = {128, 128, 128};
   for (int i = 3; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--repetitions") == 0) repetitions = std::max(1, std::atoi(argv[i + 1]));
     else if (std::strcmp(argv[i], "--environment") == 0) envName = argv[i + 1];
