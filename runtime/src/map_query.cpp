@@ -293,7 +293,7 @@ struct QueryEngine {
   // check() over n points (D coordinates each, packed) and n radii, `emit(i, status)` for each.
   template <class Emit>
   void checkBatch(const double* points, const double* radii, size_t n, Emit emit) const {
-    constexpr size_t kGroup = 16;  // enough reads in flight to cover a miss; fits in registers' reach
+    constexpr size_t kGroup = 16;  // enough misses in flight to hide DRAM latency; a few KiB of state
     Pending q[kGroup];
     uint64_t leaf[kGroup];
     bool decided[kGroup];

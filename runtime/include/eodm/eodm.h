@@ -70,7 +70,8 @@ int eodm_levels(const eodm_map* map);
 double eodm_voxel_size(const eodm_map* map);
 const double* eodm_origin(const eodm_map* map);
 
-/* Single queries; p has eodm_dimension() coordinates. */
+/* Single queries; p has eodm_dimension() coordinates. `map` must be an open map (not NULL): the
+ * query functions do not check it, as the C++ calls they forward to have no null state. */
 double eodm_distance(const eodm_map* map, const double* p);
 int eodm_collides(const eodm_map* map, const double* p, double r); /* 1 or 0 */
 eodm_status eodm_check(const eodm_map* map, const double* p, double r);
