@@ -8,7 +8,7 @@ target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
 # measuring DM, octree, ODM and EODM on them, and the peers below on the 3D ones
 # (bench/experiments.sh runs both).
 add_executable(eodm_environments eodm_environments.cpp)
-target_link_libraries(eodm_environments PRIVATE eodm::compiler)
+target_link_libraries(eodm_environments PRIVATE eodm::compiler eodm_bench_peers)  # --bt: peers/box_world_octree
 add_executable(eodm_thesis_bench thesis_bench.cpp)
 target_include_directories(eodm_thesis_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # oracle.hpp
 target_link_libraries(eodm_thesis_bench PRIVATE eodm::compiler eodm::runtime)

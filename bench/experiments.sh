@@ -2,7 +2,8 @@
 # The thesis' chapter 4 rerun (issue #5), from nothing to docs/benchmarks.md:
 #   1. builds eodm_environments, eodm_thesis_bench, eodmc and, when eodm::robot is built,
 #      eodm_robot_arm_bench (configures the build dir if needed);
-#   2. writes the ten standard environments as .lin files and compiles each with eodmc;
+#   2. writes the ten standard environments as .lin files (and the 3D ones as OctoMap .bt files,
+#      the peers' map) and compiles each with eodmc, checking that a .bt gives its .lin's map;
 #   3. runs the harness: every method (and on the 3D worlds today's peers, OctoMap, FCL and
 #      DynamicEDT3D, those whose packages are installed) on every standard environment, then
 #      the 3D scale series, CSV files into docs/benchmarks/data/ (with machine.txt: which
@@ -43,9 +44,20 @@ fi
 cmake --build "$build" -j "${JOBS:-$(nproc)}" --target $targets
 
 mkdir -p "$data" "$maps"
-"$build/bench/eodm_environments" "$maps"
+"$build/bench/eodm_environments" "$maps" --bt
 for lin in "$maps"/*.lin; do
   "$build/compiler/eodmc" build "$lin" -o "${lin%.lin}.eodm" >/dev/null
+done
+# The peers query the same worlds as OctoMap trees (written as .bt above): compiled by eodmc, each
+# must give the .lin's map exactly, every section byte for byte (only the 384-byte header, which
+# records the source's occupancy rule, differs).
+for bt in "$maps"/*.bt; do
+  [ -e "$bt" ] || continue
+  "$build/compiler/eodmc" build "$bt" --bbox 0 0 0 256 256 256 -o "${bt%.bt}-from-bt.eodm" >/dev/null
+  if ! cmp -s -i 384 "${bt%.bt}.eodm" "${bt%.bt}-from-bt.eodm"; then
+    echo "error: $bt does not compile to the map of ${bt%.bt}.lin" >&2
+    exit 1
+  fi
 done
 
 "$build/bench/eodm_thesis_bench" "$data" --queries "$queries" --repetitions "$repetitions"

@@ -421,7 +421,7 @@ def peers_section(R):
          "The same harness runs the peers of `bench/peers/` (`bench/peer_methods.hpp`) on the five 256³ worlds, on "
          f"the same {n:,} uniform and {n:,} near points with r uniform in [1, 2], beside the thesis' four. Each peer "
          "builds its map from the environment's boxes: an `octomap::OcTree` at resolution 1 with free space explicit "
-         "(`bench/peers/box_world_octree.hpp`: the very voxels EODM compiles), then its own structure. They are "
+         "(`bench/peers/box_world_octree.hpp`: the very voxels EODM compiles; `bench/experiments.sh` writes each as a `.bt` and checks that eodmc compiles it to the `.lin`'s map, every section byte for byte), then its own structure. They are "
          "**Euclidean**: their sphere is the Euclidean ball, which holds EODM's L1 ball of the same r, so each is "
          "judged against the Euclidean brute-force oracle (`bench/peers/euclidean_box_oracle.hpp`) and EODM, the DM, "
          "the octree and the ODM against the L1 one. An exact method of either metric that disagrees with its "
