@@ -11,23 +11,20 @@
 // Start and goal: of up to 200 seeded free configurations (free by EODM's conservative rule, so
 // free for FCL too) within the joint limits, the two
 // farthest apart in joint space. Prints the path (joint values) and the collision checking
-// statistics, like ompl_planner.
+// statistics, like ompl_planner (planning_run.hpp).
 #include <CLI/CLI.hpp>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
-#include <ompl/geometric/planners/prm/PRM.h>
-#include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
-#include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "arm_checker.hpp"
+#include "planning_run.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
@@ -115,43 +112,18 @@ int main(int argc, char** argv) {
     ob::ScopedState<> start(space), goal(space);
     for (size_t j = 0; j < dof; ++j) start[j] = free[si0][j], goal[j] = free[si1][j];
     ss.setStartAndGoalStates(start, goal);
-    if (plannerName == "prm") ss.setPlanner(std::make_shared<og::PRM>(si));
-    else ss.setPlanner(std::make_shared<og::RRTConnect>(si));
-    ss.setup();
-    stats = eodm::examples::CheckStats{};
-
-    const auto t0 = std::chrono::steady_clock::now();
-    const ob::PlannerStatus solved = ss.solve(timeLimit);
-    const double planning = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
     std::printf("planner %s, checker %s, robot %s (%zu joints, %zu spheres) at %g %g %g, seed %u\n",
                 plannerName.c_str(),
                 checker == "eodm" ? "eodm (eodm::robot, sqrt(3) rule)" : "fcl (fcl::Sphere per sphere vs fcl::OcTree)",
                 arm.name().c_str(), dof, arm.sphereCount(), b[0], b[1], b[2], seed);
-    const bool exact = solved == ob::PlannerStatus::EXACT_SOLUTION;
-    if (exact) {
-      const og::PathGeometric& path = ss.getSolutionPath();
-      std::printf("path: %zu states, joint-space length %.4f\n", path.getStateCount(), path.length());
-      std::ofstream out;
-      if (!pathOut.empty()) out.open(pathOut);
-      for (size_t i = 0; i < path.getStateCount(); ++i) {
-        const double* q = path.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
-        std::printf(" ");
-        for (size_t j = 0; j < dof; ++j) std::printf(" %.5f", q[j]);
-        std::printf("\n");
-        if (out.is_open())
-          for (size_t j = 0; j < dof; ++j) out << std::hexfloat << q[j] << (j + 1 == dof ? '\n' : ' ');
-      }
-      if (out.is_open() && !out) throw std::runtime_error(pathOut + ": could not be written");
-    } else {
-      std::printf("no exact solution within %g s (%s)\n", timeLimit, solved.asString().c_str());
-    }
-    std::printf("planning %.6f s; collision checking %.6f s (%.1f%%): %llu pose checks, %llu motion checks, "
-                "%s%llu sphere queries\n",
-                planning, stats.seconds, 100.0 * stats.seconds / planning, (unsigned long long)stats.stateChecks,
-                (unsigned long long)si->getMotionValidator()->getCheckedMotionCount(),
-                checker == "eodm" ? "at most " : "", (unsigned long long)stats.queries);
-    return exact ? 0 : 3;
+    eodm::examples::RunOptions run;
+    run.planner = plannerName;
+    run.timeLimit = timeLimit;
+    run.pathOut = pathOut;
+    run.stateWord = "pose";
+    run.queryWord = "sphere";
+    run.queriesAreBounds = checker == "eodm";
+    return eodm::examples::solveAndReport(ss, stats, run);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ompl_arm_planner: error: %s\n", e.what());
     return 1;

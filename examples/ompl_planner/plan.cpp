@@ -12,16 +12,12 @@
 #include <CLI/CLI.hpp>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
-#include <ompl/geometric/planners/prm/PRM.h>
-#include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <random>
 #include <string>
@@ -29,6 +25,7 @@
 
 #include "eodm/eodm.hpp"
 #include "eodm_checkers.hpp"
+#include "planning_run.hpp"
 #ifdef EODM_EXAMPLE_HAVE_FCL
 #include "fcl_checker.hpp"
 #endif
@@ -169,42 +166,17 @@ int main(int argc, char** argv) {
     ob::ScopedState<> s(space), g(space);
     for (int a = 0; a < 3; ++a) s[a] = start[a], g[a] = goal[a];
     ss.setStartAndGoalStates(s, g);
-    if (plannerName == "prm") ss.setPlanner(std::make_shared<og::PRM>(si));
-    else ss.setPlanner(std::make_shared<og::RRTConnect>(si));
-    ss.setup();
-    stats = CheckStats{};  // setup() may check states; count planning only
-
-    const auto t0 = std::chrono::steady_clock::now();
-    const ob::PlannerStatus solved = ss.solve(timeLimit);
-    const double planning = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
     std::printf("planner %s, checker %s, seed %u, radius %g\n", plannerName.c_str(),
                 checker == "eodm" ? (motion == "clearance" ? "eodm (L1 distance > sqrt(3) r; clearance-stepping motions)"
                                                            : "eodm (L1 distance > sqrt(3) r; discrete motions)")
                                   : "fcl (fcl::Sphere vs fcl::OcTree; discrete motions)",
                 seed, radius);
     std::printf("start %.4f %.4f %.4f\ngoal  %.4f %.4f %.4f\n", start[0], start[1], start[2], goal[0], goal[1], goal[2]);
-    const bool exact = solved == ob::PlannerStatus::EXACT_SOLUTION;
-    if (exact) {
-      const og::PathGeometric& path = ss.getSolutionPath();
-      std::printf("path: %zu states, length %.4f\n", path.getStateCount(), path.length());
-      std::unique_ptr<std::ofstream> out;
-      if (!pathOut.empty()) out = std::make_unique<std::ofstream>(pathOut);
-      for (size_t i = 0; i < path.getStateCount(); ++i) {
-        const double* p = eodm::examples::coordinates(path.getState(i));
-        std::printf("  %.6f %.6f %.6f\n", p[0], p[1], p[2]);
-        if (out) *out << std::hexfloat << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
-      }
-      if (out && !*out) throw std::runtime_error(pathOut + ": could not be written");
-    } else {
-      std::printf("no exact solution within %g s (%s)\n", timeLimit, solved.asString().c_str());
-    }
-    std::printf("planning %.6f s; collision checking %.6f s (%.1f%%): %llu state checks, %llu motion checks, "
-                "%llu map queries\n",
-                planning, stats.seconds, 100.0 * stats.seconds / planning, (unsigned long long)stats.stateChecks,
-                (unsigned long long)si->getMotionValidator()->getCheckedMotionCount(),
-                (unsigned long long)stats.queries);
-    return exact ? 0 : 3;
+    eodm::examples::RunOptions run;
+    run.planner = plannerName;
+    run.timeLimit = timeLimit;
+    run.pathOut = pathOut;
+    return eodm::examples::solveAndReport(ss, stats, run);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ompl_planner: error: %s\n", e.what());
     return 1;
