@@ -19,6 +19,7 @@
 #include "eodm/robot/sphere_check.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc_runner.hpp"
 #include "oracle.hpp"
 
 #ifndef EODM_SHARED_DIR
@@ -76,26 +77,14 @@ void expectNear(const Eigen::Vector3d& got, const Eigen::Vector3d& want, const s
 
 Eigen::Matrix3d rotZ(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
-// A scratch directory for hand-written URDFs.
-class UrdfDir {
+// Hand-written URDFs go into the suite's scratch directories (eodmc_runner.hpp).
+class UrdfDir : public eodm::test::ScratchDir {
  public:
-  UrdfDir() {
-    char tmpl[] = "/tmp/eodm_robot_test_XXXXXX";
-    if (::mkdtemp(tmpl) == nullptr) throw std::runtime_error("mkdtemp failed");
-    dir_ = tmpl;
-  }
-  ~UrdfDir() { fs::remove_all(dir_); }
-  UrdfDir(const UrdfDir&) = delete;
-  UrdfDir& operator=(const UrdfDir&) = delete;
-
   std::string write(const std::string& name, const std::string& text) const {
-    const fs::path p = dir_ / name;
+    const fs::path p = *this / name;
     std::ofstream(p, std::ios::binary) << text;
     return p.string();
   }
-
- private:
-  fs::path dir_;
 };
 
 std::string loadError(const std::string& path) {
