@@ -42,9 +42,9 @@ int main(int argc, char** argv) {
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     const double dense = std::ldexp(2.0, 3 * c.levels);  // uint16 per voxel
-    std::printf("%s: %zu input nodes, %zu leaves (%llu white), %llu obstacle boxes\n", c.name,
-                world.nodes.nodes.size(), image.leaves.size(), (unsigned long long)image.whiteCount(),
-                (unsigned long long)stats.obstacleBoxes);
+    std::printf("%s: %zu input nodes, %llu leaves (%llu white), %zu nodes (%llu bricks), %llu obstacle boxes\n", c.name,
+                world.nodes.nodes.size(), (unsigned long long)image.leafCount, (unsigned long long)image.whiteCount(),
+                image.nodes.size(), (unsigned long long)stats.bricks, (unsigned long long)stats.obstacleBoxes);
     std::printf("  build %.2f s (octree %.2f, merge %.2f, leaves %.2f), peak RSS %.0f MiB\n", seconds,
                 stats.octreeSeconds, stats.mergeSeconds, stats.facesSeconds, ru.ru_maxrss / 1024.0);
     std::printf("  file %.2f MiB = %.4f%% of a dense uint16 map (%.0f MiB)\n", bytes.size() / 1048576.0,

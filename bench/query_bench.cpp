@@ -44,8 +44,8 @@ struct Fixture {
     std::fprintf(stderr, "%dD 2^%d world, %d boxes: %llu leaves (%llu white), EODM %.2f MiB built in %.2f s; dense map %.2f MiB\n",
                  D, levels, boxes, (unsigned long long)map->leafCount(), (unsigned long long)map->whiteCount(),
                  bytes.size() / 1048576.0, seconds, dense->bytes() / 1048576.0);
-    for (const auto& sec : eodmc::sectionSizes(image))
-      std::fprintf(stderr, "  %-10s %10.2f MiB\n", sec.name, sec.bytes / 1048576.0);
+    for (const auto& sec : eodmc::sectionBytes(image))
+      std::fprintf(stderr, "  %-11s %10.2f MiB\n", sec.info->name, sec.bytes / 1048576.0);
     std::fprintf(stderr, "  obstacle boxes %llu, list leaves %llu, faces stored %llu, pruned %llu\n",
                  (unsigned long long)stats.obstacleBoxes, (unsigned long long)stats.listLeaves, (unsigned long long)stats.facesStored,
                  (unsigned long long)stats.facesPruned);

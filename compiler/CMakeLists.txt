@@ -14,12 +14,15 @@ add_library(eodm_compiler
   src/black_box_merger.cpp
   src/region_builder.cpp
   src/eodm_builder.cpp
+  src/leaf_index_builder.cpp
   src/white_leaf_encoder.cpp
   src/map_image.cpp
   src/zstd_packing.cpp)
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
+find_package(Threads REQUIRED)
+target_link_libraries(eodm_compiler PRIVATE Threads::Threads)
 find_package(PNG REQUIRED)
 target_link_libraries(eodm_compiler PRIVATE PNG::PNG)
 find_package(zstd CONFIG REQUIRED)

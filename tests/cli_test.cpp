@@ -518,7 +518,7 @@ TEST_F(Cli, VerifyReportsAndCatchesAFlippedBit) {
   const fs::path map = build("map", k3D);
   const Result good = run("verify " + quote(map));
   EXPECT_EQ(good.status, 0) << good.out << good.err;
-  EXPECT_TRUE(contains(good.out, "indices    ok")) << good.out;
+  EXPECT_TRUE(contains(good.out, "indices     ok")) << good.out;
   std::string bytes = bytesOf(map);
   bytes[bytes.size() / 2] ^= 0x10;
   {

@@ -30,17 +30,20 @@ std::map<std::string, Field> layout() {
       EODM_FIELD("sectionCount", fmt::Header, sectionCount), EODM_FIELD("fileSize", fmt::Header, fileSize),
       EODM_FIELD("origin", fmt::Header, origin), EODM_FIELD("voxelSize", fmt::Header, voxelSize),
       EODM_FIELD("leafCount", fmt::Header, leafCount), EODM_FIELD("whiteCount", fmt::Header, whiteCount),
-      EODM_FIELD("blackCount", fmt::Header, blackCount), EODM_FIELD("faceCount", fmt::Header, faceCount),
-      EODM_FIELD("boxCount", fmt::Header, boxCount), EODM_FIELD("sections", fmt::Header, sections),
-      EODM_FIELD("headerCrc", fmt::Header, headerCrc), EODM_FIELD("sourceFlags", fmt::Header, sourceFlags),
-      EODM_FIELD("occupiedThreshold", fmt::Header, occupiedThreshold), EODM_FIELD("reserved2", fmt::Header, reserved2),
+      EODM_FIELD("blackCount", fmt::Header, blackCount), EODM_FIELD("nodeCount", fmt::Header, nodeCount),
+      EODM_FIELD("faceCount", fmt::Header, faceCount), EODM_FIELD("boxCount", fmt::Header, boxCount),
+      EODM_FIELD("brickCount", fmt::Header, brickCount), EODM_FIELD("headerCrc", fmt::Header, headerCrc),
+      EODM_FIELD("sourceFlags", fmt::Header, sourceFlags), EODM_FIELD("reserved1", fmt::Header, reserved1),
+      EODM_FIELD("occupiedThreshold", fmt::Header, occupiedThreshold), EODM_FIELD("sections", fmt::Header, sections),
       EODM_FIELD("id", fmt::SectionEntry, id), EODM_FIELD("crc32c", fmt::SectionEntry, crc32c),
       EODM_FIELD("offset", fmt::SectionEntry, offset), EODM_FIELD("size", fmt::SectionEntry, size),
-      EODM_FIELD("key", fmt::LeafEntry, key), EODM_FIELD("first", fmt::LeafEntry, first),
-      EODM_FIELD("centre", fmt::LeafEntry, centre), EODM_FIELD("lower", fmt::LeafEntry, lower),
-      EODM_FIELD("index", fmt::TopCell, index), EODM_FIELD("lower@TopCell", fmt::TopCell, lower),
-      EODM_FIELD("flags", fmt::TopCell, flags),
-      EODM_FIELD("ref", fmt::FaceEntry, ref), EODM_FIELD("minFace", fmt::FaceEntry, minFace),
+      EODM_FIELD("NodeRecord.word", fmt::NodeRecord, word), EODM_FIELD("NodeRecord.centre", fmt::NodeRecord, centre),
+      EODM_FIELD("NodeRecord.lower", fmt::NodeRecord, lower),
+      EODM_FIELD("TopCell.index", fmt::TopCell, index), EODM_FIELD("TopCell.lower", fmt::TopCell, lower),
+      EODM_FIELD("TopCell.flags", fmt::TopCell, flags), EODM_FIELD("TopCell.nodeHeight", fmt::TopCell, nodeHeight),
+      EODM_FIELD("Brick.black", fmt::Brick, black), EODM_FIELD("Brick.list", fmt::Brick, list),
+      EODM_FIELD("Brick.reserved", fmt::Brick, reserved),
+      EODM_FIELD("FaceEntry.ref", fmt::FaceEntry, ref), EODM_FIELD("FaceEntry.bits", fmt::FaceEntry, bits),
       EODM_FIELD("Cell1.eta", fmt::Cell1, eta), EODM_FIELD("Cell1.end", fmt::Cell1, end),
       EODM_FIELD("Cell2.eta", fmt::Cell2, eta), EODM_FIELD("Cell2.edge", fmt::Cell2, edge),
       EODM_FIELD("Inner1.child", fmt::Inner1, child), EODM_FIELD("Inner2.child", fmt::Inner2, child),
@@ -64,17 +67,15 @@ TEST(FormatLayout, DocTablesMatchTheHeader) {
   std::ifstream doc(EODM_FORMAT_DOC);
   ASSERT_TRUE(doc) << "cannot read " << EODM_FORMAT_DOC;
   const auto real = layout();
-  std::string line, section;
+  std::string line;
   int checked = 0;
   while (std::getline(doc, line)) {
-    if (line.rfind("### ", 0) == 0 || line.rfind("## ", 0) == 0) section = line;
     if (line.empty() || line[0] != '|') continue;
     const auto c = cells(line);
     if (c.size() < 5 || c[0].empty() || !std::isdigit(static_cast<unsigned char>(c[0][0])) ||
         !std::isdigit(static_cast<unsigned char>(c[1][0])))
       continue;  // header and rule rows, and the section table (its second column is a name)
-    std::string name = c[3];
-    if (section.find("TopCell") != std::string::npos && name == "lower") name = "lower@TopCell";
+    const std::string name = c[3];
     const auto it = real.find(name);
     ASSERT_NE(it, real.end()) << "docs/format.md names a field the header does not have: " << name;
     EXPECT_EQ(std::stoul(c[0]), it->second.offset) << name << " offset";
@@ -85,13 +86,35 @@ TEST(FormatLayout, DocTablesMatchTheHeader) {
 }
 
 TEST(FormatLayout, SizesTheDocStates) {
-  EXPECT_EQ(sizeof(fmt::Header), 384u);
-  EXPECT_EQ(sizeof(fmt::LeafEntry), 16u);
+  EXPECT_EQ(sizeof(fmt::Header), 512u);
+  EXPECT_EQ(sizeof(fmt::NodeRecord), 8u);
   EXPECT_EQ(sizeof(fmt::TopCell), 8u);
+  EXPECT_EQ(sizeof(fmt::Brick), 16u);
   EXPECT_EQ(sizeof(fmt::FaceEntry), 8u);
   EXPECT_EQ(sizeof(fmt::Cell1), 12u);
   EXPECT_EQ(sizeof(fmt::Cell2), 20u);
-  EXPECT_EQ(fmt::kSectionCount, 10u);
+  EXPECT_EQ(fmt::kSectionCount, 11u);
+}
+
+// The section table of docs/format.md ("## Sections, in file order") lists kSections in order.
+TEST(FormatLayout, DocSectionTableMatchesTheFormat) {
+  std::ifstream doc(EODM_FORMAT_DOC);
+  ASSERT_TRUE(doc) << "cannot read " << EODM_FORMAT_DOC;
+  std::string line, heading;
+  uint32_t next = 0;
+  while (std::getline(doc, line)) {
+    if (line.rfind("#", 0) == 0) heading = line;
+    if (heading != "## Sections, in file order") continue;
+    const auto c = cells(line);
+    if (c.size() < 4 || c[0].empty() || !std::isdigit(static_cast<unsigned char>(c[0][0])) ||
+        std::isdigit(static_cast<unsigned char>(c[1][0])))
+      continue;  // only rows whose second column is a name
+    ASSERT_LT(next, fmt::kSectionCount) << line;
+    EXPECT_EQ(std::stoul(c[0]), static_cast<uint32_t>(fmt::kSections[next].id)) << line;
+    EXPECT_EQ(c[1], fmt::kSections[next].name) << line;
+    ++next;
+  }
+  EXPECT_EQ(next, fmt::kSectionCount) << "every section is in docs/format.md's table";
 }
 
 }  // namespace

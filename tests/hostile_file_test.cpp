@@ -122,8 +122,9 @@ TEST_F(Hostile, EachBadHeaderFieldHasItsOwnError) {
   const Case cases[] = {
       {"magic", [](fmt::Header& h) { h.magic[1] = 'X'; }, "bad magic"},
       {"byte-swapped magic", [](fmt::Header& h) { std::memcpy(h.magic, "MDOE\n\r\n\x1a", 8); }, "big-endian"},
-      {"major version", [](fmt::Header& h) { h.versionMajor = 2; }, "version 2.0 is not supported"},
-      {"header size", [](fmt::Header& h) { h.headerSize = 512; }, "header size"},
+      {"major version", [](fmt::Header& h) { h.versionMajor = 3; }, "version 3.0 is not supported"},
+      {"version 1", [](fmt::Header& h) { h.versionMajor = 1; }, "rebuild the map"},
+      {"header size", [](fmt::Header& h) { h.headerSize = 384; }, "header size"},
       {"file size", [](fmt::Header& h) { h.fileSize += 64; }, "truncated or appended"},
       {"dimension", [](fmt::Header& h) { h.dimension = 4; }, "dimension 4"},
       {"levels 0", [](fmt::Header& h) { h.levels = 0; }, "levels 0"},
@@ -139,13 +140,15 @@ TEST_F(Hostile, EachBadHeaderFieldHasItsOwnError) {
       {"white count", [](fmt::Header& h) { h.whiteCount += 1; }, "do not add up"},
       {"section id", [](fmt::Header& h) { h.sections[2].id = 9; }, "has id"},
       {"misaligned", [](fmt::Header& h) { h.sections[1].offset += 8; }, "aligned"},
-      {"overlap", [](fmt::Header& h) { h.sections[3].offset = h.sections[2].offset; }, "overlaps"},
+      {"overlap", [](fmt::Header& h) { h.sections[6].offset = h.sections[5].offset; }, "overlaps"},
       {"into the header", [](fmt::Header& h) { h.sections[0].offset = 0; }, "overlaps the header"},
       {"huge offset", [](fmt::Header& h) { h.sections[4].offset = ~uint64_t{0} & ~uint64_t{63}; }, "past the end"},
       {"huge size", [](fmt::Header& h) { h.sections[4].size = ~uint64_t{0}; }, "past the end"},
       {"negative size", [](fmt::Header& h) { h.sections[6].size = uint64_t(-64); }, "past the end"},
       {"partial record", [](fmt::Header& h) { h.sections[0].size -= 4; }, "whole number of records"},
-      {"record count", [](fmt::Header& h) { h.leafCount -= 1, h.whiteCount -= 1; }, "expected"},
+      {"record count", [](fmt::Header& h) { h.nodeCount -= 1; }, "expected"},
+      {"node count", [](fmt::Header& h) { h.nodeCount = 0; }, "node count"},
+      {"too many sections", [](fmt::Header& h) { h.sectionCount = fmt::kMaxSections + 1; }, "section count"},
   };
   for (const Case& c : cases) {
     fmt::Header h = good;
@@ -184,9 +187,11 @@ TEST_F(Hostile, FullVerificationFindsBadIndicesBehindGoodChecksums) {
     const char* expect;
   };
   const Case cases[] = {
-      {fmt::SectionId::Lists, 4, 0, 0x00FFFFFFu, "names a box past Boxes"},
-      {fmt::SectionId::Leaves, 16, 0, 12345u, "does not start where"},
-      {fmt::SectionId::IndexBlocks, 4, 0, 0x0FFFFFFFu, "names a leaf past Leaves"},
+      {fmt::SectionId::Lists, 4, 4, 0x00FFFFFFu, "names a box past Boxes"},
+      {fmt::SectionId::Lists, 4, 0, 0x00FFFFFFu, "list past the Lists section"},
+      {fmt::SectionId::Nodes, 8, 0, 0xE0000000u, "unknown kind"},
+      {fmt::SectionId::Bricks, 16, 8, 0x00FFFFFFu, "list past the Lists section"},
+      {fmt::SectionId::TopCells, 8, 0, 0x0FFFFFFFu, "names a node past Nodes"},
       {fmt::SectionId::Inner2, 16, 0, 0x7FFFFFF0u, "Inner2 child does not exist"},
       {fmt::SectionId::Cell2, 20, 4, 0x7FFFFFF0u, "Cell2 edge function does not exist"},
   };
@@ -194,7 +199,7 @@ TEST_F(Hostile, FullVerificationFindsBadIndicesBehindGoodChecksums) {
     std::vector<unsigned char> b = *good_;
     fmt::Header h = header(b);
     fmt::SectionEntry& s = h.sections[static_cast<uint32_t>(c.section) - 1];
-    ASSERT_GE(s.size, c.recordSize) << "the test map has no record in this section";
+    ASSERT_GE(s.size, c.recordSize) << "the test map has no record in this section: " << c.expect;
     std::memcpy(b.data() + s.offset + c.field, &c.value, 4);
     s.crc32c = eodm::crc32c::compute(b.data() + s.offset, s.size);
     h.headerCrc = 0;

@@ -1,14 +1,22 @@
 #include "eodmc/eodm_builder.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
 #include "eodmc/black_box_merger.hpp"
 #include "eodmc/box_index.hpp"
+#include "eodmc/leaf_index_builder.hpp"
+#include "eodmc/list_store.hpp"
 #include "eodmc/region_builder.hpp"
 #include "eodmc/white_leaf_encoder.hpp"
 
@@ -21,70 +29,203 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 
-// The leaf index: a top table of about as many cells as leaves (at most 2^24), refined by
-// blocks of 2^d sub-cells wherever a cell is not tiled by equal leaves, so a lookup is a few
-// table reads and arithmetic, never a search. Each top cell also carries
-// the smallest lower bound of the leaves it meets (Fact 4 one level up).
-class LeafIndexBuilder {
- public:
-  explicit LeafIndexBuilder(MapImage& image) : m_(image), d_(image.dimension) {}
+// What the encoder turns into nodes, in Morton order: a leaf at least as large as a brick, or a
+// brick holding the smaller leaves of its cell.
+struct Unit {
+  uint64_t code;
+  uint8_t height;
+  enum Kind : uint8_t { BlackLeaf, WhiteLeaf, BrickCell } kind;
+  uint64_t black;  // BrickCell: its black voxels
+};
 
-  void build() {
-    const uint64_t n = m_.leaves.size();
-    int t = 0;
-    while (t < m_.levels && (uint64_t{1} << (d_ * (t + 1))) <= n && d_ * (t + 1) <= 24) ++t;
-    m_.topLevels = t;
-    const uint64_t cells = uint64_t{1} << (d_ * t);
-    m_.topCells.assign(cells, {});
-    const int h = m_.levels - t;
-    for (uint64_t c = 0; c < cells; ++c) {
-      const uint64_t code = c << (d_ * h);
-      fmt::TopCell& cell = m_.topCells[c];
-      cell.index = entryFor(code, h);
-      const uint64_t first = leafAt(code), last = leafAt(code + (uint64_t{1} << (d_ * h)) - 1);
-      uint16_t lower = fmt::kUnbounded;
-      for (uint64_t i = first; i <= last; ++i)
-        lower = std::min(lower, (m_.leaves[i].key & fmt::kBlackBit) ? uint16_t{0} : m_.leaves[i].lower);
-      cell.lower = lower;
-      cell.flags = (first == last && (m_.leaves[first].key & fmt::kBlackBit)) ? fmt::kCellBlack : 0;
+std::vector<Unit> unitsOf(const LeafSet& leaves) {
+  const int d = leaves.dimension, b = fmt::brickLevels(d);
+  std::vector<Unit> units;
+  for (const Leaf& leaf : leaves.leaves) {
+    if (leaf.height >= b || leaves.levels < b) {
+      units.push_back({leaf.morton, leaf.height, leaf.black ? Unit::BlackLeaf : Unit::WhiteLeaf, 0});
+      continue;
+    }
+    const uint64_t cell = leaf.morton >> (d * b) << (d * b);
+    if (units.empty() || units.back().kind != Unit::BrickCell || units.back().code != cell)
+      units.push_back({cell, static_cast<uint8_t>(b), Unit::BrickCell, 0});
+    if (leaf.black) {
+      const uint64_t span = uint64_t{1} << (d * leaf.height);
+      units.back().black |= (span == 64 ? ~uint64_t{0} : ((uint64_t{1} << span) - 1)) << (leaf.morton - cell);
     }
   }
+  return units;
+}
 
- private:
-  uint64_t leafAt(uint64_t code) const {  // index of the leaf holding `code`
-    auto it = std::upper_bound(m_.leaves.begin(), m_.leaves.end(), code,
-                               [](uint64_t c, const fmt::LeafEntry& e) { return c < (e.key & fmt::kCodeMask); });
-    return static_cast<uint64_t>(it - m_.leaves.begin()) - 1;
-  }
-
-  // The index entry of the cell of height h starting at `code`.
-  uint32_t entryFor(uint64_t code, int h) {
-    const uint64_t first = leafAt(code);
-    const uint64_t last = leafAt(code + (uint64_t{1} << (d_ * h)) - 1);
-    // Tiled by 2^(d*j) leaves of height h - j?
-    const int height = (m_.leaves[first].key >> fmt::kHeightShift) & 31;
-    const int j = height >= h ? 0 : h - height;
-    if (j <= 7 && last - first + 1 == (uint64_t{1} << (d_ * j))) {
-      bool equal = true;
-      for (uint64_t i = first; i <= last && equal; ++i) equal = int((m_.leaves[i].key >> fmt::kHeightShift) & 31) == height;
-      if (equal) return static_cast<uint32_t>(first | (uint64_t(j) << fmt::kIndexSplitShift));
-    }
-    const size_t at = m_.indexBlocks.size();
-    m_.indexBlocks.resize(at + (size_t{1} << d_));
-    for (uint64_t c = 0; c < (uint64_t{1} << d_); ++c) {
-      const uint32_t e = entryFor(code + (c << (d_ * (h - 1))), h - 1);
-      m_.indexBlocks[at + c] = e;
-    }
-    return fmt::kIndexBlock | static_cast<uint32_t>(at >> d_);
-  }
-
-  MapImage& m_;
-  int d_;
+// One piece of the encoding: the nodes of a run of units, with tables of its own.
+struct Piece {
+  MapImage image;
+  FunctionStore functions;
+  ListStore lists;
+  BuildStats stats;
 };
 
 template <int D>
-void buildLeafEntries(const LeafSet& leaves, const BuildOptions& options, MapImage& image, BuildStats& stats) {
+void encodePiece(const std::vector<Unit>& units, size_t begin, size_t end, const BoxIndex<D>& index,
+                 const BuildOptions& options, Piece& piece) {
+  piece.image.dimension = D;
+  WhiteLeafEncoder<D> encoder(index, options, piece.image, piece.functions, piece.lists, piece.stats);
+  for (size_t u = begin; u < end; ++u) {
+    const Unit& unit = units[u];
+    uint32_t base[D];
+    eodm::morton::decode<D>(unit.code, base);
+    switch (unit.kind) {
+      case Unit::BlackLeaf:
+        piece.image.nodes.push_back(fmt::NodeRecord::make(fmt::NodeKind::Black, 0, 0, 0));
+        piece.image.places.push_back({unit.code, unit.height});
+        break;
+      case Unit::WhiteLeaf: encoder.encode(base, unit.height); break;
+      case Unit::BrickCell: encoder.encodeBrick(base, unit.black); break;
+    }
+  }
+}
+
+// Appends a piece to the image, its tables merged into the image's (identical functions and
+// lists stored once, as one build over everything would).
+template <int D>
+void absorbPiece(Piece& piece, MapImage& image, FunctionStore& functions, ListStore& lists, BuildStats& stats) {
+  const FunctionStore::RefMap refs = functions.absorb(piece.functions);
+  const std::vector<uint32_t> listAt = lists.absorb(piece.lists);
+  const uint64_t faceBase = image.faces.size(), brickBase = image.bricks.size();
+  for (const fmt::FaceEntry& f : piece.image.faces)
+    image.faces.push_back(fmt::FaceEntry::make(D == 2 ? refs.ref1(f.ref) : refs.ref2(f.ref), f.face(), f.last(), f.minimum()));
+  for (fmt::Brick b : piece.image.bricks) {
+    b.list = listAt[b.list];
+    image.bricks.push_back(b);
+  }
+  if (faceBase + piece.image.faces.size() > fmt::NodeRecord::kMaxItem ||
+      brickBase + piece.image.bricks.size() > fmt::NodeRecord::kMaxItem)
+    throw std::runtime_error("the map has more faces or bricks than the format holds (2^29)");
+  for (const fmt::NodeRecord& r : piece.image.nodes) {
+    uint64_t item = r.item();
+    switch (r.kind()) {
+      case fmt::NodeKind::List: item = listAt[item]; break;
+      case fmt::NodeKind::Faces: item += faceBase; break;
+      case fmt::NodeKind::Brick: item += brickBase; break;
+      default: break;
+    }
+    image.nodes.push_back(fmt::NodeRecord::make(r.kind(), static_cast<uint32_t>(item), r.centre, r.lower));
+  }
+  image.places.insert(image.places.end(), piece.image.places.begin(), piece.image.places.end());
+  stats.facesStored += piece.stats.facesStored;
+  stats.facesPruned += piece.stats.facesPruned;
+  stats.listLeaves += piece.stats.listLeaves;
+  stats.splitLeaves += piece.stats.splitLeaves;
+  stats.longListLeaves += piece.stats.longListLeaves;
+  stats.bricks += piece.stats.bricks;
+  stats.brickListEntries += piece.stats.brickListEntries;
+  if (image.nodes.size() > fmt::kMaxNodes)
+    throw std::runtime_error("the map needs more than 2^28 nodes, the most the .eodm format holds");
+}
+
+// Encodes the units in pieces on `threads` workers and absorbs the pieces in order, so the
+// result does not depend on the number of threads. At most a few pieces per worker wait to be
+// absorbed, which bounds the memory in flight.
+template <int D>
+void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options,
+                 MapImage& image, BuildStats& stats) {
+  constexpr size_t kPieceUnits = 4096;
+  const size_t pieces = (units.size() + kPieceUnits - 1) / kPieceUnits;
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<size_t>(pieces, 1))));
+  stats.threads = threads;
+  FunctionStore functions;
+  ListStore lists;
+  const size_t window = 4 * static_cast<size_t>(threads);
+  std::vector<std::unique_ptr<Piece>> done(pieces);
+  std::mutex mutex;
+  std::condition_variable changed;
+  size_t next = 0, absorbed = 0;
+  bool failed = false;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (;;) {
+      size_t k;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait(lock, [&] { return failed || next >= pieces || next < absorbed + window; });
+        if (failed || next >= pieces) return;
+        k = next++;
+      }
+      auto piece = std::make_unique<Piece>();
+      piece->image.boundShift = image.boundShift;
+      try {
+        const size_t end = std::min(units.size(), (k + 1) * kPieceUnits);
+        encodePiece<D>(units, k * kPieceUnits, end, index, options, *piece);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failed) error = std::current_exception();
+        failed = true;
+        changed.notify_all();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      done[k] = std::move(piece);
+      changed.notify_all();
+    }
+  };
+  auto report = [&](size_t k) {
+    if (options.progress) options.progress("encoding", static_cast<double>(k + 1) / pieces);
+  };
+  if (threads == 1) {
+    for (size_t k = 0; k < pieces; ++k) {
+      Piece piece;
+      piece.image.boundShift = image.boundShift;
+      encodePiece<D>(units, k * kPieceUnits, std::min(units.size(), (k + 1) * kPieceUnits), index, options, piece);
+      absorbPiece<D>(piece, image, functions, lists, stats);
+      report(k);
+    }
+  }
+  std::vector<std::thread> workers;
+  for (int t = 0; t < threads && threads > 1; ++t) workers.emplace_back(work);
+  auto joinAll = [&] {
+    for (std::thread& w : workers) w.join();
+  };
+  try {
+    for (size_t k = 0; k < pieces && threads > 1; ++k) {
+      std::unique_ptr<Piece> piece;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait(lock, [&] { return failed || done[k] != nullptr; });
+        if (failed) break;
+        piece = std::move(done[k]);
+      }
+      piece->image.boundShift = image.boundShift;
+      absorbPiece<D>(*piece, image, functions, lists, stats);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        absorbed = k + 1;
+      }
+      changed.notify_all();
+      report(k);
+    }
+  } catch (...) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      failed = true;
+    }
+    changed.notify_all();
+    joinAll();
+    throw;
+  }
+  joinAll();
+  if (error) std::rethrow_exception(error);
+  image.cell1 = std::move(functions.cell1);
+  image.inner1 = std::move(functions.inner1);
+  image.cell2 = std::move(functions.cell2);
+  image.inner2 = std::move(functions.inner2);
+  image.lists = lists.release();
+}
+
+template <int D>
+void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& image, BuildStats& stats) {
   auto t0 = Clock::now();
+  if (options.progress) options.progress("merging obstacles", 0.0);
   BoxIndex<D> index(mergeBlackLeaves<D>(leaves));
   stats.obstacleBoxes = index.boxes().size();
   stats.mergeSeconds = seconds(t0);
@@ -93,21 +234,7 @@ void buildLeafEntries(const LeafSet& leaves, const BuildOptions& options, MapIma
     image.boxes.insert(image.boxes.end(), b.lo, b.lo + D);
     image.boxes.insert(image.boxes.end(), b.hi, b.hi + D);
   }
-  FunctionStore store;
-  WhiteLeafEncoder<D> encoder(index, options, image, store, stats);
-  for (const Leaf& leaf : leaves.leaves) {
-    if (leaf.black) {
-      image.leaves.push_back({leaf.morton | (uint64_t{leaf.height} << fmt::kHeightShift) | fmt::kBlackBit, 0, 0, 0});
-      continue;
-    }
-    uint32_t base[D];
-    eodm::morton::decode<D>(leaf.morton, base);
-    encoder.encode(base, leaf.height);
-  }
-  image.cell1 = std::move(store.cell1);
-  image.inner1 = std::move(store.inner1);
-  image.cell2 = std::move(store.cell2);
-  image.inner2 = std::move(store.inner2);
+  encodeUnits<D>(unitsOf(leaves), index, options, image, stats);
   stats.facesSeconds = seconds(t0);
 }
 
@@ -123,20 +250,19 @@ MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* sta
   image.voxelSize = input.voxelSize;
   image.sourceFlags = input.sourceFlags;
   image.occupiedThreshold = input.occupiedThreshold;
+  image.leafCount = leaves.leaves.size();
   image.blackCount = leaves.blackCount;
   image.boundShift = fmt::boundShiftFor(leaves.dimension, leaves.levels);
-  image.leaves.reserve(leaves.leaves.size());
-  if (leaves.dimension == 2) buildLeafEntries<2>(leaves, options, image, stats);
-  else buildLeafEntries<3>(leaves, options, image, stats);
-  if (image.leaves.size() > fmt::kMaxLeaves)
-    throw std::runtime_error("the map has " + std::to_string(image.leaves.size()) +
-                             " leaves; the .eodm format holds at most 2^28");
+  if (leaves.dimension == 2) buildNodes<2>(leaves, options, image, stats);
+  else buildNodes<3>(leaves, options, image, stats);
+  if (options.progress) options.progress("indexing", 0.0);
   LeafIndexBuilder(image).build();
   return image;
 }
 
 MapImage buildEodm(const NodeList& input, BuildStats* stats, const BuildOptions& options) {
   auto t0 = Clock::now();
+  if (options.progress) options.progress("octree", 0.0);
   const LeafSet leaves = buildOctree(input);
   if (stats) stats->octreeSeconds = seconds(t0);
   return buildEodm(leaves, input, stats, options);

@@ -8,45 +8,39 @@
 
 #include <cerrno>
 #include <cstring>
+#include <utility>
 #include <stdexcept>
 
 namespace eodmc {
 
 namespace fmt = eodm::format;
 
-namespace {
-
-struct Part {
-  const void* data;
-  uint64_t bytes;
-};
-
-std::vector<Part> parts(const MapImage& m) {
-  return {{m.leaves.data(), m.leaves.size() * sizeof(fmt::LeafEntry)},
-          {m.topCells.data(), m.topCells.size() * sizeof(fmt::TopCell)},
-          {m.indexBlocks.data(), m.indexBlocks.size() * sizeof(uint32_t)},
-          {m.faces.data(), m.faces.size() * sizeof(fmt::FaceEntry)},
-          {m.lists.data(), m.lists.size() * sizeof(uint32_t)},
-          {m.boxes.data(), m.boxes.size() * sizeof(int32_t)},
-          {m.cell1.data(), m.cell1.size() * sizeof(fmt::Cell1)},
-          {m.inner1.data(), m.inner1.size() * sizeof(fmt::Inner1)},
-          {m.cell2.data(), m.cell2.size() * sizeof(fmt::Cell2)},
-          {m.inner2.data(), m.inner2.size() * sizeof(fmt::Inner2)}};
-}
-
-}  // namespace
-
-std::vector<SectionSize> sectionSizes(const MapImage& m) {
-  static const char* names[] = {"Leaves", "TopCells", "IndexBlocks", "Faces", "Lists", "Boxes", "Cell1", "Inner1", "Cell2", "Inner2"};
-  std::vector<SectionSize> out;
-  const std::vector<Part> p = parts(m);
-  for (size_t i = 0; i < p.size(); ++i) out.push_back({names[i], p[i].bytes});
+std::vector<SectionBytes> sectionBytes(const MapImage& m) {
+  using Id = fmt::SectionId;
+  auto of = [](const auto& v) { return std::make_pair(static_cast<const void*>(v.data()), uint64_t{v.size() * sizeof v[0]}); };
+  std::vector<SectionBytes> out;
+  for (const fmt::SectionInfo& info : fmt::kSections) {
+    std::pair<const void*, uint64_t> p;
+    switch (info.id) {
+      case Id::Nodes: p = of(m.nodes); break;
+      case Id::TopCells: p = of(m.topCells); break;
+      case Id::IndexBlocks: p = of(m.indexBlocks); break;
+      case Id::Bricks: p = of(m.bricks); break;
+      case Id::Faces: p = of(m.faces); break;
+      case Id::Lists: p = of(m.lists); break;
+      case Id::Boxes: p = of(m.boxes); break;
+      case Id::Cell1: p = of(m.cell1); break;
+      case Id::Inner1: p = of(m.inner1); break;
+      case Id::Cell2: p = of(m.cell2); break;
+      case Id::Inner2: p = of(m.inner2); break;
+    }
+    out.push_back({&info, p.first, p.second});
+  }
   return out;
 }
 
 AlignedBytes serialize(const MapImage& m) {
-  static_assert(fmt::kSectionCount == 10);
-  const std::vector<Part> p = parts(m);
+  const std::vector<SectionBytes> p = sectionBytes(m);
   fmt::Header h;
   std::memset(&h, 0, sizeof h);
   std::memcpy(h.magic, fmt::kMagic, 8);
@@ -62,11 +56,13 @@ AlignedBytes serialize(const MapImage& m) {
   h.voxelSize = m.voxelSize;
   h.sourceFlags = m.sourceFlags;
   h.occupiedThreshold = m.occupiedThreshold;
-  h.leafCount = m.leaves.size();
-  h.faceCount = static_cast<uint32_t>(m.faces.size());
-  h.boxCount = static_cast<uint32_t>(m.boxes.size() / (2 * m.dimension));
+  h.leafCount = m.leafCount;
   h.whiteCount = m.whiteCount();
   h.blackCount = m.blackCount;
+  h.nodeCount = m.nodes.size();
+  h.faceCount = static_cast<uint32_t>(m.faces.size());
+  h.boxCount = static_cast<uint32_t>(m.boxes.size() / (2 * m.dimension));
+  h.brickCount = static_cast<uint32_t>(m.bricks.size());
   uint64_t offset = fmt::alignUp(fmt::kHeaderSize);
   for (uint32_t i = 0; i < fmt::kSectionCount; ++i) {
     h.sections[i] = {i + 1, eodm::crc32c::compute(p[i].data, p[i].bytes), offset, p[i].bytes};

@@ -1,17 +1,21 @@
 #include "eodmc/white_leaf_encoder.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "eodm/morton.hpp"
 
 namespace eodmc {
 
 namespace fmt = eodm::format;
+using fmt::NodeKind;
+using fmt::NodeRecord;
 
 namespace {
 
-// Fact 4's bounds as stored: the centre distance rounded up (it serves as an upper bound, and
-// the faces are pruned against exactly this value), the lower bound rounded down.
+// The bounds of docs/math.md §4 as stored: the centre distance rounded up (it serves as an upper
+// bound, and the faces are pruned against exactly this value), the lower bound rounded down.
 uint16_t roundedUp(int64_t v, int shift) {
   if (v >= kFar) return fmt::kUnbounded;
   return static_cast<uint16_t>((v + (int64_t{1} << shift) - 1) >> shift);
@@ -22,81 +26,99 @@ uint16_t roundedDown(int64_t v, int shift) {
   return static_cast<uint16_t>(std::min<int64_t>(v >> shift, fmt::kUnbounded));
 }
 
+uint32_t checkedItem(uint64_t item, const char* what) {
+  if (item > NodeRecord::kMaxItem)
+    throw std::runtime_error(std::string("the map has more ") + what + " than the format's " +
+                             std::to_string(NodeRecord::kMaxItem + 1));
+  return static_cast<uint32_t>(item);
+}
+
 }  // namespace
 
 template <int D>
 WhiteLeafEncoder<D>::WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptions& options, MapImage& image,
-                                      FunctionStore& store, BuildStats& stats)
+                                      FunctionStore& store, ListStore& lists, BuildStats& stats)
     : index_(index),
       image_(image),
       builder_(store),
+      lists_(lists),
       stats_(stats),
       shift_(image.boundShift),
-      maxList_(std::min<uint64_t>(options.maxListLength, fmt::kCountMask)),
-      maxLongList_(options.maxListLength > 0 ? std::min<uint64_t>(options.maxLongListLength, fmt::kCountMask) : 0),
+      maxList_(options.maxListLength),
+      maxLongList_(options.maxListLength > 0 ? options.maxLongListLength : 0),
       maxSplit_(options.maxListLength > 0 ? options.maxSplitLevels : 0) {}
 
 template <int D>
+void WhiteLeafEncoder<D>::push(NodeRecord record, const uint32_t* base, int height) {
+  image_.nodes.push_back(record);
+  image_.places.push_back({eodm::morton::encode<D>(base), static_cast<uint8_t>(height)});
+}
+
+template <int D>
 void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLeft) {
-  const size_t leavesBefore = image_.leaves.size(), listsBefore = image_.lists.size();
-  const uint64_t listLeavesBefore = stats_.listLeaves;
-  if (encodeAsLists(base, height, splitsLeft)) {
-    if (image_.leaves.size() - leavesBefore > 1) ++stats_.splitLeaves;
+  parts_.clear();
+  if (collectLists(base, height, splitsLeft, parts_)) {
+    for (const ListPart& part : parts_) emitList(part);
+    if (parts_.size() > 1) ++stats_.splitLeaves;
     return;
   }
   // Some part needs more: then the whole leaf, unsplit, gets a long list or, past that, faces (a
   // split that still needs faces multiplies the face work and the file instead of saving).
-  image_.leaves.resize(leavesBefore);
-  image_.lists.resize(listsBefore);
-  stats_.listLeaves = listLeavesBefore;
   const int64_t s = int64_t{1} << height;
   int64_t centre[D], lo[D];
   for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
   const int64_t exact = index_.nearest(centre);
-  fmt::LeafEntry entry = entryFor(base, height, exact);
-  const int64_t dc = exact >= kFar ? kFar : int64_t{entry.centre} << shift_;
+  const uint16_t centreBound = roundedUp(exact, shift_);
+  const int64_t dc = exact >= kFar ? kFar : int64_t{centreBound} << shift_;
   if (dc < kFar && maxLongList_ > maxList_ && candidates(lo, s, dc, maxLongList_)) {
-    emitList(entry, lo, s);
+    ListPart part;
+    std::copy(base, base + D, part.base);
+    part.height = height;
+    part.centre = centreBound;
+    part.lower = roundedDown(lowestOverCell(lo, s), shift_);
+    part.boxes = list_;
+    emitList(part);
     ++stats_.longListLeaves;
     return;
   }
-  emitFaces(entry, base, centre, s, dc, exact);
+  emitFaces(base, height, centre, dc, exact);
 }
 
 template <int D>
-fmt::LeafEntry WhiteLeafEncoder<D>::entryFor(const uint32_t* base, int height, int64_t exact) const {
-  return {eodm::morton::encode<D>(base) | (uint64_t(height) << fmt::kHeightShift), 0, roundedUp(exact, shift_), 0};
-}
-
-template <int D>
-bool WhiteLeafEncoder<D>::encodeAsLists(const uint32_t* base, int height, int splitsLeft) {
+bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts) {
   if (maxList_ == 0) return false;
   const int64_t s = int64_t{1} << height;  // voxels; also the centre offset in half voxels
   int64_t centre[D], lo[D];
   for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
   const int64_t exact = index_.nearest(centre);
   if (exact >= kFar) return false;  // no obstacle at all: the face encoding stores nothing
-  fmt::LeafEntry entry = entryFor(base, height, exact);
   // The runtime's upper bound U(p) = dc + L1(p - centre) uses the rounded value; so does the list.
-  const int64_t dc = int64_t{entry.centre} << shift_;
+  const uint16_t centreBound = roundedUp(exact, shift_);
+  const int64_t dc = int64_t{centreBound} << shift_;
   if (candidates(lo, s, dc, maxList_)) {
-    emitList(entry, lo, s);
+    ListPart part;
+    std::copy(base, base + D, part.base);
+    part.height = height;
+    part.centre = centreBound;
+    part.lower = roundedDown(lowestOverCell(lo, s), shift_);
+    part.boxes = list_;
+    parts.push_back(std::move(part));
     return true;
   }
-  if (splitsLeft == 0 || height == 0) return false;
+  if (splitsLeft == 0 || height <= fmt::brickLevels(D)) return false;
   const uint32_t half = uint32_t{1} << (height - 1);
   for (uint32_t c = 0; c < (1u << D); ++c) {
     uint32_t child[D];
     for (int a = 0; a < D; ++a) child[a] = base[a] + (((c >> a) & 1) ? half : 0);
-    if (!encodeAsLists(child, height - 1, splitsLeft - 1)) return false;
+    if (!collectLists(child, height - 1, splitsLeft - 1, parts)) return false;
   }
   return true;
 }
 
 template <int D>
 bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit) {
-  // Fact 6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half
-  // voxels) of the point, so within that distance of the leaf.
+  // §6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half voxels) of
+  // the point, so within that distance of the cell.
   int64_t hi[D];
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
   list_.clear();
@@ -108,45 +130,76 @@ bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, s
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::emitList(fmt::LeafEntry& entry, const int64_t* lo, int64_t s) {
+int64_t WhiteLeafEncoder<D>::lowestOverCell(const int64_t* lo, int64_t s) const {
   int64_t hi[D];
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
-  int64_t lower = kFar;  // the exact minimum over the leaf: its nearest box is in the list
+  int64_t lower = kFar;  // the cell's nearest box is in the list
   for (uint32_t i : list_) {
     const Box<D>& b = index_.boxes()[i];
     int64_t blo[D], bhi[D];
     for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
     lower = std::min(lower, l1BoxBox<D>(lo, hi, blo, bhi));
   }
-  // Nearest to the centre first: a collision query stops at the first box within its radius.
-  int64_t centre[D];
-  for (int a = 0; a < D; ++a) centre[a] = lo[a] + s;
-  auto centreDistance = [&](uint32_t i) {
+  return lower;
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::sortByDistance(std::vector<uint32_t>& boxes, const int64_t* c) const {
+  auto distance = [&](uint32_t i) {
     const Box<D>& b = index_.boxes()[i];
     int64_t blo[D], bhi[D];
     for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
-    return l1PointBox<D>(centre, blo, bhi);
+    return l1PointBox<D>(c, blo, bhi);
   };
-  std::sort(list_.begin(), list_.end(),
-            [&](uint32_t x, uint32_t y) { return std::make_pair(centreDistance(x), x) < std::make_pair(centreDistance(y), y); });
-  entry.key |= fmt::kListBit | (uint64_t{list_.size()} << fmt::kCountShift);
-  if (list_.size() == 1) {
-    entry.first = list_[0];
-  } else {
-    entry.first = static_cast<uint32_t>(image_.lists.size());
-    image_.lists.insert(image_.lists.end(), list_.begin(), list_.end());
-  }
-  entry.lower = roundedDown(lower, shift_);
-  image_.leaves.push_back(entry);
+  std::sort(boxes.begin(), boxes.end(),
+            [&](uint32_t x, uint32_t y) { return std::make_pair(distance(x), x) < std::make_pair(distance(y), y); });
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
+  std::vector<uint32_t> boxes = part.boxes;
+  int64_t centre[D];
+  for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{part.base[a]} + (int64_t{1} << part.height);
+  sortByDistance(boxes, centre);
+  const NodeRecord record =
+      boxes.size() == 1 ? NodeRecord::make(NodeKind::Box, boxes[0], part.centre, part.lower)
+                        : NodeRecord::make(NodeKind::List, lists_.add(boxes), part.centre, part.lower);
+  push(record, part.base, part.height);
   ++stats_.listLeaves;
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::emitFaces(fmt::LeafEntry& entry, const uint32_t* base, const int64_t* centre, int64_t s,
-                                    int64_t dc, int64_t exact) {
-  entry.first = static_cast<uint32_t>(image_.faces.size());
+void WhiteLeafEncoder<D>::encodeBrick(const uint32_t* base, uint64_t black) {
+  brickList_.clear();
+  for (uint32_t voxel = 0; voxel < 64; ++voxel) {
+    if ((black >> voxel) & 1) continue;
+    uint32_t offset[D];
+    eodm::morton::decode<D>(voxel, offset);
+    int64_t lo[D], centre[D];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a] + offset[a]}, centre[a] = lo[a] + 1;
+    // §6 for the voxel with its exact centre distance: the brick's list is the union.
+    candidates(lo, 1, index_.nearest(centre), SIZE_MAX);
+    brickList_.insert(brickList_.end(), list_.begin(), list_.end());
+  }
+  std::sort(brickList_.begin(), brickList_.end());
+  brickList_.erase(std::unique(brickList_.begin(), brickList_.end()), brickList_.end());
+  int64_t centre[D];
+  const int64_t edge = int64_t{1} << fmt::brickLevels(D);
+  for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{base[a]} + edge;
+  sortByDistance(brickList_, centre);
+  const uint32_t brick = checkedItem(image_.bricks.size(), "bricks");
+  image_.bricks.push_back({black, lists_.add(brickList_), 0});
+  push(NodeRecord::make(NodeKind::Brick, brick, 0, 0), base, fmt::brickLevels(D));
+  ++stats_.bricks;
+  stats_.brickListEntries += brickList_.size();
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc,
+                                    int64_t exact) {
+  const int64_t s = int64_t{1} << height;
+  const size_t first = image_.faces.size();
   int64_t lower = exact;
-  uint64_t kept = 0;
   for (int f = 0; f < 2 * D && dc < kFar; ++f) {
     const int a = f >> 1;
     const bool upper = f & 1;
@@ -154,7 +207,7 @@ void WhiteLeafEncoder<D>::emitFaces(fmt::LeafEntry& entry, const uint32_t* base,
     int64_t faceCentre[D];
     std::copy(centre, centre + D, faceCentre);
     faceCentre[a] = 2 * int64_t{plane};
-    // Fact 5 with the leaf's own bound: only boxes this close can be nearest on the face.
+    // §5 with the leaf's own bound: only boxes this close can be nearest on the face.
     const int64_t radius = dc + s + 2 * (D - 1) * s;
     projected_.clear();
     index_.beyond(faceCentre, radius, a, upper, plane, [&](const Box<D>& b) {
@@ -175,14 +228,21 @@ void WhiteLeafEncoder<D>::emitFaces(fmt::LeafEntry& entry, const uint32_t* base,
       continue;
     }
     ++stats_.facesStored;
-    ++kept;
     lower = std::min(lower, fn.min);
-    const uint32_t min = static_cast<uint32_t>(std::min<int64_t>(fn.min, fmt::kMaxFaceMin));
-    image_.faces.push_back({fn.ref, (min << 3) | static_cast<uint32_t>(f)});
+    const uint32_t min = static_cast<uint32_t>(std::min<int64_t>(fn.min, fmt::FaceEntry::kMaxMin));
+    image_.faces.push_back(fmt::FaceEntry::make(fn.ref, f, false, min));
   }
-  entry.key |= kept << fmt::kCountShift;
-  entry.lower = roundedDown(lower, shift_);
-  image_.leaves.push_back(entry);
+  const size_t kept = image_.faces.size() - first;
+  const uint16_t centreBound = roundedUp(exact, shift_);
+  if (kept == 0) {
+    // No face ever beats U(p): the bound alone is exact (or there is no obstacle at all).
+    push(NodeRecord::make(NodeKind::Bounded, 0, centreBound, roundedDown(lower, shift_)), base, height);
+    return;
+  }
+  fmt::FaceEntry& last = image_.faces.back();
+  last = fmt::FaceEntry::make(last.ref, last.face(), true, last.minimum());
+  push(NodeRecord::make(NodeKind::Faces, checkedItem(first, "faces"), centreBound, roundedDown(lower, shift_)), base,
+       height);
 }
 
 template class WhiteLeafEncoder<2>;

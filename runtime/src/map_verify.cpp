@@ -1,7 +1,8 @@
-// Verify::Full: every section's checksum, then every stored index against its target table, in
-// one pass over the file. Not needed for safety (the query path clamps every index it reads);
-// it tells a damaged file from a good one, and where the damage is, before a planner relies on
-// the answers.
+// Verify::Full: every section's checksum, then the structure: the leaf index reaches every node
+// once, in Morton order, tiling the world; every node's items lie inside their tables; every
+// function reference names a node of the right table. Not needed for safety (the query path
+// clamps every index it reads); it tells a damaged file from a good one, and where the damage is,
+// before a planner relies on the answers.
 #include <string>
 
 #include "eodm/crc32c.hpp"
@@ -13,104 +14,196 @@ namespace eodm {
 
 namespace fmt = eodm::format;
 using detail::fail;
+using fmt::NodeKind;
 
-namespace {
+template <int D>
+struct ContentVerifier {
+  const Map::State& m;
+  const Map::Tables& t;
+  const fmt::Header& h;
+  const std::string& name;
 
-// Where a record of a section lies in the file, for messages.
-struct Section {
-  const fmt::SectionEntry& entry;
-  uint64_t recordSize;
-  uint64_t at(uint64_t i) const { return entry.offset + i * recordSize; }
+  // The file offset of record i of a section, for messages.
+  uint64_t at(fmt::SectionId id, uint64_t i) const {
+    const uint32_t k = static_cast<uint32_t>(id) - 1;
+    return h.sections[k].offset + i * fmt::kSections[k].recordSize(D);
+  }
+
+  void checksums() const {
+    const unsigned char* base = static_cast<const unsigned char*>(m.data);
+    for (uint32_t i = 0; i < h.sectionCount; ++i) {
+      const fmt::SectionEntry& s = h.sections[i];
+      const uint32_t crc = crc32c::compute(base + s.offset, s.size);
+      if (crc != s.crc32c)
+        fail(name, s.offset,
+             std::string("section ") + detail::sectionName(s.id) + " (" + std::to_string(s.size) +
+                 " bytes) checksum mismatch (stored " + detail::hex(s.crc32c) + ", computed " + detail::hex(crc) + ")");
+    }
+  }
+
+  // The walk over the index: every cell it reaches, in code order, must continue where the
+  // previous one ended, and name the node that starts there or the one still covering it.
+  struct Walk {
+    uint64_t cursor = 0;       // next code the walk must reach
+    uint64_t node = ~uint64_t{0};  // the node being covered
+    uint64_t nodeBase = 0, nodeSpan = 0;
+    uint64_t blackNodes = 0;
+  };
+
+  void reach(Walk& w, uint64_t node, uint64_t code, uint64_t cellSpan, int height, uint64_t where) const {
+    if (code != w.cursor) fail(name, where, "the leaf index skips or repeats part of the world");
+    w.cursor += cellSpan;
+    if (node >= t.nodeCount) fail(name, where, "index entry names a node past Nodes");
+    if (height > m.levels) fail(name, where, "index entry implies a node larger than the world");
+    const uint64_t span = uint64_t{1} << (D * height);
+    if (node == w.node) {
+      if (span != w.nodeSpan || code + cellSpan > w.nodeBase + w.nodeSpan)
+        fail(name, where, "index entries disagree about the size of node " + std::to_string(node));
+      return;
+    }
+    const uint64_t expected = w.node + 1;  // ~0 + 1 = 0 for the first
+    if (node != expected)
+      fail(name, where, "the leaf index reaches node " + std::to_string(node) + " where node " +
+                            std::to_string(expected) + " comes next (every node once, in Morton order)");
+    if (w.nodeSpan != 0 && code != w.nodeBase + w.nodeSpan)
+      fail(name, where, "node " + std::to_string(w.node) + " is not covered whole");
+    if (code % span != 0) fail(name, where, "node " + std::to_string(node) + " is not aligned to its size");
+    w.node = node;
+    w.nodeBase = code;
+    w.nodeSpan = span;
+    checkNode(node, height);
+  }
+
+  void walk(Walk& w, uint32_t entry, uint64_t code, int cellHeight, int topNodeHeight, uint64_t where, int depth) const {
+    if (entry & fmt::kIndexBlock) {
+      const uint64_t block = entry & ~fmt::kIndexBlock;
+      if (block >= t.indexBlockCount) fail(name, where, "index entry names a block past IndexBlocks");
+      if (cellHeight == 0 || depth > m.levels) fail(name, where, "index block below the finest level");
+      for (uint64_t c = 0; c < (uint64_t{1} << D); ++c) {
+        const uint64_t i = (block << D) + c;
+        walk(w, t.indexBlocks[i], code + (c << (D * (cellHeight - 1))), cellHeight - 1, -1,
+             at(fmt::SectionId::IndexBlocks, 0) + 4 * i, depth + 1);
+      }
+      return;
+    }
+    const int j = (entry >> fmt::kIndexSplitShift) & 7;
+    if (j > cellHeight) fail(name, where, "index entry splits its cell below the finest level");
+    const uint64_t first = entry & fmt::kIndexNodeMask;
+    if (j == 0) {
+      const int height = topNodeHeight >= 0 ? topNodeHeight : cellHeight;
+      if (height < cellHeight) fail(name, where, "top cell names a node smaller than itself");
+      reach(w, first, code, uint64_t{1} << (D * cellHeight), height, where);
+      return;
+    }
+    if (topNodeHeight >= 0 && topNodeHeight != cellHeight - j)
+      fail(name, where, "top cell's node height disagrees with its entry");
+    const uint64_t span = uint64_t{1} << (D * (cellHeight - j));
+    for (uint64_t k = 0; k < (uint64_t{1} << (D * j)); ++k) reach(w, first + k, code + k * span, span, cellHeight - j, where);
+  }
+
+  void index() const {
+    Walk w;
+    const uint64_t topCount = uint64_t{1} << (D * m.topLevels);
+    const int topHeight = m.levels - m.topLevels;
+    for (uint64_t c = 0; c < topCount; ++c) {
+      const fmt::TopCell& top = t.topCells[c];
+      const uint64_t where = at(fmt::SectionId::TopCells, c);
+      const uint64_t nodesBefore = w.node;
+      walk(w, top.index, c << (D * topHeight), topHeight, (top.index & fmt::kIndexBlock) ? -1 : top.nodeHeight, where, 0);
+      if ((top.flags & fmt::kCellBlack) && (w.node != nodesBefore + 1 && w.node != nodesBefore))
+        fail(name, where, "top cell is marked black but holds several nodes");
+      if ((top.flags & fmt::kCellBlack) && !t.nodes[w.node].black())
+        fail(name, where, "top cell is marked black but its node is not");
+    }
+    if (w.cursor != uint64_t{1} << (D * m.levels) || w.node + 1 != t.nodeCount)
+      fail(name, at(fmt::SectionId::Nodes, 0), "the leaf index does not reach every node");
+  }
+
+  void checkList(uint64_t list, uint64_t where, const char* who) const {
+    if (list >= t.listCount || t.lists[list] > t.listCount - list - 1)
+      fail(name, where, std::string(who) + " has a list past the Lists section");
+    if (t.lists[list] == 0) fail(name, where, std::string(who) + " has an empty candidate list");
+    for (uint64_t k = 1; k <= t.lists[list]; ++k)
+      if (t.lists[list + k] >= t.boxCount) fail(name, at(fmt::SectionId::Lists, list + k), "list entry names a box past Boxes");
+  }
+
+  void checkNode(uint64_t i, int height) const {
+    const fmt::NodeRecord& r = t.nodes[i];
+    const uint64_t where = at(fmt::SectionId::Nodes, i);
+    const std::string who = "node " + std::to_string(i);
+    switch (r.kind()) {
+      case NodeKind::Black:
+      case NodeKind::Bounded: break;
+      case NodeKind::Box:
+        if (r.item() >= t.boxCount) fail(name, where, who + " names a box past the Boxes section");
+        break;
+      case NodeKind::List: checkList(r.item(), where, who.c_str()); break;
+      case NodeKind::Faces: {
+        uint64_t k = r.item();
+        for (int n = 0;; ++n) {
+          if (k >= t.faceCount || n >= 2 * D) fail(name, where, who + " has faces past the Faces section");
+          if (t.faces[k].last()) break;
+          ++k;
+        }
+        break;
+      }
+      case NodeKind::Brick:
+        if (r.item() >= t.brickCount) fail(name, where, who + " names a brick past the Bricks section");
+        if (height != fmt::brickLevels(D)) fail(name, where, who + " is a brick of the wrong size");
+        checkList(t.bricks[r.item()].list, at(fmt::SectionId::Bricks, r.item()), ("brick " + std::to_string(r.item())).c_str());
+        break;
+      default: fail(name, where, who + " has an unknown kind");
+    }
+  }
+
+  static bool validRef(uint32_t ref, uint64_t cells, uint64_t inners) {
+    if (ref == fmt::kNoRef) return true;
+    return (ref & fmt::kInnerBit) ? (ref & ~fmt::kInnerBit) < inners : ref < cells;
+  }
+
+  void functions() const {
+    // Faces and function nodes refer to nodes of the right dimension.
+    const uint64_t faceCells = D == 2 ? t.cell1Count : t.cell2Count;
+    const uint64_t faceInners = D == 2 ? t.inner1Count : t.inner2Count;
+    for (uint64_t i = 0; i < t.faceCount; ++i)
+      if (t.faces[i].face() >= 2 * D || !validRef(t.faces[i].ref, faceCells, faceInners))
+        fail(name, at(fmt::SectionId::Faces, i), "face entry names a face or function that does not exist");
+    // Every reference held by the records of one node table points into the tables it may name.
+    auto checkRefs = [&](const auto* records, uint64_t count, fmt::SectionId id, uint64_t cells, uint64_t inners,
+                         auto refsOf, const char* what) {
+      for (uint64_t i = 0; i < count; ++i)
+        for (uint32_t ref : refsOf(records[i]))
+          if (!validRef(ref, cells, inners)) fail(name, at(id, i), what);
+    };
+    checkRefs(t.inner1, t.inner1Count, fmt::SectionId::Inner1, t.cell1Count, t.inner1Count,
+              [](const fmt::Inner1& r) -> const auto& { return r.child; }, "Inner1 child does not exist");
+    checkRefs(t.inner2, t.inner2Count, fmt::SectionId::Inner2, t.cell2Count, t.inner2Count,
+              [](const fmt::Inner2& r) -> const auto& { return r.child; }, "Inner2 child does not exist");
+    checkRefs(t.cell2, t.cell2Count, fmt::SectionId::Cell2, t.cell1Count, t.inner1Count,
+              [](const fmt::Cell2& r) -> const auto& { return r.edge; }, "Cell2 edge function does not exist");
+  }
+
+  void boxes() const {
+    const int64_t world = int64_t{1} << m.levels;
+    for (uint64_t i = 0; i < t.boxCount; ++i) {
+      const int32_t* b = t.boxes + 2 * D * i;
+      for (int a = 0; a < D; ++a)
+        if (b[a] < 0 || b[a] >= b[D + a] || b[D + a] > world)
+          fail(name, at(fmt::SectionId::Boxes, i), "box " + std::to_string(i) + " is empty or outside the world");
+    }
+  }
+
+  void run() const {
+    checksums();
+    boxes();
+    functions();
+    index();
+  }
 };
 
-bool validRef(uint32_t ref, uint64_t cells, uint64_t inners) {
-  if (ref == fmt::kNoRef) return true;
-  return (ref & fmt::kInnerBit) ? (ref & ~fmt::kInnerBit) < inners : ref < cells;
-}
-
-}  // namespace
-
 void Map::verifyContents(const std::string& name) const {
-  const fmt::Header& h = *static_cast<const fmt::Header*>(data_);
-  const unsigned char* base = static_cast<const unsigned char*>(data_);
-  for (uint32_t i = 0; i < fmt::kSectionCount; ++i) {
-    const fmt::SectionEntry& s = h.sections[i];
-    const uint32_t crc = crc32c::compute(base + s.offset, s.size);
-    if (crc != s.crc32c)
-      fail(name, s.offset,
-           std::string("section ") + detail::sectionName(s.id) + " (" + std::to_string(s.size) +
-               " bytes) checksum mismatch (stored " + detail::hex(s.crc32c) + ", computed " + detail::hex(crc) + ")");
-  }
-  auto section = [&](fmt::SectionId id, uint64_t recordSize) {
-    return Section{h.sections[static_cast<uint32_t>(id) - 1], recordSize};
-  };
-
-  // Leaves tile the world in code order, each aligned to its size, with items inside their tables.
-  const Section leaves = section(fmt::SectionId::Leaves, sizeof(fmt::LeafEntry));
-  const fmt::LeafEntry* e = static_cast<const fmt::LeafEntry*>(leaves_);
-  const uint64_t world = uint64_t{1} << (dimension_ * levels_);
-  uint64_t expected = 0;
-  for (uint64_t i = 0; i < leafCount_; ++i) {
-    const uint64_t code = e[i].key & fmt::kCodeMask;
-    const uint32_t height = (e[i].key >> fmt::kHeightShift) & 31;
-    const uint64_t count = (e[i].key >> fmt::kCountShift) & fmt::kCountMask;
-    const std::string where = "leaf " + std::to_string(i);
-    if (code != expected) fail(name, leaves.at(i), where + " does not start where the previous leaf ends");
-    if (height > static_cast<uint32_t>(levels_) || code % (uint64_t{1} << (dimension_ * height)) != 0)
-      fail(name, leaves.at(i), where + " has a height that does not fit its position");
-    expected = code + (uint64_t{1} << (dimension_ * height));
-    if (e[i].key & fmt::kBlackBit) continue;
-    if (e[i].key & fmt::kListBit) {
-      if (count == 0) fail(name, leaves.at(i), where + " has an empty candidate list");
-      if (count == 1) {
-        if (e[i].first >= boxCount_) fail(name, leaves.at(i), where + " names a box past the Boxes section");
-      } else {
-        if (e[i].first > listCount_ || count > listCount_ - e[i].first)
-          fail(name, leaves.at(i), where + " has a list past the Lists section");
-        for (uint64_t k = 0; k < count; ++k)
-          if (lists_[e[i].first + k] >= boxCount_)
-            fail(name, section(fmt::SectionId::Lists, 4).at(e[i].first + k), "list entry names a box past Boxes");
-      }
-    } else if (count > uint64_t(2 * dimension_) || e[i].first > faceCount_ || count > faceCount_ - e[i].first) {
-      fail(name, leaves.at(i), where + " has faces past the Faces section");
-    }
-  }
-  if (expected != world) fail(name, leaves.at(leafCount_ - 1), "the leaves do not cover the world");
-
-  // The leaf index names existing leaves and blocks.
-  const uint64_t topCount = uint64_t{1} << (dimension_ * topLevels_);
-  auto checkIndexEntry = [&](uint32_t entry, uint64_t at) {
-    if (entry & fmt::kIndexBlock) {
-      if ((entry & ~fmt::kIndexBlock) >= indexBlockCount_) fail(name, at, "index entry names a block past IndexBlocks");
-    } else if ((entry & fmt::kIndexLeafMask) >= leafCount_) {
-      fail(name, at, "index entry names a leaf past Leaves");
-    }
-  };
-  const fmt::TopCell* top = static_cast<const fmt::TopCell*>(topCells_);
-  for (uint64_t i = 0; i < topCount; ++i) checkIndexEntry(top[i].index, section(fmt::SectionId::TopCells, 8).at(i));
-  for (uint64_t i = 0; i < (indexBlockCount_ << dimension_); ++i)
-    checkIndexEntry(indexBlocks_[i], section(fmt::SectionId::IndexBlocks, 4).at(i));
-
-  // Faces and function nodes refer to nodes of the right dimension.
-  const uint64_t faceCells = dimension_ == 2 ? cell1Count_ : cell2Count_;
-  const uint64_t faceInners = dimension_ == 2 ? inner1Count_ : inner2Count_;
-  const fmt::FaceEntry* faces = static_cast<const fmt::FaceEntry*>(faces_);
-  for (uint64_t i = 0; i < faceCount_; ++i)
-    if ((faces[i].minFace & 7) >= uint32_t(2 * dimension_) || !validRef(faces[i].ref, faceCells, faceInners))
-      fail(name, section(fmt::SectionId::Faces, 8).at(i), "face entry names a face or function that does not exist");
-  // Every reference held by the records of one node table points into the tables it may name.
-  auto checkRefs = [&](const auto* records, uint64_t count, fmt::SectionId id, uint64_t cells, uint64_t inners,
-                       auto refsOf, const char* what) {
-    for (uint64_t i = 0; i < count; ++i)
-      for (uint32_t ref : refsOf(records[i]))
-        if (!validRef(ref, cells, inners)) fail(name, section(id, sizeof records[i]).at(i), what);
-  };
-  checkRefs(static_cast<const fmt::Inner1*>(inner1_), inner1Count_, fmt::SectionId::Inner1, cell1Count_, inner1Count_,
-            [](const fmt::Inner1& r) -> const auto& { return r.child; }, "Inner1 child does not exist");
-  checkRefs(static_cast<const fmt::Inner2*>(inner2_), inner2Count_, fmt::SectionId::Inner2, cell2Count_, inner2Count_,
-            [](const fmt::Inner2& r) -> const auto& { return r.child; }, "Inner2 child does not exist");
-  checkRefs(static_cast<const fmt::Cell2*>(cell2_), cell2Count_, fmt::SectionId::Cell2, cell1Count_, inner1Count_,
-            [](const fmt::Cell2& r) -> const auto& { return r.edge; }, "Cell2 edge function does not exist");
+  if (s_.dimension == 2) ContentVerifier<2>{s_, s_.t, header(), name}.run();
+  else ContentVerifier<3>{s_, s_.t, header(), name}.run();
 }
 
 }  // namespace eodm

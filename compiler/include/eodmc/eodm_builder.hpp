@@ -7,6 +7,8 @@
 // follow the number of leaves and the obstacle surface, not the world's volume.
 #pragma once
 
+#include <functional>
+
 #include "eodmc/map_image.hpp"
 #include "eodmc/node_list.hpp"
 #include "eodmc/octree.hpp"
@@ -20,6 +22,9 @@ struct BuildStats {
   uint64_t listLeaves = 0;     // white leaves encoded by a candidate list (Fact 6)
   uint64_t splitLeaves = 0;    // white octree leaves stored as several smaller ones
   uint64_t longListLeaves = 0; // of the list leaves, those with a long list (maxLongListLength)
+  uint64_t bricks = 0;         // 64-voxel bricks replacing the leaves smaller than them
+  uint64_t brickListEntries = 0;  // boxes named by the bricks' lists, before lists are shared
+  int threads = 1;             // worker threads the encoding used
   double octreeSeconds = 0, mergeSeconds = 0, facesSeconds = 0;
 };
 
@@ -35,6 +40,11 @@ struct BuildOptions {
   // instead of 5.6 s but give a smaller file (58 against 62 MB) and faster queries (distance
   // 382 against 462 ns).
   uint32_t maxLongListLength = 0;
+  // Worker threads for the per-node encoding; 0: one per core. The file is byte for byte the
+  // same for any count.
+  int threads = 0;
+  // Called now and then from the building thread with the stage's name and the fraction done.
+  std::function<void(const char* stage, double fraction)> progress;
 };
 
 MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});

@@ -10,6 +10,12 @@
 
 namespace eodmc {
 
+// Where a node lies (compile-time only: in the file a node's place is implied by the leaf index).
+struct NodePlace {
+  uint64_t code;   // Morton code of its base voxel
+  uint8_t height;  // edge 2^height voxels
+};
+
 struct MapImage {
   int dimension = 0;
   int levels = 0;
@@ -19,25 +25,31 @@ struct MapImage {
   double voxelSize = 1.0;
   uint32_t sourceFlags = 0;
   double occupiedThreshold = 0;
-  uint64_t blackCount = 0;
-  std::vector<eodm::format::LeafEntry> leaves;
+  uint64_t leafCount = 0;   // leaves of the canonical octree
+  uint64_t blackCount = 0;  // of them black
+  std::vector<eodm::format::NodeRecord> nodes;
+  std::vector<NodePlace> places;  // one per node
   std::vector<eodm::format::TopCell> topCells;
   std::vector<uint32_t> indexBlocks;
+  std::vector<eodm::format::Brick> bricks;
   std::vector<eodm::format::FaceEntry> faces;
-  std::vector<uint32_t> lists;
-  std::vector<int32_t> boxes;  // lo[d], hi[d] per box
+  std::vector<uint32_t> lists;  // count, then box indices, per list
+  std::vector<int32_t> boxes;   // lo[d], hi[d] per box
   std::vector<eodm::format::Cell1> cell1;
   std::vector<eodm::format::Inner1> inner1;
   std::vector<eodm::format::Cell2> cell2;
   std::vector<eodm::format::Inner2> inner2;
 
-  uint64_t whiteCount() const { return leaves.size() - blackCount; }
+  uint64_t whiteCount() const { return leafCount - blackCount; }
 };
 
-struct SectionSize {
-  const char* name;
+// One section's bytes in memory, in the order of eodm::format::kSections.
+struct SectionBytes {
+  const eodm::format::SectionInfo* info;
+  const void* data;
   uint64_t bytes;
 };
+std::vector<SectionBytes> sectionBytes(const MapImage& image);
 
 // The bytes of the file; 64-byte aligned in memory so eodm::Map::view can read it in place.
 class AlignedBytes {
@@ -56,7 +68,6 @@ class AlignedBytes {
 };
 
 AlignedBytes serialize(const MapImage& image);
-std::vector<SectionSize> sectionSizes(const MapImage& image);
 
 // Writes through a temporary file in the same directory and renames it into place, so readers
 // see the old file or the new one, never a partial file. An existing device or FIFO (say

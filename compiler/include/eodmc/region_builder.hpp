@@ -41,6 +41,33 @@ class FunctionStore {
     return intern(inner2, inner2Index_, c, {c.child[0], c.child[1], c.child[2], c.child[3]}, eodm::format::kInnerBit);
   }
 
+  // Where the nodes of another store went when absorb() added them to this one: the ref in this
+  // store of each of the other's refs.
+  struct RefMap {
+    std::vector<uint32_t> cell1, inner1, cell2, inner2;
+    uint32_t ref1(uint32_t r) const { return map(r, cell1, inner1); }
+    uint32_t ref2(uint32_t r) const { return map(r, cell2, inner2); }
+    static uint32_t map(uint32_t r, const std::vector<uint32_t>& cells, const std::vector<uint32_t>& inners) {
+      if (r == eodm::format::kNoRef) return r;
+      return (r & eodm::format::kInnerBit) ? inners[r & ~eodm::format::kInnerBit] : cells[r];
+    }
+  };
+
+  // Adds every node of `other`, table by table in its creation order (a node's children come
+  // before it), so that building in pieces and absorbing the pieces in order stores exactly the
+  // nodes, in exactly the order, of one build over everything.
+  RefMap absorb(const FunctionStore& other) {
+    RefMap m;
+    for (const auto& c : other.cell1) m.cell1.push_back(add(c));
+    for (const auto& c : other.inner1) m.inner1.push_back(add(eodm::format::Inner1{{m.ref1(c.child[0]), m.ref1(c.child[1])}}));
+    for (const auto& c : other.cell2)
+      m.cell2.push_back(add(eodm::format::Cell2{c.eta, {m.ref1(c.edge[0]), m.ref1(c.edge[1]), m.ref1(c.edge[2]), m.ref1(c.edge[3])}}));
+    for (const auto& c : other.inner2)
+      m.inner2.push_back(add(eodm::format::Inner2{
+          {m.ref2(c.child[0]), m.ref2(c.child[1]), m.ref2(c.child[2]), m.ref2(c.child[3])}}));
+    return m;
+  }
+
  private:
   template <size_t N>
   struct KeyHash {

@@ -1,11 +1,15 @@
-// Encoding one white leaf of the octree as LeafEntries: the bounds of Fact 4, and either the
-// candidate list of Fact 6 or the face functions of Facts 1-3 (math note).
+// Encoding the white space of the octree as nodes: the bounds of docs/math.md §4, and either the
+// candidate list of §6 or the face functions of §1-3; and the bricks near obstacle surfaces.
 //
-// A leaf whose list would be long is split into its 2^d children, up to `maxSplit` levels, when
-// that makes every part a short list: near clutter the children's lists are short, and a short
-// list is both the smallest and the fastest exact encoding. Otherwise the leaf keeps its face
-// functions, unsplit. Split leaves are still sorted by code and tile the leaf, so the leaf index
-// needs nothing special; black leaves are never split.
+// A white leaf whose list would be long is split into its 2^d children, up to `maxSplit` levels
+// (never below a brick's size), when that makes every part a short list: near clutter the
+// children's lists are short, and a short list is both the smallest and the fastest exact
+// encoding. Otherwise the leaf keeps its face functions, unsplit. Split leaves are still sorted
+// by code and tile the leaf, so the leaf index needs nothing special.
+//
+// A brick (64 voxels: 4^3, or 8^2 in 2D) replaces the leaves smaller than itself: one black bit
+// per voxel and one candidate list, the union of its white voxels' lists (§6 per voxel), so a
+// scanned surface costs a few bytes per voxel instead of a record per leaf.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +18,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/box_index.hpp"
 #include "eodmc/eodm_builder.hpp"
+#include "eodmc/list_store.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/region_builder.hpp"
 
@@ -23,33 +28,53 @@ template <int D>
 class WhiteLeafEncoder {
  public:
   WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptions& options, MapImage& image, FunctionStore& store,
-                   BuildStats& stats);
+                   ListStore& lists, BuildStats& stats);
 
-  // Appends the entries of the white leaf with base voxel `base` and edge 2^height.
+  // Appends the nodes of the white leaf with base voxel `base` and edge 2^height, height at
+  // least brickLevels(D).
   void encode(const uint32_t* base, int height) { encode(base, height, maxSplit_); }
 
+  // Appends the brick with base voxel `base` whose voxel i (its low Morton bits) is black when
+  // bit i of `black` is set. Some voxel is black and some is white.
+  void encodeBrick(const uint32_t* base, uint64_t black);
+
  private:
+  // A list-encoded part of a leaf, held back until every part of the leaf has a short list.
+  struct ListPart {
+    uint32_t base[D];
+    int height;
+    uint16_t centre, lower;
+    std::vector<uint32_t> boxes;
+  };
+
   void encode(const uint32_t* base, int height, int splitsLeft);
-  // Appends the leaf as candidate lists, split into children where needed; false (with
-  // partial output the caller discards) when some part would still need faces.
-  bool encodeAsLists(const uint32_t* base, int height, int splitsLeft);
-  eodm::format::LeafEntry entryFor(const uint32_t* base, int height, int64_t exact) const;
-  // The candidate list of the leaf [lo, lo + 2s] (half voxels) given the rounded centre
-  // distance dc, or false when it has more than maxList boxes.
+  // Collects the leaf as candidate lists, split into children where needed; false when some
+  // part would still need faces.
+  bool collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts);
+  // The candidates of the cell [lo, lo + 2s] (half voxels) whose centre distance is dc (half
+  // voxels) into list_, or false when there are more than `limit`.
   bool candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit);
-  void emitList(eodm::format::LeafEntry& entry, const int64_t* lo, int64_t s);
-  void emitFaces(eodm::format::LeafEntry& entry, const uint32_t* base, const int64_t* centre, int64_t s, int64_t dc,
-                 int64_t exact);
+  // The exact minimum distance over the cell [lo, lo + 2s] given its candidates in list_.
+  int64_t lowestOverCell(const int64_t* lo, int64_t s) const;
+  // Sorts `boxes` nearest to the centre c (half voxels) first: a collision query stops at the
+  // first box within its radius.
+  void sortByDistance(std::vector<uint32_t>& boxes, const int64_t* c) const;
+  void emitList(const ListPart& part);
+  void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
+  void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
   const BoxIndex<D>& index_;
   MapImage& image_;
   RegionBuilder builder_;
+  ListStore& lists_;
   BuildStats& stats_;
   const int shift_;
   const size_t maxList_;
   const size_t maxLongList_;
   const int maxSplit_;
   std::vector<uint32_t> list_;
+  std::vector<uint32_t> brickList_;
+  std::vector<ListPart> parts_;
   std::vector<WeightedBox<D - 1>> projected_;
 };
 

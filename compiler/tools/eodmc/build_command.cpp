@@ -133,16 +133,18 @@ class BuildCommand : public Command {
                 static_cast<unsigned long long>(image.whiteCount()),
                 static_cast<unsigned long long>(image.blackCount));
     std::printf("  obstacle boxes  %llu\n", static_cast<unsigned long long>(stats.obstacleBoxes));
+    std::printf("  nodes           %llu (%llu bricks of 64 voxels)\n", static_cast<unsigned long long>(image.nodes.size()),
+                static_cast<unsigned long long>(stats.bricks));
     std::printf("  list leaves     %llu (white leaves answered from a candidate list)\n",
                 static_cast<unsigned long long>(stats.listLeaves));
     std::printf("  faces           %llu stored, %llu pruned\n", static_cast<unsigned long long>(stats.facesStored),
                 static_cast<unsigned long long>(stats.facesPruned));
     std::printf("  sections (bytes)\n");
-    for (const SectionSize& s : sectionSizes(image))
-      std::printf("    %-10s %12llu\n", s.name, static_cast<unsigned long long>(s.bytes));
+    for (const SectionBytes& s : sectionBytes(image))
+      std::printf("    %-11s %12llu\n", s.info->name, static_cast<unsigned long long>(s.bytes));
     std::printf("  file            %zu bytes\n", fileBytes);
-    std::printf("  time (s)        read %.3f, octree %.3f, merge %.3f, faces %.3f, write %.3f, total %.3f\n", t.read,
-                stats.octreeSeconds, stats.mergeSeconds, stats.facesSeconds, t.write, t.total);
+    std::printf("  time (s)        read %.3f, octree %.3f, merge %.3f, encode %.3f (%d threads), write %.3f, total %.3f\n",
+                t.read, stats.octreeSeconds, stats.mergeSeconds, stats.facesSeconds, stats.threads, t.write, t.total);
   }
 
   std::string input_;

@@ -16,12 +16,10 @@ namespace eodmc::cli {
 
 namespace {
 
-// Section names come from the compiler library, which writes section i + 1 of a file in the
-// i-th place of sectionSizes(): one list of names for both build and info.
+// A section's name from the format's one table; sections of a later minor version by number.
 std::string sectionName(uint32_t id) {
-  static const std::vector<SectionSize> sections = sectionSizes(MapImage{});
-  if (id >= 1 && id <= sections.size()) return sections[id - 1].name;
-  return "section " + std::to_string(id);
+  const char* name = eodm::format::sectionName(id);
+  return name ? name : "section " + std::to_string(id);
 }
 
 class InfoCommand : public Command {
@@ -41,9 +39,7 @@ class InfoCommand : public Command {
     }
     const eodm::Map map = packed ? eodm::Map::view(unpacked.data(), unpacked.size(), {eodm::Verify::Header, path_.c_str()})
                                  : eodm::Map::open(path_);  // validates; throws eodm::Error
-    // Map::open has checked the header, so reading it back from the mapping is safe.
-    eodm::format::Header h;
-    std::memcpy(&h, map.data(), sizeof h);
+    const eodm::format::Header& h = map.header();  // validated by open() / view()
 
     const int d = map.dimension();
     const long edge = 1L << map.levels();
@@ -57,6 +53,8 @@ class InfoCommand : public Command {
     std::printf("voxel size   %.17g\n", map.voxelSize());
     std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(map.leafCount()),
                 static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
+    std::printf("nodes        %llu (bricks %u, faces %u, obstacle boxes %u)\n", static_cast<unsigned long long>(h.nodeCount),
+                h.brickCount, h.faceCount, h.boxCount);
     std::printf("top table    %u levels\n", unsigned{h.topLevels});
     if (h.sourceFlags & eodm::format::kSourceHasUnknown)
       std::printf("source       occupied above p = %.6g, unknown space %s\n", h.occupiedThreshold,
@@ -65,10 +63,12 @@ class InfoCommand : public Command {
     if (packed)
       std::printf("packed       %zu bytes with zstd (%.1f%% of the map, ratio %.2f)\n", packedBytes,
                   100.0 * packedBytes / map.byteSize(), static_cast<double>(map.byteSize()) / packedBytes);
-    std::printf("\n%-10s %12s %12s\n", "section", "offset", "bytes");
-    for (const eodm::format::SectionEntry& s : h.sections)
-      std::printf("%-10s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),
+    std::printf("\n%-11s %12s %12s\n", "section", "offset", "bytes");
+    for (uint32_t i = 0; i < h.sectionCount; ++i) {
+      const eodm::format::SectionEntry& s = h.sections[i];
+      std::printf("%-11s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),
                   static_cast<unsigned long long>(s.size));
+    }
     return 0;
   }
 

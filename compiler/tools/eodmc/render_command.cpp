@@ -1,6 +1,7 @@
 // eodmc render: a picture of a map — obstacles black, the exact L1 distance field as a colour
-// map, the quadtree/octree leaves outlined, and optionally query spheres (L1 diamonds) in green
-// when free and red when in collision. 3D maps are drawn as a slice at a chosen height.
+// map, the stored nodes outlined (octree leaves, and 64-voxel bricks near obstacles), and
+// optionally query spheres (L1 diamonds) in green when free and red when in collision. 3D maps
+// are drawn as a slice at a chosen height.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,18 +42,6 @@ std::array<uint8_t, 3> ramp(double t) {
   return c;
 }
 
-// Index of the leaf holding voxel `cell`, from the file's sorted Leaves section.
-uint64_t leafOf(const eodm::format::LeafEntry* leaves, uint64_t count, int d, const uint32_t* cell) {
-  const uint64_t code = d == 2 ? eodm::morton::encode<2>(cell) : eodm::morton::encode<3>(cell);
-  uint64_t lo = 0, hi = count - 1;
-  while (lo < hi) {
-    const uint64_t mid = (lo + hi + 1) / 2;
-    if ((leaves[mid].key & eodm::format::kCodeMask) <= code) lo = mid;
-    else hi = mid - 1;
-  }
-  return lo;
-}
-
 class RenderCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
@@ -62,7 +51,7 @@ class RenderCommand : public Command {
     cmd.add_option("--queries", queries_, "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D)");
     cmd.add_option("--size", size_, "image width and height in pixels")
         ->check(CLI::Range(16, 8192));
-    cmd.add_flag("--no-outlines", noOutlines_, "do not outline the leaves");
+    cmd.add_flag("--no-outlines", noOutlines_, "do not outline the nodes");
   }
 
   int run() override {
@@ -84,10 +73,6 @@ class RenderCommand : public Command {
     // The distance at every pixel centre; image row 0 is the world's highest y.
     std::vector<double> dist(static_cast<size_t>(px) * px);
     std::vector<uint64_t> leaf(dist.size());
-    eodm::format::Header h;
-    std::memcpy(&h, map.data(), sizeof h);
-    const auto* leaves = reinterpret_cast<const eodm::format::LeafEntry*>(
-        static_cast<const unsigned char*>(map.data()) + h.sections[0].offset);
     double maxDist = 0;
     for (int row = 0; row < px; ++row)
       for (int col = 0; col < px; ++col) {
@@ -96,9 +81,7 @@ class RenderCommand : public Command {
         const size_t i = static_cast<size_t>(row) * px + col;
         dist[i] = map.distance(p);
         if (std::isfinite(dist[i])) maxDist = std::max(maxDist, dist[i]);
-        uint32_t cell[3] = {static_cast<uint32_t>(vx), static_cast<uint32_t>(vy),
-                            static_cast<uint32_t>(std::min((z - o[2]) / vs, n - 1))};
-        leaf[i] = leafOf(leaves, map.leafCount(), d, cell);
+        leaf[i] = map.nodeAt(p);
       }
     RgbImage img(px, px);
     for (int row = 0; row < px; ++row)

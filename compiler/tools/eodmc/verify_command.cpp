@@ -25,21 +25,21 @@ class VerifyCommand : public Command {
   int run() override {
     const Clock::time_point start = Clock::now();
     const AlignedBytes bytes = readMapFile(path_);  // unpacks a packed file
-    std::printf("map        %s%s\n", path_.c_str(), isPacked() ? " (zstd-packed)" : "");
+    std::printf("map         %s%s\n", path_.c_str(), isPacked() ? " (zstd-packed)" : "");
     try {
       const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
-      eodm::format::Header h;
-      std::memcpy(&h, map.data(), sizeof h);
-      const std::vector<SectionSize> names = sectionSizes(MapImage{});
-      std::printf("header     ok (format %u.%u, checksum 0x%08x)\n", unsigned{h.versionMajor}, unsigned{h.versionMinor},
+      const eodm::format::Header& h = map.header();
+      std::printf("header      ok (format %u.%u, checksum 0x%08x)\n", unsigned{h.versionMajor}, unsigned{h.versionMinor},
                   h.headerCrc);
-      for (uint32_t i = 0; i < eodm::format::kSectionCount; ++i)
-        std::printf("%-10s ok (%llu bytes, crc32c 0x%08x)\n", names[i].name,
+      for (uint32_t i = 0; i < h.sectionCount; ++i) {
+        const char* name = eodm::format::sectionName(h.sections[i].id);
+        std::printf("%-11s ok (%llu bytes, crc32c 0x%08x)\n", name ? name : "(unknown)",
                     static_cast<unsigned long long>(h.sections[i].size), h.sections[i].crc32c);
-      std::printf("indices    ok (%llu leaves tile the world; every reference is inside its table)\n",
-                  static_cast<unsigned long long>(map.leafCount()));
+      }
+      std::printf("indices     ok (the index reaches %llu nodes once each, tiling the world; every reference is inside its table)\n",
+                  static_cast<unsigned long long>(map.nodeCount()));
     } catch (const eodm::Error& e) {
-      std::printf("FAILED     %s\n", e.what());
+      std::printf("FAILED      %s\n", e.what());
       return 1;
     }
     std::printf("verified %zu bytes in %.3f s\n", bytes.size(), secondsSince(start));

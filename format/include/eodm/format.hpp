@@ -1,35 +1,41 @@
-// The .eodm file layout: the one definition shared by the compiler (writer) and the runtime
-// (reader). docs/format.md describes the same bytes in prose; tests/format_layout_test.cpp checks
-// that the two agree.
+// The .eodm file layout, version 2: the one definition shared by the compiler (writer) and the
+// runtime (reader). docs/format.md describes the same bytes in prose; tests/format_layout_test.cpp
+// checks that the two agree. The mathematics behind every section is in docs/math.md.
 //
-// A file is a fixed 384-byte header followed by 64-byte-aligned sections. Everything is
+// A file is a fixed 512-byte header followed by 64-byte-aligned sections. Everything is
 // little-endian and pointer-free: sections refer to each other only by indices. The header and
-// every section carry a CRC-32C.
+// every section carry a CRC-32C. kSections below is the one list of the sections: the writer,
+// the reader, `eodmc info` and `eodmc verify` all walk it.
 //
-// What the sections hold (see docs/format.md and ../shared/eodm-math.md):
-//   Leaves     one LeafEntry per octree leaf, sorted by Morton code, tiling the world: its base
-//              code, height, colour, the bounds of Fact 4 and where its faces or list are.
+// What the sections hold:
+//   Nodes      one NodeRecord per stored node, in Morton order, tiling the world: the octree's
+//              leaves of height >= brickLevels(d), and bricks. A node's position and size are
+//              implied by where the leaf index finds it; the record holds its kind, where its
+//              data is, and the bounds of docs/math.md §4.
 //   TopCells   one TopCell per top-level cell (2^(d*topLevels) of them): the root of a radix
-//              index over the leaves, and a lower bound of the distance over the cell, so that
+//              index over the nodes, and a lower bound of the distance over the cell, so that
 //              most queries far from obstacles end after this one read.
 //   IndexBlocks blocks of 2^d uint32 entries refining dense cells one level at a time. An index
 //              entry is either kIndexBlock | block number, or (j << 28) | the index of the
-//              cell's first leaf, the cell being tiled by 2^(d*j) equal leaves in Morton order
-//              (j = 0: it lies inside one leaf). A lookup is table reads and arithmetic only.
-//   Faces      the kept faces of the white leaves encoded by faces, a leaf's faces contiguous:
-//              which face, a lower bound of its function and a reference to that function.
-//              Faces that can never give the distance are not stored.
-//   Lists      uint32 indices into Boxes: for the white leaves encoded by a candidate list (math
-//              note, Fact 6), the obstacle boxes among which every point's nearest one lies.
+//              cell's first node, the cell being tiled by 2^(d*j) equal nodes in Morton order.
+//   Bricks     one Brick per brick: a cell of 64 voxels (4^3, or 8^2 in 2D) near obstacle
+//              surfaces where the octree's leaves are smaller than the cell. It holds a black
+//              bit per voxel and one candidate list for all its white voxels (§6): the per-voxel
+//              leaf records that dominate a scan's octree are gone.
+//   Faces      the kept faces of the white leaves encoded by faces, a leaf's faces contiguous,
+//              the last one flagged: which face, a lower bound of its function and a reference
+//              to that function. Faces that can never give the distance are not stored.
+//   Lists      uint32 words: candidate lists, each a count followed by that many indices into
+//              Boxes (§6). Identical lists are stored once.
 //   Boxes      the obstacle boxes (disjoint, their union is the black set), int32 lo[d], hi[d].
 //   Cell1/Inner1, Cell2/Inner2
 //              distance functions over 1D and 2D regions (faces of white leaves and the edges of
 //              face cells): a region tree whose leaves are cells of constant obstacle height
 //              eta, each with references to the functions on its own faces one dimension down
-//              (math note, Facts 1-3). Cell1 stores its two 0-dimensional end values inline.
+//              (§1-3). Cell1 stores its two 0-dimensional end values inline.
 //
 // Distances in the function tables are int32 in half-voxel units; kInfinity means "no obstacle
-// within reach". The per-leaf bounds are uint16 in units of 2^boundShift half voxels.
+// within reach". The per-node bounds are uint16 in units of 2^boundShift half voxels.
 #pragma once
 
 #include <cstddef>
@@ -39,33 +45,49 @@ namespace eodm::format {
 
 // "EODM" then CR LF SUB LF, as PNG does: catches text-mode transfers and truncated copies.
 inline constexpr unsigned char kMagic[8] = {'E', 'O', 'D', 'M', '\r', '\n', 0x1a, '\n'};
-inline constexpr uint16_t kVersionMajor = 1;  // readers refuse a major they do not know
+inline constexpr uint16_t kVersionMajor = 2;  // readers refuse a major they do not know
 inline constexpr uint16_t kVersionMinor = 0;  // compatible additions
-inline constexpr uint32_t kHeaderSize = 384;
+inline constexpr uint32_t kHeaderSize = 512;
 inline constexpr uint32_t kSectionAlignment = 64;
 inline constexpr uint32_t kMaxLevels = 16;
+inline constexpr uint32_t kMaxSections = 16;  // room in the header's section table
 
 inline constexpr int32_t kInfinity = INT32_MAX;
 inline constexpr uint32_t kNoRef = 0xFFFFFFFFu;      // function identically +infinity
 inline constexpr uint32_t kInnerBit = 0x80000000u;   // ref names an Inner node, else a Cell
 inline constexpr uint32_t kIndexBlock = 0x80000000u; // index entry names a block
 inline constexpr int kIndexSplitShift = 28;           // bits 28-30: j
-inline constexpr uint32_t kIndexLeafMask = (1u << 28) - 1;
-inline constexpr uint64_t kMaxLeaves = uint64_t{1} << 28;
+inline constexpr uint32_t kIndexNodeMask = (1u << 28) - 1;
+inline constexpr uint64_t kMaxNodes = uint64_t{1} << 28;
+
+// A brick is 64 voxels in either dimension, so its black voxels are one uint64 and a voxel's bit
+// is the low 6 bits of its Morton code.
+constexpr int brickLevels(int d) { return 6 / d; }
 
 enum class SectionId : uint32_t {
-  Leaves = 1,
+  Nodes = 1,
   TopCells = 2,
   IndexBlocks = 3,
-  Faces = 4,
-  Lists = 5,
-  Boxes = 6,
-  Cell1 = 7,
-  Inner1 = 8,
-  Cell2 = 9,
-  Inner2 = 10,
+  Bricks = 4,
+  Faces = 5,
+  Lists = 6,
+  Boxes = 7,
+  Cell1 = 8,
+  Inner1 = 9,
+  Cell2 = 10,
+  Inner2 = 11,
 };
-inline constexpr uint32_t kSectionCount = 10;
+
+struct SectionInfo {
+  SectionId id;
+  const char* name;
+  uint32_t recordSize2;  // bytes of one record in a 2D map
+  uint32_t recordSize3;  // ... and in a 3D map
+  constexpr uint32_t recordSize(int d) const { return d == 2 ? recordSize2 : recordSize3; }
+};
+
+// Sections of this version; kSections, below the record types, lists them in id and file order.
+inline constexpr uint32_t kSectionCount = 11;
 
 struct SectionEntry {
   uint32_t id;        // SectionId
@@ -82,22 +104,24 @@ struct Header {
   uint8_t dimension;   // 2 or 3
   uint8_t levels;      // n: the world is [0, 2^n]^d voxels
   uint8_t topLevels;   // TopCells resolution: 2^(d*topLevels) cells
-  uint8_t boundShift;  // LeafEntry bounds are in units of 2^boundShift half voxels
+  uint8_t boundShift;  // node bounds are in units of 2^boundShift half voxels
   uint32_t headerSize;    // kHeaderSize
-  uint32_t sectionCount;  // kSectionCount
+  uint32_t sectionCount;  // sections present; >= kSectionCount, later ones are unknown to this reader
   uint64_t fileSize;      // bytes of the whole file
   double origin[3];       // world coordinates of voxel corner (0,0,0); unused axes 0
   double voxelSize;       // world units per voxel edge
-  uint64_t leafCount;
+  uint64_t leafCount;     // leaves of the canonical octree (bricks hold several)
   uint64_t whiteCount;
   uint64_t blackCount;
-  uint32_t faceCount;  // FaceEntry records
-  uint32_t boxCount;   // Boxes records
-  SectionEntry sections[kSectionCount];
-  uint32_t headerCrc;  // CRC-32C of the 384 header bytes with this field set to zero
-  uint32_t sourceFlags;        // how the source map was read: kSourceUnknownOccupied, ...
-  double occupiedThreshold;    // the occupancy probability above which a cell was black; 0: n/a
-  unsigned char reserved2[kHeaderSize - 112 - kSectionCount * sizeof(SectionEntry)];
+  uint64_t nodeCount;     // NodeRecords
+  uint32_t faceCount;     // FaceEntry records
+  uint32_t boxCount;      // Boxes records
+  uint32_t brickCount;    // Brick records
+  uint32_t headerCrc;     // CRC-32C of the header bytes with this field set to zero
+  uint32_t sourceFlags;   // how the source map was read: kSourceUnknownOccupied, ...
+  uint32_t reserved1;     // zero
+  double occupiedThreshold;  // the occupancy probability above which a cell was black; 0: n/a
+  SectionEntry sections[kMaxSections];
 };
 static_assert(sizeof(Header) == kHeaderSize);
 static_assert(offsetof(Header, versionMajor) == 8);
@@ -107,53 +131,87 @@ static_assert(offsetof(Header, fileSize) == 24);
 static_assert(offsetof(Header, origin) == 32);
 static_assert(offsetof(Header, voxelSize) == 56);
 static_assert(offsetof(Header, leafCount) == 64);
-static_assert(offsetof(Header, faceCount) == 88);
-static_assert(offsetof(Header, sections) == 96);
-static_assert(offsetof(Header, headerCrc) == 336);
-static_assert(offsetof(Header, occupiedThreshold) == 344);
-
-// A top-level cell: where its leaves are, and how far obstacles are at least.
-struct TopCell {
-  uint32_t index;  // index entry (see IndexBlocks)
-  uint16_t lower;  // floor(minimum distance over the cell), units of 2^boundShift half voxels
-  uint16_t flags;  // kCellBlack: the cell lies inside one black leaf
-};
-static_assert(sizeof(TopCell) == 8);
-inline constexpr uint16_t kCellBlack = 1;
+static_assert(offsetof(Header, nodeCount) == 88);
+static_assert(offsetof(Header, faceCount) == 96);
+static_assert(offsetof(Header, headerCrc) == 108);
+static_assert(offsetof(Header, occupiedThreshold) == 120);
+static_assert(offsetof(Header, sections) == 128);
 
 // Header::sourceFlags.
 inline constexpr uint32_t kSourceUnknownOccupied = 1;  // unknown (unmapped) space was made black
 inline constexpr uint32_t kSourceHasUnknown = 2;       // the source distinguishes unknown space
 
-// One octree leaf.
-struct LeafEntry {
-  uint64_t key;    // bits 0-47: Morton code of the base voxel; 48-52: height (edge 2^height
-                   // voxels); 53-61: item count; 62: the items are a candidate list (else
-                   // faces); 63: black
-  uint32_t first;  // index of the leaf's first FaceEntry or first Lists entry; for a list of
-                   // one box (the common case near obstacles), that box's index
-  // Fact 4 bounds, in units of 2^boundShift half voxels: centre = ceil(distance at the leaf's
-  // centre), lower = floor(minimum distance over the leaf). kUnbounded: no obstacle at all.
+// A top-level cell: where its nodes are, and how far obstacles are at least.
+struct TopCell {
+  uint32_t index;  // index entry (see IndexBlocks)
+  uint16_t lower;  // floor(minimum distance over the cell), units of 2^boundShift half voxels
+  uint8_t flags;   // kCellBlack: the cell lies inside one black leaf
+  // When `index` is not a block: the height of the nodes it names. Only a top cell can lie inside
+  // a node larger than itself; everywhere else a node's height follows from the index.
+  uint8_t nodeHeight;
+};
+static_assert(sizeof(TopCell) == 8);
+inline constexpr uint8_t kCellBlack = 1;
+
+// What a node is, and so what NodeRecord::item names.
+enum class NodeKind : uint8_t {
+  Black = 0,    // an obstacle leaf; item 0
+  Bounded = 1,  // a white leaf whose distance is its upper bound U(p) (no face beats it), or no
+                // obstacle at all (centre == kUnbounded); item 0
+  Box = 2,      // a white leaf whose one candidate is box `item`
+  List = 3,     // a white leaf with the candidate list at word `item` of Lists
+  Faces = 4,    // a white leaf whose face functions start at FaceEntry `item`
+  Brick = 5,    // a brick: Brick record `item`
+};
+inline constexpr uint32_t kNodeKindCount = 6;
+
+// One stored node. Decode through kind() and item(); build with make().
+struct NodeRecord {
+  uint32_t word;    // bits 0-28: item; bits 29-31: NodeKind
+  // docs/math.md §4 bounds, in units of 2^boundShift half voxels: centre = ceil(distance at the
+  // node's centre), lower = floor(minimum distance over the node's white points). kUnbounded:
+  // no obstacle at all. Bricks and black leaves keep both 0.
   uint16_t centre;
   uint16_t lower;
-};
-static_assert(sizeof(LeafEntry) == 16);
 
-inline constexpr uint64_t kCodeMask = (uint64_t{1} << 48) - 1;
-inline constexpr int kHeightShift = 48;
-inline constexpr int kCountShift = 53;
-inline constexpr uint64_t kCountMask = 511;
-inline constexpr uint64_t kListBit = uint64_t{1} << 62;
-inline constexpr uint64_t kBlackBit = uint64_t{1} << 63;
+  static constexpr uint32_t kItemBits = 29;
+  static constexpr uint32_t kItemMask = (1u << kItemBits) - 1;
+  static constexpr uint32_t kMaxItem = kItemMask;
+
+  constexpr NodeKind kind() const { return static_cast<NodeKind>(word >> kItemBits); }
+  constexpr uint32_t item() const { return word & kItemMask; }
+  constexpr bool black() const { return kind() == NodeKind::Black; }
+  static constexpr NodeRecord make(NodeKind kind, uint32_t item, uint16_t centre, uint16_t lower) {
+    return {(static_cast<uint32_t>(kind) << kItemBits) | (item & kItemMask), centre, lower};
+  }
+};
+static_assert(sizeof(NodeRecord) == 8);
 inline constexpr uint16_t kUnbounded = 0xFFFF;
+
+// A brick: 64 voxels, the brick's low 6 Morton bits naming a voxel.
+struct Brick {
+  uint64_t black;    // bit i set: voxel i of the brick is an obstacle
+  uint32_t list;     // word of Lists where the candidate list of the white voxels starts
+  uint32_t reserved; // zero
+  constexpr bool isBlack(uint32_t voxel) const { return (black >> (voxel & 63)) & 1; }
+};
+static_assert(sizeof(Brick) == 16);
 
 // A kept face of a white leaf. Face 2a is the low face along axis a, 2a+1 the high one.
 struct FaceEntry {
-  uint32_t ref;      // Cell/Inner ref of dimension D-1
-  uint32_t minFace;  // (lower bound of the function in half voxels) << 3 | face
+  uint32_t ref;   // Cell/Inner ref of dimension D-1
+  uint32_t bits;  // bits 0-2: face; bit 3: last face of its leaf; bits 4-31: lower bound of the
+                  // function over the face, half voxels
+
+  static constexpr uint32_t kMaxMin = (1u << 28) - 1;
+  constexpr int face() const { return static_cast<int>(bits & 7); }
+  constexpr bool last() const { return (bits >> 3) & 1; }
+  constexpr uint32_t minimum() const { return bits >> 4; }
+  static constexpr FaceEntry make(uint32_t ref, int face, bool last, uint32_t minimum) {
+    return {ref, (minimum << 4) | (last ? 8u : 0u) | static_cast<uint32_t>(face & 7)};
+  }
 };
 static_assert(sizeof(FaceEntry) == 8);
-inline constexpr uint32_t kMaxFaceMin = (1u << 29) - 1;
 
 // The smallest shift at which any finite distance of a d-dimensional 2^levels world (at most
 // d * 2^levels voxels) fits below kUnbounded.
@@ -187,6 +245,36 @@ struct Inner2 {
 };
 static_assert(sizeof(Inner1) == 8);
 static_assert(sizeof(Inner2) == 16);
+
+inline constexpr SectionInfo kSections[] = {
+    {SectionId::Nodes, "Nodes", sizeof(NodeRecord), sizeof(NodeRecord)},
+    {SectionId::TopCells, "TopCells", sizeof(TopCell), sizeof(TopCell)},
+    {SectionId::IndexBlocks, "IndexBlocks", 4u << 2, 4u << 3},
+    {SectionId::Bricks, "Bricks", sizeof(Brick), sizeof(Brick)},
+    {SectionId::Faces, "Faces", sizeof(FaceEntry), sizeof(FaceEntry)},
+    {SectionId::Lists, "Lists", 4, 4},
+    {SectionId::Boxes, "Boxes", 4 * 4, 4 * 6},
+    {SectionId::Cell1, "Cell1", sizeof(Cell1), sizeof(Cell1)},
+    {SectionId::Inner1, "Inner1", sizeof(Inner1), sizeof(Inner1)},
+    {SectionId::Cell2, "Cell2", sizeof(Cell2), sizeof(Cell2)},
+    {SectionId::Inner2, "Inner2", sizeof(Inner2), sizeof(Inner2)},
+};
+static_assert(sizeof(kSections) / sizeof(kSections[0]) == kSectionCount);
+static_assert(kSectionCount <= kMaxSections);
+
+constexpr bool sectionTableInIdOrder() {
+  for (uint32_t i = 0; i < kSectionCount; ++i)
+    if (static_cast<uint32_t>(kSections[i].id) != i + 1) return false;
+  return true;
+}
+static_assert(sectionTableInIdOrder(), "kSections[i] is the section of id i + 1");
+
+constexpr const SectionInfo& section(SectionId id) { return kSections[static_cast<uint32_t>(id) - 1]; }
+
+// The name of section `id` of this version, or nullptr for an id this reader does not know.
+constexpr const char* sectionName(uint32_t id) {
+  return id >= 1 && id <= kSectionCount ? kSections[id - 1].name : nullptr;
+}
 
 constexpr uint64_t alignUp(uint64_t v) {
   return (v + kSectionAlignment - 1) / kSectionAlignment * kSectionAlignment;

@@ -21,6 +21,18 @@
 
 namespace eodm {
 
+namespace format {
+struct Header;
+struct NodeRecord;
+struct TopCell;
+struct Brick;
+struct FaceEntry;
+struct Cell1;
+struct Inner1;
+struct Cell2;
+struct Inner2;
+}  // namespace format
+
 // Every failure to open or validate a map. what() says what is wrong and where (file, byte offset).
 class Error : public std::runtime_error {
  public:
@@ -69,14 +81,18 @@ class Map {
   Map& operator=(const Map&) = delete;
   ~Map();
 
-  int dimension() const { return dimension_; }
-  int levels() const { return levels_; }
-  double voxelSize() const { return voxelSize_; }
-  const double* origin() const { return origin_; }
-  uint64_t leafCount() const { return leafCount_; }
-  uint64_t whiteCount() const { return whiteCount_; }
-  size_t byteSize() const { return size_; }
-  const void* data() const { return data_; }
+  int dimension() const { return s_.dimension; }
+  int levels() const { return s_.levels; }
+  double voxelSize() const { return s_.voxelSize; }
+  const double* origin() const { return s_.origin; }
+  uint64_t leafCount() const { return s_.leafCount; }    // leaves of the canonical octree
+  uint64_t whiteCount() const { return s_.whiteCount; }
+  uint64_t nodeCount() const { return s_.t.nodeCount; }  // stored nodes (leaves and bricks)
+  size_t byteSize() const { return s_.size; }
+  const void* data() const { return s_.data; }
+
+  // The validated header, for tools that print it (eodmc info, verify).
+  const format::Header& header() const;
 
   // Exact L1 distance from p to the nearest obstacle; 0 inside or on one; +inf when the map has
   // no obstacle; NaN when p is outside the world.
@@ -100,6 +116,11 @@ class Map {
   void collides(const double* points, const double* radii, size_t n, bool* out) const;
   void distance(const double* points, size_t n, double* out) const;
 
+  // The index of the stored node (a leaf, or a brick of 64 voxels near obstacles) holding p, or
+  // kNoNode when p is outside the world: equal indices, same node (eodmc render outlines them).
+  static constexpr uint64_t kNoNode = ~uint64_t{0};
+  uint64_t nodeAt(const double* p) const;
+
   // The locational code of a node as the thesis writes it: `depth` digits, root first, each
   // 4z+2y+x (base 4 in 2D, base 8 in 3D). "" for the root.
   std::string locationalCode(uint64_t morton, int depth) const;
@@ -113,45 +134,64 @@ class Map {
   static constexpr int kMaxLevels = 16;
 
  private:
+  // The sections, bound once by open()/view() after validation (map_open.cpp).
+  struct Tables {
+    const format::NodeRecord* nodes = nullptr;
+    uint64_t nodeCount = 0;
+    const format::TopCell* topCells = nullptr;
+    const uint32_t* indexBlocks = nullptr;
+    uint64_t indexBlockCount = 0;  // blocks of 2^d entries
+    const format::Brick* bricks = nullptr;
+    uint64_t brickCount = 0;
+    const format::FaceEntry* faces = nullptr;
+    uint64_t faceCount = 0;
+    const uint32_t* lists = nullptr;
+    uint64_t listCount = 0;        // words
+    const int32_t* boxes = nullptr;  // lo[d], hi[d] per box
+    uint64_t boxCount = 0;
+    const format::Cell1* cell1 = nullptr;
+    uint64_t cell1Count = 0;
+    const format::Inner1* inner1 = nullptr;
+    uint64_t inner1Count = 0;
+    const format::Cell2* cell2 = nullptr;
+    uint64_t cell2Count = 0;
+    const format::Inner2* inner2 = nullptr;
+    uint64_t inner2Count = 0;
+  };
+
+  // Everything a Map holds; a move hands it over whole and leaves the source empty.
+  struct State {
+    const void* data = nullptr;
+    size_t size = 0;
+    bool mapped = false;  // data is our mmap
+    int dimension = 0;
+    int levels = 0;
+    int topLevels = 0;
+    double origin[3] = {0, 0, 0};
+    double voxelSize = 1.0;
+    double invVoxelSize = 1.0;
+    int boundShift = 0;
+    uint64_t leafCount = 0;
+    uint64_t whiteCount = 0;
+    Tables t;
+  };
+
   Map() = default;
   void release();
+  // Validation in steps (map_open.cpp): the header's fields, the section table, the header's
+  // checksum, then binding; Verify::Full adds the content check of map_verify.cpp.
+  static void checkHeader(const format::Header& h, size_t size, const std::string& name);
+  static void checkHeaderCrc(const format::Header& h, const std::string& name);
+  static Tables checkSections(const format::Header& h, const void* data, size_t size, const std::string& name);
   void bind(const void* data, size_t size, const std::string& name, const OpenOptions& options);
-  void verifyContents(const std::string& name) const;  // Verify::Full, map_verify.cpp
+  void verifyContents(const std::string& name) const;
 
-  // Raw section pointers, set once by bind() after validation (see map_open.cpp).
-  const void* data_ = nullptr;
-  size_t size_ = 0;
-  bool mapped_ = false;
-  int dimension_ = 0;
-  int levels_ = 0;
-  int topLevels_ = 0;
-  double origin_[3] = {0, 0, 0};
-  double voxelSize_ = 1.0;
-  double invVoxelSize_ = 1.0;
-  int boundShift_ = 0;
-  uint64_t leafCount_ = 0;
-  uint64_t whiteCount_ = 0;
-  const void* leaves_ = nullptr;     // format::LeafEntry[leafCount_]
-  const void* topCells_ = nullptr;   // format::TopCell[2^(d*topLevels)]
-  const uint32_t* indexBlocks_ = nullptr;
-  uint64_t indexBlockCount_ = 0;     // blocks of 2^d entries
-  const void* faces_ = nullptr;      // format::FaceEntry[faceCount_]
-  uint64_t faceCount_ = 0;
-  const uint32_t* lists_ = nullptr;
-  uint64_t listCount_ = 0;
-  const int32_t* boxes_ = nullptr;  // lo[d], hi[d] per box
-  uint64_t boxCount_ = 0;
-  const void* cell1_ = nullptr;
-  uint64_t cell1Count_ = 0;
-  const void* inner1_ = nullptr;
-  uint64_t inner1Count_ = 0;
-  const void* cell2_ = nullptr;
-  uint64_t cell2Count_ = 0;
-  const void* inner2_ = nullptr;
-  uint64_t inner2Count_ = 0;
+  State s_;
 
   template <int D>
   friend struct QueryEngine;
+  template <int D>
+  friend struct ContentVerifier;
 };
 
 }  // namespace eodm

@@ -1,0 +1,31 @@
+// The leaf index of a map image (docs/format.md, "TopCells" and "IndexBlocks"): a top table of
+// about as many cells as nodes (at most 2^24), refined by blocks of 2^d sub-cells wherever a cell
+// is not tiled by equal nodes, so that a lookup is a few table reads and arithmetic, never a
+// search. Each top cell also carries the smallest lower bound of the nodes it meets
+// (docs/math.md §4 one level up).
+#pragma once
+
+#include <cstdint>
+
+#include "eodmc/map_image.hpp"
+
+namespace eodmc {
+
+class LeafIndexBuilder {
+ public:
+  explicit LeafIndexBuilder(MapImage& image) : m_(image), d_(image.dimension) {}
+
+  // Fills topLevels, topCells and indexBlocks from nodes and places.
+  void build();
+
+ private:
+  uint64_t nodeAt(uint64_t code) const;  // index of the node holding `code`
+  // The index entry of the cell of height h starting at `code`; `nodeHeight` receives the
+  // height of the nodes a run entry names.
+  uint32_t entryFor(uint64_t code, int h, uint8_t& nodeHeight);
+
+  MapImage& m_;
+  int d_;
+};
+
+}  // namespace eodmc

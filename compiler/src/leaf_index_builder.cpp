@@ -1,0 +1,68 @@
+#include "eodmc/leaf_index_builder.hpp"
+
+#include <algorithm>
+
+#include "eodm/format.hpp"
+
+namespace eodmc {
+
+namespace fmt = eodm::format;
+
+void LeafIndexBuilder::build() {
+  const uint64_t n = m_.nodes.size();
+  int t = 0;
+  while (t < m_.levels && (uint64_t{1} << (d_ * (t + 1))) <= n && d_ * (t + 1) <= 24) ++t;
+  m_.topLevels = t;
+  m_.indexBlocks.clear();
+  const uint64_t cells = uint64_t{1} << (d_ * t);
+  m_.topCells.assign(cells, {});
+  const int h = m_.levels - t;
+  for (uint64_t c = 0; c < cells; ++c) {
+    const uint64_t code = c << (d_ * h);
+    fmt::TopCell& cell = m_.topCells[c];
+    cell.index = entryFor(code, h, cell.nodeHeight);
+    if (cell.index & fmt::kIndexBlock) cell.nodeHeight = 0;
+    const uint64_t first = nodeAt(code), last = nodeAt(code + (uint64_t{1} << (d_ * h)) - 1);
+    uint16_t lower = fmt::kUnbounded;
+    for (uint64_t i = first; i <= last; ++i) {
+      const fmt::NodeRecord& r = m_.nodes[i];
+      // A brick holds black voxels: the cell meets an obstacle.
+      const bool meetsBlack = r.black() || r.kind() == fmt::NodeKind::Brick;
+      lower = std::min(lower, meetsBlack ? uint16_t{0} : r.lower);
+    }
+    cell.lower = lower;
+    cell.flags = (first == last && m_.nodes[first].black()) ? fmt::kCellBlack : 0;
+  }
+}
+
+uint64_t LeafIndexBuilder::nodeAt(uint64_t code) const {
+  auto it = std::upper_bound(m_.places.begin(), m_.places.end(), code,
+                             [](uint64_t c, const NodePlace& p) { return c < p.code; });
+  return static_cast<uint64_t>(it - m_.places.begin()) - 1;
+}
+
+uint32_t LeafIndexBuilder::entryFor(uint64_t code, int h, uint8_t& nodeHeight) {
+  const uint64_t first = nodeAt(code);
+  const uint64_t last = nodeAt(code + (uint64_t{1} << (d_ * h)) - 1);
+  // Tiled by 2^(d*j) nodes of height h - j (j = 0: inside one node, perhaps a larger one)?
+  const int height = m_.places[first].height;
+  const int j = height >= h ? 0 : h - height;
+  if (j <= 7 && last - first + 1 == (uint64_t{1} << (d_ * j))) {
+    bool equal = true;
+    for (uint64_t i = first; i <= last && equal; ++i) equal = m_.places[i].height == height;
+    if (equal) {
+      nodeHeight = static_cast<uint8_t>(height);
+      return static_cast<uint32_t>(first | (uint64_t(j) << fmt::kIndexSplitShift));
+    }
+  }
+  const size_t at = m_.indexBlocks.size();
+  m_.indexBlocks.resize(at + (size_t{1} << d_));
+  for (uint64_t c = 0; c < (uint64_t{1} << d_); ++c) {
+    uint8_t ignored;
+    const uint32_t e = entryFor(code + (c << (d_ * (h - 1))), h - 1, ignored);
+    m_.indexBlocks[at + c] = e;
+  }
+  return fmt::kIndexBlock | static_cast<uint32_t>(at >> d_);
+}
+
+}  // namespace eodmc
