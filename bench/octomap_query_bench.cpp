@@ -1,10 +1,12 @@
-// OctoMap's point lookup against EODM's collision check on the same map and the same points
-// (issue #3): OcTree::search (is the point's voxel occupied?) next to Map::collides with r = 0
-// (the same question) and with r = 2 voxels (what a sphere-robot planner asks, which OctoMap
-// cannot answer with one lookup).
+// A compiled scan against OctoMap's own tree of it, side by side in one process: the memory
+// (OcTree::memoryUsage() against the .eodm file) and the time of OctoMap's point lookup
+// (OcTree::search + isNodeOccupied) against EODM's collides(p, 2 x resolution), distance(p) and
+// closest(p), at the same uniform points in the scan's occupied bounding box, in world units.
 //
-//   build/bench/eodm_octomap_query_bench MAP.eodm SCAN.bt
-// 1,000,000 uniform points in the map's world box; median of 5 passes, ns per query.
+//   build/bench/eodm_octomap_query_bench MAP.eodm SCAN.bt|SCAN.ot [points]
+// Prints one row of bench/real_maps.sh's table: medians of 5 passes, ns per query.
+#include <octomap/AbstractOcTree.h>
+#include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
 
 #include <algorithm>
@@ -12,15 +14,20 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "eodm/eodm.hpp"
 
 namespace {
 
+using Point = std::array<double, 3>;
+
 template <class F>
-double medianNs(const std::vector<std::array<double, 3>>& pts, F&& f) {
+double medianNs(const std::vector<Point>& pts, F&& f) {
   std::vector<double> runs;
   size_t sink = 0;
   for (int r = 0; r < 5; ++r) {
@@ -29,33 +36,60 @@ double medianNs(const std::vector<std::array<double, 3>>& pts, F&& f) {
     runs.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / pts.size());
   }
   std::sort(runs.begin(), runs.end());
-  std::fprintf(stderr, "(%zu)\n", sink);
+  if (sink == 0xFFFFFFFF) std::fprintf(stderr, "(%zu)\n", sink);  // keeps the work observable
   return runs[2];
+}
+
+template <class Tree>
+int run(const char* mapPath, const char* scanPath, const Tree& tree, size_t count) {
+  const eodm::Map map = eodm::Map::open(mapPath);
+  // The occupied bounding box, in world units.
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const double h = 0.5 * it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c(a) - h), hi[a] = std::max(hi[a], c(a) + h);
+  }
+  std::mt19937 rng(1);
+  std::vector<Point> pts(count);
+  for (auto& p : pts)
+    for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(lo[a], hi[a])(rng);
+  const double r = 2 * map.voxelSize();
+  const double search = medianNs(pts, [&](const Point& p) {
+    const auto* n = tree.search(p[0], p[1], p[2]);
+    return n != nullptr && tree.isNodeOccupied(n);
+  });
+  const double collides = medianNs(pts, [&](const Point& p) { return map.collides(p.data(), r); });
+  const double distance = medianNs(pts, [&](const Point& p) { return map.distance(p.data()) < r; });
+  const double closest = medianNs(pts, [&](const Point& p) { return map.closest(p.data()).depth; });
+  const double octomapBytes = static_cast<double>(tree.memoryUsage());
+  std::string name = scanPath;
+  name = name.substr(name.find_last_of('/') + 1);
+  // | scan | .eodm | memoryUsage | ratio | search | collides | ratio | distance | ratio | closest | ratio |
+  std::printf("| %s | %.2f MB | %.2f MB | %.2f | %.0f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f |\n", name.c_str(),
+              map.byteSize() / 1e6, octomapBytes / 1e6, map.byteSize() / octomapBytes, search, collides,
+              collides / search, distance, distance / search, closest, closest / distance);
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s MAP.eodm SCAN.bt\n", argv[0]);
+  if (argc != 3 && argc != 4) {
+    std::fprintf(stderr, "usage: %s MAP.eodm SCAN.bt|SCAN.ot [points]\n", argv[0]);
     return 2;
   }
-  const eodm::Map map = eodm::Map::open(argv[1]);
-  octomap::OcTree tree(0.1);
-  if (!tree.readBinary(argv[2])) return 1;
-  const double extent = map.voxelSize() * std::ldexp(1.0, map.levels());
-  std::mt19937 rng(1);
-  std::vector<std::array<double, 3>> pts(1000000);
-  for (auto& p : pts)
-    for (int a = 0; a < 3; ++a) p[a] = map.origin()[a] + std::uniform_real_distribution<double>(0, extent)(rng);
-  const double r2 = 2 * map.voxelSize();
-  const double search = medianNs(pts, [&](const std::array<double, 3>& p) {
-    const octomap::OcTreeNode* n = tree.search(p[0], p[1], p[2]);
-    return n != nullptr && tree.isNodeOccupied(n);
-  });
-  const double point = medianNs(pts, [&](const std::array<double, 3>& p) { return map.collides(p.data(), 0.0); });
-  const double sphere = medianNs(pts, [&](const std::array<double, 3>& p) { return map.collides(p.data(), r2); });
-  std::printf("%s: OcTree::search %.1f ns, Map::collides(r=0) %.1f ns, Map::collides(r=2 voxels) %.1f ns\n", argv[2],
-              search, point, sphere);
-  return 0;
+  const size_t count = argc == 4 ? std::strtoul(argv[3], nullptr, 10) : 200000;
+  const std::string scan = argv[2];
+  if (scan.size() > 3 && scan.compare(scan.size() - 3, 3, ".bt") == 0) {
+    octomap::OcTree tree(0.1);
+    if (!tree.readBinary(scan)) return 1;
+    return run(argv[1], argv[2], tree, count);
+  }
+  std::unique_ptr<octomap::AbstractOcTree> tree(octomap::AbstractOcTree::read(scan));
+  if (auto* t = dynamic_cast<octomap::OcTree*>(tree.get())) return run(argv[1], argv[2], *t, count);
+  if (auto* t = dynamic_cast<octomap::ColorOcTree*>(tree.get())) return run(argv[1], argv[2], *t, count);
+  std::fprintf(stderr, "%s: not an OcTree or ColorOcTree\n", argv[2]);
+  return 1;
 }

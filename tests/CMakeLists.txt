@@ -13,8 +13,10 @@ target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)
 
-# The compiler's front end: the .lin reader and the canonical octree.
+# The compiler's stages one by one: the .lin reader, the canonical octree, the box index, the
+# black-box merger, the region builder, the leaf index, the candidate lists, the parallel encoding.
 add_executable(eodm_unit_tests
+  compiler_stages_test.cpp
   lin_reader_test.cpp
   octree_test.cpp)
 target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)

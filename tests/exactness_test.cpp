@@ -251,3 +251,38 @@ TEST(Exactness, OutsideAndNaN) {
 }
 
 }  // namespace
+
+namespace {
+
+// The batch calls run groups of 16 queries step by step: every answer, element by element, equals
+// the single call's at batch sizes around the group boundary.
+TEST(Exactness, BatchCallsEqualSingleCallsAtEveryGroupBoundary) {
+  for (int d : {2, 3}) {
+    std::mt19937 rng(40 + d);
+    const eodmc::NodeList list = eodm::test::randomBoxes(d, d == 2 ? 7 : 5, 20, 8, rng);
+    Compiled c = compile(list);
+    const auto pts = eodm::test::queryPoints(c.leaves, 33, rng);
+    std::uniform_real_distribution<double> radius(0.0, 3.0);
+    for (size_t n : {1, 15, 16, 17, 33}) {
+      std::vector<double> points, radii;
+      for (size_t i = 0; i < n; ++i) {
+        points.insert(points.end(), pts[i].begin(), pts[i].begin() + d);
+        radii.push_back(i % 4 == 0 ? 0.0 : radius(rng));
+      }
+      std::vector<eodm::Status> status(n);
+      std::unique_ptr<bool[]> hit(new bool[n]);
+      std::vector<double> dist(n);
+      c.map.check(points.data(), radii.data(), n, status.data());
+      c.map.collides(points.data(), radii.data(), n, hit.get());
+      c.map.distance(points.data(), n, dist.data());
+      for (size_t i = 0; i < n; ++i) {
+        const double* p = points.data() + i * d;
+        EXPECT_EQ(status[i], c.map.check(p, radii[i])) << "d " << d << " n " << n << " i " << i;
+        EXPECT_EQ(hit[i], c.map.collides(p, radii[i])) << "d " << d << " n " << n << " i " << i;
+        EXPECT_EQ(dist[i], c.map.distance(p)) << "d " << d << " n " << n << " i " << i;
+      }
+    }
+  }
+}
+
+}  // namespace

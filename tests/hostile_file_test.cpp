@@ -177,6 +177,22 @@ TEST_F(Hostile, FullVerificationCatchesAnyFlippedBit) {
   }
 }
 
+// A flipped byte in any section is caught by Verify::Full, which names that section.
+TEST_F(Hostile, FullVerificationNamesTheSectionOfAFlippedByte) {
+  const fmt::Header h = header(*good_);
+  int flipped = 0;
+  for (uint32_t i = 0; i < h.sectionCount; ++i) {
+    const fmt::SectionEntry& s = h.sections[i];
+    if (s.size == 0) continue;
+    std::vector<unsigned char> b = *good_;
+    b[s.offset + s.size / 2] ^= 0x04;
+    const std::string e = openError(b, eodm::Verify::Full);
+    EXPECT_NE(e.find(std::string("section ") + fmt::kSections[i].name + " "), std::string::npos) << e;
+    ++flipped;
+  }
+  EXPECT_GE(flipped, 8) << "the test map should fill most sections";
+}
+
 // Damage that keeps every checksum right (a buggy writer, not a flipped bit) is still found by
 // Verify::Full's index checks, each with its own message.
 TEST_F(Hostile, FullVerificationFindsBadIndicesBehindGoodChecksums) {

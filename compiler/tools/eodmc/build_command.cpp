@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "progress_line.hpp"
 #include "eodmc/zstd_packing.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
@@ -57,6 +58,11 @@ class BuildCommand : public Command {
                                ->expected(6)
                                ->allow_extra_args(false));
     cmd.add_flag("--zstd", zstd_, "write the map packed with zstd (eodmc unpack restores the .eodm)");
+    cmd.add_option("--threads", options_.threads,
+                   "worker threads for the encoding, 0: one per core (the file is the same for any count)")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    cmd.add_flag("-q,--quiet", quiet_, "print neither the progress (shown on a terminal) nor the summary");
     cmd.add_option("--max-memory", maxMemory_,
                    "refuse a build estimated (~1 KiB per input node) to need more memory than this: bytes or "
                    "K/M/G/T; default half the physical memory, 0 no limit");
@@ -76,7 +82,10 @@ class BuildCommand : public Command {
     t.read = secondsSince(start);
 
     BuildStats stats;
+    ProgressLine progress("eodmc build", !quiet_);
+    options_.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
     const MapImage image = buildEodm(input.list, &stats, options_);
+    progress.report("writing", 0.0);
 
     const Clock::time_point writeStart = Clock::now();
     const AlignedBytes bytes = serialize(image);
@@ -88,7 +97,8 @@ class BuildCommand : public Command {
     }
     t.write = secondsSince(writeStart);
     t.total = secondsSince(start);
-
+    progress.clear();
+    if (quiet_) return 0;
     printSummary(input, image, stats, bytes.size(), t);
     if (zstd_) std::printf("  packed (zstd)   %s\n", output_.c_str());
     return 0;
@@ -150,6 +160,7 @@ class BuildCommand : public Command {
   std::string input_;
   std::string output_;
   bool zstd_ = false;
+  bool quiet_ = false;
   std::string convention_ = "depth";  // or "height"
   std::string unknown_ = "free";      // or "occupied"
   double threshold_ = -1;             // < 0: the tree's own

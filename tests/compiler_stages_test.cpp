@@ -1,0 +1,294 @@
+// Each compiler stage against a brute force of its own, so that an exactness failure of the whole
+// (exactness_test.cpp) points at one stage: the box index, the black-box merger, the region
+// builder, the leaf index builder, the candidate lists and the parallel encoding.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <random>
+#include <set>
+#include <vector>
+
+#include "eodm/detail/region_function.hpp"
+#include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
+#include "eodm/morton.hpp"
+#include "eodmc/black_box_merger.hpp"
+#include "eodmc/box_index.hpp"
+#include "eodmc/eodm_builder.hpp"
+#include "eodmc/map_image.hpp"
+#include "eodmc/octree.hpp"
+#include "eodmc/region_builder.hpp"
+#include "oracle.hpp"
+
+namespace {
+
+namespace fmt = eodm::format;
+using eodmc::Box;
+using eodmc::kFar;
+
+template <int D>
+std::vector<Box<D>> randomBoxList(int count, int world, std::mt19937& rng) {
+  std::vector<Box<D>> boxes;
+  std::uniform_int_distribution<int> pos(0, world - 1), side(1, 6);
+  for (int i = 0; i < count; ++i) {
+    Box<D> b;
+    for (int a = 0; a < D; ++a) b.lo[a] = pos(rng), b.hi[a] = std::min(world, b.lo[a] + side(rng));
+    boxes.push_back(b);
+  }
+  return boxes;
+}
+
+template <int D>
+int64_t halfDistance(const int64_t* p, const Box<D>& b) {
+  int64_t lo[D], hi[D];
+  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{b.lo[a]}, hi[a] = 2 * int64_t{b.hi[a]};
+  return eodmc::l1PointBox<D>(p, lo, hi);
+}
+
+template <int D>
+int64_t halfDistance(const int64_t* lo, const int64_t* hi, const Box<D>& b) {
+  int64_t blo[D], bhi[D];
+  for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
+  return eodmc::l1BoxBox<D>(lo, hi, blo, bhi);
+}
+
+template <int D>
+void boxIndexMatchesBruteForce(uint32_t seed) {
+  std::mt19937 rng(seed);
+  const std::vector<Box<D>> input = randomBoxList<D>(60, 32, rng);
+  const eodmc::BoxIndex<D> index(input);
+  const std::vector<Box<D>>& boxes = index.boxes();  // reordered
+  ASSERT_EQ(boxes.size(), input.size());
+  std::uniform_int_distribution<int64_t> half(-4, 68);
+  for (int q = 0; q < 300; ++q) {
+    int64_t p[D], lo[D], hi[D];
+    for (int a = 0; a < D; ++a) p[a] = half(rng), lo[a] = p[a], hi[a] = p[a] + 2 * (rng() % 4);
+    int64_t best = kFar;
+    for (const Box<D>& b : boxes) best = std::min(best, halfDistance<D>(p, b));
+    EXPECT_EQ(index.nearest(p), best);
+    const int64_t radius = rng() % 30;
+    std::set<uint32_t> got, want;
+    index.within(lo, hi, radius, [&](uint32_t i) { return got.insert(i), true; });
+    for (uint32_t i = 0; i < boxes.size(); ++i)
+      if (halfDistance<D>(lo, hi, boxes[i]) <= radius) want.insert(i);
+    EXPECT_EQ(got, want);
+    const int axis = rng() % D;
+    const bool upper = rng() % 2;
+    const int32_t plane = static_cast<int32_t>(rng() % 33);
+    size_t beyond = 0, expected = 0;
+    index.beyond(p, radius, axis, upper, plane, [&](const Box<D>&) { ++beyond; });
+    for (const Box<D>& b : boxes)
+      expected += (upper ? b.lo[axis] >= plane : b.hi[axis] <= plane) && halfDistance<D>(p, b) <= radius;
+    EXPECT_EQ(beyond, expected);
+  }
+}
+
+TEST(BoxIndex, MatchesBruteForce) {
+  for (uint32_t seed = 1; seed <= 5; ++seed) {
+    boxIndexMatchesBruteForce<2>(seed);
+    boxIndexMatchesBruteForce<3>(seed);
+  }
+}
+
+template <int D>
+void mergerKeepsTheUnion(uint32_t seed) {
+  std::mt19937 rng(seed);
+  const eodmc::NodeList list = eodm::test::randomBoxes(D, 4, 12, 7, rng);
+  const eodmc::LeafSet leaves = eodmc::buildOctree(list);
+  const std::vector<Box<D>> boxes = eodmc::mergeBlackLeaves<D>(leaves);
+  EXPECT_LE(boxes.size(), leaves.blackCount);
+  // Every voxel is black in the octree exactly when it lies in exactly one merged box.
+  const uint32_t n = 1u << list.levels;
+  std::vector<int> cover(size_t{1} << (D * list.levels), 0);
+  for (const Box<D>& b : boxes) {
+    uint32_t c[3] = {0, 0, 0};
+    for (c[2] = D == 3 ? b.lo[D - 1] : 0; c[2] < (D == 3 ? uint32_t(b.hi[D - 1]) : 1u); ++c[2])
+      for (c[1] = b.lo[1]; c[1] < uint32_t(b.hi[1]); ++c[1])
+        for (c[0] = b.lo[0]; c[0] < uint32_t(b.hi[0]); ++c[0]) ++cover[eodm::morton::encode<D>(c)];
+  }
+  std::vector<int> black(cover.size(), 0);
+  for (const eodmc::Leaf& l : leaves.leaves)
+    if (l.black)
+      for (uint64_t k = 0; k < (uint64_t{1} << (D * l.height)); ++k) black[l.morton + k] = 1;
+  for (size_t i = 0; i < cover.size(); ++i) ASSERT_EQ(cover[i], black[i]) << "voxel code " << i << " of " << n;
+}
+
+TEST(BlackBoxMerger, KeepsTheUnionWithDisjointBoxes) {
+  for (uint32_t seed = 1; seed <= 10; ++seed) {
+    mergerKeepsTheUnion<2>(seed);
+    mergerKeepsTheUnion<3>(seed);
+  }
+}
+
+// The function RegionBuilder stores for a region, read back through the runtime's evaluator,
+// equals the brute-force minimum of weight + L1 distance over the weighted projections.
+template <int K>
+void regionFunctionMatchesBruteForce(uint32_t seed) {
+  std::mt19937 rng(seed);
+  eodmc::FunctionStore store;
+  eodmc::RegionBuilder builder(store);
+  const int height = 3;  // region of 8 voxels a side
+  const int64_t size = 2 << height;
+  int64_t lo[K];
+  for (int b = 0; b < K; ++b) lo[b] = 2 * 8 * static_cast<int64_t>(rng() % 3);
+  std::vector<eodmc::WeightedBox<K>> boxes;
+  std::uniform_int_distribution<int64_t> pos(-4, 28), side(1, 5), weight(0, 8);
+  for (int i = 0; i < 6; ++i) {
+    eodmc::WeightedBox<K> w;
+    for (int b = 0; b < K; ++b) w.lo[b] = 2 * pos(rng), w.hi[b] = w.lo[b] + 2 * side(rng);
+    w.w = 2 * weight(rng);
+    boxes.push_back(w);
+  }
+  const std::vector<eodmc::WeightedBox<K>> all = boxes;
+  const eodmc::BuiltFunction fn = builder.build<K>(lo, size, boxes, kFar, nullptr);
+  const eodm::detail::RegionTables T{store.cell1.data(),  store.cell1.size(), store.inner1.data(), store.inner1.size(),
+                                     store.cell2.data(),  store.cell2.size(), store.inner2.data(), store.inner2.size()};
+  std::uniform_real_distribution<double> u(0.0, size / 2.0);
+  for (int q = 0; q < 400; ++q) {
+    double v[2] = {u(rng), u(rng)};
+    if (q % 3 == 0) v[0] = std::floor(v[0] * 2) / 2;  // half-grid points
+    double want = eodm::detail::kInf;
+    for (const auto& w : all) {
+      double s = static_cast<double>(w.w);
+      for (int b = 0; b < K; ++b) {
+        const double x = 2.0 * v[b] + lo[b];
+        s += std::max({0.0, w.lo[b] - x, x - w.hi[b]});
+      }
+      want = std::min(want, s);
+    }
+    double got;
+    if constexpr (K == 1) got = eodm::detail::RegionFunction<1>::eval(T, fn.ref, v[0], size / 2.0, eodm::detail::kInf);
+    else got = eodm::detail::RegionFunction<2>::eval(T, fn.ref, v[0], v[1], size / 2.0, eodm::detail::kInf);
+    ASSERT_NEAR(got, want, 1e-9 * std::max(1.0, want)) << "seed " << seed << " at " << v[0] << ", " << v[1];
+    ASSERT_LE(static_cast<double>(fn.min), want);
+  }
+}
+
+TEST(RegionBuilder, StoredFunctionsMatchBruteForce) {
+  for (uint32_t seed = 1; seed <= 30; ++seed) {
+    regionFunctionMatchesBruteForce<1>(seed);
+    regionFunctionMatchesBruteForce<2>(seed);
+  }
+}
+
+struct Built {
+  eodmc::MapImage image;
+  eodmc::AlignedBytes bytes;
+};
+
+Built buildWith(const eodmc::NodeList& list, const eodmc::BuildOptions& options = {}) {
+  Built b;
+  b.image = eodmc::buildEodm(list, nullptr, options);
+  b.bytes = eodmc::serialize(b.image);
+  return b;
+}
+
+// Every voxel centre finds, through the runtime's index descent, the node whose place holds it.
+TEST(LeafIndexBuilder, EveryVoxelFindsItsNode) {
+  for (int d : {2, 3}) {
+    for (uint32_t seed = 1; seed <= 6; ++seed) {
+      std::mt19937 rng(seed);
+      const int levels = d == 2 ? 6 : 5;
+      const eodmc::NodeList list = eodm::test::randomBoxes(d, levels, 8, 9, rng);
+      const Built b = buildWith(list);
+      const eodm::Map map = eodm::Map::view(b.bytes.data(), b.bytes.size());
+      const std::vector<eodmc::NodePlace>& places = b.image.places;
+      for (uint64_t code = 0; code < (uint64_t{1} << (d * levels)); ++code) {
+        uint32_t c[3] = {0, 0, 0};
+        if (d == 2) eodm::morton::decode<2>(code, c);
+        else eodm::morton::decode<3>(code, c);
+        const double p[3] = {c[0] + 0.5, c[1] + 0.5, c[2] + 0.5};
+        const auto it = std::upper_bound(places.begin(), places.end(), code,
+                                         [](uint64_t x, const eodmc::NodePlace& np) { return x < np.code; });
+        ASSERT_EQ(map.nodeAt(p), static_cast<uint64_t>(it - places.begin()) - 1) << "d " << d << " seed " << seed;
+      }
+    }
+  }
+}
+
+// The candidates of every listed node and brick are exactly the boxes within the radius of
+// docs/math.md §6, by brute force: a list that lost its farthest box fails here even where no
+// test point happens to need that box.
+template <int D>
+void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOptions& options) {
+  const Built b = buildWith(list, options);
+  const eodmc::MapImage& m = b.image;
+  const size_t boxCount = m.boxes.size() / (2 * D);
+  std::vector<Box<D>> boxes(boxCount);
+  for (size_t i = 0; i < boxCount; ++i)
+    for (int a = 0; a < D; ++a) boxes[i].lo[a] = m.boxes[2 * D * i + a], boxes[i].hi[a] = m.boxes[2 * D * i + D + a];
+  auto stored = [&](uint32_t at) {
+    return std::set<uint32_t>(m.lists.begin() + at + 1, m.lists.begin() + at + 1 + m.lists[at]);
+  };
+  auto within = [&](const int64_t* lo, const int64_t* hi, int64_t radius) {
+    std::set<uint32_t> s;
+    for (uint32_t i = 0; i < boxCount; ++i)
+      if (halfDistance<D>(lo, hi, boxes[i]) <= radius) s.insert(i);
+    return s;
+  };
+  auto nearest = [&](const int64_t* p) {
+    int64_t best = kFar;
+    for (const Box<D>& x : boxes) best = std::min(best, halfDistance<D>(p, x));
+    return best;
+  };
+  int checked = 0;
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    const fmt::NodeRecord& r = m.nodes[n];
+    uint32_t base[D];
+    eodm::morton::decode<D>(m.places[n].code, base);
+    const int64_t s = int64_t{1} << m.places[n].height;
+    int64_t lo[D], hi[D];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + 2 * s;
+    if (r.kind() == fmt::NodeKind::List || r.kind() == fmt::NodeKind::Box) {
+      const std::set<uint32_t> got = r.kind() == fmt::NodeKind::Box ? std::set<uint32_t>{r.item()} : stored(r.item());
+      const int64_t dc = int64_t{r.centre} << m.boundShift;
+      ASSERT_EQ(got, within(lo, hi, dc + D * s)) << "node " << n;
+      ++checked;
+    } else if (r.kind() == fmt::NodeKind::Brick) {
+      const fmt::Brick& brick = m.bricks[r.item()];
+      std::set<uint32_t> want;
+      for (uint32_t v = 0; v < 64; ++v) {
+        if (brick.isBlack(v)) continue;
+        uint32_t off[D];
+        eodm::morton::decode<D>(v, off);
+        int64_t vlo[D], vhi[D], c[D];
+        for (int a = 0; a < D; ++a) vlo[a] = lo[a] + 2 * int64_t{off[a]}, vhi[a] = vlo[a] + 2, c[a] = vlo[a] + 1;
+        const std::set<uint32_t> part = within(vlo, vhi, nearest(c) + D);
+        want.insert(part.begin(), part.end());
+      }
+      ASSERT_EQ(stored(brick.list), want) << "brick " << r.item();
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(CandidateLists, AreTheBruteForceSets) {
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    std::mt19937 rng(seed);
+    eodmc::BuildOptions options;
+    options.maxListLength = 40;
+    listsAreTheBruteForceSets<2>(eodm::test::randomBoxes(2, 6, 14, 9, rng), options);
+    listsAreTheBruteForceSets<3>(eodm::test::randomBoxes(3, 5, 10, 7, rng), options);
+  }
+}
+
+// The pieces the encoding is split into are absorbed in order: any thread count writes the
+// same bytes.
+TEST(ParallelEncoding, AnyThreadCountWritesTheSameFile) {
+  std::mt19937 rng(5);
+  const eodmc::NodeList list = eodm::test::randomBoxes(3, 7, 300, 9, rng);
+  eodmc::BuildOptions options;
+  options.threads = 1;
+  const Built one = buildWith(list, options);
+  ASSERT_GT(one.image.nodes.size(), 3 * 4096u) << "the map must span several pieces";
+  for (int threads : {2, 3, 8}) {
+    options.threads = threads;
+    const Built many = buildWith(list, options);
+    ASSERT_EQ(many.bytes.size(), one.bytes.size()) << threads << " threads";
+    EXPECT_EQ(std::memcmp(many.bytes.data(), one.bytes.data(), one.bytes.size()), 0) << threads << " threads";
+  }
+}
+
+}  // namespace
