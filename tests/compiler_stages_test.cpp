@@ -207,9 +207,9 @@ TEST(LeafIndexBuilder, EveryVoxelFindsItsNode) {
   }
 }
 
-// The candidates of every listed node and brick are exactly the boxes within the radius of
-// docs/math.md §6, by brute force: a list that lost its farthest box fails here even where no
-// test point happens to need that box.
+// The candidates of every listed node are exactly the boxes within the radius of docs/math.md §6,
+// and a brick's cover its voxels' sets (§7), by brute force: a list that lost its farthest box
+// fails here even where no test point happens to need that box.
 template <int D>
 void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOptions& options) {
   const Built b = buildWith(list, options);
@@ -246,18 +246,35 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
       ASSERT_EQ(got, within(lo, hi, dc + D * s)) << "node " << n;
       ++checked;
     } else if (r.kind() == fmt::NodeKind::Brick) {
+      // A brick keeps, of each white voxel's brute-force set, the boxes no other box is nowhere
+      // farther than on the voxel: for every box of the set some kept box is nowhere farther (the
+      // distance of an integer box is affine on a unit voxel, so the voxel's corners decide).
       const fmt::Brick& brick = m.bricks[r.item()];
-      std::set<uint32_t> want;
+      const std::set<uint32_t> kept = stored(brick.list);
+      std::set<uint32_t> any;
       for (uint32_t v = 0; v < 64; ++v) {
         if (brick.isBlack(v)) continue;
         uint32_t off[D];
         eodm::morton::decode<D>(v, off);
         int64_t vlo[D], vhi[D], c[D];
         for (int a = 0; a < D; ++a) vlo[a] = lo[a] + 2 * int64_t{off[a]}, vhi[a] = vlo[a] + 2, c[a] = vlo[a] + 1;
-        const std::set<uint32_t> part = within(vlo, vhi, nearest(c) + D);
-        want.insert(part.begin(), part.end());
+        const std::set<uint32_t> set = within(vlo, vhi, nearest(c) + D);
+        any.insert(set.begin(), set.end());
+        for (uint32_t x : set) {
+          bool covered = false;
+          for (uint32_t k : kept) {
+            bool nowhereFarther = true;
+            for (uint32_t corner = 0; corner < (1u << D) && nowhereFarther; ++corner) {
+              int64_t p[D];
+              for (int a = 0; a < D; ++a) p[a] = vlo[a] + 2 * ((corner >> a) & 1);
+              nowhereFarther = halfDistance<D>(p, boxes[k]) <= halfDistance<D>(p, boxes[x]);
+            }
+            if ((covered = nowhereFarther)) break;
+          }
+          ASSERT_TRUE(covered) << "brick " << r.item() << " voxel " << v << " lost box " << x;
+        }
       }
-      ASSERT_EQ(stored(brick.list), want) << "brick " << r.item();
+      for (uint32_t k : kept) ASSERT_TRUE(any.count(k)) << "brick " << r.item() << " lists a box no voxel needs";
       ++checked;
     }
   }

@@ -26,8 +26,9 @@ void LeafIndexBuilder::build() {
     uint16_t lower = fmt::kUnbounded;
     for (uint64_t i = first; i <= last; ++i) {
       const fmt::NodeRecord& r = m_.nodes[i];
-      // A brick holds black voxels: the cell meets an obstacle.
-      const bool meetsBlack = r.black() || r.kind() == fmt::NodeKind::Brick;
+      // A brick's lower bound holds over its white voxels only.
+      const bool meetsBlack =
+          r.black() || (r.kind() == fmt::NodeKind::Brick && m_.bricks[r.item()].black != 0);
       lower = std::min(lower, meetsBlack ? uint16_t{0} : r.lower);
     }
     cell.lower = lower;

@@ -46,7 +46,8 @@ WhiteLeafEncoder<D>::WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptio
       shift_(image.boundShift),
       maxList_(options.maxListLength),
       maxLongList_(options.maxListLength > 0 ? options.maxLongListLength : 0),
-      maxSplit_(options.maxListLength > 0 ? options.maxSplitLevels : 0) {}
+      maxSplit_(options.maxListLength > 0 ? options.maxSplitLevels : 0),
+      maxBrickList_(options.maxListLength > 0 ? options.maxBrickListLength : 0) {}
 
 template <int D>
 void WhiteLeafEncoder<D>::push(NodeRecord record, const uint32_t* base, int height) {
@@ -76,6 +77,7 @@ void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLef
     part.height = height;
     part.centre = centreBound;
     part.lower = roundedDown(lowestOverCell(lo, s), shift_);
+    part.brick = false;
     part.boxes = list_;
     emitList(part);
     ++stats_.longListLeaves;
@@ -101,7 +103,23 @@ bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int spl
     part.height = height;
     part.centre = centreBound;
     part.lower = roundedDown(lowestOverCell(lo, s), shift_);
+    part.brick = false;
     part.boxes = list_;
+    parts.push_back(std::move(part));
+    return true;
+  }
+  if (height == fmt::brickLevels(D) && splitsLeft == maxSplit_ && maxBrickList_ > 0) {
+    // A brick-sized part: its voxels' own lists are far shorter than the cell's (§6 with the
+    // voxel's size instead of the cell's).
+    const int64_t lowest = brickCandidates(base, 0);
+    if (brickList_.size() > maxBrickList_) return false;
+    ListPart part;
+    std::copy(base, base + D, part.base);
+    part.height = height;
+    part.centre = 0;
+    part.lower = roundedDown(lowest, shift_);
+    part.brick = true;
+    part.boxes = brickList_;
     parts.push_back(std::move(part));
     return true;
   }
@@ -157,6 +175,11 @@ void WhiteLeafEncoder<D>::sortByDistance(std::vector<uint32_t>& boxes, const int
 
 template <int D>
 void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
+  if (part.brick) {
+    brickList_ = part.boxes;  // sorted already
+    emitBrick(part.base, 0, int64_t{part.lower} << shift_);
+    return;
+  }
   std::vector<uint32_t> boxes = part.boxes;
   int64_t centre[D];
   for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{part.base[a]} + (int64_t{1} << part.height);
@@ -169,16 +192,58 @@ void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::encodeBrick(const uint32_t* base, uint64_t black) {
+void WhiteLeafEncoder<D>::dropDominated(const uint32_t* base, const uint32_t* offset) {
+  // On a unit voxel an integer box's L1 distance is affine: per axis p - hi (the box below), lo - p
+  // (above) or 0 (it spans the voxel's interval). Box b can be dropped when some kept box b' is
+  // nowhere farther, which for affine functions on a cube its corners decide.
+  int64_t lo[D];
+  for (int a = 0; a < D; ++a) lo[a] = int64_t{base[a]} + offset[a];
+  affine_.clear();
+  for (uint32_t i : list_) {
+    const Box<D>& b = index_.boxes()[i];
+    Affine f{{}, 0, i};  // slopes zero-initialised
+    for (int a = 0; a < D; ++a) {
+      if (b.hi[a] <= lo[a]) f.slope[a] = 1, f.constant -= b.hi[a];
+      else if (b.lo[a] >= lo[a] + 1) f.slope[a] = -1, f.constant += b.lo[a];
+      else f.slope[a] = 0;
+    }
+    affine_.push_back(f);
+  }
+  auto nowhereFarther = [&](const Affine& x, const Affine& y) {  // x <= y on the whole voxel
+    int64_t worst = x.constant - y.constant;
+    for (int a = 0; a < D; ++a) {
+      const int64_t k = x.slope[a] - y.slope[a];
+      worst += std::max(k * lo[a], k * (lo[a] + 1));
+    }
+    return worst <= 0;
+  };
+  list_.clear();
+  for (size_t i = 0; i < affine_.size(); ++i) {
+    bool dominated = false;
+    for (size_t j = 0; j < affine_.size() && !dominated; ++j) {
+      if (j == i || !nowhereFarther(affine_[j], affine_[i])) continue;
+      // Equal functions: keep the first of them, so that one of each always stays.
+      dominated = !nowhereFarther(affine_[i], affine_[j]) || j < i;
+    }
+    if (!dominated) list_.push_back(affine_[i].box);
+  }
+}
+
+template <int D>
+int64_t WhiteLeafEncoder<D>::brickCandidates(const uint32_t* base, uint64_t black) {
   brickList_.clear();
+  int64_t lowest = kFar;
   for (uint32_t voxel = 0; voxel < 64; ++voxel) {
     if ((black >> voxel) & 1) continue;
     uint32_t offset[D];
     eodm::morton::decode<D>(voxel, offset);
     int64_t lo[D], centre[D];
     for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a] + offset[a]}, centre[a] = lo[a] + 1;
-    // §6 for the voxel with its exact centre distance: the brick's list is the union.
+    // §6 for the voxel with its exact centre distance, less the boxes another one is never
+    // farther than (§7): the brick's list is the union.
     candidates(lo, 1, index_.nearest(centre), SIZE_MAX);
+    lowest = std::min(lowest, lowestOverCell(lo, 1));
+    dropDominated(base, offset);
     brickList_.insert(brickList_.end(), list_.begin(), list_.end());
   }
   std::sort(brickList_.begin(), brickList_.end());
@@ -187,11 +252,23 @@ void WhiteLeafEncoder<D>::encodeBrick(const uint32_t* base, uint64_t black) {
   const int64_t edge = int64_t{1} << fmt::brickLevels(D);
   for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{base[a]} + edge;
   sortByDistance(brickList_, centre);
+  return lowest;
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::emitBrick(const uint32_t* base, uint64_t black, int64_t lowest) {
   const uint32_t brick = checkedItem(image_.bricks.size(), "bricks");
   image_.bricks.push_back({black, lists_.add(brickList_), 0});
-  push(NodeRecord::make(NodeKind::Brick, brick, 0, 0), base, fmt::brickLevels(D));
+  // `lower` bounds the distance at the brick's white voxels only: the runtime reads it after
+  // the voxel's black bit.
+  push(NodeRecord::make(NodeKind::Brick, brick, 0, roundedDown(lowest, shift_)), base, fmt::brickLevels(D));
   ++stats_.bricks;
   stats_.brickListEntries += brickList_.size();
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::encodeBrick(const uint32_t* base, uint64_t black) {
+  emitBrick(base, black, brickCandidates(base, black));
 }
 
 template <int D>

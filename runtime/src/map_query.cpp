@@ -231,6 +231,10 @@ struct QueryEngine {
         const fmt::Brick* brick = brickOf(r);
         if (brick == nullptr) return best;
         if (brick->isBlack(brickVoxel(code))) return 0.0;
+        // `lower` bounds the distance over the brick's white voxels: a collision query with a
+        // smaller radius is free without reading the list.
+        const double lower = static_cast<double>(uint32_t{r.lower} << m.boundShift);
+        if (stopAt >= 0.0 && stopAt < lower) return std::min(best, lower);
         return throughList(listAt(brick->list), v, best, stopAt);
       }
     }

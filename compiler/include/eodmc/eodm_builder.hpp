@@ -40,6 +40,9 @@ struct BuildOptions {
   // instead of 5.6 s but give a smaller file (58 against 62 MB) and faster queries (distance
   // 382 against 462 ns).
   uint32_t maxLongListLength = 0;
+  // A brick-sized white part whose list is still long may be stored as a brick without black
+  // voxels: one list, the union of its voxels' far shorter lists, of up to this many boxes.
+  uint32_t maxBrickListLength = 64;
   // Worker threads for the per-node encoding; 0: one per core. The file is byte for byte the
   // same for any count.
   int threads = 0;

@@ -39,11 +39,14 @@ class WhiteLeafEncoder {
   void encodeBrick(const uint32_t* base, uint64_t black);
 
  private:
-  // A list-encoded part of a leaf, held back until every part of the leaf has a short list.
+  // A list-encoded part of a leaf, held back until every part of the leaf has a short list; a
+  // brick-sized part may instead carry the union of its voxels' lists, as a brick without black
+  // voxels.
   struct ListPart {
     uint32_t base[D];
     int height;
     uint16_t centre, lower;
+    bool brick;
     std::vector<uint32_t> boxes;
   };
 
@@ -60,6 +63,13 @@ class WhiteLeafEncoder {
   // first box within its radius.
   void sortByDistance(std::vector<uint32_t>& boxes, const int64_t* c) const;
   void emitList(const ListPart& part);
+  // The union of the candidate lists of the white voxels of the brick-sized cell at `base` into
+  // brickList_ (black: its black voxels), and the exact minimum distance over those voxels.
+  int64_t brickCandidates(const uint32_t* base, uint64_t black);
+  void emitBrick(const uint32_t* base, uint64_t black, int64_t lowest);
+  // Removes from list_ the boxes that another listed box is nowhere farther than, on the voxel
+  // base + offset (docs/math.md §7): exact, and per voxel at most one box per direction.
+  void dropDominated(const uint32_t* base, const uint32_t* offset);
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
@@ -72,8 +82,16 @@ class WhiteLeafEncoder {
   const size_t maxList_;
   const size_t maxLongList_;
   const int maxSplit_;
+  const size_t maxBrickList_;
   std::vector<uint32_t> list_;
   std::vector<uint32_t> brickList_;
+  // A box's L1 distance on one voxel: sum over axes of slope * p + constant.
+  struct Affine {
+    int slope[D];
+    int64_t constant;
+    uint32_t box;
+  };
+  std::vector<Affine> affine_;
   std::vector<ListPart> parts_;
   std::vector<WeightedBox<D - 1>> projected_;
 };

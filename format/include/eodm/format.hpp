@@ -170,7 +170,8 @@ struct NodeRecord {
   uint32_t word;    // bits 0-28: item; bits 29-31: NodeKind
   // docs/math.md §4 bounds, in units of 2^boundShift half voxels: centre = ceil(distance at the
   // node's centre), lower = floor(minimum distance over the node's white points). kUnbounded:
-  // no obstacle at all. Bricks and black leaves keep both 0.
+  // no obstacle at all. Black leaves keep both 0; bricks keep centre 0, and lower bounds the
+  // distance over their white voxels only.
   uint16_t centre;
   uint16_t lower;
 
