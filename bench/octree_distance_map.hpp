@@ -14,7 +14,7 @@
 // The max NSI is an upper bound (the exact maximum of the distance over a cell can be a third of
 // a voxel): the smaller of the farthest corner's distance to the best single black cell (the
 // distance to one cell is convex, so its maximum over the node is at a corner) and
-// ceil(dist(centre) + D * size / 2) (math note, Fact 4). An upper bound keeps every answer exact;
+// ceil(dist(centre) + D * size / 2) (docs/math.md §4). An upper bound keeps every answer exact;
 // it only sends a few more queries to the search. Both NSIs come from a branch-and-bound search
 // of the octree itself, one per white node, outwards from the node through its ancestors.
 #pragma once

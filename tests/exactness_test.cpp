@@ -22,8 +22,8 @@ struct Compiled {
   eodm::Map map;
 };
 
-// Which encoding of the white leaves a test exercises: the default mix, faces only (Facts 1-4)
-// or candidate lists wherever possible (Fact 6).
+// Which encoding of the white leaves a test exercises: the default mix, faces only (§1-4)
+// or candidate lists wherever possible (§6).
 enum class Encoding { Mixed, Faces, Lists };
 
 Compiled compile(const eodmc::NodeList& list, Encoding encoding = Encoding::Mixed) {

@@ -60,7 +60,7 @@ BuiltFunction RegionBuilder::build(const int64_t* lo, int64_t size, std::vector<
                              [&](const WeightedBox<K>& x) { return x.w + l1BoxBox<K>(lo, hi, x.lo, x.hi) >= cap; }),
               boxes.end());
   if (boxes.empty()) return {};
-  // Fact 5 inside the region: any one box bounds the function from above everywhere in it (by
+  // §5 inside the region: any one box bounds the function from above everywhere in it (by
   // its weight plus its farthest distance from the region); a box that stays above the best
   // such bound everywhere is never the nearest here. Far from obstacles this drops most of
   // thousands of candidates at once.

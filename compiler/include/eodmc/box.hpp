@@ -13,7 +13,7 @@ struct Box {
   int32_t hi[D];
 };
 
-// A box of a K-dimensional projection with an additive weight (math note, Fact 2): the obstacle
+// A box of a K-dimensional projection with an additive weight (docs/math.md §2): the obstacle
 // it came from lies `w` away from the plane, measured normal to it. Everything in half voxels,
 // so that leaf centres are integers.
 template <int K>

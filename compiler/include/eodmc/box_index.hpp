@@ -1,5 +1,5 @@
 // A bounding-volume hierarchy over the obstacle boxes, for the two searches the sparse build
-// needs (math note, Facts 5-6): the nearest obstacle from a leaf centre, and the obstacles
+// needs (docs/math.md §5-6): the nearest obstacle from a leaf centre, and the obstacles
 // within a radius of a face that lie wholly beyond it. Distances in half voxels.
 #pragma once
 

@@ -1,8 +1,8 @@
-// The EODM construction (thesis ch. 2-3, math note Facts 1-6) over a normalised octree:
+// The EODM construction (thesis ch. 2-3, docs/math.md §1-7) over a normalised octree:
 // per white leaf, the exact distance at its centre, a lower bound over it, and for each face
 // the distance function of the obstacles beyond that face.
 //
-// Sparse by construction: a face only ever sees the obstacle boxes within the radius of Fact 5
+// Sparse by construction: a face only ever sees the obstacle boxes within the radius of §5
 // around it, found in a bounding-volume hierarchy; no pass over empty space, so time and memory
 // follow the number of leaves and the obstacle surface, not the world's volume.
 #pragma once
@@ -19,7 +19,7 @@ struct BuildStats {
   uint64_t obstacleBoxes = 0;  // after merging black leaves
   uint64_t facesStored = 0;    // faces with a function (others are never the nearest)
   uint64_t facesPruned = 0;
-  uint64_t listLeaves = 0;     // white leaves encoded by a candidate list (Fact 6)
+  uint64_t listLeaves = 0;     // white leaves encoded by a candidate list (§6)
   uint64_t splitLeaves = 0;    // white octree leaves stored as several smaller ones
   uint64_t longListLeaves = 0; // of the list leaves, those with a long list (maxLongListLength)
   uint64_t bricks = 0;         // 64-voxel bricks replacing the leaves smaller than them
@@ -29,7 +29,7 @@ struct BuildStats {
 };
 
 struct BuildOptions {
-  // White leaves whose candidate list (Fact 6) has at most this many boxes store the list;
+  // White leaves whose candidate list (§6) has at most this many boxes store the list;
   // the others store face functions. 0 stores faces everywhere (tests use it to cover both).
   uint32_t maxListLength = 16;
   // A white leaf whose list is longer may be split into its children, this many levels deep,

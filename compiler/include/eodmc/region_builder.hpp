@@ -1,15 +1,15 @@
 // Building the distance function of a K-dimensional region (a white leaf's face, K = d-1, and
 // recursively the edges of its cells) from the weighted obstacle projections that can reach it.
 //
-// The construction is the math note's Facts 1-3 applied one dimension at a time, in exact
+// The construction is docs/math.md §1-3 applied one dimension at a time, in exact
 // integer arithmetic (half voxels):
 //   * Split the region into 2^K quadrants until, in each, the lowest projection touching it
-//     covers all of it: there the nearest height eta is constant (Fact 2's Z-buffer). Heavier
+//     covers all of it: there the nearest height eta is constant (§2's Z-buffer). Heavier
 //     projections that only partly cover the cell are never below eta, so they drop out.
 //   * A cell then keeps eta and, for each of its 2K faces, the function of the projections
 //     lying wholly beyond that face, one dimension down, their weights grown by the normal gap
-//     (Fact 1 inside the plane). At K = 0 that function is a single number.
-//   * Anything whose value cannot fall below `cap` is dropped (Fact 4's exact pruning): the
+//     (§1 inside the plane). At K = 0 that function is a single number.
+//   * Anything whose value cannot fall below `cap` is dropped (§4's exact pruning): the
 //     caller guarantees that values at or above the cap are never the answer.
 // Identical nodes are stored once (hash-consing): the functions are highly repetitive.
 #pragma once
@@ -96,7 +96,7 @@ class FunctionStore {
   Index<4> inner2Index_;
 };
 
-// An upper bound on the answer that varies over the region (Fact 4 at the face level): for a
+// An upper bound on the answer that varies over the region (§4 at the face level): for a
 // face point q the leaf's distance never exceeds base + L1(q, point). Regions whose function
 // stays at or above it everywhere are dropped.
 template <int K>

@@ -1,4 +1,4 @@
-// Locational codes as Morton (Z-order) codes (thesis §1.1.6, math note "Locational codes").
+// Locational codes as Morton (Z-order) codes (thesis §1.1.6, docs/math.md "Locational codes").
 //
 // A node's locational code is one digit per level from the root, digit = 4z + 2y + x of the
 // child's half along each axis. Written as one integer with the root digit most significant,

@@ -1,7 +1,7 @@
 // Evaluating a stored distance function over a K-dimensional region (K = 1 or 2): the faces of
 // white leaves and, one level down, the edges of face cells.
 //
-// The math note's Facts 1-3, applied recursively: on a cell where the nearest obstacle "above"
+// docs/math.md §1-3, applied recursively: on a cell where the nearest obstacle "above"
 // the plane has constant height eta,
 //     f(q) = min( eta,  min over the cell's 2K faces e of  gap(q, e) + f_e(q projected onto e) )
 // and a cell's faces are functions one dimension down, down to plain numbers at K = 0 (which
