@@ -207,9 +207,10 @@ TEST(LeafIndexBuilder, EveryVoxelFindsItsNode) {
   }
 }
 
-// The candidates of every listed node are exactly the boxes within the radius of docs/math.md §6,
-// and a brick's cover its voxels' sets (§7), by brute force: a list that lost its farthest box
-// fails here even where no test point happens to need that box.
+// The candidates of every listed node and brick, by brute force: they lie within the radius of
+// docs/math.md §6, and every box within it is either kept or nowhere nearer than a kept one on
+// the cell (§7). A list that lost its farthest needed box fails here even where no test point
+// happens to need that box.
 template <int D>
 void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOptions& options) {
   const Built b = buildWith(list, options);
@@ -232,6 +233,23 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
     for (const Box<D>& x : boxes) best = std::min(best, halfDistance<D>(p, x));
     return best;
   };
+  // Some kept box is nowhere farther than box x on the cell [lo, hi]. The distance to a box is a
+  // sum of per-axis terms, so the largest difference over the cell is the sum of the per-axis
+  // largest differences, here taken over every integer coordinate (the terms are linear between).
+  auto covered = [&](const std::set<uint32_t>& kept, uint32_t x, const int64_t* lo, const int64_t* hi) {
+    auto term = [](int64_t t, int32_t blo, int32_t bhi) { return std::max<int64_t>({0, 2 * blo - t, t - 2 * bhi}); };
+    for (uint32_t k : kept) {
+      int64_t worst = 0;
+      for (int a = 0; a < D; ++a) {
+        int64_t most = INT64_MIN;
+        for (int64_t t = lo[a]; t <= hi[a]; t += 2)
+          most = std::max(most, term(t, boxes[k].lo[a], boxes[k].hi[a]) - term(t, boxes[x].lo[a], boxes[x].hi[a]));
+        worst += most;
+      }
+      if (worst <= 0) return true;
+    }
+    return false;
+  };
   int checked = 0;
   for (size_t n = 0; n < m.nodes.size(); ++n) {
     const fmt::NodeRecord& r = m.nodes[n];
@@ -243,7 +261,9 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
     if (r.kind() == fmt::NodeKind::List || r.kind() == fmt::NodeKind::Box) {
       const std::set<uint32_t> got = r.kind() == fmt::NodeKind::Box ? std::set<uint32_t>{r.item()} : stored(r.item());
       const int64_t dc = int64_t{r.centre} << m.boundShift;
-      ASSERT_EQ(got, within(lo, hi, dc + D * s)) << "node " << n;
+      const std::set<uint32_t> set = within(lo, hi, dc + D * s);
+      for (uint32_t k : got) ASSERT_TRUE(set.count(k)) << "node " << n << " lists a box beyond the radius";
+      for (uint32_t x : set) ASSERT_TRUE(covered(got, x, lo, hi)) << "node " << n << " lost box " << x;
       ++checked;
     } else if (r.kind() == fmt::NodeKind::Brick) {
       // A brick keeps, of each white voxel's brute-force set, the boxes no other box is nowhere
@@ -260,19 +280,7 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
         for (int a = 0; a < D; ++a) vlo[a] = lo[a] + 2 * int64_t{off[a]}, vhi[a] = vlo[a] + 2, c[a] = vlo[a] + 1;
         const std::set<uint32_t> set = within(vlo, vhi, nearest(c) + D);
         any.insert(set.begin(), set.end());
-        for (uint32_t x : set) {
-          bool covered = false;
-          for (uint32_t k : kept) {
-            bool nowhereFarther = true;
-            for (uint32_t corner = 0; corner < (1u << D) && nowhereFarther; ++corner) {
-              int64_t p[D];
-              for (int a = 0; a < D; ++a) p[a] = vlo[a] + 2 * ((corner >> a) & 1);
-              nowhereFarther = halfDistance<D>(p, boxes[k]) <= halfDistance<D>(p, boxes[x]);
-            }
-            if ((covered = nowhereFarther)) break;
-          }
-          ASSERT_TRUE(covered) << "brick " << r.item() << " voxel " << v << " lost box " << x;
-        }
+        for (uint32_t x : set) ASSERT_TRUE(covered(kept, x, vlo, vhi)) << "brick " << r.item() << " voxel " << v << " lost box " << x;
       }
       for (uint32_t k : kept) ASSERT_TRUE(any.count(k)) << "brick " << r.item() << " lists a box no voxel needs";
       ++checked;
@@ -295,7 +303,7 @@ TEST(CandidateLists, AreTheBruteForceSets) {
 // same bytes.
 TEST(ParallelEncoding, AnyThreadCountWritesTheSameFile) {
   std::mt19937 rng(5);
-  const eodmc::NodeList list = eodm::test::randomBoxes(3, 7, 300, 9, rng);
+  const eodmc::NodeList list = eodm::test::randomBoxes(3, 8, 1500, 9, rng);
   eodmc::BuildOptions options;
   options.threads = 1;
   const Built one = buildWith(list, options);

@@ -136,14 +136,21 @@ bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int spl
 template <int D>
 bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit) {
   // §6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half voxels) of
-  // the point, so within that distance of the cell.
+  // the point, so within that distance of the cell. Of those, the boxes another one is nowhere
+  // farther than on the cell are dropped (§7). A cell with very many boxes around it is not worth
+  // thinning: more than a few times the limit, and it keeps its face functions.
   int64_t hi[D];
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
+  const size_t cap = limit == SIZE_MAX ? SIZE_MAX : std::max<size_t>(64, 512 * limit);
   list_.clear();
+  bool overflow = false;
   index_.within(lo, hi, dc + D * s, [&](uint32_t i) {
     list_.push_back(i);
-    return list_.size() <= limit;
+    overflow = list_.size() > cap;
+    return !overflow;
   });
+  if (overflow) return false;
+  dropDominated(lo, hi);
   return list_.size() <= limit;
 }
 
@@ -192,41 +199,43 @@ void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::dropDominated(const uint32_t* base, const uint32_t* offset) {
-  // On a unit voxel an integer box's L1 distance is affine: per axis p - hi (the box below), lo - p
-  // (above) or 0 (it spans the voxel's interval). Box b can be dropped when some kept box b' is
-  // nowhere farther, which for affine functions on a cube its corners decide.
-  int64_t lo[D];
-  for (int a = 0; a < D; ++a) lo[a] = int64_t{base[a]} + offset[a];
-  affine_.clear();
-  for (uint32_t i : list_) {
-    const Box<D>& b = index_.boxes()[i];
-    Affine f{{}, 0, i};  // slopes zero-initialised
+void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi) {
+  // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
+  // its own two coordinates, so the difference of two boxes' distances is separable and its
+  // maximum over the cell is the sum of per-axis maxima, each at a cell end or a breakpoint inside
+  // the cell (§7). Nearer boxes first: they are the likely dominators.
+  auto term = [](int64_t t, int64_t blo, int64_t bhi) { return std::max<int64_t>({0, blo - t, t - bhi}); };
+  auto nowhereFarther = [&](const Box<D>& x, const Box<D>& y) {  // L1(p, x) <= L1(p, y) on the cell
+    int64_t worst = 0;
     for (int a = 0; a < D; ++a) {
-      if (b.hi[a] <= lo[a]) f.slope[a] = 1, f.constant -= b.hi[a];
-      else if (b.lo[a] >= lo[a] + 1) f.slope[a] = -1, f.constant += b.lo[a];
-      else f.slope[a] = 0;
-    }
-    affine_.push_back(f);
-  }
-  auto nowhereFarther = [&](const Affine& x, const Affine& y) {  // x <= y on the whole voxel
-    int64_t worst = x.constant - y.constant;
-    for (int a = 0; a < D; ++a) {
-      const int64_t k = x.slope[a] - y.slope[a];
-      worst += std::max(k * lo[a], k * (lo[a] + 1));
+      const int64_t xl = 2 * int64_t{x.lo[a]}, xh = 2 * int64_t{x.hi[a]}, yl = 2 * int64_t{y.lo[a]},
+                    yh = 2 * int64_t{y.hi[a]};
+      const int64_t at[6] = {lo[a], hi[a], xl, xh, yl, yh};
+      int64_t m = INT64_MIN;
+      for (int64_t t : at)
+        if (t >= lo[a] && t <= hi[a]) m = std::max(m, term(t, xl, xh) - term(t, yl, yh));
+      worst += m;
     }
     return worst <= 0;
   };
-  list_.clear();
-  for (size_t i = 0; i < affine_.size(); ++i) {
+  auto cellDistance = [&](uint32_t i) {
+    const Box<D>& b = index_.boxes()[i];
+    int64_t blo[D], bhi[D];
+    for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
+    return l1BoxBox<D>(lo, hi, blo, bhi);
+  };
+  std::sort(list_.begin(), list_.end(), [&](uint32_t x, uint32_t y) {
+    return std::make_pair(cellDistance(x), x) < std::make_pair(cellDistance(y), y);
+  });
+  kept_.clear();
+  for (uint32_t i : list_) {
+    const Box<D>& b = index_.boxes()[i];
     bool dominated = false;
-    for (size_t j = 0; j < affine_.size() && !dominated; ++j) {
-      if (j == i || !nowhereFarther(affine_[j], affine_[i])) continue;
-      // Equal functions: keep the first of them, so that one of each always stays.
-      dominated = !nowhereFarther(affine_[i], affine_[j]) || j < i;
-    }
-    if (!dominated) list_.push_back(affine_[i].box);
+    for (uint32_t k : kept_)
+      if ((dominated = nowhereFarther(index_.boxes()[k], b))) break;
+    if (!dominated) kept_.push_back(i);
   }
+  list_.swap(kept_);
 }
 
 template <int D>
@@ -239,11 +248,10 @@ int64_t WhiteLeafEncoder<D>::brickCandidates(const uint32_t* base, uint64_t blac
     eodm::morton::decode<D>(voxel, offset);
     int64_t lo[D], centre[D];
     for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a] + offset[a]}, centre[a] = lo[a] + 1;
-    // §6 for the voxel with its exact centre distance, less the boxes another one is never
+    // §6 for the voxel with its exact centre distance, less the boxes another one is nowhere
     // farther than (§7): the brick's list is the union.
     candidates(lo, 1, index_.nearest(centre), SIZE_MAX);
     lowest = std::min(lowest, lowestOverCell(lo, 1));
-    dropDominated(base, offset);
     brickList_.insert(brickList_.end(), list_.begin(), list_.end());
   }
   std::sort(brickList_.begin(), brickList_.end());

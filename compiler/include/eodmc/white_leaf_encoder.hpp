@@ -55,7 +55,7 @@ class WhiteLeafEncoder {
   // part would still need faces.
   bool collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts);
   // The candidates of the cell [lo, lo + 2s] (half voxels) whose centre distance is dc (half
-  // voxels) into list_, or false when there are more than `limit`.
+  // voxels) into list_, thinned by dropDominated, or false when more than `limit` remain.
   bool candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit);
   // The exact minimum distance over the cell [lo, lo + 2s] given its candidates in list_.
   int64_t lowestOverCell(const int64_t* lo, int64_t s) const;
@@ -67,9 +67,10 @@ class WhiteLeafEncoder {
   // brickList_ (black: its black voxels), and the exact minimum distance over those voxels.
   int64_t brickCandidates(const uint32_t* base, uint64_t black);
   void emitBrick(const uint32_t* base, uint64_t black, int64_t lowest);
-  // Removes from list_ the boxes that another listed box is nowhere farther than, on the voxel
-  // base + offset (docs/math.md §7): exact, and per voxel at most one box per direction.
-  void dropDominated(const uint32_t* base, const uint32_t* offset);
+  // Removes from list_ the boxes that another listed box is nowhere farther than on the cell
+  // [lo, hi] (half voxels; docs/math.md §7). Exact: the minimum over the list is unchanged at
+  // every point of the cell.
+  void dropDominated(const int64_t* lo, const int64_t* hi);
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
@@ -85,13 +86,7 @@ class WhiteLeafEncoder {
   const size_t maxBrickList_;
   std::vector<uint32_t> list_;
   std::vector<uint32_t> brickList_;
-  // A box's L1 distance on one voxel: sum over axes of slope * p + constant.
-  struct Affine {
-    int slope[D];
-    int64_t constant;
-    uint32_t box;
-  };
-  std::vector<Affine> affine_;
+  std::vector<uint32_t> kept_;
   std::vector<ListPart> parts_;
   std::vector<WeightedBox<D - 1>> projected_;
 };

@@ -40,6 +40,10 @@ class BuildCommand : public Command {
                    "white leaves whose candidate list has at most this many obstacle boxes store the list, the "
                    "others face functions; 0 stores face functions everywhere")
         ->capture_default_str();
+    cmd.add_option("--max-long-list-length", options_.maxLongListLength,
+                   "a white leaf that no split turns into short lists may keep a list of up to this many boxes "
+                   "before it falls back to face functions")
+        ->capture_default_str();
     octomapOnly_.push_back(cmd.add_option("--unknown", unknown_,
                                           "OctoMap: unmapped space is free, or occupied (the conservative choice: "
                                           "every unmapped node in the crop is an obstacle)")
