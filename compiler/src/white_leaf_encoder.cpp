@@ -137,11 +137,12 @@ template <int D>
 bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit) {
   // §6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half voxels) of
   // the point, so within that distance of the cell. Of those, the boxes another one is nowhere
-  // farther than on the cell are dropped (§7). A cell with very many boxes around it is not worth
-  // thinning: more than a few times the limit, and it keeps its face functions.
+  // farther than on the cell are dropped (§7). A cell with very many boxes around it (more than
+  // 512 times the limit) is not thinned: it keeps its face functions, and the build's time stays
+  // in proportion.
   int64_t hi[D];
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
-  const size_t cap = limit == SIZE_MAX ? SIZE_MAX : std::max<size_t>(64, 512 * limit);
+  const size_t cap = limit == SIZE_MAX ? SIZE_MAX : std::max<size_t>(64, 128 * limit);
   list_.clear();
   bool overflow = false;
   index_.within(lo, hi, dc + D * s, [&](uint32_t i) {
@@ -150,7 +151,7 @@ bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, s
     return !overflow;
   });
   if (overflow) return false;
-  dropDominated(lo, hi);
+  dropDominated(lo, hi, limit);
   return list_.size() <= limit;
 }
 
@@ -199,7 +200,7 @@ void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi) {
+void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, size_t limit) {
   // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
   // its own two coordinates, so the difference of two boxes' distances is separable and its
   // maximum over the cell is the sum of per-axis maxima, each at a cell end or a breakpoint inside
@@ -218,48 +219,80 @@ void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi) {
     }
     return worst <= 0;
   };
-  auto cellDistance = [&](uint32_t i) {
-    const Box<D>& b = index_.boxes()[i];
-    int64_t blo[D], bhi[D];
-    for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{b.lo[a]}, bhi[a] = 2 * int64_t{b.hi[a]};
-    return l1BoxBox<D>(lo, hi, blo, bhi);
-  };
-  std::sort(list_.begin(), list_.end(), [&](uint32_t x, uint32_t y) {
-    return std::make_pair(cellDistance(x), x) < std::make_pair(cellDistance(y), y);
-  });
-  kept_.clear();
+  // Each box with its nearest and farthest distance over the cell. A box can only be nowhere
+  // farther than another if its farthest distance is no larger, which rejects most pairs at once.
+  ranked_.clear();
   for (uint32_t i : list_) {
     const Box<D>& b = index_.boxes()[i];
+    int64_t near = 0, far = 0;
+    for (int a = 0; a < D; ++a) {
+      const int64_t bl = 2 * int64_t{b.lo[a]}, bh = 2 * int64_t{b.hi[a]};
+      near += std::max<int64_t>({0, bl - hi[a], lo[a] - bh});
+      far += std::max(term(lo[a], bl, bh), term(hi[a], bl, bh));
+    }
+    ranked_.push_back({near, far, i});
+  }
+  std::sort(ranked_.begin(), ranked_.end(), [](const Ranked& x, const Ranked& y) {
+    return std::make_pair(x.near, x.box) < std::make_pair(y.near, y.box);
+  });
+  kept_.clear();
+  keptFar_.clear();
+  for (const Ranked& r : ranked_) {
+    const Box<D>& b = index_.boxes()[r.box];
     bool dominated = false;
-    for (uint32_t k : kept_)
-      if ((dominated = nowhereFarther(index_.boxes()[k], b))) break;
-    if (!dominated) kept_.push_back(i);
+    for (size_t k = 0; k < kept_.size() && !dominated; ++k)
+      dominated = keptFar_[k] <= r.far && nowhereFarther(index_.boxes()[kept_[k]], b);
+    if (!dominated) kept_.push_back(r.box), keptFar_.push_back(r.far);
+    if (kept_.size() > limit) break;  // the caller will not use the list
   }
   list_.swap(kept_);
 }
 
 template <int D>
 int64_t WhiteLeafEncoder<D>::brickCandidates(const uint32_t* base, uint64_t black) {
+  // One search for the whole brick, then each voxel from its result. A voxel centre is within L1
+  // D*(edge-1) half voxels of the brick's centre, so (§4) its distance is at most dB plus that,
+  // and every box of its §6 set, its nearest one included, lies within dB + D*(edge-1) + D of the
+  // brick: the brick's set holds them all.
+  const int64_t edge = int64_t{1} << fmt::brickLevels(D);
+  int64_t blo[D], bhi[D], bcentre[D];
+  for (int a = 0; a < D; ++a) blo[a] = 2 * int64_t{base[a]}, bhi[a] = blo[a] + 2 * edge, bcentre[a] = blo[a] + edge;
+  const int64_t dB = index_.nearest(bcentre);
+  brickSet_.clear();
+  index_.within(blo, bhi, dB + D * (edge - 1) + D, [&](uint32_t i) { return brickSet_.push_back(i), true; });
+  auto halfBox = [&](uint32_t i, int64_t* lo, int64_t* hi) {
+    const Box<D>& b = index_.boxes()[i];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{b.lo[a]}, hi[a] = 2 * int64_t{b.hi[a]};
+  };
   brickList_.clear();
   int64_t lowest = kFar;
   for (uint32_t voxel = 0; voxel < 64; ++voxel) {
     if ((black >> voxel) & 1) continue;
     uint32_t offset[D];
     eodm::morton::decode<D>(voxel, offset);
-    int64_t lo[D], centre[D];
-    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a] + offset[a]}, centre[a] = lo[a] + 1;
+    int64_t lo[D], hi[D], centre[D];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a] + offset[a]}, hi[a] = lo[a] + 2, centre[a] = lo[a] + 1;
     // §6 for the voxel with its exact centre distance, less the boxes another one is nowhere
     // farther than (§7): the brick's list is the union.
-    candidates(lo, 1, index_.nearest(centre), SIZE_MAX);
+    int64_t nearest = kFar;
+    for (uint32_t i : brickSet_) {
+      int64_t l[D], h[D];
+      halfBox(i, l, h);
+      nearest = std::min(nearest, l1PointBox<D>(centre, l, h));
+    }
+    list_.clear();
+    for (uint32_t i : brickSet_) {
+      int64_t l[D], h[D];
+      halfBox(i, l, h);
+      if (l1BoxBox<D>(lo, hi, l, h) <= nearest + D) list_.push_back(i);
+    }
+    dropDominated(lo, hi, SIZE_MAX);
     lowest = std::min(lowest, lowestOverCell(lo, 1));
     brickList_.insert(brickList_.end(), list_.begin(), list_.end());
   }
   std::sort(brickList_.begin(), brickList_.end());
   brickList_.erase(std::unique(brickList_.begin(), brickList_.end()), brickList_.end());
-  int64_t centre[D];
-  const int64_t edge = int64_t{1} << fmt::brickLevels(D);
-  for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{base[a]} + edge;
-  sortByDistance(brickList_, centre);
+  sortByDistance(brickList_, bcentre);
   return lowest;
 }
 

@@ -69,8 +69,8 @@ class WhiteLeafEncoder {
   void emitBrick(const uint32_t* base, uint64_t black, int64_t lowest);
   // Removes from list_ the boxes that another listed box is nowhere farther than on the cell
   // [lo, hi] (half voxels; docs/math.md §7). Exact: the minimum over the list is unchanged at
-  // every point of the cell.
-  void dropDominated(const int64_t* lo, const int64_t* hi);
+  // every point of the cell. Stops once more than `limit` boxes are kept.
+  void dropDominated(const int64_t* lo, const int64_t* hi, size_t limit);
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
@@ -86,7 +86,14 @@ class WhiteLeafEncoder {
   const size_t maxBrickList_;
   std::vector<uint32_t> list_;
   std::vector<uint32_t> brickList_;
+  std::vector<uint32_t> brickSet_;
+  struct Ranked {
+    int64_t near, far;  // smallest and largest distance over the cell, half voxels
+    uint32_t box;
+  };
+  std::vector<Ranked> ranked_;
   std::vector<uint32_t> kept_;
+  std::vector<int64_t> keptFar_;
   std::vector<ListPart> parts_;
   std::vector<WeightedBox<D - 1>> projected_;
 };
