@@ -35,8 +35,8 @@ if(TARGET eodmc)
 endif()
 
 # OctoMap input end to end (it runs the eodmc binary, and makes its trees with liboctomap). The
-# real maps of ../shared/maps/octomap/ take 8 s to 2 minutes each (about 5 minutes together,
-# factoryMapping.bt 3.5 GiB): labelled "large", registered unless -DEODM_LARGE_TESTS=OFF
+# real maps of ../shared/maps/octomap/ take 0.1 s to 1.5 minutes each (a few minutes together,
+# factoryMapping.bt 1.4 GiB): labelled "large", registered unless -DEODM_LARGE_TESTS=OFF
 # (`EODM_LARGE_TESTS=0 scripts/test.sh` leaves them out for a quick run).
 if(TARGET eodmc)
   find_package(octomap REQUIRED)

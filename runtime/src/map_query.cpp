@@ -377,6 +377,13 @@ struct QueryEngine {
     return s;
   }
 
+  // The largest L1 distance in voxels from v to a point of the box [base, base + size].
+  static double farthestCubeDistance(const double* v, const uint32_t* base, double size) {
+    double s = 0;
+    for (int a = 0; a < D; ++a) s += std::max(std::fabs(v[a] - base[a]), std::fabs(base[a] + size - v[a]));
+    return s;
+  }
+
   // A black node of the canonical tree: its base code and height.
   struct BlackNode {
     uint64_t code = 0;
@@ -413,6 +420,7 @@ struct QueryEngine {
 
   struct Search {
     double radius;  // voxels: nodes farther than this cannot hold the answer
+    double inner;   // voxels: nodes wholly nearer than this are free
     double best = kInf;
     BlackNode node;
     // Nodes the search may still split. A node is split only when it holds more than one stored
@@ -440,13 +448,18 @@ struct QueryEngine {
     }
   }
 
-  // Bounded search of the implicit octree for the black node nearest to v (as in the thesis,
-  // the node is looked for once the distance is known). Recursion depth is at most `levels`.
+  // Bounded search of the implicit octree for a black node at the known distance (as in the
+  // thesis, the node is looked for once the distance is known): nearest children first, and done
+  // at the first black node within the radius. Recursion depth is at most `levels`.
   void searchBlack(const double* v, uint64_t code, int height, Search& s) const {
     uint32_t base[D];
     morton::decode<D>(code, base);
-    const double d = cubeDistance(v, base, static_cast<double>(uint64_t{1} << height));
-    if (d > s.radius || d >= s.best) return;
+    const double size = static_cast<double>(uint64_t{1} << height);
+    const double d = cubeDistance(v, base, size);
+    if (d > s.radius || d >= s.best || s.best <= s.radius) return;
+    // Every point nearer than the distance is free: a node lying wholly inside that ball holds no
+    // obstacle, so only the nodes that reach the ball's surface are searched.
+    if (farthestCubeDistance(v, base, size) < s.inner) return;
     const Node n = nodeOf(code, base);
     const fmt::NodeRecord& r = record(n);
     if (uint64_t{n.size} >= (uint64_t{1} << height) || height == 0) {
@@ -464,7 +477,19 @@ struct QueryEngine {
     if (s.splits == 0) return;
     --s.splits;
     const uint64_t childSpan = uint64_t{1} << (D * (height - 1));
-    for (uint64_t c = 0; c < (uint64_t{1} << D); ++c) searchBlack(v, code + c * childSpan, height - 1, s);
+    constexpr int kChildren = 1 << D;
+    double distanceOf[kChildren];
+    int order[kChildren];
+    const double half = static_cast<double>(uint64_t{1} << (height - 1));
+    for (int c = 0; c < kChildren; ++c) {
+      uint32_t childBase[D];
+      for (int a = 0; a < D; ++a) childBase[a] = base[a] + (((c >> a) & 1) ? static_cast<uint32_t>(half) : 0);
+      distanceOf[c] = cubeDistance(v, childBase, half);
+      int j = c;
+      while (j > 0 && distanceOf[order[j - 1]] > distanceOf[c]) order[j] = order[j - 1], --j;
+      order[j] = c;
+    }
+    for (int k = 0; k < kChildren; ++k) searchBlack(v, code + uint64_t(order[k]) * childSpan, height - 1, s);
   }
 
   // A black node at distance `dist` (voxels) from v found without a search: inside the node's
@@ -526,6 +551,7 @@ struct QueryEngine {
     if (found.height < 0) {
       Search s;
       s.radius = dist + 1e-9 * (1.0 + dist);
+      s.inner = dist - 1e-9 * (1.0 + dist);
       s.splits = t.nodeCount;
       searchBlack(v, 0, m.levels, s);
       if (s.best <= s.radius) found = s.node;
