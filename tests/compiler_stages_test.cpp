@@ -84,6 +84,27 @@ void boxIndexMatchesBruteForce(uint32_t seed) {
   }
 }
 
+uint64_t naiveTreeNodes(uint64_t c) {
+  if (c == 0) return 0;
+  if (c <= fmt::kBoxTreeLeafBoxes) return 1;
+  return 1 + naiveTreeNodes(c / 2) + naiveTreeNodes(c - c / 2);
+}
+
+// The BoxTree section is the index's hierarchy: its shape is the one format.hpp derives from the
+// box count.
+TEST(BoxIndex, HierarchyHasTheFormatsShape) {
+  for (uint64_t c = 0; c < 3000; ++c) ASSERT_EQ(fmt::boxTreeNodes(c), naiveTreeNodes(c)) << c;
+  std::mt19937 rng(9);
+  for (int count : {1, 4, 5, 17, 100, 333}) {
+    const eodmc::BoxIndex<3> index(randomBoxList<3>(count, 64, rng));
+    const std::vector<Box<3>> bounds = index.nodeBounds();
+    ASSERT_EQ(bounds.size(), fmt::boxTreeNodes(count));
+    // The root bounds every box.
+    for (const Box<3>& b : index.boxes())
+      for (int a = 0; a < 3; ++a) EXPECT_TRUE(bounds[0].lo[a] <= b.lo[a] && b.hi[a] <= bounds[0].hi[a]);
+  }
+}
+
 TEST(BoxIndex, MatchesBruteForce) {
   for (uint32_t seed = 1; seed <= 5; ++seed) {
     boxIndexMatchesBruteForce<2>(seed);

@@ -93,7 +93,7 @@ TEST(FormatLayout, SizesTheDocStates) {
   EXPECT_EQ(sizeof(fmt::FaceEntry), 8u);
   EXPECT_EQ(sizeof(fmt::Cell1), 12u);
   EXPECT_EQ(sizeof(fmt::Cell2), 20u);
-  EXPECT_EQ(fmt::kSectionCount, 11u);
+  EXPECT_EQ(fmt::kSectionCount, 12u);
 }
 
 // The section table of docs/format.md ("## Sections, in file order") lists kSections in order.

@@ -234,6 +234,10 @@ void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& im
     image.boxes.insert(image.boxes.end(), b.lo, b.lo + D);
     image.boxes.insert(image.boxes.end(), b.hi, b.hi + D);
   }
+  for (const Box<D>& b : index.nodeBounds()) {
+    image.boxTree.insert(image.boxTree.end(), b.lo, b.lo + D);
+    image.boxTree.insert(image.boxTree.end(), b.hi, b.hi + D);
+  }
   encodeUnits<D>(unitsOf(leaves), index, options, image, stats);
   stats.facesSeconds = seconds(t0);
 }

@@ -33,6 +33,7 @@ std::vector<SectionBytes> sectionBytes(const MapImage& m) {
       case Id::Inner1: p = of(m.inner1); break;
       case Id::Cell2: p = of(m.cell2); break;
       case Id::Inner2: p = of(m.inner2); break;
+      case Id::BoxTree: p = of(m.boxTree); break;
     }
     out.push_back({&info, p.first, p.second});
   }

@@ -162,6 +162,7 @@ Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t si
       case Id::Bricks: expected = h.brickCount; break;
       case Id::Faces: expected = h.faceCount; break;
       case Id::Boxes: expected = h.boxCount; break;
+      case Id::BoxTree: expected = fmt::boxTreeNodes(h.boxCount); break;
       default: break;
     }
     if (s.size % elem != 0) fail(name, at + 16, what + " size is not a whole number of records");
@@ -198,6 +199,7 @@ Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t si
   t.cell2Count = records(Id::Cell2);
   t.inner2 = at(Id::Inner2, static_cast<const fmt::Inner2*>(nullptr));
   t.inner2Count = records(Id::Inner2);
+  t.boxTree = at(Id::BoxTree, static_cast<const int32_t*>(nullptr));
   return t;
 }
 

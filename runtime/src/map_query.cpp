@@ -497,7 +497,7 @@ struct QueryEngine {
   BlackNode nodeFromList(ListView l, const double* v, double dist) const {
     for (uint64_t i = 0; i < l.count; ++i) {
       const uint64_t b = l.boxes[i];
-      if (b >= t.boxCount || 0.5 * boxDistanceInHalfVoxels(b, v) != dist) continue;
+      if (b >= t.boxCount || std::fabs(0.5 * boxDistanceInHalfVoxels(b, v) - dist) > 1e-9 * (1.0 + dist)) continue;
       // The voxel of the box nearest to v: inside the box, so inside a black node.
       const int32_t* box = t.boxes + 2 * D * b;
       const double last = static_cast<double>((uint32_t{1} << m.levels) - 1);
@@ -533,6 +533,42 @@ struct QueryEngine {
     (void)n;
   }
 
+  // A box at distance at most `radius` (voxels) from v, found in the box tree nearest child
+  // first; -1 when there is none. Every box is within the clamped section, whatever the bounds
+  // say, and the walk is bounded by the tree's depth.
+  int64_t boxWithin(const double* v, double radius) const {
+    if (t.boxCount == 0 || t.boxTree == nullptr) return -1;
+    struct Pending {
+      uint64_t node, first, count;
+    };
+    Pending stack[2 * 64];
+    int top = 0;
+    stack[top++] = {0, 0, t.boxCount};
+    auto boundsDistance = [&](uint64_t node) {
+      const int32_t* b = t.boxTree + 2 * D * node;
+      double d = 0;
+      for (int a = 0; a < D; ++a) d += std::max(0.0, b[a] - v[a]) + std::max(0.0, v[a] - b[D + a]);
+      return d;
+    };
+    while (top > 0) {
+      const Pending n = stack[--top];
+      if (boundsDistance(n.node) > radius) continue;
+      if (n.count <= fmt::kBoxTreeLeafBoxes) {
+        for (uint64_t i = n.first; i < n.first + n.count; ++i)
+          if (0.5 * boxDistanceInHalfVoxels(i, v) <= radius) return static_cast<int64_t>(i);
+        continue;
+      }
+      const uint64_t half = n.count / 2;
+      const Pending left{n.node + 1, n.first, half};
+      const Pending right{n.node + 1 + fmt::boxTreeNodes(half), n.first + half, n.count - half};
+      if (top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) break;
+      // The nearer child is popped first.
+      if (boundsDistance(left.node) <= boundsDistance(right.node)) stack[top++] = right, stack[top++] = left;
+      else stack[top++] = left, stack[top++] = right;
+    }
+    return -1;
+  }
+
   Hit closest(const double* p) const {
     Hit hit;
     double v[D];
@@ -549,6 +585,14 @@ struct QueryEngine {
     const Node n = nodeOf(code, cell);
     BlackNode found = nodeWithoutSearch(record(n), n, code, cell, v, dist);
     if (found.height < 0) {
+      // The box tree names a box at the distance; its voxel nearest to v gives the node.
+      const int64_t box = boxWithin(v, dist + 1e-9 * (1.0 + dist));
+      if (box >= 0) {
+        const uint32_t one = static_cast<uint32_t>(box);
+        found = nodeFromList({&one, 1}, v, dist);
+      }
+    }
+    if (found.height < 0) {  // a damaged file: search the octree itself
       Search s;
       s.radius = dist + 1e-9 * (1.0 + dist);
       s.inner = dist - 1e-9 * (1.0 + dist);

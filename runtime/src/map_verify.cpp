@@ -3,6 +3,8 @@
 // function reference names a node of the right table. Not needed for safety (the query path
 // clamps every index it reads); it tells a damaged file from a good one, and where the damage is,
 // before a planner relies on the answers.
+#include <algorithm>
+#include <climits>
 #include <string>
 
 #include "eodm/crc32c.hpp"
@@ -193,9 +195,36 @@ struct ContentVerifier {
     }
   }
 
+  // Each box tree node's bounds are exactly the bounding box of its boxes; returns them.
+  void boxTreeNode(uint64_t node, uint64_t first, uint64_t count, int32_t* lo, int32_t* hi) const {
+    if (count <= fmt::kBoxTreeLeafBoxes) {
+      for (int a = 0; a < D; ++a) lo[a] = INT32_MAX, hi[a] = INT32_MIN;
+      for (uint64_t i = first; i < first + count; ++i)
+        for (int a = 0; a < D; ++a)
+          lo[a] = std::min(lo[a], t.boxes[2 * D * i + a]), hi[a] = std::max(hi[a], t.boxes[2 * D * i + D + a]);
+    } else {
+      const uint64_t half = count / 2;
+      int32_t l2[D], h2[D];
+      boxTreeNode(node + 1, first, half, lo, hi);
+      boxTreeNode(node + 1 + fmt::boxTreeNodes(half), first + half, count - half, l2, h2);
+      for (int a = 0; a < D; ++a) lo[a] = std::min(lo[a], l2[a]), hi[a] = std::max(hi[a], h2[a]);
+    }
+    const int32_t* b = t.boxTree + 2 * D * node;
+    for (int a = 0; a < D; ++a)
+      if (b[a] != lo[a] || b[D + a] != hi[a])
+        fail(name, at(fmt::SectionId::BoxTree, node), "box tree node " + std::to_string(node) + " does not bound its boxes");
+  }
+
+  void boxTree() const {
+    if (t.boxCount == 0) return;
+    int32_t lo[D], hi[D];
+    boxTreeNode(0, 0, t.boxCount, lo, hi);
+  }
+
   void run() const {
     checksums();
     boxes();
+    boxTree();
     functions();
     index();
   }

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <vector>
 
+#include "eodm/format.hpp"
 #include "eodmc/box.hpp"
 
 namespace eodmc {
@@ -27,6 +28,14 @@ class BoxIndex {
   }
 
   const std::vector<Box<D>>& boxes() const { return boxes_; }
+
+  // The hierarchy's bounding boxes in preorder: the BoxTree section, whose shape
+  // (eodm::format::boxTreeNodes) is this build's, first half of the boxes to the first child.
+  std::vector<Box<D>> nodeBounds() const {
+    std::vector<Box<D>> out;
+    for (const Node& n : nodes_) out.push_back(n.bounds);
+    return out;
+  }
 
   // Smallest L1 distance from p (half voxels) to any box; kFar when there is none.
   int64_t nearest(const int64_t* p) const {
@@ -51,7 +60,7 @@ class BoxIndex {
   }
 
  private:
-  static constexpr uint32_t kLeafSize = 4;
+  static constexpr uint32_t kLeafSize = eodm::format::kBoxTreeLeafBoxes;
 
   struct Node {
     Box<D> bounds;

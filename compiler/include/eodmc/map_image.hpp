@@ -35,6 +35,7 @@ struct MapImage {
   std::vector<eodm::format::FaceEntry> faces;
   std::vector<uint32_t> lists;  // count, then box indices, per list
   std::vector<int32_t> boxes;   // lo[d], hi[d] per box
+  std::vector<int32_t> boxTree; // lo[d], hi[d] per node of the box hierarchy
   std::vector<eodm::format::Cell1> cell1;
   std::vector<eodm::format::Inner1> inner1;
   std::vector<eodm::format::Cell2> cell2;

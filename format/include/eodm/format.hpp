@@ -28,6 +28,9 @@
 //   Lists      uint32 words: candidate lists, each a count followed by that many indices into
 //              Boxes (§6). Identical lists are stored once.
 //   Boxes      the obstacle boxes (disjoint, their union is the black set), int32 lo[d], hi[d].
+//   BoxTree    the bounds of a bounding-volume hierarchy over Boxes, whose shape follows from the
+//              box count alone (boxTreeNodes below): closest() finds the obstacle at a known
+//              distance in it, where a leaf's items do not name one.
 //   Cell1/Inner1, Cell2/Inner2
 //              distance functions over 1D and 2D regions (faces of white leaves and the edges of
 //              face cells): a region tree whose leaves are cells of constant obstacle height
@@ -76,6 +79,7 @@ enum class SectionId : uint32_t {
   Inner1 = 9,
   Cell2 = 10,
   Inner2 = 11,
+  BoxTree = 12,
 };
 
 struct SectionInfo {
@@ -87,7 +91,7 @@ struct SectionInfo {
 };
 
 // Sections of this version; kSections, below the record types, lists them in id and file order.
-inline constexpr uint32_t kSectionCount = 11;
+inline constexpr uint32_t kSectionCount = 12;
 
 struct SectionEntry {
   uint32_t id;        // SectionId
@@ -247,6 +251,28 @@ struct Inner2 {
 static_assert(sizeof(Inner1) == 8);
 static_assert(sizeof(Inner2) == 16);
 
+// The box tree over n boxes (n >= 1), in preorder: a node over c boxes is a leaf when
+// c <= kBoxTreeLeafBoxes; otherwise its first child, the next node, holds the first c/2 boxes and
+// its second child, boxTreeNodes(c/2) nodes later, the rest. Its record is the bounding box of its
+// boxes (lo[d], hi[d]). Boxes lie in the tree's order, so a node's boxes are contiguous.
+inline constexpr uint32_t kBoxTreeLeafBoxes = 4;
+
+struct NodeCountPair {
+  uint64_t of, ofNext;  // boxTreeNodes(c) and boxTreeNodes(c + 1)
+};
+// In O(log c): the halves of c and c + 1 take only the values m and m + 1, m = c / 2.
+constexpr NodeCountPair boxTreeNodePair(uint64_t c) {
+  static_assert(kBoxTreeLeafBoxes == 4, "the base cases below");
+  if (c == 0) return {0, 1};
+  if (c < kBoxTreeLeafBoxes) return {1, 1};
+  if (c == kBoxTreeLeafBoxes) return {1, 3};
+  const NodeCountPair h = boxTreeNodePair(c / 2);
+  if (c % 2 == 0) return {1 + 2 * h.of, 1 + h.of + h.ofNext};
+  return {1 + h.of + h.ofNext, 1 + 2 * h.ofNext};
+}
+constexpr uint64_t boxTreeNodes(uint64_t boxes) { return boxTreeNodePair(boxes).of; }
+static_assert(boxTreeNodes(4) == 1 && boxTreeNodes(5) == 3 && boxTreeNodes(8) == 3 && boxTreeNodes(9) == 5);
+
 inline constexpr SectionInfo kSections[] = {
     {SectionId::Nodes, "Nodes", sizeof(NodeRecord), sizeof(NodeRecord)},
     {SectionId::TopCells, "TopCells", sizeof(TopCell), sizeof(TopCell)},
@@ -259,6 +285,7 @@ inline constexpr SectionInfo kSections[] = {
     {SectionId::Inner1, "Inner1", sizeof(Inner1), sizeof(Inner1)},
     {SectionId::Cell2, "Cell2", sizeof(Cell2), sizeof(Cell2)},
     {SectionId::Inner2, "Inner2", sizeof(Inner2), sizeof(Inner2)},
+    {SectionId::BoxTree, "BoxTree", 4 * 4, 4 * 6},
 };
 static_assert(sizeof(kSections) / sizeof(kSections[0]) == kSectionCount);
 static_assert(kSectionCount <= kMaxSections);

@@ -157,6 +157,7 @@ class Map {
     uint64_t cell2Count = 0;
     const format::Inner2* inner2 = nullptr;
     uint64_t inner2Count = 0;
+    const int32_t* boxTree = nullptr;  // lo[d], hi[d] per node, format::boxTreeNodes(boxCount) of them
   };
 
   // Everything a Map holds; a move hands it over whole and leaves the source empty.
