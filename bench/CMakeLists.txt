@@ -4,7 +4,7 @@ add_executable(eodm_batch_query_bench batch_query_bench.cpp)
 target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
 add_executable(eodm_build_scaling build_scaling.cpp)
 target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
-# Thesis chapter 4 rerun (issue #5): the standard environments as .lin files, and the harness
+# Thesis chapter 4 rerun: the standard environments as .lin files, and the harness
 # measuring DM, octree, ODM and EODM on them, and the peers below on the 3D ones
 # (bench/experiments.sh runs both).
 add_executable(eodm_environments eodm_environments.cpp)

@@ -1,7 +1,8 @@
 // Throughput of the batch API (Map::collides(points, radii, n, out)) against the same points
-// checked one call at a time, and against the dense map, side by side in one run: issue #5,
-// "latency and throughput". All three loops are independent queries, so the CPU may overlap
-// them; the batch call additionally prefetches each query's top cell and leaf.
+// checked one call at a time, and against the dense map, side by side in one run
+// (docs/benchmarks.md, "latency and throughput"). All three loops are independent queries, so
+// the CPU may overlap them; the batch call additionally prefetches each query's top cell and
+// leaf.
 //
 //   build/bench/eodm_batch_query_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //

@@ -2,7 +2,7 @@
 //
 //   build/bench/eodm_build_scaling CONFIG     (one configuration per process, so that the peak
 //                                              resident memory reported is that build's own)
-// CONFIGs (issue #2):
+// CONFIGs:
 //   256-500     256^3, 500 boxes, sides 2-16
 //   1024-4000   1024^3, 4000 boxes, sides 2-32
 //   4096-20     4096^3, 20 boxes, sides 8-200

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The thesis' chapter 4 rerun (issue #5), from nothing to docs/benchmarks.md:
+# The thesis' chapter 4 rerun, from nothing to docs/benchmarks.md:
 #   1. builds eodm_environments, eodm_thesis_bench, eodmc and, when eodm::robot is built,
 #      eodm_robot_arm_bench (configures the build dir if needed);
 #   2. writes the ten standard environments as .lin files (and the 3D ones as OctoMap .bt files,

@@ -1,5 +1,5 @@
 // Time to open a compiled map (mmap + header and section checks) against the time OctoMap
-// takes to read the same map from its .bt file (issue #4).
+// takes to read the same map from its .bt file.
 //
 //   build/bench/eodm_open_bench MAP.eodm SCAN.bt [opens]
 // Prints the median of `opens` (default 1000) Map::open calls, of Map::open with Verify::Full,

@@ -1,4 +1,4 @@
-// Today's peers of EODM (bench/peers/, issue #5 item 3) as methods of the thesis harness
+// Today's peers of EODM (bench/peers/) as methods of the thesis harness
 // (comparison_method.hpp), so that they answer the same queries on the standard 3D
 // environments beside the thesis' four. Each is there only when its Debian package was found
 // (EODM_HAVE_* from eodm_bench_peers); peerMethods() lists those built.

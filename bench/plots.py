@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots of the thesis chapter 4 rerun (issue #5) from eodm_thesis_bench's CSV files.
+"""Plots of the thesis chapter 4 rerun from eodm_thesis_bench's CSV files.
 
     /usr/bin/python3 bench/plots.py RESULTS_DIR OUT_DIR
 

@@ -1,5 +1,5 @@
 // Query time of the EODM against the dense distance map, measured side by side in one run on
-// the same map and the same points (issue #2's performance targets).
+// the same map and the same points (docs/benchmarks.md).
 //
 //   build/bench/eodm_query_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //

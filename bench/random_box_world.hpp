@@ -1,7 +1,7 @@
 // Benchmark worlds made of axis-aligned boxes in a 2^n world: the boxes (for the baselines and
-// the oracle) and the octree nodes that tile them (for eodmc). randomBoxWorld is issue #2's
-// world, deterministic in the seed; bench/standard_environments.hpp builds the thesis' worlds
-// (issue #5) from the same pieces.
+// the oracle) and the octree nodes that tile them (for eodmc). randomBoxWorld is the query
+// benchmark's world, deterministic in the seed; bench/standard_environments.hpp builds the
+// thesis' worlds from the same pieces.
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Thesis Table 4.5 rerun (issue #5 item 4): a 7-DOF arm covered by spheres, checked against a
+// Thesis Table 4.5 rerun: a 7-DOF arm covered by spheres, checked against a
 // standard 3D environment by every method of thesis chapter 4, all spheres with and without
 // first-hit stopping.
 //

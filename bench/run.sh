@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the issue #2 benchmarks: query time against the dense distance map (medians of 5
+# Runs the benchmarks of docs/benchmarks.md: query time against the dense distance map (medians of 5
 # repetitions, both measured in the same process on the same points) and build cost against
 # world size (one process per configuration, for honest peak memory).
 #   bash bench/run.sh [build-dir]        (default: build; configures and builds it if needed)

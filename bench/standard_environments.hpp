@@ -1,4 +1,4 @@
-// The standard environments of the thesis' experiments (chapter 4), rebuilt for issue #5: five
+// The standard environments of the thesis' experiments (chapter 4), rebuilt: five
 // 256^2 and five 256^3 worlds in the spirit of the thesis' five (one large obstacle; a few; many;
 // cluttered; a chessboard, its environment 5), and the 3D scale series for the memory- and
 // time-against-size curves. Every world is a list of boxes drawn from a fixed seed; the draws

@@ -1,4 +1,4 @@
-// Thesis chapter 4 rerun (issue #5): every method of bench/thesis_methods.hpp on every standard
+// Thesis chapter 4 rerun: every method of bench/thesis_methods.hpp on every standard
 // environment of bench/standard_environments.hpp, today's peers (bench/peer_methods.hpp:
 // OctoMap, FCL, DynamicEDT3D, when built) on the 3D ones, measured side by side in one
 // process, and the 3D scale series. Writes CSV files into OUT_DIR; bench/thesis_tables.py and

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Writes the thesis chapter 4 rerun (issue #5) into docs/benchmarks.md from eodm_thesis_bench's
+"""Writes the thesis chapter 4 rerun into docs/benchmarks.md from eodm_thesis_bench's
 CSV files: the thesis' Tables 4.1-4.4 with our numbers and the thesis' own beside them, latency
 and throughput, exactness, today's peers (OctoMap, FCL, DynamicEDT3D) on the 3D worlds, thesis
 Table 4.5 (the robot arm, from eodm_robot_arm_bench's robot_arm.csv when present), the scale

@@ -1,4 +1,4 @@
-// libFuzzer target for the compiler's front end (issue #4): the .lin reader must turn any bytes
+// libFuzzer target for the compiler's front end: the .lin reader must turn any bytes
 // into a NodeList or an eodmc::InputError, never crash, hang or throw anything else; and what it
 // accepts must compile into a map that verifies and answers exactly.
 //

@@ -1,4 +1,4 @@
-// libFuzzer target for the runtime (issue #4): whatever the bytes, eodm::Map::view either throws
+// libFuzzer target for the runtime: whatever the bytes, eodm::Map::view either throws
 // eodm::Error or gives a map on which no query reads outside the buffer, loops without end or
 // breaks the API's own promises about points outside the world.
 //

@@ -1,4 +1,4 @@
-// The thesis' baselines of bench/ (issue #5) against the brute-force oracle: the octree's
+// The thesis' baselines of bench/ against the brute-force oracle: the octree's
 // depth-first search and Jung's ODM must agree with r >= dist(p) everywhere, contact included;
 // the dense distance map must hold the exact voxel-to-voxel L1 transform (its answers for
 // points are inexact by design: the benchmarks report that rate). Also the octree's obstacle

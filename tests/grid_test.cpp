@@ -1,4 +1,4 @@
-// 2D occupancy grids (issue #3): MovingAI .map and ROS map_server maps, every shared file
+// 2D occupancy grids: MovingAI .map and ROS map_server maps, every shared file
 // against an exact oracle in world units, the map_server rules, and bad input.
 #include <gtest/gtest.h>
 #include <png.h>

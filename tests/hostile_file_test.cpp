@@ -1,4 +1,4 @@
-// Damaged and hostile .eodm files (issue #4): every malformed header is refused with its own
+// Damaged and hostile .eodm files: every malformed header is refused with its own
 // error, Verify::Full catches any flipped bit, and whatever the section bytes are, a map that
 // opened never makes a query crash or read outside the mapping (run under ASan to mean it).
 // Also: many threads and many processes reading one map.

@@ -1,5 +1,5 @@
-// The file round trip and the first line of defence of Map::open (issue #4 hardens it further):
-// answers from the mapped file equal those of the in-memory build, and files that are not
+// The file round trip and the first line of defence of Map::open (hostile_file_test.cpp hardens
+// it further): answers from the mapped file equal those of the in-memory build, and files that are not
 // well-formed maps give a clean eodm::Error.
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-# Today's peers of EODM (issue #5 item 3): OctoMap, FCL and DynamicEDT3D answering the same
+# Today's peers of EODM: OctoMap, FCL and DynamicEDT3D answering the same
 # sphere query on the same map (peer_checkers.hpp). Each adapter is built only when its Debian
 # package is found, and then defines EODM_HAVE_<PEER> for whoever links eodm_bench_peers. FCL
 # and DynamicEDT3D both work on an OcTree, so both need OctoMap too.

@@ -1,4 +1,4 @@
-// Today's peers of EODM (issue #5 item 3), answering EODM's sphere query on the same box world,
+// Today's peers of EODM, answering EODM's sphere query on the same box world,
 // for benchmark harnesses. Link eodm_bench_peers; each adapter is there only when its Debian
 // package was found, and its macro says so:
 //   EODM_HAVE_OCTOMAP       buildBoxWorldOcTree, OctomapSphereChecker  (liboctomap-dev)

@@ -1,4 +1,4 @@
-// EODM against the peers users run today (issue #5 item 3), on one map and the same queries:
+// EODM against the peers users run today, on one map and the same queries:
 // EODM (L1, exact), the thesis' dense distance map (L1, per voxel), OctoMap's point lookup and a
 // sphere test over its leaves, FCL's collide and distance against an fcl::OcTree, and
 // DynamicEDT3D's distance map (peer_checkers.hpp). The peers are Euclidean, EODM is L1: the

@@ -9,7 +9,7 @@
 // The motion validator needs no sampling resolution and misses nothing between samples: at a
 // point with L1 clearance c = distance - sqrt(3) r > 0, every point within L1 distance c of it is
 // still valid (distance is 1-Lipschitz in L1), so the robot may move c along the segment without
-// another check (issue #6: a sphere of radius r at distance d may move d - r).
+// another check (docs/embedding.md: a sphere of radius r at distance d may move d - r).
 #pragma once
 
 #include <ompl/base/MotionValidator.h>

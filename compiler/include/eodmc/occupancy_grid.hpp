@@ -1,4 +1,4 @@
-// 2D occupancy grids as compiler input (issue #3): MovingAI .map files and ROS map_server maps
+// 2D occupancy grids as compiler input: MovingAI .map files and ROS map_server maps
 // (a .yaml naming a .pgm or .png image). A grid becomes a quadtree of 2^n x 2^n voxels, padded
 // with free space to the next power of two; each row's runs of blocked cells become boxes.
 #pragma once

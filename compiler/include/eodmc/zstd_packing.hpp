@@ -1,4 +1,4 @@
-// Packing .eodm files with zstd for shipping and storage (issue #4). A packed file is one plain
+// Packing .eodm files with zstd for shipping and storage. A packed file is one plain
 // zstd frame holding the whole .eodm file, with its size in the frame header, so `zstd -d`
 // unpacks it too. The runtime never links zstd: a packed map is unpacked (here, or by eodmc
 // unpack) before it is opened.
