@@ -72,18 +72,26 @@ void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLef
   const uint16_t centreBound = roundedUp(exact, shift_);
   const int64_t dc = exact >= kFar ? kFar : int64_t{centreBound} << shift_;
   if (dc < kFar && maxLongList_ > maxList_ && candidates(lo, s, dc, maxLongList_)) {
-    ListPart part;
-    std::copy(base, base + D, part.base);
-    part.height = height;
-    part.centre = centreBound;
-    part.lower = roundedDown(lowestOverCell(lo, s), shift_);
-    part.brick = false;
-    part.boxes = list_;
-    emitList(part);
+    emitList(listPart(base, height, centreBound));
     ++stats_.longListLeaves;
     return;
   }
   emitFaces(base, height, centre, dc, exact);
+}
+
+template <int D>
+typename WhiteLeafEncoder<D>::ListPart WhiteLeafEncoder<D>::listPart(const uint32_t* base, int height,
+                                                                     uint16_t centreBound) const {
+  ListPart part;
+  std::copy(base, base + D, part.base);
+  part.height = height;
+  part.centre = centreBound;
+  int64_t lo[D];
+  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]};
+  part.lower = roundedDown(lowestOverCell(lo, int64_t{1} << height), shift_);
+  part.brick = false;
+  part.boxes = list_;
+  return part;
 }
 
 template <int D>
@@ -98,14 +106,7 @@ bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int spl
   const uint16_t centreBound = roundedUp(exact, shift_);
   const int64_t dc = int64_t{centreBound} << shift_;
   if (candidates(lo, s, dc, maxList_)) {
-    ListPart part;
-    std::copy(base, base + D, part.base);
-    part.height = height;
-    part.centre = centreBound;
-    part.lower = roundedDown(lowestOverCell(lo, s), shift_);
-    part.brick = false;
-    part.boxes = list_;
-    parts.push_back(std::move(part));
+    parts.push_back(listPart(base, height, centreBound));
     return true;
   }
   if (height == fmt::brickLevels(D) && splitsLeft == maxSplit_ && maxBrickList_ > 0) {

@@ -62,6 +62,8 @@ class WhiteLeafEncoder {
   // Sorts `boxes` nearest to the centre c (half voxels) first: a collision query stops at the
   // first box within its radius.
   void sortByDistance(std::vector<uint32_t>& boxes, const int64_t* c) const;
+  // The leaf at `base` of edge 2^height with the candidates in list_ as a list part.
+  ListPart listPart(const uint32_t* base, int height, uint16_t centreBound) const;
   void emitList(const ListPart& part);
   // The union of the candidate lists of the white voxels of the brick-sized cell at `base` into
   // brickList_ (black: its black voxels), and the exact minimum distance over those voxels.
