@@ -320,6 +320,61 @@ TEST(CandidateLists, AreTheBruteForceSets) {
   }
 }
 
+// Adversarial points: for every list node, each box near the edge of its §6 radius (within one
+// voxel of it) that is the strict nearest box at some corner of the node is asked for there. A
+// radius shrunk by as little as a voxel loses such a box and the answer at that corner.
+template <int D>
+int edgeOfTheRadiusIsExact(const eodmc::NodeList& list) {
+  const Built b = buildWith(list);
+  const eodmc::MapImage& m = b.image;
+  const eodm::Map map = eodm::Map::view(b.bytes.data(), b.bytes.size());
+  const eodm::test::Oracle oracle = eodm::test::oracleOf(list);
+  const size_t boxCount = m.boxes.size() / (2 * D);
+  auto box = [&](size_t i) {
+    Box<D> x;
+    for (int a = 0; a < D; ++a) x.lo[a] = m.boxes[2 * D * i + a], x.hi[a] = m.boxes[2 * D * i + D + a];
+    return x;
+  };
+  int asked = 0;
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    const fmt::NodeRecord& r = m.nodes[n];
+    if (r.kind() != fmt::NodeKind::List && r.kind() != fmt::NodeKind::Box) continue;
+    uint32_t base[D];
+    eodm::morton::decode<D>(m.places[n].code, base);
+    const int64_t s = int64_t{1} << m.places[n].height;
+    int64_t lo[D], hi[D];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + 2 * s;
+    const int64_t radius = (int64_t{r.centre} << m.boundShift) + D * s;
+    for (size_t i = 0; i < boxCount; ++i) {
+      const int64_t d = halfDistance<D>(lo, hi, box(i));
+      if (d > radius || d < radius - 2) continue;
+      for (uint32_t corner = 0; corner < (1u << D); ++corner) {
+        int64_t p[D];
+        for (int a = 0; a < D; ++a) p[a] = ((corner >> a) & 1) ? hi[a] : lo[a];
+        const int64_t mine = halfDistance<D>(p, box(i));
+        bool strict = true;
+        for (size_t j = 0; j < boxCount && strict; ++j) strict = j == i || halfDistance<D>(p, box(j)) > mine;
+        if (!strict) continue;
+        double q[3] = {0, 0, 0};
+        for (int a = 0; a < D; ++a) q[a] = 0.5 * static_cast<double>(p[a]);
+        EXPECT_DOUBLE_EQ(map.distance(q), oracle.distance(q)) << "node " << n << " corner " << corner;
+        ++asked;
+      }
+    }
+  }
+  return asked;
+}
+
+TEST(CandidateLists, BoxesAtTheEdgeOfTheRadiusAreKept) {
+  int asked = 0;
+  for (uint32_t seed = 1; seed <= 40; ++seed) {
+    std::mt19937 rng(100 + seed);
+    asked += edgeOfTheRadiusIsExact<2>(eodm::test::randomBoxes(2, 6, 6, 5, rng));
+    asked += edgeOfTheRadiusIsExact<3>(eodm::test::randomBoxes(3, 5, 5, 4, rng));
+  }
+  EXPECT_GT(asked, 0) << "no map had a box at the edge of a list's radius";
+}
+
 // The pieces the encoding is split into are absorbed in order: any thread count writes the
 // same bytes.
 TEST(ParallelEncoding, AnyThreadCountWritesTheSameFile) {
