@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "eodm/crc32c.hpp"
@@ -176,30 +177,24 @@ Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t si
   auto records = [&](Id id) { return count[static_cast<uint32_t>(id)]; };
   if (h.dimension == 2 && (records(Id::Cell2) != 0 || records(Id::Inner2) != 0))
     fail(name, offsetof(fmt::Header, sections), "a 2D map has 2D cell sections");
-  auto at = [&](Id id, auto* type) { return static_cast<decltype(type)>(ptr[static_cast<uint32_t>(id)]); };
   Tables t;
-  t.nodes = at(Id::Nodes, static_cast<const fmt::NodeRecord*>(nullptr));
-  t.nodeCount = records(Id::Nodes);
-  t.topCells = at(Id::TopCells, static_cast<const fmt::TopCell*>(nullptr));
-  t.indexBlocks = at(Id::IndexBlocks, static_cast<const uint32_t*>(nullptr));
-  t.indexBlockCount = records(Id::IndexBlocks);
-  t.bricks = at(Id::Bricks, static_cast<const fmt::Brick*>(nullptr));
-  t.brickCount = records(Id::Bricks);
-  t.faces = at(Id::Faces, static_cast<const fmt::FaceEntry*>(nullptr));
-  t.faceCount = records(Id::Faces);
-  t.lists = at(Id::Lists, static_cast<const uint32_t*>(nullptr));
-  t.listCount = records(Id::Lists);
-  t.boxes = at(Id::Boxes, static_cast<const int32_t*>(nullptr));
-  t.boxCount = records(Id::Boxes);
-  t.cell1 = at(Id::Cell1, static_cast<const fmt::Cell1*>(nullptr));
-  t.cell1Count = records(Id::Cell1);
-  t.inner1 = at(Id::Inner1, static_cast<const fmt::Inner1*>(nullptr));
-  t.inner1Count = records(Id::Inner1);
-  t.cell2 = at(Id::Cell2, static_cast<const fmt::Cell2*>(nullptr));
-  t.cell2Count = records(Id::Cell2);
-  t.inner2 = at(Id::Inner2, static_cast<const fmt::Inner2*>(nullptr));
-  t.inner2Count = records(Id::Inner2);
-  t.boxTree = at(Id::BoxTree, static_cast<const int32_t*>(nullptr));
+  // Binds a table of the file to its pointer and, where given, its record count.
+  auto bind = [&](Id id, auto& pointer, uint64_t* recordCount = nullptr) {
+    pointer = static_cast<std::remove_reference_t<decltype(pointer)>>(ptr[static_cast<uint32_t>(id)]);
+    if (recordCount != nullptr) *recordCount = records(id);
+  };
+  bind(Id::Nodes, t.nodes, &t.nodeCount);
+  bind(Id::TopCells, t.topCells);
+  bind(Id::IndexBlocks, t.indexBlocks, &t.indexBlockCount);
+  bind(Id::Bricks, t.bricks, &t.brickCount);
+  bind(Id::Faces, t.faces, &t.faceCount);
+  bind(Id::Lists, t.lists, &t.listCount);
+  bind(Id::Boxes, t.boxes, &t.boxCount);
+  bind(Id::Cell1, t.cell1, &t.cell1Count);
+  bind(Id::Inner1, t.inner1, &t.inner1Count);
+  bind(Id::Cell2, t.cell2, &t.cell2Count);
+  bind(Id::Inner2, t.inner2, &t.inner2Count);
+  bind(Id::BoxTree, t.boxTree);
   return t;
 }
 

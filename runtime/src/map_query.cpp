@@ -179,9 +179,9 @@ struct QueryEngine {
     const uint64_t first = r.item();
     if (first >= t.faceCount) return best;
     const fmt::FaceEntry* faces = t.faces + first;
-    uint64_t count = 0;
-    while (count < 2 * D && first + count < t.faceCount && !faces[count++].last()) {
-    }
+    // The leaf's faces run to the one flagged last (at most 2D, inside the section).
+    uint64_t count = 1;
+    while (count < 2 * D && first + count < t.faceCount && !faces[count - 1].last()) ++count;
     // Visit faces by increasing lower bound: the first ones usually settle the answer.
     double lowerOf[2 * D], gapOf[2 * D];
     int order[2 * D];
@@ -513,8 +513,8 @@ struct QueryEngine {
     return {};
   }
 
-  BlackNode nodeWithoutSearch(const fmt::NodeRecord& r, const Node& n, uint64_t code, const uint32_t* cell,
-                              const double* v, double dist) const {
+  BlackNode nodeWithoutSearch(const fmt::NodeRecord& r, uint64_t code, const uint32_t* cell, const double* v,
+                              double dist) const {
     switch (r.kind()) {
       case NodeKind::Black: return blackNodeAt(code, cell);
       case NodeKind::Box: {
@@ -530,7 +530,6 @@ struct QueryEngine {
       }
       default: return {};
     }
-    (void)n;
   }
 
   // A box at distance at most `radius` (voxels) from v, found in the box tree nearest child
@@ -583,7 +582,7 @@ struct QueryEngine {
     uint32_t cell[D];
     const uint64_t code = voxelOf(v, cell);
     const Node n = nodeOf(code, cell);
-    BlackNode found = nodeWithoutSearch(record(n), n, code, cell, v, dist);
+    BlackNode found = nodeWithoutSearch(record(n), code, cell, v, dist);
     if (found.height < 0) {
       // The box tree names a box at the distance; its voxel nearest to v gives the node.
       const int64_t box = boxWithin(v, dist + 1e-9 * (1.0 + dist));

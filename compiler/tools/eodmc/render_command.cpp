@@ -15,10 +15,7 @@
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
-#include "eodm/format.hpp"
-#include "eodm/morton.hpp"
 #include "eodmc/map_image.hpp"
-#include "eodmc/node_list.hpp"
 #include "eodmc/png_image.hpp"
 #include "eodmc/zstd_packing.hpp"
 
