@@ -520,7 +520,7 @@ TEST_F(Cli, VerifyReportsAndCatchesAFlippedBit) {
   EXPECT_EQ(good.status, 0) << good.out << good.err;
   EXPECT_TRUE(contains(good.out, "indices     ok")) << good.out;
   std::string bytes = bytesOf(map);
-  bytes[bytes.size() / 2] ^= 0x10;
+  bytes[512 + (bytes.size() - 512) / 2] ^= 0x10;  // in a section, past the header
   {
     std::ofstream bad(out("bad.eodm"), std::ios::binary);
     bad << bytes;

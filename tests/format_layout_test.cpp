@@ -35,6 +35,8 @@ std::map<std::string, Field> layout() {
       EODM_FIELD("brickCount", fmt::Header, brickCount), EODM_FIELD("headerCrc", fmt::Header, headerCrc),
       EODM_FIELD("sourceFlags", fmt::Header, sourceFlags), EODM_FIELD("reserved1", fmt::Header, reserved1),
       EODM_FIELD("occupiedThreshold", fmt::Header, occupiedThreshold), EODM_FIELD("sections", fmt::Header, sections),
+      EODM_FIELD("extentLo", fmt::Header, extentLo), EODM_FIELD("extentHi", fmt::Header, extentHi),
+      EODM_FIELD("topLo", fmt::Header, topLo), EODM_FIELD("topDims", fmt::Header, topDims),
       EODM_FIELD("id", fmt::SectionEntry, id), EODM_FIELD("crc32c", fmt::SectionEntry, crc32c),
       EODM_FIELD("offset", fmt::SectionEntry, offset), EODM_FIELD("size", fmt::SectionEntry, size),
       EODM_FIELD("NodeRecord.word", fmt::NodeRecord, word), EODM_FIELD("NodeRecord.centre", fmt::NodeRecord, centre),

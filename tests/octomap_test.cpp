@@ -105,10 +105,10 @@ std::vector<WorldBox> clipped(const std::vector<WorldBox>& boxes, const WorldBox
   return out;
 }
 
+// The map's extent: where it answers.
 WorldBox worldOf(const eodm::Map& map) {
-  const double edge = std::ldexp(map.voxelSize(), map.levels());
   WorldBox w{};
-  for (int a = 0; a < 3; ++a) w.lo[a] = map.origin()[a], w.hi[a] = map.origin()[a] + edge;
+  map.extent(w.lo, w.hi);
   return w;
 }
 

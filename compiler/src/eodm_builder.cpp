@@ -34,7 +34,7 @@ double seconds(Clock::time_point since) { return std::chrono::duration<double>(C
 struct Unit {
   uint64_t code;
   uint8_t height;
-  enum Kind : uint8_t { BlackLeaf, WhiteLeaf, BrickCell } kind;
+  enum Kind : uint8_t { BlackLeaf, WhiteLeaf, BrickCell, OutsideLeaf } kind;
   uint64_t black;  // BrickCell: its black voxels
 };
 
@@ -54,6 +54,35 @@ std::vector<Unit> unitsOf(const LeafSet& leaves) {
       units.back().black |= (span == 64 ? ~uint64_t{0} : ((uint64_t{1} << span) - 1)) << (leaf.morton - cell);
     }
   }
+  return units;
+}
+
+// A unit's voxel box [lo, lo + edge) meets [lo2, hi2)?
+template <int D>
+bool meets(const Unit& u, const uint32_t* lo2, const uint32_t* hi2) {
+  uint32_t lo[D];
+  eodm::morton::decode<D>(u.code, lo);
+  const uint64_t edge = uint64_t{1} << u.height;
+  for (int a = 0; a < D; ++a)
+    if (lo[a] + edge <= lo2[a] || lo[a] >= hi2[a]) return false;
+  return true;
+}
+
+// The units the file stores: those meeting the top grid, a white leaf wholly outside the extent
+// marked as such (no query reaches it, so it costs one record and no encoding).
+template <int D>
+std::vector<Unit> unitsInGrid(std::vector<Unit> units, const MapImage& image) {
+  const int shift = image.levels - image.topLevels;
+  uint32_t gridLo[D], gridHi[D];
+  for (int a = 0; a < D; ++a)
+    gridLo[a] = image.topLo[a] << shift, gridHi[a] = (image.topLo[a] + image.topDims[a]) << shift;
+  size_t kept = 0;
+  for (Unit u : units) {
+    if (!meets<D>(u, gridLo, gridHi)) continue;
+    if (u.kind == Unit::WhiteLeaf && !meets<D>(u, image.extentLo, image.extentHi)) u.kind = Unit::OutsideLeaf;
+    units[kept++] = u;
+  }
+  units.resize(kept);
   return units;
 }
 
@@ -81,6 +110,10 @@ void encodePiece(const std::vector<Unit>& units, size_t begin, size_t end, const
         break;
       case Unit::WhiteLeaf: encoder.encode(base, unit.height); break;
       case Unit::BrickCell: encoder.encodeBrick(base, unit.black); break;
+      case Unit::OutsideLeaf:
+        piece.image.nodes.push_back(fmt::NodeRecord::make(fmt::NodeKind::Outside, 0, fmt::kUnbounded, fmt::kUnbounded));
+        piece.image.places.push_back({unit.code, unit.height});
+        break;
     }
   }
 }
@@ -222,6 +255,20 @@ void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const
   image.lists = lists.release();
 }
 
+// The source's extent, checked against the world; the whole world when the source gives none.
+void setExtent(const NodeList& input, MapImage& image) {
+  const uint32_t edge = uint32_t{1} << image.levels;
+  for (int a = 0; a < image.dimension; ++a) {
+    const uint32_t lo = input.extent ? input.extent->lo[a] : 0, hi = input.extent ? input.extent->hi[a] : edge;
+    if (!(lo < hi && hi <= edge))
+      throw std::runtime_error("the extent [" + std::to_string(lo) + ", " + std::to_string(hi) + ") along axis " +
+                               std::to_string(a) + " does not lie inside the world of " + std::to_string(edge) +
+                               " voxels");
+    image.extentLo[a] = lo;
+    image.extentHi[a] = hi;
+  }
+}
+
 template <int D>
 void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& image, BuildStats& stats) {
   auto t0 = Clock::now();
@@ -238,7 +285,21 @@ void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& im
     image.boxTree.insert(image.boxTree.end(), b.lo, b.lo + D);
     image.boxTree.insert(image.boxTree.end(), b.hi, b.hi + D);
   }
-  encodeUnits<D>(unitsOf(leaves), index, options, image, stats);
+  // The top grid covers the extent and every black leaf (padding made black lies outside the
+  // extent but still bounds the distance inside it).
+  uint32_t lo[D], hi[D];
+  for (int a = 0; a < D; ++a) lo[a] = image.extentLo[a], hi[a] = image.extentHi[a];
+  for (const Leaf& leaf : leaves.leaves) {
+    if (!leaf.black) continue;
+    uint32_t base[D];
+    eodm::morton::decode<D>(leaf.morton, base);
+    for (int a = 0; a < D; ++a)
+      lo[a] = std::min(lo[a], base[a]), hi[a] = std::max(hi[a], base[a] + (uint32_t{1} << leaf.height));
+  }
+  std::vector<Unit> units = unitsOf(leaves);
+  LeafIndexBuilder::chooseGrid(image, lo, hi, units.size());
+  units = unitsInGrid<D>(std::move(units), image);
+  encodeUnits<D>(units, index, options, image, stats);
   stats.facesSeconds = seconds(t0);
 }
 
@@ -257,6 +318,7 @@ MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* sta
   image.leafCount = leaves.leaves.size();
   image.blackCount = leaves.blackCount;
   image.boundShift = fmt::boundShiftFor(leaves.dimension, leaves.levels);
+  setExtent(input, image);
   if (leaves.dimension == 2) buildNodes<2>(leaves, options, image, stats);
   else buildNodes<3>(leaves, options, image, stats);
   if (options.progress) options.progress("indexing", 0.0);

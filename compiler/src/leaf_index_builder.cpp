@@ -3,22 +3,53 @@
 #include <algorithm>
 
 #include "eodm/format.hpp"
+#include "eodm/morton.hpp"
 
 namespace eodmc {
 
 namespace fmt = eodm::format;
 
-void LeafIndexBuilder::build() {
-  const uint64_t n = m_.nodes.size();
+namespace {
+
+// The grid's cells per axis at top level t: those meeting [lo, hi).
+uint64_t gridCells(int d, int levels, int t, const uint32_t* lo, const uint32_t* hi, uint32_t* first, uint32_t* dims) {
+  const int shift = levels - t;
+  uint64_t cells = 1;
+  for (int a = 0; a < 3; ++a) {
+    first[a] = a < d ? lo[a] >> shift : 0;
+    dims[a] = a < d ? ((hi[a] - 1) >> shift) - first[a] + 1 : 1;
+    cells *= dims[a];
+  }
+  return cells;
+}
+
+}  // namespace
+
+void LeafIndexBuilder::chooseGrid(MapImage& m, const uint32_t* lo, const uint32_t* hi, uint64_t nodes) {
+  const int d = m.dimension;
   int t = 0;
-  while (t < m_.levels && (uint64_t{1} << (d_ * (t + 1))) <= n && d_ * (t + 1) <= 24) ++t;
-  m_.topLevels = t;
+  uint32_t first[3], dims[3];
+  while (t < m.levels && gridCells(d, m.levels, t + 1, lo, hi, first, dims) <= std::max<uint64_t>(nodes, 1) &&
+         gridCells(d, m.levels, t + 1, lo, hi, first, dims) <= (uint64_t{1} << 24))
+    ++t;
+  m.topLevels = t;
+  gridCells(d, m.levels, t, lo, hi, m.topLo, m.topDims);
+}
+
+void LeafIndexBuilder::build() {
   m_.indexBlocks.clear();
-  const uint64_t cells = uint64_t{1} << (d_ * t);
+  const uint64_t cells = uint64_t{m_.topDims[0]} * m_.topDims[1] * m_.topDims[2];
   m_.topCells.assign(cells, {});
-  const int h = m_.levels - t;
+  const int h = m_.levels - m_.topLevels;
   for (uint64_t c = 0; c < cells; ++c) {
-    const uint64_t code = c << (d_ * h);
+    // Row-major, axis 0 fastest (format::topCellIndex).
+    uint32_t base[3];
+    uint64_t r = c;
+    for (int a = 0; a < 3; ++a) {
+      base[a] = static_cast<uint32_t>((m_.topLo[a] + r % m_.topDims[a]) << h);
+      r /= m_.topDims[a];
+    }
+    const uint64_t code = d_ == 2 ? eodm::morton::encode<2>(base) : eodm::morton::encode<3>(base);
     fmt::TopCell& cell = m_.topCells[c];
     cell.index = entryFor(code, h, cell.nodeHeight);
     if (cell.index & fmt::kIndexBlock) cell.nodeHeight = 0;

@@ -87,16 +87,19 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
     }
     if (headerLines == 1) {
       if (f.size() != 3) p.fail("expected the world size 'sx sy sz' on the second line");
-      const long expected = 1L << list.levels;
+      // The thesis writes 2^levels; a smaller size is the map's extent along that axis, from 0.
+      const long edge = 1L << list.levels;
       long s[3];
       for (int a = 0; a < 3; ++a) s[a] = p.integer(f[a], "size");
       for (int a = 0; a < 2; ++a)
-        if (s[a] != expected)
-          p.fail("size " + std::to_string(s[a]) + " does not match 2^levels = " + std::to_string(expected));
-      if (s[2] != 0 && s[2] != expected)
-        p.fail("sz must be 2^levels = " + std::to_string(expected) + " or 0 (2D), got " +
-               std::to_string(s[2]));
+        if (s[a] < 1 || s[a] > edge)
+          p.fail("size " + std::to_string(s[a]) + " is outside 1..2^levels = " + std::to_string(edge));
+      if (s[2] < 0 || s[2] > edge)
+        p.fail("sz must be 1..2^levels = " + std::to_string(edge) + ", or 0 (2D), got " + std::to_string(s[2]));
       list.dimension = s[2] == 0 ? 2 : 3;
+      Extent extent;
+      for (int a = 0; a < list.dimension; ++a) extent.hi[a] = static_cast<uint32_t>(s[a]);
+      list.extent = extent;
       ++headerLines;
       continue;
     }

@@ -11,7 +11,11 @@ void writeLin(const LeafSet& leaves, const NodeList& placement, std::ostream& ou
   out.precision(17);
   out << "# world: origin " << placement.origin[0] << " " << placement.origin[1] << " " << placement.origin[2]
       << ", voxel size " << placement.voxelSize << " (the .lin format itself is in voxels)\n";
-  out << n << "\n" << size << " " << size << " " << (d == 3 ? size : 0) << "\n";
+  // The extent from 0 (the .lin format has no low corner: a crop's margin below is kept).
+  long hi[3] = {size, size, d == 3 ? size : 0};
+  if (placement.extent)
+    for (int a = 0; a < d; ++a) hi[a] = placement.extent->hi[a];
+  out << n << "\n" << hi[0] << " " << hi[1] << " " << hi[2] << "\n";
   std::string digits;
   for (const Leaf& leaf : leaves.leaves) {
     if (!leaf.black) continue;

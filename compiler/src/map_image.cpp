@@ -57,6 +57,13 @@ AlignedBytes serialize(const MapImage& m) {
   h.voxelSize = m.voxelSize;
   h.sourceFlags = m.sourceFlags;
   h.occupiedThreshold = m.occupiedThreshold;
+  for (int a = 0; a < 3; ++a) {
+    const bool used = a < m.dimension;
+    h.extentLo[a] = used ? m.extentLo[a] : 0;
+    h.extentHi[a] = used ? m.extentHi[a] : 0;
+    h.topLo[a] = used ? m.topLo[a] : 0;
+    h.topDims[a] = used ? m.topDims[a] : 1;
+  }
   h.leafCount = m.leafCount;
   h.whiteCount = m.whiteCount();
   h.blackCount = m.blackCount;

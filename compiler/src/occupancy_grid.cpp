@@ -129,6 +129,10 @@ NodeList gridToNodeList(const OccupancyGrid& g) {
   list.origin[0] = g.origin[0];
   list.origin[1] = g.origin[1];
   list.voxelSize = g.resolution;
+  Extent image;
+  image.hi[0] = static_cast<uint32_t>(g.width);
+  image.hi[1] = static_cast<uint32_t>(g.height);
+  list.extent = image;
   for (int y = 0; y < g.height; ++y) {
     const uint8_t* row = g.blocked.data() + static_cast<size_t>(y) * g.width;
     for (int x = 0; x < g.width;) {

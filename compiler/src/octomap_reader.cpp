@@ -227,7 +227,14 @@ NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summar
   const size_t beforeUnknown = list.nodes.size();
   for (const KeyNode& n : found.unknown) emit(n);
   summary.unknownNodes = list.nodes.size() - beforeUnknown;
-  for (int a = 0; a < 3; ++a) summary.cropLo[a] = crop.lo[a] - corner[a], summary.cropHi[a] = crop.hi[a] - corner[a];
+  Extent extent;
+  for (int a = 0; a < 3; ++a) {
+    // The crop, clipped to the cube (a --bbox may reach past the key space).
+    extent.lo[a] = static_cast<uint32_t>(std::max<int64_t>(int64_t{crop.lo[a]} - corner[a], 0));
+    extent.hi[a] = static_cast<uint32_t>(std::min<int64_t>(int64_t{crop.hi[a]} - corner[a], int64_t(edge)));
+    summary.cropLo[a] = crop.lo[a] - corner[a], summary.cropHi[a] = crop.hi[a] - corner[a];
+  }
+  list.extent = extent;
 
   if (summaryOut) *summaryOut = summary;
   return list;

@@ -118,6 +118,23 @@ void Map::checkHeader(const fmt::Header& h, size_t size, const std::string& name
     fail(name, offsetof(fmt::Header, voxelSize), "voxel size is not a positive number");
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(h.origin[a])) fail(name, offsetof(fmt::Header, origin) + 8 * a, "origin is not finite");
+  // The extent lies in the world, the top grid in the world and around the extent.
+  const uint64_t edge = uint64_t{1} << h.levels;
+  const int shift = h.levels - h.topLevels;
+  for (int a = 0; a < 3; ++a) {
+    const bool used = a < h.dimension;
+    const uint64_t lo = h.extentLo[a], hi = h.extentHi[a], topLo = h.topLo[a], dims = h.topDims[a];
+    if (used ? !(lo < hi && hi <= edge) : (lo != 0 || hi != 0))
+      fail(name, offsetof(fmt::Header, extentLo) + 4 * a,
+           "extent [" + std::to_string(lo) + ", " + std::to_string(hi) + ") along axis " + std::to_string(a));
+    const bool gridFits = used ? dims >= 1 && (topLo + dims) << shift <= edge && topLo <= lo >> shift &&
+                                     ((hi - 1) >> shift) < topLo + dims
+                               : topLo == 0 && dims == 1;
+    if (!gridFits)
+      fail(name, offsetof(fmt::Header, topLo) + 4 * a,
+           "top grid [" + std::to_string(topLo) + ", " + std::to_string(topLo + dims) + ") along axis " +
+               std::to_string(a) + " does not fit the world and the extent");
+  }
   const uint64_t worldCodes = uint64_t{1} << (h.dimension * h.levels);
   if (h.leafCount < 1 || h.leafCount > worldCodes)
     fail(name, offsetof(fmt::Header, leafCount), "leaf count " + std::to_string(h.leafCount));
@@ -139,7 +156,7 @@ void Map::checkHeaderCrc(const fmt::Header& h, const std::string& name) {
 
 Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t size, const std::string& name) {
   // In id order, aligned, inside the file, not overlapping each other or the header.
-  const uint64_t topEntries = uint64_t{1} << (h.dimension * h.topLevels);
+  const uint64_t topEntries = uint64_t{h.topDims[0]} * h.topDims[1] * h.topDims[2];
   const unsigned char* base = static_cast<const unsigned char*>(data);
   uint64_t previousEnd = fmt::kHeaderSize;
   const void* ptr[fmt::kSectionCount + 1] = {};
@@ -208,6 +225,14 @@ void Map::bind(const void* data, size_t size, const std::string& name, const Ope
   s_.dimension = h.dimension;
   s_.levels = h.levels;
   s_.topLevels = h.topLevels;
+  for (int a = 0; a < 3; ++a) {
+    s_.extentLo[a] = h.extentLo[a];
+    s_.extentHi[a] = h.extentHi[a];
+    s_.topLo[a] = h.topLo[a];
+    s_.topDims[a] = h.topDims[a];
+    s_.gridLo[a] = h.topLo[a] << (h.levels - h.topLevels);
+    s_.gridHi[a] = (h.topLo[a] + h.topDims[a]) << (h.levels - h.topLevels);
+  }
   for (int a = 0; a < 3; ++a) s_.origin[a] = h.origin[a];
   s_.voxelSize = h.voxelSize;
   s_.invVoxelSize = 1.0 / h.voxelSize;

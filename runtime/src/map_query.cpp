@@ -35,30 +35,42 @@ struct QueryEngine {
     uint32_t size;     // edge length in voxels
   };
 
-  // Converts world coordinates to voxels; false when outside the closed world box or NaN.
+  // Converts world coordinates to voxels; false when outside the closed extent box or NaN. A
+  // point on the extent's boundary, as a caller computes it from origin() and voxelSize(), may
+  // land a rounding error outside: within kBoundarySlack voxels it is moved onto the boundary.
+  static constexpr double kBoundarySlack = 1e-9;
   bool toVoxels(const double* p, double* v) const {
-    const double n = static_cast<double>(uint32_t{1} << m.levels);
     for (int a = 0; a < D; ++a) {
       v[a] = (p[a] - m.origin[a]) * m.invVoxelSize;
-      if (!(v[a] >= 0.0 && v[a] <= n)) return false;  // also false for NaN
+      const double lo = m.extentLo[a], hi = m.extentHi[a];
+      if (!(v[a] >= lo - kBoundarySlack && v[a] <= hi + kBoundarySlack)) return false;  // also false for NaN
+      v[a] = std::min(std::max(v[a], lo), hi);
     }
     return true;
   }
 
-  // The voxel holding v (the upper world boundary belongs to the last voxel) and its code.
+  // The voxel holding v, a point of the closed extent (its upper boundary belongs to the last
+  // voxel), and its code.
   uint64_t voxelOf(const double* v, uint32_t* cell) const {
-    const uint32_t last = (uint32_t{1} << m.levels) - 1;
-    for (int a = 0; a < D; ++a) cell[a] = std::min(static_cast<uint32_t>(v[a]), last);
+    for (int a = 0; a < D; ++a) cell[a] = std::min(static_cast<uint32_t>(v[a]), m.extentHi[a] - 1);
     return morton::encode<D>(cell);
   }
 
-  int topShift() const { return D * (m.levels - m.topLevels); }
-  const fmt::TopCell& topCellOf(uint64_t code) const { return t.topCells[code >> topShift()]; }
+  // The top cell of a voxel inside the top grid (every voxel of the extent is).
+  const fmt::TopCell& topCellOf(const uint32_t* cell) const {
+    return t.topCells[fmt::topCellIndex<D>(cell, m.topLo, m.topDims, m.levels - m.topLevels)];
+  }
+
+  // A voxel from the file (a box's), moved into the top grid so that looking it up stays inside
+  // the tables.
+  void clampToGrid(uint32_t* cell) const {
+    for (int a = 0; a < D; ++a) cell[a] = std::min(std::max(cell[a], m.gridLo[a]), m.gridHi[a] - 1);
+  }
 
   // Descends the radix index from the top cell of `code` to the node holding it: its index and
   // height. Only a top cell can lie inside a larger node, and it says the node's height.
   Node nodeOf(uint64_t code, const uint32_t* cell) const {
-    const fmt::TopCell& top = topCellOf(code);
+    const fmt::TopCell& top = topCellOf(cell);
     uint32_t entry = top.index;
     int h = m.levels - m.topLevels;  // height of the cell `entry` describes
     const bool atTop = !(entry & fmt::kIndexBlock);
@@ -78,14 +90,6 @@ struct QueryEngine {
     n.size = uint32_t{1} << height;
     for (int a = 0; a < D; ++a) n.base[a] = cell[a] & ~(n.size - 1);
     return n;
-  }
-
-  // The node holding `code`, which may come from the file: masked to the world first.
-  Node nodeOfCode(uint64_t code) const {
-    code &= (uint64_t{1} << (D * m.levels)) - 1;
-    uint32_t cell[D];
-    morton::decode<D>(code, cell);
-    return nodeOf(code, cell);
   }
 
   const fmt::NodeRecord& record(const Node& n) const { return t.nodes[n.index]; }
@@ -227,6 +231,7 @@ struct QueryEngine {
       case NodeKind::Box: return r.item() < t.boxCount ? std::min(best, boxDistanceInHalfVoxels(r.item(), v)) : best;
       case NodeKind::List: return throughList(listAt(r.item()), v, best, stopAt);
       case NodeKind::Faces: return throughFaces(r, n, v, best, limit, stopAt);
+      case NodeKind::Outside: return best;  // never reached in a well-formed file
       case NodeKind::Brick: {
         const fmt::Brick* brick = brickOf(r);
         if (brick == nullptr) return best;
@@ -278,7 +283,7 @@ struct QueryEngine {
   // Step 2: the top cell alone settles most queries far from obstacles and inside large ones.
   // Returns true with `status` set when it does, otherwise sets `node`.
   bool decideAtTop(const Pending& q, Status& status, Node& node) const {
-    const fmt::TopCell& top = topCellOf(q.code);
+    const fmt::TopCell& top = topCellOf(q.cell);
     if (top.flags & fmt::kCellBlack) return status = Status::Collision, true;
     if (q.rInHalfVoxels < static_cast<double>(uint32_t{top.lower} << m.boundShift)) return status = Status::Free, true;
     node = nodeOf(q.code, q.cell);
@@ -340,7 +345,7 @@ struct QueryEngine {
       for (size_t i = 0; i < k; ++i) {
         status[i] = Status::Outside;
         decided[i] = !locate(points + (g + i) * D, radii[g + i], q[i]);
-        if (!decided[i]) __builtin_prefetch(&topCellOf(q[i].code));
+        if (!decided[i]) __builtin_prefetch(&topCellOf(q[i].cell));
       }
       for (size_t i = 0; i < k; ++i) {
         if (decided[i]) continue;
@@ -460,19 +465,28 @@ struct QueryEngine {
     // Every point nearer than the distance is free: a node lying wholly inside that ball holds no
     // obstacle, so only the nodes that reach the ball's surface are searched.
     if (farthestCubeDistance(v, base, size) < s.inner) return;
-    const Node n = nodeOf(code, base);
-    const fmt::NodeRecord& r = record(n);
-    if (uint64_t{n.size} >= (uint64_t{1} << height) || height == 0) {
-      if (r.black()) {
-        const double dn = cubeDistance(v, n.base, n.size);
-        if (dn < s.best) {
-          s.best = dn;
-          s.node = {morton::encode<D>(n.base), 31 - __builtin_clz(n.size)};
+    // Nodes are stored only in the top grid, and every black one lies there; a cube reaching past
+    // the grid is larger than a top cell and is split.
+    bool inGrid = true;
+    for (int a = 0; a < D; ++a) {
+      if (base[a] + size <= m.gridLo[a] || base[a] >= m.gridHi[a]) return;
+      inGrid &= base[a] >= m.gridLo[a] && base[a] + size <= m.gridHi[a];
+    }
+    if (inGrid) {
+      const Node n = nodeOf(code, base);
+      const fmt::NodeRecord& r = record(n);
+      if (uint64_t{n.size} >= (uint64_t{1} << height) || height == 0) {
+        if (r.black()) {
+          const double dn = cubeDistance(v, n.base, n.size);
+          if (dn < s.best) {
+            s.best = dn;
+            s.node = {morton::encode<D>(n.base), 31 - __builtin_clz(n.size)};
+          }
+        } else if (r.kind() == NodeKind::Brick && height <= kBrickLevels) {
+          if (const fmt::Brick* brick = brickOf(r)) searchBrick(v, *brick, code, height, s);
         }
-      } else if (r.kind() == NodeKind::Brick && height <= kBrickLevels) {
-        if (const fmt::Brick* brick = brickOf(r)) searchBrick(v, *brick, code, height, s);
+        return;
       }
-      return;
     }
     if (s.splits == 0) return;
     --s.splits;
@@ -500,13 +514,12 @@ struct QueryEngine {
       if (b >= t.boxCount || std::fabs(0.5 * boxDistanceInHalfVoxels(b, v) - dist) > 1e-9 * (1.0 + dist)) continue;
       // The voxel of the box nearest to v: inside the box, so inside a black node.
       const int32_t* box = t.boxes + 2 * D * b;
-      const double last = static_cast<double>((uint32_t{1} << m.levels) - 1);
       uint32_t cell[D];
       for (int a = 0; a < D; ++a) {
         const double c = std::floor(std::min<double>(std::max<double>(v[a], box[a]), box[D + a] - 0.5));
-        // Clamped to the world: a damaged box may lie outside it.
-        cell[a] = static_cast<uint32_t>(std::min(std::max({c, static_cast<double>(box[a]), 0.0}), last));
+        cell[a] = static_cast<uint32_t>(std::min(std::max({c, static_cast<double>(box[a]), 0.0}), 65535.0));
       }
+      clampToGrid(cell);  // a damaged box may lie outside it
       const BlackNode found = blackNodeAt(morton::encode<D>(cell), cell);
       if (found.height >= 0) return found;
     }

@@ -6,10 +6,13 @@
 #include <algorithm>
 #include <climits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
+#include "eodm/morton.hpp"
 #include "open_failure.hpp"
 
 namespace eodm {
@@ -50,16 +53,19 @@ struct ContentVerifier {
     uint64_t node = ~uint64_t{0};  // the node being covered
     uint64_t nodeBase = 0, nodeSpan = 0;
     uint64_t blackNodes = 0;
+    bool gap = false;  // the walk jumped over cells outside the grid
   };
 
   void reach(Walk& w, uint64_t node, uint64_t code, uint64_t cellSpan, int height, uint64_t where) const {
     if (code != w.cursor) fail(name, where, "the leaf index skips or repeats part of the world");
     w.cursor += cellSpan;
+    const bool afterGap = w.gap;
+    w.gap = false;
     if (node >= t.nodeCount) fail(name, where, "index entry names a node past Nodes");
     if (height > m.levels) fail(name, where, "index entry implies a node larger than the world");
     const uint64_t span = uint64_t{1} << (D * height);
     if (node == w.node) {
-      if (span != w.nodeSpan || code + cellSpan > w.nodeBase + w.nodeSpan)
+      if (span != w.nodeSpan || code < w.nodeBase || code + cellSpan > w.nodeBase + w.nodeSpan)
         fail(name, where, "index entries disagree about the size of node " + std::to_string(node));
       return;
     }
@@ -67,13 +73,24 @@ struct ContentVerifier {
     if (node != expected)
       fail(name, where, "the leaf index reaches node " + std::to_string(node) + " where node " +
                             std::to_string(expected) + " comes next (every node once, in Morton order)");
-    if (w.nodeSpan != 0 && code != w.nodeBase + w.nodeSpan)
+    // A node reaching past the grid is covered where it meets the grid, in pieces.
+    if (w.nodeSpan != 0 && code != w.nodeBase + w.nodeSpan && !afterGap)
       fail(name, where, "node " + std::to_string(w.node) + " is not covered whole");
-    if (code % span != 0) fail(name, where, "node " + std::to_string(node) + " is not aligned to its size");
+    if (!afterGap && code % span != 0) fail(name, where, "node " + std::to_string(node) + " is not aligned to its size");
     w.node = node;
-    w.nodeBase = code;
+    w.nodeBase = code - code % span;
     w.nodeSpan = span;
     checkNode(node, height);
+    if (t.nodes[node].kind() == NodeKind::Outside && meetsExtent(w.nodeBase, height))
+      fail(name, where, "node " + std::to_string(node) + " is marked outside but lies in the extent");
+  }
+
+  bool meetsExtent(uint64_t code, int height) const {
+    uint32_t base[D];
+    morton::decode<D>(code, base);
+    for (int a = 0; a < D; ++a)
+      if (uint64_t{base[a]} + (uint64_t{1} << height) <= m.extentLo[a] || base[a] >= m.extentHi[a]) return false;
+    return true;
   }
 
   void walk(Walk& w, uint32_t entry, uint64_t code, int cellHeight, int topNodeHeight, uint64_t where, int depth) const {
@@ -105,19 +122,34 @@ struct ContentVerifier {
 
   void index() const {
     Walk w;
-    const uint64_t topCount = uint64_t{1} << (D * m.topLevels);
     const int topHeight = m.levels - m.topLevels;
+    // The grid's cells in Morton order, which is the order of the nodes.
+    std::vector<std::pair<uint64_t, uint64_t>> cells;  // (code, index)
+    const uint64_t topCount = uint64_t{m.topDims[0]} * m.topDims[1] * m.topDims[2];
+    cells.reserve(topCount);
     for (uint64_t c = 0; c < topCount; ++c) {
+      uint32_t base[3];
+      uint64_t r = c;
+      for (int a = 0; a < 3; ++a) base[a] = static_cast<uint32_t>((m.topLo[a] + r % m.topDims[a]) << topHeight), r /= m.topDims[a];
+      cells.push_back({morton::encode<D>(base), c});
+    }
+    std::sort(cells.begin(), cells.end());
+    for (const auto& [code, c] : cells) {
+      if (code != w.cursor) {
+        if (code < w.cursor) fail(name, at(fmt::SectionId::TopCells, c), "the top grid repeats part of the world");
+        w.cursor = code;
+        w.gap = true;
+      }
       const fmt::TopCell& top = t.topCells[c];
       const uint64_t where = at(fmt::SectionId::TopCells, c);
       const uint64_t nodesBefore = w.node;
-      walk(w, top.index, c << (D * topHeight), topHeight, (top.index & fmt::kIndexBlock) ? -1 : top.nodeHeight, where, 0);
+      walk(w, top.index, code, topHeight, (top.index & fmt::kIndexBlock) ? -1 : top.nodeHeight, where, 0);
       if ((top.flags & fmt::kCellBlack) && (w.node != nodesBefore + 1 && w.node != nodesBefore))
         fail(name, where, "top cell is marked black but holds several nodes");
       if ((top.flags & fmt::kCellBlack) && !t.nodes[w.node].black())
         fail(name, where, "top cell is marked black but its node is not");
     }
-    if (w.cursor != uint64_t{1} << (D * m.levels) || w.node + 1 != t.nodeCount)
+    if (w.node + 1 != t.nodeCount)
       fail(name, at(fmt::SectionId::Nodes, 0), "the leaf index does not reach every node");
   }
 
@@ -135,7 +167,8 @@ struct ContentVerifier {
     const std::string who = "node " + std::to_string(i);
     switch (r.kind()) {
       case NodeKind::Black:
-      case NodeKind::Bounded: break;
+      case NodeKind::Bounded:
+      case NodeKind::Outside: break;
       case NodeKind::Box:
         if (r.item() >= t.boxCount) fail(name, where, who + " names a box past the Boxes section");
         break;

@@ -1,5 +1,5 @@
 // The leaf index of a map image (docs/format.md, "TopCells" and "IndexBlocks"): a top table of
-// about as many cells as nodes (at most 2^24), refined by blocks of 2^d sub-cells wherever a cell
+// about as many cells as nodes (at most 2^24) over a grid around the extent, refined by blocks of 2^d sub-cells wherever a cell
 // is not tiled by equal nodes, so that a lookup is a few table reads and arithmetic, never a
 // search. Each top cell also carries the smallest lower bound of the nodes it meets
 // (docs/math.md §4 one level up).
@@ -15,7 +15,12 @@ class LeafIndexBuilder {
  public:
   explicit LeafIndexBuilder(MapImage& image) : m_(image), d_(image.dimension) {}
 
-  // Fills topLevels, topCells and indexBlocks from nodes and places.
+  // Chooses the top grid before the nodes exist: the finest top table of about `nodes` cells (at
+  // most 2^24) whose cells cover the voxel box [lo, hi). Sets topLevels, topLo and topDims.
+  static void chooseGrid(MapImage& image, const uint32_t* lo, const uint32_t* hi, uint64_t nodes);
+
+  // Fills topCells and indexBlocks from nodes and places, over the grid chooseGrid() set: every
+  // node meeting the grid must be there.
   void build();
 
  private:

@@ -27,6 +27,8 @@ struct MapImage {
   double occupiedThreshold = 0;
   uint64_t leafCount = 0;   // leaves of the canonical octree
   uint64_t blackCount = 0;  // of them black
+  uint32_t extentLo[3] = {0, 0, 0}, extentHi[3] = {0, 0, 0};  // Header::extentLo/Hi
+  uint32_t topLo[3] = {0, 0, 0}, topDims[3] = {1, 1, 1};      // Header::topLo/topDims
   std::vector<eodm::format::NodeRecord> nodes;
   std::vector<NodePlace> places;  // one per node
   std::vector<eodm::format::TopCell> topCells;

@@ -8,11 +8,11 @@
 // the reader, `eodmc info` and `eodmc verify` all walk it.
 //
 // What the sections hold:
-//   Nodes      one NodeRecord per stored node, in Morton order, tiling the world: the octree's
-//              leaves of height >= brickLevels(d), and bricks. A node's position and size are
+//   Nodes      one NodeRecord per stored node, in Morton order, tiling the top table's grid: the
+//              octree's leaves of height >= brickLevels(d) that meet the grid, and bricks. A node's position and size are
 //              implied by where the leaf index finds it; the record holds its kind, where its
 //              data is, and the bounds of docs/math.md §4.
-//   TopCells   one TopCell per top-level cell (2^(d*topLevels) of them): the root of a radix
+//   TopCells   one TopCell per cell of the top grid (the cells around the extent): the root of a radix
 //              index over the nodes, and a lower bound of the distance over the cell, so that
 //              most queries far from obstacles end after this one read.
 //   IndexBlocks blocks of 2^d uint32 entries refining dense cells one level at a time. An index
@@ -53,7 +53,7 @@ inline constexpr uint16_t kVersionMinor = 0;  // compatible additions
 inline constexpr uint32_t kHeaderSize = 512;
 inline constexpr uint32_t kSectionAlignment = 64;
 inline constexpr uint32_t kMaxLevels = 16;
-inline constexpr uint32_t kMaxSections = 16;  // room in the header's section table
+inline constexpr uint32_t kMaxSections = 14;  // room in the header's section table
 
 inline constexpr int32_t kInfinity = INT32_MAX;
 inline constexpr uint32_t kNoRef = 0xFFFFFFFFu;      // function identically +infinity
@@ -125,6 +125,15 @@ struct Header {
   uint32_t sourceFlags;   // how the source map was read: kSourceUnknownOccupied, ...
   uint32_t reserved1;     // zero
   double occupiedThreshold;  // the occupancy probability above which a cell was black; 0: n/a
+  // The source's own extent, voxels [extentLo, extentHi) per axis: a point outside it is outside
+  // the map. Unused axes 0.
+  uint32_t extentLo[3];
+  uint32_t extentHi[3];
+  // The top table's grid, in top cells (edge 2^(levels - topLevels) voxels): cells
+  // [topLo, topLo + topDims) per axis, every one meeting the extent or a black leaf. Unused axes
+  // 0 and 1.
+  uint32_t topLo[3];
+  uint32_t topDims[3];
   SectionEntry sections[kMaxSections];
 };
 static_assert(sizeof(Header) == kHeaderSize);
@@ -139,7 +148,9 @@ static_assert(offsetof(Header, nodeCount) == 88);
 static_assert(offsetof(Header, faceCount) == 96);
 static_assert(offsetof(Header, headerCrc) == 108);
 static_assert(offsetof(Header, occupiedThreshold) == 120);
-static_assert(offsetof(Header, sections) == 128);
+static_assert(offsetof(Header, extentLo) == 128);
+static_assert(offsetof(Header, topLo) == 152);
+static_assert(offsetof(Header, sections) == 176);
 
 // Header::sourceFlags.
 inline constexpr uint32_t kSourceUnknownOccupied = 1;  // unknown (unmapped) space was made black
@@ -157,6 +168,15 @@ struct TopCell {
 static_assert(sizeof(TopCell) == 8);
 inline constexpr uint8_t kCellBlack = 1;
 
+// The TopCell of voxel `cell` (inside the grid): row-major over the grid, axis 0 fastest. `shift`
+// is levels - topLevels.
+template <int D>
+constexpr uint64_t topCellIndex(const uint32_t* cell, const uint32_t* topLo, const uint32_t* topDims, int shift) {
+  uint64_t index = 0;
+  for (int a = D - 1; a >= 0; --a) index = index * topDims[a] + ((cell[a] >> shift) - topLo[a]);
+  return index;
+}
+
 // What a node is, and so what NodeRecord::item names.
 enum class NodeKind : uint8_t {
   Black = 0,    // an obstacle leaf; item 0
@@ -166,8 +186,9 @@ enum class NodeKind : uint8_t {
   List = 3,     // a white leaf with the candidate list at word `item` of Lists
   Faces = 4,    // a white leaf whose face functions start at FaceEntry `item`
   Brick = 5,    // a brick: Brick record `item`
+  Outside = 6,  // a white leaf wholly outside the extent, never queried; item 0, bounds kUnbounded
 };
-inline constexpr uint32_t kNodeKindCount = 6;
+inline constexpr uint32_t kNodeKindCount = 7;
 
 // One stored node. Decode through kind() and item(); build with make().
 struct NodeRecord {

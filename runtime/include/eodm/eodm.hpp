@@ -85,6 +85,13 @@ class Map {
   int levels() const { return s_.levels; }
   double voxelSize() const { return s_.voxelSize; }
   const double* origin() const { return s_.origin; }
+  // The source's extent, world coordinates of its low and high corners (dimension() values
+  // each): a grid's image, a scan's crop, a .lin file's world. A point outside it is outside
+  // the map, even where the octree's cube goes on.
+  void extent(double* lo, double* hi) const {
+    for (int a = 0; a < s_.dimension; ++a)
+      lo[a] = s_.origin[a] + s_.extentLo[a] * s_.voxelSize, hi[a] = s_.origin[a] + s_.extentHi[a] * s_.voxelSize;
+  }
   uint64_t leafCount() const { return s_.leafCount; }    // leaves of the canonical octree
   uint64_t whiteCount() const { return s_.whiteCount; }
   uint64_t nodeCount() const { return s_.t.nodeCount; }  // stored nodes (leaves and bricks)
@@ -168,6 +175,9 @@ class Map {
     int dimension = 0;
     int levels = 0;
     int topLevels = 0;
+    uint32_t extentLo[3] = {0, 0, 0}, extentHi[3] = {0, 0, 0};  // voxels, [lo, hi) per axis
+    uint32_t topLo[3] = {0, 0, 0}, topDims[3] = {1, 1, 1};      // the top grid, in top cells
+    uint32_t gridLo[3] = {0, 0, 0}, gridHi[3] = {0, 0, 0};      // the same in voxels
     double origin[3] = {0, 0, 0};
     double voxelSize = 1.0;
     double invVoxelSize = 1.0;
