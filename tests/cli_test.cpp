@@ -520,7 +520,8 @@ TEST_F(Cli, VerifyReportsAndCatchesAFlippedBit) {
   EXPECT_EQ(good.status, 0) << good.out << good.err;
   EXPECT_TRUE(contains(good.out, "indices     ok")) << good.out;
   std::string bytes = bytesOf(map);
-  bytes[512 + (bytes.size() - 512) / 2] ^= 0x10;  // in a section, past the header
+  // The first byte of the Nodes section (padding between sections carries no checksum).
+  bytes[reinterpret_cast<const eodm::format::Header*>(bytes.data())->sections[0].offset] ^= 0x10;
   {
     std::ofstream bad(out("bad.eodm"), std::ios::binary);
     bad << bytes;

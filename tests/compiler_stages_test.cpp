@@ -324,8 +324,8 @@ TEST(CandidateLists, AreTheBruteForceSets) {
 // voxel of it) that is the strict nearest box at some corner of the node is asked for there. A
 // radius shrunk by as little as a voxel loses such a box and the answer at that corner.
 template <int D>
-int edgeOfTheRadiusIsExact(const eodmc::NodeList& list) {
-  const Built b = buildWith(list);
+int edgeOfTheRadiusIsExact(const eodmc::NodeList& list, const eodmc::BuildOptions& options) {
+  const Built b = buildWith(list, options);
   const eodmc::MapImage& m = b.image;
   const eodm::Map map = eodm::Map::view(b.bytes.data(), b.bytes.size());
   const eodm::test::Oracle oracle = eodm::test::oracleOf(list);
@@ -369,8 +369,13 @@ TEST(CandidateLists, BoxesAtTheEdgeOfTheRadiusAreKept) {
   int asked = 0;
   for (uint32_t seed = 1; seed <= 40; ++seed) {
     std::mt19937 rng(100 + seed);
-    asked += edgeOfTheRadiusIsExact<2>(eodm::test::randomBoxes(2, 6, 6, 5, rng));
-    asked += edgeOfTheRadiusIsExact<3>(eodm::test::randomBoxes(3, 5, 5, 4, rng));
+    // With mixed cells a small world is a few large list nodes; without, many small ones.
+    for (int mixed : {0, 3}) {
+      eodmc::BuildOptions options;
+      options.maxMixedLevels = mixed;
+      asked += edgeOfTheRadiusIsExact<2>(eodm::test::randomBoxes(2, 6, 6, 5, rng), options);
+      asked += edgeOfTheRadiusIsExact<3>(eodm::test::randomBoxes(3, 5, 5, 4, rng), options);
+    }
   }
   EXPECT_GT(asked, 0) << "no map had a box at the edge of a list's radius";
 }
@@ -380,15 +385,20 @@ TEST(CandidateLists, BoxesAtTheEdgeOfTheRadiusAreKept) {
 TEST(ParallelEncoding, AnyThreadCountWritesTheSameFile) {
   std::mt19937 rng(5);
   const eodmc::NodeList list = eodm::test::randomBoxes(3, 8, 1500, 9, rng);
-  eodmc::BuildOptions options;
-  options.threads = 1;
-  const Built one = buildWith(list, options);
-  ASSERT_GT(one.image.nodes.size(), 3 * 4096u) << "the map must span several pieces";
-  for (int threads : {2, 3, 8}) {
-    options.threads = threads;
-    const Built many = buildWith(list, options);
-    ASSERT_EQ(many.bytes.size(), one.bytes.size()) << threads << " threads";
-    EXPECT_EQ(std::memcmp(many.bytes.data(), one.bytes.data(), one.bytes.size()), 0) << threads << " threads";
+  for (int mixed : {0, 3}) {  // pieces end at the boundaries of the cells that may become mixed nodes
+    eodmc::BuildOptions options;
+    options.maxMixedLevels = mixed;
+    options.threads = 1;
+    const Built one = buildWith(list, options);
+    if (mixed == 0) {
+      ASSERT_GT(one.image.nodes.size(), 3 * 4096u) << "the map must span several pieces";
+    }
+    for (int threads : {2, 3, 8}) {
+      options.threads = threads;
+      const Built many = buildWith(list, options);
+      ASSERT_EQ(many.bytes.size(), one.bytes.size()) << threads << " threads, mixed " << mixed;
+      EXPECT_EQ(std::memcmp(many.bytes.data(), one.bytes.data(), one.bytes.size()), 0) << threads << " threads";
+    }
   }
 }
 

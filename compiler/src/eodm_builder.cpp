@@ -94,28 +94,100 @@ struct Piece {
   BuildStats stats;
 };
 
+// The height of the largest cells that may become one mixed node (BuildOptions::maxMixedLevels).
+int mixedHeight(int d, int levels, const BuildOptions& options) {
+  return std::min(levels, fmt::brickLevels(d) + std::max(0, options.maxMixedLevels));
+}
+
+template <int D>
+class PieceEncoder {
+ public:
+  PieceEncoder(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options, Piece& piece)
+      : units_(units), piece_(piece), encoder_(index, options, piece.image, piece.functions, piece.lists, piece.stats),
+        top_(mixedHeight(D, piece.image.levels, options)) {}
+
+  // Units [begin, end), which start and end at cell boundaries of height top_.
+  void encode(size_t begin, size_t end) {
+    while (begin < end) {
+      const Unit& u = units_[begin];
+      if (u.height >= top_) {
+        encodeUnit(u);
+        ++begin;
+        continue;
+      }
+      const uint64_t cell = u.code >> (D * top_) << (D * top_);
+      size_t last = begin;
+      while (last < end && units_[last].code < cell + (uint64_t{1} << (D * top_))) ++last;
+      encodeCell(cell, top_, begin, last);
+      begin = last;
+    }
+  }
+
+ private:
+  // The cell of `height` at `code`, made of units [begin, end): one unit, one mixed node, or
+  // its children in turn.
+  void encodeCell(uint64_t code, int height, size_t begin, size_t end) {
+    if (end - begin == 1 && units_[begin].height == height) return encodeUnit(units_[begin]);
+    if (height <= fmt::brickLevels(D)) {
+      for (size_t u = begin; u < end; ++u) encodeUnit(units_[u]);
+      return;
+    }
+    uint32_t base[D];
+    eodm::morton::decode<D>(code, base);
+    if (encoder_.encodeMixed(base, height)) return;
+    const uint64_t span = uint64_t{1} << (D * (height - 1));
+    for (uint64_t c = 0; c < (uint64_t{1} << D); ++c) {
+      size_t last = begin;
+      while (last < end && units_[last].code < code + (c + 1) * span) ++last;
+      if (last > begin) encodeCell(code + c * span, height - 1, begin, last);
+      begin = last;
+    }
+  }
+
+  void encodeUnit(const Unit& unit) {
+    uint32_t base[D];
+    eodm::morton::decode<D>(unit.code, base);
+    switch (unit.kind) {
+      case Unit::BlackLeaf: push(fmt::NodeRecord::make(fmt::NodeKind::Black, 0, 0, 0), unit); break;
+      case Unit::WhiteLeaf: encoder_.encode(base, unit.height); break;
+      case Unit::BrickCell: encoder_.encodeBrick(base, unit.black); break;
+      case Unit::OutsideLeaf:
+        push(fmt::NodeRecord::make(fmt::NodeKind::Outside, 0, fmt::kUnbounded, fmt::kUnbounded), unit);
+        break;
+    }
+  }
+
+  void push(fmt::NodeRecord record, const Unit& unit) {
+    piece_.image.nodes.push_back(record);
+    piece_.image.places.push_back({unit.code, unit.height});
+  }
+
+  const std::vector<Unit>& units_;
+  Piece& piece_;
+  WhiteLeafEncoder<D> encoder_;
+  const int top_;
+};
+
 template <int D>
 void encodePiece(const std::vector<Unit>& units, size_t begin, size_t end, const BoxIndex<D>& index,
                  const BuildOptions& options, Piece& piece) {
   piece.image.dimension = D;
-  WhiteLeafEncoder<D> encoder(index, options, piece.image, piece.functions, piece.lists, piece.stats);
-  for (size_t u = begin; u < end; ++u) {
-    const Unit& unit = units[u];
-    uint32_t base[D];
-    eodm::morton::decode<D>(unit.code, base);
-    switch (unit.kind) {
-      case Unit::BlackLeaf:
-        piece.image.nodes.push_back(fmt::NodeRecord::make(fmt::NodeKind::Black, 0, 0, 0));
-        piece.image.places.push_back({unit.code, unit.height});
-        break;
-      case Unit::WhiteLeaf: encoder.encode(base, unit.height); break;
-      case Unit::BrickCell: encoder.encodeBrick(base, unit.black); break;
-      case Unit::OutsideLeaf:
-        piece.image.nodes.push_back(fmt::NodeRecord::make(fmt::NodeKind::Outside, 0, fmt::kUnbounded, fmt::kUnbounded));
-        piece.image.places.push_back({unit.code, unit.height});
-        break;
-    }
+  PieceEncoder<D>(units, index, options, piece).encode(begin, end);
+}
+
+// Where the pieces start: about every kPieceUnits units, at a boundary of the cells that may
+// become one mixed node, so that no such cell is cut.
+std::vector<size_t> pieceStarts(const std::vector<Unit>& units, int d, int top) {
+  constexpr size_t kPieceUnits = 4096;
+  const uint64_t span = uint64_t{1} << (d * top);
+  std::vector<size_t> starts;
+  for (size_t u = 0; u < units.size();) {
+    starts.push_back(u);
+    u += kPieceUnits;
+    while (u < units.size() && units[u].code % span != 0) ++u;
   }
+  starts.push_back(units.size());
+  return starts;
 }
 
 // Appends a piece to the image, its tables merged into the image's (identical functions and
@@ -148,6 +220,7 @@ void absorbPiece(Piece& piece, MapImage& image, FunctionStore& functions, ListSt
   stats.facesStored += piece.stats.facesStored;
   stats.facesPruned += piece.stats.facesPruned;
   stats.listLeaves += piece.stats.listLeaves;
+  stats.mixedCells += piece.stats.mixedCells;
   stats.splitLeaves += piece.stats.splitLeaves;
   stats.longListLeaves += piece.stats.longListLeaves;
   stats.bricks += piece.stats.bricks;
@@ -162,8 +235,8 @@ void absorbPiece(Piece& piece, MapImage& image, FunctionStore& functions, ListSt
 template <int D>
 void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options,
                  MapImage& image, BuildStats& stats) {
-  constexpr size_t kPieceUnits = 4096;
-  const size_t pieces = (units.size() + kPieceUnits - 1) / kPieceUnits;
+  const std::vector<size_t> starts = pieceStarts(units, D, mixedHeight(D, image.levels, options));
+  const size_t pieces = starts.size() - 1;
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<size_t>(pieces, 1))));
   stats.threads = threads;
@@ -187,9 +260,9 @@ void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const
       }
       auto piece = std::make_unique<Piece>();
       piece->image.boundShift = image.boundShift;
+      piece->image.levels = image.levels;
       try {
-        const size_t end = std::min(units.size(), (k + 1) * kPieceUnits);
-        encodePiece<D>(units, k * kPieceUnits, end, index, options, *piece);
+        encodePiece<D>(units, starts[k], starts[k + 1], index, options, *piece);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failed) error = std::current_exception();
@@ -209,7 +282,8 @@ void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const
     for (size_t k = 0; k < pieces; ++k) {
       Piece piece;
       piece.image.boundShift = image.boundShift;
-      encodePiece<D>(units, k * kPieceUnits, std::min(units.size(), (k + 1) * kPieceUnits), index, options, piece);
+      piece.image.levels = image.levels;
+      encodePiece<D>(units, starts[k], starts[k + 1], index, options, piece);
       absorbPiece<D>(piece, image, functions, lists, stats);
       report(k);
     }

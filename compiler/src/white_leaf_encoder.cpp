@@ -59,7 +59,10 @@ template <int D>
 void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLeft) {
   parts_.clear();
   if (collectLists(base, height, splitsLeft, parts_)) {
-    for (const ListPart& part : parts_) emitList(part);
+    for (const ListPart& part : parts_) {
+      emitList(part);
+      if (!part.brick) ++stats_.listLeaves;
+    }
     if (parts_.size() > 1) ++stats_.splitLeaves;
     return;
   }
@@ -73,6 +76,7 @@ void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLef
   const int64_t dc = exact >= kFar ? kFar : int64_t{centreBound} << shift_;
   if (dc < kFar && maxLongList_ > maxList_ && candidates(lo, s, dc, maxLongList_)) {
     emitList(listPart(base, height, centreBound));
+    ++stats_.listLeaves;
     ++stats_.longListLeaves;
     return;
   }
@@ -197,7 +201,6 @@ void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
       boxes.size() == 1 ? NodeRecord::make(NodeKind::Box, boxes[0], part.centre, part.lower)
                         : NodeRecord::make(NodeKind::List, lists_.add(boxes), part.centre, part.lower);
   push(record, part.base, part.height);
-  ++stats_.listLeaves;
 }
 
 template <int D>
@@ -306,6 +309,21 @@ void WhiteLeafEncoder<D>::emitBrick(const uint32_t* base, uint64_t black, int64_
   push(NodeRecord::make(NodeKind::Brick, brick, 0, roundedDown(lowest, shift_)), base, fmt::brickLevels(D));
   ++stats_.bricks;
   stats_.brickListEntries += brickList_.size();
+}
+
+template <int D>
+bool WhiteLeafEncoder<D>::encodeMixed(const uint32_t* base, int height) {
+  if (maxList_ == 0) return false;
+  const int64_t s = int64_t{1} << height;
+  int64_t centre[D], lo[D];
+  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
+  // §6 holds for any cell: every point's nearest box lies within U(p) <= dc + D*s half voxels of
+  // the cell, black points included (their nearest box holds them, at distance 0).
+  const uint16_t centreBound = roundedUp(index_.nearest(centre), shift_);
+  if (!candidates(lo, s, int64_t{centreBound} << shift_, maxList_)) return false;
+  emitList(listPart(base, height, centreBound));
+  ++stats_.mixedCells;
+  return true;
 }
 
 template <int D>

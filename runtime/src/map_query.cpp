@@ -395,6 +395,35 @@ struct QueryEngine {
     int height = -1;
   };
 
+  // Inside a mixed node (one list over black and white leaves): the canonical tree's black leaf
+  // holding voxel `cell`, the largest aligned cube around it that the listed boxes cover. The
+  // list holds every box meeting the node and boxes are disjoint, so covered volumes add up;
+  // the leaf is smaller than the node, which also holds white.
+  BlackNode blackLeafInList(ListView l, const Node& n, const uint32_t* cell) const {
+    BlackNode out;
+    for (int h = 0; (uint32_t{1} << h) < n.size; ++h) {
+      const int64_t size = int64_t{1} << h;
+      int64_t lo[D];
+      for (int a = 0; a < D; ++a) lo[a] = cell[a] & ~static_cast<uint32_t>(size - 1);
+      const uint64_t volume = uint64_t{1} << (D * h);
+      uint64_t covered = 0;
+      for (uint64_t i = 0; i < l.count && covered < volume; ++i) {
+        if (l.boxes[i] >= t.boxCount) continue;
+        const int32_t* box = t.boxes + 2 * D * uint64_t{l.boxes[i]};
+        uint64_t part = 1;
+        for (int a = 0; a < D && part; ++a) {
+          const int64_t from = std::max<int64_t>(lo[a], box[a]), to = std::min<int64_t>(lo[a] + size, box[D + a]);
+          part = to > from ? part * static_cast<uint64_t>(to - from) : 0;
+        }
+        covered += part;
+      }
+      if (covered < volume) break;
+      out.code = morton::encode<D>(cell) & ~((uint64_t{1} << (D * h)) - 1);
+      out.height = h;
+    }
+    return out;
+  }
+
   // The black node of the canonical tree that holds voxel `cell` (code `code`), if it is black:
   // a Black node itself, or inside a brick the largest aligned block of black voxels around it.
   BlackNode blackNodeAt(uint64_t code, const uint32_t* cell) const {
@@ -405,6 +434,11 @@ struct QueryEngine {
       out.code = morton::encode<D>(n.base);
       out.height = 31 - __builtin_clz(n.size);
       return out;
+    }
+    if (r.kind() == NodeKind::List) return blackLeafInList(listAt(r.item()), n, cell);
+    if (r.kind() == NodeKind::Box) {
+      const uint32_t one = r.item();
+      return blackLeafInList({&one, 1}, n, cell);
     }
     if (r.kind() != NodeKind::Brick || n.size != (1u << kBrickLevels)) return out;
     const fmt::Brick* brick = brickOf(r);

@@ -23,6 +23,7 @@ struct BuildStats {
   uint64_t splitLeaves = 0;    // white octree leaves stored as several smaller ones
   uint64_t longListLeaves = 0; // of the list leaves, those with a long list (maxLongListLength)
   uint64_t bricks = 0;         // 64-voxel bricks replacing the leaves smaller than them
+  uint64_t mixedCells = 0;     // cells of black and white leaves stored as one list node
   uint64_t brickListEntries = 0;  // boxes named by the bricks' lists, before lists are shared
   int threads = 1;             // worker threads the encoding used
   double octreeSeconds = 0, mergeSeconds = 0, facesSeconds = 0;
@@ -43,6 +44,9 @@ struct BuildOptions {
   // A brick-sized white part whose list is still long may be stored as a brick without black
   // voxels: one list, the union of its voxels' far shorter lists, of up to this many boxes.
   uint32_t maxBrickListLength = 64;
+  // A cell up to this many levels above a brick that holds black and white leaves is stored as
+  // one node with a short candidate list where it has one (0: never). The largest such cell wins.
+  int maxMixedLevels = 3;
   // Worker threads for the per-node encoding; 0: one per core. The file is byte for byte the
   // same for any count.
   int threads = 0;

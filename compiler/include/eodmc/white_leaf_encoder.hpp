@@ -38,6 +38,12 @@ class WhiteLeafEncoder {
   // bit i of `black` is set. Some voxel is black and some is white.
   void encodeBrick(const uint32_t* base, uint64_t black);
 
+  // A cell of edge 2^height (larger than a brick) that the octree splits, holding black and
+  // white leaves, as one node with one candidate list, when the list (§6 for the whole cell,
+  // thinned by §7) is short: near a sparse obstacle the dozens of leaves and bricks around it
+  // become one record. False (nothing appended) when the list would be long.
+  bool encodeMixed(const uint32_t* base, int height);
+
  private:
   // A list-encoded part of a leaf, held back until every part of the leaf has a short list; a
   // brick-sized part may instead carry the union of its voxels' lists, as a brick without black

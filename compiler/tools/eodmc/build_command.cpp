@@ -151,6 +151,8 @@ class BuildCommand : public Command {
                 static_cast<unsigned long long>(stats.bricks));
     std::printf("  list leaves     %llu (white leaves answered from a candidate list)\n",
                 static_cast<unsigned long long>(stats.listLeaves));
+    std::printf("  mixed cells     %llu (black and white leaves answered from one list)\n",
+                static_cast<unsigned long long>(stats.mixedCells));
     std::printf("  faces           %llu stored, %llu pruned\n", static_cast<unsigned long long>(stats.facesStored),
                 static_cast<unsigned long long>(stats.facesPruned));
     std::printf("  sections (bytes)\n");

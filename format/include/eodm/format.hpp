@@ -182,8 +182,8 @@ enum class NodeKind : uint8_t {
   Black = 0,    // an obstacle leaf; item 0
   Bounded = 1,  // a white leaf whose distance is its upper bound U(p) (no face beats it), or no
                 // obstacle at all (centre == kUnbounded); item 0
-  Box = 2,      // a white leaf whose one candidate is box `item`
-  List = 3,     // a white leaf with the candidate list at word `item` of Lists
+  Box = 2,      // a white leaf (or a mixed cell, docs/math.md §6) whose one candidate is box `item`
+  List = 3,     // a white leaf or a mixed cell with the candidate list at word `item` of Lists
   Faces = 4,    // a white leaf whose face functions start at FaceEntry `item`
   Brick = 5,    // a brick: Brick record `item`
   Outside = 6,  // a white leaf wholly outside the extent, never queried; item 0, bounds kUnbounded
