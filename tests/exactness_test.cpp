@@ -175,6 +175,36 @@ TEST(Exactness, LargeSparseWorlds) {
   }
 }
 
+// A sparse cloud of isolated voxels and tiny boxes, as a point-cloud scan gives: the cells
+// around them become mixed nodes (one list over black and white, docs/math.md §6), whose black
+// points answer 0 and whose closest() names the voxel's leaf.
+TEST(Exactness, SparseCloudsMakeMixedCells) {
+  std::mt19937 rng(9);
+  uint64_t mixed = 0;
+  for (int i = 0; i < 24; ++i) {
+    const int d = 2 + i % 2;
+    eodmc::NodeList list;
+    list.dimension = d;
+    list.levels = d == 2 ? 8 + i % 3 : 6 + i % 3;
+    const uint32_t n = 1u << list.levels;
+    const int points = 5 + static_cast<int>(rng() % 40);
+    for (int k = 0; k < points; ++k) {
+      uint32_t lo[3], hi[3];
+      for (int a = 0; a < d; ++a) {
+        const uint32_t side = 1 + (rng() % 4 == 0 ? rng() % 3 : 0);
+        lo[a] = rng() % (n - side);
+        hi[a] = lo[a] + side;
+      }
+      eodm::test::addBox(list, lo, hi);
+    }
+    eodmc::BuildStats stats;
+    eodmc::buildEodm(list, &stats);
+    mixed += stats.mixedCells;
+    checkMap(list, 300, 7000 + i, "cloud d=" + std::to_string(d) + " #" + std::to_string(i));
+  }
+  EXPECT_GT(mixed, 0u) << "no cloud made a mixed cell";
+}
+
 TEST(Exactness, OverlappingRandomNodes) {
   std::mt19937 rng(3);
   for (int i = 0; i < 60; ++i) {
@@ -218,6 +248,54 @@ TEST(Exactness, SpecialMaps) {
       hi[0] = 1;
       eodm::test::addBox(wall, lo, hi);
       checkMap(wall, 300, 11, "wall");
+    }
+  }
+}
+
+// A map with an extent smaller than its cube: exact inside the closed extent (its faces and
+// corners included), outside beyond it, and a file that passes the full verification.
+TEST(Exactness, ExtentSmallerThanTheCube) {
+  std::mt19937 rng(12);
+  for (int i = 0; i < 40; ++i) {
+    const int d = 2 + i % 2;
+    eodmc::NodeList list = eodm::test::randomBoxes(d, 5 + i % 3, 1 + rng() % 8, 1 + rng() % 9, rng);
+    const uint32_t n = 1u << list.levels;
+    eodmc::Extent extent;
+    for (int a = 0; a < d; ++a) {
+      extent.lo[a] = rng() % (n / 2);
+      extent.hi[a] = extent.lo[a] + 1 + rng() % (n - extent.lo[a]);
+    }
+    list.extent = extent;
+    const Oracle oracle = eodm::test::oracleOf(list);
+    eodmc::MapImage image = eodmc::buildEodm(list);
+    eodmc::AlignedBytes bytes = eodmc::serialize(image);
+    eodm::OpenOptions full;
+    full.verify = eodm::Verify::Full;
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), full);
+    const std::string what = "extent map #" + std::to_string(i);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int k = 0; k < 300; ++k) {
+      double p[3] = {0, 0, 0};
+      bool inside = true;
+      for (int a = 0; a < d; ++a) {
+        // A third on the extent's faces, a third on the grid, the rest anywhere in the cube.
+        const double lo = extent.lo[a], hi = extent.hi[a];
+        const int kind = rng() % 3;
+        p[a] = kind == 0 ? (rng() % 2 ? lo : hi) : kind == 1 ? std::floor(unit(rng) * n * 2) / 2 : unit(rng) * n;
+        inside &= p[a] >= lo && p[a] <= hi;
+      }
+      if (!inside) {
+        EXPECT_EQ(map.check(p, 1.0), eodm::Status::Outside) << what;
+        EXPECT_TRUE(std::isnan(map.distance(p))) << what;
+        continue;
+      }
+      const double expect = oracle.distance(p);
+      EXPECT_TRUE(near(map.distance(p), expect)) << what << ": " << map.distance(p) << " vs " << expect;
+      const eodm::Hit h = map.closest(p);
+      EXPECT_TRUE(near(h.distance, expect)) << what;
+      EXPECT_TRUE(h.found() || !std::isfinite(expect)) << what;
+      const double r = unit(rng) * 2 * (std::isfinite(expect) ? expect : 1.0);
+      EXPECT_TRUE(near(r, expect) || map.collides(p, r) == (r >= expect)) << what << " r " << r;
     }
   }
 }

@@ -294,6 +294,30 @@ TEST_F(OctomapInput, UnknownOccupiedMakesUnmappedSpaceBlack) {
   EXPECT_GT(free.distance(unmappedPoint), 0.0);
 }
 
+// The map's extent is the crop: the occupied voxels' bounding box and the margin. Beyond it, even
+// inside the octree's cube, a point is outside.
+TEST_F(OctomapInput, PointsBeyondTheCropAreOutside) {
+  const double res = 0.1;
+  octomap::OcTree tree(res);
+  paint(tree, WorldBox{{0.0, 0.0, 0.0}, {1.6, 0.4, 0.2}}, true);
+  const fs::path bt = dir_ / "flat.bt";
+  ASSERT_TRUE(tree.writeBinary(bt.string()));
+  const eodm::Map map = build(bt, "--margin 2");
+  const WorldBox e = worldOf(map);
+  const double expectLo[3] = {-0.2, -0.2, -0.2}, expectHi[3] = {1.8, 0.6, 0.4};
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(e.lo[a], expectLo[a], 1e-9) << "axis " << a;
+    EXPECT_NEAR(e.hi[a], expectHi[a], 1e-9) << "axis " << a;
+  }
+  const double edge = std::ldexp(map.voxelSize(), map.levels());
+  const double above[3] = {0.5, 0.1, e.hi[2] + 0.05}, inside[3] = {0.5, 0.1, e.hi[2]};
+  ASSERT_LT(above[2], map.origin()[2] + edge) << "the point must lie in the cube";
+  EXPECT_EQ(map.check(above, 0.1), eodm::Status::Outside);
+  EXPECT_TRUE(std::isnan(map.distance(above)));
+  EXPECT_NEAR(map.distance(inside), 0.2, 1e-9);
+  expectMatchesBruteForce(map, occupiedLeaves(tree), 1000, 21);
+}
+
 // A .ot keeps every leaf's probability: a stricter threshold drops the weakly occupied box.
 TEST_F(OctomapInput, OccupiedThresholdChangesTheAnswer) {
   octomap::OcTree tree(0.05);

@@ -96,6 +96,7 @@ struct Piece {
 
 // The height of the largest cells that may become one mixed node (BuildOptions::maxMixedLevels).
 int mixedHeight(int d, int levels, const BuildOptions& options) {
+  if (options.maxMixedBricks == 0) return fmt::brickLevels(d);
   return std::min(levels, fmt::brickLevels(d) + std::max(0, options.maxMixedLevels));
 }
 
@@ -104,7 +105,8 @@ class PieceEncoder {
  public:
   PieceEncoder(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options, Piece& piece)
       : units_(units), piece_(piece), encoder_(index, options, piece.image, piece.functions, piece.lists, piece.stats),
-        top_(mixedHeight(D, piece.image.levels, options)) {}
+        top_(mixedHeight(D, piece.image.levels, options)),
+        maxBricks_(options.maxMixedBricks) {}
 
   // Units [begin, end), which start and end at cell boundaries of height top_.
   void encode(size_t begin, size_t end) {
@@ -134,7 +136,7 @@ class PieceEncoder {
     }
     uint32_t base[D];
     eodm::morton::decode<D>(code, base);
-    if (encoder_.encodeMixed(base, height)) return;
+    if (sparselyBlack(begin, end) && encoder_.encodeMixed(base, height)) return;
     const uint64_t span = uint64_t{1} << (D * (height - 1));
     for (uint64_t c = 0; c < (uint64_t{1} << D); ++c) {
       size_t last = begin;
@@ -142,6 +144,16 @@ class PieceEncoder {
       if (last > begin) encodeCell(code + c * span, height - 1, begin, last);
       begin = last;
     }
+  }
+
+  // Units [begin, end) hold no black leaf larger than a brick and at most maxMixedBricks bricks.
+  bool sparselyBlack(size_t begin, size_t end) const {
+    uint32_t bricks = 0;
+    for (size_t u = begin; u < end; ++u) {
+      if (units_[u].kind == Unit::BlackLeaf) return false;
+      if (units_[u].kind == Unit::BrickCell && ++bricks > maxBricks_) return false;
+    }
+    return true;
   }
 
   void encodeUnit(const Unit& unit) {
@@ -166,6 +178,7 @@ class PieceEncoder {
   Piece& piece_;
   WhiteLeafEncoder<D> encoder_;
   const int top_;
+  const uint32_t maxBricks_;
 };
 
 template <int D>

@@ -44,9 +44,14 @@ struct BuildOptions {
   // A brick-sized white part whose list is still long may be stored as a brick without black
   // voxels: one list, the union of its voxels' far shorter lists, of up to this many boxes.
   uint32_t maxBrickListLength = 64;
-  // A cell up to this many levels above a brick that holds black and white leaves is stored as
-  // one node with a short candidate list where it has one (0: never). The largest such cell wins.
+  // A cell up to this many levels above a brick whose black voxels lie in at most
+  // `maxMixedBricks` bricks (and in no larger black leaf) is stored as one node with one candidate
+  // list where that list is short (maxListLength); the largest such cell wins. This is the sparse
+  // obstacle of a point cloud, where the octree spends a brick and a dozen white leaves on one
+  // voxel. Elsewhere bricks stay: their black bits and bounds answer collision checks without
+  // reading a list. 0 for either: never.
   int maxMixedLevels = 3;
+  uint32_t maxMixedBricks = 1;
   // Worker threads for the per-node encoding; 0: one per core. The file is byte for byte the
   // same for any count.
   int threads = 0;

@@ -40,8 +40,8 @@ class WhiteLeafEncoder {
 
   // A cell of edge 2^height (larger than a brick) that the octree splits, holding black and
   // white leaves, as one node with one candidate list, when the list (§6 for the whole cell,
-  // thinned by §7) is short: near a sparse obstacle the dozens of leaves and bricks around it
-  // become one record. False (nothing appended) when the list would be long.
+  // thinned by §7) is short: around a sparse obstacle the dozen leaves and the brick become one
+  // record. False (nothing appended) when the list would be long. The caller chooses the cells.
   bool encodeMixed(const uint32_t* base, int height);
 
  private:
@@ -92,6 +92,7 @@ class WhiteLeafEncoder {
   const size_t maxLongList_;
   const int maxSplit_;
   const size_t maxBrickList_;
+
   std::vector<uint32_t> list_;
   std::vector<uint32_t> brickList_;
   std::vector<uint32_t> brickSet_;
