@@ -51,11 +51,20 @@ class InfoCommand : public Command {
     for (int a = 0; a < d; ++a) std::printf(" %.17g", map.origin()[a]);
     std::printf("\n");
     std::printf("voxel size   %.17g\n", map.voxelSize());
+    std::printf("extent      ");
+    for (int a = 0; a < d; ++a) std::printf(" [%u, %u)", h.extentLo[a], h.extentHi[a]);
+    double lo[3], hi[3];
+    map.extent(lo, hi);
+    std::printf(" voxels, world");
+    for (int a = 0; a < d; ++a) std::printf(" [%.6g, %.6g]", lo[a], hi[a]);
+    std::printf("\n");
     std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(map.leafCount()),
                 static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
     std::printf("nodes        %llu (bricks %u, faces %u, obstacle boxes %u)\n", static_cast<unsigned long long>(h.nodeCount),
                 h.brickCount, h.faceCount, h.boxCount);
-    std::printf("top table    %u levels\n", unsigned{h.topLevels});
+    std::printf("top table    %u levels, grid", unsigned{h.topLevels});
+    for (int a = 0; a < d; ++a) std::printf("%s%u", a ? " x " : " ", h.topDims[a]);
+    std::printf(" cells of %ld voxels\n", 1L << (map.levels() - h.topLevels));
     if (h.sourceFlags & eodm::format::kSourceHasUnknown)
       std::printf("source       occupied above p = %.6g, unknown space %s\n", h.occupiedThreshold,
                   (h.sourceFlags & eodm::format::kSourceUnknownOccupied) ? "occupied" : "free");

@@ -123,15 +123,16 @@ std::pair<double, double> parseRadiusRange(const std::string& text) {
   return {v[0], v[1]};
 }
 
-// The thesis' random robot test: uniform points in the world box with uniform radii. Doubles
+// The thesis' random robot test: uniform points in the map's extent with uniform radii. Doubles
 // come straight from the 53 high bits of mt19937_64 (a fully specified engine) so a seed gives
 // the same spheres with every standard library.
 class RandomSpheres {
  public:
   RandomSpheres(const eodm::Map& map, uint64_t seed, std::pair<double, double> radius)
       : rng_(seed), d_(map.dimension()), radius_(radius) {
-    const double world = std::ldexp(map.voxelSize(), map.levels());
-    for (int a = 0; a < d_; ++a) lo_[a] = map.origin()[a], size_[a] = world;
+    double hi[3];
+    map.extent(lo_, hi);
+    for (int a = 0; a < d_; ++a) size_[a] = hi[a] - lo_[a];
   }
 
   Sphere next() {
@@ -312,7 +313,7 @@ class QueryCommand : public Command {
     source->add_option("--in", o.in,
                        "file of spheres, one 'x y r' (2D) or 'x y z r' (3D) per line, blanks or commas between; "
                        "'-' for stdin");
-    CLI::Option* random = source->add_option("--random", o.random, "N uniform random spheres in the world box")
+    CLI::Option* random = source->add_option("--random", o.random, "N uniform random spheres in the map's extent")
                               ->check(CLI::PositiveNumber);
     CLI::Option* robot =
         source->add_option("--robot", o.robot.urdf,
