@@ -551,9 +551,11 @@ struct QueryEngine {
       uint32_t cell[D];
       for (int a = 0; a < D; ++a) {
         const double c = std::floor(std::min<double>(std::max<double>(v[a], box[a]), box[D + a] - 0.5));
+        // Within the largest world (2^16 voxels) for the conversion, then within the top grid:
+        // a damaged box may lie anywhere.
         cell[a] = static_cast<uint32_t>(std::min(std::max({c, static_cast<double>(box[a]), 0.0}), 65535.0));
       }
-      clampToGrid(cell);  // a damaged box may lie outside it
+      clampToGrid(cell);
       const BlackNode found = blackNodeAt(morton::encode<D>(cell), cell);
       if (found.height >= 0) return found;
     }
