@@ -8,7 +8,7 @@ add_library(eodm_runtime
 target_include_directories(eodm_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(eodm_runtime PUBLIC eodm::format)
+target_link_libraries(eodm_runtime PUBLIC eodm::format PRIVATE m)  # sqrt: Euclidean queries
 target_compile_features(eodm_runtime PUBLIC cxx_std_17)
 set_target_properties(eodm_runtime PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME runtime
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})

@@ -43,6 +43,44 @@ bool near(double a, double b) {
   return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b));
 }
 
+// The Euclidean answers at p against the brute-force oracle: distance, collides just inside and
+// outside it (contact itself is not exact in floating point off the grid), closest's node and
+// point. Returns the number of failures.
+int checkEuclidean(const eodm::Map& map, const Oracle& oracle, const double* p, int d, int levels,
+                   const std::string& what, int failuresSoFar) {
+  using eodm::Metric;
+  int failures = 0;
+  auto fail = [&](const std::string& why) {
+    if (failuresSoFar + ++failures <= 5)
+      ADD_FAILURE() << what << " [euclidean] at (" << p[0] << ", " << p[1] << ", " << (d == 3 ? p[2] : 0.0) << "): " << why;
+  };
+  const double expect = oracle.euclidean(p);
+  const double got = map.distance(p, Metric::Euclidean);
+  if (!near(got, expect)) {
+    fail("distance " + std::to_string(got) + ", oracle " + std::to_string(expect));
+    return failures;
+  }
+  if (!std::isfinite(expect)) return failures;
+  const double below = expect * (1 - 1e-9) - 1e-9, above = expect * (1 + 1e-9) + 1e-9;
+  if (below >= 0 && map.collides(p, below, Metric::Euclidean)) fail("collides just below the distance");
+  if (!map.collides(p, above, Metric::Euclidean)) fail("free just above the distance");
+  if (expect == 0.0 && !map.collides(p, 0.0, Metric::Euclidean)) fail("free at contact inside an obstacle");
+  const eodm::Hit h = map.closest(p, Metric::Euclidean);
+  if (!h.found() || !near(h.distance, expect)) return fail("closest found=" + std::to_string(h.found())), failures;
+  uint32_t base[3] = {0, 0, 0};
+  if (d == 2) eodm::morton::decode<2>(h.morton, base);
+  else eodm::morton::decode<3>(h.morton, base);
+  eodm::test::OracleBox b{};
+  const double s = std::ldexp(1.0, levels - h.depth);
+  for (int a = 0; a < d; ++a) b.lo[a] = base[a], b.hi[a] = base[a] + s;
+  if (!near(eodm::test::euclideanToBox(p, b, d), expect)) fail("closest node is not at the distance");
+  if (!near(eodm::test::euclideanToBox(h.point, b, d), 0.0)) fail("closest point is not on its node");
+  double squares = 0;
+  for (int a = 0; a < d; ++a) squares += (p[a] - h.point[a]) * (p[a] - h.point[a]);
+  if (!near(std::sqrt(squares), expect)) fail("closest point is not at the distance");
+  return failures;
+}
+
 // Checks distance, collides and closest at `count` points of every kind.
 void checkMap(const eodmc::NodeList& list, int count, uint32_t seed, const std::string& what);
 
@@ -105,6 +143,7 @@ void checkMapEncoded(const eodmc::NodeList& list, int count, uint32_t seed, cons
     } else {
       EXPECT_FALSE(c.map.collides(p.data(), 1e9));
     }
+    failures += checkEuclidean(c.map, oracle, p.data(), list.dimension, list.levels, what, failures);
   }
   const size_t n = batchRadii.size();
   std::unique_ptr<bool[]> hits(new bool[n]);
@@ -300,6 +339,73 @@ TEST(Exactness, ExtentSmallerThanTheCube) {
   }
 }
 
+// The Euclidean gradient is the derivative of the Euclidean distance where that is smooth (at
+// uniform random points, off the medial surfaces almost surely); the L1 one points back at an
+// obstacle point at the L1 distance; inside an obstacle there is none. Euclidean batches equal
+// single calls.
+TEST(Exactness, GradientsAndEuclideanBatches) {
+  using eodm::Metric;
+  std::mt19937 rng(21);
+  int compared = 0;
+  for (int i = 0; i < 30; ++i) {
+    const int d = 2 + i % 2;
+    const eodmc::NodeList list = eodm::test::randomBoxes(d, 5 + i % 3, 1 + rng() % 8, 1 + rng() % 9, rng);
+    const Oracle oracle = eodm::test::oracleOf(list);
+    Compiled c = compile(list);
+    const double n = std::ldexp(1.0, list.levels);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<double> points, radii;
+    for (int k = 0; k < 200; ++k) {
+      double p[3] = {0, 0, 0};
+      for (int a = 0; a < d; ++a) p[a] = unit(rng) * n;
+      points.insert(points.end(), p, p + d);
+      radii.push_back(unit(rng) * 4);
+      double g[3];
+      const double dist = oracle.euclidean(p);
+      if (dist == 0.0) {
+        EXPECT_FALSE(c.map.gradient(p, Metric::Euclidean, g));
+        for (int a = 0; a < d; ++a) EXPECT_EQ(g[a], 0.0);
+        continue;
+      }
+      ASSERT_TRUE(c.map.gradient(p, Metric::Euclidean, g));
+      const double h = 1e-6;
+      bool smooth = true;
+      double fd[3];
+      for (int a = 0; a < d && smooth; ++a) {
+        double plus[3] = {p[0], p[1], p[2]}, minus[3] = {p[0], p[1], p[2]};
+        plus[a] += h, minus[a] -= h;
+        fd[a] = (oracle.euclidean(plus) - oracle.euclidean(minus)) / (2 * h);
+        // A kink within h (a medial surface, a box's corner region boundary) is not smooth.
+        const double one = (oracle.euclidean(plus) - dist) / h, other = (dist - oracle.euclidean(minus)) / h;
+        smooth = std::fabs(one - other) < 1e-4;
+      }
+      if (!smooth) continue;
+      for (int a = 0; a < d; ++a) EXPECT_NEAR(g[a], fd[a], 1e-4) << "map " << i << " axis " << a;
+      ++compared;
+      ASSERT_TRUE(c.map.gradient(p, Metric::L1, g));
+      double q[3] = {p[0], p[1], p[2]}, norm = 0;
+      const double l1 = oracle.distance(p);
+      for (int a = 0; a < d; ++a) q[a] -= l1 * g[a], norm += std::fabs(g[a]);
+      EXPECT_NEAR(norm, 1.0, 1e-12);
+      EXPECT_NEAR(oracle.distance(q), 0.0, 1e-9) << "the L1 gradient leads back to an obstacle";
+    }
+    const size_t count = radii.size();
+    std::vector<double> distances(count);
+    std::vector<eodm::Status> status(count);
+    std::unique_ptr<bool[]> hits(new bool[count]);
+    c.map.distance(points.data(), count, distances.data(), Metric::Euclidean);
+    c.map.check(points.data(), radii.data(), count, status.data(), Metric::Euclidean);
+    c.map.collides(points.data(), radii.data(), count, hits.get(), Metric::Euclidean);
+    for (size_t k = 0; k < count; ++k) {
+      const double* p = points.data() + k * d;
+      EXPECT_EQ(distances[k], c.map.distance(p, Metric::Euclidean));
+      EXPECT_EQ(status[k], c.map.check(p, radii[k], Metric::Euclidean));
+      EXPECT_EQ(hits[k], status[k] != eodm::Status::Free);
+    }
+  }
+  EXPECT_GT(compared, 1000);
+}
+
 TEST(Exactness, OutsideAndNaN) {
   std::mt19937 rng(5);
   auto list = eodm::test::randomBoxes(3, 4, 3, 5, rng);
@@ -311,6 +417,11 @@ TEST(Exactness, OutsideAndNaN) {
     EXPECT_TRUE(std::isnan(c.map.distance(p)));
     EXPECT_TRUE(c.map.collides(p, 0.0));
     EXPECT_EQ(c.map.closest(p).status, eodm::Status::Outside);
+    EXPECT_EQ(c.map.check(p, 1.0, eodm::Metric::Euclidean), eodm::Status::Outside);
+    EXPECT_TRUE(std::isnan(c.map.distance(p, eodm::Metric::Euclidean)));
+    EXPECT_EQ(c.map.closest(p, eodm::Metric::Euclidean).status, eodm::Status::Outside);
+    double g[3];
+    EXPECT_FALSE(c.map.gradient(p, eodm::Metric::Euclidean, g));
   }
   const double corner[3] = {16, 16, 16};
   EXPECT_NE(c.map.check(corner, 0.0), eodm::Status::Outside);

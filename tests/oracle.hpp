@@ -29,6 +29,15 @@ inline double l1ToBox(const double* p, const OracleBox& b, int d) {
   return s;
 }
 
+inline double euclideanToBox(const double* p, const OracleBox& b, int d) {
+  double s = 0;
+  for (int a = 0; a < d; ++a) {
+    const double gap = std::max({0.0, b.lo[a] - p[a], p[a] - b.hi[a]});
+    s += gap * gap;
+  }
+  return std::sqrt(s);
+}
+
 struct Oracle {
   int d = 0;
   std::vector<OracleBox> boxes;
@@ -36,6 +45,12 @@ struct Oracle {
   double distance(const double* p) const {
     double best = std::numeric_limits<double>::infinity();
     for (const OracleBox& b : boxes) best = std::min(best, l1ToBox(p, b, d));
+    return best;
+  }
+
+  double euclidean(const double* p) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const OracleBox& b : boxes) best = std::min(best, euclideanToBox(p, b, d));
     return best;
   }
 };

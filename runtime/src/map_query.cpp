@@ -321,15 +321,20 @@ struct QueryEngine {
     return d <= q.rInHalfVoxels ? Status::Collision : Status::Free;
   }
 
-  Status check(const double* p, double r) const {
-    Pending q;
-    if (!locate(p, r, q)) return Status::Outside;
+  // Steps 2-4 in a row for a located query.
+  Status decide(Pending& q) const {
     Status status;
     Node node;
     if (decideAtTop(q, status, node)) return status;
     const void* items;
     if (decideByBounds(q, node, status, items)) return status;
     return decideByItems(q);
+  }
+
+  Status check(const double* p, double r) const {
+    Pending q;
+    if (!locate(p, r, q)) return Status::Outside;
+    return decide(q);
   }
 
   // check() over n points (D coordinates each, packed) and n radii, `emit(i, status)` for each.
@@ -546,20 +551,25 @@ struct QueryEngine {
     for (uint64_t i = 0; i < l.count; ++i) {
       const uint64_t b = l.boxes[i];
       if (b >= t.boxCount || std::fabs(0.5 * boxDistanceInHalfVoxels(b, v) - dist) > 1e-9 * (1.0 + dist)) continue;
-      // The voxel of the box nearest to v: inside the box, so inside a black node.
-      const int32_t* box = t.boxes + 2 * D * b;
-      uint32_t cell[D];
-      for (int a = 0; a < D; ++a) {
-        const double c = std::floor(std::min<double>(std::max<double>(v[a], box[a]), box[D + a] - 0.5));
-        // Within the largest world (2^16 voxels) for the conversion, then within the top grid:
-        // a damaged box may lie anywhere.
-        cell[a] = static_cast<uint32_t>(std::min(std::max({c, static_cast<double>(box[a]), 0.0}), 65535.0));
-      }
-      clampToGrid(cell);
-      const BlackNode found = blackNodeAt(morton::encode<D>(cell), cell);
+      const BlackNode found = blackNodeInBox(b, v);
       if (found.height >= 0) return found;
     }
     return {};
+  }
+
+  // The black node holding the voxel of box b (b < boxCount) nearest to v, in any metric: the
+  // box's point nearest to v is v clamped to it, and that voxel's node holds that point.
+  BlackNode blackNodeInBox(uint64_t b, const double* v) const {
+    const int32_t* box = t.boxes + 2 * D * b;
+    uint32_t cell[D];
+    for (int a = 0; a < D; ++a) {
+      const double c = std::floor(std::min<double>(std::max<double>(v[a], box[a]), box[D + a] - 0.5));
+      // Within the largest world (2^16 voxels) for the conversion, then within the top grid: a
+      // damaged box may lie anywhere.
+      cell[a] = static_cast<uint32_t>(std::min(std::max({c, static_cast<double>(box[a]), 0.0}), 65535.0));
+    }
+    clampToGrid(cell);
+    return blackNodeAt(morton::encode<D>(cell), cell);
   }
 
   BlackNode nodeWithoutSearch(const fmt::NodeRecord& r, uint64_t code, const uint32_t* cell, const double* v,
@@ -584,7 +594,27 @@ struct QueryEngine {
   // A box at distance at most `radius` (voxels) from v, found in the box tree nearest child
   // first; -1 when there is none. Every box is within the clamped section, whatever the bounds
   // say, and the walk is bounded by the tree's depth.
-  int64_t boxWithin(const double* v, double radius) const {
+  int64_t boxWithin(const double* v, double radius, Metric metric = Metric::L1) const {
+    double best = radius;
+    return searchBoxTree(v, best, metric, /*first=*/true);
+  }
+
+  // Distance in voxels from v to the box [lo, hi] (int32 voxel corners) in `metric`.
+  static double boxDistance(const int32_t* lo, const int32_t* hi, const double* v, Metric metric) {
+    double l1 = 0, squares = 0;
+    for (int a = 0; a < D; ++a) {
+      const double gap = std::max(0.0, lo[a] - v[a]) + std::max(0.0, v[a] - hi[a]);
+      l1 += gap;
+      squares += gap * gap;
+    }
+    return metric == Metric::L1 ? l1 : std::sqrt(squares);
+  }
+
+  // The box tree walked nearest child first for the box nearest to v within `best` (voxels; on
+  // return the distance found), or with `first` the first box within it; -1 when there is none.
+  // Every box is within the clamped section, whatever the bounds say, and the walk is bounded
+  // by the tree's depth.
+  int64_t searchBoxTree(const double* v, double& best, Metric metric, bool first) const {
     if (t.boxCount == 0 || t.boxTree == nullptr) return -1;
     struct Pending {
       uint64_t node, first, count;
@@ -594,16 +624,22 @@ struct QueryEngine {
     stack[top++] = {0, 0, t.boxCount};
     auto boundsDistance = [&](uint64_t node) {
       const int32_t* b = t.boxTree + 2 * D * node;
-      double d = 0;
-      for (int a = 0; a < D; ++a) d += std::max(0.0, b[a] - v[a]) + std::max(0.0, v[a] - b[D + a]);
-      return d;
+      return boxDistance(b, b + D, v, metric);
     };
+    int64_t found = -1;
     while (top > 0) {
       const Pending n = stack[--top];
-      if (boundsDistance(n.node) > radius) continue;
+      if (boundsDistance(n.node) > best) continue;
       if (n.count <= fmt::kBoxTreeLeafBoxes) {
-        for (uint64_t i = n.first; i < n.first + n.count; ++i)
-          if (0.5 * boxDistanceInHalfVoxels(i, v) <= radius) return static_cast<int64_t>(i);
+        for (uint64_t i = n.first; i < n.first + n.count; ++i) {
+          const int32_t* box = t.boxes + 2 * D * i;
+          const double d = boxDistance(box, box + D, v, metric);
+          if (d <= best && (found < 0 || d < best)) {
+            best = d;
+            found = static_cast<int64_t>(i);
+            if (first) return found;
+          }
+        }
         continue;
       }
       const uint64_t half = n.count / 2;
@@ -614,7 +650,91 @@ struct QueryEngine {
       if (boundsDistance(left.node) <= boundsDistance(right.node)) stack[top++] = right, stack[top++] = left;
       else stack[top++] = left, stack[top++] = right;
     }
-    return -1;
+    return found;
+  }
+
+  // The Euclidean distance in voxels at v (docs/math.md §8): the L1 distance d1 bounds it,
+  // d1 / sqrt(D) <= d2 <= d1, and the box tree is searched for the nearest box within d1.
+  // `box` receives that box, or -1 when d2 is 0 or infinite.
+  double euclideanInVoxels(const double* v, int64_t& box) const {
+    box = -1;
+    const double d1 = 0.5 * distanceInHalfVoxels(v);
+    if (d1 == 0.0 || !std::isfinite(d1)) return d1;
+    // Widened by a rounding error: a box exactly at d1 (a nearest point straight along an axis)
+    // must be found although its square root may round up.
+    double best = d1 * (1 + 1e-12);
+    box = searchBoxTree(v, best, Metric::Euclidean, false);
+    return box >= 0 ? std::min(best, d1) : d1;
+  }
+
+  // check() for a round sphere: the L1 answers settle it outside the band d1 in (r, sqrt(D)*r],
+  // and only there the box tree is asked for a box within r.
+  Status checkEuclidean(const double* p, double r) const {
+    Pending q;
+    if (!locate(p, r * std::sqrt(double{D}) * (1 + 1e-12), q)) return Status::Outside;
+    if (decide(q) == Status::Free) return Status::Free;  // d1 > sqrt(D) r, so d2 >= d1 / sqrt(D) > r
+    const double rv = r * m.invVoxelSize;
+    if (0.5 * distanceInHalfVoxels(q.v) <= rv) return Status::Collision;  // d2 <= d1 <= r
+    double best = rv;
+    return searchBoxTree(q.v, best, Metric::Euclidean, true) >= 0 ? Status::Collision : Status::Free;
+  }
+
+  double distance(const double* p, Metric metric) const {
+    if (metric == Metric::L1) return distance(p);
+    double v[D];
+    if (!toVoxels(p, v)) return std::numeric_limits<double>::quiet_NaN();
+    int64_t box;
+    return euclideanInVoxels(v, box) * m.voxelSize;
+  }
+
+  // The point of the node (base voxel `code`, edge 2^height) nearest to v, in world units: the
+  // clamp of v onto it, nearest in every metric.
+  void nearestPointOf(uint64_t code, int height, const double* v, double* out) const {
+    uint32_t base[D];
+    morton::decode<D>(code, base);
+    const double size = static_cast<double>(uint64_t{1} << height);
+    for (int a = 0; a < D; ++a) out[a] = m.origin[a] + std::min(std::max(v[a], double(base[a])), base[a] + size) * m.voxelSize;
+  }
+
+  Hit closest(const double* p, Metric metric) const {
+    if (metric == Metric::L1) return closest(p);
+    Hit hit;
+    double v[D];
+    if (!toVoxels(p, v)) {
+      hit.distance = std::numeric_limits<double>::quiet_NaN();
+      return hit;
+    }
+    int64_t box;
+    const double dist = euclideanInVoxels(v, box);
+    hit.distance = dist * m.voxelSize;
+    hit.status = dist == 0.0 ? Status::Collision : Status::Free;
+    if (dist == 0.0) return closest(p);  // the black node holding p, in either metric
+    if (box < 0) return hit;
+    const BlackNode found = blackNodeInBox(static_cast<uint64_t>(box), v);
+    if (found.height >= 0) {
+      hit.morton = found.code;
+      hit.depth = m.levels - found.height;
+      nearestPointOf(found.code, found.height, v, hit.point);
+    }
+    return hit;
+  }
+
+  bool gradient(const double* p, Metric metric, double* g) const {
+    for (int a = 0; a < D; ++a) g[a] = 0.0;
+    const Hit h = closest(p, metric);
+    if (!h.found() || h.distance == 0.0 || !std::isfinite(h.distance)) return false;
+    double norm = 0;
+    for (int a = 0; a < D; ++a) {
+      g[a] = p[a] - h.point[a];
+      norm += metric == Metric::L1 ? std::fabs(g[a]) : g[a] * g[a];
+    }
+    norm = metric == Metric::L1 ? norm : std::sqrt(norm);
+    if (!(norm > 0)) {
+      for (int a = 0; a < D; ++a) g[a] = 0.0;
+      return false;
+    }
+    for (int a = 0; a < D; ++a) g[a] /= norm;
+    return true;
   }
 
   Hit closest(const double* p) const {
@@ -651,6 +771,7 @@ struct QueryEngine {
     if (found.height >= 0) {
       hit.morton = found.code;
       hit.depth = m.levels - found.height;
+      nearestPointOf(found.code, found.height, v, hit.point);
     }
     return hit;
   }
@@ -692,6 +813,41 @@ void Map::distance(const double* points, size_t n, double* out) const {
 
 Hit Map::closest(const double* p) const {
   return s_.dimension == 2 ? QueryEngine<2>(*this).closest(p) : QueryEngine<3>(*this).closest(p);
+}
+
+double Map::distance(const double* p, Metric metric) const {
+  return s_.dimension == 2 ? QueryEngine<2>(*this).distance(p, metric) : QueryEngine<3>(*this).distance(p, metric);
+}
+
+Status Map::check(const double* p, double r, Metric metric) const {
+  if (metric == Metric::L1) return check(p, r);
+  return s_.dimension == 2 ? QueryEngine<2>(*this).checkEuclidean(p, r) : QueryEngine<3>(*this).checkEuclidean(p, r);
+}
+
+bool Map::collides(const double* p, double r, Metric metric) const { return check(p, r, metric) != Status::Free; }
+
+Hit Map::closest(const double* p, Metric metric) const {
+  return s_.dimension == 2 ? QueryEngine<2>(*this).closest(p, metric) : QueryEngine<3>(*this).closest(p, metric);
+}
+
+bool Map::gradient(const double* p, Metric metric, double* g) const {
+  return s_.dimension == 2 ? QueryEngine<2>(*this).gradient(p, metric, g) : QueryEngine<3>(*this).gradient(p, metric, g);
+}
+
+// The Euclidean batches answer one point at a time: their band queries walk the box tree, whose
+// reads do not follow the four steps the L1 batches overlap.
+void Map::check(const double* points, const double* radii, size_t n, Status* out, Metric metric) const {
+  if (metric == Metric::L1) return check(points, radii, n, out);
+  for (size_t i = 0; i < n; ++i) out[i] = check(points + i * s_.dimension, radii[i], metric);
+}
+
+void Map::collides(const double* points, const double* radii, size_t n, bool* out, Metric metric) const {
+  if (metric == Metric::L1) return collides(points, radii, n, out);
+  for (size_t i = 0; i < n; ++i) out[i] = check(points + i * s_.dimension, radii[i], metric) != Status::Free;
+}
+
+void Map::distance(const double* points, size_t n, double* out, Metric metric) const {
+  for (size_t i = 0; i < n; ++i) out[i] = distance(points + i * s_.dimension, metric);
 }
 
 uint64_t Map::nodeAt(const double* p) const {

@@ -7,11 +7,12 @@
 //
 // Points are `const double*` with dimension() coordinates, in the map's world units (voxels for
 // maps compiled from .lin files). Every query is const, thread-safe and allocation-free. The
-// world is the closed box [origin, origin + voxelSize * 2^levels]^d; a point outside it, or with
-// a NaN coordinate, is reported as Status::Outside (distance() returns NaN for it).
+// map answers in its extent (extent(): the part of the world its source describes); a point
+// outside it, or with a NaN coordinate, is reported as Status::Outside (distance() returns NaN).
 //
-// The metric is L1 (the thesis' Manhattan robot): a "sphere" of radius r is the set of points
-// within L1 distance r, a diamond in 2D and an octahedron in 3D.
+// Two metrics, both exact: L1 (the thesis' Manhattan robot, the default: a "sphere" of radius r is
+// a diamond in 2D and an octahedron in 3D) and Euclidean (round spheres, what robots live in),
+// chosen per call with eodm::Metric. docs/math.md §8 says how the Euclidean answers are found.
 #pragma once
 
 #include <cstddef>
@@ -41,6 +42,9 @@ class Error : public std::runtime_error {
 
 enum class Status : uint8_t { Free, Collision, Outside };
 
+// The distance a query measures. L1 is the thesis' metric and every call's default.
+enum class Metric : uint8_t { L1, Euclidean };
+
 const char* toString(Status s);
 
 // The answer of closest(): the exact distance and one black octree node at exactly that distance.
@@ -61,6 +65,8 @@ struct Hit {
   double distance = 0.0;            // world units; +inf when the map has no obstacle
   uint64_t morton = 0;              // Morton code of the node's base voxel (finest level)
   int depth = -1;                   // node depth from the root; -1 when there is no node
+  double point[3] = {0, 0, 0};      // a nearest obstacle point, world units (p itself inside an
+                                    // obstacle); valid when found(); unused axes 0
 
   bool found() const { return depth >= 0; }
 };
@@ -112,8 +118,23 @@ class Map {
   // Free, Collision (r >= distance) or Outside.
   Status check(const double* p, double r) const;
 
-  // The distance and one black node at exactly that distance.
+  // The distance and one black node at exactly that distance, with a nearest point on it.
   Hit closest(const double* p) const;
+
+  // The same in either metric. Euclidean: distance() is the exact Euclidean distance to the
+  // nearest obstacle point, check() and collides() test round spheres (contact is a collision).
+  double distance(const double* p, Metric metric) const;
+  bool collides(const double* p, double r, Metric metric) const;
+  Status check(const double* p, double r, Metric metric) const;
+  Hit closest(const double* p, Metric metric) const;
+
+  // The unit vector (in `metric`'s norm) from a nearest obstacle point to p: the direction in
+  // which the distance grows fastest, and its gradient where the nearest point is unique (in
+  // Euclidean; in L1 the gradient is the vector's sign pattern). Writes dimension() values and
+  // returns true; false with zeros when p is inside or on an obstacle, outside the map, or the
+  // map has no obstacle. Where several obstacle points are nearest (on a medial surface) it is
+  // the vector of one of them.
+  bool gradient(const double* p, Metric metric, double* g) const;
 
   // Batches: n points packed (dimension() coordinates each), n radii, n results; the same
   // answers as the single-point calls. check() and collides() overlap the memory reads of
@@ -122,6 +143,9 @@ class Map {
   void check(const double* points, const double* radii, size_t n, Status* out) const;
   void collides(const double* points, const double* radii, size_t n, bool* out) const;
   void distance(const double* points, size_t n, double* out) const;
+  void check(const double* points, const double* radii, size_t n, Status* out, Metric metric) const;
+  void collides(const double* points, const double* radii, size_t n, bool* out, Metric metric) const;
+  void distance(const double* points, size_t n, double* out, Metric metric) const;
 
   // The index of the stored node (a leaf, or a brick of 64 voxels near obstacles) holding p, or
   // kNoNode when p is outside the world: equal indices, same node (eodmc render outlines them).
