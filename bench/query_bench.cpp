@@ -80,7 +80,7 @@ void run(benchmark::State& state, const std::vector<Query>& qs, F&& f) {
   state.SetItemsProcessed(state.iterations());
 }
 
-enum class Method { DenseCollides, EodmCollides, EodmDistance };
+enum class Method { DenseCollides, EodmCollides, EodmDistance, EodmCollidesEuclidean, EodmDistanceEuclidean };
 enum class Points { Uniform, Near, Inside };
 
 template <int D, Method M, Points P>
@@ -90,6 +90,8 @@ void Measure(benchmark::State& s) {
   run<D>(s, qs, [&](const Query& q) -> double {
     if constexpr (M == Method::DenseCollides) return f.dense->collides(q.p, q.r);
     else if constexpr (M == Method::EodmCollides) return f.map->collides(q.p, q.r);
+    else if constexpr (M == Method::EodmCollidesEuclidean) return f.map->collides(q.p, q.r, eodm::Metric::Euclidean);
+    else if constexpr (M == Method::EodmDistanceEuclidean) return f.map->distance(q.p, eodm::Metric::Euclidean);
     else return f.map->distance(q.p);
   });
 }
@@ -104,6 +106,11 @@ const int kRegistered = [] {
   benchmark::RegisterBenchmark("DenseCollidesNear<3>", Measure<3, Method::DenseCollides, Points::Near>);
   benchmark::RegisterBenchmark("EodmCollidesNear<3>", Measure<3, Method::EodmCollides, Points::Near>);
   benchmark::RegisterBenchmark("EodmDistanceNear<3>", Measure<3, Method::EodmDistance, Points::Near>);
+  // The same points and radii in the Euclidean metric, against the L1 calls above.
+  benchmark::RegisterBenchmark("EodmCollidesEuclideanUniform<3>", Measure<3, Method::EodmCollidesEuclidean, Points::Uniform>);
+  benchmark::RegisterBenchmark("EodmDistanceEuclideanUniform<3>", Measure<3, Method::EodmDistanceEuclidean, Points::Uniform>);
+  benchmark::RegisterBenchmark("EodmCollidesEuclideanNear<3>", Measure<3, Method::EodmCollidesEuclidean, Points::Near>);
+  benchmark::RegisterBenchmark("EodmDistanceEuclideanNear<3>", Measure<3, Method::EodmDistanceEuclidean, Points::Near>);
   benchmark::RegisterBenchmark("DenseCollidesUniform<2>", Measure<2, Method::DenseCollides, Points::Uniform>);
   benchmark::RegisterBenchmark("EodmCollidesUniform<2>", Measure<2, Method::EodmCollides, Points::Uniform>);
   benchmark::RegisterBenchmark("EodmDistanceUniform<2>", Measure<2, Method::EodmDistance, Points::Uniform>);

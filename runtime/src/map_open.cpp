@@ -237,6 +237,11 @@ void Map::bind(const void* data, size_t size, const std::string& name, const Ope
   s_.voxelSize = h.voxelSize;
   s_.invVoxelSize = 1.0 / h.voxelSize;
   s_.boundShift = h.boundShift;
+  for (int k = 0; k < 64; ++k) {
+    const fmt::NodeCountPair pair = fmt::boxTreeNodePair(h.boxCount >> k);
+    s_.boxTreeNodesAt[k][0] = pair.of;
+    s_.boxTreeNodesAt[k][1] = pair.ofNext;
+  }
   s_.leafCount = h.leafCount;
   s_.whiteCount = h.whiteCount;
   if (options.verify == Verify::Full) verifyContents(name);

@@ -618,18 +618,20 @@ struct QueryEngine {
     if (t.boxCount == 0 || t.boxTree == nullptr) return -1;
     struct Pending {
       uint64_t node, first, count;
+      int depth;
+      double distance;  // to the node's bounds
     };
     Pending stack[2 * 64];
     int top = 0;
-    stack[top++] = {0, 0, t.boxCount};
     auto boundsDistance = [&](uint64_t node) {
       const int32_t* b = t.boxTree + 2 * D * node;
       return boxDistance(b, b + D, v, metric);
     };
+    stack[top++] = {0, 0, t.boxCount, 0, boundsDistance(0)};
     int64_t found = -1;
     while (top > 0) {
       const Pending n = stack[--top];
-      if (boundsDistance(n.node) > best) continue;
+      if (n.distance > best) continue;
       if (n.count <= fmt::kBoxTreeLeafBoxes) {
         for (uint64_t i = n.first; i < n.first + n.count; ++i) {
           const int32_t* box = t.boxes + 2 * D * i;
@@ -643,11 +645,15 @@ struct QueryEngine {
         continue;
       }
       const uint64_t half = n.count / 2;
-      const Pending left{n.node + 1, n.first, half};
-      const Pending right{n.node + 1 + fmt::boxTreeNodes(half), n.first + half, n.count - half};
-      if (top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) break;
+      const int depth = n.depth + 1;
+      if (depth >= 64 || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) break;
+      // half is boxCount >> depth or one more (the tree's shape, format::boxTreeNodes).
+      const uint64_t leftNodes = m.boxTreeNodesAt[depth][half == (t.boxCount >> depth) ? 0 : 1];
+      const uint64_t rightNode = n.node + 1 + leftNodes;
+      const Pending left{n.node + 1, n.first, half, depth, boundsDistance(n.node + 1)};
+      const Pending right{rightNode, n.first + half, n.count - half, depth, boundsDistance(rightNode)};
       // The nearer child is popped first.
-      if (boundsDistance(left.node) <= boundsDistance(right.node)) stack[top++] = right, stack[top++] = left;
+      if (left.distance <= right.distance) stack[top++] = right, stack[top++] = left;
       else stack[top++] = left, stack[top++] = right;
     }
     return found;
@@ -661,10 +667,51 @@ struct QueryEngine {
     const double d1 = 0.5 * distanceInHalfVoxels(v);
     if (d1 == 0.0 || !std::isfinite(d1)) return d1;
     // Widened by a rounding error: a box exactly at d1 (a nearest point straight along an axis)
-    // must be found although its square root may round up.
+    // must be found although its square root may round up. The node's own candidates usually
+    // hold the nearest box in L2 too: starting from the best of them, the walk only has to
+    // confirm it.
     double best = d1 * (1 + 1e-12);
-    box = searchBoxTree(v, best, Metric::Euclidean, false);
+    const Listed listed = listedAt(v);
+    for (uint64_t i = 0; i < listed.count; ++i) {
+      const uint64_t b = listed.box(i);
+      if (b >= t.boxCount) continue;
+      const int32_t* lo = t.boxes + 2 * D * b;
+      const double d = boxDistance(lo, lo + D, v, Metric::Euclidean);
+      if (d < best) best = d, box = static_cast<int64_t>(b);
+    }
+    const int64_t nearer = searchBoxTree(v, best, Metric::Euclidean, false);
+    if (nearer >= 0) box = nearer;
     return box >= 0 ? std::min(best, d1) : d1;
+  }
+
+  // The boxes the node holding v lists (a list leaf's, a mixed cell's, a brick's, one box), or
+  // none.
+  struct Listed {
+    const uint32_t* boxes = nullptr;  // nullptr: the one box `one`
+    uint64_t count = 0;
+    uint32_t one = 0;
+    uint32_t box(uint64_t i) const { return boxes ? boxes[i] : one; }
+  };
+  Listed listedAt(const double* v) const {
+    uint32_t cell[D];
+    const uint64_t code = voxelOf(v, cell);
+    const fmt::NodeRecord& r = record(nodeOf(code, cell));
+    Listed l;
+    ListView view;
+    switch (r.kind()) {
+      case NodeKind::List: view = listAt(r.item()); break;
+      case NodeKind::Brick:
+        if (const fmt::Brick* brick = brickOf(r)) view = listAt(brick->list);
+        break;
+      case NodeKind::Box:
+        l.one = r.item();
+        l.count = 1;
+        return l;
+      default: break;
+    }
+    l.boxes = view.boxes;
+    l.count = view.boxes ? view.count : 0;
+    return l;
   }
 
   // check() for a round sphere: the L1 answers settle it outside the band d1 in (r, sqrt(D)*r],
@@ -675,6 +722,14 @@ struct QueryEngine {
     if (decide(q) == Status::Free) return Status::Free;  // d1 > sqrt(D) r, so d2 >= d1 / sqrt(D) > r
     const double rv = r * m.invVoxelSize;
     if (0.5 * distanceInHalfVoxels(q.v) <= rv) return Status::Collision;  // d2 <= d1 <= r
+    // A listed box within r is a witness; only a free answer needs the whole tree.
+    const Listed listed = listedAt(q.v);
+    for (uint64_t i = 0; i < listed.count; ++i) {
+      const uint64_t b = listed.box(i);
+      if (b >= t.boxCount) continue;
+      const int32_t* lo = t.boxes + 2 * D * b;
+      if (boxDistance(lo, lo + D, q.v, Metric::Euclidean) <= rv) return Status::Collision;
+    }
     double best = rv;
     return searchBoxTree(q.v, best, Metric::Euclidean, true) >= 0 ? Status::Collision : Status::Free;
   }

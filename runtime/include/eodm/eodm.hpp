@@ -208,6 +208,10 @@ class Map {
     int boundShift = 0;
     uint64_t leafCount = 0;
     uint64_t whiteCount = 0;
+    // The box tree's subtree sizes by depth: a node at depth k holds boxCount >> k boxes or one
+    // more, and boxTreeNodes of those two counts are entries [k][0] and [k][1]. Walking the tree
+    // then costs no recursion per node.
+    uint64_t boxTreeNodesAt[64][2] = {};
     Tables t;
   };
 
