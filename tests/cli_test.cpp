@@ -258,6 +258,30 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
   EXPECT_TRUE(contains(r.err, "ns/query")) << r.err;
 }
 
+// --metric euclidean checks round spheres; --closest-point adds the nearest obstacle point.
+TEST_F(Cli, QueryEuclideanWithClosestPoints) {
+  const fs::path map = build("map", k2D);
+  const fs::path spheres = writeInput("e.txt", "8 8 4.4\n8 8 4.5\n5.5 12.5 0\n");
+  const Result r = run("query " + quote(map) + " --in " + quote(spheres) + " --metric euclidean --closest-point");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = splitLines(r.out);
+  ASSERT_EQ(lines.size(), 4u) << r.out;
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth,closest_x,closest_y");
+  // (8,8) is sqrt(20) = 4.47 from the node at (5..6, 12..13), at its corner (6, 12); L1 would say 6.
+  const std::vector<std::string> free = splitCsv(lines[1]), hit = splitCsv(lines[2]), inside = splitCsv(lines[3]);
+  ASSERT_EQ(free.size(), 9u);
+  EXPECT_EQ(free[3], "free");
+  EXPECT_NEAR(std::stod(free[4]), std::sqrt(20.0), 1e-12);
+  EXPECT_EQ(free[5], "2301");
+  EXPECT_EQ(free[7], "6");
+  EXPECT_EQ(free[8], "12");
+  EXPECT_EQ(hit[3], "collision");
+  EXPECT_EQ(inside[3], "collision");
+  EXPECT_EQ(inside[4], "0");
+  EXPECT_EQ(inside[7], "5.5");
+  EXPECT_NE(run("query " + quote(map) + " --in " + quote(spheres) + " --metric l2").status, 0);
+}
+
 TEST_F(Cli, Query3DMatchesTheOracle) {
   const fs::path map = build("map", k3D);
   const fs::path spheres = writeInput("q.txt", "5.5 5.5 5.5 0\n1 1 1 0\n4 4 4 1.5\n8 8 8 5\n0.5 7.5 3 2\n");

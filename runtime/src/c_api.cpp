@@ -62,14 +62,22 @@ eodm_status toC(eodm::Status s) {
 
 // The C++ batch writes Status / bool; C callers pass their own element types. Converted in
 // chunks on the stack, so the batch stays allocation-free.
+eodm::Metric toMetric(eodm_metric m) { return m == EODM_EUCLIDEAN ? eodm::Metric::Euclidean : eodm::Metric::L1; }
+
+eodm_hit hitToC(const eodm::Hit& h) {
+  eodm_hit out{toC(h.status), h.distance, h.morton, h.depth, {h.point[0], h.point[1], h.point[2]}};
+  return out;
+}
+
 template <class T, class Convert>
-void checkInChunks(const eodm::Map& map, const double* points, const double* radii, size_t n, T* out, Convert convert) {
+void checkInChunks(const eodm::Map& map, const double* points, const double* radii, size_t n, T* out, Convert convert,
+                   eodm::Metric metric = eodm::Metric::L1) {
   constexpr size_t kChunk = 256;
   eodm::Status status[kChunk];
   const size_t d = static_cast<size_t>(map.dimension());
   for (size_t first = 0; first < n; first += kChunk) {
     const size_t k = std::min(kChunk, n - first);
-    map.check(points + first * d, radii + first, k, status);
+    map.check(points + first * d, radii + first, k, status, metric);
     for (size_t i = 0; i < k; ++i) out[first + i] = convert(status[i]);
   }
 }
@@ -112,9 +120,43 @@ int eodm_collides(const eodm_map* map, const double* p, double r) { return map->
 
 eodm_status eodm_check(const eodm_map* map, const double* p, double r) { return toC(map->map.check(p, r)); }
 
-eodm_hit eodm_closest(const eodm_map* map, const double* p) {
-  const eodm::Hit h = map->map.closest(p);
-  return eodm_hit{toC(h.status), h.distance, h.morton, h.depth};
+eodm_hit eodm_closest(const eodm_map* map, const double* p) { return hitToC(map->map.closest(p)); }
+
+void eodm_extent(const eodm_map* map, double* lo, double* hi) { map->map.extent(lo, hi); }
+
+double eodm_distance_metric(const eodm_map* map, const double* p, eodm_metric metric) {
+  return map->map.distance(p, toMetric(metric));
+}
+
+int eodm_collides_metric(const eodm_map* map, const double* p, double r, eodm_metric metric) {
+  return map->map.collides(p, r, toMetric(metric)) ? 1 : 0;
+}
+
+eodm_status eodm_check_metric(const eodm_map* map, const double* p, double r, eodm_metric metric) {
+  return toC(map->map.check(p, r, toMetric(metric)));
+}
+
+eodm_hit eodm_closest_metric(const eodm_map* map, const double* p, eodm_metric metric) {
+  return hitToC(map->map.closest(p, toMetric(metric)));
+}
+
+int eodm_gradient(const eodm_map* map, const double* p, eodm_metric metric, double* g) {
+  return map->map.gradient(p, toMetric(metric), g) ? 1 : 0;
+}
+
+void eodm_collides_batch_metric(const eodm_map* map, const double* points, const double* radii, size_t n,
+                                unsigned char* out, eodm_metric metric) {
+  checkInChunks(map->map, points, radii, n, out,
+                [](eodm::Status s) { return static_cast<unsigned char>(s != eodm::Status::Free); }, toMetric(metric));
+}
+
+void eodm_check_batch_metric(const eodm_map* map, const double* points, const double* radii, size_t n,
+                             eodm_status* out, eodm_metric metric) {
+  checkInChunks(map->map, points, radii, n, out, toC, toMetric(metric));
+}
+
+void eodm_distance_batch_metric(const eodm_map* map, const double* points, size_t n, double* out, eodm_metric metric) {
+  map->map.distance(points, n, out, toMetric(metric));
 }
 
 void eodm_collides_batch(const eodm_map* map, const double* points, const double* radii, size_t n,

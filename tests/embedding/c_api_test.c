@@ -43,8 +43,8 @@ static int at(int d, const int* c) {
   return i;
 }
 
-/* Exact L1 distance from p to the nearest black unit voxel. */
-static double oracle(int d, const double* p) {
+/* Exact L1 (euclidean = 0) or Euclidean distance from p to the nearest black unit voxel. */
+static double oracleIn(int d, const double* p, int euclidean) {
   double best = INFINITY;
   const int count = d == 2 ? kSide * kSide : kSide * kSide * kSide;
   for (int i = 0; i < count; ++i) {
@@ -52,15 +52,18 @@ static double oracle(int d, const double* p) {
     int c[3] = {i % kSide, (i / kSide) % kSide, i / (kSide * kSide)};
     double s = 0;
     for (int a = 0; a < d; ++a) {
-      if (p[a] < c[a]) s += c[a] - p[a];
-      else if (p[a] > c[a] + 1) s += p[a] - (c[a] + 1);
+      const double gap = p[a] < c[a] ? c[a] - p[a] : p[a] > c[a] + 1 ? p[a] - (c[a] + 1) : 0.0;
+      s += euclidean ? gap * gap : gap;
     }
+    if (euclidean) s = sqrt(s);
     if (s < best) best = s;
   }
   return best;
 }
 
 /* The locational code of voxel c, root digit first, each digit 4z+2y+x. */
+static double oracle(int d, const double* p) { return oracleIn(d, p, 0); }
+
 static void voxelCode(int d, const int* c, char* out) {
   for (int level = 0; level < kLevels; ++level) {
     const int bit = kLevels - 1 - level;
@@ -120,6 +123,19 @@ static void checkQueries(const eodm_map* map, int d) {
     const eodm_hit hit = eodm_closest(map, p);
     CHECK(near(hit.distance, expect[i]), "%dD closest %g, oracle %g", d, hit.distance, expect[i]);
     CHECK(hit.depth >= 0 && hit.depth <= kLevels, "%dD closest depth %d", d, hit.depth);
+    /* The Euclidean calls against their own oracle, the nearest point at the distance. */
+    const double e = oracleIn(d, p, 1);
+    CHECK(near(eodm_distance_metric(map, p, EODM_EUCLIDEAN), e), "%dD euclidean distance, oracle %g", d, e);
+    const eodm_hit eh = eodm_closest_metric(map, p, EODM_EUCLIDEAN);
+    double squares = 0;
+    for (int a = 0; a < d; ++a) squares += (p[a] - eh.point[a]) * (p[a] - eh.point[a]);
+    CHECK(eh.depth >= 0 && near(sqrt(squares), e), "%dD euclidean closest point", d);
+    if (e > 1e-6) {
+      CHECK(eodm_collides_metric(map, p, e * (1 + 1e-9) + 1e-9, EODM_EUCLIDEAN) == 1, "%dD euclidean contact", d);
+      CHECK(eodm_check_metric(map, p, e * (1 - 1e-9) - 1e-9, EODM_EUCLIDEAN) == EODM_FREE, "%dD euclidean free", d);
+      double g[3];
+      CHECK(eodm_gradient(map, p, EODM_EUCLIDEAN, g) == 1, "%dD gradient", d);
+    }
   }
   unsigned char hits[kPoints];
   eodm_status status[kPoints];
@@ -133,6 +149,9 @@ static void checkQueries(const eodm_map* map, int d) {
     CHECK(status[i] == (want ? EODM_COLLISION : EODM_FREE), "%dD batch check %d", d, i);
     CHECK(near(distances[i], expect[i]), "%dD batch distance %d", d, i);
   }
+  double lo[3], hi[3];
+  eodm_extent(map, lo, hi);
+  CHECK(lo[0] == 0 && hi[0] == kSide, "%dD extent", d);
   const double outside[3] = {-1, 1, 1};
   CHECK(eodm_check(map, outside, 0) == EODM_OUTSIDE, "outside point");
   CHECK(eodm_collides(map, outside, 0) == 1, "outside collides");

@@ -167,16 +167,22 @@ std::string obstacleText(const eodm::Map& map, const eodm::Hit& hit) {
   return lc.empty() ? "0" : lc;
 }
 
-void writeHeader(FILE* out, int d) {
-  std::fputs(d == 2 ? "x,y,r,status,distance,obstacle,depth\n" : "x,y,z,r,status,distance,obstacle,depth\n", out);
+void writeHeader(FILE* out, int d, bool closestPoint) {
+  std::fputs(d == 2 ? "x,y,r,status,distance,obstacle,depth" : "x,y,z,r,status,distance,obstacle,depth", out);
+  if (closestPoint) std::fputs(d == 2 ? ",closest_x,closest_y" : ",closest_x,closest_y,closest_z", out);
+  std::fputs("\n", out);
 }
 
-void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status status, const eodm::Hit& hit) {
+// With `closestPoint`, the nearest obstacle point follows ("-" where there is none).
+void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status status, const eodm::Hit& hit,
+              bool closestPoint) {
   std::string row;
   for (int a = 0; a < map.dimension(); ++a) row += shortest(s.p[a]) + ",";
   row += shortest(s.r) + ",";
   row += eodm::toString(status);
-  row += "," + hitDistanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth) + "\n";
+  row += "," + hitDistanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth);
+  for (int a = 0; a < map.dimension() && closestPoint; ++a) row += "," + (hit.found() ? shortest(hit.point[a]) : "-");
+  row += "\n";
   std::fwrite(row.data(), 1, row.size(), out);
 }
 
@@ -191,6 +197,8 @@ struct QueryArgs {
   uint64_t seed = 1;
   std::string radius;
   bool firstHit = false;
+  std::string metric = "l1";
+  bool closestPoint = false;
   RobotQueryArgs robot;  // --robot and its options (robot_query.hpp)
 };
 
@@ -204,7 +212,8 @@ struct QuerySummary {
 // and formatting, so the summary measures the runtime and not this tool.
 class QueryRunner {
  public:
-  QueryRunner(const eodm::Map& map, FILE* out, bool firstHit) : map_(map), out_(out), firstHit_(firstHit) {}
+  QueryRunner(const eodm::Map& map, FILE* out, bool firstHit, eodm::Metric metric, bool closestPoint)
+      : map_(map), out_(out), firstHit_(firstHit), metric_(metric), closestPoint_(closestPoint) {}
 
   static constexpr size_t kBatch = 4096;
 
@@ -216,8 +225,8 @@ class QueryRunner {
     bool stop = false;
     const Clock::time_point start = Clock::now();
     for (; done < n && !stop; ++done) {
-      status_[done] = map_.check(spheres[done].p, spheres[done].r);
-      hits_[done] = map_.closest(spheres[done].p);
+      status_[done] = map_.check(spheres[done].p, spheres[done].r, metric_);
+      hits_[done] = map_.closest(spheres[done].p, metric_);
       stop = firstHit_ && status_[done] != eodm::Status::Free;
     }
     summary_.nanoseconds += std::chrono::duration<double, std::nano>(Clock::now() - start).count();
@@ -233,12 +242,14 @@ class QueryRunner {
     ++summary_.queries;
     if (status == eodm::Status::Collision) ++summary_.collisions;
     if (status == eodm::Status::Outside) ++summary_.outside;
-    writeRow(out_, map_, s, status, hit);
+    writeRow(out_, map_, s, status, hit, closestPoint_);
   }
 
   const eodm::Map& map_;
   FILE* out_;
   bool firstHit_;
+  eodm::Metric metric_;
+  bool closestPoint_;
   std::vector<eodm::Status> status_;
   std::vector<eodm::Hit> hits_;
   QuerySummary summary_;
@@ -288,8 +299,9 @@ int runQuery(const QueryArgs& o) {
   else input = readSphereFile(o.in, map.dimension());
 
   Output out(o.out);
-  writeHeader(out.get(), map.dimension());
-  QueryRunner runner(map, out.get(), o.firstHit);
+  writeHeader(out.get(), map.dimension(), o.closestPoint);
+  const eodm::Metric metric = o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
+  QueryRunner runner(map, out.get(), o.firstHit, metric, o.closestPoint);
   if (random) {
     RandomSpheres gen(map, o.seed, radius);
     answerRandom(runner, gen, o.random);
@@ -338,6 +350,13 @@ class QueryCommand : public Command {
         ->capture_default_str()
         ->needs(robot);
     cmd.add_option("--out", o.out, "CSV output file, '-' for stdout")->capture_default_str();
+    cmd.add_option("--metric", o.metric,
+                   "l1 (the thesis' diamond spheres) or euclidean (round spheres): the metric of the check and of the "
+                   "distance column")
+        ->check(CLI::IsMember({"l1", "euclidean"}))
+        ->capture_default_str();
+    cmd.add_flag("--closest-point", o.closestPoint,
+                 "add the nearest obstacle point's coordinates (closest_x, closest_y[, closest_z]) to each row");
     cmd.add_flag("--first-hit", o.firstHit,
                  "the spheres are one robot: stop after the first one that is not free (collision or outside; with --robot, "
                  "near too)");

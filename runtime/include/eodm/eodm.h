@@ -51,7 +51,12 @@ typedef struct eodm_hit {
   double distance;    /* world units; +inf when the map has no obstacle, NaN outside */
   uint64_t morton;    /* Morton code of the node's base voxel (finest level) */
   int depth;          /* node depth from the root; -1 when there is no node */
+  double point[3];    /* a nearest obstacle point, world units, when depth >= 0 */
 } eodm_hit;
+
+/* The metric of a query (eodm::Metric): L1, the thesis' and the default of the calls without a
+ * metric argument, or Euclidean. Both are exact. */
+typedef enum eodm_metric { EODM_L1 = 0, EODM_EUCLIDEAN = 1 } eodm_metric;
 
 /* Opening and closing. `flags` is EODM_VERIFY_HEADER or EODM_VERIFY_FULL. On success *out is a
  * new map; on failure it is set to NULL. eodm_view() maps bytes the caller keeps alive and
@@ -69,6 +74,9 @@ int eodm_dimension(const eodm_map* map);
 int eodm_levels(const eodm_map* map);
 double eodm_voxel_size(const eodm_map* map);
 const double* eodm_origin(const eodm_map* map);
+/* The extent, the part of the world the map answers for: its corners in world units
+ * (eodm_dimension() values each). Points outside it are EODM_OUTSIDE. */
+void eodm_extent(const eodm_map* map, double* lo, double* hi);
 
 /* Single queries; p has eodm_dimension() coordinates. `map` must be an open map (not NULL): the
  * query functions do not check it, as the C++ calls they forward to have no null state. */
@@ -77,6 +85,15 @@ int eodm_collides(const eodm_map* map, const double* p, double r); /* 1 or 0 */
 eodm_status eodm_check(const eodm_map* map, const double* p, double r);
 eodm_hit eodm_closest(const eodm_map* map, const double* p);
 
+/* The same in a chosen metric, and the gradient (eodm::Map::gradient): the unit vector from a
+ * nearest obstacle point to p, written to g (eodm_dimension() values); 0 with zeros inside an
+ * obstacle, outside the map or without obstacles, else 1. */
+double eodm_distance_metric(const eodm_map* map, const double* p, eodm_metric metric);
+int eodm_collides_metric(const eodm_map* map, const double* p, double r, eodm_metric metric);
+eodm_status eodm_check_metric(const eodm_map* map, const double* p, double r, eodm_metric metric);
+eodm_hit eodm_closest_metric(const eodm_map* map, const double* p, eodm_metric metric);
+int eodm_gradient(const eodm_map* map, const double* p, eodm_metric metric, double* g);
+
 /* Batches: n points packed (eodm_dimension() coordinates each), n radii, n results, answered as
  * the single queries are but faster (the memory reads of independent queries overlap). */
 void eodm_collides_batch(const eodm_map* map, const double* points, const double* radii, size_t n,
@@ -84,6 +101,11 @@ void eodm_collides_batch(const eodm_map* map, const double* points, const double
 void eodm_check_batch(const eodm_map* map, const double* points, const double* radii, size_t n,
                       eodm_status* out);
 void eodm_distance_batch(const eodm_map* map, const double* points, size_t n, double* out);
+void eodm_collides_batch_metric(const eodm_map* map, const double* points, const double* radii, size_t n,
+                                unsigned char* out, eodm_metric metric);
+void eodm_check_batch_metric(const eodm_map* map, const double* points, const double* radii, size_t n,
+                             eodm_status* out, eodm_metric metric);
+void eodm_distance_batch_metric(const eodm_map* map, const double* points, size_t n, double* out, eodm_metric metric);
 
 /* The thesis' locational code of a node (eodm::Map::locationalCode): writes at most `size`
  * bytes including the terminating NUL and returns the code's length; a return value >= size
