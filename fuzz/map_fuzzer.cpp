@@ -165,6 +165,20 @@ Answers queryAll(const eodm::Map& map, uint64_t seed, bool verified) {
     out.add(h.distance);
     out.add(static_cast<double>(h.morton));
     out.add(h.depth);
+    // The Euclidean calls walk the box tree: the same promises.
+    const double e = map.distance(p.data(), eodm::Metric::Euclidean);
+    FUZZ_CHECK(std::isnan(e) == outside, "the Euclidean distance is NaN exactly outside");
+    for (double r : kRadii) {
+      const eodm::Status s = map.check(p.data(), r * map.voxelSize(), eodm::Metric::Euclidean);
+      FUZZ_CHECK((s == eodm::Status::Outside) == outside, "Euclidean check() is Outside exactly outside");
+      out.add(static_cast<double>(s));
+    }
+    const eodm::Hit eh = map.closest(p.data(), eodm::Metric::Euclidean);
+    FUZZ_CHECK(same(eh.distance, e), "Euclidean closest().distance is distance()");
+    FUZZ_CHECK(eh.depth <= map.levels(), "Euclidean closest() names a node no deeper than the levels");
+    double g[3];
+    map.gradient(p.data(), eodm::Metric::Euclidean, g);
+    out.add(e);
   }
   return out;
 }

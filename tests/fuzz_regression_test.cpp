@@ -52,6 +52,14 @@ void queryEverywhere(const eodm::Map& map) {
     const eodm::Hit h = map.closest(p.data());
     EXPECT_TRUE(std::isnan(dist) ? std::isnan(h.distance) : h.distance == dist);
     EXPECT_LE(h.depth, map.levels());
+    const double e = map.distance(p.data(), eodm::Metric::Euclidean);
+    EXPECT_EQ(std::isnan(e), std::isnan(dist));
+    for (double r : {0.0, 1.0, 1e9})
+      EXPECT_EQ(map.check(p.data(), r * s, eodm::Metric::Euclidean) == eodm::Status::Outside, std::isnan(dist));
+    const eodm::Hit eh = map.closest(p.data(), eodm::Metric::Euclidean);
+    EXPECT_LE(eh.depth, map.levels());
+    double g[3];
+    map.gradient(p.data(), eodm::Metric::Euclidean, g);
   }
 }
 

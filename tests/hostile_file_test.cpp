@@ -250,6 +250,10 @@ TEST_F(Hostile, DamagedSectionsNeverCrashAQuery) {
       (void)map.distance(p.data());
       (void)map.check(p.data(), 1.5);
       (void)map.closest(p.data());
+      (void)map.distance(p.data(), eodm::Metric::Euclidean);
+      (void)map.check(p.data(), 1.5, eodm::Metric::Euclidean);
+      double g[3];
+      (void)map.gradient(p.data(), eodm::Metric::Euclidean, g);
     }
   }
 }
