@@ -64,42 +64,48 @@ class RobotCli : public ::testing::Test {
 };
 
 TEST_F(RobotCli, RowsAreTheLibrarysAnswers) {
-  const RunResult r = query(robotArgs());
-  ASSERT_EQ(r.status, 0) << r.err;
-  const std::vector<std::string> lines = split(r.out, '\n');
-  ASSERT_EQ(lines.size(), 60u) << r.out;
-  EXPECT_EQ(lines[0], "link,index,x,y,z,r,distance,status");
+  for (const bool conservative : {false, true}) {
+    SCOPED_TRACE(conservative ? "--conservative" : "exact");
+    const eodm::robot::SphereRule rule = conservative ? eodm::robot::SphereRule::Conservative : eodm::robot::SphereRule::Exact;
+    const RunResult r = query(robotArgs() + (conservative ? " --conservative" : ""));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::vector<std::string> lines = split(r.out, '\n');
+    ASSERT_EQ(lines.size(), 60u) << r.out;
+    EXPECT_EQ(lines[0], "link,index,x,y,z,r,distance,status");
 
-  const eodm::Map map = eodm::Map::open(map_.string());
-  const eodm::robot::RobotModel model = eodm::robot::RobotModel::load(kPanda.string());
-  eodm::robot::RobotPlacement placement;
-  placement.base = Eigen::Translation3d(14, 20, 4) * Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ());
-  placement.unitsPerMetre = 20;
-  const eodm::robot::RobotPose pose = model.pose({0.2, 0.9, 0, -1.2, 0, 2.0, 0.785}, placement);
-  size_t count[4] = {0, 0, 0, 0};
-  for (size_t i = 0; i < model.sphereCount(); ++i) {
-    SCOPED_TRACE(lines[i + 1]);
-    const std::vector<std::string> f = split(lines[i + 1], ',');
-    ASSERT_EQ(f.size(), 8u);
-    EXPECT_EQ(f[0], model.spheres()[i].link);
-    EXPECT_EQ(f[1], std::to_string(model.spheres()[i].indexInLink));
-    const double c[3] = {std::stod(f[2]), std::stod(f[3]), std::stod(f[4])};
-    for (int a = 0; a < 3; ++a) EXPECT_NEAR(c[a], pose.centres[i][a], 1e-9);
-    EXPECT_NEAR(std::stod(f[5]), pose.radii[i], 1e-12);
-    // The printed distance is the map's at the printed centre, and the status the rule's.
-    const eodm::robot::SphereCheck check = eodm::robot::checkSphere(map, c, std::stod(f[5]));
-    EXPECT_EQ(std::strtod(f[6].c_str(), nullptr), check.distance);
-    EXPECT_EQ(f[7], eodm::robot::toString(check.status));
-    ++count[static_cast<int>(check.status)];
+    const eodm::Map map = eodm::Map::open(map_.string());
+    const eodm::robot::RobotModel model = eodm::robot::RobotModel::load(kPanda.string());
+    eodm::robot::RobotPlacement placement;
+    placement.base = Eigen::Translation3d(14, 20, 4) * Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ());
+    placement.unitsPerMetre = 20;
+    const eodm::robot::RobotPose pose = model.pose({0.2, 0.9, 0, -1.2, 0, 2.0, 0.785}, placement);
+    size_t count[4] = {0, 0, 0, 0};
+    for (size_t i = 0; i < model.sphereCount(); ++i) {
+      SCOPED_TRACE(lines[i + 1]);
+      const std::vector<std::string> f = split(lines[i + 1], ',');
+      ASSERT_EQ(f.size(), 8u);
+      EXPECT_EQ(f[0], model.spheres()[i].link);
+      EXPECT_EQ(f[1], std::to_string(model.spheres()[i].indexInLink));
+      const double c[3] = {std::stod(f[2]), std::stod(f[3]), std::stod(f[4])};
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(c[a], pose.centres[i][a], 1e-9);
+      EXPECT_NEAR(std::stod(f[5]), pose.radii[i], 1e-12);
+      // The printed distance is the map's at the printed centre, and the status the rule's.
+      const eodm::robot::SphereCheck check = eodm::robot::checkSphere(map, c, std::stod(f[5]), rule);
+      EXPECT_EQ(std::strtod(f[6].c_str(), nullptr), check.distance);
+      EXPECT_EQ(f[7], eodm::robot::toString(check.status));
+      ++count[static_cast<int>(check.status)];
+    }
+    // The arm over the table: spheres of every class but outside (not a vacuous row check); near
+    // only by the conservative rule.
+    EXPECT_GT(count[0], 0u);
+    if (conservative) EXPECT_GT(count[1], 0u);
+    else EXPECT_EQ(count[1], 0u);
+    EXPECT_GT(count[2], 0u);
+    const std::string summary = "59 spheres, " + std::to_string(count[0]) + " free, " + std::to_string(count[1]) +
+                                " near, " + std::to_string(count[2]) + " collision, " + std::to_string(count[3]) +
+                                " outside; robot collides";
+    EXPECT_TRUE(contains(r.err, summary)) << r.err << "\nwanted: " << summary;
   }
-  // The arm over the table: spheres of every class but outside (not a vacuous row check).
-  EXPECT_GT(count[0], 0u);
-  EXPECT_GT(count[1], 0u);
-  EXPECT_GT(count[2], 0u);
-  const std::string summary = "59 spheres, " + std::to_string(count[0]) + " free, " + std::to_string(count[1]) +
-                              " near, " + std::to_string(count[2]) + " collision, " + std::to_string(count[3]) +
-                              " outside; robot collides";
-  EXPECT_TRUE(contains(r.err, summary)) << r.err << "\nwanted: " << summary;
 }
 
 TEST_F(RobotCli, FirstHitStopsAtTheFirstSphereNotFree) {

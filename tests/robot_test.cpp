@@ -51,6 +51,7 @@ using eodm::robot::RobotModel;
 using eodm::robot::RobotPlacement;
 using eodm::robot::RobotPose;
 using eodm::robot::SphereCheck;
+using eodm::robot::SphereRule;
 using eodm::robot::SphereStatus;
 
 const fs::path kRobots = fs::path(EODM_SHARED_DIR) / "maps" / "robots";
@@ -427,7 +428,7 @@ TEST(SphereCheck, SoundAgainstEuclideanAndExactAgainstL1) {
       const RobotPlacement placement = randomPlacement(levels, poseIndex % 4 >= 2, rng, q);
       robot.pose(q.data(), placement, pose);
       checks.resize(pose.size());
-      const size_t notFree = eodm::robot::checkSpheres(tm.map, pose, checks.data());
+      const size_t notFree = eodm::robot::checkSpheres(tm.map, pose, checks.data(), SphereRule::Conservative);
       size_t counted = 0;
       for (size_t i = 0; i < pose.size(); ++i) {
         const double* c = pose.centres[i].data();
@@ -462,9 +463,32 @@ TEST(SphereCheck, SoundAgainstEuclideanAndExactAgainstL1) {
         }
       }
       EXPECT_EQ(notFree, counted);
-      const bool hit = eodm::robot::collides(tm.map, pose);
+      const bool hit = eodm::robot::collides(tm.map, pose, SphereRule::Conservative);
       EXPECT_EQ(hit, counted > 0) << "map " << mapIndex << " pose " << poseIndex;
-      EXPECT_EQ(eodm::robot::countNotFree(tm.map, pose), counted) << "map " << mapIndex << " pose " << poseIndex;
+      EXPECT_EQ(eodm::robot::countNotFree(tm.map, pose, SphereRule::Conservative), counted)
+          << "map " << mapIndex << " pose " << poseIndex;
+      // The exact rule (the default) against the Euclidean oracle, sphere by sphere.
+      std::vector<SphereCheck> exact(pose.size());
+      const size_t exactNotFree = eodm::robot::checkSpheres(tm.map, pose, exact.data());
+      size_t exactCounted = 0;
+      for (size_t i = 0; i < pose.size(); ++i) {
+        const double* c = pose.centres[i].data();
+        const double r = pose.radii[i];
+        exactCounted += exact[i].status != SphereStatus::Free;
+        if (exact[i].status == SphereStatus::Outside) continue;
+        const double euclid = euclideanOracle(tm.boxes, c);
+        EXPECT_NE(exact[i].status, SphereStatus::Near);
+        if (!relNear(exact[i].distance, euclid) && ++failures <= 10)
+          ADD_FAILURE() << "exact distance " << exact[i].distance << ", Euclidean oracle " << euclid;
+        if (!relNear(euclid, r)) {
+          EXPECT_EQ(exact[i].status, euclid <= r ? SphereStatus::Collision : SphereStatus::Free)
+              << "map " << mapIndex << " pose " << poseIndex << " sphere " << i;
+        }
+      }
+      EXPECT_EQ(exactNotFree, exactCounted);
+      EXPECT_EQ(eodm::robot::collides(tm.map, pose), exactCounted > 0);
+      EXPECT_EQ(eodm::robot::countNotFree(tm.map, pose), exactCounted);
+      EXPECT_LE(exactCounted, counted) << "the exact rule frees what the conservative one calls near";
       ++(hit ? posesColliding : posesFree);
     }
   }

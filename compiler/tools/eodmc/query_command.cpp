@@ -345,6 +345,10 @@ class QueryCommand : public Command {
                    "with --robot: the robot's base in the map, x,y,z[,roll,pitch,yaw] (map units, radians; default "
                    "the origin, unrotated)")
         ->needs(robot);
+    cmd.add_flag("--conservative", o.robot.conservative,
+                  "with --robot: classify spheres by the sqrt(3) rule on L1 distances (free, near, collision) "
+                  "instead of the exact Euclidean check")
+        ->needs(robot);
     cmd.add_option("--units-per-metre", o.robot.unitsPerMetre,
                    "with --robot: map units per URDF metre (1 for maps in metres, 50 for 2 cm voxels)")
         ->capture_default_str()

@@ -111,7 +111,8 @@ int runRobotQuery(const eodm::Map& map, const std::string& mapName, const RobotQ
   const Clock::time_point start = Clock::now();
   for (; summary.spheres < pose.size() && !summary.stopped; ++summary.spheres) {
     const size_t i = summary.spheres;
-    checks[i] = robot::checkSphere(map, pose.centres[i].data(), pose.radii[i]);
+    checks[i] = robot::checkSphere(map, pose.centres[i].data(), pose.radii[i],
+                                   args.conservative ? robot::SphereRule::Conservative : robot::SphereRule::Exact);
     summary.stopped = firstHit && checks[i].status != robot::SphereStatus::Free;
   }
   summary.nanoseconds = std::chrono::duration<double, std::nano>(Clock::now() - start).count();

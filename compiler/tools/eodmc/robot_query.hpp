@@ -1,5 +1,6 @@
-// eodmc query --robot: a robot's collision spheres at one configuration, classified against the
-// map by eodm::robot's sqrt(3) rule (docs/robot.md), as CSV.
+// eodmc query --robot: a robot's collision spheres at one configuration, checked against the map
+// exactly in the Euclidean metric, or with --conservative by eodm::robot's sqrt(3) rule
+// (docs/robot.md), as CSV.
 //
 // robot_query.cpp is compiled only when eodm::robot is built (urdfdom and Eigen found); then
 // EODMC_WITH_ROBOT is defined and query_command.cpp calls runRobotQuery.
@@ -16,6 +17,7 @@ struct RobotQueryArgs {
   std::string joints;               // --joints q1,...,qn: radians (metres for prismatic joints)
   std::string base;                 // --base x,y,z[,roll,pitch,yaw]: map units, radians
   std::string unitsPerMetre = "1";  // --units-per-metre
+  bool conservative = false;        // --conservative: the sqrt(3) rule on L1 distances
 };
 
 // Loads the URDF and checks every argument before writing anything; then writes one row per

@@ -1,6 +1,11 @@
-// A posed robot's Euclidean spheres against an eodm::Map, whose metric is L1.
+// A posed robot's Euclidean spheres against an eodm::Map.
 //
-// The rule. For a vector v in 3D, |v|_2 <= |v|_1 <= sqrt(3) |v|_2 (Cauchy-Schwarz). So the L1
+// By default each sphere is checked exactly (SphereRule::Exact): Map::check in the Euclidean
+// metric (docs/math.md §8), Free or Collision, contact a collision. The conservative rule below
+// (SphereRule::Conservative) uses the L1 distance alone; it is never wrong about Free, but calls
+// spheres Near that may be free, and planners pay for that in paths they do not find.
+//
+// The conservative rule. For a vector v in 3D, |v|_2 <= |v|_1 <= sqrt(3) |v|_2 (Cauchy-Schwarz). So the L1
 // ball of radius r lies inside the Euclidean ball of radius r, which lies inside the L1 ball of
 // radius sqrt(3) r. With d the exact L1 distance from a sphere's centre to the nearest obstacle
 // (Map::distance):
@@ -29,6 +34,11 @@ namespace eodm::robot {
 
 enum class SphereStatus : uint8_t { Free, Near, Collision, Outside };
 
+enum class SphereRule : uint8_t {
+  Exact,         // Euclidean, exact: Free, Collision or Outside
+  Conservative,  // the sqrt(3) rule on the L1 distance: Free, Near, Collision or Outside
+};
+
 // "free", "near", "collision", "outside".
 const char* toString(SphereStatus s);
 
@@ -45,24 +55,25 @@ inline SphereStatus classify(double l1Distance, double radius) {
 }
 
 struct SphereCheck {
-  double distance = 0;  // Map::distance of the centre: exact L1, map units; NaN outside, +inf
-                        // when the map has no obstacle
+  double distance = 0;  // the centre's exact distance, map units: Euclidean with the exact rule,
+                        // L1 with the conservative one; NaN outside, +inf without obstacles
   SphereStatus status = SphereStatus::Outside;
 };
 
 // One sphere: its centre's exact distance and its class.
-SphereCheck checkSphere(const Map& map, const double* centre, double radius);
+SphereCheck checkSphere(const Map& map, const double* centre, double radius, SphereRule rule = SphereRule::Exact);
 
 // Every sphere of the pose: out[i] for sphere i (out holds pose.size() entries). Returns how
 // many are not Free.
-size_t checkSpheres(const Map& map, const RobotPose& pose, SphereCheck* out);
+size_t checkSpheres(const Map& map, const RobotPose& pose, SphereCheck* out, SphereRule rule = SphereRule::Exact);
 
 // Whether any sphere is not Free, stopping at the first one that is not: each sphere is one
-// Map::collides(centre, kL1PerEuclidean * r), the runtime's cheapest exact test, which does not
-// compute the distance when a bound settles it. The call a planner's validity checker makes.
-bool collides(const Map& map, const RobotPose& pose);
+// Map::collides(centre, r, Euclidean) (conservative: Map::collides(centre, kL1PerEuclidean * r)),
+// the runtime's cheapest exact test, which does not compute the distance when a bound settles
+// it. The call a planner's validity checker makes.
+bool collides(const Map& map, const RobotPose& pose, SphereRule rule = SphereRule::Exact);
 
 // How many spheres are not Free, by the same test as collides() on every sphere (no stopping).
-size_t countNotFree(const Map& map, const RobotPose& pose);
+size_t countNotFree(const Map& map, const RobotPose& pose, SphereRule rule = SphereRule::Exact);
 
 }  // namespace eodm::robot
