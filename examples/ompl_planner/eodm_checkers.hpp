@@ -1,14 +1,13 @@
 // OMPL checkers for a spherical robot (a Euclidean ball of radius r, e.g. a drone) in R^3,
 // backed by an EODM map.
 //
-// EODM's distance is L1. A Euclidean ball of radius r lies inside the L1 ball of radius sqrt(3) r,
-// so a state is valid when the L1 distance from the centre to the nearest obstacle exceeds
-// sqrt(3) r: never a missed collision, at the price of some free states reported as blocked
-// (docs/robot.md, "Euclidean spheres and the L1 metric").
+// A state is valid when the exact Euclidean distance from the centre to the nearest obstacle
+// exceeds r (Map::collides in Metric::Euclidean, docs/math.md §8): no collision is missed and no
+// free state is refused.
 //
 // The motion validator needs no sampling resolution and misses nothing between samples: at a
-// point with L1 clearance c = distance - sqrt(3) r > 0, every point within L1 distance c of it is
-// still valid (distance is 1-Lipschitz in L1), so the robot may move c along the segment without
+// point with clearance c = distance - r > 0, every point within Euclidean distance c of it is
+// still valid (the distance is 1-Lipschitz), so the robot may move c along the segment without
 // another check (docs/embedding.md: a sphere of radius r at distance d may move d - r).
 #pragma once
 
@@ -25,14 +24,10 @@
 
 namespace eodm::examples {
 
-// sqrt(3) rounded up (and one double further, as eodm::robot::kL1PerEuclidean), so that
-// kSqrt3 * r is never below the true sqrt(3) r and a state found free is free.
-inline constexpr double kSqrt3 = 0x1.bb67ae8584cacp+0;
-
-// The L1 clearance of a Euclidean sphere of radius `radius` at p: > 0 means certainly free.
-// NaN (outside the world) compares false everywhere, so it is never free.
-inline double l1Clearance(const Map& map, const double* p, double radius) {
-  return map.distance(p) - kSqrt3 * radius;
+// The clearance of a Euclidean sphere of radius `radius` at p: > 0 means free. NaN (outside the
+// map) compares false everywhere, so it is never free.
+inline double clearanceOf(const Map& map, const double* p, double radius) {
+  return map.distance(p, Metric::Euclidean) - radius;
 }
 
 inline const double* coordinates(const ompl::base::State* s) {
@@ -48,12 +43,12 @@ class EodmStateValidityChecker : public ompl::base::StateValidityChecker {
     CheckTimer timer(stats_);
     ++stats_.stateChecks;
     ++stats_.queries;
-    // The same test as l1Clearance() > 0, by the cheaper collision query (outside: a collision).
-    return !map_.collides(coordinates(state), kSqrt3 * radius_);
+    // The same test as clearanceOf() > 0, by the cheaper collision query (outside: a collision).
+    return !map_.collides(coordinates(state), radius_, Metric::Euclidean);
   }
 
   double clearance(const ompl::base::State* state) const override {
-    return l1Clearance(map_, coordinates(state), radius_);
+    return clearanceOf(map_, coordinates(state), radius_);
   }
 
  private:
@@ -86,31 +81,32 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
   }
 
  private:
-  // Walks from a to b. At p, a free answer of collides(p, sqrt(3) r + s) means distance(p) >
-  // sqrt(3) r + s, so the next s of the segment (L1) is valid: the walk asks that cheap question
+  // Walks from a to b. At p, a free answer of collides(p, r + s) means distance(p) > r + s, so
+  // the next s of the segment (Euclidean length) is valid: the walk asks that cheap question
   // with a step s that doubles while the answers are free, and asks for the exact clearance
   // (distance) only when one is not, then steps by that. True when b is reached; otherwise `t`
   // is the fraction of the segment known valid (0 when b itself is not valid).
   bool walk(const double* a, const double* b, double& t) const {
     CheckTimer timer(stats_);
     ++stats_.motionChecks;
-    double length = 0;  // L1 length of the segment
-    for (int i = 0; i < 3; ++i) length += std::fabs(b[i] - a[i]);
+    double squares = 0;
+    for (int i = 0; i < 3; ++i) squares += (b[i] - a[i]) * (b[i] - a[i]);
+    const double length = std::sqrt(squares);  // Euclidean length of the segment
     t = 0;
     // The end first: most refused motions end inside an obstacle, and this finds them at once.
     ++stats_.queries;
-    if (map_.collides(b, kSqrt3 * radius_)) return false;
+    if (map_.collides(b, radius_, Metric::Euclidean)) return false;
     double p[3] = {a[0], a[1], a[2]};
     double step = initialStep_;
     for (;;) {
       ++stats_.queries;
       double advance;
-      if (!map_.collides(p, kSqrt3 * radius_ + step)) {
+      if (!map_.collides(p, radius_ + step, Metric::Euclidean)) {
         advance = step;
         step *= 2;
       } else {
         ++stats_.queries;
-        advance = l1Clearance(map_, p, radius_);
+        advance = clearanceOf(map_, p, radius_);
         if (!(advance > minStep_)) return false;
         step = std::max(advance, initialStep_);
       }

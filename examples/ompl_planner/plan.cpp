@@ -66,7 +66,7 @@ std::pair<Point, Point> farthestFreePair(const eodm::Map& map, const Box& bounds
   for (int i = 0; i < 20000 && free.size() < 400; ++i) {
     Point p;
     for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(bounds.lo[a], bounds.hi[a])(rng);
-    if (eodm::examples::l1Clearance(map, p.data(), 2 * radius) > 0) free.push_back(p);
+    if (eodm::examples::clearanceOf(map, p.data(), 2 * radius) > 0) free.push_back(p);
   }
   if (free.size() < 2) throw std::runtime_error("no free start and goal found: give --start and --goal");
   std::pair<Point, Point> best{free[0], free[1]};
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   app.add_option("map", mapPath, "the compiled map (.eodm)")->required();
   app.add_option("--octomap", octomapPath, "the .bt it was compiled from: planning bounds, and needed by --checker fcl");
-  app.add_option("--checker", checker, "eodm (L1 distance, conservative) or fcl (fcl::OcTree, as MoveIt)")
+  app.add_option("--checker", checker, "eodm (exact Euclidean distance) or fcl (fcl::OcTree, as MoveIt)")
       ->check(CLI::IsMember({"eodm", "fcl"}));
   app.add_option("--motion", motion,
                  "eodm: clearance (steps of the distance minus the radius) or discrete (OMPL's sampling, as fcl)")
@@ -167,8 +167,8 @@ int main(int argc, char** argv) {
     for (int a = 0; a < 3; ++a) s[a] = start[a], g[a] = goal[a];
     ss.setStartAndGoalStates(s, g);
     std::printf("planner %s, checker %s, seed %u, radius %g\n", plannerName.c_str(),
-                checker == "eodm" ? (motion == "clearance" ? "eodm (L1 distance > sqrt(3) r; clearance-stepping motions)"
-                                                           : "eodm (L1 distance > sqrt(3) r; discrete motions)")
+                checker == "eodm" ? (motion == "clearance" ? "eodm (Euclidean distance > r; clearance-stepping motions)"
+                                                           : "eodm (Euclidean distance > r; discrete motions)")
                                   : "fcl (fcl::Sphere vs fcl::OcTree; discrete motions)",
                 seed, radius);
     std::printf("start %.4f %.4f %.4f\ngoal  %.4f %.4f %.4f\n", start[0], start[1], start[2], goal[0], goal[1], goal[2]);

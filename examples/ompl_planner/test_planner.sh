@@ -21,9 +21,9 @@ plan() {  # plan NAME SOURCE EODM RADIUS CHECKER METRIC [planner args...]
 "$eodmc" build "$src/maps/rooms-64.lin" -o "$work/rooms-64.eodm" > /dev/null
 # From the south-west room to the north-east one below the wall tops: through two doors.
 rooms=(--bounds=0,0,2,64,64,22 --start 10,30,6 --goal 45,52,6)
-plan rooms-rrtconnect "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm l1 "${rooms[@]}"
-plan rooms-discrete "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm l1 "${rooms[@]}" --motion discrete
-plan rooms-prm "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm l1 "${rooms[@]}" --planner prm --time 2
+plan rooms-rrtconnect "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm euclidean "${rooms[@]}"
+plan rooms-discrete "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm euclidean "${rooms[@]}" --motion discrete
+plan rooms-prm "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm euclidean "${rooms[@]}" --planner prm --time 2
 
 tidyup=$shared/maps/octomap/fr_078_tidyup.bt
 if [ ! -f "$tidyup" ]; then
@@ -33,7 +33,7 @@ fi
 "$eodmc" build "$tidyup" -o "$work/tidyup.eodm" > /dev/null
 # Across the scanned room between 0.3 m and 2 m, where the furniture is (run.sh's problem).
 tidy=(--octomap "$tidyup" --bounds=-10.5,-8.3,0.3,2.2,4.6,2.0)
-plan tidyup-eodm "$tidyup" "$work/tidyup.eodm" 0.1 eodm l1 "${tidy[@]}"
+plan tidyup-eodm "$tidyup" "$work/tidyup.eodm" 0.1 eodm euclidean "${tidy[@]}"
 if [ "$fcl" = 1 ]; then
   plan tidyup-fcl "$tidyup" "$work/tidyup.eodm" 0.1 fcl euclidean "${tidy[@]}"
 fi

@@ -238,7 +238,7 @@ void Map::bind(const void* data, size_t size, const std::string& name, const Ope
   s_.invVoxelSize = 1.0 / h.voxelSize;
   s_.boundShift = h.boundShift;
   for (int k = 0; k < 64; ++k) {
-    const fmt::NodeCountPair pair = fmt::boxTreeNodePair(h.boxCount >> k);
+    const fmt::NodeCountPair pair = fmt::boxTreeNodePair(uint64_t{h.boxCount} >> k);
     s_.boxTreeNodesAt[k][0] = pair.of;
     s_.boxTreeNodesAt[k][1] = pair.ofNext;
   }

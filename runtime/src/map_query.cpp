@@ -763,7 +763,13 @@ struct QueryEngine {
     const double dist = euclideanInVoxels(v, box);
     hit.distance = dist * m.voxelSize;
     hit.status = dist == 0.0 ? Status::Collision : Status::Free;
-    if (dist == 0.0) return closest(p);  // the black node holding p, in either metric
+    if (box < 0 && dist == 0.0) {  // inside an obstacle: the black node holding p, in either metric
+      const Hit inside = closest(p);
+      hit.morton = inside.morton;
+      hit.depth = inside.depth;
+      for (int a = 0; a < 3; ++a) hit.point[a] = inside.point[a];
+      return hit;
+    }
     if (box < 0) return hit;
     const BlackNode found = blackNodeInBox(static_cast<uint64_t>(box), v);
     if (found.height >= 0) {
