@@ -640,6 +640,12 @@ TEST_F(Cli, RenderWritesAPngOfTheRequestedSize) {
   EXPECT_NE(run("render " + quote(map3) + " -o " + quote(out("t.png")) + " --slice z=99").status, 0);
   EXPECT_FALSE(fs::exists(out("t.png")));
   EXPECT_NE(run("render " + quote(map2) + " -o " + quote(out("u.png")) + " --slice z=1").status, 0);
+  // The Euclidean field differs from the L1 one (and its largest distance is smaller).
+  const Result e = run("render " + quote(map2) + " -o " + quote(out("e.png")) + " --size 64 --metric euclidean --queries " +
+                       quote(out("q.txt")));
+  ASSERT_EQ(e.status, 0) << e.err;
+  EXPECT_NE(bytesOf(out("e.png")), png);
+  EXPECT_NE(run("render " + quote(map2) + " -o " + quote(out("f.png")) + " --metric l3").status, 0);
 }
 
 }  // namespace

@@ -49,9 +49,14 @@ class RenderCommand : public Command {
     cmd.add_option("--size", size_, "image width and height in pixels")
         ->check(CLI::Range(16, 8192));
     cmd.add_flag("--no-outlines", noOutlines_, "do not outline the nodes");
+    cmd.add_option("--metric", metricName_,
+                   "l1 or euclidean: the distance field drawn, and the spheres' shape and check")
+        ->check(CLI::IsMember({"l1", "euclidean"}))
+        ->capture_default_str();
   }
 
   int run() override {
+    metric_ = metricName_ == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
     const AlignedBytes bytes = readMapFile(path_);
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), {eodm::Verify::Header, path_.c_str()});
     const int d = map.dimension();
@@ -76,7 +81,7 @@ class RenderCommand : public Command {
         const double vx = (col + 0.5) * step, vy = (px - row - 0.5) * step;
         const double p[3] = {o[0] + vx * vs, o[1] + vy * vs, z};
         const size_t i = static_cast<size_t>(row) * px + col;
-        dist[i] = map.distance(p);
+        dist[i] = map.distance(p, metric_);
         if (std::isfinite(dist[i])) maxDist = std::max(maxDist, dist[i]);
         leaf[i] = map.nodeAt(p);
       }
@@ -105,7 +110,8 @@ class RenderCommand : public Command {
   }
 
  private:
-  // Each sphere's L1 diamond where it cuts the image plane, green when free, red in collision.
+  // Each sphere where it cuts the image plane (an L1 diamond, or a Euclidean circle), green when
+  // free, red in collision.
   int drawSpheres(const eodm::Map& map, RgbImage& img, double z, double step) const {
     std::ifstream in(queries_);
     if (!in) throw std::runtime_error(queries_ + ": cannot open for reading");
@@ -128,17 +134,21 @@ class RenderCommand : public Command {
       if (!ok || !(f >> s.r) || s.r < 0)
         throw std::runtime_error(queries_ + ":" + std::to_string(lineNo) + ": expected " +
                                  (d == 2 ? "'x y r'" : "'x y z r'") + " with r >= 0");
-      const double r = d == 3 ? s.r - std::fabs(s.p[2] - z) : s.r;  // the diamond in the slice plane
+      const double dz = d == 3 ? std::fabs(s.p[2] - z) : 0.0;  // the cut in the slice plane
+      const bool euclidean = metric_ == eodm::Metric::Euclidean;
+      const double r = euclidean ? (s.r >= dz ? std::sqrt(s.r * s.r - dz * dz) : -1.0) : s.r - dz;
       if (r < 0) continue;
-      const bool hit = map.check(s.p, s.r) != eodm::Status::Free;
+      const bool hit = map.check(s.p, s.r, metric_) != eodm::Status::Free;
       const uint8_t colour[3] = {static_cast<uint8_t>(hit ? 230 : 40), static_cast<uint8_t>(hit ? 40 : 220), 40};
       const int steps = std::max(8, static_cast<int>(8 * r / pixel));
       for (int k = 0; k < steps; ++k) {
-        const double t = 4.0 * k / steps;  // around the diamond's four edges
+        const double t = 4.0 * k / steps;  // around the diamond's four edges, or the circle
         const int side = static_cast<int>(t);
         const double u = t - side;
         const double dx[4] = {1 - u, -u, u - 1, u}, dy[4] = {u, 1 - u, -u, u - 1};
-        const double wx = s.p[0] + r * dx[side], wy = s.p[1] + r * dy[side];
+        const double angle = 2 * M_PI * k / steps;
+        const double wx = s.p[0] + r * (euclidean ? std::cos(angle) : dx[side]);
+        const double wy = s.p[1] + r * (euclidean ? std::sin(angle) : dy[side]);
         const int col = static_cast<int>((wx - o[0]) / pixel);
         const int row = img.height - 1 - static_cast<int>((wy - o[1]) / pixel);
         if (col >= 0 && col < img.width && row >= 0 && row < img.height) std::copy(colour, colour + 3, img.at(col, row));
@@ -151,6 +161,8 @@ class RenderCommand : public Command {
   static bool a0(const std::string& line) { return line.find_first_not_of(" \t\r") == std::string::npos; }
 
   std::string path_, output_, slice_, queries_;
+  std::string metricName_ = "l1";
+  eodm::Metric metric_ = eodm::Metric::L1;
   int size_ = 1024;
   bool noOutlines_ = false;
 };
