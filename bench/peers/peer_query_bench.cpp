@@ -1,5 +1,5 @@
 // EODM against the peers users run today, on one map and the same queries:
-// EODM (L1, exact), the thesis' dense distance map (L1, per voxel), OctoMap's point lookup and a
+// EODM (L1 and Euclidean, exact), the thesis' dense distance map (L1, per voxel), OctoMap's point lookup and a
 // sphere test over its leaves, FCL's collide and distance against an fcl::OcTree, and
 // DynamicEDT3D's distance map (peer_checkers.hpp). The peers are Euclidean, EODM is L1: the
 // sphere of radius r is not the same set, so agreement with EODM is printed but is no measure
@@ -90,13 +90,15 @@ struct Peers {
 
 const Peers* peers = nullptr;
 
-enum class Method { EodmCollides, EodmDistance, DenseCollides, OctomapSearch, OctomapSphere, FclCollide, FclDistance, DynamicEdt };
+enum class Method { EodmCollides, EodmDistance, EodmCollidesEuclidean, EodmDistanceEuclidean, DenseCollides, OctomapSearch, OctomapSphere, FclCollide, FclDistance, DynamicEdt };
 
 // What each method computes per query: the value the benchmark times.
 template <Method M>
 double answer(const Peers& s, const SphereQuery& q) {
   if constexpr (M == Method::EodmCollides) return s.map->collides(q.p, q.r);
   else if constexpr (M == Method::EodmDistance) return s.map->distance(q.p);
+  else if constexpr (M == Method::EodmCollidesEuclidean) return s.map->collides(q.p, q.r, eodm::Metric::Euclidean);
+  else if constexpr (M == Method::EodmDistanceEuclidean) return s.map->distance(q.p, eodm::Metric::Euclidean);
   else if constexpr (M == Method::DenseCollides) return s.dense->collides(q.p, q.r);
 #ifdef EODM_HAVE_OCTOMAP
   else if constexpr (M == Method::OctomapSearch) return s.octomap->occupied(q.p);
@@ -264,6 +266,9 @@ std::vector<MethodInfo> methods(const Peers& s) {
   std::vector<MethodInfo> m = {
       {"EODM collides", "L1", false, Reading::Bool, answer<Method::EodmCollides>},
       {"EODM distance <= r", "L1", false, Reading::DistanceAtMostR, answer<Method::EodmDistance>},
+      {"EODM Euclidean collides", "L2", false, Reading::Bool, answer<Method::EodmCollidesEuclidean>},
+      {"EODM Euclidean distance <= r", "L2", false, Reading::DistanceAtMostR, answer<Method::EodmDistanceEuclidean>,
+       std::numeric_limits<double>::infinity()},
       {"dense DM collides", "L1", false, Reading::Bool, answer<Method::DenseCollides>},
   };
 #ifdef EODM_HAVE_OCTOMAP
@@ -352,6 +357,8 @@ void registerAll(const Peers& s) {
     };
     reg("EodmCollides", Measure<Method::EodmCollides>);
     reg("EodmDistance", Measure<Method::EodmDistance>);
+    reg("EodmCollidesEuclidean", Measure<Method::EodmCollidesEuclidean>);
+    reg("EodmDistanceEuclidean", Measure<Method::EodmDistanceEuclidean>);
     reg("DenseCollides", Measure<Method::DenseCollides>);
 #ifdef EODM_HAVE_OCTOMAP
     reg("OctomapSearch", Measure<Method::OctomapSearch>);
