@@ -242,6 +242,8 @@ TEST_F(OctomapInput, BtOtAndColorOtMatchTheOracle) {
     RunResult r;
     const eodm::Map map = build(colorOt, "", &r);
     EXPECT_TRUE(contains(r.out, "OctoMap ColorOcTree (.ot)")) << r.out;
+    // Converting it prints liboctomap's "Writing N nodes" on the C stream stderr: silenced.
+    EXPECT_TRUE(r.err.empty()) << "liboctomap's chatter leaked: " << r.err;
     expectMatchesBruteForce(map, occupiedLeaves(color), 2000, 8);
     if (HasFailure()) return;
   }

@@ -3,9 +3,12 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/AbstractOccupancyOcTree.h>
 #include <octomap/OcTree.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -55,6 +58,28 @@ class CerrCapture {
   std::streambuf* old_;
 };
 
+// Some of liboctomap's progress lines ("Writing N nodes to output stream") go to the C stream
+// stderr, past std::cerr: file descriptor 2 points at /dev/null while such a call runs.
+class StderrSilence {
+ public:
+  StderrSilence() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~StderrSilence() {
+    std::fflush(stderr);
+    if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
+  }
+  StderrSilence(const StderrSilence&) = delete;
+  StderrSilence& operator=(const StderrSilence&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
 [[noreturn]] void fail(const std::string& name, const std::string& why) { throw InputError(name + ": " + why); }
 
 // The file's tree as an OcTree, its leaves classified by `threshold` (or the tree's own).
@@ -87,7 +112,10 @@ std::unique_ptr<octomap::OcTree> loadTree(const OctomapFile& file, std::optional
     return std::unique_ptr<octomap::OcTree>(static_cast<octomap::OcTree*>(any.release()));
 
   std::stringstream binary;
-  occupancy->writeBinaryConst(binary);
+  {
+    StderrSilence quiet;
+    occupancy->writeBinaryConst(binary);
+  }
   auto tree = std::make_unique<octomap::OcTree>(file.resolution);
   if (!tree->readBinary(binary)) fail(file.name, "cannot convert tree type '" + file.id + "'" + cerr.text());
   return tree;
