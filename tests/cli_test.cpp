@@ -554,6 +554,7 @@ TEST_F(Cli, VerifyReportsAndCatchesAFlippedBit) {
   EXPECT_EQ(bad.status, 1);
   EXPECT_TRUE(contains(bad.out, "checksum mismatch")) << bad.out;
   EXPECT_TRUE(contains(bad.out, "bad.eodm")) << bad.out;
+  EXPECT_TRUE(contains(bad.err, "checksum mismatch")) << "the failure is on stderr too: " << bad.err;
   // A damaged map is neither packed nor unpacked, and nothing is written.
   EXPECT_NE(run("pack " + quote(out("bad.eodm")) + " -o " + quote(out("bad.zst"))).status, 0);
   EXPECT_FALSE(fs::exists(out("bad.zst")));

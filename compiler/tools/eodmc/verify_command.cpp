@@ -36,10 +36,13 @@ class VerifyCommand : public Command {
         std::printf("%-11s ok (%llu bytes, crc32c 0x%08x)\n", name ? name : "(unknown)",
                     static_cast<unsigned long long>(h.sections[i].size), h.sections[i].crc32c);
       }
-      std::printf("indices     ok (the index reaches %llu nodes once each, tiling the world; every reference is inside its table)\n",
+      std::printf("indices     ok (the index reaches %llu nodes once each, tiling the top grid; every reference is inside its table)\n",
                   static_cast<unsigned long long>(map.nodeCount()));
     } catch (const eodm::Error& e) {
+      // On stdout with the report, and on stderr, where a script that discards the report looks.
       std::printf("FAILED      %s\n", e.what());
+      std::fflush(stdout);
+      std::fprintf(stderr, "eodmc: error: %s\n", e.what());
       return 1;
     }
     std::printf("verified %zu bytes in %.3f s\n", bytes.size(), secondsSince(start));
