@@ -282,6 +282,20 @@ TEST_F(Cli, QueryEuclideanWithClosestPoints) {
   EXPECT_NE(run("query " + quote(map) + " --in " + quote(spheres) + " --metric l2").status, 0);
 }
 
+// A report that cannot be written (stdout on a full device) fails the command, with a message.
+TEST_F(Cli, AReportThatCannotBeWrittenFails) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "/dev/full is absent";
+  const fs::path src = writeInput("full.lin", k2D);
+  for (const std::string& args : {"info " + quote(build("full", k2D)), "build " + quote(src) + " -o " + quote(out("f.eodm"))}) {
+    SCOPED_TRACE(args);
+    const std::string cmd = quote(EODMC_PATH) + " " + args + " >/dev/full 2>" + quote(out("full.err"));
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc));
+    EXPECT_EQ(WEXITSTATUS(rc), 1);
+    EXPECT_TRUE(contains(eodm::test::slurpFile(out("full.err")), "writing the report to standard output")) << eodm::test::slurpFile(out("full.err"));
+  }
+}
+
 TEST_F(Cli, Query3DMatchesTheOracle) {
   const fs::path map = build("map", k3D);
   const fs::path spheres = writeInput("q.txt", "5.5 5.5 5.5 0\n1 1 1 0\n4 4 4 1.5\n8 8 8 5\n0.5 7.5 3 2\n");

@@ -10,7 +10,9 @@
 // target's directory that is renamed into place only once it is complete (except stdout,
 // devices and pipes, which are written directly).
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <utility>
 
@@ -47,7 +49,7 @@ std::vector<RegisteredCommand> registeredCommands() {
 }  // namespace eodmc::cli
 
 int main(int argc, char** argv) {
-  CLI::App app{"eodmc " EODMC_VERSION ": compile octree maps into exact L1 distance maps (.eodm) and query them",
+  CLI::App app{"eodmc " EODMC_VERSION ": compile octree maps into exact distance maps (.eodm) and query them",
                "eodmc"};
   app.set_version_flag("--version", EODMC_VERSION);
   app.require_subcommand(1);
@@ -66,8 +68,16 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    for (const Added& c : commands)
-      if (c.app->parsed()) return c.command->run();
+    for (const Added& c : commands) {
+      if (!c.app->parsed()) continue;
+      const int status = c.command->run();
+      // A report that could not be written (a full disk, a closed pipe) is a failure too.
+      if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+        std::fprintf(stderr, "eodmc: error: writing the report to standard output: %s\n", std::strerror(errno));
+        return 1;
+      }
+      return status;
+    }
   } catch (const std::exception& e) {
     std::fflush(stdout);
     std::fprintf(stderr, "eodmc: error: %s\n", e.what());
