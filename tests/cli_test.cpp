@@ -282,6 +282,24 @@ TEST_F(Cli, QueryEuclideanWithClosestPoints) {
   EXPECT_NE(run("query " + quote(map) + " --in " + quote(spheres) + " --metric l2").status, 0);
 }
 
+// Every subcommand says the same of a file that is not there: its name, "cannot open for
+// reading" and the system's reason.
+TEST_F(Cli, AMissingFileIsReportedTheSameWayEverywhere) {
+  const std::string missing = (dir_ / "missing").string();
+  for (const std::string& args :
+       {"build " + quote(missing + ".lin") + " -o " + quote(out("a.eodm")), "build " + quote(missing + ".bt") + " -o " + quote(out("a.eodm")),
+        "build " + quote(missing + ".map") + " -o " + quote(out("a.eodm")), "info " + quote(missing + ".eodm"),
+        "verify " + quote(missing + ".eodm"), "query " + quote(missing + ".eodm") + " --in -",
+        "render " + quote(missing + ".eodm") + " -o " + quote(out("a.png")), "unpack " + quote(missing + ".zst") + " -o " + quote(out("a.eodm")),
+        "convert " + quote(missing + ".lin") + " -o " + quote(out("a.lin"))}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_TRUE(contains(r.err, missing) && contains(r.err, ": cannot open for reading: No such file or directory"))
+        << args << ": " << r.err;
+  }
+  EXPECT_TRUE(outputFiles().empty());
+}
+
 // A report that cannot be written (stdout on a full device) fails the command, with a message.
 TEST_F(Cli, AReportThatCannotBeWrittenFails) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "/dev/full is absent";

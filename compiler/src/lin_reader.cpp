@@ -141,7 +141,7 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
 
 NodeList LinReader::readFile(const std::string& path) const {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
+  if (!in) throw cannotOpenForReading(path);
   return read(in, path);
 }
 

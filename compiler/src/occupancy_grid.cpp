@@ -152,7 +152,7 @@ NodeList gridToNodeList(const OccupancyGrid& g) {
 
 OccupancyGrid readMovingAiMap(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
+  if (!in) throw cannotOpenForReading(path);
   OccupancyGrid g;
   std::string line;
   long lineNo = 0;
@@ -199,7 +199,7 @@ OccupancyGrid readMovingAiMap(const std::string& path) {
 
 OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
   std::ifstream in(yamlPath);
-  if (!in) throw InputError(yamlPath + ": cannot open for reading");
+  if (!in) throw cannotOpenForReading(yamlPath);
   std::string image, line;
   double resolution = 0, occupied = 0.65, free = 0.196, origin[3] = {0, 0, 0};
   int negate = 0;

@@ -185,7 +185,7 @@ OctomapFile parseOctomapFile(std::string bytes, const std::string& name) {
 
 OctomapFile readOctomapFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
+  if (!in) throw cannotOpenForReading(path);
   std::ostringstream s;
   s << in.rdbuf();
   if (in.bad()) throw InputError(path + ": read error");

@@ -3,6 +3,7 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -50,7 +51,7 @@ AlignedBytes unpackZstd(const unsigned char* data, size_t size, const std::strin
 
 AlignedBytes readWholeFile(const std::string& path, size_t limit) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading");
+  if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
   const std::streamoff end = in.tellg();
   if (end < 0) throw std::runtime_error(path + ": cannot read (not a regular file?)");
   const size_t size = std::min(static_cast<size_t>(end), limit);

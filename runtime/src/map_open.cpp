@@ -45,7 +45,7 @@ const char* toString(Status s) {
 
 Map Map::open(const std::string& path, const OpenOptions& options) {
   int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  if (fd < 0) throw Error(path + ": cannot open for reading: " + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
     int e = errno;

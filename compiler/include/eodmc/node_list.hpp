@@ -2,7 +2,9 @@
 // list of black octree nodes (possibly overlapping or repeated; their union is the obstacle set).
 #pragma once
 
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -15,6 +17,12 @@ class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The error every reader gives for a file it cannot open, with the system's reason (errno as
+// the failed open left it); the runtime's Map::open words it the same way.
+inline InputError cannotOpenForReading(const std::string& path) {
+  return InputError(path + ": cannot open for reading: " + std::strerror(errno));
+}
 
 struct BlackNode {
   uint64_t morton;  // Morton code of the node's base voxel at the finest level

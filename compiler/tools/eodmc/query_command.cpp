@@ -107,7 +107,7 @@ std::vector<Sphere> readSpheres(std::istream& in, const std::string& name, int d
 std::vector<Sphere> readSphereFile(const std::string& path, int d) {
   if (path == "-") return readSpheres(std::cin, "<stdin>", d);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
+  if (!in) throw cannotOpenForReading(path);
   return readSpheres(in, path, d);
 }
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -114,7 +115,7 @@ class RenderCommand : public Command {
   // free, red in collision.
   int drawSpheres(const eodm::Map& map, RgbImage& img, double z, double step) const {
     std::ifstream in(queries_);
-    if (!in) throw std::runtime_error(queries_ + ": cannot open for reading");
+    if (!in) throw std::runtime_error(queries_ + ": cannot open for reading: " + std::strerror(errno));
     const int d = map.dimension();
     const double* o = map.origin();
     const double pixel = step * map.voxelSize();  // world units a pixel
