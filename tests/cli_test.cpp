@@ -526,10 +526,14 @@ TEST_F(Cli, HelpForEverySubcommand) {
     const char* command;
     std::vector<const char*> mentions;
   } cases[] = {
-      {"", {"Usage: eodmc", "build", "info", "query"}},
-      {"build", {"Usage: eodmc build", "--output", "--level-convention"}},
+      {"", {"Usage: eodmc", "build", "info", "query", ".map", ".yaml"}},
+      {"build", {"Usage: eodmc build", "--output", "--level-convention", "OctoMap and ROS maps: unmapped space"}},
       {"info", {"Usage: eodmc info", "map"}},
-      {"query", {"Usage: eodmc query", "--in", "--out", "--random", "--seed", "--radius", "--first-hit"}},
+      {"query", {"Usage: eodmc query", "--in", "--out", "--random", "--seed", "--radius", "--first-hit", "--metric",
+                 "--closest-point"}},
+      // Defaults are shown.
+      {"render", {"--size", "=1024", "--metric"}},
+      {"pack", {"--level", "=19"}},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.command);

@@ -144,6 +144,10 @@ TEST_F(GridFiles, MovingAiErrorsNameFileAndLine) {
   EXPECT_NE(errorOf([&] { eodmc::readMovingAiMap(write("short.map", "type octile\nheight 2\nwidth 4\nmap\n....\n..\n")); })
                 .find("short.map:6: row has 2 cells"),
             std::string::npos);
+  // A row wider than the header says is an error too, not silently cut.
+  EXPECT_NE(errorOf([&] { eodmc::readMovingAiMap(write("wide.map", "type octile\nheight 2\nwidth 2\nmap\n..\n...\n")); })
+                .find("wide.map:6: row has 3 cells, the header says 2"),
+            std::string::npos);
   EXPECT_NE(errorOf([&] { eodmc::readMovingAiMap(write("few.map", "type octile\nheight 3\nwidth 2\nmap\n..\n")); })
                 .find("the map has 1 rows"),
             std::string::npos);

@@ -260,6 +260,11 @@ TEST_F(OctomapInput, SummarySaysHowTheTreeWasRead) {
                            "unknown space   free\n", "crop            occupied leaves + 1 voxel margin: voxels"})
     EXPECT_TRUE(contains(r.out, line)) << line << " missing from\n" << r.out;
   EXPECT_TRUE(r.err.empty()) << "liboctomap's chatter leaked: " << r.err;
+  // info words the threshold as build does.
+  const fs::path small = dir_ / "small.eodm";
+  ASSERT_EQ(dir_.eodmc("build " + quote(bt) + " -o " + quote(small)).status, 0);
+  const RunResult info = dir_.eodmc("info " + quote(small));
+  EXPECT_TRUE(contains(info.out, "source       occupied p >= 0.5, unknown space free")) << info.out;
   build(bt, "--unknown occupied --occupied-threshold 0.6 --margin 3", &r);
   for (const char* line : {"occupied        p >= 0.6 (--occupied-threshold)", "unknown space   occupied (",
                            "occupied leaves + 3 voxel margin"})

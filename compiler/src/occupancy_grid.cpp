@@ -185,7 +185,7 @@ OccupancyGrid readMovingAiMap(const std::string& path) {
                                                                            std::to_string(g.height));
     ++lineNo;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (static_cast<int>(line.size()) < g.width)
+    if (static_cast<int>(line.size()) != g.width)
       fail(where(), "row has " + std::to_string(line.size()) + " cells, the header says " + std::to_string(g.width));
     for (int x = 0; x < g.width; ++x) {
       const char c = line[x];

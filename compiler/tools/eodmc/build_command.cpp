@@ -45,8 +45,9 @@ class BuildCommand : public Command {
                    "before it falls back to face functions")
         ->capture_default_str();
     octomapOnly_.push_back(cmd.add_option("--unknown", unknown_,
-                                          "OctoMap: unmapped space is free, or occupied (the conservative choice: "
-                                          "every unmapped node in the crop is an obstacle)")
+                                          "OctoMap and ROS maps: unmapped space (OctoMap's missing nodes, a ROS map's "
+                                          "unknown pixels) is free, or occupied (the conservative choice: every "
+                                          "unmapped node in the crop is an obstacle)")
                                ->check(CLI::IsMember({"free", "occupied"}))
                                ->capture_default_str());
     octomapOnly_.push_back(cmd.add_option("--occupied-threshold", threshold_,
@@ -177,7 +178,8 @@ class BuildCommand : public Command {
   std::vector<CLI::Option*> linOnly_, octomapOnly_;
 };
 
-const Registration kBuild{"build", "Compile a map (.lin octree list, OctoMap .bt/.ot) into a .eodm map",
+const Registration kBuild{"build",
+                          "Compile a map (.lin octree list, OctoMap .bt/.ot, MovingAI .map, ROS .yaml) into a .eodm map",
                           [] { return std::make_unique<BuildCommand>(); }};
 
 }  // namespace

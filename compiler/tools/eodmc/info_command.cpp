@@ -66,7 +66,7 @@ class InfoCommand : public Command {
     for (int a = 0; a < d; ++a) std::printf("%s%u", a ? " x " : " ", h.topDims[a]);
     std::printf(" cells of %ld voxels\n", 1L << (map.levels() - h.topLevels));
     if (h.sourceFlags & eodm::format::kSourceHasUnknown)
-      std::printf("source       occupied above p = %.6g, unknown space %s\n", h.occupiedThreshold,
+      std::printf("source       occupied p >= %.6g, unknown space %s\n", h.occupiedThreshold,
                   (h.sourceFlags & eodm::format::kSourceUnknownOccupied) ? "occupied" : "free");
     std::printf("file         %zu bytes\n", map.byteSize());
     if (packed)

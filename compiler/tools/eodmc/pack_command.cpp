@@ -19,7 +19,7 @@ class PackCommand : public Command {
     cmd.add_option("map", input_, ".eodm file to pack")->required();
     cmd.add_option("-o,--output", output_, "the packed file to write (replaced atomically), e.g. MAP.eodm.zst")
         ->required();
-    cmd.add_option("--level", level_, "zstd level, 1 (fast) to 19 (small)")->check(CLI::Range(1, 19));
+    cmd.add_option("--level", level_, "zstd level, 1 (fast) to 19 (small)")->check(CLI::Range(1, 19))->capture_default_str();
   }
 
   int run() override {

@@ -48,7 +48,8 @@ class RenderCommand : public Command {
     cmd.add_option("--slice", slice_, "3D maps: the height of the slice, as z=VALUE (world units; default mid)");
     cmd.add_option("--queries", queries_, "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D)");
     cmd.add_option("--size", size_, "image width and height in pixels")
-        ->check(CLI::Range(16, 8192));
+        ->check(CLI::Range(16, 8192))
+        ->capture_default_str();
     cmd.add_flag("--no-outlines", noOutlines_, "do not outline the nodes");
     cmd.add_option("--metric", metricName_,
                    "l1 or euclidean: the distance field drawn, and the spheres' shape and check")
