@@ -240,7 +240,7 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
   const fs::path spheres = writeInput("q.txt",
                                       "# x y r\n5.5 12.5 0\n6 13 0.25\n\n8 8 5.5\n8,8,6\n 8 , 8 , 6.5 # comma\n"
                                       "0.1 15.9 2\n16 16 0\n3.25\t7.75\t1\n");
-  const Result r = run("query " + quote(map) + " --in " + quote(spheres));
+  const Result r = run("query " + quote(map) + " --closest --in " + quote(spheres));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 9u) << r.out;
@@ -256,6 +256,20 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
   }
   EXPECT_TRUE(contains(r.err, "8 queries, ")) << r.err;
   EXPECT_TRUE(contains(r.err, "ns/query")) << r.err;
+}
+
+// Without --closest a row is the sphere and check()'s answer, and the summary times check() alone.
+TEST_F(Cli, QueryChecksAloneByDefault) {
+  const fs::path map = build("map", k2D);
+  const Result r = run("query " + quote(map) + " --in " + quote(writeInput("c.txt", "8 8 5.5\n8 8 6\n")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = splitLines(r.out);
+  ASSERT_EQ(lines.size(), 3u) << r.out;
+  EXPECT_EQ(lines[0], "x,y,r,status");
+  EXPECT_EQ(lines[1], "8,8,5.5,free");
+  EXPECT_EQ(lines[2], "8,8,6,collision");
+  EXPECT_TRUE(contains(r.err, "; check ")) << r.err;
+  EXPECT_FALSE(contains(r.err, "closest")) << r.err;
 }
 
 // --metric euclidean checks round spheres; --closest-point adds the nearest obstacle point.
@@ -317,7 +331,7 @@ TEST_F(Cli, AReportThatCannotBeWrittenFails) {
 TEST_F(Cli, Query3DMatchesTheOracle) {
   const fs::path map = build("map", k3D);
   const fs::path spheres = writeInput("q.txt", "5.5 5.5 5.5 0\n1 1 1 0\n4 4 4 1.5\n8 8 8 5\n0.5 7.5 3 2\n");
-  const Result r = run("query " + quote(map) + " --in " + quote(spheres));
+  const Result r = run("query " + quote(map) + " --closest --in " + quote(spheres));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 6u) << r.out;
@@ -333,17 +347,17 @@ TEST_F(Cli, Query3DMatchesTheOracle) {
 TEST_F(Cli, QueryOutsideEmptyAndFullMaps) {
   const fs::path map = build("map", k2D);
   const fs::path spheres = writeInput("q.txt", "-1 3 1\n3 16.5 0\n");
-  Result r = run("query " + quote(map) + " --in " + quote(spheres));
+  Result r = run("query " + quote(map) + " --closest --in " + quote(spheres));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.out, "x,y,r,status,distance,obstacle,depth\n-1,3,1,outside,nan,-,-1\n3,16.5,0,outside,nan,-,-1\n");
 
   const fs::path empty = build("empty", "4\n16 16 0\n");
-  r = run("query " + quote(empty) + " --in " + quote(writeInput("p.txt", "3 3 100\n")));
+  r = run("query " + quote(empty) + " --closest --in " + quote(writeInput("p.txt", "3 3 100\n")));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(splitLines(r.out).at(1), "3,3,100,free,inf,-,-1");
 
   const fs::path full = build("full", "4\n16 16 0\n0 0\n");
-  r = run("query " + quote(full) + " --in " + quote(writeInput("p.txt", "3 3 0\n")));
+  r = run("query " + quote(full) + " --closest --in " + quote(writeInput("p.txt", "3 3 0\n")));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(splitLines(r.out).at(1), "3,3,0,collision,0,0,0");  // the root is written 0
 }
@@ -426,7 +440,7 @@ TEST_F(Cli, MalformedQueryInputFailsWithFileLineAndNoOutput) {
 TEST_F(Cli, FirstHitStopsAtTheFirstCollision) {
   const fs::path map = build("map", k2D);
   const fs::path robot = writeInput("robot.txt", "# one robot\n8 8 1\n9 9 1\n\n6 11 1\n7 10 3\n5.5 12.5 0\n");
-  const Result r = run("query " + quote(map) + " --in " + quote(robot) + " --first-hit");
+  const Result r = run("query " + quote(map) + " --closest --in " + quote(robot) + " --first-hit");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 4u) << r.out;  // header, two free spheres, the hit
@@ -436,7 +450,7 @@ TEST_F(Cli, FirstHitStopsAtTheFirstCollision) {
   EXPECT_TRUE(contains(r.err, "first hit: sphere 3 (" + robot.string() + ":5)")) << r.err;
 
   // No collision: every sphere is answered.
-  const Result all = run("query " + quote(map) + " --in " + quote(writeInput("free.txt", "8 8 1\n9 9 1\n")) +
+  const Result all = run("query " + quote(map) + " --closest --in " + quote(writeInput("free.txt", "8 8 1\n9 9 1\n")) +
                          " --first-hit");
   ASSERT_EQ(all.status, 0) << all.err;
   EXPECT_EQ(splitLines(all.out).size(), 3u);
@@ -445,7 +459,7 @@ TEST_F(Cli, FirstHitStopsAtTheFirstCollision) {
 
 TEST_F(Cli, RandomQueriesAreReproducibleAndInTheWorld) {
   const fs::path map = build("map", k2D);
-  const std::string args = "query " + quote(map) + " --random 200 --radius 0.5:1.5 --seed ";
+  const std::string args = "query " + quote(map) + " --closest --random 200 --radius 0.5:1.5 --seed ";
   const Result a = run(args + "7"), b = run(args + "7"), c = run(args + "8");
   ASSERT_EQ(a.status, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
@@ -488,7 +502,7 @@ TEST_F(Cli, SampleMapsMatchTheOracle) {
       if (!options.empty()) {
         EXPECT_TRUE(contains(built.out, "list leaves     0 ")) << built.out;
       }
-      const Result r = run("query " + quote(map) + " --random 300 --seed 5 --radius 0:3");
+      const Result r = run("query " + quote(map) + " --closest --random 300 --seed 5 --radius 0:3");
       ASSERT_EQ(r.status, 0) << r.err;
       const std::vector<std::string> lines = splitLines(r.out);
       ASSERT_EQ(lines.size(), 301u);

@@ -167,21 +167,27 @@ std::string obstacleText(const eodm::Map& map, const eodm::Hit& hit) {
   return lc.empty() ? "0" : lc;
 }
 
-void writeHeader(FILE* out, int d, bool closestPoint) {
-  std::fputs(d == 2 ? "x,y,r,status,distance,obstacle,depth" : "x,y,z,r,status,distance,obstacle,depth", out);
-  if (closestPoint) std::fputs(d == 2 ? ",closest_x,closest_y" : ",closest_x,closest_y,closest_z", out);
+// Which columns follow the status: with `closest` the distance and the obstacle node (closest()),
+// with `closestPoint` also the nearest obstacle point.
+struct Columns {
+  bool closest = false;
+  bool closestPoint = false;
+};
+
+void writeHeader(FILE* out, int d, Columns c) {
+  std::fputs(d == 2 ? "x,y,r,status" : "x,y,z,r,status", out);
+  if (c.closest) std::fputs(",distance,obstacle,depth", out);
+  if (c.closestPoint) std::fputs(d == 2 ? ",closest_x,closest_y" : ",closest_x,closest_y,closest_z", out);
   std::fputs("\n", out);
 }
 
-// With `closestPoint`, the nearest obstacle point follows ("-" where there is none).
-void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status status, const eodm::Hit& hit,
-              bool closestPoint) {
+void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status status, const eodm::Hit& hit, Columns c) {
   std::string row;
   for (int a = 0; a < map.dimension(); ++a) row += shortest(s.p[a]) + ",";
   row += shortest(s.r) + ",";
   row += eodm::toString(status);
-  row += "," + hitDistanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth);
-  for (int a = 0; a < map.dimension() && closestPoint; ++a) row += "," + (hit.found() ? shortest(hit.point[a]) : "-");
+  if (c.closest) row += "," + hitDistanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth);
+  for (int a = 0; a < map.dimension() && c.closestPoint; ++a) row += "," + (hit.found() ? shortest(hit.point[a]) : "-");
   row += "\n";
   std::fwrite(row.data(), 1, row.size(), out);
 }
@@ -198,13 +204,15 @@ struct QueryArgs {
   std::string radius;
   bool firstHit = false;
   std::string metric = "l1";
+  bool closest = false;
   bool closestPoint = false;
   RobotQueryArgs robot;  // --robot and its options (robot_query.hpp)
 };
 
 struct QuerySummary {
   uint64_t queries = 0, collisions = 0, outside = 0;
-  double nanoseconds = 0;  // inside check() and closest() only
+  double nanoseconds = 0;  // inside check() (and closest(), when asked for) only
+  bool closest = false;
   std::optional<Sphere> firstHit;
 };
 
@@ -212,8 +220,10 @@ struct QuerySummary {
 // and formatting, so the summary measures the runtime and not this tool.
 class QueryRunner {
  public:
-  QueryRunner(const eodm::Map& map, FILE* out, bool firstHit, eodm::Metric metric, bool closestPoint)
-      : map_(map), out_(out), firstHit_(firstHit), metric_(metric), closestPoint_(closestPoint) {}
+  QueryRunner(const eodm::Map& map, FILE* out, bool firstHit, eodm::Metric metric, Columns columns)
+      : map_(map), out_(out), firstHit_(firstHit), metric_(metric), columns_(columns) {
+    summary_.closest = columns.closest;
+  }
 
   static constexpr size_t kBatch = 4096;
 
@@ -226,7 +236,7 @@ class QueryRunner {
     const Clock::time_point start = Clock::now();
     for (; done < n && !stop; ++done) {
       status_[done] = map_.check(spheres[done].p, spheres[done].r, metric_);
-      hits_[done] = map_.closest(spheres[done].p, metric_);
+      if (columns_.closest) hits_[done] = map_.closest(spheres[done].p, metric_);
       stop = firstHit_ && status_[done] != eodm::Status::Free;
     }
     summary_.nanoseconds += std::chrono::duration<double, std::nano>(Clock::now() - start).count();
@@ -242,14 +252,14 @@ class QueryRunner {
     ++summary_.queries;
     if (status == eodm::Status::Collision) ++summary_.collisions;
     if (status == eodm::Status::Outside) ++summary_.outside;
-    writeRow(out_, map_, s, status, hit, closestPoint_);
+    writeRow(out_, map_, s, status, hit, columns_);
   }
 
   const eodm::Map& map_;
   FILE* out_;
   bool firstHit_;
   eodm::Metric metric_;
-  bool closestPoint_;
+  Columns columns_;
   std::vector<eodm::Status> status_;
   std::vector<eodm::Hit> hits_;
   QuerySummary summary_;
@@ -257,9 +267,9 @@ class QueryRunner {
 
 void printQuerySummary(const QuerySummary& s, const std::string& inputName) {
   const double mean = s.queries ? s.nanoseconds / static_cast<double>(s.queries) : 0.0;
-  std::fprintf(stderr, "%llu queries, %llu collisions, %llu outside; check+closest %.0f ns total, %.1f ns/query\n",
+  std::fprintf(stderr, "%llu queries, %llu collisions, %llu outside; %s %.0f ns total, %.1f ns/query\n",
                static_cast<unsigned long long>(s.queries), static_cast<unsigned long long>(s.collisions),
-               static_cast<unsigned long long>(s.outside), s.nanoseconds, mean);
+               static_cast<unsigned long long>(s.outside), s.closest ? "check+closest" : "check", s.nanoseconds, mean);
   if (!s.firstHit) return;
   if (s.firstHit->line > 0)
     std::fprintf(stderr, "first hit: sphere %llu (%s:%ld)\n", static_cast<unsigned long long>(s.queries),
@@ -299,9 +309,10 @@ int runQuery(const QueryArgs& o) {
   else input = readSphereFile(o.in, map.dimension());
 
   Output out(o.out);
-  writeHeader(out.get(), map.dimension(), o.closestPoint);
+  const Columns columns{o.closest || o.closestPoint, o.closestPoint};
+  writeHeader(out.get(), map.dimension(), columns);
   const eodm::Metric metric = o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
-  QueryRunner runner(map, out.get(), o.firstHit, metric, o.closestPoint);
+  QueryRunner runner(map, out.get(), o.firstHit, metric, columns);
   if (random) {
     RandomSpheres gen(map, o.seed, radius);
     answerRandom(runner, gen, o.random);
@@ -359,8 +370,12 @@ class QueryCommand : public Command {
                    "distance column")
         ->check(CLI::IsMember({"l1", "euclidean"}))
         ->capture_default_str();
+    cmd.add_flag("--closest", o.closest,
+                 "add the distance, and an obstacle node at that distance (closest()), to each row; without it each "
+                 "row is check() alone");
     cmd.add_flag("--closest-point", o.closestPoint,
-                 "add the nearest obstacle point's coordinates (closest_x, closest_y[, closest_z]) to each row");
+                 "add the --closest columns and the nearest obstacle point's coordinates (closest_x, closest_y[, "
+                 "closest_z]) to each row");
     cmd.add_flag("--first-hit", o.firstHit,
                  "the spheres are one robot: stop after the first one that is not free (collision or outside; with --robot, "
                  "near too)");
