@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/lin_reader.hpp"
 #include "eodmc_runner.hpp"
@@ -697,6 +698,20 @@ TEST_F(Cli, RenderWritesAPngOfTheRequestedSize) {
   ASSERT_EQ(e.status, 0) << e.err;
   EXPECT_NE(bytesOf(out("e.png")), png);
   EXPECT_NE(run("render " + quote(map2) + " -o " + quote(out("f.png")) + " --metric l3").status, 0);
+  // Slices across any axis, inside the extent; the picture frames the extent, not the cube.
+  for (const char* slice : {"x=2.5", "y=2.5", "z=2.5"}) {
+    const Result s = run("render " + quote(map3) + " -o " + quote(out("x.png")) + " --size 32 --slice " + slice);
+    EXPECT_EQ(s.status, 0) << slice << ": " << s.err;
+    EXPECT_TRUE(contains(s.out, std::string("slice ") + slice[0] + "=2.5")) << s.out;
+  }
+  EXPECT_NE(run("render " + quote(map3) + " -o " + quote(out("w.png")) + " --slice w=1").status, 0);
+  const fs::path grid = writeInput("wide.map", "type octile\nheight 2\nwidth 8\nmap\n@.......\n........\n");
+  ASSERT_EQ(run("build " + quote(grid) + " -o " + quote(out("wide.eodm"))).status, 0);
+  const Result w = run("render " + quote(out("wide.eodm")) + " -o " + quote(out("wide.png")) + " --size 64");
+  ASSERT_EQ(w.status, 0) << w.err;
+  EXPECT_TRUE(contains(w.out, "64 x 16 pixels")) << "the 8 x 2 image, not its 8 x 8 cube: " << w.out;
+  // A MovingAI map is drawn as its viewers draw it, its first row on top.
+  EXPECT_TRUE(eodm::Map::open(out("wide.eodm").string()).header().sourceFlags & eodm::format::kSourceRowsDown);
 }
 
 }  // namespace

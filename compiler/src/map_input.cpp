@@ -79,6 +79,7 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     const bool unknownBlocked = options.octomap.unknown == UnknownSpace::Occupied;
     const OccupancyGrid grid = format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked);
     in.list = gridToNodeList(grid);
+    if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {
       in.list.sourceFlags = eodm::format::kSourceHasUnknown | (unknownBlocked ? eodm::format::kSourceUnknownOccupied : 0);
       in.list.occupiedThreshold = grid.occupiedThreshold;

@@ -1,12 +1,12 @@
-// eodmc render: a picture of a map — obstacles black, the exact L1 distance field as a colour
-// map, the stored nodes outlined (octree leaves, and 64-voxel bricks near obstacles), and
-// optionally query spheres (L1 diamonds) in green when free and red when in collision. 3D maps
-// are drawn as a slice at a chosen height.
+// eodmc render: a picture of a map's extent — obstacles black, the exact distance field (L1 or
+// Euclidean) as a colour map, the stored nodes outlined (octree leaves, and 64-voxel bricks near
+// obstacles), and optionally query spheres in green when free and red when in collision, with
+// the obstacle point they hit. 3D maps are drawn as a slice across x, y or z.
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -16,6 +16,7 @@
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/png_image.hpp"
 #include "eodmc/zstd_packing.hpp"
@@ -45,7 +46,9 @@ class RenderCommand : public Command {
   void addOptions(CLI::App& cmd) override {
     cmd.add_option("map", path_, ".eodm map (or zstd-packed)")->required();
     cmd.add_option("-o,--output", output_, "the PNG to write")->required();
-    cmd.add_option("--slice", slice_, "3D maps: the height of the slice, as z=VALUE (world units; default mid)");
+    cmd.add_option("--slice", slice_,
+                   "3D maps: the slice, as x=VALUE, y=VALUE or z=VALUE (world units; default z through the middle of "
+                   "the extent)");
     cmd.add_option("--queries", queries_, "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D)");
     cmd.add_option("--size", size_, "image width and height in pixels")
         ->check(CLI::Range(16, 8192))
@@ -61,68 +64,114 @@ class RenderCommand : public Command {
     metric_ = metricName_ == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
     const AlignedBytes bytes = readMapFile(path_);
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), {eodm::Verify::Header, path_.c_str()});
-    const int d = map.dimension();
-    const double n = std::ldexp(1.0, map.levels()), vs = map.voxelSize();
-    const double* o = map.origin();
-    double z = o[2] + 0.5 * n * vs;
-    if (!slice_.empty()) {
-      if (d == 2) throw std::runtime_error("--slice applies to 3D maps only");
-      if (slice_.rfind("z=", 0) != 0) throw std::runtime_error("--slice must be z=VALUE, got " + slice_);
-      z = std::stod(slice_.substr(2));
-      if (!(z >= o[2] && z <= o[2] + n * vs)) throw std::runtime_error("--slice " + slice_ + " is outside the map");
-    }
-    const int px = size_;
-    const double step = n / px;  // voxels per pixel (below 1: a voxel spans several pixels)
+    const Frame f = frameOf(map);
 
-    // The distance at every pixel centre; image row 0 is the world's highest y.
-    std::vector<double> dist(static_cast<size_t>(px) * px);
+    // The distance at every pixel centre of the extent's rectangle in the slice plane.
+    std::vector<double> dist(static_cast<size_t>(f.width) * f.height);
     std::vector<uint64_t> leaf(dist.size());
     double maxDist = 0;
-    for (int row = 0; row < px; ++row)
-      for (int col = 0; col < px; ++col) {
-        const double vx = (col + 0.5) * step, vy = (px - row - 0.5) * step;
-        const double p[3] = {o[0] + vx * vs, o[1] + vy * vs, z};
-        const size_t i = static_cast<size_t>(row) * px + col;
-        dist[i] = map.distance(p, metric_);
+    for (int row = 0; row < f.height; ++row)
+      for (int col = 0; col < f.width; ++col) {
+        double p[3];
+        f.point(col, row, p);
+        const size_t i = static_cast<size_t>(row) * f.width + col;
+        dist[i] = map.distance(p, metric_);  // NaN past the extent (the last partial pixels)
         if (std::isfinite(dist[i])) maxDist = std::max(maxDist, dist[i]);
         leaf[i] = map.nodeAt(p);
       }
-    RgbImage img(px, px);
-    for (int row = 0; row < px; ++row)
-      for (int col = 0; col < px; ++col) {
-        const size_t i = static_cast<size_t>(row) * px + col;
+    RgbImage img(f.width, f.height);
+    for (int row = 0; row < f.height; ++row)
+      for (int col = 0; col < f.width; ++col) {
+        const size_t i = static_cast<size_t>(row) * f.width + col;
         uint8_t* c = img.at(col, row);
+        if (std::isnan(dist[i])) {
+          c[0] = c[1] = c[2] = 128;
+          continue;
+        }
         if (dist[i] == 0) {
           c[0] = c[1] = c[2] = 0;
           continue;
         }
         const auto rgb = std::isfinite(dist[i]) ? ramp(maxDist > 0 ? dist[i] / maxDist : 0) : ramp(1);
         std::copy(rgb.begin(), rgb.end(), c);
-        const bool edge = !noOutlines_ && ((col + 1 < px && leaf[i + 1] != leaf[i]) ||
-                                           (row + 1 < px && leaf[i + px] != leaf[i]));
+        const bool edge = !noOutlines_ && ((col + 1 < f.width && leaf[i + 1] != leaf[i]) ||
+                                           (row + 1 < f.height && leaf[i + f.width] != leaf[i]));
         if (edge)
           for (int k = 0; k < 3; ++k) c[k] = static_cast<uint8_t>(c[k] / 2 + 100);
       }
-    const int drawn = queries_.empty() ? 0 : drawSpheres(map, img, z, step);
+    const int drawn = queries_.empty() ? 0 : drawSpheres(map, img, f);
     writePng(output_, img);
+    const std::string slice =
+        map.dimension() == 3 ? std::string(", slice ") + "xyz"[f.normal] + "=" + std::to_string(f.at) : "";
     std::printf("rendered %s: %d x %d pixels (%.3g voxels a pixel)%s, distances 0 .. %.6g, %d spheres; wrote %s\n",
-                path_.c_str(), px, px, step, d == 3 ? (", slice z=" + std::to_string(z)).c_str() : "", maxDist,
-                drawn, output_.c_str());
+                path_.c_str(), f.width, f.height, f.pixel / map.voxelSize(), slice.c_str(), maxDist, drawn,
+                output_.c_str());
     return 0;
   }
 
  private:
+  // The picture's plane: the extent's rectangle across axes u (columns) and v (rows) at
+  // coordinate `at` along `normal`, with square pixels of `pixel` world units. Row 0 is the
+  // largest v, except for grids whose first row is y = 0 (MovingAI), drawn as their viewers do.
+  struct Frame {
+    int normal = 2, u = 0, v = 1;
+    double at = 0, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, pixel = 1;
+    int width = 1, height = 1;
+    bool rowsDown = false;
+
+    void point(int col, int row, double* p) const {
+      p[normal] = at;
+      p[u] = lo[u] + (col + 0.5) * pixel;
+      p[v] = rowsDown ? lo[v] + (row + 0.5) * pixel : lo[v] + (height - row - 0.5) * pixel;
+    }
+    bool pixelOf(double wu, double wv, int& col, int& row) const {
+      col = static_cast<int>(std::floor((wu - lo[u]) / pixel));
+      const int fromLow = static_cast<int>(std::floor((wv - lo[v]) / pixel));
+      row = rowsDown ? fromLow : height - 1 - fromLow;
+      return col >= 0 && col < width && row >= 0 && row < height;
+    }
+  };
+
+  Frame frameOf(const eodm::Map& map) const {
+    Frame f;
+    const int d = map.dimension();
+    map.extent(f.lo, f.hi);
+    if (d == 3) f.at = 0.5 * (f.lo[2] + f.hi[2]);  // the middle of the extent: of the scan's data
+    if (!slice_.empty()) {
+      if (d == 2) throw std::runtime_error("--slice applies to 3D maps only");
+      const std::string axes = "xyz";
+      if (slice_.size() < 3 || slice_[1] != '=' || axes.find(slice_[0]) == std::string::npos)
+        throw std::runtime_error("--slice must be x=VALUE, y=VALUE or z=VALUE, got " + slice_);
+      f.normal = static_cast<int>(axes.find(slice_[0]));
+      f.at = std::stod(slice_.substr(2));
+      if (!(f.at >= f.lo[f.normal] && f.at <= f.hi[f.normal]))
+        throw std::runtime_error("--slice " + slice_ + " is outside the map's extent [" + std::to_string(f.lo[f.normal]) +
+                                 ", " + std::to_string(f.hi[f.normal]) + "]");
+    }
+    f.u = f.normal == 0 ? 1 : 0;
+    f.v = f.normal == 2 ? 1 : 2;
+    const double spanU = f.hi[f.u] - f.lo[f.u], spanV = f.hi[f.v] - f.lo[f.v];
+    f.pixel = std::max(spanU, spanV) / size_;
+    f.width = std::max(1, static_cast<int>(std::ceil(spanU / f.pixel - 1e-9)));
+    f.height = std::max(1, static_cast<int>(std::ceil(spanV / f.pixel - 1e-9)));
+    f.rowsDown = d == 2 && (map.header().sourceFlags & eodm::format::kSourceRowsDown);
+    return f;
+  }
+
   // Each sphere where it cuts the image plane (an L1 diamond, or a Euclidean circle), green when
-  // free, red in collision.
-  int drawSpheres(const eodm::Map& map, RgbImage& img, double z, double step) const {
+  // free, red in collision; a colliding sphere also marks the obstacle point it is nearest to
+  // (closest()), projected onto the plane, with a white cross.
+  int drawSpheres(const eodm::Map& map, RgbImage& img, const Frame& frame) const {
     std::ifstream in(queries_);
     if (!in) throw std::runtime_error(queries_ + ": cannot open for reading: " + std::strerror(errno));
     const int d = map.dimension();
-    const double* o = map.origin();
-    const double pixel = step * map.voxelSize();  // world units a pixel
     std::string line;
     long lineNo = 0;
     int drawn = 0;
+    auto plot = [&](double wu, double wv, const uint8_t* colour) {
+      int col, row;
+      if (frame.pixelOf(wu, wv, col, row)) std::copy(colour, colour + 3, img.at(col, row));
+    };
     while (std::getline(in, line)) {
       ++lineNo;
       line = line.substr(0, line.find('#'));
@@ -136,24 +185,29 @@ class RenderCommand : public Command {
       if (!ok || !(f >> s.r) || s.r < 0)
         throw std::runtime_error(queries_ + ":" + std::to_string(lineNo) + ": expected " +
                                  (d == 2 ? "'x y r'" : "'x y z r'") + " with r >= 0");
-      const double dz = d == 3 ? std::fabs(s.p[2] - z) : 0.0;  // the cut in the slice plane
-      const bool euclidean = metric_ == eodm::Metric::Euclidean;
-      const double r = euclidean ? (s.r >= dz ? std::sqrt(s.r * s.r - dz * dz) : -1.0) : s.r - dz;
-      if (r < 0) continue;
       const bool hit = map.check(s.p, s.r, metric_) != eodm::Status::Free;
+      if (hit) {
+        const eodm::Hit h = map.closest(s.p, metric_);
+        const uint8_t white[3] = {255, 255, 255};
+        for (int k = -3; k <= 3 && h.found(); ++k) {
+          plot(h.point[frame.u] + k * frame.pixel, h.point[frame.v], white);
+          plot(h.point[frame.u], h.point[frame.v] + k * frame.pixel, white);
+        }
+      }
+      const double dn = d == 3 ? std::fabs(s.p[frame.normal] - frame.at) : 0.0;  // the cut in the plane
+      const bool euclidean = metric_ == eodm::Metric::Euclidean;
+      const double r = euclidean ? (s.r >= dn ? std::sqrt(s.r * s.r - dn * dn) : -1.0) : s.r - dn;
+      if (r < 0) continue;
       const uint8_t colour[3] = {static_cast<uint8_t>(hit ? 230 : 40), static_cast<uint8_t>(hit ? 40 : 220), 40};
-      const int steps = std::max(8, static_cast<int>(8 * r / pixel));
+      const int steps = std::max(8, static_cast<int>(8 * r / frame.pixel));
       for (int k = 0; k < steps; ++k) {
         const double t = 4.0 * k / steps;  // around the diamond's four edges, or the circle
         const int side = static_cast<int>(t);
-        const double u = t - side;
-        const double dx[4] = {1 - u, -u, u - 1, u}, dy[4] = {u, 1 - u, -u, u - 1};
+        const double w = t - side;
+        const double du[4] = {1 - w, -w, w - 1, w}, dv[4] = {w, 1 - w, -w, w - 1};
         const double angle = 2 * M_PI * k / steps;
-        const double wx = s.p[0] + r * (euclidean ? std::cos(angle) : dx[side]);
-        const double wy = s.p[1] + r * (euclidean ? std::sin(angle) : dy[side]);
-        const int col = static_cast<int>((wx - o[0]) / pixel);
-        const int row = img.height - 1 - static_cast<int>((wy - o[1]) / pixel);
-        if (col >= 0 && col < img.width && row >= 0 && row < img.height) std::copy(colour, colour + 3, img.at(col, row));
+        plot(s.p[frame.u] + r * (euclidean ? std::cos(angle) : du[side]),
+             s.p[frame.v] + r * (euclidean ? std::sin(angle) : dv[side]), colour);
       }
       ++drawn;
     }

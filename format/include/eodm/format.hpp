@@ -155,6 +155,7 @@ static_assert(offsetof(Header, sections) == 176);
 // Header::sourceFlags.
 inline constexpr uint32_t kSourceUnknownOccupied = 1;  // unknown (unmapped) space was made black
 inline constexpr uint32_t kSourceHasUnknown = 2;       // the source distinguishes unknown space
+inline constexpr uint32_t kSourceRowsDown = 4;         // a grid whose first row is y = 0 and is drawn on top (MovingAI)
 
 // A top-level cell: where its nodes are, and how far obstacles are at least.
 struct TopCell {
