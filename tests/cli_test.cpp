@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -664,7 +665,19 @@ TEST_F(Cli, ConvertWritesALinThatBuildsTheSameMap) {
   ASSERT_EQ(run("build " + quote(grid) + " -o " + quote(out("g.eodm"))).status, 0);
   ASSERT_EQ(run("convert " + quote(grid) + " -o " + quote(out("g.lin"))).status, 0);
   ASSERT_EQ(run("build " + quote(out("g.lin")) + " -o " + quote(out("g2.eodm"))).status, 0);
-  EXPECT_EQ(bytesOf(out("g.eodm")), bytesOf(out("g2.eodm")));
+  // The same sections; the headers differ only in how the source was read (a MovingAI grid's
+  // rows run downward, which a .lin does not say) and so in their checksum.
+  const std::string fromGrid = bytesOf(out("g.eodm")), fromLin = bytesOf(out("g2.eodm"));
+  ASSERT_EQ(fromGrid.size(), fromLin.size());
+  EXPECT_EQ(fromGrid.substr(512), fromLin.substr(512));
+  eodm::format::Header a, b;
+  std::memcpy(&a, fromGrid.data(), sizeof a);
+  std::memcpy(&b, fromLin.data(), sizeof b);
+  EXPECT_EQ(a.sourceFlags, eodm::format::kSourceRowsDown);
+  EXPECT_EQ(b.sourceFlags, 0u);
+  a.sourceFlags = b.sourceFlags = 0;
+  a.headerCrc = b.headerCrc = 0;
+  EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0);
 }
 
 }  // namespace
