@@ -316,6 +316,33 @@ TEST_F(Cli, AMissingFileIsReportedTheSameWayEverywhere) {
   EXPECT_TRUE(outputFiles().empty());
 }
 
+// .lin and MovingAI maps take a resolution and an origin: the map answers in those world units.
+TEST_F(Cli, VoxelMapsTakeAResolutionAndAnOrigin) {
+  const fs::path lin = writeInput("units.lin", k2D);
+  const fs::path grid = writeInput("units.map", "type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n");
+  const fs::path plain = build("plain", k2D);
+  for (const fs::path& src : {lin, grid}) {
+    SCOPED_TRACE(src.filename().string());
+    const fs::path scaled = out(src.stem().string() + "-scaled.eodm");
+    const Result r = run("build " + quote(src) + " -o " + quote(scaled) + " --resolution 0.05 --origin 1,-2");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const eodm::Map map = eodm::Map::open(scaled.string());
+    EXPECT_EQ(map.voxelSize(), 0.05);
+    EXPECT_EQ(map.origin()[0], 1.0);
+    EXPECT_EQ(map.origin()[1], -2.0);
+    if (src == lin) {
+      // (8, 8) in voxels is 6 from the node at (5..6, 12..13): 0.3 in world units.
+      const eodm::Map unscaled = eodm::Map::open(plain.string());
+      const double voxel[2] = {8, 8}, world[2] = {1 + 8 * 0.05, -2 + 8 * 0.05};
+      EXPECT_DOUBLE_EQ(unscaled.distance(voxel), 6.0);
+      EXPECT_NEAR(map.distance(world), 0.3, 1e-12);
+    }
+  }
+  EXPECT_NE(run("build " + quote(lin) + " -o " + quote(out("bad.eodm")) + " --resolution 0").status, 0);
+  EXPECT_NE(run("build " + quote(lin) + " -o " + quote(out("bad.eodm")) + " --origin 1").status, 0);
+  EXPECT_FALSE(fs::exists(out("bad.eodm")));
+}
+
 // A report that cannot be written (stdout on a full device) fails the command, with a message.
 TEST_F(Cli, AReportThatCannotBeWrittenFails) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "/dev/full is absent";

@@ -1,5 +1,7 @@
 #include "eodmc/map_input.hpp"
 
+#include <cmath>
+
 #include <cctype>
 #include <charconv>
 #include <cstdio>
@@ -98,6 +100,19 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
                           (octomap.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
     in.list.occupiedThreshold = summary.threshold;
     in.notes = octomapNotes(summary, octomap);
+  }
+  if (format == InputFormat::Lin || format == InputFormat::MovingAi) {
+    if (options.resolution) {
+      if (!(*options.resolution > 0) || !std::isfinite(*options.resolution))
+        throw InputError(path + ": --resolution must be a positive number");
+      in.list.voxelSize = *options.resolution;
+    }
+    if (options.origin) {
+      for (int a = 0; a < 3; ++a) {
+        if (!std::isfinite((*options.origin)[a])) throw InputError(path + ": --origin must be finite");
+        in.list.origin[a] = a < in.list.dimension ? (*options.origin)[a] : 0.0;
+      }
+    }
   }
   checkMemoryBudget(path, in.list.nodes.size(), "black nodes", options.maxMemory);
   return in;

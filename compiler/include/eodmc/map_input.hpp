@@ -2,6 +2,8 @@
 // build summary should say about how it was read.
 #pragma once
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,10 @@ const char* inputFormatName(InputFormat format);
 
 struct InputOptions {
   LevelConvention convention = LevelConvention::Depth;  // .lin
+  // .lin and MovingAI maps are in voxels: world units per voxel, and the world coordinates of
+  // voxel corner (0, 0, 0), recorded in the header as an OctoMap's or a ROS map's are.
+  std::optional<double> resolution;
+  std::optional<std::array<double, 3>> origin;
   OctomapOptions octomap;                               // .bt / .ot
   uint64_t maxMemory = 0;  // bytes, 0 = no limit; checked on the nodes handed to the builder
 };

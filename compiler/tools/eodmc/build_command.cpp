@@ -36,6 +36,13 @@ class BuildCommand : public Command {
                                       "files) or height from the leaves")
                            ->check(CLI::IsMember({"depth", "height"}))
                            ->capture_default_str());
+    voxelUnitsOnly_.push_back(cmd.add_option("--resolution", resolution_,
+                                             ".lin and MovingAI maps: world units per voxel (default 1: voxels)"));
+    voxelUnitsOnly_.push_back(cmd.add_option("--origin", origin_,
+                                             ".lin and MovingAI maps: the world coordinates of voxel corner 0, as "
+                                             "X,Y or X,Y,Z (default 0)")
+                                  ->delimiter(',')
+                                  ->expected(2, 3));
     cmd.add_option("--max-list-length", options_.maxListLength,
                    "white leaves whose candidate list has at most this many obstacle boxes store the list, the "
                    "others face functions; 0 stores face functions everywhere")
@@ -83,6 +90,9 @@ class BuildCommand : public Command {
     if (!bbox_.empty()) octomap().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};
     if (threshold_ >= 0) octomap().occupiedThreshold = threshold_;
     inputOptions_.maxMemory = memoryBudget();
+    if (voxelUnitsOnly_[0]->count() > 0) inputOptions_.resolution = resolution_;
+    if (voxelUnitsOnly_[1]->count() > 0)
+      inputOptions_.origin = std::array<double, 3>{origin_[0], origin_[1], origin_.size() > 2 ? origin_[2] : 0.0};
     const MapInput input = readMapInput(input_, format, inputOptions_);
     t.read = secondsSince(start);
 
@@ -116,6 +126,8 @@ class BuildCommand : public Command {
   void checkOptionsApply(InputFormat format) const {
     std::vector<const CLI::Option*> foreign;
     if (format != InputFormat::Lin) foreign.insert(foreign.end(), linOnly_.begin(), linOnly_.end());
+    if (format != InputFormat::Lin && format != InputFormat::MovingAi)
+      foreign.insert(foreign.end(), voxelUnitsOnly_.begin(), voxelUnitsOnly_.end());
     for (const CLI::Option* o : octomapOnly_)  // --unknown also decides ROS maps' unknown pixels
       if (format != InputFormat::Octomap && !(format == InputFormat::RosMap && o->get_name() == "--unknown"))
         foreign.push_back(o);
@@ -175,7 +187,9 @@ class BuildCommand : public Command {
   std::string maxMemory_;             // empty: defaultMemoryBudget()
   InputOptions inputOptions_;
   BuildOptions options_;
-  std::vector<CLI::Option*> linOnly_, octomapOnly_;
+  double resolution_ = 1;
+  std::vector<double> origin_;
+  std::vector<CLI::Option*> linOnly_, octomapOnly_, voxelUnitsOnly_;
 };
 
 const Registration kBuild{"build",
