@@ -250,7 +250,11 @@ struct QueryEngine {
   double distanceInHalfVoxels(const double* v) const {
     uint32_t cell[D];
     const uint64_t code = voxelOf(v, cell);
-    const Node n = nodeOf(code, cell);
+    return distanceInHalfVoxels(nodeOf(code, cell), code, v);
+  }
+
+  // The same from the node holding v (code `code`), already looked up.
+  double distanceInHalfVoxels(const Node& n, uint64_t code, const double* v) const {
     const fmt::NodeRecord& r = record(n);
     if (r.black()) return 0.0;
     const Bounds b = bounds(r, n, v);
@@ -664,54 +668,47 @@ struct QueryEngine {
   // `box` receives that box, or -1 when d2 is 0 or infinite.
   double euclideanInVoxels(const double* v, int64_t& box) const {
     box = -1;
-    const double d1 = 0.5 * distanceInHalfVoxels(v);
+    uint32_t cell[D];
+    const uint64_t code = voxelOf(v, cell);
+    const Node n = nodeOf(code, cell);
+    const double d1 = 0.5 * distanceInHalfVoxels(n, code, v);
     if (d1 == 0.0 || !std::isfinite(d1)) return d1;
     // Widened by a rounding error: a box exactly at d1 (a nearest point straight along an axis)
     // must be found although its square root may round up. The node's own candidates usually
     // hold the nearest box in L2 too: starting from the best of them, the walk only has to
     // confirm it.
     double best = d1 * (1 + 1e-12);
-    const Listed listed = listedAt(v);
-    for (uint64_t i = 0; i < listed.count; ++i) {
-      const uint64_t b = listed.box(i);
-      if (b >= t.boxCount) continue;
-      const int32_t* lo = t.boxes + 2 * D * b;
-      const double d = boxDistance(lo, lo + D, v, Metric::Euclidean);
-      if (d < best) best = d, box = static_cast<int64_t>(b);
-    }
+    box = nearestListed(record(n), v, best);
     const int64_t nearer = searchBoxTree(v, best, Metric::Euclidean, false);
     if (nearer >= 0) box = nearer;
     return box >= 0 ? std::min(best, d1) : d1;
   }
 
-  // The boxes the node holding v lists (a list leaf's, a mixed cell's, a brick's, one box), or
-  // none.
-  struct Listed {
-    const uint32_t* boxes = nullptr;  // nullptr: the one box `one`
-    uint64_t count = 0;
-    uint32_t one = 0;
-    uint32_t box(uint64_t i) const { return boxes ? boxes[i] : one; }
-  };
-  Listed listedAt(const double* v) const {
-    uint32_t cell[D];
-    const uint64_t code = voxelOf(v, cell);
-    const fmt::NodeRecord& r = record(nodeOf(code, cell));
-    Listed l;
+  // Of the boxes node record r lists (a list leaf's, a mixed cell's, a brick's, one box), the one
+  // nearest to v in L2 within `best` (updated), or -1.
+  int64_t nearestListed(const fmt::NodeRecord& r, const double* v, double& best) const {
     ListView view;
+    uint32_t one = 0;
     switch (r.kind()) {
       case NodeKind::List: view = listAt(r.item()); break;
       case NodeKind::Brick:
         if (const fmt::Brick* brick = brickOf(r)) view = listAt(brick->list);
         break;
       case NodeKind::Box:
-        l.one = r.item();
-        l.count = 1;
-        return l;
+        one = r.item();
+        view = {&one, 1};
+        break;
       default: break;
     }
-    l.boxes = view.boxes;
-    l.count = view.boxes ? view.count : 0;
-    return l;
+    int64_t found = -1;
+    for (uint64_t i = 0; i < view.count; ++i) {
+      const uint64_t b = view.boxes[i];
+      if (b >= t.boxCount) continue;
+      const int32_t* lo = t.boxes + 2 * D * b;
+      const double d = boxDistance(lo, lo + D, v, Metric::Euclidean);
+      if (d <= best) best = d, found = static_cast<int64_t>(b);
+    }
+    return found;
   }
 
   // check() for a round sphere: the L1 answers settle it outside the band d1 in (r, sqrt(D)*r],
@@ -721,16 +718,11 @@ struct QueryEngine {
     if (!locate(p, r * std::sqrt(double{D}) * (1 + 1e-12), q)) return Status::Outside;
     if (decide(q) == Status::Free) return Status::Free;  // d1 > sqrt(D) r, so d2 >= d1 / sqrt(D) > r
     const double rv = r * m.invVoxelSize;
-    if (0.5 * distanceInHalfVoxels(q.v) <= rv) return Status::Collision;  // d2 <= d1 <= r
+    const Node n = nodeOf(q.code, q.cell);
+    if (0.5 * distanceInHalfVoxels(n, q.code, q.v) <= rv) return Status::Collision;  // d2 <= d1 <= r
     // A listed box within r is a witness; only a free answer needs the whole tree.
-    const Listed listed = listedAt(q.v);
-    for (uint64_t i = 0; i < listed.count; ++i) {
-      const uint64_t b = listed.box(i);
-      if (b >= t.boxCount) continue;
-      const int32_t* lo = t.boxes + 2 * D * b;
-      if (boxDistance(lo, lo + D, q.v, Metric::Euclidean) <= rv) return Status::Collision;
-    }
     double best = rv;
+    if (nearestListed(record(n), q.v, best) >= 0) return Status::Collision;
     return searchBoxTree(q.v, best, Metric::Euclidean, true) >= 0 ? Status::Collision : Status::Free;
   }
 
