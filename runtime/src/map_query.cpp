@@ -142,9 +142,13 @@ struct QueryEngine {
   // L1 distance in half voxels from v to box b of the Boxes section (b < boxCount).
   double boxDistanceInHalfVoxels(uint64_t b, const double* v) const {
     const int32_t* box = t.boxes + 2 * D * b;
+    // x + |x| is 2 max(0, x), exactly and without a branch.
     double d = 0;
-    for (int a = 0; a < D; ++a) d += std::max(0.0, box[a] - v[a]) + std::max(0.0, v[a] - box[D + a]);
-    return 2.0 * d;
+    for (int a = 0; a < D; ++a) {
+      const double below = box[a] - v[a], above = v[a] - box[D + a];
+      d += (below + std::fabs(below)) + (above + std::fabs(above));
+    }
+    return d;
   }
 
   // The list at word `at` of Lists: its boxes and their count, clamped to the section.
@@ -166,11 +170,8 @@ struct QueryEngine {
     for (uint64_t i = 0; i < l.count; ++i) {
       const uint64_t b = l.boxes[i];
       if (b >= t.boxCount) continue;
-      const double d = boxDistanceInHalfVoxels(b, v);
-      if (d < best) {
-        best = d;
-        if (best <= stopAt) break;
-      }
+      best = std::min(best, boxDistanceInHalfVoxels(b, v));
+      if (best <= stopAt) break;
     }
     return best;
   }

@@ -12,6 +12,7 @@
 // size, so a corrupt file gives wrong numbers, never an out-of-bounds read or an endless loop.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 
@@ -46,12 +47,12 @@ inline int64_t findCell(uint32_t ref, const Inner* inner, uint64_t innerCount, u
     const uint64_t i = ref & ~format::kInnerBit;
     if (i >= innerCount || size <= 1.0) return -1;
     size *= 0.5;
+    // Without branches: which half q lies in is as good as random from one query to the next.
     unsigned child = 0;
     for (int b = 0; b < K; ++b) {
-      if (q[b] >= size) {
-        child |= 1u << b;
-        q[b] -= size;
-      }
+      const bool upper = q[b] >= size;
+      child |= unsigned{upper} << b;
+      q[b] -= upper ? size : 0.0;
     }
     ref = inner[i].child[child];
   }
@@ -71,9 +72,7 @@ struct RegionFunction<1> {
     double v = halfUnits(cell.eta);
     const double lo = 2.0 * q[0] + halfUnits(cell.end[0]);
     const double hi = 2.0 * (size - q[0]) + halfUnits(cell.end[1]);
-    if (lo < v) v = lo;
-    if (hi < v) v = hi;
-    return v;
+    return std::min(v, std::min(lo, hi));
   }
 };
 
