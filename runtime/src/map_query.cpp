@@ -139,15 +139,21 @@ struct QueryEngine {
     return b;
   }
 
+  // 2 max(0, x), exactly and without a branch: whether a query lies below, inside or above a
+  // box's extent on an axis is as good as random from one box to the next, and a mispredicted
+  // branch per axis and box costs more than the arithmetic.
+  static double twicePositivePart(double x) { return x + std::fabs(x); }
+
+  // Twice the distance from v to [lo, hi] along axis a: the box gap, in half voxels.
+  static double gapInHalfVoxels(double lo, double hi, double v) {
+    return twicePositivePart(lo - v) + twicePositivePart(v - hi);
+  }
+
   // L1 distance in half voxels from v to box b of the Boxes section (b < boxCount).
   double boxDistanceInHalfVoxels(uint64_t b, const double* v) const {
     const int32_t* box = t.boxes + 2 * D * b;
-    // x + |x| is 2 max(0, x), exactly and without a branch.
     double d = 0;
-    for (int a = 0; a < D; ++a) {
-      const double below = box[a] - v[a], above = v[a] - box[D + a];
-      d += (below + std::fabs(below)) + (above + std::fabs(above));
-    }
+    for (int a = 0; a < D; ++a) d += gapInHalfVoxels(box[a], box[D + a], v[a]);
     return d;
   }
 
@@ -384,12 +390,8 @@ struct QueryEngine {
   // L1 distance in voxels from v to the box [base, base + size].
   static double cubeDistance(const double* v, const uint32_t* base, double size) {
     double s = 0;
-    for (int a = 0; a < D; ++a) {
-      const double lo = base[a], hi = base[a] + size;
-      if (v[a] < lo) s += lo - v[a];
-      else if (v[a] > hi) s += v[a] - hi;
-    }
-    return s;
+    for (int a = 0; a < D; ++a) s += gapInHalfVoxels(base[a], base[a] + size, v[a]);
+    return 0.5 * s;
   }
 
   // The largest L1 distance in voxels from v to a point of the box [base, base + size].
@@ -608,7 +610,7 @@ struct QueryEngine {
   static double boxDistance(const int32_t* lo, const int32_t* hi, const double* v, Metric metric) {
     double l1 = 0, squares = 0;
     for (int a = 0; a < D; ++a) {
-      const double gap = std::max(0.0, lo[a] - v[a]) + std::max(0.0, v[a] - hi[a]);
+      const double gap = 0.5 * gapInHalfVoxels(lo[a], hi[a], v[a]);
       l1 += gap;
       squares += gap * gap;
     }
