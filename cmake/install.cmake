@@ -1,6 +1,6 @@
 # `cmake --install`: the runtime library and its headers, the format headers, eodmc, an exported
 # CMake package (find_package(eodm CONFIG) -> eodm::runtime, eodm::format; COMPONENTS robot ->
-# eodm::robot) with a version file, and a pkg-config file for the runtime (eodm.pc). docs/embedding.md shows both in use.
+# eodm::robot; COMPONENTS compiler -> eodm::compiler) with a version file, and a pkg-config file for the runtime (eodm.pc). docs/embedding.md shows both in use.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -27,6 +27,18 @@ endif()
 
 set(EODM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/eodm)
 install(EXPORT eodmTargets NAMESPACE eodm:: DESTINATION ${EODM_CMAKE_DIR})
+
+# eodm::compiler, when built: the component "compiler" (eodmc/compile.hpp), in its own export
+# set so that only a project asking for it looks for its dependencies (liboctomap, libpng, zstd).
+set(EODM_EXPORTS_COMPILER OFF)
+if(TARGET eodm_compiler)
+  set(EODM_EXPORTS_COMPILER ON)
+  install(TARGETS eodm_compiler EXPORT eodmCompilerTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY compiler/include/eodmc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT eodmCompilerTargets NAMESPACE eodm:: DESTINATION ${EODM_CMAKE_DIR})
+endif()
 configure_package_config_file(cmake/eodmConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/eodmConfig.cmake
   INSTALL_DESTINATION ${EODM_CMAKE_DIR})
 # Same major version, and a minor at least the one asked for: the file format's policy too

@@ -1,6 +1,8 @@
-# The compiler library: everything that reads maps and builds .eodm files. The runtime never
-# links it, nor liboctomap, which only this library uses (for .bt/.ot input).
+# The compiler library: everything that reads maps and builds .eodm files; installed as the
+# package's component "compiler" (eodmc/compile.hpp is its entry point). The runtime never
+# links it, nor liboctomap, which only this library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
+  src/compile.cpp
   src/lin_reader.cpp
   src/lin_writer.cpp
   src/map_input.cpp
@@ -19,7 +21,7 @@ add_library(eodm_compiler
   src/map_image.cpp
   src/zstd_packing.cpp)
 target_include_directories(eodm_compiler PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
 find_package(Threads REQUIRED)
 target_link_libraries(eodm_compiler PRIVATE Threads::Threads)
@@ -30,6 +32,7 @@ target_link_libraries(eodm_compiler PRIVATE zstd::libzstd_shared)
 find_package(octomap REQUIRED)
 target_include_directories(eodm_compiler SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(eodm_compiler PRIVATE ${OCTOMAP_LIBRARIES})
+set_target_properties(eodm_compiler PROPERTIES EXPORT_NAME compiler)
 add_library(eodm::compiler ALIAS eodm_compiler)
 
 # The command line: main.cpp plus one file per subcommand, each registering itself (see

@@ -45,7 +45,7 @@ if(TARGET eodmc)
   add_executable(eodm_octomap_tests octomap_test.cpp)
   target_include_directories(eodm_octomap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(eodm_octomap_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-  target_link_libraries(eodm_octomap_tests PRIVATE eodm::runtime ${OCTOMAP_LIBRARIES} GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_octomap_tests PRIVATE eodm::compiler eodm::runtime ${OCTOMAP_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_compile_definitions(eodm_octomap_tests PRIVATE
     EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_SHARED_DIR="${EODM_SHARED_DIR}")
   add_dependencies(eodm_octomap_tests eodmc)

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "eodm/eodm.hpp"
+#include "eodmc/compile.hpp"
 #include "eodmc_runner.hpp"
 
 #ifndef EODM_SHARED_DIR
@@ -353,6 +354,118 @@ TEST_F(OctomapInput, OccupiedThresholdChangesTheAnswer) {
   // Nothing is that likely: nothing to crop to.
   expectBuildFails(ot, "--occupied-threshold 0.99", "no occupied voxels");
   expectBuildFails(ot, "--occupied-threshold 1", "strictly between 0 and 1");
+}
+
+// The compiler library (eodmc/compile.hpp) on a tree held in memory: the same bytes as eodmc
+// build of that tree's file, the tree left as it was, and the file written atomically.
+TEST_F(OctomapInput, InProcessCompileEqualsTheFileBuild) {
+  for (const double res : {0.1, 0.137}) {
+    SCOPED_TRACE("resolution " + std::to_string(res));
+    std::mt19937 rng(static_cast<uint32_t>(res * 1000) + 1);
+    octomap::OcTree tree(res);
+    for (const WorldBox& b : randomBoxes(res, rng)) paint(tree, b, true);
+    paint(tree, WorldBox{{0.11, 0.2, -0.33}, {0.3, 0.38, -0.1}}, true, 1);  // p = 0.7
+    tree.prune();
+    const fs::path ot = dir_ / "tree.ot";
+    ASSERT_TRUE(tree.write(ot.string()));
+
+    for (const std::string& option : {std::string(), std::string("--occupied-threshold 0.8"),
+                                      std::string("--unknown occupied")}) {
+      SCOPED_TRACE(option);
+      eodmc::CompileOptions options;
+      if (!option.empty() && option[2] == 'o') options.octomap.occupiedThreshold = 0.8;
+      if (!option.empty() && option[2] == 'u') options.octomap.unknown = eodmc::UnknownSpace::Occupied;
+      const eodmc::AlignedBytes bytes = eodmc::compile(tree, options);
+      EXPECT_NEAR(tree.getOccupancyThres(), 0.5, 1e-6) << "compile() changed the tree";
+      const fs::path out = dir_ / "from-file.eodm";
+      const RunResult r = dir_.eodmc("build " + quote(ot) + " -o " + quote(out) + " " + option);
+      ASSERT_EQ(r.status, 0) << r.err;
+      const std::string file = eodm::test::slurpFile(out);
+      ASSERT_EQ(file.size(), bytes.size());
+      const auto differ = std::mismatch(file.begin(), file.end(), reinterpret_cast<const char*>(bytes.data()));
+      EXPECT_TRUE(differ.first == file.end()) << "the bytes differ from offset " << (differ.first - file.begin());
+
+      const fs::path written = dir_ / "in-process.eodm";
+      eodmc::compileToFile(tree, written.string(), options);
+      EXPECT_EQ(eodm::test::slurpFile(written), file);
+    }
+    const eodmc::AlignedBytes bytes = eodmc::compile(tree);
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+    expectMatchesBruteForce(map, occupiedLeaves(tree), 1000, 9);
+  }
+}
+
+// What the library refuses, each with what was wrong, and a failed write that leaves nothing.
+TEST_F(OctomapInput, InProcessCompileRefusesBadInput) {
+  auto refuses = [](auto&& input, const std::string& reason) {
+    try {
+      eodmc::compile(input);
+      ADD_FAILURE() << "compiled; expected: " << reason;
+    } catch (const eodmc::InputError& e) {
+      EXPECT_TRUE(contains(e.what(), reason)) << e.what();
+    }
+  };
+  eodmc::NodeList good;
+  good.dimension = 3;
+  good.levels = 4;
+  good.nodes.push_back({8, 3});  // the 2^3 node at voxel (2, 0, 0): code 8 = 0b001000
+  auto with = [&](auto change) {
+    eodmc::NodeList l = good;
+    change(l);
+    return l;
+  };
+  EXPECT_NO_THROW(eodmc::compile(good));
+  refuses(with([](eodmc::NodeList& l) { l.dimension = 4; }), "dimension must be 2 or 3");
+  refuses(with([](eodmc::NodeList& l) { l.levels = 17; }), "levels must be between 1 and 16");
+  refuses(with([](eodmc::NodeList& l) { l.nodes[0].depth = 5; }), "node 0: depth 5 is outside 0..4");
+  refuses(with([](eodmc::NodeList& l) { l.nodes[0].morton = uint64_t{1} << 12; }), "outside the world");
+  refuses(with([](eodmc::NodeList& l) { l.nodes[0].morton = 1; }), "not the base voxel");
+  refuses(with([](eodmc::NodeList& l) { l.voxelSize = 0; }), "voxel size");
+  refuses(with([](eodmc::NodeList& l) { l.voxelSize = 1e-320; }), "voxel size");
+  refuses(with([](eodmc::NodeList& l) { l.origin[1] = std::nan(""); }), "origin");
+  refuses(with([](eodmc::NodeList& l) { l.extent = eodmc::Extent{{0, 0, 0}, {4, 17, 4}}; }), "extent");
+
+  eodmc::OccupancyGrid grid;
+  grid.width = 3, grid.height = 2;
+  grid.blocked = {0, 1, 0, 0, 0, 0};
+  EXPECT_NO_THROW(eodmc::compile(grid));
+  grid.blocked.pop_back();
+  refuses(grid, "blocked holds 5 cells, not width x height = 6");
+  grid.blocked.push_back(0);
+  grid.resolution = -1;
+  refuses(grid, "voxel size");
+
+  const fs::path missing = dir_ / "no-such-dir" / "map.eodm";
+  EXPECT_THROW(eodmc::compileToFile(good, missing.string()), std::runtime_error);
+  EXPECT_FALSE(fs::exists(missing));
+  EXPECT_FALSE(fs::exists(missing.parent_path()));
+}
+
+// An occupancy grid in memory: rows up, distances exact against its blocked cells.
+TEST_F(OctomapInput, InProcessGridMatchesItsCells) {
+  std::mt19937 rng(3);
+  eodmc::OccupancyGrid grid;
+  grid.width = 37, grid.height = 21;
+  grid.resolution = 0.05;
+  grid.origin[0] = -1.0, grid.origin[1] = 0.5;
+  for (int i = 0; i < grid.width * grid.height; ++i) grid.blocked.push_back(rng() % 9 == 0);
+  const eodmc::AlignedBytes bytes = eodmc::compile(grid);
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  ASSERT_EQ(map.dimension(), 2);
+  std::uniform_real_distribution<double> ux(-1.0, -1.0 + 37 * 0.05), uy(0.5, 0.5 + 21 * 0.05);
+  for (int q = 0; q < 2000; ++q) {
+    const double p[2] = {q % 4 == 0 ? -1.0 + (q % 37) * 0.05 : ux(rng), uy(rng)};  // grid lines too
+    double expect = std::numeric_limits<double>::infinity();
+    for (int y = 0; y < grid.height; ++y)
+      for (int x = 0; x < grid.width; ++x) {
+        if (!grid.blocked[y * grid.width + x]) continue;
+        const double lo[2] = {-1.0 + x * 0.05, 0.5 + y * 0.05};
+        double d = 0;
+        for (int a = 0; a < 2; ++a) d += std::max({0.0, lo[a] - p[a], p[a] - (lo[a] + 0.05)});
+        expect = std::min(expect, d);
+      }
+    ASSERT_NEAR(map.distance(p), expect, 1e-9 * std::max(1.0, expect)) << p[0] << " " << p[1];
+  }
 }
 
 // --bbox crops to the voxels the box touches; leaves partly outside are clipped.

@@ -96,9 +96,6 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     octomap.maxMemory = options.maxMemory;
     OctomapSummary summary;
     in.list = OctomapReader(octomap).readFile(path, &summary);
-    in.list.sourceFlags = eodm::format::kSourceHasUnknown |
-                          (octomap.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
-    in.list.occupiedThreshold = summary.threshold;
     in.notes = octomapNotes(summary, octomap);
   }
   if (format == InputFormat::Lin || format == InputFormat::MovingAi) {

@@ -10,10 +10,12 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <vector>
 
+#include "eodm/format.hpp"
 #include "eodm/morton.hpp"
 #include "eodmc/box_nodes.hpp"
 #include "eodmc/memory_budget.hpp"
@@ -126,10 +128,12 @@ struct Collected {
   std::vector<KeyNode> unknown;  // children the tree does not have
 };
 
+// `occupiedLogOdds`: the threshold as the tree keeps it (isNodeOccupied compares the same float),
+// so that a caller's threshold applies without changing the tree.
 void collect(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const KeyNode& at, bool wantUnknown,
-             Collected& out) {
+             float occupiedLogOdds, Collected& out) {
   if (!tree.nodeHasChildren(node)) {
-    if (tree.isNodeOccupied(node)) out.occupied.push_back(at);
+    if (node->getLogOdds() >= occupiedLogOdds) out.occupied.push_back(at);
     return;
   }
   const uint32_t half = at.size() / 2;
@@ -137,7 +141,8 @@ void collect(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const
     // OctoMap's child index: bit 0 is x, bit 1 y, bit 2 z (as in our Morton order).
     KeyNode child{{at.lo[0] + (i & 1) * half, at.lo[1] + ((i >> 1) & 1) * half, at.lo[2] + ((i >> 2) & 1) * half},
                   at.depth + 1};
-    if (tree.nodeChildExists(node, i)) collect(tree, tree.getNodeChild(node, i), child, wantUnknown, out);
+    if (tree.nodeChildExists(node, i))
+      collect(tree, tree.getNodeChild(node, i), child, wantUnknown, occupiedLogOdds, out);
     else if (wantUnknown) out.unknown.push_back(child);
   }
 }
@@ -184,9 +189,13 @@ int log2Ceil(uint64_t v) {
 
 }  // namespace
 
-NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summaryOut) const {
+void OctomapReader::checkThreshold(const std::string& name) const {
   if (options_.occupiedThreshold && !(*options_.occupiedThreshold > 0 && *options_.occupiedThreshold < 1))
-    fail(path, "--occupied-threshold must be a probability strictly between 0 and 1");
+    fail(name, "--occupied-threshold must be a probability strictly between 0 and 1");
+}
+
+NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summaryOut) const {
+  checkThreshold(path);
   const OctomapFile file = readOctomapFile(path);
   // Before the library allocates the tree: its nodes are the first cost.
   checkMemoryBudget(path, file.nodes, "OctoMap tree nodes", options_.maxMemory);
@@ -194,20 +203,46 @@ NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summar
   OctomapSummary summary;
   summary.treeType = file.id;
   summary.binary = file.encoding == OctomapEncoding::Binary;
-  summary.resolution = file.resolution;
-  summary.treeNodes = file.nodes;
-  summary.thresholdOverridden = options_.occupiedThreshold.has_value();
   const std::unique_ptr<octomap::OcTree> tree = loadTree(file, options_.occupiedThreshold, summary);
+  return fromTree(*tree, path, summary, summaryOut);
+}
 
+NodeList OctomapReader::readTree(const octomap::OcTree& tree, const std::string& name, OctomapSummary* summaryOut) const {
+  checkThreshold(name);
+  OctomapSummary summary;
+  summary.treeType = tree.getTreeType();
+  summary.binary = false;
+  // As the tree would report it after setOccupancyThres: the library keeps a float log-odds.
+  summary.threshold = options_.occupiedThreshold ? octomap::probability(octomap::logodds(*options_.occupiedThreshold))
+                                                 : tree.getOccupancyThres();
+  return fromTree(tree, name, summary, summaryOut);
+}
+
+NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string& path, OctomapSummary summary,
+                                 OctomapSummary* summaryOut) const {
+  summary.resolution = tree.getResolution();
+  summary.treeNodes = tree.size();
+  summary.thresholdOverridden = options_.occupiedThreshold.has_value();
+  // The world's corners lie up to 2^15 resolutions from 0, and the runtime divides by the
+  // resolution: both must stay finite (a normal number, not a denormal, for the division).
+  const double res = summary.resolution;
+  if (!(res >= std::numeric_limits<double>::min()) || !std::isfinite(res * kKeySpace)) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", res);
+    fail(path, std::string("resolution ") + text + " is not a usable voxel size (a positive number below 2.7e303)");
+  }
+  const float occupiedLogOdds = options_.occupiedThreshold ? octomap::logodds(*options_.occupiedThreshold)
+                                                           : tree.getOccupancyThresLog();
   Collected found;
   const bool wantUnknown = options_.unknown == UnknownSpace::Occupied;
-  collect(*tree, tree->getRoot(), KeyNode{{0, 0, 0}, 0}, wantUnknown, found);
+  if (tree.getRoot() != nullptr) collect(tree, tree.getRoot(), KeyNode{{0, 0, 0}, 0}, wantUnknown, occupiedLogOdds, found);
+  else if (wantUnknown) found.unknown.push_back(KeyNode{{0, 0, 0}, 0});
   summary.occupiedLeaves = found.occupied.size();
 
   if (!options_.bbox && found.occupied.empty())
     fail(path, "no occupied voxels at occupancy threshold " + std::to_string(summary.threshold) +
                    ": nothing to crop to (give --bbox to choose the region)");
-  const KeyBox crop = options_.bbox ? bboxKeys(path, *options_.bbox, file.resolution)
+  const KeyBox crop = options_.bbox ? bboxKeys(path, *options_.bbox, res)
                                     : occupiedBounds(found.occupied, options_.margin);
 
   // The cube: low corner at a multiple of the largest occupied leaf in the crop, so that leaf
@@ -233,9 +268,12 @@ NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summar
   NodeList list;
   list.dimension = 3;
   list.levels = levels;
-  list.voxelSize = file.resolution;
+  list.voxelSize = res;
   for (int a = 0; a < 3; ++a)
-    list.origin[a] = tree->keyToCoord(static_cast<octomap::key_type>(corner[a])) - file.resolution / 2;
+    list.origin[a] = tree.keyToCoord(static_cast<octomap::key_type>(corner[a])) - res / 2;
+  list.sourceFlags = eodm::format::kSourceHasUnknown |
+                     (options_.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
+  list.occupiedThreshold = summary.threshold;
 
   auto emit = [&](const KeyNode& n) {
     uint32_t lo[3], hi[3];

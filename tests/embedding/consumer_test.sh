@@ -26,6 +26,11 @@ if [ -f "$prefix/include/eodm/robot/robot_model.hpp" ]; then
   test "${robot#* }" = "${expect#distance }"
 fi
 
+# The compiler component: a program compiles an OcTree it made itself, in memory and to a file.
+test -x "$work/package/consumer_compiler"
+"$work/package/consumer_compiler" "$work/own-tree.eodm" > "$work/compiler.log"
+"$prefix/bin/eodmc" verify "$work/own-tree.eodm" > /dev/null
+
 # 2. pkg-config (C++ and C; the C program links the C++ runtime through Libs.private)
 pc=$(dirname "$(find "$prefix" -name eodm.pc | head -1)")
 export PKG_CONFIG_PATH=$pc

@@ -25,6 +25,10 @@
 
 #include "eodmc/node_list.hpp"
 
+namespace octomap {
+class OcTree;
+}
+
 namespace eodmc {
 
 enum class UnknownSpace { Free, Occupied };
@@ -57,7 +61,16 @@ class OctomapReader {
   // Throws InputError naming the file.
   NodeList readFile(const std::string& path, OctomapSummary* summary = nullptr) const;
 
+  // A tree the caller holds (a mapping node's live map), read the same way without changing it;
+  // `name` is what errors call it. The caller links liboctomap for the tree it made.
+  NodeList readTree(const octomap::OcTree& tree, const std::string& name = "<OcTree>",
+                    OctomapSummary* summary = nullptr) const;
+
  private:
+  void checkThreshold(const std::string& name) const;
+  NodeList fromTree(const octomap::OcTree& tree, const std::string& name, OctomapSummary summary,
+                    OctomapSummary* summaryOut) const;
+
   OctomapOptions options_;
 };
 
