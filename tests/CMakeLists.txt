@@ -93,3 +93,18 @@ endif()
 
 # Embedding: the C API, and a consumer project built against the installed package.
 add_subdirectory(embedding)
+
+# The docs run: every command docs/cli.md and docs/robot.md show prints what they show (timings
+# masked), and the README's examples succeed (tests/docs_commands_test.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(TARGET eodmc AND Python3_Interpreter_FOUND)
+  set(EODM_DOCS_ROBOT 0)
+  if(TARGET eodm_robot)
+    set(EODM_DOCS_ROBOT 1)
+  endif()
+  add_test(NAME Docs.CommandsPrintWhatThePagesShow
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.py ${PROJECT_SOURCE_DIR}
+            $<TARGET_FILE:eodmc> $<TARGET_FILE:eodm_runtime>)
+  set_tests_properties(Docs.CommandsPrintWhatThePagesShow PROPERTIES
+    ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER}" TIMEOUT 600)
+endif()
