@@ -17,6 +17,7 @@
 #include "eodm/eodm.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/map_input.hpp"
 #include "eodmc/occupancy_grid.hpp"
 
 namespace fs = std::filesystem;
@@ -179,6 +180,41 @@ TEST_F(GridFiles, RosTrinaryRuleNegateOriginAndUnknown) {
   checkGrid(g, "ros tiny", 500);
   const std::string negated = write("n.yaml", "image: m.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegate: 1\n");
   EXPECT_EQ(eodmc::readRosMap(negated, false).blocked, (std::vector<uint8_t>{1, 0, 0, 0, 1, 1}));
+}
+
+// With unknown space occupied, what lies beyond a ROS map's image is unknown too: the padding is
+// black, and inside the image the border counts as an obstacle. With unknown space free it does
+// not. Points beyond the image are outside either way.
+TEST_F(GridFiles, RosUnknownOccupiedBlackensThePadding) {
+  // 5x3, all free but one occupied cell (top row first).
+  std::string pgm = "P5\n5 3\n255\n";
+  for (int i = 0; i < 15; ++i) pgm.push_back(static_cast<char>(i == 6 ? 0 : 254));
+  write("pad.pgm", pgm);
+  const std::string yaml = write("pad.yaml", "image: pad.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\n");
+  for (const bool unknownBlocked : {false, true}) {
+    SCOPED_TRACE(unknownBlocked ? "unknown occupied" : "unknown free");
+    eodmc::InputOptions options;
+    if (unknownBlocked) options.octomap.unknown = eodmc::UnknownSpace::Occupied;
+    const eodmc::MapInput in = eodmc::readMapInput(yaml, eodmc::InputFormat::RosMap, options);
+    const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(in.list));
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+    // The oracle's grid: the whole 8x8 world, the image in its corner, the rest blocked or not.
+    const eodmc::OccupancyGrid image = eodmc::readRosMap(yaml, unknownBlocked);
+    eodmc::OccupancyGrid world = image;
+    world.width = world.height = 8;
+    world.blocked.assign(64, unknownBlocked ? 1 : 0);
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x) world.blocked[y * 8 + x] = image.blocked[y * image.width + x];
+    const GridOracle oracle(world);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> ux(-1.0, 1.5), uy(2.0, 3.5);
+    for (int i = 0; i < 400; ++i) {
+      const double p[2] = {i % 5 == 0 ? 1.5 : ux(rng), i % 7 == 0 ? 3.5 : uy(rng)};  // the border too
+      ASSERT_NEAR(map.distance(p), oracle.distance(p[0], p[1]), 1e-12) << p[0] << " " << p[1];
+    }
+    const double beyond[2] = {1.75, 2.25};
+    EXPECT_EQ(map.check(beyond, 0.1), eodm::Status::Outside);
+  }
 }
 
 TEST_F(GridFiles, RosPngImages) {

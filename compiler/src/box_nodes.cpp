@@ -1,5 +1,7 @@
 #include "eodmc/box_nodes.hpp"
 
+#include <algorithm>
+
 #include "eodm/morton.hpp"
 
 namespace eodmc {
@@ -32,6 +34,27 @@ void cover(NodeList& list, const uint32_t* lo, const uint32_t* hi, const uint32_
 void appendBoxNodes(NodeList& list, const uint32_t* lo, const uint32_t* hi) {
   const uint32_t root[3] = {0, 0, 0};
   cover(list, lo, hi, root, 0);
+}
+
+void appendPaddingNodes(NodeList& list) {
+  if (!list.extent) return;
+  const uint32_t edge = uint32_t{1} << list.levels;
+  // Axis by axis: the slabs below and above the extent, across what earlier axes left.
+  uint32_t lo[3] = {0, 0, 0}, hi[3] = {edge, edge, edge};
+  for (int a = 0; a < list.dimension; ++a) {
+    uint32_t slabLo[3], slabHi[3];
+    std::copy(lo, lo + 3, slabLo);
+    std::copy(hi, hi + 3, slabHi);
+    if (list.extent->lo[a] > 0) {
+      slabHi[a] = list.extent->lo[a];
+      appendBoxNodes(list, slabLo, slabHi);
+    }
+    if (list.extent->hi[a] < edge) {
+      slabLo[a] = list.extent->hi[a], slabHi[a] = edge;
+      appendBoxNodes(list, slabLo, slabHi);
+    }
+    lo[a] = list.extent->lo[a], hi[a] = list.extent->hi[a];
+  }
 }
 
 }  // namespace eodmc

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "eodm/format.hpp"
+#include "eodmc/box_nodes.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/occupancy_grid.hpp"
 
@@ -83,6 +84,9 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     in.list = gridToNodeList(grid);
     if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {
+      // Beyond the image nothing is known either: with unknown space occupied the padding is
+      // black too, so that distances inside the image count the image's border as an obstacle.
+      if (unknownBlocked) appendPaddingNodes(in.list);
       in.list.sourceFlags = eodm::format::kSourceHasUnknown | (unknownBlocked ? eodm::format::kSourceUnknownOccupied : 0);
       in.list.occupiedThreshold = grid.occupiedThreshold;
     }
