@@ -26,7 +26,8 @@ gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
 # The eodmc binary end to end; it runs the binary, so it must be built first.
 if(TARGET eodmc)
   add_executable(eodm_cli_tests cli_test.cpp)
-  target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
+  find_package(PNG REQUIRED)
+  target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(eodm_cli_tests PRIVATE
     EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")

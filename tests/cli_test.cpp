@@ -1,6 +1,7 @@
 // The eodmc binary end to end: malformed inputs fail cleanly (message naming file:line, no
 // output file, no temporary left behind), and build -> info -> query gives the oracle's answers.
 #include <gtest/gtest.h>
+#include <png.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -752,6 +753,57 @@ TEST_F(Cli, RenderWritesAPngOfTheRequestedSize) {
   EXPECT_TRUE(contains(w.out, "64 x 16 pixels")) << "the 8 x 2 image, not its 8 x 8 cube: " << w.out;
   // A MovingAI map is drawn as its viewers draw it, its first row on top.
   EXPECT_TRUE(eodm::Map::open(out("wide.eodm").string()).header().sourceFlags & eodm::format::kSourceRowsDown);
+}
+
+// The pixels of a PNG eodmc wrote, decoded with libpng (8-bit RGB, as render writes them).
+struct DecodedPng {
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+  bool black(uint32_t x, uint32_t y) const {
+    const uint8_t* p = rgb.data() + (static_cast<size_t>(y) * width + x) * 3;
+    return p[0] < 40 && p[1] < 40 && p[2] < 40;
+  }
+};
+
+DecodedPng decodePng(const fs::path& path) {
+  DecodedPng out;
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) return out;
+  image.format = PNG_FORMAT_RGB;
+  std::vector<uint8_t> rgb(PNG_IMAGE_SIZE(image));
+  if (png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr)) {
+    out.width = image.width, out.height = image.height;
+    out.rgb = std::move(rgb);
+  }
+  png_image_free(&image);
+  return out;
+}
+
+// Grids are drawn as their own viewers draw them: a MovingAI map with its first row on top (the
+// benchmark's pictures), a ROS map as its image (map_server and rviz: the image's top row is the
+// highest y, on top). Both maps here hold one obstacle, in the first row's first cell.
+TEST_F(Cli, RenderDrawsGridsAsTheirViewersDo) {
+  const fs::path movingAi = writeInput("corner.map", "type octile\nheight 2\nwidth 8\nmap\n@.......\n........\n");
+  std::string pgm = "P5\n8 2\n255\n";
+  for (int i = 0; i < 16; ++i) pgm.push_back(static_cast<char>(i == 0 ? 0 : 254));
+  writeInput("corner.pgm", pgm);
+  const fs::path ros = writeInput("corner.yaml", "image: corner.pgm\nresolution: 0.5\norigin: [0, 0, 0]\n");
+  for (const fs::path& source : {movingAi, ros}) {
+    SCOPED_TRACE(source.filename().string());
+    const fs::path map = out(source.stem().string() + source.extension().string() + ".eodm");
+    ASSERT_EQ(run("build " + quote(source) + " -o " + quote(map)).status, 0);
+    const fs::path png = out(source.filename().string() + ".png");
+    const Result r = run("render " + quote(map) + " -o " + quote(png) + " --size 64");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const DecodedPng image = decodePng(png);
+    ASSERT_EQ(image.width, 64u);
+    ASSERT_EQ(image.height, 16u);
+    ASSERT_FALSE(image.rgb.empty());
+    EXPECT_TRUE(image.black(3, 3)) << "the obstacle is not in the top-left cell";
+    EXPECT_FALSE(image.black(3, 12)) << "the bottom-left cell is drawn as an obstacle";
+    EXPECT_FALSE(image.black(60, 3));
+  }
 }
 
 }  // namespace
