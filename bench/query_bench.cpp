@@ -3,9 +3,12 @@
 //
 //   build/bench/eodm_query_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// Worlds: 256^3 with 500 random boxes (sides 2-16, seed 1) and 256^2 with 100 boxes. Points:
-// uniform in the world, and "near": free points whose voxel is within 3 of an obstacle.
-// Radii uniform in [1, 2].
+// Worlds: 256^3 with 500 random boxes (sides 2-16, seed 1), 1024^3 with 4000 (sides 2-32, the
+// "<3,1024>" benchmarks; the dense map is 2 GiB, built on first use) and 256^2 with 100 boxes.
+// Points: uniform in the world, and "near": free points whose voxel is within 3 of an obstacle.
+// Radii uniform in [1, 2]. Throughput: independent calls in a loop, which the CPU overlaps.
+// Latency ("Latency" in the name): each query's index depends on the previous answer, so no two
+// queries overlap.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -32,8 +35,8 @@ struct Fixture {
   std::unique_ptr<eodm::bench::DenseDistanceMap<D>> dense;
   std::vector<Query> uniform, near, inside;
 
-  Fixture(int levels, int boxes) {
-    const auto world = eodm::bench::randomBoxWorld(D, levels, boxes, 2, 16, 1);
+  Fixture(int levels, int boxes, int maxSide) {
+    const auto world = eodm::bench::randomBoxWorld(D, levels, boxes, 2, maxSide, 1);
     auto t0 = std::chrono::steady_clock::now();
     eodmc::BuildStats stats;
     const eodmc::MapImage image = eodmc::buildEodm(world.nodes, &stats);
@@ -63,19 +66,24 @@ struct Fixture {
   }
 };
 
-template <int D>
+template <int D, int Edge>
 Fixture<D>& fixture() {
-  static Fixture<D> f(D == 3 ? 8 : 8, D == 3 ? 500 : 100);
+  static_assert(Edge == 256 || Edge == 1024);
+  static Fixture<D> f(Edge == 256 ? 8 : 10, D == 2 ? 100 : Edge == 256 ? 500 : 4000, Edge == 256 ? 16 : 32);
   return f;
 }
 
-template <int D, class F>
+template <bool Latency, class F>
 void run(benchmark::State& state, const std::vector<Query>& qs, F&& f) {
   size_t i = 0;
   for (auto _ : state) {
     const Query& q = qs[i];
-    benchmark::DoNotOptimize(f(q));
-    if (++i == qs.size()) i = 0;
+    const double answer = f(q);
+    benchmark::DoNotOptimize(answer);
+    // Latency: the next index waits for this answer (it is 0 or 1 more whichever the answer).
+    if constexpr (Latency) i += answer > 0.5 ? 2 : 1;
+    else ++i;
+    if (i >= qs.size()) i = 0;
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -83,11 +91,11 @@ void run(benchmark::State& state, const std::vector<Query>& qs, F&& f) {
 enum class Method { DenseCollides, EodmCollides, EodmDistance, EodmCollidesEuclidean, EodmDistanceEuclidean };
 enum class Points { Uniform, Near, Inside };
 
-template <int D, Method M, Points P>
+template <int D, Method M, Points P, int Edge = 256, bool Latency = false>
 void Measure(benchmark::State& s) {
-  auto& f = fixture<D>();
+  auto& f = fixture<D, Edge>();
   const std::vector<Query>& qs = P == Points::Uniform ? f.uniform : P == Points::Near ? f.near : f.inside;
-  run<D>(s, qs, [&](const Query& q) -> double {
+  run<Latency>(s, qs, [&](const Query& q) -> double {
     if constexpr (M == Method::DenseCollides) return f.dense->collides(q.p, q.r);
     else if constexpr (M == Method::EodmCollides) return f.map->collides(q.p, q.r);
     else if constexpr (M == Method::EodmCollidesEuclidean) return f.map->collides(q.p, q.r, eodm::Metric::Euclidean);
@@ -111,6 +119,20 @@ const int kRegistered = [] {
   benchmark::RegisterBenchmark("EodmDistanceEuclideanUniform<3>", Measure<3, Method::EodmDistanceEuclidean, Points::Uniform>);
   benchmark::RegisterBenchmark("EodmCollidesEuclideanNear<3>", Measure<3, Method::EodmCollidesEuclidean, Points::Near>);
   benchmark::RegisterBenchmark("EodmDistanceEuclideanNear<3>", Measure<3, Method::EodmDistanceEuclidean, Points::Near>);
+  // Latency, the same points.
+  benchmark::RegisterBenchmark("DenseCollidesLatencyUniform<3>", Measure<3, Method::DenseCollides, Points::Uniform, 256, true>);
+  benchmark::RegisterBenchmark("EodmCollidesLatencyUniform<3>", Measure<3, Method::EodmCollides, Points::Uniform, 256, true>);
+  benchmark::RegisterBenchmark("DenseCollidesLatencyNear<3>", Measure<3, Method::DenseCollides, Points::Near, 256, true>);
+  benchmark::RegisterBenchmark("EodmCollidesLatencyNear<3>", Measure<3, Method::EodmCollides, Points::Near, 256, true>);
+  // The 1024^3 world.
+  benchmark::RegisterBenchmark("DenseCollidesUniform<3,1024>", Measure<3, Method::DenseCollides, Points::Uniform, 1024>);
+  benchmark::RegisterBenchmark("EodmCollidesUniform<3,1024>", Measure<3, Method::EodmCollides, Points::Uniform, 1024>);
+  benchmark::RegisterBenchmark("EodmDistanceUniform<3,1024>", Measure<3, Method::EodmDistance, Points::Uniform, 1024>);
+  benchmark::RegisterBenchmark("DenseCollidesNear<3,1024>", Measure<3, Method::DenseCollides, Points::Near, 1024>);
+  benchmark::RegisterBenchmark("EodmCollidesNear<3,1024>", Measure<3, Method::EodmCollides, Points::Near, 1024>);
+  benchmark::RegisterBenchmark("EodmDistanceNear<3,1024>", Measure<3, Method::EodmDistance, Points::Near, 1024>);
+  benchmark::RegisterBenchmark("DenseCollidesLatencyUniform<3,1024>", Measure<3, Method::DenseCollides, Points::Uniform, 1024, true>);
+  benchmark::RegisterBenchmark("EodmCollidesLatencyUniform<3,1024>", Measure<3, Method::EodmCollides, Points::Uniform, 1024, true>);
   benchmark::RegisterBenchmark("DenseCollidesUniform<2>", Measure<2, Method::DenseCollides, Points::Uniform>);
   benchmark::RegisterBenchmark("EodmCollidesUniform<2>", Measure<2, Method::EodmCollides, Points::Uniform>);
   benchmark::RegisterBenchmark("EodmDistanceUniform<2>", Measure<2, Method::EodmDistance, Points::Uniform>);
