@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "dense_euclidean_map.hpp"
 #include "peer_checkers.hpp"
 
 namespace eodm::bench {
@@ -157,7 +158,6 @@ TEST(FclSphereChecker, MatchesTheEuclideanOracle) {
 }
 #endif
 
-#ifdef EODM_HAVE_DYNAMICEDT3D
 // Brute force over voxel centres: the distance from the centre of p's voxel to the nearest centre
 // of a voxel in a box (a box's nearest centre to a centre c is c clamped to its centre range).
 // p's voxel as the library finds it, from p rounded to float.
@@ -175,6 +175,25 @@ double centreDistance(const std::vector<VoxelBox>& boxes, const double* p) {
   return std::sqrt(best);
 }
 
+// The dense Euclidean transform of the benchmarks: every voxel holds the exact distance between
+// its centre and the nearest obstacle voxel's centre.
+TEST(DenseEuclideanMap, IsTheVoxelCentreDistance) {
+  for (const uint32_t seed : {3u, 4u}) {
+    const BoxWorld w = smallWorld(seed);
+    const DenseEuclideanMap<3> dense(kLevels, w.boxes);
+    const uint32_t n = 1u << kLevels;
+    size_t wrong = 0;
+    for (uint32_t z = 0; z < n; ++z)
+      for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+          const double p[3] = {x + 0.25, y + 0.5, z + 0.75};
+          wrong += std::fabs(dense.at(p) - centreDistance(w.boxes, p)) > 1e-5;
+        }
+    EXPECT_EQ(wrong, 0u) << "seed " << seed;
+  }
+}
+
+#ifdef EODM_HAVE_DYNAMICEDT3D
 TEST(DynamicEdtChecker, IsTheVoxelCentreDistance) {
   const BoxWorld w = smallWorld(9);
   const EuclideanBoxOracle oracle(w.boxes);

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "dense_distance_map.hpp"
+#include "dense_euclidean_map.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "oracle.hpp"
@@ -75,6 +76,7 @@ struct Peers {
   eodmc::AlignedBytes eodmBytes;
   std::unique_ptr<eodm::Map> map;
   std::unique_ptr<eodm::bench::DenseDistanceMap<3>> dense;
+  std::unique_ptr<eodm::bench::DenseEuclideanMap<3>> denseEuclidean;
 #ifdef EODM_HAVE_OCTOMAP
   std::shared_ptr<octomap::OcTree> tree;
   std::unique_ptr<eodm::bench::OctomapSphereChecker> octomap;
@@ -90,7 +92,7 @@ struct Peers {
 
 const Peers* peers = nullptr;
 
-enum class Method { EodmCollides, EodmDistance, EodmCollidesEuclidean, EodmDistanceEuclidean, DenseCollides, OctomapSearch, OctomapSphere, FclCollide, FclDistance, DynamicEdt };
+enum class Method { EodmCollides, EodmDistance, EodmCollidesEuclidean, EodmDistanceEuclidean, DenseCollides, DenseEuclideanCollides, OctomapSearch, OctomapSphere, FclCollide, FclDistance, DynamicEdt };
 
 // What each method computes per query: the value the benchmark times.
 template <Method M>
@@ -100,6 +102,7 @@ double answer(const Peers& s, const SphereQuery& q) {
   else if constexpr (M == Method::EodmCollidesEuclidean) return s.map->collides(q.p, q.r, eodm::Metric::Euclidean);
   else if constexpr (M == Method::EodmDistanceEuclidean) return s.map->distance(q.p, eodm::Metric::Euclidean);
   else if constexpr (M == Method::DenseCollides) return s.dense->collides(q.p, q.r);
+  else if constexpr (M == Method::DenseEuclideanCollides) return s.denseEuclidean->collides(q.p, q.r);
 #ifdef EODM_HAVE_OCTOMAP
   else if constexpr (M == Method::OctomapSearch) return s.octomap->occupied(q.p);
   else if constexpr (M == Method::OctomapSphere) return s.octomap->collides(q.p, q.r);
@@ -187,6 +190,11 @@ void build(Peers& s, const char* writeBt) {
       secondsOf([&] { s.dense = std::make_unique<eodm::bench::DenseDistanceMap<3>>(kLevels, s.world.boxes); });
   rows.push_back({"dense DM (L1, uint16 per voxel)", denseSeconds, s.dense->bytes(), heapInUse() - heap0,
                   "one uint16 per voxel"});
+  heap0 = heapInUse();
+  const double edtSecondsDense = secondsOf(
+      [&] { s.denseEuclidean = std::make_unique<eodm::bench::DenseEuclideanMap<3>>(kLevels, s.world.boxes); });
+  rows.push_back({"dense EDT (L2 at voxel centres, float)", edtSecondsDense, s.denseEuclidean->bytes(),
+                  heapInUse() - heap0, "one float per voxel"});
 
 #ifdef EODM_HAVE_OCTOMAP
   heap0 = heapInUse();
@@ -270,6 +278,7 @@ std::vector<MethodInfo> methods(const Peers& s) {
       {"EODM Euclidean distance <= r", "L2", false, Reading::DistanceAtMostR, answer<Method::EodmDistanceEuclidean>,
        std::numeric_limits<double>::infinity()},
       {"dense DM collides", "L1", false, Reading::Bool, answer<Method::DenseCollides>},
+      {"dense EDT collides", "L2", false, Reading::Bool, answer<Method::DenseEuclideanCollides>},
   };
 #ifdef EODM_HAVE_OCTOMAP
   m.push_back({"OctoMap search (r = 0)", "point", true, Reading::Bool, answer<Method::OctomapSearch>});
@@ -360,6 +369,7 @@ void registerAll(const Peers& s) {
     reg("EodmCollidesEuclidean", Measure<Method::EodmCollidesEuclidean>);
     reg("EodmDistanceEuclidean", Measure<Method::EodmDistanceEuclidean>);
     reg("DenseCollides", Measure<Method::DenseCollides>);
+    reg("DenseEuclideanCollides", Measure<Method::DenseEuclideanCollides>);
 #ifdef EODM_HAVE_OCTOMAP
     reg("OctomapSearch", Measure<Method::OctomapSearch>);
     reg("OctomapBbxSphere", Measure<Method::OctomapSphere>);
