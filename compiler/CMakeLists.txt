@@ -3,6 +3,7 @@
 # links it, nor liboctomap, which only this library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
   src/compile.cpp
+  src/input_checks.cpp
   src/lin_reader.cpp
   src/lin_writer.cpp
   src/map_input.cpp

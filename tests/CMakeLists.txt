@@ -35,6 +35,16 @@ if(TARGET eodmc)
   gtest_discover_tests(eodm_cli_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# Hostile inputs to eodmc build, each class refused quickly, within a memory limit, with no output.
+if(TARGET eodmc)
+  add_executable(eodm_hostile_input_tests hostile_input_test.cpp)
+  target_link_libraries(eodm_hostile_input_tests PRIVATE GTest::gtest GTest::gtest_main)
+  target_include_directories(eodm_hostile_input_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(eodm_hostile_input_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
+  add_dependencies(eodm_hostile_input_tests eodmc)
+  gtest_discover_tests(eodm_hostile_input_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 # OctoMap input end to end (it runs the eodmc binary, and makes its trees with liboctomap). The
 # real maps of ../shared/maps/octomap/ take 0.1 s to 1.5 minutes each (a few minutes together,
 # factoryMapping.bt 1.4 GiB): labelled "large", registered unless -DEODM_LARGE_TESTS=OFF

@@ -253,7 +253,7 @@ TEST_F(GridFiles, RosErrors) {
                 .find("resolution"),
             std::string::npos);
   EXPECT_NE(errorOf([&] { eodmc::readRosMap(write("e.yaml", "image: cut.pgm\nresolution: x\n"), false); })
-                .find("e.yaml:2: resolution is not a number"),
+                .find("e.yaml:2: resolution 'x' is not a decimal number"),
             std::string::npos);
 }
 

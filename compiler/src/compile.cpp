@@ -1,25 +1,13 @@
 #include "eodmc/compile.hpp"
 
-#include <cmath>
-#include <limits>
-
 #include "eodm/format.hpp"
+#include "eodmc/input_checks.hpp"
 
 namespace eodmc {
 
 namespace {
 
 [[noreturn]] void refuse(const std::string& what, const std::string& why) { throw InputError(what + ": " + why); }
-
-// A voxel size the runtime can divide by and a world whose corners stay finite (2^16 voxels at
-// most along an axis).
-void checkUnits(const std::string& what, double voxelSize, const double* origin, int dimension) {
-  if (!(voxelSize >= std::numeric_limits<double>::min()) || !std::isfinite(voxelSize * 65536.0))
-    refuse(what, "the voxel size must be a positive number below 2.7e303");
-  for (int a = 0; a < dimension; ++a)
-    if (!std::isfinite(origin[a]) || !std::isfinite(origin[a] + voxelSize * 65536.0))
-      refuse(what, "the origin must be finite, and so must the world's far corner");
-}
 
 AlignedBytes build(const NodeList& list, const CompileOptions& options) {
   return serialize(buildEodm(list, nullptr, options.build));
@@ -32,7 +20,7 @@ void checkNodeList(const NodeList& list) {
   if (list.dimension != 2 && list.dimension != 3) refuse(what, "dimension must be 2 or 3");
   if (list.levels < 1 || list.levels > static_cast<int>(eodm::format::kMaxLevels))
     refuse(what, "levels must be between 1 and " + std::to_string(eodm::format::kMaxLevels));
-  checkUnits(what, list.voxelSize, list.origin, list.dimension);
+  checkWorldUnits(what, list.voxelSize, list.origin, list.dimension);
   const int bits = list.dimension * list.levels;
   for (size_t i = 0; i < list.nodes.size(); ++i) {
     const BlackNode& n = list.nodes[i];
@@ -69,7 +57,7 @@ AlignedBytes compile(const OccupancyGrid& grid, const CompileOptions& options) {
   if (grid.blocked.size() != static_cast<size_t>(grid.width) * static_cast<size_t>(grid.height))
     refuse(what, "blocked holds " + std::to_string(grid.blocked.size()) + " cells, not width x height = " +
                      std::to_string(static_cast<size_t>(grid.width) * static_cast<size_t>(grid.height)));
-  checkUnits(what, grid.resolution, grid.origin, 2);
+  checkWorldUnits(what, grid.resolution, grid.origin, 2);
   NodeList list = gridToNodeList(grid);
   list.occupiedThreshold = grid.occupiedThreshold;
   return build(list, options);

@@ -39,11 +39,11 @@ class LineParser {
   // leading zeros are fine.
   long integer(const std::string& s, const char* what) const {
     const size_t start = (!s.empty() && s[0] == '-') ? 1 : 0;
-    if (start == s.size()) fail(std::string(what) + " '" + s + "' is not a number");
+    if (start == s.size()) fail(std::string(what) + " '" + shortened(s) + "' is not a number");
     for (size_t j = start; j < s.size(); ++j)
-      if (!std::isdigit(static_cast<unsigned char>(s[j]))) fail(std::string(what) + " '" + s + "' is not a number");
+      if (!std::isdigit(static_cast<unsigned char>(s[j]))) fail(std::string(what) + " '" + shortened(s) + "' is not a number");
     const size_t first = std::min(s.find_first_not_of('0', start), s.size() - 1);
-    if (s.size() - first > 9) fail(std::string(what) + " '" + s + "' is out of range");
+    if (s.size() - first > 9) fail(std::string(what) + " '" + shortened(s) + "' is out of range");
     const long v = std::stol(s.substr(first));
     return start ? -v : v;
   }
@@ -113,18 +113,18 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
              " is outside 0.." + std::to_string(list.levels));
     const std::string& lc = f[0];
     for (char c : lc)
-      if (!std::isdigit(static_cast<unsigned char>(c))) p.fail("locational code '" + lc + "' is not a number");
+      if (!std::isdigit(static_cast<unsigned char>(c))) p.fail("locational code '" + shortened(lc) + "' is not a number");
     size_t first = lc.find_first_not_of('0');
     const std::string digits = first == std::string::npos ? std::string() : lc.substr(first);
     const int base = 1 << list.dimension;
     if (static_cast<long>(digits.size()) > depth)
-      p.fail("locational code '" + lc + "' has " + std::to_string(digits.size()) + " digits, more than depth " +
+      p.fail("locational code '" + shortened(lc) + "' has " + std::to_string(digits.size()) + " digits, more than depth " +
              std::to_string(depth));
     uint64_t code = 0;
     for (char c : digits) {
       const int digit = c - '0';
       if (digit >= base)
-        p.fail("digit " + std::string(1, c) + " in locational code '" + lc + "' is out of range for a " +
+        p.fail("digit " + std::string(1, c) + " in locational code '" + shortened(lc) + "' is out of range for a " +
                std::to_string(list.dimension) + "D tree (0.." + std::to_string(base - 1) + ")");
       code = code * base + digit;
     }

@@ -80,7 +80,8 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     in.list = LinReader(options.convention).readFile(path);
   } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
     const bool unknownBlocked = options.octomap.unknown == UnknownSpace::Occupied;
-    const OccupancyGrid grid = format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked);
+    const OccupancyGrid grid =
+        format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked, options.maxMemory);
     in.list = gridToNodeList(grid);
     if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {

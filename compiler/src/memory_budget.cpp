@@ -47,11 +47,15 @@ std::string formatBytes(uint64_t bytes) {
   return buf;
 }
 
-void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget) {
-  if (budget == 0 || nodes <= budget / kBytesPerInputNode) return;
-  throw InputError(name + ": the build would need about " + formatBytes(nodes * kBytesPerInputNode) + " (" +
-                   std::to_string(nodes) + " " + what + " at ~1 KiB each), more than --max-memory " +
-                   formatBytes(budget) + "; crop it with --bbox or raise --max-memory");
+void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget,
+                       uint64_t bytesEach) {
+  if (budget == 0 || nodes <= budget / bytesEach) return;
+  throw InputError(name + ": the build would need about " + formatBytes(nodes * bytesEach) + " (" +
+                   std::to_string(nodes) + " " + what + " at ~" +
+                   (bytesEach % 1024 == 0 ? std::to_string(bytesEach / 1024) + " KiB" : std::to_string(bytesEach) + " bytes") +
+                   " each), more than --max-memory " + formatBytes(budget) +
+                   (std::string(what).find("OctoMap") == 0 ? "; crop it with --bbox or raise --max-memory"
+                                                           : "; raise --max-memory"));
 }
 
 }  // namespace eodmc

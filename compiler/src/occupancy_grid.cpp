@@ -1,6 +1,7 @@
 #include "eodmc/occupancy_grid.hpp"
 
 #include <png.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -9,9 +10,13 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "eodmc/box_nodes.hpp"
+#include "eodmc/input_checks.hpp"
+#include "eodmc/memory_budget.hpp"
 
 namespace eodmc {
 
@@ -31,12 +36,13 @@ struct GrayImage {
 };
 
 // PGM, binary (P5) or text (P2), maxval up to 65535 (scaled to 0..255).
-GrayImage readPgm(const std::string& path) {
+GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
+  const uint64_t fileBytes = regularFileSize(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open the map image");
   std::string magic;
   in >> magic;
-  if (magic != "P5" && magic != "P2") fail(path, "not a PGM image (magic '" + magic.substr(0, 8) + "')");
+  if (magic != "P5" && magic != "P2") fail(path, "not a PGM image (magic '" + shortened(magic) + "')");
   auto next = [&]() {  // the next header number, skipping comments
     for (;;) {
       in >> std::ws;
@@ -45,9 +51,11 @@ GrayImage readPgm(const std::string& path) {
         std::getline(in, comment);
         continue;
       }
-      long v = -1;
-      if (!(in >> v) || v < 0) fail(path, "damaged PGM header");
-      return v;
+      std::string token;
+      in >> token;
+      const std::optional<uint64_t> v = parseCount(token, 1u << 20);
+      if (!v) fail(path, "damaged PGM header: '" + shortened(token) + "' is not a whole number up to 2^20");
+      return static_cast<long>(*v);
     }
   };
   GrayImage img;
@@ -56,7 +64,17 @@ GrayImage readPgm(const std::string& path) {
     fail(path, "PGM size or maxval out of range");
   img.width = static_cast<int>(w);
   img.height = static_cast<int>(h);
-  img.pixels.resize(static_cast<size_t>(w) * h);
+  // Before allocating: the pixels must be there (a binary pixel is 1 or 2 bytes, a text one at
+  // least 2 with its separator) and fit the memory budget.
+  const uint64_t pixels = static_cast<uint64_t>(w) * static_cast<uint64_t>(h);
+  const uint64_t present = fileBytes - std::min<uint64_t>(fileBytes, static_cast<uint64_t>(std::max<std::streamoff>(in.tellg(), 0)));
+  const uint64_t needed = magic == "P5" ? pixels * (maxval > 255 ? 2 : 1) : 2 * pixels - 1;
+  if (needed > present)
+    fail(path, "PGM pixel data is truncated: the header declares " + std::to_string(w) + " x " + std::to_string(h) +
+                   " pixels (" + std::to_string(needed) + " bytes or more), the file holds " + std::to_string(present) +
+                   " bytes after it");
+  checkMemoryBudget(path, pixels, "image pixels", maxMemory, 8);
+  img.pixels.resize(pixels);
   if (magic == "P5") {
     in.get();  // the single whitespace after maxval
     const int bytes = maxval > 255 ? 2 : 1;
@@ -78,7 +96,8 @@ GrayImage readPgm(const std::string& path) {
 }
 
 // PNG through libpng, converted to 8-bit gray (colour averaged as map_server does; alpha dropped).
-GrayImage readPng(const std::string& path) {
+GrayImage readPng(const std::string& path, uint64_t maxMemory) {
+  const uint64_t fileBytes = regularFileSize(path);
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) fail(path, "cannot open the map image");
   unsigned char sig[8];
@@ -102,11 +121,32 @@ GrayImage readPng(const std::string& path) {
   png_set_expand_gray_1_2_4_to_8(png);
   png_set_gray_to_rgb(png);  // one layout for every input; averaged below
   png_read_update_info(png, info);
-  img.width = static_cast<int>(png_get_image_width(png, info));
-  img.height = static_cast<int>(png_get_image_height(png, info));
+  const uint64_t w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+  if (w == 0 || h == 0 || w > 65536 || h > 65536) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    fail(path, "PNG size " + std::to_string(w) + " x " + std::to_string(h) +
+                   " is outside 1..65536 per side (the largest map the format holds)");
+  }
+  img.width = static_cast<int>(w);
+  img.height = static_cast<int>(h);
   if (png_get_rowbytes(png, info) != static_cast<size_t>(img.width) * 3) {
     png_destroy_read_struct(&png, &info, nullptr);
     fail(path, "unsupported PNG pixel format");
+  }
+  // Deflate expands at most 1032:1: an image that declares more pixels than its compressed data
+  // can hold is damaged, and is refused before its pixels are allocated; so is one beyond the
+  // memory budget (rgb and gray: 4 bytes a pixel).
+  const uint64_t raw = w * h;
+  if (raw > 1032 * fileBytes + 1024) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    fail(path, "damaged PNG image: it declares " + std::to_string(w) + " x " + std::to_string(h) +
+                   " pixels, more than its " + std::to_string(fileBytes) + " bytes can hold");
+  }
+  try {
+    checkMemoryBudget(path, raw, "image pixels", maxMemory, 8);
+  } catch (...) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw;
   }
   rgb.resize(static_cast<size_t>(img.width) * img.height * 3);
   rows.resize(img.height);
@@ -151,6 +191,7 @@ NodeList gridToNodeList(const OccupancyGrid& g) {
 }
 
 OccupancyGrid readMovingAiMap(const std::string& path) {
+  regularFileSize(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw cannotOpenForReading(path);
   OccupancyGrid g;
@@ -167,18 +208,23 @@ OccupancyGrid readMovingAiMap(const std::string& path) {
     f >> key;
     if (key == "type") continue;
     if (key == "height" || key == "width") {
-      long v = 0;
-      if (!(f >> v) || v <= 0 || v > 65536) fail(where(), key + " must be a number from 1 to 65536");
-      (key == "height" ? g.height : g.width) = static_cast<int>(v);
+      std::string value, extra;
+      f >> value >> extra;
+      const std::optional<uint64_t> v = parseCount(value, 65536);
+      if (!v || *v == 0 || !extra.empty())
+        fail(where(), key + " must be a whole number from 1 to 65536, got '" + shortened(value + (extra.empty() ? "" : " " + extra)) + "'");
+      int& field = key == "height" ? g.height : g.width;
+      if (field != 0) fail(where(), key + " appears twice");
+      field = static_cast<int>(*v);
     } else if (key == "map") {
       sawMap = true;
     } else {
-      fail(where(), "unexpected header line '" + t.substr(0, 40) + "' (expected type, height, width, map)");
+      fail(where(), "unexpected header line '" + shortened(t) + "' (expected type, height, width, map)");
     }
   }
   if (!sawMap) fail(path + ":" + std::to_string(std::max(lineNo, 1L)), "no 'map' line: not a MovingAI map");
   if (g.width == 0 || g.height == 0) fail(where(), "the header gives no width or height");
-  g.blocked.assign(static_cast<size_t>(g.width) * g.height, 0);
+  // Row by row as they are read: memory follows the rows present, not the header's claim.
   for (int y = 0; y < g.height; ++y) {
     if (!std::getline(in, line)) fail(path + ":" + std::to_string(lineNo), "the map has " + std::to_string(y) +
                                                                            " rows, the header says " +
@@ -189,21 +235,29 @@ OccupancyGrid readMovingAiMap(const std::string& path) {
       fail(where(), "row has " + std::to_string(line.size()) + " cells, the header says " + std::to_string(g.width));
     for (int x = 0; x < g.width; ++x) {
       const char c = line[x];
-      if (c == '@' || c == 'O' || c == 'T' || c == 'W') g.blocked[static_cast<size_t>(y) * g.width + x] = 1;
-      else if (c != '.' && c != 'G' && c != 'S')
-        fail(where(), std::string("unknown terrain '") + c + "' in column " + std::to_string(x + 1));
+      const bool blocked = c == '@' || c == 'O' || c == 'T' || c == 'W';
+      if (!blocked && c != '.' && c != 'G' && c != 'S')
+        fail(where(), "unknown terrain '" + shortened(std::string(1, c)) + "' in column " + std::to_string(x + 1));
+      g.blocked.push_back(blocked);
     }
+  }
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (!trim(line).empty())
+      fail(where(), "more rows than the header's height " + std::to_string(g.height));
   }
   return g;
 }
 
-OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
+OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, uint64_t maxMemory) {
+  if (regularFileSize(yamlPath) > (1u << 20)) fail(yamlPath, "larger than 1 MiB: not a map_server .yaml");
   std::ifstream in(yamlPath);
   if (!in) throw cannotOpenForReading(yamlPath);
   std::string image, line;
   double resolution = 0, occupied = 0.65, free = 0.196, origin[3] = {0, 0, 0};
   int negate = 0;
   bool hasResolution = false, hasOrigin = false;
+  std::set<std::string> seen;
   long lineNo = 0;
   while (std::getline(in, line)) {
     ++lineNo;
@@ -214,10 +268,13 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
     if (colon == std::string::npos) fail(where, "expected 'key: value'");
     const std::string key = trim(t.substr(0, colon));
     std::string value = trim(t.substr(colon + 1));
+    // Each key once: map_server's YAML reader would take one of them, a person reading the
+    // file may well assume the other.
+    if (!seen.insert(key).second) fail(where, "'" + shortened(key) + "' appears twice");
     auto number = [&](double& out) {
-      char* end = nullptr;
-      out = std::strtod(value.c_str(), &end);
-      if (end == value.c_str() || trim(end) != "" || !std::isfinite(out)) fail(where, key + " is not a number");
+      const std::optional<double> v = parseDecimal(value);
+      if (!v) fail(where, key + " '" + shortened(value) + "' is not a decimal number");
+      out = *v;
     };
     if (key == "image") {
       if (value.size() >= 2 && (value[0] == '"' || value[0] == '\'')) value = value.substr(1, value.size() - 2);
@@ -231,7 +288,13 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
       for (char& c : inner)
         if (c == ',') c = ' ';
       std::istringstream f(inner);
-      if (!(f >> origin[0] >> origin[1] >> origin[2])) fail(where, "origin must be [x, y, yaw]");
+      std::string part[4];
+      f >> part[0] >> part[1] >> part[2] >> part[3];
+      for (int a = 0; a < 3; ++a) {
+        const std::optional<double> v = parseDecimal(part[a]);
+        if (!v || !part[3].empty()) fail(where, "origin must be [x, y, yaw], three decimal numbers");
+        origin[a] = *v;
+      }
       hasOrigin = true;
     } else if (key == "negate") {
       double v;
@@ -241,14 +304,26 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
       number(occupied);
     } else if (key == "free_thresh") {
       number(free);
-    }  // mode and other keys: the trinary rule is the only one used for obstacles
+    } else if (key == "mode") {
+      // trinary (the default) and scale classify occupied pixels alike (p > occupied_thresh);
+      // raw reads pixel values as occupancy percentages, which this reader does not do.
+      if (value != "trinary" && value != "scale")
+        fail(where, "mode '" + shortened(value) + "' is not supported (trinary or scale)");
+    }  // other keys (image size hints, comments) do not change the obstacles
   }
+  if (!(occupied >= 0 && occupied <= 1) || !(free >= 0 && free <= 1) || !(free < occupied))
+    fail(yamlPath, "thresholds must lie in [0, 1] with free_thresh < occupied_thresh (got free_thresh " +
+                       shortened(std::to_string(free)) + ", occupied_thresh " + shortened(std::to_string(occupied)) + ")");
   if (image.empty()) fail(yamlPath, "no 'image:' key");
-  if (!hasResolution || !(resolution > 0)) fail(yamlPath, "no positive 'resolution:'");
+  if (!hasResolution) fail(yamlPath, "no 'resolution:'");
   if (!hasOrigin) fail(yamlPath, "no 'origin:'");
+  checkWorldUnits(yamlPath, resolution, origin, 2);
   if (origin[2] != 0) fail(yamlPath, "a rotated origin (yaw != 0) is not supported");
   const std::string dir = yamlPath.find('/') == std::string::npos ? "" : yamlPath.substr(0, yamlPath.rfind('/') + 1);
   const std::string imagePath = image[0] == '/' ? image : dir + image;
+  // access() before opening: opening a FIFO would block.
+  if (::access(imagePath.c_str(), R_OK) != 0) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
+  regularFileSize(imagePath);
   std::ifstream probe(imagePath, std::ios::binary);
   if (!probe) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
   unsigned char head[8] = {};
@@ -256,7 +331,7 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied) {
   const bool png = head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
   const bool pgm = head[0] == 'P' && (head[1] == '5' || head[1] == '2');
   if (!png && !pgm) fail(imagePath, "the map image is neither PGM nor PNG");
-  const GrayImage img = png ? readPng(imagePath) : readPgm(imagePath);
+  const GrayImage img = png ? readPng(imagePath, maxMemory) : readPgm(imagePath, maxMemory);
 
   OccupancyGrid g;
   g.width = img.width;

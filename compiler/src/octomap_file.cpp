@@ -6,8 +6,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <sstream>
 
+#include "eodmc/input_checks.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {
@@ -44,21 +46,31 @@ class HeaderParser {
       }
       if (token[0] == '#') {
         skipLine();
-      } else if (token == "id") {
+        continue;
+      }
+      const bool known = token == "id" || token == "res" || token == "size";
+      if (!known) {
+        skipLine();
+        continue;
+      }
+      // Each key once: the library keeps the last, a reader of the file may well take the first.
+      if (!seen_.insert(token).second) fail("OctoMap header: '" + token + "' appears twice");
+      if (token == "id") {
         f_.id = next();
       } else if (token == "res") {
-        f_.resolution = number(next(), "res");
-      } else if (token == "size") {
-        const double v = number(next(), "size");
-        if (v < 0 || v != std::floor(v) || v > 4294967295.0) fail("OctoMap header: bad size");
-        f_.nodes = static_cast<uint64_t>(v);
-        sawSize = true;
+        f_.resolution = decimal(next(), "res");
       } else {
-        skipLine();
+        f_.nodes = count(next());
+        sawSize = true;
       }
     }
     if (f_.id.empty()) fail("OctoMap header has no tree type ('id' line)");
     if (f_.id == "1") f_.id = "OcTree";  // the library's fix for a deprecated id
+    // A .bt holds occupancy bits only, whatever tree wrote it: the occupancy types liboctomap
+    // ships. Anything else is not a tree this reader knows how the library would read.
+    if (f_.encoding == OctomapEncoding::Binary && f_.id != "OcTree" && f_.id != "ColorOcTree" && f_.id != "OcTreeStamped")
+      fail("OctoMap header: tree type '" + shortened(f_.id) + "' is not an occupancy tree liboctomap writes as .bt "
+           "(OcTree, ColorOcTree, OcTreeStamped)");
     if (!(f_.resolution > 0) || !std::isfinite(f_.resolution))
       fail("OctoMap header: resolution ('res') must be a positive number");
     if (!sawSize) fail("OctoMap header has no node count ('size' line)");
@@ -79,16 +91,23 @@ class HeaderParser {
     pos_ = end == std::string::npos ? s_.size() : end + 1;
   }
 
-  double number(const std::string& text, const char* key) const {
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE)
-      fail(std::string("OctoMap header: ") + key + " '" + text + "' is not a number");
-    return v;
+  // Strictly decimal (input_checks.hpp): strtod would take hex, inf and nan, which the
+  // library's operator>> reads differently or not at all.
+  double decimal(const std::string& text, const char* key) const {
+    const std::optional<double> v = parseDecimal(text);
+    if (!v) fail(std::string("OctoMap header: ") + key + " '" + shortened(text) + "' is not a decimal number");
+    return *v;
+  }
+
+  // The node count: decimal digits only, below 2^32 (what the library's unsigned int holds).
+  uint64_t count(const std::string& text) const {
+    const std::optional<uint64_t> v = parseCount(text, 4294967295ull);
+    if (!v) fail("OctoMap header: size '" + shortened(text) + "' is not a node count (decimal digits, below 2^32)");
+    return *v;
   }
 
   OctomapFile& f_;
+  std::set<std::string> seen_;
   const std::string& s_;
   size_t pos_ = 0;
 };
@@ -184,6 +203,7 @@ OctomapFile parseOctomapFile(std::string bytes, const std::string& name) {
 }
 
 OctomapFile readOctomapFile(const std::string& path) {
+  regularFileSize(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw cannotOpenForReading(path);
   std::ostringstream s;

@@ -18,6 +18,7 @@
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
 #include "eodmc/box_nodes.hpp"
+#include "eodmc/input_checks.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/octomap_file.hpp"
 
@@ -224,13 +225,10 @@ NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string&
   summary.treeNodes = tree.size();
   summary.thresholdOverridden = options_.occupiedThreshold.has_value();
   // The world's corners lie up to 2^15 resolutions from 0, and the runtime divides by the
-  // resolution: both must stay finite (a normal number, not a denormal, for the division).
+  // resolution: both must stay finite.
   const double res = summary.resolution;
-  if (!(res >= std::numeric_limits<double>::min()) || !std::isfinite(res * kKeySpace)) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%g", res);
-    fail(path, std::string("resolution ") + text + " is not a usable voxel size (a positive number below 2.7e303)");
-  }
+  const double zero[3] = {0, 0, 0};
+  checkWorldUnits(path, res, zero, 3);
   const float occupiedLogOdds = options_.occupiedThreshold ? octomap::logodds(*options_.occupiedThreshold)
                                                            : tree.getOccupancyThresLog();
   Collected found;

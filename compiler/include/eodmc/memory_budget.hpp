@@ -26,8 +26,9 @@ uint64_t parseByteSize(const std::string& text);
 // "1.5 GiB", "640 MiB", "12 KiB", "100 bytes".
 std::string formatBytes(uint64_t bytes);
 
-// Throws InputError naming `name` when `nodes` nodes would need more than `budget` bytes
-// (0 = no limit). `what` says which nodes, e.g. "OctoMap tree nodes".
-void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget);
+// Throws InputError naming `name` when `nodes` items at `bytesEach` would need more than
+// `budget` bytes (0 = no limit). `what` says which items, e.g. "OctoMap tree nodes".
+void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget,
+                       uint64_t bytesEach = kBytesPerInputNode);
 
 }  // namespace eodmc

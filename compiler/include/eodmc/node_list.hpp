@@ -24,6 +24,18 @@ inline InputError cannotOpenForReading(const std::string& path) {
   return InputError(path + ": cannot open for reading: " + std::strerror(errno));
 }
 
+// A token from an input file as an error message quotes it: at most 40 characters (then
+// "...", and how long it was), control bytes shown as '?', so that a hostile 30 MB token or a
+// binary blob never floods the terminal.
+inline std::string shortened(const std::string& token) {
+  constexpr size_t kMax = 40;
+  std::string s = token.substr(0, kMax);
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  if (token.size() > kMax) s += "... (" + std::to_string(token.size()) + " bytes)";
+  return s;
+}
+
 struct BlackNode {
   uint64_t morton;  // Morton code of the node's base voxel at the finest level
   int depth;        // 0 = the whole world, levels = one voxel

@@ -34,6 +34,8 @@ OccupancyGrid readMovingAiMap(const std::string& path);
 // trinary rule: p = (255 - value) / 255 (value / 255 when negate), occupied when
 // p > occupied_thresh, free when p < free_thresh, unknown in between. The image's top row is
 // the world's highest y.
-OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied);
+// The image is read only when it is a regular file whose pixels are present, at most 65536 per
+// side, and within `maxMemory` bytes (0: no limit).
+OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, uint64_t maxMemory = 0);
 
 }  // namespace eodmc

@@ -1,0 +1,28 @@
+// What every reader checks before it trusts a number or a file (docs/cli.md, "Hostile input"):
+// numbers are read strictly (decimal only: no hex, inf or nan, no fraction where a count is
+// meant), a world's units must leave its corners finite and its voxel size divisible, and only
+// regular files are read (a FIFO or a device could block or never end).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace eodmc {
+
+// A decimal number in full: an optional sign, digits with at most one point, an optional
+// exponent. nullopt for anything else, or when it overflows a double.
+std::optional<double> parseDecimal(const std::string& text);
+
+// A count: decimal digits only, at most `max`. nullopt for anything else.
+std::optional<uint64_t> parseCount(const std::string& text, uint64_t max);
+
+// Throws InputError("<what>: ...") unless voxelSize is a positive normal number and the world of
+// 2^16 voxels from `origin` (its first `dimension` coordinates) has finite corners.
+void checkWorldUnits(const std::string& what, double voxelSize, const double* origin, int dimension);
+
+// The size in bytes of the regular file at `path`; throws InputError naming it when it cannot be
+// opened or is not a regular file (a FIFO, a device, a directory).
+uint64_t regularFileSize(const std::string& path);
+
+}  // namespace eodmc

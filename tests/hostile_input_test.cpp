@@ -1,0 +1,148 @@
+// Hostile inputs to eodmc build, one class of malformed input per case: each must fail with a
+// message naming the file and what is wrong, exit non-zero, write no output, and do so quickly
+// within a memory limit far below what the input claims (docs/cli.md, "Hostile input").
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "eodmc_runner.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using eodm::test::contains;
+using eodm::test::quote;
+using eodm::test::RunResult;
+using eodm::test::ScratchDir;
+
+// Address space for one build of a tiny hostile file: the binary and its libraries, with room
+// to spare, but far below the gigabytes the inputs declare. (Sanitizer builds reserve terabytes
+// of shadow memory and run without the limit.)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr const char* kLimit = "";
+#else
+constexpr const char* kLimit = "ulimit -v 1048576; ";  // 1 GiB
+#endif
+
+class HostileInput : public ::testing::Test {
+ protected:
+  fs::path file(const std::string& name, const std::string& bytes) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  }
+
+  // Builds `input` (with `options`) under the memory limit and a 60 s timeout; expects failure
+  // naming `named` (the input unless given) and saying `reason`, and no output.
+  void refused(const fs::path& input, const std::string& reason, const std::string& options = "",
+               const fs::path& named = {}) {
+    SCOPED_TRACE(input.filename().string() + " " + options);
+    const fs::path out = dir_ / "never.eodm";
+    const std::string cmd = std::string(kLimit) + "exec timeout 60 " + quote(EODMC_PATH) + " build " + quote(input) +
+                            " -o " + quote(out) + " " + options;
+    const RunResult r = run(cmd);
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.status, 124) << "timed out";
+    EXPECT_TRUE(contains(r.err, "eodmc: error: ")) << r.err;
+    EXPECT_TRUE(contains(r.err, (named.empty() ? input : named).string())) << r.err;
+    EXPECT_TRUE(contains(r.err, reason)) << r.err;
+    EXPECT_LT(r.err.size(), 600u) << "the message quotes too much";
+    EXPECT_FALSE(fs::exists(out));
+    for (const auto& e : fs::directory_iterator(dir_.path()))
+      EXPECT_EQ(e.path().filename().string().find("never.eodm.tmp"), std::string::npos) << "a temporary is left";
+  }
+
+  RunResult run(const std::string& cmd) const {
+    const fs::path outFile = dir_ / ".stdout", errFile = dir_ / ".stderr";
+    const std::string full = "bash -c " + quote(cmd) + " </dev/null >" + quote(outFile) + " 2>" + quote(errFile);
+    const int rc = std::system(full.c_str());
+    RunResult r;
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    r.out = eodm::test::slurpFile(outFile);
+    r.err = eodm::test::slurpFile(errFile);
+    return r;
+  }
+
+  ScratchDir dir_;
+};
+
+std::string btHeader(const std::string& lines) { return "# Octomap OcTree binary file\n" + lines + "data\n"; }
+
+TEST_F(HostileInput, OctomapHeadersAreReadStrictly) {
+  const std::string node(2, '\0');  // one node with no children
+  refused(file("hex.bt", btHeader("id OcTree\nsize 0x08\nres 0.1\n") + node), "size '0x08' is not a node count");
+  refused(file("frac.bt", btHeader("id OcTree\nsize 1.5\nres 0.1\n") + node), "size '1.5' is not a node count");
+  refused(file("neg.bt", btHeader("id OcTree\nsize -1\nres 0.1\n") + node), "is not a node count");
+  refused(file("big.bt", btHeader("id OcTree\nsize 99999999999\nres 0.1\n") + node), "is not a node count");
+  refused(file("hexres.bt", btHeader("id OcTree\nsize 1\nres 0x1p-3\n") + node), "res '0x1p-3' is not a decimal number");
+  refused(file("nan.bt", btHeader("id OcTree\nsize 1\nres nan\n") + node), "is not a decimal number");
+  refused(file("huge.bt", btHeader("id OcTree\nsize 1\nres 1e307\n") + node), "resolution");
+  refused(file("tiny.bt", btHeader("id OcTree\nsize 1\nres 1e-320\n") + node), "resolution");
+  refused(file("twice.bt", btHeader("id OcTree\nsize 1\nres 0.1\nres 0.2\n") + node), "'res' appears twice");
+  refused(file("bogus.bt", btHeader("id Bogus\nsize 1\nres 0.1\n") + node), "tree type 'Bogus'");
+  // A declared node count the stream does not hold.
+  refused(file("short.bt", btHeader("id OcTree\nsize 4000000000\nres 0.1\n") + node), "nodes");
+}
+
+TEST_F(HostileInput, GridImagesAreBoundedByTheirBytes) {
+  file("huge.pgm", "P5\n65536 65536\n255\n" + std::string(80, '\0'));
+  refused(file("huge.yaml", "image: huge.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "PGM pixel data is truncated",
+          "", dir_ / "huge.pgm");
+  file("text.pgm", "P2\n60000 60000\n255\n0 0 0\n");
+  refused(file("text.yaml", "image: text.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "truncated", "",
+          dir_ / "text.pgm");
+  file("wide.pgm", "P5\n70000 1\n255\n" + std::string(70000, '\0'));
+  refused(file("wide.yaml", "image: wide.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "out of range", "",
+          dir_ / "wide.pgm");
+  // A PNG header that declares 60000 x 60000 pixels, then nothing: refused before decoding.
+  auto be32 = [](uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+  };
+  const std::string ihdr = "IHDR" + be32(60000) + be32(60000) + std::string{8, 0, 0, 0, 0};
+  std::string png = "\x89PNG\r\n\x1a\n" + be32(13) + ihdr + be32(0x0) /* CRC, ignored below */;
+  file("bomb.png", png);
+  const RunResult r = run(std::string(kLimit) + "exec timeout 60 " + quote(EODMC_PATH) + " build " +
+                          quote(file("bomb.yaml", "image: bomb.png\nresolution: 0.05\norigin: [0, 0, 0]\n")) + " -o " +
+                          quote(dir_ / "never.eodm"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "bomb.png")) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
+}
+
+TEST_F(HostileInput, YamlKeysThresholdsAndModes) {
+  file("ok.pgm", std::string("P5\n2 2\n255\n") + std::string{0, char(254), char(254), char(254)});
+  auto yaml = [&](const std::string& name, const std::string& extra) {
+    return file(name, "image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n" + extra);
+  };
+  refused(yaml("dup.yaml", "resolution: 0.1\n"), "'resolution' appears twice");
+  refused(yaml("occ.yaml", "occupied_thresh: 5\n"), "thresholds must lie in [0, 1]");
+  refused(yaml("order.yaml", "occupied_thresh: 0.2\nfree_thresh: 0.3\n"), "free_thresh < occupied_thresh");
+  refused(yaml("raw.yaml", "mode: raw\n"), "mode 'raw' is not supported");
+  refused(file("res.yaml", "image: ok.pgm\nresolution: 1e-320\norigin: [0, 0, 0]\n"), "resolution");
+  refused(file("hex.yaml", "image: ok.pgm\nresolution: 0x10\norigin: [0, 0, 0]\n"), "is not a decimal number");
+  refused(file("org.yaml", "image: ok.pgm\nresolution: 0.05\norigin: [1e308, 0, 0]\n"), "origin");
+}
+
+TEST_F(HostileInput, MovingAiHeadersAndRows) {
+  refused(file("frac.map", "type octile\nheight 2.5\nwidth 2\nmap\n..\n..\n"), "height must be a whole number");
+  refused(file("dup.map", "type octile\nheight 2\nheight 3\nwidth 2\nmap\n..\n..\n"), "height appears twice");
+  refused(file("claim.map", "type octile\nheight 65536\nwidth 65536\nmap\n"), "the map has 0 rows");
+  refused(file("more.map", "type octile\nheight 1\nwidth 2\nmap\n..\n..\n"), "more rows than the header's height");
+}
+
+TEST_F(HostileInput, NonRegularFilesAndLongTokens) {
+  const fs::path fifo = dir_ / "pipe.map";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  refused(fifo, "not a regular file");
+  const fs::path fifoImage = dir_ / "pipe.pgm";
+  ASSERT_EQ(::mkfifo(fifoImage.c_str(), 0600), 0);
+  refused(file("pipe.yaml", "image: pipe.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "not a regular file", "",
+          fifoImage);
+  // A 3 MB token is quoted shortened, with its length.
+  refused(file("long.lin", "4\n16 16 0\n" + std::string(3000000, '7') + " 4\n"), "(3000000 bytes)");
+}
+
+}  // namespace
