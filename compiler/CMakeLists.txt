@@ -4,6 +4,7 @@
 add_library(eodm_compiler
   src/compile.cpp
   src/input_checks.cpp
+  src/temporary_file.cpp
   src/lin_reader.cpp
   src/lin_writer.cpp
   src/map_input.cpp

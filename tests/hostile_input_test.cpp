@@ -145,4 +145,34 @@ TEST_F(HostileInput, NonRegularFilesAndLongTokens) {
   refused(file("long.lin", "4\n16 16 0\n" + std::string(3000000, '7') + " 4\n"), "(3000000 bytes)");
 }
 
+// A build interrupted by TERM, INT, HUP or KILL at any moment leaves no temporary beside its
+// output, and an existing output keeps its old bytes.
+TEST_F(HostileInput, InterruptedBuildsLeaveNothing) {
+  // 40,000 scattered voxels in a 512^3 world: about a second to build, so that the signals land
+  // in every stage, the write included.
+  std::string lin = "9\n512 512 512\n";
+  uint32_t seed = 1;
+  for (int i = 0; i < 40000; ++i) {
+    std::string code;
+    uint32_t xyz[3];
+    for (uint32_t& c : xyz) c = (seed = seed * 1103515245u + 12345u) >> 7 & 511;
+    for (int l = 8; l >= 0; --l) code += char('0' + (((xyz[2] >> l) & 1) * 4 + ((xyz[1] >> l) & 1) * 2 + ((xyz[0] >> l) & 1)));
+    lin += code + " 9\n";
+  }
+  const fs::path input = file("big.lin", lin);
+  const fs::path out = dir_ / "out.eodm";
+  std::ofstream(out) << "old";
+  for (const char* sig : {"TERM", "INT", "HUP", "KILL"})
+    for (const char* after : {"0.05", "0.3", "0.6", "0.9"}) {
+      SCOPED_TRACE(std::string(sig) + " after " + after + " s");
+      const RunResult r = run(quote(EODMC_PATH) + " build " + quote(input) + " -o " + quote(out) + " --quiet & pid=$!; sleep " +
+                              after + "; kill -" + sig + " $pid; wait $pid");
+      for (const auto& e : fs::directory_iterator(dir_.path()))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path().filename() << " is left";
+      const std::string now = eodm::test::slurpFile(out);
+      EXPECT_TRUE(now == "old" || now.substr(0, 4) == "EODM") << "a partial output";
+      if (now != "old") std::ofstream(out) << "old";
+    }
+}
+
 }  // namespace

@@ -1,5 +1,7 @@
 #include "eodmc/map_image.hpp"
 
+#include "eodmc/temporary_file.hpp"
+
 #include "eodm/crc32c.hpp"
 
 #include <fcntl.h>
@@ -89,16 +91,13 @@ AlignedBytes serialize(const MapImage& m) {
 
 namespace {
 
-void writeAll(int fd, const unsigned char* data, size_t size, const std::string& path, const std::string& tmp) {
+void writeAll(int fd, const unsigned char* data, size_t size, const std::string& path) {
   size_t done = 0;
   while (done < size) {
     const ssize_t n = ::write(fd, data + done, size - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      if (!tmp.empty()) ::unlink(tmp.c_str());
-      throw std::runtime_error(path + ": write failed: " + std::strerror(e));
+      throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
     }
     done += static_cast<size_t>(n);
   }
@@ -114,26 +113,18 @@ void writeFileAtomically(const std::string& path, const unsigned char* data, siz
     if (S_ISDIR(st.st_mode)) throw std::runtime_error(path + ": is a directory");
     const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd < 0) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
-    writeAll(fd, data, size, path, "");
+    try {
+      writeAll(fd, data, size, path);
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
     if (::close(fd) != 0) throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
     return;
   }
-  std::string tmp = path + ".tmp.XXXXXX";
-  int fd = ::mkstemp(tmp.data());
-  if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
-  writeAll(fd, data, size, path, tmp);
-  const bool synced = ::fchmod(fd, 0644) == 0 && ::fsync(fd) == 0;
-  const int syncError = errno;
-  if (::close(fd) != 0 || !synced) {
-    const int e = synced ? errno : syncError;
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(path + ": cannot finish writing: " + std::strerror(e));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename the temporary file into place: " + std::strerror(e));
-  }
+  TemporaryFile tmp(path);
+  writeAll(tmp.fd(), data, size, path);
+  tmp.commit();
 }
 
 }  // namespace eodmc

@@ -16,6 +16,7 @@
 #include <exception>
 #include <utility>
 
+#include "eodmc/temporary_file.hpp"
 #include "command.hpp"
 
 #ifndef EODMC_VERSION
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
     commands.push_back({std::move(command), sub});
   }
   CLI11_PARSE(app, argc, argv);
+  eodmc::installTemporaryCleanup();  // TERM, INT, HUP during a write leave no temporary
 
   try {
     for (const Added& c : commands) {

@@ -36,45 +36,26 @@ Output::Output(const std::string& path) : path_(path) {
 
 Output::~Output() {
   if (file_ == nullptr || file_ == stdout) return;
-  std::fclose(file_);
-  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  std::fclose(file_);  // an uncommitted temporary goes with tmp_
 }
 
 void Output::commit() {
   if (std::fflush(file_) != 0 || std::ferror(file_)) fail("write failed");
   if (file_ == stdout) return;
-  // 0644 as for .eodm files (mkstemp creates 0600); fsync before the rename makes it atomic
-  // across a crash too.
-  const bool synced = tmp_.empty() || (::fchmod(::fileno(file_), 0644) == 0 && ::fsync(::fileno(file_)) == 0);
-  const int syncError = errno;
   FILE* f = file_;
   file_ = nullptr;
-  if (std::fclose(f) != 0 || !synced) {
-    if (!synced) errno = syncError;
-    if (!tmp_.empty()) ::unlink(tmp_.c_str());
-    fail("cannot finish writing");
-  }
-  if (tmp_.empty()) return;
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp_.c_str());
-    errno = e;
-    fail("cannot rename the temporary file into place");
-  }
+  if (std::fclose(f) != 0) fail("cannot finish writing");
+  if (tmp_) tmp_->commit();  // 0644, fsync, rename
 }
 
 void Output::openTemporary() {
-  tmp_ = path_ + ".tmp.XXXXXX";
-  const int fd = ::mkstemp(tmp_.data());
-  if (fd < 0) {
-    tmp_.clear();
-    fail("cannot create a temporary file");
-  }
-  file_ = ::fdopen(fd, "w");
+  tmp_ = std::make_unique<TemporaryFile>(path_);
+  const int fd = ::dup(tmp_->fd());  // the stream's own descriptor; commit() syncs the file through tmp_
+  file_ = fd >= 0 ? ::fdopen(fd, "w") : nullptr;
   if (file_ == nullptr) {
     const int e = errno;
-    ::close(fd);
-    ::unlink(tmp_.c_str());
+    if (fd >= 0) ::close(fd);
+    tmp_.reset();
     errno = e;
     fail("cannot open the temporary file");
   }

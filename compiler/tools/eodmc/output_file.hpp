@@ -4,13 +4,16 @@
 #pragma once
 
 #include <cstdio>
+#include <memory>
 #include <string>
+
+#include "eodmc/temporary_file.hpp"
 
 namespace eodmc::cli {
 
-// A regular file is written as a temporary beside it that commit() renames into place; without a
-// commit (an error on the way) the temporary is removed, so no partial CSV is ever left. stdout
-// ("-") and special files are written directly.
+// A regular file is written as a temporary beside it (TemporaryFile) that commit() puts in its
+// place; without a commit (an error on the way, a signal) nothing of it is left. stdout ("-")
+// and special files are written directly.
 class Output {
  public:
   explicit Output(const std::string& path);
@@ -28,7 +31,7 @@ class Output {
   [[noreturn]] void fail(const char* what) const;
 
   std::string path_;
-  std::string tmp_;  // empty when writing directly
+  std::unique_ptr<TemporaryFile> tmp_;  // none when writing directly
   FILE* file_ = nullptr;
 };
 
