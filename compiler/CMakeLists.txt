@@ -45,6 +45,7 @@ add_executable(eodmc
   tools/eodmc/build_command.cpp
   tools/eodmc/convert_command.cpp
   tools/eodmc/info_command.cpp
+  tools/eodmc/install_command.cpp
   tools/eodmc/output_file.cpp
   tools/eodmc/pack_command.cpp
   tools/eodmc/query_command.cpp

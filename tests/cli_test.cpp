@@ -806,4 +806,28 @@ TEST_F(Cli, RenderDrawsGridsAsTheirViewersDo) {
   }
 }
 
+// eodmc install replaces a map that a process has mapped: the process keeps the old map's
+// answers (its pages stay valid: rewriting the file in place would kill it with SIGBUS), and a
+// new open sees the new map. A damaged map is never installed.
+TEST_F(Cli, InstallReplacesAMappedMapSafely) {
+  const fs::path oldMap = build("old", "4\n16 16 0\n0 2\n");             // a block at the origin
+  const fs::path newMap = build("new", "4\n16 16 0\n3 2\n");             // the block at (12, 12)
+  const fs::path live = out("live.eodm");
+  ASSERT_EQ(run("install " + quote(oldMap) + " " + quote(live)).status, 0);
+  const eodm::Map planner = eodm::Map::open(live.string());
+  const double p[2] = {0.5, 0.5};
+  ASSERT_EQ(planner.distance(p), 0.0);
+  const Result r = run("install " + quote(newMap) + " " + quote(live));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "verified")) << r.out;
+  EXPECT_EQ(planner.distance(p), 0.0) << "the mapped old map changed under the planner";
+  EXPECT_GT(eodm::Map::open(live.string()).distance(p), 0.0);
+  // A damaged map is refused and the installed one stays.
+  std::string bytes = bytesOf(newMap);
+  bytes[512] ^= 1;  // the first node record: its section checksum fails
+  std::ofstream(out("bad.eodm"), std::ios::binary) << bytes;
+  EXPECT_NE(run("install " + quote(out("bad.eodm")) + " " + quote(live)).status, 0);
+  EXPECT_EQ(bytesOf(live), bytesOf(newMap));
+}
+
 }  // namespace

@@ -3,6 +3,9 @@
 // within a memory limit far below what the input claims (docs/cli.md, "Hostile input").
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <zstd.h>
+
+#include <algorithm>
 
 #include <filesystem>
 #include <fstream>
@@ -173,6 +176,66 @@ TEST_F(HostileInput, InterruptedBuildsLeaveNothing) {
       EXPECT_TRUE(now == "old" || now.substr(0, 4) == "EODM") << "a partial output";
       if (now != "old") std::ofstream(out) << "old";
     }
+}
+
+// A zstd frame declaring `declared` bytes: `head`, then zeros, compressed as a stream (the test
+// never holds the unpacked bytes either).
+std::string zstdFrame(const std::string& head, uint64_t declared) {
+  ZSTD_CCtx* ctx = ZSTD_createCCtx();
+  ZSTD_CCtx_setParameter(ctx, ZSTD_c_compressionLevel, 3);
+  ZSTD_CCtx_setPledgedSrcSize(ctx, declared);
+  std::string out, chunk(1 << 20, '\0'), buf(ZSTD_CStreamOutSize(), '\0');
+  uint64_t fed = 0;
+  while (fed < declared) {
+    std::string piece = fed == 0 ? head + chunk.substr(head.size()) : chunk;
+    piece.resize(std::min<uint64_t>(piece.size(), declared - fed));
+    fed += piece.size();
+    ZSTD_inBuffer in{piece.data(), piece.size(), 0};
+    const ZSTD_EndDirective mode = fed == declared ? ZSTD_e_end : ZSTD_e_continue;
+    for (bool done = false; !done;) {
+      ZSTD_outBuffer o{buf.data(), buf.size(), 0};
+      const size_t left = ZSTD_compressStream2(ctx, &o, &in, mode);
+      out.append(buf.data(), o.pos);
+      done = mode == ZSTD_e_end ? left == 0 : in.pos == in.size;
+    }
+  }
+  ZSTD_freeCCtx(ctx);
+  return out;
+}
+
+// eodmc unpack streams through a fixed buffer: a frame that declares 2 GiB is refused at its
+// first bytes when they are not the .eodm header that declares the same size, within 1 GiB of
+// address space; --max-size refuses larger maps before anything is unpacked.
+TEST_F(HostileInput, UnpackIsBoundedWhateverTheFrameDeclares) {
+  auto unpack = [&](const fs::path& packed, const std::string& options) {
+    return run(std::string(kLimit) + "exec timeout 60 " + quote(EODMC_PATH) + " unpack " + quote(packed) + " -o " +
+               quote(dir_ / "never.eodm") + " " + options);
+  };
+  const uint64_t twoGiB = uint64_t{2} << 30;
+  const fs::path zeros = file("zeros.zst", zstdFrame("", twoGiB));
+  EXPECT_LT(fs::file_size(zeros), 200000u);
+  RunResult r = unpack(zeros, "");
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "not a .eodm map (bad magic)")) << r.err;
+
+  // A real map's header (its own fileSize) in front of 2 GiB.
+  const fs::path lin = file("one.lin", "2\n4 4 0\n0 2\n");
+  ASSERT_EQ(run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(dir_ / "one.eodm") + " --quiet").status, 0);
+  const std::string map = eodm::test::slurpFile(dir_ / "one.eodm");
+  r = unpack(file("lie.zst", zstdFrame(map.substr(0, 512), twoGiB)), "");
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "the frame declares 2147483648 bytes, the map's header " + std::to_string(map.size())))
+      << r.err;
+
+  const fs::path packed = file("one.zst", zstdFrame(map, map.size()));
+  r = unpack(packed, "--max-size 513");
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "over --max-size 513")) << r.err;
+  r = unpack(packed, "");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(eodm::test::slurpFile(dir_ / "never.eodm"), map);
+  fs::remove(dir_ / "never.eodm");
+  EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
 }
 
 }  // namespace

@@ -69,7 +69,7 @@ void installTemporaryCleanup() {
 
 TemporaryFile::TemporaryFile(const std::string& destination) : destination_(destination) {
 #ifdef O_TMPFILE
-  fd_ = ::open(directoryOf(destination).c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+  fd_ = ::open(directoryOf(destination).c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0644);
   unnamed_ = fd_ >= 0;
 #endif
   if (fd_ < 0) {

@@ -2,7 +2,14 @@
 
 #include <zstd.h>
 
+#include "eodm/format.hpp"
+
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstddef>
+#include <memory>
+#include <vector>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -66,6 +73,79 @@ AlignedBytes readMapFile(const std::string& path) {
   AlignedBytes bytes = readWholeFile(path);
   if (isZstdFrame(bytes.data(), bytes.size())) return unpackZstd(bytes.data(), bytes.size(), path);
   return bytes;
+}
+
+uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
+  std::vector<unsigned char> inBuf(ZSTD_DStreamInSize()), outBuf(std::max<size_t>(ZSTD_DStreamOutSize(), 1 << 20));
+  std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> ctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
+  if (!ctx) throw std::runtime_error("zstd: cannot allocate a decompression context");
+  // The window a frame may ask for is bounded too (zstd's default limit, 128 MiB).
+  ZSTD_DCtx_setParameter(ctx.get(), ZSTD_d_windowLogMax, 27);
+
+  uint64_t declared = 0, written = 0;
+  bool started = false, ended = false;
+  unsigned char header[eodm::format::kHeaderSize];
+  size_t headerBytes = 0;
+  while (true) {
+    in.read(reinterpret_cast<char*>(inBuf.data()), static_cast<std::streamsize>(inBuf.size()));
+    const size_t got = static_cast<size_t>(in.gcount());
+    if (got == 0) break;
+    if (ended) throw std::runtime_error(path + ": bytes after the zstd frame");
+    if (!started) {
+      if (!isZstdFrame(inBuf.data(), got)) throw std::runtime_error(path + ": not a zstd-packed map (bad magic)");
+      const unsigned long long size = ZSTD_getFrameContentSize(inBuf.data(), got);
+      if (size == ZSTD_CONTENTSIZE_ERROR) throw std::runtime_error(path + ": damaged zstd frame header");
+      if (size == ZSTD_CONTENTSIZE_UNKNOWN)
+        throw std::runtime_error(path + ": the zstd frame does not state its size (not packed by eodmc)");
+      if (size > maxSize)
+        throw std::runtime_error(path + ": unpacks to " + std::to_string(size) + " bytes, over --max-size " +
+                                 std::to_string(maxSize));
+      if (size < eodm::format::kHeaderSize)
+        throw std::runtime_error(path + ": unpacks to " + std::to_string(size) + " bytes, less than a .eodm header");
+      declared = size;
+      started = true;
+    }
+    ZSTD_inBuffer input{inBuf.data(), got, 0};
+    while (input.pos < input.size) {
+      ZSTD_outBuffer output{outBuf.data(), outBuf.size(), 0};
+      const size_t r = ZSTD_decompressStream(ctx.get(), &output, &input);
+      if (ZSTD_isError(r)) throw std::runtime_error(path + ": cannot unpack: " + ZSTD_getErrorName(r));
+      if (written + output.pos > declared)
+        throw std::runtime_error(path + ": unpacks to more than the " + std::to_string(declared) + " bytes it declares");
+      // The map's own header, as soon as it is out: garbage stops here, not after gigabytes.
+      if (headerBytes < sizeof header) {
+        const size_t take = std::min(sizeof header - headerBytes, output.pos);
+        std::memcpy(header + headerBytes, outBuf.data(), take);
+        headerBytes += take;
+        if (headerBytes == sizeof header) {
+          if (std::memcmp(header, eodm::format::kMagic, sizeof eodm::format::kMagic) != 0)
+            throw std::runtime_error(path + ": the packed data is not a .eodm map (bad magic)");
+          uint64_t fileSize = 0;
+          std::memcpy(&fileSize, header + offsetof(eodm::format::Header, fileSize), sizeof fileSize);
+          if (fileSize != declared)
+            throw std::runtime_error(path + ": the frame declares " + std::to_string(declared) +
+                                     " bytes, the map's header " + std::to_string(fileSize));
+        }
+      }
+      for (size_t done = 0; done < output.pos;) {
+        const ssize_t n = ::write(outFd, outBuf.data() + done, output.pos - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw std::runtime_error(path + ": cannot write the unpacked map: " + std::strerror(errno));
+        done += static_cast<size_t>(n);
+      }
+      written += output.pos;
+      if (r == 0) {
+        ended = true;
+        if (input.pos < input.size) throw std::runtime_error(path + ": bytes after the zstd frame");
+        break;
+      }
+    }
+  }
+  if (!started) throw std::runtime_error(path + ": empty file: not a zstd-packed map");
+  if (!ended || written != declared) throw std::runtime_error(path + ": truncated zstd frame");
+  return written;
 }
 
 }  // namespace eodmc

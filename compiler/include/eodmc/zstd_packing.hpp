@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "eodmc/map_image.hpp"
@@ -25,6 +26,16 @@ AlignedBytes unpackZstd(const unsigned char* data, size_t size, const std::strin
 
 // The bytes of a file (at most `limit` of them).
 AlignedBytes readWholeFile(const std::string& path, size_t limit = ~size_t{0});
+
+// The default --max-size of eodmc unpack: far above any map built so far (a 375 m x 427 m
+// factory scan at 5 cm is 110 MB), far below what a hostile frame may declare.
+inline constexpr uint64_t kDefaultMaxUnpackedSize = uint64_t{16} << 30;
+
+// Unpacks the packed file at `path` into `outFd` through a fixed buffer, whatever the frame
+// declares: refused when the declared size exceeds `maxSize`, when the first bytes out are not a
+// .eodm header whose fileSize is the declared size (checked before anything more is unpacked), or
+// when the frame holds more or fewer bytes than it declares. Returns the bytes written.
+uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize);
 
 // Reads a whole map file, unpacking it if it is packed.
 AlignedBytes readMapFile(const std::string& path);

@@ -1,12 +1,21 @@
-// eodmc unpack: restores the .eodm map of a zstd-packed file, byte for byte, verifying it in
-// full before writing it.
+// eodmc unpack: restores the .eodm map of a zstd-packed file, byte for byte, streaming it into
+// a temporary beside the output through a fixed buffer and verifying it in full before it takes
+// the output's place.
+#include <sys/mman.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
+#include "eodmc/input_checks.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/memory_budget.hpp"
+#include "eodmc/temporary_file.hpp"
 #include "eodmc/zstd_packing.hpp"
 
 namespace eodmc::cli {
@@ -18,21 +27,43 @@ class UnpackCommand : public Command {
   void addOptions(CLI::App& cmd) override {
     cmd.add_option("packed", input_, "zstd-packed map (eodmc pack, eodmc build --zstd)")->required();
     cmd.add_option("-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
+    cmd.add_option("--max-size", maxSize_, "refuse a map that unpacks to more bytes than this (K/M/G/T)")
+        ->capture_default_str();
   }
 
   int run() override {
     const Clock::time_point start = Clock::now();
-    const AlignedBytes packed = readWholeFile(input_);
-    const AlignedBytes bytes = unpackZstd(packed.data(), packed.size(), input_);
-    eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});  // throws if damaged
-    writeFileAtomically(output_, bytes.data(), bytes.size());
-    std::printf("unpacked %s (%zu bytes) into %s (%zu bytes) in %.3f s\n", input_.c_str(), packed.size(),
-                output_.c_str(), bytes.size(), secondsSince(start));
+    uint64_t limit = 0;
+    try {
+      limit = parseByteSize(maxSize_);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--max-size ") + e.what());
+    }
+    const uint64_t packedBytes = regularFileSize(input_);
+    TemporaryFile tmp(output_);
+    const uint64_t size = unpackZstdToFile(input_, tmp.fd(), limit);
+    {
+      // Verified where it lies, mapped from the temporary: nothing holds the whole map in memory.
+      void* data = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, tmp.fd(), 0);
+      if (data == MAP_FAILED) throw std::runtime_error(output_ + ": cannot map the unpacked temporary: " + std::strerror(errno));
+      try {
+        eodm::Map::view(data, size, eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});  // throws if damaged
+      } catch (...) {
+        ::munmap(data, size);
+        throw;
+      }
+      ::munmap(data, size);
+    }
+    tmp.commit();
+    std::printf("unpacked %s (%llu bytes) into %s (%llu bytes) in %.3f s\n", input_.c_str(),
+                static_cast<unsigned long long>(packedBytes), output_.c_str(), static_cast<unsigned long long>(size),
+                secondsSince(start));
     return 0;
   }
 
  private:
   std::string input_, output_;
+  std::string maxSize_ = std::to_string(kDefaultMaxUnpackedSize >> 30) + "G";
 };
 
 const Registration kUnpack{"unpack", "Unpack a zstd-packed map into a .eodm file",

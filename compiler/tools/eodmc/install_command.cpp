@@ -1,0 +1,46 @@
+// eodmc install: puts a map in place of another that running planners may have mapped. The new
+// map is verified in full, written beside the destination and renamed over it: a process that
+// mapped the old file keeps reading the old file's pages (the kernel keeps them until it unmaps
+// them), and every later open sees the new one. Copying over a mapped map in place instead (cp,
+// a build straight to the path) truncates the pages under the reader, which then dies of
+// SIGBUS (docs/embedding.md, "Processes").
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "eodm/eodm.hpp"
+#include "eodmc/map_image.hpp"
+#include "eodmc/zstd_packing.hpp"
+
+namespace eodmc::cli {
+
+namespace {
+
+class InstallCommand : public Command {
+ public:
+  void addOptions(CLI::App& cmd) override {
+    cmd.add_option("map", input_, "the new map: a .eodm file, or a packed one (unpacked on the way)")->required();
+    cmd.add_option("destination", output_, "the map to replace (or create), atomically")->required();
+  }
+
+  int run() override {
+    const Clock::time_point start = Clock::now();
+    const AlignedBytes bytes = readMapFile(input_);
+    eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});  // throws if damaged
+    writeFileAtomically(output_, bytes.data(), bytes.size());
+    std::printf("installed %s as %s (%zu bytes, verified) in %.3f s\n", input_.c_str(), output_.c_str(), bytes.size(),
+                secondsSince(start));
+    return 0;
+  }
+
+ private:
+  std::string input_, output_;
+};
+
+const Registration kInstall{"install", "Replace a map atomically, safe while planners have the old one mapped",
+                            [] { return std::make_unique<InstallCommand>(); }};
+
+}  // namespace
+
+}  // namespace eodmc::cli
