@@ -9,6 +9,7 @@ add_library(eodm_compiler
   src/lin_writer.cpp
   src/map_input.cpp
   src/memory_budget.cpp
+  src/memory_watch.cpp
   src/octomap_file.cpp
   src/octomap_reader.cpp
   src/occupancy_grid.cpp

@@ -72,6 +72,24 @@ class HostileInput : public ::testing::Test {
   ScratchDir dir_;
 };
 
+// A .lin world of 2^levels voxels a side with `count` voxels scattered at random: cheap to
+// describe, costly to build.
+std::string scatteredVoxels(int levels, int count) {
+  const uint32_t edge = 1u << levels;
+  std::string lin = std::to_string(levels) + "\n" + std::to_string(edge) + " " + std::to_string(edge) + " " +
+                    std::to_string(edge) + "\n";
+  uint32_t seed = 1;
+  for (int i = 0; i < count; ++i) {
+    std::string code;
+    uint32_t xyz[3];
+    for (uint32_t& c : xyz) c = (seed = seed * 1103515245u + 12345u) >> 7 & (edge - 1);
+    for (int l = levels - 1; l >= 0; --l)
+      code += char('0' + (((xyz[2] >> l) & 1) * 4 + ((xyz[1] >> l) & 1) * 2 + ((xyz[0] >> l) & 1)));
+    lin += code + " " + std::to_string(levels) + "\n";
+  }
+  return lin;
+}
+
 std::string btHeader(const std::string& lines) { return "# Octomap OcTree binary file\n" + lines + "data\n"; }
 
 TEST_F(HostileInput, OctomapHeadersAreReadStrictly) {
@@ -153,16 +171,7 @@ TEST_F(HostileInput, NonRegularFilesAndLongTokens) {
 TEST_F(HostileInput, InterruptedBuildsLeaveNothing) {
   // 40,000 scattered voxels in a 512^3 world: about a second to build, so that the signals land
   // in every stage, the write included.
-  std::string lin = "9\n512 512 512\n";
-  uint32_t seed = 1;
-  for (int i = 0; i < 40000; ++i) {
-    std::string code;
-    uint32_t xyz[3];
-    for (uint32_t& c : xyz) c = (seed = seed * 1103515245u + 12345u) >> 7 & 511;
-    for (int l = 8; l >= 0; --l) code += char('0' + (((xyz[2] >> l) & 1) * 4 + ((xyz[1] >> l) & 1) * 2 + ((xyz[0] >> l) & 1)));
-    lin += code + " 9\n";
-  }
-  const fs::path input = file("big.lin", lin);
+  const fs::path input = file("big.lin", scatteredVoxels(9, 40000));
   const fs::path out = dir_ / "out.eodm";
   std::ofstream(out) << "old";
   for (const char* sig : {"TERM", "INT", "HUP", "KILL"})
@@ -236,6 +245,14 @@ TEST_F(HostileInput, UnpackIsBoundedWhateverTheFrameDeclares) {
   EXPECT_EQ(eodm::test::slurpFile(dir_ / "never.eodm"), map);
   fs::remove(dir_ / "never.eodm");
   EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
+}
+
+// --max-memory is a hard cap on measured use: 20,000 scattered voxels with face functions
+// everywhere pass the up-front estimate (20 MiB) but would grow to most of a gigabyte; the
+// build stops at the cap with the error, and writes nothing.
+TEST_F(HostileInput, MaxMemoryIsAHardCap) {
+  refused(file("scattered.lin", scatteredVoxels(10, 20000)), "more than --max-memory 100.0 MiB",
+          "--max-list-length 0 --max-memory 100M");
 }
 
 }  // namespace

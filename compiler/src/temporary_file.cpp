@@ -42,8 +42,7 @@ void unregister(int slot) {
 }
 
 extern "C" void removeTemporariesAndDie(int sig) {
-  for (Slot& s : slots)
-    if (s.state.load() == 2) ::unlink(s.path);
+  removeRegisteredTemporaries();
   ::signal(sig, SIG_DFL);
   ::raise(sig);
 }
@@ -55,6 +54,11 @@ std::string directoryOf(const std::string& path) {
 }
 
 }  // namespace
+
+void removeRegisteredTemporaries() {
+  for (Slot& s : slots)
+    if (s.state.load() == 2) ::unlink(s.path);
+}
 
 void installTemporaryCleanup() {
   static std::atomic<bool> installed{false};

@@ -42,4 +42,8 @@ class TemporaryFile {
 // again). eodmc calls it at start-up; a program using the compiler library may too.
 void installTemporaryCleanup();
 
+// Removes every registered temporary now (async-signal-safe): for a process about to end
+// without unwinding (the memory watch).
+void removeRegisteredTemporaries();
+
 }  // namespace eodmc

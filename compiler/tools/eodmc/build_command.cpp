@@ -14,6 +14,7 @@
 #include "eodmc/map_image.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/memory_budget.hpp"
+#include "eodmc/memory_watch.hpp"
 
 namespace eodmc::cli {
 
@@ -76,8 +77,9 @@ class BuildCommand : public Command {
         ->capture_default_str();
     cmd.add_flag("-q,--quiet", quiet_, "print neither the progress (shown on a terminal) nor the summary");
     cmd.add_option("--max-memory", maxMemory_,
-                   "refuse a build estimated (~1 KiB per input node) to need more memory than this: bytes or "
-                   "K/M/G/T; default half the physical memory, 0 no limit");
+                   "a hard cap on the build's memory: refused up front when estimated (~1 KiB per input node) "
+                   "to need more, stopped when its measured use passes it; bytes or K/M/G/T; default half the "
+                   "physical memory, 0 no limit");
   }
 
   int run() override {
@@ -90,6 +92,7 @@ class BuildCommand : public Command {
     if (!bbox_.empty()) octomap().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};
     if (threshold_ >= 0) octomap().occupiedThreshold = threshold_;
     inputOptions_.maxMemory = memoryBudget();
+    const MemoryWatch watch(inputOptions_.maxMemory, input_);  // the hard cap, on measured use
     if (voxelUnitsOnly_[0]->count() > 0) inputOptions_.resolution = resolution_;
     if (voxelUnitsOnly_[1]->count() > 0)
       inputOptions_.origin = std::array<double, 3>{origin_[0], origin_[1], origin_.size() > 2 ? origin_[2] : 0.0};

@@ -1,0 +1,54 @@
+#include "eodmc/memory_watch.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "eodmc/memory_budget.hpp"
+#include "eodmc/temporary_file.hpp"
+
+namespace eodmc {
+
+uint64_t MemoryWatch::residentBytes() {
+  const int fd = ::open("/proc/self/statm", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  char buf[128];
+  const ssize_t n = ::read(fd, buf, sizeof buf - 1);
+  ::close(fd);
+  if (n <= 0) return 0;
+  buf[n] = '\0';
+  unsigned long long size = 0, resident = 0;
+  if (std::sscanf(buf, "%llu %llu", &size, &resident) != 2) return 0;
+  return resident * static_cast<uint64_t>(::sysconf(_SC_PAGESIZE));
+}
+
+MemoryWatch::MemoryWatch(uint64_t capBytes, std::string name) : cap_(capBytes), name_(std::move(name)) {
+  if (cap_ > 0 && residentBytes() > 0) thread_ = std::thread([this] { watch(); });
+}
+
+MemoryWatch::~MemoryWatch() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+}
+
+void MemoryWatch::watch() {
+  while (!stop_.load()) {
+    const uint64_t now = residentBytes();
+    if (now > peak_.load()) peak_.store(now);
+    if (now > cap_) {
+      const std::string message = "eodmc: error: " + name_ + ": the build used " + formatBytes(now) +
+                                  ", more than --max-memory " + formatBytes(cap_) +
+                                  "; stopped (raise --max-memory, or crop the input)\n";
+      std::fflush(stdout);
+      [[maybe_unused]] const ssize_t w = ::write(2, message.data(), message.size());
+      removeRegisteredTemporaries();
+      std::_Exit(1);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+}  // namespace eodmc
