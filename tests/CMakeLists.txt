@@ -117,6 +117,12 @@ if(TARGET eodmc AND Python3_Interpreter_FOUND)
   add_test(NAME Docs.CommandsPrintWhatThePagesShow
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.py ${PROJECT_SOURCE_DIR}
             $<TARGET_FILE:eodmc> $<TARGET_FILE:eodm_runtime>)
+  # The README's snippet links the runtime as built here: with the sanitizers when they are on.
+  set(EODM_DOCS_CXXFLAGS "")
+  if(EODM_SANITIZE)
+    set(EODM_DOCS_CXXFLAGS "-fsanitize=address,undefined")
+  endif()
   set_tests_properties(Docs.CommandsPrintWhatThePagesShow PROPERTIES
-    ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER}" TIMEOUT 600)
+    ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER};EODM_DOCS_CXXFLAGS=${EODM_DOCS_CXXFLAGS}"
+    TIMEOUT 600)
 endif()

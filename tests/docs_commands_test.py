@@ -136,8 +136,9 @@ def check_readme(readme, repo, runtime_library, source):
         open(cpp, "w").write(program)
         exe = os.path.join(repo, "readme_snippet")
         compiler = os.environ.get("CXX", "c++")
-        status, got = run("%s -std=c++17 -Wall -Wextra -Werror -Wno-unused-variable -I%s -I%s %s %s -o %s" %
-                          (compiler, os.path.join(source, "runtime", "include"),
+        flags = os.environ.get("EODM_DOCS_CXXFLAGS", "")
+        status, got = run("%s -std=c++17 -Wall -Wextra -Werror -Wno-unused-variable %s -I%s -I%s %s %s -o %s" %
+                          (compiler, flags, os.path.join(source, "runtime", "include"),
                            os.path.join(source, "format", "include"), cpp, runtime_library, exe), repo)
         if status != 0:
             failures += 1
