@@ -4,9 +4,11 @@
 #include <cmath>
 #include <memory>
 #include <vector>
+#include <optional>
 #include <random>
 
 #include "eodm/eodm.hpp"
+#include "eodm/morton.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/octree.hpp"
@@ -287,6 +289,40 @@ TEST(Exactness, SpecialMaps) {
       hi[0] = 1;
       eodm::test::addBox(wall, lo, hi);
       checkMap(wall, 300, 11, "wall");
+    }
+  }
+}
+
+// A point cloud (many scattered voxels, long candidate lists) with an extent that ends inside
+// large white leaves: such a leaf meets the top grid only in part, and its split children
+// beyond the grid must not be stored, or the index would not reach every node (Verify::Full).
+TEST(Exactness, SplitLeavesAtTheEdgeOfTheGrid) {
+  std::mt19937 rng(31);
+  for (int i = 0; i < 12; ++i) {
+    const int d = 2 + i % 2;
+    eodmc::NodeList list;
+    list.dimension = d;
+    list.levels = 7;
+    const uint32_t reach = 60 + rng() % 60;
+    for (int k = 0; k < (d == 3 ? 400 : 150); ++k) {
+      uint32_t v[3] = {0, 0, 0};
+      for (int a = 0; a < d; ++a) v[a] = rng() % reach;
+      list.nodes.push_back({d == 2 ? eodm::morton::encode<2>(v) : eodm::morton::encode<3>(v), list.levels});
+    }
+    eodmc::Extent extent;
+    for (int a = 0; a < d; ++a) extent.hi[a] = reach + 1 + rng() % 5;
+    list.extent = extent;
+    const Oracle oracle = eodm::test::oracleOf(list);
+    const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+    eodm::OpenOptions full;
+    full.verify = eodm::Verify::Full;
+    std::optional<eodm::Map> map;
+    ASSERT_NO_THROW(map.emplace(eodm::Map::view(bytes.data(), bytes.size(), full))) << "cloud #" << i;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int k = 0; k < 200; ++k) {
+      double p[3] = {0, 0, 0};
+      for (int a = 0; a < d; ++a) p[a] = k % 2 ? std::floor(unit(rng) * extent.hi[a] * 2) / 2 : unit(rng) * extent.hi[a];
+      EXPECT_TRUE(near(map->distance(p), oracle.distance(p))) << "cloud #" << i;
     }
   }
 }

@@ -662,6 +662,11 @@ void checkSharedMap(const std::string& name) {
   const fs::path out = dir / "map.eodm";
   const RunResult r = dir.eodmc("build " + quote(file) + " -o " + quote(out));
   ASSERT_EQ(r.status, 0) << r.err;
+  // Sound as well as exact: the full check too (every node reached once by the index, every
+  // reference inside its table, every checksum).
+  eodm::OpenOptions full;
+  full.verify = eodm::Verify::Full;
+  ASSERT_NO_THROW(eodm::Map::open(out, full));
   const eodm::Map map = eodm::Map::open(out);
   const LeafBuckets buckets(fileLeaves(file), 16 * map.voxelSize());
   ASSERT_FALSE(buckets.leaves().empty());

@@ -68,22 +68,49 @@ bool meets(const Unit& u, const uint32_t* lo2, const uint32_t* hi2) {
   return true;
 }
 
+// The top grid in voxels, [lo, hi) per axis.
+template <int D>
+struct GridBox {
+  uint32_t lo[D], hi[D];
+  explicit GridBox(const MapImage& image) {
+    const int shift = image.levels - image.topLevels;
+    for (int a = 0; a < D; ++a) lo[a] = image.topLo[a] << shift, hi[a] = (image.topLo[a] + image.topDims[a]) << shift;
+  }
+};
+
 // The units the file stores: those meeting the top grid, a white leaf wholly outside the extent
 // marked as such (no query reaches it, so it costs one record and no encoding).
 template <int D>
 std::vector<Unit> unitsInGrid(std::vector<Unit> units, const MapImage& image) {
-  const int shift = image.levels - image.topLevels;
-  uint32_t gridLo[D], gridHi[D];
-  for (int a = 0; a < D; ++a)
-    gridLo[a] = image.topLo[a] << shift, gridHi[a] = (image.topLo[a] + image.topDims[a]) << shift;
+  const GridBox<D> grid(image);
   size_t kept = 0;
   for (Unit u : units) {
-    if (!meets<D>(u, gridLo, gridHi)) continue;
+    if (!meets<D>(u, grid.lo, grid.hi)) continue;
     if (u.kind == Unit::WhiteLeaf && !meets<D>(u, image.extentLo, image.extentHi)) u.kind = Unit::OutsideLeaf;
     units[kept++] = u;
   }
   units.resize(kept);
   return units;
+}
+
+// A white leaf that meets the grid may be split into children (WhiteLeafEncoder): those beyond
+// the grid would be nodes no index entry reaches. They go, so that the leaf index reaches every
+// node once (what Verify::Full checks).
+template <int D>
+void dropNodesOutsideGrid(MapImage& image) {
+  const GridBox<D> grid(image);
+  size_t kept = 0;
+  for (size_t i = 0; i < image.nodes.size(); ++i) {
+    Unit u{};
+    u.code = image.places[i].code;
+    u.height = image.places[i].height;
+    if (!meets<D>(u, grid.lo, grid.hi)) continue;
+    image.nodes[kept] = image.nodes[i];
+    image.places[kept] = image.places[i];
+    ++kept;
+  }
+  image.nodes.resize(kept);
+  image.places.resize(kept);
 }
 
 // One piece of the encoding: the nodes of a run of units, with tables of its own.
@@ -387,6 +414,7 @@ void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& im
   LeafIndexBuilder::chooseGrid(image, lo, hi, units.size());
   units = unitsInGrid<D>(std::move(units), image);
   encodeUnits<D>(units, index, options, image, stats);
+  dropNodesOutsideGrid<D>(image);
   stats.facesSeconds = seconds(t0);
 }
 
