@@ -29,8 +29,9 @@ endif()
 add_subdirectory(peers)
 target_link_libraries(eodm_thesis_bench PRIVATE eodm_bench_peers)
 
-# Thesis Table 4.5 rerun: the spherized Panda against the thesis' methods (needs eodm::robot).
+# Thesis Table 4.5 rerun: the spherized Panda against the thesis' methods and today's peers
+# (needs eodm::robot).
 if(TARGET eodm_robot)
   add_executable(eodm_robot_arm_bench robot_arm_bench.cpp)
-  target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler eodm::runtime eodm::robot)
+  target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler eodm::runtime eodm::robot eodm_bench_peers)
 endif()

@@ -7,9 +7,11 @@
 // The arm: the spherized Franka Panda (../shared/maps/robots/vamp_panda_spherized.urdf, 59
 // spheres) at 1 cm voxels (100 map units per metre), its base at voxel (128, 128, 128) of
 // 3d-3-many (128 boxes, sides 8-32; bench/standard_environments.hpp). The thesis' arm had 159
-// L1 spheres; the Panda's are Euclidean, so every method is asked the same conservative
+// L1 spheres; the Panda's are Euclidean. The thesis' methods (L1) are asked the conservative
 // question per sphere, "is the L1 ball of radius sqrt(3) r free?" (docs/robot.md), answered
-// exactly by the exact methods.
+// exactly by the exact ones; the Euclidean methods (EODM's exact Euclidean check and today's
+// peers, FCL as in MoveIt among them, bench/peer_methods.hpp) are asked the sphere itself, "is
+// the Euclidean ball of radius r free?", and the exact ones must agree with EODM's.
 //
 // Configurations: seeded uniform joint samples within the limits, posed with eodm::robot; the
 // first two whose spheres are all free and the first two with at least one sphere not free
@@ -30,6 +32,7 @@
 #include <vector>
 
 #include "comparison_method.hpp"
+#include "peer_methods.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 #include "standard_environments.hpp"
@@ -44,18 +47,27 @@ using Clock = std::chrono::steady_clock;
 struct Configuration {
   std::vector<double> q;
   eodm::bench::QuerySet spheres;  // the same centres and L1 radii, for collidesBatch
-  std::vector<double> centres;  // packed x y z per sphere, map units
-  std::vector<double> radii;    // L1 radii: sqrt(3) r, rounded up
-  size_t notFree = 0;           // spheres whose L1 ball of radius sqrt(3) r touches an obstacle
-  size_t certain = 0;           // spheres whose own ball certainly touches (L1 distance <= r)
+  eodm::bench::QuerySet balls;    // the same centres and the spheres' own (Euclidean) radii
+  std::vector<double> centres;    // packed x y z per sphere, map units
+  std::vector<double> radii;      // L1 radii: sqrt(3) r, rounded up
+  std::vector<double> euclidean;  // the spheres' radii r
+  size_t notFree = 0;             // spheres whose L1 ball of radius sqrt(3) r touches an obstacle
+  size_t certain = 0;             // spheres whose own ball certainly touches (L1 distance <= r)
+  size_t touching = 0;            // spheres whose own Euclidean ball touches an obstacle (exact)
 };
+
+// The radii a method is asked with: its metric's.
+const std::vector<double>& radiiFor(const Method& m, const Configuration& c) {
+  return m.metric() == eodm::bench::Metric::Euclidean ? c.euclidean : c.radii;
+}
 
 // Spheres not free by method m; with `firstHit`, 0 or 1.
 template <bool FirstHit>
 size_t checkPose(const Method& m, const Configuration& c) {
+  const std::vector<double>& radii = radiiFor(m, c);
   size_t hits = 0;
-  for (size_t i = 0; i < c.radii.size(); ++i) {
-    if (m.collides(c.centres.data() + 3 * i, c.radii[i])) {
+  for (size_t i = 0; i < radii.size(); ++i) {
+    if (m.collides(c.centres.data() + 3 * i, radii[i])) {
       ++hits;
       if (FirstHit) break;
     }
@@ -65,9 +77,10 @@ size_t checkPose(const Method& m, const Configuration& c) {
 
 // Every sphere in one collidesBatch call (the runtime's batch API for EODM).
 size_t checkPoseBatch(const Method& m, const Configuration& c) {
+  const eodm::bench::QuerySet& set = m.metric() == eodm::bench::Metric::Euclidean ? c.balls : c.spheres;
   bool out[256];
-  const size_t n = std::min<size_t>(c.spheres.size(), 256);
-  m.collidesBatch(c.spheres, 0, n, out);
+  const size_t n = std::min<size_t>(set.size(), 256);
+  m.collidesBatch(set, 0, n, out);
   return static_cast<size_t>(std::count(out, out + n, true));
 }
 
@@ -119,8 +132,13 @@ int main(int argc, char** argv) {
     const eodmc::NodeList nodes = env.nodes();
     const eodmc::LeafSet octree = eodmc::buildOctree(nodes);
     auto methods = eodm::bench::thesisMethods<3>();
+    const Method* eodmPointer = methods.back().get();  // EODM: decides which configurations to keep
+    methods.push_back(std::make_unique<eodm::bench::EodmEuclideanMethod>());
+    const Method* euclideanPointer = methods.back().get();  // the exact Euclidean answer
+    for (auto& peer : eodm::bench::peerMethods()) methods.push_back(std::move(peer));
     for (auto& m : methods) m->build(eodm::bench::BuildInput{env, nodes, octree});
-    const Method& eodmMethod = *methods.back();  // EODM: decides which configurations to keep
+    const Method& eodmMethod = *eodmPointer;
+    const Method& euclideanMethod = *euclideanPointer;
 
     eodm::robot::RobotPlacement place;
     place.unitsPerMetre = 100;
@@ -142,10 +160,13 @@ int main(int argc, char** argv) {
           c.centres.push_back(v);
         }
         c.radii.push_back(kL1PerEuclidean * pose.radii[i]);
+        c.euclidean.push_back(pose.radii[i]);
         c.spheres.add(c.centres.data() + 3 * i, c.radii.back());
+        c.balls.add(c.centres.data() + 3 * i, c.euclidean.back());
       }
       if (!inside) continue;
       c.notFree = checkPose<false>(eodmMethod, c);
+      c.touching = checkPose<false>(euclideanMethod, c);
       for (size_t i = 0; i < pose.size(); ++i)
         c.certain += eodmMethod.collides(c.centres.data() + 3 * i, pose.radii[i]);
       auto& bucket = c.notFree == 0 ? freeOnes : hitOnes;
@@ -158,8 +179,8 @@ int main(int argc, char** argv) {
 
     std::FILE* csv = std::fopen(argv[2], "w");
     if (!csv) throw std::runtime_error(std::string(argv[2]) + ": cannot write");
-    std::fprintf(csv, "environment,base,configuration,q,spheres,not_free,certain,method,method_not_free,ns_all,"
-                      "ns_first_hit,ns_batch_all\n");
+    std::fprintf(csv, "environment,base,configuration,q,spheres,not_free,certain,touching,method,metric,method_not_free,"
+                      "ns_all,ns_first_hit,ns_batch_all\n");
     std::printf("%s: %zu spheres, environment %s; medians of %d runs of 2000 poses\n", arm.name().c_str(),
                 arm.sphereCount(), env.name.c_str(), repetitions);
     for (size_t k = 0; k < configs.size(); ++k) {
@@ -168,19 +189,21 @@ int main(int argc, char** argv) {
       for (double v : c.q) q += (q.empty() ? "" : " ") + std::to_string(v);
       for (const auto& m : methods) {
         const size_t count = checkPose<false>(*m, c);
-        if (m->exact() && count != c.notFree)
+        const bool euclidean = m->metric() == eodm::bench::Metric::Euclidean;
+        if (m->exact() && count != (euclidean ? c.touching : c.notFree))
           throw std::runtime_error(std::string(m->name()) + " disagrees with EODM on configuration " +
                                    std::to_string(k + 1));
         if (checkPoseBatch(*m, c) != count) throw std::runtime_error(std::string(m->name()) + ": batch disagrees");
         const double all = nsPerPose<Mode::All>(*m, c, repetitions);
         const double first = nsPerPose<Mode::FirstHit>(*m, c, repetitions);
         const double batch = nsPerPose<Mode::Batch>(*m, c, repetitions);
-        std::fprintf(csv, "%s,%g %g %g,%zu,%s,%zu,%zu,%zu,%s,%zu,%.1f,%.1f,%.1f\n", env.name.c_str(), base[0], base[1],
-                     base[2], k + 1, q.c_str(), c.radii.size(), c.notFree, c.certain, m->name(), count, all, first,
-                     batch);
-        std::printf("config %zu (%zu not free, %zu certain): %-6s %8.1f ns all, %8.1f ns first hit, %8.1f ns batch"
-                    " (%zu not free)\n",
-                    k + 1, c.notFree, c.certain, m->name(), all, first, batch, count);
+        std::fprintf(csv, "%s,%g %g %g,%zu,%s,%zu,%zu,%zu,%zu,%s,%s,%zu,%.1f,%.1f,%.1f\n", env.name.c_str(), base[0],
+                     base[1], base[2], k + 1, q.c_str(), c.radii.size(), c.notFree, c.certain, c.touching, m->name(),
+                     euclidean ? "L2" : "L1", count, all, first, batch);
+        std::printf("config %zu (%zu not free, %zu certain, %zu touching): %-13s %s %9.1f ns all, %9.1f ns first hit,"
+                    " %9.1f ns batch (%zu not free)\n",
+                    k + 1, c.notFree, c.certain, c.touching, m->name(), euclidean ? "L2" : "L1", all, first, batch,
+                    count);
       }
     }
     std::fclose(csv);

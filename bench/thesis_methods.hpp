@@ -93,6 +93,30 @@ class EodmMethod final : public TimedMethod<EodmMethod> {
   std::optional<eodm::Map> map_;
 };
 
+// EODM's exact Euclidean sphere check (docs/math.md §8), for the Euclidean questions the peers
+// answer: the same map as EodmMethod, asked in the other metric.
+class EodmEuclideanMethod final : public TimedMethod<EodmEuclideanMethod> {
+ public:
+  const char* name() const override { return "EODM L2"; }
+  bool exact() const override { return true; }
+  Metric metric() const override { return Metric::Euclidean; }
+  void build(const BuildInput& in) override {
+    map_.reset();
+    bytes_ = eodmc::AlignedBytes();
+    bytes_ = eodmc::serialize(eodmc::buildEodm(in.octree, in.nodes));
+    map_.emplace(eodm::Map::view(bytes_.data(), bytes_.size()));
+  }
+  size_t memoryBytes() const override { return bytes_.size(); }
+  bool collides(const double* p, double r) const override { return map_->collides(p, r, eodm::Metric::Euclidean); }
+  void collidesBatch(const QuerySet& q, size_t first, size_t n, bool* out) const override {
+    map_->collides(q.point(first), q.radii.data() + first, n, out, eodm::Metric::Euclidean);
+  }
+
+ private:
+  eodmc::AlignedBytes bytes_;
+  std::optional<eodm::Map> map_;
+};
+
 // The thesis' four, baseline first (ratios are to the DM).
 template <int D>
 std::vector<std::unique_ptr<Method>> thesisMethods() {

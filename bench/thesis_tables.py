@@ -485,6 +485,33 @@ def arm_table(R):
     return out
 
 
+def arm_euclidean_table(R):
+    """The same poses asked the Euclidean question: EODM's exact check against the peers."""
+    names_ = []
+    for r in R.arm:
+        if r.get("metric") == "L2" and r["method"] not in names_:
+            names_.append(r["method"])
+    if "EODM L2" not in names_:
+        return []
+    peers = [m for m in names_ if m != "EODM L2"]
+    out = ["| configuration | spheres touching | " + " | ".join(f"{m} all" for m in names_) + " | " +
+           " | ".join(f"{m} first hit" for m in names_) + " | EODM L2 batch | " +
+           " | ".join(f"{m} / EODM L2" for m in peers) + " |",
+           "|---|---:|" + "---:|" * (2 * len(names_) + 1 + len(peers))]
+    for k, ms in sorted(arm_rows(R).items()):
+        e = ms["EODM L2"]
+        counts = f"{e['touching']} of {e['spheres']}"
+        wrong = [f"{m}: {ms[m]['method_not_free']}" for m in peers if ms[m]["method_not_free"] != e["touching"]]
+        if wrong:
+            counts += " (" + ", ".join(wrong) + ")"
+        out.append(f"| {k} | {counts} | " + " | ".join(fmt(float(ms[m]["ns_all"])) for m in names_) + " | " +
+                   " | ".join(fmt(float(ms[m]["ns_first_hit"])) for m in names_) +
+                   f" | {fmt(float(e['ns_batch_all']))} | " +
+                   " | ".join(f"{ratio(float(ms[m]['ns_all']), float(e['ns_all']))} "
+                              f"({ratio(float(ms[m]['ns_first_hit']), float(e['ns_first_hit']))})" for m in peers) + " |")
+    return out
+
+
 def arm_section(R):
     if not R.arm:
         return ["", "### The robot arm (thesis Table 4.5)", "",
@@ -522,7 +549,16 @@ def arm_section(R):
           f"147 of 159 spheres in collision, ours at most {max(int(r['not_free']) for r in R.arm)} of "
           f"{r0['spheres']} not free.",
           "- **Units**: ns per pose on one core of today's machine, against the thesis' ms; read the ratios.",
-          "",
+          ""]
+    euclid = arm_euclidean_table(R)
+    if euclid:
+        L += ["The same poses asked what a robot needs, whether each Euclidean sphere of radius r touches an obstacle: "
+              "EODM's exact Euclidean check (`EODM L2`, docs/math.md §8) against today's peers on the same world "
+              "(FCL's `fcl::OcTree` as MoveIt uses it; OctoMap's bounding-box test and DynamicEDT3D where built, "
+              "bench/peer_methods.hpp), each sphere its own radius. \"touching\" is the exact count; a peer whose "
+              "count differs is named beside it (the inexact ones answer for voxels). Ratios: the peer's time over "
+              "EODM's, all spheres, first hit in parentheses.", ""] + euclid + [""]
+    L += [
           f"EODM against the octree: {span(ratios['Octree'])} faster checking all spheres, "
           f"{span(first['Octree'])} with first-hit stopping (the thesis, all spheres: "
           f"{span([t[4] for t in THESIS_ARM.values()])}); against the ODM {span(ratios['ODM'])} and "
