@@ -92,3 +92,34 @@ for f in "$lin"/*.lin; do
   done
 done
 echo "make_corpus: $(ls "$lin" | wc -l) files in $lin, $(ls "$map" | wc -l) in $map ($made seed maps written${skipped:+; over $max_bytes bytes, left out: ${skipped[*]}})"
+
+# The readers' corpora: small files of each kind, generated, plus the small real maps of
+# ../shared/maps when it is there (read from there, never copied into the repository: the corpora
+# are build products, ignored by git).
+shared=../shared/maps
+for d in octomap_bt octomap_ot movingai pgm png yaml zstd; do mkdir -p "fuzz/corpus/$d"; done
+# .bt: one occupied leaf under the root (01 in child 0), and the tiny ORB-SLAM3 scan.
+printf '# Octomap OcTree binary file\nid OcTree\nsize 2\nres 0.1\ndata\n\x01\x00' > fuzz/corpus/octomap_bt/one-leaf.bt
+printf '# Octomap OcTree binary file\nid OcTree\nsize 3\nres 0.05\ndata\n\x03\x40\x00\x00' \
+  > fuzz/corpus/octomap_bt/inner-and-free.bt
+[ -f "$shared/octomap/orbslam3_tiny_map.bt" ] && cp "$shared/octomap/orbslam3_tiny_map.bt" fuzz/corpus/octomap_bt/
+# .ot: per node a float log-odds and a child bitmask; a root with one occupied child.
+printf '# Octomap OcTree file\nid OcTree\nsize 2\nres 0.1\ndata\n\x00\x00\x80\x3f\x01\x00\x00\x80\x3f\x00' \
+  > fuzz/corpus/octomap_ot/two-nodes.ot
+printf '# Octomap OcTree file\nid ColorOcTree\nsize 1\nres 0.2\ndata\n\x00\x00\x80\x3f\x10\x20\x30\x00' \
+  > fuzz/corpus/octomap_ot/color.ot
+# MovingAI and ROS maps.
+printf 'type octile\nheight 3\nwidth 4\nmap\n@..T\n.W..\n..G.\n' > fuzz/corpus/movingai/small.map
+[ -f "$shared/movingai/den312d.map" ] && cp "$shared/movingai/den312d.map" fuzz/corpus/movingai/
+printf 'P5\n3 2\n255\n\x00\xfe\xcd\xff\x64\x00' > fuzz/corpus/pgm/small-p5.pgm
+printf 'P2\n# a comment\n3 2\n255\n0 254 205\n255 100 0\n' > fuzz/corpus/pgm/small-p2.pgm
+[ -f "$shared/ros/lse_arena.pgm" ] && cp "$shared/ros/lse_arena.pgm" fuzz/corpus/pgm/
+printf 'image: ok.pgm\nresolution: 0.05\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n' \
+  > fuzz/corpus/yaml/full.yaml
+printf 'image: "ok.pgm"\nresolution: 1\norigin: [0, 0, 0]\nmode: trinary\n' > fuzz/corpus/yaml/quoted.yaml
+# PNG and zstd seeds from eodmc itself: a render of a small map, and packed small maps.
+"$eodmc" render "$map/tiny-2d-lists.eodm" -o fuzz/corpus/png/render.png --size 16 > /dev/null
+for f in tiny-2d-lists tiny-3d-faces one-voxel-3d-lists; do
+  [ -f "$map/$f.eodm" ] && "$eodmc" pack "$map/$f.eodm" -o "fuzz/corpus/zstd/$f.eodm.zst" > /dev/null
+done
+echo "make_corpus: readers' seeds in fuzz/corpus/{octomap_bt,octomap_ot,movingai,pgm,png,yaml,zstd}"

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets (docs/fuzzing.md), one after the other, one process each:
-#   bash fuzz/run.sh SECONDS [map_fuzzer|lin_fuzzer]     (default: both)
+#   bash fuzz/run.sh SECONDS [TARGET]     (default: all of them)
+# TARGET: map_fuzzer, lin_fuzzer, or a reader's: octomap_bt_fuzzer, octomap_ot_fuzzer,
+# movingai_fuzzer, pgm_fuzzer, png_fuzzer, yaml_fuzzer, zstd_fuzzer.
 # Configures and builds build-fuzz/ with clang if needed (CMAKE_BUILD_PARALLEL_LEVEL jobs,
 # default 1), writes the seed corpora (fuzz/make_corpus.sh), runs each target for SECONDS on its
 # corpus (which keeps what the run adds), and prints the executions, the speed, the corpus size
@@ -9,18 +11,25 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+all=(map_fuzzer lin_fuzzer octomap_bt_fuzzer octomap_ot_fuzzer movingai_fuzzer pgm_fuzzer png_fuzzer yaml_fuzzer
+     zstd_fuzzer)
 if [ $# -lt 1 ] || [ $# -gt 2 ] || ! [[ $1 =~ ^[0-9]+$ ]]; then
-  echo "usage: $0 SECONDS [map_fuzzer|lin_fuzzer]" >&2
+  echo "usage: $0 SECONDS [${all[*]}]" >&2
   exit 2
 fi
 seconds=$1
-targets=(map_fuzzer lin_fuzzer)
+targets=("${all[@]}")
 if [ $# -eq 2 ]; then
-  case $2 in
-    map_fuzzer | lin_fuzzer) targets=("$2") ;;
-    *) echo "run.sh: unknown target '$2' (map_fuzzer or lin_fuzzer)" >&2; exit 2 ;;
-  esac
+  [[ " ${all[*]} " == *" $2 "* ]] || { echo "run.sh: unknown target '$2' (${all[*]})" >&2; exit 2; }
+  targets=("$2")
 fi
+# The dictionary of each target that has one (fuzz/dict/).
+dictOf() {
+  case $1 in
+    octomap_*) echo "-dict=fuzz/dict/octomap.dict" ;;
+    movingai_fuzzer | pgm_fuzzer | yaml_fuzzer) echo "-dict=fuzz/dict/grid.dict" ;;
+  esac
+}
 
 build=build-fuzz
 if [ ! -f "$build/CMakeCache.txt" ]; then
@@ -40,7 +49,8 @@ for target in "${targets[@]}"; do
   before=$(ls "$artifacts" | wc -l)
   echo "run.sh: $target for $seconds s on $corpus (log: $log)"
   status=0
-  "$build/fuzz/$target" "$corpus" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=10 \
+  # shellcheck disable=SC2046
+  "$build/fuzz/$target" "$corpus" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=10 $(dictOf "$target") \
     -print_final_stats=1 -artifact_prefix="$artifacts/" > "$log" 2>&1 || status=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)

@@ -240,6 +240,15 @@ TEST_F(HostileInput, UnpackIsBoundedWhateverTheFrameDeclares) {
   r = unpack(packed, "--max-size 513");
   EXPECT_NE(r.status, 0);
   EXPECT_TRUE(contains(r.err, "over --max-size 513")) << r.err;
+  // info reads only the header of a packed map, with the same checks.
+  r = run(std::string(kLimit) + quote(EODMC_PATH) + " info " + quote(zeros));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "not a .eodm map (bad magic)")) << r.err;
+  r = run(quote(EODMC_PATH) + " info " + quote(packed));
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "header only")) << r.out;
+  EXPECT_TRUE(contains(r.out, "file         " + std::to_string(map.size()) + " bytes")) << r.out;
+
   r = unpack(packed, "");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(eodm::test::slurpFile(dir_ / "never.eodm"), map);

@@ -3,6 +3,7 @@
 #include <zstd.h>
 
 #include "eodm/format.hpp"
+#include "eodmc/input_checks.hpp"
 
 #include <unistd.h>
 
@@ -37,25 +38,6 @@ AlignedBytes packZstd(const unsigned char* data, size_t size, int level) {
   return packed;
 }
 
-AlignedBytes unpackZstd(const unsigned char* data, size_t size, const std::string& name, size_t maxSize) {
-  if (!isZstdFrame(data, size)) throw std::runtime_error(name + ": not a zstd-packed map (bad magic)");
-  const unsigned long long declared = ZSTD_getFrameContentSize(data, size);
-  if (declared == ZSTD_CONTENTSIZE_ERROR) throw std::runtime_error(name + ": damaged zstd frame header");
-  if (declared == ZSTD_CONTENTSIZE_UNKNOWN)
-    throw std::runtime_error(name + ": the zstd frame does not state its size (not packed by eodmc)");
-  if (declared > maxSize)
-    throw std::runtime_error(name + ": unpacks to " + std::to_string(declared) + " bytes, over the limit of " +
-                             std::to_string(maxSize));
-  const size_t frame = ZSTD_findFrameCompressedSize(data, size);
-  if (ZSTD_isError(frame)) throw std::runtime_error(name + ": truncated or damaged zstd frame");
-  if (frame != size) throw std::runtime_error(name + ": " + std::to_string(size - frame) + " bytes after the zstd frame");
-  AlignedBytes out(static_cast<size_t>(declared));
-  const size_t n = ZSTD_decompress(out.data(), out.size(), data, size);
-  if (ZSTD_isError(n)) throw std::runtime_error(name + ": cannot unpack: " + ZSTD_getErrorName(n));
-  if (n != declared) throw std::runtime_error(name + ": unpacked size differs from the declared size");
-  return out;
-}
-
 AlignedBytes readWholeFile(const std::string& path, size_t limit) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
@@ -69,13 +51,23 @@ AlignedBytes readWholeFile(const std::string& path, size_t limit) {
   return bytes;
 }
 
-AlignedBytes readMapFile(const std::string& path) {
-  AlignedBytes bytes = readWholeFile(path);
-  if (isZstdFrame(bytes.data(), bytes.size())) return unpackZstd(bytes.data(), bytes.size(), path);
+AlignedBytes readMapFile(const std::string& path, uint64_t maxSize) {
+  const AlignedBytes head = readWholeFile(path, 4);
+  if (!isZstdFrame(head.data(), head.size())) return readWholeFile(path);
+  // Allocated once the frame's size has passed streamZstd's checks, filled as it unpacks.
+  AlignedBytes bytes;
+  size_t at = 0;
+  streamZstd(path, maxSize, [&](const unsigned char* data, size_t n, uint64_t declared) {
+    if (at == 0) bytes = AlignedBytes(static_cast<size_t>(declared));
+    std::memcpy(bytes.data() + at, data, n);
+    at += n;
+    return true;
+  });
   return bytes;
 }
 
-uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize) {
+uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink) {
+  regularFileSize(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
   std::vector<unsigned char> inBuf(ZSTD_DStreamInSize()), outBuf(std::max<size_t>(ZSTD_DStreamOutSize(), 1 << 20));
@@ -129,12 +121,7 @@ uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize) 
                                      " bytes, the map's header " + std::to_string(fileSize));
         }
       }
-      for (size_t done = 0; done < output.pos;) {
-        const ssize_t n = ::write(outFd, outBuf.data() + done, output.pos - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) throw std::runtime_error(path + ": cannot write the unpacked map: " + std::strerror(errno));
-        done += static_cast<size_t>(n);
-      }
+      if (output.pos > 0 && !sink(outBuf.data(), output.pos, declared)) return declared;
       written += output.pos;
       if (r == 0) {
         ended = true;
@@ -145,7 +132,32 @@ uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize) 
   }
   if (!started) throw std::runtime_error(path + ": empty file: not a zstd-packed map");
   if (!ended || written != declared) throw std::runtime_error(path + ": truncated zstd frame");
-  return written;
+  return declared;
+}
+
+uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize) {
+  return streamZstd(path, maxSize, [&](const unsigned char* data, size_t n, uint64_t) {
+    for (size_t done = 0; done < n;) {
+      const ssize_t w = ::write(outFd, data + done, n - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) throw std::runtime_error(path + ": cannot write the unpacked map: " + std::strerror(errno));
+      done += static_cast<size_t>(w);
+    }
+    return true;
+  });
+}
+
+eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize) {
+  eodm::format::Header h{};
+  auto* out = reinterpret_cast<unsigned char*>(&h);
+  size_t have = 0;
+  streamZstd(path, maxSize, [&](const unsigned char* data, size_t n, uint64_t) {
+    const size_t take = std::min(sizeof h - have, n);
+    std::memcpy(out + have, data, take);
+    have += take;
+    return have < sizeof h;  // enough once the header is out (streamZstd checked it)
+  });
+  return h;
 }
 
 }  // namespace eodmc

@@ -6,8 +6,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 
+#include "eodm/format.hpp"
 #include "eodmc/map_image.hpp"
 
 namespace eodmc {
@@ -19,11 +21,6 @@ bool isZstdFrame(const unsigned char* data, size_t size);
 // packed once and unpacked many times, and unpacking speed barely depends on the level.
 AlignedBytes packZstd(const unsigned char* data, size_t size, int level = 19);
 
-// Decompresses a packed file; `name` is used in messages. Throws std::runtime_error naming the
-// file when it is not a complete zstd frame, or when its declared size exceeds `maxSize`.
-AlignedBytes unpackZstd(const unsigned char* data, size_t size, const std::string& name,
-                        size_t maxSize = size_t{1} << 40);
-
 // The bytes of a file (at most `limit` of them).
 AlignedBytes readWholeFile(const std::string& path, size_t limit = ~size_t{0});
 
@@ -31,13 +28,22 @@ AlignedBytes readWholeFile(const std::string& path, size_t limit = ~size_t{0});
 // factory scan at 5 cm is 110 MB), far below what a hostile frame may declare.
 inline constexpr uint64_t kDefaultMaxUnpackedSize = uint64_t{16} << 30;
 
-// Unpacks the packed file at `path` into `outFd` through a fixed buffer, whatever the frame
-// declares: refused when the declared size exceeds `maxSize`, when the first bytes out are not a
-// .eodm header whose fileSize is the declared size (checked before anything more is unpacked), or
-// when the frame holds more or fewer bytes than it declares. Returns the bytes written.
+// The packed file at `path` unpacked through a fixed buffer, whatever the frame declares, handed
+// to `sink` piece by piece (with the declared size; return false to stop there). Refused, with
+// std::runtime_error naming the file: a frame without a declared size or declaring more than
+// `maxSize`; first bytes out that are not a .eodm header whose fileSize is the declared size
+// (checked before anything more is unpacked); a frame holding more or fewer bytes than it
+// declares, or bytes after it. Returns the declared size.
+using ZstdSink = std::function<bool(const unsigned char* data, size_t size, uint64_t declared)>;
+uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink);
+
+// The same into `outFd`; returns the bytes written.
 uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize);
 
-// Reads a whole map file, unpacking it if it is packed.
-AlignedBytes readMapFile(const std::string& path);
+// Only the map's header (512 bytes): what `eodmc info` needs from a packed map.
+eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize = kDefaultMaxUnpackedSize);
+
+// Reads a whole map file, unpacking it (streamZstd) if it is packed.
+AlignedBytes readMapFile(const std::string& path, uint64_t maxSize = kDefaultMaxUnpackedSize);
 
 }  // namespace eodmc

@@ -1,4 +1,5 @@
-// eodmc info: validate a .eodm map the way the runtime does and print its header and sections.
+// eodmc info: validate a .eodm map the way the runtime does and print its header and sections;
+// of a packed map, only the header is unpacked and checked.
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -8,7 +9,9 @@
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
+#include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
+#include "eodmc/input_checks.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/zstd_packing.hpp"
 
@@ -27,61 +30,77 @@ class InfoCommand : public Command {
   void addOptions(CLI::App& cmd) override { cmd.add_option("map", path_, ".eodm file")->required(); }
 
   int run() override {
-    // A packed map is unpacked in memory; a plain one is mapped, as a planner would.
     const AlignedBytes head = readWholeFile(path_, 4);
-    const bool packed = isZstdFrame(head.data(), head.size());
-    AlignedBytes unpacked;
-    size_t packedBytes = 0;
-    if (packed) {
-      const AlignedBytes file = readWholeFile(path_);
-      packedBytes = file.size();
-      unpacked = unpackZstd(file.data(), file.size(), path_);
-    }
-    const eodm::Map map = packed ? eodm::Map::view(unpacked.data(), unpacked.size(), {eodm::Verify::Header, path_.c_str()})
-                                 : eodm::Map::open(path_);  // validates; throws eodm::Error
-    const eodm::format::Header& h = map.header();  // validated by open() / view()
-
-    const int d = map.dimension();
-    const long edge = 1L << map.levels();
-    std::printf("map          %s\n", path_.c_str());
-    std::printf("format       %u.%u\n", unsigned{h.versionMajor}, unsigned{h.versionMinor});
-    std::printf("dimension    %d\n", d);
-    std::printf("levels       %d (%ld^%d voxels)\n", map.levels(), edge, d);
-    std::printf("origin      ");
-    for (int a = 0; a < d; ++a) std::printf(" %.17g", map.origin()[a]);
-    std::printf("\n");
-    std::printf("voxel size   %.17g\n", map.voxelSize());
-    std::printf("extent      ");
-    for (int a = 0; a < d; ++a) std::printf(" [%u, %u)", h.extentLo[a], h.extentHi[a]);
-    double lo[3], hi[3];
-    map.extent(lo, hi);
-    std::printf(" voxels, world");
-    for (int a = 0; a < d; ++a) std::printf(" [%.6g, %.6g]", lo[a], hi[a]);
-    std::printf("\n");
-    std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(map.leafCount()),
-                static_cast<unsigned long long>(map.whiteCount()), static_cast<unsigned long long>(h.blackCount));
-    std::printf("nodes        %llu (bricks %u, faces %u, obstacle boxes %u)\n", static_cast<unsigned long long>(h.nodeCount),
-                h.brickCount, h.faceCount, h.boxCount);
-    std::printf("top table    %u levels, grid", unsigned{h.topLevels});
-    for (int a = 0; a < d; ++a) std::printf("%s%u", a ? " x " : " ", h.topDims[a]);
-    std::printf(" cells of %ld voxels\n", 1L << (map.levels() - h.topLevels));
-    if (h.sourceFlags & eodm::format::kSourceHasUnknown)
-      std::printf("source       occupied p >= %.6g, unknown space %s\n", h.occupiedThreshold,
-                  (h.sourceFlags & eodm::format::kSourceUnknownOccupied) ? "occupied" : "free");
-    std::printf("file         %zu bytes\n", map.byteSize());
-    if (packed)
-      std::printf("packed       %zu bytes with zstd (%.1f%% of the map, ratio %.2f)\n", packedBytes,
-                  100.0 * packedBytes / map.byteSize(), static_cast<double>(map.byteSize()) / packedBytes);
-    std::printf("\n%-11s %12s %12s\n", "section", "offset", "bytes");
-    for (uint32_t i = 0; i < h.sectionCount; ++i) {
-      const eodm::format::SectionEntry& s = h.sections[i];
-      std::printf("%-11s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),
-                  static_cast<unsigned long long>(s.size));
-    }
+    if (isZstdFrame(head.data(), head.size())) return packedInfo();
+    const eodm::Map map = eodm::Map::open(path_);  // mapped, as a planner would; validates, throws eodm::Error
+    print(map.header(), nullptr);
     return 0;
   }
 
  private:
+  // A packed map: only its header is unpacked (streamZstd stops after 512 bytes), and checked
+  // as the runtime checks it on open; the sections are not (eodmc unpack verifies them).
+  int packedInfo() const {
+    const uint64_t packedBytes = regularFileSize(path_);
+    eodm::format::Header h = unpackZstdHeader(path_);
+    const uint32_t stored = h.headerCrc;
+    h.headerCrc = 0;
+    const uint32_t crc = eodm::crc32c::compute(&h, sizeof h);
+    h.headerCrc = stored;
+    if (crc != stored)
+      throw std::runtime_error(path_ + ": the packed map's header checksum does not match (stored " +
+                               std::to_string(stored) + ", computed " + std::to_string(crc) + ")");
+    if (h.versionMajor != eodm::format::kVersionMajor || (h.dimension != 2 && h.dimension != 3) ||
+        h.levels < 1 || h.levels > eodm::format::kMaxLevels || h.sectionCount > eodm::format::kMaxSections ||
+        !(h.voxelSize > 0))
+      throw std::runtime_error(path_ + ": the packed map's header is not one this eodmc reads (format " +
+                               std::to_string(h.versionMajor) + "." + std::to_string(h.versionMinor) + ")");
+    print(h, &packedBytes);
+    return 0;
+  }
+
+  // Everything from the header: the same lines for a mapped map and a packed one.
+  void print(const eodm::format::Header& h, const uint64_t* packedBytes) const {
+    const int d = h.dimension;
+    const long edge = 1L << h.levels;
+    std::printf("map          %s\n", path_.c_str());
+    std::printf("format       %u.%u\n", unsigned{h.versionMajor}, unsigned{h.versionMinor});
+    std::printf("dimension    %d\n", d);
+    std::printf("levels       %d (%ld^%d voxels)\n", int{h.levels}, edge, d);
+    std::printf("origin      ");
+    for (int a = 0; a < d; ++a) std::printf(" %.17g", h.origin[a]);
+    std::printf("\n");
+    std::printf("voxel size   %.17g\n", h.voxelSize);
+    std::printf("extent      ");
+    for (int a = 0; a < d; ++a) std::printf(" [%u, %u)", h.extentLo[a], h.extentHi[a]);
+    std::printf(" voxels, world");
+    for (int a = 0; a < d; ++a)
+      std::printf(" [%.6g, %.6g]", h.origin[a] + h.extentLo[a] * h.voxelSize, h.origin[a] + h.extentHi[a] * h.voxelSize);
+    std::printf("\n");
+    std::printf("leaves       %llu (white %llu, black %llu)\n", static_cast<unsigned long long>(h.leafCount),
+                static_cast<unsigned long long>(h.whiteCount), static_cast<unsigned long long>(h.blackCount));
+    std::printf("nodes        %llu (bricks %u, faces %u, obstacle boxes %u)\n", static_cast<unsigned long long>(h.nodeCount),
+                h.brickCount, h.faceCount, h.boxCount);
+    std::printf("top table    %u levels, grid", unsigned{h.topLevels});
+    for (int a = 0; a < d; ++a) std::printf("%s%u", a ? " x " : " ", h.topDims[a]);
+    std::printf(" cells of %ld voxels\n", 1L << (h.levels - h.topLevels));
+    if (h.sourceFlags & eodm::format::kSourceHasUnknown)
+      std::printf("source       occupied p >= %.6g, unknown space %s\n", h.occupiedThreshold,
+                  (h.sourceFlags & eodm::format::kSourceUnknownOccupied) ? "occupied" : "free");
+    std::printf("file         %llu bytes\n", static_cast<unsigned long long>(h.fileSize));
+    if (packedBytes)
+      std::printf("packed       %llu bytes with zstd (%.1f%% of the map, ratio %.2f); header only: `eodmc unpack` "
+                  "verifies the sections\n",
+                  static_cast<unsigned long long>(*packedBytes), 100.0 * *packedBytes / h.fileSize,
+                  static_cast<double>(h.fileSize) / *packedBytes);
+    std::printf("\n%-11s %12s %12s\n", "section", "offset", "bytes");
+    for (uint32_t i = 0; i < h.sectionCount && i < eodm::format::kMaxSections; ++i) {
+      const eodm::format::SectionEntry& s = h.sections[i];
+      std::printf("%-11s %12llu %12llu\n", sectionName(s.id).c_str(), static_cast<unsigned long long>(s.offset),
+                  static_cast<unsigned long long>(s.size));
+    }
+  }
+
   std::string path_;
 };
 
