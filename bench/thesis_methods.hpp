@@ -70,12 +70,14 @@ class OdmMethod final : public TimedMethod<OdmMethod<D>> {
 };
 
 // EODM: eodmc's build from the canonical octree, serialised to the bytes of a .eodm file
-// (memoryBytes is the file's size), queried through eodm::Map over those bytes. Batches go
-// through the runtime's batch API.
-class EodmMethod final : public TimedMethod<EodmMethod> {
+// (memoryBytes is the file's size), queried through eodm::Map over those bytes in metric M (L1,
+// the thesis', or Euclidean). Batches go through the runtime's batch API.
+template <eodm::Metric M>
+class EodmMethodOf final : public TimedMethod<EodmMethodOf<M>> {
  public:
-  const char* name() const override { return "EODM"; }
+  const char* name() const override { return M == eodm::Metric::L1 ? "EODM" : "EODM L2"; }
   bool exact() const override { return true; }
+  Metric metric() const override { return M == eodm::Metric::L1 ? Metric::L1 : Metric::Euclidean; }
   void build(const BuildInput& in) override {
     map_.reset();
     bytes_ = eodmc::AlignedBytes();
@@ -83,39 +85,22 @@ class EodmMethod final : public TimedMethod<EodmMethod> {
     map_.emplace(eodm::Map::view(bytes_.data(), bytes_.size()));
   }
   size_t memoryBytes() const override { return bytes_.size(); }
-  bool collides(const double* p, double r) const override { return map_->collides(p, r); }
+  bool collides(const double* p, double r) const override {
+    if constexpr (M == eodm::Metric::L1) return map_->collides(p, r);
+    else return map_->collides(p, r, M);
+  }
   void collidesBatch(const QuerySet& q, size_t first, size_t n, bool* out) const override {
-    map_->collides(q.point(first), q.radii.data() + first, n, out);
+    if constexpr (M == eodm::Metric::L1) map_->collides(q.point(first), q.radii.data() + first, n, out);
+    else map_->collides(q.point(first), q.radii.data() + first, n, out, M);
   }
 
  private:
   eodmc::AlignedBytes bytes_;
   std::optional<eodm::Map> map_;
 };
-
-// EODM's exact Euclidean sphere check (docs/math.md §8), for the Euclidean questions the peers
-// answer: the same map as EodmMethod, asked in the other metric.
-class EodmEuclideanMethod final : public TimedMethod<EodmEuclideanMethod> {
- public:
-  const char* name() const override { return "EODM L2"; }
-  bool exact() const override { return true; }
-  Metric metric() const override { return Metric::Euclidean; }
-  void build(const BuildInput& in) override {
-    map_.reset();
-    bytes_ = eodmc::AlignedBytes();
-    bytes_ = eodmc::serialize(eodmc::buildEodm(in.octree, in.nodes));
-    map_.emplace(eodm::Map::view(bytes_.data(), bytes_.size()));
-  }
-  size_t memoryBytes() const override { return bytes_.size(); }
-  bool collides(const double* p, double r) const override { return map_->collides(p, r, eodm::Metric::Euclidean); }
-  void collidesBatch(const QuerySet& q, size_t first, size_t n, bool* out) const override {
-    map_->collides(q.point(first), q.radii.data() + first, n, out, eodm::Metric::Euclidean);
-  }
-
- private:
-  eodmc::AlignedBytes bytes_;
-  std::optional<eodm::Map> map_;
-};
+using EodmMethod = EodmMethodOf<eodm::Metric::L1>;
+// Its exact Euclidean check (docs/math.md §8), for the Euclidean questions the peers answer.
+using EodmEuclideanMethod = EodmMethodOf<eodm::Metric::Euclidean>;
 
 // The thesis' four, baseline first (ratios are to the DM).
 template <int D>

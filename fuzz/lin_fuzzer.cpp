@@ -25,19 +25,15 @@
 #include "eodmc/octree.hpp"
 #include "oracle.hpp"
 
+#define FUZZ_TARGET "lin_fuzzer"
+#include "fuzz_check.hpp"
+
 namespace {
 
 constexpr int kMaxLevels = 8;
 constexpr size_t kMaxNodes = 2000;
 constexpr size_t kMaxLeaves = 20000;  // keeps one build well under a second under ASan
 
-#define FUZZ_CHECK(cond, what)                                   \
-  do {                                                           \
-    if (!(cond)) {                                               \
-      std::fprintf(stderr, "lin_fuzzer: violated: %s\n", what); \
-      __builtin_trap();                                          \
-    }                                                            \
-  } while (0)
 
 bool near(double a, double b) {
   if (std::isinf(a) || std::isinf(b)) return a == b;

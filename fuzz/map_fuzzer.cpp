@@ -23,6 +23,9 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 
+#define FUZZ_TARGET "map_fuzzer"
+#include "fuzz_check.hpp"
+
 namespace {
 
 namespace fmt = eodm::format;
@@ -30,13 +33,6 @@ namespace fmt = eodm::format;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-#define FUZZ_CHECK(cond, what)                                   \
-  do {                                                           \
-    if (!(cond)) {                                               \
-      std::fprintf(stderr, "map_fuzzer: violated: %s\n", what); \
-      __builtin_trap();                                          \
-    }                                                            \
-  } while (0)
 
 // splitmix64: the query points an input's bytes stand for.
 struct Rng {

@@ -23,6 +23,9 @@
 #include "eodmc/map_input.hpp"
 #include "eodmc/zstd_packing.hpp"
 
+#define FUZZ_TARGET "reader_fuzzer"
+#include "fuzz_check.hpp"
+
 #define READER_OCTOMAP_BT 1
 #define READER_OCTOMAP_OT 2
 #define READER_MOVINGAI 3
@@ -41,13 +44,6 @@ constexpr uint64_t kBudget = uint64_t{256} << 20;
 constexpr size_t kMaxBuildNodes = 20000;
 constexpr int kMaxBuildLevels = 10;
 
-#define FUZZ_CHECK(cond, what)                                      \
-  do {                                                              \
-    if (!(cond)) {                                                  \
-      std::fprintf(stderr, "reader_fuzzer: violated: %s\n", what); \
-      __builtin_trap();                                             \
-    }                                                               \
-  } while (0)
 
 const std::string& scratch() {
   static const std::string dir = [] {
