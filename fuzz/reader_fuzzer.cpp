@@ -61,7 +61,7 @@ std::string put(const std::string& name, const uint8_t* data, size_t size) {
   return path;
 }
 
-std::string put(const std::string& name, const std::string& text) {
+[[maybe_unused]] std::string put(const std::string& name, const std::string& text) {
   return put(name, reinterpret_cast<const uint8_t*>(text.data()), text.size());
 }
 
@@ -78,7 +78,7 @@ void buildAndVerify(const eodmc::NodeList& list) {
   }
 }
 
-void readAndBuild(const std::string& path, eodmc::InputFormat format, bool unknownOccupied = false) {
+[[maybe_unused]] void readAndBuild(const std::string& path, eodmc::InputFormat format, bool unknownOccupied = false) {
   eodmc::InputOptions options;
   options.maxMemory = kBudget;
   options.octomap.maxMemory = kBudget;
