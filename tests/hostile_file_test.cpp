@@ -163,6 +163,7 @@ TEST_F(Hostile, EachBadHeaderFieldHasItsOwnError) {
   EXPECT_NE(openError(withHeader(h, false)).find("header checksum"), std::string::npos);
 }
 
+// Any flipped bit after the header: a section's by its checksum, the padding's by its zeros.
 TEST_F(Hostile, FullVerificationCatchesAnyFlippedBit) {
   std::mt19937 rng(3);
   for (int i = 0; i < 1500; ++i) {
@@ -170,10 +171,10 @@ TEST_F(Hostile, FullVerificationCatchesAnyFlippedBit) {
     const size_t byte = fmt::kHeaderSize + rng() % (b.size() - fmt::kHeaderSize);
     b[byte] ^= static_cast<unsigned char>(1u << (rng() % 8));
     const fmt::Header h = header(b);
-    bool inSection = false;  // padding between sections is not covered by any checksum
+    bool inSection = false;  // padding between sections: no checksum covers it, it must be zero
     for (const fmt::SectionEntry& s : h.sections) inSection |= byte >= s.offset && byte < s.offset + s.size;
-    if (!inSection) continue;
-    EXPECT_NE(openError(b, eodm::Verify::Full).find("checksum"), std::string::npos) << "byte " << byte;
+    const std::string e = openError(b, eodm::Verify::Full);
+    EXPECT_NE(e.find(inSection ? "checksum" : "padding byte is not zero"), std::string::npos) << "byte " << byte << ": " << e;
   }
 }
 

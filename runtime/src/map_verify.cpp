@@ -1,4 +1,4 @@
-// Verify::Full: every section's checksum, then the structure: the leaf index reaches every node
+// Verify::Full: every section's checksum and zero padding, then the structure: the leaf index reaches every node
 // once, in Morton order, tiling the world; every node's items lie inside their tables; every
 // function reference names a node of the right table. Not needed for safety (the query path
 // clamps every index it reads); it tells a damaged file from a good one, and where the damage is,
@@ -44,6 +44,24 @@ struct ContentVerifier {
              std::string("section ") + detail::sectionName(s.id) + " (" + std::to_string(s.size) +
                  " bytes) checksum mismatch (stored " + detail::hex(s.crc32c) + ", computed " + detail::hex(crc) + ")");
     }
+  }
+
+  // The bytes no section holds (after the header, between sections for their alignment, after
+  // the last) are zero, as the writer leaves them: no checksum covers them, so this is what
+  // makes every byte of a verified file one the writer chose.
+  void padding() const {
+    const unsigned char* base = static_cast<const unsigned char*>(m.data);
+    uint64_t from = fmt::kHeaderSize;
+    auto zeros = [&](uint64_t begin, uint64_t end) {
+      for (uint64_t i = begin; i < end; ++i)
+        if (base[i] != 0) fail(name, i, "padding byte is not zero (a byte no section holds)");
+    };
+    for (uint32_t i = 0; i < h.sectionCount; ++i) {
+      const fmt::SectionEntry& s = h.sections[i];
+      zeros(from, s.offset);  // open() checked that sections are in order, inside the file
+      from = s.offset + s.size;
+    }
+    zeros(from, m.size);
   }
 
   // The walk over the index: every cell it reaches, in code order, must continue where the
@@ -256,6 +274,7 @@ struct ContentVerifier {
 
   void run() const {
     checksums();
+    padding();
     boxes();
     boxTree();
     functions();
