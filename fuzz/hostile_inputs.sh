@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# The hostile-input table of docs/fuzzing.md: one input per malformed-input class, written to a
+# scratch directory and given to eodmc; for each, the message, the exit status, the peak memory
+# and the time (/usr/bin/time). The same classes are pass/fail tests in
+# tests/hostile_input_test.cpp; this script only measures.
+#   bash fuzz/hostile_inputs.sh [build-dir]      (default: build)
+set -uo pipefail
+cd "$(dirname "$0")/.."
+eodmc=$(cd "${1:-build}" && pwd)/compiler/eodmc
+[ -x "$eodmc" ] || { echo "hostile_inputs.sh: $eodmc not found: build it first" >&2; exit 1; }
+command -v /usr/bin/time > /dev/null || { echo "hostile_inputs.sh: /usr/bin/time is needed (Debian: time)" >&2; exit 1; }
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+cd "$dir"
+
+bt() { printf '# Octomap OcTree binary file\n%bdata\n\x01\x00' "$1"; }
+pgm() { printf 'P5\n%s\n255\n' "$1"; head -c "$2" /dev/zero; }
+yaml() { printf 'image: %s\nresolution: %s\norigin: [0, 0, 0]\n%b' "$1" "${2:-0.05}" "${3:-}"; }
+png_header() {  # a PNG signature and an IHDR declaring $1 x $2 pixels, then nothing
+  python3 - "$1" "$2" <<'EOF'
+import struct, sys, zlib
+w, h = int(sys.argv[1]), int(sys.argv[2])
+def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d) & 0xffffffff)
+sys.stdout.buffer.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, 8, 0, 0, 0, 0)) +
+                        chunk(b'IDAT', zlib.compress(b'\0' * (w + 1) * 4)) + chunk(b'IEND', b''))
+EOF
+}
+
+# name | how the input is made | the eodmc arguments
+bt 'id OcTree\nsize 0x08\nres 0.1\n' > hex-size.bt
+bt 'id OcTree\nsize 1.5\nres 0.1\n' > fraction-size.bt
+bt 'id OcTree\nsize 2\nres 1e307\n' > huge-res.bt
+bt 'id OcTree\nsize 2\nres 0.1\nres 0.2\n' > twice-res.bt
+bt 'id Bogus\nsize 2\nres 0.1\n' > bogus-id.bt
+bt 'id OcTree\nsize 4000000000\nres 0.1\n' > declared-nodes.bt
+pgm '65536 65536' 80 > huge.pgm && yaml huge.pgm > huge-pgm.yaml
+png_header 60000 60000 > bomb.png && yaml bomb.png > bomb-png.yaml
+png_header 70000 1 > wide.png && yaml wide.png > wide-png.yaml
+pgm '2 2' 4 > ok.pgm
+yaml ok.pgm 1e-320 > tiny-resolution.yaml
+yaml ok.pgm 0.05 'occupied_thresh: 5\n' > bad-threshold.yaml
+yaml ok.pgm 0.05 'mode: raw\n' > raw-mode.yaml
+yaml ok.pgm 0.05 'resolution: 0.1\n' > twice-key.yaml
+printf 'type octile\nheight 65536\nwidth 65536\nmap\n' > claim.map
+printf 'type octile\nheight 2.5\nwidth 2\nmap\n..\n..\n' > fraction.map
+printf 'type octile\nheight 1\nwidth 2\nmap\n..\n..\n' > more-rows.map
+mkfifo fifo.map
+{ printf '4\n16 16 0\n'; head -c 30000000 /dev/zero | tr '\0' '7'; printf ' 4\n'; } > long-token.lin
+head -c 2147483648 /dev/zero | zstd -q -3 --stream-size=2147483648 -c > zeros.zst 2> /dev/null ||
+  echo "(zstd not installed: the packed cases are skipped)" >&2
+awk 'BEGIN { srand(1); print 10; print 1024, 1024, 1024; for (i = 0; i < 20000; i++) {
+  x = int(rand() * 1024); y = int(rand() * 1024); z = int(rand() * 1024); lc = "";
+  for (l = 9; l >= 0; l--) lc = lc (int(z / 2^l) % 2 * 4 + int(y / 2^l) % 2 * 2 + int(x / 2^l) % 2);
+  print lc, 10 } }' > scattered.lin
+
+cases=(
+  "OctoMap size in hex|build hex-size.bt -o out.eodm"
+  "OctoMap fractional size|build fraction-size.bt -o out.eodm"
+  "OctoMap res 1e307|build huge-res.bt -o out.eodm"
+  "OctoMap key twice|build twice-res.bt -o out.eodm"
+  "OctoMap unknown tree type|build bogus-id.bt -o out.eodm"
+  "OctoMap 4e9 nodes declared, 1 present|build declared-nodes.bt -o out.eodm"
+  "PGM 100 bytes declaring 65536 x 65536|build huge-pgm.yaml -o out.eodm"
+  "PNG of 312 bytes declaring 60000 x 60000|build bomb-png.yaml -o out.eodm"
+  "PNG 70000 x 1|build wide-png.yaml -o out.eodm"
+  "yaml resolution 1e-320|build tiny-resolution.yaml -o out.eodm"
+  "yaml occupied_thresh 5|build bad-threshold.yaml -o out.eodm"
+  "yaml mode raw|build raw-mode.yaml -o out.eodm"
+  "yaml key twice|build twice-key.yaml -o out.eodm"
+  "MovingAI 41-byte header declaring 65536^2|build claim.map -o out.eodm"
+  "MovingAI height 2.5|build fraction.map -o out.eodm"
+  "MovingAI more rows than height|build more-rows.map -o out.eodm"
+  "a FIFO as the map|build fifo.map -o out.eodm"
+  "a 30 MB .lin token|build long-token.lin -o out.eodm"
+  "20,000 scattered voxels, faces only, --max-memory 100M|build scattered.lin -o out.eodm --max-list-length 0 --max-memory 100M"
+  "zstd frame of 66 KB declaring 2 GiB|unpack zeros.zst -o out.eodm"
+  "info on that frame|info zeros.zst"
+)
+echo "| input | eodmc | exit | time | peak memory | message |"
+echo "|---|---|---:|---:|---:|---|"
+for c in "${cases[@]}"; do
+  name=${c%%|*}
+  args=${c#*|}
+  case $args in *zeros.zst*) [ -s zeros.zst ] || continue ;; esac
+  # shellcheck disable=SC2086
+  timeout 120 /usr/bin/time -f "%e %M" -o time.txt "$eodmc" $args > out.txt 2> err.txt
+  status=$?
+  read -r secs kb < <(tail -1 time.txt)
+  message=$(grep -m1 'eodmc: error' err.txt | sed 's/^eodmc: error: //; s/|/\\|/g' | cut -c1-150)
+  [ -e out.eodm ] && message="$message (OUTPUT WRITTEN)"
+  rm -f out.eodm
+  printf '| %s | `eodmc %s` | %s | %s s | %s MB | %s |\n' "$name" "${args%% -o*}" "$status" "$secs" "$((kb / 1024))" "$message"
+done
