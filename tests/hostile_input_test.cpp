@@ -104,6 +104,13 @@ TEST_F(HostileInput, OctomapHeadersAreReadStrictly) {
   refused(file("tiny.bt", btHeader("id OcTree\nsize 1\nres 1e-320\n") + node), "resolution");
   refused(file("twice.bt", btHeader("id OcTree\nsize 1\nres 0.1\nres 0.2\n") + node), "'res' appears twice");
   refused(file("bogus.bt", btHeader("id Bogus\nsize 1\nres 0.1\n") + node), "tree type 'Bogus'");
+  // A .ot of a type liboctomap does not know: its complaint on the C stream stays out of the
+  // one error line.
+  const fs::path ot = file("bogus.ot", std::string("# Octomap OcTree file\nid Bogus\nsize 1\nres 0.1\ndata\n") +
+                                           std::string{0, 0, char(0x80), 0x3f, 0});
+  refused(ot, "liboctomap cannot read tree type 'Bogus'");
+  const RunResult r = run(quote(EODMC_PATH) + " build " + quote(ot) + " -o " + quote(dir_ / "never.eodm"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   // A declared node count the stream does not hold.
   refused(file("short.bt", btHeader("id OcTree\nsize 4000000000\nres 0.1\n") + node), "nodes");
 }

@@ -102,7 +102,11 @@ std::unique_ptr<octomap::OcTree> loadTree(const OctomapFile& file, std::optional
   }
 
   CerrCapture cerr;
-  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(in));
+  std::unique_ptr<octomap::AbstractOcTree> any;
+  {
+    StderrSilence quiet;  // an unknown type is reported on the C stream too ("ERROR: Could not create ...")
+    any.reset(octomap::AbstractOcTree::read(in));
+  }
   if (!any) fail(file.name, "liboctomap cannot read tree type '" + file.id + "'" + cerr.text());
   if (any->size() != file.nodes)
     fail(file.name, "truncated or corrupt: the header declares " + std::to_string(file.nodes) +
