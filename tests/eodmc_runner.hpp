@@ -53,9 +53,15 @@ class ScratchDir {
 
   // Runs eodmc with `args` (already quoted where needed), stdin from `stdinFile`.
   RunResult eodmc(const std::string& args, const fs::path& stdinFile = "/dev/null") const {
+    return shell(quote(EODMC_PATH) + " " + args, stdinFile);
+  }
+
+  // Runs a shell command line (sh: lists, pipes, ulimit, kill and the like) as one group, its
+  // stdin from `stdinFile`, its stdout and stderr captured.
+  RunResult shell(const std::string& command, const fs::path& stdinFile = "/dev/null") const {
     const fs::path outFile = dir_ / ".stdout", errFile = dir_ / ".stderr";
-    const std::string cmd = quote(EODMC_PATH) + " " + args + " <" + quote(stdinFile.string()) + " >" +
-                            quote(outFile.string()) + " 2>" + quote(errFile.string());
+    const std::string cmd = "{ " + command + "\n} <" + quote(stdinFile.string()) + " >" + quote(outFile.string()) +
+                            " 2>" + quote(errFile.string());
     const int rc = std::system(cmd.c_str());
     RunResult r;
     r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;

@@ -58,16 +58,7 @@ class HostileInput : public ::testing::Test {
       EXPECT_EQ(e.path().filename().string().find("never.eodm.tmp"), std::string::npos) << "a temporary is left";
   }
 
-  RunResult run(const std::string& cmd) const {
-    const fs::path outFile = dir_ / ".stdout", errFile = dir_ / ".stderr";
-    const std::string full = "bash -c " + quote(cmd) + " </dev/null >" + quote(outFile) + " 2>" + quote(errFile);
-    const int rc = std::system(full.c_str());
-    RunResult r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = eodm::test::slurpFile(outFile);
-    r.err = eodm::test::slurpFile(errFile);
-    return r;
-  }
+  RunResult run(const std::string& cmd) const { return dir_.shell(cmd); }
 
   ScratchDir dir_;
 };
