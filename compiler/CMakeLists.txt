@@ -22,6 +22,7 @@ add_library(eodm_compiler
   src/leaf_index_builder.cpp
   src/white_leaf_encoder.cpp
   src/map_image.cpp
+  src/map_rebuild.cpp
   src/zstd_packing.cpp)
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

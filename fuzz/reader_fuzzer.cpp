@@ -41,8 +41,13 @@
 namespace {
 
 constexpr uint64_t kBudget = uint64_t{256} << 20;
-constexpr size_t kMaxBuildNodes = 20000;
-constexpr int kMaxBuildLevels = 10;
+// Building is what costs most per input: only small maps are built, so that each target runs
+// past 10^6 executions in well under an hour (the builder itself is fuzzed by lin_fuzzer).
+constexpr size_t kMaxBuildNodes = 256;
+constexpr int kMaxBuildLevels = 6;
+// Unpacked maps past this are refused by the limit, as --max-size does; the corpus maps are
+// a few KB.
+[[maybe_unused]] constexpr uint64_t kMaxUnpacked = uint64_t{4} << 20;
 
 
 const std::string& scratch() {
@@ -120,7 +125,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int fd = ::memfd_create("unpacked", 0);
   if (fd < 0) std::abort();
   try {
-    const uint64_t n = eodmc::unpackZstdToFile(path, fd, uint64_t{64} << 20);
+    const uint64_t n = eodmc::unpackZstdToFile(path, fd, kMaxUnpacked);
     void* map = n > 0 ? ::mmap(nullptr, n, PROT_READ, MAP_SHARED, fd, 0) : MAP_FAILED;
     if (map != MAP_FAILED) {
       try {

@@ -7,6 +7,7 @@ add_executable(eodm_tests
   format_layout_test.cpp
   fuzz_regression_test.cpp
   hostile_file_test.cpp
+  lying_map_test.cpp
   map_file_test.cpp)
 target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

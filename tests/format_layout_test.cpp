@@ -49,6 +49,13 @@ std::map<std::string, Field> layout() {
       EODM_FIELD("Cell1.eta", fmt::Cell1, eta), EODM_FIELD("Cell1.end", fmt::Cell1, end),
       EODM_FIELD("Cell2.eta", fmt::Cell2, eta), EODM_FIELD("Cell2.edge", fmt::Cell2, edge),
       EODM_FIELD("Inner1.child", fmt::Inner1, child), EODM_FIELD("Inner2.child", fmt::Inner2, child),
+      EODM_FIELD("BuildRecord.maxListLength", fmt::BuildRecord, maxListLength),
+      EODM_FIELD("BuildRecord.maxSplitLevels", fmt::BuildRecord, maxSplitLevels),
+      EODM_FIELD("BuildRecord.maxLongListLength", fmt::BuildRecord, maxLongListLength),
+      EODM_FIELD("BuildRecord.maxBrickListLength", fmt::BuildRecord, maxBrickListLength),
+      EODM_FIELD("BuildRecord.maxMixedLevels", fmt::BuildRecord, maxMixedLevels),
+      EODM_FIELD("BuildRecord.maxMixedBricks", fmt::BuildRecord, maxMixedBricks),
+      EODM_FIELD("BuildRecord.reserved", fmt::BuildRecord, reserved),
   };
 #undef EODM_FIELD
 }
@@ -95,7 +102,8 @@ TEST(FormatLayout, SizesTheDocStates) {
   EXPECT_EQ(sizeof(fmt::FaceEntry), 8u);
   EXPECT_EQ(sizeof(fmt::Cell1), 12u);
   EXPECT_EQ(sizeof(fmt::Cell2), 20u);
-  EXPECT_EQ(fmt::kSectionCount, 12u);
+  EXPECT_EQ(sizeof(fmt::BuildRecord), 32u);
+  EXPECT_EQ(fmt::kSectionCount, 13u);
 }
 
 // The section table of docs/format.md ("## Sections, in file order") lists kSections in order.

@@ -122,7 +122,7 @@ TEST_F(Hostile, EachBadHeaderFieldHasItsOwnError) {
   const Case cases[] = {
       {"magic", [](fmt::Header& h) { h.magic[1] = 'X'; }, "bad magic"},
       {"byte-swapped magic", [](fmt::Header& h) { std::memcpy(h.magic, "MDOE\n\r\n\x1a", 8); }, "big-endian"},
-      {"major version", [](fmt::Header& h) { h.versionMajor = 3; }, "version 3.0 is not supported"},
+      {"major version", [](fmt::Header& h) { h.versionMajor = 3; }, "is not supported (this reader knows 2.x)"},
       {"version 1", [](fmt::Header& h) { h.versionMajor = 1; }, "rebuild the map"},
       {"header size", [](fmt::Header& h) { h.headerSize = 384; }, "header size"},
       {"file size", [](fmt::Header& h) { h.fileSize += 64; }, "truncated or appended"},

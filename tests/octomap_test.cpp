@@ -555,6 +555,10 @@ TEST_F(OctomapInput, OptionsOfOtherFormatsAndMemoryLimit) {
   expectBuildFails(lin, "--unknown occupied", "--unknown does not apply");
   expectBuildFails(lin, "--bbox 0 0 0 1 1 1", "--bbox does not apply");
   expectBuildFails(bt, "--max-memory 1K", "more than --max-memory 1.0 KiB");
+  // Unknown space cut by an unaligned crop splits into O(surface) nodes, millions of them for
+  // this one (found by the .bt fuzzer): the budget stops them as they are made.
+  expectBuildFails(bt, "--unknown occupied --bbox -50.03 -50.03 -50.03 50.07 50.07 50.07 --max-memory 64M",
+                   "the crop makes more than 65536 black nodes");
   const RunResult badUnit = dir_.eodmc("build " + quote(bt) + " -o " + quote(dir_ / "x.eodm") + " --max-memory 12Q");
   EXPECT_NE(badUnit.status, 0);
   EXPECT_TRUE(contains(badUnit.err, "--max-memory '12Q': unknown unit")) << badUnit.err;
@@ -667,6 +671,10 @@ void checkSharedMap(const std::string& name) {
   eodm::OpenOptions full;
   full.verify = eodm::Verify::Full;
   ASSERT_NO_THROW(eodm::Map::open(out, full));
+  // ... and equal, byte for byte, to the rebuild from its own boxes.
+  const RunResult verify = dir.eodmc("verify " + quote(out));
+  ASSERT_EQ(verify.status, 0) << verify.out << verify.err;
+  EXPECT_TRUE(contains(verify.out, "rebuild     ok")) << verify.out;
   const eodm::Map map = eodm::Map::open(out);
   const LeafBuckets buckets(fileLeaves(file), 16 * map.voxelSize());
   ASSERT_FALSE(buckets.leaves().empty());

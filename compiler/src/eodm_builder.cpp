@@ -420,6 +420,28 @@ void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& im
 
 }  // namespace
 
+fmt::BuildRecord buildRecordOf(const BuildOptions& o) {
+  fmt::BuildRecord r{};
+  r.maxListLength = o.maxListLength;
+  r.maxSplitLevels = static_cast<uint32_t>(std::max(0, o.maxSplitLevels));
+  r.maxLongListLength = o.maxLongListLength;
+  r.maxBrickListLength = o.maxBrickListLength;
+  r.maxMixedLevels = static_cast<uint32_t>(std::max(0, o.maxMixedLevels));
+  r.maxMixedBricks = o.maxMixedBricks;
+  return r;
+}
+
+BuildOptions buildOptionsOf(const fmt::BuildRecord& r) {
+  BuildOptions o;
+  o.maxListLength = r.maxListLength;
+  o.maxSplitLevels = static_cast<int>(std::min<uint32_t>(r.maxSplitLevels, 16));
+  o.maxLongListLength = r.maxLongListLength;
+  o.maxBrickListLength = r.maxBrickListLength;
+  o.maxMixedLevels = static_cast<int>(std::min<uint32_t>(r.maxMixedLevels, 16));
+  o.maxMixedBricks = r.maxMixedBricks;
+  return o;
+}
+
 MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* statsOut, const BuildOptions& options) {
   BuildStats local;
   BuildStats& stats = statsOut ? *statsOut : local;
@@ -433,6 +455,7 @@ MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* sta
   image.leafCount = leaves.leaves.size();
   image.blackCount = leaves.blackCount;
   image.boundShift = fmt::boundShiftFor(leaves.dimension, leaves.levels);
+  image.build = buildRecordOf(options);
   setExtent(input, image);
   if (leaves.dimension == 2) buildNodes<2>(leaves, options, image, stats);
   else buildNodes<3>(leaves, options, image, stats);

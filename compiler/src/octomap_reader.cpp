@@ -277,6 +277,7 @@ NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string&
                      (options_.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
   list.occupiedThreshold = summary.threshold;
 
+  const uint64_t nodeLimit = options_.maxMemory ? options_.maxMemory / kBytesPerInputNode : UINT64_MAX;
   auto emit = [&](const KeyNode& n) {
     uint32_t lo[3], hi[3];
     bool whole = true;
@@ -288,8 +289,13 @@ NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string&
       lo[a] -= corner[a];
       hi[a] -= corner[a];
     }
+    // Unknown space cut by the crop splits into O(surface) nodes, far more than the tree has:
+    // the budget stops it as the nodes are made, not after.
+    const bool fits = whole ? list.nodes.size() < nodeLimit : appendBoxNodes(list, lo, hi, nodeLimit);
+    if (!fits)
+      fail(path, "the crop makes more than " + std::to_string(nodeLimit) + " black nodes, which at ~1 KiB each need more "
+                 "than --max-memory " + formatBytes(options_.maxMemory) + "; crop it with --bbox or raise --max-memory");
     if (whole) list.nodes.push_back({eodm::morton::encode<3>(lo), levels - (kKeyBits - n.depth)});
-    else appendBoxNodes(list, lo, hi);
   };
   for (const KeyNode& n : found.occupied) emit(n);
   const size_t beforeUnknown = list.nodes.size();

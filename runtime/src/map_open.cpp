@@ -111,8 +111,9 @@ void Map::checkHeader(const fmt::Header& h, size_t size, const std::string& name
   if (h.topLevels > h.levels || h.topLevels * h.dimension > 27)
     fail(name, offsetof(fmt::Header, topLevels), "top table levels " + std::to_string(h.topLevels));
   if (h.boundShift > 16) fail(name, offsetof(fmt::Header, boundShift), "bound shift " + std::to_string(h.boundShift));
-  // A later minor version may append sections; this reader knows the first kSectionCount.
-  if (h.sectionCount < fmt::kSectionCount || h.sectionCount > fmt::kMaxSections)
+  // A later minor version may append sections; this reader knows the first kSectionCount and
+  // needs the first kRequiredSections (a 2.0 file has no Build section).
+  if (h.sectionCount < fmt::kRequiredSections || h.sectionCount > fmt::kMaxSections)
     fail(name, offsetof(fmt::Header, sectionCount), "section count " + std::to_string(h.sectionCount));
   if (!(h.voxelSize > 0) || !std::isfinite(h.voxelSize))
     fail(name, offsetof(fmt::Header, voxelSize), "voxel size is not a positive number");
@@ -181,6 +182,7 @@ Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t si
       case Id::Faces: expected = h.faceCount; break;
       case Id::Boxes: expected = h.boxCount; break;
       case Id::BoxTree: expected = fmt::boxTreeNodes(h.boxCount); break;
+      case Id::Build: expected = 1; break;
       default: break;
     }
     if (s.size % elem != 0) fail(name, at + 16, what + " size is not a whole number of records");

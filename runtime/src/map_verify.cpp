@@ -1,8 +1,9 @@
 // Verify::Full: every section's checksum and zero padding, then the structure: the leaf index reaches every node
 // once, in Morton order, tiling the world; every node's items lie inside their tables; every
-// function reference names a node of the right table. Not needed for safety (the query path
-// clamps every index it reads); it tells a damaged file from a good one, and where the damage is,
-// before a planner relies on the answers.
+// function reference names a node of the right table; then, along the same walk, the geometry
+// (obstacle_verifier.hpp): the black nodes are exactly the boxes' union and every stored bound
+// holds. Not needed for safety (the query path clamps every index it reads); it tells a damaged
+// or lying file from a good one, and where the damage is, before a planner relies on the answers.
 #include <algorithm>
 #include <climits>
 #include <string>
@@ -13,6 +14,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
+#include "obstacle_verifier.hpp"
 #include "open_failure.hpp"
 
 namespace eodm {
@@ -27,6 +29,7 @@ struct ContentVerifier {
   const Map::Tables& t;
   const fmt::Header& h;
   const std::string& name;
+  detail::ObstacleVerifier<D>* obstacles = nullptr;  // the geometric checks, fed by the walk
 
   // The file offset of record i of a section, for messages.
   uint64_t at(fmt::SectionId id, uint64_t i) const {
@@ -72,6 +75,8 @@ struct ContentVerifier {
     uint64_t nodeBase = 0, nodeSpan = 0;
     uint64_t blackNodes = 0;
     bool gap = false;  // the walk jumped over cells outside the grid
+    bool cellStart = false;  // the next reach is a top cell's first
+    uint64_t cellFirst = 0;  // the first node of the current top cell
   };
 
   void reach(Walk& w, uint64_t node, uint64_t code, uint64_t cellSpan, int height, uint64_t where) const {
@@ -80,6 +85,7 @@ struct ContentVerifier {
     const bool afterGap = w.gap;
     w.gap = false;
     if (node >= t.nodeCount) fail(name, where, "index entry names a node past Nodes");
+    if (w.cellStart) w.cellFirst = node, w.cellStart = false;
     if (height > m.levels) fail(name, where, "index entry implies a node larger than the world");
     const uint64_t span = uint64_t{1} << (D * height);
     if (node == w.node) {
@@ -101,6 +107,9 @@ struct ContentVerifier {
     checkNode(node, height);
     if (t.nodes[node].kind() == NodeKind::Outside && meetsExtent(w.nodeBase, height))
       fail(name, where, "node " + std::to_string(node) + " is marked outside but lies in the extent");
+    uint32_t base[D];
+    morton::decode<D>(w.nodeBase, base);
+    obstacles->node(node, base, height, where);
   }
 
   bool meetsExtent(uint64_t code, int height) const {
@@ -161,7 +170,9 @@ struct ContentVerifier {
       const fmt::TopCell& top = t.topCells[c];
       const uint64_t where = at(fmt::SectionId::TopCells, c);
       const uint64_t nodesBefore = w.node;
+      w.cellStart = true;
       walk(w, top.index, code, topHeight, (top.index & fmt::kIndexBlock) ? -1 : top.nodeHeight, where, 0);
+      obstacles->topCell(top, w.cellFirst, w.node, where);
       if ((top.flags & fmt::kCellBlack) && (w.node != nodesBefore + 1 && w.node != nodesBefore))
         fail(name, where, "top cell is marked black but holds several nodes");
       if ((top.flags & fmt::kCellBlack) && !t.nodes[w.node].black())
@@ -272,13 +283,16 @@ struct ContentVerifier {
     boxTreeNode(0, 0, t.boxCount, lo, hi);
   }
 
-  void run() const {
+  void run() {
     checksums();
     padding();
     boxes();
     boxTree();
     functions();
+    detail::ObstacleVerifier<D> geometry(t, m.levels, m.boundShift, name);
+    obstacles = &geometry;
     index();
+    geometry.finish(at(fmt::SectionId::Boxes, 0));
   }
 };
 

@@ -1,4 +1,5 @@
-// The octree nodes that tile an integer box, for generated maps (tests, benchmarks, bench maps).
+// The octree nodes that tile an integer box, for generated maps (tests, benchmarks, bench maps)
+// and for rebuilding a map from its own boxes (map_rebuild.hpp).
 // A cover from the root visits only nodes that straddle the box's surface: O(surface) work.
 #pragma once
 
@@ -8,8 +9,9 @@
 
 namespace eodmc {
 
-// Appends the maximal octree nodes inside the voxel box [lo, hi) to list.nodes.
-void appendBoxNodes(NodeList& list, const uint32_t* lo, const uint32_t* hi);
+// Appends the maximal octree nodes inside the voxel box [lo, hi) to list.nodes; false, and the
+// list left holding maxNodes, when they would take it past maxNodes.
+bool appendBoxNodes(NodeList& list, const uint32_t* lo, const uint32_t* hi, uint64_t maxNodes = UINT64_MAX);
 
 // Makes the world outside list.extent black (nothing without an extent): the padding of a map
 // whose unknown space is occupied, as slabs, at most two per axis.

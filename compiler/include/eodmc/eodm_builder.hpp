@@ -59,6 +59,11 @@ struct BuildOptions {
   std::function<void(const char* stage, double fraction)> progress;
 };
 
+// The options as the file records them (format::BuildRecord), and back: a rebuild with the
+// recorded options reproduces the file (`eodmc verify`, map_rebuild.hpp).
+eodm::format::BuildRecord buildRecordOf(const BuildOptions& options);
+BuildOptions buildOptionsOf(const eodm::format::BuildRecord& record);
+
 MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});
 MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* stats = nullptr,
                    const BuildOptions& options = {});

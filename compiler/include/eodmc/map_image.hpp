@@ -42,6 +42,7 @@ struct MapImage {
   std::vector<eodm::format::Inner1> inner1;
   std::vector<eodm::format::Cell2> cell2;
   std::vector<eodm::format::Inner2> inner2;
+  eodm::format::BuildRecord build{};  // the options it was built with (buildRecordOf)
 
   uint64_t whiteCount() const { return leafCount - blackCount; }
 };

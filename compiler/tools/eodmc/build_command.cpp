@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "max_memory_option.hpp"
 #include "progress_line.hpp"
 #include "eodmc/zstd_packing.hpp"
 #include "eodmc/eodm_builder.hpp"
@@ -76,10 +77,9 @@ class BuildCommand : public Command {
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
     cmd.add_flag("-q,--quiet", quiet_, "print neither the progress (shown on a terminal) nor the summary");
-    cmd.add_option("--max-memory", maxMemory_,
+    maxMemory_.add(cmd,
                    "a hard cap on the build's memory: refused up front when estimated (~1 KiB per input node) "
-                   "to need more, stopped when its measured use passes it; bytes or K/M/G/T; default half the "
-                   "physical memory, 0 no limit");
+                   "to need more, stopped when its measured use passes it");
   }
 
   int run() override {
@@ -91,7 +91,7 @@ class BuildCommand : public Command {
     octomap().unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     if (!bbox_.empty()) octomap().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};
     if (threshold_ >= 0) octomap().occupiedThreshold = threshold_;
-    inputOptions_.maxMemory = memoryBudget();
+    inputOptions_.maxMemory = maxMemory_.bytes();
     const MemoryWatch watch(inputOptions_.maxMemory, input_);  // the hard cap, on measured use
     if (voxelUnitsOnly_[0]->count() > 0) inputOptions_.resolution = resolution_;
     if (voxelUnitsOnly_[1]->count() > 0)
@@ -139,15 +139,6 @@ class BuildCommand : public Command {
         throw std::runtime_error(o->get_name() + " does not apply to " + inputFormatName(format) + " input " + input_);
   }
 
-  uint64_t memoryBudget() const {
-    if (maxMemory_.empty()) return defaultMemoryBudget();
-    try {
-      return parseByteSize(maxMemory_);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(std::string("--max-memory ") + e.what());
-    }
-  }
-
   void printSummary(const MapInput& input, const MapImage& image, const BuildStats& stats, size_t fileBytes,
                     const BuildTimes& t) const {
     const long edge = 1L << image.levels;
@@ -187,7 +178,7 @@ class BuildCommand : public Command {
   std::string unknown_ = "free";      // or "occupied"
   double threshold_ = -1;             // < 0: the tree's own
   std::vector<double> bbox_;
-  std::string maxMemory_;             // empty: defaultMemoryBudget()
+  MaxMemoryOption maxMemory_;
   InputOptions inputOptions_;
   BuildOptions options_;
   double resolution_ = 1;

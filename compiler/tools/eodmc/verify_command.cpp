@@ -1,15 +1,21 @@
 // eodmc verify: everything Map::open can check — header, every section's checksum, every
-// stored index — with a report, for a map that is about to be shipped or was just received.
+// stored index, the black set and the bounds against the boxes — then the rebuild from the map's
+// own boxes, compared byte for byte (map_rebuild.hpp): a report, for a map that is about to be
+// shipped or was just received.
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
 
 #include "command.hpp"
+#include "max_memory_option.hpp"
+#include "progress_line.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/map_rebuild.hpp"
+#include "eodmc/memory_watch.hpp"
 #include "eodmc/zstd_packing.hpp"
 
 namespace eodmc::cli {
@@ -20,6 +26,12 @@ class VerifyCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     cmd.add_option("map", path_, ".eodm file, or a zstd-packed one")->required();
+    cmd.add_flag("--quick", quick_,
+                 "skip the rebuild: checksums, indices, black set and bounds only (a fraction of the time)");
+    cmd.add_option("--threads", threads_, "worker threads for the rebuild, 0: one per core")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    maxMemory_.add(cmd, "a hard cap on the memory the rebuild uses, checked against its measured use as in eodmc build");
   }
 
   int run() override {
@@ -38,27 +50,50 @@ class VerifyCommand : public Command {
       }
       std::printf("indices     ok (the index reaches %llu nodes once each, tiling the top grid; every reference is inside its table)\n",
                   static_cast<unsigned long long>(map.nodeCount()));
+      std::printf("geometry    ok (the black nodes are exactly the %u boxes' union; every node and top cell bound holds)\n",
+                  h.boxCount);
     } catch (const eodm::Error& e) {
-      // On stdout with the report, and on stderr, where a script that discards the report looks.
-      std::printf("FAILED      %s\n", e.what());
-      std::fflush(stdout);
-      std::fprintf(stderr, "eodmc: error: %s\n", e.what());
-      return 1;
+      return failed(e.what());
+    }
+    if (!quick_) {
+      const MemoryWatch watch(maxMemory_.bytes(), path_);
+      ProgressLine progress("eodmc verify", true);
+      RebuildOptions options;
+      options.threads = threads_;
+      options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
+      const RebuildComparison c = rebuildAndCompare(bytes.data(), bytes.size(), path_, options);
+      progress.clear();
+      if (!c.identical) return failed(path_ + ": " + c.difference + ": not the map its own boxes build");
+      std::printf("rebuild     ok (identical to the map its %llu obstacle nodes and recorded options build, %.3f s)\n",
+                  static_cast<unsigned long long>(c.obstacleNodes), c.seconds);
     }
     std::printf("verified %zu bytes in %.3f s\n", bytes.size(), secondsSince(start));
     return 0;
   }
 
  private:
+  // On stdout with the report, and on stderr, where a script that discards the report looks.
+  static int failed(const std::string& what) {
+    std::printf("FAILED      %s\n", what.c_str());
+    std::fflush(stdout);
+    std::fprintf(stderr, "eodmc: error: %s\n", what.c_str());
+    return 1;
+  }
+
   bool isPacked() const {
     const AlignedBytes head = readWholeFile(path_, 4);
     return isZstdFrame(head.data(), head.size());
   }
 
   std::string path_;
+  bool quick_ = false;
+  int threads_ = 0;
+  MaxMemoryOption maxMemory_;
 };
 
-const Registration kVerify{"verify", "Check a map in full (checksums and indices) and report",
+const Registration kVerify{"verify",
+                           "Prove a map sound: checksums, indices, black set and bounds, then a rebuild from its own "
+                           "boxes compared byte for byte",
                            [] { return std::make_unique<VerifyCommand>(); }};
 
 }  // namespace

@@ -31,6 +31,9 @@
 //   BoxTree    the bounds of a bounding-volume hierarchy over Boxes, whose shape follows from the
 //              box count alone (boxTreeNodes below): closest() finds the obstacle at a known
 //              distance in it, where a leaf's items do not name one.
+//   Build      the choices the compiler made among encodings (BuildRecord): with the boxes and the
+//              header, what a rebuild needs to reproduce the file byte for byte, which is how
+//              `eodmc verify` proves a map sound. Queries never read it. New in 2.1.
 //   Cell1/Inner1, Cell2/Inner2
 //              distance functions over 1D and 2D regions (faces of white leaves and the edges of
 //              face cells): a region tree whose leaves are cells of constant obstacle height
@@ -49,7 +52,7 @@ namespace eodm::format {
 // "EODM" then CR LF SUB LF, as PNG does: catches text-mode transfers and truncated copies.
 inline constexpr unsigned char kMagic[8] = {'E', 'O', 'D', 'M', '\r', '\n', 0x1a, '\n'};
 inline constexpr uint16_t kVersionMajor = 2;  // readers refuse a major they do not know
-inline constexpr uint16_t kVersionMinor = 0;  // compatible additions
+inline constexpr uint16_t kVersionMinor = 1;  // compatible additions: 2.1 adds the Build section
 inline constexpr uint32_t kHeaderSize = 512;
 inline constexpr uint32_t kSectionAlignment = 64;
 inline constexpr uint32_t kMaxLevels = 16;
@@ -80,6 +83,7 @@ enum class SectionId : uint32_t {
   Cell2 = 10,
   Inner2 = 11,
   BoxTree = 12,
+  Build = 13,
 };
 
 struct SectionInfo {
@@ -91,7 +95,9 @@ struct SectionInfo {
 };
 
 // Sections of this version; kSections, below the record types, lists them in id and file order.
-inline constexpr uint32_t kSectionCount = 12;
+inline constexpr uint32_t kSectionCount = 13;
+// Sections every 2.x file has (2.0 files end after BoxTree): a reader needs these.
+inline constexpr uint32_t kRequiredSections = 12;
 
 struct SectionEntry {
   uint32_t id;        // SectionId
@@ -295,6 +301,19 @@ constexpr NodeCountPair boxTreeNodePair(uint64_t c) {
 constexpr uint64_t boxTreeNodes(uint64_t boxes) { return boxTreeNodePair(boxes).of; }
 static_assert(boxTreeNodes(4) == 1 && boxTreeNodes(5) == 3 && boxTreeNodes(8) == 3 && boxTreeNodes(9) == 5);
 
+// How the compiler chose among the encodings (eodmc::BuildOptions, the `eodmc build` options of
+// the same names). One record.
+struct BuildRecord {
+  uint32_t maxListLength;
+  uint32_t maxSplitLevels;
+  uint32_t maxLongListLength;
+  uint32_t maxBrickListLength;
+  uint32_t maxMixedLevels;
+  uint32_t maxMixedBricks;
+  uint32_t reserved[2];  // zero
+};
+static_assert(sizeof(BuildRecord) == 32);
+
 inline constexpr SectionInfo kSections[] = {
     {SectionId::Nodes, "Nodes", sizeof(NodeRecord), sizeof(NodeRecord)},
     {SectionId::TopCells, "TopCells", sizeof(TopCell), sizeof(TopCell)},
@@ -308,6 +327,7 @@ inline constexpr SectionInfo kSections[] = {
     {SectionId::Cell2, "Cell2", sizeof(Cell2), sizeof(Cell2)},
     {SectionId::Inner2, "Inner2", sizeof(Inner2), sizeof(Inner2)},
     {SectionId::BoxTree, "BoxTree", 4 * 4, 4 * 6},
+    {SectionId::Build, "Build", sizeof(BuildRecord), sizeof(BuildRecord)},
 };
 static_assert(sizeof(kSections) / sizeof(kSections[0]) == kSectionCount);
 static_assert(kSectionCount <= kMaxSections);

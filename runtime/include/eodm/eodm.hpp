@@ -22,6 +22,11 @@
 
 namespace eodm {
 
+namespace detail {
+template <int D>
+class ObstacleVerifier;  // Verify::Full's geometry (runtime/src/obstacle_verifier.hpp)
+}
+
 namespace format {
 struct Header;
 struct NodeRecord;
@@ -231,6 +236,8 @@ class Map {
   friend struct QueryEngine;
   template <int D>
   friend struct ContentVerifier;
+  template <int D>
+  friend class detail::ObstacleVerifier;
 };
 
 }  // namespace eodm

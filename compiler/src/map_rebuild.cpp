@@ -1,0 +1,136 @@
+#include "eodmc/map_rebuild.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <cstring>
+#include <stdexcept>
+
+#include "eodm/format.hpp"
+#include "eodmc/box_nodes.hpp"
+#include "eodmc/eodm_builder.hpp"
+#include "eodmc/map_image.hpp"
+#include "eodmc/node_list.hpp"
+
+namespace eodmc {
+
+namespace fmt = eodm::format;
+
+namespace {
+
+// The header's fields by offset, to say which one a difference falls in.
+struct HeaderField {
+  size_t offset;
+  const char* name;
+};
+#define EODM_FIELD(f) HeaderField{offsetof(fmt::Header, f), #f}
+constexpr HeaderField kHeaderFields[] = {
+    EODM_FIELD(magic),       EODM_FIELD(versionMajor), EODM_FIELD(versionMinor), EODM_FIELD(dimension),
+    EODM_FIELD(levels),      EODM_FIELD(topLevels),    EODM_FIELD(boundShift),   EODM_FIELD(headerSize),
+    EODM_FIELD(sectionCount), EODM_FIELD(fileSize),    EODM_FIELD(origin),       EODM_FIELD(voxelSize),
+    EODM_FIELD(leafCount),   EODM_FIELD(whiteCount),   EODM_FIELD(blackCount),   EODM_FIELD(nodeCount),
+    EODM_FIELD(faceCount),   EODM_FIELD(boxCount),     EODM_FIELD(brickCount),   EODM_FIELD(headerCrc),
+    EODM_FIELD(sourceFlags), EODM_FIELD(reserved1),    EODM_FIELD(occupiedThreshold), EODM_FIELD(extentLo),
+    EODM_FIELD(extentHi),    EODM_FIELD(topLo),        EODM_FIELD(topDims),      EODM_FIELD(sections),
+};
+#undef EODM_FIELD
+
+const char* headerFieldAt(size_t offset) {
+  const char* name = kHeaderFields[0].name;
+  for (const HeaderField& f : kHeaderFields)
+    if (f.offset <= offset) name = f.name;
+  return name;
+}
+
+// The first byte where two ranges differ, or SIZE_MAX.
+size_t firstDifference(const unsigned char* a, const unsigned char* b, size_t n) {
+  const auto m = std::mismatch(a, a + n, b);
+  return m.first == a + n ? SIZE_MAX : static_cast<size_t>(m.first - a);
+}
+
+// The node list the boxes describe, with the header's world, extent and source: what the
+// original build was handed, up to the order and overlap of its nodes, which the octree removes.
+template <int D>
+NodeList nodesOfBoxes(const fmt::Header& h, const int32_t* boxes, const std::string& name) {
+  NodeList list;
+  list.dimension = D;
+  list.levels = h.levels;
+  for (int a = 0; a < 3; ++a) list.origin[a] = h.origin[a];
+  list.voxelSize = h.voxelSize;
+  list.sourceFlags = h.sourceFlags;
+  list.occupiedThreshold = h.occupiedThreshold;
+  Extent extent;
+  for (int a = 0; a < D; ++a) extent.lo[a] = h.extentLo[a], extent.hi[a] = h.extentHi[a];
+  list.extent = extent;
+  // A box the merger made is a union of the canonical octree's black leaves, and its own
+  // decomposition into aligned nodes is the coarsest: the nodes never outnumber blackCount.
+  for (uint64_t i = 0; i < h.boxCount; ++i) {
+    uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (int a = 0; a < D; ++a)
+      lo[a] = static_cast<uint32_t>(boxes[2 * D * i + a]), hi[a] = static_cast<uint32_t>(boxes[2 * D * i + D + a]);
+    if (!appendBoxNodes(list, lo, hi, h.blackCount))
+      throw std::runtime_error(name + ": the boxes decompose into more octree nodes than the header's " +
+                               std::to_string(h.blackCount) + " black leaves: not a map this compiler built");
+  }
+  return list;
+}
+
+}  // namespace
+
+RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, const std::string& name,
+                                    const RebuildOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  fmt::Header h;
+  std::memcpy(&h, data, sizeof h);
+  const uint32_t buildIndex = static_cast<uint32_t>(fmt::SectionId::Build) - 1;
+  if (h.sectionCount <= buildIndex)
+    throw std::runtime_error(name + ": format " + std::to_string(h.versionMajor) + "." + std::to_string(h.versionMinor) +
+                             " records no build options, so it cannot be rebuilt to compare; rebuild it from its "
+                             "source with this eodmc");
+  fmt::BuildRecord record;
+  std::memcpy(&record, data + h.sections[buildIndex].offset, sizeof record);
+  BuildOptions build = buildOptionsOf(record);
+  build.threads = options.threads;
+  build.progress = options.progress;
+
+  const int32_t* boxes =
+      reinterpret_cast<const int32_t*>(data + h.sections[static_cast<uint32_t>(fmt::SectionId::Boxes) - 1].offset);
+  if (options.progress) options.progress("decomposing the boxes", 0.0);
+  const NodeList list = h.dimension == 2 ? nodesOfBoxes<2>(h, boxes, name) : nodesOfBoxes<3>(h, boxes, name);
+  const AlignedBytes rebuilt = serialize(buildEodm(list, nullptr, build));
+
+  RebuildComparison result;
+  result.obstacleNodes = list.nodes.size();
+  fmt::Header r;
+  std::memcpy(&r, rebuilt.data(), sizeof r);
+  // Sections first: a difference there is the cause, the header's counts and checksums follow.
+  for (uint32_t i = 0; i < std::max(h.sectionCount, r.sectionCount) && result.difference.empty(); ++i) {
+    const char* section = fmt::sectionName(i + 1) ? fmt::sectionName(i + 1) : "(unknown)";
+    if (i >= h.sectionCount || i >= r.sectionCount) {
+      result.difference = std::string("section ") + section + " is in only one of the file and the rebuild";
+      break;
+    }
+    const fmt::SectionEntry &a = h.sections[i], &b = r.sections[i];
+    const uint64_t recordSize = i < fmt::kSectionCount ? fmt::kSections[i].recordSize(h.dimension) : 1;
+    const size_t at = firstDifference(data + a.offset, rebuilt.data() + b.offset, std::min(a.size, b.size));
+    if (at != SIZE_MAX)
+      result.difference = std::string("section ") + section + " differs from the rebuild at record " +
+                          std::to_string(at / recordSize) + " (byte " + std::to_string(a.offset + at) + ")";
+    else if (a.size != b.size)
+      result.difference = std::string("section ") + section + " holds " + std::to_string(a.size / recordSize) +
+                          " records where the rebuild holds " + std::to_string(b.size / recordSize);
+  }
+  if (result.difference.empty()) {
+    const size_t at = firstDifference(data, rebuilt.data(), sizeof h);
+    if (at != SIZE_MAX)
+      result.difference = std::string("header field ") + headerFieldAt(at) + " differs from the rebuild (byte " +
+                          std::to_string(at) + ")";
+    else if (size != rebuilt.size() || firstDifference(data, rebuilt.data(), size) != SIZE_MAX)
+      result.difference = "the bytes between sections differ from the rebuild";
+  }
+  result.identical = result.difference.empty();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace eodmc

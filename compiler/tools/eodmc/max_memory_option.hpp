@@ -1,0 +1,35 @@
+// --max-memory, as `eodmc build` and `eodmc verify` (whose rebuild is a build) take it: a hard
+// cap in bytes or K/M/G/T, default half the physical memory, 0 no limit (memory_budget.hpp).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "eodmc/memory_budget.hpp"
+
+namespace eodmc::cli {
+
+class MaxMemoryOption {
+ public:
+  // `what` says what the cap applies to and how it is enforced, for --help.
+  void add(CLI::App& cmd, const std::string& what) {
+    cmd.add_option("--max-memory", text_,
+                   what + "; bytes or K/M/G/T; default half the physical memory, 0 no limit");
+  }
+
+  uint64_t bytes() const {
+    if (text_.empty()) return defaultMemoryBudget();
+    try {
+      return parseByteSize(text_);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--max-memory ") + e.what());
+    }
+  }
+
+ private:
+  std::string text_;
+};
+
+}  // namespace eodmc::cli

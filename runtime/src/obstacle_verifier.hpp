@@ -1,0 +1,252 @@
+// The geometric half of Verify::Full (map_verify.cpp runs the structural half first, and calls
+// this once per node it reaches): the black set the nodes describe is exactly the union of the
+// stored boxes, and every stored bound holds against the boxes, measured exactly over the box tree.
+// docs/format.md ("What Verify::Full proves") gives the argument; docs/math.md §4 and §6 the bounds.
+//
+// Everything is in half voxels (docs/math.md, "Setting"), so that node centres are integers and
+// every distance is an exact int64: a box [lo, hi] is [2 lo, 2 hi] and a node of height k at
+// base b is [2 b, 2 b + 2^(k+1)], its centre 2 b + 2^k.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
+#include "eodm/morton.hpp"
+#include "open_failure.hpp"
+
+namespace eodm::detail {
+
+template <int D>
+class ObstacleVerifier {
+  using NodeKind = format::NodeKind;
+
+ public:
+  static constexpr int64_t kNone = INT64_MAX;  // no box at all
+
+  // `tables` must have passed the structural checks: boxes inside the world, box tree bounds exact.
+  ObstacleVerifier(const Map::Tables& tables, int levels, int boundShift, const std::string& name)
+      : t_(tables), shift_(boundShift), name_(name) {
+    // The boxes' total volume, which the black volume met along the walk must equal (finish()).
+    // Disjoint boxes in the world hold at most its volume: past it they overlap, and the sum
+    // stops there rather than overflow.
+    const uint64_t world = uint64_t{1} << (D * levels);
+    for (uint64_t i = 0; i < t_.boxCount && boxVolume_ <= world; ++i) {
+      uint64_t v = 1;
+      for (int a = 0; a < D; ++a) v *= static_cast<uint64_t>(box(i)[D + a] - box(i)[a]);
+      boxVolume_ += v;
+    }
+  }
+
+  // Node `i`, of height `height` at voxel `base`, as the leaf index places it.
+  void node(uint64_t i, const uint32_t* base, int height, uint64_t where) {
+    const format::NodeRecord& r = t_.nodes[i];
+    Region n = regionOf(base, height);
+    const std::string who = "node " + std::to_string(i);
+    switch (r.kind()) {
+      case NodeKind::Black:
+        if (r.centre != 0 || r.lower != 0) fail(name_, where, who + " is black but its bounds are not 0");
+        if (!insideOneBox(n, 0, 0, t_.boxCount))
+          fail(name_, where, who + " is black but lies in no stored box (the boxes must cover every black leaf)");
+        blackVolume_ += uint64_t{1} << (D * height);
+        return;
+      case NodeKind::Outside:
+        if (r.centre != format::kUnbounded || r.lower != format::kUnbounded)
+          fail(name_, where, who + " is outside the extent but has bounds");
+        return;
+      case NodeKind::Brick: brick(t_.bricks[r.item()], r, n, who, where); return;
+      case NodeKind::Box:
+      case NodeKind::List: mixedPart(r, n, who, where); [[fallthrough]];
+      default: centreAndLower(r, n, who, where); return;
+    }
+  }
+
+  // A top cell holding nodes [first, last]: its lower bound is at most theirs (0 where a node
+  // holds black; outside nodes are never queried), which node() checked against the boxes.
+  void topCell(const format::TopCell& cell, uint64_t first, uint64_t last, uint64_t where) const {
+    uint16_t least = format::kUnbounded;
+    for (uint64_t i = first; i <= last; ++i) {
+      const format::NodeRecord& r = t_.nodes[i];
+      const bool holdsBlack = r.black() || (r.kind() == NodeKind::Brick && t_.bricks[r.item()].black != 0);
+      if (r.kind() != NodeKind::Outside) least = std::min(least, holdsBlack ? uint16_t{0} : r.lower);
+    }
+    if (cell.lower > least) fail(name_, where, "top cell's lower bound exceeds its nodes' (" + std::to_string(cell.lower) +
+                                                 " > " + std::to_string(least) + ")");
+  }
+
+  // After the walk: the black volume the nodes hold equals the boxes' volume. With every black
+  // leaf and black brick voxel inside the boxes, that leaves no room for a box to reach into
+  // white space or to overlap another.
+  void finish(uint64_t where) const {
+    if (blackVolume_ != boxVolume_)
+      fail(name_, where,
+           "the stored boxes hold " + std::to_string(boxVolume_) + " voxels but the black nodes " +
+               std::to_string(blackVolume_) + " (the boxes must be disjoint and their union the black set)");
+  }
+
+ private:
+  struct Region {
+    int64_t lo[D], hi[D];  // half voxels, closed
+  };
+
+  const int32_t* box(uint64_t i) const { return t_.boxes + 2 * D * i; }
+  const int32_t* treeBounds(uint64_t node) const { return t_.boxTree + 2 * D * node; }
+
+  static Region regionOf(const uint32_t* base, int height) {
+    Region r;
+    for (int a = 0; a < D; ++a) r.lo[a] = 2 * int64_t{base[a]}, r.hi[a] = r.lo[a] + (int64_t{2} << height);
+    return r;
+  }
+  static Region centreOf(const Region& n) {
+    Region c;
+    for (int a = 0; a < D; ++a) c.lo[a] = c.hi[a] = (n.lo[a] + n.hi[a]) / 2;
+    return c;
+  }
+
+  // L1 gap, in half voxels, between a region and the box (voxels) `b`.
+  static int64_t gap(const Region& r, const int32_t* b) {
+    int64_t g = 0;
+    for (int a = 0; a < D; ++a)
+      g += std::max<int64_t>(0, std::max(2 * int64_t{b[a]} - r.hi[a], r.lo[a] - 2 * int64_t{b[D + a]}));
+    return g;
+  }
+
+  // The least gap from `r` to any box, by branch and bound over the box
+  // tree, nearer child first: a node's bounds contain its boxes, so its gap bounds theirs from below.
+  int64_t nearest(const Region& r) const {
+    int64_t best = kNone;
+    if (t_.boxCount > 0) nearestIn(r, 0, 0, t_.boxCount, gap(r, treeBounds(0)), best);
+    return best;
+  }
+  void nearestIn(const Region& r, uint64_t node, uint64_t first, uint64_t count,
+                 int64_t nodeGap, int64_t& best) const {
+    if (nodeGap >= best) return;
+    if (count <= format::kBoxTreeLeafBoxes) {
+      for (uint64_t i = first; i < first + count; ++i) best = std::min(best, gap(r, box(i)));
+      return;
+    }
+    const uint64_t half = count / 2;
+    const uint64_t left = node + 1, right = node + 1 + format::boxTreeNodes(half);
+    const int64_t leftGap = gap(r, treeBounds(left)), rightGap = gap(r, treeBounds(right));
+    if (leftGap <= rightGap) {
+      nearestIn(r, left, first, half, leftGap, best);
+      nearestIn(r, right, first + half, count - half, rightGap, best);
+    } else {
+      nearestIn(r, right, first + half, count - half, rightGap, best);
+      nearestIn(r, left, first, half, leftGap, best);
+    }
+  }
+
+  // Whether one box contains `r` whole.
+  bool insideOneBox(const Region& r, uint64_t node, uint64_t first, uint64_t count) const {
+    auto contains = [&](const int32_t* b) {
+      for (int a = 0; a < D; ++a)
+        if (2 * int64_t{b[a]} > r.lo[a] || 2 * int64_t{b[D + a]} < r.hi[a]) return false;
+      return true;
+    };
+    if (count == 0 || !contains(treeBounds(node))) return false;
+    if (count <= format::kBoxTreeLeafBoxes) {
+      for (uint64_t i = first; i < first + count; ++i)
+        if (contains(box(i))) return true;
+      return false;
+    }
+    const uint64_t half = count / 2;
+    return insideOneBox(r, node + 1, first, half) ||
+           insideOneBox(r, node + 1 + format::boxTreeNodes(half), first + half, count - half);
+  }
+
+  // Calls f(box index, overlap volume in voxels) for every box whose interior meets `r`'s.
+  template <class F>
+  void meeting(const Region& r, uint64_t node, uint64_t first, uint64_t count, F&& f) const {
+    auto overlap = [&](const int32_t* b) {
+      uint64_t v = 1;
+      for (int a = 0; a < D; ++a) {
+        const int64_t lo = std::max(2 * int64_t{b[a]}, r.lo[a]), hi = std::min(2 * int64_t{b[D + a]}, r.hi[a]);
+        if (hi <= lo) return uint64_t{0};
+        v *= static_cast<uint64_t>((hi - lo) / 2);
+      }
+      return v;
+    };
+    if (count == 0 || overlap(treeBounds(node)) == 0) return;
+    if (count <= format::kBoxTreeLeafBoxes) {
+      for (uint64_t i = first; i < first + count; ++i)
+        if (const uint64_t v = overlap(box(i))) f(i, v);
+      return;
+    }
+    const uint64_t half = count / 2;
+    meeting(r, node + 1, first, half, f);
+    meeting(r, node + 1 + format::boxTreeNodes(half), first + half, count - half, f);
+  }
+
+  // stored (units of 2^shift half voxels) <= exact (half voxels); kUnbounded stands for itself.
+  bool atMost(uint16_t stored, int64_t exact) const {
+    return exact == kNone || (int64_t{stored} << shift_) <= exact;
+  }
+
+  // §4: centre = dist(centre) rounded up to the unit (the runtime also takes centre - 1 units as
+  // a lower bound there), kUnbounded only when there is no obstacle; lower <= the least distance
+  // over the node.
+  void centreAndLower(const format::NodeRecord& r, const Region& n, const std::string& who, uint64_t where) const {
+    const int64_t dc = nearest(centreOf(n));
+    if (dc == kNone) {
+      if (r.centre != format::kUnbounded || r.lower != format::kUnbounded)
+        fail(name_, where, who + " has finite bounds in a map without obstacles");
+      return;
+    }
+    const int64_t unit = int64_t{1} << shift_;
+    if (int64_t{r.centre} != (dc + unit - 1) / unit)
+      fail(name_, where, who + "'s centre bound is " + std::to_string(r.centre) + " units where the distance at its centre is " +
+                             std::to_string(dc) + " half voxels (units of " + std::to_string(unit) + ")");
+    if (!atMost(r.lower, nearest(n)))
+      fail(name_, where, who + "'s lower bound exceeds the distance to the nearest box");
+  }
+
+  // §6: a list may hold a mixed cell; every box with volume in it must be listed, and its
+  // black volume counts.
+  void mixedPart(const format::NodeRecord& r, const Region& n, const std::string& who, uint64_t where) {
+    const uint32_t* listed = r.kind() == NodeKind::Box ? nullptr : t_.lists + r.item() + 1;
+    const uint64_t count = r.kind() == NodeKind::Box ? 1 : t_.lists[r.item()];
+    meeting(n, 0, 0, t_.boxCount, [&](uint64_t b, uint64_t volume) {
+      const bool inList = listed ? std::find(listed, listed + count, b) != listed + count : b == r.item();
+      if (!inList) fail(name_, where, who + " holds part of box " + std::to_string(b) + " but does not list it");
+      blackVolume_ += volume;
+    });
+  }
+
+  // A brick's black voxels are exactly the voxels the boxes cover (the rest of finish()'s
+  // argument), and its lower bound holds over its white voxels.
+  void brick(const format::Brick& b, const format::NodeRecord& r, const Region& n, const std::string& who,
+             uint64_t where) {
+    uint64_t covered = 0;
+    meeting(n, 0, 0, t_.boxCount, [&](uint64_t i, uint64_t) {
+      for (uint32_t v = 0; v < 64; ++v) {
+        uint32_t at[D];
+        morton::decode<D>(v, at);
+        bool inside = true;
+        for (int a = 0; a < D; ++a) {
+          const int64_t x = n.lo[a] + 2 * int64_t{at[a]};  // the voxel [x, x + 2] in half voxels
+          inside = inside && 2 * int64_t{box(i)[a]} <= x && x + 2 <= 2 * int64_t{box(i)[D + a]};
+        }
+        if (inside) covered |= uint64_t{1} << v;
+      }
+    });
+    if ((covered & b.black) != b.black)
+      fail(name_, where, who + " has black voxels that no stored box covers");
+    if (r.centre != 0 || b.reserved != 0) fail(name_, where, who + " is a brick with a centre bound or reserved bits");
+    blackVolume_ += static_cast<uint64_t>(__builtin_popcountll(b.black));
+    // With black and white voxels, some white voxel touches a black one: the least distance is 0.
+    const int64_t least = b.black == 0 ? nearest(n) : b.black == ~uint64_t{0} ? kNone : 0;
+    if (!atMost(r.lower, least)) fail(name_, where, who + "'s lower bound exceeds the distance over its white voxels");
+  }
+
+  const Map::Tables& t_;
+  int shift_;
+  const std::string& name_;
+  uint64_t boxVolume_ = 0;
+  uint64_t blackVolume_ = 0;
+};
+
+}  // namespace eodm::detail

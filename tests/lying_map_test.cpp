@@ -1,0 +1,268 @@
+// Maps that lie: damage a buggy or hostile writer could leave, with every checksum recomputed so
+// that only the meaning of the bytes is wrong. Verify::Full's geometry (the black set against
+// the boxes, every bound against the boxes) catches what it can see; what only the encoding's
+// details hold (a candidate list, a face function, a face's minimum) the rebuild from the map's
+// own boxes catches (eodmc::rebuildAndCompare, `eodmc verify`). docs/format.md, "What verify
+// proves".
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eodm/crc32c.hpp"
+#include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
+#include "eodmc/eodm_builder.hpp"
+#include "eodmc/map_image.hpp"
+#include "eodmc/map_rebuild.hpp"
+#include "oracle.hpp"
+
+namespace {
+
+namespace fmt = eodm::format;
+using Id = fmt::SectionId;
+
+// A file's bytes with typed access to its header and sections, and the checksums made right again.
+struct Bytes {
+  std::vector<unsigned char> b;
+
+  fmt::Header& header() { return *reinterpret_cast<fmt::Header*>(b.data()); }
+  template <class T>
+  T* section(Id id) {
+    return reinterpret_cast<T*>(b.data() + header().sections[static_cast<uint32_t>(id) - 1].offset);
+  }
+  uint64_t records(Id id) {
+    return header().sections[static_cast<uint32_t>(id) - 1].size / fmt::section(id).recordSize(header().dimension);
+  }
+  void fixChecksums() {
+    fmt::Header& h = header();
+    for (uint32_t i = 0; i < h.sectionCount; ++i)
+      h.sections[i].crc32c = eodm::crc32c::compute(b.data() + h.sections[i].offset, h.sections[i].size);
+    h.headerCrc = 0;
+    h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+  }
+  // The box tree's bounds recomputed from the boxes (its shape: format.hpp), as an honest
+  // writer of the altered boxes would store them.
+  void fixBoxTree() {
+    const int d = header().dimension;
+    const int32_t* boxes = section<int32_t>(Id::Boxes);
+    int32_t* tree = section<int32_t>(Id::BoxTree);
+    std::function<void(uint64_t, uint64_t, uint64_t)> bound = [&](uint64_t node, uint64_t first, uint64_t count) {
+      int32_t* t = tree + 2 * d * node;
+      for (int a = 0; a < d; ++a) t[a] = INT32_MAX, t[d + a] = INT32_MIN;
+      for (uint64_t i = first; i < first + count; ++i)
+        for (int a = 0; a < d; ++a)
+          t[a] = std::min(t[a], boxes[2 * d * i + a]), t[d + a] = std::max(t[d + a], boxes[2 * d * i + d + a]);
+      if (count <= fmt::kBoxTreeLeafBoxes) return;
+      const uint64_t half = count / 2;
+      bound(node + 1, first, half);
+      bound(node + 1 + fmt::boxTreeNodes(half), first + half, count - half);
+    };
+    bound(0, 0, header().boxCount);
+  }
+};
+
+class LyingMap : public ::testing::Test {
+ protected:
+  // A 3D map with every encoding: index blocks, bricks, mixed cells, lists and face leaves.
+  static void SetUpTestSuite() {
+    std::mt19937 rng(5);
+    const eodmc::NodeList list = eodm::test::randomBoxes(3, 7, 40, 10, rng);
+    eodmc::BuildOptions options;
+    options.maxListLength = 2;
+    const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list, nullptr, options));
+    good_ = new Bytes{std::vector<unsigned char>(bytes.data(), bytes.data() + bytes.size())};
+  }
+  static void TearDownTestSuite() { delete good_; }
+
+  // The error Verify::Full gives for `b`, or "" when it passes.
+  static std::string fullError(const Bytes& b) {
+    eodmc::AlignedBytes copy(b.b.size());
+    std::memcpy(copy.data(), b.b.data(), b.b.size());
+    try {
+      eodm::Map::view(copy.data(), copy.size(), eodm::OpenOptions{eodm::Verify::Full, "lying"});
+    } catch (const eodm::Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+
+  // Where the rebuild from the file's own boxes first differs from it, or "".
+  static std::string rebuildDifference(const Bytes& b) {
+    eodmc::AlignedBytes copy(b.b.size());
+    std::memcpy(copy.data(), b.b.data(), b.b.size());
+    eodmc::RebuildOptions options;
+    options.threads = 1;
+    return eodmc::rebuildAndCompare(copy.data(), copy.size(), "lying", options).difference;
+  }
+
+  static Bytes altered(const std::function<void(Bytes&)>& change, bool fixBoxTree = false) {
+    Bytes b = *good_;
+    change(b);
+    if (fixBoxTree) b.fixBoxTree();
+    b.fixChecksums();
+    return b;
+  }
+
+  static Bytes* good_;
+};
+
+Bytes* LyingMap::good_ = nullptr;
+
+TEST_F(LyingMap, TheHonestMapPassesBothAndHasEveryEncoding) {
+  EXPECT_EQ(fullError(*good_), "");
+  EXPECT_EQ(rebuildDifference(*good_), "");
+  for (Id id : {Id::IndexBlocks, Id::Bricks, Id::Faces, Id::Lists, Id::Cell1, Id::Cell2})
+    EXPECT_GT(good_->records(id), 0u) << fmt::section(id).name << ": the test map should have some";
+}
+
+// What Verify::Full sees: the structure, the black set and the bounds.
+TEST_F(LyingMap, FullVerificationCatchesWrongGeometry) {
+  struct Case {
+    const char* what;
+    std::function<void(Bytes&)> change;
+    const char* expect;
+    bool fixBoxTree = false;
+  };
+  auto firstNode = [](Bytes& b, const std::function<bool(const fmt::NodeRecord&)>& which) -> fmt::NodeRecord& {
+    fmt::NodeRecord* n = b.section<fmt::NodeRecord>(Id::Nodes);
+    for (uint64_t i = 0; i < b.records(Id::Nodes); ++i)
+      if (which(n[i])) return n[i];
+    ADD_FAILURE() << "no such node in the test map";
+    return n[0];
+  };
+  auto whiteLeaf = [](const fmt::NodeRecord& r) {
+    return (r.kind() == fmt::NodeKind::Faces || r.kind() == fmt::NodeKind::List) && r.lower + 4 < r.centre;
+  };
+  const Case cases[] = {
+      {"a top cell's lower bound at the maximum",
+       [](Bytes& b) {
+         fmt::TopCell* c = b.section<fmt::TopCell>(Id::TopCells);
+         for (uint64_t i = 0; i < b.records(Id::TopCells); ++i) c[i].lower = fmt::kUnbounded - 1;
+       },
+       "top cell's lower bound exceeds"},
+      {"every leaf marked white",
+       [](Bytes& b) {
+         fmt::NodeRecord* n = b.section<fmt::NodeRecord>(Id::Nodes);
+         for (uint64_t i = 0; i < b.records(Id::Nodes); ++i)
+           if (n[i].black()) n[i] = fmt::NodeRecord::make(fmt::NodeKind::Bounded, 0, 0, 0);
+         fmt::Brick* k = b.section<fmt::Brick>(Id::Bricks);
+         for (uint64_t i = 0; i < b.records(Id::Bricks); ++i) k[i].black = 0;
+       },
+       "the stored boxes hold"},
+      {"a brick's black voxels cleared",
+       [](Bytes& b) { b.section<fmt::Brick>(Id::Bricks)[0].black = 0; }, "the stored boxes hold"},
+      {"a white voxel of a brick made black",
+       [](Bytes& b) {
+         fmt::Brick& k = b.section<fmt::Brick>(Id::Bricks)[0];
+         k.black |= uint64_t{1} << __builtin_ctzll(~k.black);  // its lowest white voxel
+       },
+       "no stored box covers"},
+      {"an index block that names itself",
+       [](Bytes& b) { b.section<uint32_t>(Id::IndexBlocks)[0] = fmt::kIndexBlock | 0; }, "index"},
+      {"the centre bound one unit low",
+       [&](Bytes& b) { firstNode(b, whiteLeaf).centre -= 1; }, "centre bound"},
+      {"the lower bound raised",
+       [&](Bytes& b) {
+         fmt::NodeRecord& r = firstNode(b, whiteLeaf);
+         r.lower = static_cast<uint16_t>(r.centre + 3);
+       },
+       "lower bound exceeds"},
+      {"bound shift 16",
+       [](Bytes& b) { b.header().boundShift = 16; }, "bound"},
+      {"top levels 0", [](Bytes& b) { b.header().topLevels = 0; }, "top"},
+      {"an inverted box",
+       [](Bytes& b) { std::swap(b.section<int32_t>(Id::Boxes)[0], b.section<int32_t>(Id::Boxes)[3]); },
+       "is empty or outside the world"},
+      {"an extreme box", [](Bytes& b) { b.section<int32_t>(Id::Boxes)[3] = INT32_MAX; },
+       "is empty or outside the world"},
+      {"a box grown into free space, its box tree rewritten to match",
+       [](Bytes& b) {
+         int32_t* box = b.section<int32_t>(Id::Boxes);
+         box[0] = std::max(0, box[0] - 3);  // lo x
+       },
+       "", true},
+      {"a box shrunk off its black leaves, its box tree rewritten to match",
+       [](Bytes& b) {
+         int32_t* box = b.section<int32_t>(Id::Boxes);
+         box[3] = box[0] + (box[3] - box[0]) / 2;  // hi x halfway
+         if (box[3] == box[0]) ++box[3];
+       },
+       "", true},
+  };
+  for (const Case& c : cases) {
+    const std::string e = fullError(altered(c.change, c.fixBoxTree));
+    EXPECT_NE(e, "") << c.what << ": passed Verify::Full";
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.what << ": got \"" << e << "\"";
+    EXPECT_NE(e.find("byte "), std::string::npos) << c.what << ": no byte offset in \"" << e << "\"";
+  }
+}
+
+// What only the encoding holds: Verify::Full cannot tell, the rebuild can, and names the section.
+TEST_F(LyingMap, TheRebuildCatchesWrongEncodings) {
+  struct Case {
+    const char* what;
+    std::function<void(Bytes&)> change;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"a face's minimum raised",
+       [](Bytes& b) {
+         fmt::FaceEntry& f = b.section<fmt::FaceEntry>(Id::Faces)[0];
+         f = fmt::FaceEntry::make(f.ref, f.face(), f.last(), f.minimum() + 6);
+       },
+       "section Faces"},
+      {"a face function's height lowered",
+       [](Bytes& b) {
+         fmt::Cell2* c = b.section<fmt::Cell2>(Id::Cell2);
+         for (uint64_t i = 0; i < b.records(Id::Cell2); ++i)
+           if (c[i].eta != fmt::kInfinity && c[i].eta > 2) {
+             c[i].eta -= 2;
+             return;
+           }
+       },
+       "section Cell2"},
+      {"an edge function's end value changed",
+       [](Bytes& b) { b.section<fmt::Cell1>(Id::Cell1)[0].end[0] += 1; }, "section Cell1"},
+      {"a candidate list naming another box",
+       [](Bytes& b) {
+         uint32_t* l = b.section<uint32_t>(Id::Lists);
+         l[1] = (l[1] + 1) % b.header().boxCount;
+       },
+       "section Lists"},
+      {"the recorded options changed",
+       [](Bytes& b) { b.section<fmt::BuildRecord>(Id::Build)->maxListLength = 16; }, "differs from the rebuild"},
+  };
+  for (const Case& c : cases) {
+    const Bytes b = altered(c.change);
+    ASSERT_NE(b.b, good_->b) << c.what << ": the test map has nothing to change";
+    const std::string full = fullError(b);
+    const std::string e = rebuildDifference(b);
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.what << ": got \"" << e << "\" (Verify::Full: \"" << full << "\")";
+  }
+}
+
+// A 2.0 file (no Build section) opens and verifies, but cannot be compared with a rebuild.
+TEST_F(LyingMap, AFormat20FileSaysItCannotBeRebuilt) {
+  Bytes b = altered([](Bytes& m) {
+    fmt::Header& h = m.header();
+    const fmt::SectionEntry build = h.sections[static_cast<uint32_t>(Id::Build) - 1];
+    h.sections[static_cast<uint32_t>(Id::Build) - 1] = {};
+    h.sectionCount = fmt::kRequiredSections;
+    h.versionMinor = 0;
+    std::fill(m.b.begin() + build.offset, m.b.begin() + build.offset + build.size, 0);
+  });
+  EXPECT_EQ(fullError(b), "");
+  try {
+    rebuildDifference(b);
+    ADD_FAILURE() << "a 2.0 file was rebuilt";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("format 2.0 records no build options"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
