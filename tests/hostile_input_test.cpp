@@ -172,11 +172,16 @@ TEST_F(HostileInput, InterruptedBuildsLeaveNothing) {
   const fs::path input = file("big.lin", scatteredVoxels(9, 40000));
   const fs::path out = dir_ / "out.eodm";
   std::ofstream(out) << "old";
+  // Unnamed temporaries (O_TMPFILE) leave nothing even after KILL; named ones, the fallback
+  // where the filesystem has none, are removed by the TERM, INT and HUP handlers.
+  for (const bool named : {false, true})
   for (const char* sig : {"TERM", "INT", "HUP", "KILL"})
     for (const char* after : {"0.05", "0.3", "0.6", "0.9"}) {
-      SCOPED_TRACE(std::string(sig) + " after " + after + " s");
-      const RunResult r = run(quote(EODMC_PATH) + " build " + quote(input) + " -o " + quote(out) + " --quiet & pid=$!; sleep " +
-                              after + "; kill -" + sig + " $pid; wait $pid");
+      if (named && std::string(sig) == "KILL") continue;
+      SCOPED_TRACE(std::string(sig) + " after " + after + " s" + (named ? ", named temporaries" : ""));
+      const RunResult r = run(std::string(named ? "EODMC_NAMED_TEMPORARIES=1 " : "") + quote(EODMC_PATH) + " build " +
+                              quote(input) + " -o " + quote(out) + " --quiet & pid=$!; sleep " + after + "; kill -" +
+                              sig + " $pid; wait $pid");
       for (const auto& e : fs::directory_iterator(dir_.path()))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path().filename() << " is left";
       const std::string now = eodm::test::slurpFile(out);

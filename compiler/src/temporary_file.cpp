@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -73,7 +74,10 @@ void installTemporaryCleanup() {
 
 TemporaryFile::TemporaryFile(const std::string& destination) : destination_(destination) {
 #ifdef O_TMPFILE
-  fd_ = ::open(directoryOf(destination).c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0644);
+  // EODMC_NAMED_TEMPORARIES: the named path everywhere (docs/cli.md), for a filesystem whose
+  // unnamed files misbehave, and for the tests of that path.
+  static const bool namedOnly = std::getenv("EODMC_NAMED_TEMPORARIES") != nullptr;
+  if (!namedOnly) fd_ = ::open(directoryOf(destination).c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0644);
   unnamed_ = fd_ >= 0;
 #endif
   if (fd_ < 0) {
