@@ -70,7 +70,11 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
   regularFileSize(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
-  std::vector<unsigned char> inBuf(ZSTD_DStreamInSize()), outBuf(std::max<size_t>(ZSTD_DStreamOutSize(), 1 << 20));
+  std::vector<unsigned char> inBuf(ZSTD_DStreamInSize());
+  // The output buffer: 1 MiB, or the declared size when smaller; never zeroed, since zstd
+  // writes before anything reads it.
+  std::unique_ptr<unsigned char[]> outBuf;
+  size_t outSize = 0;
   std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> ctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
   if (!ctx) throw std::runtime_error("zstd: cannot allocate a decompression context");
   // The window a frame may ask for is bounded too (zstd's default limit, 128 MiB).
@@ -98,10 +102,12 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
         throw std::runtime_error(path + ": unpacks to " + std::to_string(size) + " bytes, less than a .eodm header");
       declared = size;
       started = true;
+      outSize = static_cast<size_t>(std::min<uint64_t>(declared, uint64_t{1} << 20));
+      outBuf.reset(new unsigned char[outSize]);
     }
     ZSTD_inBuffer input{inBuf.data(), got, 0};
     while (input.pos < input.size) {
-      ZSTD_outBuffer output{outBuf.data(), outBuf.size(), 0};
+      ZSTD_outBuffer output{outBuf.get(), outSize, 0};
       const size_t r = ZSTD_decompressStream(ctx.get(), &output, &input);
       if (ZSTD_isError(r)) throw std::runtime_error(path + ": cannot unpack: " + ZSTD_getErrorName(r));
       if (written + output.pos > declared)
@@ -109,7 +115,7 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
       // The map's own header, as soon as it is out: garbage stops here, not after gigabytes.
       if (headerBytes < sizeof header) {
         const size_t take = std::min(sizeof header - headerBytes, output.pos);
-        std::memcpy(header + headerBytes, outBuf.data(), take);
+        std::memcpy(header + headerBytes, outBuf.get(), take);
         headerBytes += take;
         if (headerBytes == sizeof header) {
           if (std::memcmp(header, eodm::format::kMagic, sizeof eodm::format::kMagic) != 0)
@@ -121,7 +127,7 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
                                      " bytes, the map's header " + std::to_string(fileSize));
         }
       }
-      if (output.pos > 0 && !sink(outBuf.data(), output.pos, declared)) return declared;
+      if (output.pos > 0 && !sink(outBuf.get(), output.pos, declared)) return declared;
       written += output.pos;
       if (r == 0) {
         ended = true;
