@@ -6,6 +6,7 @@
 #   bash fuzz/hostile_inputs.sh [build-dir]      (default: build)
 set -uo pipefail
 cd "$(dirname "$0")/.."
+root=$(pwd)
 eodmc=$(cd "${1:-build}" && pwd)/compiler/eodmc
 [ -x "$eodmc" ] || { echo "hostile_inputs.sh: $eodmc not found: build it first" >&2; exit 1; }
 command -v /usr/bin/time > /dev/null || { echo "hostile_inputs.sh: /usr/bin/time is needed (Debian: time)" >&2; exit 1; }
@@ -48,6 +49,44 @@ mkfifo fifo.map
 { printf '4\n16 16 0\n'; head -c 30000000 /dev/zero | tr '\0' '7'; printf ' 4\n'; } > long-token.lin
 head -c 2147483648 /dev/zero | zstd -q -3 --stream-size=2147483648 -c > zeros.zst 2> /dev/null ||
   echo "(zstd not installed: the packed cases are skipped)" >&2
+# Maps that lie, their checksums recomputed (format/include/eodm/format.hpp's layout): a box
+# grown into free space with its box tree bounds to match, and a candidate list naming another box.
+"$eodmc" build "$root/maps/rooms-64.lin" -o honest.eodm -q
+lie() {
+  python3 - "$1" "$2" <<'EOF'
+import struct, sys
+def crc32c(data, table=[]):
+    if not table:
+        for i in range(256):
+            c = i
+            for _ in range(8): c = (c >> 1) ^ 0x82F63B78 if c & 1 else c >> 1
+            table.append(c)
+    c = 0xFFFFFFFF
+    for b in data: c = table[(c ^ b) & 0xFF] ^ (c >> 8)
+    return c ^ 0xFFFFFFFF
+b = bytearray(open('honest.eodm', 'rb').read())
+count, d = struct.unpack_from('<I', b, 20)[0], b[12]
+sec = {struct.unpack_from('<I', b, 176 + 24 * i)[0]: 176 + 24 * i for i in range(count)}
+off = lambda sid: struct.unpack_from('<Q', b, sec[sid] + 8)[0]
+if sys.argv[1] == 'grow':  # box 0's low x one voxel lower, and every box tree bound that held it
+    lo = struct.unpack_from('<i', b, off(7))[0]
+    struct.pack_into('<i', b, off(7), lo - 1)
+    tree, n = off(12), struct.unpack_from('<Q', b, sec[12] + 16)[0] // (8 * d)
+    for k in range(n):
+        if struct.unpack_from('<i', b, tree + 8 * d * k)[0] == lo:
+            struct.pack_into('<i', b, tree + 8 * d * k, lo - 1)
+else:  # the first list's first box: the next one
+    struct.pack_into('<I', b, off(6) + 4, struct.unpack_from('<I', b, off(6) + 4)[0] + 1)
+for sid, at in sec.items():
+    o, size = struct.unpack_from('<QQ', b, at + 8)
+    struct.pack_into('<I', b, at + 4, crc32c(b[o:o + size]))
+struct.pack_into('<I', b, 108, 0)
+struct.pack_into('<I', b, 108, crc32c(b[:512]))
+open(sys.argv[2], 'wb').write(b)
+EOF
+}
+lie grow grown-box.eodm
+lie list wrong-list.eodm
 awk 'BEGIN { srand(1); print 10; print 1024, 1024, 1024; for (i = 0; i < 20000; i++) {
   x = int(rand() * 1024); y = int(rand() * 1024); z = int(rand() * 1024); lc = "";
   for (l = 9; l >= 0; l--) lc = lc (int(z / 2^l) % 2 * 4 + int(y / 2^l) % 2 * 2 + int(x / 2^l) % 2);
@@ -75,6 +114,8 @@ cases=(
   "20,000 scattered voxels, faces only, --max-memory 100M|build scattered.lin -o out.eodm --max-list-length 0 --max-memory 100M"
   "zstd frame of 66 KB declaring 2 GiB|unpack zeros.zst -o out.eodm"
   "info on that frame|info zeros.zst"
+  "a map with a box grown into free space (checksums right)|verify grown-box.eodm"
+  "a map whose candidate list names another box (checksums right)|verify wrong-list.eodm"
 )
 echo "| input | eodmc | exit | time | peak memory | message |"
 echo "|---|---|---:|---:|---:|---|"
