@@ -1,0 +1,26 @@
+# The Python module (docs/python.md): eodm._eodm with pybind11, and the eodm package around it,
+# laid out in the build tree as ${CMAKE_BINARY_DIR}/python/eodm so that PYTHONPATH=build/python
+# imports it.
+pybind11_add_module(eodm_python MODULE NO_EXTRAS
+  src/module.cpp
+  src/map_binding.cpp
+  src/compiler_binding.cpp
+  src/robot_binding.cpp)
+set_target_properties(eodm_python PROPERTIES
+  OUTPUT_NAME _eodm
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/eodm)
+target_link_libraries(eodm_python PRIVATE eodm::runtime eodm::compiler eodm::robot)
+add_custom_command(TARGET eodm_python POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/eodm/__init__.py
+          ${CMAKE_BINARY_DIR}/python/eodm/__init__.py)
+
+# Where the system interpreter finds packages for this prefix (Debian: /usr/local/lib/python3.X/dist-packages).
+if(NOT EODM_PYTHON_INSTALL_DIR)
+  execute_process(
+    COMMAND ${Python_EXECUTABLE} -c
+            "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '${CMAKE_INSTALL_PREFIX}', 'platbase': '${CMAKE_INSTALL_PREFIX}'}))"
+    OUTPUT_VARIABLE EODM_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+endif()
+set(EODM_PYTHON_INSTALL_DIR "${EODM_PYTHON_INSTALL_DIR}" CACHE PATH "Where cmake --install puts the eodm package")
+install(TARGETS eodm_python LIBRARY DESTINATION ${EODM_PYTHON_INSTALL_DIR}/eodm COMPONENT python)
+install(FILES eodm/__init__.py DESTINATION ${EODM_PYTHON_INSTALL_DIR}/eodm COMPONENT python)

@@ -1,0 +1,28 @@
+"""EODM: exact distance and collision queries on compiled .eodm maps.
+
+    import eodm, numpy as np
+    m = eodm.Map.open("office.eodm")
+    d = m.distance(np.array([[1.0, 2.0, 0.5]]))             # exact L1 distance
+    d2 = m.distance(points, metric="euclidean")             # exact Euclidean distance
+    hit = m.collides(points, 0.1, metric="euclidean")       # spheres of radius 0.1
+    eodm.build("scan.bt", "scan.eodm", unknown="occupied")   # the compiler, in-process
+
+Batch calls take an (n, d) or (d,) array and release the GIL; C-contiguous float64 points are
+read in place. docs/python.md has the whole interface.
+"""
+from collections import namedtuple
+
+from ._eodm import COLLISION, FREE, NEAR, OUTSIDE, Error, Map, Pose, Robot, build, info
+
+Closest = namedtuple("Closest", "distance point depth code")
+Closest.__doc__ = """Map.closest()'s answer: the exact distance, a nearest obstacle point, and the black
+octree node holding it (its depth and Morton code; Map.locational_code names it as the thesis does).
+Where there is no obstacle, depth is -1 and the point NaN."""
+
+RobotCheck = namedtuple("RobotCheck", "status distance first_hit collides")
+RobotCheck.__doc__ = """A pose checked against a map: per sphere, its status (FREE, COLLISION, OUTSIDE, or NEAR
+with rule='conservative') and its centre's distance; the first sphere that is not free (or None); and
+whether any is not."""
+
+__all__ = ["Map", "Robot", "Pose", "Closest", "RobotCheck", "Error", "build", "info",
+           "FREE", "COLLISION", "OUTSIDE", "NEAR"]
