@@ -24,3 +24,22 @@ endif()
 set(EODM_PYTHON_INSTALL_DIR "${EODM_PYTHON_INSTALL_DIR}" CACHE PATH "Where cmake --install puts the eodm package")
 install(TARGETS eodm_python LIBRARY DESTINATION ${EODM_PYTHON_INSTALL_DIR}/eodm COMPONENT python)
 install(FILES eodm/__init__.py DESTINATION ${EODM_PYTHON_INSTALL_DIR}/eodm COMPONENT python)
+
+# The pytest suite, with the build's package first on the path; skipped (with the reason) when the
+# interpreter has no pytest or numpy.
+if(EODM_BUILD_TESTS)
+  set(EODM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+      "The shared test data (maps/octomap/ ...); tests that need it skip when it is absent")
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy" RESULT_VARIABLE EODM_PYTEST_MISSING
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(EODM_PYTEST_MISSING)
+    add_test(NAME Python.Module COMMAND ${CMAKE_COMMAND} -E echo
+             "skipped: ${Python_EXECUTABLE} has no pytest or numpy (Debian: python3-pytest python3-numpy)")
+    set_tests_properties(Python.Module PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  else()
+    add_test(NAME Python.Module
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    set_tests_properties(Python.Module PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;EODM_SHARED_DIR=${EODM_SHARED_DIR}")
+  endif()
+endif()

@@ -1,0 +1,233 @@
+"""The Python module against a numpy brute-force oracle, on random 2D and 3D maps built in-process,
+at the kinds of points the C++ suite queries (uniform, voxel corners, half voxels, on the boxes'
+faces, edges and corners, outside); zero-copy input, threads, robots, and bad input of every kind.
+Run by ctest (python/CMakeLists.txt) with the build's eodm on PYTHONPATH."""
+import concurrent.futures
+import math
+import os
+
+import numpy as np
+import pytest
+
+import eodm
+
+SHARED = os.environ.get("EODM_SHARED_DIR", "")
+PANDA = os.path.join(SHARED, "maps", "robots", "vamp_panda_spherized.urdf")
+
+
+def lin_text(d, levels, nodes):
+    """A .lin file of black nodes (base voxel, depth): locational codes root first (docs/cli.md)."""
+    edge = 1 << levels
+    lines = [f"levels {levels}", " ".join(str(edge) if a < d else "0" for a in range(3))]
+    for base, depth in nodes:
+        digits = []
+        for lv in range(levels - 1, levels - 1 - depth, -1):
+            digits.append(str(sum(((base[a] >> lv) & 1) << a for a in range(d))))
+        lines.append("".join(digits) + f" {depth}")
+    return "\n".join(lines) + "\n"
+
+
+def random_map(tmp_path, d, levels, count, seed, **options):
+    """Random aligned nodes as the obstacles; returns the map and their boxes (m, 2d) in voxels."""
+    rng = np.random.default_rng(seed)
+    nodes, boxes = [], []
+    for _ in range(count):
+        depth = int(rng.integers(max(1, levels - 3), levels + 1))
+        size = 1 << (levels - depth)
+        base = [int(rng.integers(0, 1 << depth)) * size for _ in range(d)]
+        nodes.append((base, depth))
+        boxes.append(base + [b + size for b in base])
+    src = tmp_path / f"map{d}-{seed}.lin"
+    src.write_text(lin_text(d, levels, nodes))
+    dst = tmp_path / f"map{d}-{seed}.eodm"
+    eodm.build(str(src), str(dst), **options)
+    return eodm.Map.open(str(dst), verify="full"), np.array(boxes, dtype=float)
+
+
+def oracle(points, boxes, metric):
+    """Distance from each point to the union of the boxes, by brute force."""
+    d = points.shape[1]
+    lo, hi = boxes[None, :, :d], boxes[None, :, d:]
+    p = points[:, None, :]
+    gap = np.maximum(0.0, np.maximum(lo - p, p - hi))
+    per_box = gap.sum(axis=2) if metric == "l1" else np.sqrt((gap * gap).sum(axis=2))
+    return per_box.min(axis=1)
+
+
+def query_points(boxes, d, edge, rng, n=400):
+    """Uniform points, voxel corners, half voxels, and points on the boxes' faces, edges and corners."""
+    kinds = [rng.uniform(0, edge, (n, d)),
+             rng.integers(0, edge + 1, (n, d)).astype(float),
+             rng.integers(0, 2 * edge + 1, (n, d)) / 2.0]
+    pick = boxes[rng.integers(0, len(boxes), n)]
+    corner = np.where(rng.random((n, d)) < 0.5, pick[:, :d], pick[:, d:])
+    kinds.append(corner)
+    face = corner.copy()
+    free_axis = rng.integers(0, d, n)
+    face[np.arange(n), free_axis] = rng.uniform(pick[np.arange(n), free_axis], pick[np.arange(n), d + free_axis])
+    kinds.append(face)
+    kinds.append(np.clip(corner + rng.choice([-0.5, 0.5, -1, 1], (n, d)), 0, edge))
+    return np.concatenate(kinds)
+
+
+@pytest.mark.parametrize("d,levels,count,seed", [(2, 6, 12, 1), (2, 7, 30, 2), (3, 5, 10, 3), (3, 6, 25, 4)])
+@pytest.mark.parametrize("max_list_length", [16, 0])  # lists and bricks; faces everywhere
+def test_answers_equal_the_oracle(tmp_path, d, levels, count, seed, max_list_length):
+    m, boxes = random_map(tmp_path, d, levels, count, seed, max_list_length=max_list_length)
+    edge = 1 << levels
+    rng = np.random.default_rng(seed)
+    pts = query_points(boxes, d, edge, rng)
+    for metric in ("l1", "euclidean"):
+        want = oracle(pts, boxes, metric)
+        got = m.distance(pts, metric=metric)
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12, err_msg=metric)
+        # Contact collides; a hair less does not.
+        assert m.collides(pts, want, metric=metric).all()
+        below = want > 1e-6
+        assert not m.collides(pts[below], want[below] * (1 - 1e-9) - 1e-12, metric=metric).any()
+        codes = m.check(pts, want, metric=metric)
+        assert codes.dtype == np.uint8 and (codes == eodm.COLLISION).all()
+        c = m.closest(pts, metric=metric)
+        np.testing.assert_allclose(c.distance, want, rtol=1e-9, atol=1e-12)
+        assert (c.depth >= 0).all()
+        # The point it names is an obstacle point at that distance.
+        delta = np.abs(c.point - pts)
+        reach = delta.sum(axis=1) if metric == "l1" else np.sqrt((delta * delta).sum(axis=1))
+        np.testing.assert_allclose(reach, want, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(oracle(c.point, boxes, metric), 0, atol=1e-9)
+    # One point: scalars.
+    assert isinstance(m.distance(pts[0]), float)
+    assert m.distance(pts[0]) == pytest.approx(oracle(pts[:1], boxes, "l1")[0], rel=1e-9, abs=1e-12)
+    assert isinstance(m.collides(pts[0], 0.5), bool)
+    assert m.check(pts[0], 0.5) in (eodm.FREE, eodm.COLLISION)
+
+
+def test_outside_nan_and_properties(tmp_path):
+    m, boxes = random_map(tmp_path, 3, 5, 8, 9)
+    assert (m.dimension, m.levels, m.voxel_size) == (3, 5, 1.0)
+    assert m.origin == (0.0, 0.0, 0.0) and m.extent == ((0.0,) * 3, (32.0,) * 3)
+    assert m.nbytes == os.path.getsize(tmp_path / "map3-9.eodm")
+    bad = np.array([[-1.0, 5, 5], [5, 5, 33], [math.nan, 1, 1], [math.inf, 1, 1]])
+    assert np.isnan(m.distance(bad)).all()
+    assert (m.check(bad, 1.0) == eodm.OUTSIDE).all()
+    assert m.collides(bad, 1.0).all()  # a planner must not leave the map
+    c = m.closest(bad)
+    assert (c.depth == -1).all() and np.isnan(c.point).all()
+    assert (m.gradient(bad) == 0).all()
+
+
+def test_points_are_read_in_place():
+    """C-contiguous float64 is not copied; anything else is converted once."""
+    a = np.zeros((100, 3))
+    assert eodm._eodm._batch_address(a) == a.__array_interface__["data"][0]
+    assert eodm._eodm._batch_address(a[10:20]) == a[10:20].__array_interface__["data"][0]
+    f = np.zeros((100, 3), dtype=np.float32)
+    assert eodm._eodm._batch_address(f) != f.__array_interface__["data"][0]
+    fortran = np.asfortranarray(np.zeros((100, 3)))
+    assert eodm._eodm._batch_address(fortran) != fortran.__array_interface__["data"][0]
+
+
+def test_other_dtypes_and_layouts_give_the_same_answers(tmp_path):
+    m, boxes = random_map(tmp_path, 3, 5, 10, 5)
+    pts = np.random.default_rng(1).integers(0, 32, (200, 3))
+    want = m.distance(pts.astype(float))
+    np.testing.assert_array_equal(m.distance(pts), want)  # int64
+    np.testing.assert_array_equal(m.distance(pts.astype(np.float32)), want)
+    np.testing.assert_array_equal(m.distance(np.asfortranarray(pts.astype(float))), want)
+    np.testing.assert_array_equal(m.distance(pts.astype(float).T.copy().T), want)
+    np.testing.assert_array_equal(m.distance(pts.tolist()), want)
+
+
+def test_threads_agree_with_one(tmp_path):
+    m, boxes = random_map(tmp_path, 3, 6, 30, 6)
+    pts = np.random.default_rng(2).uniform(0, 64, (20000, 3))
+    want = m.distance(pts, metric="euclidean")
+    chunks = np.array_split(pts, 16)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=4) as pool:
+        got = list(pool.map(lambda c: m.distance(c, metric="euclidean"), chunks))
+        hits = list(pool.map(lambda c: m.collides(c, 2.0, metric="euclidean"), chunks))
+    np.testing.assert_array_equal(np.concatenate(got), want)
+    np.testing.assert_array_equal(np.concatenate(hits), want <= 2.0)
+
+
+def test_bytes_and_memoryview_open_the_same_map(tmp_path):
+    m, boxes = random_map(tmp_path, 2, 6, 12, 7)
+    data = (tmp_path / "map2-7.eodm").read_bytes()
+    pts = np.random.default_rng(3).uniform(0, 64, (300, 2))
+    for buf in (data, bytearray(data), memoryview(data)):
+        np.testing.assert_array_equal(eodm.Map.from_bytes(buf).distance(pts), m.distance(pts))
+
+
+def test_bad_input_of_every_kind(tmp_path):
+    with pytest.raises(eodm.Error, match="cannot open for reading"):
+        eodm.Map.open(str(tmp_path / "missing.eodm"))
+    corrupt = tmp_path / "corrupt.eodm"
+    corrupt.write_bytes(b"EODM\r\n\x1a\n" + b"\0" * 600)
+    with pytest.raises(eodm.Error, match="corrupt.eodm: byte"):
+        eodm.Map.open(str(corrupt))
+    assert issubclass(eodm.Error, RuntimeError)
+    with pytest.raises(eodm.Error):
+        eodm.Map.from_bytes(b"not a map")
+    m, _ = random_map(tmp_path, 3, 5, 6, 8)
+    with pytest.raises(ValueError, match=r"shape \(n, 3\) or \(3,\).*got shape \(4, 2\)"):
+        m.distance(np.zeros((4, 2)))
+    with pytest.raises(ValueError, match=r"got shape \(2, 3, 3\)"):
+        m.distance(np.zeros((2, 3, 3)))
+    with pytest.raises(ValueError, match=r"radii must be a number or have shape \(4,\)"):
+        m.collides(np.zeros((4, 3)), np.ones(3))
+    with pytest.raises(ValueError, match="metric must be"):
+        m.distance(np.zeros(3), metric="manhattan")
+    with pytest.raises(ValueError, match="verify must be"):
+        eodm.Map.open(str(tmp_path / "map3-8.eodm"), verify="some")
+    # NaN radii are never a collision inside the map (r >= d is false), NaN points are outside.
+    assert m.check(np.array([5.0, 5, 5]), math.nan) == eodm.FREE
+    assert m.check(np.array([math.nan, 5, 5]), 1.0) == eodm.OUTSIDE
+    # The compiler's errors, with eodmc's messages.
+    bad = tmp_path / "bad.lin"
+    bad.write_text("levels 3\n8 8 8\n709 3\n")
+    with pytest.raises(eodm.Error, match=r"bad.lin:3"):
+        eodm.build(str(bad), str(tmp_path / "never.eodm"))
+    assert not (tmp_path / "never.eodm").exists()
+    with pytest.raises(TypeError, match="unexpected option 'max_lists'"):
+        eodm.build(str(bad), str(tmp_path / "never.eodm"), max_lists=3)
+    with pytest.raises(ValueError, match="does not apply to"):
+        eodm.build(str(bad), str(tmp_path / "never.eodm"), unknown="occupied")
+    with pytest.raises(eodm.Error, match="map.txt: unknown input format"):
+        eodm.build(str(tmp_path / "map.txt"), str(tmp_path / "never.eodm"))
+
+
+def test_info_is_the_header(tmp_path):
+    m, boxes = random_map(tmp_path, 3, 5, 6, 10)
+    i = eodm.info(str(tmp_path / "map3-10.eodm"))
+    assert i["format"].startswith("2.") and i["dimension"] == 3 and i["levels"] == 5
+    assert i["file_bytes"] == m.nbytes and i["nodes"] == m.node_count and i["leaves"] == m.leaf_count
+    assert set(i["sections"]) >= {"Nodes", "Boxes", "BoxTree", "Build"}
+    eodm.build(str(tmp_path / "map3-10.lin"), str(tmp_path / "packed.eodm.zst"), zstd=True)
+    p = eodm.info(str(tmp_path / "packed.eodm.zst"))
+    assert p["packed"] and p["file_bytes"] == i["file_bytes"]
+
+
+@pytest.mark.skipif(not os.path.exists(PANDA), reason=f"{PANDA} is absent (../shared): robots not tested")
+def test_robot_pose_and_check(tmp_path):
+    robot = eodm.Robot.from_urdf(PANDA)
+    assert robot.dof == 7 and robot.sphere_count > 0 and len(robot.joint_names) == 7
+    m, boxes = random_map(tmp_path, 3, 6, 40, 11)
+    rng = np.random.default_rng(4)
+    lo, hi = np.array(robot.lower_limits), np.array(robot.upper_limits)
+    q = rng.uniform(lo, hi, (50, 7))
+    base = np.array([32.0, 32.0, 20.0])
+    collides = robot.collides(m, q, base=base, units_per_metre=20.0)
+    for i in range(len(q)):
+        pose = robot.pose(q[i], base=base, units_per_metre=20.0)
+        r = robot.check(m)
+        assert r.collides == collides[i]
+        want = m.distance(pose.centres, metric="euclidean")
+        np.testing.assert_allclose(r.distance, want, rtol=1e-12)
+        free = (want > pose.radii) & ~np.isnan(want)
+        np.testing.assert_array_equal(r.status == eodm.FREE, free)
+        assert r.first_hit == (None if free.all() else int(np.argmin(free)))
+        np.testing.assert_array_equal(pose.check(m).status, r.status)
+    with pytest.raises(ValueError, match=r"joints must have shape \(7,\)"):
+        robot.pose(np.zeros(6))
+    with pytest.raises(eodm.Error):
+        eodm.Robot.from_urdf(str(tmp_path / "missing.urdf"))
