@@ -14,11 +14,12 @@ add_custom_command(TARGET eodm_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/eodm/__init__.py
           ${CMAKE_BINARY_DIR}/python/eodm/__init__.py)
 
-# Where the system interpreter finds packages for this prefix (Debian: /usr/local/lib/python3.X/dist-packages).
+# Where the system interpreter finds packages for this prefix: its own platlib when that lies
+# under the prefix (Debian: /usr/local/lib/python3.X/dist-packages for /usr/local), else the
+# prefix's standard site-packages.
 if(NOT EODM_PYTHON_INSTALL_DIR)
   execute_process(
-    COMMAND ${Python_EXECUTABLE} -c
-            "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '${CMAKE_INSTALL_PREFIX}', 'platbase': '${CMAKE_INSTALL_PREFIX}'}))"
+    COMMAND ${Python_EXECUTABLE} -c "import sysconfig; p = '${CMAKE_INSTALL_PREFIX}'.rstrip('/'); d = sysconfig.get_path('platlib'); print(d if d.startswith(p + '/') else sysconfig.get_path('platlib', 'posix_prefix', vars={'base': p, 'platbase': p}))"
     OUTPUT_VARIABLE EODM_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
 set(EODM_PYTHON_INSTALL_DIR "${EODM_PYTHON_INSTALL_DIR}" CACHE PATH "Where cmake --install puts the eodm package")
