@@ -48,14 +48,17 @@ add_executable(eodmc
   tools/eodmc/convert_command.cpp
   tools/eodmc/info_command.cpp
   tools/eodmc/install_command.cpp
+  tools/eodmc/local_http_server.cpp
   tools/eodmc/output_file.cpp
   tools/eodmc/pack_command.cpp
   tools/eodmc/query_command.cpp
   tools/eodmc/render_command.cpp
   tools/eodmc/unpack_command.cpp
-  tools/eodmc/verify_command.cpp)
+  tools/eodmc/verify_command.cpp
+  tools/eodmc/view_command.cpp)
 target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)
-target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}")
+# `eodmc view` serves the page and the WebAssembly module web/build.sh makes in the build tree.
+target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}" EODM_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 # `eodmc query --robot` when eodm::robot was built (robot/: urdfdom and Eigen found); without it
 # eodmc still builds and --robot says what is missing.
 if(TARGET eodm_robot)

@@ -44,7 +44,7 @@ constexpr uint64_t kBudget = uint64_t{256} << 20;
 // Building is what costs most per input: only small maps are built, so that each target runs
 // past 10^6 executions in well under an hour (the builder itself is fuzzed by lin_fuzzer).
 constexpr size_t kMaxBuildNodes = 256;
-constexpr int kMaxBuildLevels = 6;
+constexpr int kMaxBuildLevels = 5;
 // Unpacked maps past this are refused by the limit, as --max-size does; the corpus maps are
 // a few KB.
 [[maybe_unused]] constexpr uint64_t kMaxUnpacked = uint64_t{4} << 20;

@@ -127,3 +127,13 @@ if(TARGET eodmc AND Python3_Interpreter_FOUND)
     ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER};EODM_DOCS_CXXFLAGS=${EODM_DOCS_CXXFLAGS}"
     TIMEOUT 600)
 endif()
+
+# The viewer in headless Chromium (tests/viewer/viewer_test.py, docs/viewer.md): skipped, with
+# the reason, without Chromium, python3-websocket or the WebAssembly module. The screenshots go
+# to the build tree (docs/images/ holds copies).
+if(TARGET eodmc AND EXISTS /usr/bin/python3)
+  add_test(NAME Viewer.AnswersAsTheNativeRuntime
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py $<TARGET_FILE:eodmc>
+            ${CMAKE_BINARY_DIR}/web ${PROJECT_SOURCE_DIR}/maps ${CMAKE_BINARY_DIR}/viewer-screenshots)
+  set_tests_properties(Viewer.AnswersAsTheNativeRuntime PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

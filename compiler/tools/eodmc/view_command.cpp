@@ -1,0 +1,131 @@
+// eodmc view: the thesis' interactive program (appendix C) in the browser (docs/viewer.md). It
+// serves, on 127.0.0.1 only, the viewer page, the runtime compiled to WebAssembly (web/build.sh)
+// and the map's bytes, with the native runtime's query time on a fixed set of points, which the
+// page times again in the browser.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "local_http_server.hpp"
+#include "eodm/eodm.hpp"
+#include "eodmc/map_image.hpp"
+#include "eodmc/zstd_packing.hpp"
+
+#ifndef EODM_WEB_DIR
+#define EODM_WEB_DIR ""
+#endif
+
+namespace eodmc::cli {
+
+namespace {
+
+// What the viewer is made of, and how each file is served.
+struct WebFile {
+  const char* name;
+  const char* type;
+};
+constexpr WebFile kWebFiles[] = {
+    {"index.html", "text/html; charset=utf-8"}, {"viewer.js", "text/javascript"},
+    {"viewer.css", "text/css"},                 {"eodm_wasm.js", "text/javascript"},
+    {"eodm_wasm.wasm", "application/wasm"},
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool readable(const std::string& path) { return static_cast<bool>(std::ifstream(path)); }
+
+class ViewCommand : public Command {
+ public:
+  void addOptions(CLI::App& cmd) override {
+    cmd.add_option("map", path_, ".eodm map (or zstd-packed)")->required();
+    cmd.add_option("--port", port_, "the port on 127.0.0.1 (0: any free one)")->capture_default_str();
+    cmd.add_option("--web-dir", webDir_,
+                   "where the page and the WebAssembly module are (default: the build's web/, made by web/build.sh)");
+    cmd.add_option("--points", pointCount_, "uniform points in the extent on which the query time is measured")
+        ->check(CLI::Range(1000, 10000000))
+        ->capture_default_str();
+  }
+
+  int run() override {
+    const AlignedBytes bytes = readMapFile(path_);
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
+    const std::string dir = webDir_.empty() ? std::string(EODM_WEB_DIR) : webDir_;
+    if (dir.empty() || !readable(dir + "/eodm_wasm.wasm"))
+      throw std::runtime_error("the viewer's WebAssembly module is not built (looked in '" + dir +
+                               "'): run `bash web/build.sh` (needs emscripten; Debian: emscripten)");
+    for (const WebFile& f : kWebFiles) files_.push_back({f.name, f.type, slurp(dir + "/" + f.name)});
+    files_.push_back({"map.eodm", "application/octet-stream", std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size())});
+    timeNatively(map);
+
+    LocalHttpServer server(port_);
+    std::printf("eodmc view: %s at http://127.0.0.1:%u/ (Ctrl-C to stop)\n", path_.c_str(), unsigned{server.port()});
+    std::fflush(stdout);
+    server.serve([this](const std::string& path) -> std::optional<HttpResponse> {
+      const std::string name = path == "/" ? "index.html" : path.substr(1);
+      for (const Served& f : files_)
+        if (f.name == name) return HttpResponse{f.type, f.body};
+      return std::nullopt;
+    });
+  }
+
+ private:
+  struct Served {
+    std::string name, type, body;
+  };
+
+  // The points the page times (points.bin, little-endian doubles) and the native time of a
+  // batch distance() over them in each metric, median of 5 (native.json).
+  void timeNatively(const eodm::Map& map) {
+    const int d = map.dimension();
+    double lo[3], hi[3];
+    map.extent(lo, hi);
+    std::mt19937_64 rng(1);
+    std::vector<double> pts(static_cast<size_t>(pointCount_) * d), out(static_cast<size_t>(pointCount_));
+    for (size_t i = 0; i < pts.size(); ++i)
+      pts[i] = std::uniform_real_distribution<double>(lo[i % d], hi[i % d])(rng);
+    auto nsPerPoint = [&](eodm::Metric metric) {
+      std::vector<double> t;
+      for (int k = 0; k < 5; ++k) {
+        const auto start = std::chrono::steady_clock::now();
+        map.distance(pts.data(), out.size(), out.data(), metric);
+        t.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count() / out.size());
+      }
+      std::sort(t.begin(), t.end());
+      return t[2];
+    };
+    std::string name;  // the file's name, as a JSON string's contents
+    for (const char c : path_.substr(path_.find_last_of('/') + 1))
+      if (static_cast<unsigned char>(c) >= 0x20) name += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    char json[512];
+    std::snprintf(json, sizeof json, "{\"map\": \"%s\", \"points\": %d, \"l1_ns\": %.3f, \"euclidean_ns\": %.3f}\n",
+                  name.c_str(), pointCount_, nsPerPoint(eodm::Metric::L1), nsPerPoint(eodm::Metric::Euclidean));
+    files_.push_back({"native.json", "application/json", json});
+    files_.push_back({"points.bin", "application/octet-stream",
+                      std::string(reinterpret_cast<const char*>(pts.data()), pts.size() * sizeof(double))});
+  }
+
+  std::string path_;
+  uint16_t port_ = 8765;
+  std::string webDir_;
+  int pointCount_ = 100000;
+  std::vector<Served> files_;
+};
+
+const Registration kView{"view", "Serve the interactive viewer of a map on 127.0.0.1 (the runtime in WebAssembly)",
+                         [] { return std::make_unique<ViewCommand>(); }};
+
+}  // namespace
+
+}  // namespace eodmc::cli

@@ -1,0 +1,176 @@
+#!/usr/bin/env python3
+"""The viewer end to end in headless Chromium (docs/viewer.md): `eodmc view` serves a bundled 2D
+map and a 3D map; for each, real mouse events place spheres at known points, and the panel's
+distance must equal the native runtime's (`eodmc query`) within 1e-9 and its status the query's;
+a screenshot of each view is saved; the page must make no request outside 127.0.0.1.
+
+    viewer_test.py EODMC WEB_DIR MAPS_DIR SCREENSHOT_DIR
+
+Driven over the DevTools protocol (python3-websocket); exits 77 (skipped) when Chromium, the
+websocket module or the WebAssembly module is missing."""
+import base64
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+
+SKIP = 77
+eodmc, web_dir, maps_dir, shots = sys.argv[1:5]
+
+try:
+    import websocket
+except ImportError:
+    print("skipped: python3-websocket is not installed (Debian: python3-websocket)")
+    sys.exit(SKIP)
+chromium = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+if not chromium:
+    print("skipped: Chromium is not installed (Debian: chromium)")
+    sys.exit(SKIP)
+if not os.path.exists(os.path.join(web_dir, "eodm_wasm.wasm")):
+    print(f"skipped: {web_dir}/eodm_wasm.wasm is not built (web/build.sh needs emscripten)")
+    sys.exit(SKIP)
+
+
+class Browser:
+    """One headless Chromium page over the DevTools protocol."""
+
+    def __init__(self, profile):
+        self.proc = subprocess.Popen(
+            [chromium, "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run", "--no-default-browser-check",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={profile}", "--remote-debugging-port=0", "--window-size=1100,800", "about:blank"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        port_file = os.path.join(profile, "DevToolsActivePort")
+        for _ in range(200):
+            if os.path.exists(port_file) and open(port_file).read().count("\n") >= 1:
+                break
+            time.sleep(0.05)
+        port = open(port_file).read().split("\n")[0]
+        targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json"))
+        page = next(t for t in targets if t["type"] == "page")
+        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=60)
+        self.next_id = 0
+        self.requests = []
+        self.call("Network.enable")
+        self.call("Page.enable")
+        self.call("Runtime.enable")
+
+    def call(self, method, **params):
+        self.next_id += 1
+        self.ws.send(json.dumps({"id": self.next_id, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self.ws.recv())
+            if msg.get("method") == "Network.requestWillBeSent":
+                self.requests.append(msg["params"]["request"]["url"])
+            if msg.get("id") == self.next_id:
+                if "error" in msg:
+                    raise RuntimeError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+
+    def eval(self, expression):
+        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
+        if "exceptionDetails" in r:
+            raise RuntimeError(f"{expression}: {r['exceptionDetails']}")
+        return r["result"].get("value")
+
+    def wait_for(self, expression, seconds=60):
+        end = time.time() + seconds
+        while time.time() < end:
+            if self.eval(expression):
+                return
+            time.sleep(0.1)
+        raise RuntimeError(f"timed out waiting for {expression}")
+
+    def mouse(self, kind, x, y, buttons):
+        self.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", buttons=buttons,
+                  clickCount=1 if kind != "mouseMoved" else 0)
+
+    def close(self):
+        self.ws.close()
+        os.killpg(self.proc.pid, signal.SIGTERM)  # the browser and its helper processes
+        self.proc.wait()
+
+
+def native(map_path, point, radius, metric):
+    """The native runtime's answer: `eodmc query` at one point."""
+    with tempfile.NamedTemporaryFile("w", suffix=".txt", delete=False) as q:
+        q.write(" ".join(repr(c) for c in point) + f" {radius!r}\n")
+    out = subprocess.run([eodmc, "query", map_path, "--in", q.name, "--metric", metric, "--closest"],
+                         capture_output=True, text=True, check=True)
+    os.unlink(q.name)
+    rows = out.stdout.splitlines()
+    header, values = rows[0].split(","), rows[1].split(",")
+    return dict(zip(header, values))
+
+
+failures = []
+
+
+def check_map(map_path, shot_name, workdir):
+    server = subprocess.Popen([eodmc, "view", map_path, "--port", "0", "--web-dir", web_dir],
+                              stdout=subprocess.PIPE, text=True)
+    line = server.stdout.readline()
+    url = line.split(" at ")[1].split(" ")[0]
+    browser = Browser(os.path.join(workdir, "profile-" + shot_name))
+    try:
+        browser.call("Page.navigate", url=url)
+        browser.wait_for("window.eodmViewer && window.eodmViewer.ready")
+        if browser.eval("window.eodmViewer.info().d") == 3:  # a slice through the rooms' walls
+            browser.eval("(() => { const s = document.getElementById('slice-at'); s.value = '140';"
+                         " s.dispatchEvent(new Event('input')); return true; })()")
+        left, top = browser.eval("(() => { const r = document.getElementById('map').getBoundingClientRect();"
+                                 " return [r.left, r.top]; })()")
+        metrics = ["l1", "euclidean"]
+        for metric_index, metric in enumerate(metrics):
+            browser.eval(f"(() => {{ const s = document.getElementById('metric'); s.value = '{metric_index}';"
+                         " s.dispatchEvent(new Event('change')); return true; })()")
+            for fx, fy in [(0.23, 0.31), (0.5, 0.5), (0.71, 0.62), (0.125, 0.875)]:
+                # A click at a point of the canvas and a drag of 9 pixels, as real mouse events.
+                x = round(left + fx * browser.eval("document.getElementById('map').getBoundingClientRect().width"))
+                y = round(top + fy * browser.eval("document.getElementById('map').getBoundingClientRect().height"))
+                browser.mouse("mousePressed", x, y, 1)
+                browser.mouse("mouseMoved", x + 9, y, 1)
+                browser.mouse("mouseReleased", x + 9, y, 0)
+                s = browser.eval("window.eodmViewer.sphere()")
+                centre, radius = s["centre"], s["radius"]
+                panel = browser.eval("({status: document.getElementById('status').textContent,"
+                                     " distance: document.getElementById('distance').textContent,"
+                                     " node: document.getElementById('node').textContent})")
+                want = native(map_path, centre, radius, metric)
+                got_d, want_d = float(panel["distance"]), float(want["distance"])
+                if abs(got_d - want_d) > 1e-9 * max(1.0, abs(want_d)):
+                    failures.append(f"{shot_name} {metric} at {centre}: the page says {got_d}, eodmc query {want_d}")
+                if panel["status"] != want["status"]:
+                    failures.append(f"{shot_name} {metric} at {centre} r {radius}: the page says {panel['status']}, "
+                                    f"eodmc query {want['status']}")
+        png = browser.call("Page.captureScreenshot", format="png")["data"]
+        with open(os.path.join(shots, shot_name), "wb") as f:
+            f.write(base64.b64decode(png))
+        outside = [u for u in browser.requests if not (u.startswith("http://127.0.0.1:") or u.startswith("data:")
+                                                      or u == "about:blank")]
+        if outside:
+            failures.append(f"{shot_name}: requests outside 127.0.0.1: {outside}")
+        print(f"{shot_name}: {len(browser.requests)} requests, all to 127.0.0.1" if not outside else "")
+    finally:
+        browser.close()
+        server.terminate()
+        server.wait()
+
+
+with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as work:
+    maze = os.path.join(work, "maze-128.eodm")
+    rooms = os.path.join(work, "rooms-64.eodm")
+    subprocess.run([eodmc, "build", os.path.join(maps_dir, "maze-128.lin"), "-o", maze, "-q"], check=True)
+    subprocess.run([eodmc, "build", os.path.join(maps_dir, "rooms-64.lin"), "-o", rooms, "-q"], check=True)
+    os.makedirs(shots, exist_ok=True)
+    check_map(maze, "viewer_2d.png", work)
+    check_map(rooms, "viewer_3d.png", work)
+
+for f in failures:
+    print("FAIL:", f)
+sys.exit(1 if failures else 0)

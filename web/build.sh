@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Builds the runtime for the browser: the runtime's sources, unchanged, and web/src/eodm_wasm.cpp,
+# with emscripten (Debian: emscripten), into OUT_DIR/eodm_wasm.js and eodm_wasm.wasm, and copies
+# the viewer page (web/page/) beside them: everything `eodmc view` serves (docs/viewer.md).
+#   bash web/build.sh [OUT_DIR]        (default: build/web)
+# Exits 0 with a message, building nothing, when em++ is absent.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-build/web}
+if ! command -v em++ > /dev/null; then
+  echo "web/build.sh: em++ not found (Debian: emscripten): the viewer's module is not built" >&2
+  exit 0
+fi
+# Debian's emscripten runs its JavaScript tools with the system node; their modules (acorn) live
+# in Debian's node path, which a node from elsewhere does not search.
+export NODE_PATH=${NODE_PATH:-/usr/share/nodejs}
+mkdir -p "$out"
+exports=_eodm_buffer,_eodm_open,_eodm_error,_eodm_dimension,_eodm_levels,_eodm_voxel_size,_eodm_origin,_eodm_extent
+exports=$exports,_eodm_leaf_count,_eodm_node_count,_eodm_byte_size,_eodm_distance_batch,_eodm_check_batch
+exports=$exports,_eodm_node_batch,_eodm_probe,_eodm_probe_code,_malloc,_free
+em++ -std=c++17 -O3 -Wall -Wextra -fexceptions \
+  -Iformat/include -Iruntime/include -Iruntime/src \
+  runtime/src/map_open.cpp runtime/src/map_query.cpp runtime/src/map_verify.cpp web/src/eodm_wasm.cpp \
+  -sEXPORTED_FUNCTIONS="[$exports]" -sEXPORTED_RUNTIME_METHODS='["UTF8ToString","HEAPU8","HEAPF64"]' \
+  -sALLOW_MEMORY_GROWTH=1 -sMODULARIZE=1 -sEXPORT_NAME=createEodmModule -sENVIRONMENT=web \
+  -o "$out/eodm_wasm.js"
+cp web/page/* "$out/"
+echo "web/build.sh: $out/eodm_wasm.js, $out/eodm_wasm.wasm ($(stat -c %s "$out/eodm_wasm.wasm") bytes) and the page"

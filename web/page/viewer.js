@@ -1,0 +1,242 @@
+// The EODM viewer (docs/viewer.md): the map drawn as `eodmc render` draws it (obstacles black,
+// the exact distance as a colour ramp, the stored nodes outlined; 3D maps as a movable slice),
+// and a probe sphere placed with the mouse, answered by the runtime itself compiled to
+// WebAssembly (web/src/eodm_wasm.cpp) on the same .eodm bytes the native library reads.
+'use strict';
+
+const kStatus = ['free', 'collision', 'outside'];
+const kCanvas = 640;  // the longer side of the picture, pixels
+
+let wasm = null;     // the emscripten module
+let info = null;     // the open map's properties
+let frame = null;    // the picture's plane (as render's Frame)
+let base = null;     // the drawn map, without the sphere
+let sphere = null;   // {centre: [x, y, z], radius, following}
+let dragging = false;
+let native = null;   // the native figures eodmc view measured, on the same points
+let points = null;   // those points (Float64Array)
+
+const $ = (id) => document.getElementById(id);
+const canvas = $('map');
+const ctx = canvas.getContext('2d');
+
+// A perceptual ramp (viridis' anchors), t in [0, 1]: render's colours.
+const kRamp = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+function ramp(t) {
+  t = Math.min(1, Math.max(0, t)) * 4;
+  const i = Math.min(3, Math.floor(t)), f = t - i;
+  return kRamp[i].map((c, k) => c + f * (kRamp[i + 1][k] - c));
+}
+
+// Scratch memory in the module for batches of doubles (the heap may move when it grows: views
+// are taken after every allocation).
+function doubles(n) { return wasm._malloc(8 * Math.max(1, n)); }
+function heapF64(ptr, n) { return new Float64Array(wasm.HEAPU8.buffer, ptr, n); }
+
+function showError(text) {
+  $('error').hidden = false;
+  $('error').textContent = text;
+}
+
+// Opens the bytes of a .eodm file; false (and the runtime's message shown) when they are not one.
+function load(bytes, name) {
+  const at = wasm._eodm_buffer(bytes.length);
+  wasm.HEAPU8.set(bytes, at);
+  if (wasm._eodm_open(bytes.length, 0) !== 0) {
+    showError(wasm.UTF8ToString(wasm._eodm_error()));
+    return false;
+  }
+  $('error').hidden = true;
+  const d = wasm._eodm_dimension();
+  info = {
+    name, d, levels: wasm._eodm_levels(), voxel: wasm._eodm_voxel_size(),
+    lo: [0, 1, 2].map((a) => (a < d ? wasm._eodm_extent(a, 0) : 0)),
+    hi: [0, 1, 2].map((a) => (a < d ? wasm._eodm_extent(a, 1) : 0)),
+    leaves: wasm._eodm_leaf_count(), nodes: wasm._eodm_node_count(), bytes: wasm._eodm_byte_size(),
+  };
+  $('title').textContent = name;
+  $('map-name').textContent = name;
+  $('dimension').textContent = `${d}D, levels ${info.levels}, voxel ${info.voxel}`;
+  $('leaves').textContent = info.leaves.toLocaleString('en');
+  $('nodes').textContent = info.nodes.toLocaleString('en');
+  $('memory').textContent = `${(info.bytes / 1024).toFixed(1)} KiB (the file, read in place)`;
+  $('slice-controls').hidden = d !== 3;
+  sphere = null;
+  setFrame();
+  return true;
+}
+
+// The plane: the extent's rectangle across u (columns) and v (rows, up), at `at` along `normal`.
+function setFrame() {
+  const normal = info.d === 3 ? Number($('slice-axis').value) : 2;
+  const u = normal === 0 ? 1 : 0, v = normal === 2 ? 1 : 2;
+  const lo = info.lo, hi = info.hi;
+  const t = Number($('slice-at').value) / 1000;
+  const at = info.d === 3 ? lo[normal] + t * (hi[normal] - lo[normal]) : 0;
+  const pixel = Math.max(hi[u] - lo[u], hi[v] - lo[v]) / kCanvas;
+  frame = { normal, u, v, at, pixel, width: Math.max(1, Math.ceil((hi[u] - lo[u]) / pixel - 1e-9)),
+            height: Math.max(1, Math.ceil((hi[v] - lo[v]) / pixel - 1e-9)) };
+  if (info.d === 3) $('slice-value').textContent = `${'xyz'[normal]} = ${at.toFixed(3)}`;
+  canvas.width = frame.width;
+  canvas.height = frame.height;
+  draw();
+}
+
+// World coordinates of a pixel's centre (or of any point of the canvas, in pixels).
+function worldOf(col, row) {
+  const p = [0, 0, 0];
+  p[frame.normal] = frame.at;
+  p[frame.u] = info.lo[frame.u] + col * frame.pixel;
+  p[frame.v] = info.lo[frame.v] + (frame.height - row) * frame.pixel;
+  return p.slice(0, info.d === 2 ? 2 : 3);
+}
+function pixelOf(p) {
+  return [(p[frame.u] - info.lo[frame.u]) / frame.pixel, frame.height - (p[frame.v] - info.lo[frame.v]) / frame.pixel];
+}
+
+// The map: one distance and one node per pixel centre, in two batch calls.
+function draw() {
+  const n = frame.width * frame.height, d = info.d;
+  const pts = doubles(n * d), dist = doubles(n), node = doubles(n);
+  const p = heapF64(pts, n * d);
+  for (let row = 0; row < frame.height; ++row)
+    for (let col = 0; col < frame.width; ++col) p.set(worldOf(col + 0.5, row + 0.5), (row * frame.width + col) * d);
+  wasm._eodm_distance_batch(pts, n, dist, Number($('metric').value));
+  wasm._eodm_node_batch(pts, n, node);
+  const ds = heapF64(dist, n).slice(), nodes = heapF64(node, n).slice();
+  [pts, dist, node].forEach((ptr) => wasm._free(ptr));
+  let far = 0;
+  for (const x of ds) if (isFinite(x)) far = Math.max(far, x);
+  const image = ctx.createImageData(frame.width, frame.height);
+  for (let i = 0; i < n; ++i) {
+    const col = i % frame.width;
+    let c = ds[i] === 0 ? [0, 0, 0] : isNaN(ds[i]) ? [40, 40, 40] : ramp(far > 0 ? ds[i] / far : 0);
+    // A node's outline: where the node holding the pixel differs from its right or lower neighbour.
+    const edge = (col + 1 < frame.width && nodes[i + 1] !== nodes[i]) ||
+                 (i + frame.width < n && nodes[i + frame.width] !== nodes[i]);
+    if (edge && ds[i] !== 0) c = c.map((x) => x / 2 + 100);
+    image.data.set([c[0], c[1], c[2], 255], 4 * i);
+  }
+  base = image;
+  redraw();
+}
+
+// The probe sphere: the runtime's check() and closest() at its centre.
+function probe() {
+  const d = info.d, metric = Number($('metric').value);
+  const c = doubles(3), out = doubles(11);
+  heapF64(c, 3).set(sphere.centre.concat([0, 0, 0]).slice(0, 3));
+  const status = wasm._eodm_probe(c, sphere.radius, metric, out);
+  const r = heapF64(out, 11).slice();
+  const code = wasm.UTF8ToString(wasm._eodm_probe_code(c, metric));
+  wasm._free(c);
+  wasm._free(out);
+  const fmt = (v) => v.slice(0, d).map((x) => x.toPrecision(10)).join(', ');
+  $('centre').textContent = fmt(sphere.centre);
+  $('radius').textContent = sphere.radius.toPrecision(10);
+  $('status').textContent = kStatus[status];
+  $('status').className = kStatus[status];
+  $('distance').textContent = isNaN(r[0]) ? 'outside the map' : r[0] === Infinity ? 'no obstacle' : r[0].toPrecision(17);
+  $('node').textContent = r[1] >= 0 ? `${code || '(root)'} (depth ${r[1]}), [${fmt(r.slice(5, 8))}] .. [${fmt(r.slice(8, 11))}]` : '-';
+  $('point').textContent = r[1] >= 0 ? fmt(r.slice(2, 5)) : '-';
+  return { status, distance: r[0], depth: r[1], point: r.slice(2, 2 + d), lo: r.slice(5, 5 + d), hi: r.slice(8, 8 + d) };
+}
+
+function redraw() {
+  ctx.putImageData(base, 0, 0);
+  if (!sphere) return;
+  const hit = probe();
+  const [cx, cy] = pixelOf(sphere.centre);
+  const rp = sphere.radius / frame.pixel;
+  ctx.lineWidth = 2;
+  ctx.strokeStyle = ['#5bd16a', '#ff5a4f', '#f0b429'][hit.status];
+  ctx.beginPath();
+  if (Number($('metric').value) === 1) ctx.arc(cx, cy, rp, 0, 2 * Math.PI);
+  else { ctx.moveTo(cx + rp, cy); ctx.lineTo(cx, cy - rp); ctx.lineTo(cx - rp, cy); ctx.lineTo(cx, cy + rp); ctx.closePath(); }
+  ctx.stroke();
+  if (hit.depth >= 0) {
+    // The closest node's box and the line to the closest point, as they cross the picture's plane.
+    const [x0, y0] = pixelOf(hit.lo), [x1, y1] = pixelOf(hit.hi);
+    ctx.strokeStyle = '#ffffff';
+    ctx.lineWidth = 1;
+    ctx.strokeRect(Math.min(x0, x1), Math.min(y0, y1), Math.abs(x1 - x0), Math.abs(y1 - y0));
+    const [px, py] = pixelOf(hit.point);
+    ctx.beginPath();
+    ctx.moveTo(cx, cy);
+    ctx.lineTo(px, py);
+    ctx.stroke();
+  }
+}
+
+// Mouse: a click places the centre, a drag sets the radius (in the chosen metric, in the plane),
+// and after the release the sphere follows the mouse until the next click.
+function mouseWorld(e) {
+  const r = canvas.getBoundingClientRect();
+  return worldOf((e.clientX - r.left) * (canvas.width / r.width), (e.clientY - r.top) * (canvas.height / r.height));
+}
+function planeDistance(a, b) {
+  const du = Math.abs(a[frame.u] - b[frame.u]), dv = Math.abs(a[frame.v] - b[frame.v]);
+  return Number($('metric').value) === 1 ? Math.hypot(du, dv) : du + dv;
+}
+canvas.addEventListener('mousedown', (e) => {
+  if (!info) return;
+  sphere = { centre: mouseWorld(e), radius: 0 };
+  dragging = true;
+  redraw();
+});
+canvas.addEventListener('mousemove', (e) => {
+  if (!sphere) return;
+  const p = mouseWorld(e);
+  if (dragging) sphere.radius = planeDistance(sphere.centre, p);
+  else sphere.centre = p;
+  redraw();
+});
+window.addEventListener('mouseup', () => { dragging = false; });
+
+$('metric').addEventListener('change', () => { if (info) { draw(); measure(); } });
+$('slice-axis').addEventListener('change', () => info && setFrame());
+$('slice-at').addEventListener('input', () => info && setFrame());
+
+// Dropping a .eodm file opens it.
+document.addEventListener('dragover', (e) => e.preventDefault());
+document.addEventListener('drop', async (e) => {
+  e.preventDefault();
+  const file = e.dataTransfer.files[0];
+  if (file && load(new Uint8Array(await file.arrayBuffer()), file.name)) measure();
+});
+
+// The distance query's time here, on the points eodmc view timed natively (for the served map).
+function measure() {
+  const d = info.d, metric = Number($('metric').value);
+  let pts = points && native && native.map === info.name ? points : null;
+  if (!pts) {  // a dropped map: uniform points in its extent
+    pts = new Float64Array(100000 * d);
+    for (let i = 0; i < pts.length; ++i) pts[i] = info.lo[i % d] + Math.random() * (info.hi[i % d] - info.lo[i % d]);
+  }
+  const n = pts.length / d, at = doubles(pts.length), out = doubles(n);
+  heapF64(at, pts.length).set(pts);
+  const times = [];
+  for (let k = 0; k < 5; ++k) {
+    const t = performance.now();
+    wasm._eodm_distance_batch(at, n, out, metric);
+    times.push((performance.now() - t) * 1e6 / n);
+  }
+  wasm._free(at);
+  wasm._free(out);
+  times.sort((a, b) => a - b);
+  const here = times[2];
+  const there = pts === points ? native[metric === 1 ? 'euclidean_ns' : 'l1_ns'] : null;
+  $('speed').textContent = `${here.toFixed(0)} ns in the browser` +
+      (there ? `, ${there.toFixed(0)} ns native (${(here / there).toFixed(2)}x)` : '') + `, ${n} points`;
+}
+
+async function start() {
+  wasm = await createEodmModule();
+  native = await fetch('native.json').then((r) => (r.ok ? r.json() : null)).catch(() => null);
+  if (native) points = new Float64Array(await (await fetch('points.bin')).arrayBuffer());
+  const r = await fetch('map.eodm');
+  if (r.ok && load(new Uint8Array(await r.arrayBuffer()), native ? native.map : 'map.eodm')) measure();
+  // For the test (tests/viewer/viewer_test.py): the sphere as the page holds it, in full precision.
+  window.eodmViewer = { info: () => info, sphere: () => sphere, pixelOf, worldOf, ready: true };
+}
+start().catch((e) => showError(String(e)));

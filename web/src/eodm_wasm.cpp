@@ -1,0 +1,117 @@
+// The runtime in the browser: eodm::Map::view over the bytes the page copied into the module's
+// memory, and the queries the viewer asks, as plain C functions the page calls through
+// emscripten's exports (web/page/eodm_module.js wraps them). The runtime's own sources are
+// compiled unchanged (web/build.sh); this file only adapts their interface to numbers.
+#include <emscripten/emscripten.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "eodm/eodm.hpp"
+
+namespace {
+
+struct Loaded {
+  void* bytes = nullptr;  // 64-byte aligned, owned
+  std::unique_ptr<eodm::Map> map;
+  ~Loaded() { std::free(bytes); }
+};
+
+std::unique_ptr<Loaded> loaded;
+std::string lastError;
+
+eodm::Metric metricOf(int m) { return m == 1 ? eodm::Metric::Euclidean : eodm::Metric::L1; }
+
+}  // namespace
+
+extern "C" {
+
+// Room for a map of n bytes; the page writes the file into it, then calls eodm_open.
+EMSCRIPTEN_KEEPALIVE void* eodm_buffer(size_t n) {
+  loaded = std::make_unique<Loaded>();
+  loaded->bytes = std::aligned_alloc(64, (n + 63) / 64 * 64);
+  return loaded->bytes;
+}
+
+// 0 when the bytes are a map (validated as Map::open validates, `full` != 0: Verify::Full),
+// else -1 with the runtime's message in eodm_error().
+EMSCRIPTEN_KEEPALIVE int eodm_open(size_t n, int full) {
+  try {
+    eodm::OpenOptions options{full ? eodm::Verify::Full : eodm::Verify::Header, "map"};
+    loaded->map = std::make_unique<eodm::Map>(eodm::Map::view(loaded->bytes, n, options));
+    return 0;
+  } catch (const eodm::Error& e) {
+    lastError = e.what();
+    loaded->map.reset();
+    return -1;
+  }
+}
+
+EMSCRIPTEN_KEEPALIVE const char* eodm_error() { return lastError.c_str(); }
+
+EMSCRIPTEN_KEEPALIVE int eodm_dimension() { return loaded->map->dimension(); }
+EMSCRIPTEN_KEEPALIVE int eodm_levels() { return loaded->map->levels(); }
+EMSCRIPTEN_KEEPALIVE double eodm_voxel_size() { return loaded->map->voxelSize(); }
+EMSCRIPTEN_KEEPALIVE double eodm_origin(int axis) { return loaded->map->origin()[axis]; }
+EMSCRIPTEN_KEEPALIVE double eodm_extent(int axis, int high) {
+  double lo[3], hi[3];
+  loaded->map->extent(lo, hi);
+  return high ? hi[axis] : lo[axis];
+}
+EMSCRIPTEN_KEEPALIVE double eodm_leaf_count() { return static_cast<double>(loaded->map->leafCount()); }
+EMSCRIPTEN_KEEPALIVE double eodm_node_count() { return static_cast<double>(loaded->map->nodeCount()); }
+EMSCRIPTEN_KEEPALIVE double eodm_byte_size() { return static_cast<double>(loaded->map->byteSize()); }
+
+// Batches over n points of dimension() coordinates: the page's drawing and its timing.
+EMSCRIPTEN_KEEPALIVE void eodm_distance_batch(const double* points, int n, double* out, int metric) {
+  loaded->map->distance(points, static_cast<size_t>(n), out, metricOf(metric));
+}
+EMSCRIPTEN_KEEPALIVE void eodm_check_batch(const double* points, const double* radii, int n, uint8_t* out, int metric) {
+  static_assert(sizeof(eodm::Status) == 1);
+  loaded->map->check(points, radii, static_cast<size_t>(n), reinterpret_cast<eodm::Status*>(out), metricOf(metric));
+}
+// The stored node holding each point (as a double: indices stay below 2^53), -1 outside.
+EMSCRIPTEN_KEEPALIVE void eodm_node_batch(const double* points, int n, double* out) {
+  const int d = loaded->map->dimension();
+  for (int i = 0; i < n; ++i) {
+    const uint64_t node = loaded->map->nodeAt(points + d * i);
+    out[i] = node == eodm::Map::kNoNode ? -1.0 : static_cast<double>(node);
+  }
+}
+
+// The sphere of the panel: status (0 free, 1 collision, 2 outside), then closest() into out:
+// distance, depth, the nearest point (3 values), the node's world box (lo[3], hi[3]).
+EMSCRIPTEN_KEEPALIVE int eodm_probe(const double* centre, double radius, int metric, double* out) {
+  const eodm::Map& m = *loaded->map;
+  const eodm::Status s = m.check(centre, radius, metricOf(metric));
+  const eodm::Hit h = m.closest(centre, metricOf(metric));
+  out[0] = h.distance;
+  out[1] = h.depth;
+  for (int a = 0; a < 3; ++a) out[2 + a] = h.point[a];
+  if (h.found()) {
+    // The node's voxel box from its Morton code and depth.
+    const int d = m.dimension();
+    uint32_t base[3] = {0, 0, 0};
+    for (int bit = 0; bit < 16; ++bit)
+      for (int a = 0; a < d; ++a) base[a] |= static_cast<uint32_t>((h.morton >> (bit * d + a)) & 1) << bit;
+    const double size = static_cast<double>(uint64_t{1} << (m.levels() - h.depth));
+    for (int a = 0; a < 3; ++a) {
+      const double lo = a < d ? m.origin()[a] + base[a] * m.voxelSize() : 0;
+      out[5 + a] = lo;
+      out[8 + a] = a < d ? lo + size * m.voxelSize() : 0;
+    }
+  }
+  return static_cast<int>(s);
+}
+
+// The thesis' name of the last probe's node.
+EMSCRIPTEN_KEEPALIVE const char* eodm_probe_code(const double* centre, int metric) {
+  static std::string code;
+  const eodm::Hit h = loaded->map->closest(centre, metricOf(metric));
+  code = h.found() ? loaded->map->locationalCode(h.morton, h.depth) : "";
+  return code.c_str();
+}
+
+}  // extern "C"
