@@ -227,7 +227,15 @@ TEST_F(LyingMap, TheRebuildCatchesWrongEncodings) {
        },
        "section Cell2"},
       {"an edge function's end value changed",
-       [](Bytes& b) { b.section<fmt::Cell1>(Id::Cell1)[0].end[0] += 1; }, "section Cell1"},
+       [](Bytes& b) {
+         fmt::Cell1* c = b.section<fmt::Cell1>(Id::Cell1);
+         for (uint64_t i = 0; i < b.records(Id::Cell1); ++i)
+           if (c[i].end[0] != fmt::kInfinity) {
+             c[i].end[0] += 1;
+             return;
+           }
+       },
+       "section Cell1"},
       {"a candidate list naming another box",
        [](Bytes& b) {
          uint32_t* l = b.section<uint32_t>(Id::Lists);
