@@ -5,7 +5,8 @@ if(EODM_EMXX)
   file(GLOB EODM_WEB_PAGE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/page/*)
   file(GLOB EODM_RUNTIME_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/runtime/src/*.cpp
        ${PROJECT_SOURCE_DIR}/runtime/src/*.hpp ${PROJECT_SOURCE_DIR}/runtime/include/eodm/*.hpp
-       ${PROJECT_SOURCE_DIR}/runtime/include/eodm/detail/*.hpp ${PROJECT_SOURCE_DIR}/format/include/eodm/*.hpp)
+       ${PROJECT_SOURCE_DIR}/runtime/include/eodm/detail/*.hpp ${PROJECT_SOURCE_DIR}/format/include/eodm/*.hpp
+       ${PROJECT_SOURCE_DIR}/robot/src/*.cpp ${PROJECT_SOURCE_DIR}/robot/include/eodm/robot/*.hpp)
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/web/eodm_wasm.wasm ${CMAKE_BINARY_DIR}/web/eodm_wasm.js
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build.sh ${CMAKE_BINARY_DIR}/web
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/build.sh ${CMAKE_CURRENT_SOURCE_DIR}/src/eodm_wasm.cpp ${EODM_WEB_PAGE}

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the runtime for the browser: the runtime's sources, unchanged, and web/src/eodm_wasm.cpp,
+# Builds the runtime for the browser: the runtime's sources and eodm::robot's kinematics, unchanged
+# (Eigen from Debian's libeigen3-dev, header-only), and web/src/eodm_wasm.cpp,
 # with emscripten (Debian: emscripten), into OUT_DIR/eodm_wasm.js and eodm_wasm.wasm, and copies
 # the viewer page (web/page/) beside them: everything `eodmc view` serves (docs/viewer.md).
 #   bash web/build.sh [OUT_DIR]        (default: build/web)
@@ -17,10 +18,13 @@ export NODE_PATH=${NODE_PATH:-/usr/share/nodejs}
 mkdir -p "$out"
 exports=_eodm_buffer,_eodm_open,_eodm_error,_eodm_dimension,_eodm_levels,_eodm_voxel_size,_eodm_origin,_eodm_extent
 exports=$exports,_eodm_leaf_count,_eodm_node_count,_eodm_byte_size,_eodm_distance_batch,_eodm_check_batch
-exports=$exports,_eodm_node_batch,_eodm_probe,_eodm_probe_code,_malloc,_free
+exports=$exports,_eodm_node_batch,_eodm_probe,_eodm_probe_code,_eodm_robot_load,_eodm_robot_dof
+exports=$exports,_eodm_robot_sphere_count,_eodm_robot_limit,_eodm_robot_joint_name,_eodm_robot_sphere_link
+exports=$exports,_eodm_robot_check,_malloc,_free
 em++ -std=c++17 -O3 -Wall -Wextra -fexceptions \
-  -Iformat/include -Iruntime/include -Iruntime/src \
-  runtime/src/map_open.cpp runtime/src/map_query.cpp runtime/src/map_verify.cpp web/src/eodm_wasm.cpp \
+  -Iformat/include -Iruntime/include -Iruntime/src -Irobot/include -isystem /usr/include/eigen3 \
+  runtime/src/map_open.cpp runtime/src/map_query.cpp runtime/src/map_verify.cpp \
+  robot/src/robot_model.cpp robot/src/robot_model_bytes.cpp robot/src/sphere_check.cpp web/src/eodm_wasm.cpp \
   -sEXPORTED_FUNCTIONS="[$exports]" -sEXPORTED_RUNTIME_METHODS='["UTF8ToString","HEAPU8","HEAPF64"]' \
   -sALLOW_MEMORY_GROWTH=1 -sMODULARIZE=1 -sEXPORT_NAME=createEodmModule -sENVIRONMENT=web \
   -o "$out/eodm_wasm.js"

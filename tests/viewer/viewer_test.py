@@ -111,9 +111,41 @@ def native(map_path, point, radius, metric):
 failures = []
 
 
-def check_map(map_path, shot_name, workdir):
-    server = subprocess.Popen([eodmc, "view", map_path, "--port", "0", "--web-dir", web_dir],
-                              stdout=subprocess.PIPE, text=True)
+PANDA = os.path.join(maps_dir, "..", "..", "shared", "maps", "robots", "vamp_panda_spherized.urdf")
+ARM = {"joints": [0.3, -0.4, 0.0, -2.2, 0.0, 1.9, 0.7], "base": [32.0, 32.0, 0.0], "units_per_metre": 20.0}
+
+
+def check_arm(browser, map_path):
+    """The arm at known joint values (set through the sliders): every sphere's status and
+    distance as `eodmc query --robot` gives them."""
+    for j, v in enumerate(ARM["joints"]):
+        browser.eval(f"(() => {{ const s = document.getElementById('joint-{j}'); s.value = '{v!r}';"
+                     " s.dispatchEvent(new Event('input')); return true; })()")
+    got = browser.eval("(() => { const r = window.eodmViewer.arm().result;"
+                       " return {first: r.first, status: Array.from(r.status), spheres: Array.from(r.spheres)}; })()")
+    out = subprocess.run([eodmc, "query", map_path, "--robot", PANDA, "--joints", ",".join(map(repr, ARM["joints"])),
+                          "--base", ",".join(map(repr, ARM["base"])), "--units-per-metre", repr(ARM["units_per_metre"])],
+                         capture_output=True, text=True, check=True)
+    rows = [dict(zip(out.stdout.splitlines()[0].split(","), l.split(","))) for l in out.stdout.splitlines()[1:]]
+    names = ["free", "collision", "outside"]
+    for i, row in enumerate(rows):
+        if names[got["status"][i]] != row["status"]:
+            failures.append(f"arm sphere {i}: the page says {names[got['status'][i]]}, eodmc query {row['status']}")
+        d, want = got["spheres"][5 * i + 4], float(row["distance"])
+        if abs(d - want) > 1e-9 * max(1.0, abs(want)):
+            failures.append(f"arm sphere {i}: the page's distance {d}, eodmc query {want}")
+    hits = [i for i, row in enumerate(rows) if row["status"] != "free"]
+    if got["first"] != (hits[0] if hits else -1):
+        failures.append(f"arm: the page's first hit {got['first']}, eodmc query's {hits[:1]}")
+    print(f"arm: {len(rows)} spheres, {len(hits)} not free, first hit {got['first']}")
+
+
+def check_map(map_path, shot_name, workdir, robot=False):
+    args = [eodmc, "view", map_path, "--port", "0", "--web-dir", web_dir]
+    if robot:
+        args += ["--robot", PANDA, "--base", ",".join(map(repr, ARM["base"])), "--units-per-metre",
+                 repr(ARM["units_per_metre"])]
+    server = subprocess.Popen(args, stdout=subprocess.PIPE, text=True)
     line = server.stdout.readline()
     url = line.split(" at ")[1].split(" ")[0]
     browser = Browser(os.path.join(workdir, "profile-" + shot_name))
@@ -148,6 +180,9 @@ def check_map(map_path, shot_name, workdir):
                 if panel["status"] != want["status"]:
                     failures.append(f"{shot_name} {metric} at {centre} r {radius}: the page says {panel['status']}, "
                                     f"eodmc query {want['status']}")
+        if robot:
+            browser.wait_for("window.eodmViewer.arm() && window.eodmViewer.arm().result")
+            check_arm(browser, map_path)
         png = browser.call("Page.captureScreenshot", format="png")["data"]
         with open(os.path.join(shots, shot_name), "wb") as f:
             f.write(base64.b64decode(png))
@@ -169,7 +204,10 @@ with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as work:
     subprocess.run([eodmc, "build", os.path.join(maps_dir, "rooms-64.lin"), "-o", rooms, "-q"], check=True)
     os.makedirs(shots, exist_ok=True)
     check_map(maze, "viewer_2d.png", work)
-    check_map(rooms, "viewer_3d.png", work)
+    with_arm = os.path.exists(PANDA)
+    if not with_arm:
+        print(f"{PANDA} is absent (../shared): the arm is not tested")
+    check_map(rooms, "viewer_3d.png", work, robot=with_arm)
 
 for f in failures:
     print("FAIL:", f)

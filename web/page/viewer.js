@@ -13,6 +13,7 @@ let frame = null;    // the picture's plane (as render's Frame)
 let base = null;     // the drawn map, without the sphere
 let sphere = null;   // {centre: [x, y, z], radius, following}
 let dragging = false;
+let arm = null;      // the robot eodmc view --robot serves: {q, base, unitsPerMetre, dof, spheres, result}
 let native = null;   // the native figures eodmc view measured, on the same points
 let points = null;   // those points (Float64Array)
 
@@ -142,8 +143,70 @@ function probe() {
   return { status, distance: r[0], depth: r[1], point: r.slice(2, 2 + d), lo: r.slice(5, 5 + d), hi: r.slice(8, 8 + d) };
 }
 
+// The arm at its sliders' joint values: every sphere checked exactly (Euclidean), drawn where it
+// cuts the slice, green when free and red when not; the first hit named.
+function poseArm() {
+  const q = doubles(arm.dof), b = doubles(3), out = doubles(5 * arm.spheres), codes = wasm._malloc(arm.spheres);
+  heapF64(q, arm.dof).set(arm.q);
+  heapF64(b, 3).set(arm.base);
+  const first = wasm._eodm_robot_check(q, b, arm.unitsPerMetre, out, codes);
+  const spheres = heapF64(out, 5 * arm.spheres).slice();
+  const status = Array.from(wasm.HEAPU8.subarray(codes, codes + arm.spheres));
+  [q, b, out, codes].forEach((p) => wasm._free(p));
+  arm.result = { first, status, spheres };
+  const notFree = status.filter((s) => s !== 0).length;
+  $('robot-summary').textContent = `${arm.spheres} spheres, ${notFree} not free`;
+  $('robot-hit').textContent = first < 0 ? 'none: the arm is free'
+      : `sphere ${first} (${wasm.UTF8ToString(wasm._eodm_robot_sphere_link(first))}), ${kStatus[status[first]]}, ` +
+        `distance ${spheres[5 * first + 4].toPrecision(6)}`;
+}
+
+function drawArm() {
+  for (let i = 0; i < arm.spheres; ++i) {
+    const c = arm.result.spheres.slice(5 * i, 5 * i + 3), r = arm.result.spheres[5 * i + 3];
+    const off = Math.abs(c[frame.normal] - frame.at);
+    const [x, y] = pixelOf(c);
+    ctx.beginPath();
+    ctx.arc(x, y, r / frame.pixel, 0, 2 * Math.PI);
+    const colour = arm.result.status[i] === 0 ? '91, 209, 106' : '255, 90, 79';
+    ctx.strokeStyle = `rgba(${colour}, ${off < r ? 1 : 0.35})`;  // faint: above or below the slice
+    ctx.lineWidth = i === arm.result.first ? 3 : 1;
+    ctx.stroke();
+  }
+}
+
+async function loadArm() {
+  const spec = await fetch('robot.json').then((r) => (r.ok ? r.json() : null)).catch(() => null);
+  if (!spec || info.d !== 3) return;
+  const bytes = new Uint8Array(await (await fetch('robot.bin')).arrayBuffer());
+  const at = wasm._malloc(bytes.length);
+  wasm.HEAPU8.set(bytes, at);
+  const ok = wasm._eodm_robot_load(at, bytes.length) === 0;
+  wasm._free(at);
+  if (!ok) { showError(wasm.UTF8ToString(wasm._eodm_error())); return; }
+  const dof = wasm._eodm_robot_dof();
+  arm = { dof, spheres: wasm._eodm_robot_sphere_count(), base: spec.base, unitsPerMetre: spec.units_per_metre,
+          q: new Array(dof).fill(0) };
+  $('robot').hidden = false;
+  $('robot-base').textContent = spec.base.map((x) => x.toPrecision(6)).join(', ');
+  for (let j = 0; j < dof; ++j) {
+    const lo = wasm._eodm_robot_limit(j, 0), hi = wasm._eodm_robot_limit(j, 1);
+    arm.q[j] = Math.min(hi, Math.max(lo, 0));
+    const label = document.createElement('label');
+    label.textContent = wasm.UTF8ToString(wasm._eodm_robot_joint_name(j)) + ' ';
+    const slider = document.createElement('input');
+    Object.assign(slider, { type: 'range', min: lo, max: hi, step: 'any', value: arm.q[j], id: `joint-${j}` });
+    slider.addEventListener('input', () => { arm.q[j] = Number(slider.value); poseArm(); redraw(); });
+    label.appendChild(slider);
+    $('joints').appendChild(label);
+  }
+  poseArm();
+  redraw();
+}
+
 function redraw() {
   ctx.putImageData(base, 0, 0);
+  if (arm && arm.result) drawArm();
   if (!sphere) return;
   const hit = probe();
   const [cx, cy] = pixelOf(sphere.centre);
@@ -235,8 +298,11 @@ async function start() {
   native = await fetch('native.json').then((r) => (r.ok ? r.json() : null)).catch(() => null);
   if (native) points = new Float64Array(await (await fetch('points.bin')).arrayBuffer());
   const r = await fetch('map.eodm');
-  if (r.ok && load(new Uint8Array(await r.arrayBuffer()), native ? native.map : 'map.eodm')) measure();
+  if (r.ok && load(new Uint8Array(await r.arrayBuffer()), native ? native.map : 'map.eodm')) {
+    measure();
+    await loadArm();
+  }
   // For the test (tests/viewer/viewer_test.py): the sphere as the page holds it, in full precision.
-  window.eodmViewer = { info: () => info, sphere: () => sphere, pixelOf, worldOf, ready: true };
+  window.eodmViewer = { info: () => info, sphere: () => sphere, arm: () => arm, pixelOf, worldOf, ready: true };
 }
 start().catch((e) => showError(String(e)));

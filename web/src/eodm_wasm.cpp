@@ -1,15 +1,19 @@
 // The runtime in the browser: eodm::Map::view over the bytes the page copied into the module's
-// memory, and the queries the viewer asks, as plain C functions the page calls through
-// emscripten's exports (web/page/eodm_module.js wraps them). The runtime's own sources are
-// compiled unchanged (web/build.sh); this file only adapts their interface to numbers.
+// memory, the queries the viewer asks, and eodm::robot's arm (its kinematics and sphere checks,
+// without the URDF reader), as plain C functions the page calls through emscripten's exports
+// (web/page/viewer.js). The runtime's and the robot's own sources are compiled unchanged
+// (web/build.sh); this file only adapts their interface to numbers.
 #include <emscripten/emscripten.h>
 
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "eodm/eodm.hpp"
+#include "eodm/robot/robot_model.hpp"
+#include "eodm/robot/sphere_check.hpp"
 
 namespace {
 
@@ -21,6 +25,8 @@ struct Loaded {
 
 std::unique_ptr<Loaded> loaded;
 std::string lastError;
+std::unique_ptr<eodm::robot::RobotModel> robot;  // from the bytes eodmc view serves (RobotModel::toBytes)
+eodm::robot::RobotPose pose;
 
 eodm::Metric metricOf(int m) { return m == 1 ? eodm::Metric::Euclidean : eodm::Metric::L1; }
 
@@ -112,6 +118,49 @@ EMSCRIPTEN_KEEPALIVE const char* eodm_probe_code(const double* centre, int metri
   const eodm::Hit h = loaded->map->closest(centre, metricOf(metric));
   code = h.found() ? loaded->map->locationalCode(h.morton, h.depth) : "";
   return code.c_str();
+}
+
+// The robot arm: a model from RobotModel::toBytes (0, or -1 with the message in eodm_error()).
+EMSCRIPTEN_KEEPALIVE int eodm_robot_load(const char* bytes, size_t n) {
+  try {
+    robot = std::make_unique<eodm::robot::RobotModel>(eodm::robot::RobotModel::fromBytes(std::string(bytes, n)));
+    return 0;
+  } catch (const std::exception& e) {
+    lastError = e.what();
+    robot.reset();
+    return -1;
+  }
+}
+EMSCRIPTEN_KEEPALIVE int eodm_robot_dof() { return static_cast<int>(robot->dof()); }
+EMSCRIPTEN_KEEPALIVE int eodm_robot_sphere_count() { return static_cast<int>(robot->sphereCount()); }
+EMSCRIPTEN_KEEPALIVE double eodm_robot_limit(int joint, int high) {
+  return high ? robot->joints()[joint].upper : robot->joints()[joint].lower;
+}
+EMSCRIPTEN_KEEPALIVE const char* eodm_robot_joint_name(int joint) { return robot->joints()[joint].name.c_str(); }
+EMSCRIPTEN_KEEPALIVE const char* eodm_robot_sphere_link(int sphere) { return robot->spheres()[sphere].link.c_str(); }
+
+// Poses the arm at q, its base translated to `base` (map units) and scaled by unitsPerMetre, and
+// checks every sphere exactly (eodm::robot::checkSpheres, Euclidean): x, y, z, r and the
+// distance per sphere into out (5 values each), the status (0 free, 1 collision, 2 outside) into
+// codes. Returns the first sphere that is not free, or -1.
+EMSCRIPTEN_KEEPALIVE int eodm_robot_check(const double* q, const double* base, double unitsPerMetre, double* out,
+                                          uint8_t* codes) {
+  eodm::robot::RobotPlacement placement;
+  placement.base.translation() = Eigen::Vector3d(base[0], base[1], base[2]);
+  placement.unitsPerMetre = unitsPerMetre;
+  robot->pose(q, placement, pose);
+  std::vector<eodm::robot::SphereCheck> checks(pose.size());
+  eodm::robot::checkSpheres(*loaded->map, pose, checks.data(), eodm::robot::SphereRule::Exact);
+  int first = -1;
+  for (size_t i = 0; i < pose.size(); ++i) {
+    for (int a = 0; a < 3; ++a) out[5 * i + a] = pose.centres[i][a];
+    out[5 * i + 3] = pose.radii[i];
+    out[5 * i + 4] = checks[i].distance;
+    const eodm::robot::SphereStatus st = checks[i].status;
+    codes[i] = st == eodm::robot::SphereStatus::Free ? 0 : st == eodm::robot::SphereStatus::Outside ? 2 : 1;
+    if (first < 0 && st != eodm::robot::SphereStatus::Free) first = static_cast<int>(i);
+  }
+  return first;
 }
 
 }  // extern "C"

@@ -17,6 +17,9 @@
 #include "eodm/eodm.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/zstd_packing.hpp"
+#ifdef EODMC_WITH_ROBOT
+#include "eodm/robot/robot_model.hpp"
+#endif
 
 #ifndef EODM_WEB_DIR
 #define EODM_WEB_DIR ""
@@ -56,6 +59,12 @@ class ViewCommand : public Command {
     cmd.add_option("--points", pointCount_, "uniform points in the extent on which the query time is measured")
         ->check(CLI::Range(1000, 10000000))
         ->capture_default_str();
+    cmd.add_option("--robot", urdf_, "a spherized URDF to place in a 3D map and pose with joint sliders");
+    cmd.add_option("--base", base_, "with --robot: the robot's base in the map, x,y,z (map units; default the centre of the extent's floor)")
+        ->delimiter(',')
+        ->expected(3);
+    cmd.add_option("--units-per-metre", unitsPerMetre_, "with --robot: map units per URDF metre (50 for 2 cm voxels)")
+        ->capture_default_str();
   }
 
   int run() override {
@@ -68,6 +77,7 @@ class ViewCommand : public Command {
     for (const WebFile& f : kWebFiles) files_.push_back({f.name, f.type, slurp(dir + "/" + f.name)});
     files_.push_back({"map.eodm", "application/octet-stream", std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size())});
     timeNatively(map);
+    if (!urdf_.empty()) serveRobot(map);
 
     LocalHttpServer server(port_);
     std::printf("eodmc view: %s at http://127.0.0.1:%u/ (Ctrl-C to stop)\n", path_.c_str(), unsigned{server.port()});
@@ -116,7 +126,30 @@ class ViewCommand : public Command {
                       std::string(reinterpret_cast<const char*>(pts.data()), pts.size() * sizeof(double))});
   }
 
+  // robot.bin (RobotModel::toBytes, which the page's module poses) and robot.json (where it stands).
+  void serveRobot(const eodm::Map& map) {
+#ifdef EODMC_WITH_ROBOT
+    if (map.dimension() != 3) throw std::runtime_error("--robot needs a 3D map; " + path_ + " is 2D");
+    if (!(unitsPerMetre_ > 0)) throw std::runtime_error("--units-per-metre must be positive");
+    const eodm::robot::RobotModel model = eodm::robot::RobotModel::load(urdf_);
+    double lo[3], hi[3];
+    map.extent(lo, hi);
+    if (base_.empty()) base_ = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, lo[2]};
+    char json[256];
+    std::snprintf(json, sizeof json, "{\"base\": [%.17g, %.17g, %.17g], \"units_per_metre\": %.17g}\n", base_[0], base_[1],
+                  base_[2], unitsPerMetre_);
+    files_.push_back({"robot.json", "application/json", json});
+    files_.push_back({"robot.bin", "application/octet-stream", model.toBytes()});
+#else
+    (void)map;
+    throw std::runtime_error("--robot needs eodmc built with eodm::robot (urdfdom and Eigen)");
+#endif
+  }
+
   std::string path_;
+  std::string urdf_;
+  std::vector<double> base_;
+  double unitsPerMetre_ = 1.0;
   uint16_t port_ = 8765;
   std::string webDir_;
   int pointCount_ = 100000;

@@ -76,6 +76,12 @@ class RobotModel {
   // The same into a new pose; throws std::invalid_argument unless q.size() == dof().
   RobotPose pose(const std::vector<double>& q, const RobotPlacement& placement = {}) const;
 
+  // The model as bytes (the kinematic chain and the spheres, no URDF), and back: for a process
+  // without urdfdom, such as the viewer's WebAssembly build (robot_model_bytes.cpp). fromBytes
+  // checks every count and index and throws LoadError for bytes that are not such a model.
+  std::string toBytes() const;
+  static RobotModel fromBytes(const std::string& bytes);
+
  private:
   // A rigid body: the root link, or the child link of a movable joint, with every link hung
   // below it by fixed joints. Its world frame is parent's * fixed * motion(value), with value
