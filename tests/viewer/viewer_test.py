@@ -43,7 +43,7 @@ class Browser:
         self.proc = subprocess.Popen(
             [chromium, "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run", "--no-default-browser-check",
              "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={profile}", "--remote-debugging-port=0", "--window-size=1100,800", "about:blank"],
+             f"--user-data-dir={profile}", "--remote-debugging-port=0", "--window-size=1100,1120", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         port_file = os.path.join(profile, "DevToolsActivePort")
         for _ in range(200):
@@ -183,7 +183,7 @@ def check_map(map_path, shot_name, workdir, robot=False):
         if robot:
             browser.wait_for("window.eodmViewer.arm() && window.eodmViewer.arm().result")
             check_arm(browser, map_path)
-        png = browser.call("Page.captureScreenshot", format="png")["data"]
+        png = browser.call("Page.captureScreenshot", format="png", captureBeyondViewport=True)["data"]
         with open(os.path.join(shots, shot_name), "wb") as f:
             f.write(base64.b64decode(png))
         outside = [u for u in browser.requests if not (u.startswith("http://127.0.0.1:") or u.startswith("data:")

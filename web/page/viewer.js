@@ -62,6 +62,13 @@ function load(bytes, name) {
   $('nodes').textContent = info.nodes.toLocaleString('en');
   $('memory').textContent = `${(info.bytes / 1024).toFixed(1)} KiB (the file, read in place)`;
   $('slice-controls').hidden = d !== 3;
+  $('orbit').hidden = d !== 3;
+  if (d === 3) {
+    const count = wasm._eodm_box_count(), at = doubles(6 * count);
+    wasm._eodm_boxes(at);
+    orbitSetup(heapF64(at, 6 * count).slice(), info.lo, info.hi);
+    wasm._free(at);
+  }
   sphere = null;
   setFrame();
   return true;
@@ -204,10 +211,22 @@ async function loadArm() {
   redraw();
 }
 
+// The 3D view, with what the map view shows.
+function redrawOrbit(hit) {
+  if (info.d !== 3) return;
+  const armSpheres = [];
+  if (arm && arm.result)
+    for (let i = 0; i < arm.spheres; ++i)
+      armSpheres.push({ centre: arm.result.spheres.slice(5 * i, 5 * i + 3), radius: arm.result.spheres[5 * i + 3],
+                        free: arm.result.status[i] === 0 });
+  const probe = sphere && hit ? { centre: sphere.centre, radius: sphere.radius, status: hit.status } : null;
+  orbitDraw(frame.normal, frame.at, probe, armSpheres);
+}
+
 function redraw() {
   ctx.putImageData(base, 0, 0);
   if (arm && arm.result) drawArm();
-  if (!sphere) return;
+  if (!sphere) return redrawOrbit(null);
   const hit = probe();
   const [cx, cy] = pixelOf(sphere.centre);
   const rp = sphere.radius / frame.pixel;
@@ -229,6 +248,7 @@ function redraw() {
     ctx.lineTo(px, py);
     ctx.stroke();
   }
+  redrawOrbit(hit);
 }
 
 // Mouse: a click places the centre, a drag sets the radius (in the chosen metric, in the plane),
@@ -292,6 +312,8 @@ function measure() {
   $('speed').textContent = `${here.toFixed(0)} ns in the browser` +
       (there ? `, ${there.toFixed(0)} ns native (${(here / there).toFixed(2)}x)` : '') + `, ${n} points`;
 }
+
+orbitControls(() => info && redraw());
 
 async function start() {
   wasm = await createEodmModule();

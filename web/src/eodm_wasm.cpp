@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 
@@ -85,6 +86,19 @@ EMSCRIPTEN_KEEPALIVE void eodm_node_batch(const double* points, int n, double* o
     const uint64_t node = loaded->map->nodeAt(points + d * i);
     out[i] = node == eodm::Map::kNoNode ? -1.0 : static_cast<double>(node);
   }
+}
+
+// The obstacle boxes, for the 3D view: their count, and each box's world corners (lo[d], hi[d])
+// into out, read from the Boxes section the open map validated (format.hpp).
+EMSCRIPTEN_KEEPALIVE int eodm_box_count() { return static_cast<int>(loaded->map->header().boxCount); }
+EMSCRIPTEN_KEEPALIVE void eodm_boxes(double* out) {
+  const eodm::Map& m = *loaded->map;
+  const eodm::format::Header& h = m.header();
+  const int d = m.dimension();
+  const eodm::format::SectionEntry& s = h.sections[static_cast<uint32_t>(eodm::format::SectionId::Boxes) - 1];
+  const int32_t* boxes = reinterpret_cast<const int32_t*>(static_cast<const char*>(m.data()) + s.offset);
+  for (uint64_t i = 0; i < h.boxCount; ++i)
+    for (int k = 0; k < 2 * d; ++k) out[2 * d * i + k] = m.origin()[k % d] + boxes[2 * d * i + k] * m.voxelSize();
 }
 
 // The sphere of the panel: status (0 free, 1 collision, 2 outside), then closest() into out:

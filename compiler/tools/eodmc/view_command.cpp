@@ -36,7 +36,8 @@ struct WebFile {
 };
 constexpr WebFile kWebFiles[] = {
     {"index.html", "text/html; charset=utf-8"}, {"viewer.js", "text/javascript"},
-    {"viewer.css", "text/css"},                 {"eodm_wasm.js", "text/javascript"},
+    {"viewer.css", "text/css"},                 {"orbit_view.js", "text/javascript"},
+    {"eodm_wasm.js", "text/javascript"},
     {"eodm_wasm.wasm", "application/wasm"},
 };
 
