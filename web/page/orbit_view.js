@@ -42,7 +42,30 @@ function orbitCamera() {
   return { view, project, focal: f };
 }
 
-function orbitDraw(sliceAxis, sliceAt, probe, armSpheres) {
+// Draws `image` (w x h) onto the screen triangle (p0, p1, p2), whose image corners are (t0, t1,
+// t2): the affine map between the two, clipped to the triangle. Two such triangles draw the
+// slice's picture on its plane (close to the perspective at this view's distance).
+function drawTriangle(ctx, image, t, p) {
+  const [[u0, v0], [u1, v1], [u2, v2]] = t, [[x0, y0], [x1, y1], [x2, y2]] = p;
+  const det = (u1 - u0) * (v2 - v0) - (u2 - u0) * (v1 - v0);
+  if (Math.abs(det) < 1e-12) return;
+  const a = ((x1 - x0) * (v2 - v0) - (x2 - x0) * (v1 - v0)) / det;
+  const b = ((x2 - x0) * (u1 - u0) - (x1 - x0) * (u2 - u0)) / det;
+  const c = ((y1 - y0) * (v2 - v0) - (y2 - y0) * (v1 - v0)) / det;
+  const d = ((y2 - y0) * (u1 - u0) - (y1 - y0) * (u2 - u0)) / det;
+  ctx.save();
+  ctx.beginPath();
+  ctx.moveTo(x0, y0);
+  ctx.lineTo(x1, y1);
+  ctx.lineTo(x2, y2);
+  ctx.closePath();
+  ctx.clip();
+  ctx.setTransform(a, c, b, d, x0 - a * u0 - b * v0, y0 - c * u0 - d * v0);
+  ctx.drawImage(image, 0, 0);
+  ctx.restore();
+}
+
+function orbitDraw(sliceAxis, sliceAt, probe, armSpheres, sliceImage) {
   const ctx = orbit.canvas.getContext('2d');
   const { view, project, focal } = orbitCamera();
   const origin = view(orbit.centre);
@@ -89,12 +112,19 @@ function orbitDraw(sliceAxis, sliceAt, probe, armSpheres) {
     p[v] = b ? orbit.hi[v] : orbit.lo[v];
     return project(view(p));
   });
+  if (sliceImage) {
+    // The slice's picture: its column 0 at the low u edge, its row 0 at the high v edge.
+    const w = sliceImage.width, h = sliceImage.height;
+    const corner = [[0, h], [w, h], [w, 0], [0, 0]];  // image points of rect's corners
+    ctx.globalAlpha = 0.75;
+    drawTriangle(ctx, sliceImage, [corner[0], corner[1], corner[2]], [rect[0], rect[1], rect[2]]);
+    drawTriangle(ctx, sliceImage, [corner[0], corner[2], corner[3]], [rect[0], rect[2], rect[3]]);
+    ctx.globalAlpha = 1;
+  }
   ctx.strokeStyle = 'rgba(80, 170, 255, 0.9)';
-  ctx.fillStyle = 'rgba(80, 170, 255, 0.12)';
   ctx.beginPath();
   rect.forEach(([x, y], k) => (k ? ctx.lineTo(x, y) : ctx.moveTo(x, y)));
   ctx.closePath();
-  ctx.fill();
   ctx.stroke();
   const dot = (p, r, colour) => {
     const c = view(p);

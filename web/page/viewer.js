@@ -11,6 +11,7 @@ let wasm = null;     // the emscripten module
 let info = null;     // the open map's properties
 let frame = null;    // the picture's plane (as render's Frame)
 let base = null;     // the drawn map, without the sphere
+let sliceImage = null;  // the same, as a canvas for the 3D view
 let sphere = null;   // {centre: [x, y, z], radius, following}
 let dragging = false;
 let arm = null;      // the robot eodmc view --robot serves: {q, base, unitsPerMetre, dof, spheres, result}
@@ -126,6 +127,11 @@ function draw() {
     image.data.set([c[0], c[1], c[2], 255], 4 * i);
   }
   base = image;
+  // The same picture as an image the 3D view can draw onto the slice's plane.
+  sliceImage = document.createElement('canvas');
+  sliceImage.width = frame.width;
+  sliceImage.height = frame.height;
+  sliceImage.getContext('2d').putImageData(image, 0, 0);
   redraw();
 }
 
@@ -220,7 +226,7 @@ function redrawOrbit(hit) {
       armSpheres.push({ centre: arm.result.spheres.slice(5 * i, 5 * i + 3), radius: arm.result.spheres[5 * i + 3],
                         free: arm.result.status[i] === 0 });
   const probe = sphere && hit ? { centre: sphere.centre, radius: sphere.radius, status: hit.status } : null;
-  orbitDraw(frame.normal, frame.at, probe, armSpheres);
+  orbitDraw(frame.normal, frame.at, probe, armSpheres, sliceImage);
 }
 
 function redraw() {
