@@ -234,6 +234,40 @@ std::string joint(const std::string& name, const std::string& type, const std::s
          "\"/><origin xyz=\"" + xyz + "\" rpy=\"" + rpy + "\"/>" + extra + "</joint>\n";
 }
 
+// The byte form the viewer's WebAssembly build poses (RobotModel::toBytes): the same poses after
+// the round trip, and any damage a LoadError, never a crash or a bad index.
+TEST(RobotModel, BytesRoundTripAndRefuseDamage) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel panda = RobotModel::load(kPanda.string());
+  const std::string bytes = panda.toBytes();
+  const RobotModel back = RobotModel::fromBytes(bytes);
+  EXPECT_EQ(back.name(), panda.name());
+  EXPECT_EQ(back.jointNames(), panda.jointNames());
+  EXPECT_EQ(back.toBytes(), bytes);
+  RobotPlacement placement;
+  placement.base.translation() = Eigen::Vector3d(1, 2, 3);
+  placement.unitsPerMetre = 20;
+  const std::vector<double> q = {0.3, -0.4, 0.1, -2.2, 0.2, 1.9, 0.7};
+  const RobotPose a = panda.pose(q, placement), b = back.pose(q, placement);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.centres[i], b.centres[i]) << "sphere " << i;
+    EXPECT_EQ(a.radii[i], b.radii[i]) << "sphere " << i;
+  }
+  std::mt19937 rng(8);
+  for (size_t cut = 0; cut < bytes.size(); cut += 1 + cut / 8)
+    EXPECT_THROW(RobotModel::fromBytes(bytes.substr(0, cut)), eodm::robot::LoadError) << "cut at " << cut;
+  EXPECT_THROW(RobotModel::fromBytes(bytes + "x"), eodm::robot::LoadError);
+  for (int i = 0; i < 2000; ++i) {  // random damage: a model or a LoadError
+    std::string d = bytes;
+    d[std::uniform_int_distribution<size_t>(8, d.size() - 1)(rng)] ^= static_cast<char>(1 + rng() % 255);
+    try {
+      const RobotModel m = RobotModel::fromBytes(d);
+      m.pose(std::vector<double>(m.dof(), 0.5), placement);
+    } catch (const eodm::robot::LoadError&) {
+    }
+  }
+}
+
 TEST(RobotModel, PrismaticContinuousMimicAndFixedJoints) {
   UrdfDir dir;
   // base -slide(x, prismatic)-> carriage -fixed(+z 1, yaw 90)-> mount -spin(z, continuous)->

@@ -51,7 +51,8 @@ size_t firstDifference(const unsigned char* a, const unsigned char* b, size_t n)
 // The node list the boxes describe, with the header's world, extent and source: what the
 // original build was handed, up to the order and overlap of its nodes, which the octree removes.
 template <int D>
-NodeList nodesOfBoxes(const fmt::Header& h, const int32_t* boxes, const std::string& name) {
+NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, const int32_t* boxes,
+                      const std::string& name) {
   NodeList list;
   list.dimension = D;
   list.levels = h.levels;
@@ -63,14 +64,19 @@ NodeList nodesOfBoxes(const fmt::Header& h, const int32_t* boxes, const std::str
   for (int a = 0; a < D; ++a) extent.lo[a] = h.extentLo[a], extent.hi[a] = h.extentHi[a];
   list.extent = extent;
   // A box the merger made is a union of the canonical octree's black leaves, and its own
-  // decomposition into aligned nodes is the coarsest: the nodes never outnumber blackCount.
+  // decomposition into aligned nodes is the coarsest: the nodes never outnumber blackCount. Nor
+  // the black leaves the file can hold: one per black node, 64 per brick, and a mixed cell's
+  // (its black voxels lie in maxMixedBricks bricks), so a header that claims more is bounded too.
+  const uint64_t perNode = 64 * std::max<uint64_t>(1, std::min<uint64_t>(record.maxMixedBricks, 1u << 20));
+  const uint64_t held = h.nodeCount > UINT64_MAX / perNode ? UINT64_MAX : h.nodeCount * perNode;
+  const uint64_t limit = std::min<uint64_t>(h.blackCount, held);
   for (uint64_t i = 0; i < h.boxCount; ++i) {
     uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     for (int a = 0; a < D; ++a)
       lo[a] = static_cast<uint32_t>(boxes[2 * D * i + a]), hi[a] = static_cast<uint32_t>(boxes[2 * D * i + D + a]);
-    if (!appendBoxNodes(list, lo, hi, h.blackCount))
-      throw std::runtime_error(name + ": the boxes decompose into more octree nodes than the header's " +
-                               std::to_string(h.blackCount) + " black leaves: not a map this compiler built");
+    if (!appendBoxNodes(list, lo, hi, limit))
+      throw std::runtime_error(name + ": the boxes decompose into more octree nodes (over " + std::to_string(limit) +
+                               ") than the map's black leaves: not a map this compiler built");
   }
   return list;
 }
@@ -96,7 +102,8 @@ RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, cons
   const int32_t* boxes =
       reinterpret_cast<const int32_t*>(data + h.sections[static_cast<uint32_t>(fmt::SectionId::Boxes) - 1].offset);
   if (options.progress) options.progress("decomposing the boxes", 0.0);
-  const NodeList list = h.dimension == 2 ? nodesOfBoxes<2>(h, boxes, name) : nodesOfBoxes<3>(h, boxes, name);
+  const NodeList list =
+      h.dimension == 2 ? nodesOfBoxes<2>(h, record, boxes, name) : nodesOfBoxes<3>(h, record, boxes, name);
   const AlignedBytes rebuilt = serialize(buildEodm(list, nullptr, build));
 
   RebuildComparison result;

@@ -31,8 +31,8 @@ class PyMap {
   // a buffer Python may resize or free.
   static PyMap fromBytes(const py::buffer& buffer, const std::string& verify) {
     const py::buffer_info info = buffer.request();
-    if (info.ndim != 1 || info.itemsize != 1)
-      throw py::value_error("Map.from_bytes needs bytes, bytearray or a 1-D memoryview of bytes");
+    if (info.ndim != 1 || info.itemsize != 1 || (info.size > 1 && info.strides[0] != 1))
+      throw py::value_error("Map.from_bytes needs bytes, bytearray or a contiguous 1-D memoryview of bytes");
     auto bytes = std::make_unique<eodmc::AlignedBytes>(static_cast<size_t>(info.size));
     if (info.size > 0) std::memcpy(bytes->data(), info.ptr, static_cast<size_t>(info.size));
     eodm::Map map = eodm::Map::view(bytes->data(), bytes->size(), eodm::OpenOptions{verifyOf(verify), "<bytes>"});

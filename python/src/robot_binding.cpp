@@ -114,7 +114,8 @@ class PyRobot {
 
   py::object check(const py::object& map, const std::string& rule) const {
     if (!posed_) throw py::value_error("pose() the robot before check(map)");
-    return checkPose(last_.pose, map, rule);
+    const RobotPose pose = last_.pose;  // a copy: pose() from another thread may run while the GIL is released
+    return checkPose(pose, map, rule);
   }
 
   // A batch of configurations (m, dof): whether each collides (any sphere not free), the GIL

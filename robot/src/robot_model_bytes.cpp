@@ -2,6 +2,7 @@
 // spheres, without the URDF, for a process that has no urdfdom (the viewer's WebAssembly build,
 // web/build.sh). Little-endian, "EODMROB1" first; every count and index is checked on reading,
 // so bytes from anywhere give a model or a LoadError, never a bad index.
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -48,11 +49,17 @@ class Reader {
     at_ += n;
     return s;
   }
-  Eigen::Vector3d vector() {
-    Eigen::Vector3d v;
-    for (int a = 0; a < 3; ++a) v[a] = get<double>();
+  double number() {
+    const double v = get<double>();
+    if (!std::isfinite(v)) fail("a number that is not finite");
     return v;
   }
+  Eigen::Vector3d vector() {
+    Eigen::Vector3d v;
+    for (int a = 0; a < 3; ++a) v[a] = number();
+    return v;
+  }
+  bool atEnd() const { return at_ == bytes_.size(); }
   // A count of records of at least `each` bytes: no more than the bytes left can hold.
   uint32_t count(size_t each) {
     const uint32_t n = get<uint32_t>();
@@ -124,23 +131,24 @@ RobotModel RobotModel::fromBytes(const std::string& bytes) {
     Joint j;
     j.name = r.text();
     j.type = typeOf(r.get<uint8_t>());
-    j.lower = r.get<double>();
-    j.upper = r.get<double>();
+    j.lower = r.number();
+    j.upper = r.number();
     m.joints_.push_back(j);
   }
   for (uint32_t n = r.count(8 * 15 + 4 * 3 + 1 + 24), i = 0; i < n; ++i) {
     Body b;
     b.fixed.translation() = r.vector();
     for (int row = 0; row < 3; ++row)
-      for (int c = 0; c < 3; ++c) b.fixed.linear()(row, c) = r.get<double>();
+      for (int c = 0; c < 3; ++c) b.fixed.linear()(row, c) = r.number();
     b.axis = r.vector();
+    if (std::abs(b.axis.norm() - 1) > 1e-9) Reader::fail("a joint axis that is not a unit vector");
     b.axisIndex = r.get<int32_t>();
-    b.axisSign = r.get<double>();
+    b.axisSign = r.number();
     b.parent = r.get<int32_t>();
     b.dof = r.get<int32_t>();
     b.type = typeOf(r.get<uint8_t>());
-    b.multiplier = r.get<double>();
-    b.offset = r.get<double>();
+    b.multiplier = r.number();
+    b.offset = r.number();
     // The walk of pose(): parents first, a joint value for every body but the root.
     const bool root = i == 0;
     if (b.axisIndex < -1 || b.axisIndex > 2 || (root ? b.parent != -1 : (b.parent < 0 || b.parent >= static_cast<int>(i))) ||
@@ -154,16 +162,18 @@ RobotModel RobotModel::fromBytes(const std::string& bytes) {
     s.link = r.text();
     s.indexInLink = r.get<int32_t>();
     s.centre = r.vector();
-    s.radius = r.get<double>();
+    s.radius = r.number();
     BodySphere b;
     b.centre = r.vector();
-    b.radius = r.get<double>();
+    b.radius = r.number();
+    if (s.radius < 0 || b.radius < 0) Reader::fail("a sphere of negative radius");
     b.body = r.get<int32_t>();
     if (b.body < 0 || b.body >= static_cast<int>(m.bodies_.size())) Reader::fail("a sphere on a body that does not exist");
     m.spheres_.push_back(s);
     m.bodySpheres_.push_back(b);
   }
   if (m.spheres_.empty()) Reader::fail("no spheres");
+  if (!r.atEnd()) Reader::fail("bytes after the model");
   return m;
 }
 

@@ -101,6 +101,9 @@ struct ContentVerifier {
     if (w.nodeSpan != 0 && code != w.nodeBase + w.nodeSpan && !afterGap)
       fail(name, where, "node " + std::to_string(w.node) + " is not covered whole");
     if (!afterGap && code % span != 0) fail(name, where, "node " + std::to_string(node) + " is not aligned to its size");
+    // After a gap the node may start before the cell that reaches it, never inside the last one.
+    if (afterGap && w.nodeSpan != 0 && code - code % span < w.nodeBase + w.nodeSpan)
+      fail(name, where, "node " + std::to_string(node) + " overlaps node " + std::to_string(w.node));
     w.node = node;
     w.nodeBase = code - code % span;
     w.nodeSpan = span;

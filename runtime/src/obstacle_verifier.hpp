@@ -51,7 +51,7 @@ class ObstacleVerifier {
         if (r.centre != 0 || r.lower != 0) fail(name_, where, who + " is black but its bounds are not 0");
         if (!insideOneBox(n, 0, 0, t_.boxCount))
           fail(name_, where, who + " is black but lies in no stored box (the boxes must cover every black leaf)");
-        blackVolume_ += uint64_t{1} << (D * height);
+        addBlack(uint64_t{1} << (D * height), where);
         return;
       case NodeKind::Outside:
         if (r.centre != format::kUnbounded || r.lower != format::kUnbounded)
@@ -197,23 +197,48 @@ class ObstacleVerifier {
       return;
     }
     const int64_t unit = int64_t{1} << shift_;
-    if (int64_t{r.centre} != (dc + unit - 1) / unit)
+    // kUnbounded reads as "no obstacle anywhere" (the runtime answers +inf): never with one.
+    if (r.centre == format::kUnbounded || int64_t{r.centre} != (dc + unit - 1) / unit)
       fail(name_, where, who + "'s centre bound is " + std::to_string(r.centre) + " units where the distance at its centre is " +
                              std::to_string(dc) + " half voxels (units of " + std::to_string(unit) + ")");
     if (!atMost(r.lower, nearest(n)))
       fail(name_, where, who + "'s lower bound exceeds the distance to the nearest box");
   }
 
-  // §6: a list may hold a mixed cell; every box with volume in it must be listed, and its
-  // black volume counts.
+  // §6: a list may hold a mixed cell; every box with volume in it must be listed, the boxes
+  // there must not overlap (the volume equation of finish() cannot see an overlap that both
+  // sides count twice), and its black volume counts.
   void mixedPart(const format::NodeRecord& r, const Region& n, const std::string& who, uint64_t where) {
-    const uint32_t* listed = r.kind() == NodeKind::Box ? nullptr : t_.lists + r.item() + 1;
-    const uint64_t count = r.kind() == NodeKind::Box ? 1 : t_.lists[r.item()];
+    std::vector<uint32_t> listed;
+    if (r.kind() == NodeKind::Box) listed.push_back(r.item());
+    else listed.assign(t_.lists + r.item() + 1, t_.lists + r.item() + 1 + t_.lists[r.item()]);
+    std::sort(listed.begin(), listed.end());
+    std::vector<uint64_t> inside;  // the boxes with volume in n
     meeting(n, 0, 0, t_.boxCount, [&](uint64_t b, uint64_t volume) {
-      const bool inList = listed ? std::find(listed, listed + count, b) != listed + count : b == r.item();
-      if (!inList) fail(name_, where, who + " holds part of box " + std::to_string(b) + " but does not list it");
-      blackVolume_ += volume;
+      if (!std::binary_search(listed.begin(), listed.end(), static_cast<uint32_t>(b)))
+        fail(name_, where, who + " holds part of box " + std::to_string(b) + " but does not list it");
+      addBlack(volume, where);
+      inside.push_back(b);
     });
+    for (size_t i = 0; i < inside.size(); ++i)
+      for (size_t j = i + 1; j < inside.size(); ++j)
+        if (interiorsMeet(box(inside[i]), box(inside[j])))
+          fail(name_, where, who + " holds boxes " + std::to_string(inside[i]) + " and " + std::to_string(inside[j]) +
+                                 " that overlap (the boxes must be disjoint)");
+  }
+
+  static bool interiorsMeet(const int32_t* a, const int32_t* b) {
+    for (int k = 0; k < D; ++k)
+      if (std::max(a[k], b[k]) >= std::min(a[D + k], b[D + k])) return false;
+    return true;
+  }
+
+  // The black volume met so far, never past the boxes' (which finish() compares): a lying file
+  // stops here rather than wrap the sum.
+  void addBlack(uint64_t volume, uint64_t where) {
+    blackVolume_ += volume;
+    if (blackVolume_ > boxVolume_)
+      fail(name_, where, "the black nodes hold more volume than the stored boxes (the boxes must be the black set)");
   }
 
   // A brick's black voxels are exactly the voxels the boxes cover (the rest of finish()'s
@@ -236,7 +261,7 @@ class ObstacleVerifier {
     if ((covered & b.black) != b.black)
       fail(name_, where, who + " has black voxels that no stored box covers");
     if (r.centre != 0 || b.reserved != 0) fail(name_, where, who + " is a brick with a centre bound or reserved bits");
-    blackVolume_ += static_cast<uint64_t>(__builtin_popcountll(b.black));
+    addBlack(static_cast<uint64_t>(__builtin_popcountll(b.black)), where);
     // With black and white voxels, some white voxel touches a black one: the least distance is 0.
     const int64_t least = b.black == 0 ? nearest(n) : b.black == ~uint64_t{0} ? kNone : 0;
     if (!atMost(r.lower, least)) fail(name_, where, who + "'s lower bound exceeds the distance over its white voxels");

@@ -43,6 +43,10 @@ function showError(text) {
 // Opens the bytes of a .eodm file; false (and the runtime's message shown) when they are not one.
 function load(bytes, name) {
   const at = wasm._eodm_buffer(bytes.length);
+  if (!at) {
+    showError(`${name}: no memory for its ${bytes.length} bytes in this browser`);
+    return false;
+  }
   wasm.HEAPU8.set(bytes, at);
   if (wasm._eodm_open(bytes.length, 0) !== 0) {
     showError(wasm.UTF8ToString(wasm._eodm_error()));
@@ -64,6 +68,10 @@ function load(bytes, name) {
   $('memory').textContent = `${(info.bytes / 1024).toFixed(1)} KiB (the file, read in place)`;
   $('slice-controls').hidden = d !== 3;
   $('orbit').hidden = d !== 3;
+  if (arm && d !== 3) {  // the arm stands in 3D maps only
+    arm = null;
+    $('robot').hidden = true;
+  }
   if (d === 3) {
     const count = wasm._eodm_box_count(), at = doubles(6 * count);
     wasm._eodm_boxes(at);
@@ -163,6 +171,7 @@ function poseArm() {
   heapF64(q, arm.dof).set(arm.q);
   heapF64(b, 3).set(arm.base);
   const first = wasm._eodm_robot_check(q, b, arm.unitsPerMetre, out, codes);
+  if (first === -2) showError(wasm.UTF8ToString(wasm._eodm_error()));
   const spheres = heapF64(out, 5 * arm.spheres).slice();
   const status = Array.from(wasm.HEAPU8.subarray(codes, codes + arm.spheres));
   [q, b, out, codes].forEach((p) => wasm._free(p));

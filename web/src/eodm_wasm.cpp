@@ -24,7 +24,8 @@ struct Loaded {
   ~Loaded() { std::free(bytes); }
 };
 
-std::unique_ptr<Loaded> loaded;
+std::unique_ptr<Loaded> loaded;   // the open map
+std::unique_ptr<Loaded> pending;  // bytes being loaded: they replace `loaded` only once they open
 std::string lastError;
 std::unique_ptr<eodm::robot::RobotModel> robot;  // from the bytes eodmc view serves (RobotModel::toBytes)
 eodm::robot::RobotPose pose;
@@ -35,23 +36,27 @@ eodm::Metric metricOf(int m) { return m == 1 ? eodm::Metric::Euclidean : eodm::M
 
 extern "C" {
 
-// Room for a map of n bytes; the page writes the file into it, then calls eodm_open.
+// Room for a map of n bytes (0 when there is no memory for it); the page writes the file into
+// it, then calls eodm_open. The open map stays until those bytes open.
 EMSCRIPTEN_KEEPALIVE void* eodm_buffer(size_t n) {
-  loaded = std::make_unique<Loaded>();
-  loaded->bytes = std::aligned_alloc(64, (n + 63) / 64 * 64);
-  return loaded->bytes;
+  pending = std::make_unique<Loaded>();
+  pending->bytes = std::aligned_alloc(64, (n + 63) / 64 * 64 + 64);
+  return pending->bytes;
 }
 
 // 0 when the bytes are a map (validated as Map::open validates, `full` != 0: Verify::Full),
-// else -1 with the runtime's message in eodm_error().
+// which then replaces the open one; else -1 with the runtime's message in eodm_error(), and the
+// open map is kept.
 EMSCRIPTEN_KEEPALIVE int eodm_open(size_t n, int full) {
   try {
+    if (!pending || !pending->bytes) throw eodm::Error("map: no memory for its bytes");
     eodm::OpenOptions options{full ? eodm::Verify::Full : eodm::Verify::Header, "map"};
-    loaded->map = std::make_unique<eodm::Map>(eodm::Map::view(loaded->bytes, n, options));
+    pending->map = std::make_unique<eodm::Map>(eodm::Map::view(pending->bytes, n, options));
+    loaded = std::move(pending);
     return 0;
   } catch (const eodm::Error& e) {
     lastError = e.what();
-    loaded->map.reset();
+    pending.reset();
     return -1;
   }
 }
@@ -156,9 +161,10 @@ EMSCRIPTEN_KEEPALIVE const char* eodm_robot_sphere_link(int sphere) { return rob
 // Poses the arm at q, its base translated to `base` (map units) and scaled by unitsPerMetre, and
 // checks every sphere exactly (eodm::robot::checkSpheres, Euclidean): x, y, z, r and the
 // distance per sphere into out (5 values each), the status (0 free, 1 collision, 2 outside) into
-// codes. Returns the first sphere that is not free, or -1.
+// codes. Returns the first sphere that is not free, -1 when all are, or -2 on an error (the
+// message in eodm_error()).
 EMSCRIPTEN_KEEPALIVE int eodm_robot_check(const double* q, const double* base, double unitsPerMetre, double* out,
-                                          uint8_t* codes) {
+                                          uint8_t* codes) try {
   eodm::robot::RobotPlacement placement;
   placement.base.translation() = Eigen::Vector3d(base[0], base[1], base[2]);
   placement.unitsPerMetre = unitsPerMetre;
@@ -175,6 +181,9 @@ EMSCRIPTEN_KEEPALIVE int eodm_robot_check(const double* q, const double* base, d
     if (first < 0 && st != eodm::robot::SphereStatus::Free) first = static_cast<int>(i);
   }
   return first;
+} catch (const std::exception& e) {  // a 2D map, say: the arm needs a 3D one
+  lastError = e.what();
+  return -2;
 }
 
 }  // extern "C"

@@ -4,8 +4,10 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -32,13 +34,15 @@ void respond(int fd, int code, const char* reason, const std::string& type, cons
   if (!head) sendAll(fd, body.data(), body.size());
 }
 
-// The request's head, up to the blank line: at most 16 KiB, within 5 s.
+// The request's head, up to the blank line: at most 16 KiB, within 5 s in all.
 bool readHead(int fd, std::string& head) {
   char buf[4096];
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (head.find("\r\n\r\n") == std::string::npos) {
     if (head.size() > 16384) return false;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 5000) <= 0) return false;
+    if (left.count() <= 0 || ::poll(&p, 1, static_cast<int>(left.count())) <= 0) return false;
     const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return false;
@@ -48,6 +52,16 @@ bool readHead(int fd, std::string& head) {
 }
 
 }  // namespace
+
+// The Host header names this server (127.0.0.1 or localhost, at its port): a page elsewhere
+// whose name was rebound to 127.0.0.1 (DNS rebinding) is refused.
+bool LocalHttpServer::fromThisHost(const std::string& head) const {
+  const std::string port = ":" + std::to_string(port_);
+  for (const char* host : {"127.0.0.1", "localhost"})
+    for (const char* name : {"\r\nHost: ", "\r\nhost: "})
+      if (head.find(std::string(name) + host + port + "\r\n") != std::string::npos) return true;
+  return false;
+}
 
 LocalHttpServer::LocalHttpServer(uint16_t port) {
   fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -75,7 +89,13 @@ LocalHttpServer::~LocalHttpServer() {
 void LocalHttpServer::serve(const std::function<std::optional<HttpResponse>(const std::string& path)>& handler) {
   for (;;) {
     const int c = ::accept4(fd_, nullptr, nullptr, SOCK_CLOEXEC);
-    if (c < 0) continue;
+    if (c < 0) {
+      ::usleep(10000);  // out of descriptors, say: no busy loop
+      continue;
+    }
+    // A browser that stops reading is dropped after 10 s, not waited for.
+    const timeval limit{10, 0};
+    ::setsockopt(c, SOL_SOCKET, SO_SNDTIMEO, &limit, sizeof limit);
     std::string head;
     if (readHead(c, head)) {
       // "GET /path?query HTTP/1.1"
@@ -85,6 +105,8 @@ void LocalHttpServer::serve(const std::function<std::optional<HttpResponse>(cons
       path = path.substr(0, path.find('?'));
       if (method != "GET" && method != "HEAD") {
         respond(c, 405, "Method Not Allowed", "text/plain", "only GET\n", false);
+      } else if (!fromThisHost(head)) {
+        respond(c, 403, "Forbidden", "text/plain", "only for 127.0.0.1 and localhost\n", false);
       } else if (const std::optional<HttpResponse> r = handler(path)) {
         respond(c, 200, "OK", r->contentType, r->body, method == "HEAD");
       } else {

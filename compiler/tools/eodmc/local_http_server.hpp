@@ -31,6 +31,8 @@ class LocalHttpServer {
   [[noreturn]] void serve(const std::function<std::optional<HttpResponse>(const std::string& path)>& handler);
 
  private:
+  bool fromThisHost(const std::string& head) const;
+
   int fd_ = -1;
   uint16_t port_ = 0;
 };

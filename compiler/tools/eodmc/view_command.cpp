@@ -84,6 +84,7 @@ class ViewCommand : public Command {
     std::printf("eodmc view: %s at http://127.0.0.1:%u/ (Ctrl-C to stop)\n", path_.c_str(), unsigned{server.port()});
     std::fflush(stdout);
     server.serve([this](const std::string& path) -> std::optional<HttpResponse> {
+      if (path.empty() || path[0] != '/') return std::nullopt;
       const std::string name = path == "/" ? "index.html" : path.substr(1);
       for (const Served& f : files_)
         if (f.name == name) return HttpResponse{f.type, f.body};
@@ -119,10 +120,10 @@ class ViewCommand : public Command {
     std::string name;  // the file's name, as a JSON string's contents
     for (const char c : path_.substr(path_.find_last_of('/') + 1))
       if (static_cast<unsigned char>(c) >= 0x20) name += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-    char json[512];
-    std::snprintf(json, sizeof json, "{\"map\": \"%s\", \"points\": %d, \"l1_ns\": %.3f, \"euclidean_ns\": %.3f}\n",
-                  name.c_str(), pointCount_, nsPerPoint(eodm::Metric::L1), nsPerPoint(eodm::Metric::Euclidean));
-    files_.push_back({"native.json", "application/json", json});
+    char figures[160];
+    std::snprintf(figures, sizeof figures, "\"points\": %d, \"l1_ns\": %.3f, \"euclidean_ns\": %.3f}\n", pointCount_,
+                  nsPerPoint(eodm::Metric::L1), nsPerPoint(eodm::Metric::Euclidean));
+    files_.push_back({"native.json", "application/json", "{\"map\": \"" + name + "\", " + figures});
     files_.push_back({"points.bin", "application/octet-stream",
                       std::string(reinterpret_cast<const char*>(pts.data()), pts.size() * sizeof(double))});
   }
