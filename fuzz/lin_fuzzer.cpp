@@ -68,8 +68,19 @@ void buildAndCheck(const eodmc::NodeList& list, uint32_t seed) {
     points.push_back({n, n, list.dimension == 3 ? n : 0});
     points.push_back({n / 2, n / 2, list.dimension == 3 ? n / 2 : 0});
     for (const auto& p : points) {
-      const double expect = oracle.distance(p.data());
       const double got = map.distance(p.data());
+      // Outside the list's extent (closed) the map has no answer: NaN, and outside for check().
+      bool outside = false;
+      for (int a = 0; a < list.dimension; ++a) {
+        const double lo = list.extent ? list.extent->lo[a] : 0, hi = list.extent ? list.extent->hi[a] : n;
+        outside = outside || p[a] < lo || p[a] > hi;
+      }
+      if (outside) {
+        FUZZ_CHECK(std::isnan(got), "distance() is NaN outside the extent");
+        FUZZ_CHECK(map.check(p.data(), 1.0) == eodm::Status::Outside, "check() is Outside outside the extent");
+        continue;
+      }
+      const double expect = oracle.distance(p.data());
       if (!near(got, expect)) {
         std::fprintf(stderr, "lin_fuzzer: distance at (%.17g, %.17g, %.17g) = %.17g, oracle %.17g\n", p[0], p[1],
                      p[2], got, expect);

@@ -2,11 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <sstream>
 #include <string>
 
+#include "eodm/eodm.hpp"
 #include "eodm/morton.hpp"
+#include "eodmc/eodm_builder.hpp"
 #include "eodmc/lin_reader.hpp"
+#include "eodmc/map_image.hpp"
 #include "lin_cases.hpp"
 
 namespace {
@@ -143,6 +147,26 @@ TEST(LinReader, NumbersMayHaveLeadingZerosAndFormFeedsAreBlanks) {
   EXPECT_EQ(list.levels, 4);
   ASSERT_EQ(list.nodes.size(), 1u);
   EXPECT_EQ(baseOf(list, 0), (Base{5, 12, 0}));
+}
+
+}  // namespace
+
+namespace {
+
+// Found by lin_fuzzer (its oracle, not the map, was wrong): a world of no obstacle whose extent
+// is one voxel wide in a 16-voxel cube. Inside the extent the distance is +inf; outside it, even
+// inside the cube, the map has no answer: NaN and Outside.
+TEST(LinReader, AnEmptyWorldNarrowerThanItsCube) {
+  const NodeList list = read(std::string("levels 4\n1 16 16\n# at\0\0\0\x1b\n", 26));
+  ASSERT_TRUE(list.extent.has_value());
+  EXPECT_EQ(list.extent->hi[0], 1u);
+  EXPECT_TRUE(list.nodes.empty());
+  const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full});
+  const double inside[3] = {0.5, 7, 7}, beyond[3] = {8.952622114780624, 7, 6.9849385161070225};
+  EXPECT_TRUE(std::isinf(map.distance(inside)));
+  EXPECT_TRUE(std::isnan(map.distance(beyond)));
+  EXPECT_EQ(map.check(beyond, 1.0), eodm::Status::Outside);
 }
 
 }  // namespace
