@@ -183,6 +183,8 @@ def check_map(map_path, shot_name, workdir, robot=False):
         if robot:
             browser.wait_for("window.eodmViewer.arm() && window.eodmViewer.arm().result")
             check_arm(browser, map_path)
+        speed = browser.eval("document.getElementById('speed').textContent")
+        print(f"{shot_name}: distance query {speed}")
         png = browser.call("Page.captureScreenshot", format="png", captureBeyondViewport=True)["data"]
         with open(os.path.join(shots, shot_name), "wb") as f:
             f.write(base64.b64decode(png))
