@@ -89,14 +89,17 @@ class PyMap {
     const RadiusBatch r = radiiOf(radii, b.n);
     const eodm::Metric m = metricOf(metric);
     if (b.single) return py::int_(statusCode(map_.check(b.data, r.data[0], m)));
-    py::array_t<uint8_t> out(b.n);
+    // The runtime writes its Status bytes straight into the array: they are the module's codes.
     static_assert(sizeof(eodm::Status) == sizeof(uint8_t));
+    static_assert(static_cast<uint8_t>(eodm::Status::Free) == kFree &&
+                  static_cast<uint8_t>(eodm::Status::Collision) == kCollision &&
+                  static_cast<uint8_t>(eodm::Status::Outside) == kOutside);
+    py::array_t<uint8_t> out(b.n);
     auto* o = reinterpret_cast<eodm::Status*>(out.mutable_data());
     {
       py::gil_scoped_release free;
       map_.check(b.data, r.data, b.n, o, m);
     }
-    for (size_t i = 0; i < b.n; ++i) out.mutable_data()[i] = statusCode(o[i]);
     return out;
   }
 

@@ -150,7 +150,7 @@ function probe() {
   heapF64(c, 3).set(sphere.centre.concat([0, 0, 0]).slice(0, 3));
   const status = wasm._eodm_probe(c, sphere.radius, metric, out);
   const r = heapF64(out, 11).slice();
-  const code = wasm.UTF8ToString(wasm._eodm_probe_code(c, metric));
+  const code = wasm.UTF8ToString(wasm._eodm_probe_code());
   wasm._free(c);
   wasm._free(out);
   const fmt = (v) => v.slice(0, d).map((x) => x.toPrecision(10)).join(', ');

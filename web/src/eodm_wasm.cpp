@@ -13,6 +13,7 @@
 
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
+#include "eodm/morton.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 
@@ -27,6 +28,7 @@ struct Loaded {
 std::unique_ptr<Loaded> loaded;   // the open map
 std::unique_ptr<Loaded> pending;  // bytes being loaded: they replace `loaded` only once they open
 std::string lastError;
+std::string probeCode;  // the last probe's node, by its locational code
 std::unique_ptr<eodm::robot::RobotModel> robot;  // from the bytes eodmc view serves (RobotModel::toBytes)
 eodm::robot::RobotPose pose;
 
@@ -107,7 +109,8 @@ EMSCRIPTEN_KEEPALIVE void eodm_boxes(double* out) {
 }
 
 // The sphere of the panel: status (0 free, 1 collision, 2 outside), then closest() into out:
-// distance, depth, the nearest point (3 values), the node's world box (lo[3], hi[3]).
+// distance, depth, the nearest point (3 values), the node's world box (lo[3], hi[3]); the
+// node's locational code then in eodm_probe_code().
 EMSCRIPTEN_KEEPALIVE int eodm_probe(const double* centre, double radius, int metric, double* out) {
   const eodm::Map& m = *loaded->map;
   const eodm::Status s = m.check(centre, radius, metricOf(metric));
@@ -115,12 +118,13 @@ EMSCRIPTEN_KEEPALIVE int eodm_probe(const double* centre, double radius, int met
   out[0] = h.distance;
   out[1] = h.depth;
   for (int a = 0; a < 3; ++a) out[2 + a] = h.point[a];
+  probeCode = h.found() ? m.locationalCode(h.morton, h.depth) : "";
   if (h.found()) {
     // The node's voxel box from its Morton code and depth.
     const int d = m.dimension();
     uint32_t base[3] = {0, 0, 0};
-    for (int bit = 0; bit < 16; ++bit)
-      for (int a = 0; a < d; ++a) base[a] |= static_cast<uint32_t>((h.morton >> (bit * d + a)) & 1) << bit;
+    if (d == 2) eodm::morton::decode<2>(h.morton, base);
+    else eodm::morton::decode<3>(h.morton, base);
     const double size = static_cast<double>(uint64_t{1} << (m.levels() - h.depth));
     for (int a = 0; a < 3; ++a) {
       const double lo = a < d ? m.origin()[a] + base[a] * m.voxelSize() : 0;
@@ -131,13 +135,8 @@ EMSCRIPTEN_KEEPALIVE int eodm_probe(const double* centre, double radius, int met
   return static_cast<int>(s);
 }
 
-// The thesis' name of the last probe's node.
-EMSCRIPTEN_KEEPALIVE const char* eodm_probe_code(const double* centre, int metric) {
-  static std::string code;
-  const eodm::Hit h = loaded->map->closest(centre, metricOf(metric));
-  code = h.found() ? loaded->map->locationalCode(h.morton, h.depth) : "";
-  return code.c_str();
-}
+// The thesis' name of the last probe's node ("" when it found none).
+EMSCRIPTEN_KEEPALIVE const char* eodm_probe_code() { return probeCode.c_str(); }
 
 // The robot arm: a model from RobotModel::toBytes (0, or -1 with the message in eodm_error()).
 EMSCRIPTEN_KEEPALIVE int eodm_robot_load(const char* bytes, size_t n) {
