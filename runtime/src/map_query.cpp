@@ -184,8 +184,11 @@ struct QueryEngine {
 
   // The minimum over the leaf's stored faces and `best`, in half voxels; exact when it is at
   // most `limit`. Stops early once a value at most `stopAt` is found (collision queries).
+  // `winner`, when given, receives the face (2a or 2a+1) whose function gave the minimum, or -1
+  // when no face went below `best`.
   double throughFaces(const fmt::NodeRecord& r, const Node& n, const double* v, double best, double limit,
-                      double stopAt) const {
+                      double stopAt, int* winner = nullptr) const {
+    if (winner) *winner = -1;
     const detail::RegionTables T = tables();
     const uint64_t first = r.item();
     if (first >= t.faceCount) return best;
@@ -222,6 +225,7 @@ struct QueryEngine {
         value = gap + detail::RegionFunction<2>::eval(T, faces[i].ref, q[0], q[1], s, bound - gap);
       if (value < best) {
         best = value;
+        if (winner) *winner = faces[i].face();
         if (best <= stopAt) break;
       }
     }
@@ -230,14 +234,15 @@ struct QueryEngine {
 
   // The node's exact answer from its items, in half voxels: at most `stopAt` as soon as one is
   // found, otherwise the minimum of `best` and the items (exact where at most `limit`).
+  // `winner`: as throughFaces' for a face leaf.
   double throughItems(const fmt::NodeRecord& r, const Node& n, uint64_t code, const double* v, double best,
-                      double limit, double stopAt) const {
+                      double limit, double stopAt, int* winner = nullptr) const {
     switch (r.kind()) {
       case NodeKind::Black: return 0.0;
       case NodeKind::Bounded: return best;
       case NodeKind::Box: return r.item() < t.boxCount ? std::min(best, boxDistanceInHalfVoxels(r.item(), v)) : best;
       case NodeKind::List: return throughList(listAt(r.item()), v, best, stopAt);
-      case NodeKind::Faces: return throughFaces(r, n, v, best, limit, stopAt);
+      case NodeKind::Faces: return throughFaces(r, n, v, best, limit, stopAt, winner);
       case NodeKind::Outside: return best;  // never reached in a well-formed file
       case NodeKind::Brick: {
         const fmt::Brick* brick = brickOf(r);
@@ -260,13 +265,15 @@ struct QueryEngine {
     return distanceInHalfVoxels(nodeOf(code, cell), code, v);
   }
 
-  // The same from the node holding v (code `code`), already looked up.
-  double distanceInHalfVoxels(const Node& n, uint64_t code, const double* v) const {
+  // The same from the node holding v (code `code`), already looked up; `winner` as
+  // throughFaces'.
+  double distanceInHalfVoxels(const Node& n, uint64_t code, const double* v, int* winner = nullptr) const {
+    if (winner) *winner = -1;
     const fmt::NodeRecord& r = record(n);
     if (r.black()) return 0.0;
     const Bounds b = bounds(r, n, v);
     if (std::isinf(b.lower)) return kInf;
-    return throughItems(r, n, code, v, b.upper, kInf, -1.0);
+    return throughItems(r, n, code, v, b.upper, kInf, -1.0, winner);
   }
 
   // check() in four steps, each ending in one memory read the next step needs: the voxel's
@@ -598,6 +605,50 @@ struct QueryEngine {
     }
   }
 
+  // In face leaf n, the black node at distance `dist` (voxels) from v without searching the box
+  // tree. `face` is the leaf's face whose function gives the distance: the nearest box lies
+  // wholly beyond it, so the point w where v's path straight to that face meets it has that box
+  // among its nearest (dist(w) = dist - |v - w|, docs/math.md §9), and the node just beyond the
+  // face holds w. Its list names the box; a face leaf there is crossed the same way. {} when a
+  // hop does not confirm the distance (the bound U(p) gave it, or a damaged file), or after
+  // kMaxFaceHops (ties can lead back and forth).
+  static constexpr int kMaxFaceHops = 8;
+  BlackNode nodeThroughFaces(Node n, int face, const double* v, double dist) const {
+    double w[D];
+    uint32_t cell[D];
+    for (int a = 0; a < D; ++a) w[a] = v[a];
+    double travelled = 0;  // |v - w|, voxels
+    for (int hop = 0; hop < kMaxFaceHops; ++hop) {
+      if (hop > 0) {
+        const fmt::NodeRecord& r = record(n);
+        const double value = 0.5 * throughFaces(r, n, w, bounds(r, n, w).upper, kInf, -1.0, &face);
+        if (std::fabs(value + travelled - dist) > 1e-9 * (1.0 + dist)) return {};
+      }
+      if (face < 0) return {};
+      const int a = face >> 1;
+      const bool high = face & 1;
+      const double plane = high ? double(n.base[a]) + n.size : double(n.base[a]);
+      travelled += std::fabs(plane - w[a]);
+      w[a] = plane;
+      // The voxel beyond the face next to w, on n's side of any other plane w lies on: a voxel
+      // of the node across the face. (Taking the voxel above w on every axis can lead back and
+      // forth between two nodes when w lies on an edge and the box is beyond both.)
+      if (!high && n.base[a] == 0) return {};
+      for (int b = 0; b < D; ++b) {
+        const double inside = std::min(std::max(std::floor(w[b]), double(n.base[b])), double(n.base[b] + n.size - 1));
+        cell[b] = static_cast<uint32_t>(inside);
+      }
+      cell[a] = high ? n.base[a] + n.size : n.base[a] - 1;
+      for (int b = 0; b < D; ++b)
+        if (cell[b] < m.gridLo[b] || cell[b] >= m.gridHi[b]) return {};
+      const uint64_t beyond = morton::encode<D>(cell);
+      n = nodeOf(beyond, cell);
+      const fmt::NodeRecord& next = record(n);
+      if (next.kind() != NodeKind::Faces) return nodeWithoutSearch(next, beyond, cell, v, dist);
+    }
+    return {};
+  }
+
   // A box at distance at most `radius` (voxels) from v, found in the box tree nearest child
   // first; -1 when there is none. Every box is within the clamped section, whatever the bounds
   // say, and the walk is bounded by the tree's depth.
@@ -814,14 +865,17 @@ struct QueryEngine {
       hit.distance = std::numeric_limits<double>::quiet_NaN();
       return hit;
     }
-    const double dist = 0.5 * distanceInHalfVoxels(v);
-    hit.distance = dist * m.voxelSize;
-    hit.status = dist == 0.0 ? Status::Collision : Status::Free;
-    if (!std::isfinite(dist)) return hit;
     uint32_t cell[D];
     const uint64_t code = voxelOf(v, cell);
     const Node n = nodeOf(code, cell);
-    BlackNode found = nodeWithoutSearch(record(n), code, cell, v, dist);
+    int face;
+    const double dist = 0.5 * distanceInHalfVoxels(n, code, v, &face);
+    hit.distance = dist * m.voxelSize;
+    hit.status = dist == 0.0 ? Status::Collision : Status::Free;
+    if (!std::isfinite(dist)) return hit;
+    const fmt::NodeRecord& r = record(n);
+    BlackNode found = nodeWithoutSearch(r, code, cell, v, dist);
+    if (found.height < 0 && face >= 0) found = nodeThroughFaces(n, face, v, dist);
     if (found.height < 0) {
       // The box tree names a box at the distance; its voxel nearest to v gives the node.
       const int64_t box = boxWithin(v, dist + 1e-9 * (1.0 + dist));
