@@ -15,6 +15,7 @@
 #include "eodm/morton.hpp"
 #include "eodmc/black_box_merger.hpp"
 #include "eodmc/box_index.hpp"
+#include "eodmc/brick_voxel_lists.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/octree.hpp"
@@ -308,6 +309,76 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
     }
   }
   EXPECT_GT(checked, 0);
+}
+
+// A brick's per-voxel thinning (affine on a unit voxel) keeps exactly what the general §7
+// thinning keeps, voxel by voxel: each voxel's §6 set visited nearest first, a box kept unless a
+// kept one is nowhere farther on the voxel (checked here at every corner of the voxel).
+template <int D>
+void brickVoxelListsMatchTheGeneralThinning(uint32_t seed) {
+  std::mt19937 rng(seed);
+  constexpr int kEdge = eodmc::BrickVoxelLists<D>::kEdge;
+  const std::vector<Box<D>> boxes = randomBoxList<D>(40, 24, rng);
+  uint32_t base[D];
+  for (int a = 0; a < D; ++a) base[a] = 4 * (rng() % 5);
+  uint64_t black = 0;
+  for (uint32_t v = 0; v < 64; ++v) {
+    uint32_t off[D];
+    eodm::morton::decode<D>(v, off);
+    Box<D> voxel;
+    for (int a = 0; a < D; ++a) voxel.lo[a] = static_cast<int32_t>(base[a] + off[a]), voxel.hi[a] = voxel.lo[a] + 1;
+    for (const Box<D>& b : boxes) {
+      bool inside = true;
+      for (int a = 0; a < D; ++a) inside &= b.lo[a] <= voxel.lo[a] && voxel.hi[a] <= b.hi[a];
+      if (inside) black |= uint64_t{1} << v;
+    }
+  }
+  std::vector<uint32_t> all(boxes.size());
+  for (uint32_t i = 0; i < all.size(); ++i) all[i] = i;
+  eodmc::BrickVoxelLists<D> lists;
+  std::vector<uint32_t> got;
+  const int64_t lowest = lists.unite(base, black, all, boxes, kFar, got);
+  std::set<uint32_t> want;
+  int64_t wantLowest = kFar;
+  for (uint32_t v = 0; v < 64; ++v) {
+    if ((black >> v) & 1) continue;
+    uint32_t off[D];
+    eodm::morton::decode<D>(v, off);
+    int64_t lo[D], hi[D], c[D];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a] + off[a]}, hi[a] = lo[a] + 2, c[a] = lo[a] + 1;
+    int64_t nearest = kFar;
+    for (const Box<D>& b : boxes) nearest = std::min(nearest, halfDistance<D>(c, b));
+    std::vector<std::pair<int64_t, uint32_t>> set;
+    for (uint32_t i = 0; i < boxes.size(); ++i)
+      if (halfDistance<D>(lo, hi, boxes[i]) <= nearest + D) set.push_back({halfDistance<D>(lo, hi, boxes[i]), i});
+    std::sort(set.begin(), set.end());
+    std::vector<uint32_t> kept;
+    for (const auto& [gap, x] : set) {
+      wantLowest = std::min(wantLowest, gap);
+      bool dominated = false;
+      for (uint32_t k : kept) {
+        bool everywhere = true;  // at every corner of the voxel, box k is no farther than box x
+        for (uint32_t corner = 0; corner < (1u << D) && everywhere; ++corner) {
+          int64_t p[D];
+          for (int a = 0; a < D; ++a) p[a] = lo[a] + 2 * ((corner >> a) & 1);
+          everywhere = halfDistance<D>(p, boxes[k]) <= halfDistance<D>(p, boxes[x]);
+        }
+        dominated |= everywhere;
+      }
+      if (!dominated) kept.push_back(x);
+    }
+    want.insert(kept.begin(), kept.end());
+  }
+  EXPECT_EQ(std::set<uint32_t>(got.begin(), got.end()), want) << "seed " << seed;
+  EXPECT_EQ(lowest, wantLowest) << "seed " << seed;
+  static_assert(kEdge == (D == 2 ? 8 : 4));
+}
+
+TEST(BrickVoxelLists, KeepWhatTheGeneralThinningKeeps) {
+  for (uint32_t seed = 1; seed <= 40; ++seed) {
+    brickVoxelListsMatchTheGeneralThinning<2>(seed);
+    brickVoxelListsMatchTheGeneralThinning<3>(seed);
+  }
 }
 
 TEST(CandidateLists, AreTheBruteForceSets) {

@@ -148,14 +148,23 @@ bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, s
   int64_t hi[D];
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
   const size_t cap = limit == SIZE_MAX ? SIZE_MAX : std::max<size_t>(64, 128 * limit);
-  list_.clear();
-  bool overflow = false;
+  // A box nearer nowhere on the cell than the smallest farthest distance F of any box is
+  // dominated, by that box or by the kept box that dominates it (docs/math.md §7): the thinning
+  // would drop it anyway, so it is not even ranked. F only falls as boxes come in, and the count
+  // against the cap is of every box within the radius, as it would be without this.
+  ranked_.clear();
+  size_t seen = 0;
+  int64_t smallestFar = INT64_MAX;
   index_.within(lo, hi, dc + D * s, [&](uint32_t i) {
-    list_.push_back(i);
-    overflow = list_.size() > cap;
-    return !overflow;
+    if (++seen > cap) return false;
+    const Ranked r = rankOnCell(i, lo, hi);
+    smallestFar = std::min(smallestFar, r.far);
+    if (r.near <= smallestFar) ranked_.push_back(r);
+    return true;
   });
-  if (overflow) return false;
+  if (seen > cap) return false;
+  ranked_.erase(std::remove_if(ranked_.begin(), ranked_.end(), [&](const Ranked& r) { return r.near > smallestFar; }),
+                ranked_.end());
   dropDominated(lo, hi, limit);
   return list_.size() <= limit;
 }
@@ -204,6 +213,19 @@ void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
 }
 
 template <int D>
+typename WhiteLeafEncoder<D>::Ranked WhiteLeafEncoder<D>::rankOnCell(uint32_t box, const int64_t* lo,
+                                                                     const int64_t* hi) const {
+  const Box<D>& b = index_.boxes()[box];
+  Ranked r{0, 0, box};
+  for (int a = 0; a < D; ++a) {
+    const int64_t bl = 2 * int64_t{b.lo[a]}, bh = 2 * int64_t{b.hi[a]};
+    r.near += std::max<int64_t>({0, bl - hi[a], lo[a] - bh});
+    r.far += std::max(std::max<int64_t>({0, bl - lo[a], lo[a] - bh}), std::max<int64_t>({0, bl - hi[a], hi[a] - bh}));
+  }
+  return r;
+}
+
+template <int D>
 void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, size_t limit) {
   // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
   // its own two coordinates, so the difference of two boxes' distances is separable and its
@@ -223,19 +245,8 @@ void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
     }
     return worst <= 0;
   };
-  // Each box with its nearest and farthest distance over the cell. A box can only be nowhere
-  // farther than another if its farthest distance is no larger, which rejects most pairs at once.
-  ranked_.clear();
-  for (uint32_t i : list_) {
-    const Box<D>& b = index_.boxes()[i];
-    int64_t near = 0, far = 0;
-    for (int a = 0; a < D; ++a) {
-      const int64_t bl = 2 * int64_t{b.lo[a]}, bh = 2 * int64_t{b.hi[a]};
-      near += std::max<int64_t>({0, bl - hi[a], lo[a] - bh});
-      far += std::max(term(lo[a], bl, bh), term(hi[a], bl, bh));
-    }
-    ranked_.push_back({near, far, i});
-  }
+  // A box can only be nowhere farther than another if its farthest distance is no larger, which
+  // rejects most pairs at once.
   std::sort(ranked_.begin(), ranked_.end(), [](const Ranked& x, const Ranked& y) {
     return std::make_pair(x.near, x.box) < std::make_pair(y.near, y.box);
   });
@@ -264,36 +275,8 @@ int64_t WhiteLeafEncoder<D>::brickCandidates(const uint32_t* base, uint64_t blac
   const int64_t dB = index_.nearest(bcentre);
   brickSet_.clear();
   index_.within(blo, bhi, dB + D * (edge - 1) + D, [&](uint32_t i) { return brickSet_.push_back(i), true; });
-  auto halfBox = [&](uint32_t i, int64_t* lo, int64_t* hi) {
-    const Box<D>& b = index_.boxes()[i];
-    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{b.lo[a]}, hi[a] = 2 * int64_t{b.hi[a]};
-  };
   brickList_.clear();
-  int64_t lowest = kFar;
-  for (uint32_t voxel = 0; voxel < 64; ++voxel) {
-    if ((black >> voxel) & 1) continue;
-    uint32_t offset[D];
-    eodm::morton::decode<D>(voxel, offset);
-    int64_t lo[D], hi[D], centre[D];
-    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a] + offset[a]}, hi[a] = lo[a] + 2, centre[a] = lo[a] + 1;
-    // §6 for the voxel with its exact centre distance, less the boxes another one is nowhere
-    // farther than (§7): the brick's list is the union.
-    int64_t nearest = kFar;
-    for (uint32_t i : brickSet_) {
-      int64_t l[D], h[D];
-      halfBox(i, l, h);
-      nearest = std::min(nearest, l1PointBox<D>(centre, l, h));
-    }
-    list_.clear();
-    for (uint32_t i : brickSet_) {
-      int64_t l[D], h[D];
-      halfBox(i, l, h);
-      if (l1BoxBox<D>(lo, hi, l, h) <= nearest + D) list_.push_back(i);
-    }
-    dropDominated(lo, hi, SIZE_MAX);
-    lowest = std::min(lowest, lowestOverCell(lo, 1));
-    brickList_.insert(brickList_.end(), list_.begin(), list_.end());
-  }
+  const int64_t lowest = brickVoxels_.unite(base, black, brickSet_, index_.boxes(), kFar, brickList_);
   std::sort(brickList_.begin(), brickList_.end());
   brickList_.erase(std::unique(brickList_.begin(), brickList_.end()), brickList_.end());
   sortByDistance(brickList_, bcentre);

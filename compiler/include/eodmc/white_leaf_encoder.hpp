@@ -17,6 +17,7 @@
 
 #include "eodm/format.hpp"
 #include "eodmc/box_index.hpp"
+#include "eodmc/brick_voxel_lists.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/list_store.hpp"
 #include "eodmc/map_image.hpp"
@@ -75,9 +76,12 @@ class WhiteLeafEncoder {
   // brickList_ (black: its black voxels), and the exact minimum distance over those voxels.
   int64_t brickCandidates(const uint32_t* base, uint64_t black);
   void emitBrick(const uint32_t* base, uint64_t black, int64_t lowest);
-  // Removes from list_ the boxes that another listed box is nowhere farther than on the cell
-  // [lo, hi] (half voxels; docs/math.md §7). Exact: the minimum over the list is unchanged at
-  // every point of the cell. Stops once more than `limit` boxes are kept.
+  // Box `box`'s nearest and farthest distance over the cell [lo, hi] (half voxels).
+  struct Ranked;
+  Ranked rankOnCell(uint32_t box, const int64_t* lo, const int64_t* hi) const;
+  // The boxes of ranked_ less those another one is nowhere farther than on the cell [lo, hi]
+  // (half voxels; docs/math.md §7) into list_. Exact: the minimum over the list is the minimum
+  // over ranked_ at every point of the cell. Stops once more than `limit` boxes are kept.
   void dropDominated(const int64_t* lo, const int64_t* hi, size_t limit);
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
@@ -96,6 +100,7 @@ class WhiteLeafEncoder {
   std::vector<uint32_t> list_;
   std::vector<uint32_t> brickList_;
   std::vector<uint32_t> brickSet_;
+  BrickVoxelLists<D> brickVoxels_;
   struct Ranked {
     int64_t near, far;  // smallest and largest distance over the cell, half voxels
     uint32_t box;
