@@ -4,7 +4,7 @@
 // closest(p), at the same uniform points in the scan's occupied bounding box, in world units.
 //
 //   build/bench/eodm_octomap_query_bench MAP.eodm SCAN.bt|SCAN.ot [points]
-// Prints one row of bench/real_maps.sh's table: medians of 5 passes, ns per query.
+// Prints one row of bench/real_maps.sh's table: ns per query, medians of 7 passes taken in turns.
 #include <octomap/AbstractOcTree.h>
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
@@ -26,18 +26,20 @@ namespace {
 
 using Point = std::array<double, 3>;
 
+// ns per query of one pass of f over the points.
 template <class F>
-double medianNs(const std::vector<Point>& pts, F&& f) {
-  std::vector<double> runs;
+double passNs(const std::vector<Point>& pts, F&& f) {
   size_t sink = 0;
-  for (int r = 0; r < 5; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (const auto& p : pts) sink += f(p);
-    runs.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / pts.size());
-  }
-  std::sort(runs.begin(), runs.end());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& p : pts) sink += f(p);
+  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
   if (sink == 0xFFFFFFFF) std::fprintf(stderr, "(%zu)\n", sink);  // keeps the work observable
-  return runs[2];
+  return ns / pts.size();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
 }
 
 template <class Tree>
@@ -56,13 +58,21 @@ int run(const char* mapPath, const char* scanPath, const Tree& tree, size_t coun
   for (auto& p : pts)
     for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(lo[a], hi[a])(rng);
   const double r = 2 * map.voxelSize();
-  const double search = medianNs(pts, [&](const Point& p) {
-    const auto* n = tree.search(p[0], p[1], p[2]);
-    return n != nullptr && tree.isNodeOccupied(n);
-  });
-  const double collides = medianNs(pts, [&](const Point& p) { return map.collides(p.data(), r); });
-  const double distance = medianNs(pts, [&](const Point& p) { return map.distance(p.data()) < r; });
-  const double closest = medianNs(pts, [&](const Point& p) { return map.closest(p.data()).depth; });
+  // The methods take turns, pass by pass, so that a slow spell of the shared machine falls on
+  // all of them alike; each figure is the median of its passes.
+  constexpr int kPasses = 7;
+  std::vector<double> searchNs, collidesNs, distanceNs, closestNs;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    searchNs.push_back(passNs(pts, [&](const Point& p) {
+      const auto* n = tree.search(p[0], p[1], p[2]);
+      return n != nullptr && tree.isNodeOccupied(n);
+    }));
+    collidesNs.push_back(passNs(pts, [&](const Point& p) { return map.collides(p.data(), r); }));
+    distanceNs.push_back(passNs(pts, [&](const Point& p) { return map.distance(p.data()) < r; }));
+    closestNs.push_back(passNs(pts, [&](const Point& p) { return map.closest(p.data()).depth; }));
+  }
+  const double search = median(searchNs), collides = median(collidesNs), distance = median(distanceNs),
+               closest = median(closestNs);
   const double octomapBytes = static_cast<double>(tree.memoryUsage());
   std::string name = scanPath;
   name = name.substr(name.find_last_of('/') + 1);

@@ -3,7 +3,7 @@
 # with eodmc (build time and peak memory as measured by /usr/bin/time), then
 # eodm_octomap_query_bench on it: the .eodm against OctoMap's memoryUsage() of the same tree, and
 # OcTree::search against collides(p, 2 x resolution), distance(p) and closest(p) at the same
-# 200,000 uniform points in the scan's occupied bounding box, medians of 5 passes in one process.
+# 200,000 uniform points in the scan's occupied bounding box, medians of 7 passes taken in turns, in one process.
 #   bash bench/real_maps.sh [build-dir] [out-dir]     (defaults: build, build/real-maps)
 set -euo pipefail
 cd "$(dirname "$0")/.."
