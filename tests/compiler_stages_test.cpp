@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <set>
@@ -309,6 +310,78 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
     }
   }
   EXPECT_GT(checked, 0);
+}
+
+// A leaf split where only some of its children have short lists: those children answer from
+// their lists, the others from face functions of their own (white_leaf_encoder.hpp). Short
+// lists are made rare (at most 2 boxes) so that such splits are common, and every node of a
+// split cell is asked at its corners, edge and face midpoints, centre and random points.
+template <int D>
+int partlySplitCellsAnswerExactly(uint32_t seed) {
+  std::mt19937 rng(seed);
+  const int levels = D == 2 ? 8 : 6;
+  const eodmc::NodeList list = eodm::test::randomBoxes(D, levels, D == 2 ? 14 : 10, 5, rng);
+  eodmc::BuildOptions options;
+  options.maxListLength = 2;
+  const Built b = buildWith(list, options);
+  const eodm::Map map = eodm::Map::view(b.bytes.data(), b.bytes.size());
+  const eodm::test::Oracle oracle = eodm::test::oracleOf(list);
+  const eodmc::MapImage& m = b.image;
+  // Cells (code of the parent, height + 1) holding a face leaf, and those holding a list leaf.
+  std::set<std::pair<uint64_t, int>> withFaces, withLists;
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    const int h = m.places[n].height;
+    const std::pair<uint64_t, int> parent{m.places[n].code >> (D * (h + 1)), h + 1};
+    if (m.nodes[n].kind() == fmt::NodeKind::Faces) withFaces.insert(parent);
+    if (m.nodes[n].kind() == fmt::NodeKind::List || m.nodes[n].kind() == fmt::NodeKind::Box) withLists.insert(parent);
+  }
+  int split = 0;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    const int h = m.places[n].height;
+    const std::pair<uint64_t, int> parent{m.places[n].code >> (D * (h + 1)), h + 1};
+    if (!withFaces.count(parent) || !withLists.count(parent)) continue;
+    // Only cells that were one white leaf of the octree: no obstacle meets their interior.
+    uint32_t cellBase[D];
+    eodm::morton::decode<D>(parent.first << (D * parent.second), cellBase);
+    const double cellSize = std::ldexp(1.0, parent.second);
+    bool white = true;
+    for (const eodm::test::OracleBox& o : oracle.boxes) {
+      bool meets = true;
+      for (int a = 0; a < D; ++a) meets &= o.lo[a] < cellBase[a] + cellSize && o.hi[a] > cellBase[a];
+      white &= !meets;
+    }
+    if (!white) continue;
+    ++split;
+    uint32_t base[D];
+    eodm::morton::decode<D>(m.places[n].code, base);
+    const double size = std::ldexp(1.0, h);
+    for (int k = 0; k < 40; ++k) {
+      double p[3] = {0, 0, 0};
+      for (int a = 0; a < D; ++a) {
+        const int choice = k < 27 ? (k / (a == 0 ? 1 : a == 1 ? 3 : 9)) % 3 : 3;  // 0, 1/2, 1 of the edge, then random
+        p[a] = base[a] + size * (choice == 3 ? unit(rng) : 0.5 * choice);
+      }
+      const double want = oracle.distance(p);
+      EXPECT_NEAR(map.distance(p), want, 1e-9 * (1 + want)) << "seed " << seed << " node " << n;
+      const eodm::Hit hit = map.closest(p);
+      EXPECT_NEAR(hit.distance, want, 1e-9 * (1 + want)) << "seed " << seed << " node " << n;
+      double gap = 0;
+      for (int a = 0; a < D; ++a) gap += std::fabs(hit.point[a] - p[a]);
+      EXPECT_NEAR(gap, want, 1e-9 * (1 + want)) << "closest point, seed " << seed << " node " << n;
+    }
+  }
+  return split;
+}
+
+TEST(WhiteLeafEncoder, PartlySplitCellsAnswerExactly) {
+  int split2 = 0, split3 = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    split2 += partlySplitCellsAnswerExactly<2>(seed);
+    split3 += partlySplitCellsAnswerExactly<3>(seed);
+  }
+  EXPECT_GT(split2, 0) << "no cell with both list and face children in 2D";
+  EXPECT_GT(split3, 0) << "no cell with both list and face children in 3D";
 }
 
 // A brick's per-voxel thinning (affine on a unit voxel) keeps exactly what the general §7

@@ -57,17 +57,54 @@ void WhiteLeafEncoder<D>::push(NodeRecord record, const uint32_t* base, int heig
 
 template <int D>
 void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLeft) {
+  tried_.clear();
+  triedParts_.clear();
   parts_.clear();
   if (collectLists(base, height, splitsLeft, parts_)) {
-    for (const ListPart& part : parts_) {
-      emitList(part);
-      if (!part.brick) ++stats_.listLeaves;
-    }
+    emitParts(parts_);
     if (parts_.size() > 1) ++stats_.splitLeaves;
     return;
   }
-  // Some part needs more: then the whole leaf, unsplit, gets a long list or, past that, faces (a
-  // split that still needs faces multiplies the face work and the file instead of saving).
+  encodeWithFaces(base, height, splitsLeft);
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::emitParts(const std::vector<ListPart>& parts) {
+  for (const ListPart& part : parts) {
+    emitList(part);
+    if (!part.brick) ++stats_.listLeaves;
+  }
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::encodeWithFaces(const uint32_t* base, int height, int splitsLeft) {
+  // Some part of the cell needs more than a short list. The cell is split into its children
+  // when one of them is short lists all through: that child answers from its lists, and the
+  // others are encoded the same way, one level down, ending in face leaves where no split helps.
+  // Where no child has short lists the whole cell keeps faces: splitting it would only multiply
+  // the face work and the file.
+  if (splitsLeft > 0 && height > fmt::brickLevels(D)) {
+    constexpr uint32_t kChildren = 1u << D;
+    const uint32_t half = uint32_t{1} << (height - 1);
+    std::vector<ListPart> childParts[kChildren];
+    bool listed[kChildren];
+    uint32_t child[kChildren][D];
+    bool any = false;
+    for (uint32_t c = 0; c < kChildren; ++c) {
+      for (int a = 0; a < D; ++a) child[c][a] = base[a] + (((c >> a) & 1) ? half : 0);
+      listed[c] = collectLists(child[c], height - 1, splitsLeft - 1, childParts[c]);
+      any |= listed[c];
+    }
+    if (any) {
+      ++stats_.splitLeaves;
+      for (uint32_t c = 0; c < kChildren; ++c) {
+        if (listed[c]) emitParts(childParts[c]);
+        else encodeWithFaces(child[c], height - 1, splitsLeft - 1);
+      }
+      return;
+    }
+  }
+  // The cell, unsplit, gets a long list or, past that, faces.
   const int64_t s = int64_t{1} << height;
   int64_t centre[D], lo[D];
   for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
@@ -101,18 +138,12 @@ typename WhiteLeafEncoder<D>::ListPart WhiteLeafEncoder<D>::listPart(const uint3
 template <int D>
 bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts) {
   if (maxList_ == 0) return false;
-  const int64_t s = int64_t{1} << height;  // voxels; also the centre offset in half voxels
-  int64_t centre[D], lo[D];
-  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
-  const int64_t exact = index_.nearest(centre);
-  if (exact >= kFar) return false;  // no obstacle at all: the face encoding stores nothing
-  // The runtime's upper bound U(p) = dc + L1(p - centre) uses the rounded value; so does the list.
-  const uint16_t centreBound = roundedUp(exact, shift_);
-  const int64_t dc = int64_t{centreBound} << shift_;
-  if (candidates(lo, s, dc, maxList_)) {
-    parts.push_back(listPart(base, height, centreBound));
+  const int64_t own = ownList(base, height);
+  if (own >= 0) {
+    parts.push_back(triedParts_[static_cast<size_t>(own)]);
     return true;
   }
+  if (own == kNoObstacle) return false;  // the face encoding stores nothing
   if (height == fmt::brickLevels(D) && splitsLeft == maxSplit_ && maxBrickList_ > 0) {
     // A brick-sized part: its voxels' own lists are far shorter than the cell's (§6 with the
     // voxel's size instead of the cell's).
@@ -139,6 +170,30 @@ bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int spl
 }
 
 template <int D>
+int64_t WhiteLeafEncoder<D>::ownList(const uint32_t* base, int height) {
+  // The split search asks for some cells more than once: each cell's own list is found once.
+  const uint64_t key = eodm::morton::encode<D>(base) * 32 + static_cast<uint64_t>(height);
+  const auto seen = tried_.find(key);
+  if (seen != tried_.end()) return seen->second;
+  const int64_t s = int64_t{1} << height;  // voxels; also the centre offset in half voxels
+  int64_t centre[D], lo[D];
+  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, centre[a] = lo[a] + s;
+  const int64_t exact = index_.nearest(centre);
+  // The runtime's upper bound U(p) = dc + L1(p - centre) uses the rounded value; so does the list.
+  const uint16_t centreBound = roundedUp(exact, shift_);
+  int64_t own = kNoObstacle;
+  if (exact < kFar) {
+    own = kLongList;
+    if (candidates(lo, s, int64_t{centreBound} << shift_, maxList_)) {
+      own = static_cast<int64_t>(triedParts_.size());
+      triedParts_.push_back(listPart(base, height, centreBound));
+    }
+  }
+  tried_.emplace(key, own);
+  return own;
+}
+
+template <int D>
 bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit) {
   // §6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half voxels) of
   // the point, so within that distance of the cell. Of those, the boxes another one is nowhere
@@ -159,11 +214,11 @@ bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, s
     if (++seen > cap) return false;
     const Ranked r = rankOnCell(i, lo, hi);
     smallestFar = std::min(smallestFar, r.far);
-    if (r.near <= smallestFar) ranked_.push_back(r);
+    if (r.near() <= smallestFar) ranked_.push_back(r);
     return true;
   });
   if (seen > cap) return false;
-  ranked_.erase(std::remove_if(ranked_.begin(), ranked_.end(), [&](const Ranked& r) { return r.near > smallestFar; }),
+  ranked_.erase(std::remove_if(ranked_.begin(), ranked_.end(), [&](const Ranked& r) { return r.near() > smallestFar; }),
                 ranked_.end());
   dropDominated(lo, hi, limit);
   return list_.size() <= limit;
@@ -216,13 +271,13 @@ template <int D>
 typename WhiteLeafEncoder<D>::Ranked WhiteLeafEncoder<D>::rankOnCell(uint32_t box, const int64_t* lo,
                                                                      const int64_t* hi) const {
   const Box<D>& b = index_.boxes()[box];
-  Ranked r{0, 0, box};
+  int64_t near = 0, far = 0;
   for (int a = 0; a < D; ++a) {
     const int64_t bl = 2 * int64_t{b.lo[a]}, bh = 2 * int64_t{b.hi[a]};
-    r.near += std::max<int64_t>({0, bl - hi[a], lo[a] - bh});
-    r.far += std::max(std::max<int64_t>({0, bl - lo[a], lo[a] - bh}), std::max<int64_t>({0, bl - hi[a], hi[a] - bh}));
+    near += std::max<int64_t>({0, bl - hi[a], lo[a] - bh});
+    far += std::max(std::max<int64_t>({0, bl - lo[a], lo[a] - bh}), std::max<int64_t>({0, bl - hi[a], hi[a] - bh}));
   }
-  return r;
+  return {static_cast<uint64_t>(near) << 32 | box, far};
 }
 
 template <int D>
@@ -247,17 +302,21 @@ void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
   };
   // A box can only be nowhere farther than another if its farthest distance is no larger, which
   // rejects most pairs at once.
-  std::sort(ranked_.begin(), ranked_.end(), [](const Ranked& x, const Ranked& y) {
-    return std::make_pair(x.near, x.box) < std::make_pair(y.near, y.box);
-  });
+  // Nearest first, sorted in two steps: a cell whose list is long is usually given up within its
+  // first few dozen boxes, so only those are sorted before the rest is needed.
+  auto byOrder = [](const Ranked& x, const Ranked& y) { return x.order < y.order; };
+  const size_t firstStep = std::min<size_t>(ranked_.size(), 64);
+  std::partial_sort(ranked_.begin(), ranked_.begin() + firstStep, ranked_.end(), byOrder);
   kept_.clear();
   keptFar_.clear();
-  for (const Ranked& r : ranked_) {
-    const Box<D>& b = index_.boxes()[r.box];
+  for (size_t i = 0; i < ranked_.size(); ++i) {
+    if (i == firstStep) std::sort(ranked_.begin() + i, ranked_.end(), byOrder);
+    const Ranked& r = ranked_[i];
+    const Box<D>& b = index_.boxes()[r.box()];
     bool dominated = false;
     for (size_t k = 0; k < kept_.size() && !dominated; ++k)
       dominated = keptFar_[k] <= r.far && nowhereFarther(index_.boxes()[kept_[k]], b);
-    if (!dominated) kept_.push_back(r.box), keptFar_.push_back(r.far);
+    if (!dominated) kept_.push_back(r.box()), keptFar_.push_back(r.far);
     if (kept_.size() > limit) break;  // the caller will not use the list
   }
   list_.swap(kept_);

@@ -34,8 +34,10 @@ struct BuildOptions {
   // the others store face functions. 0 stores faces everywhere (tests use it to cover both).
   uint32_t maxListLength = 16;
   // A white leaf whose list is longer may be split into its children, this many levels deep,
-  // before it falls back to face functions.
-  int maxSplitLevels = 3;
+  // where some child has short lists (WhiteLeafEncoder); the rest keeps face functions. 5 rather
+  // than 3 made the real scans smaller and distance() at uniform points about twice as fast
+  // (docs/benchmarks.md, "Compact maps").
+  int maxSplitLevels = 5;
   // A leaf that no split turns into short lists may take a list of up to this many boxes
   // before it falls back to face functions. Off by default: on geb079.bt faces build in 7.4 s
   // instead of 5.6 s but give a smaller file (58 against 62 MB) and faster queries (distance

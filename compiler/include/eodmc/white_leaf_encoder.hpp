@@ -2,10 +2,12 @@
 // candidate list of §6 or the face functions of §1-3; and the bricks near obstacle surfaces.
 //
 // A white leaf whose list would be long is split into its 2^d children, up to `maxSplit` levels
-// (never below a brick's size), when that makes every part a short list: near clutter the
+// (never below a brick's size), when some child is short lists all through: near clutter the
 // children's lists are short, and a short list is both the smallest and the fastest exact
-// encoding. Otherwise the leaf keeps its face functions, unsplit. Split leaves are still sorted
-// by code and tile the leaf, so the leaf index needs nothing special.
+// encoding. The other children are split the same way one level down, and keep face functions
+// where no child of theirs has short lists; a leaf none of whose children has them keeps its
+// faces, unsplit. Split leaves are still sorted by code and tile the leaf, so the leaf index
+// needs nothing special.
 //
 // A brick (64 voxels: 4^3, or 8^2 in 2D) replaces the leaves smaller than itself: one black bit
 // per voxel and one candidate list, the union of its white voxels' lists (§6 per voxel), so a
@@ -13,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "eodm/format.hpp"
@@ -58,6 +61,10 @@ class WhiteLeafEncoder {
   };
 
   void encode(const uint32_t* base, int height, int splitsLeft);
+  // A cell some part of which needs more than a short list: split where a child is short lists
+  // all through, otherwise a long list or faces.
+  void encodeWithFaces(const uint32_t* base, int height, int splitsLeft);
+  void emitParts(const std::vector<ListPart>& parts);
   // Collects the leaf as candidate lists, split into children where needed; false when some
   // part would still need faces.
   bool collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts);
@@ -102,13 +109,23 @@ class WhiteLeafEncoder {
   std::vector<uint32_t> brickSet_;
   BrickVoxelLists<D> brickVoxels_;
   struct Ranked {
-    int64_t near, far;  // smallest and largest distance over the cell, half voxels
-    uint32_t box;
+    uint64_t order;  // smallest distance over the cell (half voxels) << 32 | box: nearer first, then by index
+    int64_t far;     // largest distance over the cell, half voxels
+    int64_t near() const { return static_cast<int64_t>(order >> 32); }
+    uint32_t box() const { return static_cast<uint32_t>(order); }
   };
   std::vector<Ranked> ranked_;
   std::vector<uint32_t> kept_;
   std::vector<int64_t> keptFar_;
   std::vector<ListPart> parts_;
+  // The cell's own short list (§6, thinned by §7): its index in triedParts_, or kLongList, or
+  // kNoObstacle when the map has none.
+  static constexpr int64_t kLongList = -1, kNoObstacle = -2;
+  int64_t ownList(const uint32_t* base, int height);
+  // The cells of the leaf being encoded whose own list was tried: key code * 32 + height, value
+  // as ownList's.
+  std::unordered_map<uint64_t, int64_t> tried_;
+  std::vector<ListPart> triedParts_;
   std::vector<WeightedBox<D - 1>> projected_;
 };
 
