@@ -59,6 +59,7 @@ template <int D>
 void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLeft) {
   tried_.clear();
   triedParts_.clear();
+  supersets_.clear();
   parts_.clear();
   if (collectLists(base, height, splitsLeft, parts_)) {
     emitParts(parts_);
@@ -111,7 +112,7 @@ void WhiteLeafEncoder<D>::encodeWithFaces(const uint32_t* base, int height, int 
   const int64_t exact = index_.nearest(centre);
   const uint16_t centreBound = roundedUp(exact, shift_);
   const int64_t dc = exact >= kFar ? kFar : int64_t{centreBound} << shift_;
-  if (dc < kFar && maxLongList_ > maxList_ && candidates(lo, s, dc, maxLongList_)) {
+  if (dc < kFar && maxLongList_ > maxList_ && candidates(lo, s, dc, maxLongList_) == Thinned::Short) {
     emitList(listPart(base, height, centreBound));
     ++stats_.listLeaves;
     ++stats_.longListLeaves;
@@ -183,10 +184,19 @@ int64_t WhiteLeafEncoder<D>::ownList(const uint32_t* base, int height) {
   const uint16_t centreBound = roundedUp(exact, shift_);
   int64_t own = kNoObstacle;
   if (exact < kFar) {
+    // A cell whose children may be tried is thinned on past the limit, so that they can start
+    // from its thinned boxes rather than from the whole map.
+    const bool parent = height > fmt::brickLevels(D);
+    const Thinned t = candidates(lo, s, int64_t{centreBound} << shift_, maxList_,
+                                 parent ? supersetLimit() : maxList_, parentSuperset(base, height));
     own = kLongList;
-    if (candidates(lo, s, int64_t{centreBound} << shift_, maxList_)) {
+    if (t == Thinned::Short) {
       own = static_cast<int64_t>(triedParts_.size());
       triedParts_.push_back(listPart(base, height, centreBound));
+    } else if (t == Thinned::Long && parent) {
+      std::vector<uint32_t>& kept = supersets_[key];
+      kept = list_;
+      std::sort(kept.begin(), kept.end());  // the order candidates() expects of its boxes
     }
   }
   tried_.emplace(key, own);
@@ -194,14 +204,30 @@ int64_t WhiteLeafEncoder<D>::ownList(const uint32_t* base, int height) {
 }
 
 template <int D>
-bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit) {
+const std::vector<uint32_t>* WhiteLeafEncoder<D>::parentSuperset(const uint32_t* base, int height) const {
+  uint32_t parent[D];
+  const uint32_t mask = ~((uint32_t{2} << height) - 1);
+  for (int a = 0; a < D; ++a) parent[a] = base[a] & mask;
+  const auto found = supersets_.find(eodm::morton::encode<D>(parent) * 32 + static_cast<uint64_t>(height + 1));
+  return found == supersets_.end() ? nullptr : &found->second;
+}
+
+template <int D>
+typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc,
+                                                                      size_t limit, size_t keepUpTo,
+                                                                      const std::vector<uint32_t>* from) {
   // §6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half voxels) of
   // the point, so within that distance of the cell. Of those, the boxes another one is nowhere
   // farther than on the cell are dropped (§7). A cell with very many boxes around it (more than
-  // 512 times the limit) is not thinned: it keeps its face functions, and the build's time stays
+  // 128 times the limit) is not thinned: it keeps its face functions, and the build's time stays
   // in proportion.
+  //
+  // A thinned list of an enclosing cell holds, at every point of this one too, a box at the
+  // exact distance (§7), and that box passes the same radius test: when it is given, only its
+  // boxes are looked at.
   int64_t hi[D];
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
+  const int64_t radius = dc + D * s;
   const size_t cap = limit == SIZE_MAX ? SIZE_MAX : std::max<size_t>(64, 128 * limit);
   // A box nearer nowhere on the cell than the smallest farthest distance F of any box is
   // dominated, by that box or by the kept box that dominates it (docs/math.md §7): the thinning
@@ -210,18 +236,24 @@ bool WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc, s
   ranked_.clear();
   size_t seen = 0;
   int64_t smallestFar = INT64_MAX;
-  index_.within(lo, hi, dc + D * s, [&](uint32_t i) {
+  auto rank = [&](uint32_t i) {
     if (++seen > cap) return false;
     const Ranked r = rankOnCell(i, lo, hi);
     smallestFar = std::min(smallestFar, r.far);
     if (r.near() <= smallestFar) ranked_.push_back(r);
     return true;
-  });
-  if (seen > cap) return false;
+  };
+  if (from) {
+    for (uint32_t i : *from)
+      if (rankOnCell(i, lo, hi).near() <= radius && !rank(i)) break;
+  } else {
+    index_.within(lo, hi, radius, rank);
+  }
+  if (seen > cap) return Thinned::GivenUp;
   ranked_.erase(std::remove_if(ranked_.begin(), ranked_.end(), [&](const Ranked& r) { return r.near() > smallestFar; }),
                 ranked_.end());
-  dropDominated(lo, hi, limit);
-  return list_.size() <= limit;
+  if (!dropDominated(lo, hi, std::max(limit, keepUpTo))) return Thinned::GivenUp;
+  return list_.size() <= limit ? Thinned::Short : Thinned::Long;
 }
 
 template <int D>
@@ -281,45 +313,65 @@ typename WhiteLeafEncoder<D>::Ranked WhiteLeafEncoder<D>::rankOnCell(uint32_t bo
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, size_t limit) {
+bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, size_t limit) {
   // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
   // its own two coordinates, so the difference of two boxes' distances is separable and its
-  // maximum over the cell is the sum of per-axis maxima, each at a cell end or a breakpoint inside
-  // the cell (§7). Nearer boxes first: they are the likely dominators.
+  // maximum over the cell is the sum of per-axis maxima, each at a cell end or where the
+  // difference bends down: at a coordinate of the box subtracted (§7).
   auto term = [](int64_t t, int64_t blo, int64_t bhi) { return std::max<int64_t>({0, blo - t, t - bhi}); };
-  auto nowhereFarther = [&](const Box<D>& x, const Box<D>& y) {  // L1(p, x) <= L1(p, y) on the cell
+  auto nowhereFarther = [&](const HalfBox& x, const HalfBox& y) {  // L1(p, x) <= L1(p, y) on the cell
     int64_t worst = 0;
     for (int a = 0; a < D; ++a) {
-      const int64_t xl = 2 * int64_t{x.lo[a]}, xh = 2 * int64_t{x.hi[a]}, yl = 2 * int64_t{y.lo[a]},
-                    yh = 2 * int64_t{y.hi[a]};
-      const int64_t at[6] = {lo[a], hi[a], xl, xh, yl, yh};
+      const int64_t at[4] = {lo[a], hi[a], std::clamp(y.lo[a], lo[a], hi[a]), std::clamp(y.hi[a], lo[a], hi[a])};
       int64_t m = INT64_MIN;
-      for (int64_t t : at)
-        if (t >= lo[a] && t <= hi[a]) m = std::max(m, term(t, xl, xh) - term(t, yl, yh));
+      for (int64_t t : at) m = std::max(m, term(t, x.lo[a], x.hi[a]) - term(t, y.lo[a], y.hi[a]));
       worst += m;
     }
     return worst <= 0;
   };
-  // A box can only be nowhere farther than another if its farthest distance is no larger, which
-  // rejects most pairs at once.
-  // Nearest first, sorted in two steps: a cell whose list is long is usually given up within its
-  // first few dozen boxes, so only those are sorted before the rest is needed.
-  auto byOrder = [](const Ranked& x, const Ranked& y) { return x.order < y.order; };
-  const size_t firstStep = std::min<size_t>(ranked_.size(), 64);
-  std::partial_sort(ranked_.begin(), ranked_.begin() + firstStep, ranked_.end(), byOrder);
+  // Nearer boxes first: they are the likely dominators (a dominator is nowhere farther, so its
+  // nearest distance is no larger). The boxes come in index order, so a stable sort by the
+  // nearest distance orders them by (distance, index); the distances are small integers, and a
+  // counting sort does it in one pass.
+  sortRankedByNear();
+  list_.clear();
   kept_.clear();
   keptFar_.clear();
-  for (size_t i = 0; i < ranked_.size(); ++i) {
-    if (i == firstStep) std::sort(ranked_.begin() + i, ranked_.end(), byOrder);
-    const Ranked& r = ranked_[i];
-    const Box<D>& b = index_.boxes()[r.box()];
+  for (const Ranked& r : ranked_) {
+    const HalfBox b = halfBox(r.box());
     bool dominated = false;
+    // A box can only be nowhere farther than another if its farthest distance is no larger,
+    // which rejects most pairs at once.
     for (size_t k = 0; k < kept_.size() && !dominated; ++k)
-      dominated = keptFar_[k] <= r.far && nowhereFarther(index_.boxes()[kept_[k]], b);
-    if (!dominated) kept_.push_back(r.box()), keptFar_.push_back(r.far);
-    if (kept_.size() > limit) break;  // the caller will not use the list
+      dominated = keptFar_[k] <= r.far && nowhereFarther(kept_[k], b);
+    if (!dominated) kept_.push_back(b), keptFar_.push_back(r.far), list_.push_back(r.box());
+    if (kept_.size() > limit) return false;  // the caller will not use the list
   }
-  list_.swap(kept_);
+  return true;
+}
+
+template <int D>
+void WhiteLeafEncoder<D>::sortRankedByNear() {
+  int64_t largest = 0;
+  for (const Ranked& r : ranked_) largest = std::max(largest, r.near());
+  if (largest > int64_t{4} * static_cast<int64_t>(ranked_.size()) + 64) {
+    std::sort(ranked_.begin(), ranked_.end(), [](const Ranked& x, const Ranked& y) { return x.order < y.order; });
+    return;
+  }
+  nearCount_.assign(static_cast<size_t>(largest) + 2, 0);
+  for (const Ranked& r : ranked_) ++nearCount_[static_cast<size_t>(r.near()) + 1];
+  for (size_t d = 1; d < nearCount_.size(); ++d) nearCount_[d] += nearCount_[d - 1];
+  sorted_.resize(ranked_.size());
+  for (const Ranked& r : ranked_) sorted_[nearCount_[static_cast<size_t>(r.near())]++] = r;
+  ranked_.swap(sorted_);
+}
+
+template <int D>
+typename WhiteLeafEncoder<D>::HalfBox WhiteLeafEncoder<D>::halfBox(uint32_t box) const {
+  const Box<D>& b = index_.boxes()[box];
+  HalfBox h;
+  for (int a = 0; a < D; ++a) h.lo[a] = 2 * int64_t{b.lo[a]}, h.hi[a] = 2 * int64_t{b.hi[a]};
+  return h;
 }
 
 template <int D>
@@ -362,7 +414,7 @@ bool WhiteLeafEncoder<D>::encodeMixed(const uint32_t* base, int height) {
   // §6 holds for any cell: every point's nearest box lies within U(p) <= dc + D*s half voxels of
   // the cell, black points included (their nearest box holds them, at distance 0).
   const uint16_t centreBound = roundedUp(index_.nearest(centre), shift_);
-  if (!candidates(lo, s, int64_t{centreBound} << shift_, maxList_)) return false;
+  if (candidates(lo, s, int64_t{centreBound} << shift_, maxList_) != Thinned::Short) return false;
   emitList(listPart(base, height, centreBound));
   ++stats_.mixedCells;
   return true;

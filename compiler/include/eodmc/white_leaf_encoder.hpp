@@ -69,8 +69,17 @@ class WhiteLeafEncoder {
   // part would still need faces.
   bool collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts);
   // The candidates of the cell [lo, lo + 2s] (half voxels) whose centre distance is dc (half
-  // voxels) into list_, thinned by dropDominated, or false when more than `limit` remain.
-  bool candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit);
+  // voxels) into list_, thinned by dropDominated: Short when at most `limit` remain; Long when
+  // more do, but no more than `keepUpTo`, all in list_; else GivenUp. `from`, when given, is a
+  // thinned list of an enclosing cell, in increasing index order, that the search is limited to.
+  enum class Thinned { Short, Long, GivenUp };
+  Thinned candidates(const int64_t* lo, int64_t s, int64_t dc, size_t limit, size_t keepUpTo = 0,
+                     const std::vector<uint32_t>* from = nullptr);
+  // How many boxes a cell whose children may be tried keeps thinning to, for them.
+  size_t supersetLimit() const { return 4 * maxList_; }
+  // The thinned list of the cell enclosing the child at `base` of edge 2^height, when it was
+  // kept; else null.
+  const std::vector<uint32_t>* parentSuperset(const uint32_t* base, int height) const;
   // The exact minimum distance over the cell [lo, lo + 2s] given its candidates in list_.
   int64_t lowestOverCell(const int64_t* lo, int64_t s) const;
   // Sorts `boxes` nearest to the centre c (half voxels) first: a collision query stops at the
@@ -88,8 +97,15 @@ class WhiteLeafEncoder {
   Ranked rankOnCell(uint32_t box, const int64_t* lo, const int64_t* hi) const;
   // The boxes of ranked_ less those another one is nowhere farther than on the cell [lo, hi]
   // (half voxels; docs/math.md §7) into list_. Exact: the minimum over the list is the minimum
-  // over ranked_ at every point of the cell. Stops once more than `limit` boxes are kept.
-  void dropDominated(const int64_t* lo, const int64_t* hi, size_t limit);
+  // over ranked_ at every point of the cell. Stops, false, once more than `limit` boxes are kept.
+  bool dropDominated(const int64_t* lo, const int64_t* hi, size_t limit);
+  // Orders ranked_, which holds boxes in increasing index order, by (nearest distance, index).
+  void sortRankedByNear();
+  // A box in half voxels, the unit of the thinning's arithmetic.
+  struct HalfBox {
+    int64_t lo[D], hi[D];
+  };
+  HalfBox halfBox(uint32_t box) const;
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
@@ -115,7 +131,9 @@ class WhiteLeafEncoder {
     uint32_t box() const { return static_cast<uint32_t>(order); }
   };
   std::vector<Ranked> ranked_;
-  std::vector<uint32_t> kept_;
+  std::vector<Ranked> sorted_;
+  std::vector<uint32_t> nearCount_;
+  std::vector<HalfBox> kept_;
   std::vector<int64_t> keptFar_;
   std::vector<ListPart> parts_;
   // The cell's own short list (§6, thinned by §7): its index in triedParts_, or kLongList, or
@@ -126,6 +144,9 @@ class WhiteLeafEncoder {
   // as ownList's.
   std::unordered_map<uint64_t, int64_t> tried_;
   std::vector<ListPart> triedParts_;
+  // The full thinned lists of the cells of the leaf whose own lists were long: their children
+  // search only these. Same key as tried_.
+  std::unordered_map<uint64_t, std::vector<uint32_t>> supersets_;
   std::vector<WeightedBox<D - 1>> projected_;
 };
 
