@@ -173,6 +173,10 @@ struct QueryEngine {
   // The minimum over the listed boxes and `best`, in half voxels (exact). Stops early once a
   // value at most `stopAt` is found (collision queries).
   double throughList(ListView l, const double* v, double best, double stopAt) const {
+    // The listed boxes lie apart in the Boxes section: all their loads are started first, so
+    // that the cache misses overlap instead of following one another.
+    for (uint64_t i = 0; i < l.count; ++i)
+      if (l.boxes[i] < t.boxCount) __builtin_prefetch(t.boxes + 2 * D * uint64_t{l.boxes[i]});
     for (uint64_t i = 0; i < l.count; ++i) {
       const uint64_t b = l.boxes[i];
       if (b >= t.boxCount) continue;
