@@ -166,4 +166,15 @@ eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize)
   return h;
 }
 
+size_t writeMapFile(const std::string& path, const MapImage& image, bool packed) {
+  const AlignedBytes bytes = serialize(image);
+  if (packed) {
+    const AlignedBytes zst = packZstd(bytes.data(), bytes.size());
+    writeFileAtomically(path, zst.data(), zst.size());
+  } else {
+    writeFileAtomically(path, bytes.data(), bytes.size());
+  }
+  return bytes.size();
+}
+
 }  // namespace eodmc

@@ -128,13 +128,7 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
     py::gil_scoped_release free;
     const eodmc::MapInput input = eodmc::readMapInput(src, format, r.in);
     image = eodmc::buildEodm(input.list, &stats, r.options);
-    const eodmc::AlignedBytes bytes = eodmc::serialize(image);
-    if (r.zstd) {
-      const eodmc::AlignedBytes packed = eodmc::packZstd(bytes.data(), bytes.size());
-      eodmc::writeFileAtomically(dst, packed.data(), packed.size());
-    } else {
-      eodmc::writeFileAtomically(dst, bytes.data(), bytes.size());
-    }
+    eodmc::writeMapFile(dst, image, r.zstd);
   }
   py::dict d;
   d["dimension"] = image.dimension;

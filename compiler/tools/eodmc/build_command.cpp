@@ -106,18 +106,12 @@ class BuildCommand : public Command {
     progress.report("writing", 0.0);
 
     const Clock::time_point writeStart = Clock::now();
-    const AlignedBytes bytes = serialize(image);
-    if (zstd_) {
-      const AlignedBytes packed = packZstd(bytes.data(), bytes.size());
-      writeFileAtomically(output_, packed.data(), packed.size());
-    } else {
-      writeFileAtomically(output_, bytes.data(), bytes.size());
-    }
+    const size_t bytes = writeMapFile(output_, image, zstd_);
     t.write = secondsSince(writeStart);
     t.total = secondsSince(start);
     progress.clear();
     if (quiet_) return 0;
-    printSummary(input, image, stats, bytes.size(), t);
+    printSummary(input, image, stats, bytes, t);
     if (zstd_) std::printf("  packed (zstd)   %s\n", output_.c_str());
     return 0;
   }
