@@ -61,7 +61,10 @@ int run(const char* mapPath, const char* scanPath, const Tree& tree, size_t coun
   // The methods take turns, pass by pass, so that a slow spell of the shared machine falls on
   // all of them alike; each figure is the median of its passes.
   constexpr int kPasses = 7;
-  std::vector<double> searchNs, collidesNs, distanceNs, closestNs;
+  std::vector<double> searchNs, collidesNs, distanceNs, closestNs, batchNs;
+  constexpr size_t kBatch = 64;
+  std::vector<double> flat, batchOut(pts.size());
+  for (const Point& p : pts) flat.insert(flat.end(), p.begin(), p.end());
   for (int pass = 0; pass < kPasses; ++pass) {
     searchNs.push_back(passNs(pts, [&](const Point& p) {
       const auto* n = tree.search(p[0], p[1], p[2]);
@@ -70,16 +73,24 @@ int run(const char* mapPath, const char* scanPath, const Tree& tree, size_t coun
     collidesNs.push_back(passNs(pts, [&](const Point& p) { return map.collides(p.data(), r); }));
     distanceNs.push_back(passNs(pts, [&](const Point& p) { return map.distance(p.data()) < r; }));
     closestNs.push_back(passNs(pts, [&](const Point& p) { return map.closest(p.data()).depth; }));
+    // The same distances asked 64 at a time, a planner's motion samples or robot spheres: the
+    // batch call overlaps the queries' memory reads.
+    const auto start = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < flat.size() / 3; i += kBatch)
+      map.distance(flat.data() + 3 * i, std::min(kBatch, flat.size() / 3 - i), batchOut.data() + i);
+    batchNs.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count() /
+                      static_cast<double>(pts.size()));
   }
   const double search = median(searchNs), collides = median(collidesNs), distance = median(distanceNs),
-               closest = median(closestNs);
+               closest = median(closestNs), batch = median(batchNs);
   const double octomapBytes = static_cast<double>(tree.memoryUsage());
   std::string name = scanPath;
   name = name.substr(name.find_last_of('/') + 1);
-  // | scan | .eodm | memoryUsage | ratio | search | collides | ratio | distance | ratio | closest | ratio |
-  std::printf("| %s | %.2f MB | %.2f MB | %.2f | %.0f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f |\n", name.c_str(),
-              map.byteSize() / 1e6, octomapBytes / 1e6, map.byteSize() / octomapBytes, search, collides,
-              collides / search, distance, distance / search, closest, closest / distance);
+  // | scan | .eodm | memoryUsage | ratio | search | collides | ratio | distance | ratio | batch | ratio |
+  // closest | ratio |
+  std::printf("| %s | %.2f MB | %.2f MB | %.2f | %.0f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f |\n",
+              name.c_str(), map.byteSize() / 1e6, octomapBytes / 1e6, map.byteSize() / octomapBytes, search, collides,
+              collides / search, distance, distance / search, batch, batch / search, closest, closest / distance);
   return 0;
 }
 

@@ -2,8 +2,9 @@
 # The real-maps table of docs/benchmarks.md: every OctoMap scan of ../shared/maps/octomap compiled
 # with eodmc (build time and peak memory as measured by /usr/bin/time), then
 # eodm_octomap_query_bench on it: the .eodm against OctoMap's memoryUsage() of the same tree, and
-# OcTree::search against collides(p, 2 x resolution), distance(p) and closest(p) at the same
-# 200,000 uniform points in the scan's occupied bounding box, medians of 7 passes taken in turns, in one process.
+# OcTree::search against collides(p, 2 x resolution), distance(p) (one point a call and 64 a call)
+# and closest(p) at the same 200,000 uniform points in the scan's occupied bounding box, medians of
+# 7 passes taken in turns, in one process.
 #   bash bench/real_maps.sh [build-dir] [out-dir]     (defaults: build, build/real-maps)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,8 +30,8 @@ for scan in "$maps"/*.bt "$maps"/*.ot; do
   printf '| %s | %.1f s | %.0f MiB | %s |\n' "$name" "$secs" "$((kb / 1024))" "$nodes"
 done
 echo
-echo "| scan | .eodm | OctoMap memoryUsage() | ratio | search ns | collides(2 res) ns | / search | distance ns | / search | closest ns | / distance |"
-echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+echo "| scan | .eodm | OctoMap memoryUsage() | ratio | search ns | collides(2 res) ns | / search | distance ns | / search | distance, 64 a call, ns | / search | closest ns | / distance |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 for scan in "$maps"/*.bt "$maps"/*.ot; do
   name=$(basename "$scan")
   "$build/bench/eodm_octomap_query_bench" "$out/$name.eodm" "$scan" 2>/dev/null

@@ -507,6 +507,15 @@ TEST(Exactness, BatchCallsEqualSingleCallsAtEveryGroupBoundary) {
         EXPECT_EQ(dist[i], c.map.distance(p)) << "d " << d << " n " << n << " i " << i;
       }
     }
+    // A point outside the world among inside ones: NaN there, as from the single call.
+    std::vector<double> points(3 * d, 0.0), dist(3);
+    std::copy(pts[0].begin(), pts[0].begin() + d, points.begin());
+    points[d] = -1e9;
+    std::copy(pts[1].begin(), pts[1].begin() + d, points.begin() + 2 * d);
+    c.map.distance(points.data(), 3, dist.data());
+    EXPECT_EQ(dist[0], c.map.distance(points.data()));
+    EXPECT_TRUE(std::isnan(dist[1]) && std::isnan(c.map.distance(points.data() + d)));
+    EXPECT_EQ(dist[2], c.map.distance(points.data() + 2 * d));
   }
 }
 

@@ -172,11 +172,15 @@ struct QueryEngine {
 
   // The minimum over the listed boxes and `best`, in half voxels (exact). Stops early once a
   // value at most `stopAt` is found (collision queries).
-  double throughList(ListView l, const double* v, double best, double stopAt) const {
-    // The listed boxes lie apart in the Boxes section: all their loads are started first, so
-    // that the cache misses overlap instead of following one another.
+  // Starts the loads of the listed boxes. They lie apart in the Boxes section: started together,
+  // their cache misses overlap instead of following one another.
+  void prefetchBoxes(ListView l) const {
     for (uint64_t i = 0; i < l.count; ++i)
       if (l.boxes[i] < t.boxCount) __builtin_prefetch(t.boxes + 2 * D * uint64_t{l.boxes[i]});
+  }
+
+  double throughList(ListView l, const double* v, double best, double stopAt) const {
+    prefetchBoxes(l);
     for (uint64_t i = 0; i < l.count; ++i) {
       const uint64_t b = l.boxes[i];
       if (b >= t.boxCount) continue;
@@ -318,22 +322,37 @@ struct QueryEngine {
     q.node = node;
     const fmt::NodeRecord& r = record(node);
     q.upper = kInf;
-    // Only a hint for prefetching: never dereferenced here, and clamped to the sections.
-    switch (r.kind()) {
-      case NodeKind::Black: return status = Status::Collision, true;
-      case NodeKind::Box:  // one box is exact and cheaper than the bounds (§6)
-        items = t.boxes + 2 * D * std::min<uint64_t>(r.item(), t.boxCount ? t.boxCount - 1 : 0);
-        return false;
-      case NodeKind::Brick: items = brickOf(r); break;
-      case NodeKind::List: items = t.lists + std::min<uint64_t>(r.item(), t.listCount); break;
-      default: items = t.faces + std::min<uint64_t>(r.item(), t.faceCount); break;
-    }
+    if (r.kind() == NodeKind::Black) return status = Status::Collision, true;
+    items = itemsOf(r);
+    if (r.kind() == NodeKind::Box) return false;  // one box is exact and cheaper than the bounds (§6)
     const Bounds b = bounds(r, node, q.v);
     q.upper = b.upper;
     if (q.rInHalfVoxels >= b.upper) return status = Status::Collision, true;
     if (q.rInHalfVoxels < b.lower) return status = Status::Free, true;
     if (r.kind() == NodeKind::Bounded) return status = Status::Free, true;  // the bound is exact
     return false;
+  }
+
+  // Where node record r's items start, or null when it has none: only a hint for prefetching,
+  // never dereferenced here, and clamped to the sections.
+  const void* itemsOf(const fmt::NodeRecord& r) const {
+    switch (r.kind()) {
+      case NodeKind::Box: return t.boxes + 2 * D * std::min<uint64_t>(r.item(), t.boxCount ? t.boxCount - 1 : 0);
+      case NodeKind::Brick: return brickOf(r);
+      case NodeKind::List: return t.lists + std::min<uint64_t>(r.item(), t.listCount);
+      case NodeKind::Faces: return t.faces + std::min<uint64_t>(r.item(), t.faceCount);
+      default: return nullptr;
+    }
+  }
+
+  // The reads that follow the items' first one, started once that one is in: a list's boxes,
+  // a brick's list.
+  void prefetchAfterItems(const fmt::NodeRecord& r) const {
+    if (r.kind() == NodeKind::List) {
+      prefetchBoxes(listAt(r.item()));
+    } else if (r.kind() == NodeKind::Brick) {
+      if (const fmt::Brick* brick = brickOf(r)) __builtin_prefetch(t.lists + std::min<uint64_t>(brick->list, t.listCount));
+    }
   }
 
   // Step 4: the node's items, exact (§1-3, 6).
@@ -396,6 +415,38 @@ struct QueryEngine {
     double v[D];
     if (!toVoxels(p, v)) return std::numeric_limits<double>::quiet_NaN();
     return 0.5 * distanceInHalfVoxels(v) * m.voxelSize;
+  }
+
+  // distance() over n points (D coordinates each, packed) into out, the same answers: the
+  // queries of a group take each step together, top cell, node, items, the items' next reads,
+  // and each step starts the reads of the next (as checkBatch() does), so that a large map's
+  // cache misses overlap across queries instead of queueing.
+  void distanceBatch(const double* points, size_t n, double* out) const {
+    constexpr size_t kGroup = 16;
+    double v[kGroup][D];
+    uint32_t cell[kGroup][D];
+    uint64_t code[kGroup];
+    Node node[kGroup];
+    bool inside[kGroup];
+    for (size_t g = 0; g < n; g += kGroup) {
+      const size_t k = std::min(kGroup, n - g);
+      for (size_t i = 0; i < k; ++i) {
+        inside[i] = toVoxels(points + (g + i) * D, v[i]);
+        if (!inside[i]) continue;
+        code[i] = voxelOf(v[i], cell[i]);
+        __builtin_prefetch(&topCellOf(cell[i]));
+      }
+      for (size_t i = 0; i < k; ++i)
+        if (inside[i]) node[i] = nodeOf(code[i], cell[i]), __builtin_prefetch(&record(node[i]));
+      for (size_t i = 0; i < k; ++i)
+        if (inside[i])
+          if (const void* items = itemsOf(record(node[i]))) __builtin_prefetch(items);
+      for (size_t i = 0; i < k; ++i)
+        if (inside[i]) prefetchAfterItems(record(node[i]));
+      for (size_t i = 0; i < k; ++i)
+        out[g + i] = inside[i] ? 0.5 * distanceInHalfVoxels(node[i], code[i], v[i]) * m.voxelSize
+                               : std::numeric_limits<double>::quiet_NaN();
+    }
   }
 
   // L1 distance in voxels from v to the box [base, base + size].
@@ -936,7 +987,8 @@ void Map::collides(const double* points, const double* radii, size_t n, bool* ou
 }
 
 void Map::distance(const double* points, size_t n, double* out) const {
-  for (size_t i = 0; i < n; ++i) out[i] = distance(points + i * s_.dimension);
+  if (s_.dimension == 2) QueryEngine<2>(*this).distanceBatch(points, n, out);
+  else QueryEngine<3>(*this).distanceBatch(points, n, out);
 }
 
 Hit Map::closest(const double* p) const {

@@ -142,8 +142,9 @@ class Map {
   bool gradient(const double* p, Metric metric, double* g) const;
 
   // Batches: n points packed (dimension() coordinates each), n radii, n results; the same
-  // answers as the single-point calls. check() and collides() overlap the memory reads of
-  // independent queries, which raises throughput (docs/benchmarks.md, "Latency and throughput");
+  // answers as the single-point calls. check(), collides() and distance() (L1) overlap the
+  // memory reads of independent queries, which raises throughput (docs/benchmarks.md, "Latency
+  // and throughput", "Compact maps");
   // a planner checking a robot's spheres or a motion's samples should pass them together.
   void check(const double* points, const double* radii, size_t n, Status* out) const;
   void collides(const double* points, const double* radii, size_t n, bool* out) const;
