@@ -378,10 +378,13 @@ struct QueryEngine {
     return decide(q);
   }
 
+  // The queries a batch call takes each step for together: enough misses in flight to hide DRAM
+  // latency, and a few KiB of state.
+  static constexpr size_t kGroup = 16;
+
   // check() over n points (D coordinates each, packed) and n radii, `emit(i, status)` for each.
   template <class Emit>
   void checkBatch(const double* points, const double* radii, size_t n, Emit emit) const {
-    constexpr size_t kGroup = 16;  // enough misses in flight to hide DRAM latency; a few KiB of state
     Pending q[kGroup];
     Node node[kGroup];
     bool decided[kGroup];
@@ -422,7 +425,6 @@ struct QueryEngine {
   // and each step starts the reads of the next (as checkBatch() does), so that a large map's
   // cache misses overlap across queries instead of queueing.
   void distanceBatch(const double* points, size_t n, double* out) const {
-    constexpr size_t kGroup = 16;
     double v[kGroup][D];
     uint32_t cell[kGroup][D];
     uint64_t code[kGroup];
