@@ -76,8 +76,8 @@ int run(const char* mapPath, const char* scanPath, const Tree& tree, size_t coun
     // The same distances asked 64 at a time, a planner's motion samples or robot spheres: the
     // batch call overlaps the queries' memory reads.
     const auto start = std::chrono::steady_clock::now();
-    for (size_t i = 0; i < flat.size() / 3; i += kBatch)
-      map.distance(flat.data() + 3 * i, std::min(kBatch, flat.size() / 3 - i), batchOut.data() + i);
+    for (size_t i = 0; i < pts.size(); i += kBatch)
+      map.distance(flat.data() + 3 * i, std::min(kBatch, pts.size() - i), batchOut.data() + i);
     batchNs.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count() /
                       static_cast<double>(pts.size()));
   }

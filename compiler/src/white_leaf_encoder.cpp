@@ -237,15 +237,16 @@ typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int6
   size_t seen = 0;
   int64_t smallestFar = INT64_MAX;
   auto rank = [&](uint32_t i) {
-    if (++seen > cap) return false;
     const Ranked r = rankOnCell(i, lo, hi);
+    if (r.near() > radius) return true;  // only an enclosing cell's list holds such boxes
+    if (++seen > cap) return false;
     smallestFar = std::min(smallestFar, r.far);
     if (r.near() <= smallestFar) ranked_.push_back(r);
     return true;
   };
   if (from) {
     for (uint32_t i : *from)
-      if (rankOnCell(i, lo, hi).near() <= radius && !rank(i)) break;
+      if (!rank(i)) break;
   } else {
     index_.within(lo, hi, radius, rank);
   }
