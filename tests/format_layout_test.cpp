@@ -103,7 +103,7 @@ TEST(FormatLayout, SizesTheDocStates) {
   EXPECT_EQ(sizeof(fmt::Cell1), 12u);
   EXPECT_EQ(sizeof(fmt::Cell2), 20u);
   EXPECT_EQ(sizeof(fmt::BuildRecord), 32u);
-  EXPECT_EQ(fmt::kSectionCount, 13u);
+  EXPECT_EQ(fmt::kSectionCount, 14u);
 }
 
 // The section table of docs/format.md ("## Sections, in file order") lists kSections in order.

@@ -142,9 +142,17 @@ TEST_F(LyingMap, FullVerificationCatchesWrongGeometry) {
       {"a top cell's lower bound at the maximum",
        [](Bytes& b) {
          fmt::TopCell* c = b.section<fmt::TopCell>(Id::TopCells);
-         for (uint64_t i = 0; i < b.records(Id::TopCells); ++i) c[i].lower = fmt::kUnbounded - 1;
+         uint8_t* bytes = b.section<uint8_t>(Id::TopLower);
+         for (uint64_t i = 0; i < b.records(Id::TopCells); ++i)
+           c[i].lower = fmt::kUnbounded - 1, bytes[i] = fmt::topLowerOf(c[i]);
        },
        "top cell's lower bound exceeds"},
+      {"every TopLower byte at the maximum",
+       [](Bytes& b) {
+         uint8_t* bytes = b.section<uint8_t>(Id::TopLower);
+         for (uint64_t i = 0; i < b.records(Id::TopLower); ++i) bytes[i] = 255;
+       },
+       "TopLower byte disagrees"},
       {"every leaf marked white",
        [](Bytes& b) {
          fmt::NodeRecord* n = b.section<fmt::NodeRecord>(Id::Nodes);
@@ -254,16 +262,47 @@ TEST_F(LyingMap, TheRebuildCatchesWrongEncodings) {
   }
 }
 
+// The file as an older minor version wrote it: its sections after the first `sections` gone,
+// their bytes zero.
+Bytes asMinorVersion(Bytes m, uint16_t minor, uint32_t sections) {
+  fmt::Header& h = m.header();
+  for (uint32_t i = sections; i < h.sectionCount; ++i) {
+    std::fill(m.b.begin() + h.sections[i].offset, m.b.begin() + h.sections[i].offset + h.sections[i].size, 0);
+    h.sections[i] = {};
+  }
+  h.sectionCount = sections;
+  h.versionMinor = minor;
+  m.fixChecksums();
+  return m;
+}
+
+// A 2.1 file (no TopLower section) opens, verifies and answers as its 2.2 rebuild does, but
+// cannot be compared with that rebuild byte for byte.
+TEST_F(LyingMap, AFormat21FileAnswersAsBefore) {
+  const Bytes b = asMinorVersion(*good_, 1, static_cast<uint32_t>(Id::Build));
+  EXPECT_EQ(fullError(b), "");
+  const eodm::Map now = eodm::Map::view(good_->b.data(), good_->b.size());
+  const eodm::Map old = eodm::Map::view(b.b.data(), b.b.size());
+  double lo[3], hi[3];
+  now.extent(lo, hi);
+  std::mt19937 rng(7);
+  for (int i = 0; i < 2000; ++i) {
+    double p[3] = {0, 0, 0};
+    for (int a = 0; a < now.dimension(); ++a) p[a] = std::uniform_real_distribution<double>(lo[a], hi[a])(rng);
+    const double r = std::uniform_real_distribution<double>(0, 6)(rng) * now.voxelSize();
+    ASSERT_EQ(now.check(p, r), old.check(p, r)) << i;
+  }
+  try {
+    rebuildDifference(b);
+    ADD_FAILURE() << "a 2.1 file was compared with a 2.2 rebuild";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("format 2.1 cannot be compared"), std::string::npos) << e.what();
+  }
+}
+
 // A 2.0 file (no Build section) opens and verifies, but cannot be compared with a rebuild.
 TEST_F(LyingMap, AFormat20FileSaysItCannotBeRebuilt) {
-  Bytes b = altered([](Bytes& m) {
-    fmt::Header& h = m.header();
-    const fmt::SectionEntry build = h.sections[static_cast<uint32_t>(Id::Build) - 1];
-    h.sections[static_cast<uint32_t>(Id::Build) - 1] = {};
-    h.sectionCount = fmt::kRequiredSections;
-    h.versionMinor = 0;
-    std::fill(m.b.begin() + build.offset, m.b.begin() + build.offset + build.size, 0);
-  });
+  const Bytes b = asMinorVersion(*good_, 0, fmt::kRequiredSections);
   EXPECT_EQ(fullError(b), "");
   try {
     rebuildDifference(b);

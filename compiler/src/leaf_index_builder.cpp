@@ -40,6 +40,7 @@ void LeafIndexBuilder::build() {
   m_.indexBlocks.clear();
   const uint64_t cells = uint64_t{m_.topDims[0]} * m_.topDims[1] * m_.topDims[2];
   m_.topCells.assign(cells, {});
+  m_.topLower.assign(cells, 0);
   const int h = m_.levels - m_.topLevels;
   for (uint64_t c = 0; c < cells; ++c) {
     // Row-major, axis 0 fastest (format::topCellIndex).
@@ -64,6 +65,7 @@ void LeafIndexBuilder::build() {
     }
     cell.lower = lower;
     cell.flags = (first == last && m_.nodes[first].black()) ? fmt::kCellBlack : 0;
+    m_.topLower[c] = fmt::topLowerOf(cell);
   }
 }
 

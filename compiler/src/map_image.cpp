@@ -37,6 +37,7 @@ std::vector<SectionBytes> sectionBytes(const MapImage& m) {
       case Id::Inner2: p = of(m.inner2); break;
       case Id::BoxTree: p = of(m.boxTree); break;
       case Id::Build: p = {&m.build, sizeof m.build}; break;
+      case Id::TopLower: p = of(m.topLower); break;
     }
     out.push_back({&info, p.first, p.second});
   }

@@ -93,6 +93,11 @@ RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, cons
     throw std::runtime_error(name + ": format " + std::to_string(h.versionMajor) + "." + std::to_string(h.versionMinor) +
                              " records no build options, so it cannot be rebuilt to compare; rebuild it from its "
                              "source with this eodmc");
+  if (h.versionMinor != fmt::kVersionMinor)
+    throw std::runtime_error(name + ": format " + std::to_string(h.versionMajor) + "." + std::to_string(h.versionMinor) +
+                             " cannot be compared with a rebuild by this eodmc, which writes " +
+                             std::to_string(fmt::kVersionMajor) + "." + std::to_string(fmt::kVersionMinor) +
+                             "; `eodmc verify --quick` checks it, or rebuild it from its source");
   fmt::BuildRecord record;
   std::memcpy(&record, data + h.sections[buildIndex].offset, sizeof record);
   BuildOptions build = buildOptionsOf(record);

@@ -183,6 +183,7 @@ Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t si
       case Id::Boxes: expected = h.boxCount; break;
       case Id::BoxTree: expected = fmt::boxTreeNodes(h.boxCount); break;
       case Id::Build: expected = 1; break;
+      case Id::TopLower: expected = topEntries; break;
       default: break;
     }
     if (s.size % elem != 0) fail(name, at + 16, what + " size is not a whole number of records");
@@ -214,6 +215,13 @@ Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t si
   bind(Id::Cell2, t.cell2, &t.cell2Count);
   bind(Id::Inner2, t.inner2, &t.inner2Count);
   bind(Id::BoxTree, t.boxTree);
+  static const uint8_t kNoTopLower = 0;
+  if (h.sectionCount > static_cast<uint32_t>(Id::TopLower) - 1) {
+    bind(Id::TopLower, t.topLower);
+    t.topLowerMask = ~uint64_t{0};
+  } else {
+    t.topLower = &kNoTopLower;
+  }
   return t;
 }
 

@@ -56,10 +56,15 @@ struct QueryEngine {
     return morton::encode<D>(cell);
   }
 
-  // The top cell of a voxel inside the top grid (every voxel of the extent is).
-  const fmt::TopCell& topCellOf(const uint32_t* cell) const {
-    return t.topCells[fmt::topCellIndex<D>(cell, m.topLo, m.topDims, m.levels - m.topLevels)];
+  // The top cell of a voxel inside the top grid (every voxel of the extent is): its index, its
+  // record.
+  uint64_t topIndexOf(const uint32_t* cell) const {
+    return fmt::topCellIndex<D>(cell, m.topLo, m.topDims, m.levels - m.topLevels);
   }
+  const fmt::TopCell& topCellOf(const uint32_t* cell) const { return t.topCells[topIndexOf(cell)]; }
+
+  // The TopLower byte of top cell `top` (a zero byte in a file without the section).
+  const uint8_t& topLowerOf(uint64_t top) const { return t.topLower[top & t.topLowerMask]; }
 
   // A voxel from the file (a box's), moved into the top grid so that looking it up stays inside
   // the tables.
@@ -284,15 +289,16 @@ struct QueryEngine {
     return throughItems(r, n, code, v, b.upper, kInf, -1.0, winner);
   }
 
-  // check() in four steps, each ending in one memory read the next step needs: the voxel's
-  // code (its top cell), the top cell (its node), the node's bounds (its items), the items.
-  // check() runs them in a row; checkBatch() runs each step over a group of queries and
-  // prefetches the reads of the next one, so the reads of independent queries overlap instead
-  // of queueing.
+  // check() in five steps, each ending in one memory read the next step needs: the voxel's
+  // code (its TopLower byte), that byte (its top cell), the top cell (its node), the node's
+  // bounds (its items), the items. check() runs them in a row; checkBatch() runs each step over
+  // a group of queries and prefetches the reads of the next one, so the reads of independent
+  // queries overlap instead of queueing.
   struct Pending {
     double v[D];  // the point in voxels
     uint32_t cell[D];
     uint64_t code;
+    uint64_t top;  // its top cell's index
     double rInHalfVoxels;
     Node node;     // set by decideByBounds()
     double upper;  // §4's upper bound at v, set by decideByBounds()
@@ -303,21 +309,29 @@ struct QueryEngine {
     if (!toVoxels(p, q.v)) return false;
     q.rInHalfVoxels = 2.0 * r * m.invVoxelSize;
     q.code = voxelOf(q.v, q.cell);
+    q.top = topIndexOf(q.cell);
     return true;
   }
 
-  // Step 2: the top cell alone settles most queries far from obstacles and inside large ones.
+  // Step 2: the top cell's TopLower byte settles most queries far from obstacles, from a table
+  // small enough to stay in the cache. Returns true with `status` set when it does.
+  bool decideByTopLower(const Pending& q, Status& status) const {
+    if (q.rInHalfVoxels < static_cast<double>(uint32_t{topLowerOf(q.top)} << m.boundShift)) return status = Status::Free, true;
+    return false;
+  }
+
+  // Step 3: the top cell settles queries inside large obstacles and those its full bound decides.
   // Returns true with `status` set when it does, otherwise sets `node`.
   bool decideAtTop(const Pending& q, Status& status, Node& node) const {
-    const fmt::TopCell& top = topCellOf(q.cell);
+    const fmt::TopCell& top = t.topCells[q.top];
     if (top.flags & fmt::kCellBlack) return status = Status::Collision, true;
     if (q.rInHalfVoxels < static_cast<double>(uint32_t{top.lower} << m.boundShift)) return status = Status::Free, true;
     node = nodeOf(q.code, q.cell);
     return false;
   }
 
-  // Step 3: the node's bounds (§4). Returns true with `status` set when they decide; otherwise
-  // the node's items (step 4) must be read, and `items` is where they start.
+  // Step 4: the node's bounds (§4). Returns true with `status` set when they decide; otherwise
+  // the node's items (step 5) must be read, and `items` is where they start.
   bool decideByBounds(Pending& q, const Node& node, Status& status, const void*& items) const {
     q.node = node;
     const fmt::NodeRecord& r = record(node);
@@ -355,16 +369,17 @@ struct QueryEngine {
     }
   }
 
-  // Step 4: the node's items, exact (§1-3, 6).
+  // Step 5: the node's items, exact (§1-3, 6).
   Status decideByItems(const Pending& q) const {
     const fmt::NodeRecord& r = record(q.node);
     const double d = throughItems(r, q.node, q.code, q.v, q.upper, q.rInHalfVoxels, q.rInHalfVoxels);
     return d <= q.rInHalfVoxels ? Status::Collision : Status::Free;
   }
 
-  // Steps 2-4 in a row for a located query.
+  // Steps 2-5 in a row for a located query.
   Status decide(Pending& q) const {
     Status status;
+    if (decideByTopLower(q, status)) return status;
     Node node;
     if (decideAtTop(q, status, node)) return status;
     const void* items;
@@ -394,7 +409,12 @@ struct QueryEngine {
       for (size_t i = 0; i < k; ++i) {
         status[i] = Status::Outside;
         decided[i] = !locate(points + (g + i) * D, radii[g + i], q[i]);
-        if (!decided[i]) __builtin_prefetch(&topCellOf(q[i].cell));
+        if (!decided[i]) __builtin_prefetch(&topLowerOf(q[i].top));
+      }
+      for (size_t i = 0; i < k; ++i) {
+        if (decided[i]) continue;
+        decided[i] = decideByTopLower(q[i], status[i]);
+        if (!decided[i]) __builtin_prefetch(&t.topCells[q[i].top]);
       }
       for (size_t i = 0; i < k; ++i) {
         if (decided[i]) continue;

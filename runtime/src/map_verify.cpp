@@ -172,6 +172,8 @@ struct ContentVerifier {
       }
       const fmt::TopCell& top = t.topCells[c];
       const uint64_t where = at(fmt::SectionId::TopCells, c);
+      if (t.topLowerMask != 0 && t.topLower[c] != fmt::topLowerOf(top))
+        fail(name, at(fmt::SectionId::TopLower, c), "TopLower byte disagrees with its top cell's bound");
       const uint64_t nodesBefore = w.node;
       w.cellStart = true;
       walk(w, top.index, code, topHeight, (top.index & fmt::kIndexBlock) ? -1 : top.nodeHeight, where, 0);

@@ -19,7 +19,7 @@ class LeafIndexBuilder {
   // most 2^24) whose cells cover the voxel box [lo, hi). Sets topLevels, topLo and topDims.
   static void chooseGrid(MapImage& image, const uint32_t* lo, const uint32_t* hi, uint64_t nodes);
 
-  // Fills topCells and indexBlocks from nodes and places, over the grid chooseGrid() set: every
+  // Fills topCells, topLower and indexBlocks from nodes and places, over the grid chooseGrid() set: every
   // node meeting the grid must be there.
   void build();
 

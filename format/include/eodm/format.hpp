@@ -34,6 +34,10 @@
 //   Build      the choices the compiler made among encodings (BuildRecord): with the boxes and the
 //              header, what a rebuild needs to reproduce the file byte for byte, which is how
 //              `eodmc verify` proves a map sound. Queries never read it. New in 2.1.
+//   TopLower   one byte per top cell, TopCells' order: topLowerOf(the cell), its lower bound
+//              capped at 255 and 0 for a black cell. A collision check reads this first: an
+//              eighth of TopCells, it stays in the cache where TopCells does not, and it decides
+//              most checks far from obstacles alone. New in 2.2.
 //   Cell1/Inner1, Cell2/Inner2
 //              distance functions over 1D and 2D regions (faces of white leaves and the edges of
 //              face cells): a region tree whose leaves are cells of constant obstacle height
@@ -52,11 +56,11 @@ namespace eodm::format {
 // "EODM" then CR LF SUB LF, as PNG does: catches text-mode transfers and truncated copies.
 inline constexpr unsigned char kMagic[8] = {'E', 'O', 'D', 'M', '\r', '\n', 0x1a, '\n'};
 inline constexpr uint16_t kVersionMajor = 2;  // readers refuse a major they do not know
-inline constexpr uint16_t kVersionMinor = 1;  // compatible additions: 2.1 adds the Build section
+inline constexpr uint16_t kVersionMinor = 2;  // compatible additions: 2.1 adds Build, 2.2 TopLower
 inline constexpr uint32_t kHeaderSize = 512;
 inline constexpr uint32_t kSectionAlignment = 64;
 inline constexpr uint32_t kMaxLevels = 16;
-inline constexpr uint32_t kMaxSections = 14;  // room in the header's section table
+inline constexpr uint32_t kMaxSections = 14;  // room in the header's section table (full as of 2.2)
 
 inline constexpr int32_t kInfinity = INT32_MAX;
 inline constexpr uint32_t kNoRef = 0xFFFFFFFFu;      // function identically +infinity
@@ -84,6 +88,7 @@ enum class SectionId : uint32_t {
   Inner2 = 11,
   BoxTree = 12,
   Build = 13,
+  TopLower = 14,
 };
 
 struct SectionInfo {
@@ -95,8 +100,9 @@ struct SectionInfo {
 };
 
 // Sections of this version; kSections, below the record types, lists them in id and file order.
-inline constexpr uint32_t kSectionCount = 13;
-// Sections every 2.x file has (2.0 files end after BoxTree): a reader needs these.
+inline constexpr uint32_t kSectionCount = 14;
+// Sections every 2.x file has (2.0 files end after BoxTree, 2.1 files after Build): a reader
+// needs these.
 inline constexpr uint32_t kRequiredSections = 12;
 
 struct SectionEntry {
@@ -116,7 +122,7 @@ struct Header {
   uint8_t topLevels;   // TopCells resolution: 2^(d*topLevels) cells
   uint8_t boundShift;  // node bounds are in units of 2^boundShift half voxels
   uint32_t headerSize;    // kHeaderSize
-  uint32_t sectionCount;  // sections present; >= kSectionCount, later ones are unknown to this reader
+  uint32_t sectionCount;  // sections present, >= kRequiredSections; any after kSectionCount are unknown to this reader
   uint64_t fileSize;      // bytes of the whole file
   double origin[3];       // world coordinates of voxel corner (0,0,0); unused axes 0
   double voxelSize;       // world units per voxel edge
@@ -174,6 +180,13 @@ struct TopCell {
 };
 static_assert(sizeof(TopCell) == 8);
 inline constexpr uint8_t kCellBlack = 1;
+
+// A top cell's TopLower byte: its lower bound capped at 255 (still a lower bound), 0 for a black
+// cell, so that `r < byte << boundShift` half voxels proves a check free and anything else reads
+// the TopCell.
+constexpr uint8_t topLowerOf(const TopCell& c) {
+  return (c.flags & kCellBlack) ? uint8_t{0} : c.lower < 255 ? static_cast<uint8_t>(c.lower) : uint8_t{255};
+}
 
 // The TopCell of voxel `cell` (inside the grid): row-major over the grid, axis 0 fastest. `shift`
 // is levels - topLevels.
@@ -328,6 +341,7 @@ inline constexpr SectionInfo kSections[] = {
     {SectionId::Inner2, "Inner2", sizeof(Inner2), sizeof(Inner2)},
     {SectionId::BoxTree, "BoxTree", 4 * 4, 4 * 6},
     {SectionId::Build, "Build", sizeof(BuildRecord), sizeof(BuildRecord)},
+    {SectionId::TopLower, "TopLower", 1, 1},
 };
 static_assert(sizeof(kSections) / sizeof(kSections[0]) == kSectionCount);
 static_assert(kSectionCount <= kMaxSections);

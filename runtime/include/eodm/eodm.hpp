@@ -176,6 +176,10 @@ class Map {
     const format::NodeRecord* nodes = nullptr;
     uint64_t nodeCount = 0;
     const format::TopCell* topCells = nullptr;
+    // TopLower's bytes, read at topLower[cell & topLowerMask]: a file before 2.2 has none, and
+    // then a single zero byte with mask 0 sends every check on to the TopCell.
+    const uint8_t* topLower = nullptr;
+    uint64_t topLowerMask = 0;
     const uint32_t* indexBlocks = nullptr;
     uint64_t indexBlockCount = 0;  // blocks of 2^d entries
     const format::Brick* bricks = nullptr;
