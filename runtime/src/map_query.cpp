@@ -51,8 +51,11 @@ struct QueryEngine {
 
   // The voxel holding v, a point of the closed extent (its upper boundary belongs to the last
   // voxel), and its code.
-  uint64_t voxelOf(const double* v, uint32_t* cell) const {
+  void cellOf(const double* v, uint32_t* cell) const {
     for (int a = 0; a < D; ++a) cell[a] = std::min(static_cast<uint32_t>(v[a]), m.extentHi[a] - 1);
+  }
+  uint64_t voxelOf(const double* v, uint32_t* cell) const {
+    cellOf(v, cell);
     return morton::encode<D>(cell);
   }
 
@@ -297,8 +300,8 @@ struct QueryEngine {
   struct Pending {
     double v[D];  // the point in voxels
     uint32_t cell[D];
-    uint64_t code;
-    uint64_t top;  // its top cell's index
+    uint64_t top;   // its top cell's index
+    uint64_t code;  // the voxel's Morton code, set by decideAtTop(): most checks end before it
     double rInHalfVoxels;
     Node node;     // set by decideByBounds()
     double upper;  // §4's upper bound at v, set by decideByBounds()
@@ -308,7 +311,7 @@ struct QueryEngine {
   bool locate(const double* p, double r, Pending& q) const {
     if (!toVoxels(p, q.v)) return false;
     q.rInHalfVoxels = 2.0 * r * m.invVoxelSize;
-    q.code = voxelOf(q.v, q.cell);
+    cellOf(q.v, q.cell);
     q.top = topIndexOf(q.cell);
     return true;
   }
@@ -322,7 +325,8 @@ struct QueryEngine {
 
   // Step 3: the top cell settles queries inside large obstacles and those its full bound decides.
   // Returns true with `status` set when it does, otherwise sets `node`.
-  bool decideAtTop(const Pending& q, Status& status, Node& node) const {
+  bool decideAtTop(Pending& q, Status& status, Node& node) const {
+    q.code = morton::encode<D>(q.cell);
     const fmt::TopCell& top = t.topCells[q.top];
     if (top.flags & fmt::kCellBlack) return status = Status::Collision, true;
     if (q.rInHalfVoxels < static_cast<double>(uint32_t{top.lower} << m.boundShift)) return status = Status::Free, true;
@@ -863,7 +867,7 @@ struct QueryEngine {
     if (!locate(p, r * std::sqrt(double{D}) * (1 + 1e-12), q)) return Status::Outside;
     if (decide(q) == Status::Free) return Status::Free;  // d1 > sqrt(D) r, so d2 >= d1 / sqrt(D) > r
     const double rv = r * m.invVoxelSize;
-    const Node n = nodeOf(q.code, q.cell);
+    const Node n = nodeOf(q.code, q.cell);  // not free: decide() got past the TopLower byte and set q.code
     if (0.5 * distanceInHalfVoxels(n, q.code, q.v) <= rv) return Status::Collision;  // d2 <= d1 <= r
     // A listed box within r is a witness; only a free answer needs the whole tree.
     double best = rv;
