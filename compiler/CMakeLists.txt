@@ -20,6 +20,7 @@ add_library(eodm_compiler
   src/region_builder.cpp
   src/eodm_builder.cpp
   src/leaf_index_builder.cpp
+  src/lower_grid_builder.cpp
   src/white_leaf_encoder.cpp
   src/map_image.cpp
   src/map_rebuild.cpp

@@ -131,6 +131,7 @@ TEST_F(Hostile, EachBadHeaderFieldHasItsOwnError) {
       {"levels 17", [](fmt::Header& h) { h.levels = 17; }, "levels 17"},
       {"top levels", [](fmt::Header& h) { h.topLevels = 9; }, "top table levels"},
       {"bound shift", [](fmt::Header& h) { h.boundShift = 40; }, "bound shift"},
+      {"lower grid levels", [](fmt::Header& h) { h.topLowerLevels = 200; }, "lower grid levels"},
       {"section count", [](fmt::Header& h) { h.sectionCount = 3; }, "section count"},
       {"voxel size", [](fmt::Header& h) { h.voxelSize = -1; }, "voxel size"},
       {"voxel size NaN", [](fmt::Header& h) { h.voxelSize = std::nan(""); }, "voxel size"},

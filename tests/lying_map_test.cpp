@@ -142,9 +142,7 @@ TEST_F(LyingMap, FullVerificationCatchesWrongGeometry) {
       {"a top cell's lower bound at the maximum",
        [](Bytes& b) {
          fmt::TopCell* c = b.section<fmt::TopCell>(Id::TopCells);
-         uint8_t* bytes = b.section<uint8_t>(Id::TopLower);
-         for (uint64_t i = 0; i < b.records(Id::TopCells); ++i)
-           c[i].lower = fmt::kUnbounded - 1, bytes[i] = fmt::topLowerOf(c[i]);
+         for (uint64_t i = 0; i < b.records(Id::TopCells); ++i) c[i].lower = fmt::kUnbounded - 1;
        },
        "top cell's lower bound exceeds"},
       {"every TopLower byte at the maximum",
@@ -152,7 +150,7 @@ TEST_F(LyingMap, FullVerificationCatchesWrongGeometry) {
          uint8_t* bytes = b.section<uint8_t>(Id::TopLower);
          for (uint64_t i = 0; i < b.records(Id::TopLower); ++i) bytes[i] = 255;
        },
-       "TopLower byte disagrees"},
+       "TopLower byte 255 exceeds the distance over its cell"},
       {"every leaf marked white",
        [](Bytes& b) {
          fmt::NodeRecord* n = b.section<fmt::NodeRecord>(Id::Nodes);

@@ -17,6 +17,7 @@
 #include "eodmc/box_index.hpp"
 #include "eodmc/leaf_index_builder.hpp"
 #include "eodmc/list_store.hpp"
+#include "eodmc/lower_grid_builder.hpp"
 #include "eodmc/region_builder.hpp"
 #include "eodmc/white_leaf_encoder.hpp"
 
@@ -415,6 +416,7 @@ void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& im
   units = unitsInGrid<D>(std::move(units), image);
   encodeUnits<D>(units, index, options, image, stats);
   dropNodesOutsideGrid<D>(image);
+  buildLowerGrid<D>(index, options.threads, image);
   stats.facesSeconds = seconds(t0);
 }
 

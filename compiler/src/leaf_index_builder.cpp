@@ -40,7 +40,6 @@ void LeafIndexBuilder::build() {
   m_.indexBlocks.clear();
   const uint64_t cells = uint64_t{m_.topDims[0]} * m_.topDims[1] * m_.topDims[2];
   m_.topCells.assign(cells, {});
-  m_.topLower.assign(cells, 0);
   const int h = m_.levels - m_.topLevels;
   for (uint64_t c = 0; c < cells; ++c) {
     // Row-major, axis 0 fastest (format::topCellIndex).
@@ -54,19 +53,20 @@ void LeafIndexBuilder::build() {
     fmt::TopCell& cell = m_.topCells[c];
     cell.index = entryFor(code, h, cell.nodeHeight);
     if (cell.index & fmt::kIndexBlock) cell.nodeHeight = 0;
+    cell.lower = lowerOver(code, h);
     const uint64_t first = nodeAt(code), last = nodeAt(code + (uint64_t{1} << (d_ * h)) - 1);
-    uint16_t lower = fmt::kUnbounded;
-    for (uint64_t i = first; i <= last; ++i) {
-      const fmt::NodeRecord& r = m_.nodes[i];
-      // A brick's lower bound holds over its white voxels only.
-      const bool meetsBlack =
-          r.black() || (r.kind() == fmt::NodeKind::Brick && m_.bricks[r.item()].black != 0);
-      lower = std::min(lower, meetsBlack ? uint16_t{0} : r.lower);
-    }
-    cell.lower = lower;
     cell.flags = (first == last && m_.nodes[first].black()) ? fmt::kCellBlack : 0;
-    m_.topLower[c] = fmt::topLowerOf(cell);
   }
+}
+
+uint16_t LeafIndexBuilder::lowerOver(uint64_t code, int height) const {
+  const uint64_t first = nodeAt(code), last = nodeAt(code + (uint64_t{1} << (d_ * height)) - 1);
+  uint16_t lower = fmt::kUnbounded;
+  for (uint64_t i = first; i <= last; ++i) {
+    const fmt::NodeRecord& r = m_.nodes[i];
+    lower = std::min(lower, fmt::nodeLowerBound(r, r.kind() == fmt::NodeKind::Brick ? &m_.bricks[r.item()] : nullptr));
+  }
+  return lower;
 }
 
 uint64_t LeafIndexBuilder::nodeAt(uint64_t code) const {

@@ -55,6 +55,7 @@ AlignedBytes serialize(const MapImage& m) {
   h.levels = static_cast<uint8_t>(m.levels);
   h.topLevels = static_cast<uint8_t>(m.topLevels);
   h.boundShift = static_cast<uint8_t>(m.boundShift);
+  h.topLowerLevels = static_cast<uint8_t>(m.topLowerLevels);
   h.headerSize = fmt::kHeaderSize;
   h.sectionCount = fmt::kSectionCount;
   for (int a = 0; a < 3; ++a) h.origin[a] = m.origin[a];

@@ -30,7 +30,7 @@ constexpr HeaderField kHeaderFields[] = {
     EODM_FIELD(sectionCount), EODM_FIELD(fileSize),    EODM_FIELD(origin),       EODM_FIELD(voxelSize),
     EODM_FIELD(leafCount),   EODM_FIELD(whiteCount),   EODM_FIELD(blackCount),   EODM_FIELD(nodeCount),
     EODM_FIELD(faceCount),   EODM_FIELD(boxCount),     EODM_FIELD(brickCount),   EODM_FIELD(headerCrc),
-    EODM_FIELD(sourceFlags), EODM_FIELD(reserved1),    EODM_FIELD(occupiedThreshold), EODM_FIELD(extentLo),
+    EODM_FIELD(sourceFlags), EODM_FIELD(topLowerLevels), EODM_FIELD(reserved1),    EODM_FIELD(occupiedThreshold), EODM_FIELD(extentLo),
     EODM_FIELD(extentHi),    EODM_FIELD(topLo),        EODM_FIELD(topDims),      EODM_FIELD(sections),
 };
 #undef EODM_FIELD

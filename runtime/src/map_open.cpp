@@ -111,6 +111,8 @@ void Map::checkHeader(const fmt::Header& h, size_t size, const std::string& name
   if (h.topLevels > h.levels || h.topLevels * h.dimension > 27)
     fail(name, offsetof(fmt::Header, topLevels), "top table levels " + std::to_string(h.topLevels));
   if (h.boundShift > 16) fail(name, offsetof(fmt::Header, boundShift), "bound shift " + std::to_string(h.boundShift));
+  if (h.topLowerLevels > h.levels - h.topLevels || (h.topLevels + h.topLowerLevels) * h.dimension > 27)
+    fail(name, offsetof(fmt::Header, topLowerLevels), "lower grid levels " + std::to_string(h.topLowerLevels));
   // A later minor version may append sections; this reader knows the first kSectionCount and
   // needs the first kRequiredSections (a 2.0 file has no Build section).
   if (h.sectionCount < fmt::kRequiredSections || h.sectionCount > fmt::kMaxSections)
@@ -183,7 +185,7 @@ Map::Tables Map::checkSections(const fmt::Header& h, const void* data, size_t si
       case Id::Boxes: expected = h.boxCount; break;
       case Id::BoxTree: expected = fmt::boxTreeNodes(h.boxCount); break;
       case Id::Build: expected = 1; break;
-      case Id::TopLower: expected = topEntries; break;
+      case Id::TopLower: expected = topEntries << (h.dimension * h.topLowerLevels); break;
       default: break;
     }
     if (s.size % elem != 0) fail(name, at + 16, what + " size is not a whole number of records");
@@ -242,7 +244,11 @@ void Map::bind(const void* data, size_t size, const std::string& name, const Ope
     s_.topDims[a] = h.topDims[a];
     s_.gridLo[a] = h.topLo[a] << (h.levels - h.topLevels);
     s_.gridHi[a] = (h.topLo[a] + h.topDims[a]) << (h.levels - h.topLevels);
+    const bool used = a < h.dimension;
+    s_.lowerLo[a] = used ? h.topLo[a] << h.topLowerLevels : 0;
+    s_.lowerDims[a] = used ? h.topDims[a] << h.topLowerLevels : 1;
   }
+  s_.lowerShift = h.levels - h.topLevels - h.topLowerLevels;
   for (int a = 0; a < 3; ++a) s_.origin[a] = h.origin[a];
   s_.voxelSize = h.voxelSize;
   s_.invVoxelSize = 1.0 / h.voxelSize;

@@ -66,8 +66,10 @@ struct QueryEngine {
   }
   const fmt::TopCell& topCellOf(const uint32_t* cell) const { return t.topCells[topIndexOf(cell)]; }
 
-  // The TopLower byte of top cell `top` (a zero byte in a file without the section).
-  const uint8_t& topLowerOf(uint64_t top) const { return t.topLower[top & t.topLowerMask]; }
+  // The TopLower byte of a voxel inside the top grid (a zero byte in a file without the section).
+  const uint8_t& topLowerOf(const uint32_t* cell) const {
+    return t.topLower[fmt::topCellIndex<D>(cell, m.lowerLo, m.lowerDims, m.lowerShift) & t.topLowerMask];
+  }
 
   // A voxel from the file (a box's), moved into the top grid so that looking it up stays inside
   // the tables.
@@ -292,16 +294,17 @@ struct QueryEngine {
     return throughItems(r, n, code, v, b.upper, kInf, -1.0, winner);
   }
 
-  // check() in five steps, each ending in one memory read the next step needs: the voxel's
-  // code (its TopLower byte), that byte (its top cell), the top cell (its node), the node's
+  // check() in five steps, each ending in one memory read the next step needs: the voxel (its
+  // TopLower byte), that byte (its top cell), the top cell (its node), the node's
   // bounds (its items), the items. check() runs them in a row; checkBatch() runs each step over
   // a group of queries and prefetches the reads of the next one, so the reads of independent
   // queries overlap instead of queueing.
   struct Pending {
     double v[D];  // the point in voxels
     uint32_t cell[D];
-    uint64_t top;   // its top cell's index
-    uint64_t code;  // the voxel's Morton code, set by decideAtTop(): most checks end before it
+    // Set once the TopLower byte has not decided, which most checks far from obstacles end on:
+    uint64_t top;   // the top cell's index (by decideByTopLower())
+    uint64_t code;  // the voxel's Morton code (by decideAtTop())
     double rInHalfVoxels;
     Node node;     // set by decideByBounds()
     double upper;  // §4's upper bound at v, set by decideByBounds()
@@ -312,14 +315,15 @@ struct QueryEngine {
     if (!toVoxels(p, q.v)) return false;
     q.rInHalfVoxels = 2.0 * r * m.invVoxelSize;
     cellOf(q.v, q.cell);
-    q.top = topIndexOf(q.cell);
     return true;
   }
 
-  // Step 2: the top cell's TopLower byte settles most queries far from obstacles, from a table
-  // small enough to stay in the cache. Returns true with `status` set when it does.
-  bool decideByTopLower(const Pending& q, Status& status) const {
-    if (q.rInHalfVoxels < static_cast<double>(uint32_t{topLowerOf(q.top)} << m.boundShift)) return status = Status::Free, true;
+  // Step 2: the voxel's TopLower byte settles most queries far from obstacles, from a table
+  // small enough to stay in the cache. Returns true with `status` set when it does; otherwise
+  // finds the top cell.
+  bool decideByTopLower(Pending& q, Status& status) const {
+    if (q.rInHalfVoxels < static_cast<double>(uint32_t{topLowerOf(q.cell)} << m.boundShift)) return status = Status::Free, true;
+    q.top = topIndexOf(q.cell);
     return false;
   }
 
@@ -413,7 +417,7 @@ struct QueryEngine {
       for (size_t i = 0; i < k; ++i) {
         status[i] = Status::Outside;
         decided[i] = !locate(points + (g + i) * D, radii[g + i], q[i]);
-        if (!decided[i]) __builtin_prefetch(&topLowerOf(q[i].top));
+        if (!decided[i]) __builtin_prefetch(&topLowerOf(q[i].cell));
       }
       for (size_t i = 0; i < k; ++i) {
         if (decided[i]) continue;

@@ -172,8 +172,6 @@ struct ContentVerifier {
       }
       const fmt::TopCell& top = t.topCells[c];
       const uint64_t where = at(fmt::SectionId::TopCells, c);
-      if (t.topLowerMask != 0 && t.topLower[c] != fmt::topLowerOf(top))
-        fail(name, at(fmt::SectionId::TopLower, c), "TopLower byte disagrees with its top cell's bound");
       const uint64_t nodesBefore = w.node;
       w.cellStart = true;
       walk(w, top.index, code, topHeight, (top.index & fmt::kIndexBlock) ? -1 : top.nodeHeight, where, 0);
@@ -185,6 +183,19 @@ struct ContentVerifier {
     }
     if (w.node + 1 != t.nodeCount)
       fail(name, at(fmt::SectionId::Nodes, 0), "the leaf index does not reach every node");
+  }
+
+  // Every TopLower byte bounds the distance over its cell from below.
+  void lowerGrid() const {
+    if (t.topLowerMask == 0) return;  // a file before 2.2
+    const int height = m.lowerShift;
+    const uint64_t count = h.sections[static_cast<uint32_t>(fmt::SectionId::TopLower) - 1].size;
+    for (uint64_t c = 0; c < count; ++c) {
+      uint32_t base[D];
+      uint64_t r = c;
+      for (int a = 0; a < D; ++a) base[a] = static_cast<uint32_t>((m.lowerLo[a] + r % m.lowerDims[a]) << height), r /= m.lowerDims[a];
+      obstacles->lowerGridCell(t.topLower[c], base, height, at(fmt::SectionId::TopLower, c));
+    }
   }
 
   void checkList(uint64_t list, uint64_t where, const char* who) const {
@@ -297,6 +308,7 @@ struct ContentVerifier {
     detail::ObstacleVerifier<D> geometry(t, m.levels, m.boundShift, name);
     obstacles = &geometry;
     index();
+    lowerGrid();
     geometry.finish(at(fmt::SectionId::Boxes, 0));
   }
 };

@@ -70,11 +70,21 @@ class ObstacleVerifier {
     uint16_t least = format::kUnbounded;
     for (uint64_t i = first; i <= last; ++i) {
       const format::NodeRecord& r = t_.nodes[i];
-      const bool holdsBlack = r.black() || (r.kind() == NodeKind::Brick && t_.bricks[r.item()].black != 0);
-      if (r.kind() != NodeKind::Outside) least = std::min(least, holdsBlack ? uint16_t{0} : r.lower);
+      const format::Brick* brick = r.kind() == NodeKind::Brick ? &t_.bricks[r.item()] : nullptr;
+      if (r.kind() != NodeKind::Outside) least = std::min(least, format::nodeLowerBound(r, brick));
     }
     if (cell.lower > least) fail(name_, where, "top cell's lower bound exceeds its nodes' (" + std::to_string(cell.lower) +
                                                  " > " + std::to_string(least) + ")");
+  }
+
+  // A cell of TopLower's grid, of height `height` at voxel `base`: its byte is at most the least
+  // distance over it (docs/format.md, TopLower). The search for a nearer box stops at the bound.
+  void lowerGridCell(uint8_t byte, const uint32_t* base, int height, uint64_t where) const {
+    const int64_t bound = int64_t{byte} << shift_;
+    int64_t best = bound;
+    const Region n = regionOf(base, height);
+    if (bound > 0 && t_.boxCount > 0) nearestIn(n, 0, 0, t_.boxCount, gap(n, treeBounds(0)), best);
+    if (best < bound) fail(name_, where, "TopLower byte " + std::to_string(byte) + " exceeds the distance over its cell");
   }
 
   // After the walk: the black volume the nodes hold equals the boxes' volume. With every black

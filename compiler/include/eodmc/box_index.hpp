@@ -44,6 +44,14 @@ class BoxIndex {
     return best;
   }
 
+  // Smallest L1 distance from the box [lo, hi] (half voxels) to any box, or `cap` when none is
+  // nearer: the search prunes every subtree at least `cap` away.
+  int64_t nearestToBox(const int64_t* lo, const int64_t* hi, int64_t cap) const {
+    int64_t best = cap;
+    if (!nodes_.empty()) nearestToBox(0, lo, hi, best);
+    return best;
+  }
+
   // Calls f(box) for every box with L1(p, box) <= radius (half voxels) that lies wholly in the
   // closed half-space beyond the plane x_axis = plane (voxels): lo >= plane when `upper`, else
   // hi <= plane.
@@ -137,6 +145,19 @@ class BoxIndex {
       nearest(b, p, best);
       nearest(a, p, best);
     }
+  }
+
+  void nearestToBox(uint32_t n, const int64_t* lo, const int64_t* hi, int64_t& best) const {
+    const Node& node = nodes_[n];
+    if (best == 0 || distance(lo, hi, node.bounds) >= best) return;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) best = std::min(best, distance(lo, hi, boxes_[i]));
+      return;
+    }
+    const uint32_t a = n + 1, b = node.right;
+    const bool aFirst = distance(lo, hi, nodes_[a].bounds) <= distance(lo, hi, nodes_[b].bounds);
+    nearestToBox(aFirst ? a : b, lo, hi, best);
+    nearestToBox(aFirst ? b : a, lo, hi, best);
   }
 
   template <class F>

@@ -19,12 +19,15 @@ class LeafIndexBuilder {
   // most 2^24) whose cells cover the voxel box [lo, hi). Sets topLevels, topLo and topDims.
   static void chooseGrid(MapImage& image, const uint32_t* lo, const uint32_t* hi, uint64_t nodes);
 
-  // Fills topCells, topLower and indexBlocks from nodes and places, over the grid chooseGrid() set: every
+  // Fills topCells and indexBlocks from nodes and places, over the grid chooseGrid() set: every
   // node meeting the grid must be there.
   void build();
 
  private:
   uint64_t nodeAt(uint64_t code) const;  // index of the node holding `code`
+  // The minimum of format::nodeLowerBound over the nodes meeting the cell of height `height` at
+  // `code`.
+  uint16_t lowerOver(uint64_t code, int height) const;
   // The index entry of the cell of height h starting at `code`; `nodeHeight` receives the
   // height of the nodes a run entry names.
   uint32_t entryFor(uint64_t code, int h, uint8_t& nodeHeight);

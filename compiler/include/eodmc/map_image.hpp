@@ -32,7 +32,8 @@ struct MapImage {
   std::vector<eodm::format::NodeRecord> nodes;
   std::vector<NodePlace> places;  // one per node
   std::vector<eodm::format::TopCell> topCells;
-  std::vector<uint8_t> topLower;  // format::topLowerOf each top cell
+  int topLowerLevels = 0;          // Header::topLowerLevels
+  std::vector<uint8_t> topLower;  // the lower grid's bytes (format.hpp, TopLower)
   std::vector<uint32_t> indexBlocks;
   std::vector<eodm::format::Brick> bricks;
   std::vector<eodm::format::FaceEntry> faces;

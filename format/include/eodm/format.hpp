@@ -34,10 +34,11 @@
 //   Build      the choices the compiler made among encodings (BuildRecord): with the boxes and the
 //              header, what a rebuild needs to reproduce the file byte for byte, which is how
 //              `eodmc verify` proves a map sound. Queries never read it. New in 2.1.
-//   TopLower   one byte per top cell, TopCells' order: topLowerOf(the cell), its lower bound
-//              capped at 255 and 0 for a black cell. A collision check reads this first: an
-//              eighth of TopCells, it stays in the cache where TopCells does not, and it decides
-//              most checks far from obstacles alone. New in 2.2.
+//   TopLower   one byte per cell of the lower grid (the top grid refined topLowerLevels times,
+//              row-major as TopCells): floor(the least distance over the cell), capped at 255.
+//              A collision check reads this first: at most kTopLowerBudget
+//              bytes, it stays in the cache where TopCells does not, and it decides most checks
+//              far from obstacles alone. New in 2.2.
 //   Cell1/Inner1, Cell2/Inner2
 //              distance functions over 1D and 2D regions (faces of white leaves and the edges of
 //              face cells): a region tree whose leaves are cells of constant obstacle height
@@ -135,7 +136,8 @@ struct Header {
   uint32_t brickCount;    // Brick records
   uint32_t headerCrc;     // CRC-32C of the header bytes with this field set to zero
   uint32_t sourceFlags;   // how the source map was read: kSourceUnknownOccupied, ...
-  uint32_t reserved1;     // zero
+  uint8_t topLowerLevels;  // TopLower's grid is the top grid refined this many levels (2.2; 0 before)
+  uint8_t reserved1[3];    // zero
   double occupiedThreshold;  // the occupancy probability above which a cell was black; 0: n/a
   // The source's own extent, voxels [extentLo, extentHi) per axis: a point outside it is outside
   // the map. Unused axes 0.
@@ -181,12 +183,11 @@ struct TopCell {
 static_assert(sizeof(TopCell) == 8);
 inline constexpr uint8_t kCellBlack = 1;
 
-// A top cell's TopLower byte: its lower bound capped at 255 (still a lower bound), 0 for a black
-// cell, so that `r < byte << boundShift` half voxels proves a check free and anything else reads
-// the TopCell.
-constexpr uint8_t topLowerOf(const TopCell& c) {
-  return (c.flags & kCellBlack) ? uint8_t{0} : c.lower < 255 ? static_cast<uint8_t>(c.lower) : uint8_t{255};
-}
+// A cell of the lower grid (TopLower) has edge 2^(levels - topLevels - topLowerLevels) voxels.
+// Its byte is floor(the least L1 distance from the cell to an obstacle, in units of
+// 2^boundShift half voxels), 255 when that is more: `r < byte << boundShift` half voxels proves a
+// check free, and anything else reads the TopCell.
+inline constexpr uint64_t kTopLowerBudget = uint64_t{1} << 20;  // the compiler's largest TopLower, bytes
 
 // The TopCell of voxel `cell` (inside the grid): row-major over the grid, axis 0 fastest. `shift`
 // is levels - topLevels.
@@ -242,6 +243,14 @@ struct Brick {
   constexpr bool isBlack(uint32_t voxel) const { return (black >> (voxel & 63)) & 1; }
 };
 static_assert(sizeof(Brick) == 16);
+
+// What a node contributes to the lower bound of a cell it meets (TopCell::lower): 0
+// when it holds an obstacle voxel (a black node, a brick with black voxels; a mixed cell's
+// `lower` is 0 already), otherwise its own `lower`. `brick`: the node's Brick when it is one.
+constexpr uint16_t nodeLowerBound(const NodeRecord& r, const Brick* brick) {
+  if (r.black() || (r.kind() == NodeKind::Brick && brick != nullptr && brick->black != 0)) return 0;
+  return r.lower;
+}
 
 // A kept face of a white leaf. Face 2a is the low face along axis a, 2a+1 the high one.
 struct FaceEntry {

@@ -212,6 +212,8 @@ class Map {
     uint32_t extentLo[3] = {0, 0, 0}, extentHi[3] = {0, 0, 0};  // voxels, [lo, hi) per axis
     uint32_t topLo[3] = {0, 0, 0}, topDims[3] = {1, 1, 1};      // the top grid, in top cells
     uint32_t gridLo[3] = {0, 0, 0}, gridHi[3] = {0, 0, 0};      // the same in voxels
+    uint32_t lowerLo[3] = {0, 0, 0}, lowerDims[3] = {1, 1, 1};  // TopLower's grid, in its cells
+    int lowerShift = 0;                                         // log2 of its cells' edge in voxels
     double origin[3] = {0, 0, 0};
     double voxelSize = 1.0;
     double invVoxelSize = 1.0;

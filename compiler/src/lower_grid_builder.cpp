@@ -1,0 +1,54 @@
+#include "eodmc/lower_grid_builder.hpp"
+
+#include <algorithm>
+#include <thread>
+#include <vector>
+
+#include "eodm/format.hpp"
+
+namespace eodmc {
+
+namespace fmt = eodm::format;
+
+template <int D>
+void buildLowerGrid(const BoxIndex<D>& index, int threads, MapImage& m) {
+  const uint64_t topCells = uint64_t{m.topDims[0]} * m.topDims[1] * m.topDims[2];
+  const int topHeight = m.levels - m.topLevels;
+  // The finest refinement within the budget and no larger than TopCells (so that the map stays
+  // small where the cache would hold all of it anyway), and within the reader's bound.
+  const int most = std::min(topHeight, 27 / D - m.topLevels);
+  const uint64_t budget = std::min<uint64_t>(fmt::kTopLowerBudget, topCells * sizeof(fmt::TopCell));
+  int k = 0;
+  while (k < most && (topCells << (D * (k + 1))) <= budget) ++k;
+  m.topLowerLevels = k;
+  const int height = topHeight - k;
+  uint64_t dims[D];
+  for (int a = 0; a < D; ++a) dims[a] = uint64_t{m.topDims[a]} << k;
+  m.topLower.assign(topCells << (D * k), 0);
+  // Distances past the cap need not be found: the search prunes at it.
+  const int64_t cap = int64_t{255} << m.boundShift;
+  auto fill = [&](uint64_t from, uint64_t to) {
+    for (uint64_t c = from; c < to; ++c) {
+      int64_t lo[D], hi[D];  // half voxels
+      uint64_t r = c;
+      for (int a = 0; a < D; ++a) {
+        lo[a] = static_cast<int64_t>(((uint64_t{m.topLo[a]} << k) + r % dims[a]) << height) * 2;
+        hi[a] = lo[a] + (int64_t{2} << height);
+        r /= dims[a];
+      }
+      m.topLower[c] = static_cast<uint8_t>(index.nearestToBox(lo, hi, cap) >> m.boundShift);
+    }
+  };
+  const uint64_t n = m.topLower.size();
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::max<uint64_t>(1, std::min<uint64_t>(threads, n / 4096 + 1)));
+  std::vector<std::thread> workers;
+  for (int t = 1; t < threads; ++t) workers.emplace_back(fill, n * t / threads, n * (t + 1) / threads);
+  fill(0, n / threads);
+  for (std::thread& w : workers) w.join();
+}
+
+template void buildLowerGrid<2>(const BoxIndex<2>&, int, MapImage&);
+template void buildLowerGrid<3>(const BoxIndex<3>&, int, MapImage&);
+
+}  // namespace eodmc
