@@ -230,6 +230,50 @@ TEST(LeafIndexBuilder, EveryVoxelFindsItsNode) {
   }
 }
 
+// Every TopLower byte is its cell's least L1 distance to a stored box, by brute force, in bound
+// units and capped at 255; the grid is refined as far as format.md says.
+TEST(LowerGridBuilder, EveryByteIsItsCellsDistance) {
+  uint64_t between = 0;  // bytes strictly between 0 and 255: the test sees real distances
+  for (int d : {2, 3}) {
+    for (uint32_t seed = 1; seed <= 6; ++seed) {
+      std::mt19937 rng(seed);
+      const int levels = d == 2 ? 7 : 6;
+      const Built b = buildWith(eodm::test::randomBoxes(d, levels, 3 + seed, 9, rng));
+      const eodmc::MapImage& m = b.image;
+      const uint64_t topCells = uint64_t{m.topDims[0]} * m.topDims[1] * m.topDims[2];
+      const int k = m.topLowerLevels;
+      ASSERT_EQ(m.topLower.size(), topCells << (d * k));
+      EXPECT_LE(m.topLower.size(), std::min<uint64_t>(eodm::format::kTopLowerBudget, 8 * topCells));
+      if (k < m.levels - m.topLevels) {
+        EXPECT_GT(topCells << (d * (k + 1)), std::min<uint64_t>(eodm::format::kTopLowerBudget, 8 * topCells));
+      }
+      const int height = m.levels - m.topLevels - k;
+      const size_t boxes = m.boxes.size() / (2 * d);
+      for (uint64_t c = 0; c < m.topLower.size(); ++c) {
+        int64_t lo[3] = {0, 0, 0};
+        uint64_t r = c;
+        for (int a = 0; a < d; ++a) {
+          const uint64_t dims = uint64_t{m.topDims[a]} << k;
+          lo[a] = static_cast<int64_t>(((uint64_t{m.topLo[a]} << k) + r % dims) << height);
+          r /= dims;
+        }
+        int64_t least = int64_t{255} << m.boundShift;  // half voxels
+        for (size_t i = 0; i < boxes; ++i) {
+          int64_t gap = 0;
+          for (int a = 0; a < d; ++a) {
+            const int64_t blo = m.boxes[2 * d * i + a], bhi = m.boxes[2 * d * i + d + a];
+            gap += 2 * std::max<int64_t>(0, std::max(blo - (lo[a] + (int64_t{1} << height)), lo[a] - bhi));
+          }
+          least = std::min(least, gap);
+        }
+        ASSERT_EQ(m.topLower[c], least >> m.boundShift) << "d " << d << " seed " << seed << " cell " << c;
+        between += m.topLower[c] > 0 && m.topLower[c] < 255;
+      }
+    }
+  }
+  EXPECT_GT(between, 100u);
+}
+
 // The candidates of every listed node and brick, by brute force: they lie within the radius of
 // docs/math.md §6, and every box within it is either kept or nowhere nearer than a kept one on
 // the cell (§7). A list that lost its farthest needed box fails here even where no test point
