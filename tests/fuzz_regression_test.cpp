@@ -125,6 +125,29 @@ TEST(FuzzRegression, SmallNodesInAHugeWorld) {
   }
 }
 
+// map_fuzzer on format 2.2: every stored face's axis set past the map's dimension (face 7), so
+// that closest() steps through a face that names no axis. Faces are clamped to the last axis
+// where they are evaluated, and the face closest() steps through must be the one evaluated.
+TEST(FuzzRegression, FacesPastTheLastAxis) {
+  for (int d : {2, 3}) {
+    SCOPED_TRACE(d);
+    std::mt19937 rng(13);
+    eodmc::BuildOptions faces;
+    faces.maxListLength = 0;  // faces everywhere
+    const eodmc::NodeList list = eodm::test::randomBoxes(d, 4, 3, 4, rng);
+    eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list, nullptr, faces));
+    fmt::Header h;
+    std::memcpy(&h, bytes.data(), sizeof h);
+    fmt::SectionEntry& entries = h.sections[static_cast<uint32_t>(fmt::SectionId::Faces) - 1];
+    ASSERT_GT(entries.size, 0u);
+    fmt::FaceEntry* f = reinterpret_cast<fmt::FaceEntry*>(bytes.data() + entries.offset);
+    for (uint64_t i = 0; i < entries.size / sizeof(fmt::FaceEntry); ++i) f[i].bits |= 7u;
+    entries.crc32c = eodm::crc32c::compute(bytes.data() + entries.offset, entries.size);
+    rewriteHeader(bytes, h);
+    EXPECT_TRUE(opensAndAnswersInTime(bytes.data(), bytes.size()));
+  }
+}
+
 // map_fuzzer, 1 again, independent of the leaf layout: freshly built 2D and 3D maps with every
 // obstacle box moved below the world (y = -2^25..0), so that every listed box is one.
 TEST(FuzzRegression, BoxesOutsideTheWorld) {

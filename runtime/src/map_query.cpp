@@ -243,7 +243,7 @@ struct QueryEngine {
         value = gap + detail::RegionFunction<2>::eval(T, faces[i].ref, q[0], q[1], s, bound - gap);
       if (value < best) {
         best = value;
-        if (winner) *winner = faces[i].face();
+        if (winner) *winner = 2 * a + (faces[i].face() & 1);  // the face as evaluated: a damaged file's axis is clamped
         if (best <= stopAt) break;
       }
     }
