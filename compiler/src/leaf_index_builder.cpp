@@ -44,29 +44,19 @@ void LeafIndexBuilder::build() {
   for (uint64_t c = 0; c < cells; ++c) {
     // Row-major, axis 0 fastest (format::topCellIndex).
     uint32_t base[3];
-    uint64_t r = c;
-    for (int a = 0; a < 3; ++a) {
-      base[a] = static_cast<uint32_t>((m_.topLo[a] + r % m_.topDims[a]) << h);
-      r /= m_.topDims[a];
-    }
+    fmt::gridCellBase(c, 3, m_.topLo, m_.topDims, h, base);
     const uint64_t code = d_ == 2 ? eodm::morton::encode<2>(base) : eodm::morton::encode<3>(base);
     fmt::TopCell& cell = m_.topCells[c];
     cell.index = entryFor(code, h, cell.nodeHeight);
     if (cell.index & fmt::kIndexBlock) cell.nodeHeight = 0;
-    cell.lower = lowerOver(code, h);
     const uint64_t first = nodeAt(code), last = nodeAt(code + (uint64_t{1} << (d_ * h)) - 1);
+    cell.lower = fmt::kUnbounded;
+    for (uint64_t i = first; i <= last; ++i) {
+      const fmt::NodeRecord& r = m_.nodes[i];
+      cell.lower = std::min(cell.lower, fmt::nodeLowerBound(r, r.kind() == fmt::NodeKind::Brick ? &m_.bricks[r.item()] : nullptr));
+    }
     cell.flags = (first == last && m_.nodes[first].black()) ? fmt::kCellBlack : 0;
   }
-}
-
-uint16_t LeafIndexBuilder::lowerOver(uint64_t code, int height) const {
-  const uint64_t first = nodeAt(code), last = nodeAt(code + (uint64_t{1} << (d_ * height)) - 1);
-  uint16_t lower = fmt::kUnbounded;
-  for (uint64_t i = first; i <= last; ++i) {
-    const fmt::NodeRecord& r = m_.nodes[i];
-    lower = std::min(lower, fmt::nodeLowerBound(r, r.kind() == fmt::NodeKind::Brick ? &m_.bricks[r.item()] : nullptr));
-  }
-  return lower;
 }
 
 uint64_t LeafIndexBuilder::nodeAt(uint64_t code) const {

@@ -22,20 +22,17 @@ void buildLowerGrid(const BoxIndex<D>& index, int threads, MapImage& m) {
   while (k < most && (topCells << (D * (k + 1))) <= budget) ++k;
   m.topLowerLevels = k;
   const int height = topHeight - k;
-  uint64_t dims[D];
-  for (int a = 0; a < D; ++a) dims[a] = uint64_t{m.topDims[a]} << k;
+  uint32_t lowerLo[D], dims[D];
+  for (int a = 0; a < D; ++a) lowerLo[a] = m.topLo[a] << k, dims[a] = m.topDims[a] << k;
   m.topLower.assign(topCells << (D * k), 0);
   // Distances past the cap need not be found: the search prunes at it.
   const int64_t cap = int64_t{255} << m.boundShift;
   auto fill = [&](uint64_t from, uint64_t to) {
     for (uint64_t c = from; c < to; ++c) {
+      uint32_t base[D];
+      fmt::gridCellBase(c, D, lowerLo, dims, height, base);
       int64_t lo[D], hi[D];  // half voxels
-      uint64_t r = c;
-      for (int a = 0; a < D; ++a) {
-        lo[a] = static_cast<int64_t>(((uint64_t{m.topLo[a]} << k) + r % dims[a]) << height) * 2;
-        hi[a] = lo[a] + (int64_t{2} << height);
-        r /= dims[a];
-      }
+      for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + (int64_t{2} << height);
       m.topLower[c] = static_cast<uint8_t>(index.nearestToBox(lo, hi, cap) >> m.boundShift);
     }
   };

@@ -159,8 +159,7 @@ struct ContentVerifier {
     cells.reserve(topCount);
     for (uint64_t c = 0; c < topCount; ++c) {
       uint32_t base[3];
-      uint64_t r = c;
-      for (int a = 0; a < 3; ++a) base[a] = static_cast<uint32_t>((m.topLo[a] + r % m.topDims[a]) << topHeight), r /= m.topDims[a];
+      fmt::gridCellBase(c, 3, m.topLo, m.topDims, topHeight, base);
       cells.push_back({morton::encode<D>(base), c});
     }
     std::sort(cells.begin(), cells.end());
@@ -192,8 +191,7 @@ struct ContentVerifier {
     const uint64_t count = h.sections[static_cast<uint32_t>(fmt::SectionId::TopLower) - 1].size;
     for (uint64_t c = 0; c < count; ++c) {
       uint32_t base[D];
-      uint64_t r = c;
-      for (int a = 0; a < D; ++a) base[a] = static_cast<uint32_t>((m.lowerLo[a] + r % m.lowerDims[a]) << height), r /= m.lowerDims[a];
+      fmt::gridCellBase(c, D, m.lowerLo, m.lowerDims, height, base);
       obstacles->lowerGridCell(t.topLower[c], base, height, at(fmt::SectionId::TopLower, c));
     }
   }

@@ -25,9 +25,6 @@ class LeafIndexBuilder {
 
  private:
   uint64_t nodeAt(uint64_t code) const;  // index of the node holding `code`
-  // The minimum of format::nodeLowerBound over the nodes meeting the cell of height `height` at
-  // `code`.
-  uint16_t lowerOver(uint64_t code, int height) const;
   // The index entry of the cell of height h starting at `code`; `nodeHeight` receives the
   // height of the nodes a run entry names.
   uint32_t entryFor(uint64_t code, int h, uint8_t& nodeHeight);

@@ -198,6 +198,15 @@ constexpr uint64_t topCellIndex(const uint32_t* cell, const uint32_t* topLo, con
   return index;
 }
 
+// The inverse: the low corner voxel `base` of grid cell `index` (cells of edge 2^shift voxels,
+// [lo, lo + dims) per axis, row-major, axis 0 fastest), over `d` axes.
+constexpr void gridCellBase(uint64_t index, int d, const uint32_t* lo, const uint32_t* dims, int shift, uint32_t* base) {
+  for (int a = 0; a < d; ++a) {
+    base[a] = static_cast<uint32_t>((uint64_t{lo[a]} + index % dims[a]) << shift);
+    index /= dims[a];
+  }
+}
+
 // What a node is, and so what NodeRecord::item names.
 enum class NodeKind : uint8_t {
   Black = 0,    // an obstacle leaf; item 0
