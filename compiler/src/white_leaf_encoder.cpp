@@ -318,18 +318,10 @@ bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
   // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
   // its own two coordinates, so the difference of two boxes' distances is separable and its
   // maximum over the cell is the sum of per-axis maxima, each at a cell end or where the
-  // difference bends down: at a coordinate of the box subtracted (§7).
-  auto term = [](int64_t t, int64_t blo, int64_t bhi) { return std::max<int64_t>({0, blo - t, t - bhi}); };
-  auto nowhereFarther = [&](const HalfBox& x, const HalfBox& y) {  // L1(p, x) <= L1(p, y) on the cell
-    int64_t worst = 0;
-    for (int a = 0; a < D; ++a) {
-      const int64_t at[4] = {lo[a], hi[a], std::clamp(y.lo[a], lo[a], hi[a]), std::clamp(y.hi[a], lo[a], hi[a])};
-      int64_t m = INT64_MIN;
-      for (int64_t t : at) m = std::max(m, term(t, x.lo[a], x.hi[a]) - term(t, y.lo[a], y.hi[a]));
-      worst += m;
-    }
-    return worst <= 0;
-  };
+  // difference bends down: at a coordinate of the box subtracted (§7). Per axis, then, four
+  // points: the cell's ends, whose terms a kept box carries (CellProbe::ends), and the
+  // candidate's coordinates clamped to the cell, where only the kept box's term is new.
+  //
   // Nearer boxes first: they are the likely dominators (a dominator is nowhere farther, so its
   // nearest distance is no larger). The boxes come in index order, so a stable sort by the
   // nearest distance orders them by (distance, index); the distances are small integers, and a
@@ -337,18 +329,46 @@ bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
   sortRankedByNear();
   list_.clear();
   kept_.clear();
-  keptFar_.clear();
   for (const Ranked& r : ranked_) {
-    const HalfBox b = halfBox(r.box());
+    const CellProbe y = probe(halfBox(r.box()), r.far, lo, hi);
     bool dominated = false;
     // A box can only be nowhere farther than another if its farthest distance is no larger,
     // which rejects most pairs at once.
     for (size_t k = 0; k < kept_.size() && !dominated; ++k)
-      dominated = keptFar_[k] <= r.far && nowhereFarther(kept_[k], b);
-    if (!dominated) kept_.push_back(b), keptFar_.push_back(r.far), list_.push_back(r.box());
+      dominated = kept_[k].far <= y.far && nowhereFarther(kept_[k], y);
+    if (!dominated) kept_.push_back(y), list_.push_back(r.box());
     if (kept_.size() > limit) return false;  // the caller will not use the list
   }
   return true;
+}
+
+template <int D>
+typename WhiteLeafEncoder<D>::CellProbe WhiteLeafEncoder<D>::probe(const HalfBox& b, int64_t far, const int64_t* lo,
+                                                                   const int64_t* hi) {
+  CellProbe p;
+  p.box = b;
+  p.far = far;
+  for (int a = 0; a < D; ++a) {
+    p.inside[a][0] = std::clamp(b.lo[a], lo[a], hi[a]);
+    p.inside[a][1] = std::clamp(b.hi[a], lo[a], hi[a]);
+    p.ends[a][0] = axisTerm(lo[a], b, a);
+    p.ends[a][1] = axisTerm(hi[a], b, a);
+    p.atInside[a][0] = axisTerm(p.inside[a][0], b, a);
+    p.atInside[a][1] = axisTerm(p.inside[a][1], b, a);
+  }
+  return p;
+}
+
+template <int D>
+bool WhiteLeafEncoder<D>::nowhereFarther(const CellProbe& x, const CellProbe& y) {
+  int64_t worst = 0;
+  for (int a = 0; a < D; ++a) {
+    const int64_t atEnds = std::max(x.ends[a][0] - y.ends[a][0], x.ends[a][1] - y.ends[a][1]);
+    const int64_t atInside = std::max(axisTerm(y.inside[a][0], x.box, a) - y.atInside[a][0],
+                                      axisTerm(y.inside[a][1], x.box, a) - y.atInside[a][1]);
+    worst += std::max(atEnds, atInside);
+  }
+  return worst <= 0;
 }
 
 template <int D>

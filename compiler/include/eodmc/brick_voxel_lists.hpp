@@ -33,24 +33,21 @@ class BrickVoxelLists {
   int64_t unite(const uint32_t* base, uint64_t black, const std::vector<uint32_t>& around,
                 const std::vector<Box<D>>& boxes, int64_t far, std::vector<uint32_t>& out) {
     describe(base, around, boxes);
+    const size_t n = around.size();
+    sums_.resize(n);
     int64_t lowest = far;
     for (uint32_t voxel = 0; voxel < 64; ++voxel) {
       if ((black >> voxel) & 1) continue;
       uint32_t offset[D];
       eodm::morton::decode<D>(voxel, offset);
       // §6 for the voxel: the boxes within its centre distance plus D half voxels of it.
+      sumOverAxes(centre_, offset);
       int64_t nearest = far;
-      for (size_t i = 0; i < around.size(); ++i) {
-        int64_t d = 0;
-        for (int a = 0; a < D; ++a) d += term(i, a, offset[a]).centre;
-        nearest = std::min(nearest, d);
-      }
+      for (size_t i = 0; i < n; ++i) nearest = std::min<int64_t>(nearest, sums_[i]);
+      sumOverAxes(gap_, offset);
       candidates_.clear();
-      for (size_t i = 0; i < around.size(); ++i) {
-        int64_t d = 0;
-        for (int a = 0; a < D; ++a) d += term(i, a, offset[a]).gap;
-        if (d <= nearest + D) candidates_.push_back({d, around[i], static_cast<uint32_t>(i)});
-      }
+      for (size_t i = 0; i < n; ++i)
+        if (sums_[i] <= nearest + D) candidates_.push_back({sums_[i], around[i], static_cast<uint32_t>(i)});
       // §7, nearest first as the general thinning visits them; of equal functions the first stays.
       std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& x, const Candidate& y) {
         return x.gap != y.gap ? x.gap < y.gap : x.box < y.box;
@@ -67,36 +64,50 @@ class BrickVoxelLists {
   }
 
  private:
-  // One box along one axis at one voxel offset, in half voxels.
-  struct AxisTerm {
-    int32_t centre;  // distance from the voxel's centre coordinate to the box's interval
-    int32_t gap;     // distance from the voxel's interval to the box's
-    int32_t atLow;   // distance from the voxel's low coordinate to the box's interval
-    int32_t slope;   // -1, 0 or +1: how that distance changes across the voxel
-  };
+  // The terms are kept in rows, one per axis and voxel offset along it, of one value per slot
+  // of `around`: the voxel's loops over the slots then run down contiguous rows, which the
+  // compiler vectorizes. In half voxels along one axis, for the voxel at that offset:
+  //   centre_  distance from the voxel's centre coordinate to the box's interval
+  //   gap_     distance from the voxel's interval to the box's
+  //   atLow_   distance from the voxel's low coordinate to the box's interval
+  //   slope_   -1, 0 or +1: how that distance changes across the voxel
   struct Candidate {
     int64_t gap;   // voxel-to-box distance
     uint32_t box;  // index in `boxes`
     uint32_t slot; // index in `around`
   };
 
-  const AxisTerm& term(size_t slot, int a, uint32_t offset) const {
-    return terms_[(slot * D + a) * kEdge + offset];
+  size_t row(int a, uint32_t offset) const { return (static_cast<size_t>(a) * kEdge + offset) * slots_; }
+
+  // sums_[i] = the sum over the axes of terms[row(a, offset[a]) + i].
+  void sumOverAxes(const std::vector<int32_t>& terms, const uint32_t* offset) {
+    const int32_t* rows[D];
+    for (int a = 0; a < D; ++a) rows[a] = terms.data() + row(a, offset[a]);
+    for (size_t i = 0; i < slots_; ++i) {
+      int32_t d = 0;
+      for (int a = 0; a < D; ++a) d += rows[a][i];
+      sums_[i] = d;
+    }
   }
 
   void describe(const uint32_t* base, const std::vector<uint32_t>& around, const std::vector<Box<D>>& boxes) {
-    terms_.resize(around.size() * D * kEdge);
-    for (size_t i = 0; i < around.size(); ++i) {
+    slots_ = around.size();
+    const size_t size = static_cast<size_t>(D) * kEdge * slots_;
+    centre_.resize(size);
+    gap_.resize(size);
+    atLow_.resize(size);
+    slope_.resize(size);
+    for (size_t i = 0; i < slots_; ++i) {
       const Box<D>& b = boxes[around[i]];
       for (int a = 0; a < D; ++a) {
         const int64_t bl = 2 * int64_t{b.lo[a]}, bh = 2 * int64_t{b.hi[a]};
         for (uint32_t t = 0; t < kEdge; ++t) {
           const int64_t lo = 2 * (int64_t{base[a]} + t), hi = lo + 2, c = lo + 1;
-          AxisTerm& x = terms_[(i * D + a) * kEdge + t];
-          x.centre = static_cast<int32_t>(std::max<int64_t>({0, bl - c, c - bh}));
-          x.gap = static_cast<int32_t>(std::max<int64_t>({0, bl - hi, lo - bh}));
-          x.atLow = static_cast<int32_t>(std::max<int64_t>({0, bl - lo, lo - bh}));
-          x.slope = hi <= bl ? -1 : (lo >= bh ? 1 : 0);
+          const size_t at = row(a, t) + i;
+          centre_[at] = static_cast<int32_t>(std::max<int64_t>({0, bl - c, c - bh}));
+          gap_[at] = static_cast<int32_t>(std::max<int64_t>({0, bl - hi, lo - bh}));
+          atLow_[at] = static_cast<int32_t>(std::max<int64_t>({0, bl - lo, lo - bh}));
+          slope_[at] = static_cast<int8_t>(hi <= bl ? -1 : (lo >= bh ? 1 : 0));
         }
       }
     }
@@ -106,14 +117,16 @@ class BrickVoxelLists {
   bool nowhereFarther(uint32_t x, uint32_t y, const uint32_t* offset) const {
     int64_t worst = 0;
     for (int a = 0; a < D; ++a) {
-      const AxisTerm& tx = term(x, a, offset[a]);
-      const AxisTerm& ty = term(y, a, offset[a]);
-      worst += tx.atLow - ty.atLow + 2 * std::max(0, tx.slope - ty.slope);
+      const size_t r = row(a, offset[a]);
+      worst += atLow_[r + x] - atLow_[r + y] + 2 * std::max(0, slope_[r + x] - slope_[r + y]);
     }
     return worst <= 0;
   }
 
-  std::vector<AxisTerm> terms_;  // [slot][axis][offset]
+  size_t slots_ = 0;
+  std::vector<int32_t> centre_, gap_, atLow_;  // [axis][offset][slot], see above
+  std::vector<int8_t> slope_;
+  std::vector<int32_t> sums_;
   std::vector<Candidate> candidates_;
   std::vector<uint32_t> kept_;
 };

@@ -106,6 +106,22 @@ class WhiteLeafEncoder {
     int64_t lo[D], hi[D];
   };
   HalfBox halfBox(uint32_t box) const;
+  // The distance along axis a from coordinate t to box b's interval, half voxels: §7's per-axis
+  // term.
+  static int64_t axisTerm(int64_t t, const HalfBox& b, int a) { return std::max<int64_t>({0, b.lo[a] - t, t - b.hi[a]}); }
+  // A box as dropDominated compares it on the cell [lo, hi]: its terms at the cell's ends and at
+  // its own coordinates clamped to the cell, the points where a difference of two boxes'
+  // distances can peak (docs/math.md §7).
+  struct CellProbe {
+    HalfBox box;
+    int64_t far;             // largest distance over the cell
+    int64_t ends[D][2];      // axisTerm at lo[a] and hi[a]
+    int64_t inside[D][2];    // box.lo[a] and box.hi[a] clamped to [lo[a], hi[a]]
+    int64_t atInside[D][2];  // axisTerm there
+  };
+  static CellProbe probe(const HalfBox& b, int64_t far, const int64_t* lo, const int64_t* hi);
+  // §7: x's distance is nowhere larger than y's on the cell both were probed on.
+  static bool nowhereFarther(const CellProbe& x, const CellProbe& y);
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
@@ -133,8 +149,7 @@ class WhiteLeafEncoder {
   std::vector<Ranked> ranked_;
   std::vector<Ranked> sorted_;
   std::vector<uint32_t> nearCount_;
-  std::vector<HalfBox> kept_;
-  std::vector<int64_t> keptFar_;
+  std::vector<CellProbe> kept_;
   std::vector<ListPart> parts_;
   // The cell's own short list (§6, thinned by §7): its index in triedParts_, or kLongList, or
   // kNoObstacle when the map has none.
