@@ -27,13 +27,21 @@ void buildLowerGrid(const BoxIndex<D>& index, int threads, MapImage& m) {
   m.topLower.assign(topCells << (D * k), 0);
   // Distances past the cap need not be found: the search prunes at it.
   const int64_t cap = int64_t{255} << m.boundShift;
+  // A cell's distance is at most its neighbour's along axis 0 plus one cell edge (every box is
+  // at most that much farther from it), and the search, given that bound, prunes at it: cells
+  // are visited along axis 0, each seeded by the one before. The bytes are the same.
+  const int64_t edge = int64_t{2} << height;  // half voxels
   auto fill = [&](uint64_t from, uint64_t to) {
+    int64_t previous = cap;
     for (uint64_t c = from; c < to; ++c) {
       uint32_t base[D];
       fmt::gridCellBase(c, D, lowerLo, dims, height, base);
       int64_t lo[D], hi[D];  // half voxels
-      for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + (int64_t{2} << height);
-      m.topLower[c] = static_cast<uint8_t>(index.nearestToBox(lo, hi, cap) >> m.boundShift);
+      for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + edge;
+      const bool rowStart = c == from || c % dims[0] == 0;
+      const int64_t bound = rowStart ? cap : std::min(cap, previous + edge);
+      previous = index.nearestToBox(lo, hi, bound);
+      m.topLower[c] = static_cast<uint8_t>(previous >> m.boundShift);
     }
   };
   const uint64_t n = m.topLower.size();
