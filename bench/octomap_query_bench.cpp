@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "dependent_reads.hpp"
 #include "eodm/eodm.hpp"
 
 namespace {
@@ -61,7 +62,10 @@ int run(const char* mapPath, const char* scanPath, const Tree& tree, size_t coun
   // The methods take turns, pass by pass, so that a slow spell of the shared machine falls on
   // all of them alike; each figure is the median of its passes.
   constexpr int kPasses = 7;
-  std::vector<double> searchNs, collidesNs, distanceNs, closestNs, batchNs;
+  std::vector<double> searchNs, collidesNs, distanceNs, closestNs, batchNs, readNs;
+  // One dependent read in memory as large as the map: what each link of a query's chain of
+  // reads costs on this machine, beside what OctoMap's lookup costs in all.
+  eodm_bench::DependentReads reads(map.byteSize());
   constexpr size_t kBatch = 64;
   std::vector<double> flat, batchOut(pts.size());
   for (const Point& p : pts) flat.insert(flat.end(), p.begin(), p.end());
@@ -80,17 +84,18 @@ int run(const char* mapPath, const char* scanPath, const Tree& tree, size_t coun
       map.distance(flat.data() + 3 * i, std::min(kBatch, pts.size() - i), batchOut.data() + i);
     batchNs.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count() /
                       static_cast<double>(pts.size()));
+    readNs.push_back(reads.passNs(pts.size()));
   }
   const double search = median(searchNs), collides = median(collidesNs), distance = median(distanceNs),
-               closest = median(closestNs), batch = median(batchNs);
+               closest = median(closestNs), batch = median(batchNs), read = median(readNs);
   const double octomapBytes = static_cast<double>(tree.memoryUsage());
   std::string name = scanPath;
   name = name.substr(name.find_last_of('/') + 1);
   // | scan | .eodm | memoryUsage | ratio | search | collides | ratio | distance | ratio | batch | ratio |
-  // closest | ratio |
-  std::printf("| %s | %.2f MB | %.2f MB | %.2f | %.0f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f |\n",
+  // closest | ratio | dependent read |
+  std::printf("| %s | %.2f MB | %.2f MB | %.2f | %.0f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f | %.0f | %.2f | %.0f |\n",
               name.c_str(), map.byteSize() / 1e6, octomapBytes / 1e6, map.byteSize() / octomapBytes, search, collides,
-              collides / search, distance, distance / search, batch, batch / search, closest, closest / distance);
+              collides / search, distance, distance / search, batch, batch / search, closest, closest / distance, read);
   return 0;
 }
 

@@ -30,8 +30,8 @@ for scan in "$maps"/*.bt "$maps"/*.ot; do
   printf '| %s | %.1f s | %.0f MiB | %s |\n' "$name" "$secs" "$((kb / 1024))" "$nodes"
 done
 echo
-echo "| scan | .eodm | OctoMap memoryUsage() | ratio | search ns | collides(2 res) ns | / search | distance ns | / search | distance, 64 a call, ns | / search | closest ns | / distance |"
-echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+echo "| scan | .eodm | OctoMap memoryUsage() | ratio | search ns | collides(2 res) ns | / search | distance ns | / search | distance, 64 a call, ns | / search | closest ns | / distance | one dependent read ns |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 for scan in "$maps"/*.bt "$maps"/*.ot; do
   name=$(basename "$scan")
   "$build/bench/eodm_octomap_query_bench" "$out/$name.eodm" "$scan" 2>/dev/null
