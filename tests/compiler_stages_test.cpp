@@ -75,6 +75,30 @@ void boxIndexMatchesBruteForce(uint32_t seed) {
     for (uint32_t i = 0; i < boxes.size(); ++i)
       if (halfDistance<D>(lo, hi, boxes[i]) <= radius) want.insert(i);
     EXPECT_EQ(got, want);
+    // The nearest box to [lo, hi], the lowest index of equally near ones.
+    typename eodmc::BoxIndex<D>::Nearest first;
+    for (uint32_t i = 0; i < boxes.size(); ++i)
+      if (halfDistance<D>(lo, hi, boxes[i]) < first.distance) first = {halfDistance<D>(lo, hi, boxes[i]), i};
+    const auto found = index.firstNearestToBox(lo, hi);
+    EXPECT_EQ(found.distance, first.distance);
+    EXPECT_EQ(found.box, first.box);
+    // A skipped subtree takes all its boxes with it, and the others still come in index order.
+    const int32_t cut = static_cast<int32_t>(rng() % 33);
+    std::vector<uint32_t> kept;
+    index.within(lo, hi, radius, [&](const Box<D>& bounds) { return bounds.lo[0] >= cut; },
+                 [&](uint32_t i) { return kept.push_back(i), true; });
+    EXPECT_TRUE(std::is_sorted(kept.begin(), kept.end()));
+    for (uint32_t i = 0; i < boxes.size(); ++i) {
+      const bool listed = std::find(kept.begin(), kept.end(), i) != kept.end();
+      // The boxes of a skipped subtree all start at or past the cut: one that starts before it
+      // is listed when within the radius.
+      if (boxes[i].lo[0] < cut && want.count(i)) {
+        EXPECT_TRUE(listed) << "box " << i;
+      }
+      if (listed) {
+        EXPECT_TRUE(want.count(i)) << "box " << i;
+      }
+    }
     const int axis = rng() % D;
     const bool upper = rng() % 2;
     const int32_t plane = static_cast<int32_t>(rng() % 33);

@@ -229,26 +229,62 @@ typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int6
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
   const int64_t radius = dc + D * s;
   const size_t cap = limit == SIZE_MAX ? SIZE_MAX : std::max<size_t>(64, 128 * limit);
-  // A box nearer nowhere on the cell than the smallest farthest distance F of any box is
-  // dominated, by that box or by the kept box that dominates it (docs/math.md §7): the thinning
-  // would drop it anyway, so it is not even ranked. F only falls as boxes come in, and the count
-  // against the cap is of every box within the radius, as it would be without this.
+  // Two kinds of box are not even ranked, as the thinning would drop them anyway (docs/math.md
+  // §7), and the search passes over the subtrees of the box index that hold only such boxes:
+  // - a box nearer nowhere on the cell than the smallest farthest distance F of any box so far
+  //   (F only falls as boxes come in): that box, or the kept box that dominates it, is nowhere
+  //   farther;
+  // - a box that the first box of the thinning's order (the nearest to the cell, of equally near
+  //   ones the lowest index), always kept, is nowhere farther than; a subtree qualifies when
+  //   that box is nowhere farther than its bounds, since no box inside them is nearer than
+  //   they are.
+  // The list is the same. The cap counts the boxes within the radius that the search reaches.
   ranked_.clear();
   size_t seen = 0;
   int64_t smallestFar = INT64_MAX;
+  uint64_t least = UINT64_MAX;  // the first box's Ranked::order
+  if (from) {
+    for (uint32_t i : *from) {
+      const Ranked r = rankOnCell(i, lo, hi);
+      if (r.near() <= radius) least = std::min(least, r.order);
+    }
+  } else if (const auto n = index_.firstNearestToBox(lo, hi); n.distance <= radius) {
+    least = static_cast<uint64_t>(n.distance) << 32 | n.box;
+  }
+  const bool anyFirst = least != UINT64_MAX;
+  const uint32_t first = static_cast<uint32_t>(least);
+  const CellProbe firstProbe = anyFirst ? probe(halfBox(first), lo, hi) : CellProbe{};
+  auto droppedByFirst = [&](const HalfBox& b) {
+    if (!anyFirst) return false;
+    const CellProbe p = probe(b, lo, hi);
+    return firstProbe.far <= p.far && nowhereFarther(firstProbe, p);
+  };
+  auto skip = [&](const Box<D>& bounds) {
+    HalfBox b;
+    int64_t near = 0;
+    bool holdsFirst = true;
+    for (int a = 0; a < D; ++a) {
+      b.lo[a] = 2 * int64_t{bounds.lo[a]}, b.hi[a] = 2 * int64_t{bounds.hi[a]};
+      near += std::max<int64_t>({0, b.lo[a] - hi[a], lo[a] - b.hi[a]});
+      holdsFirst &= b.lo[a] <= firstProbe.box.lo[a] && firstProbe.box.hi[a] <= b.hi[a];
+    }
+    return near > smallestFar || (!holdsFirst && droppedByFirst(b));
+  };
   auto rank = [&](uint32_t i) {
     const Ranked r = rankOnCell(i, lo, hi);
     if (r.near() > radius) return true;  // only an enclosing cell's list holds such boxes
     if (++seen > cap) return false;
+    if (r.near() > smallestFar) return true;  // dropped below in any case
+    if (i != first && droppedByFirst(halfBox(i))) return true;
     smallestFar = std::min(smallestFar, r.far);
-    if (r.near() <= smallestFar) ranked_.push_back(r);
+    ranked_.push_back(r);
     return true;
   };
   if (from) {
     for (uint32_t i : *from)
       if (!rank(i)) break;
   } else {
-    index_.within(lo, hi, radius, rank);
+    index_.within(lo, hi, radius, skip, rank);
   }
   if (seen > cap) return Thinned::GivenUp;
   ranked_.erase(std::remove_if(ranked_.begin(), ranked_.end(), [&](const Ranked& r) { return r.near() > smallestFar; }),
@@ -330,7 +366,7 @@ bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
   list_.clear();
   kept_.clear();
   for (const Ranked& r : ranked_) {
-    const CellProbe y = probe(halfBox(r.box()), r.far, lo, hi);
+    const CellProbe y = probe(halfBox(r.box()), lo, hi);
     bool dominated = false;
     // A box can only be nowhere farther than another if its farthest distance is no larger,
     // which rejects most pairs at once.
@@ -343,11 +379,11 @@ bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
 }
 
 template <int D>
-typename WhiteLeafEncoder<D>::CellProbe WhiteLeafEncoder<D>::probe(const HalfBox& b, int64_t far, const int64_t* lo,
+typename WhiteLeafEncoder<D>::CellProbe WhiteLeafEncoder<D>::probe(const HalfBox& b, const int64_t* lo,
                                                                    const int64_t* hi) {
   CellProbe p;
   p.box = b;
-  p.far = far;
+  p.far = 0;
   for (int a = 0; a < D; ++a) {
     p.inside[a][0] = std::clamp(b.lo[a], lo[a], hi[a]);
     p.inside[a][1] = std::clamp(b.hi[a], lo[a], hi[a]);
@@ -355,6 +391,7 @@ typename WhiteLeafEncoder<D>::CellProbe WhiteLeafEncoder<D>::probe(const HalfBox
     p.ends[a][1] = axisTerm(hi[a], b, a);
     p.atInside[a][0] = axisTerm(p.inside[a][0], b, a);
     p.atInside[a][1] = axisTerm(p.inside[a][1], b, a);
+    p.far += std::max(p.ends[a][0], p.ends[a][1]);  // the term is convex: largest at an end
   }
   return p;
 }

@@ -60,11 +60,29 @@ class BoxIndex {
     if (!nodes_.empty()) beyond(0, p, radius, axis, upper, plane, f);
   }
 
+  // The box nearest the box [lo, hi] (half voxels), the one of lowest index among equally near
+  // ones, and its distance; distance kFar when there is no box.
+  struct Nearest {
+    int64_t distance = kFar;
+    uint32_t box = 0;
+  };
+  Nearest firstNearestToBox(const int64_t* lo, const int64_t* hi) const {
+    Nearest best;
+    if (!nodes_.empty()) firstNearestToBox(0, lo, hi, best);
+    return best;
+  }
+
   // Calls f(index) for every box within L1 distance `radius` of the box [lo, hi] (half voxels),
-  // index into boxes(), while f returns true.
+  // index into boxes(), in index order, while f returns true.
   template <class F>
   void within(const int64_t* lo, const int64_t* hi, int64_t radius, F&& f) const {
-    if (!nodes_.empty()) within(0, lo, hi, radius, f);
+    within(lo, hi, radius, [](const Box<D>&) { return false; }, f);
+  }
+
+  // The same, passing over every subtree whose bounds (voxels) `skip` returns true for.
+  template <class Skip, class F>
+  void within(const int64_t* lo, const int64_t* hi, int64_t radius, Skip&& skip, F&& f) const {
+    if (!nodes_.empty()) within(0, lo, hi, radius, skip, f);
   }
 
  private:
@@ -82,16 +100,32 @@ class BoxIndex {
     return l1BoxBox<D>(lo, hi, blo, bhi);
   }
 
-  template <class F>
-  bool within(uint32_t n, const int64_t* lo, const int64_t* hi, int64_t radius, F& f) const {
+  template <class Skip, class F>
+  bool within(uint32_t n, const int64_t* lo, const int64_t* hi, int64_t radius, Skip& skip, F& f) const {
     const Node& node = nodes_[n];
-    if (distance(lo, hi, node.bounds) > radius) return true;
+    if (distance(lo, hi, node.bounds) > radius || skip(node.bounds)) return true;
     if (node.count > 0) {
       for (uint32_t i = node.first; i < node.first + node.count; ++i)
         if (distance(lo, hi, boxes_[i]) <= radius && !f(i)) return false;
       return true;
     }
-    return within(n + 1, lo, hi, radius, f) && within(node.right, lo, hi, radius, f);
+    return within(n + 1, lo, hi, radius, skip, f) && within(node.right, lo, hi, radius, skip, f);
+  }
+
+  void firstNearestToBox(uint32_t n, const int64_t* lo, const int64_t* hi, Nearest& best) const {
+    const Node& node = nodes_[n];
+    if (distance(lo, hi, node.bounds) > best.distance) return;  // equally near may still be lower
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        const int64_t d = distance(lo, hi, boxes_[i]);
+        if (d < best.distance || (d == best.distance && i < best.box)) best = {d, i};
+      }
+      return;
+    }
+    const uint32_t a = n + 1, b = node.right;
+    const bool aFirst = distance(lo, hi, nodes_[a].bounds) <= distance(lo, hi, nodes_[b].bounds);
+    firstNearestToBox(aFirst ? a : b, lo, hi, best);
+    firstNearestToBox(aFirst ? b : a, lo, hi, best);
   }
 
   static int64_t distance(const int64_t* p, const Box<D>& b) {

@@ -119,7 +119,7 @@ class WhiteLeafEncoder {
     int64_t inside[D][2];    // box.lo[a] and box.hi[a] clamped to [lo[a], hi[a]]
     int64_t atInside[D][2];  // axisTerm there
   };
-  static CellProbe probe(const HalfBox& b, int64_t far, const int64_t* lo, const int64_t* hi);
+  static CellProbe probe(const HalfBox& b, const int64_t* lo, const int64_t* hi);
   // §7: x's distance is nowhere larger than y's on the cell both were probed on.
   static bool nowhereFarther(const CellProbe& x, const CellProbe& y);
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
