@@ -253,12 +253,7 @@ typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int6
   }
   const bool anyFirst = least != UINT64_MAX;
   const uint32_t first = static_cast<uint32_t>(least);
-  const CellProbe firstProbe = anyFirst ? probe(halfBox(first), lo, hi) : CellProbe{};
-  auto droppedByFirst = [&](const HalfBox& b) {
-    if (!anyFirst) return false;
-    const CellProbe p = probe(b, lo, hi);
-    return firstProbe.far <= p.far && nowhereFarther(firstProbe, p);
-  };
+  const Dominator firstBox(anyFirst ? halfBox(first) : HalfBox{}, lo, hi);
   auto skip = [&](const Box<D>& bounds) {
     HalfBox b;
     int64_t near = 0;
@@ -266,16 +261,16 @@ typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int6
     for (int a = 0; a < D; ++a) {
       b.lo[a] = 2 * int64_t{bounds.lo[a]}, b.hi[a] = 2 * int64_t{bounds.hi[a]};
       near += std::max<int64_t>({0, b.lo[a] - hi[a], lo[a] - b.hi[a]});
-      holdsFirst &= b.lo[a] <= firstProbe.box.lo[a] && firstProbe.box.hi[a] <= b.hi[a];
+      holdsFirst &= b.lo[a] <= firstBox.box.lo[a] && firstBox.box.hi[a] <= b.hi[a];
     }
-    return near > smallestFar || (!holdsFirst && droppedByFirst(b));
+    return near > smallestFar || (anyFirst && !holdsFirst && firstBox.nowhereFartherThan(b));
   };
   auto rank = [&](uint32_t i) {
     const Ranked r = rankOnCell(i, lo, hi);
     if (r.near() > radius) return true;  // only an enclosing cell's list holds such boxes
     if (++seen > cap) return false;
     if (r.near() > smallestFar) return true;  // dropped below in any case
-    if (i != first && droppedByFirst(halfBox(i))) return true;
+    if (anyFirst && i != first && firstBox.nowhereFartherThan(halfBox(i))) return true;
     smallestFar = std::min(smallestFar, r.far);
     ranked_.push_back(r);
     return true;
@@ -351,13 +346,6 @@ typename WhiteLeafEncoder<D>::Ranked WhiteLeafEncoder<D>::rankOnCell(uint32_t bo
 
 template <int D>
 bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, size_t limit) {
-  // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
-  // its own two coordinates, so the difference of two boxes' distances is separable and its
-  // maximum over the cell is the sum of per-axis maxima, each at a cell end or where the
-  // difference bends down: at a coordinate of the box subtracted (§7). Per axis, then, four
-  // points: the cell's ends, whose terms a kept box carries (CellProbe::ends), and the
-  // candidate's coordinates clamped to the cell, where only the kept box's term is new.
-  //
   // Nearer boxes first: they are the likely dominators (a dominator is nowhere farther, so its
   // nearest distance is no larger). The boxes come in index order, so a stable sort by the
   // nearest distance orders them by (distance, index); the distances are small integers, and a
@@ -366,44 +354,41 @@ bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
   list_.clear();
   kept_.clear();
   for (const Ranked& r : ranked_) {
-    const CellProbe y = probe(halfBox(r.box()), lo, hi);
+    const HalfBox y = halfBox(r.box());
     bool dominated = false;
     // A box can only be nowhere farther than another if its farthest distance is no larger,
     // which rejects most pairs at once.
     for (size_t k = 0; k < kept_.size() && !dominated; ++k)
-      dominated = kept_[k].far <= y.far && nowhereFarther(kept_[k], y);
-    if (!dominated) kept_.push_back(y), list_.push_back(r.box());
+      dominated = kept_[k].far <= r.far && kept_[k].nowhereFartherThan(y);
+    if (!dominated) kept_.emplace_back(y, lo, hi), list_.push_back(r.box());
     if (kept_.size() > limit) return false;  // the caller will not use the list
   }
   return true;
 }
 
 template <int D>
-typename WhiteLeafEncoder<D>::CellProbe WhiteLeafEncoder<D>::probe(const HalfBox& b, const int64_t* lo,
-                                                                   const int64_t* hi) {
-  CellProbe p;
-  p.box = b;
-  p.far = 0;
+WhiteLeafEncoder<D>::Dominator::Dominator(const HalfBox& b, const int64_t* lo, const int64_t* hi) : box(b), far(0) {
   for (int a = 0; a < D; ++a) {
-    p.inside[a][0] = std::clamp(b.lo[a], lo[a], hi[a]);
-    p.inside[a][1] = std::clamp(b.hi[a], lo[a], hi[a]);
-    p.ends[a][0] = axisTerm(lo[a], b, a);
-    p.ends[a][1] = axisTerm(hi[a], b, a);
-    p.atInside[a][0] = axisTerm(p.inside[a][0], b, a);
-    p.atInside[a][1] = axisTerm(p.inside[a][1], b, a);
-    p.far += std::max(p.ends[a][0], p.ends[a][1]);  // the term is convex: largest at an end
+    cellLo[a] = lo[a], cellHi[a] = hi[a];
+    atCellLo[a] = axisTerm(lo[a], b, a), atCellHi[a] = axisTerm(hi[a], b, a);
+    far += std::max(atCellLo[a], atCellHi[a]);  // the term is convex: largest at an end
   }
-  return p;
 }
 
 template <int D>
-bool WhiteLeafEncoder<D>::nowhereFarther(const CellProbe& x, const CellProbe& y) {
+bool WhiteLeafEncoder<D>::Dominator::nowhereFartherThan(const HalfBox& y) const {
+  // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
+  // its own two coordinates, so the difference of two boxes' distances is separable and its
+  // maximum over the cell is the sum of per-axis maxima, each at a cell end or where the
+  // difference bends down, at a coordinate of y (§7). y's coordinates count only strictly
+  // inside the cell (elsewhere they clamp to an end), and there y's term is 0.
   int64_t worst = 0;
   for (int a = 0; a < D; ++a) {
-    const int64_t atEnds = std::max(x.ends[a][0] - y.ends[a][0], x.ends[a][1] - y.ends[a][1]);
-    const int64_t atInside = std::max(axisTerm(y.inside[a][0], x.box, a) - y.atInside[a][0],
-                                      axisTerm(y.inside[a][1], x.box, a) - y.atInside[a][1]);
-    worst += std::max(atEnds, atInside);
+    const int64_t cl = cellLo[a], ch = cellHi[a];
+    int64_t m = std::max(atCellLo[a] - axisTerm(cl, y, a), atCellHi[a] - axisTerm(ch, y, a));
+    if (y.lo[a] > cl && y.lo[a] < ch) m = std::max(m, axisTerm(y.lo[a], box, a));
+    if (y.hi[a] > cl && y.hi[a] < ch) m = std::max(m, axisTerm(y.hi[a], box, a));
+    worst += m;
   }
   return worst <= 0;
 }

@@ -109,19 +109,17 @@ class WhiteLeafEncoder {
   // The distance along axis a from coordinate t to box b's interval, half voxels: §7's per-axis
   // term.
   static int64_t axisTerm(int64_t t, const HalfBox& b, int a) { return std::max<int64_t>({0, b.lo[a] - t, t - b.hi[a]}); }
-  // A box as dropDominated compares it on the cell [lo, hi]: its terms at the cell's ends and at
-  // its own coordinates clamped to the cell, the points where a difference of two boxes'
-  // distances can peak (docs/math.md §7).
-  struct CellProbe {
+  // One box readied to be tested against many on the cell [lo, hi] (half voxels): its terms
+  // at the cell's ends, so that a test computes only the other box's.
+  struct Dominator {
+    Dominator(const HalfBox& b, const int64_t* lo, const int64_t* hi);
+    // §7: this box's distance is nowhere larger than y's on the cell.
+    bool nowhereFartherThan(const HalfBox& y) const;
     HalfBox box;
-    int64_t far;             // largest distance over the cell
-    int64_t ends[D][2];      // axisTerm at lo[a] and hi[a]
-    int64_t inside[D][2];    // box.lo[a] and box.hi[a] clamped to [lo[a], hi[a]]
-    int64_t atInside[D][2];  // axisTerm there
+    int64_t far;  // its largest distance over the cell
+    int64_t cellLo[D], cellHi[D];
+    int64_t atCellLo[D], atCellHi[D];
   };
-  static CellProbe probe(const HalfBox& b, const int64_t* lo, const int64_t* hi);
-  // §7: x's distance is nowhere larger than y's on the cell both were probed on.
-  static bool nowhereFarther(const CellProbe& x, const CellProbe& y);
   void emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc, int64_t exact);
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
@@ -149,7 +147,7 @@ class WhiteLeafEncoder {
   std::vector<Ranked> ranked_;
   std::vector<Ranked> sorted_;
   std::vector<uint32_t> nearCount_;
-  std::vector<CellProbe> kept_;
+  std::vector<Dominator> kept_;
   std::vector<ListPart> parts_;
   // The cell's own short list (§6, thinned by §7): its index in triedParts_, or kLongList, or
   // kNoObstacle when the map has none.
