@@ -82,6 +82,9 @@ void boxIndexMatchesBruteForce(uint32_t seed) {
     const auto found = index.firstNearestToBox(lo, hi);
     EXPECT_EQ(found.distance, first.distance);
     EXPECT_EQ(found.box, first.box);
+    const int64_t bound = rng() % 20;  // within a bound: the same box, or none beyond it
+    const auto bounded = index.firstNearestToBox(lo, hi, bound);
+    EXPECT_EQ(bounded.box, first.distance <= bound ? first.box : eodmc::BoxIndex<D>::Nearest::kNone);
     // A skipped subtree takes all its boxes with it, and the others still come in index order.
     const int32_t cut = static_cast<int32_t>(rng() % 33);
     std::vector<uint32_t> kept;

@@ -248,12 +248,14 @@ typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int6
       const Ranked r = rankOnCell(i, lo, hi);
       if (r.near() <= radius) least = std::min(least, r.order);
     }
-  } else if (const auto n = index_.firstNearestToBox(lo, hi); n.distance <= radius) {
+  } else if (const auto n = index_.firstNearestToBox(lo, hi, std::min(dc, radius));  // the centre's box is that near
+             n.box != BoxIndex<D>::Nearest::kNone) {
     least = static_cast<uint64_t>(n.distance) << 32 | n.box;
   }
   const bool anyFirst = least != UINT64_MAX;
   const uint32_t first = static_cast<uint32_t>(least);
   const Dominator firstBox(anyFirst ? halfBox(first) : HalfBox{}, lo, hi);
+  if (anyFirst) smallestFar = firstBox.far;  // F can only be smaller: the search meets that box
   auto skip = [&](const Box<D>& bounds) {
     HalfBox b;
     int64_t near = 0;
@@ -373,24 +375,6 @@ WhiteLeafEncoder<D>::Dominator::Dominator(const HalfBox& b, const int64_t* lo, c
     atCellLo[a] = axisTerm(lo[a], b, a), atCellHi[a] = axisTerm(hi[a], b, a);
     far += std::max(atCellLo[a], atCellHi[a]);  // the term is convex: largest at an end
   }
-}
-
-template <int D>
-bool WhiteLeafEncoder<D>::Dominator::nowhereFartherThan(const HalfBox& y) const {
-  // A box's L1 distance is a sum over axes of convex piecewise-linear terms with breakpoints at
-  // its own two coordinates, so the difference of two boxes' distances is separable and its
-  // maximum over the cell is the sum of per-axis maxima, each at a cell end or where the
-  // difference bends down, at a coordinate of y (§7). y's coordinates count only strictly
-  // inside the cell (elsewhere they clamp to an end), and there y's term is 0.
-  int64_t worst = 0;
-  for (int a = 0; a < D; ++a) {
-    const int64_t cl = cellLo[a], ch = cellHi[a];
-    int64_t m = std::max(atCellLo[a] - axisTerm(cl, y, a), atCellHi[a] - axisTerm(ch, y, a));
-    if (y.lo[a] > cl && y.lo[a] < ch) m = std::max(m, axisTerm(y.lo[a], box, a));
-    if (y.hi[a] > cl && y.hi[a] < ch) m = std::max(m, axisTerm(y.hi[a], box, a));
-    worst += m;
-  }
-  return worst <= 0;
 }
 
 template <int D>

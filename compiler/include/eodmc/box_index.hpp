@@ -61,13 +61,15 @@ class BoxIndex {
   }
 
   // The box nearest the box [lo, hi] (half voxels), the one of lowest index among equally near
-  // ones, and its distance; distance kFar when there is no box.
+  // ones, and its distance, when one is within `bound`; box kNone otherwise. The search prunes
+  // at the bound from the start.
   struct Nearest {
+    static constexpr uint32_t kNone = UINT32_MAX;
     int64_t distance = kFar;
-    uint32_t box = 0;
+    uint32_t box = kNone;
   };
-  Nearest firstNearestToBox(const int64_t* lo, const int64_t* hi) const {
-    Nearest best;
+  Nearest firstNearestToBox(const int64_t* lo, const int64_t* hi, int64_t bound = kFar) const {
+    Nearest best{bound, Nearest::kNone};
     if (!nodes_.empty()) firstNearestToBox(0, lo, hi, best);
     return best;
   }

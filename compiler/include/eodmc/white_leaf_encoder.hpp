@@ -14,6 +14,7 @@
 // scanned surface costs a few bytes per voxel instead of a record per leaf.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -113,8 +114,24 @@ class WhiteLeafEncoder {
   // at the cell's ends, so that a test computes only the other box's.
   struct Dominator {
     Dominator(const HalfBox& b, const int64_t* lo, const int64_t* hi);
-    // §7: this box's distance is nowhere larger than y's on the cell.
-    bool nowhereFartherThan(const HalfBox& y) const;
+    // §7: this box's distance is nowhere larger than y's on the cell. A box's L1 distance is a
+    // sum over axes of convex piecewise-linear terms with breakpoints at its own two
+    // coordinates, so the difference of two boxes' distances is separable and its maximum over
+    // the cell is the sum of per-axis maxima, each at a cell end or where the difference bends
+    // down, at a coordinate of y. y's coordinates count only strictly inside the cell
+    // (elsewhere they clamp to an end), and there y's term is 0. Defined here, to be inlined
+    // into the loops that call it for every box near a cell.
+    bool nowhereFartherThan(const HalfBox& y) const {
+      int64_t worst = 0;
+      for (int a = 0; a < D; ++a) {
+        const int64_t cl = cellLo[a], ch = cellHi[a];
+        int64_t m = std::max(atCellLo[a] - axisTerm(cl, y, a), atCellHi[a] - axisTerm(ch, y, a));
+        if (y.lo[a] > cl && y.lo[a] < ch) m = std::max(m, axisTerm(y.lo[a], box, a));
+        if (y.hi[a] > cl && y.hi[a] < ch) m = std::max(m, axisTerm(y.hi[a], box, a));
+        worst += m;
+      }
+      return worst <= 0;
+    }
     HalfBox box;
     int64_t far;  // its largest distance over the cell
     int64_t cellLo[D], cellHi[D];
