@@ -88,7 +88,7 @@ void boxIndexMatchesBruteForce(uint32_t seed) {
     // A skipped subtree takes all its boxes with it, and the others still come in index order.
     const int32_t cut = static_cast<int32_t>(rng() % 33);
     std::vector<uint32_t> kept;
-    index.within(lo, hi, radius, [&](const Box<D>& bounds) { return bounds.lo[0] >= cut; },
+    index.within(lo, hi, radius, [&](const Box<D>& bounds, int64_t) { return bounds.lo[0] >= cut; },
                  [&](uint32_t i) { return kept.push_back(i), true; });
     EXPECT_TRUE(std::is_sorted(kept.begin(), kept.end()));
     for (uint32_t i = 0; i < boxes.size(); ++i) {

@@ -256,16 +256,16 @@ typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int6
   const uint32_t first = static_cast<uint32_t>(least);
   const Dominator firstBox(anyFirst ? halfBox(first) : HalfBox{}, lo, hi);
   if (anyFirst) smallestFar = firstBox.far;  // F can only be smaller: the search meets that box
-  auto skip = [&](const Box<D>& bounds) {
+  auto skip = [&](const Box<D>& bounds, int64_t near) {
+    if (near > smallestFar) return true;
+    if (!anyFirst) return false;
     HalfBox b;
-    int64_t near = 0;
     bool holdsFirst = true;
     for (int a = 0; a < D; ++a) {
       b.lo[a] = 2 * int64_t{bounds.lo[a]}, b.hi[a] = 2 * int64_t{bounds.hi[a]};
-      near += std::max<int64_t>({0, b.lo[a] - hi[a], lo[a] - b.hi[a]});
       holdsFirst &= b.lo[a] <= firstBox.box.lo[a] && firstBox.box.hi[a] <= b.hi[a];
     }
-    return near > smallestFar || (anyFirst && !holdsFirst && firstBox.nowhereFartherThan(b));
+    return !holdsFirst && firstBox.nowhereFartherThan(b);
   };
   auto rank = [&](uint32_t i) {
     const Ranked r = rankOnCell(i, lo, hi);

@@ -78,10 +78,11 @@ class BoxIndex {
   // index into boxes(), in index order, while f returns true.
   template <class F>
   void within(const int64_t* lo, const int64_t* hi, int64_t radius, F&& f) const {
-    within(lo, hi, radius, [](const Box<D>&) { return false; }, f);
+    within(lo, hi, radius, [](const Box<D>&, int64_t) { return false; }, f);
   }
 
-  // The same, passing over every subtree whose bounds (voxels) `skip` returns true for.
+  // The same, passing over every subtree for which skip(bounds, distance) is true: its bounds
+  // (voxels) and their distance from [lo, hi] (half voxels), at most `radius`.
   template <class Skip, class F>
   void within(const int64_t* lo, const int64_t* hi, int64_t radius, Skip&& skip, F&& f) const {
     if (!nodes_.empty()) within(0, lo, hi, radius, skip, f);
@@ -105,7 +106,8 @@ class BoxIndex {
   template <class Skip, class F>
   bool within(uint32_t n, const int64_t* lo, const int64_t* hi, int64_t radius, Skip& skip, F& f) const {
     const Node& node = nodes_[n];
-    if (distance(lo, hi, node.bounds) > radius || skip(node.bounds)) return true;
+    const int64_t d = distance(lo, hi, node.bounds);
+    if (d > radius || skip(node.bounds, d)) return true;
     if (node.count > 0) {
       for (uint32_t i = node.first; i < node.first + node.count; ++i)
         if (distance(lo, hi, boxes_[i]) <= radius && !f(i)) return false;

@@ -64,13 +64,6 @@ class BrickVoxelLists {
   }
 
  private:
-  // The terms are kept in rows, one per axis and voxel offset along it, of one value per slot
-  // of `around`: the voxel's loops over the slots then run down contiguous rows, which the
-  // compiler vectorizes. In half voxels along one axis, for the voxel at that offset:
-  //   centre_  distance from the voxel's centre coordinate to the box's interval
-  //   gap_     distance from the voxel's interval to the box's
-  //   atLow_   distance from the voxel's low coordinate to the box's interval
-  //   slope_   -1, 0 or +1: how that distance changes across the voxel
   struct Candidate {
     int64_t gap;   // voxel-to-box distance
     uint32_t box;  // index in `boxes`
@@ -123,8 +116,16 @@ class BrickVoxelLists {
     return worst <= 0;
   }
 
+  // The terms, in rows, one per axis and voxel offset along it, of one value per slot of
+  // `around` ([axis][offset][slot]): the voxel's loops over the slots then run down contiguous
+  // rows, which the compiler vectorizes. In half voxels along one axis, for the voxel at that
+  // offset:
+  //   centre_  distance from the voxel's centre coordinate to the box's interval
+  //   gap_     distance from the voxel's interval to the box's
+  //   atLow_   distance from the voxel's low coordinate to the box's interval
+  //   slope_   -1, 0 or +1: how that distance changes across the voxel
   size_t slots_ = 0;
-  std::vector<int32_t> centre_, gap_, atLow_;  // [axis][offset][slot], see above
+  std::vector<int32_t> centre_, gap_, atLow_;
   std::vector<int8_t> slope_;
   std::vector<int32_t> sums_;
   std::vector<Candidate> candidates_;
