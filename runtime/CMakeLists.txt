@@ -1,10 +1,9 @@
 # The runtime: C++17 standard library, POSIX mmap and the format header, nothing else. Its public
 # headers are eodm/eodm.hpp (C++) and eodm/eodm.h (the C API, c_api.cpp); eodm/detail/ is private.
-add_library(eodm_runtime
-  src/map_open.cpp
-  src/map_query.cpp
-  src/map_verify.cpp
-  src/c_api.cpp)
+# The C++ sources are listed once, in sources.txt, which web/build.sh reads too.
+file(STRINGS sources.txt eodm_runtime_sources REGEX "^[^#]")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS sources.txt)
+add_library(eodm_runtime ${eodm_runtime_sources} src/c_api.cpp)
 target_include_directories(eodm_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -16,6 +16,12 @@ fi
 # in Debian's node path, which a node from elsewhere does not search.
 export NODE_PATH=${NODE_PATH:-/usr/share/nodejs}
 mkdir -p "$out"
+# The runtime's C++ sources, from the list runtime/CMakeLists.txt builds (the C API stays out:
+# eodm_wasm.cpp is the module's own C surface).
+runtime_sources=()
+while read -r line; do
+  case $line in '#'* | '') ;; *) runtime_sources+=("runtime/$line") ;; esac
+done < runtime/sources.txt
 exports=_eodm_buffer,_eodm_open,_eodm_error,_eodm_dimension,_eodm_levels,_eodm_voxel_size,_eodm_origin,_eodm_extent
 exports=$exports,_eodm_leaf_count,_eodm_node_count,_eodm_byte_size,_eodm_distance_batch,_eodm_check_batch
 exports=$exports,_eodm_node_batch,_eodm_probe,_eodm_probe_code,_eodm_robot_load,_eodm_robot_dof
@@ -23,7 +29,7 @@ exports=$exports,_eodm_robot_sphere_count,_eodm_robot_limit,_eodm_robot_joint_na
 exports=$exports,_eodm_robot_check,_eodm_box_count,_eodm_boxes,_malloc,_free
 em++ -std=c++17 -O3 -Wall -Wextra -fexceptions \
   -Iformat/include -Iruntime/include -Iruntime/src -Irobot/include -isystem /usr/include/eigen3 \
-  runtime/src/map_open.cpp runtime/src/map_query.cpp runtime/src/map_verify.cpp \
+  "${runtime_sources[@]}" \
   robot/src/robot_model.cpp robot/src/robot_model_bytes.cpp robot/src/sphere_check.cpp web/src/eodm_wasm.cpp \
   -sEXPORTED_FUNCTIONS="[$exports]" -sEXPORTED_RUNTIME_METHODS='["UTF8ToString","HEAPU8","HEAPF64"]' \
   -sALLOW_MEMORY_GROWTH=1 -sMODULARIZE=1 -sEXPORT_NAME=createEodmModule -sENVIRONMENT=web \

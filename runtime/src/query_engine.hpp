@@ -1,0 +1,563 @@
+// The query engine shared by the runtime's query files (as zstd's decoder shares one internal
+// header): find the node holding a point, then answer from the node's bounds (docs/math.md §4)
+// or, when they do not decide, from its items: a brick's black bits and candidate list, a leaf's
+// candidate list (§6) or its face functions (§1-3). No allocation, no I/O; every index read from
+// the file is clamped to its section.
+//
+// The lookup and the L1 steps are inline here, as every query starts with them. The rest is
+// defined in one file per job and instantiated there for D = 2 and 3:
+//   l1_query.cpp          the L1 batches, nodeAt(), locationalCode()
+//   closest_query.cpp     closest(): the black node at the distance (§9)
+//   box_tree_search.cpp   the box tree's nearest and first-within walks
+//   euclidean_query.cpp   Euclidean distance, sphere checks, closest() and gradient() (§8)
+// Private: not installed, included only by runtime/src.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "eodm/detail/region_function.hpp"
+#include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
+#include "eodm/morton.hpp"
+
+namespace eodm {
+
+namespace fmt = eodm::format;
+using detail::kInf;
+using fmt::NodeKind;
+
+template <int D>
+struct QueryEngine {
+  const Map::State& m;
+  const Map::Tables& t;
+
+  explicit QueryEngine(const Map& map) : m(map.s_), t(map.s_.t) {}
+
+  static constexpr int kBrickLevels = fmt::brickLevels(D);
+
+  // A stored node and where it lies.
+  struct Node {
+    uint64_t index;
+    uint32_t base[D];  // voxel coordinates of its low corner
+    uint32_t size;     // edge length in voxels
+  };
+
+  // Converts world coordinates to voxels; false when outside the closed extent box or NaN. A
+  // point on the extent's boundary, as a caller computes it from origin() and voxelSize(), may
+  // land a rounding error outside: within kBoundarySlack voxels it is moved onto the boundary.
+  static constexpr double kBoundarySlack = 1e-9;
+  bool toVoxels(const double* p, double* v) const {
+    for (int a = 0; a < D; ++a) {
+      v[a] = (p[a] - m.origin[a]) * m.invVoxelSize;
+      const double lo = m.extentLo[a], hi = m.extentHi[a];
+      if (!(v[a] >= lo - kBoundarySlack && v[a] <= hi + kBoundarySlack)) return false;  // also false for NaN
+      v[a] = std::min(std::max(v[a], lo), hi);
+    }
+    return true;
+  }
+
+  // The voxel holding v, a point of the closed extent (its upper boundary belongs to the last
+  // voxel), and its code.
+  void cellOf(const double* v, uint32_t* cell) const {
+    for (int a = 0; a < D; ++a) cell[a] = std::min(static_cast<uint32_t>(v[a]), m.extentHi[a] - 1);
+  }
+  uint64_t voxelOf(const double* v, uint32_t* cell) const {
+    cellOf(v, cell);
+    return morton::encode<D>(cell);
+  }
+
+  // The top cell of a voxel inside the top grid (every voxel of the extent is): its index, its
+  // record.
+  uint64_t topIndexOf(const uint32_t* cell) const {
+    return fmt::topCellIndex<D>(cell, m.topLo, m.topDims, m.levels - m.topLevels);
+  }
+  const fmt::TopCell& topCellOf(const uint32_t* cell) const { return t.topCells[topIndexOf(cell)]; }
+
+  // The TopLower byte of a voxel inside the top grid (a zero byte in a file without the section).
+  const uint8_t& topLowerOf(const uint32_t* cell) const {
+    return t.topLower[fmt::topCellIndex<D>(cell, m.lowerLo, m.lowerDims, m.lowerShift) & t.topLowerMask];
+  }
+
+  // A voxel from the file (a box's), moved into the top grid so that looking it up stays inside
+  // the tables.
+  void clampToGrid(uint32_t* cell) const {
+    for (int a = 0; a < D; ++a) cell[a] = std::min(std::max(cell[a], m.gridLo[a]), m.gridHi[a] - 1);
+  }
+
+  // Descends the radix index from the top cell of `code` to the node holding it: its index and
+  // height. Only a top cell can lie inside a larger node, and it says the node's height.
+  Node nodeOf(uint64_t code, const uint32_t* cell) const {
+    const fmt::TopCell& top = topCellOf(cell);
+    uint32_t entry = top.index;
+    int h = m.levels - m.topLevels;  // height of the cell `entry` describes
+    const bool atTop = !(entry & fmt::kIndexBlock);
+    while ((entry & fmt::kIndexBlock) && h > 0) {
+      --h;
+      const uint64_t block = entry & ~fmt::kIndexBlock;
+      entry = block < t.indexBlockCount ? t.indexBlocks[(block << D) + ((code >> (D * h)) & ((1u << D) - 1))] : 0;
+    }
+    // The cell is tiled by 2^(D*j) equal nodes in code order: the one holding `code` follows
+    // from the code's bits.
+    const int j = std::min<int>((entry >> fmt::kIndexSplitShift) & 7, h);
+    const uint64_t offset = (code >> (D * (h - j))) & ((uint64_t{1} << (D * j)) - 1);
+    int height = h - j;
+    if (atTop && j == 0) height = std::max<int>(h, std::min<int>(top.nodeHeight, m.levels));
+    Node n;
+    n.index = std::min<uint64_t>((entry & fmt::kIndexNodeMask) + offset, t.nodeCount - 1);
+    n.size = uint32_t{1} << height;
+    for (int a = 0; a < D; ++a) n.base[a] = cell[a] & ~(n.size - 1);
+    return n;
+  }
+
+  const fmt::NodeRecord& record(const Node& n) const { return t.nodes[n.index]; }
+
+  // The brick record of a Brick node, clamped; nullptr when the file has none.
+  const fmt::Brick* brickOf(const fmt::NodeRecord& r) const {
+    return t.brickCount ? &t.bricks[std::min<uint64_t>(r.item(), t.brickCount - 1)] : nullptr;
+  }
+
+  // The voxel's bit in its brick: the low 6 bits of its Morton code.
+  static uint32_t brickVoxel(uint64_t code) { return static_cast<uint32_t>(code & 63); }
+
+  detail::RegionTables tables() const {
+    return {t.cell1, t.cell1Count, t.inner1, t.inner1Count, t.cell2, t.cell2Count, t.inner2, t.inner2Count};
+  }
+
+  // L1 distance from v to the node's centre, in voxels.
+  static double centreOffset(const Node& n, const double* v) {
+    double s = 0;
+    for (int a = 0; a < D; ++a) s += std::fabs(v[a] - (n.base[a] + 0.5 * n.size));
+    return s;
+  }
+
+  // §4's bounds at v for a white leaf, in half voxels.
+  struct Bounds {
+    double upper;  // distance(v) <= upper, and the stored items give the rest exactly
+    double lower;  // distance(v) >= lower
+  };
+  Bounds bounds(const fmt::NodeRecord& r, const Node& n, const double* v) const {
+    Bounds b;
+    if (r.kind() == NodeKind::Brick) {  // its black bits and list decide
+      b.upper = kInf;
+      b.lower = 0.0;
+      return b;
+    }
+    if (r.centre == fmt::kUnbounded) {
+      b.upper = kInf;
+      b.lower = kInf;  // no obstacle anywhere
+      return b;
+    }
+    const double offset = 2.0 * centreOffset(n, v);
+    const double unit = static_cast<double>(1u << m.boundShift);
+    b.upper = r.centre * unit + offset;
+    // Stored rounded up: exact when the unit is one half voxel, otherwise within one unit.
+    const double centreLow = m.boundShift == 0 ? r.centre : std::max(0, r.centre - 1) * unit;
+    b.lower = std::max(centreLow - offset, r.lower * unit);
+    return b;
+  }
+
+  // 2 max(0, x), exactly and without a branch: whether a query lies below, inside or above a
+  // box's extent on an axis is as good as random from one box to the next, and a mispredicted
+  // branch per axis and box costs more than the arithmetic.
+  static double twicePositivePart(double x) { return x + std::fabs(x); }
+
+  // Twice the distance from v to [lo, hi] along axis a: the box gap, in half voxels.
+  static double gapInHalfVoxels(double lo, double hi, double v) {
+    return twicePositivePart(lo - v) + twicePositivePart(v - hi);
+  }
+
+  // L1 distance in half voxels from v to box b of the Boxes section (b < boxCount).
+  double boxDistanceInHalfVoxels(uint64_t b, const double* v) const {
+    const int32_t* box = t.boxes + 2 * D * b;
+    double d = 0;
+    for (int a = 0; a < D; ++a) d += gapInHalfVoxels(box[a], box[D + a], v[a]);
+    return d;
+  }
+
+  // The list at word `at` of Lists: its boxes and their count, clamped to the section.
+  struct ListView {
+    const uint32_t* boxes = nullptr;
+    uint64_t count = 0;
+  };
+  ListView listAt(uint64_t at) const {
+    ListView l;
+    if (at >= t.listCount) return l;
+    l.boxes = t.lists + at + 1;
+    l.count = std::min<uint64_t>(t.lists[at], t.listCount - at - 1);
+    return l;
+  }
+
+  // The minimum over the listed boxes and `best`, in half voxels (exact). Stops early once a
+  // value at most `stopAt` is found (collision queries).
+  // Starts the loads of the listed boxes. They lie apart in the Boxes section: started together,
+  // their cache misses overlap instead of following one another.
+  void prefetchBoxes(ListView l) const {
+    for (uint64_t i = 0; i < l.count; ++i)
+      if (l.boxes[i] < t.boxCount) __builtin_prefetch(t.boxes + 2 * D * uint64_t{l.boxes[i]});
+  }
+
+  double throughList(ListView l, const double* v, double best, double stopAt) const {
+    prefetchBoxes(l);
+    for (uint64_t i = 0; i < l.count; ++i) {
+      const uint64_t b = l.boxes[i];
+      if (b >= t.boxCount) continue;
+      best = std::min(best, boxDistanceInHalfVoxels(b, v));
+      if (best <= stopAt) break;
+    }
+    return best;
+  }
+
+  // The minimum over the leaf's stored faces and `best`, in half voxels; exact when it is at
+  // most `limit`. Stops early once a value at most `stopAt` is found (collision queries).
+  // `winner`, when given, receives the face (2a or 2a+1) whose function gave the minimum, or -1
+  // when no face went below `best`.
+  double throughFaces(const fmt::NodeRecord& r, const Node& n, const double* v, double best, double limit,
+                      double stopAt, int* winner = nullptr) const {
+    if (winner) *winner = -1;
+    const detail::RegionTables T = tables();
+    const uint64_t first = r.item();
+    if (first >= t.faceCount) return best;
+    const fmt::FaceEntry* faces = t.faces + first;
+    // The leaf's faces run to the one flagged last (at most 2D, inside the section).
+    uint64_t count = 1;
+    while (count < 2 * D && first + count < t.faceCount && !faces[count - 1].last()) ++count;
+    // Visit faces by increasing lower bound: the first ones usually settle the answer.
+    double lowerOf[2 * D], gapOf[2 * D];
+    int order[2 * D];
+    const double s = n.size;
+    for (uint64_t i = 0; i < count; ++i) {
+      const int f = faces[i].face();
+      const int a = std::min(f >> 1, D - 1);
+      gapOf[i] = 2.0 * ((f & 1) ? n.base[a] + s - v[a] : v[a] - n.base[a]);
+      lowerOf[i] = gapOf[i] + static_cast<double>(faces[i].minimum());
+      int j = static_cast<int>(i);
+      while (j > 0 && lowerOf[order[j - 1]] > lowerOf[i]) order[j] = order[j - 1], --j;
+      order[j] = static_cast<int>(i);
+    }
+    for (uint64_t k = 0; k < count; ++k) {
+      const int i = order[k];
+      const double bound = std::min(best, limit);
+      if (lowerOf[i] > bound) break;  // sorted: no later face can do better
+      const int a = std::min(faces[i].face() >> 1, D - 1);
+      const double gap = gapOf[i];
+      double q[D - 1];
+      for (int b = 0, j = 0; b < D; ++b)
+        if (b != a) q[j++] = v[b] - n.base[b];
+      double value;
+      if constexpr (D == 2)
+        value = gap + detail::RegionFunction<1>::eval(T, faces[i].ref, q[0], s, bound - gap);
+      else
+        value = gap + detail::RegionFunction<2>::eval(T, faces[i].ref, q[0], q[1], s, bound - gap);
+      if (value < best) {
+        best = value;
+        if (winner) *winner = 2 * a + (faces[i].face() & 1);  // the face as evaluated: a damaged file's axis is clamped
+        if (best <= stopAt) break;
+      }
+    }
+    return best;
+  }
+
+  // The node's exact answer from its items, in half voxels: at most `stopAt` as soon as one is
+  // found, otherwise the minimum of `best` and the items (exact where at most `limit`).
+  // `winner`: as throughFaces' for a face leaf.
+  double throughItems(const fmt::NodeRecord& r, const Node& n, uint64_t code, const double* v, double best,
+                      double limit, double stopAt, int* winner = nullptr) const {
+    switch (r.kind()) {
+      case NodeKind::Black: return 0.0;
+      case NodeKind::Bounded: return best;
+      case NodeKind::Box: return r.item() < t.boxCount ? std::min(best, boxDistanceInHalfVoxels(r.item(), v)) : best;
+      case NodeKind::List: return throughList(listAt(r.item()), v, best, stopAt);
+      case NodeKind::Faces: return throughFaces(r, n, v, best, limit, stopAt, winner);
+      case NodeKind::Outside: return best;  // never reached in a well-formed file
+      case NodeKind::Brick: {
+        const fmt::Brick* brick = brickOf(r);
+        if (brick == nullptr) return best;
+        if (brick->isBlack(brickVoxel(code))) return 0.0;
+        // `lower` bounds the distance over the brick's white voxels: a collision query with a
+        // smaller radius is free without reading the list.
+        const double lower = static_cast<double>(uint32_t{r.lower} << m.boundShift);
+        if (stopAt >= 0.0 && stopAt < lower) return std::min(best, lower);
+        return throughList(listAt(brick->list), v, best, stopAt);
+      }
+    }
+    return best;  // an unknown kind in a damaged file
+  }
+
+  // Exact distance in half voxels for a point inside the world (v in voxels).
+  double distanceInHalfVoxels(const double* v) const {
+    uint32_t cell[D];
+    const uint64_t code = voxelOf(v, cell);
+    return distanceInHalfVoxels(nodeOf(code, cell), code, v);
+  }
+
+  // The same from the node holding v (code `code`), already looked up; `winner` as
+  // throughFaces'.
+  double distanceInHalfVoxels(const Node& n, uint64_t code, const double* v, int* winner = nullptr) const {
+    if (winner) *winner = -1;
+    const fmt::NodeRecord& r = record(n);
+    if (r.black()) return 0.0;
+    const Bounds b = bounds(r, n, v);
+    if (std::isinf(b.lower)) return kInf;
+    return throughItems(r, n, code, v, b.upper, kInf, -1.0, winner);
+  }
+
+  // check() in five steps, each ending in one memory read the next step needs: the voxel (its
+  // TopLower byte), that byte (its top cell), the top cell (its node), the node's
+  // bounds (its items), the items. check() runs them in a row; checkBatch() runs each step over
+  // a group of queries and prefetches the reads of the next one, so the reads of independent
+  // queries overlap instead of queueing.
+  struct Pending {
+    double v[D];  // the point in voxels
+    uint32_t cell[D];
+    // Set once the TopLower byte has not decided, which most checks far from obstacles end on:
+    uint64_t top;   // the top cell's index (by decideByTopLower())
+    uint64_t code;  // the voxel's Morton code (by decideAtTop())
+    double rInHalfVoxels;
+    Node node;     // set by decideByBounds()
+    double upper;  // §4's upper bound at v, set by decideByBounds()
+  };
+
+  // Step 1: false when p is outside the world.
+  bool locate(const double* p, double r, Pending& q) const {
+    if (!toVoxels(p, q.v)) return false;
+    q.rInHalfVoxels = 2.0 * r * m.invVoxelSize;
+    cellOf(q.v, q.cell);
+    return true;
+  }
+
+  // Step 2: the voxel's TopLower byte settles most queries far from obstacles, from a table
+  // small enough to stay in the cache. Returns true with `status` set when it does; otherwise
+  // finds the top cell.
+  bool decideByTopLower(Pending& q, Status& status) const {
+    if (q.rInHalfVoxels < static_cast<double>(uint32_t{topLowerOf(q.cell)} << m.boundShift)) return status = Status::Free, true;
+    q.top = topIndexOf(q.cell);
+    return false;
+  }
+
+  // Step 3: the top cell settles queries inside large obstacles and those its full bound decides.
+  // Returns true with `status` set when it does, otherwise sets `node`.
+  bool decideAtTop(Pending& q, Status& status, Node& node) const {
+    q.code = morton::encode<D>(q.cell);
+    const fmt::TopCell& top = t.topCells[q.top];
+    if (top.flags & fmt::kCellBlack) return status = Status::Collision, true;
+    if (q.rInHalfVoxels < static_cast<double>(uint32_t{top.lower} << m.boundShift)) return status = Status::Free, true;
+    node = nodeOf(q.code, q.cell);
+    return false;
+  }
+
+  // Step 4: the node's bounds (§4). Returns true with `status` set when they decide; otherwise
+  // the node's items (step 5) must be read, and `items` is where they start.
+  bool decideByBounds(Pending& q, const Node& node, Status& status, const void*& items) const {
+    q.node = node;
+    const fmt::NodeRecord& r = record(node);
+    q.upper = kInf;
+    if (r.kind() == NodeKind::Black) return status = Status::Collision, true;
+    items = itemsOf(r);
+    if (r.kind() == NodeKind::Box) return false;  // one box is exact and cheaper than the bounds (§6)
+    const Bounds b = bounds(r, node, q.v);
+    q.upper = b.upper;
+    if (q.rInHalfVoxels >= b.upper) return status = Status::Collision, true;
+    if (q.rInHalfVoxels < b.lower) return status = Status::Free, true;
+    if (r.kind() == NodeKind::Bounded) return status = Status::Free, true;  // the bound is exact
+    return false;
+  }
+
+  // Where node record r's items start, or null when it has none: only a hint for prefetching,
+  // never dereferenced here, and clamped to the sections.
+  const void* itemsOf(const fmt::NodeRecord& r) const {
+    switch (r.kind()) {
+      case NodeKind::Box: return t.boxes + 2 * D * std::min<uint64_t>(r.item(), t.boxCount ? t.boxCount - 1 : 0);
+      case NodeKind::Brick: return brickOf(r);
+      case NodeKind::List: return t.lists + std::min<uint64_t>(r.item(), t.listCount);
+      case NodeKind::Faces: return t.faces + std::min<uint64_t>(r.item(), t.faceCount);
+      default: return nullptr;
+    }
+  }
+
+  // The reads that follow the items' first one, started once that one is in: a list's boxes,
+  // a brick's list.
+  void prefetchAfterItems(const fmt::NodeRecord& r) const {
+    if (r.kind() == NodeKind::List) {
+      prefetchBoxes(listAt(r.item()));
+    } else if (r.kind() == NodeKind::Brick) {
+      if (const fmt::Brick* brick = brickOf(r)) __builtin_prefetch(t.lists + std::min<uint64_t>(brick->list, t.listCount));
+    }
+  }
+
+  // Step 5: the node's items, exact (§1-3, 6).
+  Status decideByItems(const Pending& q) const {
+    const fmt::NodeRecord& r = record(q.node);
+    const double d = throughItems(r, q.node, q.code, q.v, q.upper, q.rInHalfVoxels, q.rInHalfVoxels);
+    return d <= q.rInHalfVoxels ? Status::Collision : Status::Free;
+  }
+
+  // Steps 2-5 in a row for a located query.
+  Status decide(Pending& q) const {
+    Status status;
+    if (decideByTopLower(q, status)) return status;
+    Node node;
+    if (decideAtTop(q, status, node)) return status;
+    const void* items;
+    if (decideByBounds(q, node, status, items)) return status;
+    return decideByItems(q);
+  }
+
+  Status check(const double* p, double r) const {
+    Pending q;
+    if (!locate(p, r, q)) return Status::Outside;
+    return decide(q);
+  }
+
+  // The queries a batch call takes each step for together: enough misses in flight to hide DRAM
+  // latency, and a few KiB of state.
+  static constexpr size_t kGroup = 16;
+
+  // check() over n points (D coordinates each, packed) and n radii, `emit(i, status)` for each.
+  template <class Emit>
+  void checkBatch(const double* points, const double* radii, size_t n, Emit emit) const;
+
+  double distance(const double* p) const {
+    double v[D];
+    if (!toVoxels(p, v)) return std::numeric_limits<double>::quiet_NaN();
+    return 0.5 * distanceInHalfVoxels(v) * m.voxelSize;
+  }
+
+  // distance() over n points (D coordinates each, packed) into out, the same answers: the
+  // queries of a group take each step together, top cell, node, items, the items' next reads,
+  // and each step starts the reads of the next (as checkBatch() does), so that a large map's
+  // cache misses overlap across queries instead of queueing.
+  void distanceBatch(const double* points, size_t n, double* out) const;
+
+  // L1 distance in voxels from v to the box [base, base + size].
+  static double cubeDistance(const double* v, const uint32_t* base, double size) {
+    double s = 0;
+    for (int a = 0; a < D; ++a) s += gapInHalfVoxels(base[a], base[a] + size, v[a]);
+    return 0.5 * s;
+  }
+
+  // The largest L1 distance in voxels from v to a point of the box [base, base + size].
+  static double farthestCubeDistance(const double* v, const uint32_t* base, double size) {
+    double s = 0;
+    for (int a = 0; a < D; ++a) s += std::max(std::fabs(v[a] - base[a]), std::fabs(base[a] + size - v[a]));
+    return s;
+  }
+
+  // A black node of the canonical tree: its base code and height.
+  struct BlackNode {
+    uint64_t code = 0;
+    int height = -1;
+  };
+
+  // Inside a mixed node (one list over black and white leaves): the canonical tree's black leaf
+  // holding voxel `cell`, the largest aligned cube around it that the listed boxes cover. The
+  // list holds every box meeting the node and boxes are disjoint, so covered volumes add up;
+  // the leaf is smaller than the node, which also holds white.
+  BlackNode blackLeafInList(ListView l, const Node& n, const uint32_t* cell) const;
+
+  // The black node of the canonical tree that holds voxel `cell` (code `code`), if it is black:
+  // a Black node itself, or inside a brick the largest aligned block of black voxels around it.
+  BlackNode blackNodeAt(uint64_t code, const uint32_t* cell) const;
+
+  struct Search {
+    double radius;  // voxels: nodes farther than this cannot hold the answer
+    double inner;   // voxels: nodes wholly nearer than this are free
+    double best = kInf;
+    BlackNode node;
+    // Nodes the search may still split. A node is split only when it holds more than one stored
+    // node: fewer than nodeCount of them in a well-formed file. A damaged index can make every
+    // node look split; this bounds the search by the file.
+    uint64_t splits;
+  };
+
+  // The black voxels of a brick's part [code, code + 2^(D*height)) nearest to v.
+  void searchBrick(const double* v, const fmt::Brick& brick, uint64_t code, int height, Search& s) const;
+
+  // Bounded search of the implicit octree for a black node at the known distance (as in the
+  // thesis, the node is looked for once the distance is known): nearest children first, and done
+  // at the first black node within the radius. Recursion depth is at most `levels`.
+  void searchBlack(const double* v, uint64_t code, int height, Search& s) const;
+
+  // A black node at distance `dist` (voxels) from v found without a search: inside the node's
+  // nearest listed box, the voxel closest to v.
+  BlackNode nodeFromList(ListView l, const double* v, double dist) const;
+
+  // The black node holding the voxel of box b (b < boxCount) nearest to v, in any metric: the
+  // box's point nearest to v is v clamped to it, and that voxel's node holds that point.
+  BlackNode blackNodeInBox(uint64_t b, const double* v) const;
+
+  // The black node at distance `dist` (voxels) from v that node record r's items name without a
+  // search: the black node holding v, or one in the nearest of its listed boxes; {} for a face
+  // leaf.
+  BlackNode nodeWithoutSearch(const fmt::NodeRecord& r, uint64_t code, const uint32_t* cell, const double* v,
+                              double dist) const;
+
+  // In face leaf n, the black node at distance `dist` (voxels) from v without searching the box
+  // tree. `face` is the leaf's face whose function gives the distance: the nearest box lies
+  // wholly beyond it, so the point w where v's path straight to that face meets it has that box
+  // among its nearest (dist(w) = dist - |v - w|, docs/math.md §9), and the node just beyond the
+  // face holds w. Its list names the box; a face leaf there is crossed the same way. {} when a
+  // hop does not confirm the distance (the bound U(p) gave it, or a damaged file), or after
+  // kMaxFaceHops (ties can lead back and forth).
+  static constexpr int kMaxFaceHops = 8;
+  BlackNode nodeThroughFaces(Node n, int face, const double* v, double dist) const;
+
+  // A box at distance at most `radius` (voxels) from v, found in the box tree nearest child
+  // first; -1 when there is none. Every box is within the clamped section, whatever the bounds
+  // say, and the walk is bounded by the tree's depth.
+  int64_t boxWithin(const double* v, double radius, Metric metric = Metric::L1) const;
+
+  // Distance in voxels from v to the box [lo, hi] (int32 voxel corners) in `metric`.
+  static double boxDistance(const int32_t* lo, const int32_t* hi, const double* v, Metric metric) {
+    double l1 = 0, squares = 0;
+    for (int a = 0; a < D; ++a) {
+      const double gap = 0.5 * gapInHalfVoxels(lo[a], hi[a], v[a]);
+      l1 += gap;
+      squares += gap * gap;
+    }
+    return metric == Metric::L1 ? l1 : std::sqrt(squares);
+  }
+
+  // The box tree walked nearest child first for the box nearest to v within `best` (voxels; on
+  // return the distance found), or with `first` the first box within it; -1 when there is none.
+  // Every box is within the clamped section, whatever the bounds say, and the walk is bounded
+  // by the tree's depth.
+  int64_t searchBoxTree(const double* v, double& best, Metric metric, bool first) const;
+
+  // The Euclidean distance in voxels at v (docs/math.md §8): the L1 distance d1 bounds it,
+  // d1 / sqrt(D) <= d2 <= d1, and the box tree is searched for the nearest box within d1.
+  // `box` receives that box, or -1 when d2 is 0 or infinite.
+  double euclideanInVoxels(const double* v, int64_t& box) const;
+
+  // Of the boxes node record r lists (a list leaf's, a mixed cell's, a brick's, one box), the one
+  // nearest to v in L2 within `best` (updated), or -1.
+  int64_t nearestListed(const fmt::NodeRecord& r, const double* v, double& best) const;
+
+  // check() for a round sphere: the L1 answers settle it outside the band d1 in (r, sqrt(D)*r],
+  // and only there the box tree is asked for a box within r.
+  Status checkEuclidean(const double* p, double r) const;
+
+  double distance(const double* p, Metric metric) const {
+    if (metric == Metric::L1) return distance(p);
+    double v[D];
+    if (!toVoxels(p, v)) return std::numeric_limits<double>::quiet_NaN();
+    int64_t box;
+    return euclideanInVoxels(v, box) * m.voxelSize;
+  }
+
+  // The point of the node (base voxel `code`, edge 2^height) nearest to v, in world units: the
+  // clamp of v onto it, nearest in every metric.
+  void nearestPointOf(uint64_t code, int height, const double* v, double* out) const;
+
+  Hit closest(const double* p, Metric metric) const;
+
+  bool gradient(const double* p, Metric metric, double* g) const;
+
+  Hit closest(const double* p) const;
+
+  uint64_t nodeAt(const double* p) const;
+};
+
+}  // namespace eodm
