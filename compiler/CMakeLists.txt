@@ -53,6 +53,7 @@ add_executable(eodmc
   tools/eodmc/output_file.cpp
   tools/eodmc/pack_command.cpp
   tools/eodmc/query_command.cpp
+  tools/eodmc/query_input.cpp
   tools/eodmc/render_command.cpp
   tools/eodmc/unpack_command.cpp
   tools/eodmc/verify_command.cpp

@@ -299,6 +299,63 @@ TEST_F(Cli, QueryEuclideanWithClosestPoints) {
   EXPECT_NE(run("query " + quote(map) + " --in " + quote(spheres) + " --metric l2").status, 0);
 }
 
+// --signed: the distance column is the signed distance, negative inside (docs/math.md §10).
+TEST_F(Cli, QuerySignedDistances) {
+  const fs::path map = build("map", k2D);
+  const fs::path spheres = writeInput("s.txt", "5.5 12.5 0\n5.25 12.5 0\n8 8 1\n6 12.5 0\n");
+  const Result r = run("query " + quote(map) + " --in " + quote(spheres) + " --signed");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = splitLines(r.out);
+  ASSERT_EQ(lines.size(), 5u) << r.out;
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth");
+  EXPECT_EQ(splitCsv(lines[1])[4], "-0.5");
+  EXPECT_EQ(splitCsv(lines[2])[4], "-0.25");
+  EXPECT_EQ(lines[3], "8,8,1,free,6,2301,4");
+  EXPECT_EQ(splitCsv(lines[4])[4], "0");  // on the surface
+  const Result e = run("query " + quote(map) + " --in " + quote(spheres) + " --signed --metric euclidean --closest-point");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const std::vector<std::string> inside = splitCsv(splitLines(e.out)[2]);
+  EXPECT_EQ(inside[4], "-0.25");
+  EXPECT_EQ(inside[7], "5");  // the nearest free point, on the node's low x face
+  EXPECT_EQ(inside[8], "12.5");
+}
+
+// --segments: a row per swept sphere, its status and first contact t (empty when free).
+TEST_F(Cli, QuerySegments) {
+  const fs::path map = build("map", k2D);
+  const fs::path segments =
+      writeInput("g.txt", "# x0 y0 x1 y1 r\n0 12.5 16 12.5 0\n0 8 4 8 0.5\n8 8 20 8 0\n8,8,8,8,6\n0 11 16 11 1\n");
+  for (const char* metric : {"l1", "euclidean"}) {
+    SCOPED_TRACE(metric);
+    const Result r = run("query " + quote(map) + " --segments " + quote(segments) + " --metric " + metric);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::vector<std::string> lines = splitLines(r.out);
+    ASSERT_EQ(lines.size(), 6u) << r.out;
+    EXPECT_EQ(lines[0], "x0,y0,x1,y1,r,status,t");
+    EXPECT_EQ(lines[1], "0,12.5,16,12.5,0,collision,0.3125");
+    EXPECT_EQ(lines[2], "0,8,4,8,0.5,free,");
+    EXPECT_EQ(lines[3], "8,8,20,8,0,outside,0.66666666666666663");
+    EXPECT_EQ(lines[4], "8,8,8,8,6,collision,0");
+    EXPECT_EQ(lines[5], "0,11,16,11,1,collision,0.3125");  // grazing the node's low face at exactly r
+    EXPECT_TRUE(contains(r.err, "5 segments, 3 collisions, 1 outside")) << r.err;
+  }
+  const struct {
+    const char* text;
+    const char* reason;
+  } bad[] = {{"1 2 3 4\n", "expected 'x0 y0 x1 y1 r' (5 numbers), got 4 fields"},
+             {"1 2 3 4 -1\n", "radius -1 is negative"},
+             {"1 2 nan 4 1\n", "x1 'nan' is not finite"}};
+  for (const auto& c : bad) {
+    const fs::path file = writeInput("bad.txt", c.text);
+    const Result r = run("query " + quote(map) + " --segments " + quote(file));
+    EXPECT_NE(r.status, 0);
+    EXPECT_TRUE(contains(r.err, file.string() + ":1: ")) << r.err;
+    EXPECT_TRUE(contains(r.err, c.reason)) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_NE(run("query " + quote(map) + " --segments " + quote(segments) + " --closest").status, 0);
+}
+
 // Every subcommand says the same of a file that is not there: its name, "cannot open for
 // reading" and the system's reason.
 TEST_F(Cli, AMissingFileIsReportedTheSameWayEverywhere) {

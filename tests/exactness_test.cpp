@@ -76,6 +76,7 @@ int checkEuclidean(const eodm::Map& map, const Oracle& oracle, const double* p, 
   const double s = std::ldexp(1.0, levels - h.depth);
   for (int a = 0; a < d; ++a) b.lo[a] = base[a], b.hi[a] = base[a] + s;
   if (!near(eodm::test::euclideanToBox(p, b, d), expect)) fail("closest node is not at the distance");
+  if (expect == 0.0) return failures;  // inside: the point is the nearest free point (signed_distance_test)
   if (!near(eodm::test::euclideanToBox(h.point, b, d), 0.0)) fail("closest point is not on its node");
   double squares = 0;
   for (int a = 0; a < d; ++a) squares += (p[a] - h.point[a]) * (p[a] - h.point[a]);
@@ -377,8 +378,7 @@ TEST(Exactness, ExtentSmallerThanTheCube) {
 
 // The Euclidean gradient is the derivative of the Euclidean distance where that is smooth (at
 // uniform random points, off the medial surfaces almost surely); the L1 one points back at an
-// obstacle point at the L1 distance; inside an obstacle there is none. Euclidean batches equal
-// single calls.
+// obstacle point at the L1 distance. Euclidean batches equal single calls.
 TEST(Exactness, GradientsAndEuclideanBatches) {
   using eodm::Metric;
   std::mt19937 rng(21);
@@ -398,11 +398,7 @@ TEST(Exactness, GradientsAndEuclideanBatches) {
       radii.push_back(unit(rng) * 4);
       double g[3];
       const double dist = oracle.euclidean(p);
-      if (dist == 0.0) {
-        EXPECT_FALSE(c.map.gradient(p, Metric::Euclidean, g));
-        for (int a = 0; a < d; ++a) EXPECT_EQ(g[a], 0.0);
-        continue;
-      }
+      if (dist == 0.0) continue;  // inside: the signed distance's gradient (signed_distance_test)
       ASSERT_TRUE(c.map.gradient(p, Metric::Euclidean, g));
       const double h = 1e-6;
       bool smooth = true;

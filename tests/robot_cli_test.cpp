@@ -159,7 +159,7 @@ TEST_F(RobotCli, MistakesFailCleanly) {
       {panda + " --joints 0,0,0,0,0,0,0 --base 1,2", "--base 1,2: expected x,y,z or x,y,z,roll,pitch,yaw"},
       {panda + " --joints 0,0,0,0,0,0,0 --units-per-metre 0", "--units-per-metre 0: must be positive"},
       {panda + " --joints 0,0,0,0,0,0,0 --units-per-metre inf", "--units-per-metre 'inf' is not finite"},
-      {panda + " --joints 0,0,0,0,0,0,0 --in -", "Exactly 1 option from [--in,--random,--robot]"},
+      {panda + " --joints 0,0,0,0,0,0,0 --in -", "Exactly 1 option from [--in,--random,--robot,--segments]"},
       {panda, "--joints"},                                     // --robot needs --joints
       {"--joints 0 --random 3 --radius 1", "--robot"},         // --joints needs --robot
       {"--random 3 --radius 1 --base 1,2,3", "--robot"},       // so does --base

@@ -14,15 +14,22 @@ from collections import namedtuple
 
 from ._eodm import COLLISION, FREE, NEAR, OUTSIDE, Error, Map, Pose, Robot, build, info
 
-Closest = namedtuple("Closest", "distance point depth code")
-Closest.__doc__ = """Map.closest()'s answer: the exact distance, a nearest obstacle point, and the black
-octree node holding it (its depth and Morton code; Map.locational_code names it as the thesis does).
-Where there is no obstacle, depth is -1 and the point NaN."""
+Closest = namedtuple("Closest", "distance point depth code signed_distance")
+Closest.__doc__ = """Map.closest()'s answer: the exact distance, the nearest surface point, the black octree
+node at the distance (its depth and Morton code; Map.locational_code names it as the thesis does) and
+the signed distance. Outside obstacles the point is a nearest obstacle point; inside one it is a
+nearest free point, at minus the signed distance. Where there is no obstacle, depth is -1 and the
+point NaN."""
+
+Motion = namedtuple("Motion", "status t")
+Motion.__doc__ = """Map.first_contact()'s answer for a sphere swept from start to end: COLLISION with t
+the least parameter in [0, 1] at which it touches, OUTSIDE with t where the segment leaves the map
+first, FREE with t NaN."""
 
 RobotCheck = namedtuple("RobotCheck", "status distance first_hit collides")
 RobotCheck.__doc__ = """A pose checked against a map: per sphere, its status (FREE, COLLISION, OUTSIDE, or NEAR
 with rule='conservative') and its centre's distance; the first sphere that is not free (or None); and
 whether any is not."""
 
-__all__ = ["Map", "Robot", "Pose", "Closest", "RobotCheck", "Error", "build", "info",
+__all__ = ["Map", "Robot", "Pose", "Closest", "Motion", "RobotCheck", "Error", "build", "info",
            "FREE", "COLLISION", "OUTSIDE", "NEAR"]

@@ -108,11 +108,11 @@ class PyMap {
     const int d = map_.dimension();
     const PointBatch b = pointsOf(points, d);
     const eodm::Metric m = metricOf(metric);
-    py::array_t<double> distance(b.n);
+    py::array_t<double> distance(b.n), signedDistance(b.n);
     py::array_t<double> point({static_cast<py::ssize_t>(b.n), static_cast<py::ssize_t>(d)});
     py::array_t<int32_t> depth(b.n);
     py::array_t<uint64_t> code(b.n);
-    double *dist = distance.mutable_data(), *pt = point.mutable_data();
+    double *dist = distance.mutable_data(), *pt = point.mutable_data(), *sd = signedDistance.mutable_data();
     int32_t* dep = depth.mutable_data();
     uint64_t* cod = code.mutable_data();
     {
@@ -120,6 +120,7 @@ class PyMap {
       for (size_t i = 0; i < b.n; ++i) {
         const eodm::Hit h = map_.closest(b.data + d * i, m);
         dist[i] = h.distance;
+        sd[i] = h.signedDistance;
         dep[i] = h.depth;
         cod[i] = h.morton;
         for (int a = 0; a < d; ++a) pt[d * i + a] = h.found() ? h.point[a] : std::nan("");
@@ -127,8 +128,21 @@ class PyMap {
     }
     const py::object Closest = py::module_::import("eodm").attr("Closest");
     if (b.single)
-      return Closest(py::float_(dist[0]), point[py::int_(0)], py::int_(dep[0]), py::int_(cod[0]));
-    return Closest(distance, point, depth, code);
+      return Closest(py::float_(dist[0]), point[py::int_(0)], py::int_(dep[0]), py::int_(cod[0]), py::float_(sd[0]));
+    return Closest(distance, point, depth, code, signedDistance);
+  }
+
+  py::object signedDistance(const PointArray& points, const std::string& metric) const {
+    const PointBatch b = pointsOf(points, map_.dimension());
+    const eodm::Metric m = metricOf(metric);
+    if (b.single) return py::float_(map_.signedDistance(b.data, m));
+    py::array_t<double> out(b.n);
+    double* o = out.mutable_data();
+    {
+      py::gil_scoped_release free;
+      map_.signedDistance(b.data, b.n, o, m);
+    }
+    return out;
   }
 
   py::object gradient(const PointArray& points, const std::string& metric) const {
@@ -143,6 +157,32 @@ class PyMap {
     }
     if (b.single) return out[py::int_(0)];
     return out;
+  }
+
+  // Motion(status, t) for each segment start -> end swept by a sphere of its radius.
+  py::object firstContact(const PointArray& start, const PointArray& end, const py::object& radii,
+                          const std::string& metric) const {
+    const int d = map_.dimension();
+    const PointBatch a = pointsOf(start, d), b = pointsOf(end, d);
+    if (a.n != b.n || a.single != b.single)
+      throw py::value_error("start and end must have the same shape; got " + shapeText(start) + " and " + shapeText(end));
+    const RadiusBatch r = radiiOf(radii, a.n);
+    const eodm::Metric m = metricOf(metric);
+    py::array_t<uint8_t> status(a.n);
+    py::array_t<double> t(a.n);
+    uint8_t* st = status.mutable_data();
+    double* tt = t.mutable_data();
+    {
+      py::gil_scoped_release free;
+      for (size_t i = 0; i < a.n; ++i) {
+        const eodm::Motion motion = map_.firstContact(a.data + d * i, b.data + d * i, r.data[i], m);
+        st[i] = statusCode(motion.status);
+        tt[i] = motion.t;
+      }
+    }
+    const py::object Motion = py::module_::import("eodm").attr("Motion");
+    if (a.single) return Motion(py::int_(st[0]), py::float_(tt[0]));
+    return Motion(status, t);
   }
 
   std::string repr() const {
@@ -196,16 +236,24 @@ void bindMap(py::module_& m) {
       .def_property_readonly("node_count", [](const PyMap& p) { return p.map().nodeCount(); })
       .def("distance", &PyMap::distance, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
            "Exact distance to the nearest obstacle: 0 inside one, inf without obstacles, NaN outside the map.")
+      .def("signed_distance", &PyMap::signedDistance, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
+           "Exact signed distance: the distance outside obstacles, minus the distance to the nearest free point "
+           "inside one, 0 on a surface; NaN outside the map (docs/math.md §10).")
       .def("collides", &PyMap::collides, py::arg("points"), py::arg("radii"), py::kw_only(),
            py::arg("metric") = "l1", "radius >= distance (contact collides); True outside the map.")
       .def("check", &PyMap::check, py::arg("points"), py::arg("radii"), py::kw_only(), py::arg("metric") = "l1",
            "eodm.FREE, eodm.COLLISION or eodm.OUTSIDE for every point (uint8).")
       .def("closest", &PyMap::closest, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
-           "Closest(distance, point, depth, code): a nearest obstacle point and the black node holding it "
-           "(depth -1 and a NaN point where there is none).")
+           "Closest(distance, point, depth, code, signed_distance): the nearest surface point (an obstacle point "
+           "outside, a free point inside), the black node at the distance and the signed distance (depth -1 and a "
+           "NaN point where there is none).")
       .def("gradient", &PyMap::gradient, py::arg("points"), py::kw_only(), py::arg("metric") = "euclidean",
-           "The unit vector from a nearest obstacle point to each point; zeros inside obstacles, outside the map "
-           "or without obstacles.")
+           "The signed distance's gradient, a unit vector pointing away from obstacles (outside from a nearest "
+           "obstacle point, inside toward a nearest free point); zeros outside the map or without obstacles.")
+      .def("first_contact", &PyMap::firstContact, py::arg("start"), py::arg("end"), py::arg("radii"), py::kw_only(),
+           py::arg("metric") = "l1",
+           "Motion(status, t) of a sphere swept from start to end: COLLISION with t its first contact, OUTSIDE "
+           "with t where it leaves the map, FREE with t NaN (docs/math.md §11).")
       .def("locational_code", [](const PyMap& p, uint64_t code, int depth) { return p.map().locationalCode(code, depth); },
            py::arg("code"), py::arg("depth"), "The thesis' locational code of a node (closest()'s code and depth).")
       .def("__repr__", &PyMap::repr);

@@ -90,16 +90,73 @@ def test_answers_equal_the_oracle(tmp_path, d, levels, count, seed, max_list_len
         c = m.closest(pts, metric=metric)
         np.testing.assert_allclose(c.distance, want, rtol=1e-9, atol=1e-12)
         assert (c.depth >= 0).all()
-        # The point it names is an obstacle point at that distance.
+        # Outside, the point it names is an obstacle point at that distance; inside, a free point
+        # at minus the signed distance.
+        outside = want > 0
         delta = np.abs(c.point - pts)
         reach = delta.sum(axis=1) if metric == "l1" else np.sqrt((delta * delta).sum(axis=1))
-        np.testing.assert_allclose(reach, want, rtol=1e-9, atol=1e-9)
-        np.testing.assert_allclose(oracle(c.point, boxes, metric), 0, atol=1e-9)
+        np.testing.assert_allclose(reach[outside], want[outside], rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(oracle(c.point[outside], boxes, metric), 0, atol=1e-9)
+        np.testing.assert_allclose(c.signed_distance[outside], want[outside], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(reach[~outside], -c.signed_distance[~outside], rtol=1e-9, atol=1e-9)
+        assert (c.signed_distance[~outside] <= 0).all()
     # One point: scalars.
     assert isinstance(m.distance(pts[0]), float)
     assert m.distance(pts[0]) == pytest.approx(oracle(pts[:1], boxes, "l1")[0], rel=1e-9, abs=1e-12)
     assert isinstance(m.collides(pts[0], 0.5), bool)
     assert m.check(pts[0], 0.5) in (eodm.FREE, eodm.COLLISION)
+
+
+def free_voxels(boxes, d, edge):
+    """Every voxel no box holds, as unit boxes (m, 2d)."""
+    grid = np.stack(np.meshgrid(*[np.arange(edge)] * d, indexing="ij"), axis=-1).reshape(-1, d).astype(float)
+    black = oracle(grid + 0.5, boxes, "l1") == 0
+    cells = grid[~black]
+    return np.concatenate([cells, cells + 1], axis=1)
+
+
+@pytest.mark.parametrize("d,levels,seed", [(2, 5, 11), (3, 4, 12)])
+def test_signed_distance_equals_the_oracle(tmp_path, d, levels, seed):
+    """Inside obstacles, minus the distance to the nearest free voxel; closest names that point."""
+    m, boxes = random_map(tmp_path, d, levels, 12, seed)
+    edge = 1 << levels
+    free = free_voxels(boxes, d, edge)
+    pts = query_points(boxes, d, edge, np.random.default_rng(seed))
+    for metric in ("l1", "euclidean"):
+        outside = oracle(pts, boxes, metric)
+        want = np.where(outside > 0, outside, -oracle(pts, free, metric))
+        np.testing.assert_allclose(m.signed_distance(pts, metric=metric), want, rtol=1e-9, atol=1e-12)
+        assert m.signed_distance(pts[0], metric=metric) == pytest.approx(want[0], rel=1e-9, abs=1e-12)
+        c = m.closest(pts, metric=metric)
+        np.testing.assert_allclose(c.signed_distance, want, rtol=1e-9, atol=1e-12)
+        inside = want < 0
+        np.testing.assert_allclose(oracle(c.point[inside], free, metric), 0, atol=1e-9)
+        g = m.gradient(pts[inside], metric=metric)
+        norm = np.abs(g).sum(axis=1) if metric == "l1" else np.sqrt((g * g).sum(axis=1))
+        np.testing.assert_allclose(norm, 1, rtol=1e-12)
+
+
+def test_first_contact_never_misses(tmp_path):
+    """Against dense samples of each segment: a sampled contact means a collision no later than it."""
+    m, boxes = random_map(tmp_path, 3, 5, 10, 13)
+    rng = np.random.default_rng(13)
+    start, end = rng.uniform(0, 32, (300, 3)), rng.uniform(0, 32, (300, 3))
+    radii = rng.uniform(0, 2, 300)
+    for metric in ("l1", "euclidean"):
+        motion = m.first_contact(start, end, radii, metric=metric)
+        assert motion.status.dtype == np.uint8 and motion.t.shape == (300,)
+        ts = np.linspace(0, 1, 2001)
+        for i in range(300):
+            samples = start[i] + ts[:, None] * (end[i] - start[i])
+            hit = oracle(samples, boxes, metric) <= radii[i]
+            if hit.any():
+                assert motion.status[i] == eodm.COLLISION and motion.t[i] <= ts[hit.argmax()] + 1e-12
+            if motion.status[i] == eodm.FREE:
+                assert np.isnan(motion.t[i])
+        one = m.first_contact(start[0], end[0], radii[0], metric=metric)
+        assert one.status == motion.status[0] and (one.t == motion.t[0] or np.isnan(one.t))
+    with pytest.raises(ValueError):
+        m.first_contact(start, end[:5], 1.0)
 
 
 def test_outside_nan_and_properties(tmp_path):

@@ -65,7 +65,7 @@ eodm_status toC(eodm::Status s) {
 eodm::Metric toMetric(eodm_metric m) { return m == EODM_EUCLIDEAN ? eodm::Metric::Euclidean : eodm::Metric::L1; }
 
 eodm_hit hitToC(const eodm::Hit& h) {
-  eodm_hit out{toC(h.status), h.distance, h.morton, h.depth, {h.point[0], h.point[1], h.point[2]}};
+  eodm_hit out{toC(h.status), h.distance, h.morton, h.depth, {h.point[0], h.point[1], h.point[2]}, h.signedDistance};
   return out;
 }
 
@@ -138,6 +138,31 @@ eodm_status eodm_check_metric(const eodm_map* map, const double* p, double r, eo
 
 eodm_hit eodm_closest_metric(const eodm_map* map, const double* p, eodm_metric metric) {
   return hitToC(map->map.closest(p, toMetric(metric)));
+}
+
+double eodm_signed_distance(const eodm_map* map, const double* p, eodm_metric metric) {
+  return map->map.signedDistance(p, toMetric(metric));
+}
+
+void eodm_signed_distance_batch(const eodm_map* map, const double* points, size_t n, double* out,
+                                eodm_metric metric) {
+  map->map.signedDistance(points, n, out, toMetric(metric));
+}
+
+eodm_motion eodm_first_contact(const eodm_map* map, const double* from, const double* to, double r,
+                               eodm_metric metric) {
+  const eodm::Motion m = map->map.firstContact(from, to, r, toMetric(metric));
+  return eodm_motion{toC(m.status), m.t};
+}
+
+int eodm_collides_motion(const eodm_map* map, const double* from, const double* to, double r, eodm_metric metric) {
+  return map->map.collides(from, to, r, toMetric(metric)) ? 1 : 0;
+}
+
+void eodm_first_contact_batch(const eodm_map* map, const double* from, const double* to, const double* radii,
+                              size_t n, eodm_motion* out, eodm_metric metric) {
+  const size_t d = static_cast<size_t>(map->map.dimension());
+  for (size_t i = 0; i < n; ++i) out[i] = eodm_first_contact(map, from + i * d, to + i * d, radii[i], metric);
 }
 
 int eodm_gradient(const eodm_map* map, const double* p, eodm_metric metric, double* g) {

@@ -230,7 +230,7 @@ Hit QueryEngine<D>::closest(const double* p) const {
   Hit hit;
   double v[D];
   if (!toVoxels(p, v)) {
-    hit.distance = std::numeric_limits<double>::quiet_NaN();
+    hit.distance = hit.signedDistance = std::numeric_limits<double>::quiet_NaN();
     return hit;
   }
   uint32_t cell[D];
@@ -240,6 +240,7 @@ Hit QueryEngine<D>::closest(const double* p) const {
   const double dist = 0.5 * distanceInHalfVoxels(n, code, v, &face);
   hit.distance = dist * m.voxelSize;
   hit.status = dist == 0.0 ? Status::Collision : Status::Free;
+  hit.signedDistance = hit.distance;
   if (!std::isfinite(dist)) return hit;
   const fmt::NodeRecord& r = record(n);
   BlackNode found = nodeWithoutSearch(r, code, cell, v, dist);
@@ -265,6 +266,8 @@ Hit QueryEngine<D>::closest(const double* p) const {
     hit.depth = m.levels - found.height;
     nearestPointOf(found.code, found.height, v, hit.point);
   }
+  hit.signedDistance = hit.distance;
+  if (dist == 0.0) completeInside(v, Metric::L1, hit);
   return hit;
 }
 // Used by euclidean_query.cpp.

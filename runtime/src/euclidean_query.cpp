@@ -70,18 +70,19 @@ Hit QueryEngine<D>::closest(const double* p, Metric metric) const {
   Hit hit;
   double v[D];
   if (!toVoxels(p, v)) {
-    hit.distance = std::numeric_limits<double>::quiet_NaN();
+    hit.distance = hit.signedDistance = std::numeric_limits<double>::quiet_NaN();
     return hit;
   }
   int64_t box;
   const double dist = euclideanInVoxels(v, box);
-  hit.distance = dist * m.voxelSize;
+  hit.distance = hit.signedDistance = dist * m.voxelSize;
   hit.status = dist == 0.0 ? Status::Collision : Status::Free;
   if (box < 0 && dist == 0.0) {  // inside an obstacle: the black node holding p, in either metric
     const Hit inside = closest(p);
     hit.morton = inside.morton;
     hit.depth = inside.depth;
     for (int a = 0; a < 3; ++a) hit.point[a] = inside.point[a];
+    completeInside(v, Metric::Euclidean, hit);
     return hit;
   }
   if (box < 0) return hit;
@@ -98,20 +99,31 @@ template <int D>
 bool QueryEngine<D>::gradient(const double* p, Metric metric, double* g) const {
   for (int a = 0; a < D; ++a) g[a] = 0.0;
   const Hit h = closest(p, metric);
-  if (!h.found() || h.distance == 0.0 || !std::isfinite(h.distance)) return false;
-  double norm = 0;
-  for (int a = 0; a < D; ++a) {
-    g[a] = p[a] - h.point[a];
-    norm += metric == Metric::L1 ? std::fabs(g[a]) : g[a] * g[a];
+  if (!h.found() || !std::isfinite(h.signedDistance)) return false;
+  // The signed distance grows away from the nearest obstacle point outside, toward the nearest
+  // free point inside, and on a surface out through the free voxels there (docs/math.md §10).
+  const double sign = h.signedDistance > 0 ? 1.0 : -1.0;
+  auto normOf = [&](const double* u) {
+    double l1 = 0, squares = 0;
+    for (int a = 0; a < D; ++a) l1 += std::fabs(u[a]), squares += u[a] * u[a];
+    return metric == Metric::L1 ? l1 : std::sqrt(squares);
+  };
+  double dir[D];
+  for (int a = 0; a < D; ++a) dir[a] = sign * (p[a] - h.point[a]);
+  if (h.signedDistance == 0.0 || !(normOf(dir) > 0)) {
+    double v[D];
+    toVoxels(p, v);
+    if (!surfaceDirection(v, dir)) return false;
   }
-  norm = metric == Metric::L1 ? norm : std::sqrt(norm);
-  if (!(norm > 0)) {
-    for (int a = 0; a < D; ++a) g[a] = 0.0;
-    return false;
-  }
-  for (int a = 0; a < D; ++a) g[a] /= norm;
+  const double norm = normOf(dir);
+  if (!(norm > 0)) return false;
+  for (int a = 0; a < D; ++a) g[a] = dir[a] / norm;
   return true;
 }
+// Used by signed_query.cpp (through distance(p, metric)).
+template double QueryEngine<2>::euclideanInVoxels(const double*, int64_t&) const;
+template double QueryEngine<3>::euclideanInVoxels(const double*, int64_t&) const;
+
 double Map::distance(const double* p, Metric metric) const {
   return s_.dimension == 2 ? QueryEngine<2>(*this).distance(p, metric) : QueryEngine<3>(*this).distance(p, metric);
 }

@@ -82,6 +82,10 @@ uint64_t QueryEngine<D>::nodeAt(const double* p) const {
   const uint64_t code = voxelOf(v, cell);
   return nodeOf(code, cell).index;
 }
+// Used by signed_query.cpp.
+template void QueryEngine<2>::distanceBatch(const double*, size_t, double*) const;
+template void QueryEngine<3>::distanceBatch(const double*, size_t, double*) const;
+
 double Map::distance(const double* p) const {
   return s_.dimension == 2 ? QueryEngine<2>(*this).distance(p) : QueryEngine<3>(*this).distance(p);
 }

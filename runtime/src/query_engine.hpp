@@ -558,6 +558,96 @@ struct QueryEngine {
   Hit closest(const double* p) const;
 
   uint64_t nodeAt(const double* p) const;
+
+  // --- The signed distance (signed_query.cpp, docs/math.md §10) ---
+
+  // The free space nearest to a point: the white points of the extent. The search walks the
+  // implicit octree nearest cube first and prunes cubes no nearer than `best`.
+  struct FreeSearch {
+    Metric metric;
+    double best = kInf;  // voxels: the distance to the nearest free point found so far
+    double point[D];     // that point, voxels
+    // Cubes the search may still split: bounds the work in a damaged file, as Search::splits.
+    uint64_t splits;
+  };
+
+  // Distance in voxels from v to the box [lo, hi] (double corners) in `metric`, and the box's
+  // nearest point to v (v clamped to it, nearest in every metric).
+  static double nearestInBox(const double* v, const double* lo, const double* hi, Metric metric, double* at) {
+    double l1 = 0, squares = 0;
+    for (int a = 0; a < D; ++a) {
+      at[a] = std::min(std::max(v[a], lo[a]), hi[a]);
+      const double gap = std::fabs(v[a] - at[a]);
+      l1 += gap;
+      squares += gap * gap;
+    }
+    return metric == Metric::L1 ? l1 : std::sqrt(squares);
+  }
+
+  // The part of the cube [base, base + size] inside the extent, as [lo, hi]; false when that
+  // part has no volume (free space beyond the extent does not count, §10).
+  bool cubeInExtent(const uint32_t* base, double size, double* lo, double* hi) const {
+    for (int a = 0; a < D; ++a) {
+      lo[a] = std::max<double>(base[a], m.extentLo[a]);
+      hi[a] = std::min<double>(base[a] + size, m.extentHi[a]);
+      if (!(lo[a] < hi[a])) return false;
+    }
+    return true;
+  }
+
+  // Offers the free cube [base, base + size] (clamped to the extent) to the search.
+  void offerFree(const double* v, const uint32_t* base, double size, FreeSearch& s) const;
+  // The free voxels of a brick's part [code, code + 2^(D*height)).
+  void searchFreeInBrick(const double* v, const fmt::Brick& brick, uint64_t code, int height, FreeSearch& s) const;
+  // The part of cube (code, height) that the listed boxes do not cover: a mixed cell's white
+  // leaves, the whole cube for a white leaf's list (no listed box meets a white leaf).
+  void searchFreeInList(const double* v, ListView l, uint64_t code, int height, FreeSearch& s) const;
+  void searchFree(const double* v, uint64_t code, int height, FreeSearch& s) const;
+
+  // The distance in voxels from v (inside the extent) to the nearest free point, which goes to
+  // `nearest` (voxels) when finite; +inf when the extent holds no free point.
+  double freeDistanceInVoxels(const double* v, Metric metric, double* nearest) const;
+
+  // Positive outside obstacles (the distance), minus the distance to free space inside, 0 on a
+  // surface; NaN outside the map.
+  double signedDistance(const double* p, Metric metric) const;
+  void signedDistanceBatch(const double* points, size_t n, double* out, Metric metric) const;
+
+  // The direction out of an obstacle at a surface point v (signed distance 0): the sum of the
+  // directions from v to the centres of the free voxels whose closed cubes hold v where that
+  // leads into free voxels only, otherwise the direction to the first of them (docs/math.md
+  // §10, "ties"). False when none is free.
+  bool surfaceDirection(const double* v, double* dir) const;
+  // Whether the ray from surface point v along dir enters only free voxels.
+  bool leadsIntoFree(const double* v, const double* dir) const;
+
+  // closest()'s answer completed inside an obstacle: the signed distance and the nearest free
+  // point (world units) in place of p.
+  void completeInside(const double* v, Metric metric, Hit& hit) const;
+
+  // --- Motion checks (motion_query.cpp, docs/math.md §11) ---
+
+  // A sphere of radius r (voxels) at a + t dir (voxels), t in [0, 1].
+  struct Segment {
+    double a[D];
+    double dir[D];
+    double r;
+    Metric metric;
+    // Distances within this of r count as contact: the rounding error of a + t dir, so that a
+    // touching motion is never missed (voxels, 1e-12 of the coordinates' scale).
+    double slack;
+  };
+
+  // The least step of the segment's walk, voxels: where the clearance is smaller, a piece this
+  // long is solved exactly instead.
+  static constexpr double kMinStep = 4.0;
+
+  // The least t in [from, to] at which the sphere touches the box [lo, hi], or +inf.
+  static double firstContactWithBox(const double* lo, const double* hi, const Segment& s, double from, double to);
+  // The least t in [from, to] at which the sphere touches any box (the box tree's walk, the
+  // node met first first), or +inf.
+  double firstContactInTree(const Segment& s, double from, double to) const;
+  Motion firstContact(const double* from, const double* to, double r, Metric metric) const;
 };
 
 }  // namespace eodm

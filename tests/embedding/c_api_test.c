@@ -129,7 +129,14 @@ static void checkQueries(const eodm_map* map, int d) {
     const eodm_hit eh = eodm_closest_metric(map, p, EODM_EUCLIDEAN);
     double squares = 0;
     for (int a = 0; a < d; ++a) squares += (p[a] - eh.point[a]) * (p[a] - eh.point[a]);
-    CHECK(eh.depth >= 0 && near(sqrt(squares), e), "%dD euclidean closest point", d);
+    /* Inside an obstacle the point is the nearest free point, at minus the signed distance. */
+    const double reach = e > 0 ? e : -eh.signed_distance;
+    CHECK(eh.depth >= 0 && near(sqrt(squares), reach), "%dD euclidean closest point", d);
+    CHECK(near(eodm_signed_distance(map, p, EODM_EUCLIDEAN), eh.signed_distance), "%dD signed distance", d);
+    {
+      double g[3];
+      CHECK(eodm_gradient(map, p, EODM_EUCLIDEAN, g) == 1, "%dD gradient, inside too", d);
+    }
     if (e > 1e-6) {
       CHECK(eodm_collides_metric(map, p, e * (1 + 1e-9) + 1e-9, EODM_EUCLIDEAN) == 1, "%dD euclidean contact", d);
       CHECK(eodm_check_metric(map, p, e * (1 - 1e-9) - 1e-9, EODM_EUCLIDEAN) == EODM_FREE, "%dD euclidean free", d);
@@ -148,6 +155,24 @@ static void checkQueries(const eodm_map* map, int d) {
     CHECK(hits[i] == want, "%dD batch collides %d", d, i);
     CHECK(status[i] == (want ? EODM_COLLISION : EODM_FREE), "%dD batch check %d", d, i);
     CHECK(near(distances[i], expect[i]), "%dD batch distance %d", d, i);
+  }
+  /* Motions between consecutive points: a contact found by samples every 1/200 of the segment
+   * is a collision no later than it; a free motion has a NaN t. */
+  for (int i = 0; i + 1 < kPoints; i += 2) {
+    const double* from = points + i * d;
+    const double* to = points + (i + 1) * d;
+    const double r = 0.25 * (next() % 4);
+    const eodm_motion m = eodm_first_contact(map, from, to, r, EODM_L1);
+    CHECK(eodm_collides_motion(map, from, to, r, EODM_L1) == (m.status != EODM_FREE), "%dD collides_motion", d);
+    if (m.status == EODM_FREE) CHECK(isnan(m.t), "%dD free motion's t", d);
+    for (int k = 0; k <= 200; ++k) {
+      double q[3];
+      for (int a = 0; a < d; ++a) q[a] = from[a] + (to[a] - from[a]) * k / 200.0;
+      if (oracle(d, q) <= r) {
+        CHECK(m.status == EODM_COLLISION && m.t <= k / 200.0 + 1e-12, "%dD motion missed a contact", d);
+        break;
+      }
+    }
   }
   double lo[3], hi[3];
   eodm_extent(map, lo, hi);

@@ -19,97 +19,12 @@
 #include "eodmc/node_list.hpp"
 #include "number_text.hpp"
 #include "output_file.hpp"
+#include "query_input.hpp"
 #include "robot_query.hpp"
 
 namespace eodmc::cli {
 
 namespace {
-
-// ---------------------------------------------------------------------------------------------
-// eodmc query: input
-
-struct Sphere {
-  double p[3] = {0, 0, 0};
-  double r = 0;
-  long line = 0;  // input line, 0 for generated spheres
-};
-
-[[noreturn]] void failAt(const std::string& name, long line, const std::string& why) {
-  throw InputError(name + ":" + std::to_string(line) + ": " + why);
-}
-
-// Splits a line into fields separated by blanks and/or single commas ("1 2 3", "1,2,3",
-// "1, 2, 3"). Two commas in a row, or a comma at either end, would silently hide a missing
-// value, so they are errors.
-std::vector<std::string> splitFields(const std::string& text, const std::string& name, long line) {
-  std::vector<std::string> fields;
-  std::string current;
-  bool comma = false;  // a comma since the last field
-  bool first = true;
-  auto endField = [&] {
-    if (current.empty()) return;
-    fields.push_back(current);
-    current.clear();
-    comma = false;
-    first = false;
-  };
-  for (char c : text) {
-    if (c == ' ' || c == '\t' || c == '\r') {
-      endField();
-    } else if (c == ',') {
-      endField();
-      if (comma || first) failAt(name, line, "empty field (misplaced comma)");
-      comma = true;
-    } else {
-      current.push_back(c);
-    }
-  }
-  endField();
-  if (comma) failAt(name, line, "empty field (trailing comma)");
-  return fields;
-}
-
-double parseNumber(const std::string& s, const std::string& name, long line, const char* what) {
-  double v = 0;
-  if (const char* why = numberError(s, v)) failAt(name, line, std::string(what) + " '" + s + "' " + why);
-  return v;
-}
-
-Sphere parseSphere(const std::vector<std::string>& f, int d, const std::string& name, long line) {
-  static const char* const kAxis[] = {"x", "y", "z"};
-  if (static_cast<int>(f.size()) != d + 1)
-    failAt(name, line, std::string("expected ") + (d == 2 ? "'x y r'" : "'x y z r'") + " (" +
-                           std::to_string(d + 1) + " numbers), got " + std::to_string(f.size()) + " fields");
-  Sphere s;
-  s.line = line;
-  for (int a = 0; a < d; ++a) s.p[a] = parseNumber(f[a], name, line, kAxis[a]);
-  s.r = parseNumber(f[d], name, line, "radius");
-  if (s.r < 0) failAt(name, line, "radius " + f[d] + " is negative");
-  return s;
-}
-
-// Reads and validates the whole input before any query runs, so that a malformed line produces
-// an error and no output at all.
-std::vector<Sphere> readSpheres(std::istream& in, const std::string& name, int d) {
-  std::vector<Sphere> spheres;
-  std::string raw;
-  long line = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    const size_t hash = raw.find('#');
-    const std::vector<std::string> f = splitFields(hash == std::string::npos ? raw : raw.substr(0, hash), name, line);
-    if (!f.empty()) spheres.push_back(parseSphere(f, d, name, line));
-  }
-  if (in.bad()) throw InputError(name + ": read error");
-  return spheres;
-}
-
-std::vector<Sphere> readSphereFile(const std::string& path, int d) {
-  if (path == "-") return readSpheres(std::cin, "<stdin>", d);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw cannotOpenForReading(path);
-  return readSpheres(in, path, d);
-}
 
 // "A:B" or a single "A" (a fixed radius), 0 <= A <= B.
 std::pair<double, double> parseRadiusRange(const std::string& text) {
@@ -155,8 +70,8 @@ class RandomSpheres {
 // ---------------------------------------------------------------------------------------------
 // eodmc query: output
 
-std::string hitDistanceText(const eodm::Hit& hit) {
-  return hit.status == eodm::Status::Outside ? "nan" : distanceText(hit.distance);
+std::string hitDistanceText(const eodm::Hit& hit, bool signedDistance) {
+  return hit.status == eodm::Status::Outside ? "nan" : distanceText(signedDistance ? hit.signedDistance : hit.distance);
 }
 
 // The node as the thesis writes it: its locational code, root digit first. The root's code has
@@ -168,10 +83,12 @@ std::string obstacleText(const eodm::Map& map, const eodm::Hit& hit) {
 }
 
 // Which columns follow the status: with `closest` the distance and the obstacle node (closest()),
-// with `closestPoint` also the nearest obstacle point.
+// with `closestPoint` also the nearest surface point; with `signedDistance` the distance column
+// is the signed distance.
 struct Columns {
   bool closest = false;
   bool closestPoint = false;
+  bool signedDistance = false;
 };
 
 void writeHeader(FILE* out, int d, Columns c) {
@@ -186,7 +103,7 @@ void writeRow(FILE* out, const eodm::Map& map, const Sphere& s, eodm::Status sta
   for (int a = 0; a < map.dimension(); ++a) row += shortest(s.p[a]) + ",";
   row += shortest(s.r) + ",";
   row += eodm::toString(status);
-  if (c.closest) row += "," + hitDistanceText(hit) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth);
+  if (c.closest) row += "," + hitDistanceText(hit, c.signedDistance) + "," + obstacleText(map, hit) + "," + std::to_string(hit.depth);
   for (int a = 0; a < map.dimension() && c.closestPoint; ++a) row += "," + (hit.found() ? shortest(hit.point[a]) : "-");
   row += "\n";
   std::fwrite(row.data(), 1, row.size(), out);
@@ -206,6 +123,8 @@ struct QueryArgs {
   std::string metric = "l1";
   bool closest = false;
   bool closestPoint = false;
+  bool signedDistance = false;
+  std::string segments;  // --segments: a file of swept spheres
   RobotQueryArgs robot;  // --robot and its options (robot_query.hpp)
 };
 
@@ -292,8 +211,42 @@ void answerRandom(QueryRunner& runner, RandomSpheres& gen, uint64_t count) {
   }
 }
 
+// --segments: one row per swept sphere, its status and first contact (docs/math.md §11).
+int runSegmentQuery(const eodm::Map& map, const QueryArgs& o, eodm::Metric metric) {
+  const int d = map.dimension();
+  const std::vector<Segment> segments = readSegmentFile(o.segments, d);
+  Output out(o.out);
+  std::fputs(d == 2 ? "x0,y0,x1,y1,r,status,t\n" : "x0,y0,z0,x1,y1,z1,r,status,t\n", out.get());
+  std::vector<eodm::Motion> motions(segments.size());
+  const Clock::time_point start = Clock::now();
+  for (size_t i = 0; i < segments.size(); ++i)
+    motions[i] = map.firstContact(segments[i].from, segments[i].to, segments[i].r, metric);
+  const double nanoseconds = std::chrono::duration<double, std::nano>(Clock::now() - start).count();
+  uint64_t collisions = 0, outside = 0;
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const Segment& s = segments[i];
+    const eodm::Motion& m = motions[i];
+    collisions += m.status == eodm::Status::Collision;
+    outside += m.status == eodm::Status::Outside;
+    std::string row;
+    for (const double* end : {s.from, s.to})
+      for (int a = 0; a < d; ++a) row += shortest(end[a]) + ",";
+    row += shortest(s.r) + "," + eodm::toString(m.status) + ",";
+    if (m.status != eodm::Status::Free) row += distanceText(m.t);
+    row += "\n";
+    std::fwrite(row.data(), 1, row.size(), out.get());
+  }
+  out.commit();
+  std::fprintf(stderr, "%zu segments, %llu collisions, %llu outside; first_contact %.0f ns total, %.1f ns/segment\n",
+               segments.size(), static_cast<unsigned long long>(collisions), static_cast<unsigned long long>(outside),
+               nanoseconds, segments.empty() ? 0.0 : nanoseconds / static_cast<double>(segments.size()));
+  return 0;
+}
+
 int runQuery(const QueryArgs& o) {
   const eodm::Map map = eodm::Map::open(o.map);
+  if (!o.segments.empty())
+    return runSegmentQuery(map, o, o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1);
   if (!o.robot.urdf.empty()) {
 #ifdef EODMC_WITH_ROBOT
     return runRobotQuery(map, o.map, o.robot, o.out, o.firstHit);
@@ -309,7 +262,7 @@ int runQuery(const QueryArgs& o) {
   else input = readSphereFile(o.in, map.dimension());
 
   Output out(o.out);
-  const Columns columns{o.closest || o.closestPoint, o.closestPoint};
+  const Columns columns{o.closest || o.closestPoint || o.signedDistance, o.closestPoint, o.signedDistance};
   writeHeader(out.get(), map.dimension(), columns);
   const eodm::Metric metric = o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
   QueryRunner runner(map, out.get(), o.firstHit, metric, columns);
@@ -342,6 +295,11 @@ class QueryCommand : public Command {
         source->add_option("--robot", o.robot.urdf,
                            "URDF with sphere collision geometry: its spheres at --joints, each free, near, collision or "
                            "outside (docs/robot.md)");
+    CLI::Option* segments =
+        source->add_option("--segments", o.segments,
+                           "file of swept spheres, one 'x0 y0 x1 y1 r' (2D) or 'x0 y0 z0 x1 y1 z1 r' (3D) per line; "
+                           "each row gets its status (free, collision or outside) and t, the first contact "
+                           "(docs/math.md §11)");
     source->require_option(1);
     CLI::Option* radius = cmd.add_option("--radius", o.radius, "with --random: radius range A:B (or a fixed A)");
     cmd.add_option("--seed", o.seed, "with --random: random seed")->capture_default_str()->needs(random);
@@ -370,15 +328,21 @@ class QueryCommand : public Command {
                    "distance column")
         ->check(CLI::IsMember({"l1", "euclidean"}))
         ->capture_default_str();
-    cmd.add_flag("--closest", o.closest,
+    CLI::Option* closest = cmd.add_flag("--closest", o.closest,
                  "add the distance, and an obstacle node at that distance (closest()), to each row; without it each "
                  "row is check() alone");
-    cmd.add_flag("--closest-point", o.closestPoint,
+    CLI::Option* closestPoint = cmd.add_flag("--closest-point", o.closestPoint,
                  "add the --closest columns and the nearest obstacle point's coordinates (closest_x, closest_y[, "
                  "closest_z]) to each row");
-    cmd.add_flag("--first-hit", o.firstHit,
+    cmd.add_flag("--signed", o.signedDistance,
+                 "the --closest columns with the signed distance: negative inside obstacles (minus the distance to "
+                 "free space), and the nearest surface point")
+        ->excludes(segments);
+    CLI::Option* firstHit = cmd.add_flag("--first-hit", o.firstHit,
                  "the spheres are one robot: stop after the first one that is not free (collision or outside; with --robot, "
                  "near too)");
+    // A segment's row is its status and first contact: the sphere columns do not apply.
+    for (CLI::Option* sphereOnly : {closest, closestPoint, firstHit}) sphereOnly->excludes(segments);
   }
 
   int run() override { return runQuery(args_); }

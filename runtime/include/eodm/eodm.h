@@ -51,7 +51,9 @@ typedef struct eodm_hit {
   double distance;    /* world units; +inf when the map has no obstacle, NaN outside */
   uint64_t morton;    /* Morton code of the node's base voxel (finest level) */
   int depth;          /* node depth from the root; -1 when there is no node */
-  double point[3];    /* a nearest obstacle point, world units, when depth >= 0 */
+  double point[3];    /* the nearest surface point, world units, when depth >= 0: a nearest obstacle
+                         point outside obstacles, a nearest free point inside one */
+  double signed_distance; /* eodm_signed_distance(): the distance outside, <= 0 inside */
 } eodm_hit;
 
 /* The metric of a query (eodm::Metric): L1, the thesis' and the default of the calls without a
@@ -85,13 +87,18 @@ int eodm_collides(const eodm_map* map, const double* p, double r); /* 1 or 0 */
 eodm_status eodm_check(const eodm_map* map, const double* p, double r);
 eodm_hit eodm_closest(const eodm_map* map, const double* p);
 
-/* The same in a chosen metric, and the gradient (eodm::Map::gradient): the unit vector from a
- * nearest obstacle point to p, written to g (eodm_dimension() values); 0 with zeros inside an
- * obstacle, outside the map or without obstacles, else 1. */
+/* The same in a chosen metric; the signed distance (eodm::Map::signedDistance: the distance
+ * outside obstacles, minus the distance to the nearest free point inside one, NaN outside the
+ * map) and its gradient (eodm::Map::gradient): a unit vector pointing away from obstacles,
+ * written to g (eodm_dimension() values); 0 with zeros outside the map or without obstacles,
+ * else 1. */
 double eodm_distance_metric(const eodm_map* map, const double* p, eodm_metric metric);
 int eodm_collides_metric(const eodm_map* map, const double* p, double r, eodm_metric metric);
 eodm_status eodm_check_metric(const eodm_map* map, const double* p, double r, eodm_metric metric);
 eodm_hit eodm_closest_metric(const eodm_map* map, const double* p, eodm_metric metric);
+double eodm_signed_distance(const eodm_map* map, const double* p, eodm_metric metric);
+void eodm_signed_distance_batch(const eodm_map* map, const double* points, size_t n, double* out,
+                                eodm_metric metric);
 int eodm_gradient(const eodm_map* map, const double* p, eodm_metric metric, double* g);
 
 /* Batches: n points packed (eodm_dimension() coordinates each), n radii, n results, answered as
@@ -106,6 +113,21 @@ void eodm_collides_batch_metric(const eodm_map* map, const double* points, const
 void eodm_check_batch_metric(const eodm_map* map, const double* points, const double* radii, size_t n,
                              eodm_status* out, eodm_metric metric);
 void eodm_distance_batch_metric(const eodm_map* map, const double* points, size_t n, double* out, eodm_metric metric);
+
+/* Motion checks (eodm::Map::firstContact): a sphere of radius r swept from `from` to `to`. The
+ * status is EODM_COLLISION with t the first contact, EODM_OUTSIDE with t where the segment
+ * leaves the map (0 for a start outside or a non-finite end point), or EODM_FREE with t NaN. A
+ * NaN or negative radius is a collision at 0. eodm_collides_motion() is 1 unless it is free.
+ * The batch forms take n segments (from and to packed) and n radii. */
+typedef struct eodm_motion {
+  eodm_status status;
+  double t; /* the parameter of from + t (to - from), in [0, 1] */
+} eodm_motion;
+eodm_motion eodm_first_contact(const eodm_map* map, const double* from, const double* to, double r,
+                               eodm_metric metric);
+int eodm_collides_motion(const eodm_map* map, const double* from, const double* to, double r, eodm_metric metric);
+void eodm_first_contact_batch(const eodm_map* map, const double* from, const double* to, const double* radii,
+                              size_t n, eodm_motion* out, eodm_metric metric);
 
 /* The thesis' locational code of a node (eodm::Map::locationalCode): writes at most `size`
  * bytes including the terminating NUL and returns the code's length; a return value >= size

@@ -68,12 +68,23 @@ struct OpenOptions {
 struct Hit {
   Status status = Status::Outside;  // Collision when distance == 0, Free otherwise
   double distance = 0.0;            // world units; +inf when the map has no obstacle
+  double signedDistance = 0.0;      // signedDistance(p): distance outside, <= 0 inside
   uint64_t morton = 0;              // Morton code of the node's base voxel (finest level)
   int depth = -1;                   // node depth from the root; -1 when there is no node
-  double point[3] = {0, 0, 0};      // a nearest obstacle point, world units (p itself inside an
-                                    // obstacle); valid when found(); unused axes 0
+  // The nearest surface point, world units, valid when found() (unused axes 0): outside an
+  // obstacle a nearest obstacle point, inside one a nearest free point (p itself on a surface,
+  // and inside when the extent holds no free point).
+  double point[3] = {0, 0, 0};
 
   bool found() const { return depth >= 0; }
+};
+
+// The answer of a motion check: where a sphere swept along a segment first touches an obstacle.
+struct Motion {
+  // Collision: it touches at t; Outside: it leaves the extent at t first (or an end point is
+  // outside the map or not finite: t 0); Free: neither, t NaN.
+  Status status = Status::Outside;
+  double t = 0.0;  // the parameter of the point from + t (to - from), in [0, 1]
 };
 
 class Map {
@@ -133,12 +144,22 @@ class Map {
   Status check(const double* p, double r, Metric metric) const;
   Hit closest(const double* p, Metric metric) const;
 
-  // The unit vector (in `metric`'s norm) from a nearest obstacle point to p: the direction in
-  // which the distance grows fastest, and its gradient where the nearest point is unique (in
-  // Euclidean; in L1 the gradient is the vector's sign pattern). Writes dimension() values and
-  // returns true; false with zeros when p is inside or on an obstacle, outside the map, or the
-  // map has no obstacle. Where several obstacle points are nearest (on a medial surface) it is
-  // the vector of one of them.
+  // The signed distance (docs/math.md §10): distance(p, metric) outside obstacles; inside one,
+  // minus the distance from p to the nearest free point, 0 on a surface. Free points are the
+  // points of the extent that no obstacle holds (unknown space is free or an obstacle as the
+  // build's --unknown rule made it; beyond the extent is outside the map and neither). -inf
+  // inside when the extent holds no free point; NaN outside the map. Exact in both metrics.
+  double signedDistance(const double* p, Metric metric = Metric::L1) const;
+  void signedDistance(const double* points, size_t n, double* out, Metric metric = Metric::L1) const;
+
+  // The gradient of the signed distance, a unit vector in `metric`'s norm pointing away from
+  // obstacles: outside, from a nearest obstacle point to p; inside, from p to a nearest free
+  // point, so that moving along it leaves the obstacle. On a surface (signed distance 0) it is
+  // the sum of the directions to the centres of the free voxels that touch p, or the first of
+  // them when they cancel. Where several points are nearest (a medial surface) it is the vector
+  // of one of them; in L1 the gradient proper is its sign pattern. Writes dimension() values
+  // and returns true; false with zeros outside the map, where the map has no obstacle, or no
+  // free point.
   bool gradient(const double* p, Metric metric, double* g) const;
 
   // Batches: n points packed (dimension() coordinates each), n radii, n results; the same
@@ -152,6 +173,21 @@ class Map {
   void check(const double* points, const double* radii, size_t n, Status* out, Metric metric) const;
   void collides(const double* points, const double* radii, size_t n, bool* out, Metric metric) const;
   void distance(const double* points, size_t n, double* out, Metric metric) const;
+
+  // Motion checks (docs/math.md §11): a sphere of radius r swept from `from` to `to` (a capsule).
+  // firstContact() gives the least t at which the sphere at from + t (to - from) touches an
+  // obstacle (r >= its distance there: contact counts), exact to within 1e-9 in t; or where the
+  // segment first leaves the extent, when that comes first. collides() is true unless the whole
+  // motion is free: a contact anywhere, or a segment that leaves the map. A NaN or negative
+  // radius is a collision at t = 0 (fail closed); a NaN or infinite end point is Outside. The
+  // walk takes at most (length inside the extent) / 4 voxels + 2 steps, each a distance lookup
+  // or an exact solve against the boxes within reach.
+  Motion firstContact(const double* from, const double* to, double r, Metric metric = Metric::L1) const;
+  bool collides(const double* from, const double* to, double r, Metric metric) const;
+  // n segments: from and to packed (dimension() coordinates each), n radii, n results.
+  void firstContact(const double* from, const double* to, const double* radii, size_t n, Motion* out,
+                    Metric metric) const;
+  void collides(const double* from, const double* to, const double* radii, size_t n, bool* out, Metric metric) const;
 
   // The index of the stored node (a leaf, or a brick of 64 voxels near obstacles) holding p, or
   // kNoNode when p is outside the world: equal indices, same node (eodmc render outlines them).

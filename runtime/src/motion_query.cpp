@@ -1,0 +1,238 @@
+// Motion checks (docs/math.md §11): a sphere of radius r swept along a segment. Far from
+// obstacles the segment is crossed in steps as long as its clearance (conservative advancement:
+// the distance is 1-Lipschitz); near them a piece of the segment is solved exactly against every
+// box within reach, found in the box tree. Every step advances by at least kMinStep voxels, so
+// the count of steps is bounded by the segment's length inside the extent.
+#include "query_engine.hpp"
+
+namespace eodm {
+
+namespace {
+
+// The smallest root in [from, to] of c2 t^2 + c1 t + c0 = 0, or +inf.
+double smallestRootIn(double c2, double c1, double c0, double from, double to) {
+  double roots[2];
+  int count = 0;
+  if (c2 == 0.0) {
+    if (c1 != 0.0) roots[count++] = -c0 / c1;
+  } else {
+    const double disc = c1 * c1 - 4 * c2 * c0;
+    if (disc < 0) return kInf;
+    // The stable pair of roots: q / c2 and c0 / q.
+    const double q = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
+    roots[count++] = q / c2;
+    if (q != 0.0) roots[count++] = c0 / q;
+  }
+  double best = kInf;
+  for (int i = 0; i < count; ++i)
+    if (roots[i] >= from && roots[i] <= to) best = std::min(best, roots[i]);
+  return best;
+}
+
+}  // namespace
+
+template <int D>
+double QueryEngine<D>::firstContactWithBox(const double* lo, const double* hi, const Segment& s, double from,
+                                           double to) {
+  // The distance to a box along a line is convex and, between the (at most 2D) parameters where
+  // the line crosses a face plane of the box, each axis' gap is affine in t: L1's distance is
+  // linear there, L2's square quadratic. The first piece where it reaches r holds the contact.
+  double cuts[2 * D + 2];
+  int n = 0;
+  cuts[n++] = from;
+  for (int a = 0; a < D; ++a) {
+    if (s.dir[a] == 0.0) continue;
+    for (const double plane : {lo[a], hi[a]}) {
+      const double t = (plane - s.a[a]) / s.dir[a];
+      if (!(t > from && t < to)) continue;
+      int j = n++;  // insertion: at most 2D cuts
+      while (j > 1 && cuts[j - 1] > t) cuts[j] = cuts[j - 1], --j;
+      cuts[j] = t;
+    }
+  }
+  cuts[n++] = to;
+  const bool l1 = s.metric == Metric::L1;
+  for (int k = 0; k + 1 < n; ++k) {
+    const double start = cuts[k], end = cuts[k + 1];
+    const double mid = 0.5 * (start + end);
+    // On this piece the gap on axis a is alpha + beta t (or 0).
+    double value = 0, c0 = 0, c1 = 0, c2 = 0, linear = 0;
+    int active = 0;  // axes with a gap on this piece
+    for (int a = 0; a < D; ++a) {
+      // Classified at the piece's middle, so that the value at its start follows the same
+      // affine form (at a cut itself, a + t dir is a rounding error off the face plane).
+      const double pm = s.a[a] + mid * s.dir[a];
+      double alpha = 0, beta = 0;
+      if (pm < lo[a]) alpha = lo[a] - s.a[a], beta = -s.dir[a];
+      else if (pm > hi[a]) alpha = s.a[a] - hi[a], beta = s.dir[a];
+      const double gap = std::max(0.0, alpha + beta * start);
+      value += l1 ? gap : gap * gap;
+      c0 += alpha * alpha, c1 += 2 * alpha * beta, c2 += beta * beta;
+      linear += beta;
+      active += pm < lo[a] || pm > hi[a];
+    }
+    if ((l1 ? value : std::sqrt(value)) <= s.r + s.slack) return start;
+    if (l1 || active == 1) {
+      // value + linear (t - start) = r, where it falls: L1's distance is linear on the piece, and
+      // so is L2's with one gap (solved so, not squared: a squared root there would be a double
+      // one, found only to the square root of the rounding error).
+      // Decided by the value at the piece's end, so that a root rounded past it is not lost.
+      const double f = l1 ? value : std::sqrt(value);
+      if (linear < 0 && f + linear * (end - start) <= s.r + s.slack)
+        return std::min(std::max(start + (s.r - f) / linear, start), end);
+    } else if (s.r > 0) {  // with no radius, a contact of several gaps at once is at a cut
+      // The square is convex: its least value on the piece is at the vertex, clamped. Where that
+      // is within r (up to rounding, so that a grazing contact is never missed), the first
+      // crossing lies before it; a discriminant rounded below zero means the vertex itself.
+      const double vertex = c2 > 0 ? std::min(std::max(-c1 / (2 * c2), start), end) : (c1 > 0 ? start : end);
+      double least = 0;
+      for (int a = 0; a < D; ++a) {
+        const double at = s.a[a] + vertex * s.dir[a];
+        const double gap = std::max({0.0, lo[a] - at, at - hi[a]});
+        least += gap * gap;
+      }
+      if (std::sqrt(least) > s.r + s.slack) continue;
+      const double t = smallestRootIn(c2, c1, c0 - s.r * s.r, start, vertex);
+      return std::isfinite(t) ? t : vertex;
+    }
+  }
+  // The piece's end, which no piece starts: several gaps may vanish there at once.
+  double value = 0;
+  for (int a = 0; a < D; ++a) {
+    const double at = s.a[a] + to * s.dir[a];
+    const double gap = std::max({0.0, lo[a] - at, at - hi[a]});
+    value += l1 ? gap : gap * gap;
+  }
+  if ((l1 ? value : std::sqrt(value)) <= s.r + s.slack) return to;
+  return kInf;
+}
+
+template <int D>
+double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double to) const {
+  if (t.boxCount == 0 || t.boxTree == nullptr) return kInf;
+  struct Pending {
+    uint64_t node, first, count;
+    int depth;
+    double contact;  // the first contact with the node's bounds
+  };
+  auto contactOf = [&](const int32_t* b) {
+    double lo[D], hi[D];
+    for (int a = 0; a < D; ++a) lo[a] = b[a], hi[a] = b[D + a];
+    return firstContactWithBox(lo, hi, s, from, to);
+  };
+  Pending stack[2 * 64];
+  int top = 0;
+  double best = kInf;
+  stack[top++] = {0, 0, t.boxCount, 0, contactOf(t.boxTree)};
+  while (top > 0) {
+    const Pending n = stack[--top];
+    if (!(n.contact < best)) continue;
+    if (n.count <= fmt::kBoxTreeLeafBoxes) {
+      for (uint64_t i = n.first; i < n.first + n.count; ++i) best = std::min(best, contactOf(t.boxes + 2 * D * i));
+      continue;
+    }
+    const uint64_t half = n.count / 2;
+    const int depth = n.depth + 1;
+    if (depth >= 64 || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) break;
+    const uint64_t leftNodes = m.boxTreeNodesAt[depth][half == (t.boxCount >> depth) ? 0 : 1];
+    const uint64_t rightNode = n.node + 1 + leftNodes;
+    const Pending left{n.node + 1, n.first, half, depth, contactOf(t.boxTree + 2 * D * (n.node + 1))};
+    const Pending right{rightNode, n.first + half, n.count - half, depth, contactOf(t.boxTree + 2 * D * rightNode)};
+    // The child met first is popped first.
+    if (left.contact <= right.contact) stack[top++] = right, stack[top++] = left;
+    else stack[top++] = left, stack[top++] = right;
+  }
+  return best;
+}
+
+template <int D>
+Motion QueryEngine<D>::firstContact(const double* from, const double* to, double r, Metric metric) const {
+  Motion out;
+  Segment s;
+  s.metric = metric;
+  double exit = 1.0;  // the segment is in the closed extent for t in [0, exit]
+  for (int a = 0; a < D; ++a) {
+    s.a[a] = (from[a] - m.origin[a]) * m.invVoxelSize;
+    const double b = (to[a] - m.origin[a]) * m.invVoxelSize;
+    s.dir[a] = b - s.a[a];
+    if (!std::isfinite(s.a[a]) || !std::isfinite(b) || !std::isfinite(s.dir[a])) return out;  // Outside at 0
+    // A start within kBoundarySlack of the extent is on it, as toVoxels() has it.
+    const double lo = m.extentLo[a], hi = m.extentHi[a];
+    if (!(s.a[a] >= lo - kBoundarySlack && s.a[a] <= hi + kBoundarySlack)) return out;
+    if (s.dir[a] > 0) exit = std::min(exit, (hi - s.a[a]) / s.dir[a]);
+    if (s.dir[a] < 0) exit = std::min(exit, (lo - s.a[a]) / s.dir[a]);
+  }
+  exit = std::max(exit, 0.0);
+  out.t = 0.0;
+  out.status = Status::Collision;
+  if (!(r >= 0)) return out;  // a NaN or negative radius fails closed
+  s.r = r * m.invVoxelSize;
+  double scale = s.r;
+  for (int a = 0; a < D; ++a) scale = std::max(scale, std::fabs(s.a[a]) + std::fabs(s.dir[a]));
+  s.slack = 1e-12 * (1 + scale);
+  double length = 0;  // of the whole segment, voxels, in the metric
+  for (int a = 0; a < D; ++a) length += metric == Metric::L1 ? std::fabs(s.dir[a]) : s.dir[a] * s.dir[a];
+  if (metric == Metric::Euclidean) length = std::sqrt(length);
+  // The L1 distance bounds the metric's from below (dist_L2 >= dist_L1 / sqrt(D), §8).
+  const double lowerScale = metric == Metric::L1 ? 1.0 : 1.0 / std::sqrt(double{D});
+  double t0 = 0.0;
+  for (;;) {
+    double v[D];
+    for (int a = 0; a < D; ++a)
+      v[a] = std::min(std::max(s.a[a] + t0 * s.dir[a], double(m.extentLo[a])), double(m.extentHi[a]));
+    const double clearance = 0.5 * distanceInHalfVoxels(v) * lowerScale - s.r;
+    if (length == 0.0) {
+      if (clearance >= kMinStep) break;  // a sphere that does not move: far from everything
+      const double c = firstContactInTree(s, 0.0, 0.0);
+      if (c <= 0.0) return out;
+      break;
+    }
+    const double slack = 1e-9 * (1.0 + std::fabs(clearance + s.r));
+    if (clearance - slack >= kMinStep) {
+      // No obstacle within r of the segment for a parameter step of clearance / length.
+      t0 += (clearance - slack) / length;
+      if (t0 >= exit) break;
+      continue;
+    }
+    // Near an obstacle: the piece up to kMinStep (and the clearance) further is solved exactly.
+    const double t1 = std::min(exit, t0 + (kMinStep + std::max(clearance, 0.0)) / length);
+    const double c = firstContactInTree(s, t0, t1);
+    if (c <= t1) {
+      out.t = std::max(c, 0.0);
+      return out;
+    }
+    if (t1 >= exit) break;
+    t0 = t1;
+  }
+  if (exit < 1.0) {
+    out.status = Status::Outside;
+    out.t = exit;
+    return out;
+  }
+  out.status = Status::Free;
+  out.t = std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
+Motion Map::firstContact(const double* from, const double* to, double r, Metric metric) const {
+  return s_.dimension == 2 ? QueryEngine<2>(*this).firstContact(from, to, r, metric)
+                           : QueryEngine<3>(*this).firstContact(from, to, r, metric);
+}
+
+bool Map::collides(const double* from, const double* to, double r, Metric metric) const {
+  return firstContact(from, to, r, metric).status != Status::Free;
+}
+
+void Map::firstContact(const double* from, const double* to, const double* radii, size_t n, Motion* out,
+                       Metric metric) const {
+  const size_t d = static_cast<size_t>(s_.dimension);
+  for (size_t i = 0; i < n; ++i) out[i] = firstContact(from + i * d, to + i * d, radii[i], metric);
+}
+
+void Map::collides(const double* from, const double* to, const double* radii, size_t n, bool* out,
+                   Metric metric) const {
+  const size_t d = static_cast<size_t>(s_.dimension);
+  for (size_t i = 0; i < n; ++i) out[i] = collides(from + i * d, to + i * d, radii[i], metric);
+}
+
+}  // namespace eodm

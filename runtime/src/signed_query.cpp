@@ -1,0 +1,234 @@
+// The signed distance (docs/math.md §10): outside obstacles the distance, inside minus the
+// distance to the nearest free point, found by a search of the implicit octree for the white
+// points of the extent. The file stores nothing for it: the nodes already say which space is
+// white, and the search reads them as closest()'s fallback reads the black ones.
+#include "query_engine.hpp"
+
+namespace eodm {
+
+namespace {
+
+// Minus a distance to free space, and +0 on a surface (where -0 would print as "-0").
+double negated(double distance) { return distance > 0 ? -distance : 0.0; }
+
+}  // namespace
+
+template <int D>
+void QueryEngine<D>::offerFree(const double* v, const uint32_t* base, double size, FreeSearch& s) const {
+  double lo[D], hi[D], at[D];
+  if (!cubeInExtent(base, size, lo, hi)) return;
+  const double d = nearestInBox(v, lo, hi, s.metric, at);
+  if (d < s.best) {
+    s.best = d;
+    for (int a = 0; a < D; ++a) s.point[a] = at[a];
+  }
+}
+
+template <int D>
+void QueryEngine<D>::searchFreeInBrick(const double* v, const fmt::Brick& brick, uint64_t code, int height,
+                                       FreeSearch& s) const {
+  const uint32_t span = 1u << (D * height);
+  const uint32_t first = brickVoxel(code) & ~(span - 1);
+  uint64_t bits = ~brick.black & ((span == 64 ? ~uint64_t{0} : (uint64_t{1} << span) - 1) << first);
+  while (bits) {
+    const uint32_t voxel = static_cast<uint32_t>(__builtin_ctzll(bits));
+    bits &= bits - 1;
+    uint32_t base[D];
+    morton::decode<D>((code & ~uint64_t{63}) | voxel, base);
+    offerFree(v, base, 1.0, s);
+  }
+}
+
+template <int D>
+void QueryEngine<D>::searchFreeInList(const double* v, ListView l, uint64_t code, int height, FreeSearch& s) const {
+  uint32_t base[D];
+  morton::decode<D>(code, base);
+  const int64_t size = int64_t{1} << height;
+  double lo[D], hi[D], at[D];
+  if (!cubeInExtent(base, static_cast<double>(size), lo, hi) || nearestInBox(v, lo, hi, s.metric, at) >= s.best) return;
+  // How much of the cube the listed boxes cover: they are disjoint, so their parts add up.
+  const uint64_t volume = uint64_t{1} << (D * height);
+  uint64_t covered = 0;
+  for (uint64_t i = 0; i < l.count && covered < volume; ++i) {
+    if (l.boxes[i] >= t.boxCount) continue;
+    const int32_t* box = t.boxes + 2 * D * uint64_t{l.boxes[i]};
+    uint64_t part = 1;
+    for (int a = 0; a < D && part; ++a) {
+      const int64_t from = std::max<int64_t>(base[a], box[a]), to = std::min<int64_t>(base[a] + size, box[D + a]);
+      part = to > from ? part * static_cast<uint64_t>(to - from) : 0;
+    }
+    covered += part;
+  }
+  if (covered >= volume) return;  // all black (a unit voxel is never partly covered)
+  if (covered == 0 || height == 0) return offerFree(v, base, static_cast<double>(size), s);
+  if (s.splits == 0) return;
+  --s.splits;
+  const uint64_t childSpan = uint64_t{1} << (D * (height - 1));
+  for (int c = 0; c < (1 << D); ++c) searchFreeInList(v, l, code + uint64_t(c) * childSpan, height - 1, s);
+}
+
+template <int D>
+void QueryEngine<D>::searchFree(const double* v, uint64_t code, int height, FreeSearch& s) const {
+  uint32_t base[D];
+  morton::decode<D>(code, base);
+  const double size = static_cast<double>(uint64_t{1} << height);
+  double lo[D], hi[D], at[D];
+  if (!cubeInExtent(base, size, lo, hi) || nearestInBox(v, lo, hi, s.metric, at) >= s.best) return;
+  // The top grid holds the extent: a cube reaching past the grid is larger than a top cell and
+  // is split.
+  bool inGrid = true;
+  for (int a = 0; a < D; ++a) inGrid &= base[a] >= m.gridLo[a] && base[a] + size <= m.gridHi[a];
+  if (inGrid) {
+    const Node n = nodeOf(code, base);
+    if (uint64_t{n.size} >= (uint64_t{1} << height) || height == 0) {  // the cube lies in one node
+      const fmt::NodeRecord& r = record(n);
+      switch (r.kind()) {
+        case NodeKind::Black: return;
+        case NodeKind::Brick:
+          if (const fmt::Brick* brick = brickOf(r)) searchFreeInBrick(v, *brick, code, std::min(height, kBrickLevels), s);
+          return;
+        case NodeKind::List: return searchFreeInList(v, listAt(r.item()), code, height, s);
+        case NodeKind::Box: {
+          const uint32_t one = r.item();
+          return searchFreeInList(v, {&one, 1}, code, height, s);
+        }
+        default: return offerFree(v, n.base, n.size, s);  // a white leaf, all of it
+      }
+    }
+  }
+  if (s.splits == 0) return;
+  --s.splits;
+  const uint64_t childSpan = uint64_t{1} << (D * (height - 1));
+  constexpr int kChildren = 1 << D;
+  double distanceOf[kChildren];
+  int order[kChildren];
+  const uint32_t half = uint32_t{1} << (height - 1);
+  for (int c = 0; c < kChildren; ++c) {
+    uint32_t childBase[D];
+    for (int a = 0; a < D; ++a) childBase[a] = base[a] + (((c >> a) & 1) ? half : 0);
+    distanceOf[c] = cubeInExtent(childBase, half, lo, hi) ? nearestInBox(v, lo, hi, s.metric, at) : kInf;
+    int j = c;
+    while (j > 0 && distanceOf[order[j - 1]] > distanceOf[c]) order[j] = order[j - 1], --j;
+    order[j] = c;
+  }
+  for (int k = 0; k < kChildren && distanceOf[order[k]] < s.best; ++k)
+    searchFree(v, code + uint64_t(order[k]) * childSpan, height - 1, s);
+}
+
+template <int D>
+double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, double* nearest) const {
+  FreeSearch s;
+  s.metric = metric;
+  // Each split divides a cube holding more than one node, or a mixed cell's part that its boxes
+  // cover partly: far fewer than this in a well-formed file.
+  s.splits = 16 * t.nodeCount + 65536;
+  searchFree(v, 0, m.levels, s);
+  for (int a = 0; a < D; ++a) nearest[a] = std::isfinite(s.best) ? s.point[a] : v[a];
+  return s.best;
+}
+
+template <int D>
+double QueryEngine<D>::signedDistance(const double* p, Metric metric) const {
+  const double d = distance(p, metric);
+  if (!(d == 0.0)) return d;  // outside obstacles, or NaN outside the map
+  double v[D], nearest[D];
+  toVoxels(p, v);
+  return negated(freeDistanceInVoxels(v, metric, nearest) * m.voxelSize);
+}
+
+template <int D>
+void QueryEngine<D>::signedDistanceBatch(const double* points, size_t n, double* out, Metric metric) const {
+  if (metric == Metric::L1) distanceBatch(points, n, out);
+  for (size_t i = 0; i < n; ++i) {
+    if (metric != Metric::L1) out[i] = distance(points + i * D, metric);
+    if (out[i] == 0.0) {
+      double v[D], nearest[D];
+      toVoxels(points + i * D, v);
+      out[i] = negated(freeDistanceInVoxels(v, metric, nearest) * m.voxelSize);
+    }
+  }
+}
+
+template <int D>
+bool QueryEngine<D>::surfaceDirection(const double* v, double* dir) const {
+  // Along an axis where v lies on a voxel boundary, the voxels on both sides hold it.
+  bool onBoundary[D];
+  for (int a = 0; a < D; ++a) onBoundary[a] = v[a] == std::floor(v[a]);
+  double first[D] = {};
+  bool any = false;
+  for (int a = 0; a < D; ++a) dir[a] = 0.0;
+  for (int c = 0; c < (1 << D); ++c) {
+    double centre[D];
+    bool valid = true;
+    for (int a = 0; a < D && valid; ++a) {
+      const bool low = (c >> a) & 1;
+      if (low && !onBoundary[a]) valid = false;
+      const double cell = low ? v[a] - 1 : std::floor(v[a]);
+      if (cell < m.extentLo[a] || cell + 1 > m.extentHi[a]) valid = false;
+      centre[a] = cell + 0.5;
+    }
+    // A voxel is black or white whole: free when its centre is off every obstacle.
+    if (!valid || distanceInHalfVoxels(centre) == 0.0) continue;
+    for (int a = 0; a < D; ++a) dir[a] += centre[a] - v[a];
+    if (!any)
+      for (int a = 0; a < D; ++a) first[a] = centre[a] - v[a];
+    any = true;
+  }
+  if (!any) return false;
+  if (!leadsIntoFree(v, dir))
+    for (int a = 0; a < D; ++a) dir[a] = first[a];
+  return true;
+}
+
+template <int D>
+bool QueryEngine<D>::leadsIntoFree(const double* v, const double* dir) const {
+  // The voxels the ray v + e dir enters for small e > 0: on an axis where it runs along a voxel
+  // boundary, those on both sides (a point of the boundary is free only if both are).
+  bool any = false;
+  for (int a = 0; a < D; ++a) any |= dir[a] != 0.0;
+  if (!any) return false;
+  for (int c = 0; c < (1 << D); ++c) {
+    double centre[D];
+    bool valid = true;
+    for (int a = 0; a < D && valid; ++a) {
+      const bool low = (c >> a) & 1;
+      const bool boundary = v[a] == std::floor(v[a]);
+      double cell;
+      if (!boundary) cell = std::floor(v[a]), valid = !low;
+      else if (dir[a] > 0) cell = v[a], valid = !low;
+      else if (dir[a] < 0) cell = v[a] - 1, valid = !low;
+      else cell = low ? v[a] - 1 : v[a];
+      centre[a] = cell + 0.5;
+      if (cell < m.extentLo[a] || cell + 1 > m.extentHi[a]) return false;
+    }
+    if (valid && distanceInHalfVoxels(centre) == 0.0) return false;
+  }
+  return true;
+}
+
+template <int D>
+void QueryEngine<D>::completeInside(const double* v, Metric metric, Hit& hit) const {
+  double nearest[D];
+  const double free = freeDistanceInVoxels(v, metric, nearest);
+  hit.signedDistance = negated(free * m.voxelSize);
+  if (!std::isfinite(free)) return;
+  for (int a = 0; a < D; ++a) hit.point[a] = m.origin[a] + nearest[a] * m.voxelSize;
+}
+
+// Used by closest_query.cpp and euclidean_query.cpp.
+template void QueryEngine<2>::completeInside(const double*, Metric, Hit&) const;
+template void QueryEngine<3>::completeInside(const double*, Metric, Hit&) const;
+template bool QueryEngine<2>::surfaceDirection(const double*, double*) const;
+template bool QueryEngine<3>::surfaceDirection(const double*, double*) const;
+
+double Map::signedDistance(const double* p, Metric metric) const {
+  return s_.dimension == 2 ? QueryEngine<2>(*this).signedDistance(p, metric)
+                           : QueryEngine<3>(*this).signedDistance(p, metric);
+}
+
+void Map::signedDistance(const double* points, size_t n, double* out, Metric metric) const {
+  if (s_.dimension == 2) QueryEngine<2>(*this).signedDistanceBatch(points, n, out, metric);
+  else QueryEngine<3>(*this).signedDistanceBatch(points, n, out, metric);
+}
+
+}  // namespace eodm
