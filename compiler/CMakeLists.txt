@@ -46,8 +46,10 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc
   tools/eodmc/main.cpp
   tools/eodmc/build_command.cpp
+  tools/eodmc/command_line_mistakes.cpp
   tools/eodmc/convert_command.cpp
   tools/eodmc/info_command.cpp
+  tools/eodmc/input_files.cpp
   tools/eodmc/install_command.cpp
   tools/eodmc/local_http_server.cpp
   tools/eodmc/output_file.cpp

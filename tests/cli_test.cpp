@@ -585,9 +585,114 @@ TEST_F(Cli, HelpForEverySubcommand) {
     EXPECT_EQ(r.status, 0) << r.err;
     for (const char* m : c.mentions) EXPECT_TRUE(contains(r.out, m)) << m << " missing from:\n" << r.out;
   }
+}
+
+// A bare eodmc lists every subcommand, as --help does, and does nothing else.
+TEST_F(Cli, BareEodmcListsTheSubcommands) {
   const Result none = run("");
-  EXPECT_NE(none.status, 0);
-  EXPECT_TRUE(contains(none.err, "subcommand")) << none.err;
+  EXPECT_EQ(none.status, 1);
+  EXPECT_TRUE(contains(none.out, "subcommands:")) << none.out;
+  for (const char* name : {"build", "convert", "info", "install", "pack", "query", "render", "unpack", "verify", "view"})
+    EXPECT_TRUE(contains(none.out, std::string("\n  ") + name + " ")) << name << " missing from:\n" << none.out;
+}
+
+// A mistyped subcommand or option is answered with the nearest valid one, and nothing is done.
+TEST_F(Cli, MistypedNamesGetTheNearestValidOne) {
+  const fs::path src = writeInput("m.lin", k2D);
+  const fs::path map = build("m", k2D);
+  const struct {
+    std::string args, expect;
+  } cases[] = {
+      {"biuld " + quote(src) + " -o " + quote(out("x.eodm")), "unknown subcommand 'biuld'; did you mean build?"},
+      {"qurey " + quote(map) + " --in -", "did you mean query?"},
+      {"xyzzy", "the subcommands are build, convert, info"},
+      {"build " + quote(src) + " -o " + quote(out("x.eodm")) + " --resolutoin 2",
+       "eodmc build: unknown option '--resolutoin'; did you mean --resolution?"},
+      // A required option left out is not what went wrong: the typo is named first.
+      {"build " + quote(src) + " --outptu " + quote(out("x.eodm")), "did you mean --output?"},
+      // Options of an option group (query's sources) are known too.
+      {"query " + quote(map) + " --inn -", "did you mean --in?"},
+      {"query " + quote(map) + " --in - --metrik l1", "did you mean --metric?"},
+      {"query " + quote(map) + " --in - -x", "unknown option '-x' (eodmc query --help lists the options)"},
+      {"--verison", "eodmc: unknown option '--verison'; did you mean --version?"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.args);
+    const Result r = run(c.args);
+    EXPECT_GT(r.status, 100);
+    EXPECT_EQ(r.err.rfind("eodmc: error: ", 0), 0u) << r.err;
+    EXPECT_TRUE(contains(r.err, c.expect)) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"m.eodm"});
+}
+
+// A directory where a file is read gets one answer, whichever command and argument it is given to.
+TEST_F(Cli, ADirectoryIsReportedTheSameWayEverywhere) {
+  const std::string dir = in("").string();
+  const fs::path map = build("d", k2D);
+  const fs::path spheres = writeInput("d.txt", "1 1 1\n");
+  for (const std::string& args :
+       {"build " + quote(dir) + " -o " + quote(out("a.eodm")), "convert " + quote(dir) + " -o " + quote(out("a.lin")),
+        "info " + quote(dir), "verify " + quote(dir), "pack " + quote(dir) + " -o " + quote(out("a.zst")),
+        "unpack " + quote(dir) + " -o " + quote(out("a.eodm")), "install " + quote(dir) + " " + quote(out("a.eodm")),
+        "render " + quote(dir) + " -o " + quote(out("a.png")), "view " + quote(dir), "query " + quote(dir) + " --in -",
+        "query " + quote(map) + " --in " + quote(dir), "render " + quote(map) + " -o " + quote(out("a.png")) +
+        " --queries " + quote(dir)}) {
+    SCOPED_TRACE(args);
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(r.err, "eodmc: error: " + dir + ": is a directory, not a file\n");
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"d.eodm"});
+}
+
+// A source map where a compiled one is expected says to build it; build says a .eodm is built.
+TEST_F(Cli, SourceAndCompiledMapsAreNotMistakenForEachOther) {
+  const fs::path map = build("c", k2D);
+  for (const char* source : {"scan.bt", "scan.ot", "grid.map", "office.yaml", "m.lin"}) {
+    const fs::path src = writeInput(source, k2D);
+    for (const std::string& rest : {std::string("info"), std::string("verify"), std::string("query --in -"),
+                                    "render -o " + quote(out("a.png"))}) {
+      const size_t space = std::min(rest.find(' '), rest.size());
+      const std::string args = rest.substr(0, space) + " " + quote(src) + rest.substr(space);
+      SCOPED_TRACE(args);
+      const Result r = run(args);
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, src.string() + ": a source map (")) << r.err;
+      EXPECT_TRUE(contains(r.err, "run `eodmc build " + src.string() + " -o " + src.stem().string() + ".eodm` first"))
+          << r.err;
+    }
+  }
+  const fs::path packed = writeInput("c.eodm.zst", "");
+  for (const fs::path& compiled : {map, packed}) {
+    for (const std::string& args : {"build " + quote(compiled) + " -o " + quote(out("b.eodm")),
+                                    "convert " + quote(compiled) + " -o " + quote(out("b.lin"))}) {
+      SCOPED_TRACE(args);
+      const Result r = run(args);
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, compiled.string() + ": already a compiled map")) << r.err;
+    }
+  }
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"c.eodm"});
+}
+
+// Options that would be dropped or misread without a word are refused instead.
+TEST_F(Cli, OptionsThatWouldBeIgnoredAreRefused) {
+  const fs::path lin = writeInput("flat.lin", k2D);
+  const fs::path grid = writeInput("flat.map", "type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n");
+  for (const fs::path& src : {lin, grid}) {
+    const Result r = run("build " + quote(src) + " -o " + quote(out("o.eodm")) + " --origin 1,2,3");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.err, "--origin X,Y,Z: " + src.string() + " is a 2D map, give X,Y")) << r.err;
+  }
+  const fs::path map = build("s", k2D);
+  const Result seed = run("query " + quote(map) + " --random 3 --radius 1 --seed -1");
+  EXPECT_GT(seed.status, 100);
+  EXPECT_TRUE(contains(seed.err, "--seed: must be 0 or more, not -1")) << seed.err;
+  EXPECT_TRUE(seed.out.empty());
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"s.eodm"});
 }
 
 }  // namespace

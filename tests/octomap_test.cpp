@@ -489,6 +489,9 @@ TEST_F(OctomapInput, BboxClipsLeaves) {
 
   expectBuildFails(bt, "--bbox 1 0 0 0 1 1", "--bbox: need xmin < xmax");
   expectBuildFails(bt, "--bbox 1e6 0 0 2e6 1 1", "outside");
+  // Inside the key space but past every node of the scan: a map of padding alone.
+  expectBuildFails(bt, "--bbox 50 0 0 60 1 1", "--bbox lies wholly outside the scan along x");
+  expectBuildFails(bt, "--bbox 0 0 0 1 1 1 --margin 2", "--margin pads the default crop, which --bbox replaces");
 }
 
 TEST_F(OctomapInput, BadFilesFailWithTheFileNamedAndNoOutput) {

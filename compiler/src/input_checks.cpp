@@ -59,9 +59,21 @@ void checkWorldUnits(const std::string& what, double voxelSize, const double* or
                        "voxels stay distinct in double precision");
 }
 
+namespace {
+
+InputError isADirectory(const std::string& path) { return InputError(path + ": is a directory, not a file"); }
+
+}  // namespace
+
+void refuseDirectory(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw isADirectory(path);
+}
+
 uint64_t regularFileSize(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw cannotOpenForReading(path);
+  if (S_ISDIR(st.st_mode)) throw isADirectory(path);
   if (!S_ISREG(st.st_mode))
     throw InputError(path + ": not a regular file (" +
                      std::string(S_ISFIFO(st.st_mode)  ? "a FIFO"

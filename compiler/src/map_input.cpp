@@ -54,12 +54,23 @@ std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OctomapOpti
 
 }  // namespace
 
-InputFormat inputFormatOf(const std::string& path) {
+std::optional<InputFormat> sourceFormatOf(const std::string& path) {
   const std::string ext = extensionOf(path);
   if (ext == ".lin") return InputFormat::Lin;
   if (ext == ".bt" || ext == ".ot") return InputFormat::Octomap;
   if (ext == ".map") return InputFormat::MovingAi;
   if (ext == ".yaml" || ext == ".yml") return InputFormat::RosMap;
+  return std::nullopt;
+}
+
+bool isCompiledMapName(const std::string& path) {
+  const std::string ext = extensionOf(path);
+  return ext == ".eodm" || (ext == ".zst" && isCompiledMapName(path.substr(0, path.size() - ext.size())));
+}
+
+InputFormat inputFormatOf(const std::string& path) {
+  if (const std::optional<InputFormat> format = sourceFormatOf(path)) return *format;
+  const std::string ext = extensionOf(path);
   throw InputError(path + ": unknown input format " + (ext.empty() ? "(no extension)" : "'" + ext + "'") +
                    "; eodmc build reads .lin, .bt, .ot, .map (MovingAI) and .yaml (ROS map_server) files");
 }

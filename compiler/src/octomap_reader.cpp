@@ -186,6 +186,22 @@ KeyBox bboxKeys(const std::string& name, const std::array<double, 6>& box, doubl
   return b;
 }
 
+// A --bbox that misses every node the scan has would make a map of padding alone (all free, or
+// all black with unknown space occupied): a mistyped box, most likely, so it is refused.
+void checkBboxMeetsScan(const std::string& name, const std::array<double, 6>& box, const octomap::OcTree& tree) {
+  if (tree.getRoot() == nullptr) return;  // no scan to meet: the box is the whole world chosen
+  double lo[3], hi[3];
+  tree.getMetricMin(lo[0], lo[1], lo[2]);
+  tree.getMetricMax(hi[0], hi[1], hi[2]);
+  for (int a = 0; a < 3; ++a)
+    if (box[a + 3] <= lo[a] || box[a] >= hi[a]) {
+      char bounds[160];
+      std::snprintf(bounds, sizeof bounds, "x [%.6g, %.6g], y [%.6g, %.6g], z [%.6g, %.6g]", lo[0], hi[0], lo[1], hi[1],
+                    lo[2], hi[2]);
+      fail(name, std::string("--bbox lies wholly outside the scan along ") + "xyz"[a] + "; the scan spans " + bounds);
+    }
+}
+
 int log2Ceil(uint64_t v) {
   int l = 0;
   while ((uint64_t{1} << l) < v) ++l;
@@ -246,6 +262,7 @@ NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string&
                    ": nothing to crop to (give --bbox to choose the region)");
   const KeyBox crop = options_.bbox ? bboxKeys(path, *options_.bbox, res)
                                     : occupiedBounds(found.occupied, options_.margin);
+  if (options_.bbox) checkBboxMeetsScan(path, *options_.bbox, tree);
 
   // The cube: low corner at a multiple of the largest occupied leaf in the crop, so that leaf
   // and every smaller one is one node of our tree; edge the least power of two that reaches.

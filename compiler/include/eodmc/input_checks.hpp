@@ -21,6 +21,10 @@ std::optional<uint64_t> parseCount(const std::string& text, uint64_t max);
 // 2^16 voxels from `origin` (its first `dimension` coordinates) has finite corners.
 void checkWorldUnits(const std::string& what, double voxelSize, const double* origin, int dimension);
 
+// Throws InputError("PATH: is a directory, not a file") when `path` is one: the one answer every
+// command and reader gives to a directory where it reads a file.
+void refuseDirectory(const std::string& path);
+
 // The size in bytes of the regular file at `path`; throws InputError naming it when it cannot be
 // opened or is not a regular file (a FIFO, a device, a directory).
 uint64_t regularFileSize(const std::string& path);

@@ -22,6 +22,10 @@ enum class InputFormat {
 
 // By extension, case-insensitively. Throws InputError naming the file for any other.
 InputFormat inputFormatOf(const std::string& path);
+// The same, nullopt for an extension no reader takes.
+std::optional<InputFormat> sourceFormatOf(const std::string& path);
+// A compiled map's name: .eodm, or .eodm.zst (packed), any case.
+bool isCompiledMapName(const std::string& path);
 const char* inputFormatName(InputFormat format);
 
 struct InputOptions {

@@ -28,9 +28,10 @@ struct BuildTimes {
 class BuildCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    cmd.add_option("input", input_,
-                   "the map: a .lin octree list or a MovingAI .map grid (voxel units), an OctoMap .bt/.ot file or a ROS "
-                   "map_server .yaml (world units)")
+    addInputFile(cmd, "input", input_,
+                 "the map: a .lin octree list or a MovingAI .map grid (voxel units), an OctoMap .bt/.ot file or a ROS "
+                 "map_server .yaml (world units)",
+                 FileKind::SourceMap)
         ->required();
     cmd.add_option("-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
     linOnly_.push_back(cmd.add_option("--level-convention", convention_,
@@ -63,12 +64,13 @@ class BuildCommand : public Command {
                                           "OctoMap: a leaf is occupied when its probability is >= P (default: "
                                           "the tree's own threshold)")
                                ->check(CLI::Range(0.0, 1.0)));
-    octomapOnly_.push_back(cmd.add_option("--margin", octomap().margin,
-                                          "OctoMap: free voxels around the occupied leaves' bounding box")
-                               ->capture_default_str());
+    margin_ = cmd.add_option("--margin", octomap().margin,
+                             "OctoMap: free voxels around the occupied leaves' bounding box (not with --bbox)")
+                  ->capture_default_str();
+    octomapOnly_.push_back(margin_);
     octomapOnly_.push_back(cmd.add_option("--bbox", bbox_,
-                                          "OctoMap: crop to this box instead, world units (metres): xmin ymin "
-                                          "zmin xmax ymax zmax")
+                                          "OctoMap: crop to this box instead of the margin, world units (metres): "
+                                          "xmin ymin zmin xmax ymax zmax")
                                ->expected(6)
                                ->allow_extra_args(false));
     cmd.add_flag("--zstd", zstd_, "write the map packed with zstd (eodmc unpack restores the .eodm)");
@@ -97,6 +99,7 @@ class BuildCommand : public Command {
     if (voxelUnitsOnly_[1]->count() > 0)
       inputOptions_.origin = std::array<double, 3>{origin_[0], origin_[1], origin_.size() > 2 ? origin_[2] : 0.0};
     const MapInput input = readMapInput(input_, format, inputOptions_);
+    checkOriginFits(input.list);
     t.read = secondsSince(start);
 
     BuildStats stats;
@@ -131,6 +134,14 @@ class BuildCommand : public Command {
     for (const CLI::Option* o : foreign)
       if (o->count() > 0)
         throw std::runtime_error(o->get_name() + " does not apply to " + inputFormatName(format) + " input " + input_);
+    if (!bbox_.empty() && margin_->count() > 0)
+      throw std::runtime_error(input_ + ": --margin pads the default crop, which --bbox replaces: give one of them");
+  }
+
+  // A z for a 2D map would be dropped without a word: refuse it (known only once a .lin is read).
+  void checkOriginFits(const NodeList& list) const {
+    if (list.dimension == 2 && origin_.size() == 3)
+      throw std::runtime_error("--origin X,Y,Z: " + input_ + " is a 2D map, give X,Y");
   }
 
   void printSummary(const MapInput& input, const MapImage& image, const BuildStats& stats, size_t fileBytes,
@@ -178,6 +189,7 @@ class BuildCommand : public Command {
   double resolution_ = 1;
   std::vector<double> origin_;
   std::vector<CLI::Option*> linOnly_, octomapOnly_, voxelUnitsOnly_;
+  CLI::Option* margin_ = nullptr;
 };
 
 const Registration kBuild{"build",

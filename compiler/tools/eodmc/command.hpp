@@ -21,6 +21,15 @@
 
 namespace eodmc::cli {
 
+// What an input file argument must be. Every command checks its inputs the same way before it
+// runs (Command::checkInputFiles), so that one mistake gets one answer whichever command it is
+// made with.
+enum class FileKind {
+  CompiledMap,  // a .eodm map or a packed one: a source map's extension says to build it first
+  SourceMap,    // what eodmc build reads: a .eodm or .eodm.zst is already compiled
+  File,         // any other file read (spheres, a URDF)
+};
+
 class Command {
  public:
   virtual ~Command() = default;
@@ -29,6 +38,23 @@ class Command {
   // Runs once the command line has been parsed into the members; returns the exit status and
   // throws std::exception on failure (main prints "eodmc: error: what()").
   virtual int run() = 0;
+
+  // Throws InputError for an input file given as a directory, or of the wrong FileKind; "-"
+  // (stdin) and options left out pass. main() calls it before run().
+  void checkInputFiles() const;
+
+ protected:
+  // Adds an option (or, for a name without dashes, a positional argument) naming an input file
+  // of `kind`, checked by checkInputFiles.
+  CLI::Option* addInputFile(CLI::App& cmd, const std::string& name, std::string& path, const std::string& help,
+                            FileKind kind);
+
+ private:
+  struct InputFile {
+    const std::string* path;
+    FileKind kind;
+  };
+  std::vector<InputFile> inputFiles_;
 };
 
 using CommandFactory = std::function<std::unique_ptr<Command>()>;

@@ -17,7 +17,7 @@ namespace {
 class ConvertCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    cmd.add_option("input", input_, "any map eodmc build reads (.lin, .bt, .ot, .map, .yaml)")->required();
+    addInputFile(cmd, "input", input_, "any map eodmc build reads (.lin, .bt, .ot, .map, .yaml)", FileKind::SourceMap)->required();
     cmd.add_option("-o,--output", output_, "the .lin file to write (replaced atomically)")->required();
     cmd.add_option("--unknown", unknown_, "OctoMap and ROS maps: unknown space is free (default) or occupied")
         ->check(CLI::IsMember({"free", "occupied"}));

@@ -27,7 +27,7 @@ std::string sectionName(uint32_t id) {
 
 class InfoCommand : public Command {
  public:
-  void addOptions(CLI::App& cmd) override { cmd.add_option("map", path_, ".eodm file")->required(); }
+  void addOptions(CLI::App& cmd) override { addInputFile(cmd, "map", path_, ".eodm file", FileKind::CompiledMap)->required(); }
 
   int run() override {
     const AlignedBytes head = readWholeFile(path_, 4);

@@ -20,7 +20,7 @@ namespace {
 class InstallCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    cmd.add_option("map", input_, "the new map: a .eodm file, or a packed one (unpacked on the way)")->required();
+    addInputFile(cmd, "map", input_, "the new map: a .eodm file, or a packed one (unpacked on the way)", FileKind::CompiledMap)->required();
     cmd.add_option("destination", output_, "the map to replace (or create), atomically")->required();
   }
 

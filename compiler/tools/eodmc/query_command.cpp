@@ -327,24 +327,32 @@ int runQuery(const QueryArgs& o) {
 // ---------------------------------------------------------------------------------------------
 // eodmc query: command line
 
+const CLI::Validator kNoMinusSign(
+    [](std::string& text) { return text.rfind('-', 0) == 0 ? "must be 0 or more, not " + text : std::string(); },
+    "0 or more");
+
 class QueryCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     QueryArgs& o = args_;
-    cmd.add_option("map", o.map, ".eodm file")->required();
+    addInputFile(cmd, "map", o.map, ".eodm file", FileKind::CompiledMap)->required();
     CLI::Option_group* source = cmd.add_option_group("source", "where the spheres come from (exactly one)");
-    source->add_option("--in", o.in,
-                       "file of spheres, one 'x y r' (2D) or 'x y z r' (3D) per line, blanks or commas between; "
-                       "'-' for stdin");
+    addInputFile(*source, "--in", o.in,
+                 "file of spheres, one 'x y r' (2D) or 'x y z r' (3D) per line, blanks or commas between; '-' for stdin",
+                 FileKind::File);
     CLI::Option* random = source->add_option("--random", o.random, "N uniform random spheres in the map's extent")
                               ->check(CLI::PositiveNumber);
     CLI::Option* robot =
-        source->add_option("--robot", o.robot.urdf,
-                           "URDF with sphere collision geometry: its spheres at --joints, each free, near, collision or "
-                           "outside (docs/robot.md)");
+        addInputFile(*source, "--robot", o.robot.urdf,
+                     "URDF with sphere collision geometry: its spheres at --joints, each free, near, collision or "
+                     "outside (docs/robot.md)",
+                     FileKind::File);
     source->require_option(1);
     CLI::Option* radius = cmd.add_option("--radius", o.radius, "with --random: radius range A:B (or a fixed A)");
-    cmd.add_option("--seed", o.seed, "with --random: random seed")->capture_default_str()->needs(random);
+    cmd.add_option("--seed", o.seed, "with --random: random seed, >= 0")
+        ->check(kNoMinusSign)  // the unsigned parse would wrap -1 around to 2^64 - 1
+        ->capture_default_str()
+        ->needs(random);
     random->needs(radius);
     radius->needs(random);
     CLI::Option* joints = cmd.add_option("--joints", o.robot.joints,

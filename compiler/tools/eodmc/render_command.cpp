@@ -44,12 +44,12 @@ std::array<uint8_t, 3> ramp(double t) {
 class RenderCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    cmd.add_option("map", path_, ".eodm map (or zstd-packed)")->required();
+    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed)", FileKind::CompiledMap)->required();
     cmd.add_option("-o,--output", output_, "the PNG to write")->required();
     cmd.add_option("--slice", slice_,
                    "3D maps: the slice, as x=VALUE, y=VALUE or z=VALUE (world units; default z through the middle of "
                    "the extent)");
-    cmd.add_option("--queries", queries_, "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D)");
+    addInputFile(cmd, "--queries", queries_, "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D)", FileKind::File);
     cmd.add_option("--size", size_, "image width and height in pixels")
         ->check(CLI::Range(16, 8192))
         ->capture_default_str();

@@ -25,7 +25,7 @@ namespace {
 class VerifyCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    cmd.add_option("map", path_, ".eodm file, or a zstd-packed one")->required();
+    addInputFile(cmd, "map", path_, ".eodm file, or a zstd-packed one", FileKind::CompiledMap)->required();
     cmd.add_flag("--quick", quick_,
                  "skip the rebuild: checksums, indices, black set and bounds only (a fraction of the time)");
     cmd.add_option("--threads", threads_, "worker threads for the rebuild, 0: one per core")

@@ -53,14 +53,14 @@ bool readable(const std::string& path) { return static_cast<bool>(std::ifstream(
 class ViewCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    cmd.add_option("map", path_, ".eodm map (or zstd-packed)")->required();
+    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed)", FileKind::CompiledMap)->required();
     cmd.add_option("--port", port_, "the port on 127.0.0.1 (0: any free one)")->capture_default_str();
     cmd.add_option("--web-dir", webDir_,
                    "where the page and the WebAssembly module are (default: the build's web/, made by web/build.sh)");
     cmd.add_option("--points", pointCount_, "uniform points in the extent on which the query time is measured")
         ->check(CLI::Range(1000, 10000000))
         ->capture_default_str();
-    cmd.add_option("--robot", urdf_, "a spherized URDF to place in a 3D map and pose with joint sliders");
+    addInputFile(cmd, "--robot", urdf_, "a spherized URDF to place in a 3D map and pose with joint sliders", FileKind::File);
     cmd.add_option("--base", base_, "with --robot: the robot's base in the map, x,y,z (map units; default the centre of the extent's floor)")
         ->delimiter(',')
         ->expected(3);

@@ -1,0 +1,52 @@
+// The checks every command makes of its input files before it runs (command.hpp, FileKind).
+#include <optional>
+#include <string>
+
+#include "command.hpp"
+#include "eodmc/input_checks.hpp"
+#include "eodmc/map_input.hpp"
+
+namespace eodmc::cli {
+
+namespace {
+
+// "maps/scan.bt" -> "scan.eodm": the output a first build would write.
+std::string compiledNameFor(const std::string& source) {
+  const size_t slash = source.find_last_of('/');
+  std::string name = slash == std::string::npos ? source : source.substr(slash + 1);
+  const size_t dot = name.find_last_of('.');
+  return (dot == std::string::npos ? name : name.substr(0, dot)) + ".eodm";
+}
+
+void refuseSourceMap(const std::string& path) {
+  const std::optional<InputFormat> format = sourceFormatOf(path);
+  if (!format) return;
+  throw InputError(path + ": a source map (" + inputFormatName(*format) + "), not a compiled .eodm map: run `eodmc build " +
+                   path + " -o " + compiledNameFor(path) + "` first");
+}
+
+void refuseCompiledMap(const std::string& path) {
+  if (isCompiledMapName(path))
+    throw InputError(path + ": already a compiled map; eodmc build reads source maps (.lin, .bt, .ot, .map, .yaml), "
+                            "and eodmc info describes a compiled one");
+}
+
+}  // namespace
+
+void Command::checkInputFiles() const {
+  for (const InputFile& f : inputFiles_) {
+    const std::string& path = *f.path;
+    if (path.empty() || path == "-") continue;
+    refuseDirectory(path);
+    if (f.kind == FileKind::CompiledMap) refuseSourceMap(path);
+    if (f.kind == FileKind::SourceMap) refuseCompiledMap(path);
+  }
+}
+
+CLI::Option* Command::addInputFile(CLI::App& cmd, const std::string& name, std::string& path, const std::string& help,
+                                   FileKind kind) {
+  inputFiles_.push_back({&path, kind});
+  return cmd.add_option(name, path, help);
+}
+
+}  // namespace eodmc::cli
