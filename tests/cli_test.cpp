@@ -576,7 +576,7 @@ TEST_F(Cli, HelpForEverySubcommand) {
       {"query", {"Usage: eodmc query", "--in", "--out", "--random", "--seed", "--radius", "--first-hit", "--metric",
                  "--closest-point"}},
       // Defaults are shown.
-      {"render", {"--size", "=1024", "--metric"}},
+      {"render", {"--size", "=1024", "longer side", "--metric"}},
       {"pack", {"--level", "=19"}},
   };
   for (const auto& c : cases) {

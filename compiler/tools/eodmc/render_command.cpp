@@ -50,7 +50,8 @@ class RenderCommand : public Command {
                    "3D maps: the slice, as x=VALUE, y=VALUE or z=VALUE (world units; default z through the middle of "
                    "the extent)");
     addInputFile(cmd, "--queries", queries_, "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D)", FileKind::File);
-    cmd.add_option("--size", size_, "image width and height in pixels")
+    cmd.add_option("--size", size_,
+                   "pixels along the picture's longer side; the other follows from the extent (square pixels)")
         ->check(CLI::Range(16, 8192))
         ->capture_default_str();
     cmd.add_flag("--no-outlines", noOutlines_, "do not outline the nodes");
