@@ -247,7 +247,7 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 9u) << r.out;
-  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,node_depth");
   EXPECT_EQ(lines[1], "5.5,12.5,0,collision,0,2301,4");
   // (8,8) is 6 from the node at (5..6, 12..13) and 8 from the others.
   EXPECT_EQ(lines[3], "8,8,5.5,free,6,2301,4");
@@ -283,7 +283,7 @@ TEST_F(Cli, QueryEuclideanWithClosestPoints) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 4u) << r.out;
-  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth,closest_x,closest_y");
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,node_depth,closest_x,closest_y");
   // (8,8) is sqrt(20) = 4.47 from the node at (5..6, 12..13), at its corner (6, 12); L1 would say 6.
   const std::vector<std::string> free = splitCsv(lines[1]), hit = splitCsv(lines[2]), inside = splitCsv(lines[3]);
   ASSERT_EQ(free.size(), 9u);
@@ -365,7 +365,7 @@ TEST_F(Cli, Query3DMatchesTheOracle) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 6u) << r.out;
-  EXPECT_EQ(lines[0], "x,y,z,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[0], "x,y,z,r,status,distance,obstacle,node_depth");
   EXPECT_EQ(lines[1], "5.5,5.5,5.5,0,collision,0,707,3");
   const eodm::test::Oracle oracle = oracleOf(k3D);
   for (size_t i = 1; i < lines.size(); ++i) {
@@ -379,7 +379,7 @@ TEST_F(Cli, QueryOutsideEmptyAndFullMaps) {
   const fs::path spheres = writeInput("q.txt", "-1 3 1\n3 16.5 0\n");
   Result r = run("query " + quote(map) + " --closest --in " + quote(spheres));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(r.out, "x,y,r,status,distance,obstacle,depth\n-1,3,1,outside,nan,-,-1\n3,16.5,0,outside,nan,-,-1\n");
+  EXPECT_EQ(r.out, "x,y,r,status,distance,obstacle,node_depth\n-1,3,1,outside,nan,-,-1\n3,16.5,0,outside,nan,-,-1\n");
 
   const fs::path empty = build("empty", "4\n16 16 0\n");
   r = run("query " + quote(empty) + " --closest --in " + quote(writeInput("p.txt", "3 3 100\n")));
@@ -496,7 +496,7 @@ TEST_F(Cli, RandomQueriesAreReproducibleAndInTheWorld) {
   EXPECT_NE(a.out, c.out);
   const std::vector<std::string> lines = splitLines(a.out);
   ASSERT_EQ(lines.size(), 201u);
-  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,node_depth");
   const eodm::test::Oracle oracle = oracleOf(k2D);
   for (size_t i = 1; i < lines.size(); ++i) {
     SCOPED_TRACE(lines[i]);

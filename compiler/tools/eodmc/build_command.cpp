@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "number_text.hpp"
 #include "max_memory_option.hpp"
 #include "progress_line.hpp"
 #include "eodmc/zstd_packing.hpp"
@@ -152,8 +153,8 @@ class BuildCommand : public Command {
     std::printf("  dimension       %d\n", image.dimension);
     std::printf("  levels          %d (%ld^%d voxels)\n", image.levels, edge, image.dimension);
     std::printf("  origin         ");
-    for (int a = 0; a < image.dimension; ++a) std::printf(" %.17g", image.origin[a]);
-    std::printf("\n  voxel size      %.17g\n", image.voxelSize);
+    for (int a = 0; a < image.dimension; ++a) std::printf(" %s", shortest(image.origin[a]).c_str());
+    std::printf("\n  voxel size      %s\n", shortest(image.voxelSize).c_str());
     std::printf("  leaves          %llu (white %llu, black %llu)\n",
                 static_cast<unsigned long long>(image.whiteCount() + image.blackCount),
                 static_cast<unsigned long long>(image.whiteCount()),

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "number_text.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
@@ -68,9 +69,9 @@ class InfoCommand : public Command {
     std::printf("dimension    %d\n", d);
     std::printf("levels       %d (%ld^%d voxels)\n", int{h.levels}, edge, d);
     std::printf("origin      ");
-    for (int a = 0; a < d; ++a) std::printf(" %.17g", h.origin[a]);
+    for (int a = 0; a < d; ++a) std::printf(" %s", shortest(h.origin[a]).c_str());
     std::printf("\n");
-    std::printf("voxel size   %.17g\n", h.voxelSize);
+    std::printf("voxel size   %s\n", shortest(h.voxelSize).c_str());
     std::printf("extent      ");
     for (int a = 0; a < d; ++a) std::printf(" [%u, %u)", h.extentLo[a], h.extentHi[a]);
     std::printf(" voxels, world");

@@ -20,7 +20,8 @@ inline const char* numberError(const std::string& s, double& v) {
   return nullptr;
 }
 
-// The shortest text that reads back as the same double: input coordinates echo as written.
+// The shortest text that reads back as the same double: input coordinates echo as written, and
+// an origin of -3.76 prints as -3.76, not -3.7599999999999998.
 inline std::string shortest(double v) {
   char buf[32];
   const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);

@@ -176,7 +176,7 @@ struct Columns {
 
 void writeHeader(FILE* out, int d, Columns c) {
   std::fputs(d == 2 ? "x,y,r,status" : "x,y,z,r,status", out);
-  if (c.closest) std::fputs(",distance,obstacle,depth", out);
+  if (c.closest) std::fputs(",distance,obstacle,node_depth", out);
   if (c.closestPoint) std::fputs(d == 2 ? ",closest_x,closest_y" : ",closest_x,closest_y,closest_z", out);
   std::fputs("\n", out);
 }
