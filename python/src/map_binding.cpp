@@ -1,5 +1,6 @@
 // eodm.Map: the runtime over a mapped file or a copy of bytes, with numpy batch calls that
 // release the GIL (docs/python.md).
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -160,10 +161,13 @@ class PyMap {
 
 const eodm::Map& mapOf(const py::handle& object) { return object.cast<const PyMap&>().map(); }
 
+// Any case: "L1" and "Euclidean" are how the names are written in prose.
 eodm::Metric metricOf(const std::string& s) {
-  if (s == "l1" || s == "L1") return eodm::Metric::L1;
-  if (s == "euclidean" || s == "l2" || s == "L2") return eodm::Metric::Euclidean;
-  throw py::value_error("metric must be 'l1' or 'euclidean', not '" + s + "'");
+  std::string name = s;
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (name == "l1") return eodm::Metric::L1;
+  if (name == "euclidean" || name == "l2") return eodm::Metric::Euclidean;
+  throw py::value_error("metric must be 'l1', 'euclidean' or 'l2' (any case), not '" + s + "'");
 }
 
 uint8_t statusCode(eodm::Status s) {
@@ -203,9 +207,9 @@ void bindMap(py::module_& m) {
       .def("closest", &PyMap::closest, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
            "Closest(distance, point, depth, code): a nearest obstacle point and the black node holding it "
            "(depth -1 and a NaN point where there is none).")
-      .def("gradient", &PyMap::gradient, py::arg("points"), py::kw_only(), py::arg("metric") = "euclidean",
-           "The unit vector from a nearest obstacle point to each point; zeros inside obstacles, outside the map "
-           "or without obstacles.")
+      .def("gradient", &PyMap::gradient, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
+           "The unit vector (in the metric's norm) from a nearest obstacle point to each point; zeros inside "
+           "obstacles, outside the map or without obstacles.")
       .def("locational_code", [](const PyMap& p, uint64_t code, int depth) { return p.map().locationalCode(code, depth); },
            py::arg("code"), py::arg("depth"), "The thesis' locational code of a node (closest()'s code and depth).")
       .def("__repr__", &PyMap::repr);

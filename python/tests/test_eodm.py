@@ -116,6 +116,21 @@ def test_outside_nan_and_properties(tmp_path):
     assert (m.gradient(bad) == 0).all()
 
 
+def test_every_call_defaults_to_l1_and_metric_names_ignore_case(tmp_path):
+    m, boxes = random_map(tmp_path, 3, 5, 8, 5)
+    rng = np.random.default_rng(5)
+    pts = rng.uniform(0, 32, (200, 3))
+    away = m.distance(pts) > 1e-9
+    g = m.gradient(pts)
+    np.testing.assert_array_equal(g, m.gradient(pts, metric="l1"))
+    # A unit vector in the L1 norm, where there is an obstacle to point away from.
+    np.testing.assert_allclose(np.abs(g[away]).sum(axis=1), 1, rtol=1e-12)
+    for name in ("L1", "Euclidean", "EUCLIDEAN", "l2", "L2"):
+        want = "l1" if name.lower() == "l1" else "euclidean"
+        np.testing.assert_array_equal(m.distance(pts, metric=name), m.distance(pts, metric=want))
+        np.testing.assert_array_equal(m.gradient(pts, metric=name), m.gradient(pts, metric=want))
+
+
 def test_points_are_read_in_place():
     """C-contiguous float64 is not copied; anything else is converted once."""
     a = np.zeros((100, 3))
