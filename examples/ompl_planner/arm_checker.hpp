@@ -1,6 +1,6 @@
 // An OMPL validity checker for a robot arm covered by spheres (eodm::robot): a joint-space state
-// is valid when no sphere of the posed arm is near or in an obstacle (docs/robot.md: Euclidean
-// spheres tested conservatively in L1, so a collision is never missed). Motions are checked by
+// is valid when no sphere of the posed arm touches an obstacle (docs/robot.md: each Euclidean
+// sphere tested exactly, robot::collides with SphereRule::Exact). Motions are checked by
 // OMPL's DiscreteMotionValidator in joint space: unlike the sphere robot's clearance walk, a
 // joint step has no simple bound on how far each sphere moves, so this one samples.
 #pragma once

@@ -8,8 +8,8 @@
 //
 // --checker fcl checks the same poses with FCL as MoveIt would (needs --octomap).
 //
-// Start and goal: of up to 200 seeded free configurations (free by EODM's conservative rule, so
-// free for FCL too) within the joint limits, the two
+// Start and goal: of up to 200 seeded free configurations (free by EODM's exact check, as FCL
+// would find them) within the joint limits, the two
 // farthest apart in joint space. Prints the path (joint values) and the collision checking
 // statistics, like ompl_planner (planning_run.hpp).
 #include <CLI/CLI.hpp>
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
     ss.setStartAndGoalStates(start, goal);
     std::printf("planner %s, checker %s, robot %s (%zu joints, %zu spheres) at %g %g %g, seed %u\n",
                 plannerName.c_str(),
-                checker == "eodm" ? "eodm (eodm::robot, sqrt(3) rule)" : "fcl (fcl::Sphere per sphere vs fcl::OcTree)",
+                checker == "eodm" ? "eodm (eodm::robot, exact Euclidean check)" : "fcl (fcl::Sphere per sphere vs fcl::OcTree)",
                 arm.name().c_str(), dof, arm.sphereCount(), b[0], b[1], b[2], seed);
     eodm::examples::RunOptions run;
     run.planner = plannerName;

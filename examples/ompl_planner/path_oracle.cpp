@@ -85,7 +85,7 @@ std::vector<std::vector<double>> readStates(const char* path) {
     std::vector<double> v;
     size_t used = 0;
     while (line.find_first_not_of(" \t") != std::string::npos) {
-      v.push_back(std::stod(line, &used));  // hexfloat: the states exactly as planned
+      v.push_back(std::stod(line, &used));  // %.17g: the states exactly as planned
       line = line.substr(used);
     }
     states.push_back(v);

@@ -17,10 +17,18 @@
 
 namespace eodm::examples {
 
+// A state's coordinate as --path-out writes it: decimal, with the 17 significant digits that
+// read back as the same double, so the oracle checks the states exactly as planned.
+inline std::string decimalText(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
 struct RunOptions {
   std::string planner = "rrtconnect";  // or "prm"
   double timeLimit = 10;               // seconds
-  std::string pathOut;                 // "" or a file for the path's states, hexfloat, one per line
+  std::string pathOut;                 // "" or a file for the path's states, one line of decimals each
   const char* stateWord = "state";     // what the report calls a validity check ("pose" for an arm)
   const char* queryWord = "map";       // ... and one of its queries ("sphere")
   bool queriesAreBounds = false;       // the query count is an upper bound (first-hit stopping)
@@ -54,7 +62,7 @@ inline int solveAndReport(ompl::geometric::SimpleSetup& ss, CheckStats& stats, c
       for (unsigned j = 0; j < n; ++j) std::printf(" %.6f", v[j]);
       std::printf("\n");
       if (out.is_open())
-        for (unsigned j = 0; j < n; ++j) out << std::hexfloat << v[j] << (j + 1 == n ? '\n' : ' ');
+        for (unsigned j = 0; j < n; ++j) out << decimalText(v[j]) << (j + 1 == n ? '\n' : ' ');
     }
     if (out.is_open() && !out) throw std::runtime_error(o.pathOut + ": could not be written");
   } else {
