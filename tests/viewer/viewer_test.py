@@ -112,7 +112,7 @@ failures = []
 
 
 PANDA = os.path.join(maps_dir, "..", "..", "shared", "maps", "robots", "vamp_panda_spherized.urdf")
-ARM = {"joints": [0.3, -0.4, 0.0, -2.2, 0.0, 1.9, 0.7], "base": [32.0, 32.0, 0.0], "units_per_metre": 20.0}
+ARM = {"joints": [0.3, -0.4, 0.0, -2.2, 0.0, 1.9, 0.7], "base": [32.0, 32.0, 0.0, 0.0, 0.0, 0.5], "units_per_metre": 20.0}  # yawed: --base takes roll, pitch, yaw
 
 
 def check_arm(browser, map_path):

@@ -167,9 +167,9 @@ function probe() {
 // The arm at its sliders' joint values: every sphere checked exactly (Euclidean), drawn where it
 // cuts the slice, green when free and red when not; the first hit named.
 function poseArm() {
-  const q = doubles(arm.dof), b = doubles(3), out = doubles(5 * arm.spheres), codes = wasm._malloc(arm.spheres);
+  const q = doubles(arm.dof), b = doubles(6), out = doubles(5 * arm.spheres), codes = wasm._malloc(arm.spheres);
   heapF64(q, arm.dof).set(arm.q);
-  heapF64(b, 3).set(arm.base);
+  heapF64(b, 6).set(arm.base);  // x, y, z, roll, pitch, yaw
   const first = wasm._eodm_robot_check(q, b, arm.unitsPerMetre, out, codes);
   if (first === -2) showError(wasm.UTF8ToString(wasm._eodm_error()));
   const spheres = heapF64(out, 5 * arm.spheres).slice();

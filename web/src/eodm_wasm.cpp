@@ -157,7 +157,8 @@ EMSCRIPTEN_KEEPALIVE double eodm_robot_limit(int joint, int high) {
 EMSCRIPTEN_KEEPALIVE const char* eodm_robot_joint_name(int joint) { return robot->joints()[joint].name.c_str(); }
 EMSCRIPTEN_KEEPALIVE const char* eodm_robot_sphere_link(int sphere) { return robot->spheres()[sphere].link.c_str(); }
 
-// Poses the arm at q, its base translated to `base` (map units) and scaled by unitsPerMetre, and
+// Poses the arm at q, its base at `base` (x, y, z in map units, then roll, pitch, yaw in radians,
+// as eodmc view --base gives it) and scaled by unitsPerMetre, and
 // checks every sphere exactly (eodm::robot::checkSpheres, Euclidean): x, y, z, r and the
 // distance per sphere into out (5 values each), the status (0 free, 1 collision, 2 outside) into
 // codes. Returns the first sphere that is not free, -1 when all are, or -2 on an error (the
@@ -165,7 +166,7 @@ EMSCRIPTEN_KEEPALIVE const char* eodm_robot_sphere_link(int sphere) { return rob
 EMSCRIPTEN_KEEPALIVE int eodm_robot_check(const double* q, const double* base, double unitsPerMetre, double* out,
                                           uint8_t* codes) try {
   eodm::robot::RobotPlacement placement;
-  placement.base.translation() = Eigen::Vector3d(base[0], base[1], base[2]);
+  placement.base = eodm::robot::baseFromXyzRpy(base);
   placement.unitsPerMetre = unitsPerMetre;
   robot->pose(q, placement, pose);
   std::vector<eodm::robot::SphereCheck> checks(pose.size());

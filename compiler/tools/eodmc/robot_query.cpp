@@ -47,12 +47,9 @@ robot::RobotPlacement parsePlacement(const RobotQueryArgs& args) {
   if (v.size() != 3 && v.size() != 6)
     throw std::runtime_error("--base " + args.base + ": expected x,y,z or x,y,z,roll,pitch,yaw, got " +
                              std::to_string(v.size()) + " numbers");
-  placement.base = Eigen::Translation3d(v[0], v[1], v[2]) * Eigen::Isometry3d::Identity();
-  if (v.size() == 6)
-    placement.base.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
+  double xyzRpy[6] = {v[0], v[1], v[2], 0, 0, 0};
+  for (size_t i = 3; i < v.size(); ++i) xyzRpy[i] = v[i];
+  placement.base = robot::baseFromXyzRpy(xyzRpy);
   return placement;
 }
 

@@ -61,9 +61,11 @@ class ViewCommand : public Command {
         ->check(CLI::Range(1000, 10000000))
         ->capture_default_str();
     addInputFile(cmd, "--robot", urdf_, "a spherized URDF to place in a 3D map and pose with joint sliders", FileKind::File);
-    cmd.add_option("--base", base_, "with --robot: the robot's base in the map, x,y,z (map units; default the centre of the extent's floor)")
+    cmd.add_option("--base", base_,
+                   "with --robot: the robot's base in the map, x,y,z[,roll,pitch,yaw] (map units, radians; default "
+                   "the centre of the extent's floor, unrotated)")
         ->delimiter(',')
-        ->expected(3);
+        ->expected(3, 6);
     cmd.add_option("--units-per-metre", unitsPerMetre_, "with --robot: map units per URDF metre (50 for 2 cm voxels)")
         ->capture_default_str();
   }
@@ -137,9 +139,13 @@ class ViewCommand : public Command {
     double lo[3], hi[3];
     map.extent(lo, hi);
     if (base_.empty()) base_ = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, lo[2]};
-    char json[256];
-    std::snprintf(json, sizeof json, "{\"base\": [%.17g, %.17g, %.17g], \"units_per_metre\": %.17g}\n", base_[0], base_[1],
-                  base_[2], unitsPerMetre_);
+    if (base_.size() != 3 && base_.size() != 6)
+      throw std::runtime_error("--base: expected x,y,z or x,y,z,roll,pitch,yaw, got " + std::to_string(base_.size()) +
+                               " numbers");
+    base_.resize(6, 0.0);  // unrotated unless roll, pitch and yaw are given
+    char json[384];
+    std::snprintf(json, sizeof json, "{\"base\": [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g], \"units_per_metre\": %.17g}\n",
+                  base_[0], base_[1], base_[2], base_[3], base_[4], base_[5], unitsPerMetre_);
     files_.push_back({"robot.json", "application/json", json});
     files_.push_back({"robot.bin", "application/octet-stream", model.toBytes()});
 #else

@@ -19,6 +19,19 @@ struct RobotPlacement {
   double unitsPerMetre = 1.0;  // > 0 and finite
 };
 
+// A base pose as a URDF origin writes one: the translation (x, y, z), map units, and the rotation
+// R = Rz(yaw) Ry(pitch) Rx(roll), radians. `eodmc query --base` and `eodmc view --base` both read
+// x,y,z[,roll,pitch,yaw] this way.
+inline Eigen::Isometry3d baseFromXyzRpy(const double xyzRpy[6]) {
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.translation() = Eigen::Vector3d(xyzRpy[0], xyzRpy[1], xyzRpy[2]);
+  base.linear() = (Eigen::AngleAxisd(xyzRpy[5], Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(xyzRpy[4], Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(xyzRpy[3], Eigen::Vector3d::UnitX()))
+                      .toRotationMatrix();
+  return base;
+}
+
 // One configuration's collision spheres in the map's world frame and units, in the model's
 // sphere order (RobotModel::spheres()). Filled by RobotModel::pose(), which sizes the vectors
 // on first use only: a caller that keeps one RobotPose poses it again without allocating.
