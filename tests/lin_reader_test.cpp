@@ -115,6 +115,45 @@ TEST(LinReader, HeightConventionRejectsHeightsOutsideTheTree) {
   EXPECT_NE(errorOf("4\n16 16 0\n12301 0\n", LevelConvention::Height).find("more than depth 4"), std::string::npos);
 }
 
+// The eodm-world comment places the voxels in a world; other readers see a comment.
+TEST(LinReader, WorldLineSetsOriginAndVoxelSize) {
+  const NodeList plain = read("4\n16 16 0\n2301 4\n");
+  EXPECT_EQ(plain.voxelSize, 1.0);
+  EXPECT_EQ(plain.origin[0], 0.0);
+  const NodeList placed = read("# eodm-world: origin -3.76 2.5 voxel-size 0.05\n4\n16 16 0\n2301 4\n");
+  EXPECT_EQ(placed.voxelSize, 0.05);
+  EXPECT_EQ(placed.origin[0], -3.76);
+  EXPECT_EQ(placed.origin[1], 2.5);
+  EXPECT_EQ(placed.nodes.size(), 1u);
+  const NodeList three = read("3\n8 8 8\n  # eodm-world: origin 1 2 3 voxel-size 2\n");  // no nodes: still placed
+  EXPECT_EQ(three.origin[2], 3.0);
+  EXPECT_EQ(three.voxelSize, 2.0);
+  // Another comment that mentions the world is only a comment.
+  EXPECT_EQ(read("# world: origin 5 5, voxel size 3\n4\n16 16 0\n").voxelSize, 1.0);
+}
+
+TEST(LinReader, MalformedWorldLinesNameTheLine) {
+  const struct {
+    const char* text;
+    const char* error;
+  } cases[] = {
+      {"# eodm-world: origin 1 voxel-size 1\n4\n16 16 0\n", "test.lin:1: expected 'eodm-world: origin X Y [Z] voxel-size S'"},
+      {"# eodm-world: origin 1 2 size 1\n4\n16 16 0\n", "test.lin:1: expected"},
+      {"4\n# eodm-world: origin 1 0x2 voxel-size 1\n16 16 0\n", "test.lin:2: eodm-world: origin '0x2' is not a decimal"},
+      {"# eodm-world: origin 1 2 voxel-size nan\n4\n16 16 0\n", "test.lin:1: eodm-world: voxel-size 'nan'"},
+      {"# eodm-world: origin 1 2 3 voxel-size 1\n4\n16 16 0\n0 1\n", "test.lin:1: eodm-world: origin has 3 coordinates for a 2D map"},
+      {"# eodm-world: origin 1 2 voxel-size 0\n4\n16 16 0\n", "test.lin:1: eodm-world: the resolution"},
+      {"# eodm-world: origin 1e300 2 voxel-size 1\n4\n16 16 0\n", "test.lin:1: eodm-world: the origin must be finite"},
+      {"4\n16 16 0\n0 1\n# eodm-world: origin 1 2 voxel-size 1\n", "test.lin:4: the eodm-world line must come before the first node"},
+      {"# eodm-world: origin 1 2 voxel-size 1\n# eodm-world: origin 1 2 voxel-size 1\n4\n16 16 0\n",
+       "test.lin:2: a second eodm-world line (the first is line 1)"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.text);
+    EXPECT_NE(errorOf(c.text).find(c.error), std::string::npos) << errorOf(c.text);
+  }
+}
+
 TEST(LinReader, MissingFileIsAnInputError) {
   try {
     LinReader().readFile("/nonexistent/dir/map.lin");

@@ -494,6 +494,32 @@ TEST_F(OctomapInput, BboxClipsLeaves) {
   expectBuildFails(bt, "--bbox 0 0 0 1 1 1 --margin 2", "--margin pads the default crop, which --bbox replaces");
 }
 
+// convert keeps the world frame in the .lin's eodm-world line: building the .lin gives the map
+// the scan gives, in the same world units (only the crop's low margin, which a .lin cannot say,
+// becomes part of the extent).
+TEST_F(OctomapInput, ConvertedLinKeepsTheWorldFrame) {
+  const double res = 0.1;
+  octomap::OcTree tree(res);
+  std::mt19937 rng(7);
+  const std::vector<WorldBox> boxes = randomBoxes(res, rng);
+  for (const WorldBox& b : boxes) paint(tree, b, true);
+  tree.prune();
+  const fs::path bt = dir_ / "frame.bt", lin = dir_ / "frame.lin";
+  ASSERT_TRUE(tree.writeBinary(bt.string()));
+  const RunResult converted = dir_.eodmc("convert " + quote(bt) + " -o " + quote(lin));
+  ASSERT_EQ(converted.status, 0) << converted.err;
+  EXPECT_TRUE(contains(eodm::test::slurpFile(lin), "\n# eodm-world: origin ")) << eodm::test::slurpFile(lin);
+  const eodm::Map direct = build(bt), viaLin = build(lin);
+  EXPECT_EQ(viaLin.voxelSize(), direct.voxelSize());
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(viaLin.origin()[a], direct.origin()[a]) << "axis " << a;
+  EXPECT_EQ(viaLin.levels(), direct.levels());
+  expectMatchesBruteForce(viaLin, occupiedLeaves(tree), 2000, 8);
+  // --origin and --resolution still say where a .lin lies, over its world line.
+  const eodm::Map moved = build(lin, "--origin 1,2,3 --resolution 0.5");
+  EXPECT_EQ(moved.origin()[0], 1.0);
+  EXPECT_EQ(moved.voxelSize(), 0.5);
+}
+
 TEST_F(OctomapInput, BadFilesFailWithTheFileNamedAndNoOutput) {
   octomap::OcTree tree(0.1);
   paint(tree, WorldBox{{-0.5, -0.5, -0.5}, {0.5, 0.3, 0.2}}, true);

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "eodmc/input_checks.hpp"
 
 namespace eodmc {
 
@@ -62,6 +66,46 @@ std::string stripComment(const std::string& line) {
   return hash == std::string::npos ? line : line.substr(0, hash);
 }
 
+// The world line's content: "origin X Y [Z] voxel-size S", and the line it is on.
+struct WorldLine {
+  std::vector<double> origin;
+  double voxelSize = 1;
+  long line = 0;
+};
+
+bool isWorldLine(const std::string& raw) {
+  const size_t start = raw.find_first_not_of(" \t");
+  return start != std::string::npos && raw.compare(start, std::strlen(kLinWorldPrefix), kLinWorldPrefix) == 0;
+}
+
+WorldLine parseWorldLine(const std::string& raw, const LineParser& p, long line) {
+  const std::string body = raw.substr(raw.find(kLinWorldPrefix) + std::strlen(kLinWorldPrefix));
+  const std::vector<std::string> f = p.fields(body);
+  const char* const expected = "expected 'eodm-world: origin X Y [Z] voxel-size S'";
+  if (f.size() < 5 || f.size() > 6 || f[0] != "origin" || f[f.size() - 2] != "voxel-size") p.fail(expected);
+  const auto number = [&](const std::string& text, const char* what) {
+    const std::optional<double> v = parseDecimal(text);
+    if (!v) p.fail(std::string("eodm-world: ") + what + " '" + shortened(text) + "' is not a decimal number");
+    return *v;
+  };
+  WorldLine w;
+  w.line = line;
+  for (size_t i = 1; i + 2 < f.size(); ++i) w.origin.push_back(number(f[i], "origin"));
+  w.voxelSize = number(f.back(), "voxel-size");
+  return w;
+}
+
+// Once the size line has said the dimension: one origin coordinate per axis, and usable units.
+void applyWorldLine(const WorldLine& w, const std::string& name, NodeList& list) {
+  const LineParser p(name, w.line);
+  if (static_cast<int>(w.origin.size()) != list.dimension)
+    p.fail("eodm-world: origin has " + std::to_string(w.origin.size()) + " coordinates for a " +
+           std::to_string(list.dimension) + "D map");
+  for (int a = 0; a < list.dimension; ++a) list.origin[a] = w.origin[a];
+  list.voxelSize = w.voxelSize;
+  checkWorldUnits(name + ":" + std::to_string(w.line) + ": eodm-world", list.voxelSize, list.origin, list.dimension);
+}
+
 }  // namespace
 
 NodeList LinReader::read(std::istream& in, const std::string& name) const {
@@ -69,9 +113,17 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
   std::string raw;
   long lineNo = 0;
   int headerLines = 0;
+  std::optional<WorldLine> world;
+  bool nodesStarted = false;
   while (std::getline(in, raw)) {
     ++lineNo;
     LineParser p(name, lineNo);
+    if (isWorldLine(raw)) {
+      if (nodesStarted) p.fail("the eodm-world line must come before the first node");
+      if (world) p.fail("a second eodm-world line (the first is line " + std::to_string(world->line) + ")");
+      world = parseWorldLine(raw, p, lineNo);
+      continue;
+    }
     const std::vector<std::string> f = p.fields(stripComment(raw));
     if (f.empty()) continue;
 
@@ -104,6 +156,8 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
       continue;
     }
 
+    if (!nodesStarted && world) applyWorldLine(*world, name, list);
+    nodesStarted = true;
     if (f.size() < 2) p.fail("expected 'LC depth', got one field");
     if (f.size() > 2) p.fail("expected 'LC depth', got " + std::to_string(f.size()) + " fields");
     const long level = p.integer(f[1], "depth");
@@ -136,6 +190,7 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
     throw InputError(name + ":" + std::to_string(std::max(lineNo, 1L)) + ": empty file (no levels line)");
   if (headerLines == 1)
     throw InputError(name + ":" + std::to_string(lineNo) + ": missing the world size line 'sx sy sz'");
+  if (!nodesStarted && world) applyWorldLine(*world, name, list);  // a map without obstacles
   return list;
 }
 

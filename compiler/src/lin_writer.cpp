@@ -1,16 +1,32 @@
 #include "eodmc/lin_writer.hpp"
 
+#include <charconv>
 #include <string>
 
+#include "eodmc/lin_reader.hpp"
+
 namespace eodmc {
+
+namespace {
+
+// The shortest text that reads back as the same double, so the world line round-trips exactly.
+std::string exact(double v) {
+  char buf[32];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace
 
 void writeLin(const LeafSet& leaves, const NodeList& placement, std::ostream& out) {
   const int d = leaves.dimension, n = leaves.levels;
   const long size = 1L << n;
   out << "# written by eodmc convert: " << leaves.blackCount << " black nodes of the canonical octree\n";
-  out.precision(17);
-  out << "# world: origin " << placement.origin[0] << " " << placement.origin[1] << " " << placement.origin[2]
-      << ", voxel size " << placement.voxelSize << " (the .lin format itself is in voxels)\n";
+  // The format is in voxels; the world frame rides in a comment that eodmc build reads back and
+  // other readers skip (lin_reader.hpp).
+  out << kLinWorldPrefix << " origin";
+  for (int a = 0; a < d; ++a) out << " " << exact(placement.origin[a]);
+  out << " voxel-size " << exact(placement.voxelSize) << "\n";
   // The extent from 0 (the .lin format has no low corner: a crop's margin below is kept).
   long hi[3] = {size, size, d == 3 ? size : 0};
   if (placement.extent)

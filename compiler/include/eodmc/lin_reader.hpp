@@ -5,6 +5,12 @@
 //   (digits 0..3 in 2D, 0..7 in 3D, root first, leading zeros dropped), depth from the root.
 // Blank lines and '#' comments are allowed anywhere. Any other content is an InputError with
 // "file:line: reason".
+//
+// The format is in voxels. One comment line before the first node may place it in a world:
+//   # eodm-world: origin X Y [Z] voxel-size S
+// (one coordinate per axis of the map: the world coordinates of voxel corner 0, and world units
+// per voxel), as eodmc convert writes it. Other tools see a comment; this reader sets the
+// NodeList's origin and voxelSize from it, and refuses a malformed one.
 #pragma once
 
 #include <istream>
@@ -13,6 +19,9 @@
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {
+
+// How the world line begins (see above).
+inline constexpr const char* kLinWorldPrefix = "# eodm-world:";
 
 // How the second number of a node line counts: from the root (the thesis' files) or from the
 // leaves (height = levels - depth), for tools that write it that way.

@@ -41,10 +41,10 @@ class BuildCommand : public Command {
                            ->check(CLI::IsMember({"depth", "height"}))
                            ->capture_default_str());
     voxelUnitsOnly_.push_back(cmd.add_option("--resolution", resolution_,
-                                             ".lin and MovingAI maps: world units per voxel (default 1: voxels)"));
+                                             ".lin and MovingAI maps: world units per voxel (default 1: voxels, or a .lin's eodm-world line)"));
     voxelUnitsOnly_.push_back(cmd.add_option("--origin", origin_,
                                              ".lin and MovingAI maps: the world coordinates of voxel corner 0, as "
-                                             "X,Y or X,Y,Z (default 0)")
+                                             "X,Y or X,Y,Z (default 0, or a .lin's eodm-world line)")
                                   ->delimiter(',')
                                   ->expected(2, 3));
     cmd.add_option("--max-list-length", options_.maxListLength,
