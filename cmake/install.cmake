@@ -62,3 +62,11 @@ else()
 endif()
 configure_file(cmake/eodm.pc.in ${CMAKE_CURRENT_BINARY_DIR}/eodm.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eodm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# In a ROS 2 workspace (package.xml, docs/embedding.md): the manifest where ROS tools read it, and
+# the ament index's entry, so that `ros2 pkg prefix eodm` finds the install as it finds the
+# workspace's other packages. Both are inert anywhere else.
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/eodm)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/ament_index/eodm "")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ament_index/eodm
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/ament_index/resource_index/packages)

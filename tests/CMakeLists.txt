@@ -128,6 +128,16 @@ if(TARGET eodmc AND Python3_Interpreter_FOUND)
     TIMEOUT 600)
 endif()
 
+# A ROS 2 (colcon) workspace builds and installs EODM from its package.xml beside a package that
+# depends on it (tests/colcon/colcon_workspace_test.sh): the runtime and the compiler only, one
+# job at a time, about three minutes. Labelled "colcon" (ctest -LE colcon leaves it out); skipped,
+# with the reason, where colcon is not installed.
+add_test(NAME Colcon.WorkspaceBuildsAndInstallsEodm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/colcon/colcon_workspace_test.sh ${PROJECT_SOURCE_DIR}
+          -DEODM_BUILD_TESTS=OFF -DEODM_BUILD_BENCH=OFF -DEODM_BUILD_EXAMPLES=OFF -DEODM_BUILD_PYTHON=OFF
+          -DEODM_BUILD_ROBOT=OFF -DEODM_BUILD_WEB=OFF -DCMAKE_BUILD_TYPE=Release)
+set_tests_properties(Colcon.WorkspaceBuildsAndInstallsEodm PROPERTIES LABELS colcon SKIP_RETURN_CODE 77 TIMEOUT 900)
+
 # The viewer in headless Chromium (tests/viewer/viewer_test.py, docs/viewer.md): skipped, with
 # the reason, without Chromium, python3-websocket or the WebAssembly module. The screenshots go
 # to the build tree (docs/images/ holds copies).
