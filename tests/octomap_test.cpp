@@ -395,6 +395,36 @@ TEST_F(OctomapInput, InProcessCompileEqualsTheFileBuild) {
   }
 }
 
+// compile() takes any occupancy tree type: a live ColorOcTree gives the bytes its .ot file
+// builds into (the file is read through liboctomap's conversion, the tree directly).
+TEST_F(OctomapInput, InProcessCompileTakesAColorOcTree) {
+  const double res = 0.1;
+  std::mt19937 rng(21);
+  octomap::ColorOcTree color(res);
+  for (const WorldBox& b : randomBoxes(res, rng)) paint(color, b, true);
+  paint(color, WorldBox{{0.11, 0.2, -0.33}, {0.3, 0.38, -0.1}}, true, 1);  // p = 0.7
+  color.prune();
+  for (auto it = color.begin_leafs(); it != color.end_leafs(); ++it) it->setColor(10, 200, 30);
+  const fs::path ot = dir_ / "color.ot";
+  ASSERT_TRUE(color.write(ot.string()));
+  for (const std::string& option : {std::string(), std::string("--occupied-threshold 0.8")}) {
+    SCOPED_TRACE(option);
+    eodmc::CompileOptions options;
+    if (!option.empty()) options.octomap.occupiedThreshold = 0.8;
+    const eodmc::AlignedBytes bytes = eodmc::compile(color, options);
+    const fs::path out = dir_ / "color-file.eodm";
+    const RunResult r = dir_.eodmc("build " + quote(ot) + " -o " + quote(out) + " " + option);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(eodm::test::slurpFile(out), std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    const fs::path written = dir_ / "color-in-process.eodm";
+    eodmc::compileToFile(color, written.string(), options);
+    EXPECT_EQ(eodm::test::slurpFile(written), eodm::test::slurpFile(out));
+  }
+  const eodmc::AlignedBytes bytes = eodmc::compile(color);
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  expectMatchesBruteForce(map, occupiedLeaves(color), 1000, 10);
+}
+
 // What the library refuses, each with what was wrong, and a failed write that leaves nothing.
 TEST_F(OctomapInput, InProcessCompileRefusesBadInput) {
   auto refuses = [](auto&& input, const std::string& reason) {

@@ -44,6 +44,10 @@ AlignedBytes compile(const octomap::OcTree& tree, const CompileOptions& options)
   return build(OctomapReader(options.octomap).readTree(tree), options);
 }
 
+AlignedBytes compile(const OccupancyTreeView& tree, const CompileOptions& options) {
+  return build(OctomapReader(options.octomap).readTree(tree, "<" + tree.treeType() + ">"), options);
+}
+
 AlignedBytes compile(const NodeList& nodes, const CompileOptions& options) {
   checkNodeList(nodes);
   return build(nodes, options);
@@ -64,6 +68,11 @@ AlignedBytes compile(const OccupancyGrid& grid, const CompileOptions& options) {
 }
 
 void compileToFile(const octomap::OcTree& tree, const std::string& path, const CompileOptions& options) {
+  const AlignedBytes bytes = compile(tree, options);
+  writeFileAtomically(path, bytes.data(), bytes.size());
+}
+
+void compileToFile(const OccupancyTreeView& tree, const std::string& path, const CompileOptions& options) {
   const AlignedBytes bytes = compile(tree, options);
   writeFileAtomically(path, bytes.data(), bytes.size());
 }

@@ -135,10 +135,10 @@ struct Collected {
 
 // `occupiedLogOdds`: the threshold as the tree keeps it (isNodeOccupied compares the same float),
 // so that a caller's threshold applies without changing the tree.
-void collect(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const KeyNode& at, bool wantUnknown,
+void collect(const OccupancyTreeView& tree, OccupancyTreeView::Node node, const KeyNode& at, bool wantUnknown,
              float occupiedLogOdds, Collected& out) {
-  if (!tree.nodeHasChildren(node)) {
-    if (node->getLogOdds() >= occupiedLogOdds) out.occupied.push_back(at);
+  if (!tree.hasChildren(node)) {
+    if (tree.logOdds(node) >= occupiedLogOdds) out.occupied.push_back(at);
     return;
   }
   const uint32_t half = at.size() / 2;
@@ -146,8 +146,8 @@ void collect(const octomap::OcTree& tree, const octomap::OcTreeNode* node, const
     // OctoMap's child index: bit 0 is x, bit 1 y, bit 2 z (as in our Morton order).
     KeyNode child{{at.lo[0] + (i & 1) * half, at.lo[1] + ((i >> 1) & 1) * half, at.lo[2] + ((i >> 2) & 1) * half},
                   at.depth + 1};
-    if (tree.nodeChildExists(node, i))
-      collect(tree, tree.getNodeChild(node, i), child, wantUnknown, occupiedLogOdds, out);
+    if (const OccupancyTreeView::Node c = tree.child(node, i))
+      collect(tree, c, child, wantUnknown, occupiedLogOdds, out);
     else if (wantUnknown) out.unknown.push_back(child);
   }
 }
@@ -188,11 +188,10 @@ KeyBox bboxKeys(const std::string& name, const std::array<double, 6>& box, doubl
 
 // A --bbox that misses every node the scan has would make a map of padding alone (all free, or
 // all black with unknown space occupied): a mistyped box, most likely, so it is refused.
-void checkBboxMeetsScan(const std::string& name, const std::array<double, 6>& box, const octomap::OcTree& tree) {
-  if (tree.getRoot() == nullptr) return;  // no scan to meet: the box is the whole world chosen
+void checkBboxMeetsScan(const std::string& name, const std::array<double, 6>& box, const OccupancyTreeView& tree) {
+  if (tree.root() == nullptr) return;  // no scan to meet: the box is the whole world chosen
   double lo[3], hi[3];
-  tree.getMetricMin(lo[0], lo[1], lo[2]);
-  tree.getMetricMax(hi[0], hi[1], hi[2]);
+  tree.metricBounds(lo, hi);
   for (int a = 0; a < 3; ++a)
     if (box[a + 3] <= lo[a] || box[a] >= hi[a]) {
       char bounds[160];
@@ -225,23 +224,27 @@ NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summar
   summary.treeType = file.id;
   summary.binary = file.encoding == OctomapEncoding::Binary;
   const std::unique_ptr<octomap::OcTree> tree = loadTree(file, options_.occupiedThreshold, summary);
-  return fromTree(*tree, path, summary, summaryOut);
+  return fromTree(OccupancyTreeAdapter<octomap::OcTree>(*tree), path, summary, summaryOut);
 }
 
-NodeList OctomapReader::readTree(const octomap::OcTree& tree, const std::string& name, OctomapSummary* summaryOut) const {
+NodeList OctomapReader::readTree(const octomap::OcTree& tree, const std::string& name, OctomapSummary* summary) const {
+  return readTree(OccupancyTreeAdapter<octomap::OcTree>(tree), name, summary);
+}
+
+NodeList OctomapReader::readTree(const OccupancyTreeView& tree, const std::string& name, OctomapSummary* summaryOut) const {
   checkThreshold(name);
   OctomapSummary summary;
-  summary.treeType = tree.getTreeType();
+  summary.treeType = tree.treeType();
   summary.binary = false;
   // As the tree would report it after setOccupancyThres: the library keeps a float log-odds.
   summary.threshold = options_.occupiedThreshold ? octomap::probability(octomap::logodds(*options_.occupiedThreshold))
-                                                 : tree.getOccupancyThres();
+                                                 : tree.occupancyThreshold();
   return fromTree(tree, name, summary, summaryOut);
 }
 
-NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string& path, OctomapSummary summary,
+NodeList OctomapReader::fromTree(const OccupancyTreeView& tree, const std::string& path, OctomapSummary summary,
                                  OctomapSummary* summaryOut) const {
-  summary.resolution = tree.getResolution();
+  summary.resolution = tree.resolution();
   summary.treeNodes = tree.size();
   summary.thresholdOverridden = options_.occupiedThreshold.has_value();
   // The world's corners lie up to 2^15 resolutions from 0, and the runtime divides by the
@@ -250,10 +253,10 @@ NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string&
   const double zero[3] = {0, 0, 0};
   checkWorldUnits(path, res, zero, 3);
   const float occupiedLogOdds = options_.occupiedThreshold ? octomap::logodds(*options_.occupiedThreshold)
-                                                           : tree.getOccupancyThresLog();
+                                                           : tree.occupancyThresholdLogOdds();
   Collected found;
   const bool wantUnknown = options_.unknown == UnknownSpace::Occupied;
-  if (tree.getRoot() != nullptr) collect(tree, tree.getRoot(), KeyNode{{0, 0, 0}, 0}, wantUnknown, occupiedLogOdds, found);
+  if (tree.root() != nullptr) collect(tree, tree.root(), KeyNode{{0, 0, 0}, 0}, wantUnknown, occupiedLogOdds, found);
   else if (wantUnknown) found.unknown.push_back(KeyNode{{0, 0, 0}, 0});
   summary.occupiedLeaves = found.occupied.size();
 
@@ -289,7 +292,7 @@ NodeList OctomapReader::fromTree(const octomap::OcTree& tree, const std::string&
   list.levels = levels;
   list.voxelSize = res;
   for (int a = 0; a < 3; ++a)
-    list.origin[a] = tree.keyToCoord(static_cast<octomap::key_type>(corner[a])) - res / 2;
+    list.origin[a] = tree.keyToCoord(static_cast<uint16_t>(corner[a])) - res / 2;
   list.sourceFlags = eodm::format::kSourceHasUnknown |
                      (options_.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
   list.occupiedThreshold = summary.threshold;

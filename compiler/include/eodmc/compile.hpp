@@ -1,6 +1,7 @@
 // Compiling a map in-process: what `eodmc build` does, from data a program already holds — a
-// live octomap::OcTree, a node list (the .lin file's content), or an occupancy grid. The result
-// is the .eodm file's bytes, ready for eodm::Map::view, or the file itself, written atomically.
+// live octomap tree (OcTree, ColorOcTree, any OccupancyOcTreeBase<NODE>), a node list (the .lin
+// file's content), or an occupancy grid. The result is the .eodm file's bytes, ready for
+// eodm::Map::view, or the file itself, written atomically.
 //
 //   #include <eodmc/compile.hpp>               // CMake: find_package(eodm CONFIG COMPONENTS compiler)
 //   eodmc::AlignedBytes bytes = eodmc::compile(tree);           // target eodm::compiler
@@ -22,6 +23,11 @@
 #include "eodmc/occupancy_grid.hpp"
 #include "eodmc/octomap_reader.hpp"
 
+namespace octomap {
+template <class NODE>
+class OccupancyOcTreeBase;
+}
+
 namespace eodmc {
 
 struct CompileOptions {
@@ -33,6 +39,13 @@ struct CompileOptions {
 };
 
 AlignedBytes compile(const octomap::OcTree& tree, const CompileOptions& options = {});
+// Any other occupancy tree, octomap::OccupancyOcTreeBase<NODE> for any NODE (ColorOcTree,
+// OcTreeStamped, a caller's own): read through OccupancyTreeAdapter, exactly as an OcTree is.
+AlignedBytes compile(const OccupancyTreeView& tree, const CompileOptions& options = {});
+template <class NODE>
+AlignedBytes compile(const octomap::OccupancyOcTreeBase<NODE>& tree, const CompileOptions& options = {}) {
+  return compile(OccupancyTreeAdapter<octomap::OccupancyOcTreeBase<NODE>>(tree), options);
+}
 
 // Black nodes in a world of 2^levels voxels, as a .lin file lists them; checked like one
 // (dimension 2 or 3, 1 <= levels <= 16, each node inside the world and aligned to its depth, the
@@ -43,6 +56,12 @@ AlignedBytes compile(const NodeList& nodes, const CompileOptions& options = {});
 AlignedBytes compile(const OccupancyGrid& grid, const CompileOptions& options = {});
 
 void compileToFile(const octomap::OcTree& tree, const std::string& path, const CompileOptions& options = {});
+void compileToFile(const OccupancyTreeView& tree, const std::string& path, const CompileOptions& options = {});
+template <class NODE>
+void compileToFile(const octomap::OccupancyOcTreeBase<NODE>& tree, const std::string& path,
+                   const CompileOptions& options = {}) {
+  compileToFile(OccupancyTreeAdapter<octomap::OccupancyOcTreeBase<NODE>>(tree), path, options);
+}
 void compileToFile(const NodeList& nodes, const std::string& path, const CompileOptions& options = {});
 void compileToFile(const OccupancyGrid& grid, const std::string& path, const CompileOptions& options = {});
 

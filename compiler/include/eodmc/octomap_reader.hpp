@@ -24,6 +24,7 @@
 #include <string>
 
 #include "eodmc/node_list.hpp"
+#include "eodmc/occupancy_tree_view.hpp"
 
 namespace octomap {
 class OcTree;
@@ -65,10 +66,12 @@ class OctomapReader {
   // `name` is what errors call it. The caller links liboctomap for the tree it made.
   NodeList readTree(const octomap::OcTree& tree, const std::string& name = "<OcTree>",
                     OctomapSummary* summary = nullptr) const;
+  // Any other occupancy tree (ColorOcTree, OcTreeStamped, ...): OccupancyTreeAdapter<Tree>(tree).
+  NodeList readTree(const OccupancyTreeView& tree, const std::string& name, OctomapSummary* summary = nullptr) const;
 
  private:
   void checkThreshold(const std::string& name) const;
-  NodeList fromTree(const octomap::OcTree& tree, const std::string& name, OctomapSummary summary,
+  NodeList fromTree(const OccupancyTreeView& tree, const std::string& name, OctomapSummary summary,
                     OctomapSummary* summaryOut) const;
 
   OctomapOptions options_;
