@@ -63,6 +63,8 @@ std::optional<InputFormat> sourceFormatOf(const std::string& path) {
   return std::nullopt;
 }
 
+const char* sourceMapExtensions() { return ".lin, .bt, .ot, .map (MovingAI) and .yaml (ROS map_server)"; }
+
 bool isCompiledMapName(const std::string& path) {
   const std::string ext = extensionOf(path);
   return ext == ".eodm" || (ext == ".zst" && isCompiledMapName(path.substr(0, path.size() - ext.size())));
@@ -72,7 +74,7 @@ InputFormat inputFormatOf(const std::string& path) {
   if (const std::optional<InputFormat> format = sourceFormatOf(path)) return *format;
   const std::string ext = extensionOf(path);
   throw InputError(path + ": unknown input format " + (ext.empty() ? "(no extension)" : "'" + ext + "'") +
-                   "; eodmc build reads .lin, .bt, .ot, .map (MovingAI) and .yaml (ROS map_server) files");
+                   "; eodmc build reads " + sourceMapExtensions() + " files");
 }
 
 const char* inputFormatName(InputFormat format) {

@@ -20,6 +20,9 @@ enum class InputFormat {
   RosMap,   // .yaml + .pgm/.png, world units (occupancy_grid.hpp)
 };
 
+// The extensions below, as messages list them: ".lin, .bt, .ot, .map (MovingAI) and .yaml (ROS map_server)".
+const char* sourceMapExtensions();
+
 // By extension, case-insensitively. Throws InputError naming the file for any other.
 InputFormat inputFormatOf(const std::string& path);
 // The same, nullopt for an extension no reader takes.

@@ -27,8 +27,8 @@ void refuseSourceMap(const std::string& path) {
 
 void refuseCompiledMap(const std::string& path) {
   if (isCompiledMapName(path))
-    throw InputError(path + ": already a compiled map; eodmc build reads source maps (.lin, .bt, .ot, .map, .yaml), "
-                            "and eodmc info describes a compiled one");
+    throw InputError(path + ": already a compiled map, which eodmc info describes; eodmc build reads source maps: " +
+                     sourceMapExtensions());
 }
 
 }  // namespace
