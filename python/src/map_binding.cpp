@@ -1,5 +1,6 @@
 // eodm.Map: the runtime over a mapped file or a copy of bytes, with numpy batch calls that
 // release the GIL (docs/python.md).
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -200,10 +201,13 @@ class PyMap {
 
 const eodm::Map& mapOf(const py::handle& object) { return object.cast<const PyMap&>().map(); }
 
+// Any case: "L1" and "Euclidean" are how the names are written in prose.
 eodm::Metric metricOf(const std::string& s) {
-  if (s == "l1" || s == "L1") return eodm::Metric::L1;
-  if (s == "euclidean" || s == "l2" || s == "L2") return eodm::Metric::Euclidean;
-  throw py::value_error("metric must be 'l1' or 'euclidean', not '" + s + "'");
+  std::string name = s;
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (name == "l1") return eodm::Metric::L1;
+  if (name == "euclidean" || name == "l2") return eodm::Metric::Euclidean;
+  throw py::value_error("metric must be 'l1', 'euclidean' or 'l2' (any case), not '" + s + "'");
 }
 
 uint8_t statusCode(eodm::Status s) {
@@ -247,7 +251,7 @@ void bindMap(py::module_& m) {
            "Closest(distance, point, depth, code, signed_distance): the nearest surface point (an obstacle point "
            "outside, a free point inside), the black node at the distance and the signed distance (depth -1 and a "
            "NaN point where there is none).")
-      .def("gradient", &PyMap::gradient, py::arg("points"), py::kw_only(), py::arg("metric") = "euclidean",
+      .def("gradient", &PyMap::gradient, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
            "The signed distance's gradient, a unit vector pointing away from obstacles (outside from a nearest "
            "obstacle point, inside toward a nearest free point); zeros outside the map or without obstacles.")
       .def("first_contact", &PyMap::firstContact, py::arg("start"), py::arg("end"), py::arg("radii"), py::kw_only(),
