@@ -2,6 +2,9 @@ add_executable(eodm_query_bench query_bench.cpp)
 target_link_libraries(eodm_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
 add_executable(eodm_batch_query_bench batch_query_bench.cpp)
 target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
+# Signed and Euclidean calls against L1, motion checks against discrete spheres, on one map.
+add_executable(eodm_signed_motion_bench signed_motion_bench.cpp)
+target_link_libraries(eodm_signed_motion_bench PRIVATE eodm::runtime)
 add_executable(eodm_build_scaling build_scaling.cpp)
 target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
 # Thesis chapter 4 rerun: the standard environments as .lin files, and the harness
@@ -32,6 +35,9 @@ target_link_libraries(eodm_thesis_bench PRIVATE eodm_bench_peers)
 # Thesis Table 4.5 rerun: the spherized Panda against the thesis' methods and today's peers
 # (needs eodm::robot).
 if(TARGET eodm_robot)
+  # eodm::robot's certified motion check against OMPL's default discrete resolution.
+  add_executable(eodm_robot_motion_bench robot_motion_bench.cpp)
+  target_link_libraries(eodm_robot_motion_bench PRIVATE eodm::runtime eodm::robot)
   add_executable(eodm_robot_arm_bench robot_arm_bench.cpp)
   target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler eodm::runtime eodm::robot eodm_bench_peers)
 endif()

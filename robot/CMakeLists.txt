@@ -12,6 +12,7 @@ endif()
 add_library(eodm_robot
   src/robot_model.cpp
   src/robot_model_bytes.cpp
+  src/motion_check.cpp
   src/urdf_reader.cpp
   src/sphere_check.cpp)
 target_include_directories(eodm_robot PUBLIC

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "eodm/eodm.hpp"
+#include "eodm/robot/motion_check.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 #include "eodmc/eodm_builder.hpp"
@@ -586,6 +587,138 @@ TEST(SphereCheck, PosingAgainAndCheckingDoNotAllocate) {
     hits += static_cast<long>(eodm::robot::checkSpheres(tm.map, pose, checks.data()));
   }
   EXPECT_EQ(gAllocations.load() - before, 0) << "(" << hits << " hits)";
+}
+
+// What the certified motion checks found, against discrete checks every 1 mm.
+struct MotionTally {
+  int collisions = 0, free = 0, sampledHits = 0;
+};
+
+// One motion: certified, then sampled so that no sphere moves more than 1 mm between samples.
+// Every collision the samples find, the certified check finds no later; a collision it reports
+// is a sphere within the tolerance there; and its steps stay within its bound.
+void compareWithSamples(const eodm::Map& map, const RobotModel& m, const RobotPlacement& placement,
+                        const std::vector<double>& q0, const std::vector<double>& q1, MotionTally& tally,
+                        const std::string& what) {
+  static eodm::robot::MotionScratch scratch;
+  const double millimetre = 1e-3 * placement.unitsPerMetre, tolerance = 1e-4 * placement.unitsPerMetre;
+  const eodm::robot::MotionCheck got = eodm::robot::checkMotion(map, m, placement, q0.data(), q1.data(), scratch);
+  std::vector<double> speeds(m.sphereCount()), q(m.dof());
+  m.sphereSpeeds(q0.data(), q1.data(), placement, speeds.data());
+  const double fastest = *std::max_element(speeds.begin(), speeds.end());
+  EXPECT_LE(got.steps, static_cast<size_t>(fastest / tolerance) + 2) << what;
+  const int samples = std::max(1, static_cast<int>(std::ceil(fastest / millimetre)));
+  RobotPose pose;
+  double firstSampledHit = -1;
+  for (int i = 0; i <= samples && firstSampledHit < 0; ++i) {
+    const double t = static_cast<double>(i) / samples;
+    for (size_t j = 0; j < m.dof(); ++j) q[j] = q0[j] + t * (q1[j] - q0[j]);
+    m.pose(q.data(), placement, pose);
+    if (eodm::robot::collides(map, pose)) firstSampledHit = t;
+  }
+  if (firstSampledHit >= 0) {
+    ++tally.sampledHits;
+    EXPECT_NE(got.status, eodm::Status::Free) << what << ": missed a sampled hit at " << firstSampledHit;
+    EXPECT_LE(got.t, firstSampledHit) << what;
+  }
+  if (got.status == eodm::Status::Collision) {
+    ++tally.collisions;
+    for (size_t j = 0; j < m.dof(); ++j) q[j] = q0[j] + got.t * (q1[j] - q0[j]);
+    m.pose(q.data(), placement, pose);
+    bool within = false;
+    for (size_t i = 0; i < pose.size(); ++i)
+      within |= map.collides(pose.centres[i].data(), pose.radii[i] + tolerance * (1 + 1e-9), eodm::Metric::Euclidean);
+    EXPECT_TRUE(within) << what << ": no sphere within the tolerance at t " << got.t;
+  } else if (got.status == eodm::Status::Free) {
+    ++tally.free;
+  }
+}
+
+TEST(MotionCheck, NeverMissesWhatOneMillimetreSamplesFind) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  std::mt19937 rng(11);
+  RobotPlacement placement;
+  placement.base = Eigen::Translation3d(32, 32, 24) * Eigen::Isometry3d::Identity();
+  placement.unitsPerMetre = 20;  // 5 cm voxels
+  MotionTally tally;
+  for (int mapIndex = 0; mapIndex < 10; ++mapIndex) {
+    const TestMap tm = randomMap(6, 10 + mapIndex * 4, 10, rng);
+    for (int k = 0; k < 12; ++k) {
+      std::vector<double> q0 = randomJoints(m, rng), q1 = randomJoints(m, rng);
+      if (k % 2)  // short motions too: a tenth of the way
+        for (size_t j = 0; j < m.dof(); ++j) q1[j] = q0[j] + 0.1 * (q1[j] - q0[j]);
+      compareWithSamples(tm.map, m, placement, q0, q1, tally, "map " + std::to_string(mapIndex) + " motion " + std::to_string(k));
+    }
+  }
+  EXPECT_GT(tally.collisions, 10);
+  EXPECT_GT(tally.free, 10);
+  EXPECT_GT(tally.sampledHits, 10);
+}
+
+// The same through a real scan (geb079, 8 cm voxels): the Panda at free places of the scan.
+TEST(MotionCheck, RandomMotionsThroughARealScan) {
+  SKIP_WITHOUT_SHARED();
+  const fs::path scan = fs::path(EODM_SHARED_DIR) / "maps" / "octomap" / "geb079.bt";
+  if (!fs::exists(scan)) GTEST_SKIP() << scan.string() << " not found (the ../shared test data is absent)";
+  eodm::test::ScratchDir dir;
+  const eodm::test::RunResult built = dir.eodmc("build " + eodm::test::quote(scan.string()) + " -o " +
+                                                eodm::test::quote((dir / "geb079.eodm").string()));
+  ASSERT_EQ(built.status, 0) << built.err;
+  const eodm::Map map = eodm::Map::open((dir / "geb079.eodm").string());
+  const RobotModel m = RobotModel::load(kPanda.string());
+  double lo[3], hi[3];
+  map.extent(lo, hi);
+  std::mt19937 rng(13);
+  MotionTally tally;
+  RobotPose pose;
+  int placed = 0;
+  for (int tries = 0; tries < 2000 && placed < 6; ++tries) {
+    RobotPlacement placement;
+    Eigen::Vector3d base;
+    for (int a = 0; a < 3; ++a) base[a] = std::uniform_real_distribution<double>(lo[a] + 1.2, hi[a] - 1.2)(rng);
+    placement.base = Eigen::Translation3d(base) * Eigen::Isometry3d::Identity();
+    const std::vector<double> home(m.dof(), 0.0);
+    m.pose(home.data(), placement, pose);
+    if (map.distance(base.data()) < 0.3 || eodm::robot::collides(map, pose)) continue;
+    ++placed;
+    for (int k = 0; k < 6; ++k) {
+      std::vector<double> q0 = randomJoints(m, rng), q1 = randomJoints(m, rng);
+      if (k % 2)
+        for (size_t j = 0; j < m.dof(); ++j) q1[j] = q0[j] + 0.1 * (q1[j] - q0[j]);
+      compareWithSamples(map, m, placement, q0, q1, tally, "base " + std::to_string(placed) + " motion " + std::to_string(k));
+    }
+  }
+  EXPECT_EQ(placed, 6);
+  EXPECT_GT(tally.collisions + tally.free, 20);
+}
+
+TEST(MotionCheck, BadInputIsRefusedAndScratchIsReused) {
+  SKIP_WITHOUT_SHARED();
+  const RobotModel m = RobotModel::load(kPanda.string());
+  std::mt19937 rng(12);
+  const TestMap tm = randomMap(6, 10, 8, rng);
+  RobotPlacement placement;
+  placement.base = Eigen::Translation3d(32, 32, 8) * Eigen::Isometry3d::Identity();
+  placement.unitsPerMetre = 20;
+  const std::vector<double> q0 = randomJoints(m, rng), q1 = randomJoints(m, rng);
+  EXPECT_THROW(eodm::robot::checkMotion(tm.map, m, placement, q0, std::vector<double>(6, 0.0)), std::invalid_argument);
+  std::vector<double> bad = q1;
+  bad[3] = std::nan("");
+  EXPECT_THROW(eodm::robot::checkMotion(tm.map, m, placement, q0, bad), std::invalid_argument);
+  bad[3] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(eodm::robot::checkMotion(tm.map, m, placement, q0, bad), std::invalid_argument);
+  EXPECT_THROW(eodm::robot::checkMotion(tm.map, m, placement, q0, q1, 0.0), std::invalid_argument);
+  // A base far outside the map: Outside at once.
+  RobotPlacement away = placement;
+  away.base = Eigen::Translation3d(1e6, 0, 0) * Eigen::Isometry3d::Identity();
+  EXPECT_EQ(eodm::robot::checkMotion(tm.map, m, away, q0, q1).status, eodm::Status::Outside);
+  // A second check with the same scratch allocates nothing.
+  eodm::robot::MotionScratch scratch;
+  eodm::robot::checkMotion(tm.map, m, placement, q0.data(), q1.data(), scratch);
+  const long before = gAllocations.load();
+  eodm::robot::checkMotion(tm.map, m, placement, q1.data(), q0.data(), scratch);
+  EXPECT_EQ(gAllocations.load() - before, 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Forward kinematics of a RobotModel: world-frame spheres from joint values.
 #include "eodm/robot/robot_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -72,6 +73,30 @@ RobotPose RobotModel::pose(const std::vector<double>& q, const RobotPlacement& p
   RobotPose out;
   pose(q.data(), placement, out);
   return out;
+}
+
+void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement,
+                              double* out) const {
+  const double s = placement.unitsPerMetre;
+  for (size_t i = 0; i < bodySpheres_.size(); ++i) {
+    const BodySphere& sphere = bodySpheres_[i];
+    double reach = s * sphere.centre.norm();  // from the current body's frame to the centre
+    double speed = 0;
+    for (int b = sphere.body; b > 0; b = bodies_[b].parent) {
+      const Body& body = bodies_[b];
+      const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
+      if (body.type == JointType::Prismatic) {
+        speed += rate * s;
+        const double travel = std::max(std::fabs(body.multiplier * q0[body.dof] + body.offset),
+                                       std::fabs(body.multiplier * q1[body.dof] + body.offset));
+        reach += s * travel;
+      } else {
+        speed += rate * reach;
+      }
+      reach += s * body.fixed.translation().norm();
+    }
+    out[i] = speed;
+  }
 }
 
 }  // namespace eodm::robot

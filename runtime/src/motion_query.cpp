@@ -113,9 +113,28 @@ double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double 
   struct Pending {
     uint64_t node, first, count;
     int depth;
-    double contact;  // the first contact with the node's bounds
+    double contact;  // a lower bound of the first contact with the node's boxes
+  };
+  // A node's bounds are tested by the slab test against them grown by r on every side (the
+  // sphere of either metric lies in that cube): a few divisions, and a lower bound of the first
+  // contact. Only a box itself gets the exact solve.
+  auto reachOf = [&](const int32_t* b) {
+    double enter = from, leave = to;
+    for (int a = 0; a < D; ++a) {
+      const double lo = b[a] - s.r - s.slack, hi = b[D + a] + s.r + s.slack;
+      if (s.dir[a] == 0.0) {
+        if (!(s.a[a] >= lo && s.a[a] <= hi)) return kInf;
+        continue;
+      }
+      double t0 = (lo - s.a[a]) / s.dir[a], t1 = (hi - s.a[a]) / s.dir[a];
+      if (t0 > t1) std::swap(t0, t1);
+      enter = std::max(enter, t0), leave = std::min(leave, t1);
+    }
+    // Widened by a rounding error of the divisions: never a reach wrongly refused.
+    return enter <= leave + 1e-12 ? enter : kInf;
   };
   auto contactOf = [&](const int32_t* b) {
+    if (!(reachOf(b) <= to)) return kInf;
     double lo[D], hi[D];
     for (int a = 0; a < D; ++a) lo[a] = b[a], hi[a] = b[D + a];
     return firstContactWithBox(lo, hi, s, from, to);
@@ -123,7 +142,7 @@ double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double 
   Pending stack[2 * 64];
   int top = 0;
   double best = kInf;
-  stack[top++] = {0, 0, t.boxCount, 0, contactOf(t.boxTree)};
+  stack[top++] = {0, 0, t.boxCount, 0, reachOf(t.boxTree)};
   while (top > 0) {
     const Pending n = stack[--top];
     if (!(n.contact < best)) continue;
@@ -136,8 +155,8 @@ double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double 
     if (depth >= 64 || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) break;
     const uint64_t leftNodes = m.boxTreeNodesAt[depth][half == (t.boxCount >> depth) ? 0 : 1];
     const uint64_t rightNode = n.node + 1 + leftNodes;
-    const Pending left{n.node + 1, n.first, half, depth, contactOf(t.boxTree + 2 * D * (n.node + 1))};
-    const Pending right{rightNode, n.first + half, n.count - half, depth, contactOf(t.boxTree + 2 * D * rightNode)};
+    const Pending left{n.node + 1, n.first, half, depth, reachOf(t.boxTree + 2 * D * (n.node + 1))};
+    const Pending right{rightNode, n.first + half, n.count - half, depth, reachOf(t.boxTree + 2 * D * rightNode)};
     // The child met first is popped first.
     if (left.contact <= right.contact) stack[top++] = right, stack[top++] = left;
     else stack[top++] = left, stack[top++] = right;
@@ -146,7 +165,58 @@ double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double 
 }
 
 template <int D>
-Motion QueryEngine<D>::firstContact(const double* from, const double* to, double r, Metric metric) const {
+double QueryEngine<D>::contactAlong(const Segment& s, double exit, double length, bool anyContact) const {
+  // An L1 check of radius R at v (voxels): Free proves dist_L1(v) > R, Collision dist_L1(v) <= R.
+  auto checkL1 = [&](const double* v, double R) {
+    Pending q;
+    for (int a = 0; a < D; ++a) q.v[a] = std::min(std::max(v[a], double(m.extentLo[a])), double(m.extentHi[a]));
+    cellOf(q.v, q.cell);
+    q.rInHalfVoxels = 2.0 * R;
+    return decide(q);
+  };
+  auto farther = [&](const double* v, double R) { return checkL1(v, R) == Status::Free; };
+  // A piece lies in the L1 ball of radius half its L1 length around its middle, and a sphere of
+  // radius r in L1's ball of radius r (sqrt(D) r for L2's, §8): its swept sphere is free where
+  // an L1 check of the sum is.
+  const double widen = s.metric == Metric::L1 ? 1.0 : std::sqrt(double{D}) * (1 + 1e-12);
+  double l1Length = 0;
+  for (int a = 0; a < D; ++a) l1Length += std::fabs(s.dir[a]);
+  // The start first: a planner's motions begin at valid states, and one that does not is
+  // answered by one sphere check.
+  if (!farther(s.a, widen * s.r + s.slack)) {
+    if (checkL1(s.a, s.r) == Status::Collision) return 0.0;  // dist_L2 <= dist_L1 <= r
+    if (firstContactInTree(s, 0.0, 0.0) <= 0.0) return 0.0;
+  }
+  struct Piece {
+    double t0, t1;
+  };
+  Piece stack[128];
+  int top = 0;
+  stack[top++] = {0.0, exit};
+  while (top > 0) {
+    const Piece p = stack[--top];
+    const double half = 0.5 * (p.t1 - p.t0) * length;  // voxels, in the metric
+    double mid[D];
+    for (int a = 0; a < D; ++a) mid[a] = s.a[a] + 0.5 * (p.t0 + p.t1) * s.dir[a];
+    if (farther(mid, widen * s.r + 0.5 * (p.t1 - p.t0) * l1Length + s.slack)) continue;
+    // Asked only whether the motion touches: a sphere in contact at the middle says so.
+    const double t = 0.5 * (p.t0 + p.t1);
+    if (anyContact && checkL1(mid, s.r) == Status::Collision) return t;
+    if (half <= kLeafHalfLength || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) {
+      const double c = firstContactInTree(s, p.t0, p.t1);
+      if (c <= p.t1) return c;
+      continue;
+    }
+    // The first half is taken first, so that the first contact found is the least.
+    stack[top++] = {t, p.t1};
+    stack[top++] = {p.t0, t};
+  }
+  return kInf;
+}
+
+template <int D>
+Motion QueryEngine<D>::firstContact(const double* from, const double* to, double r, Metric metric,
+                                    bool anyContact) const {
   Motion out;
   Segment s;
   s.metric = metric;
@@ -163,6 +233,7 @@ Motion QueryEngine<D>::firstContact(const double* from, const double* to, double
     if (s.dir[a] < 0) exit = std::min(exit, (lo - s.a[a]) / s.dir[a]);
   }
   exit = std::max(exit, 0.0);
+  if (anyContact && exit < 1.0 && r >= 0) return Motion{Status::Outside, exit};  // leaving the map is not free
   out.t = 0.0;
   out.status = Status::Collision;
   if (!(r >= 0)) return out;  // a NaN or negative radius fails closed
@@ -173,36 +244,10 @@ Motion QueryEngine<D>::firstContact(const double* from, const double* to, double
   double length = 0;  // of the whole segment, voxels, in the metric
   for (int a = 0; a < D; ++a) length += metric == Metric::L1 ? std::fabs(s.dir[a]) : s.dir[a] * s.dir[a];
   if (metric == Metric::Euclidean) length = std::sqrt(length);
-  // The L1 distance bounds the metric's from below (dist_L2 >= dist_L1 / sqrt(D), §8).
-  const double lowerScale = metric == Metric::L1 ? 1.0 : 1.0 / std::sqrt(double{D});
-  double t0 = 0.0;
-  for (;;) {
-    double v[D];
-    for (int a = 0; a < D; ++a)
-      v[a] = std::min(std::max(s.a[a] + t0 * s.dir[a], double(m.extentLo[a])), double(m.extentHi[a]));
-    const double clearance = 0.5 * distanceInHalfVoxels(v) * lowerScale - s.r;
-    if (length == 0.0) {
-      if (clearance >= kMinStep) break;  // a sphere that does not move: far from everything
-      const double c = firstContactInTree(s, 0.0, 0.0);
-      if (c <= 0.0) return out;
-      break;
-    }
-    const double slack = 1e-9 * (1.0 + std::fabs(clearance + s.r));
-    if (clearance - slack >= kMinStep) {
-      // No obstacle within r of the segment for a parameter step of clearance / length.
-      t0 += (clearance - slack) / length;
-      if (t0 >= exit) break;
-      continue;
-    }
-    // Near an obstacle: the piece up to kMinStep (and the clearance) further is solved exactly.
-    const double t1 = std::min(exit, t0 + (kMinStep + std::max(clearance, 0.0)) / length);
-    const double c = firstContactInTree(s, t0, t1);
-    if (c <= t1) {
-      out.t = std::max(c, 0.0);
-      return out;
-    }
-    if (t1 >= exit) break;
-    t0 = t1;
+  const double contact = contactAlong(s, exit, length, anyContact);
+  if (contact <= exit) {
+    out.t = std::max(contact, 0.0);
+    return out;
   }
   if (exit < 1.0) {
     out.status = Status::Outside;
@@ -220,7 +265,10 @@ Motion Map::firstContact(const double* from, const double* to, double r, Metric 
 }
 
 bool Map::collides(const double* from, const double* to, double r, Metric metric) const {
-  return firstContact(from, to, r, metric).status != Status::Free;
+  const bool any = true;  // any contact will do: the first need not be found
+  const Motion m = s_.dimension == 2 ? QueryEngine<2>(*this).firstContact(from, to, r, metric, any)
+                                     : QueryEngine<3>(*this).firstContact(from, to, r, metric, any);
+  return m.status != Status::Free;
 }
 
 void Map::firstContact(const double* from, const double* to, const double* radii, size_t n, Motion* out,

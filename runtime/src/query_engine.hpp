@@ -638,16 +638,19 @@ struct QueryEngine {
     double slack;
   };
 
-  // The least step of the segment's walk, voxels: where the clearance is smaller, a piece this
-  // long is solved exactly instead.
-  static constexpr double kMinStep = 4.0;
+  // Pieces of a segment at most twice this long (voxels) are solved exactly against the box
+  // tree; longer ones that a check does not prove free are halved.
+  static constexpr double kLeafHalfLength = 1.0;
 
   // The least t in [from, to] at which the sphere touches the box [lo, hi], or +inf.
   static double firstContactWithBox(const double* lo, const double* hi, const Segment& s, double from, double to);
   // The least t in [from, to] at which the sphere touches any box (the box tree's walk, the
   // node met first first), or +inf.
   double firstContactInTree(const Segment& s, double from, double to) const;
-  Motion firstContact(const double* from, const double* to, double r, Metric metric) const;
+  // The least t in [0, exit] at which the sphere touches (the pieces' walk of §11), or +inf;
+  // `length` is the segment's in its metric, voxels.
+  double contactAlong(const Segment& s, double exit, double length, bool anyContact) const;
+  Motion firstContact(const double* from, const double* to, double r, Metric metric, bool anyContact = false) const;
 };
 
 }  // namespace eodm

@@ -76,6 +76,14 @@ class RobotModel {
   // The same into a new pose; throws std::invalid_argument unless q.size() == dof().
   RobotPose pose(const std::vector<double>& q, const RobotPlacement& placement = {}) const;
 
+  // Along the straight joint-space motion q(t) = q0 + t (q1 - q0), t in [0, 1]: for each sphere
+  // an upper bound of how fast its centre moves, map units per unit of t, into out[0 ..
+  // sphereCount()-1]. A revolute joint moves a point at most as fast as its distance from the
+  // joint's origin, which is at most the lengths of the links between them (a prismatic joint
+  // below adds its travel, the larger of its two ends); a prismatic joint moves it at its own
+  // rate (docs/robot.md, "Motions"). Allocation-free.
+  void sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
+
   // The model as bytes (the kinematic chain and the spheres, no URDF), and back: for a process
   // without urdfdom, such as the viewer's WebAssembly build (robot_model_bytes.cpp). fromBytes
   // checks every count and index and throws LoadError for bytes that are not such a model.
