@@ -175,7 +175,28 @@ Answers queryAll(const eodm::Map& map, uint64_t seed, bool verified) {
     double g[3];
     map.gradient(p.data(), eodm::Metric::Euclidean, g);
     out.add(e);
+    // The signed distance searches the octree for free space, bounded by the file: the same
+    // promises, and never positive where the distance is 0.
+    for (eodm::Metric metric : {eodm::Metric::L1, eodm::Metric::Euclidean}) {
+      const double sd = map.signedDistance(p.data(), metric);
+      FUZZ_CHECK(std::isnan(sd) == outside, "the signed distance is NaN exactly outside");
+      FUZZ_CHECK(!(sd > 0) || map.distance(p.data(), metric) > 0, "positive signed distance only off obstacles");
+      map.gradient(p.data(), metric, g);
+      out.add(sd);
+    }
   }
+  // Motions between consecutive points: bounded walks whatever the bytes, and t in [0, 1] (a
+  // damaged file may make collides() and firstContact() disagree).
+  const std::vector<Point> pts = queryPoints(map, seed);
+  for (size_t i = 0; i + 1 < pts.size(); i += 2)
+    for (eodm::Metric metric : {eodm::Metric::L1, eodm::Metric::Euclidean})
+      for (double r : {0.0, 0.5, 2.0}) {
+        const eodm::Motion m = map.firstContact(pts[i].data(), pts[i + 1].data(), r * map.voxelSize(), metric);
+        FUZZ_CHECK(m.status == eodm::Status::Free ? std::isnan(m.t) : (m.t >= 0 && m.t <= 1), "a motion's t is in [0, 1]");
+        map.collides(pts[i].data(), pts[i + 1].data(), r * map.voxelSize(), metric);
+        out.add(static_cast<double>(m.status));
+        out.add(m.t);
+      }
   return out;
 }
 

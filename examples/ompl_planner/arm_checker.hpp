@@ -1,8 +1,9 @@
 // An OMPL validity checker for a robot arm covered by spheres (eodm::robot): a joint-space state
 // is valid when no sphere of the posed arm touches an obstacle (docs/robot.md: each Euclidean
-// sphere tested exactly, robot::collides with SphereRule::Exact). Motions are checked by
-// OMPL's DiscreteMotionValidator in joint space: unlike the sphere robot's clearance walk, a
-// joint step has no simple bound on how far each sphere moves, so this one samples.
+// sphere tested exactly, robot::collides with SphereRule::Exact). Motions are checked either by
+// OMPL's DiscreteMotionValidator in joint space, which samples, or by ArmMotionValidator, the
+// certified check of eodm::robot (motion_check.hpp), which bounds how fast each sphere moves
+// from the kinematics and steps by the clearance: it misses no contact between samples.
 #pragma once
 
 #include <ompl/base/StateValidityChecker.h>
@@ -20,6 +21,7 @@
 
 #include "check_stats.hpp"
 #include "eodm/eodm.hpp"
+#include "eodm/robot/motion_check.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 
@@ -43,6 +45,48 @@ class ArmStateValidityChecker : public ompl::base::StateValidityChecker {
   }
 
  private:
+  const Map& map_;
+  const robot::RobotModel& arm_;
+  robot::RobotPlacement placement_;
+  CheckStats& stats_;
+};
+
+class ArmMotionValidator : public ompl::base::MotionValidator {
+ public:
+  ArmMotionValidator(const ompl::base::SpaceInformationPtr& si, const Map& map, const robot::RobotModel& arm,
+                     const robot::RobotPlacement& placement, CheckStats& stats)
+      : MotionValidator(si), map_(map), arm_(arm), placement_(placement), stats_(stats) {}
+
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {
+    return record(check(s1, s2).status == Status::Free);
+  }
+
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                   std::pair<ompl::base::State*, double>& lastValid) const override {
+    const robot::MotionCheck m = check(s1, s2);
+    if (record(m.status == Status::Free)) return true;
+    lastValid.second = std::max(0.0, m.t - 1e-9);
+    if (lastValid.first) si_->getStateSpace()->interpolate(s1, s2, lastValid.second, lastValid.first);
+    return false;
+  }
+
+ private:
+  robot::MotionCheck check(const ompl::base::State* s1, const ompl::base::State* s2) const {
+    CheckTimer timer(stats_);
+    ++stats_.motionChecks;
+    thread_local robot::MotionScratch scratch;  // checking again never allocates
+    const auto values = [](const ompl::base::State* s) { return s->as<ompl::base::RealVectorStateSpace::StateType>()->values; };
+    const robot::MotionCheck m = robot::checkMotion(map_, arm_, placement_, values(s1), values(s2), scratch);
+    stats_.queries += m.distanceCalls;
+    return m;
+  }
+
+  bool record(bool valid) const {
+    if (valid) ++valid_;
+    else ++invalid_;
+    return valid;
+  }
+
   const Map& map_;
   const robot::RobotModel& arm_;
   robot::RobotPlacement placement_;

@@ -3,7 +3,8 @@
 // map, with every pose checked by eodm::robot against the map.
 //
 //   ompl_arm_planner MAP.eodm URDF --base x,y,z [--units-per-metre S] [--seed N] [--time SECONDS]
-//                    [--checker eodm|fcl --octomap MAP.bt] [--planner rrtconnect|prm] [--resolution R]
+//                    [--checker eodm|fcl --octomap MAP.bt] [--motion certified|discrete] [--planner rrtconnect|prm]
+//                    [--resolution R]
 //                    [--path-out FILE]
 //
 // --checker fcl checks the same poses with FCL as MoveIt would (needs --octomap).
@@ -35,7 +36,8 @@ namespace og = ompl::geometric;
 
 int main(int argc, char** argv) {
   CLI::App app{"Plans for a spherized robot arm through an EODM map with OMPL"};
-  std::string mapPath, urdfPath, baseText, plannerName = "rrtconnect", pathOut, checker = "eodm", octomapPath;
+  std::string mapPath, urdfPath, baseText, plannerName = "rrtconnect", pathOut, checker = "eodm", octomapPath,
+      motion = "discrete";
   double unitsPerMetre = 1, timeLimit = 10, resolution = 0.01;
   unsigned seed = 1;
   app.add_option("map", mapPath, "the compiled map (.eodm)")->required();
@@ -44,6 +46,10 @@ int main(int argc, char** argv) {
   app.add_option("--units-per-metre", unitsPerMetre, "map units per URDF metre (1 for OctoMap maps)");
   app.add_option("--checker", checker, "eodm, or fcl (one fcl::Sphere per sphere against fcl::OcTree, as MoveIt)")
       ->check(CLI::IsMember({"eodm", "fcl"}));
+  app.add_option("--motion", motion,
+                 "eodm: certified (eodm::robot::checkMotion: no contact missed between states) or discrete "
+                 "(OMPL's sampling at --resolution, as fcl)")
+      ->check(CLI::IsMember({"certified", "discrete"}));
   app.add_option("--octomap", octomapPath, "the .bt the map was compiled from (needed by --checker fcl)");
   app.add_option("--planner", plannerName, "rrtconnect or prm")->check(CLI::IsMember({"rrtconnect", "prm"}));
   app.add_option("--seed", seed, "OMPL's and the start/goal sampler's seed");
@@ -97,6 +103,8 @@ int main(int argc, char** argv) {
     if (checker == "eodm") {
       ss.setStateValidityChecker(
           std::make_shared<eodm::examples::ArmStateValidityChecker>(si, map, arm, placement, stats));
+      if (motion == "certified")
+        si->setMotionValidator(std::make_shared<eodm::examples::ArmMotionValidator>(si, map, arm, placement, stats));
     } else {
 #ifdef EODM_EXAMPLE_HAVE_FCL
       if (octomapPath.empty()) throw std::runtime_error("--checker fcl needs --octomap MAP.bt");
@@ -114,7 +122,9 @@ int main(int argc, char** argv) {
     ss.setStartAndGoalStates(start, goal);
     std::printf("planner %s, checker %s, robot %s (%zu joints, %zu spheres) at %g %g %g, seed %u\n",
                 plannerName.c_str(),
-                checker == "eodm" ? "eodm (eodm::robot, exact Euclidean check)" : "fcl (fcl::Sphere per sphere vs fcl::OcTree)",
+                checker != "eodm"      ? "fcl (fcl::Sphere per sphere vs fcl::OcTree; discrete motions)"
+                : motion == "certified" ? "eodm (eodm::robot, exact Euclidean check; certified motions)"
+                                        : "eodm (eodm::robot, exact Euclidean check; discrete motions)",
                 arm.name().c_str(), dof, arm.sphereCount(), b[0], b[1], b[2], seed);
     eodm::examples::RunOptions run;
     run.planner = plannerName;

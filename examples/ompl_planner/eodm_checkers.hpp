@@ -134,4 +134,43 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
   double initialStep_;  // the first step tried at each motion: half a voxel
 };
 
+// The exact motion check (docs/math.md §11): the sphere swept along the segment touches no
+// obstacle, with no resolution and no step floor; the last valid state of a refused motion is
+// just before its first contact.
+class ExactMotionValidator : public ompl::base::MotionValidator {
+ public:
+  ExactMotionValidator(const ompl::base::SpaceInformationPtr& si, const Map& map, double radius, CheckStats& stats)
+      : MotionValidator(si), map_(map), radius_(radius), stats_(stats) {}
+
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {
+    CheckTimer timer(stats_);
+    ++stats_.motionChecks;
+    ++stats_.queries;
+    return record(!map_.collides(coordinates(s1), coordinates(s2), radius_, Metric::Euclidean));
+  }
+
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                   std::pair<ompl::base::State*, double>& lastValid) const override {
+    CheckTimer timer(stats_);
+    ++stats_.motionChecks;
+    ++stats_.queries;
+    const Motion m = map_.firstContact(coordinates(s1), coordinates(s2), radius_, Metric::Euclidean);
+    if (record(m.status == Status::Free)) return true;
+    lastValid.second = std::max(0.0, m.t - 1e-9);  // the contact itself is not valid
+    if (lastValid.first) si_->getStateSpace()->interpolate(s1, s2, lastValid.second, lastValid.first);
+    return false;
+  }
+
+ private:
+  bool record(bool valid) const {
+    if (valid) ++valid_;
+    else ++invalid_;
+    return valid;
+  }
+
+  const Map& map_;
+  double radius_;
+  CheckStats& stats_;
+};
+
 }  // namespace eodm::examples

@@ -1,7 +1,7 @@
 // An OMPL planner for a spherical robot through a compiled map, with EODM as its collision
 // checker (or FCL's OcTree checker, as MoveIt uses, for comparison on the same map and seed).
 //
-//   ompl_planner MAP.eodm [--octomap MAP.bt] [--checker eodm|fcl] [--motion clearance|discrete]
+//   ompl_planner MAP.eodm [--octomap MAP.bt] [--checker eodm|fcl] [--motion exact|clearance|discrete]
 //                [--radius R] [--seed N]
 //                [--bounds x0,y0,z0,x1,y1,z1] [--start x,y,z --goal x,y,z] [--time SECONDS] [--planner rrtconnect|prm]
 //                [--path-out FILE]
@@ -100,8 +100,9 @@ int main(int argc, char** argv) {
   app.add_option("--checker", checker, "eodm (exact Euclidean distance) or fcl (fcl::OcTree, as MoveIt)")
       ->check(CLI::IsMember({"eodm", "fcl"}));
   app.add_option("--motion", motion,
-                 "eodm: clearance (steps of the distance minus the radius) or discrete (OMPL's sampling, as fcl)")
-      ->check(CLI::IsMember({"clearance", "discrete"}));
+                 "eodm: exact (the swept sphere, Map::collides(a, b, r)), clearance (steps of the distance minus the "
+                 "radius) or discrete (OMPL's sampling, as fcl)")
+      ->check(CLI::IsMember({"exact", "clearance", "discrete"}));
   app.add_option("--planner", plannerName, "rrtconnect or prm")->check(CLI::IsMember({"rrtconnect", "prm"}));
   app.add_option("--radius", radius, "robot radius in world units (default: 2 voxels)");
   app.add_option("--bounds", boundsText, "xmin,ymin,zmin,xmax,ymax,zmax: the planning box (default: the mapped extent)");
@@ -151,7 +152,9 @@ int main(int argc, char** argv) {
     CheckStats stats;
     if (checker == "eodm") {
       ss.setStateValidityChecker(std::make_shared<eodm::examples::EodmStateValidityChecker>(si, map, radius, stats));
-      if (motion == "clearance")
+      if (motion == "exact")
+        si->setMotionValidator(std::make_shared<eodm::examples::ExactMotionValidator>(si, map, radius, stats));
+      else if (motion == "clearance")
         si->setMotionValidator(std::make_shared<eodm::examples::ClearanceMotionValidator>(si, map, radius, stats));
       else
         si->setStateValidityCheckingResolution(resolution / space->getMaximumExtent());
@@ -167,8 +170,9 @@ int main(int argc, char** argv) {
     for (int a = 0; a < 3; ++a) s[a] = start[a], g[a] = goal[a];
     ss.setStartAndGoalStates(s, g);
     std::printf("planner %s, checker %s, seed %u, radius %g\n", plannerName.c_str(),
-                checker == "eodm" ? (motion == "clearance" ? "eodm (Euclidean distance > r; clearance-stepping motions)"
-                                                           : "eodm (Euclidean distance > r; discrete motions)")
+                checker == "eodm" ? (motion == "exact"       ? "eodm (Euclidean distance > r; exact swept-sphere motions)"
+                                     : motion == "clearance" ? "eodm (Euclidean distance > r; clearance-stepping motions)"
+                                                             : "eodm (Euclidean distance > r; discrete motions)")
                                   : "fcl (fcl::Sphere vs fcl::OcTree; discrete motions)",
                 seed, radius);
     std::printf("start %.4f %.4f %.4f\ngoal  %.4f %.4f %.4f\n", start[0], start[1], start[2], goal[0], goal[1], goal[2]);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bindings.hpp"
+#include "eodm/robot/motion_check.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 
@@ -143,6 +144,29 @@ class PyRobot {
     return out;
   }
 
+  // The certified check of the straight joint-space motion q0 -> q1 (docs/robot.md, "Motions"):
+  // Motion(status, t), the GIL released.
+  py::object checkMotion(const py::object& map, const Joints& q0, const Joints& q1, const py::object& base,
+                         double unitsPerMetre, const py::object& tolerance) const {
+    const size_t dof = model_->dof();
+    for (const Joints* q : {&q0, &q1})
+      if (q->ndim() != 1 || static_cast<size_t>(q->shape(0)) != dof)
+        throw py::value_error("q0 and q1 must have shape (" + std::to_string(dof) + ",) for " + model_->name());
+    const eodm::Map& m = mapOf(map);
+    const RobotPlacement placement = placementOf(base, unitsPerMetre);
+    const double tol = tolerance.is_none() ? -1.0 : tolerance.cast<double>();
+    if (!tolerance.is_none() && !(tol > 0)) throw py::value_error("tolerance must be positive");
+    eodm::robot::MotionCheck result;
+    try {
+      py::gil_scoped_release free;
+      eodm::robot::MotionScratch scratch;
+      result = eodm::robot::checkMotion(m, *model_, placement, q0.data(), q1.data(), scratch, tol);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    return py::module_::import("eodm").attr("Motion")(py::int_(statusCode(result.status)), py::float_(result.t));
+  }
+
  private:
   std::shared_ptr<RobotModel> model_;
   PyPose last_;
@@ -174,7 +198,11 @@ void bindRobot(py::module_& m) {
            "RobotCheck(status, distance, first_hit, collides) of the last pose")
       .def("collides", &PyRobot::collides, py::arg("map"), py::arg("configurations"), py::kw_only(),
            py::arg("base") = py::none(), py::arg("units_per_metre") = 1.0, py::arg("rule") = "exact",
-           "For a batch (m, dof) of configurations: whether each one's spheres touch an obstacle or leave the map.");
+           "For a batch (m, dof) of configurations: whether each one's spheres touch an obstacle or leave the map.")
+      .def("check_motion", &PyRobot::checkMotion, py::arg("map"), py::arg("q0"), py::arg("q1"), py::kw_only(),
+           py::arg("base") = py::none(), py::arg("units_per_metre") = 1.0, py::arg("tolerance") = py::none(),
+           "Motion(status, t): the certified check of the straight joint-space motion q0 -> q1, which misses no "
+           "contact anywhere along it (a sphere within the tolerance, default 0.1 mm, counts as touching).");
 }
 
 }  // namespace eodm::python

@@ -303,3 +303,25 @@ def test_robot_pose_and_check(tmp_path):
         robot.pose(np.zeros(6))
     with pytest.raises(eodm.Error):
         eodm.Robot.from_urdf(str(tmp_path / "missing.urdf"))
+
+
+@pytest.mark.skipif(not os.path.exists(PANDA), reason="the shared Panda URDF is absent (../shared)")
+def test_robot_motion_is_certified(tmp_path):
+    """check_motion finds every collision that poses every 1/500 of the motion find."""
+    m, _ = random_map(tmp_path, 3, 6, 30, 21)
+    robot = eodm.Robot.from_urdf(PANDA)
+    rng = np.random.default_rng(21)
+    lo, hi = np.array(robot.lower_limits), np.array(robot.upper_limits)
+    base = np.array([32.0, 32.0, 24.0])
+    found = 0
+    for _ in range(12):
+        q0, q1 = rng.uniform(lo, hi), rng.uniform(lo, hi)
+        motion = robot.check_motion(m, q0, q1, base=base, units_per_metre=20.0)
+        states = q0 + np.linspace(0, 1, 501)[:, None] * (q1 - q0)
+        sampled = robot.collides(m, states, base=base, units_per_metre=20.0)
+        if sampled.any():
+            found += 1
+            assert motion.status != eodm.FREE and motion.t <= np.linspace(0, 1, 501)[sampled.argmax()] + 1e-12
+    assert found > 0
+    with pytest.raises(ValueError):
+        robot.check_motion(m, q0[:3], q1, base=base)

@@ -1,8 +1,7 @@
-// Motion checks (docs/math.md §11): a sphere of radius r swept along a segment. Far from
-// obstacles the segment is crossed in steps as long as its clearance (conservative advancement:
-// the distance is 1-Lipschitz); near them a piece of the segment is solved exactly against every
-// box within reach, found in the box tree. Every step advances by at least kMinStep voxels, so
-// the count of steps is bounded by the segment's length inside the extent.
+// Motion checks (docs/math.md §11): a sphere of radius r swept along a segment. A piece whose
+// bounding ball one collision check proves free is free; other pieces are halved, down to
+// pieces of at most 2 voxels, which are solved exactly against every box within reach, found in
+// the box tree. The work is bounded by the segment's length inside the extent.
 #include "query_engine.hpp"
 
 namespace eodm {

@@ -179,9 +179,9 @@ class Map {
   // obstacle (r >= its distance there: contact counts), exact to within 1e-9 in t; or where the
   // segment first leaves the extent, when that comes first. collides() is true unless the whole
   // motion is free: a contact anywhere, or a segment that leaves the map. A NaN or negative
-  // radius is a collision at t = 0 (fail closed); a NaN or infinite end point is Outside. The
-  // walk takes at most (length inside the extent) / 4 voxels + 2 steps, each a distance lookup
-  // or an exact solve against the boxes within reach.
+  // radius is a collision at t = 0 (fail closed); a NaN or infinite end point is Outside. A
+  // segment L voxels long inside the extent takes at most 2L + 2 collision checks and L + 1
+  // exact solves against the boxes within reach.
   Motion firstContact(const double* from, const double* to, double r, Metric metric = Metric::L1) const;
   bool collides(const double* from, const double* to, double r, Metric metric) const;
   // n segments: from and to packed (dimension() coordinates each), n radii, n results.
