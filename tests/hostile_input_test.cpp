@@ -164,6 +164,27 @@ TEST_F(HostileInput, NonRegularFilesAndLongTokens) {
   refused(file("long.lin", "4\n16 16 0\n" + std::string(3000000, '7') + " 4\n"), "(3000000 bytes)");
 }
 
+// A FIFO as the input of every command that reads a map or a .lin is refused before it is
+// opened, with the message naming it; under a timeout, since opening one would block for ever.
+TEST_F(HostileInput, EveryReaderRefusesAFifoWithoutBlocking) {
+  const fs::path map = dir_ / "pipe.eodm", lin = dir_ / "pipe.lin", out = dir_ / "never.eodm";
+  ASSERT_EQ(::mkfifo(map.c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(lin.c_str(), 0600), 0);
+  const std::string m = quote(map), o = quote(out);
+  for (const std::string& args :
+       {"build " + quote(lin) + " -o " + o, "verify " + m, "verify --quick " + m, "info " + m, "pack " + m + " -o " + o,
+        "unpack " + m + " -o " + o, "install " + m + " " + o, "query " + m + " --random 3 --radius 1",
+        "render " + m + " -o " + quote(dir_ / "never.png"), "view " + m + " --port 0"}) {
+    SCOPED_TRACE(args);
+    const RunResult r = run("exec timeout 20 " + quote(EODMC_PATH) + " " + args);
+    EXPECT_NE(r.status, 124) << "blocked on the FIFO";
+    EXPECT_EQ(r.status, 1);
+    const fs::path named = args.rfind("build", 0) == 0 ? lin : map;
+    EXPECT_TRUE(contains(r.err, named.string() + ": not a regular file (a FIFO)")) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
 // A build interrupted by TERM, INT, HUP or KILL at any moment leaves no temporary beside its
 // output, and an existing output keeps its old bytes.
 TEST_F(HostileInput, InterruptedBuildsLeaveNothing) {

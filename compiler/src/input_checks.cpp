@@ -1,12 +1,15 @@
 #include "eodmc/input_checks.hpp"
 
-#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
+
+#include "eodm/regular_file.hpp"
 
 #include "eodmc/node_list.hpp"
 
@@ -59,17 +62,37 @@ void checkWorldUnits(const std::string& what, double voxelSize, const double* or
                        "voxels stay distinct in double precision");
 }
 
-uint64_t regularFileSize(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw cannotOpenForReading(path);
-  if (!S_ISREG(st.st_mode))
-    throw InputError(path + ": not a regular file (" +
-                     std::string(S_ISFIFO(st.st_mode)  ? "a FIFO"
-                                 : S_ISDIR(st.st_mode) ? "a directory"
-                                 : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
-                                                                               : "not a plain file") +
-                     "); eodmc reads maps from regular files only");
-  return static_cast<uint64_t>(st.st_size);
+InputFile::InputFile(const std::string& path) {
+  const eodm::RegularFile file = eodm::openRegularFile(path);
+  if (file.fd < 0) throw InputError(file.error);
+  buffer_.fd = file.fd;
+  size_ = file.size;
 }
+
+InputFile::~InputFile() { ::close(buffer_.fd); }
+
+InputFile::Buffer::int_type InputFile::Buffer::underflow() {
+  if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+  ssize_t got;
+  do got = ::read(fd, bytes, sizeof bytes);
+  while (got < 0 && errno == EINTR);
+  if (got < 0) throw InputError(std::string("read error: ") + std::strerror(errno));
+  setg(bytes, bytes, bytes + got);
+  return got == 0 ? traits_type::eof() : traits_type::to_int_type(*gptr());
+}
+
+InputFile::Buffer::pos_type InputFile::Buffer::seekoff(off_type off, std::ios_base::seekdir dir,
+                                                        std::ios_base::openmode) {
+  if (dir == std::ios_base::cur) off -= egptr() - gptr();  // the descriptor is ahead by the buffered bytes
+  const off_t at = ::lseek(fd, off, dir == std::ios_base::beg ? SEEK_SET : dir == std::ios_base::cur ? SEEK_CUR : SEEK_END);
+  setg(bytes, bytes, bytes);
+  return at < 0 ? pos_type(off_type(-1)) : pos_type(at);
+}
+
+InputFile::Buffer::pos_type InputFile::Buffer::seekpos(pos_type pos, std::ios_base::openmode which) {
+  return seekoff(off_type(pos), std::ios_base::beg, which);
+}
+
+uint64_t regularFileSize(const std::string& path) { return InputFile(path).size(); }
 
 }  // namespace eodmc

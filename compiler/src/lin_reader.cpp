@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
 #include <string>
 #include <vector>
+
+#include "eodmc/input_checks.hpp"
 
 namespace eodmc {
 
@@ -140,9 +141,8 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
 }
 
 NodeList LinReader::readFile(const std::string& path) const {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw cannotOpenForReading(path);
-  return read(in, path);
+  InputFile file(path);
+  return read(file.stream(), path);
 }
 
 }  // namespace eodmc

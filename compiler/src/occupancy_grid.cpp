@@ -37,9 +37,9 @@ struct GrayImage {
 
 // PGM, binary (P5) or text (P2), maxval up to 65535 (scaled to 0..255).
 GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
-  const uint64_t fileBytes = regularFileSize(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open the map image");
+  InputFile file(path);
+  const uint64_t fileBytes = file.size();
+  std::istream& in = file.stream();
   std::string magic;
   in >> magic;
   if (magic != "P5" && magic != "P2") fail(path, "not a PGM image (magic '" + shortened(magic) + "')");
@@ -97,8 +97,11 @@ GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
 
 // PNG through libpng, converted to 8-bit gray (colour averaged as map_server does; alpha dropped).
 GrayImage readPng(const std::string& path, uint64_t maxMemory) {
-  const uint64_t fileBytes = regularFileSize(path);
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  InputFile file(path);
+  const uint64_t fileBytes = file.size();
+  const int fd = ::dup(file.fd());  // libpng reads a FILE; it gets its own descriptor of the checked file
+  std::unique_ptr<FILE, int (*)(FILE*)> f(fd >= 0 ? ::fdopen(fd, "rb") : nullptr, &std::fclose);
+  if (!f && fd >= 0) ::close(fd);
   if (!f) fail(path, "cannot open the map image");
   unsigned char sig[8];
   if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0) fail(path, "not a PNG image");
@@ -191,9 +194,8 @@ NodeList gridToNodeList(const OccupancyGrid& g) {
 }
 
 OccupancyGrid readMovingAiMap(const std::string& path) {
-  regularFileSize(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw cannotOpenForReading(path);
+  InputFile file(path);
+  std::istream& in = file.stream();
   OccupancyGrid g;
   std::string line;
   long lineNo = 0;
@@ -250,9 +252,9 @@ OccupancyGrid readMovingAiMap(const std::string& path) {
 }
 
 OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, uint64_t maxMemory) {
-  if (regularFileSize(yamlPath) > (1u << 20)) fail(yamlPath, "larger than 1 MiB: not a map_server .yaml");
-  std::ifstream in(yamlPath);
-  if (!in) throw cannotOpenForReading(yamlPath);
+  InputFile file(yamlPath);
+  if (file.size() > (1u << 20)) fail(yamlPath, "larger than 1 MiB: not a map_server .yaml");
+  std::istream& in = file.stream();
   std::string image, line;
   double resolution = 0, occupied = 0.65, free = 0.196, origin[3] = {0, 0, 0};
   int negate = 0;
@@ -321,13 +323,9 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
   if (origin[2] != 0) fail(yamlPath, "a rotated origin (yaw != 0) is not supported");
   const std::string dir = yamlPath.find('/') == std::string::npos ? "" : yamlPath.substr(0, yamlPath.rfind('/') + 1);
   const std::string imagePath = image[0] == '/' ? image : dir + image;
-  // access() before opening: opening a FIFO would block.
   if (::access(imagePath.c_str(), R_OK) != 0) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
-  regularFileSize(imagePath);
-  std::ifstream probe(imagePath, std::ios::binary);
-  if (!probe) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
   unsigned char head[8] = {};
-  probe.read(reinterpret_cast<char*>(head), 8);
+  InputFile(imagePath).stream().read(reinterpret_cast<char*>(head), 8);
   const bool png = head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
   const bool pgm = head[0] == 'P' && (head[1] == '5' || head[1] == '2');
   if (!png && !pgm) fail(imagePath, "the map image is neither PGM nor PNG");

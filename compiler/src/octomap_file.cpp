@@ -203,12 +203,10 @@ OctomapFile parseOctomapFile(std::string bytes, const std::string& name) {
 }
 
 OctomapFile readOctomapFile(const std::string& path) {
-  regularFileSize(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw cannotOpenForReading(path);
+  InputFile file(path);
   std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read error");
+  s << file.stream().rdbuf();
+  if (file.stream().bad() || s.bad()) throw InputError(path + ": read error");
   return parseOctomapFile(s.str(), path);
 }
 

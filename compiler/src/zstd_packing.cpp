@@ -39,13 +39,10 @@ AlignedBytes packZstd(const unsigned char* data, size_t size, int level) {
 }
 
 AlignedBytes readWholeFile(const std::string& path, size_t limit) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
-  const std::streamoff end = in.tellg();
-  if (end < 0) throw std::runtime_error(path + ": cannot read (not a regular file?)");
-  const size_t size = std::min(static_cast<size_t>(end), limit);
+  InputFile file(path);
+  std::istream& in = file.stream();
+  const size_t size = static_cast<size_t>(std::min<uint64_t>(file.size(), limit));
   AlignedBytes bytes(size);
-  in.seekg(0);
   if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
     throw std::runtime_error(path + ": read error");
   return bytes;
@@ -67,9 +64,8 @@ AlignedBytes readMapFile(const std::string& path, uint64_t maxSize) {
 }
 
 uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink) {
-  regularFileSize(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
+  InputFile file(path);
+  std::istream& in = file.stream();
   std::vector<unsigned char> inBuf(ZSTD_DStreamInSize());
   // The output buffer: 1 MiB, or the declared size when smaller; never zeroed, since zstd
   // writes before anything reads it.

@@ -5,6 +5,8 @@ Run by ctest (python/CMakeLists.txt) with the build's eodm on PYTHONPATH."""
 import concurrent.futures
 import math
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -194,6 +196,17 @@ def test_bad_input_of_every_kind(tmp_path):
         eodm.build(str(bad), str(tmp_path / "never.eodm"), unknown="occupied")
     with pytest.raises(eodm.Error, match="map.txt: unknown input format"):
         eodm.build(str(tmp_path / "map.txt"), str(tmp_path / "never.eodm"))
+
+
+@pytest.mark.parametrize("call", ["eodm.info(path)", "eodm.Map.open(path)", "eodm.Map.open(path, verify='full')",
+                                  "eodm.build(path, path + '.eodm')"])
+def test_a_fifo_is_refused_without_blocking(tmp_path, call):
+    """In a child process with a timeout: opening a FIFO would wait for a writer for ever."""
+    fifo = tmp_path / ("pipe.lin" if "build" in call else "pipe.eodm")
+    os.mkfifo(fifo)
+    code = f"import eodm, sys\npath = sys.argv[1]\ntry:\n    {call}\nexcept eodm.Error as e:\n    print(e)\n"
+    r = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=30)
+    assert f"{fifo}: not a regular file (a FIFO)" in r.stdout, r.stdout + r.stderr
 
 
 def test_info_is_the_header(tmp_path):

@@ -1,9 +1,7 @@
 // Opening a map: mmap the file, then validate the header and every section's bounds once, so
 // that queries can read without checks beyond cheap index clamps (the FlatBuffers-verifier
 // model). Validation is O(1) in the file's size: it reads the header, never the sections.
-#include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -16,6 +14,7 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
+#include "eodm/regular_file.hpp"
 #include "open_failure.hpp"
 
 namespace eodm {
@@ -44,19 +43,11 @@ const char* toString(Status s) {
 }
 
 Map Map::open(const std::string& path, const OpenOptions& options) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open for reading: " + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) {
-    int e = errno;
-    ::close(fd);
-    throw Error(path + ": cannot stat: " + std::strerror(e));
-  }
-  if (!S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw Error(path + ": not a regular file");
-  }
-  const size_t size = static_cast<size_t>(st.st_size);
+  // Refused before a blocking open: a FIFO would hang here (eodm/regular_file.hpp).
+  const RegularFile file = openRegularFile(path);
+  if (file.fd < 0) throw Error(file.error);
+  const int fd = file.fd;
+  const size_t size = static_cast<size_t>(file.size);
   if (size < fmt::kHeaderSize) {
     ::close(fd);
     fail(path, 0, "file is " + std::to_string(size) + " bytes, shorter than the " +

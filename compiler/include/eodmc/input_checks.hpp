@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <istream>
 #include <optional>
+#include <streambuf>
 #include <string>
 
 namespace eodmc {
@@ -20,6 +22,36 @@ std::optional<uint64_t> parseCount(const std::string& text, uint64_t max);
 // Throws InputError("<what>: ...") unless voxelSize is a positive normal number and the world of
 // 2^16 voxels from `origin` (its first `dimension` coordinates) has finite corners.
 void checkWorldUnits(const std::string& what, double voxelSize, const double* origin, int dimension);
+
+// A regular file open for reading, refused before it is opened when it is anything else (a FIFO,
+// a device, a directory: eodm/regular_file.hpp), read as a stream from the descriptor that was
+// checked. Every reader of the compiler opens its files through it.
+class InputFile {
+ public:
+  // Throws InputError naming `path` when it cannot be opened or is not a regular file.
+  explicit InputFile(const std::string& path);
+  ~InputFile();
+  InputFile(const InputFile&) = delete;
+  InputFile& operator=(const InputFile&) = delete;
+
+  uint64_t size() const { return size_; }
+  int fd() const { return buffer_.fd; }
+  std::istream& stream() { return stream_; }
+
+ private:
+  // Reads the descriptor through a fixed buffer; seeks with lseek (tellg, seekg).
+  struct Buffer : std::streambuf {
+    int fd = -1;
+    char bytes[1 << 16];
+    int_type underflow() override;
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override;
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override;
+  };
+
+  Buffer buffer_;
+  std::istream stream_{&buffer_};
+  uint64_t size_ = 0;
+};
 
 // The size in bytes of the regular file at `path`; throws InputError naming it when it cannot be
 // opened or is not a regular file (a FIFO, a device, a directory).
