@@ -475,6 +475,47 @@ TEST(Exactness, OutsideAndNaN) {
   EXPECT_TRUE(hits[1] && hits[3]);
 }
 
+// A NaN or negative radius fails closed (eodm.hpp, "Radii"): a collision at every point of the
+// map, free or inside an obstacle, in both metrics, single and batch; outside, still outside.
+TEST(Exactness, NaNAndNegativeRadiiCollide) {
+  std::mt19937 rng(6);
+  for (int d : {2, 3}) {
+    Compiled c = compile(eodm::test::randomBoxes(d, 4, 3, 5, rng));
+    const double nan = std::nan("");
+    // Points packed d by d: one inside an obstacle, one in free space, one outside the map.
+    double points[3 * 3] = {}, far[3] = {};
+    bool haveInside = false, haveFree = false;
+    for (int i = 0; i < 16 * 16 * 16 && !(haveInside && haveFree); ++i) {
+      const double p[3] = {0.5 + i % 16, 0.5 + i / 16 % 16, d == 3 ? 0.5 + i / 256 : 0.5};
+      bool& have = c.map.distance(p) == 0 ? haveInside : haveFree;
+      if (!have) std::copy(p, p + d, points + (&have == &haveInside ? 0 : d)), have = true;
+    }
+    ASSERT_TRUE(haveInside && haveFree);
+    for (int a = 0; a < d; ++a) far[a] = 16, points[2 * d + a] = -1;
+    for (const double r : {nan, -1.0, -0.0 - 1e-300, -std::numeric_limits<double>::infinity()}) {
+      SCOPED_TRACE(std::to_string(d) + "D radius " + std::to_string(r));
+      for (const eodm::Metric metric : {eodm::Metric::L1, eodm::Metric::Euclidean}) {
+        for (size_t i = 0; i < 2; ++i) {
+          EXPECT_EQ(c.map.check(points + i * d, r, metric), eodm::Status::Collision);
+          EXPECT_TRUE(c.map.collides(points + i * d, r, metric));
+        }
+        EXPECT_EQ(c.map.check(far, r, metric), eodm::Status::Collision);
+        EXPECT_EQ(c.map.check(points + 2 * d, r, metric), eodm::Status::Outside);
+        const double radii[3] = {r, r, r};
+        eodm::Status status[3];
+        bool hits[3];
+        c.map.check(points, radii, 3, status, metric);
+        c.map.collides(points, radii, 3, hits, metric);
+        EXPECT_EQ(status[0], eodm::Status::Collision);
+        EXPECT_EQ(status[1], eodm::Status::Collision);
+        EXPECT_EQ(status[2], eodm::Status::Outside);
+        EXPECT_TRUE(hits[0] && hits[1] && hits[2]);
+      }
+      EXPECT_EQ(c.map.check(points, r), eodm::Status::Collision);
+    }
+  }
+}
+
 }  // namespace
 
 namespace {

@@ -57,6 +57,12 @@ inline RadiusBatch radiiOf(const py::handle& radii, size_t n) {
     throw py::value_error("radii must be a number or have shape (" + std::to_string(n) + ",); got shape " +
                           shapeText(b.array));
   }
+  // The runtime takes a NaN or negative radius as a collision (fail closed, eodm.hpp); here,
+  // where a caller can be told, it is an error instead. None arrives as NaN.
+  for (size_t i = 0; i < n; ++i)
+    if (!(b.data[i] >= 0))
+      throw py::value_error("radii must be numbers >= 0 (not NaN or None); radius " + std::to_string(i) + " is " +
+                            std::to_string(b.data[i]));
   return b;
 }
 

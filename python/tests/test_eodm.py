@@ -181,8 +181,13 @@ def test_bad_input_of_every_kind(tmp_path):
         m.distance(np.zeros(3), metric="manhattan")
     with pytest.raises(ValueError, match="verify must be"):
         eodm.Map.open(str(tmp_path / "map3-8.eodm"), verify="some")
-    # NaN radii are never a collision inside the map (r >= d is false), NaN points are outside.
-    assert m.check(np.array([5.0, 5, 5]), math.nan) == eodm.FREE
+    # A NaN, None or negative radius is an error (the C++ runtime fails closed instead); NaN
+    # points are outside.
+    for bad in (math.nan, None, -1.0, np.array([1.0, math.nan])):
+        for call in (m.check, m.collides):
+            for metric in ("l1", "euclidean"):
+                with pytest.raises(ValueError, match=r"radii must be numbers >= 0"):
+                    call(np.array([[5.0, 5, 5], [1, 1, 1]]), bad, metric=metric)
     assert m.check(np.array([math.nan, 5, 5]), 1.0) == eodm.OUTSIDE
     # The compiler's errors, with eodmc's messages.
     bad = tmp_path / "bad.lin"

@@ -55,7 +55,7 @@ Status QueryEngine<D>::checkEuclidean(const double* p, double r) const {
   Pending q;
   if (!locate(p, r * std::sqrt(double{D}) * (1 + 1e-12), q)) return Status::Outside;
   if (decide(q) == Status::Free) return Status::Free;  // d1 > sqrt(D) r, so d2 >= d1 / sqrt(D) > r
-  const double rv = r * m.invVoxelSize;
+  const double rv = failClosed(r) * m.invVoxelSize;
   const Node n = nodeOf(q.code, q.cell);  // not free: decide() got past the TopLower byte and set q.code
   if (0.5 * distanceInHalfVoxels(n, q.code, q.v) <= rv) return Status::Collision;  // d2 <= d1 <= r
   // A listed box within r is a witness; only a free answer needs the whole tree.

@@ -320,10 +320,14 @@ struct QueryEngine {
     double upper;  // §4's upper bound at v, set by decideByBounds()
   };
 
+  // A NaN or negative radius is taken as infinite: it collides wherever the map has an
+  // obstacle, so that a caller's bad number fails closed (eodm.hpp, "Radii").
+  static double failClosed(double r) { return r >= 0 ? r : kInf; }
+
   // Step 1: false when p is outside the world.
   bool locate(const double* p, double r, Pending& q) const {
     if (!toVoxels(p, q.v)) return false;
-    q.rInHalfVoxels = 2.0 * r * m.invVoxelSize;
+    q.rInHalfVoxels = 2.0 * failClosed(r) * m.invVoxelSize;
     cellOf(q.v, q.cell);
     return true;
   }

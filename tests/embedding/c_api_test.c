@@ -156,6 +156,26 @@ static void checkQueries(const eodm_map* map, int d) {
   CHECK(eodm_check(map, outside, 0) == EODM_OUTSIDE, "outside point");
   CHECK(eodm_collides(map, outside, 0) == 1, "outside collides");
   CHECK(isnan(eodm_distance(map, outside)), "outside distance");
+  /* A NaN or negative radius fails closed: a collision everywhere in the map, single and batch. */
+  const double bad[2] = {NAN, -1};
+  for (int i = 0; i < 2; ++i) {
+    const double pair[6] = {points[0], points[1], points[2], points[3], points[4], points[5]};
+    const double r2[2] = {bad[i], bad[i]};
+    for (int metric = 0; metric < 2; ++metric) {
+      const eodm_metric m = metric ? EODM_EUCLIDEAN : EODM_L1;
+      CHECK(eodm_check_metric(map, points, bad[i], m) == EODM_COLLISION, "%dD radius %g check", d, bad[i]);
+      CHECK(eodm_collides_metric(map, points, bad[i], m) == 1, "%dD radius %g collides", d, bad[i]);
+      eodm_status s2[2];
+      unsigned char h2[2];
+      eodm_check_batch_metric(map, pair, r2, 2, s2, m);
+      eodm_collides_batch_metric(map, pair, r2, 2, h2, m);
+      CHECK(s2[0] == EODM_COLLISION && s2[1] == EODM_COLLISION, "%dD radius %g batch check", d, bad[i]);
+      CHECK(h2[0] == 1 && h2[1] == 1, "%dD radius %g batch collides", d, bad[i]);
+    }
+    CHECK(eodm_check(map, points, bad[i]) == EODM_COLLISION, "%dD radius %g", d, bad[i]);
+    CHECK(eodm_collides(map, points, bad[i]) == 1, "%dD radius %g", d, bad[i]);
+    CHECK(eodm_check(map, outside, bad[i]) == EODM_OUTSIDE, "%dD radius %g outside", d, bad[i]);
+  }
 }
 
 static void checkMap(const char* eodmc, const char* work, int d, int round) {

@@ -79,7 +79,9 @@ const double* eodm_origin(const eodm_map* map);
 void eodm_extent(const eodm_map* map, double* lo, double* hi);
 
 /* Single queries; p has eodm_dimension() coordinates. `map` must be an open map (not NULL): the
- * query functions do not check it, as the C++ calls they forward to have no null state. */
+ * query functions do not check it, as the C++ calls they forward to have no null state.
+ * Radii fail closed: a NaN or negative r is EODM_COLLISION (collides: 1) at every point of the
+ * map, in the single, batch and metric calls alike; outside the map it is EODM_OUTSIDE. */
 double eodm_distance(const eodm_map* map, const double* p);
 int eodm_collides(const eodm_map* map, const double* p, double r); /* 1 or 0 */
 eodm_status eodm_check(const eodm_map* map, const double* p, double r);

@@ -118,6 +118,9 @@ class Map {
 
   // r >= distance(p), answered by the cheapest path that is still exact. Outside: true (a
   // planner must not leave the map); use check() to tell the two apart.
+  // Radii: a NaN or negative r fails closed. At every point of the map it is a Collision (as
+  // if r were infinite), in check() and collides(), single and batch, L1 and Euclidean; outside
+  // the map it is still Outside. A bad number never answers Free.
   bool collides(const double* p, double r) const;
 
   // Free, Collision (r >= distance) or Outside.
