@@ -185,6 +185,85 @@ TEST_F(HostileInput, EveryReaderRefusesAFifoWithoutBlocking) {
   }
 }
 
+// Every command writes its output by one rule (temporary_file.hpp): a device or FIFO in place,
+// symbolic links followed to the file they name (which is replaced, the links kept), a link to
+// nothing refused, the replaced file's mode and owner kept, the input itself never the output.
+TEST_F(HostileInput, OutputsAreReplacedByOneRule) {
+  const fs::path lin = file("one.lin", "2\n4 4 0\n0 2\n"), map = dir_ / "one.eodm", packed = dir_ / "one.zst";
+  ASSERT_EQ(run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(map) + " --zstd -q").status, 0);
+  fs::rename(map, packed);
+  ASSERT_EQ(run(quote(EODMC_PATH) + " unpack " + quote(packed) + " -o " + quote(map)).status, 0);
+  const std::string bytes = eodm::test::slurpFile(map);
+
+  // A FIFO gets the bytes and stays a FIFO; /dev/null stays a device; /dev/full says it is full.
+  const fs::path fifo = dir_ / "out.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  RunResult r = run("cat " + quote(fifo) + " > " + quote(dir_ / "got") + " & exec timeout 20 " + quote(EODMC_PATH) +
+                    " unpack " + quote(packed) + " -o " + quote(fifo) + "; wait");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(eodm::test::slurpFile(dir_ / "got"), bytes);
+  EXPECT_EQ(run(quote(EODMC_PATH) + " unpack " + quote(packed) + " -o /dev/null").status, 0);
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  if (fs::exists("/dev/full")) {
+    r = run(quote(EODMC_PATH) + " unpack " + quote(packed) + " -o /dev/full");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.err, "/dev/full")) << r.err;
+    EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  }
+
+  // Through a symbolic link: the file it names is replaced, the link stays, for every command.
+  const fs::path real = file("real.eodm", "old"), link = dir_ / "link.eodm";
+  fs::create_symlink(real, link);
+  for (const std::string& args : {"build " + quote(lin) + " -o " + quote(link) + " -q", "unpack " + quote(packed) + " -o " + quote(link),
+                                  "install " + quote(map) + " " + quote(link),
+                                  "pack " + quote(map) + " -o " + quote(link),
+                                  "query " + quote(map) + " --random 2 --radius 1 --out " + quote(link)}) {
+    SCOPED_TRACE(args);
+    std::ofstream(real) << "old";
+    r = run(quote(EODMC_PATH) + " " + args);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(fs::is_symlink(link));
+    EXPECT_NE(eodm::test::slurpFile(real), "old");
+  }
+  fs::create_symlink(dir_ / "nowhere.eodm", dir_ / "dangling.eodm");
+  r = run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(dir_ / "dangling.eodm"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.err, "a symbolic link to nothing")) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "nowhere.eodm"));
+
+  // install keeps the mode (and, as root, the owner) of the map it replaces.
+  const fs::path kept = dir_ / "kept.eodm";
+  std::ofstream(kept) << "old";
+  fs::permissions(kept, fs::perms::owner_read | fs::perms::owner_write);
+  const bool root = ::geteuid() == 0;
+  if (root) {
+    ASSERT_EQ(::chown(kept.c_str(), 65534, 65534), 0);
+  }
+  EXPECT_EQ(run(quote(EODMC_PATH) + " install " + quote(map) + " " + quote(kept)).status, 0);
+  struct stat st {};
+  ASSERT_EQ(::stat(kept.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0600u);
+  if (root) {
+    EXPECT_EQ(st.st_uid, 65534u);
+  }
+  EXPECT_EQ(eodm::test::slurpFile(kept), bytes);
+
+  // The input is never the output, by its own name, a hard link or a symbolic link.
+  fs::create_hard_link(lin, dir_ / "hard.lin");
+  fs::create_symlink(lin, dir_ / "soft.lin");
+  const std::string source = eodm::test::slurpFile(lin);
+  for (const fs::path& out : {lin, dir_ / "hard.lin", dir_ / "soft.lin"}) {
+    for (const char* command : {" build ", " convert "}) {
+      SCOPED_TRACE(std::string(command) + out.string());
+      r = run(quote(EODMC_PATH) + command + quote(lin) + " -o " + quote(out));
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, "is the input " + lin.string() + " itself")) << r.err;
+      EXPECT_EQ(eodm::test::slurpFile(lin), source);
+    }
+  }
+}
+
 // A build interrupted by TERM, INT, HUP or KILL at any moment leaves no temporary beside its
 // output, and an existing output keeps its old bytes.
 TEST_F(HostileInput, InterruptedBuildsLeaveNothing) {

@@ -109,11 +109,7 @@ void writeAll(int fd, const unsigned char* data, size_t size, const std::string&
 }  // namespace
 
 void writeFileAtomically(const std::string& path, const unsigned char* data, size_t size) {
-  // A device, FIFO or terminal is written in place: renaming over it would replace the device
-  // itself with a regular file (as root, even /dev/null).
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-    if (S_ISDIR(st.st_mode)) throw std::runtime_error(path + ": is a directory");
+  if (writesInPlace(path)) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd < 0) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
     try {

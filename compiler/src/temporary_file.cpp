@@ -48,6 +48,19 @@ extern "C" void removeTemporariesAndDie(int sig) {
   ::raise(sig);
 }
 
+// The file the symbolic links of `path` end at (`path` itself when it is no link, or is new).
+std::string finalTarget(const std::string& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return path;
+  char* resolved = ::realpath(path.c_str(), nullptr);
+  if (resolved == nullptr)
+    throw std::runtime_error(path + ": a symbolic link to nothing (" + std::strerror(errno) +
+                             "); give the file itself as the output");
+  const std::string target = resolved;
+  std::free(resolved);
+  return target;
+}
+
 std::string directoryOf(const std::string& path) {
   const size_t slash = path.rfind('/');
   if (slash == std::string::npos) return ".";
@@ -72,12 +85,34 @@ void installTemporaryCleanup() {
   }
 }
 
-TemporaryFile::TemporaryFile(const std::string& destination) : destination_(destination) {
+bool writesInPlace(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  if (S_ISDIR(st.st_mode)) throw std::runtime_error(path + ": is a directory");
+  return !S_ISREG(st.st_mode);
+}
+
+void refuseOutputOverInput(const std::string& input, const std::string& output) {
+  struct stat in {}, out {};
+  if (::stat(input.c_str(), &in) == 0 && ::stat(output.c_str(), &out) == 0 && in.st_dev == out.st_dev &&
+      in.st_ino == out.st_ino)
+    throw std::runtime_error(output + ": is the input " + input + " itself; write the output to another file");
+}
+
+TemporaryFile::TemporaryFile(const std::string& destination)
+    : shown_(destination), destination_(finalTarget(destination)) {
+  struct stat st {};
+  if (::stat(destination_.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
+    replaces_ = true;
+    mode_ = st.st_mode & 07777;
+    owner_ = st.st_uid;
+    group_ = st.st_gid;
+  }
 #ifdef O_TMPFILE
   // EODMC_NAMED_TEMPORARIES: the named path everywhere (docs/cli.md), for a filesystem whose
   // unnamed files misbehave, and for the tests of that path.
   static const bool namedOnly = std::getenv("EODMC_NAMED_TEMPORARIES") != nullptr;
-  if (!namedOnly) fd_ = ::open(directoryOf(destination).c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0644);
+  if (!namedOnly) fd_ = ::open(directoryOf(destination_).c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0644);
   unnamed_ = fd_ >= 0;
 #endif
   if (fd_ < 0) {
@@ -87,14 +122,14 @@ TemporaryFile::TemporaryFile(const std::string& destination) : destination_(dest
     sigemptyset(&block);
     for (const int sig : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&block, sig);
     ::pthread_sigmask(SIG_BLOCK, &block, &old);
-    name_ = destination + ".tmp.XXXXXX";
+    name_ = destination_ + ".tmp.XXXXXX";
     fd_ = ::mkstemp(name_.data());
     const int e = errno;
     if (fd_ >= 0) slot_ = registerPath(name_);
     ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
     if (fd_ < 0) {
       name_.clear();
-      throw std::runtime_error(destination + ": cannot create a temporary file: " + std::strerror(e));
+      throw std::runtime_error(shown_ + ": cannot create a temporary file: " + std::strerror(e));
     }
   }
 }
@@ -110,12 +145,16 @@ void TemporaryFile::discard() {
 
 void TemporaryFile::fail(const char* what, int error) {
   discard();
-  throw std::runtime_error(destination_ + ": " + what + ": " + std::strerror(error));
+  throw std::runtime_error(shown_ + ": " + what + ": " + std::strerror(error));
 }
 
 void TemporaryFile::commit() {
-  if (fd_ < 0) throw std::runtime_error(destination_ + ": the temporary file is gone");
-  if (::fchmod(fd_, 0644) != 0 || ::fsync(fd_) != 0) fail("cannot finish writing", errno);
+  if (fd_ < 0) throw std::runtime_error(shown_ + ": the temporary file is gone");
+  // The owner first (changing it clears set-id bits), then the mode. Only root may give a file
+  // away: for anyone else a refused chown leaves the new file theirs, as any file they write is.
+  if (replaces_ && ::fchown(fd_, owner_, group_) != 0 && ::geteuid() == 0)
+    fail("cannot keep the replaced file's owner", errno);
+  if (::fchmod(fd_, mode_) != 0 || ::fsync(fd_) != 0) fail("cannot finish writing", errno);
   if (unnamed_) {
     // The unnamed file gets a unique name beside the destination (linkat through /proc: no
     // privilege needed), registered like any temporary until the rename.

@@ -12,6 +12,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/temporary_file.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/zstd_packing.hpp"
@@ -108,6 +109,7 @@ constexpr BuildOption kBuildOptions[] = {
 // ends its process, which would end the interpreter's.
 py::dict build(const std::string& src, const std::string& dst, const py::kwargs& kwargs) {
   const InputFormat format = eodmc::inputFormatOf(src);
+  eodmc::refuseOutputOverInput(src, dst);
   BuildRequest r;
   r.in.maxMemory = eodmc::defaultMemoryBudget();
   for (const auto& [key, value] : kwargs) {

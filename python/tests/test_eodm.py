@@ -201,6 +201,14 @@ def test_bad_input_of_every_kind(tmp_path):
         eodm.build(str(bad), str(tmp_path / "never.eodm"), unknown="occupied")
     with pytest.raises(eodm.Error, match="map.txt: unknown input format"):
         eodm.build(str(tmp_path / "map.txt"), str(tmp_path / "never.eodm"))
+    # The source is never the output, by its own name or a link to it.
+    good = tmp_path / "good.lin"
+    good.write_text("levels 2\n4 4 0\n0 2\n")
+    os.symlink(good, tmp_path / "link.lin")
+    for out in (good, tmp_path / "link.lin"):
+        with pytest.raises(eodm.Error, match="is the input .*good.lin itself"):
+            eodm.build(str(good), str(out))
+        assert good.read_text() == "levels 2\n4 4 0\n0 2\n"
 
 
 @pytest.mark.parametrize("call", ["eodm.info(path)", "eodm.Map.open(path)", "eodm.Map.open(path, verify='full')",

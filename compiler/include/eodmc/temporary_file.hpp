@@ -7,6 +7,13 @@
 // Named temporaries are registered while they exist: the handlers that
 // installTemporaryCleanup() sets up for TERM, INT and HUP remove them before the process ends
 // with the signal, and an exception or a failed commit removes them too.
+//
+// One rule for every output (docs/cli.md, "No partial outputs"): symbolic links are followed. A
+// destination that is, or whose links end at, a device, FIFO or terminal is written in place
+// (writesInPlace); renaming over it would replace the device itself (as root, even /dev/full).
+// A regular file is replaced by a temporary beside the file the links end at, renamed over
+// that file, so the links stay and keep naming it; the replaced file's mode and owner are kept.
+// A link to nothing is refused, and so is a directory.
 #pragma once
 
 #include <string>
@@ -31,12 +38,25 @@ class TemporaryFile {
   [[noreturn]] void fail(const char* what, int error);
   void discard();
 
-  std::string destination_;
+  std::string shown_;        // the destination as given, for messages
+  std::string destination_;  // the file its symbolic links end at, which commit() replaces
   std::string name_;  // the named temporary, when there is one
+  bool replaces_ = false;    // an existing file: its mode and owner are kept
+  unsigned mode_ = 0644;
+  unsigned owner_ = 0, group_ = 0;
   int fd_ = -1;
   int slot_ = -1;     // its registration for the signal handlers
   bool unnamed_ = false;
 };
+
+// True when `path` exists and is not a regular file (after its symbolic links): a device, a
+// FIFO, a terminal, which outputs are written to in place. Throws std::runtime_error for a
+// directory.
+bool writesInPlace(const std::string& path);
+
+// Throws std::runtime_error when `output` is the file `input` (the same device and inode, by
+// any path or link): writing it would destroy the source it is made from.
+void refuseOutputOverInput(const std::string& input, const std::string& output);
 
 // Installs the TERM, INT and HUP handlers that remove registered temporaries (once; safe to call
 // again). eodmc calls it at start-up; a program using the compiler library may too.

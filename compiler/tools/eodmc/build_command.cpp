@@ -13,6 +13,7 @@
 #include "eodmc/zstd_packing.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/temporary_file.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/memory_watch.hpp"
@@ -87,6 +88,7 @@ class BuildCommand : public Command {
     BuildTimes t;
     const InputFormat format = inputFormatOf(input_);
     checkOptionsApply(format);
+    refuseOutputOverInput(input_, output_);
     inputOptions_.convention = convention_ == "height" ? LevelConvention::Height : LevelConvention::Depth;
     octomap().unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     if (!bbox_.empty()) octomap().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};

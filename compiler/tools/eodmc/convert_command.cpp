@@ -7,6 +7,7 @@
 #include "command.hpp"
 #include "eodmc/lin_writer.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/temporary_file.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/octree.hpp"
 
@@ -25,6 +26,7 @@ class ConvertCommand : public Command {
 
   int run() override {
     const InputFormat format = inputFormatOf(input_);
+    refuseOutputOverInput(input_, output_);
     InputOptions options;
     options.octomap.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     const MapInput in = readMapInput(input_, format, options);

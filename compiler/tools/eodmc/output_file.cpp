@@ -11,22 +11,10 @@
 
 namespace eodmc::cli {
 
-namespace {
-
-// An existing path that is not a regular file: /dev/null, a FIFO, a terminal. Such outputs are
-// written in place: renaming a temporary over them would replace the device or pipe itself
-// with a regular file (as root, even /dev/null).
-bool isSpecialFile(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
-}
-
-}  // namespace
-
 Output::Output(const std::string& path) : path_(path) {
   if (path == "-") {
     file_ = stdout;
-  } else if (isSpecialFile(path)) {
+  } else if (writesInPlace(path)) {  // temporary_file.hpp: the one rule for outputs
     file_ = std::fopen(path.c_str(), "w");
     if (file_ == nullptr) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
   } else {

@@ -1,6 +1,7 @@
 // eodmc unpack: restores the .eodm map of a zstd-packed file, byte for byte, streaming it into
 // a temporary beside the output through a fixed buffer and verifying it in full before it takes
-// the output's place.
+// the output's place. An output that is a device or FIFO is written in place, as every command
+// writes one (temporary_file.hpp), from an unnamed scratch file verified first.
 #include <sys/mman.h>
 
 #include <cerrno>
@@ -40,21 +41,18 @@ class UnpackCommand : public Command {
       throw std::runtime_error(std::string("--max-size ") + e.what());
     }
     const uint64_t packedBytes = regularFileSize(input_);
-    TemporaryFile tmp(output_);
-    const uint64_t size = unpackZstdToFile(input_, tmp.fd(), limit);
-    {
-      // Verified where it lies, mapped from the temporary: nothing holds the whole map in memory.
-      void* data = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, tmp.fd(), 0);
-      if (data == MAP_FAILED) throw std::runtime_error(output_ + ": cannot map the unpacked temporary: " + std::strerror(errno));
-      try {
-        eodm::Map::view(data, size, eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});  // throws if damaged
-      } catch (...) {
-        ::munmap(data, size);
-        throw;
-      }
-      ::munmap(data, size);
+    uint64_t size = 0;
+    if (writesInPlace(output_)) {
+      const std::unique_ptr<FILE, int (*)(FILE*)> scratch(std::tmpfile(), &std::fclose);
+      if (!scratch) throw std::runtime_error(output_ + ": cannot create a scratch file: " + std::strerror(errno));
+      size = unpackZstdToFile(input_, ::fileno(scratch.get()), limit);
+      verified(::fileno(scratch.get()), size, [&](const unsigned char* data) { writeFileAtomically(output_, data, size); });
+    } else {
+      TemporaryFile tmp(output_);
+      size = unpackZstdToFile(input_, tmp.fd(), limit);
+      verified(tmp.fd(), size, [](const unsigned char*) {});
+      tmp.commit();
     }
-    tmp.commit();
     std::printf("unpacked %s (%llu bytes) into %s (%llu bytes) in %.3f s\n", input_.c_str(),
                 static_cast<unsigned long long>(packedBytes), output_.c_str(), static_cast<unsigned long long>(size),
                 secondsSince(start));
@@ -62,6 +60,22 @@ class UnpackCommand : public Command {
   }
 
  private:
+  // Maps the `size` unpacked bytes of `fd`, verifies them in full where they lie (nothing holds
+  // the whole map in memory) and hands them to `use`; throws if they are damaged.
+  template <class Use>
+  void verified(int fd, uint64_t size, Use use) const {
+    void* data = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+    if (data == MAP_FAILED) throw std::runtime_error(output_ + ": cannot map the unpacked map: " + std::strerror(errno));
+    try {
+      eodm::Map::view(data, size, eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});
+      use(static_cast<const unsigned char*>(data));
+    } catch (...) {
+      ::munmap(data, size);
+      throw;
+    }
+    ::munmap(data, size);
+  }
+
   std::string input_, output_;
   std::string maxSize_ = std::to_string(kDefaultMaxUnpackedSize >> 30) + "G";
 };
