@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
@@ -258,6 +260,70 @@ TEST_F(LyingMap, TheRebuildCatchesWrongEncodings) {
     const std::string e = rebuildDifference(b);
     EXPECT_NE(e.find(c.expect), std::string::npos) << c.what << ": got \"" << e << "\" (Verify::Full: \"" << full << "\")";
   }
+}
+
+// Every list node and brick of `m` made to name the list at word 0 of Lists, which becomes
+// `count` words entry(0), entry(1), ...; the rest of the section one-box lists, so that it still
+// parses as lists to its end when `count` has the parity of the section's size less one.
+Bytes allNamingOneList(Bytes m, uint64_t count, const std::function<uint32_t(uint64_t)>& entry) {
+  uint32_t* l = m.section<uint32_t>(Id::Lists);
+  const uint64_t words = m.records(Id::Lists);
+  l[0] = static_cast<uint32_t>(count);
+  for (uint64_t k = 1; k < words; ++k) l[k] = k <= count ? entry(k - 1) : (k - count) % 2 ? 1 : 0;
+  fmt::NodeRecord* n = m.section<fmt::NodeRecord>(Id::Nodes);
+  for (uint64_t i = 0; i < m.records(Id::Nodes); ++i)
+    if (n[i].kind() == fmt::NodeKind::List) n[i] = fmt::NodeRecord::make(fmt::NodeKind::List, 0, n[i].centre, n[i].lower);
+  fmt::Brick* bricks = m.section<fmt::Brick>(Id::Bricks);
+  for (uint64_t i = 0; i < m.records(Id::Bricks); ++i) bricks[i].list = 0;
+  m.fixChecksums();
+  return m;
+}
+
+// Many nodes naming one long list: Verify::Full's work is bounded by the file's size, not by the
+// nodes times the list. A list of repeated entries, or longer than the box count, is refused as
+// the Lists section is read; a list of distinct boxes that every node names is checked and
+// sorted once, and passes (the geometry holds: every box is listed), leaving it to the rebuild.
+// docs/fuzzing.md has the time of the same construction at scale (EODM_SHARED_LIST_MAP writes
+// the passing one there, for `eodmc verify`).
+TEST(LyingLists, ManyNodesNamingOneLongListCostTheListOnce) {
+  std::mt19937 rng(9);
+  const char* scale = std::getenv("EODM_SHARED_LIST_BOXES");
+  const int boxes = scale ? std::atoi(scale) : 400;
+  eodmc::BuildOptions options;
+  options.maxListLength = 64;
+  const eodmc::AlignedBytes bytes =
+      eodmc::serialize(eodmc::buildEodm(eodm::test::randomBoxes(3, 9, boxes, 1, rng), nullptr, options));
+  const Bytes good{std::vector<unsigned char>(bytes.data(), bytes.data() + bytes.size())};
+  Bytes probe = good;
+  const uint64_t boxCount = probe.header().boxCount, words = probe.records(Id::Lists);
+  ASSERT_GT(words, boxCount + 2) << "the test map needs a Lists section longer than its boxes";
+
+  auto fullError = [](const Bytes& b) {
+    eodmc::AlignedBytes copy(b.b.size());
+    std::memcpy(copy.data(), b.b.data(), b.b.size());
+    try {
+      eodm::Map::view(copy.data(), copy.size(), eodm::OpenOptions{eodm::Verify::Full, "lying"});
+    } catch (const eodm::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string repeated = fullError(allNamingOneList(good, boxCount, [](uint64_t) { return 0u; }));
+  EXPECT_NE(repeated.find("the list at word 0 of Lists names box 0 twice"), std::string::npos) << repeated;
+  const std::string tooLong = fullError(allNamingOneList(good, words - 1, [&](uint64_t k) { return k % boxCount; }));
+  EXPECT_NE(tooLong.find("boxes, more than the " + std::to_string(boxCount) + " stored"), std::string::npos) << tooLong;
+
+  const uint64_t count = (words - 1 - boxCount) % 2 == 0 ? boxCount : boxCount - 1;
+  const Bytes shared = allNamingOneList(good, count, [&](uint64_t k) { return static_cast<uint32_t>(count - 1 - k); });
+  EXPECT_EQ(fullError(shared), "");
+  eodmc::AlignedBytes copy(shared.b.size());
+  std::memcpy(copy.data(), shared.b.data(), shared.b.size());
+  eodmc::RebuildOptions rebuild;
+  rebuild.threads = 1;
+  const std::string difference = eodmc::rebuildAndCompare(copy.data(), copy.size(), "lying", rebuild).difference;
+  EXPECT_NE(difference.find("section"), std::string::npos) << difference;
+  if (const char* out = std::getenv("EODM_SHARED_LIST_MAP"))
+    std::ofstream(out, std::ios::binary).write(reinterpret_cast<const char*>(shared.b.data()), shared.b.size());
 }
 
 // The file as an older minor version wrote it: its sections after the first `sections` gone,

@@ -6,6 +6,7 @@
 // or lying file from a good one, and where the damage is, before a planner relies on the answers.
 #include <algorithm>
 #include <climits>
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,6 +31,8 @@ struct ContentVerifier {
   const fmt::Header& h;
   const std::string& name;
   detail::ObstacleVerifier<D>* obstacles = nullptr;  // the geometric checks, fed by the walk
+  std::vector<bool> listStart{};        // the words of Lists where a list starts (lists())
+  std::vector<uint32_t> sortedLists{};  // Lists with each list's boxes sorted
 
   // The file offset of record i of a section, for messages.
   uint64_t at(fmt::SectionId id, uint64_t i) const {
@@ -196,12 +199,43 @@ struct ContentVerifier {
     }
   }
 
+  // The Lists section as the writer lays it out (docs/format.md, Lists): lists one after another
+  // from word 0, each a count from 1 to the box count, then that many distinct box indices.
+  // Read once, in one pass, so that the work is bounded by the section's size: a list that many
+  // nodes name is checked, and its boxes sorted for the geometry's membership tests, once (a
+  // lying file of 32,768 nodes naming one list of 10^6 entries cost 32,768 sorts of it).
+  void lists() {
+    listStart.assign(t.listCount, false);
+    sortedLists.assign(t.lists, t.lists + t.listCount);
+    std::vector<uint64_t> seenIn(t.boxCount, UINT64_MAX);  // the list that last named each box
+    for (uint64_t list = 0; list < t.listCount;) {
+      const uint64_t count = t.lists[list], where = at(fmt::SectionId::Lists, list);
+      const std::string what = "the list at word " + std::to_string(list) + " of Lists";
+      if (count > t.listCount - list - 1)
+        fail(name, where, "a list past the Lists section: " + what + " counts " + std::to_string(count) + " boxes");
+      if (count == 0) fail(name, where, what + " is an empty candidate list");
+      if (count > t.boxCount)
+        fail(name, where, what + " counts " + std::to_string(count) + " boxes, more than the " +
+                              std::to_string(t.boxCount) + " stored");
+      for (uint64_t k = list + 1; k <= list + count; ++k) {
+        const uint32_t box = t.lists[k];
+        if (box >= t.boxCount) fail(name, at(fmt::SectionId::Lists, k), "list entry names a box past Boxes");
+        if (seenIn[box] == list)
+          fail(name, at(fmt::SectionId::Lists, k), what + " names box " + std::to_string(box) + " twice");
+        seenIn[box] = list;
+      }
+      std::sort(sortedLists.begin() + static_cast<std::ptrdiff_t>(list + 1),
+                sortedLists.begin() + static_cast<std::ptrdiff_t>(list + 1 + count));
+      listStart[list] = true;
+      list += count + 1;
+    }
+  }
+
+  // A node's or a brick's list is one that lists() read: O(1) however long it is.
   void checkList(uint64_t list, uint64_t where, const char* who) const {
-    if (list >= t.listCount || t.lists[list] > t.listCount - list - 1)
-      fail(name, where, std::string(who) + " has a list past the Lists section");
-    if (t.lists[list] == 0) fail(name, where, std::string(who) + " has an empty candidate list");
-    for (uint64_t k = 1; k <= t.lists[list]; ++k)
-      if (t.lists[list + k] >= t.boxCount) fail(name, at(fmt::SectionId::Lists, list + k), "list entry names a box past Boxes");
+    if (list >= t.listCount) fail(name, where, std::string(who) + " has a list past the Lists section");
+    if (!listStart[list])
+      fail(name, where, std::string(who) + " names word " + std::to_string(list) + " of Lists, where no list starts");
   }
 
   void checkNode(uint64_t i, int height) const {
@@ -303,7 +337,8 @@ struct ContentVerifier {
     boxes();
     boxTree();
     functions();
-    detail::ObstacleVerifier<D> geometry(t, m.levels, m.boundShift, name);
+    lists();
+    detail::ObstacleVerifier<D> geometry(t, sortedLists.data(), m.levels, m.boundShift, name);
     obstacles = &geometry;
     index();
     lowerGrid();

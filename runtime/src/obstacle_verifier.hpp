@@ -27,9 +27,11 @@ class ObstacleVerifier {
  public:
   static constexpr int64_t kNone = INT64_MAX;  // no box at all
 
-  // `tables` must have passed the structural checks: boxes inside the world, box tree bounds exact.
-  ObstacleVerifier(const Map::Tables& tables, int levels, int boundShift, const std::string& name)
-      : t_(tables), shift_(boundShift), name_(name) {
+  // `tables` must have passed the structural checks: boxes inside the world, box tree bounds
+  // exact, lists well formed; `sortedLists` is the Lists section with each list's boxes sorted.
+  ObstacleVerifier(const Map::Tables& tables, const uint32_t* sortedLists, int levels, int boundShift,
+                   const std::string& name)
+      : t_(tables), sortedLists_(sortedLists), shift_(boundShift), name_(name) {
     // The boxes' total volume, which the black volume met along the walk must equal (finish()).
     // Disjoint boxes in the world hold at most its volume: past it they overlap, and the sum
     // stops there rather than overflow.
@@ -219,13 +221,13 @@ class ObstacleVerifier {
   // there must not overlap (the volume equation of finish() cannot see an overlap that both
   // sides count twice), and its black volume counts.
   void mixedPart(const format::NodeRecord& r, const Region& n, const std::string& who, uint64_t where) {
-    std::vector<uint32_t> listed;
-    if (r.kind() == NodeKind::Box) listed.push_back(r.item());
-    else listed.assign(t_.lists + r.item() + 1, t_.lists + r.item() + 1 + t_.lists[r.item()]);
-    std::sort(listed.begin(), listed.end());
+    // The listed boxes, sorted once per list (map_verify.cpp, lists()): no copy per node.
+    const uint32_t only = r.item();
+    const uint32_t* first = r.kind() == NodeKind::Box ? &only : sortedLists_ + r.item() + 1;
+    const uint32_t* last = r.kind() == NodeKind::Box ? &only + 1 : first + t_.lists[r.item()];
     std::vector<uint64_t> inside;  // the boxes with volume in n
     meeting(n, 0, 0, t_.boxCount, [&](uint64_t b, uint64_t volume) {
-      if (!std::binary_search(listed.begin(), listed.end(), static_cast<uint32_t>(b)))
+      if (!std::binary_search(first, last, static_cast<uint32_t>(b)))
         fail(name_, where, who + " holds part of box " + std::to_string(b) + " but does not list it");
       addBlack(volume, where);
       inside.push_back(b);
@@ -278,6 +280,7 @@ class ObstacleVerifier {
   }
 
   const Map::Tables& t_;
+  const uint32_t* sortedLists_;
   int shift_;
   const std::string& name_;
   uint64_t boxVolume_ = 0;
