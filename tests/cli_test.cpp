@@ -21,6 +21,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/lin_reader.hpp"
 #include "eodmc_runner.hpp"
+#include "hollow_world_map.hpp"
 #include "lin_cases.hpp"
 #include "oracle.hpp"
 #ifndef EODM_MAPS_DIR
@@ -638,6 +639,26 @@ TEST_F(Cli, VerifyReportsAndCatchesAFlippedBit) {
   // A damaged map is neither packed nor unpacked, and nothing is written.
   EXPECT_NE(run("pack " + quote(out("bad.eodm")) + " -o " + quote(out("bad.zst"))).status, 0);
   EXPECT_FALSE(fs::exists(out("bad.zst")));
+}
+
+// verify prints its FAILED line on stdout however it refuses: a file it cannot read, a rebuild
+// that --max-memory cannot hold (estimated before anything is allocated, in verify's words), a
+// rebuild past what the file can hold. A few KiB that pass --quick (hollow_world_map.hpp).
+TEST_F(Cli, VerifyRefusesOnStdoutWhateverRefuses) {
+  const std::vector<unsigned char> hollow = eodm::test::hollowWorldMap(2048);
+  std::ofstream(out("hollow.eodm"), std::ios::binary).write(reinterpret_cast<const char*>(hollow.data()), hollow.size());
+  const std::string map = quote(out("hollow.eodm"));
+  EXPECT_EQ(run("verify --quick " + map).status, 0);
+  Result r = run("verify --threads 1 --max-memory 1G " + map);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.out, "FAILED      " + out("hollow.eodm").string() + ": the rebuild would need about")) << r.out;
+  EXPECT_TRUE(contains(r.err, "the rebuild would need about")) << r.err;
+  EXPECT_FALSE(contains(r.err + r.out, "the build")) << r.err;
+  for (const std::string& missing : {"verify " + quote(out("missing.eodm")), "verify --quick " + quote(dir_)}) {
+    r = run(missing);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.out, "FAILED      ")) << missing << ": " << r.out;
+  }
 }
 
 TEST_F(Cli, UnpackRefusesWhatIsNotACompletePackedMap) {

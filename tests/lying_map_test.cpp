@@ -21,6 +21,7 @@
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/map_rebuild.hpp"
+#include "hollow_world_map.hpp"
 #include "oracle.hpp"
 
 namespace {
@@ -324,6 +325,36 @@ TEST(LyingLists, ManyNodesNamingOneLongListCostTheListOnce) {
   EXPECT_NE(difference.find("section"), std::string::npos) << difference;
   if (const char* out = std::getenv("EODM_SHARED_LIST_MAP"))
     std::ofstream(out, std::ios::binary).write(reinterpret_cast<const char*>(shared.b.data()), shared.b.size());
+}
+
+// A few KiB that Verify::Full accepts and whose header claims a rebuild of millions of obstacle
+// nodes (hollow_world_map.hpp): the rebuild counts them before storing any, and refuses what
+// --max-memory cannot hold, or more than the black leaves the file can hold, before allocating.
+TEST(LyingRebuild, TheRebuildIsBoundedBeforeItAllocates) {
+  std::vector<unsigned char> b = eodm::test::hollowWorldMap(2048);
+  ASSERT_LT(b.size(), 8192u);
+  eodmc::AlignedBytes copy(b.size());
+  std::memcpy(copy.data(), b.data(), b.size());
+  EXPECT_NO_THROW(eodm::Map::view(copy.data(), copy.size(), eodm::OpenOptions{eodm::Verify::Full, "hollow"}));
+  eodmc::RebuildOptions options;
+  options.threads = 1;
+  options.maxMemory = uint64_t{1} << 30;
+  try {
+    eodmc::rebuildAndCompare(copy.data(), copy.size(), "hollow", options);
+    ADD_FAILURE() << "rebuilt";
+  } catch (const eodmc::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hollow: the rebuild would need about"), std::string::npos) << e.what();
+  }
+  // Larger still: past the 64 x 2^20 black leaves one mixed node can hold, whatever the memory.
+  b = eodm::test::hollowWorldMap(8192);
+  std::memcpy(copy.data(), b.data(), b.size());
+  options.maxMemory = 0;
+  try {
+    eodmc::rebuildAndCompare(copy.data(), copy.size(), "hollow", options);
+    ADD_FAILURE() << "rebuilt";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("more octree nodes (over 67108864)"), std::string::npos) << e.what();
+  }
 }
 
 // The file as an older minor version wrote it: its sections after the first `sections` gone,

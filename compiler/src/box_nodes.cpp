@@ -8,25 +8,22 @@ namespace eodmc {
 
 namespace {
 
-bool cover(NodeList& list, const uint32_t* lo, const uint32_t* hi, const uint32_t* base, int depth, uint64_t maxNodes) {
-  const int d = list.dimension;
-  const uint32_t size = 1u << (list.levels - depth);
+// Calls emit(base, depth) for each maximal node inside [lo, hi), in Morton order, until it returns false.
+template <class Emit>
+bool cover(int d, int levels, const uint32_t* lo, const uint32_t* hi, const uint32_t* base, int depth, Emit& emit) {
+  const uint32_t size = 1u << (levels - depth);
   bool inside = true, meets = true;
   for (int a = 0; a < d; ++a) {
     inside &= base[a] >= lo[a] && base[a] + size <= hi[a];
     meets &= base[a] < hi[a] && base[a] + size > lo[a];
   }
   if (!meets) return true;
-  if (inside) {
-    if (list.nodes.size() >= maxNodes) return false;
-    list.nodes.push_back({d == 2 ? eodm::morton::encode<2>(base) : eodm::morton::encode<3>(base), depth});
-    return true;
-  }
+  if (inside) return emit(base, depth);
   const uint32_t half = size / 2;
   for (int c = 0; c < (1 << d); ++c) {
     uint32_t child[3] = {0, 0, 0};
     for (int a = 0; a < d; ++a) child[a] = base[a] + (((c >> a) & 1) ? half : 0);
-    if (!cover(list, lo, hi, child, depth + 1, maxNodes)) return false;
+    if (!cover(d, levels, lo, hi, child, depth + 1, emit)) return false;
   }
   return true;
 }
@@ -35,7 +32,21 @@ bool cover(NodeList& list, const uint32_t* lo, const uint32_t* hi, const uint32_
 
 bool appendBoxNodes(NodeList& list, const uint32_t* lo, const uint32_t* hi, uint64_t maxNodes) {
   const uint32_t root[3] = {0, 0, 0};
-  return cover(list, lo, hi, root, 0, maxNodes);
+  const int d = list.dimension;
+  auto append = [&](const uint32_t* base, int depth) {
+    if (list.nodes.size() >= maxNodes) return false;
+    list.nodes.push_back({d == 2 ? eodm::morton::encode<2>(base) : eodm::morton::encode<3>(base), depth});
+    return true;
+  };
+  return cover(d, list.levels, lo, hi, root, 0, append);
+}
+
+uint64_t boxNodeCount(int dimension, int levels, const uint32_t* lo, const uint32_t* hi, uint64_t maxNodes) {
+  const uint32_t root[3] = {0, 0, 0};
+  uint64_t count = 0;
+  auto tally = [&](const uint32_t*, int) { return count++ < maxNodes; };
+  cover(dimension, levels, lo, hi, root, 0, tally);
+  return count;
 }
 
 void appendPaddingNodes(NodeList& list) {

@@ -10,6 +10,7 @@
 #include "eodmc/box_nodes.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/memory_budget.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {
@@ -52,7 +53,7 @@ size_t firstDifference(const unsigned char* a, const unsigned char* b, size_t n)
 // original build was handed, up to the order and overlap of its nodes, which the octree removes.
 template <int D>
 NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, const int32_t* boxes,
-                      const std::string& name) {
+                      const std::string& name, uint64_t maxMemory) {
   NodeList list;
   list.dimension = D;
   list.levels = h.levels;
@@ -70,13 +71,28 @@ NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, cons
   const uint64_t perNode = 64 * std::max<uint64_t>(1, std::min<uint64_t>(record.maxMixedBricks, 1u << 20));
   const uint64_t held = h.nodeCount > UINT64_MAX / perNode ? UINT64_MAX : h.nodeCount * perNode;
   const uint64_t limit = std::min<uint64_t>(h.blackCount, held);
-  for (uint64_t i = 0; i < h.boxCount; ++i) {
-    uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  auto boxAt = [&](uint64_t i, uint32_t* lo, uint32_t* hi) {
     for (int a = 0; a < D; ++a)
       lo[a] = static_cast<uint32_t>(boxes[2 * D * i + a]), hi[a] = static_cast<uint32_t>(boxes[2 * D * i + D + a]);
-    if (!appendBoxNodes(list, lo, hi, limit))
+  };
+  // Counted first, without storing them: a header can claim black leaves that a small file does
+  // not hold (960 bytes claiming a 65536^3 world's worth), and the rebuild's memory is refused
+  // before it is allocated, as a build's is (~1 KiB per obstacle node, memory_budget.hpp).
+  uint64_t count = 0;
+  for (uint64_t i = 0; i < h.boxCount; ++i) {
+    uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    boxAt(i, lo, hi);
+    count += boxNodeCount(D, h.levels, lo, hi, limit - count);
+    if (count > limit)
       throw std::runtime_error(name + ": the boxes decompose into more octree nodes (over " + std::to_string(limit) +
                                ") than the map's black leaves: not a map this compiler built");
+  }
+  checkMemoryBudget(name, count, "obstacle nodes", maxMemory, kBytesPerInputNode, "the rebuild");
+  list.nodes.reserve(count);
+  for (uint64_t i = 0; i < h.boxCount; ++i) {
+    uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    boxAt(i, lo, hi);
+    appendBoxNodes(list, lo, hi);
   }
   return list;
 }
@@ -108,7 +124,8 @@ RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, cons
       reinterpret_cast<const int32_t*>(data + h.sections[static_cast<uint32_t>(fmt::SectionId::Boxes) - 1].offset);
   if (options.progress) options.progress("decomposing the boxes", 0.0);
   const NodeList list =
-      h.dimension == 2 ? nodesOfBoxes<2>(h, record, boxes, name) : nodesOfBoxes<3>(h, record, boxes, name);
+      h.dimension == 2 ? nodesOfBoxes<2>(h, record, boxes, name, options.maxMemory)
+                       : nodesOfBoxes<3>(h, record, boxes, name, options.maxMemory);
   const AlignedBytes rebuilt = serialize(buildEodm(list, nullptr, build));
 
   RebuildComparison result;

@@ -48,9 +48,9 @@ std::string formatBytes(uint64_t bytes) {
 }
 
 void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget,
-                       uint64_t bytesEach) {
+                       uint64_t bytesEach, const char* task) {
   if (budget == 0 || nodes <= budget / bytesEach) return;
-  throw InputError(name + ": the build would need about " + formatBytes(nodes * bytesEach) + " (" +
+  throw InputError(name + ": " + task + " would need about " + formatBytes(nodes * bytesEach) + " (" +
                    std::to_string(nodes) + " " + what + " at ~" +
                    (bytesEach % 1024 == 0 ? std::to_string(bytesEach / 1024) + " KiB" : std::to_string(bytesEach) + " bytes") +
                    " each), more than --max-memory " + formatBytes(budget) +

@@ -25,7 +25,8 @@ uint64_t MemoryWatch::residentBytes() {
   return resident * static_cast<uint64_t>(::sysconf(_SC_PAGESIZE));
 }
 
-MemoryWatch::MemoryWatch(uint64_t capBytes, std::string name) : cap_(capBytes), name_(std::move(name)) {
+MemoryWatch::MemoryWatch(uint64_t capBytes, std::string name, Wording wording)
+    : cap_(capBytes), name_(std::move(name)), wording_(std::move(wording)) {
   if (cap_ > 0 && residentBytes() > 0) thread_ = std::thread([this] { watch(); });
 }
 
@@ -39,10 +40,14 @@ void MemoryWatch::watch() {
     const uint64_t now = residentBytes();
     if (now > peak_.load()) peak_.store(now);
     if (now > cap_) {
-      const std::string message = "eodmc: error: " + name_ + ": the build used " + formatBytes(now) +
-                                  ", more than --max-memory " + formatBytes(cap_) +
-                                  "; stopped (raise --max-memory, or crop the input)\n";
+      const std::string what = name_ + ": " + wording_.task + " used " + formatBytes(now) + ", more than --max-memory " +
+                               formatBytes(cap_) + "; stopped (" + wording_.advice + ")\n";
       std::fflush(stdout);
+      if (!wording_.stdoutPrefix.empty()) {
+        const std::string line = wording_.stdoutPrefix + what;
+        [[maybe_unused]] const ssize_t o = ::write(1, line.data(), line.size());
+      }
+      const std::string message = "eodmc: error: " + what;
       [[maybe_unused]] const ssize_t w = ::write(2, message.data(), message.size());
       removeRegisteredTemporaries();
       std::_Exit(1);

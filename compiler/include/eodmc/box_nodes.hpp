@@ -13,6 +13,10 @@ namespace eodmc {
 // list left holding maxNodes, when they would take it past maxNodes.
 bool appendBoxNodes(NodeList& list, const uint32_t* lo, const uint32_t* hi, uint64_t maxNodes = UINT64_MAX);
 
+// How many nodes appendBoxNodes would append for [lo, hi) in a world of 2^levels voxels, without
+// storing them; counting stops past maxNodes (the result is then maxNodes + 1).
+uint64_t boxNodeCount(int dimension, int levels, const uint32_t* lo, const uint32_t* hi, uint64_t maxNodes);
+
 // Makes the world outside list.extent black (nothing without an extent): the padding of a map
 // whose unknown space is occupied, as slabs, at most two per axis.
 void appendPaddingNodes(NodeList& list);

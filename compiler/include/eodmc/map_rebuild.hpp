@@ -20,13 +20,17 @@ struct RebuildComparison {
 
 struct RebuildOptions {
   int threads = 0;  // 0: one per core
+  // Bytes, 0 = no limit: a rebuild estimated (~1 KiB per obstacle node, counted before any is
+  // stored) to need more is refused with InputError, as a build is.
+  uint64_t maxMemory = 0;
   std::function<void(const char* stage, double fraction)> progress;
 };
 
 // `data` holds a map that passed eodm::Verify::Full (so its sections are where the header says,
 // and its boxes lie in the world). Throws std::runtime_error naming `name` when the map cannot be
-// rebuilt: a format 2.0 file (no Build section), or boxes that decompose into more octree nodes
-// than the header's black leaves (a rebuild of those could never match, and would be unbounded).
+// rebuilt: a format 2.0 file (no Build section), boxes that decompose into more octree nodes
+// than the header's black leaves (a rebuild of those could never match, and would be unbounded),
+// or into more than options.maxMemory allows.
 RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, const std::string& name,
                                     const RebuildOptions& options = {});
 

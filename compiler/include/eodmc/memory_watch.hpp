@@ -11,13 +11,22 @@
 #include <cstdint>
 #include <string>
 #include <thread>
+#include <utility>
 
 namespace eodmc {
 
 class MemoryWatch {
  public:
-  // capBytes 0: no watch. `name` is what the error names (the input file).
-  MemoryWatch(uint64_t capBytes, std::string name);
+  // capBytes 0: no watch. The error names `name` (the input file), says `task` used the memory
+  // ("the build", "eodmc verify's rebuild") and gives `advice`; a non-empty `stdoutPrefix` also
+  // puts it on stdout after that prefix (eodmc verify's FAILED line, docs/cli.md).
+  struct Wording {
+    std::string task = "the build";
+    std::string advice = "raise --max-memory, or crop the input";
+    std::string stdoutPrefix;
+  };
+  MemoryWatch(uint64_t capBytes, std::string name) : MemoryWatch(capBytes, std::move(name), Wording{}) {}
+  MemoryWatch(uint64_t capBytes, std::string name, Wording wording);
   ~MemoryWatch();
   MemoryWatch(const MemoryWatch&) = delete;
   MemoryWatch& operator=(const MemoryWatch&) = delete;
@@ -32,6 +41,7 @@ class MemoryWatch {
 
   uint64_t cap_;
   std::string name_;
+  Wording wording_;
   std::atomic<bool> stop_{false};
   std::atomic<uint64_t> peak_{0};
   std::thread thread_;

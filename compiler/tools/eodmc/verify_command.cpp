@@ -34,34 +34,48 @@ class VerifyCommand : public Command {
     maxMemory_.add(cmd, "a hard cap on the memory the rebuild uses, checked against its measured use as in eodmc build");
   }
 
+  // Every refusal, whatever finds it, ends in the FAILED line (docs/cli.md).
   int run() override {
+    try {
+      return verify();
+    } catch (const std::exception& e) {
+      return failed(e.what());
+    }
+  }
+
+ private:
+  int verify() {
     const Clock::time_point start = Clock::now();
     const AlignedBytes bytes = readMapFile(path_);  // unpacks a packed file
     std::printf("map         %s%s\n", path_.c_str(), isPacked() ? " (zstd-packed)" : "");
-    try {
-      const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
-      const eodm::format::Header& h = map.header();
-      std::printf("header      ok (format %u.%u, checksum 0x%08x)\n", unsigned{h.versionMajor}, unsigned{h.versionMinor},
-                  h.headerCrc);
-      for (uint32_t i = 0; i < h.sectionCount; ++i) {
-        const char* name = eodm::format::sectionName(h.sections[i].id);
-        std::printf("%-11s ok (%llu bytes, crc32c 0x%08x)\n", name ? name : "(unknown)",
-                    static_cast<unsigned long long>(h.sections[i].size), h.sections[i].crc32c);
-      }
-      std::printf("indices     ok (the index reaches %llu nodes once each, tiling the top grid; every reference is inside its table)\n",
-                  static_cast<unsigned long long>(map.nodeCount()));
-      std::printf("geometry    ok (the black nodes are exactly the %u boxes' union; every node and top cell bound holds)\n",
-                  h.boxCount);
-    } catch (const eodm::Error& e) {
-      return failed(e.what());
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
+    const eodm::format::Header& h = map.header();
+    std::printf("header      ok (format %u.%u, checksum 0x%08x)\n", unsigned{h.versionMajor}, unsigned{h.versionMinor},
+                h.headerCrc);
+    for (uint32_t i = 0; i < h.sectionCount; ++i) {
+      const char* name = eodm::format::sectionName(h.sections[i].id);
+      std::printf("%-11s ok (%llu bytes, crc32c 0x%08x)\n", name ? name : "(unknown)",
+                  static_cast<unsigned long long>(h.sections[i].size), h.sections[i].crc32c);
     }
+    std::printf("indices     ok (the index reaches %llu nodes once each, tiling the top grid; every reference is inside its table)\n",
+                static_cast<unsigned long long>(map.nodeCount()));
+    std::printf("geometry    ok (the black nodes are exactly the %u boxes' union; every node and top cell bound holds)\n",
+                h.boxCount);
     if (!quick_) {
-      const MemoryWatch watch(maxMemory_.bytes(), path_);
+      const MemoryWatch watch(maxMemory_.bytes(), path_,
+                              MemoryWatch::Wording{"eodmc verify's rebuild", "raise --max-memory", kFailed});
       ProgressLine progress("eodmc verify", true);
       RebuildOptions options;
       options.threads = threads_;
+      options.maxMemory = maxMemory_.bytes();
       options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
-      const RebuildComparison c = rebuildAndCompare(bytes.data(), bytes.size(), path_, options);
+      RebuildComparison c;
+      try {
+        c = rebuildAndCompare(bytes.data(), bytes.size(), path_, options);
+      } catch (...) {
+        progress.clear();
+        throw;
+      }
       progress.clear();
       if (!c.identical) return failed(path_ + ": " + c.difference + ": not the map its own boxes build");
       std::printf("rebuild     ok (identical to the map its %llu obstacle nodes and recorded options build, %.3f s)\n",
@@ -71,10 +85,11 @@ class VerifyCommand : public Command {
     return 0;
   }
 
- private:
+  static constexpr const char* kFailed = "FAILED      ";
+
   // On stdout with the report, and on stderr, where a script that discards the report looks.
   static int failed(const std::string& what) {
-    std::printf("FAILED      %s\n", what.c_str());
+    std::printf("%s%s\n", kFailed, what.c_str());
     std::fflush(stdout);
     std::fprintf(stderr, "eodmc: error: %s\n", what.c_str());
     return 1;
