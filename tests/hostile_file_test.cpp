@@ -136,6 +136,11 @@ TEST_F(Hostile, EachBadHeaderFieldHasItsOwnError) {
       {"voxel size", [](fmt::Header& h) { h.voxelSize = -1; }, "voxel size"},
       {"voxel size NaN", [](fmt::Header& h) { h.voxelSize = std::nan(""); }, "voxel size"},
       {"origin", [](fmt::Header& h) { h.origin[1] = INFINITY; }, "origin"},
+      // The readers' one rule for units (eodm/world_units.hpp), as eodmc build applies it.
+      {"voxel size subnormal", [](fmt::Header& h) { h.voxelSize = 1e-320; }, "the resolution (voxel size) must be"},
+      {"voxel size whose world is infinite", [](fmt::Header& h) { h.voxelSize = 1e304; }, "the resolution (voxel size)"},
+      {"origin 1e300", [](fmt::Header& h) { h.origin[0] = 1e300; }, "within 2^40 voxels of 0"},
+      {"origin 2^41 voxels away", [](fmt::Header& h) { h.origin[2] = -0x1p41 * h.voxelSize; }, "within 2^40 voxels"},
       {"leaf count 0", [](fmt::Header& h) { h.leafCount = 0; }, "leaf count"},
       {"leaf count huge", [](fmt::Header& h) { h.leafCount = ~uint64_t{0}; }, "leaf count"},
       {"white count", [](fmt::Header& h) { h.whiteCount += 1; }, "do not add up"},

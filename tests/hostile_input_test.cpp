@@ -145,6 +145,18 @@ TEST_F(HostileInput, YamlKeysThresholdsAndModes) {
   refused(file("org.yaml", "image: ok.pgm\nresolution: 0.05\norigin: [1e308, 0, 0]\n"), "origin");
 }
 
+// --resolution and --origin follow the readers' one rule for units (eodm/world_units.hpp), which
+// Map::open applies to a header too: no map whose every point is outside.
+TEST_F(HostileInput, VoxelUnitsOnTheCommandLineFollowTheReadersRule) {
+  const fs::path lin = file("one.lin", "2\n4 4 0\n0 2\n"), map = file("one.map", "type octile\nheight 1\nwidth 1\nmap\n@\n");
+  for (const fs::path& input : {lin, map}) {
+    refused(input, "the resolution (voxel size) must be a positive number", "--resolution 1e-320");
+    refused(input, "the resolution (voxel size) must be a positive number", "--resolution 1e305");
+    refused(input, "the origin must be finite and within 2^40 voxels of 0", "--origin 1e300,0");
+    refused(input, "the origin must be finite and within 2^40 voxels of 0", "--resolution 0.001 --origin 0,2e9");
+  }
+}
+
 TEST_F(HostileInput, MovingAiHeadersAndRows) {
   refused(file("frac.map", "type octile\nheight 2.5\nwidth 2\nmap\n..\n..\n"), "height must be a whole number");
   refused(file("dup.map", "type octile\nheight 2\nheight 3\nwidth 2\nmap\n..\n..\n"), "height appears twice");

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "eodm/regular_file.hpp"
+#include "eodm/world_units.hpp"
 
 #include "eodmc/node_list.hpp"
 
@@ -50,16 +51,9 @@ std::optional<uint64_t> parseCount(const std::string& text, uint64_t max) {
 }
 
 void checkWorldUnits(const std::string& what, double voxelSize, const double* origin, int dimension) {
-  // 2^16 voxels is the largest world the format holds; the runtime divides by the voxel size.
-  constexpr double kEdge = 65536.0;
-  if (!(voxelSize >= std::numeric_limits<double>::min()) || !std::isfinite(voxelSize * kEdge))
-    throw InputError(what + ": the resolution (voxel size) must be a positive number from 2.3e-308 to 2.7e303");
-  // Distinct too: coordinates up to |origin| + 2^16 voxels keep 12 bits below a voxel in a
-  // double (2^40 voxels of range), so that the voxels and points within them stay apart.
+  if (const char* why = eodm::voxelSizeProblem(voxelSize)) throw InputError(what + ": " + why);
   for (int a = 0; a < dimension; ++a)
-    if (!std::isfinite(origin[a]) || !(std::fabs(origin[a]) + voxelSize * kEdge < voxelSize * 0x1p40))
-      throw InputError(what + ": the origin must be finite and within 2^40 voxels of 0, so that the world's "
-                       "voxels stay distinct in double precision");
+    if (const char* why = eodm::originProblem(voxelSize, origin[a])) throw InputError(what + ": " + why);
 }
 
 InputFile::InputFile(const std::string& path) {

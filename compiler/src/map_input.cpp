@@ -8,6 +8,7 @@
 
 #include "eodm/format.hpp"
 #include "eodmc/box_nodes.hpp"
+#include "eodmc/input_checks.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/occupancy_grid.hpp"
 
@@ -104,17 +105,12 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     in.notes = octomapNotes(summary, octomap);
   }
   if (format == InputFormat::Lin || format == InputFormat::MovingAi) {
-    if (options.resolution) {
-      if (!(*options.resolution > 0) || !std::isfinite(*options.resolution))
-        throw InputError(path + ": --resolution must be a positive number");
-      in.list.voxelSize = *options.resolution;
-    }
-    if (options.origin) {
-      for (int a = 0; a < 3; ++a) {
-        if (!std::isfinite((*options.origin)[a])) throw InputError(path + ": --origin must be finite");
-        in.list.origin[a] = a < in.list.dimension ? (*options.origin)[a] : 0.0;
-      }
-    }
+    if (options.resolution) in.list.voxelSize = *options.resolution;
+    if (options.origin)
+      for (int a = 0; a < 3; ++a) in.list.origin[a] = a < in.list.dimension ? (*options.origin)[a] : 0.0;
+    // The readers' one rule (eodm/world_units.hpp), for the units given on the command line.
+    if (options.resolution || options.origin)
+      checkWorldUnits(path + " (--resolution, --origin)", in.list.voxelSize, in.list.origin, in.list.dimension);
   }
   checkMemoryBudget(path, in.list.nodes.size(), "black nodes", options.maxMemory);
   return in;

@@ -15,6 +15,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodm/regular_file.hpp"
+#include "eodm/world_units.hpp"
 #include "open_failure.hpp"
 
 namespace eodm {
@@ -108,10 +109,13 @@ void Map::checkHeader(const fmt::Header& h, size_t size, const std::string& name
   // needs the first kRequiredSections (a 2.0 file has no Build section).
   if (h.sectionCount < fmt::kRequiredSections || h.sectionCount > fmt::kMaxSections)
     fail(name, offsetof(fmt::Header, sectionCount), "section count " + std::to_string(h.sectionCount));
-  if (!(h.voxelSize > 0) || !std::isfinite(h.voxelSize))
-    fail(name, offsetof(fmt::Header, voxelSize), "voxel size is not a positive number");
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(h.origin[a])) fail(name, offsetof(fmt::Header, origin) + 8 * a, "origin is not finite");
+  // The units every reader of them accepts (eodm/world_units.hpp); unused axes only finite.
+  if (const char* why = voxelSizeProblem(h.voxelSize)) fail(name, offsetof(fmt::Header, voxelSize), why);
+  for (int a = 0; a < 3; ++a) {
+    const char* why = a < h.dimension ? originProblem(h.voxelSize, h.origin[a])
+                                      : std::isfinite(h.origin[a]) ? nullptr : "origin is not finite";
+    if (why) fail(name, offsetof(fmt::Header, origin) + 8 * a, why);
+  }
   // The extent lies in the world, the top grid in the world and around the extent.
   const uint64_t edge = uint64_t{1} << h.levels;
   const int shift = h.levels - h.topLevels;

@@ -20,7 +20,8 @@ std::optional<double> parseDecimal(const std::string& text);
 std::optional<uint64_t> parseCount(const std::string& text, uint64_t max);
 
 // Throws InputError("<what>: ...") unless voxelSize is a positive normal number and the world of
-// 2^16 voxels from `origin` (its first `dimension` coordinates) has finite corners.
+// 2^16 voxels from `origin` (its first `dimension` coordinates) has finite corners, within 2^40
+// voxels of 0: eodm/world_units.hpp, the rule Map::open applies to a header too.
 void checkWorldUnits(const std::string& what, double voxelSize, const double* origin, int dimension);
 
 // A regular file open for reading, refused before it is opened when it is anything else (a FIFO,
