@@ -131,6 +131,53 @@ TEST_F(HostileInput, GridImagesAreBoundedByTheirBytes) {
   EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
 }
 
+// A pixel above maxval is refused in a binary PGM as in a text one (it would scale past 255
+// and wrap into an obstacle), naming the pixel.
+TEST_F(HostileInput, PgmPixelsAboveMaxvalAreRefusedInBothEncodings) {
+  file("p5.pgm", std::string("P5\n2 2\n100\n") + std::string{0, 0, char(200), 0});
+  refused(file("p5.yaml", "image: p5.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+          "PGM pixel 2 (row 1, column 0) is 200, above maxval 100", "", dir_ / "p5.pgm");
+  file("p5wide.pgm", "P5\n2 1\n300\n" + std::string{0, 0, char(0x01), char(0x2D)});
+  refused(file("p5wide.yaml", "image: p5wide.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+          "PGM pixel 1 (row 0, column 1) is 301, above maxval 300", "", dir_ / "p5wide.pgm");
+  file("p2.pgm", "P2\n2 2\n100\n0 0 200 0\n");
+  refused(file("p2.yaml", "image: p2.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+          "PGM pixel 2 (row 1, column 0) is 200, above maxval 100", "", dir_ / "p2.pgm");
+}
+
+// A ROS .yaml's image name is read whole or refused: an unterminated quote, or a '#' in an
+// unquoted name, is an error rather than a name cut short; a quoted '#' and comments are fine.
+TEST_F(HostileInput, YamlImageNamesAreNeverCutShort) {
+  file("a#b.pgm", std::string("P5\n2 2\n255\n") + std::string{0, char(254), char(254), char(254)});
+  refused(file("open.yaml", "image: \"a#b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "open.yaml:1: the image name");
+  refused(file("open.yaml", "image: \"a#b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "unterminated quote");
+  refused(file("hash.yaml", "image: a#b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "holds a '#': quote the name");
+  refused(file("after.yaml", "image: 'a#b.pgm' x\nresolution: 0.05\norigin: [0, 0, 0]\n"), "unterminated quote");
+  const fs::path ok = file("ok.yaml", "image: \"a#b.pgm\"  # the image\nresolution: 0.05 # metres\norigin: [0, 0, 0]\n");
+  const RunResult r = run(quote(EODMC_PATH) + " build " + quote(ok) + " -o " + quote(dir_ / "ok.eodm") + " -q");
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
+// info reads a packed map's frame to its end as unpack does: what unpack refuses, info refuses.
+TEST_F(HostileInput, InfoRefusesThePackedFilesUnpackRefuses) {
+  const fs::path lin = file("one.lin", "2\n4 4 0\n0 2\n"), packed = dir_ / "one.zst";
+  ASSERT_EQ(run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(packed) + " --zstd -q").status, 0);
+  const std::string frame = eodm::test::slurpFile(packed);
+  for (const auto& [name, bytes] : {std::pair<std::string, std::string>{"two.zst", frame + frame},
+                                    {"trailing.zst", frame + "junk"}}) {
+    const fs::path p = file(name, bytes);
+    for (const char* command : {" info ", " unpack "}) {
+      SCOPED_TRACE(name + command);
+      const RunResult r = run(quote(EODMC_PATH) + command + quote(p) +
+                              (std::string(command) == " unpack " ? " -o " + quote(dir_ / "never.eodm") : ""));
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, p.string() + ": bytes after the zstd frame")) << r.err;
+    }
+  }
+  EXPECT_EQ(run(quote(EODMC_PATH) + " info " + quote(packed)).status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
+}
+
 TEST_F(HostileInput, YamlKeysThresholdsAndModes) {
   file("ok.pgm", std::string("P5\n2 2\n255\n") + std::string{0, char(254), char(254), char(254)});
   auto yaml = [&](const std::string& name, const std::string& extra) {

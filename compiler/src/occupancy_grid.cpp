@@ -29,6 +29,37 @@ std::string trim(const std::string& s) {
   return a == std::string::npos ? "" : s.substr(a, b - a + 1);
 }
 
+// A .yaml line without its comment, as YAML reads one: a '#' starts the comment at the line's
+// start or after whitespace, never inside a quoted value (one whose quote opens it, after ':').
+std::string withoutComment(const std::string& line) {
+  char quote = 0, previous = ':';  // the last character before this one that is not a blank
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if ((c == '"' || c == '\'') && (previous == ':' || previous == '[' || previous == ',')) {
+      quote = c;
+    } else if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+      return line.substr(0, i);
+    }
+    if (c != ' ' && c != '\t') previous = c;
+  }
+  return line;
+}
+
+// The image's name from its value: quoted whole, or plain without '#' (which a reader of the
+// file could take either for part of the name or for a comment); never cut short.
+std::string imageName(const std::string& value, const std::string& where) {
+  if (!value.empty() && (value[0] == '"' || value[0] == '\'')) {
+    if (value.size() < 2 || value.back() != value[0] || value.find(value[0], 1) != value.size() - 1)
+      fail(where, "the image name " + shortened(value) + " has an unterminated quote (or text after it)");
+    return value.substr(1, value.size() - 2);
+  }
+  if (value.find('#') != std::string::npos)
+    fail(where, "the image name '" + shortened(value) + "' holds a '#': quote the name");
+  return value;
+}
+
 // A grayscale image, row 0 at the top, values 0..255.
 struct GrayImage {
   int width = 0, height = 0;
@@ -75,6 +106,15 @@ GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
                    " bytes after it");
   checkMemoryBudget(path, pixels, "image pixels", maxMemory, 8);
   img.pixels.resize(pixels);
+  // Pixel i scaled to 0..255, refused above maxval in either encoding alike: a P5 value above it
+  // would otherwise scale past 255 and wrap into an obstacle.
+  auto scaled = [&](long v, size_t i) {
+    if (v < 0 || v > maxval)
+      fail(path, "PGM pixel " + std::to_string(i) + " (row " + std::to_string(i / img.width) + ", column " +
+                     std::to_string(i % img.width) + ") is " + std::to_string(v) + ", above maxval " +
+                     std::to_string(maxval));
+    return static_cast<uint8_t>(v * 255 / maxval);
+  };
   if (magic == "P5") {
     in.get();  // the single whitespace after maxval
     const int bytes = maxval > 255 ? 2 : 1;
@@ -82,14 +122,13 @@ GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
     if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
       fail(path, "PGM pixel data is truncated");
     for (size_t i = 0; i < img.pixels.size(); ++i) {
-      const long v = bytes == 2 ? (raw[2 * i] << 8 | raw[2 * i + 1]) : raw[i];
-      img.pixels[i] = static_cast<uint8_t>(v * 255 / maxval);
+      img.pixels[i] = scaled(bytes == 2 ? (raw[2 * i] << 8 | raw[2 * i + 1]) : raw[i], i);
     }
   } else {
-    for (uint8_t& p : img.pixels) {
+    for (size_t i = 0; i < img.pixels.size(); ++i) {
       long v;
-      if (!(in >> v) || v < 0 || v > maxval) fail(path, "PGM pixel data is truncated or out of range");
-      p = static_cast<uint8_t>(v * 255 / maxval);
+      if (!(in >> v)) fail(path, "PGM pixel data is truncated or not a number at pixel " + std::to_string(i));
+      img.pixels[i] = scaled(v, i);
     }
   }
   return img;
@@ -264,7 +303,7 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
   while (std::getline(in, line)) {
     ++lineNo;
     const std::string where = yamlPath + ":" + std::to_string(lineNo);
-    const std::string t = trim(line.substr(0, line.find('#')));
+    const std::string t = trim(withoutComment(line));
     if (t.empty()) continue;
     const size_t colon = t.find(':');
     if (colon == std::string::npos) fail(where, "expected 'key: value'");
@@ -279,8 +318,7 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
       out = *v;
     };
     if (key == "image") {
-      if (value.size() >= 2 && (value[0] == '"' || value[0] == '\'')) value = value.substr(1, value.size() - 2);
-      image = value;
+      image = imageName(value, where);
     } else if (key == "resolution") {
       number(resolution);
       hasResolution = true;

@@ -78,6 +78,7 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
 
   uint64_t declared = 0, written = 0;
   bool started = false, ended = false;
+  bool delivering = true;  // until the sink has enough; the frame is still read to its end
   unsigned char header[eodm::format::kHeaderSize];
   size_t headerBytes = 0;
   while (true) {
@@ -123,7 +124,7 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
                                      " bytes, the map's header " + std::to_string(fileSize));
         }
       }
-      if (output.pos > 0 && !sink(outBuf.get(), output.pos, declared)) return declared;
+      if (delivering && output.pos > 0) delivering = sink(outBuf.get(), output.pos, declared);
       written += output.pos;
       if (r == 0) {
         ended = true;

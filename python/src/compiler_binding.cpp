@@ -108,6 +108,8 @@ constexpr BuildOption kBuildOptions[] = {
 // summary as a dict. --max-memory is the up-front estimate here: the measured cap of the command
 // ends its process, which would end the interpreter's.
 py::dict build(const std::string& src, const std::string& dst, const py::kwargs& kwargs) {
+  checkedPath(src, "src");
+  checkedPath(dst, "dst");
   const InputFormat format = eodmc::inputFormatOf(src);
   eodmc::refuseOutputOverInput(src, dst);
   BuildRequest r;
@@ -150,6 +152,7 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
 
 // What `eodmc info` prints, from the header (of a packed file too), as a dict.
 py::dict info(const std::string& path) {
+  checkedPath(path, "path");
   const eodmc::AlignedBytes head = eodmc::readWholeFile(path, 4);
   const bool packed = eodmc::isZstdFrame(head.data(), head.size());
   const eodm::format::Header h = packed ? eodmc::unpackZstdHeader(path) : eodm::Map::open(path).header();

@@ -24,6 +24,7 @@ eodm::Verify verifyOf(const std::string& s) {
 class PyMap {
  public:
   static PyMap open(const std::string& path, const std::string& verify) {
+    checkedPath(path, "path");
     return PyMap(eodm::Map::open(path, eodm::OpenOptions{verifyOf(verify)}), nullptr);
   }
 

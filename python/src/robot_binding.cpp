@@ -94,6 +94,7 @@ py::object checkPose(const RobotPose& pose, const py::object& map, const std::st
 class PyRobot {
  public:
   static PyRobot fromUrdf(const std::string& path) {
+    checkedPath(path, "path");
     PyRobot r;
     r.model_ = std::make_shared<RobotModel>(RobotModel::load(path));
     return r;

@@ -201,6 +201,15 @@ def test_bad_input_of_every_kind(tmp_path):
         eodm.build(str(bad), str(tmp_path / "never.eodm"), unknown="occupied")
     with pytest.raises(eodm.Error, match="map.txt: unknown input format"):
         eodm.build(str(tmp_path / "map.txt"), str(tmp_path / "never.eodm"))
+    # A path with a NUL in it would be cut there by the file system: refused.
+    for call in (lambda: eodm.build(str(bad), str(tmp_path / "out\0.eodm")),
+                 lambda: eodm.build(str(bad) + "\0x", str(tmp_path / "never.eodm")),
+                 lambda: eodm.info(str(tmp_path / "map3-8.eodm") + "\0"),
+                 lambda: eodm.Map.open(str(tmp_path / "map3-8.eodm") + "\0x"),
+                 lambda: eodm.Robot.from_urdf("robot\0.urdf")):
+        with pytest.raises(ValueError, match="must not contain a NUL character"):
+            call()
+    assert not (tmp_path / "out").exists()
     # The source is never the output, by its own name or a link to it.
     good = tmp_path / "good.lin"
     good.write_text("levels 2\n4 4 0\n0 2\n")

@@ -33,7 +33,9 @@ AlignedBytes readWholeFile(const std::string& path, size_t limit = ~size_t{0});
 inline constexpr uint64_t kDefaultMaxUnpackedSize = uint64_t{16} << 30;
 
 // The packed file at `path` unpacked through a fixed buffer, whatever the frame declares, handed
-// to `sink` piece by piece (with the declared size; return false to stop there). Refused, with
+// to `sink` piece by piece (with the declared size; return false once it has enough: the rest is
+// still unpacked, into the buffer only, so that every reader of a packed file, `eodmc info` as
+// much as `unpack`, refuses the same files). Refused, with
 // std::runtime_error naming the file: a frame without a declared size or declaring more than
 // `maxSize`; first bytes out that are not a .eodm header whose fileSize is the declared size
 // (checked before anything more is unpacked); a frame holding more or fewer bytes than it
@@ -44,7 +46,8 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
 // The same into `outFd`; returns the bytes written.
 uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize);
 
-// Only the map's header (512 bytes): what `eodmc info` needs from a packed map.
+// Only the map's header (512 bytes): what `eodmc info` needs from a packed map; the frame is
+// checked to its end all the same (streamZstd).
 eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize = kDefaultMaxUnpackedSize);
 
 // Reads a whole map file, unpacking it (streamZstd) if it is packed.

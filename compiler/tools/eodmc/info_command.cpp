@@ -1,5 +1,5 @@
 // eodmc info: validate a .eodm map the way the runtime does and print its header and sections;
-// of a packed map, only the header is unpacked and checked.
+// of a packed map, the frame is unpacked to its end as unpack reads it, and its header checked.
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -38,7 +38,8 @@ class InfoCommand : public Command {
   }
 
  private:
-  // A packed map: only its header is unpacked (streamZstd stops after 512 bytes), and checked
+  // A packed map: read to the end of its frame as unpack reads it (streamZstd), so that both
+  // refuse the same files, through a fixed buffer; only its header is kept, and checked
   // as the runtime checks it on open; the sections are not (eodmc unpack verifies them).
   int packedInfo() const {
     const uint64_t packedBytes = regularFileSize(path_);
