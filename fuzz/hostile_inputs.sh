@@ -45,7 +45,13 @@ yaml ok.pgm 0.05 'resolution: 0.1\n' > twice-key.yaml
 printf 'type octile\nheight 65536\nwidth 65536\nmap\n' > claim.map
 printf 'type octile\nheight 2.5\nwidth 2\nmap\n..\n..\n' > fraction.map
 printf 'type octile\nheight 1\nwidth 2\nmap\n..\n..\n' > more-rows.map
-mkfifo fifo.map
+mkfifo fifo.map fifo.eodm
+printf 'P5\n2 2\n100\n\0\0\310\0' > above-maxval.pgm && yaml above-maxval.pgm > above-maxval.yaml
+printf 'image: "ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n' > open-quote.yaml
+printf 'image: ok#1.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n' > hash-name.yaml
+printf '2\n4 4 0\n0 2\n' > one.lin
+cp one.lin self.lin
+"$eodmc" build one.lin -o one.zst --zstd -q && cat one.zst one.zst > two-frames.zst
 { printf '4\n16 16 0\n'; head -c 30000000 /dev/zero | tr '\0' '7'; printf ' 4\n'; } > long-token.lin
 head -c 2147483648 /dev/zero | zstd -q -3 --stream-size=2147483648 -c > zeros.zst 2> /dev/null ||
   echo "(zstd not installed: the packed cases are skipped)" >&2
@@ -110,6 +116,14 @@ cases=(
   "MovingAI height 2.5|build fraction.map -o out.eodm"
   "MovingAI more rows than height|build more-rows.map -o out.eodm"
   "a FIFO as the map|build fifo.map -o out.eodm"
+  "a FIFO as the map to verify|verify fifo.eodm"
+  "a P5 pixel above maxval|build above-maxval.yaml -o out.eodm"
+  "yaml image name with an unterminated quote|build open-quote.yaml -o out.eodm"
+  "yaml image name with a #|build hash-name.yaml -o out.eodm"
+  "--resolution 1e-320|build one.lin -o out.eodm --resolution 1e-320"
+  "--origin 1e300,0|build one.lin -o out.eodm --origin 1e300,0"
+  "the input as the output|build self.lin -o self.lin"
+  "info on two zstd frames|info two-frames.zst"
   "a 30 MB .lin token|build long-token.lin -o out.eodm"
   "20,000 scattered voxels, faces only, --max-memory 100M|build scattered.lin -o out.eodm --max-list-length 0 --max-memory 100M"
   "zstd frame of 66 KB declaring 2 GiB|unpack zeros.zst -o out.eodm"
