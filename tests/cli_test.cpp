@@ -248,7 +248,7 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 9u) << r.out;
-  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,node_depth");
   EXPECT_EQ(lines[1], "5.5,12.5,0,collision,0,2301,4");
   // (8,8) is 6 from the node at (5..6, 12..13) and 8 from the others.
   EXPECT_EQ(lines[3], "8,8,5.5,free,6,2301,4");
@@ -284,7 +284,7 @@ TEST_F(Cli, QueryEuclideanWithClosestPoints) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 4u) << r.out;
-  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth,closest_x,closest_y");
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,node_depth,closest_x,closest_y");
   // (8,8) is sqrt(20) = 4.47 from the node at (5..6, 12..13), at its corner (6, 12); L1 would say 6.
   const std::vector<std::string> free = splitCsv(lines[1]), hit = splitCsv(lines[2]), inside = splitCsv(lines[3]);
   ASSERT_EQ(free.size(), 9u);
@@ -298,6 +298,63 @@ TEST_F(Cli, QueryEuclideanWithClosestPoints) {
   EXPECT_EQ(inside[4], "0");
   EXPECT_EQ(inside[7], "5.5");
   EXPECT_NE(run("query " + quote(map) + " --in " + quote(spheres) + " --metric l2").status, 0);
+}
+
+// --signed: the distance column is the signed distance, negative inside (docs/math.md §10).
+TEST_F(Cli, QuerySignedDistances) {
+  const fs::path map = build("map", k2D);
+  const fs::path spheres = writeInput("s.txt", "5.5 12.5 0\n5.25 12.5 0\n8 8 1\n6 12.5 0\n");
+  const Result r = run("query " + quote(map) + " --in " + quote(spheres) + " --signed");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = splitLines(r.out);
+  ASSERT_EQ(lines.size(), 5u) << r.out;
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,node_depth");
+  EXPECT_EQ(splitCsv(lines[1])[4], "-0.5");
+  EXPECT_EQ(splitCsv(lines[2])[4], "-0.25");
+  EXPECT_EQ(lines[3], "8,8,1,free,6,2301,4");
+  EXPECT_EQ(splitCsv(lines[4])[4], "0");  // on the surface
+  const Result e = run("query " + quote(map) + " --in " + quote(spheres) + " --signed --metric euclidean --closest-point");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const std::vector<std::string> inside = splitCsv(splitLines(e.out)[2]);
+  EXPECT_EQ(inside[4], "-0.25");
+  EXPECT_EQ(inside[7], "5");  // the nearest free point, on the node's low x face
+  EXPECT_EQ(inside[8], "12.5");
+}
+
+// --segments: a row per swept sphere, its status and first contact t (empty when free).
+TEST_F(Cli, QuerySegments) {
+  const fs::path map = build("map", k2D);
+  const fs::path segments =
+      writeInput("g.txt", "# x0 y0 x1 y1 r\n0 12.5 16 12.5 0\n0 8 4 8 0.5\n8 8 20 8 0\n8,8,8,8,6\n0 11 16 11 1\n");
+  for (const char* metric : {"l1", "euclidean"}) {
+    SCOPED_TRACE(metric);
+    const Result r = run("query " + quote(map) + " --segments " + quote(segments) + " --metric " + metric);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::vector<std::string> lines = splitLines(r.out);
+    ASSERT_EQ(lines.size(), 6u) << r.out;
+    EXPECT_EQ(lines[0], "x0,y0,x1,y1,r,status,t");
+    EXPECT_EQ(lines[1], "0,12.5,16,12.5,0,collision,0.3125");
+    EXPECT_EQ(lines[2], "0,8,4,8,0.5,free,");
+    EXPECT_EQ(lines[3], "8,8,20,8,0,outside,0.66666666666666663");
+    EXPECT_EQ(lines[4], "8,8,8,8,6,collision,0");
+    EXPECT_EQ(lines[5], "0,11,16,11,1,collision,0.3125");  // grazing the node's low face at exactly r
+    EXPECT_TRUE(contains(r.err, "5 segments, 3 collisions, 1 outside")) << r.err;
+  }
+  const struct {
+    const char* text;
+    const char* reason;
+  } bad[] = {{"1 2 3 4\n", "expected 'x0 y0 x1 y1 r' (5 numbers), got 4 fields"},
+             {"1 2 3 4 -1\n", "radius -1 is negative"},
+             {"1 2 nan 4 1\n", "x1 'nan' is not finite"}};
+  for (const auto& c : bad) {
+    const fs::path file = writeInput("bad.txt", c.text);
+    const Result r = run("query " + quote(map) + " --segments " + quote(file));
+    EXPECT_NE(r.status, 0);
+    EXPECT_TRUE(contains(r.err, file.string() + ":1: ")) << r.err;
+    EXPECT_TRUE(contains(r.err, c.reason)) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_NE(run("query " + quote(map) + " --segments " + quote(segments) + " --closest").status, 0);
 }
 
 // Every subcommand says the same of a file that is not there: its name, "cannot open for
@@ -366,7 +423,7 @@ TEST_F(Cli, Query3DMatchesTheOracle) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> lines = splitLines(r.out);
   ASSERT_EQ(lines.size(), 6u) << r.out;
-  EXPECT_EQ(lines[0], "x,y,z,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[0], "x,y,z,r,status,distance,obstacle,node_depth");
   EXPECT_EQ(lines[1], "5.5,5.5,5.5,0,collision,0,707,3");
   const eodm::test::Oracle oracle = oracleOf(k3D);
   for (size_t i = 1; i < lines.size(); ++i) {
@@ -380,7 +437,7 @@ TEST_F(Cli, QueryOutsideEmptyAndFullMaps) {
   const fs::path spheres = writeInput("q.txt", "-1 3 1\n3 16.5 0\n");
   Result r = run("query " + quote(map) + " --closest --in " + quote(spheres));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(r.out, "x,y,r,status,distance,obstacle,depth\n-1,3,1,outside,nan,-,-1\n3,16.5,0,outside,nan,-,-1\n");
+  EXPECT_EQ(r.out, "x,y,r,status,distance,obstacle,node_depth\n-1,3,1,outside,nan,-,-1\n3,16.5,0,outside,nan,-,-1\n");
 
   const fs::path empty = build("empty", "4\n16 16 0\n");
   r = run("query " + quote(empty) + " --closest --in " + quote(writeInput("p.txt", "3 3 100\n")));
@@ -497,7 +554,7 @@ TEST_F(Cli, RandomQueriesAreReproducibleAndInTheWorld) {
   EXPECT_NE(a.out, c.out);
   const std::vector<std::string> lines = splitLines(a.out);
   ASSERT_EQ(lines.size(), 201u);
-  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,depth");
+  EXPECT_EQ(lines[0], "x,y,r,status,distance,obstacle,node_depth");
   const eodm::test::Oracle oracle = oracleOf(k2D);
   for (size_t i = 1; i < lines.size(); ++i) {
     SCOPED_TRACE(lines[i]);
@@ -577,7 +634,7 @@ TEST_F(Cli, HelpForEverySubcommand) {
       {"query", {"Usage: eodmc query", "--in", "--out", "--random", "--seed", "--radius", "--first-hit", "--metric",
                  "--closest-point"}},
       // Defaults are shown.
-      {"render", {"--size", "=1024", "--metric"}},
+      {"render", {"--size", "=1024", "longer side", "--metric"}},
       {"pack", {"--level", "=19"}},
   };
   for (const auto& c : cases) {
@@ -586,9 +643,114 @@ TEST_F(Cli, HelpForEverySubcommand) {
     EXPECT_EQ(r.status, 0) << r.err;
     for (const char* m : c.mentions) EXPECT_TRUE(contains(r.out, m)) << m << " missing from:\n" << r.out;
   }
+}
+
+// A bare eodmc lists every subcommand, as --help does, and does nothing else.
+TEST_F(Cli, BareEodmcListsTheSubcommands) {
   const Result none = run("");
-  EXPECT_NE(none.status, 0);
-  EXPECT_TRUE(contains(none.err, "subcommand")) << none.err;
+  EXPECT_EQ(none.status, 1);
+  EXPECT_TRUE(contains(none.out, "subcommands:")) << none.out;
+  for (const char* name : {"build", "convert", "info", "install", "pack", "query", "render", "unpack", "verify", "view"})
+    EXPECT_TRUE(contains(none.out, std::string("\n  ") + name + " ")) << name << " missing from:\n" << none.out;
+}
+
+// A mistyped subcommand or option is answered with the nearest valid one, and nothing is done.
+TEST_F(Cli, MistypedNamesGetTheNearestValidOne) {
+  const fs::path src = writeInput("m.lin", k2D);
+  const fs::path map = build("m", k2D);
+  const struct {
+    std::string args, expect;
+  } cases[] = {
+      {"biuld " + quote(src) + " -o " + quote(out("x.eodm")), "unknown subcommand 'biuld'; did you mean build?"},
+      {"qurey " + quote(map) + " --in -", "did you mean query?"},
+      {"xyzzy", "the subcommands are build, convert, info"},
+      {"build " + quote(src) + " -o " + quote(out("x.eodm")) + " --resolutoin 2",
+       "eodmc build: unknown option '--resolutoin'; did you mean --resolution?"},
+      // A required option left out is not what went wrong: the typo is named first.
+      {"build " + quote(src) + " --outptu " + quote(out("x.eodm")), "did you mean --output?"},
+      // Options of an option group (query's sources) are known too.
+      {"query " + quote(map) + " --inn -", "did you mean --in?"},
+      {"query " + quote(map) + " --in - --metrik l1", "did you mean --metric?"},
+      {"query " + quote(map) + " --in - -x", "unknown option '-x' (eodmc query --help lists the options)"},
+      {"--verison", "eodmc: unknown option '--verison'; did you mean --version?"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.args);
+    const Result r = run(c.args);
+    EXPECT_GT(r.status, 100);
+    EXPECT_EQ(r.err.rfind("eodmc: error: ", 0), 0u) << r.err;
+    EXPECT_TRUE(contains(r.err, c.expect)) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"m.eodm"});
+}
+
+// A directory where a file is read gets one answer, whichever command and argument it is given to.
+TEST_F(Cli, ADirectoryIsReportedTheSameWayEverywhere) {
+  const std::string dir = in("").string();
+  const fs::path map = build("d", k2D);
+  const fs::path spheres = writeInput("d.txt", "1 1 1\n");
+  for (const std::string& args :
+       {"build " + quote(dir) + " -o " + quote(out("a.eodm")), "convert " + quote(dir) + " -o " + quote(out("a.lin")),
+        "info " + quote(dir), "verify " + quote(dir), "pack " + quote(dir) + " -o " + quote(out("a.zst")),
+        "unpack " + quote(dir) + " -o " + quote(out("a.eodm")), "install " + quote(dir) + " " + quote(out("a.eodm")),
+        "render " + quote(dir) + " -o " + quote(out("a.png")), "view " + quote(dir), "query " + quote(dir) + " --in -",
+        "query " + quote(map) + " --in " + quote(dir), "render " + quote(map) + " -o " + quote(out("a.png")) +
+        " --queries " + quote(dir)}) {
+    SCOPED_TRACE(args);
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(r.err, "eodmc: error: " + dir + ": is a directory, not a file\n");
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"d.eodm"});
+}
+
+// A source map where a compiled one is expected says to build it; build says a .eodm is built.
+TEST_F(Cli, SourceAndCompiledMapsAreNotMistakenForEachOther) {
+  const fs::path map = build("c", k2D);
+  for (const char* source : {"scan.bt", "scan.ot", "grid.map", "office.yaml", "m.lin"}) {
+    const fs::path src = writeInput(source, k2D);
+    for (const std::string& rest : {std::string("info"), std::string("verify"), std::string("query --in -"),
+                                    "render -o " + quote(out("a.png"))}) {
+      const size_t space = std::min(rest.find(' '), rest.size());
+      const std::string args = rest.substr(0, space) + " " + quote(src) + rest.substr(space);
+      SCOPED_TRACE(args);
+      const Result r = run(args);
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, src.string() + ": a source map (")) << r.err;
+      EXPECT_TRUE(contains(r.err, "run `eodmc build " + src.string() + " -o " + src.stem().string() + ".eodm` first"))
+          << r.err;
+    }
+  }
+  const fs::path packed = writeInput("c.eodm.zst", "");
+  for (const fs::path& compiled : {map, packed}) {
+    for (const std::string& args : {"build " + quote(compiled) + " -o " + quote(out("b.eodm")),
+                                    "convert " + quote(compiled) + " -o " + quote(out("b.lin"))}) {
+      SCOPED_TRACE(args);
+      const Result r = run(args);
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, compiled.string() + ": already a compiled map")) << r.err;
+    }
+  }
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"c.eodm"});
+}
+
+// Options that would be dropped or misread without a word are refused instead.
+TEST_F(Cli, OptionsThatWouldBeIgnoredAreRefused) {
+  const fs::path lin = writeInput("flat.lin", k2D);
+  const fs::path grid = writeInput("flat.map", "type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n");
+  for (const fs::path& src : {lin, grid}) {
+    const Result r = run("build " + quote(src) + " -o " + quote(out("o.eodm")) + " --origin 1,2,3");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.err, "--origin X,Y,Z: " + src.string() + " is a 2D map, give X,Y")) << r.err;
+  }
+  const fs::path map = build("s", k2D);
+  const Result seed = run("query " + quote(map) + " --random 3 --radius 1 --seed -1");
+  EXPECT_GT(seed.status, 100);
+  EXPECT_TRUE(contains(seed.err, "--seed: must be 0 or more, not -1")) << seed.err;
+  EXPECT_TRUE(seed.out.empty());
+  EXPECT_EQ(outputFiles(), std::vector<std::string>{"s.eodm"});
 }
 
 }  // namespace
@@ -654,10 +816,10 @@ TEST_F(Cli, VerifyRefusesOnStdoutWhateverRefuses) {
   EXPECT_TRUE(contains(r.out, "FAILED      " + out("hollow.eodm").string() + ": the rebuild would need about")) << r.out;
   EXPECT_TRUE(contains(r.err, "the rebuild would need about")) << r.err;
   EXPECT_FALSE(contains(r.err + r.out, "the build")) << r.err;
-  for (const std::string& missing : {"verify " + quote(out("missing.eodm")), "verify --quick " + quote(dir_)}) {
-    r = run(missing);
+  for (const std::string& unreadable : {"verify " + quote(out("missing.eodm")), "verify --quick " + quote(out("missing.zst"))}) {
+    r = run(unreadable);
     EXPECT_EQ(r.status, 1);
-    EXPECT_TRUE(contains(r.out, "FAILED      ")) << missing << ": " << r.out;
+    EXPECT_TRUE(contains(r.out, "FAILED      ")) << unreadable << ": " << r.out;
   }
 }
 

@@ -139,7 +139,7 @@ TEST_F(BadFile, Directory) {
   } catch (const eodm::Error& e) {
     message = e.what();
   }
-  EXPECT_NE(message.find("not a regular file"), std::string::npos);
+  EXPECT_NE(message.find(": is a directory, not a file"), std::string::npos) << message;
 }
 
 // A FIFO is refused before it is opened: a blocking open would wait for a writer for ever. Should

@@ -395,6 +395,36 @@ TEST_F(OctomapInput, InProcessCompileEqualsTheFileBuild) {
   }
 }
 
+// compile() takes any occupancy tree type: a live ColorOcTree gives the bytes its .ot file
+// builds into (the file is read through liboctomap's conversion, the tree directly).
+TEST_F(OctomapInput, InProcessCompileTakesAColorOcTree) {
+  const double res = 0.1;
+  std::mt19937 rng(21);
+  octomap::ColorOcTree color(res);
+  for (const WorldBox& b : randomBoxes(res, rng)) paint(color, b, true);
+  paint(color, WorldBox{{0.11, 0.2, -0.33}, {0.3, 0.38, -0.1}}, true, 1);  // p = 0.7
+  color.prune();
+  for (auto it = color.begin_leafs(); it != color.end_leafs(); ++it) it->setColor(10, 200, 30);
+  const fs::path ot = dir_ / "color.ot";
+  ASSERT_TRUE(color.write(ot.string()));
+  for (const std::string& option : {std::string(), std::string("--occupied-threshold 0.8")}) {
+    SCOPED_TRACE(option);
+    eodmc::CompileOptions options;
+    if (!option.empty()) options.octomap.occupiedThreshold = 0.8;
+    const eodmc::AlignedBytes bytes = eodmc::compile(color, options);
+    const fs::path out = dir_ / "color-file.eodm";
+    const RunResult r = dir_.eodmc("build " + quote(ot) + " -o " + quote(out) + " " + option);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(eodm::test::slurpFile(out), std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    const fs::path written = dir_ / "color-in-process.eodm";
+    eodmc::compileToFile(color, written.string(), options);
+    EXPECT_EQ(eodm::test::slurpFile(written), eodm::test::slurpFile(out));
+  }
+  const eodmc::AlignedBytes bytes = eodmc::compile(color);
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  expectMatchesBruteForce(map, occupiedLeaves(color), 1000, 10);
+}
+
 // What the library refuses, each with what was wrong, and a failed write that leaves nothing.
 TEST_F(OctomapInput, InProcessCompileRefusesBadInput) {
   auto refuses = [](auto&& input, const std::string& reason) {
@@ -489,6 +519,35 @@ TEST_F(OctomapInput, BboxClipsLeaves) {
 
   expectBuildFails(bt, "--bbox 1 0 0 0 1 1", "--bbox: need xmin < xmax");
   expectBuildFails(bt, "--bbox 1e6 0 0 2e6 1 1", "outside");
+  // Inside the key space but past every node of the scan: a map of padding alone.
+  expectBuildFails(bt, "--bbox 50 0 0 60 1 1", "--bbox lies wholly outside the scan along x");
+  expectBuildFails(bt, "--bbox 0 0 0 1 1 1 --margin 2", "--margin pads the default crop, which --bbox replaces");
+}
+
+// convert keeps the world frame in the .lin's eodm-world line: building the .lin gives the map
+// the scan gives, in the same world units (only the crop's low margin, which a .lin cannot say,
+// becomes part of the extent).
+TEST_F(OctomapInput, ConvertedLinKeepsTheWorldFrame) {
+  const double res = 0.1;
+  octomap::OcTree tree(res);
+  std::mt19937 rng(7);
+  const std::vector<WorldBox> boxes = randomBoxes(res, rng);
+  for (const WorldBox& b : boxes) paint(tree, b, true);
+  tree.prune();
+  const fs::path bt = dir_ / "frame.bt", lin = dir_ / "frame.lin";
+  ASSERT_TRUE(tree.writeBinary(bt.string()));
+  const RunResult converted = dir_.eodmc("convert " + quote(bt) + " -o " + quote(lin));
+  ASSERT_EQ(converted.status, 0) << converted.err;
+  EXPECT_TRUE(contains(eodm::test::slurpFile(lin), "\n# eodm-world: origin ")) << eodm::test::slurpFile(lin);
+  const eodm::Map direct = build(bt), viaLin = build(lin);
+  EXPECT_EQ(viaLin.voxelSize(), direct.voxelSize());
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(viaLin.origin()[a], direct.origin()[a]) << "axis " << a;
+  EXPECT_EQ(viaLin.levels(), direct.levels());
+  expectMatchesBruteForce(viaLin, occupiedLeaves(tree), 2000, 8);
+  // --origin and --resolution still say where a .lin lies, over its world line.
+  const eodm::Map moved = build(lin, "--origin 1,2,3 --resolution 0.5");
+  EXPECT_EQ(moved.origin()[0], 1.0);
+  EXPECT_EQ(moved.voxelSize(), 0.5);
 }
 
 TEST_F(OctomapInput, BadFilesFailWithTheFileNamedAndNoOutput) {

@@ -1,5 +1,6 @@
 #include "eodmc/input_checks.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -56,16 +57,21 @@ void checkWorldUnits(const std::string& what, double voxelSize, const double* or
     if (const char* why = eodm::originProblem(voxelSize, origin[a])) throw InputError(what + ": " + why);
 }
 
-InputFile::InputFile(const std::string& path) {
+void refuseDirectory(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InputError(eodm::isADirectory(path));
+}
+
+RegularFileStream::RegularFileStream(const std::string& path) {
   const eodm::RegularFile file = eodm::openRegularFile(path);
   if (file.fd < 0) throw InputError(file.error);
   buffer_.fd = file.fd;
   size_ = file.size;
 }
 
-InputFile::~InputFile() { ::close(buffer_.fd); }
+RegularFileStream::~RegularFileStream() { ::close(buffer_.fd); }
 
-InputFile::Buffer::int_type InputFile::Buffer::underflow() {
+RegularFileStream::Buffer::int_type RegularFileStream::Buffer::underflow() {
   if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
   ssize_t got;
   do got = ::read(fd, bytes, sizeof bytes);
@@ -75,7 +81,7 @@ InputFile::Buffer::int_type InputFile::Buffer::underflow() {
   return got == 0 ? traits_type::eof() : traits_type::to_int_type(*gptr());
 }
 
-InputFile::Buffer::pos_type InputFile::Buffer::seekoff(off_type off, std::ios_base::seekdir dir,
+RegularFileStream::Buffer::pos_type RegularFileStream::Buffer::seekoff(off_type off, std::ios_base::seekdir dir,
                                                         std::ios_base::openmode) {
   if (dir == std::ios_base::cur) off -= egptr() - gptr();  // the descriptor is ahead by the buffered bytes
   const off_t at = ::lseek(fd, off, dir == std::ios_base::beg ? SEEK_SET : dir == std::ios_base::cur ? SEEK_CUR : SEEK_END);
@@ -83,10 +89,10 @@ InputFile::Buffer::pos_type InputFile::Buffer::seekoff(off_type off, std::ios_ba
   return at < 0 ? pos_type(off_type(-1)) : pos_type(at);
 }
 
-InputFile::Buffer::pos_type InputFile::Buffer::seekpos(pos_type pos, std::ios_base::openmode which) {
+RegularFileStream::Buffer::pos_type RegularFileStream::Buffer::seekpos(pos_type pos, std::ios_base::openmode which) {
   return seekoff(off_type(pos), std::ios_base::beg, which);
 }
 
-uint64_t regularFileSize(const std::string& path) { return InputFile(path).size(); }
+uint64_t regularFileSize(const std::string& path) { return RegularFileStream(path).size(); }
 
 }  // namespace eodmc

@@ -68,7 +68,7 @@ struct GrayImage {
 
 // PGM, binary (P5) or text (P2), maxval up to 65535 (scaled to 0..255).
 GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
-  InputFile file(path);
+  RegularFileStream file(path);
   const uint64_t fileBytes = file.size();
   std::istream& in = file.stream();
   std::string magic;
@@ -136,7 +136,7 @@ GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
 
 // PNG through libpng, converted to 8-bit gray (colour averaged as map_server does; alpha dropped).
 GrayImage readPng(const std::string& path, uint64_t maxMemory) {
-  InputFile file(path);
+  RegularFileStream file(path);
   const uint64_t fileBytes = file.size();
   const int fd = ::dup(file.fd());  // libpng reads a FILE; it gets its own descriptor of the checked file
   std::unique_ptr<FILE, int (*)(FILE*)> f(fd >= 0 ? ::fdopen(fd, "rb") : nullptr, &std::fclose);
@@ -233,7 +233,7 @@ NodeList gridToNodeList(const OccupancyGrid& g) {
 }
 
 OccupancyGrid readMovingAiMap(const std::string& path) {
-  InputFile file(path);
+  RegularFileStream file(path);
   std::istream& in = file.stream();
   OccupancyGrid g;
   std::string line;
@@ -291,7 +291,7 @@ OccupancyGrid readMovingAiMap(const std::string& path) {
 }
 
 OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, uint64_t maxMemory) {
-  InputFile file(yamlPath);
+  RegularFileStream file(yamlPath);
   if (file.size() > (1u << 20)) fail(yamlPath, "larger than 1 MiB: not a map_server .yaml");
   std::istream& in = file.stream();
   std::string image, line;
@@ -363,7 +363,7 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
   const std::string imagePath = image[0] == '/' ? image : dir + image;
   if (::access(imagePath.c_str(), R_OK) != 0) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
   unsigned char head[8] = {};
-  InputFile(imagePath).stream().read(reinterpret_cast<char*>(head), 8);
+  RegularFileStream(imagePath).stream().read(reinterpret_cast<char*>(head), 8);
   const bool png = head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
   const bool pgm = head[0] == 'P' && (head[1] == '5' || head[1] == '2');
   if (!png && !pgm) fail(imagePath, "the map image is neither PGM nor PNG");

@@ -203,7 +203,7 @@ OctomapFile parseOctomapFile(std::string bytes, const std::string& name) {
 }
 
 OctomapFile readOctomapFile(const std::string& path) {
-  InputFile file(path);
+  RegularFileStream file(path);
   std::ostringstream s;
   s << file.stream().rdbuf();
   if (file.stream().bad() || s.bad()) throw InputError(path + ": read error");

@@ -39,7 +39,7 @@ AlignedBytes packZstd(const unsigned char* data, size_t size, int level) {
 }
 
 AlignedBytes readWholeFile(const std::string& path, size_t limit) {
-  InputFile file(path);
+  RegularFileStream file(path);
   std::istream& in = file.stream();
   const size_t size = static_cast<size_t>(std::min<uint64_t>(file.size(), limit));
   AlignedBytes bytes(size);
@@ -64,7 +64,7 @@ AlignedBytes readMapFile(const std::string& path, uint64_t maxSize) {
 }
 
 uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink) {
-  InputFile file(path);
+  RegularFileStream file(path);
   std::istream& in = file.stream();
   std::vector<unsigned char> inBuf(ZSTD_DStreamInSize());
   // The output buffer: 1 MiB, or the declared size when smaller; never zeroed, since zstd

@@ -24,16 +24,20 @@ std::optional<uint64_t> parseCount(const std::string& text, uint64_t max);
 // voxels of 0: eodm/world_units.hpp, the rule Map::open applies to a header too.
 void checkWorldUnits(const std::string& what, double voxelSize, const double* origin, int dimension);
 
+// Throws InputError("PATH: is a directory, not a file") when `path` is one: the one answer every
+// command and reader gives to a directory where it reads a file.
+void refuseDirectory(const std::string& path);
+
 // A regular file open for reading, refused before it is opened when it is anything else (a FIFO,
 // a device, a directory: eodm/regular_file.hpp), read as a stream from the descriptor that was
 // checked. Every reader of the compiler opens its files through it.
-class InputFile {
+class RegularFileStream {
  public:
   // Throws InputError naming `path` when it cannot be opened or is not a regular file.
-  explicit InputFile(const std::string& path);
-  ~InputFile();
-  InputFile(const InputFile&) = delete;
-  InputFile& operator=(const InputFile&) = delete;
+  explicit RegularFileStream(const std::string& path);
+  ~RegularFileStream();
+  RegularFileStream(const RegularFileStream&) = delete;
+  RegularFileStream& operator=(const RegularFileStream&) = delete;
 
   uint64_t size() const { return size_; }
   int fd() const { return buffer_.fd; }

@@ -17,14 +17,16 @@
 
 namespace eodm {
 
-// What a file that is not a regular one is, for the message.
+// What a file that is neither a regular one nor a directory is, for the message.
 inline const char* nonRegularKind(mode_t mode) {
   if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISDIR(mode)) return "a directory";
   if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
   if (S_ISSOCK(mode)) return "a socket";
   return "not a plain file";
 }
+
+// The one answer every reader gives to a directory where it reads a file.
+inline std::string isADirectory(const std::string& path) { return path + ": is a directory, not a file"; }
 
 // An open descriptor of a regular file and its size, or, when the path could not be opened or
 // is not a regular file, fd = -1 and a message naming the path.
@@ -41,6 +43,10 @@ inline RegularFile openRegularFile(const std::string& path) {
     return f;
   };
   auto notRegular = [&](mode_t mode) {
+    if (S_ISDIR(mode)) {
+      f.error = isADirectory(path);
+      return f;
+    }
     return refuse(std::string("not a regular file (") + nonRegularKind(mode) + "); only regular files are read");
   };
   struct stat st {};
