@@ -1,16 +1,13 @@
 // The file round trip and the first line of defence of Map::open (hostile_file_test.cpp hardens
 // it further): answers from the mapped file equal those of the in-memory build, and files that are not
 // well-formed maps give a clean eodm::Error.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <future>
 #include <random>
 #include <string>
 
@@ -19,6 +16,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "fifo_guard.hpp"
 #include "oracle.hpp"
 
 namespace {
@@ -142,25 +140,12 @@ TEST_F(BadFile, Directory) {
   EXPECT_NE(message.find(": is a directory, not a file"), std::string::npos) << message;
 }
 
-// A FIFO is refused before it is opened: a blocking open would wait for a writer for ever. Should
-// it block, a writer comes after 20 s to free it, and the test fails instead of hanging.
+// A FIFO is refused before it is opened: a blocking open would wait for a writer for ever.
 TEST_F(BadFile, FifoIsRefusedWithoutBlocking) {
   const std::string fifo = ::testing::TempDir() + "eodm_fifo_" + std::to_string(::getpid()) + ".eodm";
   ::unlink(fifo.c_str());
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  auto opening = std::async(std::launch::async, [&fifo] {
-    try {
-      eodm::Map::open(fifo);
-    } catch (const eodm::Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("opened");
-  });
-  if (opening.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
-    ADD_FAILURE() << "Map::open blocked on a FIFO";
-    ::close(::open(fifo.c_str(), O_WRONLY | O_NONBLOCK));
-  }
-  const std::string message = opening.get();
+  const std::string message = eodm::test::refusalOf(fifo, [&fifo] { eodm::Map::open(fifo); });
   ::unlink(fifo.c_str());
   EXPECT_NE(message.find(fifo + ": not a regular file (a FIFO)"), std::string::npos) << message;
 }

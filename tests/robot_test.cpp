@@ -1,6 +1,7 @@
 // eodm::robot: URDF loading, forward kinematics against hand-computed frames, and the sqrt(3)
 // classification against exact oracles (Euclidean for soundness, L1 for the distances).
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -20,6 +21,7 @@
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc_runner.hpp"
+#include "fifo_guard.hpp"
 #include "oracle.hpp"
 
 #ifndef EODM_SHARED_DIR
@@ -328,6 +330,13 @@ TEST(RobotModel, LoadErrorsNameTheFile) {
   std::string e = loadError(missing);
   EXPECT_NE(e.find(missing), std::string::npos) << e;
   EXPECT_NE(e.find("cannot open"), std::string::npos) << e;
+
+  // A FIFO is refused before it is opened (eodm/regular_file.hpp), never waited on.
+  const std::string fifo = dir.write("pipe.urdf", "");
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  e = eodm::test::refusalOf(fifo, [&fifo] { RobotModel::load(fifo); });
+  EXPECT_NE(e.find(fifo + ": not a regular file (a FIFO)"), std::string::npos) << e;
 
   const std::string notXml = dir.write("not.urdf", "this is not a robot\n");
   e = loadError(notXml);

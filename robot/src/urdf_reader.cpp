@@ -5,10 +5,11 @@
 #include <cmath>
 #include <console_bridge/console.h>
 #include <cstring>
-#include <fstream>
 #include <map>
-#include <sstream>
+#include <unistd.h>
 #include <urdf_parser/urdf_parser.h>
+
+#include "eodm/regular_file.hpp"
 
 #include "eodm/robot/robot_model.hpp"
 
@@ -20,13 +21,26 @@ constexpr double kPi = 3.14159265358979323846;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) { throw LoadError(path + ": " + why); }
 
+// Through the one rule for files read (eodm/regular_file.hpp): a FIFO or device as the URDF is
+// refused before it is opened, where a blocking open would wait for a writer.
 std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, std::string("cannot open for reading: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) fail(path, "read error");
-  return text.str();
+  const eodm::RegularFile file = eodm::openRegularFile(path);
+  if (file.fd < 0) throw LoadError(file.error);
+  std::string text;
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(file.fd, buffer, sizeof buffer);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      const int e = errno;
+      ::close(file.fd);
+      fail(path, std::string("read error: ") + std::strerror(e));
+    }
+    if (got == 0) break;
+    text.append(buffer, static_cast<size_t>(got));
+  }
+  ::close(file.fd);
+  return text;
 }
 
 // urdfdom reports why it rejects a file through console_bridge, on stderr by default. While one
