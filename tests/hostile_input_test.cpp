@@ -308,6 +308,15 @@ TEST_F(HostileInput, OutputsAreReplacedByOneRule) {
   }
   EXPECT_EQ(eodm::test::slurpFile(kept), bytes);
 
+  // Nor is any file the input names: a ROS map's image.
+  const std::string image = std::string("P5\n2 2\n255\n") + std::string{0, char(254), char(254), char(254)};
+  file("image.pgm", image);
+  const fs::path yaml = file("image.yaml", "image: image.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  r = run(quote(EODMC_PATH) + " build " + quote(yaml) + " -o " + quote(dir_ / "image.pgm"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.err, "is the input " + (dir_ / "image.pgm").string() + " itself")) << r.err;
+  EXPECT_EQ(eodm::test::slurpFile(dir_ / "image.pgm"), image);
+
   // The input is never the output, by its own name, a hard link or a symbolic link.
   fs::create_hard_link(lin, dir_ / "hard.lin");
   fs::create_symlink(lin, dir_ / "soft.lin");

@@ -90,6 +90,7 @@ const char* inputFormatName(InputFormat format) {
 
 MapInput readMapInput(const std::string& path, InputFormat format, const InputOptions& options) {
   MapInput in;
+  in.files.push_back(path);
   if (format == InputFormat::Lin) {
     in.list = LinReader(options.convention).readFile(path);
   } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
@@ -99,6 +100,7 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     in.list = gridToNodeList(grid);
     if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {
+      in.files.push_back(grid.imagePath);
       // Beyond the image nothing is known either: with unknown space occupied the padding is
       // black too, so that distances inside the image count the image's border as an obstacle.
       if (unknownBlocked) appendPaddingNodes(in.list);

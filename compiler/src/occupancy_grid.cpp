@@ -370,6 +370,7 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
   const GrayImage img = png ? readPng(imagePath, maxMemory) : readPgm(imagePath, maxMemory);
 
   OccupancyGrid g;
+  g.imagePath = imagePath;
   g.width = img.width;
   g.height = img.height;
   g.origin[0] = origin[0];

@@ -92,11 +92,14 @@ bool writesInPlace(const std::string& path) {
   return !S_ISREG(st.st_mode);
 }
 
-void refuseOutputOverInput(const std::string& input, const std::string& output) {
-  struct stat in {}, out {};
-  if (::stat(input.c_str(), &in) == 0 && ::stat(output.c_str(), &out) == 0 && in.st_dev == out.st_dev &&
-      in.st_ino == out.st_ino)
-    throw std::runtime_error(output + ": is the input " + input + " itself; write the output to another file");
+void refuseOutputOverInputs(const std::vector<std::string>& inputs, const std::string& output) {
+  struct stat out {};
+  if (::stat(output.c_str(), &out) != 0) return;  // a new file
+  for (const std::string& input : inputs) {
+    struct stat in {};
+    if (::stat(input.c_str(), &in) == 0 && in.st_dev == out.st_dev && in.st_ino == out.st_ino)
+      throw std::runtime_error(output + ": is the input " + input + " itself; write the output to another file");
+  }
 }
 
 TemporaryFile::TemporaryFile(const std::string& destination)

@@ -111,7 +111,6 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
   checkedPath(src, "src");
   checkedPath(dst, "dst");
   const InputFormat format = eodmc::inputFormatOf(src);
-  eodmc::refuseOutputOverInput(src, dst);
   BuildRequest r;
   r.in.maxMemory = eodmc::defaultMemoryBudget();
   for (const auto& [key, value] : kwargs) {
@@ -131,6 +130,7 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
   {
     py::gil_scoped_release free;
     const eodmc::MapInput input = eodmc::readMapInput(src, format, r.in);
+    eodmc::refuseOutputOverInputs(input.files, dst);
     image = eodmc::buildEodm(input.list, &stats, r.options);
     eodmc::writeMapFile(dst, image, r.zstd);
   }

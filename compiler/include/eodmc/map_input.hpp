@@ -48,6 +48,7 @@ struct SummaryLine {
 struct MapInput {
   NodeList list;
   std::vector<SummaryLine> notes;  // format-specific lines for the build summary
+  std::vector<std::string> files;  // every file read: the input, and a ROS map's image
 };
 
 MapInput readMapInput(const std::string& path, InputFormat format, const InputOptions& options);

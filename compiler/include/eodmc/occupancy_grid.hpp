@@ -18,6 +18,7 @@ struct OccupancyGrid {
   double resolution = 1.0;       // world units per cell
   uint64_t unknownCells = 0;     // cells the source marked unknown (ROS maps)
   double occupiedThreshold = 0;  // ROS maps: occupied_thresh
+  std::string imagePath;         // ROS maps: the image file the .yaml names, as it was opened
 };
 
 // The grid as a NodeList in world units (origin and resolution carried through).

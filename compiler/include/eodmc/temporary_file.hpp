@@ -17,6 +17,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace eodmc {
 
@@ -54,9 +55,9 @@ class TemporaryFile {
 // directory.
 bool writesInPlace(const std::string& path);
 
-// Throws std::runtime_error when `output` is the file `input` (the same device and inode, by
-// any path or link): writing it would destroy the source it is made from.
-void refuseOutputOverInput(const std::string& input, const std::string& output);
+// Throws std::runtime_error when `output` is one of the files `inputs` (the same device and
+// inode, by any path or link): writing it would destroy a source it is made from.
+void refuseOutputOverInputs(const std::vector<std::string>& inputs, const std::string& output);
 
 // Installs the TERM, INT and HUP handlers that remove registered temporaries (once; safe to call
 // again). eodmc calls it at start-up; a program using the compiler library may too.

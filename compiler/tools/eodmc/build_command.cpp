@@ -91,7 +91,6 @@ class BuildCommand : public Command {
     BuildTimes t;
     const InputFormat format = inputFormatOf(input_);
     checkOptionsApply(format);
-    refuseOutputOverInput(input_, output_);
     inputOptions_.convention = convention_ == "height" ? LevelConvention::Height : LevelConvention::Depth;
     octomap().unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     if (!bbox_.empty()) octomap().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};
@@ -102,6 +101,7 @@ class BuildCommand : public Command {
     if (voxelUnitsOnly_[1]->count() > 0)
       inputOptions_.origin = std::array<double, 3>{origin_[0], origin_[1], origin_.size() > 2 ? origin_[2] : 0.0};
     const MapInput input = readMapInput(input_, format, inputOptions_);
+    refuseOutputOverInputs(input.files, output_);
     checkOriginFits(input.list);
     t.read = secondsSince(start);
 

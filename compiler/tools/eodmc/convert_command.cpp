@@ -26,10 +26,10 @@ class ConvertCommand : public Command {
 
   int run() override {
     const InputFormat format = inputFormatOf(input_);
-    refuseOutputOverInput(input_, output_);
     InputOptions options;
     options.octomap.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     const MapInput in = readMapInput(input_, format, options);
+    refuseOutputOverInputs(in.files, output_);
     const LeafSet leaves = buildOctree(in.list);
     std::ostringstream text;
     writeLin(leaves, in.list, text);
