@@ -813,8 +813,8 @@ TEST_F(Cli, VerifyRefusesOnStdoutWhateverRefuses) {
   EXPECT_EQ(run("verify --quick " + map).status, 0);
   Result r = run("verify --threads 1 --max-memory 1G " + map);
   EXPECT_EQ(r.status, 1);
-  EXPECT_TRUE(contains(r.out, "FAILED      " + out("hollow.eodm").string() + ": the rebuild would need about")) << r.out;
-  EXPECT_TRUE(contains(r.err, "the rebuild would need about")) << r.err;
+  EXPECT_TRUE(contains(r.out, "FAILED      " + out("hollow.eodm").string() + ": eodmc verify's rebuild would need about")) << r.out;
+  EXPECT_TRUE(contains(r.err, "eodmc verify's rebuild would need about")) << r.err;
   EXPECT_FALSE(contains(r.err + r.out, "the build")) << r.err;
   for (const std::string& unreadable : {"verify " + quote(out("missing.eodm")), "verify --quick " + quote(out("missing.zst"))}) {
     r = run(unreadable);

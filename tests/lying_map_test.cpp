@@ -343,7 +343,7 @@ TEST(LyingRebuild, TheRebuildIsBoundedBeforeItAllocates) {
     eodmc::rebuildAndCompare(copy.data(), copy.size(), "hollow", options);
     ADD_FAILURE() << "rebuilt";
   } catch (const eodmc::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("hollow: the rebuild would need about"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("hollow: eodmc verify's rebuild would need about"), std::string::npos) << e.what();
   }
   // Larger still: past the 64 x 2^20 black leaves one mixed node can hold, whatever the memory.
   b = eodm::test::hollowWorldMap(8192);

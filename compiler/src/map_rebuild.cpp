@@ -87,7 +87,7 @@ NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, cons
       throw std::runtime_error(name + ": the boxes decompose into more octree nodes (over " + std::to_string(limit) +
                                ") than the map's black leaves: not a map this compiler built");
   }
-  checkMemoryBudget(name, count, "obstacle nodes", maxMemory, kBytesPerInputNode, "the rebuild");
+  checkMemoryBudget(name, count, "obstacle nodes", maxMemory, kBytesPerInputNode, "eodmc verify's rebuild");
   list.nodes.reserve(count);
   for (uint64_t i = 0; i < h.boxCount; ++i) {
     uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};

@@ -28,7 +28,7 @@ std::string formatBytes(uint64_t bytes);
 
 // Throws InputError naming `name` when `nodes` items at `bytesEach` would need more than
 // `budget` bytes (0 = no limit). `what` says which items, e.g. "OctoMap tree nodes".
-// `task` is what the message says would need it ("the build", "the rebuild").
+// `task` is what the message says would need it ("the build", "eodmc verify's rebuild").
 void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget,
                        uint64_t bytesEach = kBytesPerInputNode, const char* task = "the build");
 
