@@ -2,6 +2,7 @@
 // it further): answers from the mapped file equal those of the in-memory build, and files that are not
 // well-formed maps give a clean eodm::Error.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "fifo_guard.hpp"
 #include "oracle.hpp"
 
 namespace {
@@ -135,7 +137,17 @@ TEST_F(BadFile, Directory) {
   } catch (const eodm::Error& e) {
     message = e.what();
   }
-  EXPECT_NE(message.find("not a regular file"), std::string::npos);
+  EXPECT_NE(message.find(": is a directory, not a file"), std::string::npos) << message;
+}
+
+// A FIFO is refused before it is opened: a blocking open would wait for a writer for ever.
+TEST_F(BadFile, FifoIsRefusedWithoutBlocking) {
+  const std::string fifo = ::testing::TempDir() + "eodm_fifo_" + std::to_string(::getpid()) + ".eodm";
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string message = eodm::test::refusalOf(fifo, [&fifo] { eodm::Map::open(fifo); });
+  ::unlink(fifo.c_str());
+  EXPECT_NE(message.find(fifo + ": not a regular file (a FIFO)"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -1,12 +1,17 @@
 #include "eodmc/input_checks.hpp"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
+
+#include "eodm/regular_file.hpp"
+#include "eodm/world_units.hpp"
 
 #include "eodmc/node_list.hpp"
 
@@ -47,41 +52,47 @@ std::optional<uint64_t> parseCount(const std::string& text, uint64_t max) {
 }
 
 void checkWorldUnits(const std::string& what, double voxelSize, const double* origin, int dimension) {
-  // 2^16 voxels is the largest world the format holds; the runtime divides by the voxel size.
-  constexpr double kEdge = 65536.0;
-  if (!(voxelSize >= std::numeric_limits<double>::min()) || !std::isfinite(voxelSize * kEdge))
-    throw InputError(what + ": the resolution (voxel size) must be a positive number from 2.3e-308 to 2.7e303");
-  // Distinct too: coordinates up to |origin| + 2^16 voxels keep 12 bits below a voxel in a
-  // double (2^40 voxels of range), so that the voxels and points within them stay apart.
+  if (const char* why = eodm::voxelSizeProblem(voxelSize)) throw InputError(what + ": " + why);
   for (int a = 0; a < dimension; ++a)
-    if (!std::isfinite(origin[a]) || !(std::fabs(origin[a]) + voxelSize * kEdge < voxelSize * 0x1p40))
-      throw InputError(what + ": the origin must be finite and within 2^40 voxels of 0, so that the world's "
-                       "voxels stay distinct in double precision");
+    if (const char* why = eodm::originProblem(voxelSize, origin[a])) throw InputError(what + ": " + why);
 }
-
-namespace {
-
-InputError isADirectory(const std::string& path) { return InputError(path + ": is a directory, not a file"); }
-
-}  // namespace
 
 void refuseDirectory(const std::string& path) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw isADirectory(path);
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InputError(eodm::isADirectory(path));
 }
 
-uint64_t regularFileSize(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw cannotOpenForReading(path);
-  if (S_ISDIR(st.st_mode)) throw isADirectory(path);
-  if (!S_ISREG(st.st_mode))
-    throw InputError(path + ": not a regular file (" +
-                     std::string(S_ISFIFO(st.st_mode)  ? "a FIFO"
-                                 : S_ISDIR(st.st_mode) ? "a directory"
-                                 : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
-                                                                               : "not a plain file") +
-                     "); eodmc reads maps from regular files only");
-  return static_cast<uint64_t>(st.st_size);
+RegularFileStream::RegularFileStream(const std::string& path) {
+  const eodm::RegularFile file = eodm::openRegularFile(path);
+  if (file.fd < 0) throw InputError(file.error);
+  buffer_.fd = file.fd;
+  size_ = file.size;
 }
+
+RegularFileStream::~RegularFileStream() { ::close(buffer_.fd); }
+
+RegularFileStream::Buffer::int_type RegularFileStream::Buffer::underflow() {
+  if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+  ssize_t got;
+  do got = ::read(fd, bytes, sizeof bytes);
+  while (got < 0 && errno == EINTR);
+  if (got < 0) throw InputError(std::string("read error: ") + std::strerror(errno));
+  setg(bytes, bytes, bytes + got);
+  return got == 0 ? traits_type::eof() : traits_type::to_int_type(*gptr());
+}
+
+RegularFileStream::Buffer::pos_type RegularFileStream::Buffer::seekoff(off_type off, std::ios_base::seekdir dir,
+                                                        std::ios_base::openmode) {
+  if (dir == std::ios_base::cur) off -= egptr() - gptr();  // the descriptor is ahead by the buffered bytes
+  const off_t at = ::lseek(fd, off, dir == std::ios_base::beg ? SEEK_SET : dir == std::ios_base::cur ? SEEK_CUR : SEEK_END);
+  setg(bytes, bytes, bytes);
+  return at < 0 ? pos_type(off_type(-1)) : pos_type(at);
+}
+
+RegularFileStream::Buffer::pos_type RegularFileStream::Buffer::seekpos(pos_type pos, std::ios_base::openmode which) {
+  return seekoff(off_type(pos), std::ios_base::beg, which);
+}
+
+uint64_t regularFileSize(const std::string& path) { return RegularFileStream(path).size(); }
 
 }  // namespace eodmc

@@ -8,6 +8,7 @@
 
 #include "eodm/format.hpp"
 #include "eodmc/box_nodes.hpp"
+#include "eodmc/input_checks.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/occupancy_grid.hpp"
 
@@ -89,6 +90,7 @@ const char* inputFormatName(InputFormat format) {
 
 MapInput readMapInput(const std::string& path, InputFormat format, const InputOptions& options) {
   MapInput in;
+  in.files.push_back(path);
   if (format == InputFormat::Lin) {
     in.list = LinReader(options.convention).readFile(path);
   } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
@@ -98,6 +100,7 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     in.list = gridToNodeList(grid);
     if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {
+      in.files.push_back(grid.imagePath);
       // Beyond the image nothing is known either: with unknown space occupied the padding is
       // black too, so that distances inside the image count the image's border as an obstacle.
       if (unknownBlocked) appendPaddingNodes(in.list);
@@ -117,17 +120,12 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
     in.notes = octomapNotes(summary, octomap);
   }
   if (format == InputFormat::Lin || format == InputFormat::MovingAi) {
-    if (options.resolution) {
-      if (!(*options.resolution > 0) || !std::isfinite(*options.resolution))
-        throw InputError(path + ": --resolution must be a positive number");
-      in.list.voxelSize = *options.resolution;
-    }
-    if (options.origin) {
-      for (int a = 0; a < 3; ++a) {
-        if (!std::isfinite((*options.origin)[a])) throw InputError(path + ": --origin must be finite");
-        in.list.origin[a] = a < in.list.dimension ? (*options.origin)[a] : 0.0;
-      }
-    }
+    if (options.resolution) in.list.voxelSize = *options.resolution;
+    if (options.origin)
+      for (int a = 0; a < 3; ++a) in.list.origin[a] = a < in.list.dimension ? (*options.origin)[a] : 0.0;
+    // The readers' one rule (eodm/world_units.hpp), for the units given on the command line.
+    if (options.resolution || options.origin)
+      checkWorldUnits(path + " (--resolution, --origin)", in.list.voxelSize, in.list.origin, in.list.dimension);
   }
   checkMemoryBudget(path, in.list.nodes.size(), "black nodes", options.maxMemory);
   return in;

@@ -12,6 +12,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/temporary_file.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/zstd_packing.hpp"
@@ -107,6 +108,8 @@ constexpr BuildOption kBuildOptions[] = {
 // summary as a dict. --max-memory is the up-front estimate here: the measured cap of the command
 // ends its process, which would end the interpreter's.
 py::dict build(const std::string& src, const std::string& dst, const py::kwargs& kwargs) {
+  checkedPath(src, "src");
+  checkedPath(dst, "dst");
   const InputFormat format = eodmc::inputFormatOf(src);
   BuildRequest r;
   r.in.maxMemory = eodmc::defaultMemoryBudget();
@@ -127,6 +130,7 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
   {
     py::gil_scoped_release free;
     const eodmc::MapInput input = eodmc::readMapInput(src, format, r.in);
+    eodmc::refuseOutputOverInputs(input.files, dst);
     image = eodmc::buildEodm(input.list, &stats, r.options);
     eodmc::writeMapFile(dst, image, r.zstd);
   }
@@ -148,6 +152,7 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
 
 // What `eodmc info` prints, from the header (of a packed file too), as a dict.
 py::dict info(const std::string& path) {
+  checkedPath(path, "path");
   const eodmc::AlignedBytes head = eodmc::readWholeFile(path, 4);
   const bool packed = eodmc::isZstdFrame(head.data(), head.size());
   const eodm::format::Header h = packed ? eodmc::unpackZstdHeader(path) : eodm::Map::open(path).header();

@@ -14,6 +14,7 @@
 #include "eodmc/zstd_packing.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/temporary_file.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/memory_watch.hpp"
@@ -100,6 +101,7 @@ class BuildCommand : public Command {
     if (voxelUnitsOnly_[1]->count() > 0)
       inputOptions_.origin = std::array<double, 3>{origin_[0], origin_[1], origin_.size() > 2 ? origin_[2] : 0.0};
     const MapInput input = readMapInput(input_, format, inputOptions_);
+    refuseOutputOverInputs(input.files, output_);
     checkOriginFits(input.list);
     t.read = secondsSince(start);
 

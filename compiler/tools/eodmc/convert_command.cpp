@@ -7,6 +7,7 @@
 #include "command.hpp"
 #include "eodmc/lin_writer.hpp"
 #include "eodmc/map_image.hpp"
+#include "eodmc/temporary_file.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/octree.hpp"
 
@@ -28,6 +29,7 @@ class ConvertCommand : public Command {
     InputOptions options;
     options.octomap.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     const MapInput in = readMapInput(input_, format, options);
+    refuseOutputOverInputs(in.files, output_);
     const LeafSet leaves = buildOctree(in.list);
     std::ostringstream text;
     writeLin(leaves, in.list, text);
