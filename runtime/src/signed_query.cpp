@@ -119,9 +119,10 @@ template <int D>
 double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, double* nearest) const {
   FreeSearch s;
   s.metric = metric;
-  // Each split divides a cube holding more than one node, or a mixed cell's part that its boxes
-  // cover partly: far fewer than this in a well-formed file.
-  s.splits = 16 * t.nodeCount + 65536;
+  // Each split divides a cube holding more than one node (fewer than the nodes), or a part of
+  // a mixed cell that its boxes cover partly (at most a few per listed box and level): far
+  // fewer than this in a well-formed file, and linear in the file's size in any.
+  s.splits = 4 * t.nodeCount + 8 * t.listCount + 64;
   searchFree(v, 0, m.levels, s);
   for (int a = 0; a < D; ++a) nearest[a] = std::isfinite(s.best) ? s.point[a] : v[a];
   return s.best;
