@@ -8,7 +8,7 @@ install(TARGETS eodm_runtime eodm_format EXPORT eodmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES runtime/include/eodm/eodm.hpp runtime/include/eodm/eodm.h
+install(FILES runtime/include/eodm/eodm.hpp runtime/include/eodm/eodm.h runtime/include/eodm/atlas.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eodm)
 install(DIRECTORY format/include/eodm/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eodm FILES_MATCHING PATTERN "*.hpp")
 if(TARGET eodmc)

@@ -203,6 +203,14 @@ class Map {
   // [0, levels()].
   size_t locationalCode(uint64_t morton, int depth, char* buffer, size_t size) const;
 
+  // The least distance in `metric` (world units) from p to the file's obstacle boxes, whether
+  // p lies in the extent or not: the box tree searched with `bound` as the initial radius, +inf
+  // when no box lies within it, NaN for a NaN coordinate. It is how an atlas (eodm::Atlas,
+  // docs/atlas.md) asks a neighbouring tile about a point outside that tile. `nearest`, when
+  // given and a box is found, receives the distance, a nearest obstacle point and the black
+  // voxel (depth levels()) holding it.
+  double obstacleDistance(const double* p, Metric metric, double bound, Hit* nearest = nullptr) const;
+
   // The deepest tree the format holds (format::kMaxLevels).
   static constexpr int kMaxLevels = 16;
 

@@ -1,0 +1,168 @@
+// The atlas's queries (docs/atlas.md, "Why the answers are exact"): the tile holding p answers
+// with d_T, exact when its ball lies inside the tile's reach; otherwise the tiles whose own
+// obstacles could lie nearer are asked through Map::obstacleDistance, and the least answer is
+// the distance.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "atlas_impl.hpp"
+
+namespace eodm {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// As QueryEngine::toVoxels: a point a rounding error outside the extent is on its boundary.
+constexpr double kBoundarySlack = 1e-9;
+// Comparisons of a distance with a box's, made strict by this much so that rounding can only
+// send a query to the neighbours (which is always exact), never keep one from them.
+constexpr double kRoundingMargin = 1e-12;
+
+struct Located {
+  double v[3];  // voxels, clamped into the extent
+  size_t tile;  // the record of the tile holding v
+};
+
+// The distance in `metric` (voxels) from v to the box [lo, hi].
+double boxDistance(const double* v, const int64_t* lo, const int64_t* hi, int d, Metric metric) {
+  double l1 = 0, squares = 0;
+  for (int a = 0; a < d; ++a) {
+    const double gap = std::max({0.0, lo[a] - v[a], v[a] - hi[a]});
+    l1 += gap;
+    squares += gap * gap;
+  }
+  return metric == Metric::L1 ? l1 : std::sqrt(squares);
+}
+
+}  // namespace
+
+// Queries on Atlas::Impl, kept out of the public header.
+struct AtlasQueries {
+  const Atlas::Impl& m;
+
+  bool locate(const double* p, Located& q) const {
+    uint32_t cell[3] = {0, 0, 0};
+    for (int a = 0; a < m.d; ++a) {
+      double v = (p[a] - m.origin[a]) * m.invVoxelSize;
+      const double lo = m.extentLo[a], hi = m.extentHi[a];
+      if (!(v >= lo - kBoundarySlack && v <= hi + kBoundarySlack)) return false;  // also NaN
+      v = std::min(std::max(v, lo), hi);
+      q.v[a] = v;
+      const uint32_t voxel = std::min(static_cast<uint32_t>(v), m.extentHi[a] - 1);
+      cell[a] = (voxel >> m.tileLevels) - m.tileLo[a];
+    }
+    q.tile = m.tileIndex(cell);
+    return true;
+  }
+
+  // How far the tile's answers are complete: the least distance from v to a face of its reach
+  // that is not on the world's edge (voxels; +inf when its reach is the world).
+  double completeWithin(const Located& q) const {
+    int64_t lo[3], hi[3];
+    m.reachBox(q.tile, lo, hi);
+    double least = kInfinity;
+    for (int a = 0; a < m.d; ++a) {
+      if (lo[a] > 0) least = std::min(least, q.v[a] - lo[a]);
+      if (hi[a] < m.world) least = std::min(least, hi[a] - q.v[a]);
+    }
+    return least;
+  }
+
+  // A world distance r (or a radius) that the tile alone decides: every obstacle within r of v
+  // lies in its reach, since both metrics' balls lie in the L-infinity ball of radius r.
+  bool decidedByTile(const Located& q, double r) const {
+    return r * m.invVoxelSize * (1 + kRoundingMargin) < completeWithin(q);
+  }
+
+  // Calls visit(tile) for every tile other than q's that has obstacles whose own bounding box
+  // lies within `*bound` (world units) of v, in `metric`; visit may lower *bound.
+  template <class Visit>
+  void forNeighbours(const Located& q, Metric metric, const double* bound, Visit visit) const {
+    int64_t from[3] = {0, 0, 0}, to[3] = {0, 0, 0};
+    const double reach = *bound * m.invVoxelSize * (1 + kRoundingMargin);
+    for (int a = 0; a < m.d; ++a) {
+      const int64_t last = int64_t{m.tileDims[a]} - 1;
+      if (std::isinf(reach)) {
+        to[a] = last;
+        continue;
+      }
+      // The voxels whose closed boxes hold the ends of [v - reach, v + reach]: a tile whose face
+      // the interval only touches is among them (its obstacle may touch v).
+      const double lo = std::max(0.0, q.v[a] - reach), hi = std::min<double>(m.world - 1, q.v[a] + reach);
+      const int64_t first = std::max<int64_t>(0, static_cast<int64_t>(std::ceil(lo)) - 1);
+      from[a] = std::max<int64_t>(0, (first >> m.tileLevels) - int64_t{m.tileLo[a]});
+      to[a] = std::min<int64_t>(last, (static_cast<int64_t>(hi) >> m.tileLevels) - int64_t{m.tileLo[a]});
+    }
+    // The first and last tiles own the world beyond the grid: their ranges reach them anyway.
+    int64_t c[3] = {from[0], from[1], from[2]};
+    while (true) {
+      uint32_t cell[3] = {static_cast<uint32_t>(c[0]), static_cast<uint32_t>(c[1]), static_cast<uint32_t>(c[2])};
+      const size_t i = m.tileIndex(cell);
+      const format::TileRecord& r = m.records[i];
+      if (i != q.tile && (r.flags & format::kTileHasObstacles)) {
+        int64_t lo[3], hi[3];
+        for (int a = 0; a < m.d; ++a) lo[a] = r.ownLo[a], hi[a] = r.ownHi[a];
+        if (boxDistance(q.v, lo, hi, m.d, metric) * m.voxelSize <= *bound * (1 + kRoundingMargin)) visit(i);
+      }
+      int a = 0;
+      while (a < m.d && ++c[a] > to[a]) c[a] = from[a], ++a;
+      if (a == m.d) break;
+    }
+  }
+
+  double distance(const double* p, Metric metric) const {
+    Located q;
+    if (!locate(p, q)) return kNaN;
+    double best = m.tileMap(q.tile).distance(p, metric);
+    if (decidedByTile(q, best)) return best;
+    forNeighbours(q, metric, &best, [&](size_t i) { best = std::min(best, m.tileMap(i).obstacleDistance(p, metric, best)); });
+    return best;
+  }
+
+  Status check(const double* p, double r, Metric metric) const {
+    Located q;
+    if (!locate(p, q)) return Status::Outside;
+    const Status own = m.tileMap(q.tile).check(p, r, metric);
+    if (own != Status::Free || decidedByTile(q, r)) return own;
+    bool hit = false;
+    const double bound = r;
+    forNeighbours(q, metric, &bound, [&](size_t i) { hit = hit || m.tileMap(i).obstacleDistance(p, metric, r) <= r; });
+    return hit ? Status::Collision : Status::Free;
+  }
+
+  Hit closest(const double* p, Metric metric) const {
+    Located q;
+    if (!locate(p, q)) {
+      Hit outside;
+      outside.distance = outside.signedDistance = kNaN;
+      return outside;
+    }
+    Hit best = m.tileMap(q.tile).closest(p, metric);
+    if (decidedByTile(q, best.distance)) return best;
+    double bound = best.distance;
+    forNeighbours(q, metric, &bound, [&](size_t i) {
+      Hit h;
+      if (m.tileMap(i).obstacleDistance(p, metric, bound, &h) < bound) best = h, bound = h.distance;
+    });
+    return best;
+  }
+};
+
+double Atlas::distance(const double* p, Metric metric) const { return AtlasQueries{*impl_}.distance(p, metric); }
+Status Atlas::check(const double* p, double r, Metric metric) const { return AtlasQueries{*impl_}.check(p, r, metric); }
+bool Atlas::collides(const double* p, double r, Metric metric) const { return check(p, r, metric) != Status::Free; }
+Hit Atlas::closest(const double* p, Metric metric) const { return AtlasQueries{*impl_}.closest(p, metric); }
+
+void Atlas::distance(const double* points, size_t n, double* out, Metric metric) const {
+  for (size_t i = 0; i < n; ++i) out[i] = distance(points + i * impl_->d, metric);
+}
+void Atlas::check(const double* points, const double* radii, size_t n, Status* out, Metric metric) const {
+  for (size_t i = 0; i < n; ++i) out[i] = check(points + i * impl_->d, radii[i], metric);
+}
+void Atlas::collides(const double* points, const double* radii, size_t n, bool* out, Metric metric) const {
+  for (size_t i = 0; i < n; ++i) out[i] = check(points + i * impl_->d, radii[i], metric) != Status::Free;
+}
+
+}  // namespace eodm
