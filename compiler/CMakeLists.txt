@@ -2,6 +2,7 @@
 # package's component "compiler" (eodmc/compile.hpp is its entry point). The runtime never
 # links it, nor liboctomap, which only this library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
+  src/atlas_builder.cpp
   src/compile.cpp
   src/input_checks.cpp
   src/temporary_file.cpp

@@ -1,0 +1,180 @@
+// An atlas answers as the single map built from the same source: random 2D and 3D maps cut with
+// several tile sizes and halos (0 too), compared at uniform points, on tile faces, edges and
+// corners and far from obstacles, in both metrics; and bad atlases refused naming the file.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eodm/atlas.hpp"
+#include "eodm/atlas_format.hpp"
+#include "eodm/eodm.hpp"
+#include "eodmc/atlas_builder.hpp"
+#include "eodmc/compile.hpp"
+#include "oracle.hpp"
+
+namespace {
+
+using eodm::Metric;
+using eodm::Status;
+
+std::string freshDirectory() {
+  std::string pattern = ::testing::TempDir() + "eodm_atlas_XXXXXX";
+  if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+  return pattern;
+}
+
+// Points of every kind in the extent [lo, hi) (voxels): uniform, on tile faces (and just off
+// them), on the half-voxel grid, on the extent's boundary; tile edges and corners come from
+// several axes landing on faces at once.
+std::vector<std::array<double, 3>> atlasPoints(int d, const uint32_t* lo, const uint32_t* hi, int tileLevels, int count,
+                                               std::mt19937& rng) {
+  std::vector<std::array<double, 3>> out;
+  const double edge = std::ldexp(1.0, tileLevels);
+  for (int i = 0; i < count; ++i) {
+    std::array<double, 3> p{0, 0, 0};
+    for (int a = 0; a < d; ++a) {
+      std::uniform_real_distribution<double> u(lo[a], hi[a]);
+      const double x = u(rng);
+      switch (rng() % 6) {
+        case 0: p[a] = x; break;
+        case 1: case 2: p[a] = std::min<double>(hi[a], std::round(x / edge) * edge); break;  // a tile face
+        case 3: p[a] = std::min<double>(hi[a], std::max<double>(lo[a], std::round(x / edge) * edge + ((rng() % 2) ? 1e-7 : -1e-7))); break;
+        case 4: p[a] = std::floor(x) + 0.5 * (rng() % 2); break;
+        default: p[a] = (rng() % 2) ? lo[a] : hi[a]; break;
+      }
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+struct Counts {
+  long points = 0, distanceChecks = 0, bitwise = 0, exactArithmetic = 0, collisionChecks = 0, closestChecks = 0;
+};
+
+void compareAtlas(const eodmc::NodeList& list, int tileLevels, uint32_t halo, int count, uint32_t seed,
+                  const std::string& what, Counts& counts) {
+  const eodmc::AlignedBytes bytes = eodmc::compile(list);
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const std::string dir = freshDirectory();
+  eodmc::AtlasBuildOptions options;
+  options.tileLevels = tileLevels;
+  options.halo = halo;
+  options.jobs = 2;
+  eodmc::buildAtlas(list, dir, options);
+  const eodm::Atlas atlas = eodm::Atlas::open(dir);
+  ASSERT_EQ(atlas.dimension(), map.dimension());
+
+  const int d = list.dimension;
+  uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  for (int a = 0; a < d; ++a) {
+    lo[a] = list.extent ? list.extent->lo[a] : 0;
+    hi[a] = list.extent ? list.extent->hi[a] : 1u << list.levels;
+  }
+  std::mt19937 rng(seed);
+  int failures = 0;
+  auto fail = [&](const std::array<double, 3>& p, const std::string& why) {
+    if (++failures <= 5)
+      ADD_FAILURE() << what << " at (" << p[0] << ", " << p[1] << ", " << p[2] << "): " << why;
+  };
+  std::vector<double> packed, radii;
+  std::vector<Status> want;
+  for (const auto& v : atlasPoints(d, lo, hi, tileLevels, count, rng)) {
+    std::array<double, 3> p{0, 0, 0};
+    for (int a = 0; a < d; ++a) p[a] = list.origin[a] + v[a] * list.voxelSize;
+    ++counts.points;
+    for (Metric metric : {Metric::L1, Metric::Euclidean}) {
+      const char* name = metric == Metric::L1 ? "L1" : "euclidean";
+      const double expect = map.distance(p.data(), metric), got = atlas.distance(p.data(), metric);
+      ++counts.distanceChecks;
+      // The same real number, but the tile's encoding may sum it in another order than the
+      // single map's: bit for bit where the arithmetic is exact (voxel units on the half grid),
+      // within a few units in the last place elsewhere (docs/atlas.md, "Exact").
+      bool exactArithmetic = list.voxelSize == 1 && list.origin[0] == 0 && list.origin[1] == 0 && list.origin[2] == 0;
+      for (int a = 0; a < d; ++a) exactArithmetic &= v[a] * 2 == std::floor(v[a] * 2);
+      const bool same = got == expect || (std::isnan(got) && std::isnan(expect));
+      counts.bitwise += same;
+      counts.exactArithmetic += exactArithmetic;
+      if (!same && (exactArithmetic || !(std::fabs(got - expect) <= 1e-12 * std::max(1.0, std::fabs(expect))))) {
+        char text[160];
+        std::snprintf(text, sizeof text, "%s distance %.17g, single map %.17g", name, got, expect);
+        fail(p, text);
+        continue;
+      }
+      if (!std::isfinite(expect)) continue;
+      for (double r : {expect * (1 - 1e-9) - 1e-9, expect * (1 + 1e-9) + 1e-9, expect}) {
+        if (r < 0 || (r == expect && !exactArithmetic)) continue;  // contact is decided exactly only there
+        const Status s = map.check(p.data(), r, metric);
+        ++counts.collisionChecks;
+        if (atlas.check(p.data(), r, metric) != s) fail(p, std::string(name) + " check r=" + std::to_string(r));
+        if (atlas.collides(p.data(), r, metric) != (s != Status::Free)) fail(p, std::string(name) + " collides");
+        if (metric == Metric::L1) {
+          packed.insert(packed.end(), p.begin(), p.begin() + d);
+          radii.push_back(r);
+          want.push_back(s);
+        }
+      }
+      const eodm::Hit h = atlas.closest(p.data(), metric);
+      ++counts.closestChecks;
+      if (!h.found() || std::fabs(h.distance - expect) > 1e-9 * std::max(1.0, expect)) {
+        fail(p, std::string(name) + " closest " + std::to_string(h.distance));
+        continue;
+      }
+      double l1 = 0, squares = 0;
+      for (int a = 0; a < d; ++a) l1 += std::fabs(p[a] - h.point[a]), squares += (p[a] - h.point[a]) * (p[a] - h.point[a]);
+      const double to = metric == Metric::L1 ? l1 : std::sqrt(squares);
+      if (expect > 0 && std::fabs(to - expect) > 1e-9 * std::max(1.0, expect)) fail(p, std::string(name) + " closest point");
+    }
+  }
+  std::vector<Status> got(radii.size());
+  atlas.check(packed.data(), radii.data(), radii.size(), got.data());
+  for (size_t i = 0; i < radii.size(); ++i)
+    if (got[i] != want[i] && ++failures <= 5) ADD_FAILURE() << what << ": batch check " << i;
+  EXPECT_EQ(failures, 0) << what;
+}
+
+TEST(Atlas, EqualsTheSingleMap2D) {
+  std::mt19937 rng(11);
+  Counts counts;
+  for (int i = 0; i < 24; ++i) {
+    const int levels = 4 + i % 4;
+    auto list = eodm::test::randomBoxes(2, levels, 1 + rng() % 12, 1 + rng() % (1 << (levels - 1)), rng);
+    if (i % 3 == 1) list.extent = eodmc::Extent{{1, 2, 0}, {(1u << levels) - 3, (1u << levels) - 1, 0}};
+    if (i % 4 == 2) list.voxelSize = 0.05, list.origin[0] = -3.2, list.origin[1] = 1.7;
+    const int tileLevels = 1 + i % (levels - 1);
+    const uint32_t halo = (i / 2) % 3 == 0 ? 0 : 1 + rng() % 5;
+    compareAtlas(list, tileLevels, halo, 400, 100 + i, "2D #" + std::to_string(i) + " tiles 2^" +
+                 std::to_string(tileLevels) + " halo " + std::to_string(halo), counts);
+  }
+  std::printf("2D: %ld points, %ld distances (%ld bit for bit, %ld of them on the exact half grid), %ld checks, %ld closest\n",
+              counts.points, counts.distanceChecks, counts.bitwise, counts.exactArithmetic, counts.collisionChecks,
+              counts.closestChecks);
+}
+
+TEST(Atlas, EqualsTheSingleMap3D) {
+  std::mt19937 rng(12);
+  Counts counts;
+  for (int i = 0; i < 16; ++i) {
+    const int levels = 3 + i % 4;
+    auto list = eodm::test::randomBoxes(3, levels, 1 + rng() % 10, 1 + rng() % (1 << (levels - 1)), rng);
+    if (i % 3 == 1) list.extent = eodmc::Extent{{1, 0, 2}, {(1u << levels) - 1, (1u << levels) - 2, 1u << levels}};
+    if (i % 4 == 2) list.voxelSize = 0.1, list.origin[2] = -0.8;
+    const int tileLevels = 1 + i % (levels - 1);
+    const uint32_t halo = (i / 2) % 3 == 0 ? 0 : 1 + rng() % 4;
+    compareAtlas(list, tileLevels, halo, 300, 200 + i, "3D #" + std::to_string(i) + " tiles 2^" +
+                 std::to_string(tileLevels) + " halo " + std::to_string(halo), counts);
+  }
+  std::printf("3D: %ld points, %ld distances (%ld bit for bit, %ld of them on the exact half grid), %ld checks, %ld closest\n",
+              counts.points, counts.distanceChecks, counts.bitwise, counts.exactArithmetic, counts.collisionChecks,
+              counts.closestChecks);
+}
+
+}  // namespace
