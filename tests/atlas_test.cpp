@@ -18,6 +18,7 @@
 #include "eodm/eodm.hpp"
 #include "eodmc/atlas_builder.hpp"
 #include "eodmc/compile.hpp"
+#include "eodmc/map_input.hpp"
 #include "oracle.hpp"
 
 namespace {
@@ -175,6 +176,156 @@ TEST(Atlas, EqualsTheSingleMap3D) {
   std::printf("3D: %ld points, %ld distances (%ld bit for bit, %ld of them on the exact half grid), %ld checks, %ld closest\n",
               counts.points, counts.distanceChecks, counts.bitwise, counts.exactArithmetic, counts.collisionChecks,
               counts.closestChecks);
+}
+
+
+// A small atlas for the tests of damage: 2D, four tiles with obstacles in each.
+struct SmallAtlas {
+  std::string dir;
+  eodmc::NodeList list;
+};
+
+SmallAtlas smallAtlas(int jobs = 1) {
+  std::mt19937 rng(5);
+  SmallAtlas s{freshDirectory(), eodm::test::randomBoxes(2, 5, 12, 6, rng)};
+  eodmc::AtlasBuildOptions options;
+  options.tileLevels = 4;
+  options.halo = 2;
+  options.jobs = jobs;
+  eodmc::buildAtlas(s.list, s.dir, options);
+  return s;
+}
+
+std::vector<char> readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+
+void writeAll(const std::string& path, const std::vector<char>& bytes) {
+  ::unlink(path.c_str());  // a new file, as eodmc replaces files: a mapped one is never rewritten
+  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// What a query touching tile 0 throws, or "" when it does not.
+std::string errorAtTileZero(const std::string& dir) {
+  const eodm::Atlas atlas = eodm::Atlas::open(dir);
+  const double p[2] = {3.5, 3.5};
+  try {
+    atlas.distance(p);
+  } catch (const eodm::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Atlas, SameFilesForAnyJobCount) {
+  const SmallAtlas one = smallAtlas(1), three = smallAtlas(3);
+  EXPECT_EQ(readAll(one.dir + "/manifest.eodm-atlas"), readAll(three.dir + "/manifest.eodm-atlas"));
+  const eodm::Atlas a = eodm::Atlas::open(one.dir), b = eodm::Atlas::open(three.dir);
+  ASSERT_EQ(a.tileCount(), 4u);
+  for (size_t i = 0; i < a.tileCount(); ++i) EXPECT_EQ(readAll(a.tilePath(i)), readAll(b.tilePath(i)));
+}
+
+TEST(Atlas, RebuildRaisesTheGeneration) {
+  SmallAtlas s = smallAtlas();
+  EXPECT_EQ(eodm::Atlas::open(s.dir).header().generation, 1u);
+  eodmc::AtlasBuildOptions options;
+  options.tileLevels = 3;
+  eodmc::buildAtlas(s.list, s.dir, options);
+  const eodm::Atlas atlas = eodm::Atlas::open(s.dir);
+  EXPECT_EQ(atlas.header().generation, 2u);
+  EXPECT_EQ(atlas.tileCount(), 16u);
+  EXPECT_EQ(atlas.mappedTiles(), 0u) << "open maps no tile";
+}
+
+TEST(Atlas, MissingTileNamesTheFile) {
+  const SmallAtlas s = smallAtlas();
+  const std::string tile = eodm::Atlas::open(s.dir).tilePath(0);
+  ASSERT_EQ(::unlink(tile.c_str()), 0);
+  const std::string error = errorAtTileZero(s.dir);
+  EXPECT_NE(error.find(tile), std::string::npos) << error;
+  EXPECT_NE(error.find("No such file"), std::string::npos) << error;
+  // The other tiles still answer.
+  const eodm::Atlas atlas = eodm::Atlas::open(s.dir);
+  const double far[2] = {28.5, 28.5};
+  EXPECT_NO_THROW(atlas.check(far, 0.25));
+}
+
+TEST(Atlas, TileWhoseHashLiesIsRefused) {
+  const SmallAtlas s = smallAtlas();
+  const std::string tile = eodm::Atlas::open(s.dir).tilePath(0);
+  std::vector<char> bytes = readAll(tile);
+  bytes[bytes.size() - 1] ^= 0x10;  // past the header: only the hash can tell
+  writeAll(tile, bytes);
+  const std::string error = errorAtTileZero(s.dir);
+  EXPECT_NE(error.find(tile), std::string::npos) << error;
+  EXPECT_NE(error.find("content hash"), std::string::npos) << error;
+  // Another tile's file under this one's name: its size or its hash differs.
+  writeAll(tile, readAll(eodm::Atlas::open(s.dir).tilePath(3)));
+  const std::string swapped = errorAtTileZero(s.dir);
+  EXPECT_NE(swapped.find(tile), std::string::npos) << swapped;
+}
+
+TEST(Atlas, CorruptManifestNamesFileAndByte) {
+  const SmallAtlas s = smallAtlas();
+  const std::string manifest = s.dir + "/manifest.eodm-atlas";
+  const std::vector<char> good = readAll(manifest);
+  struct Damage {
+    size_t at;
+    const char* says;
+  };
+  for (const Damage& damage : {Damage{200, "byte 128: record table checksum"}, Damage{40, "byte 132: header checksum"},
+                               Damage{0, "byte 0: bad magic"}}) {
+    std::vector<char> bad = good;
+    bad[damage.at] ^= 0x01;
+    writeAll(manifest, bad);
+    try {
+      eodm::Atlas::open(s.dir);
+      ADD_FAILURE() << "a manifest damaged at byte " << damage.at << " was opened";
+    } catch (const eodm::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(manifest + ": " + damage.says), std::string::npos) << e.what();
+    }
+  }
+  std::vector<char> cut(good.begin(), good.end() - 64);
+  writeAll(manifest, cut);
+  EXPECT_THROW(eodm::Atlas::open(s.dir), eodm::Error);
+  EXPECT_THROW(eodm::Atlas::open(s.dir + "/nowhere"), eodm::Error);
+}
+
+// A real scan: geb079.bt at 10^5 points, atlas against the single map.
+TEST(Atlas, RealScanEqualsTheSingleMap) {
+  const std::string scan = std::string(EODM_SHARED_DIR) + "/maps/octomap/geb079.bt";
+  if (!std::ifstream(scan)) GTEST_SKIP() << scan << " is absent (the shared maps are not here)";
+  const eodmc::MapInput input = eodmc::readMapInput(scan, eodmc::InputFormat::Octomap, {});
+  const eodmc::AlignedBytes bytes = eodmc::compile(input.list);
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const std::string dir = freshDirectory();
+  eodmc::AtlasBuildOptions options;
+  options.tileLevels = 6;
+  options.halo = 8;
+  options.jobs = 2;
+  const eodmc::AtlasResult built = eodmc::buildAtlas(input.list, dir, options);
+  const eodm::Atlas atlas = eodm::Atlas::open(dir);
+  double lo[3], hi[3];
+  map.extent(lo, hi);
+  std::mt19937 rng(7);
+  long same = 0, close = 0, checks = 0, checksSame = 0;
+  for (int i = 0; i < 100000; ++i) {
+    double p[3];
+    for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(lo[a], hi[a])(rng);
+    const Metric metric = i % 2 ? Metric::Euclidean : Metric::L1;
+    const double expect = map.distance(p, metric), got = atlas.distance(p, metric);
+    same += got == expect;
+    close += std::fabs(got - expect) <= 1e-12 * std::max(1.0, expect);
+    const double r = 0.05 + 0.5 * (i % 7) / 7.0;
+    if (std::fabs(r - expect) > 1e-9) ++checks, checksSame += atlas.check(p, r, metric) == map.check(p, r, metric);
+  }
+  std::printf("geb079.bt: %u tiles (%zu files, %llu bytes), 100000 points: %ld distances bit for bit, %ld within 1e-12, "
+              "%ld of %ld checks equal\n",
+              built.header.tileCount, built.distinctFiles, static_cast<unsigned long long>(built.tileBytes), same, close,
+              checksSame, checks);
+  EXPECT_EQ(close, 100000);
+  EXPECT_EQ(checksSame, checks);
 }
 
 }  // namespace
