@@ -46,6 +46,7 @@ add_library(eodm::compiler ALIAS eodm_compiler)
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc
   tools/eodmc/main.cpp
+  tools/eodmc/atlas_command.cpp
   tools/eodmc/build_command.cpp
   tools/eodmc/command_line_mistakes.cpp
   tools/eodmc/convert_command.cpp
