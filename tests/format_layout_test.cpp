@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "eodm/atlas_format.hpp"
 #include "eodm/format.hpp"
 
 namespace {
@@ -57,6 +58,33 @@ std::map<std::string, Field> layout() {
       EODM_FIELD("BuildRecord.maxMixedLevels", fmt::BuildRecord, maxMixedLevels),
       EODM_FIELD("BuildRecord.maxMixedBricks", fmt::BuildRecord, maxMixedBricks),
       EODM_FIELD("BuildRecord.reserved", fmt::BuildRecord, reserved),
+      // The atlas manifest (atlas_format.hpp).
+      EODM_FIELD("AtlasHeader.magic", fmt::AtlasHeader, magic),
+      EODM_FIELD("AtlasHeader.versionMajor", fmt::AtlasHeader, versionMajor),
+      EODM_FIELD("AtlasHeader.versionMinor", fmt::AtlasHeader, versionMinor),
+      EODM_FIELD("AtlasHeader.dimension", fmt::AtlasHeader, dimension),
+      EODM_FIELD("AtlasHeader.levels", fmt::AtlasHeader, levels),
+      EODM_FIELD("AtlasHeader.tileLevels", fmt::AtlasHeader, tileLevels),
+      EODM_FIELD("AtlasHeader.reserved0", fmt::AtlasHeader, reserved0),
+      EODM_FIELD("AtlasHeader.headerSize", fmt::AtlasHeader, headerSize),
+      EODM_FIELD("AtlasHeader.recordSize", fmt::AtlasHeader, recordSize),
+      EODM_FIELD("AtlasHeader.fileSize", fmt::AtlasHeader, fileSize),
+      EODM_FIELD("AtlasHeader.origin", fmt::AtlasHeader, origin),
+      EODM_FIELD("AtlasHeader.voxelSize", fmt::AtlasHeader, voxelSize),
+      EODM_FIELD("AtlasHeader.extentLo", fmt::AtlasHeader, extentLo),
+      EODM_FIELD("AtlasHeader.extentHi", fmt::AtlasHeader, extentHi),
+      EODM_FIELD("AtlasHeader.tileLo", fmt::AtlasHeader, tileLo),
+      EODM_FIELD("AtlasHeader.tileDims", fmt::AtlasHeader, tileDims),
+      EODM_FIELD("AtlasHeader.halo", fmt::AtlasHeader, halo),
+      EODM_FIELD("AtlasHeader.tileCount", fmt::AtlasHeader, tileCount),
+      EODM_FIELD("AtlasHeader.generation", fmt::AtlasHeader, generation),
+      EODM_FIELD("AtlasHeader.recordsCrc", fmt::AtlasHeader, recordsCrc),
+      EODM_FIELD("AtlasHeader.headerCrc", fmt::AtlasHeader, headerCrc),
+      EODM_FIELD("AtlasHeader.reserved", fmt::AtlasHeader, reserved),
+      EODM_FIELD("TileRecord.index", fmt::TileRecord, index), EODM_FIELD("TileRecord.flags", fmt::TileRecord, flags),
+      EODM_FIELD("TileRecord.hashLo", fmt::TileRecord, hashLo), EODM_FIELD("TileRecord.hashHi", fmt::TileRecord, hashHi),
+      EODM_FIELD("TileRecord.byteSize", fmt::TileRecord, byteSize),
+      EODM_FIELD("TileRecord.ownLo", fmt::TileRecord, ownLo), EODM_FIELD("TileRecord.ownHi", fmt::TileRecord, ownHi),
   };
 #undef EODM_FIELD
 }
@@ -105,6 +133,8 @@ TEST(FormatLayout, SizesTheDocStates) {
   EXPECT_EQ(sizeof(fmt::Cell2), 20u);
   EXPECT_EQ(sizeof(fmt::BuildRecord), 32u);
   EXPECT_EQ(fmt::kSectionCount, 14u);
+  EXPECT_EQ(sizeof(fmt::AtlasHeader), 192u);
+  EXPECT_EQ(sizeof(fmt::TileRecord), 64u);
 }
 
 // The section table of docs/format.md ("## Sections, in file order") lists kSections in order.
