@@ -662,7 +662,7 @@ TEST_F(Cli, MistypedNamesGetTheNearestValidOne) {
   } cases[] = {
       {"biuld " + quote(src) + " -o " + quote(out("x.eodm")), "unknown subcommand 'biuld'; did you mean build?"},
       {"qurey " + quote(map) + " --in -", "did you mean query?"},
-      {"xyzzy", "the subcommands are build, convert, info"},
+      {"xyzzy", "the subcommands are atlas, build, convert, info"},
       {"build " + quote(src) + " -o " + quote(out("x.eodm")) + " --resolutoin 2",
        "eodmc build: unknown option '--resolutoin'; did you mean --resolution?"},
       // A required option left out is not what went wrong: the typo is named first.
