@@ -2,6 +2,7 @@
 # package's component "compiler" (eodmc/compile.hpp is its entry point). The runtime never
 # links it, nor liboctomap, which only this library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
+  src/atlas_builder.cpp
   src/compile.cpp
   src/input_checks.cpp
   src/temporary_file.cpp
@@ -45,6 +46,7 @@ add_library(eodm::compiler ALIAS eodm_compiler)
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc
   tools/eodmc/main.cpp
+  tools/eodmc/atlas_command.cpp
   tools/eodmc/build_command.cpp
   tools/eodmc/command_line_mistakes.cpp
   tools/eodmc/convert_command.cpp
