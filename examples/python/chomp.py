@@ -84,6 +84,9 @@ class Options:
     smooth_weight: float = 0.05  # against obstacle_weight, per waypoint
     max_step: float = 0.02      # the largest waypoint move of one step (a trust region)
     max_iterations: int = 400
+    kick: float = 0.0           # when stuck, a random smooth displacement this large (0: never)
+    patience: int = 40          # stuck: this many steps without the cost falling by 1 %
+    seed: int = 0               # of the kicks' random numbers
     extra_iterations: int = 0   # steps taken after the exact check first passes
 
 
@@ -111,6 +114,9 @@ def optimize(xi0, start, goal, obstacle_gradient, check, options, clip=None):
     history = []
     passed_at = None
     it = 0
+    rng = np.random.default_rng(options.seed)
+    shape = np.linalg.cholesky(a_inv)   # noise with covariance A^-1 is smooth along the trajectory
+    best, best_at = np.inf, 0
     for it in range(1, options.max_iterations + 1):
         obstacle_cost, g_obs = obstacle_gradient(xi)
         smooth_cost, g_smooth = smoothness(xi, start, goal)
@@ -122,6 +128,18 @@ def optimize(xi0, start, goal, obstacle_gradient, check, options, clip=None):
         xi = xi - step
         if clip is not None:
             xi = clip(xi)
+        if options.kick > 0 and passed_at is None:
+            if history[-1] < 0.99 * best:
+                best, best_at = history[-1], it
+            elif it - best_at >= options.patience:
+                # A local minimum (CHOMP's gradient stalls where a wall is crossed head on: the
+                # push is along the path and projected away): a smooth random displacement, after
+                # which the descent goes on (Ratliff et al.'s Hamiltonian Monte Carlo, simplified).
+                noise = shape @ rng.standard_normal(xi.shape)
+                xi = xi + noise * (options.kick / np.abs(noise).max())
+                if clip is not None:
+                    xi = clip(xi)
+                best, best_at = np.inf, it
         trajectory = np.vstack([start, xi, goal])
         if passed_at is None and check(trajectory):
             passed_at = it
@@ -166,6 +184,54 @@ def workspace_gradient(fld, centres, ends, radii, eps):
     return float((cost * speed).sum()), speed * (push - cost * kappa)
 
 
+def configuration_space_map(m, radius, lin_path, eodm_path):
+    """The map of a sphere's centre: every voxel of m's grid whose centre lies within `radius`
+    (Euclidean) of an obstacle is black, and so is everything beyond m's extent (where m is not
+    free either). Written as a .lin in m's world frame and compiled to eodm_path.
+
+    A scan's clutter leaves free channels narrower than the sphere inside furniture; in m the
+    signed distance rises toward them, so a waypoint pushed out of an obstacle can settle in one
+    where it still collides. Here such a channel is obstacle, and the signed distance leads out of
+    the clutter as a whole: the optimizer sees the sphere as a point in this map (the exact check
+    of its result is still of the sphere in m)."""
+    n = 1 << m.levels
+    v = m.voxel_size
+    origin = np.array(m.origin, dtype=float)
+    lo, hi = np.array(m.extent[0]), np.array(m.extent[1])
+    first = np.round((lo - origin) / v).astype(int)
+    last = np.round((hi - origin) / v).astype(int)
+    black = np.ones((n, n, n), dtype=bool)                 # indexed [x, y, z]
+    axes = [np.arange(first[a], last[a]) for a in range(3)]
+    gx, gy, gz = np.meshgrid(*axes, indexing="ij")
+    centres = origin + (np.stack([gx.ravel(), gy.ravel(), gz.ravel()], 1) + 0.5) * v
+    near = m.collides(centres, radius, metric="euclidean").reshape(gx.shape)
+    black[first[0]:last[0], first[1]:last[1], first[2]:last[2]] = near
+    # Whole black octree cells become one node each: the coarsest cells first, then what they miss.
+    levels = [black]
+    while levels[-1].shape[0] > 1:
+        c = levels[-1].shape[0] // 2
+        levels.append(levels[-1].reshape(c, 2, c, 2, c, 2).all(axis=(1, 3, 5)))
+    lines = [f"levels {m.levels}", f"{n} {n} {n}",
+             f"# eodm-world: origin {origin[0]!r} {origin[1]!r} {origin[2]!r} voxel-size {v!r}"]
+    for k in range(len(levels) - 1, -1, -1):               # k: log2 of the cell's edge in voxels
+        full = levels[k]
+        if k + 1 < len(levels):
+            parent = levels[k + 1].repeat(2, 0).repeat(2, 1).repeat(2, 2)
+            full = full & ~parent
+        idx = np.argwhere(full) << k                       # the cells' base voxels
+        depth = m.levels - k
+        if len(idx) == 0 or depth == 0:
+            continue
+        bits = np.arange(m.levels - 1, k - 1, -1)          # one digit per level, root first
+        digits = sum(((idx[:, a:a + 1] >> bits[None, :]) & 1) << a for a in range(3))
+        text = (digits + ord("0")).astype(np.uint8).view(f"S{depth}").ravel()
+        lines.extend(code.decode() + f" {depth}" for code in text)
+    with open(lin_path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    eodm.build(lin_path, eodm_path)
+    return eodm.Map.open(eodm_path)
+
+
 # ---- (a) a sphere robot: a point of radius R moving in the map's space ----------------------------
 
 def sphere_obstacle_term(fld, start, goal, radius, eps):
@@ -186,15 +252,18 @@ def sphere_path_is_free(m, trajectory, radius, metric="euclidean"):
     return bool((motion.status == eodm.FREE).all())
 
 
-def optimize_sphere(m, start, goal, radius, signed, n=40, options=None, metric="euclidean"):
+def optimize_sphere(m, start, goal, radius, signed, n=40, options=None, metric="euclidean", cspace=None):
     """A sphere of this radius from start to goal, from the straight line, with the signed or the
-    unsigned field; the result's success is the exact swept check."""
+    unsigned field; the result's success is the exact swept check in m. cspace, a configuration_space_map of m for this radius, steers the
+    descent instead of m (the sphere a point in it); the check is still in m."""
     options = options or Options()
-    fld = Field(m, signed, metric)
+    fld = Field(cspace if cspace is not None else m, signed, metric)
+    bounds = Field(m, signed, metric)
     return optimize(straight_line(start, goal, n), start, goal,
-                    sphere_obstacle_term(fld, start, goal, radius, options.eps),
+                    sphere_obstacle_term(fld, start, goal, 0.0 if cspace is not None else radius,
+                                         options.eps),
                     lambda traj: sphere_path_is_free(m, traj, radius, metric),
-                    options, clip=lambda xi: fld.clip(xi, radius))
+                    options, clip=lambda xi: bounds.clip(xi, radius))
 
 
 # ---- (b) a robot of collision spheres (the Panda), in joint space ----------------------------------
