@@ -134,7 +134,7 @@ def optimize(xi0, start, goal, obstacle_gradient, check, options, clip=None):
             elif it - best_at >= options.patience:
                 # A local minimum (CHOMP's gradient stalls where a wall is crossed head on: the
                 # push is along the path and projected away): a smooth random displacement, after
-                # which the descent goes on (Ratliff et al.'s Hamiltonian Monte Carlo, simplified).
+                # which the descent goes on (in the spirit of CHOMP's Hamiltonian Monte Carlo restarts).
                 noise = shape @ rng.standard_normal(xi.shape)
                 xi = xi + noise * (options.kick / np.abs(noise).max())
                 if clip is not None:
@@ -325,7 +325,7 @@ def robot_path_is_free(m, body, trajectory, resolution=1e-3, metric="euclidean")
     states = densify(body, trajectory, resolution)
     centres = body.centres(states)
     if np.linalg.norm(np.diff(centres, axis=0), axis=2).max() > resolution:
-        return False  # not reached with the refinement below; refuse rather than guess
+        return False  # densify() ensures this; the argument above rests on it, so it is checked
     pts = centres.reshape(-1, 3)
     radii = np.tile(body.radii + resolution / 2, len(states))
     return not m.collides(pts, radii, metric=metric).any()
