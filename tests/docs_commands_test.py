@@ -131,7 +131,7 @@ def check_readme(readme, repo, runtime_library, source):
         includes = [l for l in code if l.startswith("#include")]
         body = [l for l in code if not l.startswith("#include")]
         program = "\n".join(includes + ["#include <cstdio>", "int main() {"] + body +
-                           ["  std::printf(\"%g %d %g %d\\n\", d, hit, e, ball);", "}"])
+                           ["  std::printf(\"%g %d %g %d %g %g\\n\", d, hit, e, ball, s, m.t);", "}"])
         cpp = os.path.join(repo, "readme_snippet.cpp")
         open(cpp, "w").write(program)
         exe = os.path.join(repo, "readme_snippet")
