@@ -152,7 +152,7 @@ endif()
 
 # Atlases (docs/atlas.md): tiles plus a manifest against the single map of the same source.
 add_executable(eodm_atlas_tests atlas_test.cpp)
-target_link_libraries(eodm_atlas_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
+target_link_libraries(eodm_atlas_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_atlas_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eodm_atlas_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_atlas_tests DISCOVERY_TIMEOUT 60)

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "eodm/atlas.hpp"
@@ -216,6 +217,37 @@ std::string errorAtTileZero(const std::string& dir) {
     return e.what();
   }
   return "";
+}
+
+// Eight threads on a fresh atlas: tiles are mapped on first touch while other threads query
+// tiles already mapped, and every answer is the one a single thread gets (run under
+// ThreadSanitizer by scripts/sanitize.sh).
+TEST(Atlas, EightThreadsMapTilesOnFirstTouch) {
+  const SmallAtlas s = smallAtlas();
+  std::vector<double> want;
+  std::vector<std::array<double, 2>> points;
+  {
+    const eodm::Atlas one = eodm::Atlas::open(s.dir);
+    std::mt19937 rng(9);
+    for (int i = 0; i < 4000; ++i) {
+      points.push_back({std::uniform_real_distribution<double>(0, 32)(rng), std::uniform_real_distribution<double>(0, 32)(rng)});
+      want.push_back(one.distance(points.back().data(), eodm::Metric::Euclidean));
+    }
+  }
+  const eodm::Atlas atlas = eodm::Atlas::open(s.dir);
+  std::vector<int> wrong(8, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t)
+    threads.emplace_back([&, t] {
+      for (size_t i = static_cast<size_t>(t); i < points.size() * 2; i += 3) {
+        const size_t k = i % points.size();
+        const double got = atlas.distance(points[k].data(), eodm::Metric::Euclidean);
+        wrong[t] += !(got == want[k] || (std::isnan(got) && std::isnan(want[k])));
+      }
+    });
+  for (std::thread& th : threads) th.join();
+  for (int t = 0; t < 8; ++t) EXPECT_EQ(wrong[t], 0) << "thread " << t;
+  EXPECT_EQ(atlas.mappedTiles(), atlas.tileCount());
 }
 
 TEST(Atlas, SameFilesForAnyJobCount) {
