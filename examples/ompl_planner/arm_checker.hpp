@@ -20,6 +20,7 @@
 #endif
 
 #include "check_stats.hpp"
+#include "counting_motion_validator.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/robot/motion_check.hpp"
 #include "eodm/robot/robot_model.hpp"
@@ -51,11 +52,11 @@ class ArmStateValidityChecker : public ompl::base::StateValidityChecker {
   CheckStats& stats_;
 };
 
-class ArmMotionValidator : public ompl::base::MotionValidator {
+class ArmMotionValidator : public CountingMotionValidator {
  public:
   ArmMotionValidator(const ompl::base::SpaceInformationPtr& si, const Map& map, const robot::RobotModel& arm,
                      const robot::RobotPlacement& placement, CheckStats& stats)
-      : MotionValidator(si), map_(map), arm_(arm), placement_(placement), stats_(stats) {}
+      : CountingMotionValidator(si), map_(map), arm_(arm), placement_(placement), stats_(stats) {}
 
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {
     return record(check(s1, s2).status == Status::Free);
@@ -79,12 +80,6 @@ class ArmMotionValidator : public ompl::base::MotionValidator {
     const robot::MotionCheck m = robot::checkMotion(map_, arm_, placement_, values(s1), values(s2), scratch);
     stats_.queries += m.distanceCalls;
     return m;
-  }
-
-  bool record(bool valid) const {
-    if (valid) ++valid_;
-    else ++invalid_;
-    return valid;
   }
 
   const Map& map_;

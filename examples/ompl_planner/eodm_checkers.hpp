@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "check_stats.hpp"
+#include "counting_motion_validator.hpp"
 #include "eodm/eodm.hpp"
 
 namespace eodm::examples {
@@ -57,10 +58,10 @@ class EodmStateValidityChecker : public ompl::base::StateValidityChecker {
   CheckStats& stats_;
 };
 
-class ClearanceMotionValidator : public ompl::base::MotionValidator {
+class ClearanceMotionValidator : public CountingMotionValidator {
  public:
   ClearanceMotionValidator(const ompl::base::SpaceInformationPtr& si, const Map& map, double radius, CheckStats& stats)
-      : MotionValidator(si), map_(map), radius_(radius), stats_(stats),
+      : CountingMotionValidator(si), map_(map), radius_(radius), stats_(stats),
         // Below this clearance the walk gives up (the motion grazes an obstacle): a millionth of
         // a voxel, so a motion is never refused for want of steps unless it nearly touches.
         minStep_(1e-6 * map.voxelSize()),
@@ -121,12 +122,6 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
     }
   }
 
-  bool record(bool valid) const {
-    if (valid) ++valid_;
-    else ++invalid_;
-    return valid;
-  }
-
   const Map& map_;
   double radius_;
   CheckStats& stats_;
@@ -137,10 +132,10 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
 // The exact motion check (docs/math.md §11): the sphere swept along the segment touches no
 // obstacle, with no resolution and no step floor; the last valid state of a refused motion is
 // just before its first contact.
-class ExactMotionValidator : public ompl::base::MotionValidator {
+class ExactMotionValidator : public CountingMotionValidator {
  public:
   ExactMotionValidator(const ompl::base::SpaceInformationPtr& si, const Map& map, double radius, CheckStats& stats)
-      : MotionValidator(si), map_(map), radius_(radius), stats_(stats) {}
+      : CountingMotionValidator(si), map_(map), radius_(radius), stats_(stats) {}
 
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {
     CheckTimer timer(stats_);
@@ -162,12 +157,6 @@ class ExactMotionValidator : public ompl::base::MotionValidator {
   }
 
  private:
-  bool record(bool valid) const {
-    if (valid) ++valid_;
-    else ++invalid_;
-    return valid;
-  }
-
   const Map& map_;
   double radius_;
   CheckStats& stats_;

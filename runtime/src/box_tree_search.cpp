@@ -14,8 +14,7 @@ template <int D>
 int64_t QueryEngine<D>::searchBoxTree(const double* v, double& best, Metric metric, bool first) const {
   if (t.boxCount == 0 || t.boxTree == nullptr) return -1;
   struct Pending {
-    uint64_t node, first, count;
-    int depth;
+    BoxTreeNode node;
     double distance;  // key (below) of the node's bounds
   };
   Pending stack[2 * 64];
@@ -36,11 +35,12 @@ int64_t QueryEngine<D>::searchBoxTree(const double* v, double& best, Metric metr
   };
   auto boundOf = [&](double distance) { return squares ? distance * distance * (1 + 1e-12) : distance; };
   double bound = boundOf(best);
-  stack[top++] = {0, 0, t.boxCount, 0, keyOf(t.boxTree)};
+  stack[top++] = {{0, 0, t.boxCount, 0}, keyOf(t.boxTree)};
   int64_t found = -1;
   while (top > 0) {
-    const Pending n = stack[--top];
-    if (n.distance > bound) continue;
+    const Pending p = stack[--top];
+    const BoxTreeNode& n = p.node;
+    if (p.distance > bound) continue;
     if (n.count <= fmt::kBoxTreeLeafBoxes) {
       for (uint64_t i = n.first; i < n.first + n.count; ++i) {
         const int32_t* box = t.boxes + 2 * D * i;
@@ -55,14 +55,9 @@ int64_t QueryEngine<D>::searchBoxTree(const double* v, double& best, Metric metr
       }
       continue;
     }
-    const uint64_t half = n.count / 2;
-    const int depth = n.depth + 1;
-    if (depth >= 64 || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) break;
-    // half is boxCount >> depth or one more (the tree's shape, format::boxTreeNodes).
-    const uint64_t leftNodes = m.boxTreeNodesAt[depth][half == (t.boxCount >> depth) ? 0 : 1];
-    const uint64_t rightNode = n.node + 1 + leftNodes;
-    const Pending left{n.node + 1, n.first, half, depth, keyOf(t.boxTree + 2 * D * (n.node + 1))};
-    const Pending right{rightNode, n.first + half, n.count - half, depth, keyOf(t.boxTree + 2 * D * rightNode)};
+    BoxTreeNode l, r;
+    if (top + 2 > static_cast<int>(sizeof stack / sizeof stack[0]) || !boxTreeChildren(n, l, r)) break;
+    const Pending left{l, keyOf(boundsOf(l))}, right{r, keyOf(boundsOf(r))};
     // The nearer child is popped first.
     if (left.distance <= right.distance) stack[top++] = right, stack[top++] = left;
     else stack[top++] = left, stack[top++] = right;

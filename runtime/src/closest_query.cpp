@@ -13,19 +13,7 @@ typename QueryEngine<D>::BlackNode QueryEngine<D>::blackLeafInList(ListView l, c
     const int64_t size = int64_t{1} << h;
     int64_t lo[D];
     for (int a = 0; a < D; ++a) lo[a] = cell[a] & ~static_cast<uint32_t>(size - 1);
-    const uint64_t volume = uint64_t{1} << (D * h);
-    uint64_t covered = 0;
-    for (uint64_t i = 0; i < l.count && covered < volume; ++i) {
-      if (l.boxes[i] >= t.boxCount) continue;
-      const int32_t* box = t.boxes + 2 * D * uint64_t{l.boxes[i]};
-      uint64_t part = 1;
-      for (int a = 0; a < D && part; ++a) {
-        const int64_t from = std::max<int64_t>(lo[a], box[a]), to = std::min<int64_t>(lo[a] + size, box[D + a]);
-        part = to > from ? part * static_cast<uint64_t>(to - from) : 0;
-      }
-      covered += part;
-    }
-    if (covered < volume) break;
+    if (coveredVolume(l, lo, size) < uint64_t{1} << (D * h)) break;
     out.code = morton::encode<D>(cell) & ~((uint64_t{1} << (D * h)) - 1);
     out.height = h;
   }

@@ -110,8 +110,7 @@ template <int D>
 double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double to) const {
   if (t.boxCount == 0 || t.boxTree == nullptr) return kInf;
   struct Pending {
-    uint64_t node, first, count;
-    int depth;
+    BoxTreeNode node;
     double contact;  // a lower bound of the first contact with the node's boxes
   };
   // A node's bounds are tested by the slab test against them grown by r on every side (the
@@ -141,21 +140,18 @@ double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double 
   Pending stack[2 * 64];
   int top = 0;
   double best = kInf;
-  stack[top++] = {0, 0, t.boxCount, 0, reachOf(t.boxTree)};
+  stack[top++] = {{0, 0, t.boxCount, 0}, reachOf(t.boxTree)};
   while (top > 0) {
-    const Pending n = stack[--top];
-    if (!(n.contact < best)) continue;
+    const Pending p = stack[--top];
+    const BoxTreeNode& n = p.node;
+    if (!(p.contact < best)) continue;
     if (n.count <= fmt::kBoxTreeLeafBoxes) {
       for (uint64_t i = n.first; i < n.first + n.count; ++i) best = std::min(best, contactOf(t.boxes + 2 * D * i));
       continue;
     }
-    const uint64_t half = n.count / 2;
-    const int depth = n.depth + 1;
-    if (depth >= 64 || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) break;
-    const uint64_t leftNodes = m.boxTreeNodesAt[depth][half == (t.boxCount >> depth) ? 0 : 1];
-    const uint64_t rightNode = n.node + 1 + leftNodes;
-    const Pending left{n.node + 1, n.first, half, depth, reachOf(t.boxTree + 2 * D * (n.node + 1))};
-    const Pending right{rightNode, n.first + half, n.count - half, depth, reachOf(t.boxTree + 2 * D * rightNode)};
+    BoxTreeNode l, r;
+    if (top + 2 > static_cast<int>(sizeof stack / sizeof stack[0]) || !boxTreeChildren(n, l, r)) break;
+    const Pending left{l, reachOf(boundsOf(l))}, right{r, reachOf(boundsOf(r))};
     // The child met first is popped first.
     if (left.contact <= right.contact) stack[top++] = right, stack[top++] = left;
     else stack[top++] = left, stack[top++] = right;

@@ -177,6 +177,25 @@ struct QueryEngine {
     return d;
   }
 
+  // A node of the box tree (format.hpp, BoxTree) as its walks see it: its index, its boxes, its
+  // depth. The two children of an inner node (count > kBoxTreeLeafBoxes) follow from the box
+  // count alone; false past the deepest level a well-formed tree has.
+  struct BoxTreeNode {
+    uint64_t node, first, count;
+    int depth;
+  };
+  bool boxTreeChildren(const BoxTreeNode& n, BoxTreeNode& left, BoxTreeNode& right) const {
+    const uint64_t half = n.count / 2;
+    const int depth = n.depth + 1;
+    if (depth >= 64) return false;
+    // half is boxCount >> depth or one more (the tree's shape, format::boxTreeNodes).
+    const uint64_t leftNodes = m.boxTreeNodesAt[depth][half == (t.boxCount >> depth) ? 0 : 1];
+    left = {n.node + 1, n.first, half, depth};
+    right = {n.node + 1 + leftNodes, n.first + half, n.count - half, depth};
+    return true;
+  }
+  const int32_t* boundsOf(const BoxTreeNode& n) const { return t.boxTree + 2 * D * n.node; }
+
   // The list at word `at` of Lists: its boxes and their count, clamped to the section.
   struct ListView {
     const uint32_t* boxes = nullptr;
@@ -188,6 +207,25 @@ struct QueryEngine {
     l.boxes = t.lists + at + 1;
     l.count = std::min<uint64_t>(t.lists[at], t.listCount - at - 1);
     return l;
+  }
+
+  // How much of the cube [base, base + size) (voxels) the listed boxes cover, counting at most
+  // up to its volume. The boxes are disjoint, so their parts add up (a damaged file may make it
+  // too large, never a wild read).
+  uint64_t coveredVolume(const ListView& l, const int64_t* base, int64_t size) const {
+    const uint64_t volume = uint64_t{1} << (D * __builtin_ctzll(static_cast<uint64_t>(size)));
+    uint64_t covered = 0;
+    for (uint64_t i = 0; i < l.count && covered < volume; ++i) {
+      if (l.boxes[i] >= t.boxCount) continue;
+      const int32_t* box = t.boxes + 2 * D * uint64_t{l.boxes[i]};
+      uint64_t part = 1;
+      for (int a = 0; a < D && part; ++a) {
+        const int64_t from = std::max<int64_t>(base[a], box[a]), to = std::min<int64_t>(base[a] + size, box[D + a]);
+        part = to > from ? part * static_cast<uint64_t>(to - from) : 0;
+      }
+      covered += part;
+    }
+    return covered;
   }
 
   // The minimum over the listed boxes and `best`, in half voxels (exact). Stops early once a

@@ -46,20 +46,10 @@ void QueryEngine<D>::searchFreeInList(const double* v, ListView l, uint64_t code
   const int64_t size = int64_t{1} << height;
   double lo[D], hi[D], at[D];
   if (!cubeInExtent(base, static_cast<double>(size), lo, hi) || nearestInBox(v, lo, hi, s.metric, at) >= s.best) return;
-  // How much of the cube the listed boxes cover: they are disjoint, so their parts add up.
-  const uint64_t volume = uint64_t{1} << (D * height);
-  uint64_t covered = 0;
-  for (uint64_t i = 0; i < l.count && covered < volume; ++i) {
-    if (l.boxes[i] >= t.boxCount) continue;
-    const int32_t* box = t.boxes + 2 * D * uint64_t{l.boxes[i]};
-    uint64_t part = 1;
-    for (int a = 0; a < D && part; ++a) {
-      const int64_t from = std::max<int64_t>(base[a], box[a]), to = std::min<int64_t>(base[a] + size, box[D + a]);
-      part = to > from ? part * static_cast<uint64_t>(to - from) : 0;
-    }
-    covered += part;
-  }
-  if (covered >= volume) return;  // all black (a unit voxel is never partly covered)
+  int64_t corner[D];
+  for (int a = 0; a < D; ++a) corner[a] = base[a];
+  const uint64_t covered = coveredVolume(l, corner, size);
+  if (covered >= uint64_t{1} << (D * height)) return;  // all black (a unit voxel is never partly covered)
   if (covered == 0 || height == 0) return offerFree(v, base, static_cast<double>(size), s);
   if (s.splits == 0) return;
   --s.splits;
