@@ -26,7 +26,7 @@ exports=_eodm_buffer,_eodm_open,_eodm_error,_eodm_dimension,_eodm_levels,_eodm_v
 exports=$exports,_eodm_leaf_count,_eodm_node_count,_eodm_byte_size,_eodm_distance_batch,_eodm_check_batch
 exports=$exports,_eodm_node_batch,_eodm_probe,_eodm_probe_code,_eodm_robot_load,_eodm_robot_dof
 exports=$exports,_eodm_robot_sphere_count,_eodm_robot_limit,_eodm_robot_joint_name,_eodm_robot_sphere_link
-exports=$exports,_eodm_robot_check,_eodm_box_count,_eodm_boxes,_malloc,_free
+exports=$exports,_eodm_robot_check,_eodm_box_count,_eodm_boxes,_eodm_rows_down,_malloc,_free
 em++ -std=c++17 -O3 -Wall -Wextra -fexceptions \
   -Iformat/include -Iruntime/include -Iruntime/src -Irobot/include -isystem /usr/include/eigen3 \
   "${runtime_sources[@]}" \

@@ -2,7 +2,9 @@
 """The viewer end to end in headless Chromium (docs/viewer.md): `eodmc view` serves a bundled 2D
 map and a 3D map; for each, real mouse events place spheres at known points, and the panel's
 distance must equal the native runtime's (`eodmc query`) within 1e-9 and its status the query's;
-a screenshot of each view is saved; the page must make no request outside 127.0.0.1.
+a screenshot of each view is saved; the page must make no request outside 127.0.0.1. MovingAI
+grids (one written here, and a shared city map when present) are read back from the canvas and
+must match their .map text with its first row on top, as `eodmc render` draws them.
 
     viewer_test.py EODMC WEB_DIR MAPS_DIR SCREENSHOT_DIR
 
@@ -111,7 +113,8 @@ def native(map_path, point, radius, metric):
 failures = []
 
 
-PANDA = os.path.join(maps_dir, "..", "..", "shared", "maps", "robots", "vamp_panda_spherized.urdf")
+SHARED = os.environ.get("EODM_SHARED_DIR") or os.path.join(maps_dir, "..", "..", "shared")
+PANDA = os.path.join(maps_dir, "samples", "vamp_panda_spherized.urdf")  # bundled, with its licence
 ARM = {"joints": [0.3, -0.4, 0.0, -2.2, 0.0, 1.9, 0.7], "base": [32.0, 32.0, 0.0, 0.0, 0.0, 0.5], "units_per_metre": 20.0}  # yawed: --base takes roll, pitch, yaw
 
 
@@ -140,7 +143,45 @@ def check_arm(browser, map_path):
     print(f"arm: {len(rows)} spheres, {len(hits)} not free, first hit {got['first']}")
 
 
-def check_map(map_path, shot_name, workdir, robot=False):
+def movingai_cells(path):
+    """A MovingAI map's rows as its text lists them, first row first: True where the compiler
+    blocks the cell (everything but '.', 'G' and 'S')."""
+    lines = open(path, encoding="ascii").read().replace("\r", "").split("\n")
+    height = int(next(l for l in lines if l.startswith("height")).split()[1])
+    start = lines.index("map") + 1
+    return [[c not in ".GS" for c in row] for row in lines[start:start + height]]
+
+
+def check_orientation(browser, text_path, name):
+    """The picture as drawn, read from the canvas cell by cell at each cell's centre, against the
+    .map text with its first row on top (as `eodmc render` draws it): every cell black exactly
+    where the text blocks it."""
+    cells = movingai_cells(text_path)
+    height, width = len(cells), len(cells[0])
+    drawn = browser.eval(f"""(() => {{
+        const c = document.getElementById('map'), px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        const rows = [];
+        for (let r = 0; r < {height}; ++r) {{
+          let row = '';
+          for (let k = 0; k < {width}; ++k) {{
+            const x = Math.floor((k + 0.5) / {width} * c.width), y = Math.floor((r + 0.5) / {height} * c.height);
+            const i = 4 * (y * c.width + x);
+            row += px[i] === 0 && px[i + 1] === 0 && px[i + 2] === 0 ? '@' : '.';
+          }}
+          rows.push(row);
+        }}
+        return rows;
+      }})()""")
+    agree = sum((drawn[r][k] == "@") == cells[r][k] for r in range(height) for k in range(width))
+    flipped = sum((drawn[height - 1 - r][k] == "@") == cells[r][k] for r in range(height) for k in range(width))
+    share = agree / (width * height)
+    print(f"{name}: the canvas agrees with the .map text on {share:.3f} of its cells with its first row on top "
+          f"({flipped / (width * height):.3f} upside down)")
+    if agree != width * height:
+        failures.append(f"{name}: the canvas agrees with the .map text (first row on top) on {share:.3f} of the cells")
+
+
+def check_map(map_path, shot_name, workdir, robot=False, text_path=None):
     args = [eodmc, "view", map_path, "--port", "0", "--web-dir", web_dir]
     if robot:
         args += ["--robot", PANDA, "--base", ",".join(map(repr, ARM["base"])), "--units-per-metre",
@@ -152,6 +193,8 @@ def check_map(map_path, shot_name, workdir, robot=False):
     try:
         browser.call("Page.navigate", url=url)
         browser.wait_for("window.eodmViewer && window.eodmViewer.ready")
+        if text_path:  # before any sphere is drawn over the map
+            check_orientation(browser, text_path, shot_name)
         if browser.eval("window.eodmViewer.info().d") == 3:  # a slice through the rooms' walls
             browser.eval("(() => { const s = document.getElementById('slice-at'); s.value = '140';"
                          " s.dispatchEvent(new Event('input')); return true; })()")
@@ -185,9 +228,10 @@ def check_map(map_path, shot_name, workdir, robot=False):
             check_arm(browser, map_path)
         speed = browser.eval("document.getElementById('speed').textContent")
         print(f"{shot_name}: distance query {speed}")
-        png = browser.call("Page.captureScreenshot", format="png", captureBeyondViewport=True)["data"]
-        with open(os.path.join(shots, shot_name), "wb") as f:
-            f.write(base64.b64decode(png))
+        if shot_name.endswith(".png"):  # the docs' pictures; the grids read back are not kept
+            png = browser.call("Page.captureScreenshot", format="png", captureBeyondViewport=True)["data"]
+            with open(os.path.join(shots, shot_name), "wb") as f:
+                f.write(base64.b64decode(png))
         outside = [u for u in browser.requests if not (u.startswith("http://127.0.0.1:") or u.startswith("data:")
                                                       or u == "about:blank")]
         if outside:
@@ -206,10 +250,24 @@ with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as work:
     subprocess.run([eodmc, "build", os.path.join(maps_dir, "rooms-64.lin"), "-o", rooms, "-q"], check=True)
     os.makedirs(shots, exist_ok=True)
     check_map(maze, "viewer_2d.png", work)
-    with_arm = os.path.exists(PANDA)
-    if not with_arm:
-        print(f"{PANDA} is absent (../shared): the arm is not tested")
-    check_map(rooms, "viewer_3d.png", work, robot=with_arm)
+    # Which way up a MovingAI grid is drawn: a small lopsided one written here (no two rows nor
+    # columns alike, so a flip or a mirror shows), and a real city map when the shared maps are there.
+    grid_rows = ["".join("@" if (x * 7 + y * y * 3 + x * y) % 5 == 0 or (y < 3 and x < 10) else "TGS."[(x + y) % 4]
+                         for x in range(37)) for y in range(23)]
+    lopsided = os.path.join(work, "lopsided.map")
+    with open(lopsided, "w") as f:
+        f.write(f"type octile\nheight {len(grid_rows)}\nwidth {len(grid_rows[0])}\nmap\n" + "\n".join(grid_rows) + "\n")
+    grids = [lopsided]
+    city = os.path.normpath(os.path.join(SHARED, "maps", "movingai", "Berlin_0_256.map"))
+    if os.path.exists(city):
+        grids.append(city)
+    else:
+        print(f"{city} is absent (the shared maps): only the written grid is read back")
+    for grid in grids:
+        compiled = os.path.join(work, os.path.basename(grid) + ".eodm")
+        subprocess.run([eodmc, "build", grid, "-o", compiled, "-q"], check=True)
+        check_map(compiled, os.path.basename(grid), work, text_path=grid)
+    check_map(rooms, "viewer_3d.png", work, robot=True)
 
 for f in failures:
     print("FAIL:", f)

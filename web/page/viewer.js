@@ -59,6 +59,7 @@ function load(bytes, name) {
     lo: [0, 1, 2].map((a) => (a < d ? wasm._eodm_extent(a, 0) : 0)),
     hi: [0, 1, 2].map((a) => (a < d ? wasm._eodm_extent(a, 1) : 0)),
     leaves: wasm._eodm_leaf_count(), nodes: wasm._eodm_node_count(), bytes: wasm._eodm_byte_size(),
+    rowsDown: wasm._eodm_rows_down() === 1,  // render's rule for which way the rows run
   };
   $('title').textContent = name;
   $('map-name').textContent = name;
@@ -83,7 +84,8 @@ function load(bytes, name) {
   return true;
 }
 
-// The plane: the extent's rectangle across u (columns) and v (rows, up), at `at` along `normal`.
+// The plane: the extent's rectangle across u (columns) and v (rows: up, or down where the map's
+// source draws its first row on top), at `at` along `normal`.
 function setFrame() {
   const normal = info.d === 3 ? Number($('slice-axis').value) : 2;
   const u = normal === 0 ? 1 : 0, v = normal === 2 ? 1 : 2;
@@ -91,7 +93,7 @@ function setFrame() {
   const t = Number($('slice-at').value) / 1000;
   const at = info.d === 3 ? lo[normal] + t * (hi[normal] - lo[normal]) : 0;
   const pixel = Math.max(hi[u] - lo[u], hi[v] - lo[v]) / kCanvas;
-  frame = { normal, u, v, at, pixel, width: Math.max(1, Math.ceil((hi[u] - lo[u]) / pixel - 1e-9)),
+  frame = { normal, u, v, at, pixel, rowsDown: info.d === 2 && info.rowsDown, width: Math.max(1, Math.ceil((hi[u] - lo[u]) / pixel - 1e-9)),
             height: Math.max(1, Math.ceil((hi[v] - lo[v]) / pixel - 1e-9)) };
   if (info.d === 3) $('slice-value').textContent = `${'xyz'[normal]} = ${at.toFixed(3)}`;
   canvas.width = frame.width;
@@ -104,11 +106,12 @@ function worldOf(col, row) {
   const p = [0, 0, 0];
   p[frame.normal] = frame.at;
   p[frame.u] = info.lo[frame.u] + col * frame.pixel;
-  p[frame.v] = info.lo[frame.v] + (frame.height - row) * frame.pixel;
+  p[frame.v] = info.lo[frame.v] + (frame.rowsDown ? row : frame.height - row) * frame.pixel;
   return p.slice(0, info.d === 2 ? 2 : 3);
 }
 function pixelOf(p) {
-  return [(p[frame.u] - info.lo[frame.u]) / frame.pixel, frame.height - (p[frame.v] - info.lo[frame.v]) / frame.pixel];
+  const fromLow = (p[frame.v] - info.lo[frame.v]) / frame.pixel;
+  return [(p[frame.u] - info.lo[frame.u]) / frame.pixel, frame.rowsDown ? fromLow : frame.height - fromLow];
 }
 
 // The map: one distance and one node per pixel centre, in two batch calls.
@@ -127,7 +130,7 @@ function draw() {
   const image = ctx.createImageData(frame.width, frame.height);
   for (let i = 0; i < n; ++i) {
     const col = i % frame.width;
-    let c = ds[i] === 0 ? [0, 0, 0] : isNaN(ds[i]) ? [40, 40, 40] : ramp(far > 0 ? ds[i] / far : 0);
+    let c = ds[i] === 0 ? [0, 0, 0] : isNaN(ds[i]) ? [128, 128, 128] : ramp(far > 0 ? ds[i] / far : 0);
     // A node's outline: where the node holding the pixel differs from its right or lower neighbour.
     const edge = (col + 1 < frame.width && nodes[i + 1] !== nodes[i]) ||
                  (i + frame.width < n && nodes[i + frame.width] !== nodes[i]);

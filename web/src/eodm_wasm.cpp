@@ -14,6 +14,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
+#include "eodm/picture.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 
@@ -74,6 +75,8 @@ EMSCRIPTEN_KEEPALIVE double eodm_extent(int axis, int high) {
   loaded->map->extent(lo, hi);
   return high ? hi[axis] : lo[axis];
 }
+// 1 when the picture's top row is the map's lowest y (format::pictureRowsDown, as eodmc render).
+EMSCRIPTEN_KEEPALIVE int eodm_rows_down() { return eodm::format::pictureRowsDown(loaded->map->header()) ? 1 : 0; }
 EMSCRIPTEN_KEEPALIVE double eodm_leaf_count() { return static_cast<double>(loaded->map->leafCount()); }
 EMSCRIPTEN_KEEPALIVE double eodm_node_count() { return static_cast<double>(loaded->map->nodeCount()); }
 EMSCRIPTEN_KEEPALIVE double eodm_byte_size() { return static_cast<double>(loaded->map->byteSize()); }

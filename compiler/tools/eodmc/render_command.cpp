@@ -17,6 +17,7 @@
 #include "command.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
+#include "eodm/picture.hpp"
 #include "eodmc/map_image.hpp"
 #include "eodmc/png_image.hpp"
 #include "eodmc/zstd_packing.hpp"
@@ -113,7 +114,7 @@ class RenderCommand : public Command {
  private:
   // The picture's plane: the extent's rectangle across axes u (columns) and v (rows) at
   // coordinate `at` along `normal`, with square pixels of `pixel` world units. Row 0 is the
-  // largest v, except for grids whose first row is y = 0 (MovingAI), drawn as their viewers do.
+  // largest v, except where format::pictureRowsDown says otherwise (the viewer's rule too).
   struct Frame {
     int normal = 2, u = 0, v = 1;
     double at = 0, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, pixel = 1;
@@ -155,7 +156,7 @@ class RenderCommand : public Command {
     f.pixel = std::max(spanU, spanV) / size_;
     f.width = std::max(1, static_cast<int>(std::ceil(spanU / f.pixel - 1e-9)));
     f.height = std::max(1, static_cast<int>(std::ceil(spanV / f.pixel - 1e-9)));
-    f.rowsDown = d == 2 && (map.header().sourceFlags & eodm::format::kSourceRowsDown);
+    f.rowsDown = eodm::format::pictureRowsDown(map.header());
     return f;
   }
 
