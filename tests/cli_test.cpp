@@ -901,6 +901,17 @@ TEST_F(Cli, RenderWritesAPngOfTheRequestedSize) {
   ASSERT_EQ(e.status, 0) << e.err;
   EXPECT_NE(bytesOf(out("e.png")), png);
   EXPECT_NE(run("render " + quote(map2) + " -o " + quote(out("f.png")) + " --metric l3").status, 0);
+  // The spheres are read as `eodmc query` reads them: what it refuses, render refuses, naming
+  // the line, and writes no picture.
+  for (const char* bad : {"5 12 1.5 7\n", "5,,12 1.5\n", "5 12 -1\n", "5 12 1.5x\n", "5 12 nan\n"}) {
+    std::ofstream(out("bad.txt")) << "1 1 0.5\n" << bad;
+    const Result q = run("query " + quote(map2) + " --in " + quote(out("bad.txt")));
+    const Result b = run("render " + quote(map2) + " -o " + quote(out("bad.png")) + " --queries " + quote(out("bad.txt")));
+    EXPECT_NE(q.status, 0) << bad;
+    EXPECT_NE(b.status, 0) << bad;
+    EXPECT_TRUE(contains(b.err, "bad.txt:2:")) << bad << ": " << b.err;
+    EXPECT_FALSE(fs::exists(out("bad.png"))) << bad;
+  }
   // Slices across any axis, inside the extent; the picture frames the extent, not the cube.
   for (const char* slice : {"x=2.5", "y=2.5", "z=2.5"}) {
     const Result s = run("render " + quote(map3) + " -o " + quote(out("x.png")) + " --size 32 --slice " + slice);

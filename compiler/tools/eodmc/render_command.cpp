@@ -4,17 +4,14 @@
 // the obstacle point they hit. 3D maps are drawn as a slice across x, y or z.
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "command.hpp"
+#include "query_input.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodm/picture.hpp"
@@ -25,11 +22,6 @@
 namespace eodmc::cli {
 
 namespace {
-
-struct Sphere {
-  double p[3] = {0, 0, 0};
-  double r = 0;
-};
 
 // A perceptual ramp (anchors of viridis), t in [0, 1].
 std::array<uint8_t, 3> ramp(double t) {
@@ -50,7 +42,9 @@ class RenderCommand : public Command {
     cmd.add_option("--slice", slice_,
                    "3D maps: the slice, as x=VALUE, y=VALUE or z=VALUE (world units; default z through the middle of "
                    "the extent)");
-    addInputFile(cmd, "--queries", queries_, "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D)", FileKind::File);
+    addInputFile(cmd, "--queries", queries_,
+                 "spheres to draw: lines 'x y r' (2D) or 'x y z r' (3D), read as eodmc query --in reads them",
+                 FileKind::File);
     cmd.add_option("--size", size_,
                    "pixels along the picture's longer side; the other follows from the extent (square pixels)")
         ->check(CLI::Range(16, 8192))
@@ -67,6 +61,9 @@ class RenderCommand : public Command {
     const AlignedBytes bytes = readMapFile(path_);
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), {eodm::Verify::Header, path_.c_str()});
     const Frame f = frameOf(map);
+    // The spheres are read, as `eodmc query` reads them, before anything is drawn: a malformed
+    // line is an error and no picture.
+    const std::vector<Sphere> spheres = queries_.empty() ? std::vector<Sphere>{} : readSphereFile(queries_, map.dimension());
 
     // The distance at every pixel centre of the extent's rectangle in the slice plane.
     std::vector<double> dist(static_cast<size_t>(f.width) * f.height);
@@ -101,7 +98,7 @@ class RenderCommand : public Command {
         if (edge)
           for (int k = 0; k < 3; ++k) c[k] = static_cast<uint8_t>(c[k] / 2 + 100);
       }
-    const int drawn = queries_.empty() ? 0 : drawSpheres(map, img, f);
+    const int drawn = drawSpheres(map, spheres, img, f);
     writePng(output_, img);
     const std::string slice =
         map.dimension() == 3 ? std::string(", slice ") + "xyz"[f.normal] + "=" + std::to_string(f.at) : "";
@@ -163,30 +160,14 @@ class RenderCommand : public Command {
   // Each sphere where it cuts the image plane (an L1 diamond, or a Euclidean circle), green when
   // free, red in collision; a colliding sphere also marks the obstacle point it is nearest to
   // (closest()), projected onto the plane, with a white cross.
-  int drawSpheres(const eodm::Map& map, RgbImage& img, const Frame& frame) const {
-    std::ifstream in(queries_);
-    if (!in) throw std::runtime_error(queries_ + ": cannot open for reading: " + std::strerror(errno));
+  int drawSpheres(const eodm::Map& map, const std::vector<Sphere>& spheres, RgbImage& img, const Frame& frame) const {
     const int d = map.dimension();
-    std::string line;
-    long lineNo = 0;
     int drawn = 0;
     auto plot = [&](double wu, double wv, const uint8_t* colour) {
       int col, row;
       if (frame.pixelOf(wu, wv, col, row)) std::copy(colour, colour + 3, img.at(col, row));
     };
-    while (std::getline(in, line)) {
-      ++lineNo;
-      line = line.substr(0, line.find('#'));
-      for (char& c : line)
-        if (c == ',') c = ' ';
-      std::istringstream f(line);
-      Sphere s;
-      bool ok = true;
-      for (int a = 0; a < d && ok; ++a) ok = static_cast<bool>(f >> s.p[a]);
-      if (f.eof() && !ok && a0(line)) continue;  // blank line
-      if (!ok || !(f >> s.r) || s.r < 0)
-        throw std::runtime_error(queries_ + ":" + std::to_string(lineNo) + ": expected " +
-                                 (d == 2 ? "'x y r'" : "'x y z r'") + " with r >= 0");
+    for (const Sphere& s : spheres) {
       const bool hit = map.check(s.p, s.r, metric_) != eodm::Status::Free;
       if (hit) {
         const eodm::Hit h = map.closest(s.p, metric_);
@@ -215,8 +196,6 @@ class RenderCommand : public Command {
     }
     return drawn;
   }
-
-  static bool a0(const std::string& line) { return line.find_first_not_of(" \t\r") == std::string::npos; }
 
   std::string path_, output_, slice_, queries_;
   std::string metricName_ = "l1";
