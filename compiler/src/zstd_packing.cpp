@@ -2,6 +2,7 @@
 
 #include <zstd.h>
 
+#include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/input_checks.hpp"
 
@@ -161,8 +162,19 @@ eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize)
     const size_t take = std::min(sizeof h - have, n);
     std::memcpy(out + have, data, take);
     have += take;
-    return have < sizeof h;  // enough once the header is out (streamZstd checked it)
+    return have < sizeof h;  // enough once the header is out (streamZstd checked its magic and size)
   });
+  const uint32_t stored = h.headerCrc;
+  h.headerCrc = 0;
+  const uint32_t crc = eodm::crc32c::compute(&h, sizeof h);
+  h.headerCrc = stored;
+  if (crc != stored)
+    throw std::runtime_error(path + ": the packed map's header checksum does not match (stored " +
+                             std::to_string(stored) + ", computed " + std::to_string(crc) + ")");
+  if (h.versionMajor != eodm::format::kVersionMajor || (h.dimension != 2 && h.dimension != 3) || h.levels < 1 ||
+      h.levels > eodm::format::kMaxLevels || h.sectionCount > eodm::format::kMaxSections || !(h.voxelSize > 0))
+    throw std::runtime_error(path + ": the packed map's header is not one this eodmc reads (format " +
+                             std::to_string(h.versionMajor) + "." + std::to_string(h.versionMinor) + ")");
   return h;
 }
 

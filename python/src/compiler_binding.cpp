@@ -150,12 +150,8 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
 py::dict info(const std::string& path) {
   const eodmc::AlignedBytes head = eodmc::readWholeFile(path, 4);
   const bool packed = eodmc::isZstdFrame(head.data(), head.size());
+  // A packed file's header is checked by unpackZstdHeader as `eodmc info` checks it.
   const eodm::format::Header h = packed ? eodmc::unpackZstdHeader(path) : eodm::Map::open(path).header();
-  // A packed file's header is checked only for its magic and size by the unpacker: refuse the
-  // rest of what Map::open would refuse before reading per-axis fields.
-  if (h.dimension != 2 && h.dimension != 3)
-    throw eodm::Error(path + ": byte " + std::to_string(offsetof(eodm::format::Header, dimension)) + ": dimension " +
-                      std::to_string(h.dimension));
   const int d = h.dimension;
   py::dict out;
   out["path"] = path;

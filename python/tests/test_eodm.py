@@ -5,6 +5,8 @@ Run by ctest (python/CMakeLists.txt) with the build's eodm on PYTHONPATH."""
 import concurrent.futures
 import math
 import os
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -277,6 +279,36 @@ def test_info_is_the_header(tmp_path):
     eodm.build(str(tmp_path / "map3-10.lin"), str(tmp_path / "packed.eodm.zst"), zstd=True)
     p = eodm.info(str(tmp_path / "packed.eodm.zst"))
     assert p["packed"] and p["file_bytes"] == i["file_bytes"]
+
+
+def crc32c(data):
+    """CRC-32C (Castagnoli, reflected), as format/include/eodm/crc32c.hpp computes it."""
+    crc = 0xFFFFFFFF
+    for byte in data:
+        crc ^= byte
+        for _ in range(8):
+            crc = (crc >> 1) ^ (0x82F63B78 if crc & 1 else 0)
+    return crc ^ 0xFFFFFFFF
+
+
+@pytest.mark.skipif(not shutil.which("zstd"), reason="no zstd command to pack the damaged maps with")
+def test_info_refuses_the_packed_headers_eodmc_info_refuses(tmp_path):
+    """A packed map's header is checked by the compiler library's one check, as `eodmc info`
+    checks it: a wrong checksum, and a dimension no map has under a right one."""
+    random_map(tmp_path, 3, 5, 6, 12)
+    good = bytearray((tmp_path / "map3-12.eodm").read_bytes())
+    bad_crc = bytearray(good)
+    bad_crc[56] ^= 1  # a bit of the voxel size, under the old checksum
+    bad_dimension = bytearray(good)
+    bad_dimension[12] = 5
+    bad_dimension[108:112] = b"\0\0\0\0"
+    bad_dimension[108:112] = crc32c(bytes(bad_dimension[:512])).to_bytes(4, "little")
+    for name, data, why in [("crc", bad_crc, "checksum does not match"), ("dimension", bad_dimension, "not one this")]:
+        raw = tmp_path / f"{name}.eodm"
+        raw.write_bytes(bytes(data))
+        subprocess.run(["zstd", "-q", "-f", str(raw), "-o", str(raw) + ".zst"], check=True)
+        with pytest.raises(eodm.Error, match=why):
+            eodm.info(str(raw) + ".zst")
 
 
 @pytest.mark.skipif(not os.path.exists(PANDA), reason=f"{PANDA} is absent (../shared): robots not tested")

@@ -44,7 +44,10 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
 // The same into `outFd`; returns the bytes written.
 uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize);
 
-// Only the map's header (512 bytes): what `eodmc info` needs from a packed map.
+// Only the map's header (512 bytes): what `eodmc info` and eodm.info need from a packed map,
+// checked as the runtime checks a header on open (its checksum, the major version, the
+// dimension, levels, section count and voxel size) so that both refuse the same files; the
+// sections are not unpacked, nor checked. Refused with std::runtime_error naming the file.
 eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize = kDefaultMaxUnpackedSize);
 
 // Reads a whole map file, unpacking it (streamZstd) if it is packed.

@@ -10,7 +10,6 @@
 #include "command.hpp"
 #include "number_text.hpp"
 #include "eodm/eodm.hpp"
-#include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/input_checks.hpp"
 #include "eodmc/map_image.hpp"
@@ -40,22 +39,11 @@ class InfoCommand : public Command {
 
  private:
   // A packed map: only its header is unpacked (streamZstd stops after 512 bytes), and checked
-  // as the runtime checks it on open; the sections are not (eodmc unpack verifies them).
+  // by unpackZstdHeader as the runtime checks it on open; the sections are not (eodmc unpack
+  // verifies them).
   int packedInfo() const {
     const uint64_t packedBytes = regularFileSize(path_);
-    eodm::format::Header h = unpackZstdHeader(path_);
-    const uint32_t stored = h.headerCrc;
-    h.headerCrc = 0;
-    const uint32_t crc = eodm::crc32c::compute(&h, sizeof h);
-    h.headerCrc = stored;
-    if (crc != stored)
-      throw std::runtime_error(path_ + ": the packed map's header checksum does not match (stored " +
-                               std::to_string(stored) + ", computed " + std::to_string(crc) + ")");
-    if (h.versionMajor != eodm::format::kVersionMajor || (h.dimension != 2 && h.dimension != 3) ||
-        h.levels < 1 || h.levels > eodm::format::kMaxLevels || h.sectionCount > eodm::format::kMaxSections ||
-        !(h.voxelSize > 0))
-      throw std::runtime_error(path_ + ": the packed map's header is not one this eodmc reads (format " +
-                               std::to_string(h.versionMajor) + "." + std::to_string(h.versionMinor) + ")");
+    const eodm::format::Header h = unpackZstdHeader(path_);
     print(h, &packedBytes);
     return 0;
   }
