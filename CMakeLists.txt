@@ -76,6 +76,9 @@ target_include_directories(eodm_format INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(eodm_format PROPERTIES EXPORT_NAME format)
 add_library(eodm::format ALIAS eodm_format)
+# The viewer's page and WebAssembly module, installed (web/CMakeLists.txt) where an installed
+# eodmc finds them (compiler/CMakeLists.txt).
+set(EODM_INSTALL_WEBDIR ${CMAKE_INSTALL_DATADIR}/eodm/web)
 
 add_subdirectory(runtime)
 if(EODM_BUILD_ROBOT)

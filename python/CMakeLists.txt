@@ -14,17 +14,19 @@ add_custom_command(TARGET eodm_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/eodm/__init__.py
           ${CMAKE_BINARY_DIR}/python/eodm/__init__.py)
 
-# Where the system interpreter finds packages for this prefix: its own platlib when that lies
-# under the prefix (Debian: /usr/local/lib/python3.X/dist-packages for /usr/local), else the
-# prefix's standard site-packages.
-if(NOT EODM_PYTHON_INSTALL_DIR)
+# Under the install prefix, always (a DESTDIR staging too), as lib/python3.X/dist-packages (or
+# site-packages where the interpreter calls it that): for the prefix /usr/local on Debian, the
+# folder its python3 searches; for any other prefix, the folder to put on PYTHONPATH
+# (docs/python.md). A relative path: install() puts it under --prefix, not where configure ran.
+if(NOT EODM_INSTALL_PYTHONDIR)
   execute_process(
-    COMMAND ${Python_EXECUTABLE} -c "import sysconfig; p = '${CMAKE_INSTALL_PREFIX}'.rstrip('/'); d = sysconfig.get_path('platlib'); print(d if d.startswith(p + '/') else sysconfig.get_path('platlib', 'posix_prefix', vars={'base': p, 'platbase': p}))"
-    OUTPUT_VARIABLE EODM_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+    COMMAND ${Python_EXECUTABLE} -c "import sys, sysconfig; print('lib/python%d.%d/%s' % (sys.version_info[0], sys.version_info[1], 'dist-packages' if sysconfig.get_path('platlib').endswith('dist-packages') else 'site-packages'))"
+    OUTPUT_VARIABLE EODM_INSTALL_PYTHONDIR OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
-set(EODM_PYTHON_INSTALL_DIR "${EODM_PYTHON_INSTALL_DIR}" CACHE PATH "Where cmake --install puts the eodm package")
-install(TARGETS eodm_python LIBRARY DESTINATION ${EODM_PYTHON_INSTALL_DIR}/eodm COMPONENT python)
-install(FILES eodm/__init__.py DESTINATION ${EODM_PYTHON_INSTALL_DIR}/eodm COMPONENT python)
+set(EODM_INSTALL_PYTHONDIR "${EODM_INSTALL_PYTHONDIR}" CACHE STRING
+    "Where cmake --install puts the eodm package, relative to the install prefix")
+install(TARGETS eodm_python LIBRARY DESTINATION ${EODM_INSTALL_PYTHONDIR}/eodm COMPONENT python)
+install(FILES eodm/__init__.py DESTINATION ${EODM_INSTALL_PYTHONDIR}/eodm COMPONENT python)
 
 # The pytest suite, with the build's package first on the path; skipped (with the reason) when the
 # interpreter has no pytest or numpy.

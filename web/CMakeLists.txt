@@ -14,6 +14,13 @@ if(EODM_EMXX)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     COMMENT "The runtime in WebAssembly and the viewer page (web/build.sh)")
   add_custom_target(eodm_web ALL DEPENDS ${CMAKE_BINARY_DIR}/web/eodm_wasm.wasm)
+  # Installed where an installed eodmc looks for them (compiler/CMakeLists.txt): what it serves.
+  if(EODM_INSTALL)
+    install(FILES ${CMAKE_BINARY_DIR}/web/eodm_wasm.js ${CMAKE_BINARY_DIR}/web/eodm_wasm.wasm
+                  ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html ${CMAKE_CURRENT_SOURCE_DIR}/page/viewer.js
+                  ${CMAKE_CURRENT_SOURCE_DIR}/page/orbit_view.js ${CMAKE_CURRENT_SOURCE_DIR}/page/viewer.css
+            DESTINATION ${EODM_INSTALL_WEBDIR} COMPONENT viewer)
+  endif()
 else()
   message(STATUS "em++ not found (Debian: emscripten): the viewer's WebAssembly module is not built")
 endif()

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The consumer-project test of docs/embedding.md: installs this build into a scratch prefix and
+# The consumer-project test of docs/embedding.md: installs this build into a scratch prefix
+# (checking that every file lands under it: the Python package, the viewer's page; and that a
+# DESTDIR install stays in its stage), serves the viewer from a moved copy of the prefix, and
 # builds tests/embedding/consumer against it three ways — find_package(eodm CONFIG), pkg-config,
 # and add_subdirectory of the source tree — then runs each against a map compiled by the
 # installed eodmc, and checks they all print the same distance.
@@ -11,7 +13,44 @@ prefix=$work/prefix
 consumer=$src/tests/embedding/consumer
 
 "$cmake" --install "$build" --prefix "$prefix" > "$work/install.log"
+# Every installed file under the prefix (the Python package too), none anywhere else.
+outside=$(grep -v "^$prefix/" "$build/install_manifest.txt" || true)
+if [ -n "$outside" ]; then echo "installed outside the prefix $prefix:" >&2; echo "$outside" >&2; exit 1; fi
+if [ -f "$build/python/eodm/__init__.py" ]; then
+  package=$(dirname "$(grep '/eodm/__init__.py$' "$build/install_manifest.txt")")
+  case $package in "$prefix"/lib/python3*/*-packages/eodm) ;; *) echo "the Python package went to $package" >&2; exit 1 ;; esac
+  PYTHONPATH=$(dirname "$package") /usr/bin/python3 -c "import eodm, sys; sys.exit(0 if eodm.__file__.startswith('$package/') else 1)"
+fi
+# A staged install (DESTDIR): the manifest names the files under the prefix, every one of them
+# in the stage; nothing under the prefix itself.
+DESTDIR=$work/stage "$cmake" --install "$build" --prefix /opt/eodm-staged > "$work/stage.log"
+outside=$(grep -v "^/opt/eodm-staged/" "$build/install_manifest.txt" || true)
+while read -r file; do [ -f "$work/stage$file" ] || outside="$outside $file (not in the stage)"; done < "$build/install_manifest.txt"
+if [ -n "$outside" ] || [ -e /opt/eodm-staged ]; then echo "a DESTDIR install left its stage:" >&2; echo "$outside" >&2; exit 1; fi
 "$prefix/bin/eodmc" build "$src/maps/rooms-64.lin" -o "$work/rooms-64.eodm" > /dev/null
+
+# The installed viewer: `eodmc view` from a copy of the prefix moved elsewhere serves the page and
+# the module installed beside its binary (a marker added to the installed page proves it is
+# that copy, not the build tree's), on 127.0.0.1, for at most 20 seconds.
+if [ -f "$build/web/eodm_wasm.wasm" ]; then
+  moved=$work/moved-prefix
+  cp -a "$prefix" "$moved"
+  test -f "$moved/share/eodm/web/eodm_wasm.wasm"
+  echo "<!-- the installed copy -->" >> "$moved/share/eodm/web/index.html"
+  timeout 20 "$moved/bin/eodmc" view "$work/rooms-64.eodm" --port 0 --points 1000 > "$work/view.log" 2>&1 &
+  viewer=$!
+  for _ in $(seq 100); do grep -q 'http://127.0.0.1:' "$work/view.log" && break; sleep 0.1; done
+  url=$(grep -o 'http://127.0.0.1:[0-9]*/' "$work/view.log")
+  served=$(/usr/bin/python3 -c "
+import sys, urllib.request
+page = urllib.request.urlopen(sys.argv[1], timeout=5).read()
+wasm = urllib.request.urlopen(sys.argv[1] + 'eodm_wasm.wasm', timeout=5).read()
+print('ok' if b'the installed copy' in page and wasm == open(sys.argv[2], 'rb').read() else 'not the installed page')
+" "$url" "$moved/share/eodm/web/eodm_wasm.wasm")
+  kill "$viewer" 2> /dev/null || true
+  wait "$viewer" 2> /dev/null || true
+  if [ "$served" != ok ]; then echo "eodmc view from the moved prefix: $served" >&2; cat "$work/view.log" >&2; exit 1; fi
+fi
 point=(10.25 20.5 4)
 
 # 1. find_package(eodm CONFIG)

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "command.hpp"
 #include "local_http_server.hpp"
 #include "eodm/eodm.hpp"
@@ -21,8 +23,13 @@
 #include "eodm/robot/robot_model.hpp"
 #endif
 
+// The build tree's web/ (web/build.sh), and the installed page's folder relative to the
+// installed binary's (cmake/install.cmake): compile definitions of compiler/CMakeLists.txt.
 #ifndef EODM_WEB_DIR
 #define EODM_WEB_DIR ""
+#endif
+#ifndef EODM_WEB_DIR_FROM_BINARY
+#define EODM_WEB_DIR_FROM_BINARY ""
 #endif
 
 namespace eodmc::cli {
@@ -50,13 +57,33 @@ std::string slurp(const std::string& path) {
 
 bool readable(const std::string& path) { return static_cast<bool>(std::ifstream(path)); }
 
+// The folder of the running binary ("" when the system does not say): an installed eodmc finds
+// its page from there, wherever the prefix was put or moved to, and without the build tree.
+std::string binaryDir() {
+  std::vector<char> buf(4096);
+  const ssize_t n = readlink("/proc/self/exe", buf.data(), buf.size());
+  if (n <= 0 || static_cast<size_t>(n) >= buf.size()) return "";
+  const std::string exe(buf.data(), static_cast<size_t>(n));
+  return exe.substr(0, exe.find_last_of('/'));
+}
+
+// Where the page may be, in order: the installed copy beside this binary, then the build tree's.
+std::vector<std::string> defaultWebDirs() {
+  std::vector<std::string> dirs;
+  const std::string bin = binaryDir();
+  if (!bin.empty() && *EODM_WEB_DIR_FROM_BINARY) dirs.push_back(bin + "/" + EODM_WEB_DIR_FROM_BINARY);
+  if (*EODM_WEB_DIR) dirs.push_back(EODM_WEB_DIR);
+  return dirs;
+}
+
 class ViewCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed)", FileKind::CompiledMap)->required();
     cmd.add_option("--port", port_, "the port on 127.0.0.1 (0: any free one)")->capture_default_str();
     cmd.add_option("--web-dir", webDir_,
-                   "where the page and the WebAssembly module are (default: the build's web/, made by web/build.sh)");
+                   "where the page and the WebAssembly module are (default: the installed share/eodm/web beside this "
+                   "binary, else the build's web/, made by web/build.sh)");
     cmd.add_option("--points", pointCount_, "uniform points in the extent on which the query time is measured")
         ->check(CLI::Range(1000, 10000000))
         ->capture_default_str();
@@ -73,10 +100,19 @@ class ViewCommand : public Command {
   int run() override {
     const AlignedBytes bytes = readMapFile(path_);
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
-    const std::string dir = webDir_.empty() ? std::string(EODM_WEB_DIR) : webDir_;
-    if (dir.empty() || !readable(dir + "/eodm_wasm.wasm"))
-      throw std::runtime_error("the viewer's WebAssembly module is not built (looked in '" + dir +
-                               "'): run `bash web/build.sh` (needs emscripten; Debian: emscripten)");
+    const std::vector<std::string> dirs = webDir_.empty() ? defaultWebDirs() : std::vector<std::string>{webDir_};
+    std::string dir, looked;
+    for (const std::string& candidate : dirs) {
+      if (readable(candidate + "/eodm_wasm.wasm")) {
+        dir = candidate;
+        break;
+      }
+      looked += (looked.empty() ? "'" : ", '") + candidate + "'";
+    }
+    if (dir.empty())
+      throw std::runtime_error("the viewer's WebAssembly module is not built (looked in " +
+                               (looked.empty() ? std::string("no folder") : looked) +
+                               "): run `bash web/build.sh` (needs emscripten; Debian: emscripten)");
     for (const WebFile& f : kWebFiles) files_.push_back({f.name, f.type, slurp(dir + "/" + f.name)});
     files_.push_back({"map.eodm", "application/octet-stream", std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size())});
     timeNatively(map);
