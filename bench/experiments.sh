@@ -9,8 +9,8 @@
 #      the 3D scale series, CSV files into docs/benchmarks/data/ (with machine.txt: which
 #      machine, when, how long);
 #   4. checks that each .eodm file eodmc wrote has exactly the bytes the harness measured;
-#   5. thesis Table 4.5: the spherized Panda of ../shared/maps/robots/ in 3d-3-many
-#      (robot_arm.csv), skipped with a message when ../shared or eodm::robot is absent;
+#   5. thesis Table 4.5: the bundled spherized Panda (maps/samples/) in 3d-3-many
+#      (robot_arm.csv), skipped with a message when eodm::robot is absent;
 #   6. draws the plots into docs/benchmarks/ and writes the tables into docs/benchmarks.md.
 #
 #   bash bench/experiments.sh [build-dir]      (default: build)
@@ -29,7 +29,7 @@ repetitions=${REPETITIONS:-5}
 data=docs/benchmarks/data
 maps="$build/thesis-maps"
 python=/usr/bin/python3  # Debian's, which has python3-matplotlib
-arm=${EODM_SHARED_DIR:-../shared}/maps/robots/vamp_panda_spherized.urdf
+arm=maps/samples/vamp_panda_spherized.urdf  # bundled, with its licence
 start=$(date +%s)
 load=$(cut -d' ' -f1-3 /proc/loadavg)
 
@@ -78,7 +78,7 @@ rm -f "$data/robot_arm.csv"
 if [[ " $targets " != *" eodm_robot_arm_bench "* ]]; then
   echo "robot arm (thesis Table 4.5) skipped: eodm::robot is not built (needs liburdfdom-dev, libeigen3-dev)" >&2
 elif [ ! -f "$arm" ]; then
-  echo "robot arm (thesis Table 4.5) skipped: $arm is absent (the shared data)" >&2
+  echo "robot arm (thesis Table 4.5) skipped: $arm is absent" >&2
 else
   "$build/bench/eodm_robot_arm_bench" "$arm" "$data/robot_arm.csv" --repetitions 7 \
     --environment 3d-3-many --base 128,128,128

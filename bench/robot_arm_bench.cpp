@@ -4,7 +4,7 @@
 //
 //   eodm_robot_arm_bench URDF OUT.csv [--repetitions K] [--environment NAME] [--base x,y,z]
 //
-// The arm: the spherized Franka Panda (../shared/maps/robots/vamp_panda_spherized.urdf, 59
+// The arm: the spherized Franka Panda (maps/samples/vamp_panda_spherized.urdf, bundled; 59
 // spheres) at 1 cm voxels (100 map units per metre), its base at voxel (128, 128, 128) of
 // 3d-3-many (128 boxes, sides 8-32; bench/standard_environments.hpp). The thesis' arm had 159
 // L1 spheres; the Panda's are Euclidean. The thesis' methods (L1) are asked the conservative

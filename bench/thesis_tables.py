@@ -516,7 +516,7 @@ def arm_section(R):
     if not R.arm:
         return ["", "### The robot arm (thesis Table 4.5)", "",
                 "Not measured in this run: `eodm_robot_arm_bench` needs `eodm::robot` (liburdfdom-dev, Eigen) and "
-                "the spherized Panda of `../shared/maps/robots/`; `bench/experiments.sh` said which was missing."]
+                "the bundled spherized Panda of `maps/samples/`; `bench/experiments.sh` said which was missing."]
     r0 = R.arm[0]
     by = arm_rows(R)
     ratios = {m: [float(ms[m]["ns_all"]) / float(ms["EODM"]["ns_all"]) for ms in by.values()] for m in ("Octree", "ODM")}
@@ -527,7 +527,7 @@ def arm_section(R):
     base = r0["base"].replace(" ", ", ")
     L = ["", "### The robot arm (thesis Table 4.5)", "",
          f"`build/bench/eodm_robot_arm_bench` (`bench/robot_arm_bench.cpp`): the spherized Franka Panda "
-         f"(`../shared/maps/robots/vamp_panda_spherized.urdf`, {r0['spheres']} spheres) posed with `eodm::robot` in "
+         f"(`maps/samples/vamp_panda_spherized.urdf`, {r0['spheres']} spheres) posed with `eodm::robot` in "
          f"`{r0['environment']}` at 1 cm voxels (the world is 2.56 m across), its base at voxel ({base}). Four "
          "configurations, sampled uniformly within the joint limits (seed 45) with every sphere centre inside the "
          "world: the first two with a sphere not free and the first two with all free, as the thesis' \"two in "

@@ -88,7 +88,8 @@ target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
 
 # eodm::robot (when urdfdom and Eigen were found): URDF loading, forward kinematics, the sqrt(3)
-# sphere rule against exact oracles, and `eodmc query --robot`. Needs ../shared's robot models.
+# sphere rule against exact oracles (on ../shared's robot models, skipped without them), and
+# `eodmc query --robot` (on the bundled Panda of maps/samples/).
 if(TARGET eodm_robot)
   set(EODM_ROBOT_TEST_SOURCES robot_test.cpp)
   if(TARGET eodmc)
@@ -125,9 +126,15 @@ if(TARGET eodmc AND Python3_Interpreter_FOUND)
   if(EODM_SANITIZE)
     set(EODM_DOCS_CXXFLAGS "-fsanitize=address,undefined")
   endif()
+  # docs/python.md and examples/python/ run too when the module is built (python/ comes after
+  # tests/: the root CMakeLists.txt's condition for it, not the target, says whether it will be).
+  set(EODM_DOCS_PYTHONPATH "")
+  if(EODM_BUILD_PYTHON AND TARGET eodm_robot)
+    set(EODM_DOCS_PYTHONPATH ${CMAKE_BINARY_DIR}/python)
+  endif()
   set_tests_properties(Docs.CommandsPrintWhatThePagesShow PROPERTIES
-    ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER};EODM_DOCS_CXXFLAGS=${EODM_DOCS_CXXFLAGS}"
-    TIMEOUT 600)
+    ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER};EODM_DOCS_CXXFLAGS=${EODM_DOCS_CXXFLAGS};EODM_DOCS_PYTHONPATH=${EODM_DOCS_PYTHONPATH};EODM_SHARED_DIR=${EODM_SHARED_DIR}"
+    TIMEOUT 900)
 endif()
 
 # A ROS 2 (colcon) workspace builds and installs EODM from its package.xml beside a package that

@@ -14,7 +14,14 @@ that uses ../shared is skipped with a message when ../shared is absent, and one 
 `--robot` when eodmc was built without the robot library.
 
 The README's examples (indented lines starting with ./build/compiler/eodmc) must succeed, and
-its C++ snippet must compile against the runtime and run.
+its C++ snippet must compile against the runtime and run. When the Python module is built
+(EODM_DOCS_PYTHONPATH names its folder), docs/python.md's ```python examples and the example
+scripts of examples/python/ must run too, with their default arguments.
+
+Every page's examples run on a fresh clone: they read the bundled maps (maps/, maps/samples/),
+and what uses the larger shared maps (../shared/maps, beside the repository, not part of it)
+falls back to a bundled sample and says so. EODM_SHARED_DIR names another shared folder (one
+that does not exist: the run of a fresh clone).
 
   docs_commands_test.py SOURCE_DIR EODMC RUNTIME_LIBRARY [PAGE ...]
 """
@@ -80,13 +87,18 @@ def run(command, cwd):
 
 def scratch_layout(source, eodmc):
     """A directory that looks like the repository to the docs' commands: repo/build/compiler/eodmc,
-    repo/maps, and ../shared beside repo when the real one exists."""
+    repo/build/python (the module, when built), repo/maps, repo/examples, and ../shared beside
+    repo when the shared maps exist."""
     top = tempfile.mkdtemp(prefix="eodm-docs-")
     repo = os.path.join(top, "repo")
     os.makedirs(os.path.join(repo, "build", "compiler"))
     os.symlink(os.path.abspath(eodmc), os.path.join(repo, "build", "compiler", "eodmc"))
-    os.symlink(os.path.join(source, "maps"), os.path.join(repo, "maps"))
-    shared = os.path.normpath(os.path.join(source, "..", "shared"))
+    python = os.environ.get("EODM_DOCS_PYTHONPATH", "")
+    if python:
+        os.symlink(os.path.abspath(python), os.path.join(repo, "build", "python"))
+    for folder in ("maps", "examples"):
+        os.symlink(os.path.join(source, folder), os.path.join(repo, folder))
+    shared = os.path.normpath(os.environ.get("EODM_SHARED_DIR") or os.path.join(source, "..", "shared"))
     if os.path.isdir(shared):
         os.symlink(shared, os.path.join(top, "shared"))
     return top, repo, os.path.isdir(shared)
@@ -113,6 +125,29 @@ def check_page(page, repo, have_shared, have_robot):
                 failures += 1
                 print("%s:%d: `%s` printed something else than the page shows" % (page, number, command))
                 print("--- the page\n%s\n--- the binary\n%s\n---" % (masked(expected), masked(got)))
+    return failures
+
+
+def check_python(page, repo):
+    """docs/python.md's ```python blocks, each run as a script from the repository's root, and
+    every example script of examples/python/ with its default arguments: each must succeed."""
+    failures = 0
+    interpreter = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+    env = dict(os.environ, PYTHONPATH=os.path.join(repo, "build", "python"))
+    env.pop("EODM_SHARED_DIR", None)  # the scripts look beside the scratch repository, as in a clone
+    text = open(page, encoding="utf-8").read()
+    scripts = [("%s, example %d" % (page, k + 1), ["-c", code])
+               for k, code in enumerate(re.findall(r"```python\n(.*?)```", text, re.S))]
+    examples = os.path.join(repo, "examples", "python")
+    scripts += [(os.path.join("examples", "python", name), [os.path.join("examples", "python", name)])
+                for name in sorted(os.listdir(examples)) if name.endswith(".py")]
+    for name, args in scripts:
+        r = subprocess.run([interpreter] + args, cwd=repo, env=env, capture_output=True, text=True, timeout=600)
+        if r.returncode != 0:
+            failures += 1
+            print("%s failed (exit status %d):\n%s%s" % (name, r.returncode, r.stdout, r.stderr))
+        else:
+            print("%s ran:\n%s" % (name, r.stdout.rstrip("\n")))
     return failures
 
 
@@ -163,6 +198,10 @@ def main():
         have_robot = robot_built()
         failures = sum(check_page(page, repo, have_shared, have_robot) for page in pages)
         failures += check_readme(os.path.join(source, "README.md"), repo, runtime_library, source)
+        if os.environ.get("EODM_DOCS_PYTHONPATH"):
+            failures += check_python(os.path.join(source, "docs", "python.md"), repo)
+        else:
+            print("docs/python.md and examples/python/: skipped: the Python module is not built")
     finally:
         shutil.rmtree(top, ignore_errors=True)
     print("%d command(s) disagree with the docs" % failures if failures else "every command prints what the docs show")

@@ -15,9 +15,6 @@
 #include "eodm/robot/sphere_check.hpp"
 #include "eodmc_runner.hpp"
 
-#ifndef EODM_SHARED_DIR
-#error "EODM_SHARED_DIR must name the shared test data directory"
-#endif
 #ifndef EODM_MAPS_DIR
 #error "EODM_MAPS_DIR must name the bundled maps/ directory"
 #endif
@@ -29,7 +26,7 @@ using eodm::test::contains;
 using eodm::test::quote;
 using eodm::test::RunResult;
 
-const fs::path kPanda = fs::path(EODM_SHARED_DIR) / "maps" / "robots" / "vamp_panda_spherized.urdf";
+const fs::path kPanda = fs::path(EODM_MAPS_DIR) / "samples" / "vamp_panda_spherized.urdf";  // bundled
 
 std::vector<std::string> split(const std::string& text, char sep) {
   std::vector<std::string> parts;
@@ -46,7 +43,7 @@ const char* const kBase = "14,20,4,0,0,-1.5707963267948966";
 class RobotCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kPanda)) GTEST_SKIP() << "shared robot model " << kPanda.string() << " not found";
+    if (!fs::exists(kPanda)) GTEST_SKIP() << "the bundled robot model " << kPanda.string() << " is not found";
     map_ = scratch_ / "rooms-64.eodm";
     const RunResult r = scratch_.eodmc("build " + quote((fs::path(EODM_MAPS_DIR) / "rooms-64.lin").string()) + " -o " +
                                        quote(map_.string()));

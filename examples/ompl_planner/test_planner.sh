@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The planner example's test: plans through the bundled rooms-64 map and, when ../shared is
-# present, through fr_078_tidyup.bt, with the EODM checker (and the FCL one when built), and
-# checks every returned path with ompl_path_oracle's brute force.
-# With ARM_PLANNER (built with eodm::robot), also plans for the spherized Panda mounted in the
-# scan, and checks every sphere of every state of the path against the obstacles.
+# The planner example's test: plans through the bundled rooms-64 map and through a real scan
+# (fr_078_tidyup.bt of SHARED_DIR when present, else the bundled geb079.bt), with the EODM
+# checker (and the FCL one when built), and checks every returned path with ompl_path_oracle's
+# brute force. With ARM_PLANNER (built with eodm::robot), also plans for the bundled spherized
+# Panda mounted in the scan, and checks every sphere of every state of the path against the
+# obstacles.
 #   test_planner.sh EODMC PLANNER ORACLE SOURCE_DIR SHARED_DIR WORK_DIR HAVE_FCL [ARM_PLANNER]
 set -euo pipefail
 eodmc=$1 planner=$2 oracle=$3 src=$4 shared=$5 work=$6 fcl=$7 arm=${8:-}
@@ -25,25 +26,29 @@ plan rooms-rrtconnect "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm eucl
 plan rooms-discrete "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm euclidean "${rooms[@]}" --motion discrete
 plan rooms-prm "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm euclidean "${rooms[@]}" --planner prm --time 2
 
+# A real scan: fr_078_tidyup.bt of the shared maps when they are there (run.sh's problem: across
+# the scanned room between 0.3 m and 2 m, where the furniture is), else the bundled corridor
+# geb079.bt (its length between 0.3 m and 2 m).
 tidyup=$shared/maps/octomap/fr_078_tidyup.bt
-if [ ! -f "$tidyup" ]; then
-  echo "SKIP: $tidyup is absent; planned on the bundled map only"
-  exit 0
+if [ -f "$tidyup" ]; then
+  scan=$tidyup bounds=-10.5,-8.3,0.3,2.2,4.6,2.0 base=-5,1,1.0
+else
+  echo "$tidyup is absent (the shared maps): planning through the bundled scan geb079.bt instead"
+  scan=$src/maps/samples/geb079.bt bounds=-8,-7.5,0.3,31,7.5,2.0 base=28.5,5.9,1.2
 fi
-"$eodmc" build "$tidyup" -o "$work/tidyup.eodm" > /dev/null
-# Across the scanned room between 0.3 m and 2 m, where the furniture is (run.sh's problem).
-tidy=(--octomap "$tidyup" --bounds=-10.5,-8.3,0.3,2.2,4.6,2.0)
-plan tidyup-eodm "$tidyup" "$work/tidyup.eodm" 0.1 eodm euclidean "${tidy[@]}"
+"$eodmc" build "$scan" -o "$work/scan.eodm" > /dev/null
+real=(--octomap "$scan" --bounds="$bounds")
+plan scan-eodm "$scan" "$work/scan.eodm" 0.1 eodm euclidean "${real[@]}"
 if [ "$fcl" = 1 ]; then
-  plan tidyup-fcl "$tidyup" "$work/tidyup.eodm" 0.1 fcl euclidean "${tidy[@]}"
+  plan scan-fcl "$scan" "$work/scan.eodm" 0.1 fcl euclidean "${real[@]}"
 fi
 
-panda=$shared/maps/robots/vamp_panda_spherized.urdf
-if [ -n "$arm" ] && [ -f "$panda" ]; then
+panda=$src/maps/samples/vamp_panda_spherized.urdf  # bundled
+if [ -n "$arm" ]; then
   for checker in eodm $([ "$fcl" = 1 ] && echo fcl); do
-    "$arm" "$work/tidyup.eodm" "$panda" --base=-5,1,1.0 --octomap "$tidyup" --checker $checker --seed 1 \
+    "$arm" "$work/scan.eodm" "$panda" --base="$base" --octomap "$scan" --checker $checker --seed 1 \
       --path-out "$work/arm-$checker.path" > "$work/arm-$checker.log"
     tail -1 "$work/arm-$checker.log"
-    "$oracle" "$tidyup" "$work/arm-$checker.path" --arm "$panda" -5,1,1.0 1
+    "$oracle" "$scan" "$work/arm-$checker.path" --arm "$panda" "$base" 1
   done
 fi

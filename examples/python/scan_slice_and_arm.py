@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
-"""A shared OctoMap scan from Python: compile it in-process, plot a slice of its exact Euclidean
+"""A real OctoMap scan from Python: compile it in-process, plot a slice of its exact Euclidean
 distance field with matplotlib, and check a batch of robot arm poses placed in it.
 
-    PYTHONPATH=build/python /usr/bin/python3 examples/python/scan_slice_and_arm.py \
-        ../shared/maps/octomap/fr_078_tidyup.bt docs/images/python_slice.png
+    PYTHONPATH=build/python /usr/bin/python3 examples/python/scan_slice_and_arm.py [SCAN [PNG]]
 
-docs/python.md shows the picture and what the script prints."""
+Without SCAN it reads the shared maps' fr_078_tidyup.bt (../shared/maps/octomap/, beside the
+repository, or under $EODM_SHARED_DIR) when they are there, else the bundled sample
+maps/samples/geb079.bt, and says which. The arm is always the bundled spherized Panda
+(maps/samples/vamp_panda_spherized.urdf). docs/python.md shows the picture and what the script
+prints."""
 import os
 import sys
 import tempfile
@@ -19,9 +22,18 @@ import numpy as np
 
 import eodm
 
-scan = sys.argv[1] if len(sys.argv) > 1 else "../shared/maps/octomap/fr_078_tidyup.bt"
+repo = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+samples = os.path.join(repo, "maps", "samples")
+shared = os.environ.get("EODM_SHARED_DIR") or os.path.join(repo, "..", "shared")
+if len(sys.argv) > 1:
+    scan = sys.argv[1]
+else:
+    scan = os.path.join(shared, "maps", "octomap", "fr_078_tidyup.bt")
+    if not os.path.exists(scan):
+        print(f"{os.path.normpath(scan)} is absent (the shared maps): using the bundled sample maps/samples/geb079.bt")
+        scan = os.path.join(samples, "geb079.bt")
 png = sys.argv[2] if len(sys.argv) > 2 else "python_slice.png"
-urdf = os.path.join(os.path.dirname(scan), "..", "robots", "vamp_panda_spherized.urdf")
+urdf = os.path.join(samples, "vamp_panda_spherized.urdf")
 
 with tempfile.TemporaryDirectory() as tmp:
     path = os.path.join(tmp, "scan.eodm")

@@ -13,8 +13,9 @@ import pytest
 
 import eodm
 
-SHARED = os.environ.get("EODM_SHARED_DIR", "")
-PANDA = os.path.join(SHARED, "maps", "robots", "vamp_panda_spherized.urdf")
+# The bundled spherized Panda (maps/samples/, with its licence).
+PANDA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "maps", "samples",
+                     "vamp_panda_spherized.urdf")
 
 
 def lin_text(d, levels, nodes):
@@ -311,7 +312,6 @@ def test_info_refuses_the_packed_headers_eodmc_info_refuses(tmp_path):
             eodm.info(str(raw) + ".zst")
 
 
-@pytest.mark.skipif(not os.path.exists(PANDA), reason=f"{PANDA} is absent (../shared): robots not tested")
 def test_robot_pose_and_check(tmp_path):
     robot = eodm.Robot.from_urdf(PANDA)
     assert robot.dof == 7 and robot.sphere_count > 0 and len(robot.joint_names) == 7
