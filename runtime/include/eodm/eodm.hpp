@@ -52,7 +52,6 @@ enum class Metric : uint8_t { L1, Euclidean };
 
 const char* toString(Status s);
 
-// The answer of closest(): the exact distance and one black octree node at exactly that distance.
 // How much of a file Map::open checks. Both are safe: after any successful open no query reads
 // outside the mapping or loops, whatever the bytes are (a damaged file gives wrong answers).
 enum class Verify : uint8_t {
@@ -65,6 +64,7 @@ struct OpenOptions {
   const char* name = nullptr;  // view(): what error messages call the buffer (default "<memory>")
 };
 
+// The answer of closest(): the exact distance and one black octree node at exactly that distance.
 struct Hit {
   Status status = Status::Outside;  // Collision when distance == 0, Free otherwise
   double distance = 0.0;            // world units; +inf when the map has no obstacle
