@@ -10,7 +10,7 @@ target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
 add_executable(eodm_environments eodm_environments.cpp)
 target_link_libraries(eodm_environments PRIVATE eodm::compiler eodm_bench_peers)  # --bt: peers/box_world_octree
 add_executable(eodm_thesis_bench thesis_bench.cpp)
-target_include_directories(eodm_thesis_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # oracle.hpp
+target_include_directories(eodm_thesis_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # oracle.hpp
 target_link_libraries(eodm_thesis_bench PRIVATE eodm::compiler eodm::runtime)
 find_package(octomap QUIET)
 if(octomap_FOUND)
@@ -22,6 +22,17 @@ if(octomap_FOUND)
   add_executable(eodm_octomap_query_bench octomap_query_bench.cpp)
   target_include_directories(eodm_octomap_query_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
   target_link_libraries(eodm_octomap_query_bench PRIVATE eodm::runtime ${OCTOMAP_LIBRARIES})
+endif()
+
+# The thesis' baselines (dense map, octree, ODM) and its standard environments against the
+# brute-force oracle, with the rest of the suite.
+if(EODM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(eodm_baseline_tests baseline_test.cpp)
+  target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler GTest::gtest GTest::gtest_main)
+  target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
+  gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 # Today's peers (OctoMap, FCL, DynamicEDT3D), each built when its Debian package is present;

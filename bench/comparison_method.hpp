@@ -45,7 +45,7 @@ struct QuerySet {
 
 // Which ball a method's sphere is: the thesis' methods and EODM use the L1 ball, today's peers
 // (OctoMap, FCL, DynamicEDT3D) the Euclidean one. The harness judges each method against the
-// brute-force oracle of its own metric (tests/oracle.hpp, bench/peers/euclidean_box_oracle.hpp).
+// brute-force oracle of its own metric (tests/support/oracle.hpp, bench/peers/euclidean_box_oracle.hpp).
 enum class Metric { L1, Euclidean };
 
 inline const char* metricName(Metric m) { return m == Metric::L1 ? "L1" : "Euclidean"; }

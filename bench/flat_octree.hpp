@@ -19,7 +19,7 @@
 namespace eodm::bench {
 
 // The L1 distance from p to the closed cube [base, base + size]^D, written term for term like
-// the oracle's (tests/oracle.hpp), so that equal distances compare equal.
+// the oracle's (tests/support/oracle.hpp), so that equal distances compare equal.
 template <int D>
 inline double l1ToCell(const double* p, const uint32_t* base, double size) {
   double s = 0;

@@ -15,7 +15,7 @@
 //                     throughput (independent calls) and batch (collidesBatch), medians of K
 //                     passes over the same N queries, and each one's ratio to the DM's median
 //   exactness.csv     per method and point set: every answer checked against the brute-force
-//                     oracle of the method's metric (L1: tests/oracle.hpp; Euclidean:
+//                     oracle of the method's metric (L1: tests/support/oracle.hpp; Euclidean:
 //                     bench/peers/euclidean_box_oracle.hpp; r = 0 for a point query), and how
 //                     many disagree, as missed and false collisions (0 for exact methods, or
 //                     the harness fails; the DM's and DynamicEDT3D's rates otherwise)

@@ -681,9 +681,9 @@ def section(R):
             L += latency_table(R, dim, points)
             L.append("")
     L += ["### Exactness", "",
-          "Every answer of every method against the brute-force oracle (`tests/oracle.hpp`: the least L1 distance "
+          "Every answer of every method against the brute-force oracle (`tests/support/oracle.hpp`: the least L1 distance "
           "to the environment's boxes) on the timed queries and on 20,000 special points (grid lines, half-grid "
-          "points, leaf corners, edges and faces, the world's boundary). `tests/baseline_test.cpp` holds the "
+          "points, leaf corners, edges and faces, the world's boundary). `bench/baseline_test.cpp` holds the "
           "exact methods to zero disagreements, contact included; the DM answers for its voxel and is wrong this "
           "often:", ""]
     L += exactness_table(R)

@@ -9,7 +9,7 @@ target_link_options(map_fuzzer PRIVATE -fsanitize=fuzzer)
 if(TARGET eodm_compiler)
   add_executable(lin_fuzzer lin_fuzzer.cpp)
   target_link_libraries(lin_fuzzer PRIVATE eodm::compiler eodm::runtime)
-  target_include_directories(lin_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # oracle.hpp
+  target_include_directories(lin_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # oracle.hpp
   target_compile_options(lin_fuzzer PRIVATE -fsanitize=fuzzer)
   target_link_options(lin_fuzzer PRIVATE -fsanitize=fuzzer)
 endif()

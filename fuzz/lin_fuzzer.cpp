@@ -7,7 +7,7 @@
 // quickly (levels <= 8, at most 2000 nodes, at most kMaxLeaves canonical leaves), it is compiled
 // with buildOctree and buildEodm (faces only or the default mix, chosen by the input), opened
 // with Verify::Full, and distance, collides and closest at a few points are checked against the
-// brute-force oracle of tests/oracle.hpp. Any disagreement traps. See docs/fuzzing.md.
+// brute-force oracle of tests/support/oracle.hpp. Any disagreement traps. See docs/fuzzing.md.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

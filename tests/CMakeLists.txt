@@ -2,6 +2,10 @@ find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 include(GoogleTest)
 
+# The helpers the tests share (the brute-force oracle, the eodmc runner, the malformed .lin
+# cases) are in support/, which bench/ and fuzz/ include too: neither includes the other's
+# sources. The thesis' baselines are bench/'s, and so is their test (bench/baseline_test.cpp).
+
 add_executable(eodm_tests
   exactness_test.cpp
   format_layout_test.cpp
@@ -12,7 +16,7 @@ add_executable(eodm_tests
   signed_distance_test.cpp
   motion_test.cpp)
 target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
-target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)
 
@@ -23,7 +27,7 @@ add_executable(eodm_unit_tests
   lin_reader_test.cpp
   octree_test.cpp)
 target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
-target_include_directories(eodm_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(eodm_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
 
 # The eodmc binary end to end; it runs the binary, so it must be built first.
@@ -31,7 +35,7 @@ if(TARGET eodmc)
   add_executable(eodm_cli_tests cli_test.cpp)
   find_package(PNG REQUIRED)
   target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
-  target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_cli_tests PRIVATE
     EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
   add_dependencies(eodm_cli_tests eodmc)
@@ -43,7 +47,7 @@ if(TARGET eodmc)
   add_executable(eodm_hostile_input_tests hostile_input_test.cpp)
   find_package(zstd CONFIG REQUIRED)
   target_link_libraries(eodm_hostile_input_tests PRIVATE zstd::libzstd_shared GTest::gtest GTest::gtest_main)
-  target_include_directories(eodm_hostile_input_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_hostile_input_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_hostile_input_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
   add_dependencies(eodm_hostile_input_tests eodmc)
   gtest_discover_tests(eodm_hostile_input_tests DISCOVERY_TIMEOUT 60)
@@ -58,7 +62,7 @@ if(TARGET eodmc)
   set(EODM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
       "The shared test data (maps/octomap/ ...); tests that need it skip when it is absent")
   add_executable(eodm_octomap_tests octomap_test.cpp)
-  target_include_directories(eodm_octomap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_octomap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_include_directories(eodm_octomap_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
   target_link_libraries(eodm_octomap_tests PRIVATE eodm::compiler eodm::runtime ${OCTOMAP_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_compile_definitions(eodm_octomap_tests PRIVATE
@@ -76,16 +80,9 @@ endif()
 find_package(PNG REQUIRED)
 add_executable(eodm_grid_tests grid_test.cpp)
 target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
-target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
-
-# The thesis' baselines of bench/ (dense map, octree, ODM) and its standard environments,
-# against the brute-force oracle.
-add_executable(eodm_baseline_tests baseline_test.cpp)
-target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler GTest::gtest GTest::gtest_main)
-target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
-gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
 
 # eodm::robot (when urdfdom and Eigen were found): URDF loading, forward kinematics, the sqrt(3)
 # sphere rule against exact oracles (on ../shared's robot models, skipped without them), and
@@ -97,7 +94,7 @@ if(TARGET eodm_robot)
   endif()
   add_executable(eodm_robot_tests ${EODM_ROBOT_TEST_SOURCES})
   target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler GTest::gtest GTest::gtest_main)
-  target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
   if(TARGET eodmc)
     target_compile_definitions(eodm_robot_tests PRIVATE

@@ -51,7 +51,7 @@ if(peer_libraries)
 endif()
 
 add_executable(eodm_peer_query_bench peer_query_bench.cpp)
-target_include_directories(eodm_peer_query_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # oracle.hpp (L1)
+target_include_directories(eodm_peer_query_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # oracle.hpp (L1)
 target_link_libraries(eodm_peer_query_bench PRIVATE eodm_bench_peers eodm::compiler eodm::runtime benchmark::benchmark)
 
 # The adapters against the oracle, with the rest of the suite.

@@ -1,5 +1,5 @@
 // The peers' standard of correct: brute force over every box, in the Euclidean metric the peers
-// use (EODM's L1 oracle is tests/oracle.hpp):
+// use (EODM's L1 oracle is tests/support/oracle.hpp):
 //   dist(p)^2 = min over boxes of sum_a max(0, lo_a - p_a, p_a - hi_a)^2
 // Boxes are closed, so contact counts as collision: collides(p, r) is dist(p)^2 <= r^2,
 // compared squared so that no square root rounds a contact away.
