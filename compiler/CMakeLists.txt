@@ -61,11 +61,11 @@ add_executable(eodmc
   tools/eodmc/verify_command.cpp
   tools/eodmc/view_command.cpp)
 target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)
-# `eodmc view` serves the page and the WebAssembly module: installed, from where the install puts
-# them relative to the installed binary (cmake/install.cmake, EODM_INSTALL_WEBDIR), so that a
-# prefix works without the build tree and wherever it is moved; else from the build tree, where
+# `eodmc view` serves the page and the WebAssembly module: installed, from where web/CMakeLists.txt
+# installs them (EODM_INSTALL_WEBDIR), found relative to the installed binary, so that a prefix
+# works without the build tree and wherever it is moved; else from the build tree, where
 # web/build.sh makes them.
-file(RELATIVE_PATH EODM_WEB_DIR_FROM_BINARY "/p/${CMAKE_INSTALL_BINDIR}" "/p/${EODM_INSTALL_WEBDIR}")
+file(RELATIVE_PATH EODM_WEB_DIR_FROM_BINARY "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/eodm/web")
 target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}" EODM_WEB_DIR="${CMAKE_BINARY_DIR}/web"
                                          EODM_WEB_DIR_FROM_BINARY="${EODM_WEB_DIR_FROM_BINARY}")
 # `eodmc query --robot` when eodm::robot was built (robot/: urdfdom and Eigen found); without it

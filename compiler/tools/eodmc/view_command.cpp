@@ -24,7 +24,8 @@
 #endif
 
 // The build tree's web/ (web/build.sh), and the installed page's folder relative to the
-// installed binary's (cmake/install.cmake): compile definitions of compiler/CMakeLists.txt.
+// installed binary's (web/CMakeLists.txt installs it): compile definitions of
+// compiler/CMakeLists.txt.
 #ifndef EODM_WEB_DIR
 #define EODM_WEB_DIR ""
 #endif
