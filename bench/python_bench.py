@@ -30,7 +30,15 @@ def median_seconds(fn, repeat=5):
     return statistics.median(times)
 
 
-scan = sys.argv[1] if len(sys.argv) > 1 else "../shared/maps/octomap/fr_078_tidyup.bt"
+if len(sys.argv) > 1:
+    scan = sys.argv[1]
+else:  # the shared maps' scan when they are beside the repository, else the bundled sample
+    repo = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    scan = os.path.join(os.environ.get("EODM_SHARED_DIR") or os.path.join(repo, "..", "shared"),
+                        "maps", "octomap", "fr_078_tidyup.bt")
+    if not os.path.exists(scan):
+        print(f"{os.path.normpath(scan)} is absent (the shared maps): measuring the bundled sample maps/samples/geb079.bt")
+        scan = os.path.join(repo, "maps", "samples", "geb079.bt")
 n = int(sys.argv[2]) if len(sys.argv) > 2 else 200000
 with tempfile.TemporaryDirectory() as tmp:
     path = os.path.join(tmp, "scan.eodm")
