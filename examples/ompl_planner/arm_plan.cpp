@@ -1,5 +1,5 @@
 // The planner example for a robot arm: OMPL's RRTConnect (or PRM) in the joint space of a
-// spherized URDF (the Panda of ../shared/maps/robots/), mounted at a given point of a compiled
+// spherized URDF (the bundled Panda of maps/samples/), mounted at a given point of a compiled
 // map, with every pose checked by eodm::robot against the map.
 //
 //   ompl_arm_planner MAP.eodm URDF --base x,y,z [--units-per-metre S] [--seed N] [--time SECONDS]
