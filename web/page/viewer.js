@@ -93,7 +93,7 @@ function setFrame() {
   const t = Number($('slice-at').value) / 1000;
   const at = info.d === 3 ? lo[normal] + t * (hi[normal] - lo[normal]) : 0;
   const pixel = Math.max(hi[u] - lo[u], hi[v] - lo[v]) / kCanvas;
-  frame = { normal, u, v, at, pixel, rowsDown: info.d === 2 && info.rowsDown, width: Math.max(1, Math.ceil((hi[u] - lo[u]) / pixel - 1e-9)),
+  frame = { normal, u, v, at, pixel, rowsDown: info.rowsDown, width: Math.max(1, Math.ceil((hi[u] - lo[u]) / pixel - 1e-9)),
             height: Math.max(1, Math.ceil((hi[v] - lo[v]) / pixel - 1e-9)) };
   if (info.d === 3) $('slice-value').textContent = `${'xyz'[normal]} = ${at.toFixed(3)}`;
   canvas.width = frame.width;
