@@ -85,8 +85,8 @@ target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARE
 gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
 
 # eodm::robot (when urdfdom and Eigen were found): URDF loading, forward kinematics, the sqrt(3)
-# sphere rule against exact oracles (on ../shared's robot models, skipped without them), and
-# `eodmc query --robot` (on the bundled Panda of maps/samples/).
+# sphere rule against exact oracles, and `eodmc query --robot`: on the bundled Panda of
+# maps/samples/, and the UR5 of ../shared's robot models (its tests skipped without them).
 if(TARGET eodm_robot)
   set(EODM_ROBOT_TEST_SOURCES robot_test.cpp)
   if(TARGET eodmc)
@@ -95,10 +95,10 @@ if(TARGET eodm_robot)
   add_executable(eodm_robot_tests ${EODM_ROBOT_TEST_SOURCES})
   target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
+  target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}"
+                                                     EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
   if(TARGET eodmc)
-    target_compile_definitions(eodm_robot_tests PRIVATE
-      EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+    target_compile_definitions(eodm_robot_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
     add_dependencies(eodm_robot_tests eodmc)
   endif()
   gtest_discover_tests(eodm_robot_tests DISCOVERY_TIMEOUT 60)

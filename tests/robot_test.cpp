@@ -25,6 +25,9 @@
 #ifndef EODM_SHARED_DIR
 #error "EODM_SHARED_DIR must name the shared test data directory"
 #endif
+#ifndef EODM_MAPS_DIR
+#error "EODM_MAPS_DIR must name the bundled maps/ directory"
+#endif
 
 // Every allocation of this test program is counted, so that a test can state that a call does
 // not allocate. (GCC takes free() of what operator new returned for a mismatch even when both
@@ -54,10 +57,13 @@ using eodm::robot::SphereCheck;
 using eodm::robot::SphereRule;
 using eodm::robot::SphereStatus;
 
+// The Panda is bundled (maps/samples/, with its licence); the UR5 is of the shared test data.
+const fs::path kPanda = fs::path(EODM_MAPS_DIR) / "samples" / "vamp_panda_spherized.urdf";
 const fs::path kRobots = fs::path(EODM_SHARED_DIR) / "maps" / "robots";
-const fs::path kPanda = kRobots / "vamp_panda_spherized.urdf";
 const fs::path kUr5 = kRobots / "vamp_ur5_spherized.urdf";
 
+#define SKIP_WITHOUT_PANDA() \
+  if (!fs::exists(kPanda)) GTEST_SKIP() << "the bundled robot model " << kPanda.string() << " is not found"
 #define SKIP_WITHOUT_SHARED()                                                                   \
   if (!fs::exists(kPanda) || !fs::exists(kUr5))                                                 \
   GTEST_SKIP() << "shared robot models not found under " << kRobots.string()                    \
@@ -101,7 +107,7 @@ std::string loadError(const std::string& path) {
 // Loading
 
 TEST(RobotModel, PandaJointsLimitsAndSpheres) {
-  SKIP_WITHOUT_SHARED();
+  SKIP_WITHOUT_PANDA();
   const RobotModel m = RobotModel::load(kPanda.string());
   EXPECT_EQ(m.name(), "panda");
   ASSERT_EQ(m.dof(), 7u);
@@ -143,7 +149,7 @@ TEST(RobotModel, Ur5JointsLimitsAndSpheres) {
 // Forward kinematics, against frames worked out by hand from the URDF's joint origins.
 
 TEST(RobotPose, PandaAtZero) {
-  SKIP_WITHOUT_SHARED();
+  SKIP_WITHOUT_PANDA();
   const RobotModel m = RobotModel::load(kPanda.string());
   const RobotPose pose = m.pose(std::vector<double>(7, 0.0));
   ASSERT_EQ(pose.size(), 59u);
@@ -166,7 +172,7 @@ TEST(RobotPose, PandaAtZero) {
 }
 
 TEST(RobotPose, PandaRotatedJoints) {
-  SKIP_WITHOUT_SHARED();
+  SKIP_WITHOUT_PANDA();
   const RobotModel m = RobotModel::load(kPanda.string());
   // joint1 = 90 deg: link1's sphere (0, -0.08, 0) turns by Rz(90) to (0.08, 0, 0).
   RobotPose pose = m.pose({M_PI / 2, 0, 0, 0, 0, 0, 0});
@@ -200,7 +206,7 @@ TEST(RobotPose, Ur5AtZero) {
 }
 
 TEST(RobotPose, PlacementMovesAndScales) {
-  SKIP_WITHOUT_SHARED();
+  SKIP_WITHOUT_PANDA();
   const RobotModel m = RobotModel::load(kPanda.string());
   const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
   const RobotPose inMetres = m.pose(q);
@@ -237,7 +243,7 @@ std::string joint(const std::string& name, const std::string& type, const std::s
 // The byte form the viewer's WebAssembly build poses (RobotModel::toBytes): the same poses after
 // the round trip, and any damage a LoadError, never a crash or a bad index.
 TEST(RobotModel, BytesRoundTripAndRefuseDamage) {
-  SKIP_WITHOUT_SHARED();
+  SKIP_WITHOUT_PANDA();
   const RobotModel panda = RobotModel::load(kPanda.string());
   const std::string bytes = panda.toBytes();
   const RobotModel back = RobotModel::fromBytes(bytes);
@@ -538,7 +544,7 @@ TEST(SphereCheck, SoundAgainstEuclideanAndExactAgainstL1) {
 }
 
 TEST(SphereCheck, EmptyMapIsFreeAnd2DMapsAreRefused) {
-  SKIP_WITHOUT_SHARED();
+  SKIP_WITHOUT_PANDA();
   const RobotModel m = RobotModel::load(kPanda.string());
   RobotPlacement placement;
   placement.base = Eigen::Translation3d(32, 32, 8) * Eigen::Isometry3d::Identity();
@@ -565,7 +571,7 @@ TEST(SphereCheck, EmptyMapIsFreeAnd2DMapsAreRefused) {
 }
 
 TEST(SphereCheck, PosingAgainAndCheckingDoNotAllocate) {
-  SKIP_WITHOUT_SHARED();
+  SKIP_WITHOUT_PANDA();
   const RobotModel m = RobotModel::load(kPanda.string());
   std::mt19937 rng(7);
   const TestMap tm = randomMap(6, 30, 12, rng);
