@@ -2,6 +2,10 @@ find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 include(GoogleTest)
 
+# The helpers the tests share (the brute-force oracle, the eodmc runner, the malformed .lin
+# cases) are in support/, which bench/ and fuzz/ include too: neither includes the other's
+# sources. The thesis' baselines are bench/'s, and so is their test (bench/baseline_test.cpp).
+
 add_executable(eodm_tests
   exactness_test.cpp
   format_layout_test.cpp
@@ -12,7 +16,7 @@ add_executable(eodm_tests
   signed_distance_test.cpp
   motion_test.cpp)
 target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
-target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)
 
@@ -23,7 +27,7 @@ add_executable(eodm_unit_tests
   lin_reader_test.cpp
   octree_test.cpp)
 target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
-target_include_directories(eodm_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(eodm_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
 
 # The eodmc binary end to end; it runs the binary, so it must be built first.
@@ -31,7 +35,7 @@ if(TARGET eodmc)
   add_executable(eodm_cli_tests cli_test.cpp)
   find_package(PNG REQUIRED)
   target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
-  target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_cli_tests PRIVATE
     EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
   add_dependencies(eodm_cli_tests eodmc)
@@ -43,7 +47,7 @@ if(TARGET eodmc)
   add_executable(eodm_hostile_input_tests hostile_input_test.cpp)
   find_package(zstd CONFIG REQUIRED)
   target_link_libraries(eodm_hostile_input_tests PRIVATE zstd::libzstd_shared GTest::gtest GTest::gtest_main)
-  target_include_directories(eodm_hostile_input_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_hostile_input_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_hostile_input_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
   add_dependencies(eodm_hostile_input_tests eodmc)
   gtest_discover_tests(eodm_hostile_input_tests DISCOVERY_TIMEOUT 60)
@@ -58,7 +62,7 @@ if(TARGET eodmc)
   set(EODM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
       "The shared test data (maps/octomap/ ...); tests that need it skip when it is absent")
   add_executable(eodm_octomap_tests octomap_test.cpp)
-  target_include_directories(eodm_octomap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(eodm_octomap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_include_directories(eodm_octomap_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
   target_link_libraries(eodm_octomap_tests PRIVATE eodm::compiler eodm::runtime ${OCTOMAP_LIBRARIES} GTest::gtest GTest::gtest_main)
   target_compile_definitions(eodm_octomap_tests PRIVATE
@@ -76,19 +80,13 @@ endif()
 find_package(PNG REQUIRED)
 add_executable(eodm_grid_tests grid_test.cpp)
 target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
-target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
 
-# The thesis' baselines of bench/ (dense map, octree, ODM) and its standard environments,
-# against the brute-force oracle.
-add_executable(eodm_baseline_tests baseline_test.cpp)
-target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler GTest::gtest GTest::gtest_main)
-target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
-gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
-
 # eodm::robot (when urdfdom and Eigen were found): URDF loading, forward kinematics, the sqrt(3)
-# sphere rule against exact oracles, and `eodmc query --robot`. Needs ../shared's robot models.
+# sphere rule against exact oracles, and `eodmc query --robot`: on the bundled Panda of
+# maps/samples/, and the UR5 of ../shared's robot models (its tests skipped without them).
 if(TARGET eodm_robot)
   set(EODM_ROBOT_TEST_SOURCES robot_test.cpp)
   if(TARGET eodmc)
@@ -96,11 +94,11 @@ if(TARGET eodm_robot)
   endif()
   add_executable(eodm_robot_tests ${EODM_ROBOT_TEST_SOURCES})
   target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler GTest::gtest GTest::gtest_main)
-  target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
+  target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}"
+                                                     EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
   if(TARGET eodmc)
-    target_compile_definitions(eodm_robot_tests PRIVATE
-      EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
+    target_compile_definitions(eodm_robot_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
     add_dependencies(eodm_robot_tests eodmc)
   endif()
   gtest_discover_tests(eodm_robot_tests DISCOVERY_TIMEOUT 60)
@@ -125,9 +123,15 @@ if(TARGET eodmc AND Python3_Interpreter_FOUND)
   if(EODM_SANITIZE)
     set(EODM_DOCS_CXXFLAGS "-fsanitize=address,undefined")
   endif()
+  # docs/python.md and examples/python/ run too when the module is built (python/ comes after
+  # tests/: the root CMakeLists.txt's condition for it, not the target, says whether it will be).
+  set(EODM_DOCS_PYTHONPATH "")
+  if(EODM_BUILD_PYTHON AND TARGET eodm_robot)
+    set(EODM_DOCS_PYTHONPATH ${CMAKE_BINARY_DIR}/python)
+  endif()
   set_tests_properties(Docs.CommandsPrintWhatThePagesShow PROPERTIES
-    ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER};EODM_DOCS_CXXFLAGS=${EODM_DOCS_CXXFLAGS}"
-    TIMEOUT 600)
+    ENVIRONMENT "EODMC_WITH_ROBOT=${EODM_DOCS_ROBOT};CXX=${CMAKE_CXX_COMPILER};EODM_DOCS_CXXFLAGS=${EODM_DOCS_CXXFLAGS};EODM_DOCS_PYTHONPATH=${EODM_DOCS_PYTHONPATH};EODM_SHARED_DIR=${EODM_SHARED_DIR}"
+    TIMEOUT 900)
 endif()
 
 # A ROS 2 (colcon) workspace builds and installs EODM from its package.xml beside a package that
@@ -147,12 +151,13 @@ if(TARGET eodmc AND EXISTS /usr/bin/python3)
   add_test(NAME Viewer.AnswersAsTheNativeRuntime
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py $<TARGET_FILE:eodmc>
             ${CMAKE_BINARY_DIR}/web ${PROJECT_SOURCE_DIR}/maps ${CMAKE_BINARY_DIR}/viewer-screenshots)
-  set_tests_properties(Viewer.AnswersAsTheNativeRuntime PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  set_tests_properties(Viewer.AnswersAsTheNativeRuntime PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                       ENVIRONMENT "EODM_SHARED_DIR=${EODM_SHARED_DIR}")
 endif()
 
 # Atlases (docs/atlas.md): tiles plus a manifest against the single map of the same source.
 add_executable(eodm_atlas_tests atlas_test.cpp)
 target_link_libraries(eodm_atlas_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
-target_include_directories(eodm_atlas_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(eodm_atlas_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_atlas_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_atlas_tests DISCOVERY_TIMEOUT 60)

@@ -167,10 +167,12 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     shared = os.path.join(here, "..", "..", "..", "shared", "maps")
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("scan", nargs="?", default=os.path.join(shared, "octomap", "fr_078_tidyup.bt"))
-    ap.add_argument("--urdf", default=os.path.join(shared, "robots", "vamp_panda_spherized.urdf"))
-    ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--robots", default="sphere,panda", help="sphere, panda or both (comma-separated)")
+    ap.add_argument("scan", nargs="?", default=None,
+                    help="an OctoMap scan (default: the shared fr_078_tidyup.bt, or the bundled geb079.bt)")
+    ap.add_argument("--urdf", default=os.path.join(here, "..", "..", "maps", "samples", "vamp_panda_spherized.urdf"))
+    ap.add_argument("--seeds", type=int, default=None, help="problems per robot (default 20; 3 on the bundled scan)")
+    ap.add_argument("--robots", default=None,
+                    help="sphere, panda or both, comma-separated (default both; the sphere alone on the bundled scan)")
     ap.add_argument("--radius", type=float, default=0.1, help="the sphere robot's radius (m)")
     ap.add_argument("--height", type=float, default=0.65, help="the height of start, goal and Panda base (m)")
     ap.add_argument("--max-detour", type=float, default=1.3,
@@ -183,7 +185,19 @@ def main():
     ap.add_argument("--plot", metavar="OUT.png")
     ap.add_argument("--scratch", help="where the compiled map goes (default: a temporary directory)")
     args = ap.parse_args()
-    robots = args.robots.split(",")
+    if args.scan is None:
+        args.scan = os.path.join(shared, "octomap", "fr_078_tidyup.bt")
+        if not os.path.exists(args.scan):
+            # A fresh clone has no shared maps: a short run of the sphere robot on the bundled scan
+            # (the Panda's base is chosen for fr_078_tidyup's furniture).
+            print(f"{args.scan} is absent (the shared maps): using the bundled geb079.bt, the sphere robot, 3 seeds "
+                  "at 0.4 m")
+            args.scan = os.path.join(here, "..", "..", "maps", "samples", "geb079.bt")
+            args.height = 0.4
+            args.seeds = 3 if args.seeds is None else args.seeds
+            args.robots = "sphere" if args.robots is None else args.robots
+    args.seeds = 20 if args.seeds is None else args.seeds
+    robots = (args.robots or "sphere,panda").split(",")
 
     with tempfile.TemporaryDirectory() as tmp:
         compiled = os.path.join(args.scratch or tmp, os.path.basename(args.scan) + ".eodm")
