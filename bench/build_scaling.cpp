@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     const auto world = eodm::bench::randomBoxWorld(3, c.levels, c.boxes, c.minSide, c.maxSide, 1, c.scale);
     const auto t0 = std::chrono::steady_clock::now();
     eodmc::BuildStats stats;
-    const eodmc::MapImage image = eodmc::buildEodm(world.nodes, &stats);
+    const eodmc::CompiledMap image = eodmc::buildEodm(world.nodes, &stats);
     const eodmc::AlignedBytes bytes = eodmc::serialize(image);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rusage ru{};

@@ -39,7 +39,7 @@ struct Fixture {
     const auto world = eodm::bench::randomBoxWorld(D, levels, boxes, 2, maxSide, 1);
     auto t0 = std::chrono::steady_clock::now();
     eodmc::BuildStats stats;
-    const eodmc::MapImage image = eodmc::buildEodm(world.nodes, &stats);
+    const eodmc::CompiledMap image = eodmc::buildEodm(world.nodes, &stats);
     bytes = eodmc::serialize(image);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     map = std::make_unique<eodm::Map>(eodm::Map::view(bytes.data(), bytes.size()));

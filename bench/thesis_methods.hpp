@@ -12,7 +12,7 @@
 #include "dense_distance_map.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "flat_octree.hpp"
 #include "octree_distance_map.hpp"
 

@@ -21,10 +21,10 @@ add_library(eodm_compiler
   src/eodm_builder.cpp
   src/leaf_index_builder.cpp
   src/lower_grid_builder.cpp
-  src/white_leaf_encoder.cpp
-  src/map_image.cpp
+  src/unit_encoder.cpp
+  src/compiled_map.cpp
   src/map_rebuild.cpp
-  src/zstd_packing.cpp)
+  src/map_file_io.cpp)
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)

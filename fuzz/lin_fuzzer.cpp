@@ -21,12 +21,13 @@
 #include "eodm/eodm.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/lin_reader.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/octree.hpp"
 #include "oracle.hpp"
 
 #define FUZZ_TARGET "lin_fuzzer"
 #include "fuzz_check.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace {
 

@@ -19,12 +19,13 @@
 
 #include "eodm/eodm.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/map_input.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/map_file_io.hpp"
 
 #define FUZZ_TARGET "reader_fuzzer"
 #include "fuzz_check.hpp"
+#include "eodmc/input_error.hpp"
 
 #define READER_OCTOMAP_BT 1
 #define READER_OCTOMAP_OT 2
@@ -86,8 +87,8 @@ void buildAndVerify(const eodmc::NodeList& list) {
 [[maybe_unused]] void readAndBuild(const std::string& path, eodmc::InputFormat format, bool unknownOccupied = false) {
   eodmc::InputOptions options;
   options.maxMemory = kBudget;
-  options.octomap.maxMemory = kBudget;
-  if (unknownOccupied) options.octomap.unknown = eodmc::UnknownSpace::Occupied;
+  options.occupancy.maxMemory = kBudget;
+  if (unknownOccupied) options.occupancy.unknown = eodmc::UnknownSpace::Occupied;
   eodmc::MapInput input;
   try {
     input = eodmc::readMapInput(path, format, options);

@@ -18,7 +18,7 @@
 #include "eodmc/box_index.hpp"
 #include "eodmc/brick_voxel_lists.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/octree.hpp"
 #include "eodmc/region_builder.hpp"
 #include "oracle.hpp"
@@ -223,7 +223,7 @@ TEST(RegionBuilder, StoredFunctionsMatchBruteForce) {
 }
 
 struct Built {
-  eodmc::MapImage image;
+  eodmc::CompiledMap image;
   eodmc::AlignedBytes bytes;
 };
 
@@ -266,7 +266,7 @@ TEST(LowerGridBuilder, EveryByteIsItsCellsDistance) {
       std::mt19937 rng(seed);
       const int levels = d == 2 ? 7 : 6;
       const Built b = buildWith(eodm::test::randomBoxes(d, levels, 3 + seed, 9, rng));
-      const eodmc::MapImage& m = b.image;
+      const eodmc::CompiledMap& m = b.image;
       const uint64_t topCells = uint64_t{m.topDims[0]} * m.topDims[1] * m.topDims[2];
       const int k = m.topLowerLevels;
       ASSERT_EQ(m.topLower.size(), topCells << (d * k));
@@ -308,7 +308,7 @@ TEST(LowerGridBuilder, EveryByteIsItsCellsDistance) {
 template <int D>
 void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOptions& options) {
   const Built b = buildWith(list, options);
-  const eodmc::MapImage& m = b.image;
+  const eodmc::CompiledMap& m = b.image;
   const size_t boxCount = m.boxes.size() / (2 * D);
   std::vector<Box<D>> boxes(boxCount);
   for (size_t i = 0; i < boxCount; ++i)
@@ -384,7 +384,7 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
 }
 
 // A leaf split where only some of its children have short lists: those children answer from
-// their lists, the others from face functions of their own (white_leaf_encoder.hpp). Short
+// their lists, the others from face functions of their own (unit_encoder.hpp). Short
 // lists are made rare (at most 2 boxes) so that such splits are common, and every node of a
 // split cell is asked at its corners, edge and face midpoints, centre and random points.
 template <int D>
@@ -397,7 +397,7 @@ int partlySplitCellsAnswerExactly(uint32_t seed) {
   const Built b = buildWith(list, options);
   const eodm::Map map = eodm::Map::view(b.bytes.data(), b.bytes.size());
   const eodm::test::Oracle oracle = eodm::test::oracleOf(list);
-  const eodmc::MapImage& m = b.image;
+  const eodmc::CompiledMap& m = b.image;
   // Cells (code of the parent, height + 1) holding a face leaf, and those holding a list leaf.
   std::set<std::pair<uint64_t, int>> withFaces, withLists;
   for (size_t n = 0; n < m.nodes.size(); ++n) {
@@ -445,7 +445,7 @@ int partlySplitCellsAnswerExactly(uint32_t seed) {
   return split;
 }
 
-TEST(WhiteLeafEncoder, PartlySplitCellsAnswerExactly) {
+TEST(UnitEncoder, PartlySplitCellsAnswerExactly) {
   int split2 = 0, split3 = 0;
   for (uint32_t seed = 1; seed <= 6; ++seed) {
     split2 += partlySplitCellsAnswerExactly<2>(seed);
@@ -541,7 +541,7 @@ TEST(CandidateLists, AreTheBruteForceSets) {
 template <int D>
 int edgeOfTheRadiusIsExact(const eodmc::NodeList& list, const eodmc::BuildOptions& options) {
   const Built b = buildWith(list, options);
-  const eodmc::MapImage& m = b.image;
+  const eodmc::CompiledMap& m = b.image;
   const eodm::Map map = eodm::Map::view(b.bytes.data(), b.bytes.size());
   const eodm::test::Oracle oracle = eodm::test::oracleOf(list);
   const size_t boxCount = m.boxes.size() / (2 * D);

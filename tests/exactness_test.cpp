@@ -10,7 +10,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/morton.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/octree.hpp"
 #include "oracle.hpp"
 
@@ -34,7 +34,7 @@ Compiled compile(const eodmc::NodeList& list, Encoding encoding = Encoding::Mixe
   if (encoding == Encoding::Faces) options.maxListLength = 0;
   if (encoding == Encoding::Lists) options.maxListLength = 511;
   if (encoding == Encoding::Mixed) options.maxLongListLength = 24;  // long lists and faces both occur
-  eodmc::MapImage image = eodmc::buildEodm(leaves, list, nullptr, options);
+  eodmc::CompiledMap image = eodmc::buildEodm(leaves, list, nullptr, options);
   eodmc::AlignedBytes bytes = eodmc::serialize(image);
   eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
   return {std::move(leaves), std::move(bytes), std::move(map)};
@@ -343,7 +343,7 @@ TEST(Exactness, ExtentSmallerThanTheCube) {
     }
     list.extent = extent;
     const Oracle oracle = eodm::test::oracleOf(list);
-    eodmc::MapImage image = eodmc::buildEodm(list);
+    eodmc::CompiledMap image = eodmc::buildEodm(list);
     eodmc::AlignedBytes bytes = eodmc::serialize(image);
     eodm::OpenOptions full;
     full.verify = eodm::Verify::Full;

@@ -16,9 +16,10 @@
 
 #include "eodm/eodm.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/occupancy_grid.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace fs = std::filesystem;
 
@@ -194,7 +195,7 @@ TEST_F(GridFiles, RosUnknownOccupiedBlackensThePadding) {
   for (const bool unknownBlocked : {false, true}) {
     SCOPED_TRACE(unknownBlocked ? "unknown occupied" : "unknown free");
     eodmc::InputOptions options;
-    if (unknownBlocked) options.octomap.unknown = eodmc::UnknownSpace::Occupied;
+    if (unknownBlocked) options.occupancy.unknown = eodmc::UnknownSpace::Occupied;
     const eodmc::MapInput in = eodmc::readMapInput(yaml, eodmc::InputFormat::RosMap, options);
     const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(in.list));
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());

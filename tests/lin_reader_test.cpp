@@ -10,8 +10,9 @@
 #include "eodm/morton.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/lin_reader.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "lin_cases.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace {
 

@@ -14,7 +14,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "oracle.hpp"
 
 namespace {

@@ -16,7 +16,7 @@
 
 #include "eodm/eodm.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/octree.hpp"
 #include "oracle.hpp"
 

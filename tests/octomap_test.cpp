@@ -21,6 +21,7 @@
 #include "eodm/eodm.hpp"
 #include "eodmc/compile.hpp"
 #include "eodmc_runner.hpp"
+#include "eodmc/input_error.hpp"
 
 #ifndef EODM_SHARED_DIR
 #error "EODM_SHARED_DIR must name the shared data directory (it may be absent)"
@@ -373,8 +374,8 @@ TEST_F(OctomapInput, InProcessCompileEqualsTheFileBuild) {
                                       std::string("--unknown occupied")}) {
       SCOPED_TRACE(option);
       eodmc::CompileOptions options;
-      if (!option.empty() && option[2] == 'o') options.octomap.occupiedThreshold = 0.8;
-      if (!option.empty() && option[2] == 'u') options.octomap.unknown = eodmc::UnknownSpace::Occupied;
+      if (!option.empty() && option[2] == 'o') options.occupancy.occupiedThreshold = 0.8;
+      if (!option.empty() && option[2] == 'u') options.occupancy.unknown = eodmc::UnknownSpace::Occupied;
       const eodmc::AlignedBytes bytes = eodmc::compile(tree, options);
       EXPECT_NEAR(tree.getOccupancyThres(), 0.5, 1e-6) << "compile() changed the tree";
       const fs::path out = dir_ / "from-file.eodm";
@@ -410,7 +411,7 @@ TEST_F(OctomapInput, InProcessCompileTakesAColorOcTree) {
   for (const std::string& option : {std::string(), std::string("--occupied-threshold 0.8")}) {
     SCOPED_TRACE(option);
     eodmc::CompileOptions options;
-    if (!option.empty()) options.octomap.occupiedThreshold = 0.8;
+    if (!option.empty()) options.occupancy.occupiedThreshold = 0.8;
     const eodmc::AlignedBytes bytes = eodmc::compile(color, options);
     const fs::path out = dir_ / "color-file.eodm";
     const RunResult r = dir_.eodmc("build " + quote(ot) + " -o " + quote(out) + " " + option);

@@ -18,7 +18,7 @@
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc_runner.hpp"
 #include "oracle.hpp"
 

@@ -13,7 +13,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/morton.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/octree.hpp"
 #include "oracle.hpp"
 

@@ -178,7 +178,7 @@ void build(Peers& s, const char* writeBt) {
   std::vector<BuildRow> rows;
   size_t heap0 = heapInUse();
   const double eodmSeconds = secondsOf([&] {
-    const eodmc::MapImage image = eodmc::buildEodm(s.world.nodes);
+    const eodmc::CompiledMap image = eodmc::buildEodm(s.world.nodes);
     s.eodmBytes = eodmc::serialize(image);
     s.map = std::make_unique<eodm::Map>(eodm::Map::view(s.eodmBytes.data(), s.eodmBytes.size()));
   });

@@ -2,6 +2,7 @@
 
 #include "eodm/format.hpp"
 #include "eodmc/input_checks.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace eodmc {
 
@@ -41,11 +42,11 @@ void checkNodeList(const NodeList& list) {
 }
 
 AlignedBytes compile(const octomap::OcTree& tree, const CompileOptions& options) {
-  return build(OctomapReader(options.octomap).readTree(tree), options);
+  return build(OctomapReader(options.occupancy).readTree(tree), options);
 }
 
 AlignedBytes compile(const OccupancyTreeView& tree, const CompileOptions& options) {
-  return build(OctomapReader(options.octomap).readTree(tree, "<" + tree.treeType() + ">"), options);
+  return build(OctomapReader(options.occupancy).readTree(tree, "<" + tree.treeType() + ">"), options);
 }
 
 AlignedBytes compile(const NodeList& nodes, const CompileOptions& options) {

@@ -19,7 +19,7 @@
 #include "eodmc/list_store.hpp"
 #include "eodmc/lower_grid_builder.hpp"
 #include "eodmc/region_builder.hpp"
-#include "eodmc/white_leaf_encoder.hpp"
+#include "eodmc/unit_encoder.hpp"
 
 namespace eodmc {
 
@@ -73,7 +73,7 @@ bool meets(const Unit& u, const uint32_t* lo2, const uint32_t* hi2) {
 template <int D>
 struct GridBox {
   uint32_t lo[D], hi[D];
-  explicit GridBox(const MapImage& image) {
+  explicit GridBox(const CompiledMap& image) {
     const int shift = image.levels - image.topLevels;
     for (int a = 0; a < D; ++a) lo[a] = image.topLo[a] << shift, hi[a] = (image.topLo[a] + image.topDims[a]) << shift;
   }
@@ -82,7 +82,7 @@ struct GridBox {
 // The units the file stores: those meeting the top grid, a white leaf wholly outside the extent
 // marked as such (no query reaches it, so it costs one record and no encoding).
 template <int D>
-std::vector<Unit> unitsInGrid(std::vector<Unit> units, const MapImage& image) {
+std::vector<Unit> unitsInGrid(std::vector<Unit> units, const CompiledMap& image) {
   const GridBox<D> grid(image);
   size_t kept = 0;
   for (Unit u : units) {
@@ -94,11 +94,11 @@ std::vector<Unit> unitsInGrid(std::vector<Unit> units, const MapImage& image) {
   return units;
 }
 
-// A white leaf that meets the grid may be split into children (WhiteLeafEncoder): those beyond
+// A white leaf that meets the grid may be split into children (UnitEncoder): those beyond
 // the grid would be nodes no index entry reaches. They go, so that the leaf index reaches every
 // node once (what Verify::Full checks).
 template <int D>
-void dropNodesOutsideGrid(MapImage& image) {
+void dropNodesOutsideGrid(CompiledMap& image) {
   const GridBox<D> grid(image);
   size_t kept = 0;
   for (size_t i = 0; i < image.nodes.size(); ++i) {
@@ -116,7 +116,7 @@ void dropNodesOutsideGrid(MapImage& image) {
 
 // One piece of the encoding: the nodes of a run of units, with tables of its own.
 struct Piece {
-  MapImage image;
+  CompiledMap image;
   FunctionStore functions;
   ListStore lists;
   BuildStats stats;
@@ -204,7 +204,7 @@ class PieceEncoder {
 
   const std::vector<Unit>& units_;
   Piece& piece_;
-  WhiteLeafEncoder<D> encoder_;
+  UnitEncoder<D> encoder_;
   const int top_;
   const uint32_t maxBricks_;
 };
@@ -234,7 +234,7 @@ std::vector<size_t> pieceStarts(const std::vector<Unit>& units, int d, int top) 
 // Appends a piece to the image, its tables merged into the image's (identical functions and
 // lists stored once, as one build over everything would).
 template <int D>
-void absorbPiece(Piece& piece, MapImage& image, FunctionStore& functions, ListStore& lists, BuildStats& stats) {
+void absorbPiece(Piece& piece, CompiledMap& image, FunctionStore& functions, ListStore& lists, BuildStats& stats) {
   const FunctionStore::RefMap refs = functions.absorb(piece.functions);
   const std::vector<uint32_t> listAt = lists.absorb(piece.lists);
   const uint64_t faceBase = image.faces.size(), brickBase = image.bricks.size();
@@ -275,7 +275,7 @@ void absorbPiece(Piece& piece, MapImage& image, FunctionStore& functions, ListSt
 // absorbed, which bounds the memory in flight.
 template <int D>
 void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options,
-                 MapImage& image, BuildStats& stats) {
+                 CompiledMap& image, BuildStats& stats) {
   const std::vector<size_t> starts = pieceStarts(units, D, mixedHeight(D, image.levels, options));
   const size_t pieces = starts.size() - 1;
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
@@ -371,7 +371,7 @@ void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const
 }
 
 // The source's extent, checked against the world; the whole world when the source gives none.
-void setExtent(const NodeList& input, MapImage& image) {
+void setExtent(const NodeList& input, CompiledMap& image) {
   const uint32_t edge = uint32_t{1} << image.levels;
   for (int a = 0; a < image.dimension; ++a) {
     const uint32_t lo = input.extent ? input.extent->lo[a] : 0, hi = input.extent ? input.extent->hi[a] : edge;
@@ -385,7 +385,7 @@ void setExtent(const NodeList& input, MapImage& image) {
 }
 
 template <int D>
-void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& image, BuildStats& stats) {
+void buildNodes(const LeafSet& leaves, const BuildOptions& options, CompiledMap& image, BuildStats& stats) {
   auto t0 = Clock::now();
   if (options.progress) options.progress("merging obstacles", 0.0);
   BoxIndex<D> index(mergeBlackLeaves<D>(leaves));
@@ -444,10 +444,10 @@ BuildOptions buildOptionsOf(const fmt::BuildRecord& r) {
   return o;
 }
 
-MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* statsOut, const BuildOptions& options) {
+CompiledMap buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* statsOut, const BuildOptions& options) {
   BuildStats local;
   BuildStats& stats = statsOut ? *statsOut : local;
-  MapImage image;
+  CompiledMap image;
   image.dimension = leaves.dimension;
   image.levels = leaves.levels;
   for (int a = 0; a < 3; ++a) image.origin[a] = input.origin[a];
@@ -466,7 +466,7 @@ MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* sta
   return image;
 }
 
-MapImage buildEodm(const NodeList& input, BuildStats* stats, const BuildOptions& options) {
+CompiledMap buildEodm(const NodeList& input, BuildStats* stats, const BuildOptions& options) {
   auto t0 = Clock::now();
   if (options.progress) options.progress("octree", 0.0);
   const LeafSet leaves = buildOctree(input);

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "eodmc/node_list.hpp"
+#include "eodmc/reader_messages.hpp"
 
 namespace eodmc {
 

@@ -25,7 +25,7 @@ uint64_t gridCells(int d, int levels, int t, const uint32_t* lo, const uint32_t*
 
 }  // namespace
 
-void LeafIndexBuilder::chooseGrid(MapImage& m, const uint32_t* lo, const uint32_t* hi, uint64_t nodes) {
+void LeafIndexBuilder::chooseGrid(CompiledMap& m, const uint32_t* lo, const uint32_t* hi, uint64_t nodes) {
   const int d = m.dimension;
   int t = 0;
   uint32_t first[3], dims[3];

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "eodmc/input_checks.hpp"
+#include "eodmc/reader_messages.hpp"
 
 namespace eodmc {
 

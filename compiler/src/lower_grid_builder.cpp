@@ -11,7 +11,7 @@ namespace eodmc {
 namespace fmt = eodm::format;
 
 template <int D>
-void buildLowerGrid(const BoxIndex<D>& index, int threads, MapImage& m) {
+void buildLowerGrid(const BoxIndex<D>& index, int threads, CompiledMap& m) {
   const uint64_t topCells = uint64_t{m.topDims[0]} * m.topDims[1] * m.topDims[2];
   const int topHeight = m.levels - m.topLevels;
   // The finest refinement within the budget and no larger than TopCells (so that the map stays
@@ -53,7 +53,7 @@ void buildLowerGrid(const BoxIndex<D>& index, int threads, MapImage& m) {
   for (std::thread& w : workers) w.join();
 }
 
-template void buildLowerGrid<2>(const BoxIndex<2>&, int, MapImage&);
-template void buildLowerGrid<3>(const BoxIndex<3>&, int, MapImage&);
+template void buildLowerGrid<2>(const BoxIndex<2>&, int, CompiledMap&);
+template void buildLowerGrid<3>(const BoxIndex<3>&, int, CompiledMap&);
 
 }  // namespace eodmc

@@ -10,6 +10,7 @@
 #include "eodmc/box_nodes.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/occupancy_grid.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace eodmc {
 
@@ -31,7 +32,7 @@ std::string number(double v) {
   return std::string(buf, r.ptr);
 }
 
-std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OctomapOptions& o) {
+std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OccupancyOptions& o) {
   std::vector<SummaryLine> notes;
   notes.push_back({"input", "OctoMap " + s.treeType + (s.binary ? " (.bt)" : " (.ot)") + ", resolution " +
                                 number(s.resolution) + ", " + std::to_string(s.treeNodes) + " nodes, " +
@@ -92,7 +93,7 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
   if (format == InputFormat::Lin) {
     in.list = LinReader(options.convention).readFile(path);
   } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
-    const bool unknownBlocked = options.octomap.unknown == UnknownSpace::Occupied;
+    const bool unknownBlocked = options.occupancy.unknown == UnknownSpace::Occupied;
     const OccupancyGrid grid =
         format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked, options.maxMemory);
     in.list = gridToNodeList(grid);
@@ -110,7 +111,7 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
       in.notes.push_back({"unknown space", std::string(unknownBlocked ? "occupied" : "free") + " (" +
                                                std::to_string(grid.unknownCells) + " unknown cells)"});
   } else {
-    OctomapOptions octomap = options.octomap;
+    OccupancyOptions octomap = options.occupancy;
     octomap.maxMemory = options.maxMemory;
     OctomapSummary summary;
     in.list = OctomapReader(octomap).readFile(path, &summary);

@@ -9,7 +9,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/box_nodes.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "eodmc/node_list.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace eodmc {
 

@@ -17,6 +17,7 @@
 #include "eodmc/box_nodes.hpp"
 #include "eodmc/input_checks.hpp"
 #include "eodmc/memory_budget.hpp"
+#include "eodmc/reader_messages.hpp"
 
 namespace eodmc {
 

@@ -11,6 +11,7 @@
 
 #include "eodmc/input_checks.hpp"
 #include "eodmc/node_list.hpp"
+#include "eodmc/reader_messages.hpp"
 
 namespace eodmc {
 

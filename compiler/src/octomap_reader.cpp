@@ -21,6 +21,7 @@
 #include "eodmc/input_checks.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/octomap_file.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace eodmc {
 

@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 
 namespace eodmc {
 

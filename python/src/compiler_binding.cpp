@@ -11,10 +11,10 @@
 #include "bindings.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/memory_budget.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/map_file_io.hpp"
 
 namespace eodm::python {
 
@@ -86,17 +86,17 @@ constexpr BuildOption kBuildOptions[] = {
      }},
     {"unknown", "--unknown", hasUnknown,
      [](BuildRequest& r, const py::handle& v) {
-       r.in.octomap.unknown =
+       r.in.occupancy.unknown =
            is(v, "unknown", "occupied", "free") ? eodmc::UnknownSpace::Occupied : eodmc::UnknownSpace::Free;
      }},
     {"occupied_threshold", "--occupied-threshold", octomapOnly,
-     [](BuildRequest& r, const py::handle& v) { r.in.octomap.occupiedThreshold = v.cast<double>(); }},
+     [](BuildRequest& r, const py::handle& v) { r.in.occupancy.occupiedThreshold = v.cast<double>(); }},
     {"margin", "--margin", octomapOnly,
-     [](BuildRequest& r, const py::handle& v) { r.in.octomap.margin = v.cast<uint32_t>(); }},
+     [](BuildRequest& r, const py::handle& v) { r.in.occupancy.margin = v.cast<uint32_t>(); }},
     {"bbox", "--bbox", octomapOnly,
      [](BuildRequest& r, const py::handle& v) {
        const std::vector<double> b = coordinates(v, "bbox", 6, 6);
-       r.in.octomap.bbox = std::array<double, 6>{b[0], b[1], b[2], b[3], b[4], b[5]};
+       r.in.occupancy.bbox = std::array<double, 6>{b[0], b[1], b[2], b[3], b[4], b[5]};
      }},
     {"zstd", "--zstd", any, [](BuildRequest& r, const py::handle& v) { r.zstd = v.cast<bool>(); }},
     {"threads", "--threads", any, [](BuildRequest& r, const py::handle& v) { r.options.threads = v.cast<int>(); }},
@@ -120,10 +120,10 @@ py::dict build(const std::string& src, const std::string& dst, const py::kwargs&
       throw py::value_error(k + " (" + o->flag + ") does not apply to " + eodmc::inputFormatName(format) + " input " + src);
     o->set(r, value);
   }
-  r.in.octomap.maxMemory = r.in.maxMemory;
+  r.in.occupancy.maxMemory = r.in.maxMemory;
 
   eodmc::BuildStats stats;
-  eodmc::MapImage image;
+  eodmc::CompiledMap image;
   {
     py::gil_scoped_release free;
     const eodmc::MapInput input = eodmc::readMapInput(src, format, r.in);

@@ -8,7 +8,7 @@
 
 #include "bindings.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "numpy_batch.hpp"
 
 namespace eodm::python {

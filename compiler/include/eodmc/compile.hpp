@@ -18,7 +18,8 @@
 #include <string>
 
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/input_error.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/node_list.hpp"
 #include "eodmc/occupancy_grid.hpp"
 #include "eodmc/octomap_reader.hpp"
@@ -33,7 +34,7 @@ namespace eodmc {
 struct CompileOptions {
   // OcTree input: unknown space, occupancy threshold, crop (--unknown, --occupied-threshold,
   // --bbox, the one-voxel margin). The tree itself is never changed.
-  OctomapOptions octomap;
+  OccupancyOptions occupancy;
   // The encoding (--max-list-length ..., --threads) and an optional progress callback.
   BuildOptions build;
 };

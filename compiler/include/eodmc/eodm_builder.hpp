@@ -9,7 +9,7 @@
 
 #include <functional>
 
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/node_list.hpp"
 #include "eodmc/octree.hpp"
 
@@ -34,7 +34,7 @@ struct BuildOptions {
   // the others store face functions. 0 stores faces everywhere (tests use it to cover both).
   uint32_t maxListLength = 16;
   // A white leaf whose list is longer may be split into its children, this many levels deep,
-  // where some child has short lists (WhiteLeafEncoder); the rest keeps face functions. 5 rather
+  // where some child has short lists (UnitEncoder); the rest keeps face functions. 5 rather
   // than 3 made the real scans smaller and distance() at uniform points about twice as fast
   // (docs/benchmarks.md, "Compact maps").
   int maxSplitLevels = 5;
@@ -66,8 +66,8 @@ struct BuildOptions {
 eodm::format::BuildRecord buildRecordOf(const BuildOptions& options);
 BuildOptions buildOptionsOf(const eodm::format::BuildRecord& record);
 
-MapImage buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});
-MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* stats = nullptr,
+CompiledMap buildEodm(const NodeList& input, BuildStats* stats = nullptr, const BuildOptions& options = {});
+CompiledMap buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* stats = nullptr,
                    const BuildOptions& options = {});
 
 }  // namespace eodmc

@@ -7,17 +7,17 @@
 
 #include <cstdint>
 
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 
 namespace eodmc {
 
 class LeafIndexBuilder {
  public:
-  explicit LeafIndexBuilder(MapImage& image) : m_(image), d_(image.dimension) {}
+  explicit LeafIndexBuilder(CompiledMap& image) : m_(image), d_(image.dimension) {}
 
   // Chooses the top grid before the nodes exist: the finest top table of about `nodes` cells (at
   // most 2^24) whose cells cover the voxel box [lo, hi). Sets topLevels, topLo and topDims.
-  static void chooseGrid(MapImage& image, const uint32_t* lo, const uint32_t* hi, uint64_t nodes);
+  static void chooseGrid(CompiledMap& image, const uint32_t* lo, const uint32_t* hi, uint64_t nodes);
 
   // Fills topCells and indexBlocks from nodes and places, over the grid chooseGrid() set: every
   // node meeting the grid must be there.
@@ -29,7 +29,7 @@ class LeafIndexBuilder {
   // height of the nodes a run entry names.
   uint32_t entryFor(uint64_t code, int h, uint8_t& nodeHeight);
 
-  MapImage& m_;
+  CompiledMap& m_;
   int d_;
 };
 

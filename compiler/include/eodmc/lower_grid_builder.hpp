@@ -4,13 +4,13 @@
 #pragma once
 
 #include "eodmc/box_index.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 
 namespace eodmc {
 
 // Sets topLowerLevels and topLower from the grid chooseGrid() set, the boxes of `index` and
 // boundShift, on `threads` workers (0: every core); the bytes do not depend on the count.
 template <int D>
-void buildLowerGrid(const BoxIndex<D>& index, int threads, MapImage& image);
+void buildLowerGrid(const BoxIndex<D>& index, int threads, CompiledMap& image);
 
 }  // namespace eodmc

@@ -37,7 +37,9 @@ struct InputOptions {
   // voxel corner (0, 0, 0), recorded in the header as an OctoMap's or a ROS map's are.
   std::optional<double> resolution;
   std::optional<std::array<double, 3>> origin;
-  OctomapOptions octomap;                               // .bt / .ot
+  // OctoMap files (--unknown, --occupied-threshold, --margin, --bbox); `unknown` decides a ROS
+  // map's unknown pixels too.
+  OccupancyOptions occupancy;
   uint64_t maxMemory = 0;  // bytes, 0 = no limit; checked on the nodes handed to the builder
 };
 

@@ -2,39 +2,11 @@
 // list of black octree nodes (possibly overlapping or repeated; their union is the obstacle set).
 #pragma once
 
-#include <cerrno>
 #include <cstdint>
-#include <cstring>
 #include <optional>
-#include <stdexcept>
-#include <string>
 #include <vector>
 
 namespace eodmc {
-
-// A malformed input file. what() names the file and line (or byte offset) and the reason.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// The error every reader gives for a file it cannot open, with the system's reason (errno as
-// the failed open left it); the runtime's Map::open words it the same way.
-inline InputError cannotOpenForReading(const std::string& path) {
-  return InputError(path + ": cannot open for reading: " + std::strerror(errno));
-}
-
-// A token from an input file as an error message quotes it: at most 40 characters (then
-// "...", and how long it was), control bytes shown as '?', so that a hostile 30 MB token or a
-// binary blob never floods the terminal.
-inline std::string shortened(const std::string& token) {
-  constexpr size_t kMax = 40;
-  std::string s = token.substr(0, kMax);
-  for (char& c : s)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
-  if (token.size() > kMax) s += "... (" + std::to_string(token.size()) + " bytes)";
-  return s;
-}
 
 struct BlackNode {
   uint64_t morton;  // Morton code of the node's base voxel at the finest level

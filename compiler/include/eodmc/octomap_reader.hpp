@@ -34,7 +34,7 @@ namespace eodmc {
 
 enum class UnknownSpace { Free, Occupied };
 
-struct OctomapOptions {
+struct OccupancyOptions {
   UnknownSpace unknown = UnknownSpace::Free;
   std::optional<double> occupiedThreshold;      // probability in (0, 1); default: the tree's own
   uint32_t margin = 1;                          // voxels around the occupied leaves' bounding box
@@ -57,7 +57,7 @@ struct OctomapSummary {
 
 class OctomapReader {
  public:
-  explicit OctomapReader(OctomapOptions options = {}) : options_(options) {}
+  explicit OctomapReader(OccupancyOptions options = {}) : options_(options) {}
 
   // Throws InputError naming the file.
   NodeList readFile(const std::string& path, OctomapSummary* summary = nullptr) const;
@@ -74,7 +74,7 @@ class OctomapReader {
   NodeList fromTree(const OccupancyTreeView& tree, const std::string& name, OctomapSummary summary,
                     OctomapSummary* summaryOut) const;
 
-  OctomapOptions options_;
+  OccupancyOptions options_;
 };
 
 }  // namespace eodmc

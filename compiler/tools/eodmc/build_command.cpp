@@ -11,9 +11,9 @@
 #include "number_text.hpp"
 #include "max_memory_option.hpp"
 #include "progress_line.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/map_file_io.hpp"
 #include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/memory_watch.hpp"
@@ -65,7 +65,7 @@ class BuildCommand : public Command {
                                           "OctoMap: a leaf is occupied when its probability is >= P (default: "
                                           "the tree's own threshold)")
                                ->check(CLI::Range(0.0, 1.0)));
-    margin_ = cmd.add_option("--margin", octomap().margin,
+    margin_ = cmd.add_option("--margin", occupancy().margin,
                              "OctoMap: free voxels around the occupied leaves' bounding box (not with --bbox)")
                   ->capture_default_str();
     octomapOnly_.push_back(margin_);
@@ -91,9 +91,9 @@ class BuildCommand : public Command {
     const InputFormat format = inputFormatOf(input_);
     checkOptionsApply(format);
     inputOptions_.convention = convention_ == "height" ? LevelConvention::Height : LevelConvention::Depth;
-    octomap().unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
-    if (!bbox_.empty()) octomap().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};
-    if (threshold_ >= 0) octomap().occupiedThreshold = threshold_;
+    occupancy().unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
+    if (!bbox_.empty()) occupancy().bbox = std::array<double, 6>{bbox_[0], bbox_[1], bbox_[2], bbox_[3], bbox_[4], bbox_[5]};
+    if (threshold_ >= 0) occupancy().occupiedThreshold = threshold_;
     inputOptions_.maxMemory = maxMemory_.bytes();
     const MemoryWatch watch(inputOptions_.maxMemory, input_);  // the hard cap, on measured use
     if (voxelUnitsOnly_[0]->count() > 0) inputOptions_.resolution = resolution_;
@@ -106,7 +106,7 @@ class BuildCommand : public Command {
     BuildStats stats;
     ProgressLine progress("eodmc build", !quiet_);
     options_.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
-    const MapImage image = buildEodm(input.list, &stats, options_);
+    const CompiledMap image = buildEodm(input.list, &stats, options_);
     progress.report("writing", 0.0);
 
     const Clock::time_point writeStart = Clock::now();
@@ -121,7 +121,7 @@ class BuildCommand : public Command {
   }
 
  private:
-  OctomapOptions& octomap() { return inputOptions_.octomap; }
+  OccupancyOptions& occupancy() { return inputOptions_.occupancy; }
 
   // An option of another input format would be silently ignored: refuse it instead.
   void checkOptionsApply(InputFormat format) const {
@@ -145,7 +145,7 @@ class BuildCommand : public Command {
       throw std::runtime_error("--origin X,Y,Z: " + input_ + " is a 2D map, give X,Y");
   }
 
-  void printSummary(const MapInput& input, const MapImage& image, const BuildStats& stats, size_t fileBytes,
+  void printSummary(const MapInput& input, const CompiledMap& image, const BuildStats& stats, size_t fileBytes,
                     const BuildTimes& t) const {
     const long edge = 1L << image.levels;
     std::printf("built %s from %s\n", output_.c_str(), input_.c_str());

@@ -6,7 +6,7 @@
 
 #include "command.hpp"
 #include "eodmc/lin_writer.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/map_input.hpp"
 #include "eodmc/octree.hpp"
 
@@ -26,7 +26,7 @@ class ConvertCommand : public Command {
   int run() override {
     const InputFormat format = inputFormatOf(input_);
     InputOptions options;
-    options.octomap.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
+    options.occupancy.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     const MapInput in = readMapInput(input_, format, options);
     const LeafSet leaves = buildOctree(in.list);
     std::ostringstream text;

@@ -13,8 +13,8 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/input_checks.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/compiled_map.hpp"
+#include "eodmc/map_file_io.hpp"
 
 namespace eodmc::cli {
 

@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "eodmc/input_checks.hpp"
 #include "eodmc/map_input.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace eodmc::cli {
 

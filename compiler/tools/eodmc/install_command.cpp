@@ -10,8 +10,8 @@
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/compiled_map.hpp"
+#include "eodmc/map_file_io.hpp"
 
 namespace eodmc::cli {
 

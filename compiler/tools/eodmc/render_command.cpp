@@ -17,9 +17,9 @@
 #include "command.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/png_image.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/map_file_io.hpp"
 
 namespace eodmc::cli {
 

@@ -13,10 +13,10 @@
 #include "command.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/input_checks.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/memory_budget.hpp"
 #include "eodmc/temporary_file.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/map_file_io.hpp"
 
 namespace eodmc::cli {
 

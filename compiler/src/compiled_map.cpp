@@ -1,4 +1,4 @@
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 
 #include "eodmc/temporary_file.hpp"
 
@@ -17,7 +17,7 @@ namespace eodmc {
 
 namespace fmt = eodm::format;
 
-std::vector<SectionBytes> sectionBytes(const MapImage& m) {
+std::vector<SectionBytes> sectionBytes(const CompiledMap& m) {
   using Id = fmt::SectionId;
   auto of = [](const auto& v) { return std::make_pair(static_cast<const void*>(v.data()), uint64_t{v.size() * sizeof v[0]}); };
   std::vector<SectionBytes> out;
@@ -44,7 +44,7 @@ std::vector<SectionBytes> sectionBytes(const MapImage& m) {
   return out;
 }
 
-AlignedBytes serialize(const MapImage& m) {
+AlignedBytes serialize(const CompiledMap& m) {
   const std::vector<SectionBytes> p = sectionBytes(m);
   fmt::Header h;
   std::memset(&h, 0, sizeof h);

@@ -1,4 +1,4 @@
-#include "eodmc/zstd_packing.hpp"
+#include "eodmc/map_file_io.hpp"
 
 #include <zstd.h>
 
@@ -166,7 +166,7 @@ eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize)
   return h;
 }
 
-size_t writeMapFile(const std::string& path, const MapImage& image, bool packed) {
+size_t writeMapFile(const std::string& path, const CompiledMap& image, bool packed) {
   const AlignedBytes bytes = serialize(image);
   if (packed) {
     const AlignedBytes zst = packZstd(bytes.data(), bytes.size());

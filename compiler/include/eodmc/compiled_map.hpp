@@ -16,7 +16,7 @@ struct NodePlace {
   uint8_t height;  // edge 2^height voxels
 };
 
-struct MapImage {
+struct CompiledMap {
   int dimension = 0;
   int levels = 0;
   int topLevels = 0;
@@ -55,7 +55,7 @@ struct SectionBytes {
   const void* data;
   uint64_t bytes;
 };
-std::vector<SectionBytes> sectionBytes(const MapImage& image);
+std::vector<SectionBytes> sectionBytes(const CompiledMap& image);
 
 // The bytes of the file; 64-byte aligned in memory so eodm::Map::view can read it in place.
 class AlignedBytes {
@@ -73,7 +73,7 @@ class AlignedBytes {
   size_t size_;
 };
 
-AlignedBytes serialize(const MapImage& image);
+AlignedBytes serialize(const CompiledMap& image);
 
 // Writes through a temporary file in the same directory and renames it into place, so readers
 // see the old file or the new one, never a partial file. An existing device or FIFO (say

@@ -24,15 +24,15 @@
 #include "eodmc/brick_voxel_lists.hpp"
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/list_store.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 #include "eodmc/region_builder.hpp"
 
 namespace eodmc {
 
 template <int D>
-class WhiteLeafEncoder {
+class UnitEncoder {
  public:
-  WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptions& options, MapImage& image, FunctionStore& store,
+  UnitEncoder(const BoxIndex<D>& index, const BuildOptions& options, CompiledMap& image, FunctionStore& store,
                    ListStore& lists, BuildStats& stats);
 
   // Appends the nodes of the white leaf with base voxel `base` and edge 2^height, height at
@@ -141,7 +141,7 @@ class WhiteLeafEncoder {
   void push(eodm::format::NodeRecord record, const uint32_t* base, int height);
 
   const BoxIndex<D>& index_;
-  MapImage& image_;
+  CompiledMap& image_;
   RegionBuilder builder_;
   ListStore& lists_;
   BuildStats& stats_;

@@ -1,4 +1,4 @@
-#include "eodmc/white_leaf_encoder.hpp"
+#include "eodmc/unit_encoder.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -36,7 +36,7 @@ uint32_t checkedItem(uint64_t item, const char* what) {
 }  // namespace
 
 template <int D>
-WhiteLeafEncoder<D>::WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptions& options, MapImage& image,
+UnitEncoder<D>::UnitEncoder(const BoxIndex<D>& index, const BuildOptions& options, CompiledMap& image,
                                       FunctionStore& store, ListStore& lists, BuildStats& stats)
     : index_(index),
       image_(image),
@@ -50,13 +50,13 @@ WhiteLeafEncoder<D>::WhiteLeafEncoder(const BoxIndex<D>& index, const BuildOptio
       maxBrickList_(options.maxListLength > 0 ? options.maxBrickListLength : 0) {}
 
 template <int D>
-void WhiteLeafEncoder<D>::push(NodeRecord record, const uint32_t* base, int height) {
+void UnitEncoder<D>::push(NodeRecord record, const uint32_t* base, int height) {
   image_.nodes.push_back(record);
   image_.places.push_back({eodm::morton::encode<D>(base), static_cast<uint8_t>(height)});
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLeft) {
+void UnitEncoder<D>::encode(const uint32_t* base, int height, int splitsLeft) {
   tried_.clear();
   triedParts_.clear();
   supersets_.clear();
@@ -70,7 +70,7 @@ void WhiteLeafEncoder<D>::encode(const uint32_t* base, int height, int splitsLef
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::emitParts(const std::vector<ListPart>& parts) {
+void UnitEncoder<D>::emitParts(const std::vector<ListPart>& parts) {
   for (const ListPart& part : parts) {
     emitList(part);
     if (!part.brick) ++stats_.listLeaves;
@@ -78,7 +78,7 @@ void WhiteLeafEncoder<D>::emitParts(const std::vector<ListPart>& parts) {
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::encodeWithFaces(const uint32_t* base, int height, int splitsLeft) {
+void UnitEncoder<D>::encodeWithFaces(const uint32_t* base, int height, int splitsLeft) {
   // Some part of the cell needs more than a short list. The cell is split into its children
   // when one of them is short lists all through: that child answers from its lists, and the
   // others are encoded the same way, one level down, ending in face leaves where no split helps.
@@ -122,7 +122,7 @@ void WhiteLeafEncoder<D>::encodeWithFaces(const uint32_t* base, int height, int 
 }
 
 template <int D>
-typename WhiteLeafEncoder<D>::ListPart WhiteLeafEncoder<D>::listPart(const uint32_t* base, int height,
+typename UnitEncoder<D>::ListPart UnitEncoder<D>::listPart(const uint32_t* base, int height,
                                                                      uint16_t centreBound) const {
   ListPart part;
   std::copy(base, base + D, part.base);
@@ -137,7 +137,7 @@ typename WhiteLeafEncoder<D>::ListPart WhiteLeafEncoder<D>::listPart(const uint3
 }
 
 template <int D>
-bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts) {
+bool UnitEncoder<D>::collectLists(const uint32_t* base, int height, int splitsLeft, std::vector<ListPart>& parts) {
   if (maxList_ == 0) return false;
   const int64_t own = ownList(base, height);
   if (own >= 0) {
@@ -171,7 +171,7 @@ bool WhiteLeafEncoder<D>::collectLists(const uint32_t* base, int height, int spl
 }
 
 template <int D>
-int64_t WhiteLeafEncoder<D>::ownList(const uint32_t* base, int height) {
+int64_t UnitEncoder<D>::ownList(const uint32_t* base, int height) {
   // The split search asks for some cells more than once: each cell's own list is found once.
   const uint64_t key = eodm::morton::encode<D>(base) * 32 + static_cast<uint64_t>(height);
   const auto seen = tried_.find(key);
@@ -204,7 +204,7 @@ int64_t WhiteLeafEncoder<D>::ownList(const uint32_t* base, int height) {
 }
 
 template <int D>
-const std::vector<uint32_t>* WhiteLeafEncoder<D>::parentSuperset(const uint32_t* base, int height) const {
+const std::vector<uint32_t>* UnitEncoder<D>::parentSuperset(const uint32_t* base, int height) const {
   uint32_t parent[D];
   const uint32_t mask = ~((uint32_t{2} << height) - 1);
   for (int a = 0; a < D; ++a) parent[a] = base[a] & mask;
@@ -213,7 +213,7 @@ const std::vector<uint32_t>* WhiteLeafEncoder<D>::parentSuperset(const uint32_t*
 }
 
 template <int D>
-typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc,
+typename UnitEncoder<D>::Thinned UnitEncoder<D>::candidates(const int64_t* lo, int64_t s, int64_t dc,
                                                                       size_t limit, size_t keepUpTo,
                                                                       const std::vector<uint32_t>* from) {
   // §6: every point's nearest box is within U(p) <= dc + D*s/2 voxels (dc + D*s half voxels) of
@@ -291,7 +291,7 @@ typename WhiteLeafEncoder<D>::Thinned WhiteLeafEncoder<D>::candidates(const int6
 }
 
 template <int D>
-int64_t WhiteLeafEncoder<D>::lowestOverCell(const int64_t* lo, int64_t s) const {
+int64_t UnitEncoder<D>::lowestOverCell(const int64_t* lo, int64_t s) const {
   int64_t hi[D];
   for (int a = 0; a < D; ++a) hi[a] = lo[a] + 2 * s;
   int64_t lower = kFar;  // the cell's nearest box is in the list
@@ -305,7 +305,7 @@ int64_t WhiteLeafEncoder<D>::lowestOverCell(const int64_t* lo, int64_t s) const 
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::sortByDistance(std::vector<uint32_t>& boxes, const int64_t* c) const {
+void UnitEncoder<D>::sortByDistance(std::vector<uint32_t>& boxes, const int64_t* c) const {
   auto distance = [&](uint32_t i) {
     const Box<D>& b = index_.boxes()[i];
     int64_t blo[D], bhi[D];
@@ -317,7 +317,7 @@ void WhiteLeafEncoder<D>::sortByDistance(std::vector<uint32_t>& boxes, const int
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
+void UnitEncoder<D>::emitList(const ListPart& part) {
   if (part.brick) {
     brickList_ = part.boxes;  // sorted already
     emitBrick(part.base, 0, int64_t{part.lower} << shift_);
@@ -334,7 +334,7 @@ void WhiteLeafEncoder<D>::emitList(const ListPart& part) {
 }
 
 template <int D>
-typename WhiteLeafEncoder<D>::Ranked WhiteLeafEncoder<D>::rankOnCell(uint32_t box, const int64_t* lo,
+typename UnitEncoder<D>::Ranked UnitEncoder<D>::rankOnCell(uint32_t box, const int64_t* lo,
                                                                      const int64_t* hi) const {
   const Box<D>& b = index_.boxes()[box];
   int64_t near = 0, far = 0;
@@ -347,7 +347,7 @@ typename WhiteLeafEncoder<D>::Ranked WhiteLeafEncoder<D>::rankOnCell(uint32_t bo
 }
 
 template <int D>
-bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, size_t limit) {
+bool UnitEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, size_t limit) {
   // Nearer boxes first: they are the likely dominators (a dominator is nowhere farther, so its
   // nearest distance is no larger). The boxes come in index order, so a stable sort by the
   // nearest distance orders them by (distance, index); the distances are small integers, and a
@@ -369,7 +369,7 @@ bool WhiteLeafEncoder<D>::dropDominated(const int64_t* lo, const int64_t* hi, si
 }
 
 template <int D>
-WhiteLeafEncoder<D>::Dominator::Dominator(const HalfBox& b, const int64_t* lo, const int64_t* hi) : box(b), far(0) {
+UnitEncoder<D>::Dominator::Dominator(const HalfBox& b, const int64_t* lo, const int64_t* hi) : box(b), far(0) {
   for (int a = 0; a < D; ++a) {
     cellLo[a] = lo[a], cellHi[a] = hi[a];
     atCellLo[a] = axisTerm(lo[a], b, a), atCellHi[a] = axisTerm(hi[a], b, a);
@@ -378,7 +378,7 @@ WhiteLeafEncoder<D>::Dominator::Dominator(const HalfBox& b, const int64_t* lo, c
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::sortRankedByNear() {
+void UnitEncoder<D>::sortRankedByNear() {
   int64_t largest = 0;
   for (const Ranked& r : ranked_) largest = std::max(largest, r.near());
   if (largest > int64_t{4} * static_cast<int64_t>(ranked_.size()) + 64) {
@@ -394,7 +394,7 @@ void WhiteLeafEncoder<D>::sortRankedByNear() {
 }
 
 template <int D>
-typename WhiteLeafEncoder<D>::HalfBox WhiteLeafEncoder<D>::halfBox(uint32_t box) const {
+typename UnitEncoder<D>::HalfBox UnitEncoder<D>::halfBox(uint32_t box) const {
   const Box<D>& b = index_.boxes()[box];
   HalfBox h;
   for (int a = 0; a < D; ++a) h.lo[a] = 2 * int64_t{b.lo[a]}, h.hi[a] = 2 * int64_t{b.hi[a]};
@@ -402,7 +402,7 @@ typename WhiteLeafEncoder<D>::HalfBox WhiteLeafEncoder<D>::halfBox(uint32_t box)
 }
 
 template <int D>
-int64_t WhiteLeafEncoder<D>::brickCandidates(const uint32_t* base, uint64_t black) {
+int64_t UnitEncoder<D>::brickCandidates(const uint32_t* base, uint64_t black) {
   // One search for the whole brick, then each voxel from its result. A voxel centre is within L1
   // D*(edge-1) half voxels of the brick's centre, so (§4) its distance is at most dB plus that,
   // and every box of its §6 set, its nearest one included, lies within dB + D*(edge-1) + D of the
@@ -422,7 +422,7 @@ int64_t WhiteLeafEncoder<D>::brickCandidates(const uint32_t* base, uint64_t blac
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::emitBrick(const uint32_t* base, uint64_t black, int64_t lowest) {
+void UnitEncoder<D>::emitBrick(const uint32_t* base, uint64_t black, int64_t lowest) {
   const uint32_t brick = checkedItem(image_.bricks.size(), "bricks");
   image_.bricks.push_back({black, lists_.add(brickList_), 0});
   // `lower` bounds the distance at the brick's white voxels only: the runtime reads it after
@@ -433,7 +433,7 @@ void WhiteLeafEncoder<D>::emitBrick(const uint32_t* base, uint64_t black, int64_
 }
 
 template <int D>
-bool WhiteLeafEncoder<D>::encodeMixed(const uint32_t* base, int height) {
+bool UnitEncoder<D>::encodeMixed(const uint32_t* base, int height) {
   if (maxList_ == 0) return false;
   const int64_t s = int64_t{1} << height;
   int64_t centre[D], lo[D];
@@ -448,12 +448,12 @@ bool WhiteLeafEncoder<D>::encodeMixed(const uint32_t* base, int height) {
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::encodeBrick(const uint32_t* base, uint64_t black) {
+void UnitEncoder<D>::encodeBrick(const uint32_t* base, uint64_t black) {
   emitBrick(base, black, brickCandidates(base, black));
 }
 
 template <int D>
-void WhiteLeafEncoder<D>::emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc,
+void UnitEncoder<D>::emitFaces(const uint32_t* base, int height, const int64_t* centre, int64_t dc,
                                     int64_t exact) {
   const int64_t s = int64_t{1} << height;
   const size_t first = image_.faces.size();
@@ -503,7 +503,7 @@ void WhiteLeafEncoder<D>::emitFaces(const uint32_t* base, int height, const int6
        height);
 }
 
-template class WhiteLeafEncoder<2>;
-template class WhiteLeafEncoder<3>;
+template class UnitEncoder<2>;
+template class UnitEncoder<3>;
 
 }  // namespace eodmc

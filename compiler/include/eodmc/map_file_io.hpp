@@ -10,7 +10,7 @@
 #include <string>
 
 #include "eodm/format.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodmc/compiled_map.hpp"
 
 namespace eodmc {
 
@@ -23,7 +23,7 @@ AlignedBytes packZstd(const unsigned char* data, size_t size, int level = 19);
 
 // Serializes the map and writes it to `path` atomically (writeFileAtomically), packed when
 // `packed`: what eodmc build and eodm.build end with. Returns the bytes of the unpacked map.
-size_t writeMapFile(const std::string& path, const MapImage& image, bool packed);
+size_t writeMapFile(const std::string& path, const CompiledMap& image, bool packed);
 
 // The bytes of a file (at most `limit` of them).
 AlignedBytes readWholeFile(const std::string& path, size_t limit = ~size_t{0});
