@@ -28,7 +28,7 @@ endif()
 set(EODM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/eodm)
 install(EXPORT eodmTargets NAMESPACE eodm:: DESTINATION ${EODM_CMAKE_DIR})
 
-# eodm::compiler, when built: the component "compiler" (eodmc/compile.hpp), in its own export
+# eodm::compiler, when built: the component "compiler" (eodmc/eodmc.hpp), in its own export
 # set so that only a project asking for it looks for its dependencies (liboctomap, libpng, zstd).
 set(EODM_EXPORTS_COMPILER OFF)
 if(TARGET eodm_compiler)

@@ -1,8 +1,9 @@
 # The compiler library: everything that reads maps and builds .eodm files; installed as the
-# package's component "compiler" (eodmc/compile.hpp is its entry point). The runtime never
+# package's component "compiler" (eodmc/eodmc.hpp is its entry point). The runtime never
 # links it, nor liboctomap, which only this library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
-  src/compile.cpp
+  src/eodmc.cpp
+  src/option_table.cpp
   src/input_checks.cpp
   src/temporary_file.cpp
   src/lin_reader.cpp
@@ -12,7 +13,7 @@ add_library(eodm_compiler
   src/memory_watch.cpp
   src/octomap_file.cpp
   src/octomap_reader.cpp
-  src/occupancy_grid.cpp
+  src/grid_input.cpp
   src/octree.cpp
   src/png_image.cpp
   src/box_nodes.cpp

@@ -85,13 +85,11 @@ void buildAndVerify(const eodmc::NodeList& list) {
 }
 
 [[maybe_unused]] void readAndBuild(const std::string& path, eodmc::InputFormat format, bool unknownOccupied = false) {
-  eodmc::InputOptions options;
-  options.maxMemory = kBudget;
-  options.occupancy.maxMemory = kBudget;
+  eodmc::CompileOptions options;
   if (unknownOccupied) options.occupancy.unknown = eodmc::UnknownSpace::Occupied;
   eodmc::MapInput input;
   try {
-    input = eodmc::readMapInput(path, format, options);
+    input = eodmc::readMapInput(path, format, options, kBudget);
   } catch (const eodmc::InputError&) {
     return;
   } catch (const std::runtime_error&) {

@@ -18,7 +18,7 @@
 #include "eodmc/eodm_builder.hpp"
 #include "eodmc/compiled_map.hpp"
 #include "eodmc/map_input.hpp"
-#include "eodmc/occupancy_grid.hpp"
+#include "eodmc/grid_input.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace fs = std::filesystem;
@@ -194,7 +194,7 @@ TEST_F(GridFiles, RosUnknownOccupiedBlackensThePadding) {
   const std::string yaml = write("pad.yaml", "image: pad.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\n");
   for (const bool unknownBlocked : {false, true}) {
     SCOPED_TRACE(unknownBlocked ? "unknown occupied" : "unknown free");
-    eodmc::InputOptions options;
+    eodmc::CompileOptions options;
     if (unknownBlocked) options.occupancy.unknown = eodmc::UnknownSpace::Occupied;
     const eodmc::MapInput in = eodmc::readMapInput(yaml, eodmc::InputFormat::RosMap, options);
     const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(in.list));

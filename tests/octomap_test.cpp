@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "eodm/eodm.hpp"
-#include "eodmc/compile.hpp"
+#include "eodmc/eodmc.hpp"
 #include "eodmc_runner.hpp"
 #include "eodmc/input_error.hpp"
 
@@ -357,7 +357,7 @@ TEST_F(OctomapInput, OccupiedThresholdChangesTheAnswer) {
   expectBuildFails(ot, "--occupied-threshold 1", "strictly between 0 and 1");
 }
 
-// The compiler library (eodmc/compile.hpp) on a tree held in memory: the same bytes as eodmc
+// The compiler library (eodmc/eodmc.hpp) on a tree held in memory: the same bytes as eodmc
 // build of that tree's file, the tree left as it was, and the file written atomically.
 TEST_F(OctomapInput, InProcessCompileEqualsTheFileBuild) {
   for (const double res : {0.1, 0.137}) {

@@ -9,7 +9,7 @@
 #include "eodm/format.hpp"
 #include "eodmc/box_nodes.hpp"
 #include "eodmc/memory_budget.hpp"
-#include "eodmc/occupancy_grid.hpp"
+#include "eodmc/grid_input.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace eodmc {
@@ -42,10 +42,10 @@ std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OccupancyOp
   notes.push_back({"occupied", std::string("p >= ") + threshold +
                                    (s.thresholdOverridden ? " (--occupied-threshold)"
                                                           : " (the tree's threshold, liboctomap isNodeOccupied)")});
-  notes.push_back({"unknown space", o.unknown == UnknownSpace::Free
+  notes.push_back({"unknown space", o.unknown.value_or(UnknownSpace::Free) == UnknownSpace::Free
                                         ? std::string("free")
                                         : "occupied (" + std::to_string(s.unknownNodes) + " black nodes)"});
-  std::string crop = o.bbox ? "--bbox" : "occupied leaves + " + std::to_string(o.margin) + " voxel margin";
+  std::string crop = o.bbox ? "--bbox" : "occupied leaves + " + std::to_string(o.margin.value_or(kDefaultMargin)) + " voxel margin";
   crop += ": voxels";
   for (int a = 0; a < 3; ++a)
     crop += std::string(a ? " x " : " ") + "[" + std::to_string(s.cropLo[a]) + ", " + std::to_string(s.cropHi[a]) + ")";
@@ -88,14 +88,14 @@ const char* inputFormatName(InputFormat format) {
   return "?";
 }
 
-MapInput readMapInput(const std::string& path, InputFormat format, const InputOptions& options) {
+MapInput readMapInput(const std::string& path, InputFormat format, const CompileOptions& options, uint64_t maxMemory) {
   MapInput in;
   if (format == InputFormat::Lin) {
-    in.list = LinReader(options.convention).readFile(path);
+    in.list = LinReader(options.levelConvention.value_or(LevelConvention::Depth)).readFile(path);
   } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
     const bool unknownBlocked = options.occupancy.unknown == UnknownSpace::Occupied;
     const OccupancyGrid grid =
-        format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked, options.maxMemory);
+        format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked, maxMemory);
     in.list = gridToNodeList(grid);
     if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {
@@ -111,11 +111,9 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
       in.notes.push_back({"unknown space", std::string(unknownBlocked ? "occupied" : "free") + " (" +
                                                std::to_string(grid.unknownCells) + " unknown cells)"});
   } else {
-    OccupancyOptions octomap = options.occupancy;
-    octomap.maxMemory = options.maxMemory;
     OctomapSummary summary;
-    in.list = OctomapReader(octomap).readFile(path, &summary);
-    in.notes = octomapNotes(summary, octomap);
+    in.list = OctomapReader(options.occupancy, maxMemory).readFile(path, &summary);
+    in.notes = octomapNotes(summary, options.occupancy);
   }
   if (format == InputFormat::Lin || format == InputFormat::MovingAi) {
     if (options.resolution) {
@@ -123,14 +121,15 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
         throw InputError(path + ": --resolution must be a positive number");
       in.list.voxelSize = *options.resolution;
     }
-    if (options.origin) {
+    if (!options.origin.empty()) {
       for (int a = 0; a < 3; ++a) {
-        if (!std::isfinite((*options.origin)[a])) throw InputError(path + ": --origin must be finite");
-        in.list.origin[a] = a < in.list.dimension ? (*options.origin)[a] : 0.0;
+        const double v = a < static_cast<int>(options.origin.size()) ? options.origin[a] : 0.0;
+        if (!std::isfinite(v)) throw InputError(path + ": --origin must be finite");
+        in.list.origin[a] = a < in.list.dimension ? v : 0.0;
       }
     }
   }
-  checkMemoryBudget(path, in.list.nodes.size(), "black nodes", options.maxMemory);
+  checkMemoryBudget(path, in.list.nodes.size(), "black nodes", maxMemory);
   return in;
 }
 

@@ -219,7 +219,7 @@ NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summar
   checkThreshold(path);
   const OctomapFile file = readOctomapFile(path);
   // Before the library allocates the tree: its nodes are the first cost.
-  checkMemoryBudget(path, file.nodes, "OctoMap tree nodes", options_.maxMemory);
+  checkMemoryBudget(path, file.nodes, "OctoMap tree nodes", maxMemory_);
 
   OctomapSummary summary;
   summary.treeType = file.id;
@@ -265,7 +265,7 @@ NodeList OctomapReader::fromTree(const OccupancyTreeView& tree, const std::strin
     fail(path, "no occupied voxels at occupancy threshold " + std::to_string(summary.threshold) +
                    ": nothing to crop to (give --bbox to choose the region)");
   const KeyBox crop = options_.bbox ? bboxKeys(path, *options_.bbox, res)
-                                    : occupiedBounds(found.occupied, options_.margin);
+                                    : occupiedBounds(found.occupied, options_.margin.value_or(kDefaultMargin));
   if (options_.bbox) checkBboxMeetsScan(path, *options_.bbox, tree);
 
   // The cube: low corner at a multiple of the largest occupied leaf in the crop, so that leaf
@@ -298,7 +298,7 @@ NodeList OctomapReader::fromTree(const OccupancyTreeView& tree, const std::strin
                      (options_.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
   list.occupiedThreshold = summary.threshold;
 
-  const uint64_t nodeLimit = options_.maxMemory ? options_.maxMemory / kBytesPerInputNode : UINT64_MAX;
+  const uint64_t nodeLimit = maxMemory_ ? maxMemory_ / kBytesPerInputNode : UINT64_MAX;
   auto emit = [&](const KeyNode& n) {
     uint32_t lo[3], hi[3];
     bool whole = true;
@@ -315,7 +315,7 @@ NodeList OctomapReader::fromTree(const OccupancyTreeView& tree, const std::strin
     const bool fits = whole ? list.nodes.size() < nodeLimit : appendBoxNodes(list, lo, hi, nodeLimit);
     if (!fits)
       fail(path, "the crop makes more than " + std::to_string(nodeLimit) + " black nodes, which at ~1 KiB each need more "
-                 "than --max-memory " + formatBytes(options_.maxMemory) + "; crop it with --bbox or raise --max-memory");
+                 "than --max-memory " + formatBytes(maxMemory_) + "; crop it with --bbox or raise --max-memory");
     if (whole) list.nodes.push_back({eodm::morton::encode<3>(lo), levels - (kKeyBits - n.depth)});
   };
   for (const KeyNode& n : found.occupied) emit(n);

@@ -1,149 +1,82 @@
-// eodm.build and eodm.info: the compiler library in-process, with eodmc build's options under
-// Python names and its errors (docs/python.md).
+// eodm.build and eodm.info: the compiler library in-process, eodm.build through the front door
+// (eodmc.hpp) with the option table's options under Python names, and eodmc's errors
+// (docs/python.md).
 #include <pybind11/stl.h>
 
-#include <array>
 #include <cstddef>
-#include <cstdio>
-#include <vector>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "bindings.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/memory_budget.hpp"
+#include "eodmc/eodmc.hpp"
 #include "eodmc/map_file_io.hpp"
+#include "eodmc/option_table.hpp"
 
 namespace eodm::python {
 
 namespace {
 
-using eodmc::InputFormat;
-
-uint64_t memoryOf(const py::handle& v) {
-  if (py::isinstance<py::str>(v)) {
-    try {
-      return eodmc::parseByteSize(v.cast<std::string>());
-    } catch (const std::invalid_argument& e) {
-      throw py::value_error(std::string("max_memory ") + e.what());
-    }
+// A keyword argument as the option table's type for it takes it.
+eodmc::OptionValue valueOf(const eodmc::OptionSpec& spec, const py::handle& v) {
+  switch (spec.type) {
+    case eodmc::OptionType::Flag: return v.cast<bool>();
+    case eodmc::OptionType::Count: return v.cast<uint64_t>();
+    case eodmc::OptionType::Number: return v.cast<double>();
+    case eodmc::OptionType::Choice: return v.cast<std::string>();
+    case eodmc::OptionType::Numbers: return v.cast<std::vector<double>>();
+    case eodmc::OptionType::ByteSize:
+      if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+      return v.cast<uint64_t>();
   }
-  return v.cast<uint64_t>();
+  return false;
 }
 
-bool is(const py::handle& v, const char* name, const char* yes, const char* no) {
-  const std::string s = v.cast<std::string>();
-  if (s != yes && s != no) throw py::value_error(std::string(name) + " must be '" + yes + "' or '" + no + "', not '" + s + "'");
-  return s == yes;
-}
-
-std::vector<double> coordinates(const py::handle& v, const char* name, size_t least, size_t most) {
-  const std::vector<double> c = v.cast<std::vector<double>>();
-  if (c.size() < least || c.size() > most)
-    throw py::value_error(std::string(name) + " must have " + std::to_string(least) +
-                          (least == most ? "" : " to " + std::to_string(most)) + " numbers");
-  return c;
-}
-
-struct BuildRequest {
-  eodmc::InputOptions in;
-  eodmc::BuildOptions options;
-  bool zstd = false;
-};
-
-bool any(InputFormat) { return true; }
-bool linOnly(InputFormat f) { return f == InputFormat::Lin; }
-bool voxelUnits(InputFormat f) { return f == InputFormat::Lin || f == InputFormat::MovingAi; }
-bool octomapOnly(InputFormat f) { return f == InputFormat::Octomap; }
-bool hasUnknown(InputFormat f) { return f == InputFormat::Octomap || f == InputFormat::RosMap; }
-
-// eodmc build's options by their Python names: the flag each one is, the input formats it
-// applies to, and how it sets the request.
-struct BuildOption {
-  const char* name;
-  const char* flag;
-  bool (*appliesTo)(InputFormat);
-  void (*set)(BuildRequest&, const py::handle&);
-};
-constexpr BuildOption kBuildOptions[] = {
-    {"max_list_length", "--max-list-length", any,
-     [](BuildRequest& r, const py::handle& v) { r.options.maxListLength = v.cast<uint32_t>(); }},
-    {"max_long_list_length", "--max-long-list-length", any,
-     [](BuildRequest& r, const py::handle& v) { r.options.maxLongListLength = v.cast<uint32_t>(); }},
-    {"level_convention", "--level-convention", linOnly,
-     [](BuildRequest& r, const py::handle& v) {
-       r.in.convention = is(v, "level_convention", "height", "depth") ? eodmc::LevelConvention::Height
-                                                                      : eodmc::LevelConvention::Depth;
-     }},
-    {"resolution", "--resolution", voxelUnits,
-     [](BuildRequest& r, const py::handle& v) { r.in.resolution = v.cast<double>(); }},
-    {"origin", "--origin", voxelUnits,
-     [](BuildRequest& r, const py::handle& v) {
-       const std::vector<double> o = coordinates(v, "origin", 2, 3);
-       r.in.origin = std::array<double, 3>{o[0], o[1], o.size() > 2 ? o[2] : 0.0};
-     }},
-    {"unknown", "--unknown", hasUnknown,
-     [](BuildRequest& r, const py::handle& v) {
-       r.in.occupancy.unknown =
-           is(v, "unknown", "occupied", "free") ? eodmc::UnknownSpace::Occupied : eodmc::UnknownSpace::Free;
-     }},
-    {"occupied_threshold", "--occupied-threshold", octomapOnly,
-     [](BuildRequest& r, const py::handle& v) { r.in.occupancy.occupiedThreshold = v.cast<double>(); }},
-    {"margin", "--margin", octomapOnly,
-     [](BuildRequest& r, const py::handle& v) { r.in.occupancy.margin = v.cast<uint32_t>(); }},
-    {"bbox", "--bbox", octomapOnly,
-     [](BuildRequest& r, const py::handle& v) {
-       const std::vector<double> b = coordinates(v, "bbox", 6, 6);
-       r.in.occupancy.bbox = std::array<double, 6>{b[0], b[1], b[2], b[3], b[4], b[5]};
-     }},
-    {"zstd", "--zstd", any, [](BuildRequest& r, const py::handle& v) { r.zstd = v.cast<bool>(); }},
-    {"threads", "--threads", any, [](BuildRequest& r, const py::handle& v) { r.options.threads = v.cast<int>(); }},
-    {"max_memory", "--max-memory", any, [](BuildRequest& r, const py::handle& v) { r.in.maxMemory = memoryOf(v); }},
-};
-
-// Compiles `src` into `dst` as `eodmc build src -o dst` with the options does, and returns the
-// summary as a dict. --max-memory is the up-front estimate here: the measured cap of the command
-// ends its process, which would end the interpreter's.
+// Compiles `src` into `dst` as `eodmc build src -o dst` with the options does (eodmc::compileFile),
+// and returns the summary as a dict. --max-memory is the up-front estimate here: the measured cap
+// of the command ends its process, which would end the interpreter's.
 py::dict build(const std::string& src, const std::string& dst, const py::kwargs& kwargs) {
-  const InputFormat format = eodmc::inputFormatOf(src);
-  BuildRequest r;
-  r.in.maxMemory = eodmc::defaultMemoryBudget();
+  eodmc::CompileOptions options;
   for (const auto& [key, value] : kwargs) {
     const std::string k = key.cast<std::string>();
-    const BuildOption* o = nullptr;
-    for (const BuildOption& b : kBuildOptions)
-      if (k == b.name) o = &b;
-    if (!o) throw py::type_error("build() got an unexpected option '" + k + "' (see help(eodm.build))");
-    if (!o->appliesTo(format))
-      throw py::value_error(k + " (" + o->flag + ") does not apply to " + eodmc::inputFormatName(format) + " input " + src);
-    o->set(r, value);
+    const eodmc::OptionSpec* spec = k.find('-') == std::string::npos ? eodmc::findOption(k) : nullptr;
+    if (!spec) throw py::type_error("build() got an unexpected option '" + k + "' (see help(eodm.build))");
+    spec->set(options, valueOf(*spec, value));
   }
-  r.in.occupancy.maxMemory = r.in.maxMemory;
-
-  eodmc::BuildStats stats;
-  eodmc::CompiledMap image;
+  eodmc::BuildSummary s;
   {
     py::gil_scoped_release free;
-    const eodmc::MapInput input = eodmc::readMapInput(src, format, r.in);
-    image = eodmc::buildEodm(input.list, &stats, r.options);
-    eodmc::writeMapFile(dst, image, r.zstd);
+    s = eodmc::compileFile(src, dst, options);
   }
   py::dict d;
-  d["dimension"] = image.dimension;
-  d["levels"] = image.levels;
-  d["leaves"] = image.leafCount;
-  d["black_leaves"] = image.blackCount;
-  d["obstacle_boxes"] = stats.obstacleBoxes;
-  d["nodes"] = image.nodes.size();
-  d["bricks"] = stats.bricks;
+  d["dimension"] = s.dimension;
+  d["levels"] = s.levels;
+  d["leaves"] = s.leaves;
+  d["black_leaves"] = s.blackLeaves;
+  d["obstacle_boxes"] = s.stats.obstacleBoxes;
+  d["nodes"] = s.nodes;
+  d["bricks"] = s.stats.bricks;
   py::dict sections;
-  uint64_t total = 0;
-  for (const eodmc::SectionBytes& s : eodmc::sectionBytes(image)) sections[s.info->name] = s.bytes, total += s.bytes;
+  for (const eodmc::SectionSize& section : s.sections) sections[section.name.c_str()] = section.bytes;
   d["sections"] = sections;
-  d["seconds"] = stats.octreeSeconds + stats.mergeSeconds + stats.facesSeconds;
+  d["seconds"] = s.stats.octreeSeconds + s.stats.mergeSeconds + s.stats.facesSeconds;
   return d;
+}
+
+// The keyword arguments of eodm.build, for its docstring: the table's names with underscores.
+std::string buildDoc() {
+  std::string names;
+  for (const eodmc::OptionSpec& spec : eodmc::optionTable()) {
+    std::string name = spec.name;
+    for (char& c : name)
+      if (c == '-') c = '_';
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  return "Compiles a map file (.lin, OctoMap .bt/.ot, MovingAI .map, ROS .yaml) into a .eodm file, as `eodmc "
+         "build src -o dst` does, in-process; options are eodmc build's with underscores: " + names +
+         ". Returns the build summary; raises eodm.Error with eodmc's message, ValueError for an option that "
+         "does not apply to the input.";
 }
 
 // What `eodmc info` prints, from the header (of a packed file too), as a dict.
@@ -195,11 +128,8 @@ py::dict info(const std::string& path) {
 }  // namespace
 
 void bindCompiler(py::module_& m) {
-  m.def("build", &build, py::arg("src"), py::arg("dst"),
-        "Compiles a map file (.lin, OctoMap .bt/.ot, MovingAI .map, ROS .yaml) into a .eodm file, as `eodmc "
-        "build src -o dst` does, in-process; options are eodmc build's with underscores: max_list_length, "
-        "max_long_list_length, level_convention, resolution, origin, unknown, occupied_threshold, margin, bbox, "
-        "zstd, threads, max_memory. Returns the build summary; raises eodm.Error with eodmc's message.");
+  static const std::string doc = buildDoc();
+  m.def("build", &build, py::arg("src"), py::arg("dst"), doc.c_str());
   m.def("info", &info, py::arg("path"), "What `eodmc info` prints about a map (packed too), as a dict.");
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "eodm/format.hpp"
+#include "eodmc/aligned_bytes.hpp"
 
 namespace eodmc {
 
@@ -56,22 +57,6 @@ struct SectionBytes {
   uint64_t bytes;
 };
 std::vector<SectionBytes> sectionBytes(const CompiledMap& image);
-
-// The bytes of the file; 64-byte aligned in memory so eodm::Map::view can read it in place.
-class AlignedBytes {
- public:
-  explicit AlignedBytes(size_t size = 0) : words_((size + 63) / 64), size_(size) {}
-  unsigned char* data() { return reinterpret_cast<unsigned char*>(words_.data()); }
-  const unsigned char* data() const { return reinterpret_cast<const unsigned char*>(words_.data()); }
-  size_t size() const { return size_; }
-
- private:
-  struct alignas(64) Block {
-    unsigned char bytes[64];
-  };
-  std::vector<Block> words_;
-  size_t size_;
-};
 
 AlignedBytes serialize(const CompiledMap& image);
 

@@ -13,4 +13,11 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// An option the source does not take (a --bbox for a .lin file), or a value it cannot have.
+// A std::invalid_argument, so that Python raises ValueError for it.
+class OptionError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 }  // namespace eodmc

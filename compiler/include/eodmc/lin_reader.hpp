@@ -16,16 +16,13 @@
 #include <istream>
 #include <string>
 
+#include "eodmc/compile_options.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {
 
 // How the world line begins (see above).
 inline constexpr const char* kLinWorldPrefix = "# eodm-world:";
-
-// How the second number of a node line counts: from the root (the thesis' files) or from the
-// leaves (height = levels - depth), for tools that write it that way.
-enum class LevelConvention { Depth, Height };
 
 class LinReader {
  public:

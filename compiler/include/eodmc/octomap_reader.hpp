@@ -23,6 +23,7 @@
 #include <optional>
 #include <string>
 
+#include "eodmc/compile_options.hpp"
 #include "eodmc/node_list.hpp"
 #include "eodmc/occupancy_tree_view.hpp"
 
@@ -31,16 +32,6 @@ class OcTree;
 }
 
 namespace eodmc {
-
-enum class UnknownSpace { Free, Occupied };
-
-struct OccupancyOptions {
-  UnknownSpace unknown = UnknownSpace::Free;
-  std::optional<double> occupiedThreshold;      // probability in (0, 1); default: the tree's own
-  uint32_t margin = 1;                          // voxels around the occupied leaves' bounding box
-  std::optional<std::array<double, 6>> bbox;    // xmin ymin zmin xmax ymax zmax, world units
-  uint64_t maxMemory = 0;                       // bytes; 0 = no limit (see memory_budget.hpp)
-};
 
 // What the reader found and decided, for the build summary.
 struct OctomapSummary {
@@ -57,7 +48,9 @@ struct OctomapSummary {
 
 class OctomapReader {
  public:
-  explicit OctomapReader(OccupancyOptions options = {}) : options_(options) {}
+  // maxMemory: bytes the tree's nodes may take (memory_budget.hpp); 0 = no limit.
+  explicit OctomapReader(OccupancyOptions options = {}, uint64_t maxMemory = 0)
+      : options_(options), maxMemory_(maxMemory) {}
 
   // Throws InputError naming the file.
   NodeList readFile(const std::string& path, OctomapSummary* summary = nullptr) const;
@@ -75,6 +68,7 @@ class OctomapReader {
                     OctomapSummary* summaryOut) const;
 
   OccupancyOptions options_;
+  uint64_t maxMemory_;
 };
 
 }  // namespace eodmc

@@ -25,7 +25,7 @@ class ConvertCommand : public Command {
 
   int run() override {
     const InputFormat format = inputFormatOf(input_);
-    InputOptions options;
+    CompileOptions options;
     options.occupancy.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     const MapInput in = readMapInput(input_, format, options);
     const LeafSet leaves = buildOctree(in.list);

@@ -9,7 +9,7 @@
 
 #include "eodm/eodm.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/compile.hpp"
+#include "eodmc/eodmc.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;

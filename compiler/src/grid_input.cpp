@@ -1,4 +1,4 @@
-#include "eodmc/occupancy_grid.hpp"
+#include "eodmc/grid_input.hpp"
 
 #include <png.h>
 #include <unistd.h>
