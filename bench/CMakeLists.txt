@@ -1,17 +1,17 @@
 add_executable(eodm_query_bench query_bench.cpp)
-target_link_libraries(eodm_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
+target_link_libraries(eodm_query_bench PRIVATE eodm::compiler_internals eodm::runtime benchmark::benchmark)
 add_executable(eodm_batch_query_bench batch_query_bench.cpp)
-target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
+target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler_internals eodm::runtime benchmark::benchmark)
 add_executable(eodm_build_scaling build_scaling.cpp)
-target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
+target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler_internals)
 # Thesis chapter 4 rerun: the standard environments as .lin files, and the harness
 # measuring DM, octree, ODM and EODM on them, and the peers below on the 3D ones
 # (bench/experiments.sh runs both).
 add_executable(eodm_environments eodm_environments.cpp)
-target_link_libraries(eodm_environments PRIVATE eodm::compiler eodm_bench_peers)  # --bt: peers/box_world_octree
+target_link_libraries(eodm_environments PRIVATE eodm::compiler_internals eodm_bench_peers)  # --bt: peers/box_world_octree
 add_executable(eodm_thesis_bench thesis_bench.cpp)
 target_include_directories(eodm_thesis_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # oracle.hpp
-target_link_libraries(eodm_thesis_bench PRIVATE eodm::compiler eodm::runtime)
+target_link_libraries(eodm_thesis_bench PRIVATE eodm::compiler_internals eodm::runtime)
 find_package(octomap QUIET)
 if(octomap_FOUND)
   add_executable(eodm_open_bench open_bench.cpp)
@@ -33,5 +33,5 @@ target_link_libraries(eodm_thesis_bench PRIVATE eodm_bench_peers)
 # (needs eodm::robot).
 if(TARGET eodm_robot)
   add_executable(eodm_robot_arm_bench robot_arm_bench.cpp)
-  target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler eodm::runtime eodm::robot eodm_bench_peers)
+  target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler_internals eodm::runtime eodm::robot eodm_bench_peers)
 endif()

@@ -17,7 +17,7 @@
 
 #include "dense_distance_map.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
+#include "eodm_builder.hpp"
 #include "random_box_world.hpp"
 
 namespace {

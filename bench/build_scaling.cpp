@@ -14,7 +14,7 @@
 #include <cstring>
 #include <string>
 
-#include "eodmc/eodm_builder.hpp"
+#include "eodm_builder.hpp"
 #include "random_box_world.hpp"
 
 int main(int argc, char** argv) {

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "eodmc/node_list.hpp"
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 #include "standard_environments.hpp"
 
 namespace eodm::bench {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "eodm/morton.hpp"
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 #include "random_box_world.hpp"
 
 namespace eodm::bench {

@@ -21,8 +21,8 @@
 
 #include "peers/box_world_octree.hpp"
 #endif
-#include "eodmc/lin_writer.hpp"
-#include "eodmc/octree.hpp"
+#include "lin_writer.hpp"
+#include "octree.hpp"
 #include "standard_environments.hpp"
 
 int main(int argc, char** argv) {

@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 
 namespace eodm::bench {
 

@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "eodmc/box_nodes.hpp"
+#include "box_nodes.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodm::bench {

@@ -11,8 +11,8 @@
 #include "comparison_method.hpp"
 #include "dense_distance_map.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
 #include "flat_octree.hpp"
 #include "octree_distance_map.hpp"
 

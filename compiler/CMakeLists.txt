@@ -1,6 +1,8 @@
 # The compiler library: everything that reads maps and builds .eodm files; installed as the
-# package's component "compiler" (eodmc/eodmc.hpp is its entry point). The runtime never
-# links it, nor liboctomap, which only this library uses (for .bt/.ot input and OcTrees).
+# package's component "compiler". Its public headers, include/eodmc/, are the front door
+# (eodmc.hpp) and the types it takes and returns; the stages' headers live beside their sources
+# in src/ and are not installed. The runtime never links it, nor liboctomap, which only this
+# library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
   src/eodmc.cpp
   src/option_table.cpp
@@ -28,6 +30,7 @@ add_library(eodm_compiler
   src/map_file_io.cpp)
 target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_include_directories(eodm_compiler PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
 find_package(Threads REQUIRED)
 target_link_libraries(eodm_compiler PRIVATE Threads::Threads)
@@ -40,6 +43,14 @@ target_include_directories(eodm_compiler SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(eodm_compiler PRIVATE ${OCTOMAP_LIBRARIES})
 set_target_properties(eodm_compiler PROPERTIES EXPORT_NAME compiler)
 add_library(eodm::compiler ALIAS eodm_compiler)
+
+# The stages' headers too, for what is built in this tree and drives the stages one by one: the
+# eodmc tools, the unit tests, the benchmarks, the fuzzers, the Python module. Never installed
+# or exported: an embedder has the front door.
+add_library(eodm_compiler_internals INTERFACE)
+target_include_directories(eodm_compiler_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(eodm_compiler_internals INTERFACE eodm_compiler)
+add_library(eodm::compiler_internals ALIAS eodm_compiler_internals)
 
 # The command line: main.cpp plus one file per subcommand, each registering itself (see
 # tools/eodmc/command.hpp); docs/cli.md describes them. A new subcommand is a new file here.
@@ -61,7 +72,7 @@ add_executable(eodmc
   tools/eodmc/unpack_command.cpp
   tools/eodmc/verify_command.cpp
   tools/eodmc/view_command.cpp)
-target_link_libraries(eodmc PRIVATE eodm::compiler eodm::runtime CLI11::CLI11)
+target_link_libraries(eodmc PRIVATE eodm::compiler_internals eodm::runtime CLI11::CLI11)
 # `eodmc view` serves the page and the WebAssembly module web/build.sh makes in the build tree.
 target_compile_definitions(eodmc PRIVATE EODMC_VERSION="${PROJECT_VERSION}" EODM_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 # `eodmc query --robot` when eodm::robot was built (robot/: urdfdom and Eigen found); without it

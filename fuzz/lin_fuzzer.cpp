@@ -19,10 +19,10 @@
 
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/lin_reader.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/octree.hpp"
+#include "eodm_builder.hpp"
+#include "lin_reader.hpp"
+#include "compiled_map.hpp"
+#include "octree.hpp"
 #include "oracle.hpp"
 
 #define FUZZ_TARGET "lin_fuzzer"

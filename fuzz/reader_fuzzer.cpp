@@ -18,10 +18,10 @@
 #include <string>
 
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/map_file_io.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "map_input.hpp"
+#include "map_file_io.hpp"
 
 #define FUZZ_TARGET "reader_fuzzer"
 #include "fuzz_check.hpp"

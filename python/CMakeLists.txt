@@ -9,7 +9,7 @@ pybind11_add_module(eodm_python MODULE NO_EXTRAS
 set_target_properties(eodm_python PROPERTIES
   OUTPUT_NAME _eodm
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/eodm)
-target_link_libraries(eodm_python PRIVATE eodm::runtime eodm::compiler eodm::robot)
+target_link_libraries(eodm_python PRIVATE eodm::runtime eodm::compiler_internals eodm::robot)
 add_custom_command(TARGET eodm_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/eodm/__init__.py
           ${CMAKE_BINARY_DIR}/python/eodm/__init__.py)

@@ -11,7 +11,7 @@ add_executable(eodm_tests
   map_file_test.cpp
   signed_distance_test.cpp
   motion_test.cpp)
-target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
+target_link_libraries(eodm_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)
@@ -22,7 +22,7 @@ add_executable(eodm_unit_tests
   compiler_stages_test.cpp
   lin_reader_test.cpp
   octree_test.cpp)
-target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
+target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main)
 target_include_directories(eodm_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
 
@@ -30,7 +30,7 @@ gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
 if(TARGET eodmc)
   add_executable(eodm_cli_tests cli_test.cpp)
   find_package(PNG REQUIRED)
-  target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler_internals eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(eodm_cli_tests PRIVATE
     EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
@@ -75,7 +75,7 @@ endif()
 # 2D occupancy grids (MovingAI, ROS map_server) against an exact oracle.
 find_package(PNG REQUIRED)
 add_executable(eodm_grid_tests grid_test.cpp)
-target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
+target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler_internals eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
 target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
@@ -83,7 +83,7 @@ gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
 # The thesis' baselines of bench/ (dense map, octree, ODM) and its standard environments,
 # against the brute-force oracle.
 add_executable(eodm_baseline_tests baseline_test.cpp)
-target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler GTest::gtest GTest::gtest_main)
+target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler_internals GTest::gtest GTest::gtest_main)
 target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
 gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
 
@@ -95,7 +95,7 @@ if(TARGET eodm_robot)
     list(APPEND EODM_ROBOT_TEST_SOURCES robot_cli_test.cpp)
   endif()
   add_executable(eodm_robot_tests ${EODM_ROBOT_TEST_SOURCES})
-  target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler_internals GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
   if(TARGET eodmc)

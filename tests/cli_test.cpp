@@ -19,7 +19,7 @@
 
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/lin_reader.hpp"
+#include "lin_reader.hpp"
 #include "eodmc_runner.hpp"
 #include "lin_cases.hpp"
 #include "oracle.hpp"

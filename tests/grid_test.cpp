@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/grid_input.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "map_input.hpp"
+#include "grid_input.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace fs = std::filesystem;

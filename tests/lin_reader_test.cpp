@@ -8,9 +8,9 @@
 
 #include "eodm/eodm.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/lin_reader.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "eodm_builder.hpp"
+#include "lin_reader.hpp"
+#include "compiled_map.hpp"
 #include "lin_cases.hpp"
 #include "eodmc/input_error.hpp"
 

@@ -16,9 +16,9 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_rebuild.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "map_rebuild.hpp"
 #include "oracle.hpp"
 
 namespace {

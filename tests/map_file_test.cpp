@@ -13,8 +13,8 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
 #include "oracle.hpp"
 
 namespace {

@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/octree.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "octree.hpp"
 #include "oracle.hpp"
 
 namespace {

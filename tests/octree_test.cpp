@@ -10,7 +10,7 @@
 
 #include "eodm/morton.hpp"
 #include "eodmc/node_list.hpp"
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 #include "oracle.hpp"
 
 namespace {

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "eodm/morton.hpp"
-#include "eodmc/box_nodes.hpp"
+#include "box_nodes.hpp"
 #include "eodmc/node_list.hpp"
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 
 namespace eodm::test {
 

@@ -17,8 +17,8 @@
 #include "eodm/eodm.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
 #include "eodmc_runner.hpp"
 #include "oracle.hpp"
 

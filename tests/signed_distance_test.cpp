@@ -12,9 +12,9 @@
 
 #include "eodm/eodm.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/octree.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "octree.hpp"
 #include "oracle.hpp"
 
 namespace {

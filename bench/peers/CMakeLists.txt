@@ -44,7 +44,7 @@ else()
 endif()
 target_include_directories(eodm_bench_peers ${peer_scope} ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_definitions(eodm_bench_peers ${peer_scope} ${peer_definitions})
-target_link_libraries(eodm_bench_peers ${peer_scope} eodm::compiler)
+target_link_libraries(eodm_bench_peers ${peer_scope} eodm::compiler_internals)
 if(peer_libraries)
   # Imported targets: their headers are SYSTEM includes, so -Wall -Wextra stays on our code.
   target_link_libraries(eodm_bench_peers PRIVATE ${peer_libraries})
@@ -52,7 +52,7 @@ endif()
 
 add_executable(eodm_peer_query_bench peer_query_bench.cpp)
 target_include_directories(eodm_peer_query_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # oracle.hpp (L1)
-target_link_libraries(eodm_peer_query_bench PRIVATE eodm_bench_peers eodm::compiler eodm::runtime benchmark::benchmark)
+target_link_libraries(eodm_peer_query_bench PRIVATE eodm_bench_peers eodm::compiler_internals eodm::runtime benchmark::benchmark)
 
 # The adapters against the oracle, with the rest of the suite.
 if(EODM_BUILD_TESTS AND peer_sources)

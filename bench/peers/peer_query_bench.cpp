@@ -36,7 +36,7 @@
 #include "dense_distance_map.hpp"
 #include "dense_euclidean_map.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
+#include "eodm_builder.hpp"
 #include "oracle.hpp"
 #include "peer_checkers.hpp"
 #include "random_box_world.hpp"

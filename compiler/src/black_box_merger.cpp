@@ -1,4 +1,4 @@
-#include "eodmc/black_box_merger.hpp"
+#include "black_box_merger.hpp"
 
 #include <algorithm>
 #include <array>

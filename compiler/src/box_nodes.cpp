@@ -1,4 +1,4 @@
-#include "eodmc/box_nodes.hpp"
+#include "box_nodes.hpp"
 
 #include <algorithm>
 

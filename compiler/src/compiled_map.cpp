@@ -1,6 +1,6 @@
-#include "eodmc/compiled_map.hpp"
+#include "compiled_map.hpp"
 
-#include "eodmc/temporary_file.hpp"
+#include "temporary_file.hpp"
 
 #include "eodm/crc32c.hpp"
 

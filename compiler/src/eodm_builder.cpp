@@ -1,4 +1,4 @@
-#include "eodmc/eodm_builder.hpp"
+#include "eodm_builder.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -13,13 +13,13 @@
 
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/black_box_merger.hpp"
-#include "eodmc/box_index.hpp"
-#include "eodmc/leaf_index_builder.hpp"
-#include "eodmc/list_store.hpp"
-#include "eodmc/lower_grid_builder.hpp"
-#include "eodmc/region_builder.hpp"
-#include "eodmc/unit_encoder.hpp"
+#include "black_box_merger.hpp"
+#include "box_index.hpp"
+#include "leaf_index_builder.hpp"
+#include "list_store.hpp"
+#include "lower_grid_builder.hpp"
+#include "region_builder.hpp"
+#include "unit_encoder.hpp"
 
 namespace eodmc {
 

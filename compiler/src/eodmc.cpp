@@ -4,16 +4,16 @@
 
 #include <chrono>
 
-#include "eodmc/compiled_map.hpp"
+#include "compiled_map.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/grid_input.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/map_file_io.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/octomap_reader.hpp"
-#include "eodmc/option_table.hpp"
+#include "eodm_builder.hpp"
+#include "grid_input.hpp"
+#include "input_checks.hpp"
+#include "map_file_io.hpp"
+#include "map_input.hpp"
+#include "memory_budget.hpp"
+#include "octomap_reader.hpp"
+#include "option_table.hpp"
 
 namespace eodmc {
 

@@ -1,4 +1,4 @@
-#include "eodmc/grid_input.hpp"
+#include "grid_input.hpp"
 
 #include <png.h>
 #include <unistd.h>
@@ -14,10 +14,10 @@
 #include <set>
 #include <sstream>
 
-#include "eodmc/box_nodes.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/reader_messages.hpp"
+#include "box_nodes.hpp"
+#include "input_checks.hpp"
+#include "memory_budget.hpp"
+#include "reader_messages.hpp"
 
 namespace eodmc {
 

@@ -1,4 +1,4 @@
-#include "eodmc/input_checks.hpp"
+#include "input_checks.hpp"
 
 #include <sys/stat.h>
 
@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "eodmc/node_list.hpp"
-#include "eodmc/reader_messages.hpp"
+#include "reader_messages.hpp"
 
 namespace eodmc {
 

@@ -1,4 +1,4 @@
-#include "eodmc/leaf_index_builder.hpp"
+#include "leaf_index_builder.hpp"
 
 #include <algorithm>
 

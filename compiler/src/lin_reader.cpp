@@ -1,4 +1,4 @@
-#include "eodmc/lin_reader.hpp"
+#include "lin_reader.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "eodmc/input_checks.hpp"
-#include "eodmc/reader_messages.hpp"
+#include "input_checks.hpp"
+#include "reader_messages.hpp"
 
 namespace eodmc {
 

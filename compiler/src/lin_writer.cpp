@@ -1,9 +1,9 @@
-#include "eodmc/lin_writer.hpp"
+#include "lin_writer.hpp"
 
 #include <charconv>
 #include <string>
 
-#include "eodmc/lin_reader.hpp"
+#include "lin_reader.hpp"
 
 namespace eodmc {
 

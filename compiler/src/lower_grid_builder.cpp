@@ -1,4 +1,4 @@
-#include "eodmc/lower_grid_builder.hpp"
+#include "lower_grid_builder.hpp"
 
 #include <algorithm>
 #include <thread>

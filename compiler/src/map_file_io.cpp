@@ -1,9 +1,9 @@
-#include "eodmc/map_file_io.hpp"
+#include "map_file_io.hpp"
 
 #include <zstd.h>
 
 #include "eodm/format.hpp"
-#include "eodmc/input_checks.hpp"
+#include "input_checks.hpp"
 
 #include <unistd.h>
 

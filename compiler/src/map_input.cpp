@@ -1,4 +1,4 @@
-#include "eodmc/map_input.hpp"
+#include "map_input.hpp"
 
 #include <cmath>
 
@@ -7,9 +7,9 @@
 #include <cstdio>
 
 #include "eodm/format.hpp"
-#include "eodmc/box_nodes.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/grid_input.hpp"
+#include "box_nodes.hpp"
+#include "memory_budget.hpp"
+#include "grid_input.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace eodmc {

@@ -1,4 +1,4 @@
-#include "eodmc/map_rebuild.hpp"
+#include "map_rebuild.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include "eodm/format.hpp"
-#include "eodmc/box_nodes.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "box_nodes.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {

@@ -1,4 +1,4 @@
-#include "eodmc/memory_budget.hpp"
+#include "memory_budget.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "eodmc/memory_watch.hpp"
+#include "memory_watch.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/temporary_file.hpp"
+#include "memory_budget.hpp"
+#include "temporary_file.hpp"
 
 namespace eodmc {
 

@@ -1,4 +1,4 @@
-#include "eodmc/octomap_file.hpp"
+#include "octomap_file.hpp"
 
 #include <cctype>
 #include <cerrno>
@@ -9,9 +9,9 @@
 #include <set>
 #include <sstream>
 
-#include "eodmc/input_checks.hpp"
+#include "input_checks.hpp"
 #include "eodmc/node_list.hpp"
-#include "eodmc/reader_messages.hpp"
+#include "reader_messages.hpp"
 
 namespace eodmc {
 

@@ -1,4 +1,4 @@
-#include "eodmc/octomap_reader.hpp"
+#include "octomap_reader.hpp"
 
 #include <octomap/AbstractOcTree.h>
 #include <octomap/AbstractOccupancyOcTree.h>
@@ -17,10 +17,10 @@
 
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/box_nodes.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/octomap_file.hpp"
+#include "box_nodes.hpp"
+#include "input_checks.hpp"
+#include "memory_budget.hpp"
+#include "octomap_file.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace eodmc {

@@ -1,4 +1,4 @@
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 
 #include <algorithm>
 #include <utility>

@@ -1,11 +1,11 @@
-#include "eodmc/option_table.hpp"
+#include "option_table.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "eodmc/input_error.hpp"
-#include "eodmc/memory_budget.hpp"
+#include "memory_budget.hpp"
 
 namespace eodmc {
 

@@ -1,10 +1,10 @@
-#include "eodmc/png_image.hpp"
+#include "png_image.hpp"
 
 #include <png.h>
 
 #include <stdexcept>
 
-#include "eodmc/compiled_map.hpp"
+#include "compiled_map.hpp"
 
 namespace eodmc {
 

@@ -1,4 +1,4 @@
-#include "eodmc/region_builder.hpp"
+#include "region_builder.hpp"
 
 #include <algorithm>
 #include <cassert>

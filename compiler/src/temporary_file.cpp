@@ -1,4 +1,4 @@
-#include "eodmc/temporary_file.hpp"
+#include "temporary_file.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

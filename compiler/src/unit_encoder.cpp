@@ -1,4 +1,4 @@
-#include "eodmc/unit_encoder.hpp"
+#include "unit_encoder.hpp"
 
 #include <algorithm>
 #include <stdexcept>

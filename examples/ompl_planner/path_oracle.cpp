@@ -26,7 +26,7 @@
 #ifdef EODM_ORACLE_HAVE_ROBOT
 #include "eodm/robot/robot_model.hpp"
 #endif
-#include "eodmc/lin_reader.hpp"
+#include "eodmc/eodmc.hpp"
 
 namespace {
 
@@ -37,7 +37,7 @@ struct Box {
 std::vector<Box> obstacles(const std::string& path, double& voxel) {
   std::vector<Box> boxes;
   if (path.size() > 4 && path.substr(path.size() - 4) == ".lin") {
-    const eodmc::NodeList list = eodmc::LinReader().readFile(path);
+    const eodmc::NodeList list = eodmc::readSource(path);
     voxel = 1;
     for (const eodmc::BlackNode& n : list.nodes) {
       uint32_t base[3];

@@ -11,8 +11,8 @@
 #include "bindings.hpp"
 #include "eodm/format.hpp"
 #include "eodmc/eodmc.hpp"
-#include "eodmc/map_file_io.hpp"
-#include "eodmc/option_table.hpp"
+#include "map_file_io.hpp"
+#include "option_table.hpp"
 
 namespace eodm::python {
 

@@ -8,7 +8,7 @@
 
 #include "bindings.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "eodmc/aligned_bytes.hpp"
 #include "numpy_batch.hpp"
 
 namespace eodm::python {

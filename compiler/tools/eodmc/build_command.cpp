@@ -10,9 +10,9 @@
 #include "number_text.hpp"
 #include "progress_line.hpp"
 #include "eodmc/eodmc.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/memory_watch.hpp"
-#include "eodmc/option_table.hpp"
+#include "memory_budget.hpp"
+#include "memory_watch.hpp"
+#include "option_table.hpp"
 
 namespace eodmc::cli {
 

@@ -5,10 +5,10 @@
 #include <string>
 
 #include "command.hpp"
-#include "eodmc/lin_writer.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/octree.hpp"
+#include "lin_writer.hpp"
+#include "compiled_map.hpp"
+#include "map_input.hpp"
+#include "octree.hpp"
 
 namespace eodmc::cli {
 

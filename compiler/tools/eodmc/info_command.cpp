@@ -12,9 +12,9 @@
 #include "eodm/eodm.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_file_io.hpp"
+#include "input_checks.hpp"
+#include "compiled_map.hpp"
+#include "map_file_io.hpp"
 
 namespace eodmc::cli {
 

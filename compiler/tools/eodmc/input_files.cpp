@@ -3,8 +3,8 @@
 #include <string>
 
 #include "command.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/map_input.hpp"
+#include "input_checks.hpp"
+#include "map_input.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace eodmc::cli {

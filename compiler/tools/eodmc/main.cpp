@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "eodmc/temporary_file.hpp"
+#include "temporary_file.hpp"
 #include "command.hpp"
 #include "command_line_mistakes.hpp"
 

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "eodmc/memory_budget.hpp"
+#include "memory_budget.hpp"
 
 namespace eodmc::cli {
 

@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "eodmc/temporary_file.hpp"
+#include "temporary_file.hpp"
 
 namespace eodmc::cli {
 

@@ -6,8 +6,8 @@
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_file_io.hpp"
+#include "compiled_map.hpp"
+#include "map_file_io.hpp"
 
 namespace eodmc::cli {
 

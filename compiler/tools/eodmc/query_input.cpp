@@ -7,7 +7,7 @@
 
 #include "eodmc/node_list.hpp"
 #include "number_text.hpp"
-#include "eodmc/reader_messages.hpp"
+#include "reader_messages.hpp"
 
 namespace eodmc::cli {
 

@@ -17,9 +17,9 @@
 #include "command.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/png_image.hpp"
-#include "eodmc/map_file_io.hpp"
+#include "compiled_map.hpp"
+#include "png_image.hpp"
+#include "map_file_io.hpp"
 
 namespace eodmc::cli {
 

@@ -12,11 +12,11 @@
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/temporary_file.hpp"
-#include "eodmc/map_file_io.hpp"
+#include "input_checks.hpp"
+#include "compiled_map.hpp"
+#include "memory_budget.hpp"
+#include "temporary_file.hpp"
+#include "map_file_io.hpp"
 
 namespace eodmc::cli {
 

@@ -13,10 +13,10 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_rebuild.hpp"
-#include "eodmc/memory_watch.hpp"
-#include "eodmc/map_file_io.hpp"
+#include "compiled_map.hpp"
+#include "map_rebuild.hpp"
+#include "memory_watch.hpp"
+#include "map_file_io.hpp"
 
 namespace eodmc::cli {
 

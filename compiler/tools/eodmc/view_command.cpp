@@ -15,8 +15,8 @@
 #include "command.hpp"
 #include "local_http_server.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/map_file_io.hpp"
+#include "compiled_map.hpp"
+#include "map_file_io.hpp"
 #ifdef EODMC_WITH_ROBOT
 #include "eodm/robot/robot_model.hpp"
 #endif

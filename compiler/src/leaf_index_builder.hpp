@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "eodmc/compiled_map.hpp"
+#include "compiled_map.hpp"
 
 namespace eodmc {
 

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "eodm/format.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "compiled_map.hpp"
 
 namespace eodmc {
 

@@ -20,12 +20,12 @@
 #include <vector>
 
 #include "eodm/format.hpp"
-#include "eodmc/box_index.hpp"
-#include "eodmc/brick_voxel_lists.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/list_store.hpp"
-#include "eodmc/compiled_map.hpp"
-#include "eodmc/region_builder.hpp"
+#include "box_index.hpp"
+#include "brick_voxel_lists.hpp"
+#include "eodm_builder.hpp"
+#include "list_store.hpp"
+#include "compiled_map.hpp"
+#include "region_builder.hpp"
 
 namespace eodmc {
 

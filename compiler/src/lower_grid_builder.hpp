@@ -3,8 +3,8 @@
 // to any obstacle box in bound units, capped at 255. A collision check reads it first.
 #pragma once
 
-#include "eodmc/box_index.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "box_index.hpp"
+#include "compiled_map.hpp"
 
 namespace eodmc {
 

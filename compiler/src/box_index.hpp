@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "eodm/format.hpp"
-#include "eodmc/box.hpp"
+#include "box.hpp"
 
 namespace eodmc {
 

@@ -7,7 +7,7 @@
 #include <ostream>
 
 #include "eodmc/node_list.hpp"
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 
 namespace eodmc {
 

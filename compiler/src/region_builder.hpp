@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "eodm/format.hpp"
-#include "eodmc/box.hpp"
-#include "eodmc/function_store.hpp"
+#include "box.hpp"
+#include "function_store.hpp"
 
 namespace eodmc {
 

@@ -9,9 +9,9 @@
 
 #include "eodmc/build_summary.hpp"
 #include "eodmc/compile_options.hpp"
-#include "eodmc/lin_reader.hpp"
+#include "lin_reader.hpp"
 #include "eodmc/node_list.hpp"
-#include "eodmc/octomap_reader.hpp"
+#include "octomap_reader.hpp"
 
 namespace eodmc {
 

@@ -8,8 +8,8 @@
 
 #include <vector>
 
-#include "eodmc/box.hpp"
-#include "eodmc/octree.hpp"
+#include "box.hpp"
+#include "octree.hpp"
 
 namespace eodmc {
 

@@ -9,9 +9,9 @@
 
 #include "eodmc/build_summary.hpp"
 #include "eodmc/compile_options.hpp"
-#include "eodmc/compiled_map.hpp"
+#include "compiled_map.hpp"
 #include "eodmc/node_list.hpp"
-#include "eodmc/octree.hpp"
+#include "octree.hpp"
 
 namespace eodmc {
 

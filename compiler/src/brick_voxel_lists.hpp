@@ -16,7 +16,7 @@
 
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/box.hpp"
+#include "box.hpp"
 
 namespace eodmc {
 
