@@ -270,99 +270,139 @@ void absorbPiece(Piece& piece, CompiledMap& image, FunctionStore& functions, Lis
     throw std::runtime_error("the map needs more than 2^28 nodes, the most the .eodm format holds");
 }
 
-// Encodes the units in pieces on `threads` workers and absorbs the pieces in order, so the
-// result does not depend on the number of threads. At most a few pieces per worker wait to be
-// absorbed, which bounds the memory in flight.
+// A piece ready to encode: it shares the map's levels and bound scale.
+void startPiece(Piece& piece, const CompiledMap& image) {
+  piece.image.boundShift = image.boundShift;
+  piece.image.levels = image.levels;
+}
+
+// The pieces encoded on `threads` workers (more than one) and handed to the caller in order. At
+// most a few pieces per worker wait to be absorbed, which bounds the memory in flight; the first
+// exception a worker throws stops the others and is rethrown to the caller.
+template <int D>
+class ParallelEncoding {
+ public:
+  ParallelEncoding(const std::vector<Unit>& units, const std::vector<size_t>& starts, const BoxIndex<D>& index,
+                   const BuildOptions& options, const CompiledMap& image, int threads)
+      : units_(units), starts_(starts), index_(index), options_(options), image_(image),
+        pieces_(starts.size() - 1), window_(4 * static_cast<size_t>(threads)), done_(pieces_) {
+    for (int t = 0; t < threads; ++t) workers_.emplace_back([this] { work(); });
+  }
+
+  // absorb(piece, k) for every piece k in order.
+  template <class Absorb>
+  void run(const Absorb& absorb) {
+    try {
+      for (size_t k = 0; k < pieces_; ++k) {
+        std::unique_ptr<Piece> piece = waitFor(k);
+        if (!piece) break;
+        piece->image.boundShift = image_.boundShift;
+        absorb(*piece, k);
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          absorbed_ = k + 1;
+        }
+        changed_.notify_all();
+      }
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        failed_ = true;
+      }
+      changed_.notify_all();
+      joinAll();
+      throw;
+    }
+    joinAll();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void work() {
+    for (;;) {
+      size_t k;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] { return failed_ || next_ >= pieces_ || next_ < absorbed_ + window_; });
+        if (failed_ || next_ >= pieces_) return;
+        k = next_++;
+      }
+      auto piece = std::make_unique<Piece>();
+      startPiece(*piece, image_);
+      try {
+        encodePiece<D>(units_, starts_[k], starts_[k + 1], index_, options_, *piece);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!failed_) error_ = std::current_exception();
+        failed_ = true;
+        changed_.notify_all();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_[k] = std::move(piece);
+      changed_.notify_all();
+    }
+  }
+
+  // Piece k once a worker has encoded it; nullptr when a worker failed.
+  std::unique_ptr<Piece> waitFor(size_t k) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return failed_ || done_[k] != nullptr; });
+    if (failed_) return nullptr;
+    return std::move(done_[k]);
+  }
+
+  void joinAll() {
+    for (std::thread& w : workers_)
+      if (w.joinable()) w.join();
+  }
+
+  const std::vector<Unit>& units_;
+  const std::vector<size_t>& starts_;
+  const BoxIndex<D>& index_;
+  const BuildOptions& options_;
+  const CompiledMap& image_;
+  const size_t pieces_, window_;
+  std::vector<std::unique_ptr<Piece>> done_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  size_t next_ = 0, absorbed_ = 0;
+  bool failed_ = false;
+  std::exception_ptr error_;
+  std::vector<std::thread> workers_;
+};
+
+// Worker threads for `pieces` pieces: the option's count (0: one per core), at most one per piece.
+int encodingThreads(const BuildOptions& options, size_t pieces) {
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  return std::max(1, std::min<int>(threads, static_cast<int>(std::max<size_t>(pieces, 1))));
+}
+
+// Encodes the units in pieces and absorbs the pieces in order, so the result does not depend on
+// the number of threads.
 template <int D>
 void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options,
                  CompiledMap& image, BuildStats& stats) {
   const std::vector<size_t> starts = pieceStarts(units, D, mixedHeight(D, image.levels, options));
   const size_t pieces = starts.size() - 1;
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<size_t>(pieces, 1))));
+  const int threads = encodingThreads(options, pieces);
   stats.threads = threads;
   FunctionStore functions;
   ListStore lists;
-  const size_t window = 4 * static_cast<size_t>(threads);
-  std::vector<std::unique_ptr<Piece>> done(pieces);
-  std::mutex mutex;
-  std::condition_variable changed;
-  size_t next = 0, absorbed = 0;
-  bool failed = false;
-  std::exception_ptr error;
-  auto work = [&] {
-    for (;;) {
-      size_t k;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        changed.wait(lock, [&] { return failed || next >= pieces || next < absorbed + window; });
-        if (failed || next >= pieces) return;
-        k = next++;
-      }
-      auto piece = std::make_unique<Piece>();
-      piece->image.boundShift = image.boundShift;
-      piece->image.levels = image.levels;
-      try {
-        encodePiece<D>(units, starts[k], starts[k + 1], index, options, *piece);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failed) error = std::current_exception();
-        failed = true;
-        changed.notify_all();
-        return;
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      done[k] = std::move(piece);
-      changed.notify_all();
-    }
-  };
-  auto report = [&](size_t k) {
+  auto absorb = [&](Piece& piece, size_t k) {
+    absorbPiece<D>(piece, image, functions, lists, stats);
     if (options.progress) options.progress("encoding", static_cast<double>(k + 1) / pieces);
   };
   if (threads == 1) {
     for (size_t k = 0; k < pieces; ++k) {
       Piece piece;
-      piece.image.boundShift = image.boundShift;
-      piece.image.levels = image.levels;
+      startPiece(piece, image);
       encodePiece<D>(units, starts[k], starts[k + 1], index, options, piece);
-      absorbPiece<D>(piece, image, functions, lists, stats);
-      report(k);
+      absorb(piece, k);
     }
+  } else {
+    ParallelEncoding<D>(units, starts, index, options, image, threads).run(absorb);
   }
-  std::vector<std::thread> workers;
-  for (int t = 0; t < threads && threads > 1; ++t) workers.emplace_back(work);
-  auto joinAll = [&] {
-    for (std::thread& w : workers) w.join();
-  };
-  try {
-    for (size_t k = 0; k < pieces && threads > 1; ++k) {
-      std::unique_ptr<Piece> piece;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        changed.wait(lock, [&] { return failed || done[k] != nullptr; });
-        if (failed) break;
-        piece = std::move(done[k]);
-      }
-      piece->image.boundShift = image.boundShift;
-      absorbPiece<D>(*piece, image, functions, lists, stats);
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        absorbed = k + 1;
-      }
-      changed.notify_all();
-      report(k);
-    }
-  } catch (...) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      failed = true;
-    }
-    changed.notify_all();
-    joinAll();
-    throw;
-  }
-  joinAll();
-  if (error) std::rethrow_exception(error);
   image.cell1 = std::move(functions.cell1);
   image.inner1 = std::move(functions.inner1);
   image.cell2 = std::move(functions.cell2);

@@ -250,14 +250,38 @@ OccupancyGrid readMovingAiMap(const std::string& path) {
   return g;
 }
 
-OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, uint64_t maxMemory) {
+namespace {
+
+// What a map_server .yaml says, with map_server's defaults for the keys it leaves out.
+struct RosMapYaml {
+  std::string image;
+  double resolution = 0, occupied = 0.65, free = 0.196, origin[3] = {0, 0, 0};
+  int negate = 0;
+};
+
+// Origin "[x, y, yaw]": three decimal numbers.
+void parseRosOrigin(const std::string& where, const std::string& value, double origin[3]) {
+  if (value.size() < 2 || value.front() != '[' || value.back() != ']') fail(where, "origin must be [x, y, yaw]");
+  std::string inner = value.substr(1, value.size() - 2);
+  for (char& c : inner)
+    if (c == ',') c = ' ';
+  std::istringstream f(inner);
+  std::string part[4];
+  f >> part[0] >> part[1] >> part[2] >> part[3];
+  for (int a = 0; a < 3; ++a) {
+    const std::optional<double> v = parseDecimal(part[a]);
+    if (!v || !part[3].empty()) fail(where, "origin must be [x, y, yaw], three decimal numbers");
+    origin[a] = *v;
+  }
+}
+
+// The .yaml's keys, each once, and the checks of what they say.
+RosMapYaml parseRosYaml(const std::string& yamlPath) {
   if (regularFileSize(yamlPath) > (1u << 20)) fail(yamlPath, "larger than 1 MiB: not a map_server .yaml");
   std::ifstream in(yamlPath);
   if (!in) throw cannotOpenForReading(yamlPath);
-  std::string image, line;
-  double resolution = 0, occupied = 0.65, free = 0.196, origin[3] = {0, 0, 0};
-  int negate = 0;
-  bool hasResolution = false, hasOrigin = false;
+  RosMapYaml y;
+  std::string line;
   std::set<std::string> seen;
   long lineNo = 0;
   while (std::getline(in, line)) {
@@ -279,32 +303,19 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
     };
     if (key == "image") {
       if (value.size() >= 2 && (value[0] == '"' || value[0] == '\'')) value = value.substr(1, value.size() - 2);
-      image = value;
+      y.image = value;
     } else if (key == "resolution") {
-      number(resolution);
-      hasResolution = true;
+      number(y.resolution);
     } else if (key == "origin") {
-      if (value.size() < 2 || value.front() != '[' || value.back() != ']') fail(where, "origin must be [x, y, yaw]");
-      std::string inner = value.substr(1, value.size() - 2);
-      for (char& c : inner)
-        if (c == ',') c = ' ';
-      std::istringstream f(inner);
-      std::string part[4];
-      f >> part[0] >> part[1] >> part[2] >> part[3];
-      for (int a = 0; a < 3; ++a) {
-        const std::optional<double> v = parseDecimal(part[a]);
-        if (!v || !part[3].empty()) fail(where, "origin must be [x, y, yaw], three decimal numbers");
-        origin[a] = *v;
-      }
-      hasOrigin = true;
+      parseRosOrigin(where, value, y.origin);
     } else if (key == "negate") {
       double v;
       number(v);
-      negate = v != 0;
+      y.negate = v != 0;
     } else if (key == "occupied_thresh") {
-      number(occupied);
+      number(y.occupied);
     } else if (key == "free_thresh") {
-      number(free);
+      number(y.free);
     } else if (key == "mode") {
       // trinary (the default) and scale classify occupied pixels alike (p > occupied_thresh);
       // raw reads pixel values as occupancy percentages, which this reader does not do.
@@ -312,14 +323,19 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
         fail(where, "mode '" + shortened(value) + "' is not supported (trinary or scale)");
     }  // other keys (image size hints, comments) do not change the obstacles
   }
-  if (!(occupied >= 0 && occupied <= 1) || !(free >= 0 && free <= 1) || !(free < occupied))
+  if (!(y.occupied >= 0 && y.occupied <= 1) || !(y.free >= 0 && y.free <= 1) || !(y.free < y.occupied))
     fail(yamlPath, "thresholds must lie in [0, 1] with free_thresh < occupied_thresh (got free_thresh " +
-                       shortened(std::to_string(free)) + ", occupied_thresh " + shortened(std::to_string(occupied)) + ")");
-  if (image.empty()) fail(yamlPath, "no 'image:' key");
-  if (!hasResolution) fail(yamlPath, "no 'resolution:'");
-  if (!hasOrigin) fail(yamlPath, "no 'origin:'");
-  checkWorldUnits(yamlPath, resolution, origin, 2);
-  if (origin[2] != 0) fail(yamlPath, "a rotated origin (yaw != 0) is not supported");
+                       shortened(std::to_string(y.free)) + ", occupied_thresh " + shortened(std::to_string(y.occupied)) + ")");
+  if (y.image.empty()) fail(yamlPath, "no 'image:' key");
+  if (!seen.count("resolution")) fail(yamlPath, "no 'resolution:'");
+  if (!seen.count("origin")) fail(yamlPath, "no 'origin:'");
+  checkWorldUnits(yamlPath, y.resolution, y.origin, 2);
+  if (y.origin[2] != 0) fail(yamlPath, "a rotated origin (yaw != 0) is not supported");
+  return y;
+}
+
+// The image the .yaml names (relative to it), PGM or PNG by its first bytes.
+GrayImage readRosImage(const std::string& yamlPath, const std::string& image, uint64_t maxMemory) {
   const std::string dir = yamlPath.find('/') == std::string::npos ? "" : yamlPath.substr(0, yamlPath.rfind('/') + 1);
   const std::string imagePath = image[0] == '/' ? image : dir + image;
   // access() before opening: opening a FIFO would block.
@@ -332,26 +348,36 @@ OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, ui
   const bool png = head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
   const bool pgm = head[0] == 'P' && (head[1] == '5' || head[1] == '2');
   if (!png && !pgm) fail(imagePath, "the map image is neither PGM nor PNG");
-  const GrayImage img = png ? readPng(imagePath, maxMemory) : readPgm(imagePath, maxMemory);
+  return png ? readPng(imagePath, maxMemory) : readPgm(imagePath, maxMemory);
+}
 
+// map_server's trinary rule, pixel by pixel; the image's top row is the world's highest y.
+OccupancyGrid classifyRosPixels(const RosMapYaml& y, const GrayImage& img, bool unknownIsOccupied) {
   OccupancyGrid g;
   g.width = img.width;
   g.height = img.height;
-  g.origin[0] = origin[0];
-  g.origin[1] = origin[1];
-  g.resolution = resolution;
-  g.occupiedThreshold = occupied;
+  g.origin[0] = y.origin[0];
+  g.origin[1] = y.origin[1];
+  g.resolution = y.resolution;
+  g.occupiedThreshold = y.occupied;
   g.blocked.assign(img.pixels.size(), 0);
   for (int row = 0; row < img.height; ++row)
     for (int x = 0; x < img.width; ++x) {
       const double v = img.pixels[static_cast<size_t>(row) * img.width + x];
-      const double p = negate ? v / 255.0 : (255.0 - v) / 255.0;
-      const bool unknown = !(p > occupied) && !(p < free);
+      const double p = y.negate ? v / 255.0 : (255.0 - v) / 255.0;
+      const bool unknown = !(p > y.occupied) && !(p < y.free);
       if (unknown) ++g.unknownCells;
-      const int y = img.height - 1 - row;  // the image's top row is the world's highest y
-      g.blocked[static_cast<size_t>(y) * img.width + x] = p > occupied || (unknown && unknownIsOccupied);
+      const int gy = img.height - 1 - row;
+      g.blocked[static_cast<size_t>(gy) * img.width + x] = p > y.occupied || (unknown && unknownIsOccupied);
     }
   return g;
+}
+
+}  // namespace
+
+OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, uint64_t maxMemory) {
+  const RosMapYaml yaml = parseRosYaml(yamlPath);
+  return classifyRosPixels(yaml, readRosImage(yamlPath, yaml.image, maxMemory), unknownIsOccupied);
 }
 
 }  // namespace eodmc

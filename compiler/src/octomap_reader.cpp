@@ -208,6 +208,89 @@ int log2Ceil(uint64_t v) {
   return l;
 }
 
+
+// The world cube around the crop: its low corner at a multiple of the largest occupied leaf in
+// the crop, so that leaf and every smaller one is one node of our tree; its edge the least power
+// of two that reaches.
+struct Cube {
+  uint32_t corner[3];
+  int levels;
+  uint64_t edge;
+};
+
+Cube cubeAround(const std::vector<KeyNode>& occupied, const KeyBox& crop) {
+  uint32_t align = 1;
+  for (const KeyNode& n : occupied)
+    if (intersects(n, crop)) align = std::max(align, n.size());
+  Cube cube;
+  uint64_t reach = 2;  // at least 2 voxels: levels >= 1
+  for (int a = 0; a < 3; ++a) {
+    cube.corner[a] = crop.lo[a] / align * align;
+    reach = std::max<uint64_t>(reach, crop.hi[a] - cube.corner[a]);
+  }
+  cube.levels = std::max(log2Ceil(reach), log2Ceil(align));
+  cube.edge = uint64_t{1} << cube.levels;
+  return cube;
+}
+
+// The crop in voxels of the cube, clipped to it (a --bbox may reach past the key space).
+Extent extentIn(const Cube& cube, const KeyBox& crop) {
+  Extent extent;
+  for (int a = 0; a < 3; ++a) {
+    extent.lo[a] = static_cast<uint32_t>(std::max<int64_t>(int64_t{crop.lo[a]} - cube.corner[a], 0));
+    extent.hi[a] = static_cast<uint32_t>(std::min<int64_t>(int64_t{crop.hi[a]} - cube.corner[a], int64_t(cube.edge)));
+  }
+  return extent;
+}
+
+// Appends the part of key node `n` inside `region` to the list, in voxels of the cube: the node
+// itself where it lies whole and aligned, else the boxes that tile the part. Fails when the list
+// would pass `nodeLimit` nodes (maxMemory bytes at ~1 KiB each).
+void appendKeyNode(NodeList& list, const KeyNode& n, const KeyBox& region, const Cube& cube, uint64_t nodeLimit,
+                   uint64_t maxMemory, const std::string& path) {
+  uint32_t lo[3], hi[3];
+  bool whole = true;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max(n.lo[a], region.lo[a]);
+    hi[a] = std::min(n.lo[a] + n.size(), region.hi[a]);
+    if (lo[a] >= hi[a]) return;
+    whole &= lo[a] == n.lo[a] && hi[a] == n.lo[a] + n.size() && (n.lo[a] - cube.corner[a]) % n.size() == 0;
+    lo[a] -= cube.corner[a];
+    hi[a] -= cube.corner[a];
+  }
+  // Unknown space cut by the crop splits into O(surface) nodes, far more than the tree has:
+  // the budget stops it as the nodes are made, not after.
+  const bool fits = whole ? list.nodes.size() < nodeLimit : appendBoxNodes(list, lo, hi, nodeLimit);
+  if (!fits)
+    fail(path, "the crop makes more than " + std::to_string(nodeLimit) + " black nodes, which at ~1 KiB each need more "
+               "than --max-memory " + formatBytes(maxMemory) + "; crop it with --bbox or raise --max-memory");
+  if (whole) list.nodes.push_back({eodm::morton::encode<3>(lo), cube.levels - (kKeyBits - n.depth)});
+}
+
+// The occupied leaves at the threshold in force and, with unknown space occupied, the unmapped
+// nodes.
+Collected collectLeaves(const OccupancyTreeView& tree, const OccupancyOptions& options) {
+  const float occupiedLogOdds = options.occupiedThreshold ? octomap::logodds(*options.occupiedThreshold)
+                                                           : tree.occupancyThresholdLogOdds();
+  Collected found;
+  const bool wantUnknown = options.unknown == UnknownSpace::Occupied;
+  if (tree.root() != nullptr) collect(tree, tree.root(), KeyNode{{0, 0, 0}, 0}, wantUnknown, occupiedLogOdds, found);
+  else if (wantUnknown) found.unknown.push_back(KeyNode{{0, 0, 0}, 0});
+  return found;
+}
+
+// The crop, in keys: the --bbox, or the occupied leaves' bounding box and the margin.
+KeyBox cropOf(const OccupancyTreeView& tree, const Collected& found, const std::string& path, double threshold,
+              const OccupancyOptions& options) {
+  if (!options.bbox && found.occupied.empty())
+    fail(path, "no occupied voxels at occupancy threshold " + std::to_string(threshold) +
+                   ": nothing to crop to (give --bbox to choose the region)");
+  const KeyBox crop = options.bbox ? bboxKeys(path, *options.bbox, tree.resolution())
+                                    : occupiedBounds(found.occupied, options.margin.value_or(kDefaultMargin));
+  if (options.bbox) checkBboxMeetsScan(path, *options.bbox, tree);
+  return crop;
+}
+
 }  // namespace
 
 void OctomapReader::checkThreshold(const std::string& name) const {
@@ -253,83 +336,35 @@ NodeList OctomapReader::fromTree(const OccupancyTreeView& tree, const std::strin
   const double res = summary.resolution;
   const double zero[3] = {0, 0, 0};
   checkWorldUnits(path, res, zero, 3);
-  const float occupiedLogOdds = options_.occupiedThreshold ? octomap::logodds(*options_.occupiedThreshold)
-                                                           : tree.occupancyThresholdLogOdds();
-  Collected found;
-  const bool wantUnknown = options_.unknown == UnknownSpace::Occupied;
-  if (tree.root() != nullptr) collect(tree, tree.root(), KeyNode{{0, 0, 0}, 0}, wantUnknown, occupiedLogOdds, found);
-  else if (wantUnknown) found.unknown.push_back(KeyNode{{0, 0, 0}, 0});
+  const Collected found = collectLeaves(tree, options_);
   summary.occupiedLeaves = found.occupied.size();
-
-  if (!options_.bbox && found.occupied.empty())
-    fail(path, "no occupied voxels at occupancy threshold " + std::to_string(summary.threshold) +
-                   ": nothing to crop to (give --bbox to choose the region)");
-  const KeyBox crop = options_.bbox ? bboxKeys(path, *options_.bbox, res)
-                                    : occupiedBounds(found.occupied, options_.margin.value_or(kDefaultMargin));
-  if (options_.bbox) checkBboxMeetsScan(path, *options_.bbox, tree);
-
-  // The cube: low corner at a multiple of the largest occupied leaf in the crop, so that leaf
-  // and every smaller one is one node of our tree; edge the least power of two that reaches.
-  uint32_t align = 1;
-  for (const KeyNode& n : found.occupied)
-    if (intersects(n, crop)) align = std::max(align, n.size());
-  uint32_t corner[3];
-  uint64_t reach = 2;  // at least 2 voxels: levels >= 1
-  for (int a = 0; a < 3; ++a) {
-    corner[a] = crop.lo[a] / align * align;
-    reach = std::max<uint64_t>(reach, crop.hi[a] - corner[a]);
-  }
-  const int levels = std::max(log2Ceil(reach), log2Ceil(align));
-  const uint64_t edge = uint64_t{1} << levels;
+  const KeyBox crop = cropOf(tree, found, path, summary.threshold, options_);
+  const Cube cube = cubeAround(found.occupied, crop);
 
   // Where obstacles may be: the crop box for --bbox, else the whole cube (clipped to the key
   // space, outside of which OctoMap has no voxels).
   KeyBox region = crop;
   if (!options_.bbox)
-    for (int a = 0; a < 3; ++a) region.lo[a] = corner[a], region.hi[a] = std::min<uint64_t>(corner[a] + edge, kKeySpace);
+    for (int a = 0; a < 3; ++a)
+      region.lo[a] = cube.corner[a], region.hi[a] = std::min<uint64_t>(cube.corner[a] + cube.edge, kKeySpace);
 
   NodeList list;
   list.dimension = 3;
-  list.levels = levels;
+  list.levels = cube.levels;
   list.voxelSize = res;
   for (int a = 0; a < 3; ++a)
-    list.origin[a] = tree.keyToCoord(static_cast<uint16_t>(corner[a])) - res / 2;
+    list.origin[a] = tree.keyToCoord(static_cast<uint16_t>(cube.corner[a])) - res / 2;
   list.sourceFlags = eodm::format::kSourceHasUnknown |
                      (options_.unknown == UnknownSpace::Occupied ? eodm::format::kSourceUnknownOccupied : 0);
   list.occupiedThreshold = summary.threshold;
 
   const uint64_t nodeLimit = maxMemory_ ? maxMemory_ / kBytesPerInputNode : UINT64_MAX;
-  auto emit = [&](const KeyNode& n) {
-    uint32_t lo[3], hi[3];
-    bool whole = true;
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max(n.lo[a], region.lo[a]);
-      hi[a] = std::min(n.lo[a] + n.size(), region.hi[a]);
-      if (lo[a] >= hi[a]) return;
-      whole &= lo[a] == n.lo[a] && hi[a] == n.lo[a] + n.size() && (n.lo[a] - corner[a]) % n.size() == 0;
-      lo[a] -= corner[a];
-      hi[a] -= corner[a];
-    }
-    // Unknown space cut by the crop splits into O(surface) nodes, far more than the tree has:
-    // the budget stops it as the nodes are made, not after.
-    const bool fits = whole ? list.nodes.size() < nodeLimit : appendBoxNodes(list, lo, hi, nodeLimit);
-    if (!fits)
-      fail(path, "the crop makes more than " + std::to_string(nodeLimit) + " black nodes, which at ~1 KiB each need more "
-                 "than --max-memory " + formatBytes(maxMemory_) + "; crop it with --bbox or raise --max-memory");
-    if (whole) list.nodes.push_back({eodm::morton::encode<3>(lo), levels - (kKeyBits - n.depth)});
-  };
-  for (const KeyNode& n : found.occupied) emit(n);
+  for (const KeyNode& n : found.occupied) appendKeyNode(list, n, region, cube, nodeLimit, maxMemory_, path);
   const size_t beforeUnknown = list.nodes.size();
-  for (const KeyNode& n : found.unknown) emit(n);
+  for (const KeyNode& n : found.unknown) appendKeyNode(list, n, region, cube, nodeLimit, maxMemory_, path);
   summary.unknownNodes = list.nodes.size() - beforeUnknown;
-  Extent extent;
-  for (int a = 0; a < 3; ++a) {
-    // The crop, clipped to the cube (a --bbox may reach past the key space).
-    extent.lo[a] = static_cast<uint32_t>(std::max<int64_t>(int64_t{crop.lo[a]} - corner[a], 0));
-    extent.hi[a] = static_cast<uint32_t>(std::min<int64_t>(int64_t{crop.hi[a]} - corner[a], int64_t(edge)));
-    summary.cropLo[a] = crop.lo[a] - corner[a], summary.cropHi[a] = crop.hi[a] - corner[a];
-  }
-  list.extent = extent;
+  list.extent = extentIn(cube, crop);
+  for (int a = 0; a < 3; ++a) summary.cropLo[a] = crop.lo[a] - cube.corner[a], summary.cropHi[a] = crop.hi[a] - cube.corner[a];
 
   if (summaryOut) *summaryOut = summary;
   return list;

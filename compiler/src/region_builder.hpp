@@ -48,6 +48,15 @@ class RegionBuilder {
                       const Anchor<K>* anchor);
 
  private:
+  // The region's heights vary: the function of each of its 2^K quadrants, under one inner node.
+  template <int K>
+  BuiltFunction split(const int64_t* lo, int64_t size, const std::vector<WeightedBox<K>>& boxes, int64_t cap,
+                      const Anchor<K>* anchor);
+  // The region has one height `eta`: a cell of eta and the functions on its faces.
+  template <int K>
+  BuiltFunction cell(const int64_t* lo, int64_t size, const std::vector<WeightedBox<K>>& boxes, int64_t eta,
+                     int64_t cap);
+
   FunctionStore& store_;
 };
 
