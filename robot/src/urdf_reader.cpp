@@ -113,123 +113,151 @@ const char* geometryName(int type) {
 
 }  // namespace
 
-RobotModel RobotModel::load(const std::string& path) {
-  const std::string xml = readFile(path);
-  const urdf::ModelInterfaceSharedPtr urdfModel = parse(path, xml);
-  const FileOrder order = fileOrder(xml);
+// RobotModel::load, stage by stage: the degrees of freedom, the bodies, the spheres.
+class UrdfLoader {
+ public:
+  UrdfLoader(const std::string& path, const std::string& xml)
+      : path_(path), urdf_(parse(path, xml)), order_(fileOrder(xml)) {}
 
-  RobotModel model;
-  model.name_ = urdfModel->getName();
+  RobotModel load() {
+    model_.name_ = urdf_->getName();
+    addDofs();
+    addBodies();
+    addSpheres();
+    return std::move(model_);
+  }
 
+ private:
   // Degrees of freedom: the movable joints that mimic nothing, in file order.
-  std::map<std::string, int> dofOf;
-  for (const std::string& name : order.joints) {
-    const urdf::JointConstSharedPtr j = urdfModel->getJoint(name);
-    if (!j) continue;
-    if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR || j->type == urdf::Joint::UNKNOWN)
-      fail(path, "joint '" + name + "' is " +
-                     (j->type == urdf::Joint::FLOATING ? "floating" : j->type == urdf::Joint::PLANAR ? "planar" : "of unknown type") +
-                     "; eodm::robot models revolute, continuous, prismatic and fixed joints");
-    if (!isMovable(*j) || j->mimic) continue;
-    Joint joint;
-    joint.name = name;
-    joint.type = j->type == urdf::Joint::REVOLUTE ? JointType::Revolute
-                 : j->type == urdf::Joint::CONTINUOUS ? JointType::Continuous
-                                                       : JointType::Prismatic;
-    if (joint.type == JointType::Continuous) {
-      joint.lower = -kPi, joint.upper = kPi;
-    } else {
-      if (!j->limits) fail(path, "joint '" + name + "' has no <limit>");
-      joint.lower = j->limits->lower, joint.upper = j->limits->upper;
-      if (!(joint.lower <= joint.upper)) fail(path, "joint '" + name + "' has lower limit above upper limit");
+  void addDofs() {
+    for (const std::string& name : order_.joints) {
+      const urdf::JointConstSharedPtr j = urdf_->getJoint(name);
+      if (!j) continue;
+      if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR || j->type == urdf::Joint::UNKNOWN)
+        fail(path_, "joint '" + name + "' is " +
+                        (j->type == urdf::Joint::FLOATING ? "floating" : j->type == urdf::Joint::PLANAR ? "planar" : "of unknown type") +
+                        "; eodm::robot models revolute, continuous, prismatic and fixed joints");
+      if (!isMovable(*j) || j->mimic) continue;
+      Joint joint;
+      joint.name = name;
+      joint.type = j->type == urdf::Joint::REVOLUTE ? JointType::Revolute
+                   : j->type == urdf::Joint::CONTINUOUS ? JointType::Continuous
+                                                         : JointType::Prismatic;
+      if (joint.type == JointType::Continuous) {
+        joint.lower = -kPi, joint.upper = kPi;
+      } else {
+        if (!j->limits) fail(path_, "joint '" + name + "' has no <limit>");
+        joint.lower = j->limits->lower, joint.upper = j->limits->upper;
+        if (!(joint.lower <= joint.upper)) fail(path_, "joint '" + name + "' has lower limit above upper limit");
+      }
+      dofOf_[name] = static_cast<int>(model_.joints_.size());
+      model_.joints_.push_back(joint);
     }
-    dofOf[name] = static_cast<int>(model.joints_.size());
-    model.joints_.push_back(joint);
   }
 
   // A movable joint's value as multiplier * q[dof] + offset, following mimic chains to a dof.
-  auto drive = [&](const urdf::Joint& joint, Body& body) {
+  void drive(const urdf::Joint& joint, RobotModel::Body& body) const {
     const urdf::Joint* j = &joint;
     for (size_t steps = 0; j->mimic; ++steps) {
-      const urdf::JointConstSharedPtr leader = urdfModel->getJoint(j->mimic->joint_name);
+      const urdf::JointConstSharedPtr leader = urdf_->getJoint(j->mimic->joint_name);
       if (!leader || !isMovable(*leader))
-        fail(path, "joint '" + j->name + "' mimics '" + j->mimic->joint_name + "', which is not a movable joint");
-      if (steps > order.joints.size()) fail(path, "joint '" + joint.name + "' is in a cycle of mimic joints");
+        fail(path_, "joint '" + j->name + "' mimics '" + j->mimic->joint_name + "', which is not a movable joint");
+      if (steps > order_.joints.size()) fail(path_, "joint '" + joint.name + "' is in a cycle of mimic joints");
       body.offset += body.multiplier * j->mimic->offset;
       body.multiplier *= j->mimic->multiplier;
       j = leader.get();
     }
-    body.dof = dofOf.at(j->name);
-  };
+    body.dof = dofOf_.at(j->name);
+  }
+
+  // The body a movable joint moves, hung from the body `parent` at `jointInBody`.
+  RobotModel::Body movingBody(const urdf::Joint& j, int parent, const Eigen::Isometry3d& jointInBody) const {
+    RobotModel::Body body;
+    body.fixed = jointInBody;
+    body.parent = parent;
+    body.type = j.type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
+    const Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+    if (!(axis.norm() > 0) || !axis.allFinite()) fail(path_, "joint '" + j.name + "' has no axis direction");
+    body.axis = axis.normalized();
+    for (int k = 0; k < 3; ++k)
+      if (std::fabs(body.axis[k]) == 1.0) body.axisIndex = k, body.axisSign = body.axis[k];
+    drive(j, body);
+    return body;
+  }
 
   // Bodies, parents first, by a walk from the root link. Each link is given the body it moves
   // with and its frame in that body's frame (the product of the fixed joints between them).
-  struct Placed {
-    int body;
-    Eigen::Isometry3d inBody;
-  };
-  std::map<std::string, Placed> linkPlace;
-  model.bodies_.push_back(Body{});
-  std::vector<urdf::LinkConstSharedPtr> stack{urdfModel->getRoot()};
-  linkPlace[stack.back()->name] = {0, Eigen::Isometry3d::Identity()};
-  while (!stack.empty()) {
-    const urdf::LinkConstSharedPtr link = stack.back();
-    stack.pop_back();
-    const Placed here = linkPlace.at(link->name);
-    for (const urdf::JointSharedPtr& j : link->child_joints) {
-      const Eigen::Isometry3d jointInBody = here.inBody * isometry(j->parent_to_joint_origin_transform);
-      if (!isMovable(*j)) {
-        linkPlace[j->child_link_name] = {here.body, jointInBody};
-      } else {
-        Body body;
-        body.fixed = jointInBody;
-        body.parent = here.body;
-        body.type = j->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
-        const Eigen::Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
-        if (!(axis.norm() > 0) || !axis.allFinite()) fail(path, "joint '" + j->name + "' has no axis direction");
-        body.axis = axis.normalized();
-        for (int k = 0; k < 3; ++k)
-          if (std::fabs(body.axis[k]) == 1.0) body.axisIndex = k, body.axisSign = body.axis[k];
-        drive(*j, body);
-        linkPlace[j->child_link_name] = {static_cast<int>(model.bodies_.size()), Eigen::Isometry3d::Identity()};
-        model.bodies_.push_back(body);
+  void addBodies() {
+    model_.bodies_.push_back(RobotModel::Body{});
+    std::vector<urdf::LinkConstSharedPtr> stack{urdf_->getRoot()};
+    linkPlace_[stack.back()->name] = {0, Eigen::Isometry3d::Identity()};
+    while (!stack.empty()) {
+      const urdf::LinkConstSharedPtr link = stack.back();
+      stack.pop_back();
+      const Placed here = linkPlace_.at(link->name);
+      for (const urdf::JointSharedPtr& j : link->child_joints) {
+        const Eigen::Isometry3d jointInBody = here.inBody * isometry(j->parent_to_joint_origin_transform);
+        if (!isMovable(*j)) {
+          linkPlace_[j->child_link_name] = {here.body, jointInBody};
+        } else {
+          const RobotModel::Body body = movingBody(*j, here.body, jointInBody);
+          linkPlace_[j->child_link_name] = {static_cast<int>(model_.bodies_.size()), Eigen::Isometry3d::Identity()};
+          model_.bodies_.push_back(body);
+        }
+        stack.push_back(urdf_->getLink(j->child_link_name));
       }
-      stack.push_back(urdfModel->getLink(j->child_link_name));
     }
   }
 
   // Spheres, by link in file order, then by <collision> element.
-  for (const std::string& name : order.links) {
-    const urdf::LinkConstSharedPtr link = urdfModel->getLink(name);
-    if (!link) continue;
-    const auto place = linkPlace.find(name);
-    if (place == linkPlace.end()) fail(path, "link '" + name + "' is not connected to the root link");
-    int index = 0;
-    for (const urdf::CollisionSharedPtr& c : link->collision_array) {
-      if (!c || !c->geometry) fail(path, "link '" + name + "' has a <collision> without geometry");
-      if (c->geometry->type != urdf::Geometry::SPHERE)
-        fail(path, "link '" + name + "' has a " + geometryName(c->geometry->type) +
-                       " collision geometry; eodm::robot checks spheres only (use a spherized URDF)");
-      const double radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
-      if (!(radius >= 0) || !std::isfinite(radius))
-        fail(path, "link '" + name + "' has a sphere of radius " + std::to_string(radius));
-      Sphere s;
-      s.link = name;
-      s.indexInLink = index++;
-      s.centre = Eigen::Vector3d(c->origin.position.x, c->origin.position.y, c->origin.position.z);
-      s.radius = radius;
-      if (!s.centre.allFinite()) fail(path, "link '" + name + "' has a sphere whose centre is not finite");
-      BodySphere b;
-      b.body = place->second.body;
-      b.centre = place->second.inBody * s.centre;
-      b.radius = radius;
-      model.spheres_.push_back(s);
-      model.bodySpheres_.push_back(b);
+  void addSpheres() {
+    for (const std::string& name : order_.links) {
+      const urdf::LinkConstSharedPtr link = urdf_->getLink(name);
+      if (!link) continue;
+      const auto place = linkPlace_.find(name);
+      if (place == linkPlace_.end()) fail(path_, "link '" + name + "' is not connected to the root link");
+      int index = 0;
+      for (const urdf::CollisionSharedPtr& c : link->collision_array) addSphere(name, index++, c, place->second);
     }
+    if (model_.spheres_.empty())
+      fail(path_, "no sphere collision geometry; eodm::robot needs a URDF whose <collision> elements are spheres");
   }
-  if (model.spheres_.empty())
-    fail(path, "no sphere collision geometry; eodm::robot needs a URDF whose <collision> elements are spheres");
-  return model;
-}
+
+  struct Placed {
+    int body;
+    Eigen::Isometry3d inBody;
+  };
+
+  void addSphere(const std::string& name, int index, const urdf::CollisionSharedPtr& c, const Placed& place) {
+    if (!c || !c->geometry) fail(path_, "link '" + name + "' has a <collision> without geometry");
+    if (c->geometry->type != urdf::Geometry::SPHERE)
+      fail(path_, "link '" + name + "' has a " + geometryName(c->geometry->type) +
+                      " collision geometry; eodm::robot checks spheres only (use a spherized URDF)");
+    const double radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
+    if (!(radius >= 0) || !std::isfinite(radius))
+      fail(path_, "link '" + name + "' has a sphere of radius " + std::to_string(radius));
+    Sphere s;
+    s.link = name;
+    s.indexInLink = index;
+    s.centre = Eigen::Vector3d(c->origin.position.x, c->origin.position.y, c->origin.position.z);
+    s.radius = radius;
+    if (!s.centre.allFinite()) fail(path_, "link '" + name + "' has a sphere whose centre is not finite");
+    RobotModel::BodySphere b;
+    b.body = place.body;
+    b.centre = place.inBody * s.centre;
+    b.radius = radius;
+    model_.spheres_.push_back(s);
+    model_.bodySpheres_.push_back(b);
+  }
+
+  const std::string& path_;
+  const urdf::ModelInterfaceSharedPtr urdf_;
+  const FileOrder order_;
+  RobotModel model_;
+  std::map<std::string, int> dofOf_;
+  std::map<std::string, Placed> linkPlace_;
+};
+
+RobotModel RobotModel::load(const std::string& path) { return UrdfLoader(path, readFile(path)).load(); }
 
 }  // namespace eodm::robot

@@ -83,6 +83,8 @@ class RobotModel {
   static RobotModel fromBytes(const std::string& bytes);
 
  private:
+  friend class UrdfLoader;  // urdf_reader.cpp: load()'s stages, filling the tables below
+
   // A rigid body: the root link, or the child link of a movable joint, with every link hung
   // below it by fixed joints. Its world frame is parent's * fixed * motion(value), with value
   // = multiplier * q[dof] + offset (1 and 0 unless the joint mimics another).
