@@ -72,6 +72,11 @@ if(TARGET eodmc)
   endif()
 endif()
 
+# The front door (eodmc/eodmc.hpp) and its option table.
+add_executable(eodm_front_door_tests front_door_test.cpp)
+target_link_libraries(eodm_front_door_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main)
+gtest_discover_tests(eodm_front_door_tests DISCOVERY_TIMEOUT 60)
+
 # 2D occupancy grids (MovingAI, ROS map_server) against an exact oracle.
 find_package(PNG REQUIRED)
 add_executable(eodm_grid_tests grid_test.cpp)
