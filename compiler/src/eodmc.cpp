@@ -30,16 +30,6 @@ constexpr const char* kInMemory = "in memory";
 
 uint64_t memoryBudgetOf(const CompileOptions& options) { return options.maxMemory.value_or(defaultMemoryBudget()); }
 
-SourceKind kindOf(InputFormat format) {
-  switch (format) {
-    case InputFormat::Lin: return SourceKind::LinFile;
-    case InputFormat::Octomap: return SourceKind::OctomapFile;
-    case InputFormat::MovingAi: return SourceKind::MovingAiFile;
-    case InputFormat::RosMap: return SourceKind::RosMapFile;
-  }
-  return SourceKind::LinFile;
-}
-
 // compile() returns the bytes Map::view reads: a packed map is only ever a file.
 void refuseZstdInMemory(const CompileOptions& options) {
   if (options.zstd) throw OptionError("--zstd packs a file: compile() returns the map's bytes unpacked");
@@ -120,7 +110,7 @@ BuildSummary buildFile(const NodeList& list, std::vector<SummaryLine> notes, con
 
 NodeList readSource(const std::string& input, const CompileOptions& options, std::vector<SummaryLine>* notes) {
   const InputFormat format = inputFormatOf(input);
-  checkOptionsApply(options, kindOf(format), input);
+  checkOptionsApply(options, sourceKindOf(format), input);
   MapInput in = readMapInput(input, format, options, memoryBudgetOf(options));
   // A z for a 2D map would be dropped without a word (known only once a .lin is read).
   if (in.list.dimension == 2 && options.origin.size() == 3)

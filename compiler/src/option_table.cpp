@@ -5,6 +5,7 @@
 #include <string>
 
 #include "eodmc/input_error.hpp"
+#include "map_input.hpp"
 #include "memory_budget.hpp"
 
 namespace eodmc {
@@ -160,12 +161,22 @@ const OptionSpec* findOption(const std::string& name) {
   return nullptr;
 }
 
+SourceKind sourceKindOf(InputFormat format) {
+  switch (format) {
+    case InputFormat::Lin: return SourceKind::LinFile;
+    case InputFormat::Octomap: return SourceKind::OctomapFile;
+    case InputFormat::MovingAi: return SourceKind::MovingAiFile;
+    case InputFormat::RosMap: return SourceKind::RosMapFile;
+  }
+  return SourceKind::LinFile;
+}
+
 const char* sourceKindName(SourceKind kind) {
   switch (kind) {
-    case SourceKind::LinFile: return ".lin";
-    case SourceKind::OctomapFile: return "OctoMap";
-    case SourceKind::MovingAiFile: return "MovingAI .map";
-    case SourceKind::RosMapFile: return "ROS map_server";
+    case SourceKind::LinFile: return inputFormatName(InputFormat::Lin);
+    case SourceKind::OctomapFile: return inputFormatName(InputFormat::Octomap);
+    case SourceKind::MovingAiFile: return inputFormatName(InputFormat::MovingAi);
+    case SourceKind::RosMapFile: return inputFormatName(InputFormat::RosMap);
     case SourceKind::OccupancyTree: return "occupancy tree";
     case SourceKind::NodeList: return "node list";
     case SourceKind::Grid: return "occupancy grid";

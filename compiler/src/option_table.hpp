@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eodmc/compile_options.hpp"
+#include "map_input.hpp"
 
 namespace eodmc {
 
@@ -54,6 +55,9 @@ const std::vector<OptionSpec>& optionTable();
 
 // By its name, with '-' or '_' between words; nullptr for none.
 const OptionSpec* findOption(const std::string& name);
+
+// The kind of a source file of that format.
+SourceKind sourceKindOf(InputFormat format);
 
 // What a message calls a source of this kind: ".lin", "OctoMap", ..., "node list".
 const char* sourceKindName(SourceKind kind);
