@@ -36,6 +36,7 @@ if(TARGET eodm_compiler)
   install(TARGETS eodm_compiler EXPORT eodmCompilerTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  # The front door and the types it takes; the stages' headers stay private in compiler/src.
   install(DIRECTORY compiler/include/eodmc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT eodmCompilerTargets NAMESPACE eodm:: DESTINATION ${EODM_CMAKE_DIR})
 endif()
