@@ -131,6 +131,53 @@ TEST_F(HostileInput, GridImagesAreBoundedByTheirBytes) {
   EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
 }
 
+// A pixel above maxval is refused in a binary PGM as in a text one (it would scale past 255
+// and wrap into an obstacle), naming the pixel.
+TEST_F(HostileInput, PgmPixelsAboveMaxvalAreRefusedInBothEncodings) {
+  file("p5.pgm", std::string("P5\n2 2\n100\n") + std::string{0, 0, char(200), 0});
+  refused(file("p5.yaml", "image: p5.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+          "PGM pixel 2 (row 1, column 0) is 200, above maxval 100", "", dir_ / "p5.pgm");
+  file("p5wide.pgm", "P5\n2 1\n300\n" + std::string{0, 0, char(0x01), char(0x2D)});
+  refused(file("p5wide.yaml", "image: p5wide.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+          "PGM pixel 1 (row 0, column 1) is 301, above maxval 300", "", dir_ / "p5wide.pgm");
+  file("p2.pgm", "P2\n2 2\n100\n0 0 200 0\n");
+  refused(file("p2.yaml", "image: p2.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"),
+          "PGM pixel 2 (row 1, column 0) is 200, above maxval 100", "", dir_ / "p2.pgm");
+}
+
+// A ROS .yaml's image name is read whole or refused: an unterminated quote, or a '#' in an
+// unquoted name, is an error rather than a name cut short; a quoted '#' and comments are fine.
+TEST_F(HostileInput, YamlImageNamesAreNeverCutShort) {
+  file("a#b.pgm", std::string("P5\n2 2\n255\n") + std::string{0, char(254), char(254), char(254)});
+  refused(file("open.yaml", "image: \"a#b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "open.yaml:1: the image name");
+  refused(file("open.yaml", "image: \"a#b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "unterminated quote");
+  refused(file("hash.yaml", "image: a#b.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"), "holds a '#': quote the name");
+  refused(file("after.yaml", "image: 'a#b.pgm' x\nresolution: 0.05\norigin: [0, 0, 0]\n"), "unterminated quote");
+  const fs::path ok = file("ok.yaml", "image: \"a#b.pgm\"  # the image\nresolution: 0.05 # metres\norigin: [0, 0, 0]\n");
+  const RunResult r = run(quote(EODMC_PATH) + " build " + quote(ok) + " -o " + quote(dir_ / "ok.eodm") + " -q");
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
+// info reads a packed map's frame to its end as unpack does: what unpack refuses, info refuses.
+TEST_F(HostileInput, InfoRefusesThePackedFilesUnpackRefuses) {
+  const fs::path lin = file("one.lin", "2\n4 4 0\n0 2\n"), packed = dir_ / "one.zst";
+  ASSERT_EQ(run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(packed) + " --zstd -q").status, 0);
+  const std::string frame = eodm::test::slurpFile(packed);
+  for (const auto& [name, bytes] : {std::pair<std::string, std::string>{"two.zst", frame + frame},
+                                    {"trailing.zst", frame + "junk"}}) {
+    const fs::path p = file(name, bytes);
+    for (const char* command : {" info ", " unpack "}) {
+      SCOPED_TRACE(name + command);
+      const RunResult r = run(quote(EODMC_PATH) + command + quote(p) +
+                              (std::string(command) == " unpack " ? " -o " + quote(dir_ / "never.eodm") : ""));
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, p.string() + ": bytes after the zstd frame")) << r.err;
+    }
+  }
+  EXPECT_EQ(run(quote(EODMC_PATH) + " info " + quote(packed)).status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
+}
+
 TEST_F(HostileInput, YamlKeysThresholdsAndModes) {
   file("ok.pgm", std::string("P5\n2 2\n255\n") + std::string{0, char(254), char(254), char(254)});
   auto yaml = [&](const std::string& name, const std::string& extra) {
@@ -143,6 +190,18 @@ TEST_F(HostileInput, YamlKeysThresholdsAndModes) {
   refused(file("res.yaml", "image: ok.pgm\nresolution: 1e-320\norigin: [0, 0, 0]\n"), "resolution");
   refused(file("hex.yaml", "image: ok.pgm\nresolution: 0x10\norigin: [0, 0, 0]\n"), "is not a decimal number");
   refused(file("org.yaml", "image: ok.pgm\nresolution: 0.05\norigin: [1e308, 0, 0]\n"), "origin");
+}
+
+// --resolution and --origin follow the readers' one rule for units (eodm/world_units.hpp), which
+// Map::open applies to a header too: no map whose every point is outside.
+TEST_F(HostileInput, VoxelUnitsOnTheCommandLineFollowTheReadersRule) {
+  const fs::path lin = file("one.lin", "2\n4 4 0\n0 2\n"), map = file("one.map", "type octile\nheight 1\nwidth 1\nmap\n@\n");
+  for (const fs::path& input : {lin, map}) {
+    refused(input, "the resolution (voxel size) must be a positive number", "--resolution 1e-320");
+    refused(input, "the resolution (voxel size) must be a positive number", "--resolution 1e305");
+    refused(input, "the origin must be finite and within 2^40 voxels of 0", "--origin 1e300,0");
+    refused(input, "the origin must be finite and within 2^40 voxels of 0", "--resolution 0.001 --origin 0,2e9");
+  }
 }
 
 TEST_F(HostileInput, MovingAiHeadersAndRows) {
@@ -162,6 +221,115 @@ TEST_F(HostileInput, NonRegularFilesAndLongTokens) {
           fifoImage);
   // A 3 MB token is quoted shortened, with its length.
   refused(file("long.lin", "4\n16 16 0\n" + std::string(3000000, '7') + " 4\n"), "(3000000 bytes)");
+}
+
+// A FIFO as the input of every command that reads a map or a .lin is refused before it is
+// opened, with the message naming it; under a timeout, since opening one would block for ever.
+TEST_F(HostileInput, EveryReaderRefusesAFifoWithoutBlocking) {
+  const fs::path map = dir_ / "pipe.eodm", lin = dir_ / "pipe.lin", out = dir_ / "never.eodm";
+  ASSERT_EQ(::mkfifo(map.c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(lin.c_str(), 0600), 0);
+  const std::string m = quote(map), o = quote(out);
+  for (const std::string& args :
+       {"build " + quote(lin) + " -o " + o, "verify " + m, "verify --quick " + m, "info " + m, "pack " + m + " -o " + o,
+        "unpack " + m + " -o " + o, "install " + m + " " + o, "query " + m + " --random 3 --radius 1",
+        "render " + m + " -o " + quote(dir_ / "never.png"), "view " + m + " --port 0"}) {
+    SCOPED_TRACE(args);
+    const RunResult r = run("exec timeout 20 " + quote(EODMC_PATH) + " " + args);
+    EXPECT_NE(r.status, 124) << "blocked on the FIFO";
+    EXPECT_EQ(r.status, 1);
+    const fs::path named = args.rfind("build", 0) == 0 ? lin : map;
+    EXPECT_TRUE(contains(r.err, named.string() + ": not a regular file (a FIFO)")) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+// Every command writes its output by one rule (temporary_file.hpp): a device or FIFO in place,
+// symbolic links followed to the file they name (which is replaced, the links kept), a link to
+// nothing refused, the replaced file's mode and owner kept, the input itself never the output.
+TEST_F(HostileInput, OutputsAreReplacedByOneRule) {
+  const fs::path lin = file("one.lin", "2\n4 4 0\n0 2\n"), map = dir_ / "one.eodm", packed = dir_ / "one.zst";
+  ASSERT_EQ(run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(map) + " --zstd -q").status, 0);
+  fs::rename(map, packed);
+  ASSERT_EQ(run(quote(EODMC_PATH) + " unpack " + quote(packed) + " -o " + quote(map)).status, 0);
+  const std::string bytes = eodm::test::slurpFile(map);
+
+  // A FIFO gets the bytes and stays a FIFO; /dev/null stays a device; /dev/full says it is full.
+  const fs::path fifo = dir_ / "out.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  RunResult r = run("cat " + quote(fifo) + " > " + quote(dir_ / "got") + " & exec timeout 20 " + quote(EODMC_PATH) +
+                    " unpack " + quote(packed) + " -o " + quote(fifo) + "; wait");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(eodm::test::slurpFile(dir_ / "got"), bytes);
+  EXPECT_EQ(run(quote(EODMC_PATH) + " unpack " + quote(packed) + " -o /dev/null").status, 0);
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  if (fs::exists("/dev/full")) {
+    r = run(quote(EODMC_PATH) + " unpack " + quote(packed) + " -o /dev/full");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.err, "/dev/full")) << r.err;
+    EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  }
+
+  // Through a symbolic link: the file it names is replaced, the link stays, for every command.
+  const fs::path real = file("real.eodm", "old"), link = dir_ / "link.eodm";
+  fs::create_symlink(real, link);
+  for (const std::string& args : {"build " + quote(lin) + " -o " + quote(link) + " -q", "unpack " + quote(packed) + " -o " + quote(link),
+                                  "install " + quote(map) + " " + quote(link),
+                                  "pack " + quote(map) + " -o " + quote(link),
+                                  "query " + quote(map) + " --random 2 --radius 1 --out " + quote(link)}) {
+    SCOPED_TRACE(args);
+    std::ofstream(real) << "old";
+    r = run(quote(EODMC_PATH) + " " + args);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(fs::is_symlink(link));
+    EXPECT_NE(eodm::test::slurpFile(real), "old");
+  }
+  fs::create_symlink(dir_ / "nowhere.eodm", dir_ / "dangling.eodm");
+  r = run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(dir_ / "dangling.eodm"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.err, "a symbolic link to nothing")) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "nowhere.eodm"));
+
+  // install keeps the mode (and, as root, the owner) of the map it replaces.
+  const fs::path kept = dir_ / "kept.eodm";
+  std::ofstream(kept) << "old";
+  fs::permissions(kept, fs::perms::owner_read | fs::perms::owner_write);
+  const bool root = ::geteuid() == 0;
+  if (root) {
+    ASSERT_EQ(::chown(kept.c_str(), 65534, 65534), 0);
+  }
+  EXPECT_EQ(run(quote(EODMC_PATH) + " install " + quote(map) + " " + quote(kept)).status, 0);
+  struct stat st {};
+  ASSERT_EQ(::stat(kept.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0600u);
+  if (root) {
+    EXPECT_EQ(st.st_uid, 65534u);
+  }
+  EXPECT_EQ(eodm::test::slurpFile(kept), bytes);
+
+  // Nor is any file the input names: a ROS map's image.
+  const std::string image = std::string("P5\n2 2\n255\n") + std::string{0, char(254), char(254), char(254)};
+  file("image.pgm", image);
+  const fs::path yaml = file("image.yaml", "image: image.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  r = run(quote(EODMC_PATH) + " build " + quote(yaml) + " -o " + quote(dir_ / "image.pgm"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.err, "is the input " + (dir_ / "image.pgm").string() + " itself")) << r.err;
+  EXPECT_EQ(eodm::test::slurpFile(dir_ / "image.pgm"), image);
+
+  // The input is never the output, by its own name, a hard link or a symbolic link.
+  fs::create_hard_link(lin, dir_ / "hard.lin");
+  fs::create_symlink(lin, dir_ / "soft.lin");
+  const std::string source = eodm::test::slurpFile(lin);
+  for (const fs::path& out : {lin, dir_ / "hard.lin", dir_ / "soft.lin"}) {
+    for (const char* command : {" build ", " convert "}) {
+      SCOPED_TRACE(std::string(command) + out.string());
+      r = run(quote(EODMC_PATH) + command + quote(lin) + " -o " + quote(out));
+      EXPECT_EQ(r.status, 1);
+      EXPECT_TRUE(contains(r.err, "is the input " + lin.string() + " itself")) << r.err;
+      EXPECT_EQ(eodm::test::slurpFile(lin), source);
+    }
+  }
 }
 
 // A build interrupted by TERM, INT, HUP or KILL at any moment leaves no temporary beside its

@@ -14,6 +14,7 @@
 #include "memory_budget.hpp"
 #include "octomap_reader.hpp"
 #include "option_table.hpp"
+#include "temporary_file.hpp"
 
 namespace eodmc {
 
@@ -108,22 +109,32 @@ BuildSummary buildFile(const NodeList& list, std::vector<SummaryLine> notes, con
 
 }  // namespace
 
-NodeList readSource(const std::string& input, const CompileOptions& options, std::vector<SummaryLine>* notes) {
+namespace {
+
+// The source file read with the options that apply to it, and the files it was read from.
+MapInput readChecked(const std::string& input, const CompileOptions& options) {
   const InputFormat format = inputFormatOf(input);
   checkOptionsApply(options, sourceKindOf(format), input);
   MapInput in = readMapInput(input, format, options, memoryBudgetOf(options));
   // A z for a 2D map would be dropped without a word (known only once a .lin is read).
   if (in.list.dimension == 2 && options.origin.size() == 3)
     throw OptionError("--origin X,Y,Z: " + input + " is a 2D map, give X,Y");
+  return in;
+}
+
+}  // namespace
+
+NodeList readSource(const std::string& input, const CompileOptions& options, std::vector<SummaryLine>* notes) {
+  MapInput in = readChecked(input, options);
   if (notes) *notes = std::move(in.notes);
   return std::move(in.list);
 }
 
 BuildSummary compileFile(const std::string& input, const std::string& output, const CompileOptions& options) {
   const Clock::time_point start = Clock::now();
-  std::vector<SummaryLine> notes;
-  const NodeList list = readSource(input, options, &notes);
-  return buildFile(list, std::move(notes), output, options, start);
+  MapInput in = readChecked(input, options);
+  refuseOutputOverInputs(in.files, output);
+  return buildFile(in.list, std::move(in.notes), output, options, start);
 }
 
 AlignedBytes compile(const std::string& input, const CompileOptions& options) {

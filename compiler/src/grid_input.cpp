@@ -30,6 +30,37 @@ std::string trim(const std::string& s) {
   return a == std::string::npos ? "" : s.substr(a, b - a + 1);
 }
 
+// A .yaml line without its comment, as YAML reads one: a '#' starts the comment at the line's
+// start or after whitespace, never inside a quoted value (one whose quote opens it, after ':').
+std::string withoutComment(const std::string& line) {
+  char quote = 0, previous = ':';  // the last character before this one that is not a blank
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if ((c == '"' || c == '\'') && (previous == ':' || previous == '[' || previous == ',')) {
+      quote = c;
+    } else if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+      return line.substr(0, i);
+    }
+    if (c != ' ' && c != '\t') previous = c;
+  }
+  return line;
+}
+
+// The image's name from its value: quoted whole, or plain without '#' (which a reader of the
+// file could take either for part of the name or for a comment); never cut short.
+std::string imageName(const std::string& value, const std::string& where) {
+  if (!value.empty() && (value[0] == '"' || value[0] == '\'')) {
+    if (value.size() < 2 || value.back() != value[0] || value.find(value[0], 1) != value.size() - 1)
+      fail(where, "the image name " + shortened(value) + " has an unterminated quote (or text after it)");
+    return value.substr(1, value.size() - 2);
+  }
+  if (value.find('#') != std::string::npos)
+    fail(where, "the image name '" + shortened(value) + "' holds a '#': quote the name");
+  return value;
+}
+
 // A grayscale image, row 0 at the top, values 0..255.
 struct GrayImage {
   int width = 0, height = 0;
@@ -38,9 +69,9 @@ struct GrayImage {
 
 // PGM, binary (P5) or text (P2), maxval up to 65535 (scaled to 0..255).
 GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
-  const uint64_t fileBytes = regularFileSize(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open the map image");
+  RegularFileStream file(path);
+  const uint64_t fileBytes = file.size();
+  std::istream& in = file.stream();
   std::string magic;
   in >> magic;
   if (magic != "P5" && magic != "P2") fail(path, "not a PGM image (magic '" + shortened(magic) + "')");
@@ -76,6 +107,15 @@ GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
                    " bytes after it");
   checkMemoryBudget(path, pixels, "image pixels", maxMemory, 8);
   img.pixels.resize(pixels);
+  // Pixel i scaled to 0..255, refused above maxval in either encoding alike: a P5 value above it
+  // would otherwise scale past 255 and wrap into an obstacle.
+  auto scaled = [&](long v, size_t i) {
+    if (v < 0 || v > maxval)
+      fail(path, "PGM pixel " + std::to_string(i) + " (row " + std::to_string(i / img.width) + ", column " +
+                     std::to_string(i % img.width) + ") is " + std::to_string(v) + ", above maxval " +
+                     std::to_string(maxval));
+    return static_cast<uint8_t>(v * 255 / maxval);
+  };
   if (magic == "P5") {
     in.get();  // the single whitespace after maxval
     const int bytes = maxval > 255 ? 2 : 1;
@@ -83,14 +123,13 @@ GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
     if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
       fail(path, "PGM pixel data is truncated");
     for (size_t i = 0; i < img.pixels.size(); ++i) {
-      const long v = bytes == 2 ? (raw[2 * i] << 8 | raw[2 * i + 1]) : raw[i];
-      img.pixels[i] = static_cast<uint8_t>(v * 255 / maxval);
+      img.pixels[i] = scaled(bytes == 2 ? (raw[2 * i] << 8 | raw[2 * i + 1]) : raw[i], i);
     }
   } else {
-    for (uint8_t& p : img.pixels) {
+    for (size_t i = 0; i < img.pixels.size(); ++i) {
       long v;
-      if (!(in >> v) || v < 0 || v > maxval) fail(path, "PGM pixel data is truncated or out of range");
-      p = static_cast<uint8_t>(v * 255 / maxval);
+      if (!(in >> v)) fail(path, "PGM pixel data is truncated or not a number at pixel " + std::to_string(i));
+      img.pixels[i] = scaled(v, i);
     }
   }
   return img;
@@ -98,8 +137,11 @@ GrayImage readPgm(const std::string& path, uint64_t maxMemory) {
 
 // PNG through libpng, converted to 8-bit gray (colour averaged as map_server does; alpha dropped).
 GrayImage readPng(const std::string& path, uint64_t maxMemory) {
-  const uint64_t fileBytes = regularFileSize(path);
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  RegularFileStream file(path);
+  const uint64_t fileBytes = file.size();
+  const int fd = ::dup(file.fd());  // libpng reads a FILE; it gets its own descriptor of the checked file
+  std::unique_ptr<FILE, int (*)(FILE*)> f(fd >= 0 ? ::fdopen(fd, "rb") : nullptr, &std::fclose);
+  if (!f && fd >= 0) ::close(fd);
   if (!f) fail(path, "cannot open the map image");
   unsigned char sig[8];
   if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0) fail(path, "not a PNG image");
@@ -192,9 +234,8 @@ NodeList gridToNodeList(const OccupancyGrid& g) {
 }
 
 OccupancyGrid readMovingAiMap(const std::string& path) {
-  regularFileSize(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw cannotOpenForReading(path);
+  RegularFileStream file(path);
+  std::istream& in = file.stream();
   OccupancyGrid g;
   std::string line;
   long lineNo = 0;
@@ -277,9 +318,9 @@ void parseRosOrigin(const std::string& where, const std::string& value, double o
 
 // The .yaml's keys, each once, and the checks of what they say.
 RosMapYaml parseRosYaml(const std::string& yamlPath) {
-  if (regularFileSize(yamlPath) > (1u << 20)) fail(yamlPath, "larger than 1 MiB: not a map_server .yaml");
-  std::ifstream in(yamlPath);
-  if (!in) throw cannotOpenForReading(yamlPath);
+  RegularFileStream file(yamlPath);
+  if (file.size() > (1u << 20)) fail(yamlPath, "larger than 1 MiB: not a map_server .yaml");
+  std::istream& in = file.stream();
   RosMapYaml y;
   std::string line;
   std::set<std::string> seen;
@@ -287,7 +328,7 @@ RosMapYaml parseRosYaml(const std::string& yamlPath) {
   while (std::getline(in, line)) {
     ++lineNo;
     const std::string where = yamlPath + ":" + std::to_string(lineNo);
-    const std::string t = trim(line.substr(0, line.find('#')));
+    const std::string t = trim(withoutComment(line));
     if (t.empty()) continue;
     const size_t colon = t.find(':');
     if (colon == std::string::npos) fail(where, "expected 'key: value'");
@@ -302,8 +343,7 @@ RosMapYaml parseRosYaml(const std::string& yamlPath) {
       out = *v;
     };
     if (key == "image") {
-      if (value.size() >= 2 && (value[0] == '"' || value[0] == '\'')) value = value.substr(1, value.size() - 2);
-      y.image = value;
+      y.image = imageName(value, where);
     } else if (key == "resolution") {
       number(y.resolution);
     } else if (key == "origin") {
@@ -334,17 +374,17 @@ RosMapYaml parseRosYaml(const std::string& yamlPath) {
   return y;
 }
 
-// The image the .yaml names (relative to it), PGM or PNG by its first bytes.
-GrayImage readRosImage(const std::string& yamlPath, const std::string& image, uint64_t maxMemory) {
+// Where the image the .yaml names lies: relative to the .yaml unless absolute.
+std::string rosImagePath(const std::string& yamlPath, const std::string& image) {
   const std::string dir = yamlPath.find('/') == std::string::npos ? "" : yamlPath.substr(0, yamlPath.rfind('/') + 1);
-  const std::string imagePath = image[0] == '/' ? image : dir + image;
-  // access() before opening: opening a FIFO would block.
+  return image[0] == '/' ? image : dir + image;
+}
+
+// The map's image, PGM or PNG by its first bytes.
+GrayImage readRosImage(const std::string& yamlPath, const std::string& imagePath, uint64_t maxMemory) {
   if (::access(imagePath.c_str(), R_OK) != 0) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
-  regularFileSize(imagePath);
-  std::ifstream probe(imagePath, std::ios::binary);
-  if (!probe) fail(yamlPath, "the image '" + imagePath + "' does not exist or cannot be read");
   unsigned char head[8] = {};
-  probe.read(reinterpret_cast<char*>(head), 8);
+  RegularFileStream(imagePath).stream().read(reinterpret_cast<char*>(head), 8);
   const bool png = head[0] == 0x89 && head[1] == 'P' && head[2] == 'N' && head[3] == 'G';
   const bool pgm = head[0] == 'P' && (head[1] == '5' || head[1] == '2');
   if (!png && !pgm) fail(imagePath, "the map image is neither PGM nor PNG");
@@ -377,7 +417,10 @@ OccupancyGrid classifyRosPixels(const RosMapYaml& y, const GrayImage& img, bool 
 
 OccupancyGrid readRosMap(const std::string& yamlPath, bool unknownIsOccupied, uint64_t maxMemory) {
   const RosMapYaml yaml = parseRosYaml(yamlPath);
-  return classifyRosPixels(yaml, readRosImage(yamlPath, yaml.image, maxMemory), unknownIsOccupied);
+  const std::string imagePath = rosImagePath(yamlPath, yaml.image);
+  OccupancyGrid grid = classifyRosPixels(yaml, readRosImage(yamlPath, imagePath, maxMemory), unknownIsOccupied);
+  grid.imagePath = imagePath;
+  return grid;
 }
 
 }  // namespace eodmc

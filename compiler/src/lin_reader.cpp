@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -196,9 +195,8 @@ NodeList LinReader::read(std::istream& in, const std::string& name) const {
 }
 
 NodeList LinReader::readFile(const std::string& path) const {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw cannotOpenForReading(path);
-  return read(in, path);
+  RegularFileStream file(path);
+  return read(file.stream(), path);
 }
 
 }  // namespace eodmc

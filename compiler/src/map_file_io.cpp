@@ -39,13 +39,10 @@ AlignedBytes packZstd(const unsigned char* data, size_t size, int level) {
 }
 
 AlignedBytes readWholeFile(const std::string& path, size_t limit) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
-  const std::streamoff end = in.tellg();
-  if (end < 0) throw std::runtime_error(path + ": cannot read (not a regular file?)");
-  const size_t size = std::min(static_cast<size_t>(end), limit);
+  RegularFileStream file(path);
+  std::istream& in = file.stream();
+  const size_t size = static_cast<size_t>(std::min<uint64_t>(file.size(), limit));
   AlignedBytes bytes(size);
-  in.seekg(0);
   if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
     throw std::runtime_error(path + ": read error");
   return bytes;
@@ -67,9 +64,8 @@ AlignedBytes readMapFile(const std::string& path, uint64_t maxSize) {
 }
 
 uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink) {
-  regularFileSize(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
+  RegularFileStream file(path);
+  std::istream& in = file.stream();
   std::vector<unsigned char> inBuf(ZSTD_DStreamInSize());
   // The output buffer: 1 MiB, or the declared size when smaller; never zeroed, since zstd
   // writes before anything reads it.
@@ -82,6 +78,7 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
 
   uint64_t declared = 0, written = 0;
   bool started = false, ended = false;
+  bool delivering = true;  // until the sink has enough; the frame is still read to its end
   unsigned char header[eodm::format::kHeaderSize];
   size_t headerBytes = 0;
   while (true) {
@@ -127,7 +124,7 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
                                      " bytes, the map's header " + std::to_string(fileSize));
         }
       }
-      if (output.pos > 0 && !sink(outBuf.get(), output.pos, declared)) return declared;
+      if (delivering && output.pos > 0) delivering = sink(outBuf.get(), output.pos, declared);
       written += output.pos;
       if (r == 0) {
         ended = true;

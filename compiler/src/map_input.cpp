@@ -8,9 +8,10 @@
 
 #include "eodm/format.hpp"
 #include "box_nodes.hpp"
-#include "memory_budget.hpp"
-#include "grid_input.hpp"
 #include "eodmc/input_error.hpp"
+#include "grid_input.hpp"
+#include "input_checks.hpp"
+#include "memory_budget.hpp"
 
 namespace eodmc {
 
@@ -90,6 +91,7 @@ const char* inputFormatName(InputFormat format) {
 
 MapInput readMapInput(const std::string& path, InputFormat format, const CompileOptions& options, uint64_t maxMemory) {
   MapInput in;
+  in.files.push_back(path);
   if (format == InputFormat::Lin) {
     in.list = LinReader(options.levelConvention.value_or(LevelConvention::Depth)).readFile(path);
   } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
@@ -99,6 +101,7 @@ MapInput readMapInput(const std::string& path, InputFormat format, const Compile
     in.list = gridToNodeList(grid);
     if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {
+      in.files.push_back(grid.imagePath);
       // Beyond the image nothing is known either: with unknown space occupied the padding is
       // black too, so that distances inside the image count the image's border as an obstacle.
       if (unknownBlocked) appendPaddingNodes(in.list);
@@ -116,18 +119,13 @@ MapInput readMapInput(const std::string& path, InputFormat format, const Compile
     in.notes = octomapNotes(summary, options.occupancy);
   }
   if (format == InputFormat::Lin || format == InputFormat::MovingAi) {
-    if (options.resolution) {
-      if (!(*options.resolution > 0) || !std::isfinite(*options.resolution))
-        throw InputError(path + ": --resolution must be a positive number");
-      in.list.voxelSize = *options.resolution;
-    }
-    if (!options.origin.empty()) {
-      for (int a = 0; a < 3; ++a) {
-        const double v = a < static_cast<int>(options.origin.size()) ? options.origin[a] : 0.0;
-        if (!std::isfinite(v)) throw InputError(path + ": --origin must be finite");
-        in.list.origin[a] = a < in.list.dimension ? v : 0.0;
-      }
-    }
+    if (options.resolution) in.list.voxelSize = *options.resolution;
+    if (!options.origin.empty())
+      for (int a = 0; a < 3; ++a)
+        in.list.origin[a] = a < in.list.dimension && a < static_cast<int>(options.origin.size()) ? options.origin[a] : 0.0;
+    // The readers' one rule (eodm/world_units.hpp), for the units given on the command line.
+    if (options.resolution || !options.origin.empty())
+      checkWorldUnits(path + " (--resolution, --origin)", in.list.voxelSize, in.list.origin, in.list.dimension);
   }
   checkMemoryBudget(path, in.list.nodes.size(), "black nodes", maxMemory);
   return in;

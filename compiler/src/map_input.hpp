@@ -36,6 +36,7 @@ const char* inputFormatName(InputFormat format);
 struct MapInput {
   NodeList list;
   std::vector<SummaryLine> notes;  // format-specific lines for the build summary
+  std::vector<std::string> files;  // every file read: the input, and a ROS map's image
 };
 
 // Reads the file with the options that apply to its format (the caller has checked that no other

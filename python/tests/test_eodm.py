@@ -5,6 +5,8 @@ Run by ctest (python/CMakeLists.txt) with the build's eodm on PYTHONPATH."""
 import concurrent.futures
 import math
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -251,8 +253,13 @@ def test_bad_input_of_every_kind(tmp_path):
         m.distance(np.zeros(3), metric="manhattan")
     with pytest.raises(ValueError, match="verify must be"):
         eodm.Map.open(str(tmp_path / "map3-8.eodm"), verify="some")
-    # NaN radii are never a collision inside the map (r >= d is false), NaN points are outside.
-    assert m.check(np.array([5.0, 5, 5]), math.nan) == eodm.FREE
+    # A NaN, None or negative radius is an error (the C++ runtime fails closed instead); NaN
+    # points are outside.
+    for bad in (math.nan, None, -1.0, np.array([1.0, math.nan])):
+        for call in (m.check, m.collides):
+            for metric in ("l1", "euclidean"):
+                with pytest.raises(ValueError, match=r"radii must be numbers >= 0"):
+                    call(np.array([[5.0, 5, 5], [1, 1, 1]]), bad, metric=metric)
     assert m.check(np.array([math.nan, 5, 5]), 1.0) == eodm.OUTSIDE
     # The compiler's errors, with eodmc's messages.
     bad = tmp_path / "bad.lin"
@@ -266,6 +273,34 @@ def test_bad_input_of_every_kind(tmp_path):
         eodm.build(str(bad), str(tmp_path / "never.eodm"), unknown="occupied")
     with pytest.raises(eodm.Error, match="map.txt: unknown input format"):
         eodm.build(str(tmp_path / "map.txt"), str(tmp_path / "never.eodm"))
+    # A path with a NUL in it would be cut there by the file system: refused.
+    for call in (lambda: eodm.build(str(bad), str(tmp_path / "out\0.eodm")),
+                 lambda: eodm.build(str(bad) + "\0x", str(tmp_path / "never.eodm")),
+                 lambda: eodm.info(str(tmp_path / "map3-8.eodm") + "\0"),
+                 lambda: eodm.Map.open(str(tmp_path / "map3-8.eodm") + "\0x"),
+                 lambda: eodm.Robot.from_urdf("robot\0.urdf")):
+        with pytest.raises(ValueError, match="must not contain a NUL character"):
+            call()
+    assert not (tmp_path / "out").exists()
+    # The source is never the output, by its own name or a link to it.
+    good = tmp_path / "good.lin"
+    good.write_text("levels 2\n4 4 0\n0 2\n")
+    os.symlink(good, tmp_path / "link.lin")
+    for out in (good, tmp_path / "link.lin"):
+        with pytest.raises(eodm.Error, match="is the input .*good.lin itself"):
+            eodm.build(str(good), str(out))
+        assert good.read_text() == "levels 2\n4 4 0\n0 2\n"
+
+
+@pytest.mark.parametrize("call", ["eodm.info(path)", "eodm.Map.open(path)", "eodm.Map.open(path, verify='full')",
+                                  "eodm.build(path, path + '.eodm')"])
+def test_a_fifo_is_refused_without_blocking(tmp_path, call):
+    """In a child process with a timeout: opening a FIFO would wait for a writer for ever."""
+    fifo = tmp_path / ("pipe.lin" if "build" in call else "pipe.eodm")
+    os.mkfifo(fifo)
+    code = f"import eodm, sys\npath = sys.argv[1]\ntry:\n    {call}\nexcept eodm.Error as e:\n    print(e)\n"
+    r = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=30)
+    assert f"{fifo}: not a regular file (a FIFO)" in r.stdout, r.stdout + r.stderr
 
 
 def test_info_is_the_header(tmp_path):
@@ -303,3 +338,25 @@ def test_robot_pose_and_check(tmp_path):
         robot.pose(np.zeros(6))
     with pytest.raises(eodm.Error):
         eodm.Robot.from_urdf(str(tmp_path / "missing.urdf"))
+
+
+@pytest.mark.skipif(not os.path.exists(PANDA), reason="the shared Panda URDF is absent (../shared)")
+def test_robot_motion_is_certified(tmp_path):
+    """check_motion finds every collision that poses every 1/500 of the motion find."""
+    m, _ = random_map(tmp_path, 3, 6, 30, 21)
+    robot = eodm.Robot.from_urdf(PANDA)
+    rng = np.random.default_rng(21)
+    lo, hi = np.array(robot.lower_limits), np.array(robot.upper_limits)
+    base = np.array([32.0, 32.0, 24.0])
+    found = 0
+    for _ in range(12):
+        q0, q1 = rng.uniform(lo, hi), rng.uniform(lo, hi)
+        motion = robot.check_motion(m, q0, q1, base=base, units_per_metre=20.0)
+        states = q0 + np.linspace(0, 1, 501)[:, None] * (q1 - q0)
+        sampled = robot.collides(m, states, base=base, units_per_metre=20.0)
+        if sampled.any():
+            found += 1
+            assert motion.status != eodm.FREE and motion.t <= np.linspace(0, 1, 501)[sampled.argmax()] + 1e-12
+    assert found > 0
+    with pytest.raises(ValueError):
+        robot.check_motion(m, q0[:3], q1, base=base)

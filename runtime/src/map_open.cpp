@@ -1,9 +1,7 @@
 // Opening a map: mmap the file, then validate the header and every section's bounds once, so
 // that queries can read without checks beyond cheap index clamps (the FlatBuffers-verifier
 // model). Validation is O(1) in the file's size: it reads the header, never the sections.
-#include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -16,6 +14,8 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
+#include "eodm/regular_file.hpp"
+#include "eodm/world_units.hpp"
 #include "open_failure.hpp"
 
 namespace eodm {
@@ -44,19 +44,11 @@ const char* toString(Status s) {
 }
 
 Map Map::open(const std::string& path, const OpenOptions& options) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open for reading: " + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) {
-    int e = errno;
-    ::close(fd);
-    throw Error(path + ": cannot stat: " + std::strerror(e));
-  }
-  if (!S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw Error(path + ": not a regular file");
-  }
-  const size_t size = static_cast<size_t>(st.st_size);
+  // Refused before a blocking open: a FIFO would hang here (eodm/regular_file.hpp).
+  const RegularFile file = openRegularFile(path);
+  if (file.fd < 0) throw Error(file.error);
+  const int fd = file.fd;
+  const size_t size = static_cast<size_t>(file.size);
   if (size < fmt::kHeaderSize) {
     ::close(fd);
     fail(path, 0, "file is " + std::to_string(size) + " bytes, shorter than the " +
@@ -117,10 +109,13 @@ void Map::checkHeader(const fmt::Header& h, size_t size, const std::string& name
   // needs the first kRequiredSections (a 2.0 file has no Build section).
   if (h.sectionCount < fmt::kRequiredSections || h.sectionCount > fmt::kMaxSections)
     fail(name, offsetof(fmt::Header, sectionCount), "section count " + std::to_string(h.sectionCount));
-  if (!(h.voxelSize > 0) || !std::isfinite(h.voxelSize))
-    fail(name, offsetof(fmt::Header, voxelSize), "voxel size is not a positive number");
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(h.origin[a])) fail(name, offsetof(fmt::Header, origin) + 8 * a, "origin is not finite");
+  // The units every reader of them accepts (eodm/world_units.hpp); unused axes only finite.
+  if (const char* why = voxelSizeProblem(h.voxelSize)) fail(name, offsetof(fmt::Header, voxelSize), why);
+  for (int a = 0; a < 3; ++a) {
+    const char* why = a < h.dimension ? originProblem(h.voxelSize, h.origin[a])
+                                      : std::isfinite(h.origin[a]) ? nullptr : "origin is not finite";
+    if (why) fail(name, offsetof(fmt::Header, origin) + 8 * a, why);
+  }
   // The extent lies in the world, the top grid in the world and around the extent.
   const uint64_t edge = uint64_t{1} << h.levels;
   const int shift = h.levels - h.topLevels;

@@ -320,10 +320,14 @@ struct QueryEngine {
     double upper;  // §4's upper bound at v, set by decideByBounds()
   };
 
+  // A NaN or negative radius is taken as infinite: it collides wherever the map has an
+  // obstacle, so that a caller's bad number fails closed (eodm.hpp, "Radii").
+  static double failClosed(double r) { return r >= 0 ? r : kInf; }
+
   // Step 1: false when p is outside the world.
   bool locate(const double* p, double r, Pending& q) const {
     if (!toVoxels(p, q.v)) return false;
-    q.rInHalfVoxels = 2.0 * r * m.invVoxelSize;
+    q.rInHalfVoxels = 2.0 * failClosed(r) * m.invVoxelSize;
     cellOf(q.v, q.cell);
     return true;
   }
@@ -638,16 +642,19 @@ struct QueryEngine {
     double slack;
   };
 
-  // The least step of the segment's walk, voxels: where the clearance is smaller, a piece this
-  // long is solved exactly instead.
-  static constexpr double kMinStep = 4.0;
+  // Pieces of a segment at most twice this long (voxels) are solved exactly against the box
+  // tree; longer ones that a check does not prove free are halved.
+  static constexpr double kLeafHalfLength = 1.0;
 
   // The least t in [from, to] at which the sphere touches the box [lo, hi], or +inf.
   static double firstContactWithBox(const double* lo, const double* hi, const Segment& s, double from, double to);
   // The least t in [from, to] at which the sphere touches any box (the box tree's walk, the
   // node met first first), or +inf.
   double firstContactInTree(const Segment& s, double from, double to) const;
-  Motion firstContact(const double* from, const double* to, double r, Metric metric) const;
+  // The least t in [0, exit] at which the sphere touches (the pieces' walk of §11), or +inf;
+  // `length` is the segment's in its metric, voxels.
+  double contactAlong(const Segment& s, double exit, double length, bool anyContact) const;
+  Motion firstContact(const double* from, const double* to, double r, Metric metric, bool anyContact = false) const;
 };
 
 }  // namespace eodm

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace eodmc {
@@ -14,6 +15,7 @@ struct OccupancyGrid {
   double resolution = 1.0;       // world units per cell
   uint64_t unknownCells = 0;     // cells the source marked unknown (ROS maps)
   double occupiedThreshold = 0;  // ROS maps: occupied_thresh
+  std::string imagePath;         // ROS maps: the image file the .yaml names, as it was opened
 };
 
 }  // namespace eodmc

@@ -5,10 +5,11 @@
 #include <string>
 
 #include "command.hpp"
-#include "lin_writer.hpp"
 #include "compiled_map.hpp"
+#include "lin_writer.hpp"
 #include "map_input.hpp"
 #include "octree.hpp"
+#include "temporary_file.hpp"
 
 namespace eodmc::cli {
 
@@ -28,6 +29,7 @@ class ConvertCommand : public Command {
     CompileOptions options;
     options.occupancy.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     const MapInput in = readMapInput(input_, format, options);
+    refuseOutputOverInputs(in.files, output_);
     const LeafSet leaves = buildOctree(in.list);
     std::ostringstream text;
     writeLin(leaves, in.list, text);

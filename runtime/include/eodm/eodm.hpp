@@ -129,6 +129,9 @@ class Map {
 
   // r >= distance(p), answered by the cheapest path that is still exact. Outside: true (a
   // planner must not leave the map); use check() to tell the two apart.
+  // Radii: a NaN or negative r fails closed. At every point of the map it is a Collision (as
+  // if r were infinite), in check() and collides(), single and batch, L1 and Euclidean; outside
+  // the map it is still Outside. A bad number never answers Free.
   bool collides(const double* p, double r) const;
 
   // Free, Collision (r >= distance) or Outside.
@@ -179,9 +182,9 @@ class Map {
   // obstacle (r >= its distance there: contact counts), exact to within 1e-9 in t; or where the
   // segment first leaves the extent, when that comes first. collides() is true unless the whole
   // motion is free: a contact anywhere, or a segment that leaves the map. A NaN or negative
-  // radius is a collision at t = 0 (fail closed); a NaN or infinite end point is Outside. The
-  // walk takes at most (length inside the extent) / 4 voxels + 2 steps, each a distance lookup
-  // or an exact solve against the boxes within reach.
+  // radius is a collision at t = 0 (fail closed); a NaN or infinite end point is Outside. A
+  // segment L voxels long inside the extent takes at most 2L + 2 collision checks and L + 1
+  // exact solves against the boxes within reach.
   Motion firstContact(const double* from, const double* to, double r, Metric metric = Metric::L1) const;
   bool collides(const double* from, const double* to, double r, Metric metric) const;
   // n segments: from and to packed (dimension() coordinates each), n radii, n results.
