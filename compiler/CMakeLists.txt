@@ -4,6 +4,7 @@
 # in src/ and are not installed. The runtime never links it, nor liboctomap, which only this
 # library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
+  src/atlas_builder.cpp
   src/eodmc.cpp
   src/option_table.cpp
   src/input_checks.cpp
@@ -57,6 +58,7 @@ add_library(eodm::compiler_internals ALIAS eodm_compiler_internals)
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc
   tools/eodmc/main.cpp
+  tools/eodmc/atlas_command.cpp
   tools/eodmc/build_command.cpp
   tools/eodmc/command_line_mistakes.cpp
   tools/eodmc/convert_command.cpp
