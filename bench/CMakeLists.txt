@@ -1,20 +1,20 @@
 add_executable(eodm_query_bench query_bench.cpp)
-target_link_libraries(eodm_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
+target_link_libraries(eodm_query_bench PRIVATE eodm::compiler_internals eodm::runtime benchmark::benchmark)
 add_executable(eodm_batch_query_bench batch_query_bench.cpp)
-target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler eodm::runtime benchmark::benchmark)
+target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler_internals eodm::runtime benchmark::benchmark)
 # Signed and Euclidean calls against L1, motion checks against discrete spheres, on one map.
 add_executable(eodm_signed_motion_bench signed_motion_bench.cpp)
 target_link_libraries(eodm_signed_motion_bench PRIVATE eodm::runtime)
 add_executable(eodm_build_scaling build_scaling.cpp)
-target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler)
+target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler_internals)
 # Thesis chapter 4 rerun: the standard environments as .lin files, and the harness
 # measuring DM, octree, ODM and EODM on them, and the peers below on the 3D ones
 # (bench/experiments.sh runs both).
 add_executable(eodm_environments eodm_environments.cpp)
-target_link_libraries(eodm_environments PRIVATE eodm::compiler eodm_bench_peers)  # --bt: peers/box_world_octree
+target_link_libraries(eodm_environments PRIVATE eodm::compiler_internals eodm_bench_peers)  # --bt: peers/box_world_octree
 add_executable(eodm_thesis_bench thesis_bench.cpp)
 target_include_directories(eodm_thesis_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # oracle.hpp
-target_link_libraries(eodm_thesis_bench PRIVATE eodm::compiler eodm::runtime)
+target_link_libraries(eodm_thesis_bench PRIVATE eodm::compiler_internals eodm::runtime)
 find_package(octomap QUIET)
 if(octomap_FOUND)
   add_executable(eodm_open_bench open_bench.cpp)
@@ -33,7 +33,7 @@ if(EODM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_executable(eodm_baseline_tests baseline_test.cpp)
-  target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_baseline_tests PRIVATE eodm::compiler_internals GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_baseline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
   gtest_discover_tests(eodm_baseline_tests DISCOVERY_TIMEOUT 60)
 endif()
@@ -50,5 +50,5 @@ if(TARGET eodm_robot)
   add_executable(eodm_robot_motion_bench robot_motion_bench.cpp)
   target_link_libraries(eodm_robot_motion_bench PRIVATE eodm::runtime eodm::robot)
   add_executable(eodm_robot_arm_bench robot_arm_bench.cpp)
-  target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler eodm::runtime eodm::robot eodm_bench_peers)
+  target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler_internals eodm::runtime eodm::robot eodm_bench_peers)
 endif()

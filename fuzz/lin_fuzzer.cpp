@@ -19,14 +19,15 @@
 
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/lin_reader.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/octree.hpp"
+#include "eodm_builder.hpp"
+#include "lin_reader.hpp"
+#include "compiled_map.hpp"
+#include "octree.hpp"
 #include "oracle.hpp"
 
 #define FUZZ_TARGET "lin_fuzzer"
 #include "fuzz_check.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace {
 

@@ -18,13 +18,14 @@
 #include <string>
 
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "map_input.hpp"
+#include "map_file_io.hpp"
 
 #define FUZZ_TARGET "reader_fuzzer"
 #include "fuzz_check.hpp"
+#include "eodmc/input_error.hpp"
 
 #define READER_OCTOMAP_BT 1
 #define READER_OCTOMAP_OT 2
@@ -84,13 +85,11 @@ void buildAndVerify(const eodmc::NodeList& list) {
 }
 
 [[maybe_unused]] void readAndBuild(const std::string& path, eodmc::InputFormat format, bool unknownOccupied = false) {
-  eodmc::InputOptions options;
-  options.maxMemory = kBudget;
-  options.octomap.maxMemory = kBudget;
-  if (unknownOccupied) options.octomap.unknown = eodmc::UnknownSpace::Occupied;
+  eodmc::CompileOptions options;
+  if (unknownOccupied) options.occupancy.unknown = eodmc::UnknownSpace::Occupied;
   eodmc::MapInput input;
   try {
-    input = eodmc::readMapInput(path, format, options);
+    input = eodmc::readMapInput(path, format, options, kBudget);
   } catch (const eodmc::InputError&) {
     return;
   } catch (const std::runtime_error&) {

@@ -15,7 +15,7 @@ add_executable(eodm_tests
   map_file_test.cpp
   signed_distance_test.cpp
   motion_test.cpp)
-target_link_libraries(eodm_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
+target_link_libraries(eodm_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)
@@ -26,7 +26,7 @@ add_executable(eodm_unit_tests
   compiler_stages_test.cpp
   lin_reader_test.cpp
   octree_test.cpp)
-target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main)
+target_link_libraries(eodm_unit_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main)
 target_include_directories(eodm_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
 
@@ -34,7 +34,7 @@ gtest_discover_tests(eodm_unit_tests DISCOVERY_TIMEOUT 60)
 if(TARGET eodmc)
   add_executable(eodm_cli_tests cli_test.cpp)
   find_package(PNG REQUIRED)
-  target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_cli_tests PRIVATE eodm::compiler_internals eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_cli_tests PRIVATE
     EODMC_PATH="$<TARGET_FILE:eodmc>" EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
@@ -76,10 +76,15 @@ if(TARGET eodmc)
   endif()
 endif()
 
+# The front door (eodmc/eodmc.hpp) and its option table.
+add_executable(eodm_front_door_tests front_door_test.cpp)
+target_link_libraries(eodm_front_door_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main)
+gtest_discover_tests(eodm_front_door_tests DISCOVERY_TIMEOUT 60)
+
 # 2D occupancy grids (MovingAI, ROS map_server) against an exact oracle.
 find_package(PNG REQUIRED)
 add_executable(eodm_grid_tests grid_test.cpp)
-target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
+target_link_libraries(eodm_grid_tests PRIVATE eodm::compiler_internals eodm::runtime PNG::PNG GTest::gtest GTest::gtest_main)
 target_include_directories(eodm_grid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_grid_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_grid_tests DISCOVERY_TIMEOUT 60)
@@ -93,7 +98,7 @@ if(TARGET eodm_robot)
     list(APPEND EODM_ROBOT_TEST_SOURCES robot_cli_test.cpp)
   endif()
   add_executable(eodm_robot_tests ${EODM_ROBOT_TEST_SOURCES})
-  target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_robot_tests PRIVATE eodm::robot eodm::compiler_internals GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_robot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_robot_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}"
                                                      EODM_MAPS_DIR="${PROJECT_SOURCE_DIR}/maps")
@@ -157,7 +162,7 @@ endif()
 
 # Atlases (docs/atlas.md): tiles plus a manifest against the single map of the same source.
 add_executable(eodm_atlas_tests atlas_test.cpp)
-target_link_libraries(eodm_atlas_tests PRIVATE eodm::compiler eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
+target_link_libraries(eodm_atlas_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_atlas_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_atlas_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 gtest_discover_tests(eodm_atlas_tests DISCOVERY_TIMEOUT 60)

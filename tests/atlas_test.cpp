@@ -18,8 +18,7 @@
 #include "eodm/atlas_format.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/atlas_builder.hpp"
-#include "eodmc/compile.hpp"
-#include "eodmc/map_input.hpp"
+#include "eodmc/eodmc.hpp"
 #include "oracle.hpp"
 
 namespace {
@@ -328,15 +327,15 @@ TEST(Atlas, CorruptManifestNamesFileAndByte) {
 TEST(Atlas, RealScanEqualsTheSingleMap) {
   const std::string scan = std::string(EODM_SHARED_DIR) + "/maps/octomap/geb079.bt";
   if (!std::ifstream(scan)) GTEST_SKIP() << scan << " is absent (the shared maps are not here)";
-  const eodmc::MapInput input = eodmc::readMapInput(scan, eodmc::InputFormat::Octomap, {});
-  const eodmc::AlignedBytes bytes = eodmc::compile(input.list);
+  const eodmc::NodeList source = eodmc::readSource(scan);
+  const eodmc::AlignedBytes bytes = eodmc::compile(source);
   const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
   const std::string dir = freshDirectory();
   eodmc::AtlasBuildOptions options;
   options.tileLevels = 6;
   options.halo = 8;
   options.jobs = 2;
-  const eodmc::AtlasResult built = eodmc::buildAtlas(input.list, dir, options);
+  const eodmc::AtlasResult built = eodmc::buildAtlas(source, dir, options);
   const eodm::Atlas atlas = eodm::Atlas::open(dir);
   double lo[3], hi[3];
   map.extent(lo, hi);

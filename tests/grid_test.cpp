@@ -15,10 +15,11 @@
 #include <vector>
 
 #include "eodm/eodm.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/occupancy_grid.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "map_input.hpp"
+#include "grid_input.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace fs = std::filesystem;
 
@@ -193,8 +194,8 @@ TEST_F(GridFiles, RosUnknownOccupiedBlackensThePadding) {
   const std::string yaml = write("pad.yaml", "image: pad.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\n");
   for (const bool unknownBlocked : {false, true}) {
     SCOPED_TRACE(unknownBlocked ? "unknown occupied" : "unknown free");
-    eodmc::InputOptions options;
-    if (unknownBlocked) options.octomap.unknown = eodmc::UnknownSpace::Occupied;
+    eodmc::CompileOptions options;
+    if (unknownBlocked) options.occupancy.unknown = eodmc::UnknownSpace::Occupied;
     const eodmc::MapInput in = eodmc::readMapInput(yaml, eodmc::InputFormat::RosMap, options);
     const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(in.list));
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());

@@ -12,8 +12,8 @@
 
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
 
 namespace eodm::test {
 

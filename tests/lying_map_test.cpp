@@ -18,9 +18,10 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/map_rebuild.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "map_rebuild.hpp"
+#include "eodmc/input_error.hpp"
 #include "hollow_world_map.hpp"
 #include "oracle.hpp"
 

@@ -14,8 +14,8 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
 #include "fifo_guard.hpp"
 #include "oracle.hpp"
 

@@ -20,7 +20,8 @@
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/box_nodes.hpp"
+#include "box_nodes.hpp"
+#include "compiled_map.hpp"
 
 namespace eodmc {
 

@@ -1,4 +1,4 @@
-#include "eodmc/eodm_builder.hpp"
+#include "eodm_builder.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -13,13 +13,13 @@
 
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
-#include "eodmc/black_box_merger.hpp"
-#include "eodmc/box_index.hpp"
-#include "eodmc/leaf_index_builder.hpp"
-#include "eodmc/list_store.hpp"
-#include "eodmc/lower_grid_builder.hpp"
-#include "eodmc/region_builder.hpp"
-#include "eodmc/white_leaf_encoder.hpp"
+#include "black_box_merger.hpp"
+#include "box_index.hpp"
+#include "leaf_index_builder.hpp"
+#include "list_store.hpp"
+#include "lower_grid_builder.hpp"
+#include "region_builder.hpp"
+#include "unit_encoder.hpp"
 
 namespace eodmc {
 
@@ -73,7 +73,7 @@ bool meets(const Unit& u, const uint32_t* lo2, const uint32_t* hi2) {
 template <int D>
 struct GridBox {
   uint32_t lo[D], hi[D];
-  explicit GridBox(const MapImage& image) {
+  explicit GridBox(const CompiledMap& image) {
     const int shift = image.levels - image.topLevels;
     for (int a = 0; a < D; ++a) lo[a] = image.topLo[a] << shift, hi[a] = (image.topLo[a] + image.topDims[a]) << shift;
   }
@@ -82,7 +82,7 @@ struct GridBox {
 // The units the file stores: those meeting the top grid, a white leaf wholly outside the extent
 // marked as such (no query reaches it, so it costs one record and no encoding).
 template <int D>
-std::vector<Unit> unitsInGrid(std::vector<Unit> units, const MapImage& image) {
+std::vector<Unit> unitsInGrid(std::vector<Unit> units, const CompiledMap& image) {
   const GridBox<D> grid(image);
   size_t kept = 0;
   for (Unit u : units) {
@@ -94,11 +94,11 @@ std::vector<Unit> unitsInGrid(std::vector<Unit> units, const MapImage& image) {
   return units;
 }
 
-// A white leaf that meets the grid may be split into children (WhiteLeafEncoder): those beyond
+// A white leaf that meets the grid may be split into children (UnitEncoder): those beyond
 // the grid would be nodes no index entry reaches. They go, so that the leaf index reaches every
 // node once (what Verify::Full checks).
 template <int D>
-void dropNodesOutsideGrid(MapImage& image) {
+void dropNodesOutsideGrid(CompiledMap& image) {
   const GridBox<D> grid(image);
   size_t kept = 0;
   for (size_t i = 0; i < image.nodes.size(); ++i) {
@@ -116,7 +116,7 @@ void dropNodesOutsideGrid(MapImage& image) {
 
 // One piece of the encoding: the nodes of a run of units, with tables of its own.
 struct Piece {
-  MapImage image;
+  CompiledMap image;
   FunctionStore functions;
   ListStore lists;
   BuildStats stats;
@@ -204,7 +204,7 @@ class PieceEncoder {
 
   const std::vector<Unit>& units_;
   Piece& piece_;
-  WhiteLeafEncoder<D> encoder_;
+  UnitEncoder<D> encoder_;
   const int top_;
   const uint32_t maxBricks_;
 };
@@ -234,7 +234,7 @@ std::vector<size_t> pieceStarts(const std::vector<Unit>& units, int d, int top) 
 // Appends a piece to the image, its tables merged into the image's (identical functions and
 // lists stored once, as one build over everything would).
 template <int D>
-void absorbPiece(Piece& piece, MapImage& image, FunctionStore& functions, ListStore& lists, BuildStats& stats) {
+void absorbPiece(Piece& piece, CompiledMap& image, FunctionStore& functions, ListStore& lists, BuildStats& stats) {
   const FunctionStore::RefMap refs = functions.absorb(piece.functions);
   const std::vector<uint32_t> listAt = lists.absorb(piece.lists);
   const uint64_t faceBase = image.faces.size(), brickBase = image.bricks.size();
@@ -270,99 +270,139 @@ void absorbPiece(Piece& piece, MapImage& image, FunctionStore& functions, ListSt
     throw std::runtime_error("the map needs more than 2^28 nodes, the most the .eodm format holds");
 }
 
-// Encodes the units in pieces on `threads` workers and absorbs the pieces in order, so the
-// result does not depend on the number of threads. At most a few pieces per worker wait to be
-// absorbed, which bounds the memory in flight.
+// A piece ready to encode: it shares the map's levels and bound scale.
+void startPiece(Piece& piece, const CompiledMap& image) {
+  piece.image.boundShift = image.boundShift;
+  piece.image.levels = image.levels;
+}
+
+// The pieces encoded on `threads` workers (more than one) and handed to the caller in order. At
+// most a few pieces per worker wait to be absorbed, which bounds the memory in flight; the first
+// exception a worker throws stops the others and is rethrown to the caller.
 template <int D>
-void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options,
-                 MapImage& image, BuildStats& stats) {
-  const std::vector<size_t> starts = pieceStarts(units, D, mixedHeight(D, image.levels, options));
-  const size_t pieces = starts.size() - 1;
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(std::max<size_t>(pieces, 1))));
-  stats.threads = threads;
-  FunctionStore functions;
-  ListStore lists;
-  const size_t window = 4 * static_cast<size_t>(threads);
-  std::vector<std::unique_ptr<Piece>> done(pieces);
-  std::mutex mutex;
-  std::condition_variable changed;
-  size_t next = 0, absorbed = 0;
-  bool failed = false;
-  std::exception_ptr error;
-  auto work = [&] {
+class ParallelEncoding {
+ public:
+  ParallelEncoding(const std::vector<Unit>& units, const std::vector<size_t>& starts, const BoxIndex<D>& index,
+                   const BuildOptions& options, const CompiledMap& image, int threads)
+      : units_(units), starts_(starts), index_(index), options_(options), image_(image),
+        pieces_(starts.size() - 1), window_(4 * static_cast<size_t>(threads)), done_(pieces_) {
+    for (int t = 0; t < threads; ++t) workers_.emplace_back([this] { work(); });
+  }
+
+  // absorb(piece, k) for every piece k in order.
+  template <class Absorb>
+  void run(const Absorb& absorb) {
+    try {
+      for (size_t k = 0; k < pieces_; ++k) {
+        std::unique_ptr<Piece> piece = waitFor(k);
+        if (!piece) break;
+        piece->image.boundShift = image_.boundShift;
+        absorb(*piece, k);
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          absorbed_ = k + 1;
+        }
+        changed_.notify_all();
+      }
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        failed_ = true;
+      }
+      changed_.notify_all();
+      joinAll();
+      throw;
+    }
+    joinAll();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void work() {
     for (;;) {
       size_t k;
       {
-        std::unique_lock<std::mutex> lock(mutex);
-        changed.wait(lock, [&] { return failed || next >= pieces || next < absorbed + window; });
-        if (failed || next >= pieces) return;
-        k = next++;
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] { return failed_ || next_ >= pieces_ || next_ < absorbed_ + window_; });
+        if (failed_ || next_ >= pieces_) return;
+        k = next_++;
       }
       auto piece = std::make_unique<Piece>();
-      piece->image.boundShift = image.boundShift;
-      piece->image.levels = image.levels;
+      startPiece(*piece, image_);
       try {
-        encodePiece<D>(units, starts[k], starts[k + 1], index, options, *piece);
+        encodePiece<D>(units_, starts_[k], starts_[k + 1], index_, options_, *piece);
       } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failed) error = std::current_exception();
-        failed = true;
-        changed.notify_all();
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!failed_) error_ = std::current_exception();
+        failed_ = true;
+        changed_.notify_all();
         return;
       }
-      std::lock_guard<std::mutex> lock(mutex);
-      done[k] = std::move(piece);
-      changed.notify_all();
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_[k] = std::move(piece);
+      changed_.notify_all();
     }
-  };
-  auto report = [&](size_t k) {
+  }
+
+  // Piece k once a worker has encoded it; nullptr when a worker failed.
+  std::unique_ptr<Piece> waitFor(size_t k) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return failed_ || done_[k] != nullptr; });
+    if (failed_) return nullptr;
+    return std::move(done_[k]);
+  }
+
+  void joinAll() {
+    for (std::thread& w : workers_)
+      if (w.joinable()) w.join();
+  }
+
+  const std::vector<Unit>& units_;
+  const std::vector<size_t>& starts_;
+  const BoxIndex<D>& index_;
+  const BuildOptions& options_;
+  const CompiledMap& image_;
+  const size_t pieces_, window_;
+  std::vector<std::unique_ptr<Piece>> done_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  size_t next_ = 0, absorbed_ = 0;
+  bool failed_ = false;
+  std::exception_ptr error_;
+  std::vector<std::thread> workers_;
+};
+
+// Worker threads for `pieces` pieces: the option's count (0: one per core), at most one per piece.
+int encodingThreads(const BuildOptions& options, size_t pieces) {
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  return std::max(1, std::min<int>(threads, static_cast<int>(std::max<size_t>(pieces, 1))));
+}
+
+// Encodes the units in pieces and absorbs the pieces in order, so the result does not depend on
+// the number of threads.
+template <int D>
+void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const BuildOptions& options,
+                 CompiledMap& image, BuildStats& stats) {
+  const std::vector<size_t> starts = pieceStarts(units, D, mixedHeight(D, image.levels, options));
+  const size_t pieces = starts.size() - 1;
+  const int threads = encodingThreads(options, pieces);
+  stats.threads = threads;
+  FunctionStore functions;
+  ListStore lists;
+  auto absorb = [&](Piece& piece, size_t k) {
+    absorbPiece<D>(piece, image, functions, lists, stats);
     if (options.progress) options.progress("encoding", static_cast<double>(k + 1) / pieces);
   };
   if (threads == 1) {
     for (size_t k = 0; k < pieces; ++k) {
       Piece piece;
-      piece.image.boundShift = image.boundShift;
-      piece.image.levels = image.levels;
+      startPiece(piece, image);
       encodePiece<D>(units, starts[k], starts[k + 1], index, options, piece);
-      absorbPiece<D>(piece, image, functions, lists, stats);
-      report(k);
+      absorb(piece, k);
     }
+  } else {
+    ParallelEncoding<D>(units, starts, index, options, image, threads).run(absorb);
   }
-  std::vector<std::thread> workers;
-  for (int t = 0; t < threads && threads > 1; ++t) workers.emplace_back(work);
-  auto joinAll = [&] {
-    for (std::thread& w : workers) w.join();
-  };
-  try {
-    for (size_t k = 0; k < pieces && threads > 1; ++k) {
-      std::unique_ptr<Piece> piece;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        changed.wait(lock, [&] { return failed || done[k] != nullptr; });
-        if (failed) break;
-        piece = std::move(done[k]);
-      }
-      piece->image.boundShift = image.boundShift;
-      absorbPiece<D>(*piece, image, functions, lists, stats);
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        absorbed = k + 1;
-      }
-      changed.notify_all();
-      report(k);
-    }
-  } catch (...) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      failed = true;
-    }
-    changed.notify_all();
-    joinAll();
-    throw;
-  }
-  joinAll();
-  if (error) std::rethrow_exception(error);
   image.cell1 = std::move(functions.cell1);
   image.inner1 = std::move(functions.inner1);
   image.cell2 = std::move(functions.cell2);
@@ -371,7 +411,7 @@ void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const
 }
 
 // The source's extent, checked against the world; the whole world when the source gives none.
-void setExtent(const NodeList& input, MapImage& image) {
+void setExtent(const NodeList& input, CompiledMap& image) {
   const uint32_t edge = uint32_t{1} << image.levels;
   for (int a = 0; a < image.dimension; ++a) {
     const uint32_t lo = input.extent ? input.extent->lo[a] : 0, hi = input.extent ? input.extent->hi[a] : edge;
@@ -385,7 +425,7 @@ void setExtent(const NodeList& input, MapImage& image) {
 }
 
 template <int D>
-void buildNodes(const LeafSet& leaves, const BuildOptions& options, MapImage& image, BuildStats& stats) {
+void buildNodes(const LeafSet& leaves, const BuildOptions& options, CompiledMap& image, BuildStats& stats) {
   auto t0 = Clock::now();
   if (options.progress) options.progress("merging obstacles", 0.0);
   BoxIndex<D> index(mergeBlackLeaves<D>(leaves));
@@ -444,10 +484,10 @@ BuildOptions buildOptionsOf(const fmt::BuildRecord& r) {
   return o;
 }
 
-MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* statsOut, const BuildOptions& options) {
+CompiledMap buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* statsOut, const BuildOptions& options) {
   BuildStats local;
   BuildStats& stats = statsOut ? *statsOut : local;
-  MapImage image;
+  CompiledMap image;
   image.dimension = leaves.dimension;
   image.levels = leaves.levels;
   for (int a = 0; a < 3; ++a) image.origin[a] = input.origin[a];
@@ -466,7 +506,7 @@ MapImage buildEodm(const LeafSet& leaves, const NodeList& input, BuildStats* sta
   return image;
 }
 
-MapImage buildEodm(const NodeList& input, BuildStats* stats, const BuildOptions& options) {
+CompiledMap buildEodm(const NodeList& input, BuildStats* stats, const BuildOptions& options) {
   auto t0 = Clock::now();
   if (options.progress) options.progress("octree", 0.0);
   const LeafSet leaves = buildOctree(input);

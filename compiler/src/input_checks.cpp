@@ -1,4 +1,4 @@
-#include "eodmc/input_checks.hpp"
+#include "input_checks.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -14,6 +14,7 @@
 #include "eodm/world_units.hpp"
 
 #include "eodmc/node_list.hpp"
+#include "reader_messages.hpp"
 
 namespace eodmc {
 

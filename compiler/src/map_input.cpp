@@ -1,4 +1,4 @@
-#include "eodmc/map_input.hpp"
+#include "map_input.hpp"
 
 #include <cmath>
 
@@ -7,10 +7,11 @@
 #include <cstdio>
 
 #include "eodm/format.hpp"
-#include "eodmc/box_nodes.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/occupancy_grid.hpp"
+#include "box_nodes.hpp"
+#include "eodmc/input_error.hpp"
+#include "grid_input.hpp"
+#include "input_checks.hpp"
+#include "memory_budget.hpp"
 
 namespace eodmc {
 
@@ -32,7 +33,7 @@ std::string number(double v) {
   return std::string(buf, r.ptr);
 }
 
-std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OctomapOptions& o) {
+std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OccupancyOptions& o) {
   std::vector<SummaryLine> notes;
   notes.push_back({"input", "OctoMap " + s.treeType + (s.binary ? " (.bt)" : " (.ot)") + ", resolution " +
                                 number(s.resolution) + ", " + std::to_string(s.treeNodes) + " nodes, " +
@@ -42,10 +43,10 @@ std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OctomapOpti
   notes.push_back({"occupied", std::string("p >= ") + threshold +
                                    (s.thresholdOverridden ? " (--occupied-threshold)"
                                                           : " (the tree's threshold, liboctomap isNodeOccupied)")});
-  notes.push_back({"unknown space", o.unknown == UnknownSpace::Free
+  notes.push_back({"unknown space", o.unknown.value_or(UnknownSpace::Free) == UnknownSpace::Free
                                         ? std::string("free")
                                         : "occupied (" + std::to_string(s.unknownNodes) + " black nodes)"});
-  std::string crop = o.bbox ? "--bbox" : "occupied leaves + " + std::to_string(o.margin) + " voxel margin";
+  std::string crop = o.bbox ? "--bbox" : "occupied leaves + " + std::to_string(o.margin.value_or(kDefaultMargin)) + " voxel margin";
   crop += ": voxels";
   for (int a = 0; a < 3; ++a)
     crop += std::string(a ? " x " : " ") + "[" + std::to_string(s.cropLo[a]) + ", " + std::to_string(s.cropHi[a]) + ")";
@@ -88,15 +89,15 @@ const char* inputFormatName(InputFormat format) {
   return "?";
 }
 
-MapInput readMapInput(const std::string& path, InputFormat format, const InputOptions& options) {
+MapInput readMapInput(const std::string& path, InputFormat format, const CompileOptions& options, uint64_t maxMemory) {
   MapInput in;
   in.files.push_back(path);
   if (format == InputFormat::Lin) {
-    in.list = LinReader(options.convention).readFile(path);
+    in.list = LinReader(options.levelConvention.value_or(LevelConvention::Depth)).readFile(path);
   } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
-    const bool unknownBlocked = options.octomap.unknown == UnknownSpace::Occupied;
+    const bool unknownBlocked = options.occupancy.unknown == UnknownSpace::Occupied;
     const OccupancyGrid grid =
-        format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked, options.maxMemory);
+        format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked, maxMemory);
     in.list = gridToNodeList(grid);
     if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
     if (format == InputFormat::RosMap) {
@@ -113,21 +114,20 @@ MapInput readMapInput(const std::string& path, InputFormat format, const InputOp
       in.notes.push_back({"unknown space", std::string(unknownBlocked ? "occupied" : "free") + " (" +
                                                std::to_string(grid.unknownCells) + " unknown cells)"});
   } else {
-    OctomapOptions octomap = options.octomap;
-    octomap.maxMemory = options.maxMemory;
     OctomapSummary summary;
-    in.list = OctomapReader(octomap).readFile(path, &summary);
-    in.notes = octomapNotes(summary, octomap);
+    in.list = OctomapReader(options.occupancy, maxMemory).readFile(path, &summary);
+    in.notes = octomapNotes(summary, options.occupancy);
   }
   if (format == InputFormat::Lin || format == InputFormat::MovingAi) {
     if (options.resolution) in.list.voxelSize = *options.resolution;
-    if (options.origin)
-      for (int a = 0; a < 3; ++a) in.list.origin[a] = a < in.list.dimension ? (*options.origin)[a] : 0.0;
+    if (!options.origin.empty())
+      for (int a = 0; a < 3; ++a)
+        in.list.origin[a] = a < in.list.dimension && a < static_cast<int>(options.origin.size()) ? options.origin[a] : 0.0;
     // The readers' one rule (eodm/world_units.hpp), for the units given on the command line.
-    if (options.resolution || options.origin)
+    if (options.resolution || !options.origin.empty())
       checkWorldUnits(path + " (--resolution, --origin)", in.list.voxelSize, in.list.origin, in.list.dimension);
   }
-  checkMemoryBudget(path, in.list.nodes.size(), "black nodes", options.maxMemory);
+  checkMemoryBudget(path, in.list.nodes.size(), "black nodes", maxMemory);
   return in;
 }
 

@@ -1,4 +1,4 @@
-#include "eodmc/map_rebuild.hpp"
+#include "map_rebuild.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,10 +7,10 @@
 #include <stdexcept>
 
 #include "eodm/format.hpp"
-#include "eodmc/box_nodes.hpp"
-#include "eodmc/eodm_builder.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/memory_budget.hpp"
+#include "box_nodes.hpp"
+#include "eodm_builder.hpp"
+#include "compiled_map.hpp"
+#include "memory_budget.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {

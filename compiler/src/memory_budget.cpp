@@ -1,4 +1,4 @@
-#include "eodmc/memory_budget.hpp"
+#include "memory_budget.hpp"
 
 #include <unistd.h>
 
@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "eodmc/node_list.hpp"
+#include "eodmc/input_error.hpp"
 
 namespace eodmc {
 

@@ -1,10 +1,10 @@
-#include "eodmc/png_image.hpp"
+#include "png_image.hpp"
 
 #include <png.h>
 
 #include <stdexcept>
 
-#include "eodmc/map_image.hpp"
+#include "compiled_map.hpp"
 
 namespace eodmc {
 

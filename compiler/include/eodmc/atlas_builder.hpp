@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "eodm/atlas_format.hpp"
-#include "eodmc/compile.hpp"
+#include "eodmc/eodmc.hpp"
 #include "eodmc/node_list.hpp"
 
 namespace eodmc {

@@ -16,7 +16,7 @@
 #include "eodm/atlas_format.hpp"
 #include "eodm/content_hash.hpp"
 #include "eodmc/atlas_builder.hpp"
-#include "eodmc/map_input.hpp"
+#include "eodmc/eodmc.hpp"
 #include "number_text.hpp"
 #include "output_file.hpp"
 #include "progress_line.hpp"
@@ -43,21 +43,16 @@ struct BuildArgs {
 
 int runBuild(const BuildArgs& o) {
   const Clock::time_point start = Clock::now();
-  const InputFormat format = inputFormatOf(o.source);
-  InputOptions input;
-  if (o.unknown == "occupied") {
-    if (format != InputFormat::Octomap && format != InputFormat::RosMap)
-      throw std::runtime_error("--unknown does not apply to " + std::string(inputFormatName(format)) + " input " + o.source);
-    input.octomap.unknown = UnknownSpace::Occupied;
-  }
-  const MapInput in = readMapInput(o.source, format, input);
+  CompileOptions input;  // the front door refuses --unknown for a source without unknown space
+  if (o.unknown == "occupied") input.occupancy.unknown = UnknownSpace::Occupied;
+  const NodeList source = readSource(o.source, input);
   AtlasBuildOptions options;
-  options.tileLevels = tileLevelsFor(o.tileSize, in.list.voxelSize, in.list.levels);
-  options.halo = haloVoxelsFor(o.halo, in.list.voxelSize, in.list.levels);
+  options.tileLevels = tileLevelsFor(o.tileSize, source.voxelSize, source.levels);
+  options.halo = haloVoxelsFor(o.halo, source.voxelSize, source.levels);
   options.jobs = o.jobs;
   ProgressLine progress("eodmc atlas build", !o.quiet);
   options.progress = [&progress](size_t done, size_t total) { progress.report("tiles", double(done) / double(total)); };
-  const AtlasResult r = buildAtlas(in.list, o.dir, options);
+  const AtlasResult r = buildAtlas(source, o.dir, options);
   progress.clear();
   if (o.quiet) return 0;
   const fmt::AtlasHeader& h = r.header;

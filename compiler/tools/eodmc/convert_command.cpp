@@ -5,11 +5,11 @@
 #include <string>
 
 #include "command.hpp"
-#include "eodmc/lin_writer.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/temporary_file.hpp"
-#include "eodmc/map_input.hpp"
-#include "eodmc/octree.hpp"
+#include "compiled_map.hpp"
+#include "lin_writer.hpp"
+#include "map_input.hpp"
+#include "octree.hpp"
+#include "temporary_file.hpp"
 
 namespace eodmc::cli {
 
@@ -26,8 +26,8 @@ class ConvertCommand : public Command {
 
   int run() override {
     const InputFormat format = inputFormatOf(input_);
-    InputOptions options;
-    options.octomap.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
+    CompileOptions options;
+    options.occupancy.unknown = unknown_ == "occupied" ? UnknownSpace::Occupied : UnknownSpace::Free;
     const MapInput in = readMapInput(input_, format, options);
     refuseOutputOverInputs(in.files, output_);
     const LeafSet leaves = buildOctree(in.list);

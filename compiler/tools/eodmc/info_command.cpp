@@ -11,9 +11,9 @@
 #include "number_text.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "input_checks.hpp"
+#include "compiled_map.hpp"
+#include "map_file_io.hpp"
 
 namespace eodmc::cli {
 

@@ -14,10 +14,10 @@
 #include "query_input.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
+#include "compiled_map.hpp"
 #include "eodm/picture.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/png_image.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "map_file_io.hpp"
+#include "png_image.hpp"
 
 namespace eodmc::cli {
 

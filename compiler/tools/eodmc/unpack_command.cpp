@@ -13,11 +13,11 @@
 
 #include "command.hpp"
 #include "eodm/eodm.hpp"
-#include "eodmc/input_checks.hpp"
-#include "eodmc/map_image.hpp"
-#include "eodmc/memory_budget.hpp"
-#include "eodmc/temporary_file.hpp"
-#include "eodmc/zstd_packing.hpp"
+#include "input_checks.hpp"
+#include "compiled_map.hpp"
+#include "memory_budget.hpp"
+#include "temporary_file.hpp"
+#include "map_file_io.hpp"
 
 namespace eodmc::cli {
 

@@ -1,10 +1,10 @@
-#include "eodmc/zstd_packing.hpp"
+#include "map_file_io.hpp"
 
 #include <zstd.h>
 
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
-#include "eodmc/input_checks.hpp"
+#include "input_checks.hpp"
 
 #include <unistd.h>
 
@@ -175,7 +175,7 @@ eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize)
   return h;
 }
 
-size_t writeMapFile(const std::string& path, const MapImage& image, bool packed) {
+size_t writeMapFile(const std::string& path, const CompiledMap& image, bool packed) {
   const AlignedBytes bytes = serialize(image);
   if (packed) {
     const AlignedBytes zst = packZstd(bytes.data(), bytes.size());

@@ -3,14 +3,14 @@
 // to any obstacle box in bound units, capped at 255. A collision check reads it first.
 #pragma once
 
-#include "eodmc/box_index.hpp"
-#include "eodmc/map_image.hpp"
+#include "box_index.hpp"
+#include "compiled_map.hpp"
 
 namespace eodmc {
 
 // Sets topLowerLevels and topLower from the grid chooseGrid() set, the boxes of `index` and
 // boundShift, on `threads` workers (0: every core); the bytes do not depend on the count.
 template <int D>
-void buildLowerGrid(const BoxIndex<D>& index, int threads, MapImage& image);
+void buildLowerGrid(const BoxIndex<D>& index, int threads, CompiledMap& image);
 
 }  // namespace eodmc

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "eodm/format.hpp"
+#include "eodmc/aligned_bytes.hpp"
 
 namespace eodmc {
 
@@ -16,7 +17,7 @@ struct NodePlace {
   uint8_t height;  // edge 2^height voxels
 };
 
-struct MapImage {
+struct CompiledMap {
   int dimension = 0;
   int levels = 0;
   int topLevels = 0;
@@ -55,25 +56,9 @@ struct SectionBytes {
   const void* data;
   uint64_t bytes;
 };
-std::vector<SectionBytes> sectionBytes(const MapImage& image);
+std::vector<SectionBytes> sectionBytes(const CompiledMap& image);
 
-// The bytes of the file; 64-byte aligned in memory so eodm::Map::view can read it in place.
-class AlignedBytes {
- public:
-  explicit AlignedBytes(size_t size = 0) : words_((size + 63) / 64), size_(size) {}
-  unsigned char* data() { return reinterpret_cast<unsigned char*>(words_.data()); }
-  const unsigned char* data() const { return reinterpret_cast<const unsigned char*>(words_.data()); }
-  size_t size() const { return size_; }
-
- private:
-  struct alignas(64) Block {
-    unsigned char bytes[64];
-  };
-  std::vector<Block> words_;
-  size_t size_;
-};
-
-AlignedBytes serialize(const MapImage& image);
+AlignedBytes serialize(const CompiledMap& image);
 
 // Writes through a temporary file in the same directory and renames it into place, so readers
 // see the old file or the new one, never a partial file. An existing device or FIFO (say
