@@ -120,15 +120,39 @@ TEST_F(HostileInput, GridImagesAreBoundedByTheirBytes) {
   auto be32 = [](uint32_t v) {
     return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
   };
+  // The chunk's CRC is right, so that libpng accepts the header and the size check itself is
+  // what refuses it (a bad CRC would be refused by libpng first, and hide a missing check).
+  auto crc32 = [](const std::string& bytes) {
+    uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char b : bytes) {
+      c ^= b;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1)));
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
   const std::string ihdr = "IHDR" + be32(60000) + be32(60000) + std::string{8, 0, 0, 0, 0};
-  std::string png = "\x89PNG\r\n\x1a\n" + be32(13) + ihdr + be32(0x0) /* CRC, ignored below */;
+  // Then the start of a deflate stream and the end: libpng reads the header up to the first
+  // IDAT, and the pixels are never reached.
+  const std::string idat = "IDAT" + std::string("\x78\x9c", 2), iend = "IEND";
+  std::string png = "\x89PNG\r\n\x1a\n" + be32(13) + ihdr + be32(crc32(ihdr)) + be32(2) + idat + be32(crc32(idat)) +
+                    be32(0) + iend + be32(crc32(iend));
   file("bomb.png", png);
   const RunResult r = run(std::string(kLimit) + "exec timeout 60 " + quote(EODMC_PATH) + " build " +
                           quote(file("bomb.yaml", "image: bomb.png\nresolution: 0.05\norigin: [0, 0, 0]\n")) + " -o " +
                           quote(dir_ / "never.eodm"));
   EXPECT_NE(r.status, 0);
   EXPECT_TRUE(contains(r.err, "bomb.png")) << r.err;
+  EXPECT_TRUE(contains(r.err, "declares 60000 x 60000")) << r.err;  // the size check, not libpng
   EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
+}
+
+// Numbers in a map's .yaml are written in full: an exponent needs its digits.
+TEST_F(HostileInput, YamlNumbersNeedTheirExponentDigits) {
+  file("two.pgm", std::string("P5\n2 2\n255\n") + std::string(4, char(255)));
+  for (const char* resolution : {"0.05e", "1e+", "5E-"})
+    refused(file(std::string("e") + resolution + ".yaml",
+                 std::string("image: two.pgm\nresolution: ") + resolution + "\norigin: [0, 0, 0]\n"),
+            "resolution");
 }
 
 // A pixel above maxval is refused in a binary PGM as in a text one (it would scale past 255

@@ -708,6 +708,33 @@ TEST(MotionCheck, RandomMotionsThroughARealScan) {
   EXPECT_GT(tally.collisions + tally.free, 20);
 }
 
+// Contact counts as collision for a robot's sphere too: one exactly touching a box's face (the
+// distance equal to the radius, exact in binary) collides, one a hair smaller does not.
+TEST(SphereCheck, ASphereExactlyTouchingCollides) {
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = 5;
+  const uint32_t lo[3] = {10, 10, 10}, hi[3] = {14, 14, 14};
+  eodm::test::addBox(list, lo, hi);
+  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  RobotPose pose;
+  pose.centres = {Eigen::Vector3d(16.5, 12, 12), Eigen::Vector3d(2, 2, 2)};
+  for (SphereRule rule : {SphereRule::Exact, SphereRule::Conservative}) {
+    pose.radii = {2.5, 0.5};  // the first touches the face x = 14
+    EXPECT_TRUE(eodm::robot::collides(map, pose, rule));
+    EXPECT_EQ(eodm::robot::countNotFree(map, pose, rule), 1u);
+    SphereCheck checks[2];
+    eodm::robot::checkSpheres(map, pose, checks, rule);
+    EXPECT_EQ(checks[0].status, SphereStatus::Collision);  // touching, not near
+    EXPECT_EQ(checks[1].status, SphereStatus::Free);
+    pose.radii = {2.5 - 1.0 / 1024, 0.5};
+    if (rule == SphereRule::Exact) {
+      EXPECT_FALSE(eodm::robot::collides(map, pose, rule));
+    }
+  }
+}
+
 TEST(MotionCheck, BadInputIsRefusedAndScratchIsReused) {
   SKIP_WITHOUT_SHARED();
   const RobotModel m = RobotModel::load(kPanda.string());

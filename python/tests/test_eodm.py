@@ -391,3 +391,13 @@ def test_robot_motion_is_certified(tmp_path):
     assert found > 0
     with pytest.raises(ValueError):
         robot.check_motion(m, q0[:3], q1, base=base)
+
+
+def test_points_of_the_wrong_width_are_refused(tmp_path):
+    """A (4,) array is not one 3D point, nor (n, 2) points of a 3D map: every call says so."""
+    m, _ = random_map(tmp_path, 3, 4, 4, 31)
+    for bad in (np.zeros(4), np.zeros(2), np.zeros((5, 2)), np.zeros((5, 4)), np.zeros((2, 3, 3))):
+        for call in (lambda p: m.distance(p), lambda p: m.signed_distance(p), lambda p: m.collides(p, 1.0),
+                     lambda p: m.check(p, 1.0), lambda p: m.closest(p), lambda p: m.gradient(p)):
+            with pytest.raises(ValueError):
+                call(bad)
