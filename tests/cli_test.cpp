@@ -1013,7 +1013,7 @@ TEST_F(Cli, InstallReplacesAMappedMapSafely) {
   ASSERT_EQ(planner.distance(p), 0.0);
   const Result r = run("install " + quote(newMap) + " " + quote(live));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "verified")) << r.out;
+  EXPECT_TRUE(contains(r.out, "checked as verify --quick checks")) << r.out;
   EXPECT_EQ(planner.distance(p), 0.0) << "the mapped old map changed under the planner";
   EXPECT_GT(eodm::Map::open(live.string()).distance(p), 0.0);
   // A damaged map is refused and the installed one stays.

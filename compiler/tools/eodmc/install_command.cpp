@@ -29,7 +29,8 @@ class InstallCommand : public Command {
     const AlignedBytes bytes = readMapFile(input_);
     eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});  // throws if damaged
     writeFileAtomically(output_, bytes.data(), bytes.size());
-    std::printf("installed %s as %s (%zu bytes, verified) in %.3f s\n", input_.c_str(), output_.c_str(), bytes.size(),
+    std::printf("installed %s as %s (%zu bytes, checked as verify --quick checks) in %.3f s\n", input_.c_str(),
+                output_.c_str(), bytes.size(),
                 secondsSince(start));
     return 0;
   }

@@ -32,6 +32,10 @@ class VerifyCommand : public Command {
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
     maxMemory_.add(cmd, "a hard cap on the memory the rebuild uses, checked against its measured use as in eodmc build");
+    cmd.footer(
+        "Not proven: the header's world fields (origin, voxel size, extent, the unknown-space rule, the occupancy "
+        "threshold) are taken as the rebuild's input; to prove them, build the source again and compare "
+        "(docs/format.md, \"What verify proves\").");
   }
 
   // Every refusal, whatever finds it, ends in the FAILED line (docs/cli.md).
