@@ -107,18 +107,10 @@ void QueryEngine<D>::searchBlack(const double* v, uint64_t code, int height, Sea
   if (s.splits == 0) return;
   --s.splits;
   const uint64_t childSpan = uint64_t{1} << (D * (height - 1));
-  constexpr int kChildren = 1 << D;
   double distanceOf[kChildren];
   int order[kChildren];
-  const double half = static_cast<double>(uint64_t{1} << (height - 1));
-  for (int c = 0; c < kChildren; ++c) {
-    uint32_t childBase[D];
-    for (int a = 0; a < D; ++a) childBase[a] = base[a] + (((c >> a) & 1) ? static_cast<uint32_t>(half) : 0);
-    distanceOf[c] = cubeDistance(v, childBase, half);
-    int j = c;
-    while (j > 0 && distanceOf[order[j - 1]] > distanceOf[c]) order[j] = order[j - 1], --j;
-    order[j] = c;
-  }
+  const uint32_t half = uint32_t{1} << (height - 1);
+  childrenNearestFirst(base, half, [&](const uint32_t* child) { return cubeDistance(v, child, half); }, distanceOf, order);
   for (int k = 0; k < kChildren; ++k) searchBlack(v, code + uint64_t(order[k]) * childSpan, height - 1, s);
 }
 

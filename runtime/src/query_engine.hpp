@@ -487,6 +487,23 @@ struct QueryEngine {
     return s;
   }
 
+  // The 2^D children of the cube at `base` (edge 2 half voxels), nearest first: their
+  // distances (distanceOf(childBase)) into distance[c] and their order into order[], by an
+  // insertion sort of at most eight. The octree searches visit children in this order.
+  static constexpr int kChildren = 1 << D;
+  template <class DistanceOf>
+  static void childrenNearestFirst(const uint32_t* base, uint32_t half, DistanceOf distanceOf, double* distance,
+                                   int* order) {
+    for (int c = 0; c < kChildren; ++c) {
+      uint32_t childBase[D];
+      for (int a = 0; a < D; ++a) childBase[a] = base[a] + (((c >> a) & 1) ? half : 0);
+      distance[c] = distanceOf(childBase);
+      int j = c;
+      while (j > 0 && distance[order[j - 1]] > distance[c]) order[j] = order[j - 1], --j;
+      order[j] = c;
+    }
+  }
+
   // A black node of the canonical tree: its base code and height.
   struct BlackNode {
     uint64_t code = 0;

@@ -89,18 +89,13 @@ void QueryEngine<D>::searchFree(const double* v, uint64_t code, int height, Free
   if (s.splits == 0) return;
   --s.splits;
   const uint64_t childSpan = uint64_t{1} << (D * (height - 1));
-  constexpr int kChildren = 1 << D;
   double distanceOf[kChildren];
   int order[kChildren];
   const uint32_t half = uint32_t{1} << (height - 1);
-  for (int c = 0; c < kChildren; ++c) {
-    uint32_t childBase[D];
-    for (int a = 0; a < D; ++a) childBase[a] = base[a] + (((c >> a) & 1) ? half : 0);
-    distanceOf[c] = cubeInExtent(childBase, half, lo, hi) ? nearestInBox(v, lo, hi, s.metric, at) : kInf;
-    int j = c;
-    while (j > 0 && distanceOf[order[j - 1]] > distanceOf[c]) order[j] = order[j - 1], --j;
-    order[j] = c;
-  }
+  childrenNearestFirst(
+      base, half,
+      [&](const uint32_t* child) { return cubeInExtent(child, half, lo, hi) ? nearestInBox(v, lo, hi, s.metric, at) : kInf; },
+      distanceOf, order);
   for (int k = 0; k < kChildren && distanceOf[order[k]] < s.best; ++k)
     searchFree(v, code + uint64_t(order[k]) * childSpan, height - 1, s);
 }
