@@ -26,6 +26,7 @@ add_library(eodm_compiler
   src/leaf_index_builder.cpp
   src/lower_grid_builder.cpp
   src/unit_encoder.cpp
+  src/euclidean_lists.cpp
   src/compiled_map.cpp
   src/map_rebuild.cpp
   src/map_file_io.cpp)

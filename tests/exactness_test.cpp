@@ -24,9 +24,10 @@ struct Compiled {
   eodm::Map map;
 };
 
-// Which encoding of the white leaves a test exercises: the default mix, faces only (§1-4)
-// or candidate lists wherever possible (§6).
-enum class Encoding { Mixed, Faces, Lists };
+// Which encoding of the white leaves a test exercises: the default mix, faces only (§1-4),
+// candidate lists wherever possible (§6), or the default mix with Euclidean parts (§8) kept only
+// where they are a box or two long, so that lists with and without them meet in one map.
+enum class Encoding { Mixed, Faces, Lists, ShortEuclidean };
 
 Compiled compile(const eodmc::NodeList& list, Encoding encoding = Encoding::Mixed) {
   eodmc::LeafSet leaves = eodmc::buildOctree(list);
@@ -34,6 +35,7 @@ Compiled compile(const eodmc::NodeList& list, Encoding encoding = Encoding::Mixe
   if (encoding == Encoding::Faces) options.maxListLength = 0;
   if (encoding == Encoding::Lists) options.maxListLength = 511;
   if (encoding == Encoding::Mixed) options.maxLongListLength = 24;  // long lists and faces both occur
+  if (encoding == Encoding::ShortEuclidean) options.maxEuclideanListLength = 2;
   eodmc::CompiledMap image = eodmc::buildEodm(leaves, list, nullptr, options);
   eodmc::AlignedBytes bytes = eodmc::serialize(image);
   eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
@@ -172,6 +174,7 @@ void checkMap(const eodmc::NodeList& list, int count, uint32_t seed, const std::
   checkMapEncoded(list, count, seed, what + " [faces]", Encoding::Faces);
   checkMapEncoded(list, count, seed, what + " [mixed]", Encoding::Mixed);
   checkMapEncoded(list, count / 2, seed, what + " [lists]", Encoding::Lists);
+  checkMapEncoded(list, count / 2, seed, what + " [short Euclidean parts]", Encoding::ShortEuclidean);
 }
 
 TEST(Exactness, RandomBoxes2D) {

@@ -57,6 +57,7 @@ std::map<std::string, Field> layout() {
       EODM_FIELD("BuildRecord.maxBrickListLength", fmt::BuildRecord, maxBrickListLength),
       EODM_FIELD("BuildRecord.maxMixedLevels", fmt::BuildRecord, maxMixedLevels),
       EODM_FIELD("BuildRecord.maxMixedBricks", fmt::BuildRecord, maxMixedBricks),
+      EODM_FIELD("BuildRecord.maxEuclideanListLength", fmt::BuildRecord, maxEuclideanListLength),
       EODM_FIELD("BuildRecord.reserved", fmt::BuildRecord, reserved),
       // The atlas manifest (atlas_format.hpp).
       EODM_FIELD("AtlasHeader.magic", fmt::AtlasHeader, magic),

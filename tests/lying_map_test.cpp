@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -265,13 +266,16 @@ TEST_F(LyingMap, TheRebuildCatchesWrongEncodings) {
 }
 
 // Every list node and brick of `m` made to name the list at word 0 of Lists, which becomes
-// `count` words entry(0), entry(1), ...; the rest of the section one-box lists, so that it still
-// parses as lists to its end when `count` has the parity of the section's size less one.
+// `count` words entry(0), entry(1), ... and no Euclidean part; the rest of the section one-box
+// lists without one, so that it still parses as lists to its end when the section's size less
+// `count` + 2 is a multiple of 3.
 Bytes allNamingOneList(Bytes m, uint64_t count, const std::function<uint32_t(uint64_t)>& entry) {
   uint32_t* l = m.section<uint32_t>(Id::Lists);
   const uint64_t words = m.records(Id::Lists);
   l[0] = static_cast<uint32_t>(count);
-  for (uint64_t k = 1; k < words; ++k) l[k] = k <= count ? entry(k - 1) : (k - count) % 2 ? 1 : 0;
+  const uint32_t filler[3] = {1, 0, fmt::kNoEuclideanList};
+  for (uint64_t k = 1; k < words; ++k)
+    l[k] = k <= count ? entry(k - 1) : k == count + 1 ? fmt::kNoEuclideanList : filler[(k - count - 2) % 3];
   fmt::NodeRecord* n = m.section<fmt::NodeRecord>(Id::Nodes);
   for (uint64_t i = 0; i < m.records(Id::Nodes); ++i)
     if (n[i].kind() == fmt::NodeKind::List) n[i] = fmt::NodeRecord::make(fmt::NodeKind::List, 0, n[i].centre, n[i].lower);
@@ -315,7 +319,8 @@ TEST(LyingLists, ManyNodesNamingOneLongListCostTheListOnce) {
   const std::string tooLong = fullError(allNamingOneList(good, words - 1, [&](uint64_t k) { return k % boxCount; }));
   EXPECT_NE(tooLong.find("boxes, more than the " + std::to_string(boxCount) + " stored"), std::string::npos) << tooLong;
 
-  const uint64_t count = (words - 1 - boxCount) % 2 == 0 ? boxCount : boxCount - 1;
+  uint64_t count = boxCount;
+  while ((words - count - 2) % 3 != 0) --count;
   const Bytes shared = allNamingOneList(good, count, [&](uint64_t k) { return static_cast<uint32_t>(count - 1 - k); });
   EXPECT_EQ(fullError(shared), "");
   eodmc::AlignedBytes copy(shared.b.size());
@@ -358,9 +363,36 @@ TEST(LyingRebuild, TheRebuildIsBoundedBeforeItAllocates) {
   }
 }
 
+// The lists of `m` without their Euclidean parts, as a file before 2.3 lays them out: the
+// section shorter, its tail zero, the nodes' and bricks' offsets moved.
+Bytes withoutEuclideanParts(Bytes m) {
+  const uint32_t* l = m.section<uint32_t>(Id::Lists);
+  const uint64_t words = m.records(Id::Lists);
+  std::vector<uint32_t> kept;
+  std::map<uint64_t, uint32_t> moved;
+  for (uint64_t at = 0; at < words;) {
+    moved[at] = static_cast<uint32_t>(kept.size());
+    kept.insert(kept.end(), l + at, l + at + 1 + l[at]);
+    at += fmt::listWords(l, words, at, true);
+  }
+  uint32_t* w = m.section<uint32_t>(Id::Lists);
+  std::fill(w, w + words, 0u);
+  std::copy(kept.begin(), kept.end(), w);
+  m.header().sections[static_cast<uint32_t>(Id::Lists) - 1].size = 4 * kept.size();
+  fmt::NodeRecord* n = m.section<fmt::NodeRecord>(Id::Nodes);
+  for (uint64_t i = 0; i < m.records(Id::Nodes); ++i)
+    if (n[i].kind() == fmt::NodeKind::List)
+      n[i] = fmt::NodeRecord::make(fmt::NodeKind::List, moved.at(n[i].item()), n[i].centre, n[i].lower);
+  fmt::Brick* bricks = m.section<fmt::Brick>(Id::Bricks);
+  for (uint64_t i = 0; i < m.records(Id::Bricks); ++i) bricks[i].list = moved.at(bricks[i].list);
+  return m;
+}
+
 // The file as an older minor version wrote it: its sections after the first `sections` gone,
-// their bytes zero.
+// their bytes zero, its lists without Euclidean parts.
 Bytes asMinorVersion(Bytes m, uint16_t minor, uint32_t sections) {
+  m = withoutEuclideanParts(m);
+  m.section<fmt::BuildRecord>(Id::Build)->maxEuclideanListLength = 0;
   fmt::Header& h = m.header();
   for (uint32_t i = sections; i < h.sectionCount; ++i) {
     std::fill(m.b.begin() + h.sections[i].offset, m.b.begin() + h.sections[i].offset + h.sections[i].size, 0);
@@ -393,6 +425,26 @@ TEST_F(LyingMap, AFormat21FileAnswersAsBefore) {
     ADD_FAILURE() << "a 2.1 file was compared with a 2.2 rebuild";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("format 2.1 cannot be compared"), std::string::npos) << e.what();
+  }
+}
+
+// A 2.2 file, whose lists have no Euclidean parts, gives the same Euclidean answers from the
+// box tree as a 2.3 file gives from its lists.
+TEST_F(LyingMap, AFormat22FileAnswersEuclideanQueriesFromTheTree) {
+  const Bytes b = asMinorVersion(*good_, 2, fmt::kSectionCount);
+  EXPECT_EQ(fullError(b), "");
+  const eodm::Map now = eodm::Map::view(good_->b.data(), good_->b.size());
+  const eodm::Map old = eodm::Map::view(b.b.data(), b.b.size());
+  double lo[3], hi[3];
+  now.extent(lo, hi);
+  std::mt19937 rng(8);
+  for (int i = 0; i < 5000; ++i) {
+    double p[3] = {0, 0, 0};
+    for (int a = 0; a < now.dimension(); ++a) p[a] = std::uniform_real_distribution<double>(lo[a], hi[a])(rng);
+    const double d = now.distance(p, eodm::Metric::Euclidean);
+    ASSERT_NEAR(d, old.distance(p, eodm::Metric::Euclidean), 1e-12 * std::max(1.0, d)) << i;
+    const double r = std::uniform_real_distribution<double>(0, 6)(rng) * now.voxelSize();
+    ASSERT_EQ(now.check(p, r, eodm::Metric::Euclidean), old.check(p, r, eodm::Metric::Euclidean)) << i;
   }
 }
 

@@ -88,8 +88,37 @@ class BoxIndex {
     if (!nodes_.empty()) within(0, lo, hi, radius, skip, f);
   }
 
+  // Calls f(index) for every box whose squared L2 distance from the box [lo, hi] (half voxels)
+  // is at most `bound`, in index order, while f returns true. f may lower `bound`: every subtree
+  // after that is pruned by the new one.
+  template <class F>
+  void withinSquared(const int64_t* lo, const int64_t* hi, int64_t& bound, F&& f) const {
+    if (!nodes_.empty()) withinSquared(0, lo, hi, bound, f);
+  }
+
  private:
   static constexpr uint32_t kLeafSize = eodm::format::kBoxTreeLeafBoxes;
+
+  static int64_t squared(const int64_t* lo, const int64_t* hi, const Box<D>& b) {
+    int64_t s = 0;
+    for (int a = 0; a < D; ++a) {
+      const int64_t g = std::max<int64_t>({0, 2 * int64_t{b.lo[a]} - hi[a], lo[a] - 2 * int64_t{b.hi[a]}});
+      s += g * g;
+    }
+    return s;
+  }
+
+  template <class F>
+  bool withinSquared(uint32_t n, const int64_t* lo, const int64_t* hi, int64_t& bound, F& f) const {
+    const Node& node = nodes_[n];
+    if (squared(lo, hi, node.bounds) > bound) return true;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i)
+        if (squared(lo, hi, boxes_[i]) <= bound && !f(i)) return false;
+      return true;
+    }
+    return withinSquared(n + 1, lo, hi, bound, f) && withinSquared(node.right, lo, hi, bound, f);
+  }
 
   struct Node {
     Box<D> bounds;

@@ -407,7 +407,12 @@ void encodeUnits(const std::vector<Unit>& units, const BoxIndex<D>& index, const
   image.inner1 = std::move(functions.inner1);
   image.cell2 = std::move(functions.cell2);
   image.inner2 = std::move(functions.inner2);
-  image.lists = lists.release();
+  // The lists laid out: nodes and bricks named them by id until now.
+  std::vector<uint32_t> offsets;
+  image.lists = lists.release(options.maxEuclideanListLength, offsets);
+  for (fmt::NodeRecord& r : image.nodes)
+    if (r.kind() == fmt::NodeKind::List) r = fmt::NodeRecord::make(r.kind(), offsets[r.item()], r.centre, r.lower);
+  for (fmt::Brick& b : image.bricks) b.list = offsets[b.list];
 }
 
 // The source's extent, checked against the world; the whole world when the source gives none.
@@ -470,6 +475,7 @@ fmt::BuildRecord buildRecordOf(const BuildOptions& o) {
   r.maxBrickListLength = o.maxBrickListLength;
   r.maxMixedLevels = static_cast<uint32_t>(std::max(0, o.maxMixedLevels));
   r.maxMixedBricks = o.maxMixedBricks;
+  r.maxEuclideanListLength = o.maxEuclideanListLength;
   return r;
 }
 
@@ -481,6 +487,7 @@ BuildOptions buildOptionsOf(const fmt::BuildRecord& r) {
   o.maxBrickListLength = r.maxBrickListLength;
   o.maxMixedLevels = static_cast<int>(std::min<uint32_t>(r.maxMixedLevels, 16));
   o.maxMixedBricks = r.maxMixedBricks;
+  o.maxEuclideanListLength = r.maxEuclideanListLength;
   return o;
 }
 

@@ -112,6 +112,14 @@ const std::vector<OptionSpec> kOptions = {
        o.build.maxLongListLength = static_cast<uint32_t>(count(v, "max-long-list-length"));
      },
      nullptr},
+    {"max-euclidean-list-length", OptionType::Count, "N", "32", kEverySource,
+     "every candidate list also stores the further boxes that may be nearest in Euclidean distance, when there "
+     "are at most this many; elsewhere Euclidean queries search the box tree (0: everywhere)",
+     {}, 0, UINT32_MAX, 0,
+     [](CompileOptions& o, const OptionValue& v) {
+       o.build.maxEuclideanListLength = static_cast<uint32_t>(count(v, "max-euclidean-list-length"));
+     },
+     nullptr},
     {"unknown", OptionType::Choice, "free|occupied", "free", kUnknownSpace,
      "OctoMap and ROS maps: unmapped space (OctoMap's missing nodes, a ROS map's unknown pixels) is free, or "
      "occupied (the conservative choice: every unmapped node in the crop is an obstacle)",

@@ -47,7 +47,14 @@ UnitEncoder<D>::UnitEncoder(const BoxIndex<D>& index, const BuildOptions& option
       maxList_(options.maxListLength),
       maxLongList_(options.maxListLength > 0 ? options.maxLongListLength : 0),
       maxSplit_(options.maxListLength > 0 ? options.maxSplitLevels : 0),
-      maxBrickList_(options.maxListLength > 0 ? options.maxBrickListLength : 0) {}
+      maxBrickList_(options.maxListLength > 0 ? options.maxBrickListLength : 0),
+      euclidean_(index, options.maxEuclideanListLength) {}
+
+template <int D>
+uint32_t UnitEncoder<D>::addList(const std::vector<uint32_t>& boxes, const int64_t* lo, const int64_t* hi) {
+  const bool complete = euclidean_.extend(lo, hi, boxes, euclideanPart_);
+  return lists_.add(boxes, complete ? &euclideanPart_ : nullptr);
+}
 
 template <int D>
 void UnitEncoder<D>::push(NodeRecord record, const uint32_t* base, int height) {
@@ -327,9 +334,16 @@ void UnitEncoder<D>::emitList(const ListPart& part) {
   int64_t centre[D];
   for (int a = 0; a < D; ++a) centre[a] = 2 * int64_t{part.base[a]} + (int64_t{1} << part.height);
   sortByDistance(boxes, centre);
+  int64_t lo[D], hi[D];
+  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{part.base[a]}, hi[a] = lo[a] + (int64_t{2} << part.height);
+  // A Box node's one box is its Euclidean list too (format.hpp): one box stays a Box node only
+  // when no other box is ever nearer in L2 on the cell.
+  const bool complete = euclidean_.extend(lo, hi, boxes, euclideanPart_);
   const NodeRecord record =
-      boxes.size() == 1 ? NodeRecord::make(NodeKind::Box, boxes[0], part.centre, part.lower)
-                        : NodeRecord::make(NodeKind::List, lists_.add(boxes), part.centre, part.lower);
+      boxes.size() == 1 && complete && euclideanPart_.empty()
+          ? NodeRecord::make(NodeKind::Box, boxes[0], part.centre, part.lower)
+          : NodeRecord::make(NodeKind::List, lists_.add(boxes, complete ? &euclideanPart_ : nullptr), part.centre,
+                             part.lower);
   push(record, part.base, part.height);
 }
 
@@ -424,7 +438,9 @@ int64_t UnitEncoder<D>::brickCandidates(const uint32_t* base, uint64_t black) {
 template <int D>
 void UnitEncoder<D>::emitBrick(const uint32_t* base, uint64_t black, int64_t lowest) {
   const uint32_t brick = checkedItem(image_.bricks.size(), "bricks");
-  image_.bricks.push_back({black, lists_.add(brickList_), 0});
+  int64_t lo[D], hi[D];
+  for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + (int64_t{2} << fmt::brickLevels(D));
+  image_.bricks.push_back({black, addList(brickList_, lo, hi), 0});
   // `lower` bounds the distance at the brick's white voxels only: the runtime reads it after
   // the voxel's black bit.
   push(NodeRecord::make(NodeKind::Brick, brick, 0, roundedDown(lowest, shift_)), base, fmt::brickLevels(D));

@@ -25,6 +25,7 @@
 #include "eodm_builder.hpp"
 #include "list_store.hpp"
 #include "compiled_map.hpp"
+#include "euclidean_lists.hpp"
 #include "region_builder.hpp"
 
 namespace eodmc {
@@ -89,6 +90,8 @@ class UnitEncoder {
   // The leaf at `base` of edge 2^height with the candidates in list_ as a list part.
   ListPart listPart(const uint32_t* base, int height, uint16_t centreBound) const;
   void emitList(const ListPart& part);
+  // The list's offset in Lists, with its Euclidean part for the cell [lo, hi] (half voxels).
+  uint32_t addList(const std::vector<uint32_t>& boxes, const int64_t* lo, const int64_t* hi);
   // The union of the candidate lists of the white voxels of the brick-sized cell at `base` into
   // brickList_ (black: its black voxels), and the exact minimum distance over those voxels.
   int64_t brickCandidates(const uint32_t* base, uint64_t black);
@@ -150,6 +153,8 @@ class UnitEncoder {
   const size_t maxLongList_;
   const int maxSplit_;
   const size_t maxBrickList_;
+  EuclideanLists<D> euclidean_;
+  std::vector<uint32_t> euclideanPart_;
 
   std::vector<uint32_t> list_;
   std::vector<uint32_t> brickList_;

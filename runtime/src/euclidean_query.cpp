@@ -11,6 +11,22 @@ double QueryEngine<D>::euclideanInVoxels(const double* v, int64_t& box) const {
   uint32_t cell[D];
   const uint64_t code = voxelOf(v, cell);
   const Node n = nodeOf(code, cell);
+  const fmt::NodeRecord& r = record(n);
+  if (r.black()) return 0.0;
+  // Where the lists carry their Euclidean part, the distance is their minimum, as the L1 one is
+  // (§8): no bound, no walk.
+  EuclideanCandidates c;
+  if (euclideanCandidates(r, c)) {
+    if (r.kind() == NodeKind::Brick && brickOf(r)->isBlack(brickVoxel(code))) return 0.0;
+    prefetchBoxes(c.listed);
+    prefetchBoxes(c.extra);
+    double squared = kInf;
+    box = nearestSquared(c.listed, v, squared);
+    if (const int64_t nearer = nearestSquared(c.extra, v, squared); nearer >= 0) box = nearer;
+    if (squared == 0.0) box = -1;  // in or on an obstacle, as the L1 distance says there
+    if (box >= 0 || squared == 0.0) return std::sqrt(squared);
+    // A damaged file's lists name no box: the walk below answers.
+  }
   const double d1 = 0.5 * distanceInHalfVoxels(n, code, v);
   if (d1 == 0.0 || !std::isfinite(d1)) return d1;
   // Widened by a rounding error: a box exactly at d1 (a nearest point straight along an axis)
@@ -54,13 +70,27 @@ template <int D>
 Status QueryEngine<D>::checkEuclidean(const double* p, double r) const {
   Pending q;
   if (!locate(p, r * std::sqrt(double{D}) * (1 + 1e-12), q)) return Status::Outside;
-  if (decide(q) == Status::Free) return Status::Free;  // d1 > sqrt(D) r, so d2 >= d1 / sqrt(D) > r
   const double rv = failClosed(r) * m.invVoxelSize;
-  const Node n = nodeOf(q.code, q.cell);  // not free: decide() got past the TopLower byte and set q.code
+  // The L1 steps with the radius sqrt(D) r: where they prove that ball free, d2 >= d1 / sqrt(D) > r.
+  Status status;
+  Node n;
+  if (decideByTopLower(q, status)) return status;  // free
+  if (decideAtTop(q, status, n)) return status;  // free, or inside a black top cell
+  const fmt::NodeRecord& nr = record(n);
+  if (nr.black()) return Status::Collision;
+  const Bounds b = bounds(nr, n, q.v);
+  if (q.rInHalfVoxels < b.lower || (nr.kind() == NodeKind::Bounded && q.rInHalfVoxels < b.upper))
+    return Status::Free;
+  EuclideanCandidates c;
+  if (euclideanCandidates(nr, c)) {
+    if (nr.kind() == NodeKind::Brick && brickOf(nr)->isBlack(brickVoxel(q.code))) return Status::Collision;
+    prefetchBoxes(c.extra);
+    return anyWithin(c.listed, q.v, rv) || anyWithin(c.extra, q.v, rv) ? Status::Collision : Status::Free;
+  }
   if (0.5 * distanceInHalfVoxels(n, q.code, q.v) <= rv) return Status::Collision;  // d2 <= d1 <= r
   // A listed box within r is a witness; only a free answer needs the whole tree.
   double best = rv;
-  if (nearestListed(record(n), q.v, best) >= 0) return Status::Collision;
+  if (nearestListed(nr, q.v, best) >= 0) return Status::Collision;
   return searchBoxTree(q.v, best, Metric::Euclidean, true) >= 0 ? Status::Collision : Status::Free;
 }
 
@@ -96,8 +126,57 @@ Hit QueryEngine<D>::closest(const double* p, Metric metric) const {
 }
 
 template <int D>
+bool QueryEngine<D>::gradientFromLists(const double* v, Metric metric, double* g) const {
+  uint32_t cell[D];
+  const uint64_t code = voxelOf(v, cell);
+  const fmt::NodeRecord& r = record(nodeOf(code, cell));
+  if (r.black() || (r.kind() == NodeKind::Brick && (brickOf(r) == nullptr || brickOf(r)->isBlack(brickVoxel(code)))))
+    return false;
+  // The boxes that hold a nearest one in the metric: the node's list in L1 (§6), with its
+  // Euclidean part in L2 (§8).
+  EuclideanCandidates c;
+  if (metric == Metric::Euclidean) {
+    if (!euclideanCandidates(r, c)) return false;
+  } else if (r.kind() == NodeKind::Box) {
+    c.one = r.item();
+    c.listed = {&c.one, 1};
+  } else if (r.kind() == NodeKind::List) {
+    c.listed = listAt(r.item());
+  } else if (r.kind() == NodeKind::Brick) {
+    c.listed = listAt(brickOf(r)->list);
+  } else {
+    return false;
+  }
+  double best = kInf;
+  int64_t box = -1;
+  for (const ListView& l : {c.listed, c.extra})
+    for (uint64_t i = 0; i < l.count; ++i) {
+      if (l.boxes[i] >= t.boxCount) continue;
+      const int32_t* lo = t.boxes + 2 * D * uint64_t{l.boxes[i]};
+      const double d = boxDistance(lo, lo + D, v, metric);
+      if (d < best) best = d, box = l.boxes[i];
+    }
+  if (box < 0 || !(best > 0) || !std::isfinite(best)) return false;  // on a surface: the tie rule
+  // The nearest point of a box is v clamped to it, in either metric (§8).
+  const int32_t* lo = t.boxes + 2 * D * static_cast<uint64_t>(box);
+  double dir[D], l1 = 0, squares = 0;
+  for (int a = 0; a < D; ++a) {
+    dir[a] = v[a] - std::min<double>(std::max<double>(v[a], lo[a]), lo[D + a]);
+    l1 += std::fabs(dir[a]), squares += dir[a] * dir[a];
+  }
+  const double norm = metric == Metric::L1 ? l1 : std::sqrt(squares);
+  if (!(norm > 0)) return false;
+  for (int a = 0; a < D; ++a) g[a] = dir[a] / norm;
+  return true;
+}
+
+template <int D>
 bool QueryEngine<D>::gradient(const double* p, Metric metric, double* g) const {
   for (int a = 0; a < D; ++a) g[a] = 0.0;
+  // Outside obstacles, in a node whose lists name a nearest box, the gradient is the vector
+  // from that box's nearest point: no closest() search for the black node that holds it.
+  double v[D];
+  if (toVoxels(p, v) && gradientFromLists(v, metric, g)) return true;
   const Hit h = closest(p, metric);
   if (!h.found() || !std::isfinite(h.signedDistance)) return false;
   // The signed distance grows away from the nearest obstacle point outside, toward the nearest

@@ -255,6 +255,7 @@ void Map::bind(const void* data, size_t size, const std::string& name, const Ope
   }
   s_.leafCount = h.leafCount;
   s_.whiteCount = h.whiteCount;
+  s_.euclideanLists = h.versionMinor >= fmt::kEuclideanListsMinor;
   if (options.verify == Verify::Full) verifyContents(name);
 }
 

@@ -227,8 +227,34 @@ struct ContentVerifier {
       std::sort(sortedLists.begin() + static_cast<std::ptrdiff_t>(list + 1),
                 sortedLists.begin() + static_cast<std::ptrdiff_t>(list + 1 + count));
       listStart[list] = true;
-      list += count + 1;
+      if (m.euclideanLists) list = euclideanPart(list, list + count + 1, what, seenIn);
+      else list += count + 1;
     }
+  }
+
+  // The Euclidean part (2.3) of the list `what` at word `list`, starting at word `part`: a count,
+  // or kNoEuclideanList, then that many boxes, none named twice in the list or its part (seenIn
+  // marks the list's own with `list`). Returns the word after it. That the part holds a box nearest in L2
+  // everywhere on the node, only the rebuild proves (docs/format.md, "What verify proves").
+  uint64_t euclideanPart(uint64_t list, uint64_t part, const std::string& what, std::vector<uint64_t>& seenIn) const {
+    if (part >= t.listCount)
+      fail(name, at(fmt::SectionId::Lists, part), what + " ends the section without its Euclidean part");
+    const uint64_t count = t.lists[part];
+    if (count == fmt::kNoEuclideanList) return part + 1;
+    const uint64_t where = at(fmt::SectionId::Lists, part);
+    if (count > t.listCount - part - 1)
+      fail(name, where, "a Euclidean part past the Lists section: " + what + " counts " + std::to_string(count) + " more boxes");
+    if (count > t.boxCount)
+      fail(name, where, what + "'s Euclidean part counts " + std::to_string(count) + " boxes, more than the " +
+                            std::to_string(t.boxCount) + " stored");
+    for (uint64_t k = part + 1; k <= part + count; ++k) {
+      const uint32_t box = t.lists[k];
+      if (box >= t.boxCount) fail(name, at(fmt::SectionId::Lists, k), "Euclidean list entry names a box past Boxes");
+      if (seenIn[box] == list)
+        fail(name, at(fmt::SectionId::Lists, k), what + " names box " + std::to_string(box) + " twice");
+      seenIn[box] = list;
+    }
+    return part + 1 + count;
   }
 
   // A node's or a brick's list is one that lists() read: O(1) however long it is.

@@ -209,6 +209,77 @@ struct QueryEngine {
     return l;
   }
 
+  // The boxes among which, at every point of a node, some box nearest in L2 lies (docs/math.md
+  // §8): its list and the list's Euclidean part, or a Box node's one box. Not copyable: `listed`
+  // may point at `one`.
+  struct EuclideanCandidates {
+    ListView listed, extra;
+    uint32_t one = 0;
+    EuclideanCandidates() = default;
+    EuclideanCandidates(const EuclideanCandidates&) = delete;
+  };
+  // False when the file leaves the node's Euclidean distance to the box tree: a face or bounded
+  // leaf, a list without its Euclidean part, a file before 2.3.
+  bool euclideanCandidates(const fmt::NodeRecord& r, EuclideanCandidates& c) const {
+    if (!m.euclideanLists) return false;
+    uint64_t at = 0;
+    switch (r.kind()) {
+      case NodeKind::Box:
+        if (r.item() >= t.boxCount) return false;
+        c.one = r.item();
+        c.listed = {&c.one, 1};
+        c.extra = {};
+        return true;
+      case NodeKind::List: at = r.item(); break;
+      case NodeKind::Brick:
+        if (const fmt::Brick* brick = brickOf(r)) at = brick->list;
+        else return false;
+        break;
+      default: return false;
+    }
+    c.listed = listAt(at);
+    const uint64_t part = at + 1 + c.listed.count;
+    if (c.listed.count == 0 || part >= t.listCount || t.lists[part] == fmt::kNoEuclideanList) return false;
+    c.extra.boxes = t.lists + part + 1;
+    c.extra.count = std::min<uint64_t>(t.lists[part], t.listCount - part - 1);
+    return true;
+  }
+
+  // gradient() where the node holding v (in voxels) names its nearest boxes in `metric`, outside
+  // obstacles; false elsewhere, and there closest() is asked.
+  bool gradientFromLists(const double* v, Metric metric, double* g) const;
+
+  // The squared L2 distance in voxels from v to box b (b < boxCount).
+  double boxSquaredDistance(uint64_t b, const double* v) const {
+    const int32_t* box = t.boxes + 2 * D * b;
+    double s = 0;
+    for (int a = 0; a < D; ++a) {
+      const double gap = 0.5 * gapInHalfVoxels(box[a], box[D + a], v[a]);
+      s += gap * gap;
+    }
+    return s;
+  }
+
+  // Of the listed boxes, the one nearest to v in L2 if nearer than `bestSquared` (updated: its
+  // squared distance), else -1.
+  int64_t nearestSquared(ListView l, const double* v, double& bestSquared) const {
+    int64_t found = -1;
+    for (uint64_t i = 0; i < l.count; ++i) {
+      const uint64_t b = l.boxes[i];
+      if (b >= t.boxCount) continue;
+      const double s = boxSquaredDistance(b, v);
+      if (s < bestSquared) bestSquared = s, found = static_cast<int64_t>(b);
+    }
+    return found;
+  }
+
+  // Whether some listed box lies within L2 distance r (voxels) of v, contact included.
+  bool anyWithin(ListView l, const double* v, double r) const {
+    for (uint64_t i = 0; i < l.count; ++i)
+      if (l.boxes[i] < t.boxCount && std::sqrt(boxSquaredDistance(l.boxes[i], v)) <= r) return true;
+    return false;
+  }
+
   // How much of the cube [base, base + size) (voxels) the listed boxes cover, counting at most
   // up to its volume. The boxes are disjoint, so their parts add up (a damaged file may make it
   // too large, never a wild read).
@@ -666,6 +737,8 @@ struct QueryEngine {
   // The distance in voxels from v (inside the extent) to the nearest free point, which goes to
   // `nearest` (voxels) when finite; +inf when the extent holds no free point.
   double freeDistanceInVoxels(const double* v, Metric metric, double* nearest) const;
+  // The Morton code of the aligned cube of edge 2^height holding voxel `cell`.
+  static uint64_t cubeCode(const uint32_t* cell, int height);
 
   // Positive outside obstacles (the distance), minus the distance to free space inside, 0 on a
   // surface; NaN outside the map.

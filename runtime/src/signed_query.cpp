@@ -101,6 +101,14 @@ void QueryEngine<D>::searchFree(const double* v, uint64_t code, int height, Free
 }
 
 template <int D>
+uint64_t QueryEngine<D>::cubeCode(const uint32_t* cell, int height) {
+  uint32_t base[D];
+  const uint32_t mask = ~((uint32_t{1} << height) - 1);
+  for (int a = 0; a < D; ++a) base[a] = height >= 32 ? 0 : cell[a] & mask;
+  return morton::encode<D>(base);
+}
+
+template <int D>
 double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, double* nearest) const {
   FreeSearch s;
   s.metric = metric;
@@ -108,7 +116,33 @@ double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, doub
   // a mixed cell that its boxes cover partly (at most a few per listed box and level): far
   // fewer than this in a well-formed file, and linear in the file's size in any.
   s.splits = 4 * t.nodeCount + 8 * t.listCount + 64;
-  searchFree(v, 0, m.levels, s);
+  // Near v first: the cube four times the node holding v usually holds free space, and what it
+  // finds bounds the answer by `best`. Every nearer free point then lies in the box v +- best,
+  // which the at most 2^D aligned cubes of the next edge at least 2 best cover: searching them
+  // is exact. Only when the first cube is all obstacle does the search start at the root.
+  uint32_t cell[D];
+  const uint64_t code = voxelOf(v, cell);
+  const int local = std::min<int>(m.levels, __builtin_ctz(nodeOf(code, cell).size) + 2);
+  searchFree(v, cubeCode(cell, local), local, s);
+  if (std::isfinite(s.best)) {
+    int height = 0;
+    while (height < m.levels && double(uint64_t{1} << height) < 2 * s.best) ++height;
+    const double worldEdge = static_cast<double>(uint64_t{1} << m.levels);
+    const double reach = s.best;
+    for (int c = 0; c < kChildren; ++c) {
+      uint32_t corner[D];
+      bool distinct = true;  // the corner's cube differs from those of the corners before it
+      for (int a = 0; a < D; ++a) {
+        const double at = std::min(std::max((c >> a) & 1 ? v[a] + reach : v[a] - reach, 0.0), worldEdge - 1);
+        corner[a] = static_cast<uint32_t>(at);
+        const uint32_t low = static_cast<uint32_t>(std::min(std::max(v[a] - reach, 0.0), worldEdge - 1));
+        if (((c >> a) & 1) && (corner[a] >> height) == (low >> height)) distinct = false;
+      }
+      if (distinct) searchFree(v, cubeCode(corner, height), height, s);
+    }
+  } else {
+    searchFree(v, 0, m.levels, s);
+  }
   for (int a = 0; a < D; ++a) nearest[a] = std::isfinite(s.best) ? s.point[a] : v[a];
   return s.best;
 }

@@ -26,7 +26,9 @@
 //              the last one flagged: which face, a lower bound of its function and a reference
 //              to that function. Faces that can never give the distance are not stored.
 //   Lists      uint32 words: candidate lists, each a count followed by that many indices into
-//              Boxes (§6). Identical lists are stored once.
+//              Boxes (§6), then (from 2.3) its Euclidean part: a count and the further boxes
+//              that may be nearest in L2 somewhere on the node (§8), or kNoEuclideanList when
+//              the compiler left that to the box tree. Identical lists are stored once.
 //   Boxes      the obstacle boxes (disjoint, their union is the black set), int32 lo[d], hi[d].
 //   BoxTree    the bounds of a bounding-volume hierarchy over Boxes, whose shape follows from the
 //              box count alone (boxTreeNodes below): closest() finds the obstacle at a known
@@ -57,7 +59,8 @@ namespace eodm::format {
 // "EODM" then CR LF SUB LF, as PNG does: catches text-mode transfers and truncated copies.
 inline constexpr unsigned char kMagic[8] = {'E', 'O', 'D', 'M', '\r', '\n', 0x1a, '\n'};
 inline constexpr uint16_t kVersionMajor = 2;  // readers refuse a major they do not know
-inline constexpr uint16_t kVersionMinor = 2;  // compatible additions: 2.1 adds Build, 2.2 TopLower
+inline constexpr uint16_t kVersionMinor = 3;  // compatible additions: 2.1 adds Build, 2.2 TopLower,
+                                               // 2.3 the lists' Euclidean parts
 inline constexpr uint32_t kHeaderSize = 512;
 inline constexpr uint32_t kSectionAlignment = 64;
 inline constexpr uint32_t kMaxLevels = 16;
@@ -244,6 +247,23 @@ struct NodeRecord {
 static_assert(sizeof(NodeRecord) == 8);
 inline constexpr uint16_t kUnbounded = 0xFFFF;
 
+// From 2.3, every list of Lists is followed by its Euclidean part (docs/math.md §8): a count and
+// that many further box indices, none of them in the list itself, such that at every point of
+// the node some box nearest in L2 is in the list or in that part. A count of kNoEuclideanList
+// (no boxes follow) says the part would have been longer than the build allowed: the Euclidean
+// distance there comes from the box tree. A Box node's one box is its own Euclidean list.
+inline constexpr uint16_t kEuclideanListsMinor = 3;
+inline constexpr uint32_t kNoEuclideanList = 0xFFFFFFFFu;
+
+// The words of the list starting at word `at` of a Lists section of `count` words: 1 + its
+// boxes, plus its Euclidean part when the file has them. Clamped to the section.
+constexpr uint64_t listWords(const uint32_t* lists, uint64_t count, uint64_t at, bool euclideanParts) {
+  if (at >= count) return 0;
+  uint64_t end = at + 1 + uint64_t{lists[at]};
+  if (euclideanParts && end < count) end += 1 + (lists[end] == kNoEuclideanList ? 0 : uint64_t{lists[end]});
+  return (end < count ? end : count) - at;
+}
+
 // A brick: 64 voxels, the brick's low 6 Morton bits naming a voxel.
 struct Brick {
   uint64_t black;    // bit i set: voxel i of the brick is an obstacle
@@ -341,7 +361,8 @@ struct BuildRecord {
   uint32_t maxBrickListLength;
   uint32_t maxMixedLevels;
   uint32_t maxMixedBricks;
-  uint32_t reserved[2];  // zero
+  uint32_t maxEuclideanListLength;  // 2.3: the longest Euclidean part of a list (0 before: none)
+  uint32_t reserved;                // zero
 };
 static_assert(sizeof(BuildRecord) == 32);
 

@@ -267,6 +267,7 @@ class Map {
     int boundShift = 0;
     uint64_t leafCount = 0;
     uint64_t whiteCount = 0;
+    bool euclideanLists = false;  // every list carries its Euclidean part (format 2.3)
     // The box tree's subtree sizes by depth: a node at depth k holds boxCount >> k boxes or one
     // more, and boxTreeNodes of those two counts are entries [k][0] and [k][1]. Walking the tree
     // then costs no recursion per node.
