@@ -68,9 +68,17 @@ int64_t QueryEngine<D>::nearestListed(const fmt::NodeRecord& r, const double* v,
 
 template <int D>
 Status QueryEngine<D>::checkEuclidean(const double* p, double r) const {
+  double v[D];
+  if (!toVoxels(p, v)) return Status::Outside;
+  return checkEuclideanAt(v, failClosed(r) * m.invVoxelSize);
+}
+
+template <int D>
+Status QueryEngine<D>::checkEuclideanAt(const double* v, double rv) const {
   Pending q;
-  if (!locate(p, r * std::sqrt(double{D}) * (1 + 1e-12), q)) return Status::Outside;
-  const double rv = failClosed(r) * m.invVoxelSize;
+  for (int a = 0; a < D; ++a) q.v[a] = v[a];
+  q.rInHalfVoxels = 2.0 * rv * std::sqrt(double{D}) * (1 + 1e-12);
+  cellOf(q.v, q.cell);
   // The L1 steps with the radius sqrt(D) r: where they prove that ball free, d2 >= d1 / sqrt(D) > r.
   Status status;
   Node n;

@@ -107,6 +107,104 @@ double QueryEngine<D>::firstContactWithBox(const double* lo, const double* hi, c
 }
 
 template <int D>
+double QueryEngine<D>::reachOfBox(const int32_t* b, const Segment& s, double from, double to) {
+  double enter = from, leave = to;
+  for (int a = 0; a < D; ++a) {
+    const double lo = b[a] - s.r - s.slack, hi = b[D + a] + s.r + s.slack;
+    if (s.dir[a] == 0.0) {
+      if (!(s.a[a] >= lo && s.a[a] <= hi)) return kInf;
+      continue;
+    }
+    double t0 = (lo - s.a[a]) / s.dir[a], t1 = (hi - s.a[a]) / s.dir[a];
+    if (t0 > t1) std::swap(t0, t1);
+    enter = std::max(enter, t0), leave = std::min(leave, t1);
+  }
+  // Widened by a rounding error of the divisions: never a reach wrongly refused.
+  return enter <= leave + 1e-12 ? enter : kInf;
+}
+
+template <int D>
+double QueryEngine<D>::firstContactInNode(const Node& n, uint64_t code, const Segment& s, double from,
+                                          double to) const {
+  const fmt::NodeRecord& r = record(n);
+  // An obstacle voxel entered at `from`: the sphere touches there (the pieces before it are free).
+  if (r.black()) return from;
+  if (r.kind() == NodeKind::Brick && (brickOf(r) == nullptr || brickOf(r)->isBlack(brickVoxel(code)))) return from;
+  // The boxes that hold, at every point of the node where the first contact can be (off the
+  // obstacles, when r > 0), a nearest one: there the distance along the span is their minimum,
+  // and so is the first contact (§11).
+  EuclideanCandidates c;
+  bool listed = true;
+  if (s.metric == Metric::Euclidean) {
+    listed = euclideanCandidates(r, c);
+  } else if (r.kind() == NodeKind::Box && r.item() < t.boxCount) {
+    c.one = r.item();
+    c.listed = {&c.one, 1};
+  } else if (r.kind() == NodeKind::List) {
+    c.listed = listAt(r.item());
+  } else if (r.kind() == NodeKind::Brick) {
+    c.listed = listAt(brickOf(r)->list);
+  } else {
+    listed = false;
+  }
+  if (listed) {
+    double best = kInf;
+    for (const ListView& l : {c.listed, c.extra})
+      for (uint64_t i = 0; i < l.count; ++i) {
+        if (l.boxes[i] >= t.boxCount) continue;
+        const int32_t* b = t.boxes + 2 * D * uint64_t{l.boxes[i]};
+        const double end = std::min(to, best);
+        if (!(reachOfBox(b, s, from, end) <= end)) continue;
+        double lo[D], hi[D];
+        for (int a = 0; a < D; ++a) lo[a] = b[a], hi[a] = b[D + a];
+        best = std::min(best, firstContactWithBox(lo, hi, s, from, end));
+      }
+    return best;
+  }
+  // A face or bounded leaf: its lower bound (L1, over its white points) may prove the span free.
+  if (r.lower == fmt::kUnbounded) return kInf;
+  const double lower = 0.5 * static_cast<double>(uint32_t{r.lower} << m.boundShift);
+  const double reach = s.metric == Metric::L1 ? lower : lower / std::sqrt(double{D});
+  if (reach > s.r + s.slack) return kInf;
+  return firstContactInTree(s, from, to);
+}
+
+template <int D>
+double QueryEngine<D>::firstContactThroughNodes(const Segment& s, double from, double to) const {
+  // The voxels a span of length L crosses are at most D (L + 1) per axis and so are the nodes;
+  // past that (a damaged file, rounding at a corner) the tree answers the rest.
+  double l1 = 0;
+  for (int a = 0; a < D; ++a) l1 += std::fabs(s.dir[a]);
+  const int maxNodes = static_cast<int>(std::min(4096.0, 2 * D * (l1 * (to - from) + 2)));
+  double at = from;
+  for (int visited = 0;; ++visited) {
+    if (visited > maxNodes) return firstContactInTree(s, at, to);
+    // The voxel the segment enters at `at`: on an axis where it lies on a voxel boundary and
+    // moves down, the one below.
+    uint32_t cell[D];
+    for (int a = 0; a < D; ++a) {
+      const double x = s.a[a] + at * s.dir[a];
+      double v = std::floor(x);
+      if (s.dir[a] < 0 && v == x) v -= 1;
+      v = std::min(std::max(v, double(m.extentLo[a])), double(m.extentHi[a]) - 1);
+      cell[a] = static_cast<uint32_t>(v);
+    }
+    const uint64_t code = morton::encode<D>(cell);
+    const Node n = nodeOf(code, cell);
+    double leave = to;  // where the segment leaves the node's cube
+    for (int a = 0; a < D; ++a) {
+      if (s.dir[a] > 0) leave = std::min(leave, (double(n.base[a]) + n.size - s.a[a]) / s.dir[a]);
+      if (s.dir[a] < 0) leave = std::min(leave, (double(n.base[a]) - s.a[a]) / s.dir[a]);
+    }
+    if (!(leave > at)) return firstContactInTree(s, at, to);  // no progress by rounding
+    const double contact = firstContactInNode(n, code, s, at, leave);
+    if (contact <= leave) return contact;
+    if (leave >= to) return kInf;
+    at = leave;
+  }
+}
+
+template <int D>
 double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double to) const {
   if (t.boxCount == 0 || t.boxTree == nullptr) return kInf;
   struct Pending {
@@ -116,21 +214,7 @@ double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double 
   // A node's bounds are tested by the slab test against them grown by r on every side (the
   // sphere of either metric lies in that cube): a few divisions, and a lower bound of the first
   // contact. Only a box itself gets the exact solve.
-  auto reachOf = [&](const int32_t* b) {
-    double enter = from, leave = to;
-    for (int a = 0; a < D; ++a) {
-      const double lo = b[a] - s.r - s.slack, hi = b[D + a] + s.r + s.slack;
-      if (s.dir[a] == 0.0) {
-        if (!(s.a[a] >= lo && s.a[a] <= hi)) return kInf;
-        continue;
-      }
-      double t0 = (lo - s.a[a]) / s.dir[a], t1 = (hi - s.a[a]) / s.dir[a];
-      if (t0 > t1) std::swap(t0, t1);
-      enter = std::max(enter, t0), leave = std::min(leave, t1);
-    }
-    // Widened by a rounding error of the divisions: never a reach wrongly refused.
-    return enter <= leave + 1e-12 ? enter : kInf;
-  };
+  auto reachOf = [&](const int32_t* b) { return reachOfBox(b, s, from, to); };
   auto contactOf = [&](const int32_t* b) {
     if (!(reachOf(b) <= to)) return kInf;
     double lo[D], hi[D];
@@ -169,6 +253,15 @@ double QueryEngine<D>::contactAlong(const Segment& s, double exit, double length
     q.rInHalfVoxels = 2.0 * R;
     return decide(q);
   };
+  // In L2 the check of the ball itself, radius r plus half the piece's length (§8: the lists
+  // answer it about as fast as L1's check, and it proves far more pieces free than L1's ball of
+  // sqrt(D) r plus half the L1 length, which holds it).
+  auto checkL2 = [&](const double* v, double R) {
+    double w[D];
+    for (int a = 0; a < D; ++a) w[a] = std::min(std::max(v[a], double(m.extentLo[a])), double(m.extentHi[a]));
+    return checkEuclideanAt(w, R);
+  };
+  const bool l2 = s.metric == Metric::Euclidean;
   auto farther = [&](const double* v, double R) { return checkL1(v, R) == Status::Free; };
   // A piece lies in the L1 ball of radius half its L1 length around its middle, and a sphere of
   // radius r in L1's ball of radius r (sqrt(D) r for L2's, §8): its swept sphere is free where
@@ -178,8 +271,15 @@ double QueryEngine<D>::contactAlong(const Segment& s, double exit, double length
   for (int a = 0; a < D; ++a) l1Length += std::fabs(s.dir[a]);
   // The start first: a planner's motions begin at valid states, and one that does not is
   // answered by one sphere check.
-  if (!farther(s.a, widen * s.r + s.slack)) {
-    if (checkL1(s.a, s.r) == Status::Collision) return 0.0;  // dist_L2 <= dist_L1 <= r
+  // The sphere at v (voxels) touches, exactly: dist <= r.
+  auto touches = [&](const double* v) { return (l2 ? checkL2(v, s.r) : checkL1(v, s.r)) == Status::Collision; };
+  // The piece of half length `half` (in the metric) and half L1 length `halfL1` around v is
+  // proven free.
+  auto pieceFree = [&](const double* v, double half, double halfL1) {
+    return l2 ? checkL2(v, s.r + half + s.slack) == Status::Free : farther(v, widen * s.r + halfL1 + s.slack);
+  };
+  if (!pieceFree(s.a, 0.0, 0.0)) {
+    if (touches(s.a)) return 0.0;  // dist_L2 <= dist_L1 <= r
     if (firstContactInTree(s, 0.0, 0.0) <= 0.0) return 0.0;
   }
   struct Piece {
@@ -193,12 +293,12 @@ double QueryEngine<D>::contactAlong(const Segment& s, double exit, double length
     const double half = 0.5 * (p.t1 - p.t0) * length;  // voxels, in the metric
     double mid[D];
     for (int a = 0; a < D; ++a) mid[a] = s.a[a] + 0.5 * (p.t0 + p.t1) * s.dir[a];
-    if (farther(mid, widen * s.r + 0.5 * (p.t1 - p.t0) * l1Length + s.slack)) continue;
+    if (pieceFree(mid, half, 0.5 * (p.t1 - p.t0) * l1Length)) continue;
     // Asked only whether the motion touches: a sphere in contact at the middle says so.
     const double t = 0.5 * (p.t0 + p.t1);
-    if (anyContact && checkL1(mid, s.r) == Status::Collision) return t;
+    if (anyContact && touches(mid)) return t;
     if (half <= kLeafHalfLength || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) {
-      const double c = firstContactInTree(s, p.t0, p.t1);
+      const double c = firstContactThroughNodes(s, p.t0, p.t1);
       if (c <= p.t1) return c;
       continue;
     }

@@ -668,6 +668,8 @@ struct QueryEngine {
   // check() for a round sphere: the L1 answers settle it outside the band d1 in (r, sqrt(D)*r],
   // and only there the box tree is asked for a box within r.
   Status checkEuclidean(const double* p, double r) const;
+  // The same at v, a point of the closed extent in voxels, for the radius rv in voxels (>= 0).
+  Status checkEuclideanAt(const double* v, double rv) const;
 
   double distance(const double* p, Metric metric) const {
     if (metric == Metric::L1) return distance(p);
@@ -779,6 +781,16 @@ struct QueryEngine {
   // The least t in [from, to] at which the sphere touches any box (the box tree's walk, the
   // node met first first), or +inf.
   double firstContactInTree(const Segment& s, double from, double to) const;
+  // The least t at which the segment, for t in [from, to], enters the box b grown by r on every
+  // side (a lower bound of its first contact with b), or +inf: the slab test.
+  static double reachOfBox(const int32_t* b, const Segment& s, double from, double to);
+  // The same as firstContactInTree, node by node along the segment: where the node names the
+  // boxes nearest to its points (its list, with the Euclidean part in L2) only those are
+  // solved; where its bound proves it free nothing is; elsewhere the tree answers (§11).
+  double firstContactThroughNodes(const Segment& s, double from, double to) const;
+  // The least t in [from, to], a span of the segment inside node n (entered at `from` through
+  // the voxel of code `code`), at which the sphere touches, or +inf.
+  double firstContactInNode(const Node& n, uint64_t code, const Segment& s, double from, double to) const;
   // The least t in [0, exit] at which the sphere touches (the pieces' walk of §11), or +inf;
   // `length` is the segment's in its metric, voxels.
   double contactAlong(const Segment& s, double exit, double length, bool anyContact) const;
