@@ -25,45 +25,55 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
   scratch.q.resize(dof);
   scratch.speeds.resize(n);
   scratch.grown.resize(n);
-  scratch.status.resize(n);
   model.sphereSpeeds(q0, q1, placement, scratch.speeds.data());
+  // Each sphere is known free on [0, freeUntil[i]]: the motion is free up to the least of them.
+  // A pose is taken there, and only the spheres whose interval ends by then, or soon after, are
+  // asked again: a sphere far from obstacles is not checked at every pose (conservative
+  // advancement per sphere, Schwarzer, Saha and Latombe, T-RO 2005).
+  scratch.freeUntil.assign(n, 0.0);
+  scratch.attempt.assign(n, 1.0);
   MotionCheck out;
-  double t = 0;
-  // The step tried first at each pose: the rest of the motion at the start, then twice the last
-  // step. A sphere whose ball grown by its travel over that step a cheap L1 check proves free
-  // does not limit it; the others' distances do.
-  double attempt = 1.0;
+  double t = 0, previous = 0;
   for (;;) {
     for (size_t j = 0; j < dof; ++j) scratch.q[j] = q0[j] + t * (q1[j] - q0[j]);
     model.pose(scratch.q.data(), placement, scratch.pose);
     ++out.steps;
-    const double tried = std::min(attempt, 1.0 - t);
-    for (size_t i = 0; i < n; ++i)
-      scratch.grown[i] = kL1PerEuclidean * (scratch.pose.radii[i] + scratch.speeds[i] * tried + tolerance);
-    // Centres are contiguous doubles (Eigen::Vector3d has no padding): one batch, whose reads
-    // overlap.
-    static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
-    map.check(scratch.pose.centres[0].data(), scratch.grown.data(), n, scratch.status.data());
-    double step = tried;
+    // The spheres due: their interval ends within twice the last advance (at the start, all),
+    // so that the next poses are not taken for one sphere each.
+    const double horizon = t + 2 * (t - previous);
+    scratch.due.clear();
     for (size_t i = 0; i < n; ++i) {
+      if (scratch.freeUntil[i] > horizon && scratch.freeUntil[i] > t) continue;
+      scratch.due.push_back(i);
+      // The step tried: the rest of the motion at first, then twice the sphere's last one. A
+      // sphere whose ball grown by its travel over it a Euclidean check proves free is free for
+      // that step; the others' Euclidean distances say for how long.
+      const double tried = std::min(scratch.attempt[i], 1.0 - t);
+      scratch.grown[i] = scratch.pose.radii[i] + scratch.speeds[i] * tried + tolerance;
+    }
+    for (const size_t i : scratch.due) {
       const double* centre = scratch.pose.centres[i].data();
       const double r = scratch.pose.radii[i];
-      if (scratch.status[i] == Status::Outside) return out.status = Status::Outside, out.t = t, out;
-      if (scratch.status[i] == Status::Free) continue;  // d_L2 >= d_L1 / sqrt(3) > r + travel + tolerance
-      ++out.distanceCalls;
-      double clearance = map.distance(centre) / kL1PerEuclidean - r;  // the Euclidean one is at least this
-      if (clearance <= tolerance) {
-        clearance = map.distance(centre, Metric::Euclidean) - r;
+      const double tried = std::min(scratch.attempt[i], 1.0 - t);
+      const Status status = map.check(centre, scratch.grown[i], Metric::Euclidean);
+      if (status == Status::Outside) return out.status = Status::Outside, out.t = t, out;
+      double step = tried;  // d_L2 > r + travel + tolerance: free for the step tried
+      if (status != Status::Free) {
         ++out.distanceCalls;
+        const double clearance = map.distance(centre, Metric::Euclidean) - r;
         if (clearance <= tolerance) return out.status = Status::Collision, out.t = t, out;
+        if (scratch.speeds[i] > 0) step = std::min(step, clearance / scratch.speeds[i]);
       }
-      if (scratch.speeds[i] > 0) step = std::min(step, clearance / scratch.speeds[i]);
+      if (scratch.speeds[i] <= 0) step = 1.0;  // a sphere that does not move stays free
+      scratch.freeUntil[i] = std::min(1.0, t + step);
+      scratch.attempt[i] = 2 * step;
     }
     if (t >= 1.0) break;
-    // Every clearance exceeds the tolerance here, so the step is at least tolerance / (the
-    // fastest sphere's speed).
-    t = std::min(1.0, t + step);
-    attempt = 2 * step;
+    // Every sphere asked here has a clearance above the tolerance, so its interval grows by at
+    // least tolerance / its speed: the poses are bounded as before (motion_check.hpp).
+    const double next = *std::min_element(scratch.freeUntil.begin(), scratch.freeUntil.end());
+    previous = t;
+    t = next;
   }
   out.status = Status::Free;
   out.t = std::numeric_limits<double>::quiet_NaN();

@@ -5,15 +5,15 @@
 //   const eodm::robot::MotionCheck m = eodm::robot::checkMotion(map, panda, placement, q0, q1, scratch);
 //   if (m.status != eodm::Status::Free) ...             // m.t: where, in [0, 1]
 //
-// Conservative advancement (Schwarzer, Saha and Latombe, T-RO 2005): each sphere's centre moves
-// at most speed_i per unit of t (RobotModel::sphereSpeeds, from the kinematics), so from a pose
-// where every sphere i has clearance c_i (its centre's Euclidean distance minus its radius) the
-// motion is free for a step of min_i c_i / speed_i. A sphere whose ball grown by its travel over
-// the step tried is proven free by one L1 check (d_L2 >= d_L1 / sqrt(3)) does not limit it; the
-// others' clearances come from the L1 distance, and from the exact Euclidean distance for those
-// that bound leaves within the tolerance. A sphere within `tolerance` of an obstacle (map units) counts as touching
-// it, so every step advances t by at least tolerance / max_i speed_i: at most that many steps
-// plus two, whatever the motion.
+// Conservative advancement per sphere (Schwarzer, Saha and Latombe, T-RO 2005): each sphere's
+// centre moves at most speed_i per unit of t (RobotModel::sphereSpeeds, from the kinematics), so
+// from a pose where sphere i has clearance c_i (its centre's Euclidean distance minus its
+// radius) it is free for a step of c_i / speed_i. A sphere whose ball grown by its travel over
+// the step tried one Euclidean check proves free is free for that step. Each sphere keeps the
+// interval it is known free on; a pose is taken where the first one ends, and only the spheres
+// due there are asked again. A sphere within `tolerance` of an obstacle (map units) counts as
+// touching it, so every time a sphere is asked its interval grows by at least
+// tolerance / speed_i: at most n (max_i speed_i / tolerance + 1) + 1 poses, whatever the motion.
 #pragma once
 
 #include <cstddef>
@@ -37,8 +37,8 @@ struct MotionCheck {
 // What checkMotion() keeps between calls, sized on first use.
 struct MotionScratch {
   RobotPose pose;
-  std::vector<double> q, speeds, grown;
-  std::vector<Status> status;
+  std::vector<double> q, speeds, grown, freeUntil, attempt;
+  std::vector<size_t> due;
 };
 
 // Throws std::invalid_argument unless the map is 3D, q0 and q1 are finite (dof() values each)
