@@ -281,8 +281,9 @@ TEST_F(HostileInput, OutputsAreReplacedByOneRule) {
   // A FIFO gets the bytes and stays a FIFO; /dev/null stays a device; /dev/full says it is full.
   const fs::path fifo = dir_ / "out.fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  RunResult r = run("cat " + quote(fifo) + " > " + quote(dir_ / "got") + " & exec timeout 20 " + quote(EODMC_PATH) +
-                    " unpack " + quote(packed) + " -o " + quote(fifo) + "; wait");
+  // The reader is waited for before "got" is read: it may still be writing when unpack ends.
+  RunResult r = run("cat " + quote(fifo) + " > " + quote(dir_ / "got") + " & timeout 20 " + quote(EODMC_PATH) +
+                    " unpack " + quote(packed) + " -o " + quote(fifo) + "; s=$?; wait; exit $s");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::is_fifo(fifo));
   EXPECT_EQ(eodm::test::slurpFile(dir_ / "got"), bytes);

@@ -112,7 +112,7 @@ const std::vector<OptionSpec> kOptions = {
        o.build.maxLongListLength = static_cast<uint32_t>(count(v, "max-long-list-length"));
      },
      nullptr},
-    {"max-euclidean-list-length", OptionType::Count, "N", "32", kEverySource,
+    {"max-euclidean-list-length", OptionType::Count, "N", "1024", kEverySource,
      "every candidate list also stores the further boxes that may be nearest in Euclidean distance, when there "
      "are at most this many; elsewhere Euclidean queries search the box tree (0: everywhere)",
      {}, 0, UINT32_MAX, 0,

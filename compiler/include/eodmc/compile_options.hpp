@@ -62,7 +62,7 @@ struct BuildOptions {
   // Every list also stores the further boxes that may be nearest in L2 on its node, when there
   // are at most this many (docs/math.md §8): the Euclidean distance is then read from the lists
   // as the L1 one is, instead of a walk of the box tree. 0: never (every Euclidean query walks).
-  uint32_t maxEuclideanListLength = 32;
+  uint32_t maxEuclideanListLength = 1024;
   // Worker threads for the per-node encoding; 0: one per core. The file is byte for byte the
   // same for any count.
   int threads = 0;
