@@ -98,16 +98,65 @@ class Browser:
         self.proc.wait()
 
 
-def native(map_path, point, radius, metric):
-    """The native runtime's answer: `eodmc query` at one point."""
+def native(map_path, point, radius, metric, signed=False):
+    """The native runtime's answer: `eodmc query` at one point (the signed distance with `signed`)."""
     with tempfile.NamedTemporaryFile("w", suffix=".txt", delete=False) as q:
         q.write(" ".join(repr(c) for c in point) + f" {radius!r}\n")
-    out = subprocess.run([eodmc, "query", map_path, "--in", q.name, "--metric", metric, "--closest"],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run([eodmc, "query", map_path, "--in", q.name, "--metric", metric, "--closest"]
+                         + (["--signed"] if signed else []), capture_output=True, text=True, check=True)
     os.unlink(q.name)
     rows = out.stdout.splitlines()
     header, values = rows[0].split(","), rows[1].split(",")
     return dict(zip(header, values))
+
+
+def native_segment(map_path, a, b, radius, metric):
+    """`eodmc query --segments` for one motion: its status and first contact."""
+    with tempfile.NamedTemporaryFile("w", suffix=".txt", delete=False) as q:
+        q.write(" ".join(repr(c) for c in list(a) + list(b)) + f" {radius!r}\n")
+    out = subprocess.run([eodmc, "query", map_path, "--segments", q.name, "--metric", metric],
+                         capture_output=True, text=True, check=True)
+    os.unlink(q.name)
+    rows = out.stdout.splitlines()
+    return dict(zip(rows[0].split(","), rows[1].split(",")))
+
+
+def set_control(browser, name, value, event="change"):
+    browser.eval(f"(() => {{ const s = document.getElementById('{name}'); s.value = '{value}';"
+                 f" s.dispatchEvent(new Event('{event}')); return true; }})()")
+
+
+def check_signed_and_segment(browser, map_path, shot_name, metric, left, top):
+    """The signed field's panel value against `eodmc query --signed`, and a dragged motion
+    against `eodmc query --segments`."""
+    width = browser.eval("document.getElementById('map').getBoundingClientRect().width")
+    height = browser.eval("document.getElementById('map').getBoundingClientRect().height")
+    set_control(browser, "field", "1")
+    for fx, fy in [(0.5, 0.5), (0.3, 0.7)]:
+        x, y = round(left + fx * width), round(top + fy * height)
+        browser.mouse("mousePressed", x, y, 1)
+        browser.mouse("mouseReleased", x, y, 0)
+        s = browser.eval("window.eodmViewer.sphere()")
+        got = float(browser.eval("document.getElementById('signed').textContent"))
+        want = float(native(map_path, s["centre"], s["radius"], metric, signed=True)["distance"])
+        if abs(got - want) > 1e-9 * max(1.0, abs(want)):
+            failures.append(f"{shot_name} {metric} at {s['centre']}: the page's signed distance is {got}, eodmc {want}")
+    set_control(browser, "field", "0")
+    set_control(browser, "tool", "1")
+    for (fx0, fy0), (fx1, fy1) in [((0.2, 0.3), (0.8, 0.6)), ((0.1, 0.9), (0.9, 0.15))]:
+        browser.mouse("mousePressed", round(left + fx0 * width), round(top + fy0 * height), 1)
+        browser.mouse("mouseMoved", round(left + fx1 * width), round(top + fy1 * height), 1)
+        browser.mouse("mouseReleased", round(left + fx1 * width), round(top + fy1 * height), 0)
+        seg = browser.eval("window.eodmViewer.segment()")
+        want = native_segment(map_path, seg["a"], seg["b"], seg["radius"], metric)
+        status = ["free", "collision", "outside"][seg["status"]]
+        if status != want["status"]:
+            failures.append(f"{shot_name} {metric} segment {seg['a']} -> {seg['b']}: the page says {status}, "
+                            f"eodmc query {want['status']}")
+        elif want["t"] and abs(seg["t"] - float(want["t"])) > 1e-9:
+            failures.append(f"{shot_name} {metric} segment: the page's first contact {seg['t']}, eodmc {want['t']}")
+        print(f"{shot_name} {metric}: dragged motion {status} (t {want['t'] or '-'}), as eodmc query --segments says")
+    set_control(browser, "tool", "0")
 
 
 failures = []
@@ -223,6 +272,7 @@ def check_map(map_path, shot_name, workdir, robot=False, text_path=None):
                 if panel["status"] != want["status"]:
                     failures.append(f"{shot_name} {metric} at {centre} r {radius}: the page says {panel['status']}, "
                                     f"eodmc query {want['status']}")
+            check_signed_and_segment(browser, map_path, shot_name, metric, left, top)
         if robot:
             browser.wait_for("window.eodmViewer.arm() && window.eodmViewer.arm().result")
             check_arm(browser, map_path)

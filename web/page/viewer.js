@@ -1,7 +1,8 @@
 // The EODM viewer (docs/viewer.md): the map drawn as `eodmc render` draws it (obstacles black,
 // the exact distance as a colour ramp, the stored nodes outlined; 3D maps as a movable slice),
-// and a probe sphere placed with the mouse, answered by the runtime itself compiled to
-// WebAssembly (web/src/eodm_wasm.cpp) on the same .eodm bytes the native library reads.
+// or the signed distance (reds inside obstacles); a probe sphere placed with the mouse, or a
+// motion dragged as a segment, answered by the runtime itself compiled to WebAssembly
+// (web/src/eodm_wasm.cpp) on the same .eodm bytes the native library reads.
 'use strict';
 
 const kStatus = ['free', 'collision', 'outside'];
@@ -13,6 +14,7 @@ let frame = null;    // the picture's plane (as render's Frame)
 let base = null;     // the drawn map, without the sphere
 let sliceImage = null;  // the same, as a canvas for the 3D view
 let sphere = null;   // {centre: [x, y, z], radius, following}
+let segment = null;  // {a, b, radius, status, t}: a sphere swept from a to b
 let dragging = false;
 let arm = null;      // the robot eodmc view --robot serves: {q, base, unitsPerMetre, dof, spheres, result}
 let native = null;   // the native figures eodmc view measured, on the same points
@@ -28,6 +30,11 @@ function ramp(t) {
   t = Math.min(1, Math.max(0, t)) * 4;
   const i = Math.min(3, Math.floor(t)), f = t - i;
   return kRamp[i].map((c, k) => c + f * (kRamp[i + 1][k] - c));
+}
+
+function insideColour(t) {
+  t = Math.min(1, Math.max(0, t));
+  return [90 + 165 * t, 20 + 60 * t, 30 + 40 * t];
 }
 
 // Scratch memory in the module for batches of doubles (the heap may move when it grows: views
@@ -80,6 +87,8 @@ function load(bytes, name) {
     wasm._free(at);
   }
   sphere = null;
+  segment = null;
+  $('segment-radius').value = String(2 * info.voxel);
   setFrame();
   return true;
 }
@@ -121,16 +130,20 @@ function draw() {
   const p = heapF64(pts, n * d);
   for (let row = 0; row < frame.height; ++row)
     for (let col = 0; col < frame.width; ++col) p.set(worldOf(col + 0.5, row + 0.5), (row * frame.width + col) * d);
-  wasm._eodm_distance_batch(pts, n, dist, Number($('metric').value));
+  const signed = Number($('field').value) === 1;
+  if (signed) wasm._eodm_signed_distance_batch(pts, n, dist, Number($('metric').value));
+  else wasm._eodm_distance_batch(pts, n, dist, Number($('metric').value));
   wasm._eodm_node_batch(pts, n, node);
   const ds = heapF64(dist, n).slice(), nodes = heapF64(node, n).slice();
   [pts, dist, node].forEach((ptr) => wasm._free(ptr));
-  let far = 0;
-  for (const x of ds) if (isFinite(x)) far = Math.max(far, x);
+  let far = 0, deep = 0;
+  for (const x of ds) if (isFinite(x)) far = Math.max(far, x), deep = Math.max(deep, -x);
   const image = ctx.createImageData(frame.width, frame.height);
   for (let i = 0; i < n; ++i) {
     const col = i % frame.width;
-    let c = ds[i] === 0 ? [0, 0, 0] : isNaN(ds[i]) ? [128, 128, 128] : ramp(far > 0 ? ds[i] / far : 0);
+    // Inside (signed field): dark red at the surface to bright red at the deepest point.
+    let c = ds[i] < 0 ? insideColour(deep > 0 ? -ds[i] / deep : 0)
+          : ds[i] === 0 ? [0, 0, 0] : isNaN(ds[i]) ? [128, 128, 128] : ramp(far > 0 ? ds[i] / far : 0);
     // A node's outline: where the node holding the pixel differs from its right or lower neighbour.
     const edge = (col + 1 < frame.width && nodes[i + 1] !== nodes[i]) ||
                  (i + frame.width < n && nodes[i + frame.width] !== nodes[i]);
@@ -164,6 +177,12 @@ function probe() {
   $('distance').textContent = isNaN(r[0]) ? 'outside the map' : r[0] === Infinity ? 'no obstacle' : r[0].toPrecision(17);
   $('node').textContent = r[1] >= 0 ? `${code || '(root)'} (depth ${r[1]}), [${fmt(r.slice(5, 8))}] .. [${fmt(r.slice(8, 11))}]` : '-';
   $('point').textContent = r[1] >= 0 ? fmt(r.slice(2, 5)) : '-';
+  const out1 = doubles(1), c1 = doubles(3);
+  heapF64(c1, 3).set(sphere.centre.concat([0, 0, 0]).slice(0, 3));
+  wasm._eodm_signed_distance_batch(c1, 1, out1, metric);
+  const signed = heapF64(out1, 1)[0];
+  [out1, c1].forEach((ptr) => wasm._free(ptr));
+  $('signed').textContent = isNaN(signed) ? 'outside the map' : signed === Infinity ? 'no obstacle' : signed.toPrecision(17);
   return { status, distance: r[0], depth: r[1], point: r.slice(2, 2 + d), lo: r.slice(5, 5 + d), hi: r.slice(8, 8 + d) };
 }
 
@@ -241,9 +260,58 @@ function redrawOrbit(hit) {
   orbitDraw(frame.normal, frame.at, probe, armSpheres, sliceImage);
 }
 
+// The motion: firstContact() of the sphere swept from a to b, drawn as the segment's band in
+// the plane (green when free, red up to the first contact), the sphere at the contact.
+function checkSegment() {
+  const d = info.d, metric = Number($('metric').value);
+  const a = doubles(3), b = doubles(3), t = doubles(1);
+  heapF64(a, 3).set(segment.a.concat([0, 0, 0]).slice(0, 3));
+  heapF64(b, 3).set(segment.b.concat([0, 0, 0]).slice(0, 3));
+  segment.status = wasm._eodm_first_contact(a, b, segment.radius, metric, t);
+  segment.t = heapF64(t, 1)[0];
+  [a, b, t].forEach((ptr) => wasm._free(ptr));
+  const fmt = (v) => v.slice(0, d).map((x) => x.toPrecision(10)).join(', ');
+  $('segment-from').textContent = fmt(segment.a);
+  $('segment-to').textContent = fmt(segment.b);
+  $('segment-status').textContent = kStatus[segment.status];
+  $('segment-status').className = kStatus[segment.status];
+  $('segment-contact').textContent = segment.status === 0 ? 'none: the motion is free'
+      : `t = ${segment.t.toPrecision(12)} at ${fmt(segment.a.map((x, k) => x + segment.t * (segment.b[k] - x)))}`;
+}
+
+function drawSegment() {
+  const [ax, ay] = pixelOf(segment.a), [bx, by] = pixelOf(segment.b);
+  const hit = segment.status !== 0 ? segment.t : 1;
+  const cx = ax + hit * (bx - ax), cy = ay + hit * (by - ay);
+  ctx.lineCap = 'round';
+  ctx.lineWidth = Math.max(1, 2 * segment.radius / frame.pixel);
+  ctx.strokeStyle = segment.status === 0 ? 'rgba(91, 209, 106, 0.5)' : 'rgba(255, 90, 79, 0.5)';
+  ctx.beginPath();
+  ctx.moveTo(ax, ay);
+  ctx.lineTo(cx, cy);
+  ctx.stroke();
+  ctx.lineWidth = 1;
+  ctx.strokeStyle = '#ffffff';
+  ctx.beginPath();
+  ctx.moveTo(ax, ay);
+  ctx.lineTo(bx, by);
+  ctx.stroke();
+  if (segment.status !== 0) {
+    ctx.strokeStyle = ['#5bd16a', '#ff5a4f', '#f0b429'][segment.status];
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    ctx.arc(cx, cy, segment.radius / frame.pixel, 0, 2 * Math.PI);
+    ctx.stroke();
+  }
+}
+
 function redraw() {
   ctx.putImageData(base, 0, 0);
   if (arm && arm.result) drawArm();
+  if (segment) {
+    checkSegment();
+    drawSegment();
+  }
   if (!sphere) return redrawOrbit(null);
   const hit = probe();
   const [cx, cy] = pixelOf(sphere.centre);
@@ -279,13 +347,24 @@ function planeDistance(a, b) {
   const du = Math.abs(a[frame.u] - b[frame.u]), dv = Math.abs(a[frame.v] - b[frame.v]);
   return Number($('metric').value) === 1 ? Math.hypot(du, dv) : du + dv;
 }
+const segmentTool = () => Number($('tool').value) === 1;
 canvas.addEventListener('mousedown', (e) => {
   if (!info) return;
-  sphere = { centre: mouseWorld(e), radius: 0 };
   dragging = true;
+  if (segmentTool()) {
+    const p = mouseWorld(e);
+    segment = { a: p, b: p.slice(), radius: Math.max(0, Number($('segment-radius').value) || 0) };
+  } else {
+    sphere = { centre: mouseWorld(e), radius: 0 };
+  }
   redraw();
 });
 canvas.addEventListener('mousemove', (e) => {
+  if (segmentTool()) {
+    if (!segment || !dragging) return;
+    segment.b = mouseWorld(e);
+    return redraw();
+  }
   if (!sphere) return;
   const p = mouseWorld(e);
   if (dragging) sphere.radius = planeDistance(sphere.centre, p);
@@ -295,6 +374,13 @@ canvas.addEventListener('mousemove', (e) => {
 window.addEventListener('mouseup', () => { dragging = false; });
 
 $('metric').addEventListener('change', () => { if (info) { draw(); measure(); } });
+$('field').addEventListener('change', () => info && draw());
+$('tool').addEventListener('change', () => { $('motion').hidden = !segmentTool(); });
+$('segment-radius').addEventListener('input', () => {
+  if (!segment) return;
+  segment.radius = Math.max(0, Number($('segment-radius').value) || 0);
+  redraw();
+});
 $('slice-axis').addEventListener('change', () => info && setFrame());
 $('slice-at').addEventListener('input', () => info && setFrame());
 
@@ -343,6 +429,7 @@ async function start() {
     await loadArm();
   }
   // For the test (tests/viewer/viewer_test.py): the sphere as the page holds it, in full precision.
-  window.eodmViewer = { info: () => info, sphere: () => sphere, arm: () => arm, pixelOf, worldOf, ready: true };
+  window.eodmViewer = { info: () => info, sphere: () => sphere, segment: () => segment, arm: () => arm, pixelOf, worldOf,
+                        ready: true };
 }
 start().catch((e) => showError(String(e)));

@@ -85,6 +85,17 @@ EMSCRIPTEN_KEEPALIVE double eodm_byte_size() { return static_cast<double>(loaded
 EMSCRIPTEN_KEEPALIVE void eodm_distance_batch(const double* points, int n, double* out, int metric) {
   loaded->map->distance(points, static_cast<size_t>(n), out, metricOf(metric));
 }
+// The signed distance (docs/math.md §10): negative inside obstacles.
+EMSCRIPTEN_KEEPALIVE void eodm_signed_distance_batch(const double* points, int n, double* out, int metric) {
+  loaded->map->signedDistance(points, static_cast<size_t>(n), out, metricOf(metric));
+}
+// A sphere of `radius` swept from a to b (docs/math.md §11): status (0 free, 1 collision, 2
+// outside), and in *t the first contact, or where the segment leaves the map (NaN when free).
+EMSCRIPTEN_KEEPALIVE int eodm_first_contact(const double* a, const double* b, double radius, int metric, double* t) {
+  const eodm::Motion m = loaded->map->firstContact(a, b, radius, metricOf(metric));
+  *t = m.t;
+  return static_cast<int>(m.status);
+}
 EMSCRIPTEN_KEEPALIVE void eodm_check_batch(const double* points, const double* radii, int n, uint8_t* out, int metric) {
   static_assert(sizeof(eodm::Status) == 1);
   loaded->map->check(points, radii, static_cast<size_t>(n), reinterpret_cast<eodm::Status*>(out), metricOf(metric));
