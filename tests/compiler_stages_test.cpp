@@ -358,6 +358,17 @@ void listsAreTheBruteForceSets(const eodmc::NodeList& list, const eodmc::BuildOp
       const std::set<uint32_t> set = within(lo, hi, dc + D * s);
       for (uint32_t k : got) ASSERT_TRUE(set.count(k)) << "node " << n << " lists a box beyond the radius";
       for (uint32_t x : set) ASSERT_TRUE(covered(got, x, lo, hi)) << "node " << n << " lost box " << x;
+      // And no more: in the thinning's order (nearest over the cell first, then by index), no
+      // kept box is one that a box kept before it is nowhere farther than (§7). A thinning that
+      // kept ties, or dominated boxes, fails here though every answer stays exact.
+      std::vector<std::pair<int64_t, uint32_t>> order;
+      for (uint32_t k : got) order.push_back({halfDistance<D>(lo, hi, boxes[k]), k});
+      std::sort(order.begin(), order.end());
+      std::set<uint32_t> before;
+      for (const auto& [near, k] : order) {
+        ASSERT_FALSE(!before.empty() && covered(before, k, lo, hi)) << "node " << n << " keeps dominated box " << k;
+        before.insert(k);
+      }
       ++checked;
     } else if (r.kind() == fmt::NodeKind::Brick) {
       // A brick keeps, of each white voxel's brute-force set, the boxes no other box is nowhere
@@ -523,6 +534,91 @@ TEST(BrickVoxelLists, KeepWhatTheGeneralThinningKeeps) {
     brickVoxelListsMatchTheGeneralThinning<2>(seed);
     brickVoxelListsMatchTheGeneralThinning<3>(seed);
   }
+}
+
+// The Euclidean parts (docs/math.md §8), by brute force: for every node with one, every box
+// that is nearer than F somewhere on the cell (F: the least over the list and its part of their
+// farthest squared distance) has a box in the list or its part that is nowhere farther in L2.
+// The difference of two squared distances is, per axis, piecewise quadratic with its largest
+// value at a cell end or a box coordinate, all on the half-voxel grid: every half-voxel
+// coordinate is tried.
+template <int D>
+void euclideanPartsAreSufficient(const eodmc::NodeList& list, const eodmc::BuildOptions& options, int& checked) {
+  const Built b = buildWith(list, options);
+  const eodmc::CompiledMap& m = b.image;
+  const size_t boxCount = m.boxes.size() / (2 * D);
+  auto term = [&](int64_t t, uint32_t box, int a) {
+    return std::max<int64_t>({0, 2 * int64_t{m.boxes[2 * D * box + a]} - t, t - 2 * int64_t{m.boxes[2 * D * box + D + a]}});
+  };
+  auto candidatesAt = [&](uint64_t at, std::vector<uint32_t>& out) {
+    out.assign(m.lists.begin() + at + 1, m.lists.begin() + at + 1 + m.lists[at]);
+    const uint64_t part = at + 1 + m.lists[at];
+    if (m.lists[part] == fmt::kNoEuclideanList) return false;
+    out.insert(out.end(), m.lists.begin() + part + 1, m.lists.begin() + part + 1 + m.lists[part]);
+    return true;
+  };
+  std::vector<uint32_t> cand;
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    const fmt::NodeRecord& r = m.nodes[n];
+    bool has = false;
+    if (r.kind() == fmt::NodeKind::Box) cand = {r.item()}, has = true;
+    if (r.kind() == fmt::NodeKind::List) has = candidatesAt(r.item(), cand);
+    if (r.kind() == fmt::NodeKind::Brick) has = candidatesAt(m.bricks[r.item()].list, cand);
+    if (!has) continue;
+    uint32_t base[D];
+    eodm::morton::decode<D>(m.places[n].code, base);
+    int64_t lo[D], hi[D];
+    for (int a = 0; a < D; ++a) lo[a] = 2 * int64_t{base[a]}, hi[a] = lo[a] + (int64_t{2} << m.places[n].height);
+    auto nearSq = [&](uint32_t box) {
+      int64_t s = 0;
+      for (int a = 0; a < D; ++a) {
+        const int64_t g = std::max<int64_t>({0, 2 * int64_t{m.boxes[2 * D * box + a]} - hi[a], lo[a] - 2 * int64_t{m.boxes[2 * D * box + D + a]}});
+        s += g * g;
+      }
+      return s;
+    };
+    int64_t bound = INT64_MAX;
+    for (uint32_t k : cand) {
+      int64_t s = 0;
+      for (int a = 0; a < D; ++a) {
+        const int64_t g = std::max(term(lo[a], k, a), term(hi[a], k, a));
+        s += g * g;
+      }
+      bound = std::min(bound, s);
+    }
+    for (uint32_t x = 0; x < boxCount; ++x) {
+      if (nearSq(x) > bound) continue;
+      bool dominated = false;
+      for (size_t i = 0; i < cand.size() && !dominated; ++i) {
+        int64_t worst = 0;
+        for (int a = 0; a < D; ++a) {
+          int64_t most = INT64_MIN;
+          for (int64_t t = lo[a]; t <= hi[a]; ++t) {
+            const int64_t gk = term(t, cand[i], a), gx = term(t, x, a);
+            most = std::max(most, gk * gk - gx * gx);
+          }
+          worst += most;
+        }
+        dominated = worst <= 0;
+      }
+      ASSERT_TRUE(dominated) << "node " << n << " (kind " << int(r.kind()) << ") has no box as near as box " << x;
+    }
+    ++checked;
+  }
+}
+
+TEST(CandidateLists, EuclideanPartsHoldANearestBox) {
+  int checked = 0;
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    std::mt19937 rng(100 + seed);
+    eodmc::BuildOptions options;
+    options.maxListLength = 40;
+    euclideanPartsAreSufficient<2>(eodm::test::randomBoxes(2, 6, 14, 9, rng), options, checked);
+    euclideanPartsAreSufficient<3>(eodm::test::randomBoxes(3, 5, 10, 7, rng), options, checked);
+    options = eodmc::BuildOptions{};  // the default mix, bricks and mixed cells included
+    euclideanPartsAreSufficient<3>(eodm::test::randomBoxes(3, 6, 30, 3, rng), options, checked);
+  }
+  EXPECT_GT(checked, 500);
 }
 
 TEST(CandidateLists, AreTheBruteForceSets) {

@@ -183,6 +183,14 @@ TEST_F(LyingMap, FullVerificationCatchesWrongGeometry) {
          r.lower = static_cast<uint16_t>(r.centre + 3);
        },
        "lower bound exceeds"},
+      // Raised only part of the way to the centre's distance: a check against the centre's
+      // distance instead of the node's own least one would pass it.
+      {"the lower bound raised, still below the centre's",
+       [&](Bytes& b) {
+         fmt::NodeRecord& r = firstNode(b, whiteLeaf);
+         r.lower = static_cast<uint16_t>(r.lower + 2);
+       },
+       "lower bound exceeds"},
       {"bound shift 16",
        [](Bytes& b) { b.header().boundShift = 16; }, "bound"},
       {"top levels 0", [](Bytes& b) { b.header().topLevels = 0; }, "top"},
