@@ -155,13 +155,13 @@ bool QueryEngine<D>::gradientFromLists(const double* v, Metric metric, double* g
   } else {
     return false;
   }
+  // Compared by L1 distance, or by the squared L2 one (no square root per box).
   double best = kInf;
   int64_t box = -1;
   for (const ListView& l : {c.listed, c.extra})
     for (uint64_t i = 0; i < l.count; ++i) {
       if (l.boxes[i] >= t.boxCount) continue;
-      const int32_t* lo = t.boxes + 2 * D * uint64_t{l.boxes[i]};
-      const double d = boxDistance(lo, lo + D, v, metric);
+      const double d = metric == Metric::L1 ? boxDistanceInHalfVoxels(l.boxes[i], v) : boxSquaredDistance(l.boxes[i], v);
       if (d < best) best = d, box = l.boxes[i];
     }
   if (box < 0 || !(best > 0) || !std::isfinite(best)) return false;  // on a surface: the tie rule
@@ -179,12 +179,29 @@ bool QueryEngine<D>::gradientFromLists(const double* v, Metric metric, double* g
 }
 
 template <int D>
+bool QueryEngine<D>::gradientInside(const double* v, Metric metric, double* g) const {
+  // Inside an obstacle (not on its surface) the signed distance rises toward the nearest free
+  // point q at rate 1 (§10): the gradient is (q - v) / |q - v|, from the search signedDistance()
+  // makes, without closest()'s search for the black node that holds v.
+  if (distanceInHalfVoxels(v) != 0.0) return false;
+  double nearest[D];
+  const double free = freeDistanceInVoxels(v, metric, nearest);
+  if (!(free > 0) || !std::isfinite(free)) return false;  // on a surface (the tie rule), or no free space
+  double dir[D], l1 = 0, squares = 0;
+  for (int a = 0; a < D; ++a) dir[a] = nearest[a] - v[a], l1 += std::fabs(dir[a]), squares += dir[a] * dir[a];
+  const double norm = metric == Metric::L1 ? l1 : std::sqrt(squares);
+  if (!(norm > 0)) return false;
+  for (int a = 0; a < D; ++a) g[a] = dir[a] / norm;
+  return true;
+}
+
+template <int D>
 bool QueryEngine<D>::gradient(const double* p, Metric metric, double* g) const {
   for (int a = 0; a < D; ++a) g[a] = 0.0;
   // Outside obstacles, in a node whose lists name a nearest box, the gradient is the vector
   // from that box's nearest point: no closest() search for the black node that holds it.
   double v[D];
-  if (toVoxels(p, v) && gradientFromLists(v, metric, g)) return true;
+  if (toVoxels(p, v) && (gradientFromLists(v, metric, g) || gradientInside(v, metric, g))) return true;
   const Hit h = closest(p, metric);
   if (!h.found() || !std::isfinite(h.signedDistance)) return false;
   // The signed distance grows away from the nearest obstacle point outside, toward the nearest

@@ -248,6 +248,8 @@ struct QueryEngine {
   // gradient() where the node holding v (in voxels) names its nearest boxes in `metric`, outside
   // obstacles; false elsewhere, and there closest() is asked.
   bool gradientFromLists(const double* v, Metric metric, double* g) const;
+  // gradient() at v inside an obstacle, off its surface; false elsewhere.
+  bool gradientInside(const double* v, Metric metric, double* g) const;
 
   // The squared L2 distance in voxels from v to box b (b < boxCount).
   double boxSquaredDistance(uint64_t b, const double* v) const {
