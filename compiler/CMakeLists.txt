@@ -62,6 +62,7 @@ add_executable(eodmc
   tools/eodmc/build_command.cpp
   tools/eodmc/command_line_mistakes.cpp
   tools/eodmc/convert_command.cpp
+  tools/eodmc/http_request.cpp
   tools/eodmc/info_command.cpp
   tools/eodmc/input_files.cpp
   tools/eodmc/install_command.cpp

@@ -42,6 +42,19 @@ if(TARGET eodmc)
   gtest_discover_tests(eodm_cli_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# `eodmc view`'s server: its request parser on bytes, and the binary on 127.0.0.1 (idle, slow
+# and duplicate-Host clients).
+if(TARGET eodmc)
+  add_executable(eodm_view_server_tests http_request_test.cpp view_server_test.cpp
+                 ${PROJECT_SOURCE_DIR}/compiler/tools/eodmc/http_request.cpp)
+  target_include_directories(eodm_view_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support
+                             ${PROJECT_SOURCE_DIR}/compiler/tools/eodmc)
+  target_link_libraries(eodm_view_server_tests PRIVATE GTest::gtest GTest::gtest_main)
+  target_compile_definitions(eodm_view_server_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
+  add_dependencies(eodm_view_server_tests eodmc)
+  gtest_discover_tests(eodm_view_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endif()
+
 # Hostile inputs to eodmc build, each class refused quickly, within a memory limit, with no output.
 if(TARGET eodmc)
   add_executable(eodm_hostile_input_tests hostile_input_test.cpp)

@@ -122,6 +122,7 @@ class ViewCommand : public Command {
     LocalHttpServer server(port_);
     std::printf("eodmc view: %s at http://127.0.0.1:%u/ (Ctrl-C to stop)\n", path_.c_str(), unsigned{server.port()});
     std::fflush(stdout);
+    // files_ stays as it is from here on: the responses point into it.
     server.serve([this](const std::string& path) -> std::optional<HttpResponse> {
       if (path.empty() || path[0] != '/') return std::nullopt;
       const std::string name = path == "/" ? "index.html" : path.substr(1);
