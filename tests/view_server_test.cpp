@@ -215,7 +215,7 @@ TEST_F(ViewServer, TwentyIdleConnectionsDoNotDelayTheNextClient) {
   const std::string answer = get("/");  // 5 s at most; one connection at a time took 5 s per idle one
   const double waited = std::chrono::duration<double>(Clock::now() - start).count();
   EXPECT_TRUE(isOk(answer)) << answer;
-  std::printf("the next client's wait with 20 idle connections open: %.4f s\n", waited);
+  std::printf("the next client's wait with 20 idle connections open: %.3f ms\n", waited * 1e3);
 }
 
 // More idle connections than the server keeps (64): the longest waiting are closed to make room.

@@ -163,13 +163,19 @@ class ServeLoop {
     }
   }
 
-  // Makes room for a new connection by closing the one that has waited longest for its request
-  // (an idle one, most likely); false when every connection is already being answered.
+  // Makes room for a new connection by closing one already answered (lingering), else the one
+  // that has waited longest for its request (an idle one, most likely); false when every
+  // connection is being answered.
   bool closeLongestWaiting() {
     Connection* oldest = nullptr;
-    for (const auto& c : connections_)
-      if (c->fd >= 0 && c->phase == Connection::Phase::Reading && (oldest == nullptr || c->accepted < oldest->accepted))
-        oldest = c.get();
+    for (const auto& c : connections_) {
+      if (c->fd < 0) continue;
+      if (c->phase == Connection::Phase::Draining) {
+        close(*c);
+        return true;
+      }
+      if (c->phase == Connection::Phase::Reading && (oldest == nullptr || c->accepted < oldest->accepted)) oldest = c.get();
+    }
     if (oldest == nullptr) return false;
     close(*oldest);
     return true;

@@ -36,8 +36,9 @@ struct LocalHttpServerLimits {
   // After the response, the client's leftover bytes are read and dropped for this long at most,
   // so that closing does not reset a connection whose response is still on its way.
   std::chrono::milliseconds lingerDeadline{1000};
-  // Connections open at once. A new one beyond it closes the connection that has waited longest
-  // for its request; when every connection is sending a response, the new one gets 503.
+  // Connections open at once. A new one beyond it closes one already answered, else the one that
+  // has waited longest for its request; when every connection is sending a response, the new
+  // one gets 503.
   size_t maxConnections = 64;
   // Bytes sent to one connection before the others get their turn.
   size_t sendSlice = size_t{1} << 20;
