@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "atlas_impl.hpp"
+#include "atlas_manifest.hpp"
 #include "eodm/content_hash.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
@@ -97,7 +98,19 @@ void checkRecords(const fmt::AtlasHeader& h, const fmt::TileRecord* records, con
 
 #undef EODM_AT
 
+void checkSize(size_t size, const std::string& name) {
+  if (size < fmt::kAtlasHeaderSize)
+    fail(name, 0, "file is " + std::to_string(size) + " bytes, shorter than the 192-byte manifest header");
+}
+
 }  // namespace
+
+void detail::checkAtlasManifest(const void* data, size_t size, const std::string& name) {
+  checkSize(size, name);
+  const auto* h = static_cast<const fmt::AtlasHeader*>(data);
+  checkHeader(*h, size, name);
+  checkRecords(*h, reinterpret_cast<const fmt::TileRecord*>(static_cast<const unsigned char*>(data) + h->headerSize), name);
+}
 
 Atlas::Impl::~Impl() {
   if (data != nullptr) ::munmap(const_cast<void*>(data), size);
@@ -119,7 +132,7 @@ Atlas Atlas::open(const std::string& dir, const AtlasOptions& options) {
   const size_t size = static_cast<size_t>(st.st_size);
   if (size < fmt::kAtlasHeaderSize) {
     ::close(fd);
-    fail(path, 0, "file is " + std::to_string(size) + " bytes, shorter than the 192-byte manifest header");
+    checkSize(size, path);
   }
   void* data = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
   const int e = errno;
@@ -127,10 +140,9 @@ Atlas Atlas::open(const std::string& dir, const AtlasOptions& options) {
   if (data == MAP_FAILED) throw Error(path + ": cannot mmap: " + std::strerror(e));
   impl->data = data;
   impl->size = size;
+  detail::checkAtlasManifest(data, size, path);
   const auto* h = static_cast<const fmt::AtlasHeader*>(data);
-  checkHeader(*h, size, path);
   const auto* records = reinterpret_cast<const fmt::TileRecord*>(static_cast<const unsigned char*>(data) + h->headerSize);
-  checkRecords(*h, records, path);
 
   Impl& m = *impl;
   m.header = h;
