@@ -26,3 +26,20 @@ if(TARGET eodm_compiler)
     target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
   endwhile()
 endif()
+
+# The atlas manifest, through the validation Atlas::open runs (runtime/src/atlas_manifest.hpp,
+# private: included from runtime/src), then Atlas::open and the queries beside the seed
+# atlases' tiles, which fuzz/make_corpus.sh writes.
+add_executable(atlas_manifest_fuzzer atlas_manifest_fuzzer.cpp)
+target_link_libraries(atlas_manifest_fuzzer PRIVATE eodm::runtime)
+target_include_directories(atlas_manifest_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+target_compile_definitions(atlas_manifest_fuzzer PRIVATE EODM_FUZZ_ATLAS_TILES="${PROJECT_SOURCE_DIR}/fuzz/corpus/atlas_tiles")
+target_compile_options(atlas_manifest_fuzzer PRIVATE -fsanitize=fuzzer)
+target_link_options(atlas_manifest_fuzzer PRIVATE -fsanitize=fuzzer)
+
+# The request parser of `eodmc view` (compiler/tools/eodmc/http_request.cpp: a pure function, so
+# its source is compiled in rather than the command line's).
+add_executable(http_request_fuzzer http_request_fuzzer.cpp ${PROJECT_SOURCE_DIR}/compiler/tools/eodmc/http_request.cpp)
+target_include_directories(http_request_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/compiler/tools/eodmc)
+target_compile_options(http_request_fuzzer PRIVATE -fsanitize=fuzzer)
+target_link_options(http_request_fuzzer PRIVATE -fsanitize=fuzzer)

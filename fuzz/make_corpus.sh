@@ -3,6 +3,7 @@
 #   fuzz/corpus/lin/   .lin files: the bundled maps/*.lin and a few small generated ones
 #   fuzz/corpus/map/   those .lin files compiled by BUILD_DIR/compiler/eodmc, each twice: with
 #                      the default candidate lists and with --max-list-length 0 (faces only)
+#   and the readers', the atlas manifests' (with their tiles) and the request heads' (below)
 # Seeds are (re)written under fixed names and nothing else is removed, so what the fuzzers have
 # added to the corpora survives. A compiled map larger than MAX_SEED_BYTES (default 64 KiB) is
 # left out: big seeds slow every execution down and the generated maps cover the same ground.
@@ -123,3 +124,37 @@ for f in tiny-2d-lists tiny-3d-faces one-voxel-3d-lists; do
   [ -f "$map/$f.eodm" ] && "$eodmc" pack "$map/$f.eodm" -o "fuzz/corpus/zstd/$f.eodm.zst" > /dev/null
 done
 echo "make_corpus: readers' seeds in fuzz/corpus/{octomap_bt,octomap_ot,movingai,pgm,png,yaml,zstd}"
+
+# Atlas manifests (atlas_manifest_fuzzer): small atlases of the generated maps, 2D and 3D, tiles
+# of 1 to 32 voxels, halos 0 to 2. The manifests are the corpus; their tiles, named by content
+# hash, all go to fuzz/corpus/atlas_tiles/, where the fuzzer opens what a manifest names.
+mkdir -p fuzz/corpus/atlas_manifest fuzz/corpus/atlas_tiles
+atlases=$(mktemp -d)
+while read -r name tile halo; do
+  out="$atlases/$name-$tile-$halo"
+  "$eodmc" atlas build "$lin/$name.lin" -o "$out" --tile-size "$tile" --halo "$halo" -q
+  cp "$out/manifest.eodm-atlas" "fuzz/corpus/atlas_manifest/$name-$tile-$halo.eodm-atlas"
+  cp "$out"/tiles/*.eodm fuzz/corpus/atlas_tiles/
+done <<'EOF'
+tiny-2d 2 0
+tiny-2d 4 1
+walls-2d 16 2
+random-2d 32 1
+tiny-3d 4 0
+rooms-3d 4 1
+one-voxel-3d 1 0
+EOF
+rm -rf "$atlases"
+echo "make_corpus: $(ls fuzz/corpus/atlas_manifest | wc -l) atlas manifests in fuzz/corpus/atlas_manifest, $(ls fuzz/corpus/atlas_tiles | wc -l) tiles in fuzz/corpus/atlas_tiles"
+
+# Request heads (http_request_fuzzer): what a browser sends, and shapes the parser refuses.
+http=fuzz/corpus/http_request
+mkdir -p "$http"
+printf 'GET / HTTP/1.1\r\nHost: 127.0.0.1:8765\r\nConnection: keep-alive\r\nUser-Agent: Mozilla/5.0 (X11; Linux x86_64)\r\nAccept: text/html,*/*;q=0.8\r\nAccept-Encoding: gzip, deflate, br\r\nAccept-Language: en-GB,en;q=0.9\r\n\r\n' > "$http/browser.txt"
+printf 'GET /points.bin?t=1 HTTP/1.1\r\nHost: localhost:8765\r\n\r\n' > "$http/query.txt"
+printf 'HEAD /map.eodm HTTP/1.0\r\n\r\n' > "$http/head-1.0.txt"
+printf 'GET / HTTP/1.1\r\nHost: 127.0.0.1:8765\r\nhost: evil\r\n\r\n' > "$http/two-hosts.txt"
+printf 'GET / HTTP/1.1\r\nHost: a\r\nContent-Length: 0\r\n\r\n' > "$http/content-length.txt"
+printf 'GET / HTTP/1.1\nHost: a\n\n' > "$http/bare-lf.txt"
+printf '\r\nPOST /x HTTP/1.1\r\nHost: a\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n' > "$http/chunked.txt"
+echo "make_corpus: $(ls "$http" | wc -l) request heads in $http"
