@@ -85,6 +85,8 @@ std::map<std::string, Field> layout() {
       EODM_FIELD("TileRecord.hashLo", fmt::TileRecord, hashLo), EODM_FIELD("TileRecord.hashHi", fmt::TileRecord, hashHi),
       EODM_FIELD("TileRecord.byteSize", fmt::TileRecord, byteSize),
       EODM_FIELD("TileRecord.ownLo", fmt::TileRecord, ownLo), EODM_FIELD("TileRecord.ownHi", fmt::TileRecord, ownHi),
+      EODM_FIELD("TileRecord.sourceLo", fmt::TileRecord, sourceLo),
+      EODM_FIELD("TileRecord.sourceHi", fmt::TileRecord, sourceHi),
   };
 #undef EODM_FIELD
 }
@@ -134,7 +136,7 @@ TEST(FormatLayout, SizesTheDocStates) {
   EXPECT_EQ(sizeof(fmt::BuildRecord), 32u);
   EXPECT_EQ(fmt::kSectionCount, 14u);
   EXPECT_EQ(sizeof(fmt::AtlasHeader), 192u);
-  EXPECT_EQ(sizeof(fmt::TileRecord), 64u);
+  EXPECT_EQ(sizeof(fmt::TileRecord), 80u);
 }
 
 // The section table of docs/format.md ("## Sections, in file order") lists kSections in order.

@@ -1,5 +1,5 @@
-// The atlas manifest layout (DIR/manifest.eodm-atlas), version 1: the one definition shared by
-// the builder (eodmc atlas build) and the reader (eodm::Atlas). docs/format.md, "Atlas
+// The atlas manifest layout (DIR/manifest.eodm-atlas), version 2: the one definition shared by
+// the writers (eodmc atlas build, update, pull) and the reader (eodm::Atlas). docs/format.md, "Atlas
 // manifest", describes the same bytes; tests/format_layout_test.cpp checks that the two agree.
 // docs/atlas.md says what an atlas is and why its answers are the single map's.
 //
@@ -7,7 +7,9 @@
 // with axis 0 fastest (as format::topCellIndex numbers top cells). Little-endian, pointer-free,
 // mapped read-only and read in place; the header and the record table each carry a CRC-32C.
 // Tiles are ordinary .eodm maps in the atlas's world frame, named DIR/tiles/<hash>.eodm by the
-// content hash of their bytes (content_hash.hpp).
+// content hash of their bytes (content_hash.hpp). Every generation's manifest is kept too, as
+// DIR/generations/<generation>.eodm-atlas (the same bytes), so that gc knows which tiles the
+// generations it keeps name.
 #pragma once
 
 #include <cstddef>
@@ -18,12 +20,15 @@ namespace eodm::format {
 // "EODA" then CR LF SUB LF, as a map's magic: a text-mode copy or a map given as a manifest is
 // told apart at byte 0.
 inline constexpr unsigned char kAtlasMagic[8] = {'E', 'O', 'D', 'A', '\r', '\n', 0x1a, '\n'};
-inline constexpr uint16_t kAtlasVersionMajor = 1;
+// 2.0 added TileRecord.sourceLo/sourceHi (the records grew from 64 to 80 bytes).
+inline constexpr uint16_t kAtlasVersionMajor = 2;
 inline constexpr uint16_t kAtlasVersionMinor = 0;
 inline constexpr uint32_t kAtlasHeaderSize = 192;
-inline constexpr uint32_t kTileRecordSize = 64;
+inline constexpr uint32_t kTileRecordSize = 80;
 inline constexpr const char* kManifestName = "manifest.eodm-atlas";
 inline constexpr const char* kTilesDirectory = "tiles";
+inline constexpr const char* kGenerationsDirectory = "generations";
+inline constexpr const char* kManifestSuffix = ".eodm-atlas";  // generations/<decimal generation> + this
 
 struct AtlasHeader {
   unsigned char magic[8];  // kAtlasMagic
@@ -47,7 +52,7 @@ struct AtlasHeader {
   uint32_t tileDims[3];
   uint32_t halo;           // voxels each tile's map reaches beyond the tile
   uint32_t tileCount;      // tileDims[0] * tileDims[1] * tileDims[2]
-  uint64_t generation;     // 1 for a new atlas, one more at each rebuild into the same directory
+  uint64_t generation;     // 1 for a new atlas, one more at each build or update into the directory
   uint32_t recordsCrc;     // CRC-32C of the record table
   uint32_t headerCrc;      // CRC-32C of the header with this field zeroed
   unsigned char reserved[56];  // zero
@@ -82,6 +87,11 @@ struct TileRecord {
   // The bounding box of the tile's own obstacles, voxels [ownLo, ownHi); zero when it has none.
   uint32_t ownLo[3];
   uint32_t ownHi[3];
+  // The digest of everything the tile's file is compiled from (its clipped obstacles, extent,
+  // frame and encoding options; docs/atlas.md, "Updates"): an update recompiles a tile only
+  // where it changed. Readers do not interpret it.
+  uint64_t sourceLo;
+  uint64_t sourceHi;
 };
 static_assert(sizeof(TileRecord) == kTileRecordSize);
 static_assert(offsetof(TileRecord, flags) == 12);
@@ -89,5 +99,7 @@ static_assert(offsetof(TileRecord, hashLo) == 16);
 static_assert(offsetof(TileRecord, byteSize) == 32);
 static_assert(offsetof(TileRecord, ownLo) == 40);
 static_assert(offsetof(TileRecord, ownHi) == 52);
+static_assert(offsetof(TileRecord, sourceLo) == 64);
+static_assert(offsetof(TileRecord, sourceHi) == 72);
 
 }  // namespace eodm::format
