@@ -1,5 +1,5 @@
-// Atlas::open: the manifest mapped and validated in full (it is small: one record per tile), and
-// tiles mapped on first touch, each checked against its record.
+// Atlas::open: the manifest mapped and validated in full (it is small: one record per tile);
+// refresh(): the same for the directory's newest manifest, keeping the tiles it shares.
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -40,7 +40,8 @@ void checkHeader(const fmt::AtlasHeader& h, size_t size, const std::string& name
   if (h.tileLevels > h.levels)
     fail(name, EODM_AT(tileLevels), "tileLevels " + std::to_string(h.tileLevels) + " exceeds levels " + std::to_string(h.levels));
   if (h.headerSize != fmt::kAtlasHeaderSize) fail(name, EODM_AT(headerSize), "headerSize " + std::to_string(h.headerSize) + " is not 192");
-  if (h.recordSize != fmt::kTileRecordSize) fail(name, EODM_AT(recordSize), "recordSize " + std::to_string(h.recordSize) + " is not 64");
+  if (h.recordSize != fmt::kTileRecordSize) fail(name, EODM_AT(recordSize), "recordSize " + std::to_string(h.recordSize) + " is not " +
+                                                                                std::to_string(fmt::kTileRecordSize));
   if (h.fileSize != size)
     fail(name, EODM_AT(fileSize), "fileSize " + std::to_string(h.fileSize) + " but the file is " + std::to_string(size) + " bytes");
   for (int a = 0; a < 3; ++a)
@@ -99,16 +100,12 @@ void checkRecords(const fmt::AtlasHeader& h, const fmt::TileRecord* records, con
 
 }  // namespace
 
-Atlas::Impl::~Impl() {
-  if (data != nullptr) ::munmap(const_cast<void*>(data), size);
-}
-
-Atlas Atlas::open(const std::string& dir, const AtlasOptions& options) {
+std::unique_ptr<Atlas::Impl> Atlas::Impl::openManifest(const std::string& dir, const std::string& path,
+                                                     const AtlasOptions& options) {
   auto impl = std::make_unique<Impl>();
   impl->dir = dir;
   impl->options = options;
-  impl->manifestPath = dir + "/" + fmt::kManifestName;
-  const std::string& path = impl->manifestPath;
+  impl->manifestPath = path;
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw Error(path + ": cannot open for reading: " + std::strerror(errno));
   struct stat st {};
@@ -116,6 +113,8 @@ Atlas Atlas::open(const std::string& dir, const AtlasOptions& options) {
     ::close(fd);
     throw Error(path + ": not a regular file");
   }
+  impl->device = static_cast<uint64_t>(st.st_dev);
+  impl->inode = static_cast<uint64_t>(st.st_ino);
   const size_t size = static_cast<size_t>(st.st_size);
   if (size < fmt::kAtlasHeaderSize) {
     ::close(fd);
@@ -131,6 +130,9 @@ Atlas Atlas::open(const std::string& dir, const AtlasOptions& options) {
   checkHeader(*h, size, path);
   const auto* records = reinterpret_cast<const fmt::TileRecord*>(static_cast<const unsigned char*>(data) + h->headerSize);
   checkRecords(*h, records, path);
+  if (options.generation != 0 && h->generation != options.generation)
+    fail(path, offsetof(fmt::AtlasHeader, generation),
+         "generation " + std::to_string(h->generation) + ", but the file is named for generation " + std::to_string(options.generation));
 
   Impl& m = *impl;
   m.header = h;
@@ -148,9 +150,41 @@ Atlas Atlas::open(const std::string& dir, const AtlasOptions& options) {
     m.tileLo[a] = h->tileLo[a], m.tileDims[a] = h->tileDims[a];
   }
   m.tileCount = h->tileCount;
-  m.slots.reset(new std::atomic<const Map*>[m.tileCount]);
-  for (size_t i = 0; i < m.tileCount; ++i) m.slots[i].store(nullptr, std::memory_order_relaxed);
-  return Atlas(std::move(impl));
+  m.slots.reset(new TileSlot[m.tileCount]);
+  m.capped = options.maxMappedBytes > 0;
+  m.owners.resize(m.tileCount);
+  return impl;
+}
+
+namespace {
+
+std::string manifestPathOf(const std::string& dir, const AtlasOptions& options) {
+  if (options.generation == 0) return dir + "/" + fmt::kManifestName;
+  return dir + "/" + fmt::kGenerationsDirectory + "/" + std::to_string(options.generation) + fmt::kManifestSuffix;
+}
+
+}  // namespace
+
+Atlas Atlas::open(const std::string& dir, const AtlasOptions& options) {
+  return Atlas(Impl::openManifest(dir, manifestPathOf(dir, options), options));
+}
+
+bool Atlas::refresh() {
+  Impl& now = *impl_;
+  if (now.options.generation != 0) return false;  // a kept generation never changes
+  struct stat st {};
+  if (::stat(now.manifestPath.c_str(), &st) != 0) throw Error(now.manifestPath + ": cannot open for reading: " + std::strerror(errno));
+  // A manifest is only ever replaced by a rename, and the one mapped here keeps its inode while
+  // it is mapped: the same inode is the same bytes.
+  if (static_cast<uint64_t>(st.st_dev) == now.device && static_cast<uint64_t>(st.st_ino) == now.inode) return false;
+  std::unique_ptr<Impl> fresh = Impl::openManifest(now.dir, now.manifestPath, now.options);
+  if (fresh->size == now.size && std::memcmp(fresh->data, now.data, now.size) == 0) {
+    now.device = fresh->device, now.inode = fresh->inode;  // the same generation written again
+    return false;
+  }
+  fresh->carryTilesFrom(now);
+  impl_ = std::move(fresh);
+  return true;
 }
 
 void Atlas::Impl::ownBox(size_t i, int64_t* lo, int64_t* hi) const {
@@ -180,48 +214,10 @@ std::string Atlas::Impl::tilePath(size_t i) const {
   return dir + "/" + fmt::kTilesDirectory + "/" + fmt::toHex({records[i].hashLo, records[i].hashHi}) + ".eodm";
 }
 
-const Map& Atlas::Impl::tileMap(size_t i) const {
-  if (const Map* m = slots[i].load(std::memory_order_acquire)) return *m;
-  std::lock_guard<std::mutex> lock(mapping);
-  if (const Map* m = slots[i].load(std::memory_order_relaxed)) return *m;
+std::string Atlas::Impl::tileName(size_t i) const {
   const fmt::TileRecord& r = records[i];
-  const std::string path = tilePath(i);
-  const std::string which = manifestPath + " tile " + std::to_string(i) + " (" + std::to_string(r.index[0]) + "," +
-                            std::to_string(r.index[1]) + (d == 3 ? "," + std::to_string(r.index[2]) : "") + ")";
-  Map map = [&] {
-    try {
-      return Map::open(path);
-    } catch (const Error& e) {
-      throw Error(std::string(e.what()) + " (" + which + ")");
-    }
-  }();
-  if (map.byteSize() != r.byteSize)
-    throw Error(path + ": " + std::to_string(map.byteSize()) + " bytes, but " + which + " says " + std::to_string(r.byteSize));
-  if (options.checkTileHashes) {
-    const fmt::ContentHash got = fmt::contentHash(map.data(), map.byteSize());
-    if (got != fmt::ContentHash{r.hashLo, r.hashHi})
-      throw Error(path + ": content hash " + fmt::toHex(got) + " is not the name " + which + " gives it: not that tile");
-  }
-  // The tile must be in the atlas's frame, over the extent the manifest implies: queries pass
-  // world coordinates through untranslated and rely on the tile answering at every point of it.
-  const fmt::Header& th = map.header();
-  bool frame = th.dimension == d && th.levels == levels && th.voxelSize == voxelSize;
-  uint32_t lo[3], hi[3];
-  tileExtent(i, lo, hi);
-  for (int a = 0; a < d; ++a) frame = frame && th.origin[a] == origin[a] && th.extentLo[a] == lo[a] && th.extentHi[a] == hi[a];
-  if (!frame) throw Error(path + ": its world frame or extent is not the one " + which + " implies");
-  owned.push_back(std::make_unique<Map>(std::move(map)));
-  const Map* published = owned.back().get();
-  slots[i].store(published, std::memory_order_release);
-  return *published;
-}
-
-std::string Atlas::tilePath(size_t i) const { return impl_->tilePath(i); }
-const Map& Atlas::tileMap(size_t i) const { return impl_->tileMap(i); }
-
-size_t Atlas::mappedTiles() const {
-  std::lock_guard<std::mutex> lock(impl_->mapping);
-  return impl_->owned.size();
+  return manifestPath + " tile " + std::to_string(i) + " (" + std::to_string(r.index[0]) + "," + std::to_string(r.index[1]) +
+         (d == 3 ? "," + std::to_string(r.index[2]) : "") + ")";
 }
 
 Atlas::Atlas(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -240,6 +236,7 @@ void Atlas::extent(double* lo, double* hi) const {
   }
 }
 const format::AtlasHeader& Atlas::header() const { return *impl_->header; }
+uint64_t Atlas::generation() const { return impl_->header->generation; }
 size_t Atlas::tileCount() const { return impl_->tileCount; }
 const format::TileRecord& Atlas::tile(size_t i) const { return impl_->records[i]; }
 

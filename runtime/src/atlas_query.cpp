@@ -115,20 +115,20 @@ struct AtlasQueries {
   double distance(const double* p, Metric metric) const {
     Located q;
     if (!locate(p, q)) return kNaN;
-    double best = m.tileMap(q.tile).distance(p, metric);
+    double best = m.use(q.tile)->distance(p, metric);
     if (decidedByTile(q, best)) return best;
-    forNeighbours(q, metric, &best, [&](size_t i) { best = std::min(best, m.tileMap(i).obstacleDistance(p, metric, best)); });
+    forNeighbours(q, metric, &best, [&](size_t i) { best = std::min(best, m.use(i)->obstacleDistance(p, metric, best)); });
     return best;
   }
 
   Status check(const double* p, double r, Metric metric) const {
     Located q;
     if (!locate(p, q)) return Status::Outside;
-    const Status own = m.tileMap(q.tile).check(p, r, metric);
+    const Status own = m.use(q.tile)->check(p, r, metric);
     if (own != Status::Free || decidedByTile(q, r)) return own;
     bool hit = false;
     const double bound = r;
-    forNeighbours(q, metric, &bound, [&](size_t i) { hit = hit || m.tileMap(i).obstacleDistance(p, metric, r) <= r; });
+    forNeighbours(q, metric, &bound, [&](size_t i) { hit = hit || m.use(i)->obstacleDistance(p, metric, r) <= r; });
     return hit ? Status::Collision : Status::Free;
   }
 
@@ -139,12 +139,12 @@ struct AtlasQueries {
       outside.distance = outside.signedDistance = kNaN;
       return outside;
     }
-    Hit best = m.tileMap(q.tile).closest(p, metric);
+    Hit best = m.use(q.tile)->closest(p, metric);
     if (decidedByTile(q, best.distance)) return best;
     double bound = best.distance;
     forNeighbours(q, metric, &bound, [&](size_t i) {
       Hit h;
-      if (m.tileMap(i).obstacleDistance(p, metric, bound, &h) < bound) best = h, bound = h.distance;
+      if (m.use(i)->obstacleDistance(p, metric, bound, &h) < bound) best = h, bound = h.distance;
     });
     return best;
   }

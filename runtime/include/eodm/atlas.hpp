@@ -9,6 +9,10 @@
 // time a query needs it (under a lock, once); after that a query reads it without a lock. A
 // tile that is missing or is not the file the manifest names makes that query throw
 // eodm::Error naming the file; the atlas stays usable and a later query tries again.
+//
+// An atlas changes by generations (eodmc atlas update, pull): new tiles, then a new manifest
+// renamed into place. An open Atlas keeps answering from the generation it opened, whose files
+// are never rewritten, until refresh() moves it to the newest (docs/atlas.md, "Updates").
 #pragma once
 
 #include <cstddef>
@@ -29,6 +33,13 @@ struct AtlasOptions {
   // Hash each tile's bytes when it is first mapped and compare with the manifest (reads the
   // tile once). Off: only its size and its header are checked, O(1).
   bool checkTileHashes = true;
+  // 0: the current generation, DIR/manifest.eodm-atlas. Otherwise that generation as kept in
+  // DIR/generations/ (until eodmc atlas gc removes it); refresh() then never moves.
+  uint64_t generation = 0;
+  // 0: tiles stay mapped once touched. Otherwise mapping a tile that brings the mapped bytes
+  // past this unmaps the least recently used tiles first (docs/atlas.md, "Threads"); tiles in
+  // use by a query at that moment stay mapped until it ends, so the cap may be passed by them.
+  uint64_t maxMappedBytes = 0;
 };
 
 class Atlas {
@@ -52,9 +63,19 @@ class Atlas {
   size_t tileCount() const;
   const format::TileRecord& tile(size_t i) const;  // i < tileCount(), row-major over the grid
   std::string tilePath(size_t i) const;            // DIR/tiles/<hash>.eodm
-  size_t mappedTiles() const;                      // tiles mapped so far
-  // Tile i's map, mapped and checked now if it was not yet. Throws Error naming the file.
+  uint64_t generation() const;                     // the manifest's generation
+  size_t mappedTiles() const;                      // tiles mapped now
+  uint64_t mappedBytes() const;                    // their bytes
+  // Tile i's map, mapped and checked now if it was not yet. Throws Error naming the file. The
+  // reference lasts until refresh() or, under maxMappedBytes, until another tile is mapped.
   const Map& tileMap(size_t i) const;
+
+  // Moves to the newest generation: reopens DIR/manifest.eodm-atlas if it was replaced since,
+  // checks it as open() does, and keeps the tiles mapped that the new generation names too
+  // (the same file). True when it moved. On any error it throws and stays where it was. Not
+  // const: no query of this Atlas may run during it (between queries; threads that share an
+  // Atlas pause theirs, e.g. with a std::shared_mutex, or each holds its own Atlas).
+  bool refresh();
 
   // As eodm::Map's calls of the same names, with the same answers as the single map.
   double distance(const double* p, Metric metric = Metric::L1) const;
