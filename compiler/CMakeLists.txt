@@ -5,6 +5,11 @@
 # library uses (for .bt/.ot input and OcTrees).
 add_library(eodm_compiler
   src/atlas_builder.cpp
+  src/atlas_directory.cpp
+  src/atlas_sources.cpp
+  src/atlas_sync.cpp
+  src/atlas_tile_digest.cpp
+  src/atlas_tiling.cpp
   src/eodmc.cpp
   src/option_table.cpp
   src/input_checks.cpp
@@ -33,6 +38,8 @@ target_include_directories(eodm_compiler PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(eodm_compiler PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(eodm_compiler PUBLIC eodm::format)
+# The atlas writers read the manifests they update, gc and copy with the runtime's checks.
+target_link_libraries(eodm_compiler PRIVATE eodm::runtime)
 find_package(Threads REQUIRED)
 target_link_libraries(eodm_compiler PRIVATE Threads::Threads)
 find_package(PNG REQUIRED)
@@ -59,6 +66,9 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc
   tools/eodmc/main.cpp
   tools/eodmc/atlas_command.cpp
+  tools/eodmc/atlas_read_runs.cpp
+  tools/eodmc/atlas_sync_runs.cpp
+  tools/eodmc/atlas_write_runs.cpp
   tools/eodmc/build_command.cpp
   tools/eodmc/command_line_mistakes.cpp
   tools/eodmc/convert_command.cpp

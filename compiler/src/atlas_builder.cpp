@@ -1,27 +1,29 @@
-// An atlas from a node list: the tile grid, every source node clipped into the tiles it reaches,
-// the tiles compiled (in parallel, each deterministic, so the files are the same for any job
-// count) and written by content hash, and the manifest written last.
+// An atlas from a node list: the tile grid, each tile's digest and own bounds in one walk over
+// the source, the tiles to compile (all of them for a build; for an update those whose digest
+// the manifest does not already hold) cut, compiled in parallel (each deterministic, so the
+// files are the same for any job count) and written by content hash, and the new generation's
+// manifest published last.
 #include "eodmc/atlas_builder.hpp"
 
 #include <sys/stat.h>
 
-#include <algorithm>
 #include <atomic>
-#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <exception>
-#include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <thread>
 
-#include "eodm/content_hash.hpp"
-#include "eodm/crc32c.hpp"
-#include "eodm/format.hpp"
-#include "eodm/morton.hpp"
-#include "box_nodes.hpp"
+#include "atlas_directory.hpp"
+#include "atlas_tile_digest.hpp"
+#include "atlas_tiling.hpp"
 #include "compiled_map.hpp"
+#include "eodm/atlas.hpp"
+#include "eodm/content_hash.hpp"
+#include "eodm/format.hpp"
 
 namespace eodmc {
 
@@ -29,168 +31,137 @@ namespace fmt = eodm::format;
 
 namespace {
 
-// A manifest holds a 64-byte record per tile; past this a larger --tile-size is the answer.
-constexpr uint64_t kMaxTiles = uint64_t{1} << 22;
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// The grid and the boxes every tile is cut with (docs/atlas.md, "Tiles").
-struct TileGrid {
-  int d = 0, k = 0;
-  int64_t edge = 1, world = 1, halo = 0;
-  uint32_t extentLo[3] = {0, 0, 0}, extentHi[3] = {0, 0, 0};
-  uint32_t lo[3] = {0, 0, 0}, dims[3] = {1, 1, 1};
-  uint64_t count = 1;
-
-  bool first(int a, int64_t t) const { return t == lo[a]; }
-  bool last(int a, int64_t t) const { return t + 1 == int64_t{lo[a]} + dims[a]; }
-  // The tile's own part of the world: the first and last tiles along an axis own the world
-  // beyond the grid too, so that obstacles outside the extent (the padding of `--unknown
-  // occupied`) belong to a tile.
-  int64_t ownLo(int a, int64_t t) const { return first(a, t) ? 0 : t * edge; }
-  int64_t ownHi(int a, int64_t t) const { return last(a, t) ? world : (t + 1) * edge; }
-  // Where the tile's obstacles are complete: its own part grown by the halo, in the world.
-  int64_t reachLo(int a, int64_t t) const { return std::max<int64_t>(0, ownLo(a, t) - halo); }
-  int64_t reachHi(int a, int64_t t) const { return std::min<int64_t>(world, ownHi(a, t) + halo); }
-
-  void position(uint64_t i, int64_t* t) const {
-    for (int a = 0; a < 3; ++a) {
-      t[a] = a < d ? lo[a] + static_cast<int64_t>(i % dims[a]) : 0;
-      if (a < d) i /= dims[a];
-    }
-  }
-  uint64_t index(const int64_t* t) const {
-    uint64_t i = 0;
-    for (int a = d - 1; a >= 0; --a) i = i * dims[a] + static_cast<uint64_t>(t[a] - lo[a]);
-    return i;
-  }
-};
-
-TileGrid gridOf(const NodeList& source, const AtlasBuildOptions& options) {
-  TileGrid g;
-  g.d = source.dimension;
-  g.k = std::min(std::max(options.tileLevels, 0), source.levels);
-  g.edge = int64_t{1} << g.k;
-  g.world = int64_t{1} << source.levels;
-  g.halo = std::min<int64_t>(options.halo, g.world);
-  for (int a = 0; a < g.d; ++a) {
-    g.extentLo[a] = source.extent ? source.extent->lo[a] : 0;
-    g.extentHi[a] = source.extent ? source.extent->hi[a] : static_cast<uint32_t>(g.world);
-    g.lo[a] = g.extentLo[a] >> g.k;
-    g.dims[a] = ((g.extentHi[a] - 1) >> g.k) - g.lo[a] + 1;
-    g.count *= g.dims[a];
-  }
-  if (g.count > kMaxTiles)
-    throw InputError("atlas: " + std::to_string(g.count) + " tiles of " + std::to_string(g.edge) +
-                     " voxels; at most " + std::to_string(kMaxTiles) + ": choose a larger --tile-size");
-  return g;
+// A tile's record before its file is known: place, flags, own bounds and source digest.
+fmt::TileRecord recordOf(const TileGrid& g, uint64_t i, const TileSummary& s) {
+  fmt::TileRecord r{};
+  int64_t t[3];
+  g.position(i, t);
+  for (int a = 0; a < g.d; ++a) r.index[a] = static_cast<uint32_t>(t[a]);
+  r.flags = s.own.any ? fmt::kTileHasObstacles : 0;
+  for (int a = 0; a < g.d && s.own.any; ++a) r.ownLo[a] = s.own.lo[a], r.ownHi[a] = s.own.hi[a];
+  r.sourceLo = s.source.lo, r.sourceHi = s.source.hi;
+  return r;
 }
 
-struct Tile {
-  NodeList list;
-  bool hasOwn = false;
-  uint32_t ownLo[3] = {0, 0, 0}, ownHi[3] = {0, 0, 0};
-  fmt::TileRecord record{};
-};
-
-// Every source node into every tile whose reach it meets (with volume), clipped to that reach.
-void cut(const NodeList& source, const TileGrid& g, std::vector<Tile>& tiles) {
-  for (uint64_t i = 0; i < g.count; ++i) {
-    NodeList& l = tiles[i].list;
-    l.dimension = source.dimension;
-    l.levels = source.levels;
-    std::copy(source.origin, source.origin + 3, l.origin);
-    l.voxelSize = source.voxelSize;
-    l.sourceFlags = source.sourceFlags;
-    l.occupiedThreshold = source.occupiedThreshold;
-    int64_t t[3];
-    g.position(i, t);
-    Extent e;
-    for (int a = 0; a < g.d; ++a) {
-      e.lo[a] = static_cast<uint32_t>(std::max<int64_t>(g.extentLo[a], t[a] * g.edge - g.halo));
-      e.hi[a] = static_cast<uint32_t>(std::min<int64_t>(g.extentHi[a], (t[a] + 1) * g.edge + g.halo));
-    }
-    l.extent = e;
-  }
-  for (const BlackNode& n : source.nodes) {
-    uint32_t base[3] = {0, 0, 0};
-    if (g.d == 2) eodm::morton::decode<2>(n.morton, base);
-    else eodm::morton::decode<3>(n.morton, base);
-    const int64_t size = int64_t{1} << (source.levels - n.depth);
-    int64_t from[3] = {0, 0, 0}, to[3] = {0, 0, 0};
-    for (int a = 0; a < g.d; ++a) {
-      // Tiles whose reach may meet the node, one more each side (the ends' reach is longer).
-      from[a] = std::max<int64_t>(g.lo[a], ((base[a] - g.halo) >> g.k) - 1);
-      to[a] = std::min<int64_t>(int64_t{g.lo[a]} + g.dims[a] - 1, ((base[a] + size + g.halo) >> g.k) + 1);
-      if (from[a] > to[a]) from[a] = to[a] = base[a] < g.lo[a] * g.edge ? g.lo[a] : int64_t{g.lo[a]} + g.dims[a] - 1;
-    }
-    int64_t t[3] = {from[0], from[1], from[2]};
-    while (true) {
-      uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-      bool meets = true, whole = true;
-      for (int a = 0; a < g.d; ++a) {
-        const int64_t l = std::max<int64_t>(base[a], g.reachLo(a, t[a]));
-        const int64_t h = std::min<int64_t>(base[a] + size, g.reachHi(a, t[a]));
-        meets &= l < h;
-        whole &= l == base[a] && h == base[a] + size;
-        lo[a] = static_cast<uint32_t>(l), hi[a] = static_cast<uint32_t>(std::max(l, h));
-      }
-      if (meets) {
-        Tile& tile = tiles[g.index(t)];
-        if (whole) tile.list.nodes.push_back(n);
-        else appendBoxNodes(tile.list, lo, hi);
-        bool own = true;
-        int64_t ol[3], oh[3];
-        for (int a = 0; a < g.d; ++a) {
-          ol[a] = std::max<int64_t>(base[a], g.ownLo(a, t[a]));
-          oh[a] = std::min<int64_t>(base[a] + size, g.ownHi(a, t[a]));
-          own &= ol[a] < oh[a];
-        }
-        if (own) {
-          for (int a = 0; a < g.d; ++a) {
-            tile.ownLo[a] = tile.hasOwn ? std::min<uint32_t>(tile.ownLo[a], ol[a]) : static_cast<uint32_t>(ol[a]);
-            tile.ownHi[a] = tile.hasOwn ? std::max<uint32_t>(tile.ownHi[a], oh[a]) : static_cast<uint32_t>(oh[a]);
-          }
-          tile.hasOwn = true;
-        }
-      }
-      int a = 0;
-      while (a < g.d && ++t[a] > to[a]) t[a] = from[a], ++a;
-      if (a == g.d) break;
-    }
-  }
-}
-
-void makeDirectory(const std::string& path) {
-  if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
-    throw std::runtime_error(path + ": cannot create the directory: " + std::strerror(errno));
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw std::runtime_error(path + ": not a directory");
-}
-
-// The generation of a manifest already in place whose header is sound, else 0.
-uint64_t previousGeneration(const std::string& manifest) {
-  std::ifstream in(manifest, std::ios::binary);
+fmt::AtlasHeader headerOf(const NodeList& source, const TileGrid& g, uint64_t generation) {
   fmt::AtlasHeader h{};
-  if (!in.read(reinterpret_cast<char*>(&h), sizeof h)) return 0;
-  const uint32_t crc = h.headerCrc;
-  h.headerCrc = 0;
-  if (std::memcmp(h.magic, fmt::kAtlasMagic, 8) != 0 || eodm::crc32c::compute(&h, sizeof h) != crc) return 0;
-  return h.generation;
+  std::memcpy(h.magic, fmt::kAtlasMagic, 8);
+  h.versionMajor = fmt::kAtlasVersionMajor;
+  h.versionMinor = fmt::kAtlasVersionMinor;
+  h.dimension = static_cast<uint8_t>(g.d);
+  h.levels = static_cast<uint8_t>(source.levels);
+  h.tileLevels = static_cast<uint8_t>(g.k);
+  h.headerSize = fmt::kAtlasHeaderSize;
+  h.recordSize = fmt::kTileRecordSize;
+  for (int a = 0; a < g.d; ++a) {
+    h.origin[a] = source.origin[a];
+    h.extentLo[a] = g.extentLo[a], h.extentHi[a] = g.extentHi[a];
+    h.tileLo[a] = g.lo[a];
+  }
+  for (int a = 0; a < 3; ++a) h.tileDims[a] = g.dims[a];
+  h.voxelSize = source.voxelSize;
+  h.halo = static_cast<uint32_t>(g.halo);
+  h.tileCount = static_cast<uint32_t>(g.count);
+  h.generation = generation;
+  return h;
 }
 
-// Compiles and writes tile i, filling its record; frees its node list.
-void compileTile(Tile& tile, const int64_t* t, int d, const std::string& tilesDir, const BuildOptions& build) {
-  CompileOptions options;
-  options.build = build;
-  const AlignedBytes bytes = compile(tile.list, options);
-  tile.list = NodeList{};
-  const fmt::ContentHash hash = fmt::contentHash(bytes.data(), bytes.size());
-  writeFileAtomically(tilesDir + "/" + fmt::toHex(hash) + ".eodm", bytes.data(), bytes.size());
-  fmt::TileRecord& r = tile.record;
-  for (int a = 0; a < d; ++a) r.index[a] = static_cast<uint32_t>(t[a]);
-  r.flags = tile.hasOwn ? fmt::kTileHasObstacles : 0;
-  r.hashLo = hash.lo, r.hashHi = hash.hi;
-  r.byteSize = bytes.size();
-  for (int a = 0; a < d && tile.hasOwn; ++a) r.ownLo[a] = tile.ownLo[a], r.ownHi[a] = tile.ownHi[a];
+bool fileHasSize(const std::string& path, uint64_t size) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) == size;
+}
+
+// Compiles the tiles `wanted` marks, `jobs` at a time, writes each file (unless one of that
+// name is there: it has those bytes) and fills its record's hash and size.
+void compileTiles(const NodeList& source, const TileGrid& g, const std::vector<bool>& wanted, const std::string& dir,
+                  const AtlasBuildOptions& options, std::vector<fmt::TileRecord>& records, AtlasResult& result) {
+  std::vector<NodeList> lists = tileLists(source, g, wanted);
+  std::vector<uint64_t> order;
+  for (uint64_t i = 0; i < g.count; ++i)
+    if (wanted[i]) order.push_back(i);
+  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::min<size_t>(order.size(), 1024))));
+  BuildOptions build = options.build;
+  build.progress = nullptr;
+  if (jobs > 1) build.threads = 1;  // the tiles are the parallelism
+  std::atomic<size_t> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex lock;  // the error, the step callback and the counts of new files
+  auto work = [&](bool reports) {
+    for (size_t k; !failed && (k = next++) < order.size();) {
+      try {
+        const uint64_t i = order[k];
+        CompileOptions tileOptions;
+        tileOptions.build = build;
+        const AlignedBytes bytes = compile(lists[i], tileOptions);
+        lists[i] = NodeList{};
+        const fmt::ContentHash hash = fmt::contentHash(bytes.data(), bytes.size());
+        const std::string path = tilePath(dir, hash);
+        const bool present = fileHasSize(path, bytes.size());
+        if (!present) writeFileAtomically(path, bytes.data(), bytes.size());
+        records[i].hashLo = hash.lo, records[i].hashHi = hash.hi;
+        records[i].byteSize = bytes.size();
+        std::lock_guard<std::mutex> guard(lock);
+        if (!present) ++result.newFiles, result.newBytes += bytes.size();
+        if (options.step) options.step("tile");
+      } catch (...) {
+        std::lock_guard<std::mutex> guard(lock);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+      const size_t finished = ++done;
+      if (reports && options.progress) options.progress(finished, order.size());
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int j = 1; j < jobs; ++j) workers.emplace_back(work, false);
+  work(true);
+  for (std::thread& w : workers) w.join();
+  if (error) std::rethrow_exception(error);
+  result.compiledTiles = order.size();
+}
+
+// The generation of a manifest already in place whose header is sound, else 0 (a build
+// replaces whatever is there).
+uint64_t currentGeneration(const std::string& dir) {
+  try {
+    eodm::AtlasOptions quick;
+    quick.checkTileHashes = false;
+    return eodm::Atlas::open(dir, quick).generation();
+  } catch (const eodm::Error&) {
+    return 0;
+  }
+}
+
+void countFiles(AtlasResult& result) {
+  std::set<std::pair<uint64_t, uint64_t>> files;
+  result.tileBytes = 0;
+  for (const fmt::TileRecord& r : result.records)
+    if (files.insert({r.hashLo, r.hashHi}).second) result.tileBytes += r.byteSize;
+  result.distinctFiles = files.size();
+}
+
+// Writes the tiles `wanted` marks and publishes generation `generation` of the atlas.
+AtlasResult writeGeneration(const NodeList& source, const TileGrid& g, const std::vector<bool>& wanted,
+                            std::vector<fmt::TileRecord> records, uint64_t generation, const std::string& dir,
+                            const AtlasBuildOptions& options, AtlasResult result) {
+  Clock::time_point start = Clock::now();
+  compileTiles(source, g, wanted, dir, options, records, result);
+  syncDirectory(dir + "/" + fmt::kTilesDirectory);
+  if (options.step) options.step("tiles");
+  result.compileSeconds = secondsSince(start);
+  start = Clock::now();
+  result.header = headerOf(source, g, generation);
+  const std::vector<unsigned char> bytes = manifestBytes(result.header, records);
+  std::memcpy(&result.header, bytes.data(), sizeof result.header);  // with its checksums
+  publishManifest(dir, bytes, generation, options.step);
+  result.publishSeconds = secondsSince(start);
+  result.records = std::move(records);
+  countFiles(result);
+  return result;
 }
 
 }  // namespace
@@ -210,81 +181,72 @@ uint32_t haloVoxelsFor(double halo, double voxelSize, int levels) {
 
 AtlasResult buildAtlas(const NodeList& source, const std::string& dir, const AtlasBuildOptions& options) {
   checkNodeList(source);
-  const TileGrid g = gridOf(source, options);
-  std::vector<Tile> tiles(g.count);
-  cut(source, g, tiles);
+  const TileGrid g = tileGridOf(source, options.tileLevels, options.halo);
+  AtlasWriterLock lock(dir, true);
+  const uint64_t current = currentGeneration(dir);
+  removeDebris(dir, current);
+  AtlasResult result;
+  result.previousGeneration = current;
+  const Clock::time_point start = Clock::now();
+  const std::vector<TileSummary> summaries = summarizeTiles(source, g, options.build);
+  std::vector<fmt::TileRecord> records(g.count);
+  for (uint64_t i = 0; i < g.count; ++i) records[i] = recordOf(g, i, summaries[i]);
+  result.digestSeconds = secondsSince(start);
+  return writeGeneration(source, g, std::vector<bool>(g.count, true), std::move(records), nextGeneration(dir, current), dir,
+                         options, std::move(result));
+}
 
-  makeDirectory(dir);
-  const std::string tilesDir = dir + "/" + fmt::kTilesDirectory;
-  makeDirectory(tilesDir);
-  const std::string manifest = dir + "/" + fmt::kManifestName;
-  const uint64_t generation = previousGeneration(manifest) + 1;
-
-  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::min<uint64_t>(g.count, 1024))));
-  BuildOptions build = options.build;
-  build.progress = nullptr;
-  if (jobs > 1) build.threads = 1;  // the tiles are the parallelism
-  std::atomic<uint64_t> next{0}, done{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex errorLock;
-  auto work = [&](bool reports) {
-    for (uint64_t i; !failed && (i = next++) < g.count;) {
-      try {
-        int64_t t[3];
-        g.position(i, t);
-        compileTile(tiles[i], t, g.d, tilesDir, build);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(errorLock);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-      const uint64_t finished = ++done;
-      if (reports && options.progress) options.progress(finished, g.count);
-    }
-  };
-  std::vector<std::thread> workers;
-  for (int j = 1; j < jobs; ++j) workers.emplace_back(work, false);
-  work(true);
-  for (std::thread& w : workers) w.join();
-  if (error) std::rethrow_exception(error);
+AtlasResult updateAtlas(const NodeList& source, const std::string& dir, const AtlasBuildOptions& options) {
+  checkNodeList(source);
+  struct stat st {};
+  if (::stat(manifestPath(dir).c_str(), &st) != 0)
+    throw std::runtime_error(dir + ": no atlas here (" + manifestPath(dir) + ": " + std::strerror(errno) +
+                             "); make one with eodmc atlas build");
+  AtlasWriterLock lock(dir, false);
+  eodm::AtlasOptions quick;
+  quick.checkTileHashes = false;
+  const eodm::Atlas previous = eodm::Atlas::open(dir, quick);
+  const fmt::AtlasHeader& old = previous.header();
+  if (source.dimension != old.dimension || source.voxelSize != old.voxelSize)
+    throw InputError("the source is " + std::to_string(source.dimension) + "D with voxels of " + std::to_string(source.voxelSize) +
+                     ", the atlas " + dir + " " + std::to_string(old.dimension) + "D with voxels of " +
+                     std::to_string(old.voxelSize) + ": an update keeps the atlas's voxels; build a new atlas instead");
+  removeDebris(dir, old.generation);
 
   AtlasResult result;
-  fmt::AtlasHeader& h = result.header;
-  h = fmt::AtlasHeader{};
-  std::memcpy(h.magic, fmt::kAtlasMagic, 8);
-  h.versionMajor = fmt::kAtlasVersionMajor;
-  h.versionMinor = fmt::kAtlasVersionMinor;
-  h.dimension = static_cast<uint8_t>(g.d);
-  h.levels = static_cast<uint8_t>(source.levels);
-  h.tileLevels = static_cast<uint8_t>(g.k);
-  h.headerSize = fmt::kAtlasHeaderSize;
-  h.recordSize = fmt::kTileRecordSize;
-  h.fileSize = uint64_t{fmt::kAtlasHeaderSize} + g.count * fmt::kTileRecordSize;
-  for (int a = 0; a < g.d; ++a) {
-    h.origin[a] = source.origin[a];
-    h.extentLo[a] = g.extentLo[a], h.extentHi[a] = g.extentHi[a];
-    h.tileLo[a] = g.lo[a];
+  result.previousGeneration = old.generation;
+  const Clock::time_point start = Clock::now();
+  const TileGrid g = tileGridOf(source, old.tileLevels, old.halo);
+  const std::vector<TileSummary> summaries = summarizeTiles(source, g, options.build);
+  // The digest covers the tile's place too: an equal digest is the same tile, wherever the
+  // grid moved. Its file must still be there to be kept.
+  std::map<std::pair<uint64_t, uint64_t>, size_t> byDigest;
+  for (size_t i = 0; i < previous.tileCount(); ++i) byDigest.emplace(std::make_pair(previous.tile(i).sourceLo, previous.tile(i).sourceHi), i);
+  std::vector<fmt::TileRecord> records(g.count);
+  std::vector<bool> wanted(g.count, true);
+  for (uint64_t i = 0; i < g.count; ++i) {
+    records[i] = recordOf(g, i, summaries[i]);
+    const auto it = byDigest.find({summaries[i].source.lo, summaries[i].source.hi});
+    if (it == byDigest.end()) continue;
+    const fmt::TileRecord& kept = previous.tile(it->second);
+    if (!fileHasSize(previous.tilePath(it->second), kept.byteSize)) continue;
+    records[i].hashLo = kept.hashLo, records[i].hashHi = kept.hashHi;
+    records[i].byteSize = kept.byteSize;
+    wanted[i] = false;
   }
-  for (int a = 0; a < 3; ++a) h.tileDims[a] = g.dims[a];
-  h.voxelSize = source.voxelSize;
-  h.halo = static_cast<uint32_t>(g.halo);
-  h.tileCount = static_cast<uint32_t>(g.count);
-  h.generation = generation;
-  std::set<std::pair<uint64_t, uint64_t>> files;
-  for (const Tile& t : tiles) {
-    result.records.push_back(t.record);
-    if (files.insert({t.record.hashLo, t.record.hashHi}).second) result.tileBytes += t.record.byteSize;
+  result.digestSeconds = secondsSince(start);
+  // Nothing changed: the manifest would be the same but for its generation.
+  // (A manifest is one flat mapping: its header, then its records.)
+  const std::vector<unsigned char> same = manifestBytes(headerOf(source, g, old.generation), records);
+  if (same.size() == old.fileSize && std::memcmp(same.data(), reinterpret_cast<const unsigned char*>(&old), same.size()) == 0) {
+    result.published = false;
+    result.header = old;
+    result.records = std::move(records);
+    countFiles(result);
+    return result;
   }
-  result.distinctFiles = files.size();
-  h.recordsCrc = eodm::crc32c::compute(result.records.data(), result.records.size() * sizeof(fmt::TileRecord));
-  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
-
-  std::vector<unsigned char> bytes(h.fileSize);
-  std::memcpy(bytes.data(), &h, sizeof h);
-  std::memcpy(bytes.data() + sizeof h, result.records.data(), result.records.size() * sizeof(fmt::TileRecord));
-  writeFileAtomically(manifest, bytes.data(), bytes.size());
-  return result;
+  return writeGeneration(source, g, wanted, std::move(records), nextGeneration(dir, old.generation), dir, options,
+                         std::move(result));
 }
 
 }  // namespace eodmc

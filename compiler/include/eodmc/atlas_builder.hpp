@@ -1,8 +1,10 @@
 // Cutting a source map into an atlas (docs/atlas.md): tiles of 2^tileLevels voxels on the
 // source's own grid, each compiled into an ordinary .eodm map of the obstacles within the tile's
-// reach (the tile grown by the halo), written under DIR/tiles/ by content hash, then the
-// manifest DIR/manifest.eodm-atlas (atlas_format.hpp) last. Both kinds of file are replaced
-// atomically: a reader sees the old atlas or the new one.
+// reach (the tile grown by the halo), written under DIR/tiles/ by content hash, then the new
+// generation's manifest, DIR/generations/<g>.eodm-atlas and DIR/manifest.eodm-atlas
+// (atlas_format.hpp), last. Every file is written atomically and no file is ever rewritten: a
+// reader sees the old generation or the new one. An update recompiles only the tiles whose
+// source changed.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +25,10 @@ struct AtlasBuildOptions {
   BuildOptions build;  // each tile's encoding
   // Called from the calling thread as tiles finish: how many of how many.
   std::function<void(size_t done, size_t total)> progress;
+  // Called with each step's name as it completes: "tile" after each tile file, "tiles" once
+  // they are all synced, "generation" after the generation file, "manifest" once published.
+  // For tests that interrupt a writer at each step.
+  std::function<void(const char* step)> step;
 };
 
 // The metres of `eodmc atlas build --tile-size` as tile levels: the nearest power of two voxels
@@ -33,16 +39,34 @@ int tileLevelsFor(double tileSize, double voxelSize, int levels);
 uint32_t haloVoxelsFor(double halo, double voxelSize, int levels);
 
 struct AtlasResult {
-  eodm::format::AtlasHeader header;
+  eodm::format::AtlasHeader header{};
   std::vector<eodm::format::TileRecord> records;
   uint64_t tileBytes = 0;  // the tile files' bytes, each distinct file once
   size_t distinctFiles = 0;
+  // An update: the previous generation (0: none), the tiles compiled and the files and bytes
+  // they added; `published` false when no tile changed and the generation stayed.
+  uint64_t previousGeneration = 0;
+  size_t compiledTiles = 0;
+  size_t newFiles = 0;
+  uint64_t newBytes = 0;
+  bool published = true;
+  // Seconds: cutting the source and comparing digests, compiling and writing the tiles,
+  // publishing the manifest.
+  double digestSeconds = 0, compileSeconds = 0, publishSeconds = 0;
 };
 
-// Builds the atlas of `source` into `dir` (created if absent, with dir/tiles). The generation
-// is one more than that of a valid manifest already in `dir`, else 1. Throws InputError for
-// input it cannot compile, std::runtime_error when a file cannot be written; the manifest is
-// written only once every tile is.
+// Builds the atlas of `source` into `dir` (created if absent, with dir/tiles and
+// dir/generations), compiling every tile. The generation is one more than any `dir` has had,
+// else 1. Throws InputError for input it cannot compile, std::runtime_error when a file cannot
+// be written or another eodmc writes `dir`; the manifest is written only once every tile is.
 AtlasResult buildAtlas(const NodeList& source, const std::string& dir, const AtlasBuildOptions& options);
+
+// Makes the atlas in `dir` the atlas of `source`, recompiling only the tiles whose digest
+// (TileRecord.sourceLo/Hi: the source within the tile's reach) changed; the others keep their
+// files. The tile size and halo are the atlas's (options.tileLevels and halo are not read);
+// the source must have the atlas's dimension and voxel size (InputError otherwise). A new
+// generation is published only when some tile changed. What an interrupted writer left in
+// `dir` (temporaries, unpublished generation files) is removed first.
+AtlasResult updateAtlas(const NodeList& source, const std::string& dir, const AtlasBuildOptions& options);
 
 }  // namespace eodmc

@@ -1,172 +1,42 @@
-// eodmc atlas: build an atlas (tiles plus a manifest, docs/atlas.md) from a source map, print its
-// manifest, or answer sphere queries against it.
+// eodmc atlas: build an atlas (tiles plus a manifest, docs/atlas.md) from source maps, update it
+// where its sources changed, print its manifest, answer sphere queries against it, and keep
+// copies in step: what one lacks of another, copying a generation over, removing old ones.
 //
-//   eodmc atlas build SOURCE -o DIR --tile-size METRES --halo METRES [--jobs N]
+//   eodmc atlas build SOURCE... -o DIR --tile-size METRES [--halo METRES] [--jobs N]
+//   eodmc atlas update DIR SOURCE... [--jobs N]
 //   eodmc atlas info DIR [--json]
 //   eodmc atlas query DIR --in FILE [--closest] [--metric l1|euclidean]
-#include <cmath>
-#include <cstdio>
+//   eodmc atlas diff A B [--json]
+//   eodmc atlas pull SRC DST
+//   eodmc atlas gc DIR --keep N
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "atlas_runs.hpp"
 #include "command.hpp"
-#include "eodm/atlas.hpp"
-#include "eodm/atlas_format.hpp"
-#include "eodm/content_hash.hpp"
-#include "eodmc/atlas_builder.hpp"
-#include "eodmc/eodmc.hpp"
-#include "number_text.hpp"
-#include "output_file.hpp"
-#include "progress_line.hpp"
-#include "query_input.hpp"
 
 namespace eodmc::cli {
 
 namespace {
 
-namespace fmt = eodm::format;
-
-std::string grid(const uint32_t* v, int d) {
-  std::string s;
-  for (int a = 0; a < d; ++a) s += (a ? "," : "") + std::to_string(v[a]);
-  return s;
-}
-
-struct BuildArgs {
-  std::string source, dir, unknown = "free";
-  double tileSize = 0, halo = 0;
-  int jobs = 1;
-  bool quiet = false;
-};
-
-int runBuild(const BuildArgs& o) {
-  const Clock::time_point start = Clock::now();
-  CompileOptions input;  // the front door refuses --unknown for a source without unknown space
-  if (o.unknown == "occupied") input.occupancy.unknown = UnknownSpace::Occupied;
-  const NodeList source = readSource(o.source, input);
-  AtlasBuildOptions options;
-  options.tileLevels = tileLevelsFor(o.tileSize, source.voxelSize, source.levels);
-  options.halo = haloVoxelsFor(o.halo, source.voxelSize, source.levels);
-  options.jobs = o.jobs;
-  ProgressLine progress("eodmc atlas build", !o.quiet);
-  options.progress = [&progress](size_t done, size_t total) { progress.report("tiles", double(done) / double(total)); };
-  const AtlasResult r = buildAtlas(source, o.dir, options);
-  progress.clear();
-  if (o.quiet) return 0;
-  const fmt::AtlasHeader& h = r.header;
-  const double edge = std::ldexp(1.0, h.tileLevels);
-  std::printf("built atlas %s from %s\n", o.dir.c_str(), o.source.c_str());
-  std::printf("  tiles           %u (grid %s), %s voxels = %s per side\n", h.tileCount, grid(h.tileDims, h.dimension).c_str(),
-              shortest(edge).c_str(), shortest(edge * h.voxelSize).c_str());
-  std::printf("  halo            %u voxels = %s\n", h.halo, shortest(h.halo * h.voxelSize).c_str());
-  size_t empty = 0;
-  for (const fmt::TileRecord& t : r.records) empty += !(t.flags & fmt::kTileHasObstacles);
-  std::printf("  empty tiles     %zu (no obstacle of their own)\n", empty);
-  std::printf("  files           %zu, %llu bytes\n", r.distinctFiles, static_cast<unsigned long long>(r.tileBytes));
-  std::printf("  generation      %llu\n", static_cast<unsigned long long>(h.generation));
-  std::printf("  time (s)        %.3f (%d jobs)\n", secondsSince(start), o.jobs);
-  return 0;
-}
-
-int runInfo(const std::string& dir, bool json) {
-  const eodm::Atlas atlas = eodm::Atlas::open(dir);
-  const fmt::AtlasHeader& h = atlas.header();
-  const int d = h.dimension;
-  auto vec = [d](const auto* v) {
-    std::string s;
-    for (int a = 0; a < d; ++a) s += (a ? ", " : "") + shortest(static_cast<double>(v[a]));
-    return s;
-  };
-  if (json) {
-    std::printf("{\"version\": \"%u.%u\", \"dimension\": %d, \"levels\": %u, \"origin\": [%s], \"voxelSize\": %s,\n",
-                h.versionMajor, h.versionMinor, d, h.levels, vec(h.origin).c_str(), shortest(h.voxelSize).c_str());
-    std::printf(" \"extentLo\": [%s], \"extentHi\": [%s], \"tileLevels\": %u, \"halo\": %u, \"tileLo\": [%s], "
-                "\"tileDims\": [%s], \"generation\": %llu,\n \"tiles\": [",
-                vec(h.extentLo).c_str(), vec(h.extentHi).c_str(), h.tileLevels, h.halo, vec(h.tileLo).c_str(),
-                vec(h.tileDims).c_str(), static_cast<unsigned long long>(h.generation));
-    for (size_t i = 0; i < atlas.tileCount(); ++i) {
-      const fmt::TileRecord& t = atlas.tile(i);
-      std::printf("%s\n  {\"index\": [%s], \"file\": \"tiles/%s.eodm\", \"bytes\": %llu", i ? "," : "", vec(t.index).c_str(),
-                  fmt::toHex({t.hashLo, t.hashHi}).c_str(), static_cast<unsigned long long>(t.byteSize));
-      if (t.flags & fmt::kTileHasObstacles) std::printf(", \"ownLo\": [%s], \"ownHi\": [%s]", vec(t.ownLo).c_str(), vec(t.ownHi).c_str());
-      std::printf("}");
-    }
-    std::printf("]}\n");
-    return 0;
-  }
-  std::printf("atlas %s (manifest version %u.%u, generation %llu)\n", dir.c_str(), h.versionMajor, h.versionMinor,
-              static_cast<unsigned long long>(h.generation));
-  std::printf("  dimension       %d\n  levels          %u\n", d, h.levels);
-  std::printf("  origin          %s\n  voxel size      %s\n", vec(h.origin).c_str(), shortest(h.voxelSize).c_str());
-  std::printf("  extent          [%s] .. [%s] voxels\n", vec(h.extentLo).c_str(), vec(h.extentHi).c_str());
-  std::printf("  tiles           %u of %s voxels (grid %s from %s), halo %u voxels\n", h.tileCount,
-              shortest(std::ldexp(1.0, h.tileLevels)).c_str(), grid(h.tileDims, d).c_str(), grid(h.tileLo, d).c_str(), h.halo);
-  std::printf("  %-12s %-43s %12s  %s\n", "tile", "file", "bytes", "own obstacles (voxels)");
-  for (size_t i = 0; i < atlas.tileCount(); ++i) {
-    const fmt::TileRecord& t = atlas.tile(i);
-    const std::string own = t.flags & fmt::kTileHasObstacles ? "[" + vec(t.ownLo) + "] .. [" + vec(t.ownHi) + "]" : "none";
-    std::printf("  %-12s tiles/%s.eodm %12llu  %s\n", grid(t.index, d).c_str(), fmt::toHex({t.hashLo, t.hashHi}).c_str(),
-                static_cast<unsigned long long>(t.byteSize), own.c_str());
-  }
-  return 0;
-}
-
-struct QueryArgs {
-  std::string dir, in, out = "-", metric = "l1";
-  bool closest = false;
-};
-
-// The CSV of `eodmc query --in`: x,y[,z],r,status and, with --closest, the distance.
-int runQuery(const QueryArgs& o) {
-  const eodm::Atlas atlas = eodm::Atlas::open(o.dir);
-  const int d = atlas.dimension();
-  const std::vector<Sphere> spheres = readSphereFile(o.in, d);  // all of it before any output
-  const eodm::Metric metric = o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
-  std::vector<std::string> rows;
-  rows.reserve(spheres.size());
-  unsigned long long collisions = 0, outside = 0;
-  for (const Sphere& s : spheres) {  // every answer before the output: a damaged tile leaves none
-    const eodm::Status status = atlas.check(s.p, s.r, metric);
-    collisions += status == eodm::Status::Collision;
-    outside += status == eodm::Status::Outside;
-    std::string row;
-    for (int a = 0; a < d; ++a) row += shortest(s.p[a]) + ",";
-    row += shortest(s.r) + "," + eodm::toString(status);
-    if (o.closest) row += "," + distanceText(atlas.distance(s.p, metric));
-    rows.push_back(row + "\n");
-  }
-  Output out(o.out);
-  std::fputs(d == 2 ? "x,y,r,status" : "x,y,z,r,status", out.get());
-  std::fputs(o.closest ? ",distance\n" : "\n", out.get());
-  for (const std::string& row : rows) std::fwrite(row.data(), 1, row.size(), out.get());
-  out.commit();
-  std::fprintf(stderr, "%zu queries, %llu collisions, %llu outside; %zu of %zu tiles mapped\n", spheres.size(), collisions,
-               outside, atlas.mappedTiles(), atlas.tileCount());
-  return 0;
-}
-
 class AtlasCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     cmd.require_subcommand(1);
-    build_ = cmd.add_subcommand("build", "Cut a source map into tiles and write the atlas DIR");
-    addInputFile(*build_, "source", b_.source, "the source map, as eodmc build reads it (.lin, .bt/.ot, .map, .yaml)",
-                 FileKind::SourceMap)
-        ->required();
+    build_ = cmd.add_subcommand("build", "Cut source maps into tiles and write the atlas DIR");
+    addSources(*build_, b_, "the source maps, as eodmc build reads them (.lin, .bt/.ot, .map, .yaml), in one frame");
     build_->add_option("-o,--output", b_.dir, "the atlas directory (created; its manifest replaced last, atomically)")->required();
     build_->add_option("--tile-size", b_.tileSize, "tile edge, world units (metres), rounded to a power of two voxels")
         ->required();
     build_->add_option("--halo", b_.halo, "how far each tile's map reaches beyond the tile, world units, rounded up to voxels")
         ->capture_default_str();
-    build_->add_option("--jobs", b_.jobs, "tiles compiled at once (the files are the same for any count)")
-        ->check(CLI::Range(1, 1024))
-        ->capture_default_str();
-    build_->add_option("--unknown", b_.unknown, "OctoMap and ROS maps: unmapped space is free or occupied")
-        ->check(CLI::IsMember({"free", "occupied"}))
-        ->capture_default_str();
-    build_->add_flag("-q,--quiet", b_.quiet, "print neither the progress nor the summary");
+    addWriteOptions(*build_, b_);
+
+    update_ = cmd.add_subcommand("update", "Recompile the tiles of DIR whose sources changed and publish a new generation");
+    update_->add_option("dir", u_.dir, "the atlas directory")->required();
+    addSources(*update_, u_, "the atlas's source maps as they are now, read as eodmc atlas build reads them");
+    addWriteOptions(*update_, u_);
 
     info_ = cmd.add_subcommand("info", "Print an atlas's manifest: its world, grid and tiles");
     info_->add_option("dir", infoDir_, "the atlas directory")->required();
@@ -180,23 +50,60 @@ class AtlasCommand : public Command {
     query_->add_option("-o,--out", q_.out, "CSV output ('-': stdout)")->capture_default_str();
     query_->add_flag("--closest", q_.closest, "also the distance column");
     query_->add_option("--metric", q_.metric, "l1 or euclidean")->check(CLI::IsMember({"l1", "euclidean"}))->capture_default_str();
+
+    diff_ = cmd.add_subcommand("diff", "List the tiles of B's generation that A lacks, and the bytes a pull from B to A ships");
+    diff_->add_option("a", diffA_, "the atlas to bring up to date (may be missing: everything ships)")->required();
+    diff_->add_option("b", diffB_, "the atlas whose current generation it should get")->required();
+    diff_->add_flag("--json", diffJson_, "as one JSON object");
+
+    pull_ = cmd.add_subcommand("pull", "Copy SRC's current generation into DST: the new tiles first, the manifest last");
+    pull_->add_option("src", pullSrc_, "the atlas to copy from")->required();
+    pull_->add_option("dst", pullDst_, "the atlas directory to bring to SRC's generation (created if missing)")->required();
+    pull_->add_flag("-q,--quiet", pullQuiet_, "print no summary");
+
+    gc_ = cmd.add_subcommand("gc", "Remove the generations past the newest N and the tiles no kept generation names");
+    gc_->add_option("dir", gcDir_, "the atlas directory")->required();
+    gc_->add_option("--keep", keep_, "generations to keep, the current one included")->check(CLI::Range(1, 1 << 30))->required();
+    gc_->add_flag("-q,--quiet", gcQuiet_, "print no summary");
   }
 
   int run() override {
-    if (build_->parsed()) return runBuild(b_);
-    if (info_->parsed()) return runInfo(infoDir_, json_);
-    return runQuery(q_);
+    if (build_->parsed()) return runAtlasBuild(b_);
+    if (update_->parsed()) return runAtlasUpdate(u_);
+    if (info_->parsed()) return runAtlasInfo(infoDir_, json_);
+    if (query_->parsed()) return runAtlasQuery(q_);
+    if (diff_->parsed()) return runAtlasDiff(diffA_, diffB_, diffJson_);
+    if (pull_->parsed()) return runAtlasPull(pullSrc_, pullDst_, pullQuiet_);
+    return runAtlasGc(gcDir_, keep_, gcQuiet_);
   }
 
  private:
-  CLI::App *build_ = nullptr, *info_ = nullptr, *query_ = nullptr;
-  BuildArgs b_;
+  void addSources(CLI::App& cmd, AtlasWriteArgs& args, const std::string& help) {
+    addInputFiles(cmd, "sources", args.sources, help, FileKind::SourceMap)->required();
+  }
+
+  void addWriteOptions(CLI::App& cmd, AtlasWriteArgs& args) {
+    cmd.add_option("--jobs", args.jobs, "tiles compiled at once (the files are the same for any count)")
+        ->check(CLI::Range(1, 1024))
+        ->capture_default_str();
+    cmd.add_option("--unknown", args.unknown, "OctoMap and ROS maps: unmapped space is free or occupied")
+        ->check(CLI::IsMember({"free", "occupied"}))
+        ->capture_default_str();
+    cmd.add_flag("-q,--quiet", args.quiet, "print neither the progress nor the summary");
+  }
+
+  CLI::App *build_ = nullptr, *update_ = nullptr, *info_ = nullptr, *query_ = nullptr, *diff_ = nullptr, *pull_ = nullptr,
+           *gc_ = nullptr;
+  AtlasWriteArgs b_, u_;
   std::string infoDir_;
   bool json_ = false;
-  QueryArgs q_;
+  AtlasQueryArgs q_;
+  std::string diffA_, diffB_, pullSrc_, pullDst_, gcDir_;
+  bool diffJson_ = false, pullQuiet_ = false, gcQuiet_ = false;
+  size_t keep_ = 0;
 };
 
-const Registration kAtlas{"atlas", "Build, inspect and query an atlas: a large map as tiles plus a manifest (docs/atlas.md)",
+const Registration kAtlas{"atlas", "Build, update, inspect, query and sync atlases: a large map as tiles plus a manifest (docs/atlas.md)",
                           [] { return std::make_unique<AtlasCommand>(); }};
 
 }  // namespace

@@ -48,10 +48,14 @@ class Command {
   // of `kind`, checked by checkInputFiles.
   CLI::Option* addInputFile(CLI::App& cmd, const std::string& name, std::string& path, const std::string& help,
                             FileKind kind);
+  // The same for a positional argument that takes one or more files.
+  CLI::Option* addInputFiles(CLI::App& cmd, const std::string& name, std::vector<std::string>& paths,
+                             const std::string& help, FileKind kind);
 
  private:
   struct InputFile {
-    const std::string* path;
+    const std::string* path;  // one file, or
+    const std::vector<std::string>* paths;  // several
     FileKind kind;
   };
   std::vector<InputFile> inputFiles_;

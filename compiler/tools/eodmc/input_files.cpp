@@ -36,18 +36,25 @@ void refuseCompiledMap(const std::string& path) {
 
 void Command::checkInputFiles() const {
   for (const InputFile& f : inputFiles_) {
-    const std::string& path = *f.path;
-    if (path.empty() || path == "-") continue;
-    refuseDirectory(path);
-    if (f.kind == FileKind::CompiledMap) refuseSourceMap(path);
-    if (f.kind == FileKind::SourceMap) refuseCompiledMap(path);
+    for (const std::string& path : f.path ? std::vector<std::string>{*f.path} : *f.paths) {
+      if (path.empty() || path == "-") continue;
+      refuseDirectory(path);
+      if (f.kind == FileKind::CompiledMap) refuseSourceMap(path);
+      if (f.kind == FileKind::SourceMap) refuseCompiledMap(path);
+    }
   }
 }
 
 CLI::Option* Command::addInputFile(CLI::App& cmd, const std::string& name, std::string& path, const std::string& help,
                                    FileKind kind) {
-  inputFiles_.push_back({&path, kind});
+  inputFiles_.push_back({&path, nullptr, kind});
   return cmd.add_option(name, path, help);
+}
+
+CLI::Option* Command::addInputFiles(CLI::App& cmd, const std::string& name, std::vector<std::string>& paths,
+                                    const std::string& help, FileKind kind) {
+  inputFiles_.push_back({nullptr, &paths, kind});
+  return cmd.add_option(name, paths, help);
 }
 
 }  // namespace eodmc::cli

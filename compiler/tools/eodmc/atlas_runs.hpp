@@ -1,0 +1,43 @@
+// The subcommands of `eodmc atlas` (atlas_command.cpp parses them, docs/atlas.md describes
+// them): what each is given and the function that runs it.
+//   atlas_write_runs.cpp  build, update (they read sources and compile tiles)
+//   atlas_read_runs.cpp   info, query
+//   atlas_sync_runs.cpp   diff, pull, gc
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace eodmc::cli {
+
+struct AtlasWriteArgs {
+  std::vector<std::string> sources;
+  std::string dir, unknown = "free";
+  double tileSize = 0, halo = 0;  // build only
+  int jobs = 1;
+  bool quiet = false;
+};
+int runAtlasBuild(const AtlasWriteArgs& args);
+int runAtlasUpdate(const AtlasWriteArgs& args);
+
+int runAtlasInfo(const std::string& dir, bool json);
+
+struct AtlasQueryArgs {
+  std::string dir, in, out = "-", metric = "l1";
+  bool closest = false;
+};
+int runAtlasQuery(const AtlasQueryArgs& args);
+
+int runAtlasDiff(const std::string& a, const std::string& b, bool json);
+int runAtlasPull(const std::string& src, const std::string& dst, bool quiet);
+int runAtlasGc(const std::string& dir, size_t keep, bool quiet);
+
+// "x,y[,z]" of the first d values.
+template <class T>
+std::string gridText(const T* v, int d) {
+  std::string s;
+  for (int a = 0; a < d; ++a) s += (a ? "," : "") + std::to_string(v[a]);
+  return s;
+}
+
+}  // namespace eodmc::cli
