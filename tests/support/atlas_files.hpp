@@ -1,0 +1,96 @@
+// What the atlas tests share about directories and files: a fresh directory, a source made of
+// boxes written as a .lin file for eodmc, and what an interrupted writer could leave behind.
+#pragma once
+
+#include <dirent.h>
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <fstream>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "eodm/atlas_format.hpp"
+#include "eodmc/node_list.hpp"
+#include "oracle.hpp"
+
+namespace eodm::test {
+
+inline std::string freshAtlasDirectory() {
+  std::string pattern = ::testing::TempDir() + "eodm_atlas_XXXXXX";
+  if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+  return pattern;
+}
+
+inline std::vector<std::string> namesIn(const std::string& dir) {
+  std::vector<std::string> names;
+  if (DIR* d = ::opendir(dir.c_str())) {
+    while (const dirent* e = ::readdir(d))
+      if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") names.push_back(e->d_name);
+    ::closedir(d);
+  }
+  return names;
+}
+
+// Temporaries, and generation files newer than the current manifest's generation `current`.
+inline std::vector<std::string> debrisIn(const std::string& dir, uint64_t current) {
+  std::vector<std::string> found;
+  for (const char* sub : {"", "/tiles", "/generations"})
+    for (const std::string& n : namesIn(dir + sub))
+      if (n.find(".tmp.") != std::string::npos) found.push_back(dir + sub + "/" + n);
+  for (const std::string& n : namesIn(dir + "/generations"))
+    if (n.find(".tmp.") == std::string::npos && std::stoull(n) > current) found.push_back(dir + "/generations/" + n);
+  return found;
+}
+
+// An integer box [lo, hi) in voxels.
+struct VoxelBox {
+  uint32_t lo[3], hi[3];
+};
+
+inline eodmc::NodeList listOfBoxes(int d, int levels, const std::vector<VoxelBox>& boxes) {
+  eodmc::NodeList list;
+  list.dimension = d;
+  list.levels = levels;
+  for (const VoxelBox& b : boxes) addBox(list, b.lo, b.hi);
+  return list;
+}
+
+inline std::vector<VoxelBox> randomVoxelBoxes(int d, int levels, int count, uint32_t maxSide, std::mt19937& rng) {
+  std::vector<VoxelBox> out;
+  const uint32_t n = 1u << levels;
+  for (int i = 0; i < count; ++i) {
+    VoxelBox b{{0, 0, 0}, {0, 0, 0}};
+    for (int a = 0; a < d; ++a) {
+      const uint32_t s = std::uniform_int_distribution<uint32_t>(1, std::min(maxSide, n))(rng);
+      b.lo[a] = std::uniform_int_distribution<uint32_t>(0, n - s)(rng);
+      b.hi[a] = b.lo[a] + s;
+    }
+    out.push_back(b);
+  }
+  return out;
+}
+
+// The list as a .lin file eodmc reads back to the same nodes (lin_reader.hpp): locational codes
+// root first, digits of the Morton code, leading zeros dropped.
+inline void writeLinFile(const eodmc::NodeList& list, const std::string& path) {
+  std::ofstream out(path);
+  const int d = list.dimension, n = list.levels;
+  out << "levels " << n << "\n" << (1u << n) << " " << (1u << n) << " " << (d == 3 ? (1u << n) : 0) << "\n";
+  for (const eodmc::BlackNode& node : list.nodes) {
+    std::string digits;
+    for (int j = 0; j < node.depth; ++j) {
+      const int digit = static_cast<int>((node.morton >> (d * (n - 1 - j))) & ((1u << d) - 1));
+      if (!digits.empty() || digit != 0) digits.push_back(static_cast<char>('0' + digit));
+    }
+    out << (digits.empty() ? "0" : digits) << " " << node.depth << "\n";
+  }
+  if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace eodm::test
