@@ -13,5 +13,5 @@ cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEODM_BUILD
   -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread
 cmake --build build-tsan --target eodm_tests eodm_unit_tests eodm_atlas_tests
 TSAN_OPTIONS=halt_on_error=1 ./build-tsan/tests/eodm_tests --gtest_filter='Hostile.EightThreads*:Hostile.FourProc*'
-TSAN_OPTIONS=halt_on_error=1 ./build-tsan/tests/eodm_atlas_tests --gtest_filter='Atlas.EightThreads*'
+TSAN_OPTIONS=halt_on_error=1 ./build-tsan/tests/eodm_atlas_tests --gtest_filter='Atlas.EightThreads*:AtlasCap.EightThreads*:AtlasPull.AReader*'
 TSAN_OPTIONS=halt_on_error=1 ./build-tsan/tests/eodm_unit_tests --gtest_filter='ParallelEncoding.*'

@@ -20,9 +20,11 @@
 
 #include "atlas_compare.hpp"
 #include "atlas_files.hpp"
+#include "atlas_sources.hpp"
 #include "eodm/atlas.hpp"
 #include "eodm/atlas_format.hpp"
 #include "eodm/content_hash.hpp"
+#include "eodm/format.hpp"
 #include "eodmc/atlas_builder.hpp"
 #include "eodmc/eodmc.hpp"
 #include "oracle.hpp"
@@ -426,5 +428,50 @@ TEST(AtlasUpdate, EodmcStoppedAtRandomMomentsLeavesAWholeGeneration) {
   EXPECT_GE(interrupted, runs / 4) << "the kills should land inside updates";
 }
 #endif
+
+}  // namespace
+
+namespace {
+
+// Several sources as one world: a base scan and a list of what changed since (a .lin delta), the
+// way a mapping process hands an update its news.
+TEST(AtlasSources, ADeltaListUpdatesTheTilesItReaches) {
+  const TwoSources s = twoSources(10, 1);
+  eodmc::NodeList base = s.a, delta = eodm::test::listOfBoxes(2, 6, s.added);
+  base.sourceFlags = eodm::format::kSourceHasUnknown;  // read with reading rules, as a scan is
+  base.occupiedThreshold = 0.7;
+  const eodmc::NodeList both = eodmc::mergeSources({base, delta}, {"base", "delta.lin"});
+  EXPECT_EQ(both.nodes.size(), base.nodes.size() + delta.nodes.size());
+  EXPECT_EQ(both.sourceFlags, base.sourceFlags) << "the first source's reading rules";
+  const std::string dir = eodm::test::freshAtlasDirectory();
+  eodmc::buildAtlas(base, dir, optionsFor(3, 1));
+  const eodmc::AtlasResult r = eodmc::updateAtlas(both, dir, optionsFor(3, 1));
+  EXPECT_LE(r.compiledTiles, 4u) << "one small box reaches at most four tiles";
+  const SingleMap single(both);
+  AtlasCounts counts;
+  eodm::test::expectAtlasIsTheMap(eodm::Atlas::open(dir), single.map, both, 3, 300, 30, "base and delta", counts);
+}
+
+TEST(AtlasSources, SourcesOfAnotherFrameOrOtherRulesAreRefused) {
+  const TwoSources s = twoSources(11);
+  auto refused = [](std::vector<eodmc::NodeList> lists, const std::string& says) {
+    try {
+      eodmc::mergeSources(std::move(lists), {"first", "second"});
+      return std::string("merged");
+    } catch (const eodmc::InputError& e) {
+      return std::string(e.what()).find(says) != std::string::npos ? std::string() : std::string(e.what());
+    }
+  };
+  eodmc::NodeList other = s.b;
+  other.voxelSize = 0.1;
+  EXPECT_EQ(refused({s.a, other}, "second: its world"), "");
+  other = s.b;
+  other.origin[1] = 3;
+  EXPECT_EQ(refused({s.a, other}, "share one frame"), "");
+  eodmc::NodeList scan = s.a, otherScan = s.b;
+  scan.sourceFlags = otherScan.sourceFlags = eodm::format::kSourceHasUnknown;
+  scan.occupiedThreshold = 0.7, otherScan.occupiedThreshold = 0.5;
+  EXPECT_EQ(refused({scan, otherScan}, "other occupancy rules"), "");
+}
 
 }  // namespace

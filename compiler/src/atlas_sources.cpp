@@ -26,7 +26,10 @@ NodeList mergeSources(std::vector<NodeList> sources, const std::vector<std::stri
     if (!same)
       throw InputError(names[k] + ": its world (" + frameText(s) + ") is not " + names[0] + "'s (" + frameText(out) +
                        "); the sources of one atlas share one frame");
-    if (s.sourceFlags != out.sourceFlags || s.occupiedThreshold != out.occupiedThreshold)
+    // A plain list of obstacles (a .lin: no unknown space, no threshold) adds to any world;
+    // two sources with reading rules must have the same.
+    const bool plain = s.sourceFlags == 0 && s.occupiedThreshold == 0;
+    if (!plain && (s.sourceFlags != out.sourceFlags || s.occupiedThreshold != out.occupiedThreshold))
       throw InputError(names[k] + ": read with other occupancy rules (unknown space, threshold) than " + names[0]);
     if (!s.extent) out.extent.reset();
     else if (out.extent)
