@@ -5,6 +5,10 @@ target_link_libraries(eodm_batch_query_bench PRIVATE eodm::compiler_internals eo
 # Signed and Euclidean calls against L1, motion checks against discrete spheres, on one map.
 add_executable(eodm_signed_motion_bench signed_motion_bench.cpp)
 target_link_libraries(eodm_signed_motion_bench PRIVATE eodm::runtime)
+# The atlas's cap on mapped bytes: queries with and without it (docs/atlas.md, "Threads").
+find_package(Threads REQUIRED)
+add_executable(eodm_atlas_cap_bench atlas_cap_bench.cpp)
+target_link_libraries(eodm_atlas_cap_bench PRIVATE eodm::runtime Threads::Threads)
 add_executable(eodm_build_scaling build_scaling.cpp)
 target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler_internals)
 # Thesis chapter 4 rerun: the standard environments as .lin files, and the harness
