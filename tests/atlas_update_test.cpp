@@ -327,6 +327,29 @@ TEST(AtlasUpdate, DebrisOfAnInterruptedWriterIsRemoved) {
   for (const std::string& f : kept) EXPECT_TRUE(std::ifstream(f).good()) << f;
 }
 
+// Going back to a source whose tiles are still in tiles/: a file of the right name and size but
+// damaged bytes is written again, not trusted.
+TEST(AtlasUpdate, ADamagedTileUnderItsNameIsWrittenAgain) {
+  const TwoSources s = twoSources(12);
+  const std::string dir = eodm::test::freshAtlasDirectory();
+  eodmc::buildAtlas(s.a, dir, optionsFor(3, 1));
+  const eodm::Atlas a = eodm::Atlas::open(dir);
+  eodmc::updateAtlas(s.b, dir, optionsFor(3, 1));
+  const eodm::Atlas b = eodm::Atlas::open(dir);
+  size_t changed = 0;
+  while (changed < a.tileCount() && a.tile(changed).hashLo == b.tile(changed).hashLo) ++changed;
+  ASSERT_LT(changed, a.tileCount());
+  {
+    std::fstream tile(a.tilePath(changed), std::ios::in | std::ios::out | std::ios::binary);
+    tile.seekp(static_cast<std::streamoff>(a.tile(changed).byteSize - 1));
+    tile.put('\x5a');
+  }
+  const eodmc::AtlasResult r = eodmc::updateAtlas(s.a, dir, optionsFor(3, 1));
+  EXPECT_GE(r.newFiles, 1u);
+  const eodm::Atlas back = eodm::Atlas::open(dir);
+  for (size_t i = 0; i < back.tileCount(); ++i) EXPECT_NO_THROW(back.tileMap(i)) << "tile " << i;
+}
+
 TEST(AtlasUpdate, OneWriterAtATime) {
   const TwoSources s = twoSources(9);
   const std::string dir = eodm::test::freshAtlasDirectory();

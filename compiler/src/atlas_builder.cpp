@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -74,8 +75,18 @@ bool fileHasSize(const std::string& path, uint64_t size) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) == size;
 }
 
+// A tile file already there under its name holds these bytes unless it was damaged: compared
+// (the tile was just compiled, so this costs a read of one tile), and replaced if it differs.
+bool holdsBytes(const std::string& path, const AlignedBytes& bytes) {
+  if (!fileHasSize(path, bytes.size())) return false;
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> there(bytes.size());
+  return in.read(there.data(), static_cast<std::streamsize>(there.size())) &&
+         std::memcmp(there.data(), bytes.data(), bytes.size()) == 0;
+}
+
 // Compiles the tiles `wanted` marks, `jobs` at a time, writes each file (unless one of that
-// name is there: it has those bytes) and fills its record's hash and size.
+// name holds those bytes already) and fills its record's hash and size.
 void compileTiles(const NodeList& source, const TileGrid& g, const std::vector<bool>& wanted, const std::string& dir,
                   const AtlasBuildOptions& options, std::vector<fmt::TileRecord>& records, AtlasResult& result) {
   std::vector<NodeList> lists = tileLists(source, g, wanted);
@@ -100,7 +111,7 @@ void compileTiles(const NodeList& source, const TileGrid& g, const std::vector<b
         lists[i] = NodeList{};
         const fmt::ContentHash hash = fmt::contentHash(bytes.data(), bytes.size());
         const std::string path = tilePath(dir, hash);
-        const bool present = fileHasSize(path, bytes.size());
+        const bool present = holdsBytes(path, bytes);
         if (!present) writeFileAtomically(path, bytes.data(), bytes.size());
         records[i].hashLo = hash.lo, records[i].hashHi = hash.hi;
         records[i].byteSize = bytes.size();
