@@ -673,6 +673,11 @@ TEST_F(Cli, MistypedNamesGetTheNearestValidOne) {
       {"query " + quote(map) + " --in - --metrik l1", "did you mean --metric?"},
       {"query " + quote(map) + " --in - -x", "unknown option '-x' (eodmc query --help lists the options)"},
       {"--verison", "eodmc: unknown option '--verison'; did you mean --version?"},
+      // Subcommands of subcommands: their own options, and their names.
+      {"atlas build " + quote(src) + " -o " + quote(out("x.atlas")) + " --tile-siz 4",
+       "eodmc atlas build: unknown option '--tile-siz'; did you mean --tile-size?"},
+      {"atlas gc " + quote(out("x.atlas")) + " --kep 2", "eodmc atlas gc: unknown option '--kep'; did you mean --keep?"},
+      {"atlas updaet " + quote(out("x.atlas")) + " " + quote(src), "eodmc atlas: unknown subcommand 'updaet'; did you mean update?"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);

@@ -16,6 +16,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "atlas_directory.hpp"
@@ -218,10 +219,13 @@ AtlasResult updateAtlas(const NodeList& source, const std::string& dir, const At
   quick.checkTileHashes = false;
   const eodm::Atlas previous = eodm::Atlas::open(dir, quick);
   const fmt::AtlasHeader& old = previous.header();
-  if (source.dimension != old.dimension || source.voxelSize != old.voxelSize)
-    throw InputError("the source is " + std::to_string(source.dimension) + "D with voxels of " + std::to_string(source.voxelSize) +
-                     ", the atlas " + dir + " " + std::to_string(old.dimension) + "D with voxels of " +
-                     std::to_string(old.voxelSize) + ": an update keeps the atlas's voxels; build a new atlas instead");
+  if (source.dimension != old.dimension || source.voxelSize != old.voxelSize) {
+    std::ostringstream what;
+    what << "the source is " << source.dimension << "D with voxels of " << source.voxelSize << ", the atlas " << dir << " "
+         << int{old.dimension} << "D with voxels of " << old.voxelSize
+         << ": an update keeps the atlas's dimension and voxels; build a new atlas instead";
+    throw InputError(what.str());
+  }
   removeDebris(dir, old.generation);
 
   AtlasResult result;

@@ -1,6 +1,7 @@
 #include "atlas_sources.hpp"
 
 #include <algorithm>
+#include <sstream>
 
 #include "eodmc/input_error.hpp"
 
@@ -9,10 +10,11 @@ namespace eodmc {
 namespace {
 
 std::string frameText(const NodeList& l) {
-  std::string s = std::to_string(l.dimension) + "D, 2^" + std::to_string(l.levels) + " voxels of " +
-                  std::to_string(l.voxelSize) + " from (";
-  for (int a = 0; a < l.dimension; ++a) s += (a ? ", " : "") + std::to_string(l.origin[a]);
-  return s + ")";
+  std::ostringstream s;  // six significant digits: enough to tell frames apart in a message
+  s << l.dimension << "D, 2^" << l.levels << " voxels of " << l.voxelSize << " from (";
+  for (int a = 0; a < l.dimension; ++a) s << (a ? ", " : "") << l.origin[a];
+  s << ")";
+  return s.str();
 }
 
 }  // namespace

@@ -92,9 +92,27 @@ std::string mistakeMessage(const CLI::App& app, const std::vector<std::string>& 
   if (std::find(names.begin(), names.end(), *word) == names.end())
     return eodmc::cli::unknownSubcommandMessage(*word, names);
   const CLI::App* sub = app.get_subcommand(*word);
-  const std::vector<std::string> after(word + 1, args.end());
+  std::string command = "eodmc " + *word;
+  auto rest = word + 1;
+  // A subcommand of subcommands (eodmc atlas build): the first word after it names one.
+  const auto named = [](const CLI::App* s) { return !s->get_name().empty(); };
+  while (!sub->get_subcommands(named).empty()) {
+    const auto next = std::find_if(rest, args.end(), [](const std::string& a) { return a.empty() || a[0] != '-'; });
+    if (const std::optional<std::string> unknown =
+            eodmc::cli::firstUnknownOption(std::vector<std::string>(rest, next), optionSpellings(*sub)))
+      return eodmc::cli::unknownOptionMessage(command, *unknown, optionSpellings(*sub));
+    if (next == args.end()) return "";
+    std::vector<std::string> inner;
+    for (const CLI::App* s : sub->get_subcommands(named)) inner.push_back(s->get_name());
+    if (std::find(inner.begin(), inner.end(), *next) == inner.end())
+      return command + ": " + eodmc::cli::unknownSubcommandMessage(*next, inner);
+    sub = sub->get_subcommand(*next);
+    command += " " + *next;
+    rest = next + 1;
+  }
+  const std::vector<std::string> after(rest, args.end());
   if (const std::optional<std::string> unknown = eodmc::cli::firstUnknownOption(after, optionSpellings(*sub)))
-    return eodmc::cli::unknownOptionMessage("eodmc " + *word, *unknown, optionSpellings(*sub));
+    return eodmc::cli::unknownOptionMessage(command, *unknown, optionSpellings(*sub));
   return "";
 }
 
