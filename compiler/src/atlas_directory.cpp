@@ -110,10 +110,8 @@ AtlasWriterLock::AtlasWriterLock(const std::string& dir, bool create) {
       throw std::runtime_error(dir + ": another eodmc is writing this atlas (it holds " + path + "); try again once it ends");
     throw std::runtime_error(path + ": cannot lock: " + std::strerror(e));
   }
-  if (create) {
-    makeDirectory(dir + "/" + fmt::kTilesDirectory);
-    makeDirectory(dir + "/" + fmt::kGenerationsDirectory);
-  }
+  makeDirectory(dir + "/" + fmt::kTilesDirectory);
+  makeDirectory(dir + "/" + fmt::kGenerationsDirectory);
 }
 
 AtlasWriterLock::~AtlasWriterLock() {

@@ -29,8 +29,9 @@ std::optional<eodm::format::ContentHash> tileNameHash(const std::string& name);
 std::vector<std::string> directoryEntries(const std::string& dir);
 
 // Holds DIR/writer.lock for the object's life: an update, gc, pull or build of DIR runs alone.
-// `create`: DIR, DIR/tiles and DIR/generations are made first where missing. Throws
-// std::runtime_error naming the directory when another writer holds it.
+// `create`: DIR is made first if missing. DIR/tiles and DIR/generations are made, under the
+// lock, where missing. Throws std::runtime_error naming the directory when another writer
+// holds it.
 class AtlasWriterLock {
  public:
   AtlasWriterLock(const std::string& dir, bool create);
