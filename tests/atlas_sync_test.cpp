@@ -116,6 +116,22 @@ TEST(AtlasGc, RefusesWhenAKeptGenerationCannotBeRead) {
   EXPECT_NO_THROW(eodmc::collectAtlas(dir, 1));
 }
 
+TEST(AtlasGc, AGenerationFileMustSayItsGeneration) {
+  const std::vector<eodmc::NodeList> w = worlds(2, 7);
+  const std::string dir = eodm::test::freshAtlasDirectory();
+  eodmc::buildAtlas(w[0], dir, options());
+  eodmc::updateAtlas(w[1], dir, options());
+  std::ifstream in(dir + "/generations/1.eodm-atlas", std::ios::binary);
+  std::ofstream(dir + "/generations/2.eodm-atlas", std::ios::binary | std::ios::trunc) << in.rdbuf();
+  try {
+    generation(dir, 2);
+    ADD_FAILURE() << "generation 1's manifest opened as generation 2";
+  } catch (const eodm::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("2.eodm-atlas: byte 120: generation 1, but the file is named for generation 2"),
+              std::string::npos) << e.what();
+  }
+}
+
 TEST(AtlasDiff, ListsTheTilesAndBytesToShip) {
   const std::vector<eodmc::NodeList> w = worlds(2, 3);
   const std::string a = eodm::test::freshAtlasDirectory(), b = eodm::test::freshAtlasDirectory();
