@@ -20,6 +20,7 @@
 #include "eodmc/atlas_builder.hpp"
 #include "eodmc/eodmc.hpp"
 #include "atlas_compare.hpp"
+#include "atlas_files.hpp"
 #include "oracle.hpp"
 
 namespace {
@@ -27,11 +28,7 @@ namespace {
 using eodm::Metric;
 using eodm::Status;
 
-std::string freshDirectory() {
-  std::string pattern = ::testing::TempDir() + "eodm_atlas_XXXXXX";
-  if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-  return pattern;
-}
+std::string freshDirectory() { return eodm::test::freshAtlasDirectory(); }
 
 using Counts = eodm::test::AtlasCounts;
 

@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cstdlib>
+#include <filesystem>
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -21,9 +24,36 @@
 
 namespace eodm::test {
 
+// Removes the directories (and their "-*" siblings) freshAtlasDirectory made once the test
+// program ends, unless EODM_KEEP_TEST_DIRS is set (to look at them after a failure).
+class TestDirectories : public ::testing::Environment {
+ public:
+  static TestDirectories& instance() {
+    static TestDirectories* const registered =
+        static_cast<TestDirectories*>(::testing::AddGlobalTestEnvironment(new TestDirectories));
+    return *registered;
+  }
+  void add(const std::string& dir) { dirs_.push_back(dir); }
+  void TearDown() override {
+    if (std::getenv("EODM_KEEP_TEST_DIRS") != nullptr) return;
+    namespace fs = std::filesystem;
+    std::error_code ignored;
+    for (const std::string& d : dirs_) {
+      const fs::path dir(d);
+      for (const fs::directory_entry& e : fs::directory_iterator(dir.parent_path(), ignored))
+        if (e.path().filename().string().rfind(dir.filename().string() + "-", 0) == 0) fs::remove_all(e.path(), ignored);
+      fs::remove_all(dir, ignored);
+    }
+  }
+
+ private:
+  std::vector<std::string> dirs_;
+};
+
 inline std::string freshAtlasDirectory() {
   std::string pattern = ::testing::TempDir() + "eodm_atlas_XXXXXX";
   if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+  TestDirectories::instance().add(pattern);
   return pattern;
 }
 
