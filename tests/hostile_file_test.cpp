@@ -234,6 +234,40 @@ TEST_F(Hostile, FullVerificationFindsBadIndicesBehindGoodChecksums) {
   }
 }
 
+// A Euclidean part (format 2.3) naming the box just past the last one, boxCount itself, with
+// every checksum right: Verify::Full refuses it as it refuses a list's own entry there.
+TEST_F(Hostile, FullVerificationRefusesAEuclideanEntryAtTheBoxCount) {
+  std::vector<unsigned char> b = *good_;
+  fmt::Header h = header(b);
+  fmt::SectionEntry& s = h.sections[static_cast<uint32_t>(fmt::SectionId::Lists) - 1];
+  uint32_t* words = reinterpret_cast<uint32_t*>(b.data() + s.offset);
+  const uint64_t count = s.size / 4;
+  // The lists one after another from word 0: a count, its boxes, then the part's count (or
+  // kNoEuclideanList) and its boxes. The first part that names a box is altered.
+  uint64_t entry = 0;
+  for (uint64_t w = 0; w < count && entry == 0;) {
+    const uint64_t part = w + 1 + words[w];
+    ASSERT_LT(part, count);
+    const uint32_t n = words[part];
+    if (n != fmt::kNoEuclideanList && n > 0) entry = part + 1;
+    w = part + 1 + (n == fmt::kNoEuclideanList ? 0 : n);
+  }
+  ASSERT_GT(entry, 0u) << "the test map should hold a Euclidean part that names a box";
+  words[entry] = h.boxCount;
+  s.crc32c = eodm::crc32c::compute(b.data() + s.offset, s.size);
+  h.headerCrc = 0;
+  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+  std::memcpy(b.data(), &h, sizeof h);
+  const std::string e = openError(b, eodm::Verify::Full);
+  EXPECT_NE(e.find("Euclidean list entry names a box past Boxes"), std::string::npos) << "got \"" << e << "\"";
+  words[entry] = h.boxCount - 1;  // the last box is a box: no such message
+  s.crc32c = eodm::crc32c::compute(b.data() + s.offset, s.size);
+  h.headerCrc = 0;
+  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+  std::memcpy(b.data(), &h, sizeof h);
+  EXPECT_EQ(openError(b, eodm::Verify::Full).find("past Boxes"), std::string::npos);
+}
+
 TEST_F(Hostile, DamagedSectionsNeverCrashAQuery) {
   std::mt19937 rng(4);
   const eodmc::LeafSet leaves = eodmc::buildOctree(list_);

@@ -735,6 +735,40 @@ TEST(SphereCheck, ASphereExactlyTouchingCollides) {
   }
 }
 
+// A still motion (q0 = q1, every sphere's speed 0) is the pose's check with the tolerance: the
+// Panda moved along x until its sphere nearest a wall has clearance c collides for c = 0 and
+// c = tolerance / 2, and is free for c = 2 tolerance (every other sphere is farther).
+TEST(MotionCheck, AStillMotionWithinTheToleranceCollides) {
+  SKIP_WITHOUT_PANDA();
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = 6;
+  const uint32_t lo[3] = {40, 0, 0}, hi[3] = {48, 64, 64};  // a wall: the distance is 40 - x
+  eodm::test::addBox(list, lo, hi);
+  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const RobotModel m = RobotModel::load(kPanda.string());
+  const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+  RobotPlacement placement;
+  placement.unitsPerMetre = 20;
+  const double tolerance = 1e-4 * placement.unitsPerMetre;
+  placement.base = Eigen::Translation3d(20, 32, 20) * Eigen::Isometry3d::Identity();
+  const RobotPose pose = m.pose(q, placement);
+  double gap = 1e300;  // the least clearance to the wall at this base
+  for (size_t i = 0; i < pose.size(); ++i) {
+    ASSERT_LT(pose.centres[i].x() + pose.radii[i], 40.0);
+    gap = std::min(gap, 40.0 - pose.centres[i].x() - pose.radii[i]);
+  }
+  for (const double clearance : {0.0, 0.5 * tolerance, 2 * tolerance}) {
+    RobotPlacement moved = placement;
+    moved.base = Eigen::Translation3d(20 + gap - clearance, 32, 20) * Eigen::Isometry3d::Identity();
+    const eodm::robot::MotionCheck got = eodm::robot::checkMotion(map, m, moved, q, q);
+    EXPECT_EQ(got.status, clearance <= tolerance ? eodm::Status::Collision : eodm::Status::Free)
+        << "clearance " << clearance;
+    if (got.status == eodm::Status::Collision) EXPECT_EQ(got.t, 0.0);
+  }
+}
+
 TEST(MotionCheck, BadInputIsRefusedAndScratchIsReused) {
   SKIP_WITHOUT_SHARED();
   const RobotModel m = RobotModel::load(kPanda.string());
