@@ -16,6 +16,9 @@ add_library(eodm_compiler
   src/memory_watch.cpp
   src/octomap_file.cpp
   src/octomap_reader.cpp
+  src/pcd_header.cpp
+  src/pcd_reader.cpp
+  src/point_cloud_input.cpp
   src/grid_input.cpp
   src/octree.cpp
   src/png_image.cpp
@@ -39,6 +42,9 @@ find_package(PNG REQUIRED)
 target_link_libraries(eodm_compiler PRIVATE PNG::PNG)
 find_package(zstd CONFIG REQUIRED)
 target_link_libraries(eodm_compiler PRIVATE zstd::libzstd_shared)
+# binary_compressed point clouds are LZF blocks: Debian's liblzf (<lzf.h>).
+find_package(liblzf CONFIG REQUIRED)
+target_link_libraries(eodm_compiler PRIVATE liblzf::liblzf)
 find_package(octomap REQUIRED)
 target_include_directories(eodm_compiler SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(eodm_compiler PRIVATE ${OCTOMAP_LIBRARIES})

@@ -81,6 +81,15 @@ add_executable(eodm_front_door_tests front_door_test.cpp)
 target_link_libraries(eodm_front_door_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main)
 gtest_discover_tests(eodm_front_door_tests DISCOVERY_TIMEOUT 60)
 
+# PCD point clouds written here in each encoding (through liblzf, as PCL writes them) and the real
+# FAST-LIO map of ../shared/maps/pointclouds/ (skipped when absent), against an exact oracle.
+find_package(liblzf CONFIG REQUIRED)
+add_executable(eodm_pcd_tests pcd_test.cpp)
+target_link_libraries(eodm_pcd_tests PRIVATE eodm::compiler_internals eodm::runtime liblzf::liblzf GTest::gtest GTest::gtest_main)
+target_include_directories(eodm_pcd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(eodm_pcd_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
+gtest_discover_tests(eodm_pcd_tests DISCOVERY_TIMEOUT 60)
+
 # 2D occupancy grids (MovingAI, ROS map_server) against an exact oracle.
 find_package(PNG REQUIRED)
 add_executable(eodm_grid_tests grid_test.cpp)

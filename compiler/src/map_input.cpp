@@ -12,6 +12,7 @@
 #include "grid_input.hpp"
 #include "input_checks.hpp"
 #include "memory_budget.hpp"
+#include "point_cloud_input.hpp"
 
 namespace eodmc {
 
@@ -54,18 +55,85 @@ std::vector<SummaryLine> octomapNotes(const OctomapSummary& s, const OccupancyOp
   return notes;
 }
 
+void readLin(MapInput& in, const std::string& path, const CompileOptions& options, uint64_t) {
+  in.list = LinReader(options.levelConvention.value_or(LevelConvention::Depth)).readFile(path);
+}
+
+void readOctomap(MapInput& in, const std::string& path, const CompileOptions& options, uint64_t maxMemory) {
+  OctomapSummary summary;
+  in.list = OctomapReader(options.occupancy, maxMemory).readFile(path, &summary);
+  in.notes = octomapNotes(summary, options.occupancy);
+}
+
+SummaryLine gridNote(InputFormat format, const OccupancyGrid& grid) {
+  return {"input", std::string(inputFormatName(format)) + " grid " + std::to_string(grid.width) + " x " +
+                       std::to_string(grid.height) + ", resolution " + number(grid.resolution)};
+}
+
+void readMovingAi(MapInput& in, const std::string& path, const CompileOptions&, uint64_t) {
+  const OccupancyGrid grid = readMovingAiMap(path);
+  in.list = gridToNodeList(grid);
+  in.list.sourceFlags = eodm::format::kSourceRowsDown;
+  in.notes.push_back(gridNote(InputFormat::MovingAi, grid));
+}
+
+void readRos(MapInput& in, const std::string& path, const CompileOptions& options, uint64_t maxMemory) {
+  const bool unknownBlocked = options.occupancy.unknown == UnknownSpace::Occupied;
+  const OccupancyGrid grid = readRosMap(path, unknownBlocked, maxMemory);
+  in.list = gridToNodeList(grid);
+  in.files.push_back(grid.imagePath);
+  // Beyond the image nothing is known either: with unknown space occupied the padding is
+  // black too, so that distances inside the image count the image's border as an obstacle.
+  if (unknownBlocked) appendPaddingNodes(in.list);
+  in.list.sourceFlags = eodm::format::kSourceHasUnknown | (unknownBlocked ? eodm::format::kSourceUnknownOccupied : 0);
+  in.list.occupiedThreshold = grid.occupiedThreshold;
+  in.notes.push_back(gridNote(InputFormat::RosMap, grid));
+  in.notes.push_back({"unknown space", std::string(unknownBlocked ? "occupied" : "free") + " (" +
+                                           std::to_string(grid.unknownCells) + " unknown cells)"});
+}
+
+void readCloud(MapInput& in, const std::string& path, const CompileOptions& options, uint64_t maxMemory) {
+  in.list = readPointCloud(path, options, maxMemory, &in.notes);
+}
+
+const std::vector<InputKind> kInputKinds = {
+    {InputFormat::Lin, SourceKind::LinFile, ".lin", {".lin", nullptr}, ".lin", true, readLin},
+    {InputFormat::Octomap, SourceKind::OctomapFile, "OctoMap", {".bt", ".ot"}, ".bt, .ot", false, readOctomap},
+    {InputFormat::MovingAi, SourceKind::MovingAiFile, "MovingAI .map", {".map", nullptr}, ".map (MovingAI)", true,
+     readMovingAi},
+    {InputFormat::RosMap, SourceKind::RosMapFile, "ROS map_server", {".yaml", ".yml"}, ".yaml (ROS map_server)", false,
+     readRos},
+    {InputFormat::PointCloud, SourceKind::PointCloudFile, "PCD point cloud", {".pcd", nullptr}, ".pcd (point clouds)",
+     false, readCloud},
+};
+
 }  // namespace
+
+const std::vector<InputKind>& inputKinds() { return kInputKinds; }
+
+const InputKind& inputKind(InputFormat format) {
+  for (const InputKind& k : kInputKinds)
+    if (k.format == format) return k;
+  return kInputKinds.front();  // unreachable: every format has its row
+}
 
 std::optional<InputFormat> sourceFormatOf(const std::string& path) {
   const std::string ext = extensionOf(path);
-  if (ext == ".lin") return InputFormat::Lin;
-  if (ext == ".bt" || ext == ".ot") return InputFormat::Octomap;
-  if (ext == ".map") return InputFormat::MovingAi;
-  if (ext == ".yaml" || ext == ".yml") return InputFormat::RosMap;
+  for (const InputKind& k : kInputKinds)
+    for (const char* e : k.extensions)
+      if (e && ext == e) return k.format;
   return std::nullopt;
 }
 
-const char* sourceMapExtensions() { return ".lin, .bt, .ot, .map (MovingAI) and .yaml (ROS map_server)"; }
+const char* sourceMapExtensions() {
+  static const std::string text = [] {
+    std::string s;
+    for (size_t i = 0; i < kInputKinds.size(); ++i)
+      s += std::string(i == 0 ? "" : i + 1 == kInputKinds.size() ? " and " : ", ") + kInputKinds[i].listed;
+    return s;
+  }();
+  return text.c_str();
+}
 
 bool isCompiledMapName(const std::string& path) {
   const std::string ext = extensionOf(path);
@@ -79,46 +147,14 @@ InputFormat inputFormatOf(const std::string& path) {
                    "; eodmc build reads " + sourceMapExtensions() + " files");
 }
 
-const char* inputFormatName(InputFormat format) {
-  switch (format) {
-    case InputFormat::Lin: return ".lin";
-    case InputFormat::Octomap: return "OctoMap";
-    case InputFormat::MovingAi: return "MovingAI .map";
-    case InputFormat::RosMap: return "ROS map_server";
-  }
-  return "?";
-}
+const char* inputFormatName(InputFormat format) { return inputKind(format).name; }
 
 MapInput readMapInput(const std::string& path, InputFormat format, const CompileOptions& options, uint64_t maxMemory) {
+  const InputKind& kind = inputKind(format);
   MapInput in;
   in.files.push_back(path);
-  if (format == InputFormat::Lin) {
-    in.list = LinReader(options.levelConvention.value_or(LevelConvention::Depth)).readFile(path);
-  } else if (format == InputFormat::MovingAi || format == InputFormat::RosMap) {
-    const bool unknownBlocked = options.occupancy.unknown == UnknownSpace::Occupied;
-    const OccupancyGrid grid =
-        format == InputFormat::MovingAi ? readMovingAiMap(path) : readRosMap(path, unknownBlocked, maxMemory);
-    in.list = gridToNodeList(grid);
-    if (format == InputFormat::MovingAi) in.list.sourceFlags = eodm::format::kSourceRowsDown;
-    if (format == InputFormat::RosMap) {
-      in.files.push_back(grid.imagePath);
-      // Beyond the image nothing is known either: with unknown space occupied the padding is
-      // black too, so that distances inside the image count the image's border as an obstacle.
-      if (unknownBlocked) appendPaddingNodes(in.list);
-      in.list.sourceFlags = eodm::format::kSourceHasUnknown | (unknownBlocked ? eodm::format::kSourceUnknownOccupied : 0);
-      in.list.occupiedThreshold = grid.occupiedThreshold;
-    }
-    in.notes.push_back({"input", std::string(inputFormatName(format)) + " grid " + std::to_string(grid.width) + " x " +
-                                     std::to_string(grid.height) + ", resolution " + number(grid.resolution)});
-    if (format == InputFormat::RosMap)
-      in.notes.push_back({"unknown space", std::string(unknownBlocked ? "occupied" : "free") + " (" +
-                                               std::to_string(grid.unknownCells) + " unknown cells)"});
-  } else {
-    OctomapSummary summary;
-    in.list = OctomapReader(options.occupancy, maxMemory).readFile(path, &summary);
-    in.notes = octomapNotes(summary, options.occupancy);
-  }
-  if (format == InputFormat::Lin || format == InputFormat::MovingAi) {
+  kind.read(in, path, options, maxMemory);
+  if (kind.voxelUnits) {
     if (options.resolution) in.list.voxelSize = *options.resolution;
     if (!options.origin.empty())
       for (int a = 0; a < 3; ++a)

@@ -15,7 +15,9 @@ namespace {
 constexpr SourceKinds kLin = kindBit(SourceKind::LinFile);
 constexpr SourceKinds kVoxelUnits = kLin | kindBit(SourceKind::MovingAiFile);
 constexpr SourceKinds kOctomap = kindBit(SourceKind::OctomapFile) | kindBit(SourceKind::OccupancyTree);
-constexpr SourceKinds kUnknownSpace = kOctomap | kindBit(SourceKind::RosMapFile);
+constexpr SourceKinds kCloud = kindBit(SourceKind::PointCloudFile);
+constexpr SourceKinds kUnknownSpace = kOctomap | kindBit(SourceKind::RosMapFile) | kCloud;
+constexpr SourceKinds kCrop = kOctomap | kCloud;  // --margin, --bbox
 
 std::string flag(const char* name) { return std::string("--") + name; }
 
@@ -87,8 +89,10 @@ const std::vector<OptionSpec> kOptions = {
        o.levelConvention = first(v, "level-convention") ? LevelConvention::Depth : LevelConvention::Height;
      },
      [](const CompileOptions& o) { return o.levelConvention.has_value(); }},
-    {"resolution", OptionType::Number, "S", "", kVoxelUnits,
-     ".lin and MovingAI maps: world units per voxel (default 1: voxels, or a .lin's eodm-world line)", {}, -HUGE_VAL,
+    {"resolution", OptionType::Number, "S", "", kVoxelUnits | kCloud,
+     ".lin and MovingAI maps: world units per voxel (default 1: voxels, or a .lin's eodm-world line); point clouds: "
+     "the voxels' edge in the cloud's units (required)",
+     {}, -HUGE_VAL,
      HUGE_VAL, 0, [](CompileOptions& o, const OptionValue& v) { o.resolution = number(v, "resolution"); },
      [](const CompileOptions& o) { return o.resolution.has_value(); }},
     {"origin", OptionType::Numbers, "X,Y[,Z]", "", kVoxelUnits,
@@ -113,8 +117,9 @@ const std::vector<OptionSpec> kOptions = {
      },
      nullptr},
     {"unknown", OptionType::Choice, "free|occupied", "free", kUnknownSpace,
-     "OctoMap and ROS maps: unmapped space (OctoMap's missing nodes, a ROS map's unknown pixels) is free, or "
-     "occupied (the conservative choice: every unmapped node in the crop is an obstacle)",
+     "OctoMap, ROS maps and point clouds: unmapped space (OctoMap's missing nodes, a ROS map's unknown pixels, the "
+     "voxels no ray crossed) is free, or occupied (the conservative choice: every unmapped node in the crop is an "
+     "obstacle)",
      {"free", "occupied"}, 0, 0, 0,
      [](CompileOptions& o, const OptionValue& v) {
        o.occupancy.unknown = first(v, "unknown") ? UnknownSpace::Free : UnknownSpace::Occupied;
@@ -124,17 +129,41 @@ const std::vector<OptionSpec> kOptions = {
      "OctoMap: a leaf is occupied when its probability is >= P (default: the tree's own threshold)", {}, 0, 1, 0,
      [](CompileOptions& o, const OptionValue& v) { o.occupancy.occupiedThreshold = number(v, "occupied-threshold"); },
      [](const CompileOptions& o) { return o.occupancy.occupiedThreshold.has_value(); }},
-    {"margin", OptionType::Count, "N", "1", kOctomap,
-     "OctoMap: free voxels around the occupied leaves' bounding box (not with --bbox)", {}, 0, UINT32_MAX, 0,
+    {"margin", OptionType::Count, "N", "1", kCrop,
+     "OctoMap and point clouds: free voxels around the occupied leaves' bounding box (not with --bbox)", {}, 0,
+     UINT32_MAX, 0,
      [](CompileOptions& o, const OptionValue& v) { o.occupancy.margin = static_cast<uint32_t>(count(v, "margin")); },
      [](const CompileOptions& o) { return o.occupancy.margin.has_value(); }},
-    {"bbox", OptionType::Numbers, "XMIN YMIN ZMIN XMAX YMAX ZMAX", "", kOctomap,
-     "OctoMap: crop to this box instead of the margin, world units (metres)", {}, 6, 6, 0,
+    {"bbox", OptionType::Numbers, "XMIN YMIN ZMIN XMAX YMAX ZMAX", "", kCrop,
+     "OctoMap and point clouds: crop to this box instead of the margin, world units (metres)", {}, 6, 6, 0,
      [](CompileOptions& o, const OptionValue& v) {
        const std::vector<double> b = numbers(v, "bbox");
        o.occupancy.bbox = std::array<double, 6>{b[0], b[1], b[2], b[3], b[4], b[5]};
      },
      [](const CompileOptions& o) { return o.occupancy.bbox.has_value(); }},
+    {"min-points", OptionType::Count, "N", "1", kCloud, "point clouds: a voxel holding at least N points is occupied",
+     {}, 1, UINT32_MAX, 0,
+     [](CompileOptions& o, const OptionValue& v) {
+       o.pointCloud.minPoints = static_cast<uint32_t>(count(v, "min-points"));
+     },
+     [](const CompileOptions& o) { return o.pointCloud.minPoints.has_value(); }},
+    {"free-space", OptionType::Choice, "none|rays", "none", kCloud,
+     "point clouds: what is known free: none (every voxel without points is unknown space, free unless --unknown "
+     "occupied), or rays (the voxels the rays from the sensor to the points cross; give --unknown occupied to make "
+     "the rest obstacles)",
+     {"none", "rays"}, 0, 0, 0,
+     [](CompileOptions& o, const OptionValue& v) {
+       o.pointCloud.freeSpace = first(v, "free-space") ? FreeSpace::None : FreeSpace::Rays;
+     },
+     [](const CompileOptions& o) { return o.pointCloud.freeSpace.has_value(); }},
+    {"sensor-origin", OptionType::Numbers, "X,Y,Z", "", kCloud,
+     "point clouds with --free-space rays: where the rays start, world units (default: the cloud's VIEWPOINT)", {}, 3,
+     3, ',',
+     [](CompileOptions& o, const OptionValue& v) {
+       const std::vector<double> p = numbers(v, "sensor-origin");
+       o.pointCloud.sensorOrigin = std::array<double, 3>{p[0], p[1], p[2]};
+     },
+     [](const CompileOptions& o) { return o.pointCloud.sensorOrigin.has_value(); }},
     {"zstd", OptionType::Flag, "", "", kEverySource, "write the map packed with zstd (eodmc unpack restores the .eodm)",
      {}, 0, 0, 0, [](CompileOptions& o, const OptionValue& v) { o.zstd = as<bool>(v, "zstd"); }, nullptr},
     {"threads", OptionType::Count, "N", "0", kEverySource,
@@ -161,27 +190,17 @@ const OptionSpec* findOption(const std::string& name) {
   return nullptr;
 }
 
-SourceKind sourceKindOf(InputFormat format) {
-  switch (format) {
-    case InputFormat::Lin: return SourceKind::LinFile;
-    case InputFormat::Octomap: return SourceKind::OctomapFile;
-    case InputFormat::MovingAi: return SourceKind::MovingAiFile;
-    case InputFormat::RosMap: return SourceKind::RosMapFile;
-  }
-  return SourceKind::LinFile;
-}
+SourceKind sourceKindOf(InputFormat format) { return inputKind(format).source; }
 
 const char* sourceKindName(SourceKind kind) {
+  for (const InputKind& k : inputKinds())
+    if (k.source == kind) return k.name;
   switch (kind) {
-    case SourceKind::LinFile: return inputFormatName(InputFormat::Lin);
-    case SourceKind::OctomapFile: return inputFormatName(InputFormat::Octomap);
-    case SourceKind::MovingAiFile: return inputFormatName(InputFormat::MovingAi);
-    case SourceKind::RosMapFile: return inputFormatName(InputFormat::RosMap);
     case SourceKind::OccupancyTree: return "occupancy tree";
     case SourceKind::NodeList: return "node list";
     case SourceKind::Grid: return "occupancy grid";
+    default: return "?";
   }
-  return "?";
 }
 
 void checkOptionsApply(const CompileOptions& options, SourceKind kind, const std::string& source) {
@@ -190,6 +209,23 @@ void checkOptionsApply(const CompileOptions& options, SourceKind kind, const std
       throw OptionError(flag(s.name) + " does not apply to " + sourceKindName(kind) + " input " + source);
   if (options.occupancy.margin && options.occupancy.bbox)
     throw OptionError(source + ": --margin pads the default crop, which --bbox replaces: give one of them");
+  if (kind == SourceKind::PointCloudFile) checkPointCloudOptions(options, source);
+}
+
+void checkPointCloudOptions(const CompileOptions& options, const std::string& source) {
+  if (!options.resolution)
+    throw OptionError(source + ": a point cloud needs --resolution, the voxels' edge in the cloud's units");
+  const bool rays = options.pointCloud.freeSpace == FreeSpace::Rays;
+  const bool unknownOccupied = options.occupancy.unknown == UnknownSpace::Occupied;
+  // The two other pairings make no map worth having, so they are refused rather than built.
+  if (unknownOccupied && !rays)
+    throw OptionError(source + ": --unknown occupied without --free-space rays makes every voxel an obstacle: nothing "
+                               "in a point cloud says space is free but the rays to its points; give --free-space rays");
+  if (rays && !unknownOccupied)
+    throw OptionError(source + ": --free-space rays changes nothing while unknown space is free (the default): give "
+                               "--unknown occupied too, which makes every voxel no ray crossed an obstacle");
+  if (options.pointCloud.sensorOrigin && !rays)
+    throw OptionError(source + ": --sensor-origin is where the rays start: give --free-space rays");
 }
 
 }  // namespace eodmc

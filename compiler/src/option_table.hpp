@@ -16,8 +16,7 @@
 
 namespace eodmc {
 
-// What a build reads; an option applies to some of them.
-enum class SourceKind { LinFile, OctomapFile, MovingAiFile, RosMapFile, OccupancyTree, NodeList, Grid };
+// The kinds of source an option applies to (SourceKind, map_input.hpp).
 using SourceKinds = unsigned;  // bit (1 << kind) for each kind
 constexpr SourceKinds kindBit(SourceKind k) { return 1u << static_cast<unsigned>(k); }
 inline constexpr SourceKinds kEverySource = ~0u;
@@ -56,7 +55,7 @@ const std::vector<OptionSpec>& optionTable();
 // By its name, with '-' or '_' between words; nullptr for none.
 const OptionSpec* findOption(const std::string& name);
 
-// The kind of a source file of that format.
+// The kind of a source file of that format (its row of inputKinds()).
 SourceKind sourceKindOf(InputFormat format);
 
 // What a message calls a source of this kind: ".lin", "OctoMap", ..., "node list".
@@ -65,5 +64,10 @@ const char* sourceKindName(SourceKind kind);
 // Throws OptionError for the first option set that does not apply to `kind` ("--bbox does not
 // apply to .lin input map.lin"; `source` names it), and for a --margin given with --bbox.
 void checkOptionsApply(const CompileOptions& options, SourceKind kind, const std::string& source);
+
+// What a point cloud's reading needs of its options together (checkOptionsApply calls it): a
+// --resolution, and --free-space rays with --unknown occupied or neither (docs/cli.md, "Point
+// cloud input"); OptionError naming `source` otherwise.
+void checkPointCloudOptions(const CompileOptions& options, const std::string& source);
 
 }  // namespace eodmc

@@ -33,6 +33,18 @@ struct OccupancyOptions {
   std::optional<std::array<double, 6>> bbox;  // xmin ymin zmin xmax ymax zmax, world units
 };
 
+// What a point cloud (a .pcd file) says is free: nothing (every voxel that is not occupied is
+// unknown, and `OccupancyOptions::unknown` decides it), or the voxels that the rays from the
+// sensor to each point pass through (docs/cli.md, "Point cloud input").
+enum class FreeSpace { None, Rays };
+
+// How a point cloud becomes voxels of `CompileOptions::resolution` (docs/cli.md, "Point cloud input").
+struct PointCloudOptions {
+  std::optional<uint32_t> minPoints;                 // a voxel holding this many points is occupied; none: 1
+  std::optional<FreeSpace> freeSpace;                // none: FreeSpace::None
+  std::optional<std::array<double, 3>> sensorOrigin; // the rays' origin; none: the cloud's VIEWPOINT
+};
+
 // The encoding; it applies to every source, and the file records it (format::BuildRecord).
 struct BuildOptions {
   // White leaves whose candidate list (§6) has at most this many boxes store the list;
@@ -71,10 +83,12 @@ struct CompileOptions {
   std::optional<LevelConvention> levelConvention;
   // .lin and MovingAI files are in voxels: world units per voxel (--resolution), and the world
   // coordinates of voxel corner 0 (--origin, X,Y or X,Y,Z; empty: not given). None: a .lin's
-  // eodm-world line, else 1 and 0.
+  // eodm-world line, else 1 and 0. A point cloud needs the resolution: its voxels' edge.
   std::optional<double> resolution;
   std::vector<double> origin;
+  // OctoMap trees and ROS maps; `unknown`, `margin` and `bbox` point clouds too.
   OccupancyOptions occupancy;
+  PointCloudOptions pointCloud;
   // Bytes the build may use, estimated up front from the input's size (memory_budget.hpp,
   // ~1 KiB per node); 0: no limit; none: half the physical memory.
   std::optional<uint64_t> maxMemory;

@@ -73,9 +73,12 @@ class InfoCommand : public Command {
     std::printf("top table    %u levels, grid", unsigned{h.topLevels});
     for (int a = 0; a < d; ++a) std::printf("%s%u", a ? " x " : " ", h.topDims[a]);
     std::printf(" cells of %ld voxels\n", 1L << (h.levels - h.topLevels));
-    if (h.sourceFlags & eodm::format::kSourceHasUnknown)
-      std::printf("source       occupied p >= %.6g, unknown space %s\n", h.occupiedThreshold,
-                  (h.sourceFlags & eodm::format::kSourceUnknownOccupied) ? "occupied" : "free");
+    if (h.sourceFlags & eodm::format::kSourceHasUnknown) {
+      // A threshold of 0 is none (a point cloud's voxels are occupied by their points).
+      if (h.occupiedThreshold > 0) std::printf("source       occupied p >= %.6g, ", h.occupiedThreshold);
+      else std::printf("source       ");
+      std::printf("unknown space %s\n", (h.sourceFlags & eodm::format::kSourceUnknownOccupied) ? "occupied" : "free");
+    }
     std::printf("file         %llu bytes\n", static_cast<unsigned long long>(h.fileSize));
     if (packedBytes)
       std::printf("packed       %llu bytes with zstd (%.1f%% of the map, ratio %.2f); header only: `eodmc unpack` "
