@@ -26,3 +26,11 @@ if(TARGET eodm_compiler)
     target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
   endwhile()
 endif()
+
+# The PCD point-cloud reader (pcd_fuzzer.cpp).
+if(TARGET eodm_compiler)
+  add_executable(pcd_fuzzer pcd_fuzzer.cpp)
+  target_link_libraries(pcd_fuzzer PRIVATE eodm::compiler_internals eodm::runtime)
+  target_compile_options(pcd_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_options(pcd_fuzzer PRIVATE -fsanitize=fuzzer)
+endif()

@@ -122,4 +122,34 @@ printf 'image: "ok.pgm"\nresolution: 1\norigin: [0, 0, 0]\nmode: trinary\n' > fu
 for f in tiny-2d-lists tiny-3d-faces one-voxel-3d-lists; do
   [ -f "$map/$f.eodm" ] && "$eodmc" pack "$map/$f.eodm" -o "fuzz/corpus/zstd/$f.eodm.zst" > /dev/null
 done
-echo "make_corpus: readers' seeds in fuzz/corpus/{octomap_bt,octomap_ot,movingai,pgm,png,yaml,zstd}"
+# PCD point clouds: ascii, binary (a padding field, an organized 2 x 2 cloud with a NaN point)
+# and binary_compressed (one LZF literal run: its control byte, length - 1, then the bytes), and
+# the first 64 points of the shared FAST-LIO map, its header made to say so.
+mkdir -p fuzz/corpus/pcd
+printf 'VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0 0 0 1\n1.5 2 -1 7\nnan 0 0 0\n' \
+  > fuzz/corpus/pcd/small-ascii.pcd
+python3 - "$shared/pointclouds/fastlio_mid360_scans.pcd" <<'PY'
+import struct, sys
+def header(fields, sizes, types, counts, width, height, data):
+    return ('# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS %s\nSIZE %s\nTYPE %s\nCOUNT %s\n'
+            'WIDTH %d\nHEIGHT %d\nVIEWPOINT 0.5 0 0 1 0 0 0\nPOINTS %d\nDATA %s\n'
+            % (fields, sizes, types, counts, width, height, width * height, data)).encode()
+points = [(0.0, 0.0, 0.0), (1.25, -2.0, 0.5), (float('nan'), 0.0, 0.0), (3.0, 1.0, 2.0)]
+records = b''.join(struct.pack('<fff', *p) + b'\0' * 4 + struct.pack('<Bd', 9, 0.5) for p in points)
+open('fuzz/corpus/pcd/organized-binary.pcd', 'wb').write(
+    header('x y z _ ring time', '4 4 4 1 1 8', 'F F F U U F', '1 1 1 4 1 1', 2, 2, 'binary') + records)
+planes = b''.join(struct.pack('<%dd' % len(points), *[p[a] for p in points]) for a in range(3))
+lzf = b''.join(bytes([len(planes[i:i + 32]) - 1]) + planes[i:i + 32] for i in range(0, len(planes), 32))
+open('fuzz/corpus/pcd/doubles-compressed.pcd', 'wb').write(
+    header('x y z', '8 8 8', 'F F F', '1 1 1', 4, 1, 'binary_compressed') +
+    struct.pack('<II', len(lzf), len(planes)) + lzf)
+try:
+    data = open(sys.argv[1], 'rb').read()
+    at = data.index(b'DATA binary\n') + 12
+    open('fuzz/corpus/pcd/fastlio-64.pcd', 'wb').write(
+        header('x y z intensity normal_x normal_y normal_z curvature', '4 4 4 4 4 4 4 4', 'F F F F F F F F',
+               '1 1 1 1 1 1 1 1', 64, 1, 'binary') + data[at:at + 64 * 32])
+except (OSError, ValueError):
+    pass
+PY
+echo "make_corpus: readers' seeds in fuzz/corpus/{octomap_bt,octomap_ot,movingai,pgm,png,yaml,zstd,pcd}"

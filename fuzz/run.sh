@@ -2,7 +2,7 @@
 # Runs the libFuzzer targets (docs/fuzzing.md), one after the other, one process each:
 #   bash fuzz/run.sh SECONDS [TARGET]     (default: all of them)
 # TARGET: map_fuzzer, lin_fuzzer, or a reader's: octomap_bt_fuzzer, octomap_ot_fuzzer,
-# movingai_fuzzer, pgm_fuzzer, png_fuzzer, yaml_fuzzer, zstd_fuzzer.
+# movingai_fuzzer, pgm_fuzzer, png_fuzzer, yaml_fuzzer, zstd_fuzzer; or pcd_fuzzer.
 # Configures and builds build-fuzz/ with clang if needed (CMAKE_BUILD_PARALLEL_LEVEL jobs,
 # default 1), writes the seed corpora (fuzz/make_corpus.sh), runs each target for SECONDS on its
 # corpus (which keeps what the run adds), and prints the executions, the speed, the corpus size
@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 all=(map_fuzzer lin_fuzzer octomap_bt_fuzzer octomap_ot_fuzzer movingai_fuzzer pgm_fuzzer png_fuzzer yaml_fuzzer
-     zstd_fuzzer)
+     zstd_fuzzer pcd_fuzzer)
 if [ $# -lt 1 ] || [ $# -gt 2 ] || ! [[ $1 =~ ^[0-9]+$ ]]; then
   echo "usage: $0 SECONDS [${all[*]}]" >&2
   exit 2
@@ -28,6 +28,7 @@ dictOf() {
   case $1 in
     octomap_*) echo "-dict=fuzz/dict/octomap.dict" ;;
     movingai_fuzzer | pgm_fuzzer | yaml_fuzzer) echo "-dict=fuzz/dict/grid.dict" ;;
+    pcd_fuzzer) echo "-dict=fuzz/dict/pcd.dict" ;;
   esac
 }
 

@@ -1,5 +1,7 @@
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
+# The tests write binary_compressed point clouds with it (support/pcd_writer.hpp).
+find_package(liblzf CONFIG REQUIRED)
 include(GoogleTest)
 
 # The helpers the tests share (the brute-force oracle, the eodmc runner, the malformed .lin
@@ -46,7 +48,7 @@ endif()
 if(TARGET eodmc)
   add_executable(eodm_hostile_input_tests hostile_input_test.cpp)
   find_package(zstd CONFIG REQUIRED)
-  target_link_libraries(eodm_hostile_input_tests PRIVATE zstd::libzstd_shared GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_hostile_input_tests PRIVATE zstd::libzstd_shared liblzf::liblzf GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_hostile_input_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_hostile_input_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
   add_dependencies(eodm_hostile_input_tests eodmc)
@@ -83,7 +85,6 @@ gtest_discover_tests(eodm_front_door_tests DISCOVERY_TIMEOUT 60)
 
 # PCD point clouds written here in each encoding (through liblzf, as PCL writes them) and the real
 # FAST-LIO map of ../shared/maps/pointclouds/ (skipped when absent), against an exact oracle.
-find_package(liblzf CONFIG REQUIRED)
 add_executable(eodm_pcd_tests pcd_test.cpp)
 target_link_libraries(eodm_pcd_tests PRIVATE eodm::compiler_internals eodm::runtime liblzf::liblzf GTest::gtest GTest::gtest_main)
 target_include_directories(eodm_pcd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)

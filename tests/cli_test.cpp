@@ -629,7 +629,8 @@ TEST_F(Cli, HelpForEverySubcommand) {
     std::vector<const char*> mentions;
   } cases[] = {
       {"", {"Usage: eodmc", "build", "info", "query", ".map", ".yaml"}},
-      {"build", {"Usage: eodmc build", "--output", "--level-convention", "OctoMap and ROS maps: unmapped space"}},
+      {"build", {"Usage: eodmc build", "--output", "--level-convention", "OctoMap, ROS maps and point clouds: unmapped space",
+                 "--min-points", "--free-space", "--sensor-origin", ".pcd"}},
       {"info", {"Usage: eodmc info", "map"}},
       {"query", {"Usage: eodmc query", "--in", "--out", "--random", "--seed", "--radius", "--first-hit", "--metric",
                  "--closest-point"}},

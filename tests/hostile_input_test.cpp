@@ -12,6 +12,7 @@
 #include <string>
 
 #include "eodmc_runner.hpp"
+#include "pcd_writer.hpp"
 
 namespace {
 
@@ -62,6 +63,170 @@ class HostileInput : public ::testing::Test {
 
   ScratchDir dir_;
 };
+
+// PCD point clouds (docs/cli.md, "Point cloud input"). A good ascii header of `n` points, lines
+// 1 (VERSION) to 10 (DATA); the points follow from line 11.
+std::string pcdHeader(int n, const std::string& data = "ascii") {
+  const std::string w = std::to_string(n);
+  return "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + w + "\nHEIGHT 1\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + w + "\nDATA " + data + "\n";
+}
+
+// `text` with its first `from` replaced by `to`.
+std::string with(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the text");
+  return text.replace(at, from.size(), to);
+}
+
+std::string le32(uint32_t v) { return std::string{char(v & 0xFF), char((v >> 8) & 0xFF), char((v >> 16) & 0xFF), char(v >> 24)}; }
+
+// A real cloud's worth of points in each encoding: 300 points, with padding, intensity, rgb and a
+// normal riding along.
+eodm::test::PcdCloud smallCloud(size_t n = 300) {
+  std::vector<std::array<double, 3>> points;
+  for (size_t i = 0; i < n; ++i) points.push_back({0.01 * double(i % 17), 0.02 * double(i % 13), 0.03 * double(i % 7)});
+  return eodm::test::xyzCloud(points);
+}
+
+TEST_F(HostileInput, PcdHeadersAreReadStrictly) {
+  const std::string ok = pcdHeader(2) + "0 0 0\n1 1 1\n";
+  const fs::path good = file("good.pcd", ok);
+  EXPECT_EQ(run(quote(EODMC_PATH) + " build " + quote(good) + " -o " + quote(dir_ / "good.eodm") + " --resolution 0.5 -q").status, 0);
+  const std::string r = "--resolution 0.1";
+  refused(file("empty.pcd", ""), "empty.pcd:1: empty file", r);
+  refused(file("noz.pcd", with(ok, "FIELDS x y z", "FIELDS x y w")), "noz.pcd:2: FIELDS has no 'z'", r);
+  refused(file("twox.pcd", with(ok, "FIELDS x y z", "FIELDS x y x")), "FIELDS names 'x' twice", r);
+  refused(file("type.pcd", with(ok, "TYPE F F F", "TYPE F F D")), "type.pcd:4: TYPE 'D' of field 'z' is not I, U or F", r);
+  refused(file("size.pcd", with(ok, "SIZE 4 4 4", "SIZE 4 4 3")), "size.pcd:3: SIZE '3' of field 'z' is not 1, 2, 4 or 8", r);
+  refused(file("f2.pcd", with(ok, "SIZE 4 4 4", "SIZE 4 4 2")), "floats are 4 or 8 bytes", r);
+  refused(file("intx.pcd", with(ok, "TYPE F F F", "TYPE U F F")), "intx.pcd:4: field 'x' is TYPE U: x, y and z must be TYPE F", r);
+  refused(file("count.pcd", with(ok, "COUNT 1 1 1", "COUNT 1 1")), "count.pcd:5: COUNT has 2 values for the 3 FIELDS", r);
+  refused(file("countz.pcd", with(ok, "COUNT 1 1 1", "COUNT 1 1 2")), "field 'z' has COUNT 2", r);
+  refused(file("sizes.pcd", with(ok, "SIZE 4 4 4", "SIZE 4 4 4 4")), "SIZE has 4 values for the 3 FIELDS", r);
+  refused(file("data.pcd", with(ok, "DATA ascii", "DATA binary_lzma")), "data.pcd:10: DATA 'binary_lzma' is not ascii, binary or binary_compressed", r);
+  refused(file("version.pcd", with(ok, "VERSION 0.7", "VERSION 0.6")), "version.pcd:1: VERSION '0.6': eodmc reads PCD v0.7", r);
+  refused(file("order.pcd", with(ok, "SIZE 4 4 4\nTYPE F F F", "TYPE F F F\nSIZE 4 4 4")), "order.pcd:3: TYPE where SIZE should come", r);
+  refused(file("twice.pcd", with(ok, "HEIGHT 1\n", "HEIGHT 1\nHEIGHT 1\n")), "twice.pcd:8: HEIGHT appears twice (first on line 7)", r);
+  refused(file("points.pcd", with(ok, "POINTS 2", "POINTS 5")), "points.pcd:9: POINTS 5 is not WIDTH x HEIGHT = 2 x 1 = 2", r);
+  refused(file("hex.pcd", with(ok, "WIDTH 2", "WIDTH 0x2")), "hex.pcd:6: WIDTH '0x2' is not a whole number", r);
+  refused(file("zero.pcd", with(ok, "HEIGHT 1", "HEIGHT 0")), "HEIGHT '0' is not a whole number from 1", r);
+  refused(file("view.pcd", with(ok, "VIEWPOINT 0 0 0", "VIEWPOINT nan 0 0")), "view.pcd:8: VIEWPOINT value 'nan' is not a decimal number", r);
+  refused(file("view6.pcd", with(ok, "VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0 1 0 0")), "takes 7 values, not 6", r);
+  refused(file("entry.pcd", with(ok, "HEIGHT 1", "HEIGHT 1\nCOLOUR red")), "entry.pcd:8: 'COLOUR' is not a PCD v0.7 header entry", r);
+  refused(file("nul.pcd", with(ok, "HEIGHT 1", std::string("HEIGHT 1\0", 9))), "nul.pcd:7: binary data (byte 0x00) in the header", r);
+  refused(file("nodata.pcd", "VERSION 0.7\nFIELDS x y z\n# then nothing\n"), "nodata.pcd:3: the file ends after this line, in the header: no SIZE, ..., DATA line", r);
+  refused(file("long.pcd", "VERSION 0.7\nFIELDS x y z" + std::string(100000, 'a') + "\n"), "longer than 64 KiB", r);
+}
+
+TEST_F(HostileInput, PcdHeadersThatLieAboutTheirData) {
+  const eodm::test::PcdCloud cloud = smallCloud(10);
+  const std::string binary = eodm::test::pcdBinary(cloud), compressed = eodm::test::pcdCompressed(cloud);
+  const std::string r = "--resolution 0.1";
+  // POINTS larger than the data.
+  refused(file("more.pcd", with(with(binary, "WIDTH 10", "WIDTH 1000"), "POINTS 10", "POINTS 1000")),
+          "more.pcd:10: POINTS 1000 of 36 bytes each need 36000 bytes of binary data, but the file holds 360 after its header", r);
+  // WIDTH x HEIGHT of 2^64 points, in a few hundred bytes: nothing is allocated for them.
+  const std::string huge = "WIDTH 4294967295\nHEIGHT 4294967295";
+  const std::string hugePoints = "POINTS 18446744065119617025";
+  refused(file("huge.pcd", with(with(binary, "WIDTH 10\nHEIGHT 1", huge), "POINTS 10", hugePoints)),
+          "need more than 2^64 bytes of binary data", r);
+  refused(file("huge-ascii.pcd",
+               with(with(pcdHeader(2) + "0 0 0\n1 1 1\n", "WIDTH 2\nHEIGHT 1", huge), "POINTS 2", hugePoints)),
+          "huge-ascii.pcd:12: the file ends after 2 of POINTS 18446744065119617025 points", r);
+  refused(file("huge-compressed.pcd", with(with(compressed, "WIDTH 10\nHEIGHT 1", huge), "POINTS 10", hugePoints)),
+          "but POINTS 18446744065119617025 of 32 bytes each (the fields but padding) make more than 2^64", r);
+  // Bytes after the data other than PCL 1.7's zero padding; the padding itself is read.
+  refused(file("trailing.pcd", binary + "junk"), "trailing.pcd: byte " + std::to_string(binary.size()) + ": 4 bytes after the point data", r);
+  const RunResult padded = run(quote(EODMC_PATH) + " build " + quote(file("padded.pcd", binary + std::string(3000, '\0'))) +
+                               " -o " + quote(dir_ / "padded.eodm") + " -q " + r);
+  EXPECT_EQ(padded.status, 0) << padded.err;
+  // ascii lines that are not points of the FIELDS.
+  const std::string head = pcdHeader(2);
+  refused(file("values.pcd", head + "0 0 0\n1 1\n"), "values.pcd:12: a point of 2 values, where the FIELDS make 3", r);
+  refused(file("float.pcd", head + "0 0 0\n1 1e 1\n"), "float.pcd:12: y '1e' is not a 4-byte float", r);
+  refused(file("beyond.pcd", head + "0 0 0\n1 1 1\n2 2 2\n"), "beyond.pcd:13: a point beyond POINTS 2", r);
+  refused(file("cut.pcd", head + "0 0 0\n1 1 1"), "cut.pcd:12: the last point's line has no newline at its end", r);
+  refused(file("control.pcd", head + "0 0 0\n1 \x01 1\n"), "control.pcd:12: binary data (byte 0x01)", r);
+}
+
+TEST_F(HostileInput, PcdCompressedSizesThatLie) {
+  const eodm::test::PcdCloud cloud = smallCloud(300);
+  const std::string compressed = eodm::test::pcdCompressed(cloud);
+  const size_t data = compressed.find("DATA binary_compressed\n") + 23;
+  const std::string header = compressed.substr(0, data), body = compressed.substr(data + 8);
+  const uint32_t unpacked = 300 * 32, packed = static_cast<uint32_t>(body.size());
+  const std::string at = "byte " + std::to_string(data);
+  const std::string r = "--resolution 0.1";
+  refused(file("c-long.pcd", header + le32(packed + 100) + le32(unpacked) + body),
+          at + ": binary_compressed data of " + std::to_string(packed + 100) + " compressed bytes, but the file holds " +
+              std::to_string(packed),
+          r);
+  refused(file("c-zero.pcd", header + le32(0) + le32(unpacked) + body), "data of 0 compressed bytes", r);
+  refused(file("u-wrong.pcd", header + le32(packed) + le32(unpacked + 4) + body),
+          at + ": binary_compressed data of 9604 bytes, but POINTS 300 of 32 bytes each (the fields but padding) make 9600", r);
+  refused(file("ratio.pcd", header + le32(2) + le32(unpacked) + body.substr(0, 2)),
+          "2 compressed bytes cannot unpack to 9600: LZF unpacks at most 88 bytes from each", r);
+  refused(file("short.pcd", header + le32(packed / 2) + le32(unpacked) + body.substr(0, packed / 2)),
+          "the binary_compressed data", r);
+  refused(file("garbage.pcd", header + le32(packed) + le32(unpacked) + std::string(packed, char(0xE7))),
+          "the binary_compressed data", r);
+  refused(file("c-trailing.pcd", header + le32(packed - 8) + le32(unpacked) + body), "8 bytes after the point data", r);
+  refused(file("sizes.pcd", header + "\x01\x02"), at + ": the file ends before the binary_compressed sizes", r);
+  // The compressed and unpacked bytes are held at once, within --max-memory (which the reader
+  // checks before it allocates them: PcdInput.MemoryStaysWithinMaxMemory).
+  refused(file("memory.pcd", compressed), "more than --max-memory 4.0 KiB", "--resolution 0.1 --max-memory 4K");
+}
+
+TEST_F(HostileInput, PcdTruncatedAtEveryTenthOfItsLength) {
+  const eodm::test::PcdCloud cloud = smallCloud(300);
+  for (const auto& [name, bytes] : {std::pair<std::string, std::string>{"ascii", eodm::test::pcdAscii(cloud)},
+                                    {"binary", eodm::test::pcdBinary(cloud)},
+                                    {"compressed", eodm::test::pcdCompressed(cloud)}}) {
+    const RunResult whole = run(quote(EODMC_PATH) + " build " + quote(file(name + ".pcd", bytes)) + " -o " +
+                                quote(dir_ / (name + ".eodm")) + " --resolution 0.1 -q");
+    EXPECT_EQ(whole.status, 0) << whole.err;
+    for (int tenth = 1; tenth <= 9; ++tenth)
+      refused(file(name + "-" + std::to_string(tenth) + ".pcd", bytes.substr(0, bytes.size() * tenth / 10)), "",
+              "--resolution 0.1");
+  }
+}
+
+TEST_F(HostileInput, PcdPointsWithoutAReturnAndInfinitePoints) {
+  const std::string r = "--resolution 0.1";
+  refused(file("nan.pcd", pcdHeader(2) + "nan 0 0\n0 nan 0\n"), "no point has finite coordinates: all 2 are NaN", r);
+  refused(file("inf.pcd", pcdHeader(3) + "0 0 0\nnan 0 inf\n1 -inf 1\n"),
+          "inf.pcd:13: point 2 has y = -inf: only NaN marks a point without a return", r);
+  std::vector<std::array<double, 3>> points = {{0, 0, 0}, {1, 1, 1}, {2, HUGE_VAL, 2}};
+  refused(file("inf-binary.pcd", eodm::test::pcdBinary(eodm::test::xyzCloud(points))), "byte ", r);
+  // NaN points are skipped and counted, the others built.
+  const RunResult ok = run(quote(EODMC_PATH) + " build " + quote(file("some.pcd", pcdHeader(3) + "nan 0 0\n0 0 0\n1 1 1\n")) +
+                           " -o " + quote(dir_ / "some.eodm") + " " + r);
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_TRUE(contains(ok.out, "2 binned, 1 without a return (NaN) skipped")) << ok.out;
+}
+
+TEST_F(HostileInput, PcdWorldsTooLargeAndOptionsThatMakeNoMap) {
+  refused(file("far.pcd", pcdHeader(2) + "0 0 0\n1000 0 0\n"),
+          "far.pcd: the occupied voxels span 100003 voxels along x with the margin, more than the 65536 a map holds",
+          "--resolution 0.01");
+  refused(file("farther.pcd", pcdHeader(2) + "0 0 0\n0 0 100000\n"), "farther.pcd:12: the cloud reaches 2^20 voxels",
+          "--resolution 0.01");
+  refused(file("beyond.pcd", pcdHeader(1) + "1e30 0 0\n"), "beyond.pcd:11: x = 1.0000000150474662e+30 lies beyond 2^40 voxels", "--resolution 0.1");
+  const fs::path ok = file("ok.pcd", pcdHeader(2) + "0 0 0\n1 1 1\n");
+  refused(ok, "ok.pcd: a point cloud needs --resolution");
+  refused(ok, "the resolution (voxel size) must be a positive number", "--resolution 1e-320");
+  refused(ok, "--unknown occupied without --free-space rays makes every voxel an obstacle", "--resolution 0.1 --unknown occupied");
+  refused(ok, "--free-space rays changes nothing while unknown space is free", "--resolution 0.1 --free-space rays");
+  refused(ok, "--sensor-origin is where the rays start", "--resolution 0.1 --sensor-origin 0,0,0");
+  refused(ok, "--origin does not apply to PCD point cloud input", "--resolution 0.1 --origin 0,0,0");
+  refused(ok, "no voxel holds --min-points 2 points (the fullest holds 1)", "--resolution 0.1 --min-points 2");
+  // The distinct voxels are counted against --max-memory as they are binned (as the reader
+  // counts them: PcdInput.MemoryStaysWithinMaxMemory).
+  std::string many = pcdHeader(20000);
+  for (int i = 0; i < 20000; ++i) many += std::to_string(i % 100) + " " + std::to_string(i / 100) + " 0\n";
+  refused(file("many.pcd", many), "more than --max-memory 256.0 KiB", "--resolution 0.5 --max-memory 256K");
+}
 
 // A .lin world of 2^levels voxels a side with `count` voxels scattered at random: cheap to
 // describe, costly to build.

@@ -329,6 +329,36 @@ TEST_F(PcdInput, RaysFreeTheVoxelsTheyCross) {
   expectAnswersAsTheOracle(map, oracle, queryPoints(crop, r, occupied, 300, rng));
 }
 
+// The reader's own bounds, below the measured cap that eodmc build adds: the distinct voxels are
+// counted against --max-memory as they are binned (and, with rays, the voxels crossed), and a
+// binary_compressed block is refused before its buffers are allocated.
+TEST_F(PcdInput, MemoryStaysWithinMaxMemory) {
+  std::vector<std::array<double, 3>> points;
+  for (int i = 0; i < 20000; ++i) points.push_back({0.5 * (i % 100), 0.5 * (i / 100), 0});
+  const PcdCloud cloud = eodm::test::xyzCloud(points);
+  auto refusal = [&](const std::string& path, eodmc::CompileOptions options, uint64_t maxMemory) {
+    options.maxMemory = maxMemory;
+    try {
+      eodmc::compile(path, options);
+    } catch (const eodmc::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("built");
+  };
+  const std::string binary = write("many.pcd", eodm::test::pcdBinary(cloud));
+  EXPECT_EQ(refusal(binary, at(0.5), 256 << 10),
+            binary + ": the cloud fills more than 4096 voxels, which at ~64 bytes each need more than --max-memory "
+                     "256.0 KiB; give --bbox, a coarser --resolution or a larger --max-memory");
+  const std::string compressed = write("many-compressed.pcd", eodm::test::pcdCompressed(cloud));
+  EXPECT_NE(refusal(compressed, at(0.5), 64 << 10).find("needs both at once"), std::string::npos);
+  eodmc::CompileOptions rays = at(0.5);
+  rays.pointCloud.freeSpace = eodmc::FreeSpace::Rays;
+  rays.pointCloud.sensorOrigin = std::array<double, 3>{25.2, 50.3, 300.1};
+  rays.occupancy.unknown = eodmc::UnknownSpace::Occupied;
+  EXPECT_NE(refusal(binary, rays, 32 << 20).find("the rays cross more than"), std::string::npos) << refusal(binary, rays, 32 << 20);
+  EXPECT_EQ(refusal(binary, at(0.5), 64 << 20), "built");
+}
+
 // The real FAST-LIO map (a Livox Mid-360 scan, binary, with intensity and normals), as the
 // SLAM system saved it; converted here to ascii and binary_compressed.
 TEST_F(PcdInput, TheFastLioCloudInEveryEncoding) {

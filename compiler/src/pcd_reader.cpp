@@ -226,8 +226,8 @@ void PcdReader::readBinary(Batch& batch) {
 
 void PcdReader::readPadding(uint64_t from) {
   const uint64_t left = file_.size() - from;
-  const std::string why = std::to_string(left) + " bytes after the last point: only PCL 1.7's page padding, fewer "
-                          "than 64 KiB of zeros, may follow it (POINTS says less than the file holds?)";
+  const std::string why = std::to_string(left) + " bytes after the point data: only PCL 1.7's page padding, fewer "
+                          "than 64 KiB of zeros, may follow it (does the header say less than the file holds?)";
   if (left == 0) return;
   if (left >= kMaxPadding) throw InputError(path_ + ": byte " + std::to_string(from) + ": " + why);
   std::vector<char> rest(static_cast<size_t>(left));

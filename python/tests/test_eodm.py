@@ -401,3 +401,30 @@ def test_points_of_the_wrong_width_are_refused(tmp_path):
                      lambda p: m.check(p, 1.0), lambda p: m.closest(p), lambda p: m.gradient(p)):
             with pytest.raises(ValueError):
                 call(bad)
+
+
+def test_point_clouds_build_with_the_table_options(tmp_path):
+    """A PCD cloud through eodm.build, with the point-cloud options of eodmc build."""
+    rng = np.random.default_rng(4)
+    points = np.round(rng.uniform(0.0, 3.0, size=(200, 3)), 3)
+    src = tmp_path / "cloud.pcd"
+    src.write_text("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 200\nHEIGHT 1\nPOINTS 200\nDATA ascii\n" +
+                   "".join(f"{x} {y} {z}\n" for x, y, z in points))
+    eodm.build(str(src), str(tmp_path / "cloud.eodm"), resolution=0.25, min_points=1)
+    m = eodm.Map.open(str(tmp_path / "cloud.eodm"), verify="full")
+    # The oracle: the voxels [k r, (k + 1) r) the float points fall in, r = 0.25 (exact in binary).
+    voxels = np.unique(np.floor(points.astype(np.float32).astype(float) / 0.25), axis=0)
+    boxes = np.hstack([voxels * 0.25, voxels * 0.25 + 0.25])
+    queries = rng.uniform(0.0, 3.0, size=(300, 3))
+    np.testing.assert_allclose(m.distance(queries), oracle(queries, boxes, "l1"), rtol=1e-9, atol=1e-12)
+    eodm.build(str(src), str(tmp_path / "rays.eodm"), resolution=0.25, free_space="rays", unknown="occupied",
+               sensor_origin=[1.51, 1.49, 1.52])
+    with pytest.raises(ValueError, match="a point cloud needs --resolution"):
+        eodm.build(str(src), str(tmp_path / "never.eodm"))
+    with pytest.raises(ValueError, match="--free-space rays changes nothing"):
+        eodm.build(str(src), str(tmp_path / "never.eodm"), resolution=0.25, free_space="rays")
+    bad = tmp_path / "bad.pcd"
+    header, body = src.read_text().split("DATA ascii\n")
+    bad.write_text(header + "DATA ascii\n1 2\n" + body)
+    with pytest.raises(eodm.Error, match="bad.pcd:9: a point of 2 values"):
+        eodm.build(str(bad), str(tmp_path / "never.eodm"), resolution=0.25)

@@ -64,8 +64,8 @@ class BuildCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "input", input_,
-                 "the map: a .lin octree list or a MovingAI .map grid (voxel units), an OctoMap .bt/.ot file or a ROS "
-                 "map_server .yaml (world units)",
+                 "the map: a .lin octree list or a MovingAI .map grid (voxel units), an OctoMap .bt/.ot file, a ROS "
+                 "map_server .yaml or a PCD point cloud .pcd (world units; a cloud needs --resolution)",
                  FileKind::SourceMap)
         ->required();
     cmd.add_option("-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
@@ -127,7 +127,7 @@ class BuildCommand : public Command {
 };
 
 const Registration kBuild{"build",
-                          "Compile a map (.lin octree list, OctoMap .bt/.ot, MovingAI .map, ROS .yaml) into a .eodm map",
+                          "Compile a map (.lin octree list, OctoMap .bt/.ot, MovingAI .map, ROS .yaml, PCD .pcd) into a .eodm map",
                           [] { return std::make_unique<BuildCommand>(); }};
 
 }  // namespace
