@@ -93,6 +93,19 @@ EOF
 }
 lie grow grown-box.eodm
 lie list wrong-list.eodm
+# PCD point clouds: headers that lie, truncation, points no sensor measures, compressed sizes
+# that lie (pcd() writes a header of $1 points, DATA $2, then stdin).
+pcd() { printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH %s\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %s\nDATA %s\n' "$1" "$1" "$2"; cat; }
+head -c 120 /dev/zero | pcd 1000 binary > more-points.pcd
+printf '0 0 0\n' | pcd 2 ascii | sed 's/^WIDTH 2$/WIDTH 4294967295/; s/^HEIGHT 1$/HEIGHT 4294967295/; s/^POINTS 2$/POINTS 18446744065119617025/' > huge-points.pcd
+printf '0 0 0\n' | pcd 1 ascii | sed 's/^FIELDS x y z$/FIELDS x y w/' > no-z.pcd
+printf '0 0 0\n' | pcd 1 ascii | sed 's/^TYPE F F F$/TYPE F F D/' > bad-type.pcd
+printf '0 0 0\n' | pcd 1 ascii | sed 's/^DATA ascii$/DATA binary_lzma/' > bad-data.pcd
+printf '0 0 0\n1 1 1\n2 2' | pcd 3 ascii > cut-line.pcd
+printf '0 0 0\n1 inf 1\n' | pcd 2 ascii > inf-point.pcd
+# binary_compressed: 8,400 bytes declared unpacked from 2 bytes, and a 4 GiB block declared.
+printf '\x02\x00\x00\x00\xd0\x20\x00\x00\x1f\x00' | pcd 700 binary_compressed > lzf-ratio.pcd
+printf '\xff\xff\xff\xff\xfc\xff\xff\xff' | pcd 357913941 binary_compressed > lzf-huge.pcd
 awk 'BEGIN { srand(1); print 10; print 1024, 1024, 1024; for (i = 0; i < 20000; i++) {
   x = int(rand() * 1024); y = int(rand() * 1024); z = int(rand() * 1024); lc = "";
   for (l = 9; l >= 0; l--) lc = lc (int(z / 2^l) % 2 * 4 + int(y / 2^l) % 2 * 2 + int(x / 2^l) % 2);
@@ -128,6 +141,15 @@ cases=(
   "20,000 scattered voxels, faces only, --max-memory 100M|build scattered.lin -o out.eodm --max-list-length 0 --max-memory 100M"
   "zstd frame of 66 KB declaring 2 GiB|unpack zeros.zst -o out.eodm"
   "info on that frame|info zeros.zst"
+  "PCD POINTS 1000 over 120 bytes of data|build more-points.pcd -o out.eodm --resolution 0.1"
+  "PCD WIDTH x HEIGHT of 2^64 points, ascii|build huge-points.pcd -o out.eodm --resolution 0.1"
+  "PCD without z|build no-z.pcd -o out.eodm --resolution 0.1"
+  "PCD TYPE D|build bad-type.pcd -o out.eodm --resolution 0.1"
+  "PCD DATA binary_lzma|build bad-data.pcd -o out.eodm --resolution 0.1"
+  "PCD cut inside its last point|build cut-line.pcd -o out.eodm --resolution 0.1"
+  "PCD point at infinity|build inf-point.pcd -o out.eodm --resolution 0.1"
+  "PCD 2 LZF bytes declared to unpack to 8400|build lzf-ratio.pcd -o out.eodm --resolution 0.1"
+  "PCD LZF block declared 4 GiB, 8 bytes present|build lzf-huge.pcd -o out.eodm --resolution 0.1"
   "a map with a box grown into free space (checksums right)|verify grown-box.eodm"
   "a map whose candidate list names another box (checksums right)|verify wrong-list.eodm"
 )

@@ -18,7 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "eodm/atlas.hpp"
 #include "eodm/eodm.hpp"
+#include "eodmc/atlas_builder.hpp"
 #include "eodmc/eodmc.hpp"
 #include "option_table.hpp"
 #include "oracle.hpp"
@@ -327,6 +329,39 @@ TEST_F(PcdInput, RaysFreeTheVoxelsTheyCross) {
       for (int64_t z = 0; z < edge; ++z)
         if (!free.count({x, y, z})) oracle.boxes.push_back(voxelBox({x, y, z}, map.origin(), zero, r));
   expectAnswersAsTheOracle(map, oracle, queryPoints(crop, r, occupied, 300, rng));
+}
+
+// An atlas of a cloud (what `eodmc atlas build cloud.pcd` makes, reading it through the same
+// front door) answers as the cloud's single map, with rays and unknown space occupied too.
+TEST_F(PcdInput, AnAtlasOfACloudAnswersAsItsMap) {
+  std::mt19937 rng(21);
+  const std::vector<std::array<double, 3>> points = randomCloud(1200, rng);
+  const std::string path = write("atlas.pcd", eodm::test::pcdCompressed(eodm::test::xyzCloud(points)));
+  eodmc::CompileOptions rays = at(0.1);
+  rays.pointCloud.freeSpace = eodmc::FreeSpace::Rays;
+  rays.occupancy.unknown = eodmc::UnknownSpace::Occupied;
+  int run = 0;
+  for (const eodmc::CompileOptions& options : {at(0.1), rays}) {
+    SCOPED_TRACE(run);
+    const eodmc::AlignedBytes bytes = eodmc::compile(path, options);
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+    eodmc::AtlasBuildOptions cut;
+    cut.tileLevels = 3;
+    cut.halo = 2;
+    cut.build.threads = 1;
+    const std::string dir = (dir_ / ("atlas" + std::to_string(run++))).string();
+    eodmc::buildAtlas(eodmc::readSource(path, options), dir, cut);
+    const eodm::Atlas atlas = eodm::Atlas::open(dir);
+    double lo[3], hi[3];
+    map.extent(lo, hi);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int i = 0; i < 300; ++i) {
+      double p[3];
+      for (int a = 0; a < 3; ++a) p[a] = lo[a] + u(rng) * (hi[a] - lo[a]);
+      const double d = map.distance(p);
+      ASSERT_NEAR(atlas.distance(p), d, kTolerance * (1 + d)) << p[0] << " " << p[1] << " " << p[2];
+    }
+  }
 }
 
 // The reader's own bounds, below the measured cap that eodmc build adds: the distinct voxels are

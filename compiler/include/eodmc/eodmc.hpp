@@ -8,8 +8,8 @@
 //   eodmc::AlignedBytes bytes = eodmc::compile(tree, options);    // a live octomap::OcTree
 //   eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
 //
-// The sources: a file (.lin, OctoMap .bt/.ot, MovingAI .map, ROS map_server .yaml, by its
-// extension), a live octomap tree (OcTree, ColorOcTree, any OccupancyOcTreeBase<NODE>), a node
+// The sources: a file (.lin, OctoMap .bt/.ot, MovingAI .map, ROS map_server .yaml, PCD point
+// cloud .pcd, by its extension), a live octomap tree (OcTree, ColorOcTree, any OccupancyOcTreeBase<NODE>), a node
 // list (a .lin file's content: what a caller that cuts its own sub-regions hands in), or an
 // occupancy grid. docs/embedding.md, "Compiling in-process", describes them.
 //

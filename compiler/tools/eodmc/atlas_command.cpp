@@ -21,6 +21,7 @@
 #include "output_file.hpp"
 #include "progress_line.hpp"
 #include "query_input.hpp"
+#include "table_flag.hpp"
 
 namespace eodmc::cli {
 
@@ -39,12 +40,14 @@ struct BuildArgs {
   double tileSize = 0, halo = 0;
   int jobs = 1;
   bool quiet = false;
+  std::vector<TableFlag> reading;  // how eodmc build reads the source (--resolution for a cloud, ...)
 };
 
 int runBuild(const BuildArgs& o) {
   const Clock::time_point start = Clock::now();
   CompileOptions input;  // the front door refuses --unknown for a source without unknown space
   if (o.unknown == "occupied") input.occupancy.unknown = UnknownSpace::Occupied;
+  for (const TableFlag& f : o.reading) f.apply(input);
   const NodeList source = readSource(o.source, input);
   AtlasBuildOptions options;
   options.tileLevels = tileLevelsFor(o.tileSize, source.voxelSize, source.levels);
@@ -152,7 +155,7 @@ class AtlasCommand : public Command {
   void addOptions(CLI::App& cmd) override {
     cmd.require_subcommand(1);
     build_ = cmd.add_subcommand("build", "Cut a source map into tiles and write the atlas DIR");
-    addInputFile(*build_, "source", b_.source, "the source map, as eodmc build reads it (.lin, .bt/.ot, .map, .yaml)",
+    addInputFile(*build_, "source", b_.source, "the source map, as eodmc build reads it (.lin, .bt/.ot, .map, .yaml, .pcd)",
                  FileKind::SourceMap)
         ->required();
     build_->add_option("-o,--output", b_.dir, "the atlas directory (created; its manifest replaced last, atomically)")->required();
@@ -163,10 +166,15 @@ class AtlasCommand : public Command {
     build_->add_option("--jobs", b_.jobs, "tiles compiled at once (the files are the same for any count)")
         ->check(CLI::Range(1, 1024))
         ->capture_default_str();
-    build_->add_option("--unknown", b_.unknown, "OctoMap and ROS maps: unmapped space is free or occupied")
+    build_->add_option("--unknown", b_.unknown, "OctoMap, ROS maps and point clouds: unmapped space is free or occupied")
         ->check(CLI::IsMember({"free", "occupied"}))
         ->capture_default_str();
     build_->add_flag("-q,--quiet", b_.quiet, "print neither the progress nor the summary");
+    // The table's options that say how a source is read, as eodmc build takes them (reserved:
+    // CLI11 keeps the address of each flag's value).
+    b_.reading.reserve(optionTable().size());
+    for (const OptionSpec& s : optionTable())
+      if (s.appliesTo != kEverySource && std::string(s.name) != "unknown") b_.reading.emplace_back().add(*build_, s);
 
     info_ = cmd.add_subcommand("info", "Print an atlas's manifest: its world, grid and tiles");
     info_->add_option("dir", infoDir_, "the atlas directory")->required();

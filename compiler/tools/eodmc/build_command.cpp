@@ -13,52 +13,11 @@
 #include "memory_budget.hpp"
 #include "memory_watch.hpp"
 #include "option_table.hpp"
+#include "table_flag.hpp"
 
 namespace eodmc::cli {
 
 namespace {
-
-// One table option on the command line: CLI11 parses into the member its type uses.
-struct TableFlag {
-  const OptionSpec* spec = nullptr;
-  CLI::Option* option = nullptr;
-  bool flag = false;
-  uint64_t count = 0;
-  double number = 0;
-  std::string text;
-  std::vector<double> numbers;
-
-  void add(CLI::App& cmd, const OptionSpec& s) {
-    spec = &s;
-    const std::string name = std::string("--") + s.name;
-    switch (s.type) {
-      case OptionType::Flag: option = cmd.add_flag(name, flag, s.help); return;
-      case OptionType::Count: option = cmd.add_option(name, count, s.help); break;
-      case OptionType::Number: option = cmd.add_option(name, number, s.help); break;
-      case OptionType::Choice:
-      case OptionType::ByteSize: option = cmd.add_option(name, text, s.help); break;
-      case OptionType::Numbers:
-        option = cmd.add_option(name, numbers, s.help)->expected(static_cast<int>(s.min), static_cast<int>(s.max));
-        if (s.delimiter) option->delimiter(s.delimiter);
-        else option->allow_extra_args(false);
-        break;
-    }
-    option->type_name(s.valueName);
-    if (*s.defaultText) option->default_str(s.defaultText);
-  }
-
-  OptionValue value() const {
-    switch (spec->type) {
-      case OptionType::Flag: return flag;
-      case OptionType::Count: return count;
-      case OptionType::Number: return number;
-      case OptionType::Choice:
-      case OptionType::ByteSize: return text;
-      case OptionType::Numbers: return numbers;
-    }
-    return flag;
-  }
-};
 
 class BuildCommand : public Command {
  public:
@@ -75,8 +34,7 @@ class BuildCommand : public Command {
 
   int run() override {
     CompileOptions options;
-    for (const TableFlag& f : flags_)
-      if (f.option->count() > 0) f.spec->set(options, f.value());
+    for (const TableFlag& f : flags_) f.apply(options);
     // The hard cap, on measured use; compileFile refuses up front what its estimate exceeds.
     const MemoryWatch watch(options.maxMemory.value_or(defaultMemoryBudget()), input_);
     ProgressLine progress("eodmc build", !quiet_);
