@@ -1,6 +1,7 @@
 // libFuzzer target for the PCD point-cloud reader (docs/fuzzing.md): the input is a .pcd file,
 // written to a scratch directory and read as `eodmc build cloud.pcd` reads it (readMapInput)
-// with a 256 MiB memory budget, at a resolution and with options the input's size chooses:
+// with a 16 MiB memory budget (which bounds what one input may cost: its voxels, the rays' and the
+// unknown space's nodes), at a resolution and with options the input's size chooses:
 // 1 or 0.25 (units per voxel), --min-points 1 or 2, and for every third input --free-space rays
 // with --unknown occupied. eodmc::InputError and std::runtime_error are accepted answers; any
 // other exception (std::bad_alloc included), a crash, a sanitizer report, a hang or an allocation
@@ -28,7 +29,7 @@
 
 namespace {
 
-constexpr uint64_t kBudget = uint64_t{256} << 20;
+constexpr uint64_t kBudget = uint64_t{16} << 20;
 // Only small maps are built (the builder is lin_fuzzer's), so that the target runs past 10^6
 // executions in well under an hour.
 constexpr size_t kMaxBuildNodes = 256;

@@ -364,6 +364,26 @@ TEST_F(PcdInput, AnAtlasOfACloudAnswersAsItsMap) {
   }
 }
 
+// Found by pcd_fuzzer (a VIEWPOINT of 4.2e+73 in a cloud built without rays, converted to a
+// voxel index: undefined, UBSan's float-cast-overflow): the VIEWPOINT is only the rays' origin,
+// so a far one matters only to rays, which refuse it. Under scripts/sanitize.sh the first build
+// would report the conversion.
+TEST_F(PcdInput, AFarViewpointMattersOnlyToRays) {
+  PcdCloud cloud = eodm::test::xyzCloud({{0, 0, 0}, {1, 1, 1}});
+  cloud.viewpoint = "4.2e+73 0 0 1 0 0 0";
+  const std::string path = write("far-viewpoint.pcd", eodm::test::pcdAscii(cloud));
+  EXPECT_GT(eodmc::compile(path, at(0.5)).size(), 512u);
+  eodmc::CompileOptions rays = at(0.5);
+  rays.pointCloud.freeSpace = eodmc::FreeSpace::Rays;
+  rays.occupancy.unknown = eodmc::UnknownSpace::Occupied;
+  try {
+    eodmc::compile(path, rays);
+    ADD_FAILURE() << "built";
+  } catch (const eodmc::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": the VIEWPOINT lies beyond 2^40 voxels of the resolution from 0");
+  }
+}
+
 // The reader's own bounds, below the measured cap that eodmc build adds: the distinct voxels are
 // counted against --max-memory as they are binned (and, with rays, the voxels crossed), and a
 // binary_compressed block is refused before its buffers are allocated.

@@ -225,8 +225,6 @@ NodeList readPointCloud(const std::string& path, const CompileOptions& options, 
 
   // The crop, in voxels of the resolution.
   VoxelBox crop;
-  const Voxel sensorVoxel = {static_cast<int64_t>(std::floor(sensor[0] / r)), static_cast<int64_t>(std::floor(sensor[1] / r)),
-                             static_cast<int64_t>(std::floor(sensor[2] / r))};
   if (box) {
     crop = *box;
   } else {
@@ -234,9 +232,11 @@ NodeList readPointCloud(const std::string& path, const CompileOptions& options, 
     crop.lo = crop.hi = occupied.front();
     for (const Voxel& v : occupied)
       for (int a = 0; a < 3; ++a) crop.lo[a] = std::min(crop.lo[a], v[a]), crop.hi[a] = std::max(crop.hi[a], v[a]);
-    if (rays)
-      for (int a = 0; a < 3; ++a)
-        crop.lo[a] = std::min(crop.lo[a], sensorVoxel[a]), crop.hi[a] = std::max(crop.hi[a], sensorVoxel[a]);
+    if (rays)  // the sensor is then within 2^40 voxels of 0 (checked above)
+      for (int a = 0; a < 3; ++a) {
+        const int64_t sensorVoxel = static_cast<int64_t>(std::floor(sensor[a] / r));
+        crop.lo[a] = std::min(crop.lo[a], sensorVoxel), crop.hi[a] = std::max(crop.hi[a], sensorVoxel);
+      }
     for (int a = 0; a < 3; ++a) {
       crop.lo[a] -= margin;
       crop.hi[a] += 1 + margin;
