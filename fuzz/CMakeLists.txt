@@ -43,3 +43,11 @@ add_executable(http_request_fuzzer http_request_fuzzer.cpp ${PROJECT_SOURCE_DIR}
 target_include_directories(http_request_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/compiler/tools/eodmc)
 target_compile_options(http_request_fuzzer PRIVATE -fsanitize=fuzzer)
 target_link_options(http_request_fuzzer PRIVATE -fsanitize=fuzzer)
+
+# The PCD point-cloud reader (pcd_fuzzer.cpp).
+if(TARGET eodm_compiler)
+  add_executable(pcd_fuzzer pcd_fuzzer.cpp)
+  target_link_libraries(pcd_fuzzer PRIVATE eodm::compiler_internals eodm::runtime)
+  target_compile_options(pcd_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_options(pcd_fuzzer PRIVATE -fsanitize=fuzzer)
+endif()

@@ -765,7 +765,9 @@ TEST(MotionCheck, AStillMotionWithinTheToleranceCollides) {
     const eodm::robot::MotionCheck got = eodm::robot::checkMotion(map, m, moved, q, q);
     EXPECT_EQ(got.status, clearance <= tolerance ? eodm::Status::Collision : eodm::Status::Free)
         << "clearance " << clearance;
-    if (got.status == eodm::Status::Collision) EXPECT_EQ(got.t, 0.0);
+    if (got.status == eodm::Status::Collision) {
+      EXPECT_EQ(got.t, 0.0);
+    }
   }
 }
 

@@ -86,10 +86,15 @@ class AtlasCommand : public Command {
     cmd.add_option("--jobs", args.jobs, "tiles compiled at once (the files are the same for any count)")
         ->check(CLI::Range(1, 1024))
         ->capture_default_str();
-    cmd.add_option("--unknown", args.unknown, "OctoMap and ROS maps: unmapped space is free or occupied")
+    cmd.add_option("--unknown", args.unknown, "OctoMap, ROS maps and point clouds: unmapped space is free or occupied")
         ->check(CLI::IsMember({"free", "occupied"}))
         ->capture_default_str();
     cmd.add_flag("-q,--quiet", args.quiet, "print neither the progress nor the summary");
+    // The table's options that say how a source is read, as eodmc build takes them (reserved:
+    // CLI11 keeps the address of each flag's value).
+    args.reading.reserve(optionTable().size());
+    for (const OptionSpec& s : optionTable())
+      if (s.appliesTo != kEverySource && std::string(s.name) != "unknown") args.reading.emplace_back().add(cmd, s);
   }
 
   CLI::App *build_ = nullptr, *update_ = nullptr, *info_ = nullptr, *query_ = nullptr, *diff_ = nullptr, *pull_ = nullptr,

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "table_flag.hpp"
+
 namespace eodmc::cli {
 
 struct AtlasWriteArgs {
@@ -16,6 +18,7 @@ struct AtlasWriteArgs {
   double tileSize = 0, halo = 0;  // build only
   int jobs = 1;
   bool quiet = false;
+  std::vector<TableFlag> reading;  // how eodmc build reads the sources (--resolution for a cloud, ...)
 };
 int runAtlasBuild(const AtlasWriteArgs& args);
 int runAtlasUpdate(const AtlasWriteArgs& args);

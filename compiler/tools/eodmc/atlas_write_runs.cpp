@@ -29,6 +29,7 @@ std::string joined(const std::vector<std::string>& names) {
 NodeList readSources(const AtlasWriteArgs& o) {
   CompileOptions input;  // the front door refuses --unknown for a source without unknown space
   if (o.unknown == "occupied") input.occupancy.unknown = UnknownSpace::Occupied;
+  for (const TableFlag& f : o.reading) f.apply(input);
   std::vector<NodeList> lists;
   for (const std::string& s : o.sources) lists.push_back(readSource(s, input));
   return mergeSources(std::move(lists), o.sources);
