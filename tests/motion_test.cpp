@@ -262,6 +262,13 @@ TEST(Motion, LeavingTheExtentAndBadInput) {
   const double huge[3] = {2, 2, 1e12}, hugeDown[3] = {1e12, -1e12, 3};
   EXPECT_EQ(map.firstContact(a, huge, 1.0).status, Status::Outside);
   EXPECT_EQ(map.firstContact(a, hugeDown, 1.0, Metric::Euclidean).status, Status::Outside);
+  // So long that the squares of its components overflow (map_fuzzer found it): an infinite
+  // length made no piece ever short enough to solve, and the halving ran on without end.
+  const double overflowing[3] = {1e200, 1e200, 1e200};
+  for (const Metric metric : {Metric::L1, Metric::Euclidean}) {
+    EXPECT_EQ(map.firstContact(a, overflowing, 1.0, metric).status, Status::Outside);
+    EXPECT_TRUE(map.collides(a, overflowing, 1.0, metric));
+  }
   EXPECT_EQ(map.firstContact(a, through, inf).status, Status::Collision);  // an infinite sphere holds everything
 }
 

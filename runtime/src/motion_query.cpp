@@ -336,9 +336,16 @@ Motion QueryEngine<D>::firstContact(const double* from, const double* to, double
   double scale = s.r;
   for (int a = 0; a < D; ++a) scale = std::max(scale, std::fabs(s.a[a]) + std::fabs(s.dir[a]));
   s.slack = 1e-12 * (1 + scale);
-  double length = 0;  // of the whole segment, voxels, in the metric
-  for (int a = 0; a < D; ++a) length += metric == Metric::L1 ? std::fabs(s.dir[a]) : s.dir[a] * s.dir[a];
-  if (metric == Metric::Euclidean) length = std::sqrt(length);
+  // The whole segment's length, voxels, in the metric. In L2 scaled by the largest component
+  // first: the squares of a segment 1e200 voxels long overflow, and an infinite length would
+  // keep every piece from ever being short enough to solve.
+  double largest = 0, length = 0;
+  for (int a = 0; a < D; ++a) largest = std::max(largest, std::fabs(s.dir[a]));
+  for (int a = 0; a < D; ++a) {
+    const double u = largest > 0 ? s.dir[a] / largest : 0.0;
+    length += metric == Metric::L1 ? std::fabs(s.dir[a]) : u * u;
+  }
+  if (metric == Metric::Euclidean) length = largest * std::sqrt(length);
   const double contact = contactAlong(s, exit, length, anyContact);
   if (contact <= exit) {
     out.t = std::max(contact, 0.0);
