@@ -9,6 +9,9 @@ target_link_libraries(eodm_signed_motion_bench PRIVATE eodm::runtime)
 find_package(Threads REQUIRED)
 add_executable(eodm_atlas_cap_bench atlas_cap_bench.cpp)
 target_link_libraries(eodm_atlas_cap_bench PRIVATE eodm::runtime Threads::Threads)
+# The atlas against the single map: query ratios at uniform points and the first touch (docs/atlas.md, "Speed").
+add_executable(eodm_atlas_ratio_bench atlas_ratio_bench.cpp)
+target_link_libraries(eodm_atlas_ratio_bench PRIVATE eodm::runtime)
 add_executable(eodm_build_scaling build_scaling.cpp)
 target_link_libraries(eodm_build_scaling PRIVATE eodm::compiler_internals)
 # Thesis chapter 4 rerun: the standard environments as .lin files, and the harness

@@ -77,38 +77,67 @@ struct AtlasQueries {
   }
 
   // Calls visit(tile) for every tile other than q's that has obstacles whose own bounding box
-  // lies within `*bound` (world units) of v, in `metric`; visit may lower *bound.
+  // lies within `*bound` (world units) of v, in `metric`, until visit returns true; visit may
+  // lower *bound. The tiles are taken ring by ring around q's (Chebyshev distance k on the tile
+  // grid), each ring's candidates nearest box first, and the walk stops at the first ring whose
+  // inside lies wholly beyond the bound: the own parts partition the world, so every obstacle
+  // of a tile in ring k or further lies outside the block of rings < k, at least as far from v
+  // as that block's nearest inner face (both metrics' distances are at least the L-infinity
+  // one). A query thus costs the few tiles around it, not the grid, even with an infinite bound.
   template <class Visit>
   void forNeighbours(const Located& q, Metric metric, const double* bound, Visit visit) const {
-    int64_t from[3] = {0, 0, 0}, to[3] = {0, 0, 0};
-    const double reach = *bound * m.invVoxelSize * (1 + kRoundingMargin);
-    for (int a = 0; a < m.d; ++a) {
-      const int64_t last = int64_t{m.tileDims[a]} - 1;
-      if (std::isinf(reach)) {
-        to[a] = last;
-        continue;
+    int64_t t[3] = {0, 0, 0}, last[3] = {0, 0, 0};
+    for (int a = 0; a < m.d; ++a) t[a] = int64_t{m.records[q.tile].index[a]} - m.tileLo[a], last[a] = int64_t{m.tileDims[a]} - 1;
+    const int64_t edge = int64_t{1} << m.tileLevels;
+    struct Candidate {
+      double distance;  // voxels, to the tile's own-obstacle box
+      size_t tile;
+    };
+    constexpr int kChunk = 64;
+    Candidate chunk[kChunk];
+    int count = 0;
+    bool stop = false;
+    // Visits the gathered candidates nearest first, each while it can still be within the bound.
+    auto flush = [&] {
+      std::sort(chunk, chunk + count, [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
+      for (int k = 0; k < count && !stop; ++k) {
+        if (chunk[k].distance * m.voxelSize > *bound * (1 + kRoundingMargin)) break;
+        stop = visit(chunk[k].tile);
       }
-      // The voxels whose closed boxes hold the ends of [v - reach, v + reach]: a tile whose face
-      // the interval only touches is among them (its obstacle may touch v).
-      const double lo = std::max(0.0, q.v[a] - reach), hi = std::min<double>(m.world - 1, q.v[a] + reach);
-      const int64_t first = std::max<int64_t>(0, static_cast<int64_t>(std::ceil(lo)) - 1);
-      from[a] = std::max<int64_t>(0, (first >> m.tileLevels) - int64_t{m.tileLo[a]});
-      to[a] = std::min<int64_t>(last, (static_cast<int64_t>(hi) >> m.tileLevels) - int64_t{m.tileLo[a]});
-    }
-    // The first and last tiles own the world beyond the grid: their ranges reach them anyway.
-    int64_t c[3] = {from[0], from[1], from[2]};
-    while (true) {
-      uint32_t cell[3] = {static_cast<uint32_t>(c[0]), static_cast<uint32_t>(c[1]), static_cast<uint32_t>(c[2])};
-      const size_t i = m.tileIndex(cell);
-      const format::TileRecord& r = m.records[i];
-      if (i != q.tile && (r.flags & format::kTileHasObstacles)) {
-        int64_t lo[3], hi[3];
-        for (int a = 0; a < m.d; ++a) lo[a] = r.ownLo[a], hi[a] = r.ownHi[a];
-        if (boxDistance(q.v, lo, hi, m.d, metric) * m.voxelSize <= *bound * (1 + kRoundingMargin)) visit(i);
+      count = 0;
+    };
+    for (int64_t k = 1; !stop; ++k) {
+      // The block of rings < k, clipped to the grid: how far v is from leaving it.
+      double inside = kInfinity;
+      bool wider = false;  // ring k has a cell on the grid
+      int64_t from[3] = {0, 0, 0}, to[3] = {0, 0, 0};
+      for (int a = 0; a < m.d; ++a) {
+        const int64_t lo = t[a] - (k - 1), hi = t[a] + (k - 1);
+        if (lo > 0) inside = std::min(inside, q.v[a] - static_cast<double>((lo + m.tileLo[a]) * edge)), wider = true;
+        if (hi < last[a]) inside = std::min(inside, static_cast<double>((hi + 1 + m.tileLo[a]) * edge) - q.v[a]), wider = true;
+        from[a] = std::max<int64_t>(0, t[a] - k), to[a] = std::min(last[a], t[a] + k);
       }
-      int a = 0;
-      while (a < m.d && ++c[a] > to[a]) c[a] = from[a], ++a;
-      if (a == m.d) break;
+      if (!wider || inside * m.voxelSize > *bound * (1 + kRoundingMargin)) break;
+      // The cells of ring k: along axis 0 only its two ends where the other axes are inside.
+      for (int64_t c2 = from[2]; c2 <= to[2] && !stop; ++c2)
+        for (int64_t c1 = from[1]; c1 <= to[1] && !stop; ++c1) {
+          const bool innerRow = std::abs(c1 - t[1]) < k && (m.d < 3 || std::abs(c2 - t[2]) < k);
+          const int64_t step = innerRow ? 2 * k : 1;
+          for (int64_t c0 = innerRow ? t[0] - k : from[0]; c0 <= to[0] && !stop; c0 += step) {
+            if (c0 < 0) continue;
+            uint32_t cell[3] = {static_cast<uint32_t>(c0), static_cast<uint32_t>(c1), static_cast<uint32_t>(c2)};
+            const size_t i = m.tileIndex(cell);
+            const format::TileRecord& r = m.records[i];
+            if (!(r.flags & format::kTileHasObstacles)) continue;
+            int64_t lo[3], hi[3];
+            for (int a = 0; a < m.d; ++a) lo[a] = r.ownLo[a], hi[a] = r.ownHi[a];
+            const double gap = boxDistance(q.v, lo, hi, m.d, metric);
+            if (gap * m.voxelSize > *bound * (1 + kRoundingMargin)) continue;
+            chunk[count++] = {gap, i};
+            if (count == kChunk) flush();
+          }
+        }
+      if (!stop) flush();
     }
   }
 
@@ -117,7 +146,10 @@ struct AtlasQueries {
     if (!locate(p, q)) return kNaN;
     double best = m.use(q.tile)->distance(p, metric);
     if (decidedByTile(q, best)) return best;
-    forNeighbours(q, metric, &best, [&](size_t i) { best = std::min(best, m.use(i)->obstacleDistance(p, metric, best)); });
+    forNeighbours(q, metric, &best, [&](size_t i) {
+      best = std::min(best, m.use(i)->obstacleDistance(p, metric, best));
+      return false;
+    });
     return best;
   }
 
@@ -128,7 +160,10 @@ struct AtlasQueries {
     if (own != Status::Free || decidedByTile(q, r)) return own;
     bool hit = false;
     const double bound = r;
-    forNeighbours(q, metric, &bound, [&](size_t i) { hit = hit || m.use(i)->obstacleDistance(p, metric, r) <= r; });
+    forNeighbours(q, metric, &bound, [&](size_t i) {
+      hit = m.use(i)->obstacleDistance(p, metric, r) <= r;
+      return hit;
+    });
     return hit ? Status::Collision : Status::Free;
   }
 
@@ -145,6 +180,7 @@ struct AtlasQueries {
     forNeighbours(q, metric, &bound, [&](size_t i) {
       Hit h;
       if (m.use(i)->obstacleDistance(p, metric, bound, &h) < bound) best = h, bound = h.distance;
+      return false;
     });
     return best;
   }
