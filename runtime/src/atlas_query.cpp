@@ -19,6 +19,8 @@ constexpr double kBoundarySlack = 1e-9;
 // Comparisons of a distance with a box's, made strict by this much so that rounding can only
 // send a query to the neighbours (which is always exact), never keep one from them.
 constexpr double kRoundingMargin = 1e-12;
+// The relative rounding a Euclidean lower bound (neighbourDistance) is trusted beyond.
+constexpr double kLowerBoundSlack = 1e-9;
 
 struct Located {
   double v[3];  // voxels, clamped into the extent
@@ -141,13 +143,42 @@ struct AtlasQueries {
     }
   }
 
+  // Tile i's least obstacle distance from p when it is at most `bound`, else some value above
+  // `bound`, by a leaf lookup of its map wherever that is exact instead of obstacleDistance's
+  // box-tree walk. Let x be p clamped into the tile's extent (for p in the atlas's extent this
+  // is p clamped into its reach, which holds all its obstacles o). Along each axis p - x and
+  // x - o have the same sign or one is 0, so in L1 |p - o| = |p - x| + |x - o| for every o:
+  // the distance at p is |p - x| plus the one at x, exactly. In Euclidean the same gives
+  // |p - o|^2 >= |p - x|^2 + |x - o|^2, a lower bound; above the bound by more than rounding,
+  // the tile cannot improve on it, and otherwise its box tree is walked.
+  double neighbourDistance(size_t i, const double* p, Metric metric, double bound) const {
+    const TileUse u = m.use(i);
+    uint32_t lo[3], hi[3];
+    m.tileExtent(i, lo, hi);
+    double x[3], l1 = 0, squares = 0;
+    for (int a = 0; a < m.d; ++a) {
+      const double low = m.origin[a] + lo[a] * m.voxelSize, high = m.origin[a] + hi[a] * m.voxelSize;
+      x[a] = std::min(std::max(p[a], low), high);
+      const double gap = std::abs(p[a] - x[a]);
+      l1 += gap;
+      squares += gap * gap;
+    }
+    const double at = u->distance(x, metric);
+    if (!std::isnan(at)) {  // NaN: x off the extent by a rounding; the box tree answers
+      if (l1 == 0 || metric == Metric::L1) return l1 + at;
+      const double least = std::sqrt(squares + at * at);
+      if (least > bound * (1 + kLowerBoundSlack)) return least;
+    }
+    return u->obstacleDistance(p, metric, bound);
+  }
+
   double distance(const double* p, Metric metric) const {
     Located q;
     if (!locate(p, q)) return kNaN;
     double best = m.use(q.tile)->distance(p, metric);
     if (decidedByTile(q, best)) return best;
     forNeighbours(q, metric, &best, [&](size_t i) {
-      best = std::min(best, m.use(i)->obstacleDistance(p, metric, best));
+      best = std::min(best, neighbourDistance(i, p, metric, best));
       return false;
     });
     return best;
@@ -161,7 +192,7 @@ struct AtlasQueries {
     bool hit = false;
     const double bound = r;
     forNeighbours(q, metric, &bound, [&](size_t i) {
-      hit = m.use(i)->obstacleDistance(p, metric, r) <= r;
+      hit = neighbourDistance(i, p, metric, r) <= r;
       return hit;
     });
     return hit ? Status::Collision : Status::Free;
