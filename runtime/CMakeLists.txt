@@ -3,7 +3,7 @@
 # The C++ sources are listed once, in sources.txt, which web/build.sh reads too.
 file(STRINGS sources.txt eodm_runtime_sources REGEX "^[^#]")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS sources.txt)
-add_library(eodm_runtime ${eodm_runtime_sources} src/c_api.cpp)
+add_library(eodm_runtime ${eodm_runtime_sources} src/c_api.cpp src/c_api_atlas.cpp)
 target_include_directories(eodm_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

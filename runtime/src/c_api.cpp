@@ -1,4 +1,4 @@
-// The C API (eodm/eodm.h) over eodm::Map. Every entry point that can throw catches at the
+// The C API (eodm/eodm.h) over eodm::Map (the atlas's calls are in c_api_atlas.cpp). Every entry point that can throw catches at the
 // boundary; queries cannot throw, so they pass straight through.
 #include "eodm/eodm.h"
 
@@ -8,6 +8,7 @@
 #include <new>
 #include <string>
 
+#include "c_api_shared.hpp"
 #include "eodm/eodm.hpp"
 
 struct eodm_map {
@@ -20,7 +21,9 @@ namespace {
 // result code is returned even if that fails.
 thread_local std::string lastError;
 
-eodm_result fail(eodm_result code, const char* message) noexcept {
+}  // namespace
+
+eodm_result eodm::detail::failC(eodm_result code, const char* message) noexcept {
   try {
     lastError = message;
   } catch (...) {
@@ -28,6 +31,27 @@ eodm_result fail(eodm_result code, const char* message) noexcept {
   }
   return code;
 }
+
+eodm_status eodm::detail::toC(eodm::Status s) {
+  switch (s) {
+    case eodm::Status::Free: return EODM_FREE;
+    case eodm::Status::Collision: return EODM_COLLISION;
+    case eodm::Status::Outside: break;
+  }
+  return EODM_OUTSIDE;
+}
+
+eodm_hit eodm::detail::hitToC(const eodm::Hit& h) {
+  eodm_hit out{toC(h.status), h.distance, h.morton, h.depth, {h.point[0], h.point[1], h.point[2]}, h.signedDistance};
+  return out;
+}
+
+namespace {
+
+using eodm::detail::hitToC;
+using eodm::detail::toC;
+
+eodm_result fail(eodm_result code, const char* message) noexcept { return eodm::detail::failC(code, message); }
 
 template <class MakeMap>
 eodm_result create(unsigned flags, eodm_map** out, MakeMap make) noexcept {
@@ -51,23 +75,9 @@ eodm_result create(unsigned flags, eodm_map** out, MakeMap make) noexcept {
   }
 }
 
-eodm_status toC(eodm::Status s) {
-  switch (s) {
-    case eodm::Status::Free: return EODM_FREE;
-    case eodm::Status::Collision: return EODM_COLLISION;
-    case eodm::Status::Outside: break;
-  }
-  return EODM_OUTSIDE;
-}
-
 // The C++ batch writes Status / bool; C callers pass their own element types. Converted in
 // chunks on the stack, so the batch stays allocation-free.
 eodm::Metric toMetric(eodm_metric m) { return m == EODM_EUCLIDEAN ? eodm::Metric::Euclidean : eodm::Metric::L1; }
-
-eodm_hit hitToC(const eodm::Hit& h) {
-  eodm_hit out{toC(h.status), h.distance, h.morton, h.depth, {h.point[0], h.point[1], h.point[2]}, h.signedDistance};
-  return out;
-}
 
 template <class T, class Convert>
 void checkInChunks(const eodm::Map& map, const double* points, const double* radii, size_t n, T* out, Convert convert,

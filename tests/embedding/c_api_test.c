@@ -1,7 +1,8 @@
 /* The C API (eodm/eodm.h) from C, against a brute-force oracle: random voxel maps in 2D and 3D
  * are written as .lin files, compiled by eodmc, opened through eodm_open() and eodm_view(), and
  * every query is compared with the exact L1 distance to the nearest black voxel. Also the error
- * paths: missing and malformed files, NULL arguments.
+ * paths: missing and malformed files, NULL arguments. The atlas calls against the map of the
+ * same source, on atlases of several tile sizes and halos (0 too).
  *
  *   eodm_c_api_test EODMC_PATH WORK_DIR */
 #include <math.h>
@@ -203,6 +204,63 @@ static void checkQueries(const eodm_map* map, int d) {
   }
 }
 
+/* The atlas calls against the map of the same source: an atlas of `tile`-voxel tiles with a
+ * `halo`-voxel halo answers every query kind, single and batch, in both metrics, as the map
+ * does (the same real number: within the oracle's tolerance), and both as the oracle. */
+static void checkAtlas(const char* eodmc, const char* lin, const char* dir, const eodm_map* map, int d, int tile, int halo) {
+  char command[9000];
+  snprintf(command, sizeof command, "rm -rf '%s' && '%s' atlas build '%s' -o '%s' --tile-size %d --halo %d -q", dir, eodmc,
+           lin, dir, tile, halo);
+  if (system(command) != 0) {
+    fprintf(stderr, "failed: %s\n", command);
+    exit(2);
+  }
+  eodm_atlas* atlas = NULL;
+  CHECK(eodm_atlas_open(dir, 0, &atlas) == EODM_OK && atlas != NULL, "eodm_atlas_open(%s): %s", dir, eodm_last_error());
+  if (!atlas) return;
+  CHECK(eodm_atlas_dimension(atlas) == d && eodm_atlas_levels(atlas) == kLevels, "atlas shape");
+  CHECK(eodm_atlas_voxel_size(atlas) == 1.0 && eodm_atlas_origin(atlas)[0] == 0.0, "atlas units");
+  CHECK(eodm_atlas_mapped_tiles(atlas) == 0 && eodm_atlas_tile_count(atlas) >= 1, "opening maps no tile");
+  CHECK(eodm_atlas_generation(atlas) == 1, "generation");
+  enum { kAtlasPoints = 200 };
+  double points[kAtlasPoints * 3], radii[kAtlasPoints];
+  for (int i = 0; i < kAtlasPoints; ++i) {
+    for (int a = 0; a < d; ++a) points[i * d + a] = (next() % (kSide * 8 + 1)) / 8.0; /* faces and corners too */
+    radii[i] = (next() % 17) / 4.0;
+  }
+  for (int metric = 0; metric < 2; ++metric) {
+    const eodm_metric m = metric ? EODM_EUCLIDEAN : EODM_L1;
+    double distances[kAtlasPoints];
+    eodm_status status[kAtlasPoints];
+    unsigned char hits[kAtlasPoints];
+    CHECK(eodm_atlas_distance_batch(atlas, points, kAtlasPoints, distances, m) == EODM_OK, "atlas distance batch");
+    CHECK(eodm_atlas_check_batch(atlas, points, radii, kAtlasPoints, status, m) == EODM_OK, "atlas check batch");
+    CHECK(eodm_atlas_collides_batch(atlas, points, radii, kAtlasPoints, hits, m) == EODM_OK, "atlas collides batch");
+    for (int i = 0; i < kAtlasPoints; ++i) {
+      const double* p = points + i * d;
+      const double want = eodm_distance_metric(map, p, m);
+      CHECK(near(want, oracleIn(d, p, metric)), "%dD map against the oracle", d);
+      const double got = eodm_atlas_distance(atlas, p, m);
+      CHECK(near(got, want), "%dD tile %d halo %d metric %d: atlas distance %.17g, map %.17g", d, tile, halo, metric, got, want);
+      CHECK(near(distances[i], want), "%dD atlas batch distance %d", d, i);
+      const eodm_status s = eodm_check_metric(map, p, radii[i], m);
+      CHECK(eodm_atlas_check(atlas, p, radii[i], m) == s, "%dD atlas check r=%g d=%g", d, radii[i], want);
+      CHECK(status[i] == s, "%dD atlas batch check %d", d, i);
+      CHECK(eodm_atlas_collides(atlas, p, radii[i], m) == (s != EODM_FREE), "%dD atlas collides", d);
+      CHECK(hits[i] == (s != EODM_FREE), "%dD atlas batch collides %d", d, i);
+      const eodm_hit h = eodm_atlas_closest(atlas, p, m);
+      CHECK(near(h.distance, want) && h.depth >= 0 && h.depth <= kLevels, "%dD atlas closest %g, map %g", d, h.distance, want);
+    }
+  }
+  const double outside[3] = {-1, 1, 1};
+  CHECK(isnan(eodm_atlas_distance(atlas, outside, EODM_L1)), "atlas outside distance");
+  CHECK(eodm_atlas_check(atlas, outside, 0, EODM_L1) == EODM_OUTSIDE, "atlas outside check");
+  CHECK(eodm_atlas_collides(atlas, outside, 0, EODM_L1) == 1, "atlas outside collides");
+  CHECK(eodm_atlas_errors(atlas) == 0, "no query failed");
+  CHECK(eodm_atlas_refresh(atlas) == 0, "refresh without a new generation");
+  eodm_atlas_close(atlas);
+}
+
 static void checkMap(const char* eodmc, const char* work, int d, int round) {
   memset(black, 0, sizeof black);
   const int count = d == 2 ? kSide * kSide : kSide * kSide * kSide;
@@ -237,6 +295,11 @@ static void checkMap(const char* eodmc, const char* work, int d, int round) {
   CHECK(eodm_dimension(map) == d && eodm_levels(map) == kLevels, "shape");
   CHECK(eodm_voxel_size(map) == 1.0 && eodm_origin(map)[0] == 0.0, "units");
   checkQueries(map, d);
+  {
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s/c_api_%dd_%d.atlas", work, d, round);
+    checkAtlas(eodmc, lin, dir, map, d, 2 << (round % 3), round % 3);
+  }
   char code[8];
   const size_t length = eodm_locational_code(map, 0, kLevels, code, sizeof code);
   CHECK(length == kLevels && strcmp(code, "0000") == 0, "locational code '%s'", code);
@@ -282,6 +345,34 @@ static void checkErrors(const char* work) {
   CHECK(eodm_open(path, 7, &map) == EODM_ERROR_INVALID_ARGUMENT, "bad flags");
   CHECK(eodm_view(NULL, 10, NULL, 0, &map) == EODM_ERROR_INVALID_ARGUMENT, "NULL data");
   eodm_close(NULL);
+
+  /* Atlases: a missing directory, NULL arguments; a query whose tile is gone fails closed. */
+  eodm_atlas* atlas = (eodm_atlas*)&failures;
+  snprintf(path, sizeof path, "%s/no-such.atlas", work);
+  CHECK(eodm_atlas_open(path, 0, &atlas) == EODM_ERROR_BAD_MAP && atlas == NULL, "missing atlas opened");
+  CHECK(strstr(eodm_last_error(), "no-such.atlas") != NULL, "message '%s' does not name the atlas", eodm_last_error());
+  CHECK(eodm_atlas_open(NULL, 0, &atlas) == EODM_ERROR_INVALID_ARGUMENT, "NULL directory");
+  CHECK(eodm_atlas_open(path, 0, NULL) == EODM_ERROR_INVALID_ARGUMENT, "NULL atlas out");
+  eodm_atlas_close(NULL);
+  char command[9000];
+  snprintf(path, sizeof path, "%s/c_api_2d_0.atlas", work);
+  snprintf(command, sizeof command, "rm -f '%s'/tiles/*.eodm", path);
+  if (system(command) != 0) exit(2);
+  CHECK(eodm_atlas_open(path, 0, &atlas) == EODM_OK, "open without tiles: %s", eodm_last_error());
+  if (atlas) {
+    const double p[2] = {1, 1}, two[4] = {1, 1, 2, 2}, r2[2] = {0, 0};
+    double out[2];
+    eodm_status s2[2];
+    CHECK(isnan(eodm_atlas_distance(atlas, p, EODM_L1)), "distance on a missing tile");
+    CHECK(strstr(eodm_last_error(), "tiles/") != NULL, "message '%s' does not name the tile", eodm_last_error());
+    CHECK(eodm_atlas_check(atlas, p, 0, EODM_L1) == EODM_COLLISION, "check on a missing tile fails closed");
+    CHECK(eodm_atlas_collides(atlas, p, 0, EODM_EUCLIDEAN) == 1, "collides on a missing tile fails closed");
+    CHECK(eodm_atlas_closest(atlas, p, EODM_L1).status == EODM_OUTSIDE, "closest on a missing tile");
+    CHECK(eodm_atlas_distance_batch(atlas, two, 2, out, EODM_L1) == EODM_ERROR_BAD_MAP && isnan(out[1]), "batch distance");
+    CHECK(eodm_atlas_check_batch(atlas, two, r2, 2, s2, EODM_L1) == EODM_ERROR_BAD_MAP && s2[1] == EODM_COLLISION, "batch check");
+    CHECK(eodm_atlas_errors(atlas) == 6, "failed queries counted: %llu", (unsigned long long)eodm_atlas_errors(atlas));
+    eodm_atlas_close(atlas);
+  }
 }
 
 int main(int argc, char** argv) {

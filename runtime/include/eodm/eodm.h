@@ -14,7 +14,8 @@
  * Units, metric and outside points are those of eodm.hpp: world units, L1, and a point outside
  * the world box is EODM_OUTSIDE (eodm_collides() reports it as a collision).
  *
- * Errors: only eodm_open() and eodm_view() can fail. They return an eodm_result and leave a
+ * Errors: of the map calls only eodm_open() and eodm_view() can fail (the atlas calls below say
+ * how theirs fail). They return an eodm_result and leave a
  * message for eodm_last_error(), which is per thread and valid until the thread's next failing
  * call. No C++ exception crosses this interface. Queries never fail and never allocate, except
  * eodm_locational_code(), which writes into the caller's buffer.
@@ -135,6 +136,45 @@ void eodm_first_contact_batch(const eodm_map* map, const double* from, const dou
  * bytes including the terminating NUL and returns the code's length; a return value >= size
  * means the buffer was too small (and holds a truncated code). */
 size_t eodm_locational_code(const eodm_map* map, uint64_t morton, int depth, char* buffer, size_t size);
+
+/* Atlases (eodm::Atlas, docs/atlas.md): a directory of tiles plus a manifest, answering as the
+ * single map of the same source. eodm_atlas_open() maps and checks the manifest only; a tile is
+ * mapped the first time a query needs it. `max_mapped_bytes` is AtlasOptions::maxMappedBytes (0:
+ * tiles stay mapped once touched). Threads: queries on one eodm_atlas are safe from any number
+ * of threads at once; eodm_atlas_refresh() and eodm_atlas_close() must not run concurrently
+ * with them.
+ *
+ * Unlike a map's, an atlas's queries can fail: a tile that is missing or is not the file the
+ * manifest names. Such a query fails closed (distance NaN, check EODM_COLLISION, collides 1,
+ * closest with status EODM_OUTSIDE and NaN distances), leaves the message for
+ * eodm_last_error(), and raises the count eodm_atlas_errors() returns; the batch forms return
+ * EODM_ERROR_BAD_MAP. A later query tries the tile again. */
+typedef struct eodm_atlas eodm_atlas;
+eodm_result eodm_atlas_open(const char* dir, uint64_t max_mapped_bytes, eodm_atlas** out);
+void eodm_atlas_close(eodm_atlas* atlas); /* NULL is fine */
+/* Moves to the newest generation: 1 when it moved, 0 when there was none, -1 on an error (the
+ * atlas stays where it was; eodm_last_error() says why). */
+int eodm_atlas_refresh(eodm_atlas* atlas);
+uint64_t eodm_atlas_generation(const eodm_atlas* atlas);
+uint64_t eodm_atlas_errors(const eodm_atlas* atlas); /* queries that failed so far */
+int eodm_atlas_dimension(const eodm_atlas* atlas);
+int eodm_atlas_levels(const eodm_atlas* atlas);
+double eodm_atlas_voxel_size(const eodm_atlas* atlas);
+const double* eodm_atlas_origin(const eodm_atlas* atlas);
+void eodm_atlas_extent(const eodm_atlas* atlas, double* lo, double* hi);
+size_t eodm_atlas_tile_count(const eodm_atlas* atlas);
+size_t eodm_atlas_mapped_tiles(const eodm_atlas* atlas);
+
+double eodm_atlas_distance(const eodm_atlas* atlas, const double* p, eodm_metric metric);
+eodm_status eodm_atlas_check(const eodm_atlas* atlas, const double* p, double r, eodm_metric metric);
+int eodm_atlas_collides(const eodm_atlas* atlas, const double* p, double r, eodm_metric metric);
+eodm_hit eodm_atlas_closest(const eodm_atlas* atlas, const double* p, eodm_metric metric);
+eodm_result eodm_atlas_distance_batch(const eodm_atlas* atlas, const double* points, size_t n, double* out,
+                                      eodm_metric metric);
+eodm_result eodm_atlas_check_batch(const eodm_atlas* atlas, const double* points, const double* radii, size_t n,
+                                   eodm_status* out, eodm_metric metric);
+eodm_result eodm_atlas_collides_batch(const eodm_atlas* atlas, const double* points, const double* radii, size_t n,
+                                      unsigned char* out, eodm_metric metric);
 
 #ifdef __cplusplus
 }
