@@ -4,6 +4,7 @@
 pybind11_add_module(eodm_python MODULE NO_EXTRAS
   src/module.cpp
   src/map_binding.cpp
+  src/atlas_binding.cpp
   src/compiler_binding.cpp
   src/robot_binding.cpp)
 set_target_properties(eodm_python PROPERTIES
@@ -43,6 +44,6 @@ if(EODM_BUILD_TESTS)
     add_test(NAME Python.Module
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(Python.Module PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;EODM_SHARED_DIR=${EODM_SHARED_DIR}")
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;EODM_SHARED_DIR=${EODM_SHARED_DIR};EODMC=$<$<TARGET_EXISTS:eodmc>:$<TARGET_FILE:eodmc>>")
   endif()
 endif()

@@ -12,7 +12,7 @@ read in place. docs/python.md has the whole interface.
 """
 from collections import namedtuple
 
-from ._eodm import COLLISION, FREE, NEAR, OUTSIDE, Error, Map, Pose, Robot, build, info
+from ._eodm import COLLISION, FREE, NEAR, OUTSIDE, Atlas, Error, Map, Pose, Robot, build, info
 
 Closest = namedtuple("Closest", "distance point depth code signed_distance")
 Closest.__doc__ = """Map.closest()'s answer: the exact distance, the nearest surface point, the black octree
@@ -31,5 +31,5 @@ RobotCheck.__doc__ = """A pose checked against a map: per sphere, its status (FR
 with rule='conservative') and its centre's distance; the first sphere that is not free (or None); and
 whether any is not."""
 
-__all__ = ["Map", "Robot", "Pose", "Closest", "Motion", "RobotCheck", "Error", "build", "info",
+__all__ = ["Map", "Atlas", "Robot", "Pose", "Closest", "Motion", "RobotCheck", "Error", "build", "info",
            "FREE", "COLLISION", "OUTSIDE", "NEAR"]

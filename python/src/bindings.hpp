@@ -29,6 +29,7 @@ eodm::Metric metricOf(const std::string& name);
 const eodm::Map& mapOf(const py::handle& object);  // an eodm.Map argument
 
 void bindMap(py::module_& m);
+void bindAtlas(py::module_& m);
 void bindCompiler(py::module_& m);
 void bindRobot(py::module_& m);
 

@@ -27,6 +27,7 @@ PYBIND11_MODULE(_eodm, m) {
   m.attr("OUTSIDE") = kOutside;
   m.attr("NEAR") = kNear;
   bindMap(m);
+  bindAtlas(m);
   bindCompiler(m);
   bindRobot(m);
 }
