@@ -262,6 +262,47 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
   EXPECT_TRUE(contains(r.err, "ns/query")) << r.err;
 }
 
+// An atlas directory goes where a map goes: `query DIR --in` prints the map's CSV (the distance
+// alone with --closest, as `atlas query`), `info DIR` what `atlas info DIR` prints; the options
+// that need a map are refused, naming the directory, with no output.
+TEST_F(Cli, QueryAndInfoTakeAnAtlasDirectory) {
+  const fs::path map = build("map", k2D);
+  const fs::path src = in("map.lin");
+  const fs::path atlas = out("map.atlas");
+  const Result built = run("atlas build " + quote(src) + " -o " + quote(atlas) + " --tile-size 4 --halo 1 -q");
+  ASSERT_EQ(built.status, 0) << built.err;
+  std::string spheres = "5.5 12.5 0\n6 13 0.25\n8 8 5.5\n8,8,6\n0.1 15.9 2\n16 16 0\n3.25 7.75 1\n-1 3 0\n";
+  for (int i = 0; i <= 32; ++i) spheres += std::to_string(i / 2.0) + " " + std::to_string((32 - i) / 2.0) + " " + std::to_string(i % 5) + "\n";
+  const fs::path q = writeInput("atlas_q.txt", spheres);
+  for (const char* metric : {"l1", "euclidean"}) {
+    SCOPED_TRACE(metric);
+    const Result single = run("query " + quote(map) + " --metric " + metric + " --in " + quote(q));
+    const Result tiled = run("query " + quote(atlas) + " --metric " + metric + " --in " + quote(q));
+    ASSERT_EQ(tiled.status, 0) << tiled.err;
+    EXPECT_EQ(tiled.out, single.out);
+    const Result closest = run("query " + quote(atlas) + " --closest --metric " + metric + " --in " + quote(q));
+    const Result viaAtlas = run("atlas query " + quote(atlas) + " --closest --metric " + metric + " --in " + quote(q));
+    ASSERT_EQ(closest.status, 0) << closest.err;
+    EXPECT_EQ(closest.out, viaAtlas.out);
+    EXPECT_EQ(splitLines(closest.out)[0], "x,y,r,status,distance");
+  }
+  const Result info = run("info " + quote(atlas));
+  const Result atlasInfo = run("atlas info " + quote(atlas));
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_EQ(info.out, atlasInfo.out);
+  EXPECT_TRUE(contains(info.out, "tiles ")) << info.out;
+  for (const char* option : {"--first-hit", "--closest-point", "--signed"}) {
+    const Result r = run("query " + quote(atlas) + " --in " + quote(q) + " " + option);
+    EXPECT_NE(r.status, 0) << option;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_TRUE(contains(r.err, atlas.string() + ": an atlas directory answers --in")) << r.err;
+  }
+  // A directory that is no atlas stays refused as before.
+  const Result plain = run("info " + quote(in("")));
+  EXPECT_NE(plain.status, 0);
+  EXPECT_TRUE(contains(plain.err, "is a directory")) << plain.err;
+}
+
 // Without --closest a row is the sphere and check()'s answer, and the summary times check() alone.
 TEST_F(Cli, QueryChecksAloneByDefault) {
   const fs::path map = build("map", k2D);

@@ -26,9 +26,13 @@ namespace eodmc::cli {
 // made with.
 enum class FileKind {
   CompiledMap,  // a .eodm map or a packed one: a source map's extension says to build it first
+  MapOrAtlas,   // the same, or an atlas directory (one holding manifest.eodm-atlas, docs/atlas.md)
   SourceMap,    // what eodmc build reads: a .eodm or .eodm.zst is already compiled
   File,         // any other file read (spheres, a URDF)
 };
+
+// A directory holding an atlas manifest: what eodmc query and info take for an atlas.
+bool isAtlasDirectory(const std::string& path);
 
 class Command {
  public:

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "atlas_runs.hpp"
 #include "command.hpp"
 #include "number_text.hpp"
 #include "eodm/eodm.hpp"
@@ -27,9 +28,10 @@ std::string sectionName(uint32_t id) {
 
 class InfoCommand : public Command {
  public:
-  void addOptions(CLI::App& cmd) override { addInputFile(cmd, "map", path_, ".eodm file", FileKind::CompiledMap)->required(); }
+  void addOptions(CLI::App& cmd) override { addInputFile(cmd, "map", path_, ".eodm file or atlas directory", FileKind::MapOrAtlas)->required(); }
 
   int run() override {
+    if (isAtlasDirectory(path_)) return runAtlasInfo(path_, /*json=*/false);  // what eodmc atlas info prints
     const AlignedBytes head = readWholeFile(path_, 4);
     if (isZstdFrame(head.data(), head.size())) return packedInfo();
     const eodm::Map map = eodm::Map::open(path_);  // mapped, as a planner would; validates, throws eodm::Error

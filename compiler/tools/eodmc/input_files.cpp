@@ -1,8 +1,11 @@
 // The checks every command makes of its input files before it runs (command.hpp, FileKind).
+#include <sys/stat.h>
+
 #include <optional>
 #include <string>
 
 #include "command.hpp"
+#include "eodm/atlas_format.hpp"
 #include "input_checks.hpp"
 #include "map_input.hpp"
 #include "eodmc/input_error.hpp"
@@ -34,12 +37,19 @@ void refuseCompiledMap(const std::string& path) {
 
 }  // namespace
 
+bool isAtlasDirectory(const std::string& path) {
+  struct stat st {};
+  const std::string manifest = path + "/" + eodm::format::kManifestName;
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && ::stat(manifest.c_str(), &st) == 0;
+}
+
 void Command::checkInputFiles() const {
   for (const InputFile& f : inputFiles_) {
     for (const std::string& path : f.path ? std::vector<std::string>{*f.path} : *f.paths) {
       if (path.empty() || path == "-") continue;
+      if (f.kind == FileKind::MapOrAtlas && isAtlasDirectory(path)) continue;
       refuseDirectory(path);
-      if (f.kind == FileKind::CompiledMap) refuseSourceMap(path);
+      if (f.kind == FileKind::CompiledMap || f.kind == FileKind::MapOrAtlas) refuseSourceMap(path);
       if (f.kind == FileKind::SourceMap) refuseCompiledMap(path);
     }
   }

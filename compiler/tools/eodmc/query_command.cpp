@@ -1,4 +1,5 @@
-// eodmc query: exact distance and sphere-collision queries against a .eodm map, as CSV.
+// eodmc query: exact distance and sphere-collision queries against a .eodm map (or an atlas
+// directory, answered by atlas_read_runs.cpp), as CSV.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "atlas_runs.hpp"
 #include "command.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/node_list.hpp"
@@ -243,7 +245,20 @@ int runSegmentQuery(const eodm::Map& map, const QueryArgs& o, eodm::Metric metri
   return 0;
 }
 
+// An atlas directory: the spheres of --in answered by eodm::Atlas, the CSV of a map's.
+int runAtlasDirectoryQuery(const QueryArgs& o) {
+  const char* unsupported = o.random ? "--random" : !o.robot.urdf.empty() ? "--robot" : !o.segments.empty() ? "--segments"
+                            : o.closestPoint ? "--closest-point" : o.signedDistance ? "--signed" : o.firstHit ? "--first-hit" : nullptr;
+  if (unsupported)
+    throw std::runtime_error(o.map + ": an atlas directory answers --in [--closest] [--metric]; " + std::string(unsupported) +
+                             " needs a .eodm map");
+  AtlasQueryArgs args;
+  args.dir = o.map, args.in = o.in, args.out = o.out, args.metric = o.metric, args.closest = o.closest;
+  return runAtlasQuery(args);
+}
+
 int runQuery(const QueryArgs& o) {
+  if (isAtlasDirectory(o.map)) return runAtlasDirectoryQuery(o);
   const eodm::Map map = eodm::Map::open(o.map);
   if (!o.segments.empty())
     return runSegmentQuery(map, o, o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1);
@@ -288,7 +303,7 @@ class QueryCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     QueryArgs& o = args_;
-    addInputFile(cmd, "map", o.map, ".eodm file", FileKind::CompiledMap)->required();
+    addInputFile(cmd, "map", o.map, ".eodm file, or an atlas directory (with --in)", FileKind::MapOrAtlas)->required();
     CLI::Option_group* source = cmd.add_option_group("source", "where the spheres come from (exactly one)");
     addInputFile(*source, "--in", o.in,
                  "file of spheres, one 'x y r' (2D) or 'x y z r' (3D) per line, blanks or commas between; '-' for stdin",
