@@ -19,6 +19,8 @@ constexpr double kBoundarySlack = 1e-9;
 // Comparisons of a distance with a box's, made strict by this much so that rounding can only
 // send a query to the neighbours (which is always exact), never keep one from them.
 constexpr double kRoundingMargin = 1e-12;
+// The relative rounding a Euclidean lower bound (neighbourDistance) is trusted beyond.
+constexpr double kLowerBoundSlack = 1e-9;
 
 struct Located {
   double v[3];  // voxels, clamped into the extent
@@ -77,39 +79,97 @@ struct AtlasQueries {
   }
 
   // Calls visit(tile) for every tile other than q's that has obstacles whose own bounding box
-  // lies within `*bound` (world units) of v, in `metric`; visit may lower *bound.
+  // lies within `*bound` (world units) of v, in `metric`, until visit returns true; visit may
+  // lower *bound. The tiles are taken ring by ring around q's (Chebyshev distance k on the tile
+  // grid), each ring's candidates nearest box first, and the walk stops at the first ring whose
+  // inside lies wholly beyond the bound: the own parts partition the world, so every obstacle
+  // of a tile in ring k or further lies outside the block of rings < k, at least as far from v
+  // as that block's nearest inner face (both metrics' distances are at least the L-infinity
+  // one). A query thus costs the few tiles around it, not the grid, even with an infinite bound.
   template <class Visit>
   void forNeighbours(const Located& q, Metric metric, const double* bound, Visit visit) const {
-    int64_t from[3] = {0, 0, 0}, to[3] = {0, 0, 0};
-    const double reach = *bound * m.invVoxelSize * (1 + kRoundingMargin);
+    int64_t t[3] = {0, 0, 0}, last[3] = {0, 0, 0};
+    for (int a = 0; a < m.d; ++a) t[a] = int64_t{m.records[q.tile].index[a]} - m.tileLo[a], last[a] = int64_t{m.tileDims[a]} - 1;
+    const int64_t edge = int64_t{1} << m.tileLevels;
+    struct Candidate {
+      double distance;  // voxels, to the tile's own-obstacle box
+      size_t tile;
+    };
+    constexpr int kChunk = 64;
+    Candidate chunk[kChunk];
+    int count = 0;
+    bool stop = false;
+    // Visits the gathered candidates nearest first, each while it can still be within the bound.
+    auto flush = [&] {
+      std::sort(chunk, chunk + count, [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
+      for (int k = 0; k < count && !stop; ++k) {
+        if (chunk[k].distance * m.voxelSize > *bound * (1 + kRoundingMargin)) break;
+        stop = visit(chunk[k].tile);
+      }
+      count = 0;
+    };
+    for (int64_t k = 1; !stop; ++k) {
+      // The block of rings < k, clipped to the grid: how far v is from leaving it.
+      double inside = kInfinity;
+      bool wider = false;  // ring k has a cell on the grid
+      int64_t from[3] = {0, 0, 0}, to[3] = {0, 0, 0};
+      for (int a = 0; a < m.d; ++a) {
+        const int64_t lo = t[a] - (k - 1), hi = t[a] + (k - 1);
+        if (lo > 0) inside = std::min(inside, q.v[a] - static_cast<double>((lo + m.tileLo[a]) * edge)), wider = true;
+        if (hi < last[a]) inside = std::min(inside, static_cast<double>((hi + 1 + m.tileLo[a]) * edge) - q.v[a]), wider = true;
+        from[a] = std::max<int64_t>(0, t[a] - k), to[a] = std::min(last[a], t[a] + k);
+      }
+      if (!wider || inside * m.voxelSize > *bound * (1 + kRoundingMargin)) break;
+      // The cells of ring k: along axis 0 only its two ends where the other axes are inside.
+      for (int64_t c2 = from[2]; c2 <= to[2] && !stop; ++c2)
+        for (int64_t c1 = from[1]; c1 <= to[1] && !stop; ++c1) {
+          const bool innerRow = std::abs(c1 - t[1]) < k && (m.d < 3 || std::abs(c2 - t[2]) < k);
+          const int64_t step = innerRow ? 2 * k : 1;
+          for (int64_t c0 = innerRow ? t[0] - k : from[0]; c0 <= to[0] && !stop; c0 += step) {
+            if (c0 < 0) continue;
+            uint32_t cell[3] = {static_cast<uint32_t>(c0), static_cast<uint32_t>(c1), static_cast<uint32_t>(c2)};
+            const size_t i = m.tileIndex(cell);
+            const format::TileRecord& r = m.records[i];
+            if (!(r.flags & format::kTileHasObstacles)) continue;
+            int64_t lo[3], hi[3];
+            for (int a = 0; a < m.d; ++a) lo[a] = r.ownLo[a], hi[a] = r.ownHi[a];
+            const double gap = boxDistance(q.v, lo, hi, m.d, metric);
+            if (gap * m.voxelSize > *bound * (1 + kRoundingMargin)) continue;
+            chunk[count++] = {gap, i};
+            if (count == kChunk) flush();
+          }
+        }
+      if (!stop) flush();
+    }
+  }
+
+  // Tile i's least obstacle distance from p when it is at most `bound`, else some value above
+  // `bound`, by a leaf lookup of its map wherever that is exact instead of obstacleDistance's
+  // box-tree walk. Let x be p clamped into the tile's extent (for p in the atlas's extent this
+  // is p clamped into its reach, which holds all its obstacles o). Along each axis p - x and
+  // x - o have the same sign or one is 0, so in L1 |p - o| = |p - x| + |x - o| for every o:
+  // the distance at p is |p - x| plus the one at x, exactly. In Euclidean the same gives
+  // |p - o|^2 >= |p - x|^2 + |x - o|^2, a lower bound; above the bound by more than rounding,
+  // the tile cannot improve on it, and otherwise its box tree is walked.
+  double neighbourDistance(size_t i, const double* p, Metric metric, double bound) const {
+    const TileUse u = m.use(i);
+    uint32_t lo[3], hi[3];
+    m.tileExtent(i, lo, hi);
+    double x[3], l1 = 0, squares = 0;
     for (int a = 0; a < m.d; ++a) {
-      const int64_t last = int64_t{m.tileDims[a]} - 1;
-      if (std::isinf(reach)) {
-        to[a] = last;
-        continue;
-      }
-      // The voxels whose closed boxes hold the ends of [v - reach, v + reach]: a tile whose face
-      // the interval only touches is among them (its obstacle may touch v).
-      const double lo = std::max(0.0, q.v[a] - reach), hi = std::min<double>(m.world - 1, q.v[a] + reach);
-      const int64_t first = std::max<int64_t>(0, static_cast<int64_t>(std::ceil(lo)) - 1);
-      from[a] = std::max<int64_t>(0, (first >> m.tileLevels) - int64_t{m.tileLo[a]});
-      to[a] = std::min<int64_t>(last, (static_cast<int64_t>(hi) >> m.tileLevels) - int64_t{m.tileLo[a]});
+      const double low = m.origin[a] + lo[a] * m.voxelSize, high = m.origin[a] + hi[a] * m.voxelSize;
+      x[a] = std::min(std::max(p[a], low), high);
+      const double gap = std::abs(p[a] - x[a]);
+      l1 += gap;
+      squares += gap * gap;
     }
-    // The first and last tiles own the world beyond the grid: their ranges reach them anyway.
-    int64_t c[3] = {from[0], from[1], from[2]};
-    while (true) {
-      uint32_t cell[3] = {static_cast<uint32_t>(c[0]), static_cast<uint32_t>(c[1]), static_cast<uint32_t>(c[2])};
-      const size_t i = m.tileIndex(cell);
-      const format::TileRecord& r = m.records[i];
-      if (i != q.tile && (r.flags & format::kTileHasObstacles)) {
-        int64_t lo[3], hi[3];
-        for (int a = 0; a < m.d; ++a) lo[a] = r.ownLo[a], hi[a] = r.ownHi[a];
-        if (boxDistance(q.v, lo, hi, m.d, metric) * m.voxelSize <= *bound * (1 + kRoundingMargin)) visit(i);
-      }
-      int a = 0;
-      while (a < m.d && ++c[a] > to[a]) c[a] = from[a], ++a;
-      if (a == m.d) break;
+    const double at = u->distance(x, metric);
+    if (!std::isnan(at)) {  // NaN: x off the extent by a rounding; the box tree answers
+      if (l1 == 0 || metric == Metric::L1) return l1 + at;
+      const double least = std::sqrt(squares + at * at);
+      if (least > bound * (1 + kLowerBoundSlack)) return least;
     }
+    return u->obstacleDistance(p, metric, bound);
   }
 
   double distance(const double* p, Metric metric) const {
@@ -117,7 +177,10 @@ struct AtlasQueries {
     if (!locate(p, q)) return kNaN;
     double best = m.use(q.tile)->distance(p, metric);
     if (decidedByTile(q, best)) return best;
-    forNeighbours(q, metric, &best, [&](size_t i) { best = std::min(best, m.use(i)->obstacleDistance(p, metric, best)); });
+    forNeighbours(q, metric, &best, [&](size_t i) {
+      best = std::min(best, neighbourDistance(i, p, metric, best));
+      return false;
+    });
     return best;
   }
 
@@ -128,7 +191,10 @@ struct AtlasQueries {
     if (own != Status::Free || decidedByTile(q, r)) return own;
     bool hit = false;
     const double bound = r;
-    forNeighbours(q, metric, &bound, [&](size_t i) { hit = hit || m.use(i)->obstacleDistance(p, metric, r) <= r; });
+    forNeighbours(q, metric, &bound, [&](size_t i) {
+      hit = neighbourDistance(i, p, metric, r) <= r;
+      return hit;
+    });
     return hit ? Status::Collision : Status::Free;
   }
 
@@ -145,6 +211,7 @@ struct AtlasQueries {
     forNeighbours(q, metric, &bound, [&](size_t i) {
       Hit h;
       if (m.use(i)->obstacleDistance(p, metric, bound, &h) < bound) best = h, bound = h.distance;
+      return false;
     });
     return best;
   }
