@@ -208,7 +208,7 @@ static void checkQueries(const eodm_map* map, int d) {
  * `halo`-voxel halo answers every query kind, single and batch, in both metrics, as the map
  * does (the same real number: within the oracle's tolerance), and both as the oracle. */
 static void checkAtlas(const char* eodmc, const char* lin, const char* dir, const eodm_map* map, int d, int tile, int halo) {
-  char command[9000];
+  char command[20000]; /* room for four paths of PATH_MAX: never cut */
   snprintf(command, sizeof command, "rm -rf '%s' && '%s' atlas build '%s' -o '%s' --tile-size %d --halo %d -q", dir, eodmc,
            lin, dir, tile, halo);
   if (system(command) != 0) {
