@@ -143,18 +143,7 @@ bool QueryEngine<D>::gradientFromLists(const double* v, Metric metric, double* g
   // The boxes that hold a nearest one in the metric: the node's list in L1 (§6), with its
   // Euclidean part in L2 (§8).
   EuclideanCandidates c;
-  if (metric == Metric::Euclidean) {
-    if (!euclideanCandidates(r, c)) return false;
-  } else if (r.kind() == NodeKind::Box) {
-    c.one = r.item();
-    c.listed = {&c.one, 1};
-  } else if (r.kind() == NodeKind::List) {
-    c.listed = listAt(r.item());
-  } else if (r.kind() == NodeKind::Brick) {
-    c.listed = listAt(brickOf(r)->list);
-  } else {
-    return false;
-  }
+  if (!candidatesIn(r, metric, c)) return false;
   // Compared by L1 distance, or by the squared L2 one (no square root per box).
   double best = kInf;
   int64_t box = -1;

@@ -134,20 +134,7 @@ double QueryEngine<D>::firstContactInNode(const Node& n, uint64_t code, const Se
   // obstacles, when r > 0), a nearest one: there the distance along the span is their minimum,
   // and so is the first contact (§11).
   EuclideanCandidates c;
-  bool listed = true;
-  if (s.metric == Metric::Euclidean) {
-    listed = euclideanCandidates(r, c);
-  } else if (r.kind() == NodeKind::Box && r.item() < t.boxCount) {
-    c.one = r.item();
-    c.listed = {&c.one, 1};
-  } else if (r.kind() == NodeKind::List) {
-    c.listed = listAt(r.item());
-  } else if (r.kind() == NodeKind::Brick) {
-    c.listed = listAt(brickOf(r)->list);
-  } else {
-    listed = false;
-  }
-  if (listed) {
+  if (candidatesIn(r, s.metric, c)) {
     double best = kInf;
     for (const ListView& l : {c.listed, c.extra})
       for (uint64_t i = 0; i < l.count; ++i) {

@@ -251,6 +251,25 @@ struct QueryEngine {
   // gradient() at v inside an obstacle, off its surface; false elsewhere.
   bool gradientInside(const double* v, Metric metric, double* g) const;
 
+  // The boxes among which some box nearest in `metric` lies at every white point of the node:
+  // in L1 its list (§6), a Box node's one box; in L2 with the list's Euclidean part (§8). False
+  // for a node without them (a face or bounded leaf, a list without its part; a black node).
+  bool candidatesIn(const fmt::NodeRecord& r, Metric metric, EuclideanCandidates& c) const {
+    if (metric == Metric::Euclidean) return euclideanCandidates(r, c);
+    switch (r.kind()) {
+      case NodeKind::Box:
+        if (r.item() >= t.boxCount) return false;
+        c.one = r.item();
+        c.listed = {&c.one, 1};
+        return true;
+      case NodeKind::List: c.listed = listAt(r.item()); return true;
+      case NodeKind::Brick:
+        if (const fmt::Brick* brick = brickOf(r)) return c.listed = listAt(brick->list), true;
+        return false;
+      default: return false;
+    }
+  }
+
   // The squared L2 distance in voxels from v to box b (b < boxCount).
   double boxSquaredDistance(uint64_t b, const double* v) const {
     const int32_t* box = t.boxes + 2 * D * b;
