@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <string>
@@ -16,6 +17,7 @@
 
 #include "eodm/atlas.hpp"
 #include "eodm/atlas_format.hpp"
+#include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/atlas_builder.hpp"
 #include "eodmc/eodmc.hpp"
@@ -226,6 +228,35 @@ TEST(Atlas, CorruptManifestNamesFileAndByte) {
   writeAll(manifest, cut);
   EXPECT_THROW(eodm::Atlas::open(s.dir), eodm::Error);
   EXPECT_THROW(eodm::Atlas::open(s.dir + "/nowhere"), eodm::Error);
+}
+
+// World units that a map's header may not hold are refused in a manifest too, though every
+// checksum agrees (eodm/world_units.hpp: the rule of Map::open, verify and the readers).
+TEST(Atlas, ManifestWorldUnitsFollowTheMapsRule) {
+  const SmallAtlas s = smallAtlas();
+  const std::string manifest = s.dir + "/manifest.eodm-atlas";
+  const std::vector<char> good = readAll(manifest);
+  for (int field = 0; field < 2; ++field) {
+    std::vector<char> bad = good;
+    eodm::format::AtlasHeader h;
+    std::memcpy(&h, bad.data(), sizeof h);
+    if (field == 0) h.voxelSize = 1e-320;
+    else h.origin[0] = 1e300;
+    h.headerCrc = 0;
+    h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+    std::memcpy(bad.data(), &h, sizeof h);
+    writeAll(manifest, bad);
+    try {
+      eodm::Atlas::open(s.dir);
+      ADD_FAILURE() << (field == 0 ? "a voxel size of 1e-320" : "an origin of 1e300") << " was opened";
+    } catch (const eodm::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(field == 0 ? "the resolution (voxel size) must be" : "the origin must be finite"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  writeAll(manifest, good);
+  EXPECT_NO_THROW(eodm::Atlas::open(s.dir));
 }
 
 // A real scan: geb079.bt at 10^5 points, atlas against the single map.

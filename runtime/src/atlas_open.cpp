@@ -14,6 +14,7 @@
 #include "eodm/content_hash.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
+#include "eodm/world_units.hpp"
 #include "open_failure.hpp"
 
 namespace eodm {
@@ -45,9 +46,14 @@ void checkHeader(const fmt::AtlasHeader& h, size_t size, const std::string& name
                                                                                 std::to_string(fmt::kTileRecordSize));
   if (h.fileSize != size)
     fail(name, EODM_AT(fileSize), "fileSize " + std::to_string(h.fileSize) + " but the file is " + std::to_string(size) + " bytes");
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(h.origin[a])) fail(name, EODM_AT(origin) + 8 * a, "origin is not finite");
-  if (!(h.voxelSize > 0) || !std::isfinite(h.voxelSize)) fail(name, EODM_AT(voxelSize), "voxelSize is not a positive number");
+  // The units every reader of them accepts, as a map's header (eodm/world_units.hpp); unused
+  // axes only finite.
+  if (const char* why = voxelSizeProblem(h.voxelSize)) fail(name, EODM_AT(voxelSize), why);
+  for (int a = 0; a < 3; ++a) {
+    const char* why = a < h.dimension ? originProblem(h.voxelSize, h.origin[a])
+                                      : std::isfinite(h.origin[a]) ? nullptr : "origin is not finite";
+    if (why) fail(name, EODM_AT(origin) + 8 * a, why);
+  }
   const uint32_t world = uint32_t{1} << h.levels;
   uint64_t count = 1;
   for (int a = 0; a < 3; ++a) {
