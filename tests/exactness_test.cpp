@@ -149,6 +149,12 @@ void checkMapEncoded(const eodmc::NodeList& list, int count, uint32_t seed, cons
       EXPECT_FALSE(c.map.collides(p.data(), 1e9));
     }
     failures += checkEuclidean(c.map, oracle, p.data(), list.dimension, list.levels, what, failures);
+    // The lower bound never exceeds the exact answer, in either metric.
+    const double lower = c.map.distanceLowerBound(p.data()), exactL2 = c.map.distance(p.data(), eodm::Metric::Euclidean);
+    const double lowerL2 = c.map.distanceLowerBound(p.data(), eodm::Metric::Euclidean);
+    if ((!(lower >= 0 && lower <= expect) || !(lowerL2 >= 0 && lowerL2 <= exactL2)) && ++failures <= 5)
+      ADD_FAILURE() << what << ": lower bounds " << lower << " and " << lowerL2 << " against " << expect << " and "
+                    << exactL2;
   }
   const size_t n = batchRadii.size();
   std::unique_ptr<bool[]> hits(new bool[n]);
@@ -457,6 +463,8 @@ TEST(Exactness, OutsideAndNaN) {
     EXPECT_EQ(c.map.closest(p, eodm::Metric::Euclidean).status, eodm::Status::Outside);
     double g[3];
     EXPECT_FALSE(c.map.gradient(p, eodm::Metric::Euclidean, g));
+    EXPECT_TRUE(std::isnan(c.map.distanceLowerBound(p)));
+    EXPECT_TRUE(std::isnan(c.map.distanceLowerBound(p, eodm::Metric::Euclidean)));
   }
   const double corner[3] = {16, 16, 16};
   EXPECT_NE(c.map.check(corner, 0.0), eodm::Status::Outside);
@@ -472,6 +480,30 @@ TEST(Exactness, OutsideAndNaN) {
   EXPECT_EQ(status[2], c.map.check(corner, 0.0));
   EXPECT_EQ(status[3], eodm::Status::Outside);
   EXPECT_TRUE(hits[1] && hits[3]);
+}
+
+// The lower bound says something far from obstacles: in a large world with one small obstacle,
+// most uniform points get a positive bound, at most the exact distance, and the Euclidean one
+// is the L1 one over sqrt(3).
+TEST(Exactness, DistanceLowerBoundIsPositiveFarFromObstacles) {
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = 8;
+  const uint32_t lo[3] = {100, 120, 90}, hi[3] = {104, 124, 94};
+  eodm::test::addBox(list, lo, hi);
+  Compiled c = compile(list);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 256);
+  int positive = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double p[3] = {u(rng), u(rng), u(rng)};
+    const double lower = c.map.distanceLowerBound(p), lowerL2 = c.map.distanceLowerBound(p, eodm::Metric::Euclidean);
+    EXPECT_LE(lower, c.map.distance(p));
+    EXPECT_LE(lowerL2, c.map.distance(p, eodm::Metric::Euclidean));
+    EXPECT_NEAR(lowerL2, lower / std::sqrt(3.0), 1e-9 * lower);
+    positive += lower > 0;
+  }
+  EXPECT_GT(positive, 1000);
 }
 
 // A NaN or negative radius fails closed (eodm.hpp, "Radii"): a collision at every point of the

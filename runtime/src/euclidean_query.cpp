@@ -221,6 +221,11 @@ double Map::distance(const double* p, Metric metric) const {
   return s_.dimension == 2 ? QueryEngine<2>(*this).distance(p, metric) : QueryEngine<3>(*this).distance(p, metric);
 }
 
+double Map::distanceLowerBound(const double* p, Metric metric) const {
+  return s_.dimension == 2 ? QueryEngine<2>(*this).distanceLowerBound(p, metric)
+                           : QueryEngine<3>(*this).distanceLowerBound(p, metric);
+}
+
 Status Map::check(const double* p, double r, Metric metric) const {
   if (metric == Metric::L1) return check(p, r);
   return s_.dimension == 2 ? QueryEngine<2>(*this).checkEuclidean(p, r) : QueryEngine<3>(*this).checkEuclidean(p, r);

@@ -692,6 +692,17 @@ struct QueryEngine {
   // The same at v, a point of the closed extent in voxels, for the radius rv in voxels (>= 0).
   Status checkEuclideanAt(const double* v, double rv) const;
 
+  // Map::distanceLowerBound: the TopLower byte bounds d1 over its cell from below, and
+  // d2 >= d1 / sqrt(D); shrunk by a rounding margin so that it never exceeds the exact answer.
+  double distanceLowerBound(const double* p, Metric metric) const {
+    double v[D];
+    if (!toVoxels(p, v)) return std::numeric_limits<double>::quiet_NaN();
+    uint32_t cell[D];
+    cellOf(v, cell);
+    const double l1 = 0.5 * static_cast<double>(uint32_t{topLowerOf(cell)} << m.boundShift) * m.voxelSize;
+    return (metric == Metric::L1 ? l1 : l1 / std::sqrt(double{D})) * (1 - 1e-12);
+  }
+
   double distance(const double* p, Metric metric) const {
     if (metric == Metric::L1) return distance(p);
     double v[D];

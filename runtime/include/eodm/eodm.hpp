@@ -147,6 +147,13 @@ class Map {
   Status check(const double* p, double r, Metric metric) const;
   Hit closest(const double* p, Metric metric) const;
 
+  // A lower bound of distance(p, metric) from the one byte the map keeps for p's cell of its
+  // lower grid (docs/format.md, TopLower): one read, from a table small enough to stay in the
+  // cache. It holds at every point of that cell, so the ball of that radius around p is free of
+  // obstacles. 0 where the byte says nothing (near obstacles, inside them, files before 2.2);
+  // NaN outside the map. For broad phases that need a free ball fast (eodm::robot's motion check).
+  double distanceLowerBound(const double* p, Metric metric = Metric::L1) const;
+
   // The signed distance (docs/math.md §10): distance(p, metric) outside obstacles; inside one,
   // minus the distance from p to the nearest free point, 0 on a surface. Free points are the
   // points of the extent that no obstacle holds (unknown space is free or an obstacle as the
