@@ -8,8 +8,8 @@
 // half of them shortened to a tenth (a planner's extensions), N in all. Discrete: OMPL's
 // DiscreteMotionValidator at its default resolution, states every 0.01 of the joint space's
 // extent (the diagonal of the joint limits' box), each checked exactly (robot::collides), the
-// end state included, stopping at the first state in collision. Each figure is the median of 5
-// passes taken in turns; "missed" counts the motions the certified check finds in collision
+// end state included, stopping at the first state in collision. The two take turns motion by
+// motion; each figure is the median of 9 passes; "missed" counts the motions the certified check finds in collision
 // and the discrete one passes as free.
 #include <algorithm>
 #include <chrono>
@@ -111,24 +111,26 @@ int main(int argc, char** argv) {
   const double resolution = 0.01 * std::sqrt(extent);
 
   eodm::robot::MotionScratch scratch;
-  std::vector<double> certifiedNs, discreteNs;
+  std::vector<double> certifiedNs, discreteNs, ratios;
   size_t distanceCalls = 0, poseChecks = 0, certifiedSteps = 0, collide = 0, missed = 0;
-  for (int pass = 0; pass < 5; ++pass) {
-    auto t0 = std::chrono::steady_clock::now();
-    size_t calls = 0, steps = 0, hits = 0;
+  // The two checks take turns motion by motion, so that a noisy machine slows both alike.
+  for (int pass = 0; pass < 9; ++pass) {
+    double certifiedSum = 0, discreteSum = 0;
+    size_t calls = 0, steps = 0, hits = 0, checks = 0;
     for (const Motion& m : motions) {
+      auto t0 = std::chrono::steady_clock::now();
       const auto r = eodm::robot::checkMotion(map, model, m.placement, m.q0.data(), m.q1.data(), scratch);
+      auto t1 = std::chrono::steady_clock::now();
+      discreteCollides(map, model, m, resolution, pose, q, checks);
+      auto t2 = std::chrono::steady_clock::now();
+      certifiedSum += std::chrono::duration<double, std::nano>(t1 - t0).count();
+      discreteSum += std::chrono::duration<double, std::nano>(t2 - t1).count();
       calls += r.distanceCalls, steps += r.steps, hits += r.status != eodm::Status::Free;
     }
-    auto t1 = std::chrono::steady_clock::now();
-    certifiedNs.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / motions.size());
-    distanceCalls = calls, certifiedSteps = steps, collide = hits;
-    size_t checks = 0;
-    t0 = std::chrono::steady_clock::now();
-    for (const Motion& m : motions) discreteCollides(map, model, m, resolution, pose, q, checks);
-    t1 = std::chrono::steady_clock::now();
-    discreteNs.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / motions.size());
-    poseChecks = checks;
+    certifiedNs.push_back(certifiedSum / motions.size());
+    discreteNs.push_back(discreteSum / motions.size());
+    ratios.push_back(certifiedSum / discreteSum);
+    distanceCalls = calls, certifiedSteps = steps, collide = hits, poseChecks = checks;
   }
   for (const Motion& m : motions) {
     size_t checks = 0;
@@ -144,5 +146,6 @@ int main(int argc, char** argv) {
               median(certifiedNs) / 1e3, certifiedSteps / n, distanceCalls / n);
   std::printf("| discrete, OMPL's default resolution (%.3f rad) | %.1f | %.1f poses | %zu |\n", resolution,
               median(discreteNs) / 1e3, poseChecks / n, missed);
+  std::printf("\ncertified / discrete: %.2f (median over 9 passes of the ratio of their sums)\n", median(ratios));
   return 0;
 }

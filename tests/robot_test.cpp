@@ -553,6 +553,37 @@ TEST(SphereCheck, SoundAgainstEuclideanAndExactAgainstL1) {
               seen[0], seen[1], nearTouching, nearClear, seen[2], seen[3], posesColliding, posesFree);
 }
 
+// A body whose ball around its spheres is free, but one of whose centres is just beyond the
+// extent, still collides (Outside): the one-ball shortcut never hides a sphere leaving the map.
+TEST(SphereCheck, ABodyReachingPastTheExtentCollides) {
+  SKIP_WITHOUT_PANDA();
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = 7;
+  const uint32_t lo[3] = {0, 0, 0}, hi[3] = {2, 2, 2};  // one obstacle, far from the robot
+  eodm::test::addBox(list, lo, hi);
+  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const RobotModel m = RobotModel::load(kPanda.string());
+  RobotPlacement placement;
+  placement.unitsPerMetre = 20;
+  const std::vector<double> q(m.dof(), 0.0);
+  RobotPose pose = m.pose(q, placement);
+  size_t far = 0;  // the sphere reaching furthest along x
+  for (size_t i = 0; i < pose.size(); ++i)
+    if (pose.centres[i].x() > pose.centres[far].x()) far = i;
+  for (const double beyond : {-1e-3, 1e-3}) {
+    placement.base = Eigen::Translation3d(128 + beyond - pose.centres[far].x(), 64, 64) * Eigen::Isometry3d::Identity();
+    const RobotPose moved = m.pose(q, placement);
+    bool outside = false;
+    for (size_t i = 0; i < moved.size(); ++i) outside |= map.check(moved.centres[i].data(), 0) == eodm::Status::Outside;
+    EXPECT_EQ(outside, beyond > 0);
+    EXPECT_EQ(eodm::robot::collides(map, moved), outside) << beyond;
+    EXPECT_EQ(eodm::robot::countNotFree(map, moved) > 0, outside) << beyond;
+    EXPECT_EQ(eodm::robot::collides(map, moved, SphereRule::Conservative), outside) << beyond;
+  }
+}
+
 TEST(SphereCheck, EmptyMapIsFreeAnd2DMapsAreRefused) {
   SKIP_WITHOUT_PANDA();
   const RobotModel m = RobotModel::load(kPanda.string());
@@ -621,7 +652,8 @@ void compareWithSamples(const eodm::Map& map, const RobotModel& m, const RobotPl
   std::vector<double> speeds(m.sphereCount()), q(m.dof());
   m.sphereSpeeds(q0.data(), q1.data(), placement, speeds.data());
   const double fastest = *std::max_element(speeds.begin(), speeds.end());
-  EXPECT_LE(got.steps, static_cast<size_t>(fastest / tolerance) + 2) << what;
+  // motion_check.hpp's bound: every step at least a rounding short of tolerance / fastest.
+  EXPECT_LE(got.steps, static_cast<size_t>(2 * (fastest / tolerance * (1 + 1e-8) + 2) + 1)) << what;
   const int samples = std::max(1, static_cast<int>(std::ceil(fastest / millimetre)));
   RobotPose pose;
   double firstSampledHit = -1;

@@ -36,6 +36,7 @@ void RobotModel::pose(const double* q, const RobotPlacement& placement, RobotPos
   out.frames.resize(bodies_.size());
   out.centres.resize(bodySpheres_.size());
   out.radii.resize(bodySpheres_.size());
+  out.bodies.resize(bodySpheres_.size());
 
   out.frames[0] = placement.base;
   for (size_t b = 1; b < bodies_.size(); ++b) {
@@ -63,6 +64,7 @@ void RobotModel::pose(const double* q, const RobotPlacement& placement, RobotPos
     const Eigen::Isometry3d& frame = out.frames[sphere.body];
     out.centres[i] = frame.linear() * (s * sphere.centre) + frame.translation();
     out.radii[i] = s * sphere.radius;
+    out.bodies[i] = static_cast<uint32_t>(sphere.body);
   }
 }
 
@@ -96,6 +98,39 @@ void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPla
       reach += s * body.fixed.translation().norm();
     }
     out[i] = speed;
+  }
+}
+
+// Over [t, t + h], sphere i's distance from a revolute joint's axis is at most its distance at t
+// plus how far the joints between that joint and the sphere move it in the meantime, which
+// sphereSpeeds' sum over them bounds per unit of t: so speed <= a + b h (docs/robot.md,
+// "Motions"). A prismatic joint adds its rate, as in sphereSpeeds.
+void RobotModel::sphereSpeedNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
+                                 const RobotPlacement& placement, double& a, double& b) const {
+  const double s = placement.unitsPerMetre;
+  const BodySphere& sphere = bodySpheres_[i];
+  const Eigen::Vector3d& centre = at.centres[i];
+  double reach = s * sphere.centre.norm();
+  double beyond = 0;  // sphereSpeeds' sum over the joints walked so far, those nearer the sphere
+  a = 0, b = 0;
+  for (int k = sphere.body; k > 0; k = bodies_[k].parent) {
+    const Body& body = bodies_[k];
+    const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
+    if (body.type == JointType::Prismatic) {
+      a += rate * s;
+      beyond += rate * s;
+      const double travel = std::max(std::fabs(body.multiplier * q0[body.dof] + body.offset),
+                                     std::fabs(body.multiplier * q1[body.dof] + body.offset));
+      reach += s * travel;
+    } else {
+      const Eigen::Isometry3d& frame = at.frames[k];
+      const Eigen::Vector3d axis = frame.linear() * body.axis;
+      const double fromAxis = (centre - frame.translation()).cross(axis).norm();
+      a += rate * std::min(fromAxis, reach);
+      b += rate * beyond;
+      beyond += rate * reach;
+    }
+    reach += s * body.fixed.translation().norm();
   }
 }
 

@@ -2,6 +2,7 @@
 // queries.
 #include "eodm/robot/sphere_check.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace eodm::robot {
@@ -33,6 +34,42 @@ bool sphereNotFree(const Map& map, const Eigen::Vector3d& centre, double radius,
   return map.collides(centre.data(), radius, Metric::Euclidean);
 }
 
+// The spheres [first, last) of one body are free if their centres are in the map's extent
+// [lo, hi] and one ball around them all is free: a single check settles the body far from
+// obstacles. Otherwise each is asked. Returns how many are not free, stopping at the first when
+// `stop`.
+size_t notFreeInRun(const Map& map, const double* lo, const double* hi, const RobotPose& pose, size_t first, size_t last,
+                    SphereRule rule, bool stop) {
+  bool inside = last - first > 1;
+  for (size_t i = first; i < last && inside; ++i)
+    for (int a = 0; a < 3; ++a) inside &= pose.centres[i][a] >= lo[a] && pose.centres[i][a] <= hi[a];
+  if (inside) {
+    Eigen::Vector3d centre(0, 0, 0);
+    for (size_t i = first; i < last; ++i) centre += pose.centres[i];
+    centre /= static_cast<double>(last - first);
+    double radius = 0;
+    for (size_t i = first; i < last; ++i) radius = std::max(radius, (pose.centres[i] - centre).norm() + pose.radii[i]);
+    if (!sphereNotFree(map, centre, radius, rule)) return 0;
+  }
+  size_t notFree = 0;
+  for (size_t i = first; i < last && !(stop && notFree); ++i) notFree += sphereNotFree(map, pose.centres[i], pose.radii[i], rule);
+  return notFree;
+}
+
+// Runs of spheres of one body (all of them one by one for a pose without bodies).
+template <class Visit>
+bool forEachRun(const RobotPose& pose, Visit&& visit) {
+  const size_t n = pose.size();
+  for (size_t first = 0; first < n;) {
+    size_t last = first + 1;
+    if (pose.bodies.size() == n)
+      while (last < n && pose.bodies[last] == pose.bodies[first]) ++last;
+    if (visit(first, last)) return true;
+    first = last;
+  }
+  return false;
+}
+
 }  // namespace
 
 const char* toString(SphereStatus s) {
@@ -62,15 +99,22 @@ size_t checkSpheres(const Map& map, const RobotPose& pose, SphereCheck* out, Sph
 
 bool collides(const Map& map, const RobotPose& pose, SphereRule rule) {
   requireThreeDimensions(map);
-  for (size_t i = 0; i < pose.size(); ++i)
-    if (sphereNotFree(map, pose.centres[i], pose.radii[i], rule)) return true;
-  return false;
+  double lo[3], hi[3];
+  map.extent(lo, hi);
+  return forEachRun(pose, [&](size_t first, size_t last) {
+    return notFreeInRun(map, lo, hi, pose, first, last, rule, true) > 0;
+  });
 }
 
 size_t countNotFree(const Map& map, const RobotPose& pose, SphereRule rule) {
   requireThreeDimensions(map);
+  double lo[3], hi[3];
+  map.extent(lo, hi);
   size_t notFree = 0;
-  for (size_t i = 0; i < pose.size(); ++i) notFree += sphereNotFree(map, pose.centres[i], pose.radii[i], rule);
+  forEachRun(pose, [&](size_t first, size_t last) {
+    notFree += notFreeInRun(map, lo, hi, pose, first, last, rule, false);
+    return false;
+  });
   return notFree;
 }
 

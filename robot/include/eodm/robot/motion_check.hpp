@@ -5,15 +5,18 @@
 //   const eodm::robot::MotionCheck m = eodm::robot::checkMotion(map, panda, placement, q0, q1, scratch);
 //   if (m.status != eodm::Status::Free) ...             // m.t: where, in [0, 1]
 //
-// Conservative advancement per sphere (Schwarzer, Saha and Latombe, T-RO 2005): each sphere's
-// centre moves at most speed_i per unit of t (RobotModel::sphereSpeeds, from the kinematics), so
-// from a pose where sphere i has clearance c_i (its centre's Euclidean distance minus its
-// radius) it is free for a step of c_i / speed_i. A sphere whose ball grown by its travel over
-// the step tried one Euclidean check proves free is free for that step. Each sphere keeps the
-// interval it is known free on; a pose is taken where the first one ends, and only the spheres
-// due there are asked again. A sphere within `tolerance` of an obstacle (map units) counts as
-// touching it, so every time a sphere is asked its interval grows by at least
-// tolerance / speed_i: at most n (max_i speed_i / tolerance + 1) + 1 poses, whatever the motion.
+// Conservative advancement (Schwarzer, Saha and Latombe, T-RO 2005) with steps proven by balls:
+// each sphere's centre moves at most speed_i per unit of t (RobotModel::sphereSpeeds, from the
+// kinematics), so over a step [t, t + h] it stays within speed_i h / 2 of the midpoint of its
+// two ends. The step is free if, for every sphere, the ball of radius r_i + tolerance + speed_i h / 2 around
+// that midpoint is: inside a free ball the sphere already knows (no query), or proven by one
+// ball around all the spheres of its rigid body, or by its own, each from the map's lower bound
+// or its exact Euclidean distance there. A step that passes is followed by a longer one; one
+// that fails is cut to the clearance of the spheres that failed, over their speed near that
+// pose (RobotModel::sphereSpeedNear). A clearance within `tolerance` of an obstacle (map units)
+// counts as touching, so no step but the last is shorter than about tolerance / max_i speed_i:
+// at most 2 (max_i speed_i / min(tolerance, 0.5 m) + 2) + 1 poses, whatever the motion
+// (docs/robot.md, "Motions").
 #pragma once
 
 #include <cstddef>
@@ -36,9 +39,14 @@ struct MotionCheck {
 
 // What checkMotion() keeps between calls, sized on first use.
 struct MotionScratch {
-  RobotPose pose;
-  std::vector<double> q, speeds, grown, freeUntil, attempt;
-  std::vector<size_t> due;
+  RobotPose pose, next;  // at the start and the end of the step tried
+  std::vector<double> q, speeds;
+  std::vector<Eigen::Vector3d> mids;          // each sphere's path's midpoint over the step
+  std::vector<double> reaches, midDistances;  // the ball there that holds it, and its distance
+  std::vector<Eigen::Vector3d> ballCentres;   // a ball each sphere knows is free
+  std::vector<double> ballRadii, freeUntil;  // and until when it holds the sphere
+  std::vector<uint32_t> proven;  // not a char type, which would alias every vector's pointer
+  std::vector<size_t> failed, byBody, bodyStart;
 };
 
 // Throws std::invalid_argument unless the map is 3D, q0 and q1 are finite (dof() values each)

@@ -66,6 +66,9 @@ class RobotModel {
 
   size_t sphereCount() const { return spheres_.size(); }
   const std::vector<Sphere>& spheres() const { return spheres_; }
+  // The rigid body sphere i moves with (0: the root; spheres of one body keep their distances).
+  int sphereBody(size_t i) const { return bodySpheres_[i].body; }
+  size_t bodyCount() const { return bodies_.size(); }
 
   // Forward kinematics: the world-frame spheres at joint values q[0 .. dof()-1]. Sizes `out`
   // when its size differs from the model's, so a reused `out` is filled without allocating.
@@ -83,6 +86,12 @@ class RobotModel {
   // below adds its travel, the larger of its two ends); a prismatic joint moves it at its own
   // rate (docs/robot.md, "Motions"). Allocation-free.
   void sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
+
+  // A tighter bound for sphere i near the pose `at` (this model's pose at some t of the same
+  // motion): over [t, t + h] its centre moves at most a + b h per unit of t, from its distances
+  // to the joint axes at t. Allocation-free.
+  void sphereSpeedNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
+                       const RobotPlacement& placement, double& a, double& b) const;
 
   // The model as bytes (the kinematic chain and the spheres, no URDF), and back: for a process
   // without urdfdom, such as the viewer's WebAssembly build (robot_model_bytes.cpp). fromBytes

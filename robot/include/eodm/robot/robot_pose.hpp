@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace eodm::robot {
@@ -38,6 +39,9 @@ inline Eigen::Isometry3d baseFromXyzRpy(const double xyzRpy[6]) {
 struct RobotPose {
   std::vector<Eigen::Vector3d> centres;  // map units; centres[i].data() is a point for eodm::Map
   std::vector<double> radii;             // Euclidean radii, map units
+  // The rigid body each sphere moves with (RobotModel::sphereBody): spheres of one body in a row
+  // are checked first by one ball around them all (sphere_check.hpp).
+  std::vector<uint32_t> bodies;
   // The world frame (map units) of every rigid body: the root link's, then the child link's of
   // each movable joint, in the model's internal topological order. Scratch for the forward
   // kinematics, kept here so that posing never allocates.

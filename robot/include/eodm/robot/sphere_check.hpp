@@ -18,6 +18,11 @@
 // an obstacle has d <= sqrt(3) r, so it is never Free and a collision is never missed; the price
 // is that Near spheres count as collisions although some are not.
 //
+// collides() and countNotFree() ask first, for each run of spheres of one rigid body whose centres
+// lie in the map's extent, one ball around them all, by the same rule: if it is Free, so is every
+// sphere in it (the rule's test holds for a ball inside a free one), and one check settles the
+// body far from obstacles. Their answers are those of the spheres one by one.
+//
 // The map's world units are the pose's (RobotPlacement::unitsPerMetre). The map must be 3D:
 // the functions taking a map throw std::invalid_argument otherwise. Apart from that they are
 // allocation-free and, like the map's queries, thread-safe.
