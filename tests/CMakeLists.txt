@@ -16,7 +16,8 @@ add_executable(eodm_tests
   lying_map_test.cpp
   map_file_test.cpp
   signed_distance_test.cpp
-  motion_test.cpp)
+  motion_test.cpp
+  verify_cost_test.cpp)
 target_link_libraries(eodm_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")

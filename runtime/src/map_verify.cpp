@@ -15,6 +15,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
+#include "box_disjointness.hpp"
 #include "obstacle_verifier.hpp"
 #include "open_failure.hpp"
 
@@ -351,6 +352,16 @@ struct ContentVerifier {
         fail(name, at(fmt::SectionId::BoxTree, node), "box tree node " + std::to_string(node) + " does not bound its boxes");
   }
 
+  // No two boxes overlap with volume (touching faces may): once, over them all, in O(n log^2 n)
+  // (box_disjointness.hpp), where a check per mixed node of every pair it holds cost the square of
+  // the boxes that a lying file puts in one node, or crosses many nodes with.
+  void disjointBoxes() const {
+    uint64_t a = 0, b = 0;
+    if (detail::BoxDisjointness<D>(t.boxes, t.boxCount).findOverlap(a, b))
+      fail(name, at(fmt::SectionId::Boxes, b),
+           "boxes " + std::to_string(a) + " and " + std::to_string(b) + " overlap (the boxes must be disjoint)");
+  }
+
   void boxTree() const {
     if (t.boxCount == 0) return;
     int32_t lo[D], hi[D];
@@ -362,6 +373,7 @@ struct ContentVerifier {
     padding();
     boxes();
     boxTree();
+    disjointBoxes();
     functions();
     lists();
     detail::ObstacleVerifier<D> geometry(t, sortedLists.data(), m.levels, m.boundShift, name);

@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
-#include <vector>
 
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
@@ -217,32 +216,21 @@ class ObstacleVerifier {
       fail(name_, where, who + "'s lower bound exceeds the distance to the nearest box");
   }
 
-  // §6: a list may hold a mixed cell; every box with volume in it must be listed, the boxes
-  // there must not overlap (the volume equation of finish() cannot see an overlap that both
-  // sides count twice), and its black volume counts.
+  // §6: a list may hold a mixed cell; every box with volume in it must be listed, and its black
+  // volume counts. That volume is the sum of the boxes' overlaps with the cell because the boxes
+  // are disjoint, which map_verify.cpp proved of them all at once (box_disjointness.hpp) before
+  // the walk: the volume equation of finish() cannot see an overlap that both sides count twice.
+  // The boxes met are distinct and each is listed, so a node costs at most its list's length.
   void mixedPart(const format::NodeRecord& r, const Region& n, const std::string& who, uint64_t where) {
     // The listed boxes, sorted once per list (map_verify.cpp, lists()): no copy per node.
     const uint32_t only = r.item();
     const uint32_t* first = r.kind() == NodeKind::Box ? &only : sortedLists_ + r.item() + 1;
     const uint32_t* last = r.kind() == NodeKind::Box ? &only + 1 : first + t_.lists[r.item()];
-    std::vector<uint64_t> inside;  // the boxes with volume in n
     meeting(n, 0, 0, t_.boxCount, [&](uint64_t b, uint64_t volume) {
       if (!std::binary_search(first, last, static_cast<uint32_t>(b)))
         fail(name_, where, who + " holds part of box " + std::to_string(b) + " but does not list it");
       addBlack(volume, where);
-      inside.push_back(b);
     });
-    for (size_t i = 0; i < inside.size(); ++i)
-      for (size_t j = i + 1; j < inside.size(); ++j)
-        if (interiorsMeet(box(inside[i]), box(inside[j])))
-          fail(name_, where, who + " holds boxes " + std::to_string(inside[i]) + " and " + std::to_string(inside[j]) +
-                                 " that overlap (the boxes must be disjoint)");
-  }
-
-  static bool interiorsMeet(const int32_t* a, const int32_t* b) {
-    for (int k = 0; k < D; ++k)
-      if (std::max(a[k], b[k]) >= std::min(a[D + k], b[D + k])) return false;
-    return true;
   }
 
   // The black volume met so far, never past the boxes' (which finish() compares): a lying file

@@ -1,0 +1,206 @@
+// Verify::Full on lying maps built to make it slow: every node a list node naming one list of all
+// the boxes, its bounds exact against them and every checksum right, so that only the boxes'
+// arrangement decides. The boxes' disjointness is checked once over them all
+// (runtime/src/box_disjointness.hpp); a check of every pair a node holds cost ~5e9 pair tests on
+// the shapes below. docs/fuzzing.md ("Verify's cost is bounded by the file") has their times at
+// scale: EODM_VERIFY_COST_MAP=PATH writes the slab map there, for `eodmc verify --quick`.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "compiled_map.hpp"
+#include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
+#include "eodm/morton.hpp"
+#include "eodm_builder.hpp"
+
+namespace {
+
+namespace fmt = eodm::format;
+
+// An honest map with one voxel in each cell of side 2^cellLevels, each cell one mixed node.
+eodmc::CompiledMap mixedCells(int d, int levels, int cellLevels) {
+  eodmc::NodeList list;
+  list.dimension = d;
+  list.levels = levels;
+  const uint32_t cells = 1u << (levels - cellLevels);
+  const uint64_t count = d == 2 ? uint64_t{cells} * cells : uint64_t{cells} * cells * cells;
+  for (uint64_t c = 0; c < count; ++c) {
+    uint32_t at[3] = {static_cast<uint32_t>(c % cells) << cellLevels, static_cast<uint32_t>(c / cells % cells) << cellLevels,
+                      static_cast<uint32_t>(c / cells / cells) << cellLevels};
+    list.nodes.push_back({d == 2 ? eodm::morton::encode<2>(at) : eodm::morton::encode<3>(at), levels});
+  }
+  eodmc::BuildOptions options;
+  options.maxMixedLevels = cellLevels - fmt::brickLevels(d);
+  options.maxMixedBricks = 1;
+  options.maxListLength = 64;
+  options.threads = 1;
+  return eodmc::buildEodm(list, nullptr, options);
+}
+
+// `image` with `boxes` (lo[d], hi[d] each) for its boxes, its box tree their bounds, and every node
+// that is not outside a list node naming the one list of them all with exact bounds
+// (docs/math.md §4: the centre's distance rounded up to the unit; 0 bounds every node from below).
+eodmc::AlignedBytes lyingMap(eodmc::CompiledMap image, const std::vector<int32_t>& boxes) {
+  const int d = image.dimension;
+  const uint64_t count = boxes.size() / (2 * d);
+  image.boxes = boxes;
+  image.boxTree.assign(2 * d * fmt::boxTreeNodes(count), 0);
+  std::function<void(uint64_t, uint64_t, uint64_t)> bound = [&](uint64_t node, uint64_t first, uint64_t n) {
+    int32_t* t = &image.boxTree[2 * d * node];
+    for (int a = 0; a < d; ++a) t[a] = INT32_MAX, t[d + a] = INT32_MIN;
+    for (uint64_t i = first; i < first + n; ++i)
+      for (int a = 0; a < d; ++a) t[a] = std::min(t[a], boxes[2 * d * i + a]), t[d + a] = std::max(t[d + a], boxes[2 * d * i + d + a]);
+    if (n <= fmt::kBoxTreeLeafBoxes) return;
+    bound(node + 1, first, n / 2);
+    bound(node + 1 + fmt::boxTreeNodes(n / 2), first + n / 2, n - n / 2);
+  };
+  if (count > 0) bound(0, 0, count);
+  image.lists = {static_cast<uint32_t>(count)};
+  for (uint64_t i = 0; i < count; ++i) image.lists.push_back(static_cast<uint32_t>(i));
+  image.lists.push_back(fmt::kNoEuclideanList);
+  const int64_t unit = int64_t{1} << image.boundShift;
+  for (size_t i = 0; i < image.nodes.size(); ++i) {
+    if (image.nodes[i].kind() == fmt::NodeKind::Outside) continue;
+    uint32_t base[3] = {0, 0, 0};
+    if (d == 2) eodm::morton::decode<2>(image.places[i].code, base);
+    else eodm::morton::decode<3>(image.places[i].code, base);
+    int64_t nearest = INT64_MAX;  // half voxels, from the node's centre
+    for (uint64_t b = 0; b < count; ++b) {
+      int64_t gap = 0;
+      for (int a = 0; a < d; ++a) {
+        const int64_t c = 2 * int64_t{base[a]} + (int64_t{1} << image.places[i].height);
+        gap += std::max<int64_t>({0, 2 * int64_t{boxes[2 * d * b + a]} - c, c - 2 * int64_t{boxes[2 * d * b + d + a]}});
+      }
+      nearest = std::min(nearest, gap);
+    }
+    image.nodes[i] = fmt::NodeRecord::make(fmt::NodeKind::List, 0, static_cast<uint16_t>((nearest + unit - 1) / unit), 0);
+  }
+  for (fmt::TopCell& c : image.topCells) c.lower = 0, c.flags = 0;
+  std::fill(image.topLower.begin(), image.topLower.end(), 0);
+  for (fmt::Brick& b : image.bricks) b.list = 0;
+  return eodmc::serialize(image);
+}
+
+// The error Verify::Full gives, or "".
+std::string fullError(const eodmc::AlignedBytes& bytes) {
+  try {
+    eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, "lying"});
+  } catch (const eodm::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool overlap(const std::vector<int32_t>& boxes, int d, uint64_t i, uint64_t j) {
+  for (int a = 0; a < d; ++a)
+    if (std::max(boxes[2 * d * i + a], boxes[2 * d * j + a]) >= std::min(boxes[2 * d * i + d + a], boxes[2 * d * j + d + a]))
+      return false;
+  return true;
+}
+
+// Random small boxes in a small world, touching often: Verify::Full refuses exactly the sets
+// that a pairwise check finds overlapping, and names two boxes that do overlap.
+TEST(VerifyCost, DisjointnessAgreesWithAPairwiseCheck) {
+  for (int d : {2, 3}) {
+    const eodmc::CompiledMap base = mixedCells(d, 5, 4);
+    std::mt19937 rng(static_cast<unsigned>(17 + d));
+    int refused = 0;
+    for (int trial = 0; trial < 600; ++trial) {
+      const int wanted = std::uniform_int_distribution<int>(1, 40)(rng);
+      const bool keepDisjoint = trial % 3 != 0;  // a third of the sets may overlap anywhere
+      std::vector<int32_t> boxes;
+      for (int tries = 0; tries < 400 && static_cast<int>(boxes.size()) < 2 * d * wanted; ++tries) {
+        int32_t box[6];
+        for (int a = 0; a < d; ++a) {
+          const int32_t side = std::uniform_int_distribution<int32_t>(1, trial % 2 ? 3 : 12)(rng);
+          box[a] = std::uniform_int_distribution<int32_t>(0, 32 - side)(rng), box[d + a] = box[a] + side;
+        }
+        std::vector<int32_t> with = boxes;
+        with.insert(with.end(), box, box + 2 * d);
+        const uint64_t last = with.size() / (2 * d) - 1;
+        bool meets = false;
+        for (uint64_t j = 0; j < last && !meets; ++j) meets = overlap(with, d, j, last);
+        if (!meets || !keepDisjoint) boxes = with;
+      }
+      // Now and then one box more, over another one's corner.
+      if (trial % 5 == 1 && !boxes.empty()) {
+        std::vector<int32_t> box(boxes.begin(), boxes.begin() + 2 * d);
+        for (int a = 0; a < d; ++a) box[a] = box[d + a] - 1, box[d + a] = std::min(32, box[d + a] + 1);
+        boxes.insert(boxes.end(), box.begin(), box.end());
+      }
+      const uint64_t count = boxes.size() / (2 * d);
+      bool expected = false;
+      for (uint64_t i = 0; i < count && !expected; ++i)
+        for (uint64_t j = i + 1; j < count && !expected; ++j) expected = overlap(boxes, d, i, j);
+      const std::string e = fullError(lyingMap(base, boxes));
+      if (!expected) {
+        ASSERT_EQ(e, "") << d << "D trial " << trial;
+        continue;
+      }
+      ++refused;
+      const size_t at = e.find("boxes ");
+      ASSERT_NE(e.find("overlap (the boxes must be disjoint)"), std::string::npos) << d << "D trial " << trial << ": " << e;
+      uint64_t i = 0, j = 0;
+      ASSERT_EQ(std::sscanf(e.c_str() + at, "boxes %lu and %lu", &i, &j), 2) << e;
+      ASSERT_TRUE(i < count && j < count && overlap(boxes, d, i, j)) << d << "D trial " << trial << ": " << e;
+    }
+    EXPECT_GT(refused, 100) << d << "D: too few overlapping sets to test";
+    EXPECT_LT(refused, 500) << d << "D: too few disjoint sets to test";
+  }
+}
+
+// One mixed node listing 103,823 distinct voxels (the old check: 5.4e9 pair tests); one box more
+// over a neighbour's voxel is refused, and one that only touches its neighbour passes.
+TEST(VerifyCost, OneNodeListingAHundredThousandBoxes) {
+  const eodmc::CompiledMap base = mixedCells(3, 7, 7);
+  ASSERT_EQ(base.nodes.size(), 1u) << "the world one mixed node";
+  std::vector<int32_t> boxes;
+  for (int32_t z = 0; z < 47; ++z)
+    for (int32_t y = 0; y < 47; ++y)
+      for (int32_t x = 0; x < 47; ++x) boxes.insert(boxes.end(), {2 * x, 2 * y, 2 * z, 2 * x + 1, 2 * y + 1, 2 * z + 1});
+  EXPECT_EQ(fullError(lyingMap(base, boxes)), "");
+  std::vector<int32_t> touching = boxes;
+  touching[3] = 2;  // box 0 reaches voxel x = 1, touching box 1 at x = 2
+  EXPECT_EQ(fullError(lyingMap(base, touching)), "");
+  std::vector<int32_t> over = boxes;
+  over[3] = 3;  // box 0 over box 1's voxel
+  const std::string e = fullError(lyingMap(base, over));
+  EXPECT_NE(e.find("boxes 0 and 1 overlap (the boxes must be disjoint)"), std::string::npos) << e;
+  EXPECT_NE(e.find("byte "), std::string::npos) << e;
+}
+
+// Long slabs crossing every node: each of 512 nodes (64 in 2D) meets 4,096 of 32,768 slabs, all
+// listed by the one list (the old check: 4.3e9 pair tests in 3D). A slab grown one voxel over its
+// neighbour is refused.
+TEST(VerifyCost, LongSlabsCrossingManyNodes) {
+  for (int d : {2, 3}) {
+    const eodmc::CompiledMap base = mixedCells(d, 16, 13);
+    ASSERT_EQ(base.nodes.size(), d == 2 ? 64u : 512u) << "one mixed node per cell";
+    std::vector<int32_t> slabs;
+    for (int32_t x = 0; x < 65536; x += 2) {
+      slabs.insert(slabs.end(), {x, 0});
+      if (d == 3) slabs.push_back(0);
+      slabs.insert(slabs.end(), {x + 1, 65536});
+      if (d == 3) slabs.push_back(65536);
+    }
+    const eodmc::AlignedBytes honest = lyingMap(base, slabs);
+    EXPECT_EQ(fullError(honest), "") << d << "D";
+    if (const char* out = std::getenv("EODM_VERIFY_COST_MAP"); out && d == 3)
+      std::ofstream(out, std::ios::binary).write(reinterpret_cast<const char*>(honest.data()), honest.size());
+    std::vector<int32_t> over = slabs;
+    over[2 * d * 1000 + d] += 2;  // slab 1000 over slab 1001
+    const std::string e = fullError(lyingMap(base, over));
+    EXPECT_NE(e.find("boxes 1000 and 1001 overlap (the boxes must be disjoint)"), std::string::npos) << d << "D: " << e;
+  }
+}
+
+}  // namespace
