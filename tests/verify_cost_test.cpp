@@ -3,7 +3,9 @@
 // arrangement decides. The boxes' disjointness is checked once over them all
 // (runtime/src/box_disjointness.hpp); a check of every pair a node holds cost ~5e9 pair tests on
 // the shapes below. docs/fuzzing.md ("Verify's cost is bounded by the file") has their times at
-// scale: EODM_VERIFY_COST_MAP=PATH writes the slab map there, for `eodmc verify --quick`.
+// scale: EODM_VERIFY_COST_SLABS=PATH writes the 3D slab map there and EODM_VERIFY_COST_VOXELS=PATH
+// the voxel map, for `eodmc verify --quick`; EODM_VERIFY_COST_CELL_LEVELS (13) and
+// EODM_VERIFY_COST_SIDE (47) scale them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -100,6 +102,16 @@ std::string fullError(const eodmc::AlignedBytes& bytes) {
   return "";
 }
 
+int scale(const char* variable, int otherwise) {
+  const char* v = std::getenv(variable);
+  return v ? std::atoi(v) : otherwise;
+}
+
+void writeIfAsked(const char* variable, const eodmc::AlignedBytes& bytes) {
+  if (const char* out = std::getenv(variable))
+    std::ofstream(out, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
 bool overlap(const std::vector<int32_t>& boxes, int d, uint64_t i, uint64_t j) {
   for (int a = 0; a < d; ++a)
     if (std::max(boxes[2 * d * i + a], boxes[2 * d * j + a]) >= std::min(boxes[2 * d * i + d + a], boxes[2 * d * j + d + a]))
@@ -161,13 +173,18 @@ TEST(VerifyCost, DisjointnessAgreesWithAPairwiseCheck) {
 // One mixed node listing 103,823 distinct voxels (the old check: 5.4e9 pair tests); one box more
 // over a neighbour's voxel is refused, and one that only touches its neighbour passes.
 TEST(VerifyCost, OneNodeListingAHundredThousandBoxes) {
-  const eodmc::CompiledMap base = mixedCells(3, 7, 7);
+  const int side = scale("EODM_VERIFY_COST_SIDE", 47);
+  int levels = 1;
+  while ((1 << levels) < 2 * side) ++levels;
+  const eodmc::CompiledMap base = mixedCells(3, levels, levels);
   ASSERT_EQ(base.nodes.size(), 1u) << "the world one mixed node";
   std::vector<int32_t> boxes;
-  for (int32_t z = 0; z < 47; ++z)
-    for (int32_t y = 0; y < 47; ++y)
-      for (int32_t x = 0; x < 47; ++x) boxes.insert(boxes.end(), {2 * x, 2 * y, 2 * z, 2 * x + 1, 2 * y + 1, 2 * z + 1});
-  EXPECT_EQ(fullError(lyingMap(base, boxes)), "");
+  for (int32_t z = 0; z < side; ++z)
+    for (int32_t y = 0; y < side; ++y)
+      for (int32_t x = 0; x < side; ++x) boxes.insert(boxes.end(), {2 * x, 2 * y, 2 * z, 2 * x + 1, 2 * y + 1, 2 * z + 1});
+  const eodmc::AlignedBytes honest = lyingMap(base, boxes);
+  EXPECT_EQ(fullError(honest), "");
+  writeIfAsked("EODM_VERIFY_COST_VOXELS", honest);
   std::vector<int32_t> touching = boxes;
   touching[3] = 2;  // box 0 reaches voxel x = 1, touching box 1 at x = 2
   EXPECT_EQ(fullError(lyingMap(base, touching)), "");
@@ -183,8 +200,9 @@ TEST(VerifyCost, OneNodeListingAHundredThousandBoxes) {
 // neighbour is refused.
 TEST(VerifyCost, LongSlabsCrossingManyNodes) {
   for (int d : {2, 3}) {
-    const eodmc::CompiledMap base = mixedCells(d, 16, 13);
-    ASSERT_EQ(base.nodes.size(), d == 2 ? 64u : 512u) << "one mixed node per cell";
+    const int cellLevels = scale("EODM_VERIFY_COST_CELL_LEVELS", 13);
+    const eodmc::CompiledMap base = mixedCells(d, 16, cellLevels);
+    ASSERT_EQ(base.nodes.size(), size_t{1} << (d * (16 - cellLevels))) << "one mixed node per cell";
     std::vector<int32_t> slabs;
     for (int32_t x = 0; x < 65536; x += 2) {
       slabs.insert(slabs.end(), {x, 0});
@@ -194,8 +212,7 @@ TEST(VerifyCost, LongSlabsCrossingManyNodes) {
     }
     const eodmc::AlignedBytes honest = lyingMap(base, slabs);
     EXPECT_EQ(fullError(honest), "") << d << "D";
-    if (const char* out = std::getenv("EODM_VERIFY_COST_MAP"); out && d == 3)
-      std::ofstream(out, std::ios::binary).write(reinterpret_cast<const char*>(honest.data()), honest.size());
+    if (d == 3) writeIfAsked("EODM_VERIFY_COST_SLABS", honest);
     std::vector<int32_t> over = slabs;
     over[2 * d * 1000 + d] += 2;  // slab 1000 over slab 1001
     const std::string e = fullError(lyingMap(base, over));
