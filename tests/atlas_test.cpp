@@ -17,8 +17,10 @@
 
 #include "eodm/atlas.hpp"
 #include "eodm/atlas_format.hpp"
+#include "eodm/content_hash.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
+#include "eodm/format.hpp"
 #include "eodmc/atlas_builder.hpp"
 #include "eodmc/eodmc.hpp"
 #include "atlas_compare.hpp"
@@ -202,6 +204,85 @@ TEST(Atlas, TileWhoseHashLiesIsRefused) {
   writeAll(tile, readAll(eodm::Atlas::open(s.dir).tilePath(3)));
   const std::string swapped = errorAtTileZero(s.dir);
   EXPECT_NE(swapped.find(tile), std::string::npos) << swapped;
+}
+
+// A self-consistent lying atlas: `tile` written under its own content hash and the manifest's
+// record 0 rewritten to name it (hash, size, checksums), so that only the tile's frame can tell.
+void nameAsTileZero(const std::string& dir, std::vector<char> tile) {
+  namespace fmt = eodm::format;
+  const fmt::ContentHash hash = fmt::contentHash(tile.data(), tile.size());
+  writeAll(dir + "/" + fmt::kTilesDirectory + "/" + fmt::toHex(hash) + ".eodm", tile);
+  const std::string manifest = dir + "/" + fmt::kManifestName;
+  std::vector<char> m = readAll(manifest);
+  fmt::AtlasHeader h;
+  std::memcpy(&h, m.data(), sizeof h);
+  fmt::TileRecord r;
+  std::memcpy(&r, m.data() + h.headerSize, sizeof r);
+  r.hashLo = hash.lo, r.hashHi = hash.hi, r.byteSize = tile.size();
+  std::memcpy(m.data() + h.headerSize, &r, sizeof r);
+  h.recordsCrc = eodm::crc32c::compute(m.data() + h.headerSize, size_t{h.tileCount} * h.recordSize);
+  h.headerCrc = 0;
+  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+  std::memcpy(m.data(), &h, sizeof h);
+  writeAll(manifest, m);
+}
+
+// A tile whose own header frame differs from the one its manifest record implies, every checksum
+// and the manifest's hash made to agree: refused when mapped, naming the file and the field.
+TEST(Atlas, TileWhoseFrameLiesIsRefused) {
+  namespace fmt = eodm::format;
+  struct Case {
+    const char* field;
+    void (*change)(fmt::Header&);
+  };
+  const Case cases[] = {
+      {"origin[0]", [](fmt::Header& h) { h.origin[0] += h.voxelSize; }},
+      {"origin[1]", [](fmt::Header& h) { h.origin[1] -= 0.5 * h.voxelSize; }},
+      {"voxel size", [](fmt::Header& h) { h.voxelSize *= 2; }},
+      {"extentLo[1]", [](fmt::Header& h) { h.extentLo[1] += 1; }},
+      {"extentHi[0]", [](fmt::Header& h) { h.extentHi[0] -= 1; }},
+      {"extentHi[1]", [](fmt::Header& h) { h.extentHi[1] += 1; }},
+      {"levels", [](fmt::Header& h) { h.levels += 1; }},
+  };
+  for (const Case& c : cases) {
+    const SmallAtlas s = smallAtlas();
+    std::vector<char> tile = readAll(eodm::Atlas::open(s.dir).tilePath(0));
+    fmt::Header h;
+    std::memcpy(&h, tile.data(), sizeof h);
+    c.change(h);
+    h.headerCrc = 0;
+    h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+    std::memcpy(tile.data(), &h, sizeof h);
+    nameAsTileZero(s.dir, tile);
+    const std::string path = eodm::Atlas::open(s.dir).tilePath(0);
+    const std::string error = errorAtTileZero(s.dir);
+    EXPECT_NE(error.find(path), std::string::npos) << c.field << ": " << error;
+    EXPECT_NE(error.find("its header's " + std::string(c.field) + " is "), std::string::npos) << c.field << ": " << error;
+  }
+  // A real 3D map over the same levels, voxels and origin (a 3D header over 2D sections is
+  // refused by Map::open itself).
+  const SmallAtlas s = smallAtlas();
+  std::mt19937 rng(3);
+  const eodmc::AlignedBytes solid = eodmc::compile(eodm::test::randomBoxes(3, 5, 12, 6, rng));
+  nameAsTileZero(s.dir, std::vector<char>(solid.data(), solid.data() + solid.size()));
+  const std::string error = errorAtTileZero(s.dir);
+  EXPECT_NE(error.find(eodm::Atlas::open(s.dir).tilePath(0) + ": its header's dimension is 3 where"), std::string::npos) << error;
+}
+
+// A real tile from another atlas of the same source with a smaller halo, named by a rewritten
+// manifest: every hash agrees, its extent does not.
+TEST(Atlas, TileOfAnotherAtlasIsRefusedByItsExtent) {
+  const SmallAtlas s = smallAtlas();
+  const std::string other = freshDirectory();
+  eodmc::AtlasBuildOptions options;
+  options.tileLevels = 4;
+  options.halo = 1;
+  eodmc::buildAtlas(s.list, other, options);
+  nameAsTileZero(s.dir, readAll(eodm::Atlas::open(other).tilePath(0)));
+  const std::string error = errorAtTileZero(s.dir);
+  EXPECT_NE(error.find(eodm::Atlas::open(s.dir).tilePath(0)), std::string::npos) << error;
+  EXPECT_NE(error.find("its header's extentHi[0] is 17 where"), std::string::npos) << error;
+  EXPECT_NE(error.find("implies 18"), std::string::npos) << error;
 }
 
 TEST(Atlas, CorruptManifestNamesFileAndByte) {

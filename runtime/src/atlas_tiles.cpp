@@ -4,7 +4,9 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
+#include <string>
 #include <utility>
 
 #include "atlas_impl.hpp"
@@ -24,12 +26,28 @@ Atlas::Impl::~Impl() {
 void Atlas::Impl::checkTileFrame(size_t i, const Map& map) const {
   // The tile must be in the atlas's frame, over the extent the manifest implies: queries pass
   // world coordinates through untranslated and rely on the tile answering at every point of it.
+  // The content hash cannot tell: a lying manifest names a lying tile by its own hash.
   const fmt::Header& th = map.header();
-  bool frame = th.dimension == d && th.levels == levels && th.voxelSize == voxelSize;
+  auto refuse = [&](const std::string& field, const std::string& has, const std::string& implied) {
+    throw Error(tilePath(i) + ": its header's " + field + " is " + has + " where " + tileName(i) + " implies " + implied +
+                ": not this atlas's tile");
+  };
+  auto number = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    return std::string(text);
+  };
+  if (th.dimension != d) refuse("dimension", std::to_string(th.dimension), std::to_string(d));
+  if (th.levels != levels) refuse("levels", std::to_string(th.levels), std::to_string(levels));
+  if (!(th.voxelSize == voxelSize)) refuse("voxel size", number(th.voxelSize), number(voxelSize));
   uint32_t lo[3], hi[3];
   tileExtent(i, lo, hi);
-  for (int a = 0; a < d; ++a) frame = frame && th.origin[a] == origin[a] && th.extentLo[a] == lo[a] && th.extentHi[a] == hi[a];
-  if (!frame) throw Error(tilePath(i) + ": its world frame or extent is not the one " + tileName(i) + " implies");
+  for (int a = 0; a < d; ++a) {
+    const std::string axis = "[" + std::to_string(a) + "]";
+    if (!(th.origin[a] == origin[a])) refuse("origin" + axis, number(th.origin[a]), number(origin[a]));
+    if (th.extentLo[a] != lo[a]) refuse("extentLo" + axis, std::to_string(th.extentLo[a]), std::to_string(lo[a]));
+    if (th.extentHi[a] != hi[a]) refuse("extentHi" + axis, std::to_string(th.extentHi[a]), std::to_string(hi[a]));
+  }
 }
 
 std::unique_ptr<Map> Atlas::Impl::openTile(size_t i) const {
