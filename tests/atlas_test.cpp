@@ -206,27 +206,6 @@ TEST(Atlas, TileWhoseHashLiesIsRefused) {
   EXPECT_NE(swapped.find(tile), std::string::npos) << swapped;
 }
 
-// A self-consistent lying atlas: `tile` written under its own content hash and the manifest's
-// record 0 rewritten to name it (hash, size, checksums), so that only the tile's frame can tell.
-void nameAsTileZero(const std::string& dir, std::vector<char> tile) {
-  namespace fmt = eodm::format;
-  const fmt::ContentHash hash = fmt::contentHash(tile.data(), tile.size());
-  writeAll(dir + "/" + fmt::kTilesDirectory + "/" + fmt::toHex(hash) + ".eodm", tile);
-  const std::string manifest = dir + "/" + fmt::kManifestName;
-  std::vector<char> m = readAll(manifest);
-  fmt::AtlasHeader h;
-  std::memcpy(&h, m.data(), sizeof h);
-  fmt::TileRecord r;
-  std::memcpy(&r, m.data() + h.headerSize, sizeof r);
-  r.hashLo = hash.lo, r.hashHi = hash.hi, r.byteSize = tile.size();
-  std::memcpy(m.data() + h.headerSize, &r, sizeof r);
-  h.recordsCrc = eodm::crc32c::compute(m.data() + h.headerSize, size_t{h.tileCount} * h.recordSize);
-  h.headerCrc = 0;
-  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
-  std::memcpy(m.data(), &h, sizeof h);
-  writeAll(manifest, m);
-}
-
 // A tile whose own header frame differs from the one its manifest record implies, every checksum
 // and the manifest's hash made to agree: refused when mapped, naming the file and the field.
 TEST(Atlas, TileWhoseFrameLiesIsRefused) {
@@ -253,7 +232,7 @@ TEST(Atlas, TileWhoseFrameLiesIsRefused) {
     h.headerCrc = 0;
     h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
     std::memcpy(tile.data(), &h, sizeof h);
-    nameAsTileZero(s.dir, tile);
+    eodm::test::nameAsTile(s.dir, 0, tile);
     const std::string path = eodm::Atlas::open(s.dir).tilePath(0);
     const std::string error = errorAtTileZero(s.dir);
     EXPECT_NE(error.find(path), std::string::npos) << c.field << ": " << error;
@@ -264,7 +243,7 @@ TEST(Atlas, TileWhoseFrameLiesIsRefused) {
   const SmallAtlas s = smallAtlas();
   std::mt19937 rng(3);
   const eodmc::AlignedBytes solid = eodmc::compile(eodm::test::randomBoxes(3, 5, 12, 6, rng));
-  nameAsTileZero(s.dir, std::vector<char>(solid.data(), solid.data() + solid.size()));
+  eodm::test::nameAsTile(s.dir, 0, std::vector<char>(solid.data(), solid.data() + solid.size()));
   const std::string error = errorAtTileZero(s.dir);
   EXPECT_NE(error.find(eodm::Atlas::open(s.dir).tilePath(0) + ": its header's dimension is 3 where"), std::string::npos) << error;
 }
@@ -278,7 +257,7 @@ TEST(Atlas, TileOfAnotherAtlasIsRefusedByItsExtent) {
   options.tileLevels = 4;
   options.halo = 1;
   eodmc::buildAtlas(s.list, other, options);
-  nameAsTileZero(s.dir, readAll(eodm::Atlas::open(other).tilePath(0)));
+  eodm::test::nameAsTile(s.dir, 0, readAll(eodm::Atlas::open(other).tilePath(0)));
   const std::string error = errorAtTileZero(s.dir);
   EXPECT_NE(error.find(eodm::Atlas::open(s.dir).tilePath(0)), std::string::npos) << error;
   EXPECT_NE(error.find("its header's extentHi[0] is 17 where"), std::string::npos) << error;

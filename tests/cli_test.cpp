@@ -17,9 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "eodm/atlas.hpp"
+#include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "lin_reader.hpp"
+#include "atlas_files.hpp"
 #include "eodmc_runner.hpp"
 #include "hollow_world_map.hpp"
 #include "lin_cases.hpp"
@@ -301,6 +304,71 @@ TEST_F(Cli, QueryAndInfoTakeAnAtlasDirectory) {
   const Result plain = run("info " + quote(in("")));
   EXPECT_NE(plain.status, 0);
   EXPECT_TRUE(contains(plain.err, "is a directory")) << plain.err;
+}
+
+// `verify DIR` checks the manifest, then every tile as a map and against its record: a tile of
+// another atlas copied over one's file is refused by its hash, one named by a rewritten manifest
+// by its frame, one whose lists lie (checksums right) by the rebuild; each names the file.
+TEST_F(Cli, VerifyTakesAnAtlasDirectory) {
+  const fs::path src = writeInput("map.lin", k2D);
+  const fs::path atlas = out("map.atlas"), other = out("other.atlas");
+  for (const auto& [dir, halo] : {std::make_pair(atlas, "1"), std::make_pair(other, "2")}) {
+    const Result built = run("atlas build " + quote(src) + " -o " + quote(dir) + " --tile-size 4 --halo " + halo + " -q");
+    ASSERT_EQ(built.status, 0) << built.err;
+  }
+  Result r = run("verify " + quote(atlas));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const eodm::Atlas opened = eodm::Atlas::open(atlas);
+  EXPECT_TRUE(contains(r.out, "manifest    ok (generation 1, " + std::to_string(opened.tileCount()) + " tiles")) << r.out;
+  for (size_t i = 0; i < opened.tileCount(); ++i)
+    EXPECT_TRUE(contains(r.out, opened.tilePath(i) + ", ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "rebuild identical)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "verified " + std::to_string(opened.tileCount()) + " tiles, ")) << r.out;
+  r = run("verify --quick " + quote(atlas));
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_FALSE(contains(r.out, "rebuild")) << r.out;
+
+  const std::string tile0 = opened.tilePath(0), good = slurp(tile0);
+  auto refused = [&](const std::string& file, const std::string& why) {
+    const Result bad = run("verify " + quote(atlas));
+    EXPECT_EQ(bad.status, 1) << bad.out;
+    EXPECT_TRUE(contains(bad.out, "FAILED      " + file + ": ")) << bad.out;
+    EXPECT_TRUE(contains(bad.out, why)) << bad.out;
+    EXPECT_TRUE(contains(bad.err, file)) << bad.err;
+  };
+  const std::string foreign = slurp(eodm::Atlas::open(other).tilePath(0));
+  fs::remove(tile0);
+  spit(tile0, foreign);
+  refused(tile0, "content hash");
+  fs::remove(tile0);
+  spit(tile0, good);
+  const std::string manifest = slurp(atlas / "manifest.eodm-atlas");
+  eodm::test::nameAsTile(atlas.string(), 0, std::vector<char>(foreign.begin(), foreign.end()));
+  refused(eodm::Atlas::open(atlas).tilePath(0), "its header's extentHi[0] is 6 where");
+  // Tile 0's one box grown by a voxel, its box tree and checksums made right again: the geometry
+  // sees it, as for a map.
+  std::vector<char> lying(good.begin(), good.end());
+  auto& h = *reinterpret_cast<eodm::format::Header*>(lying.data());
+  ASSERT_EQ(h.boxCount, 1u);
+  for (eodm::format::SectionId id : {eodm::format::SectionId::Boxes, eodm::format::SectionId::BoxTree}) {
+    eodm::format::SectionEntry& e = h.sections[static_cast<uint32_t>(id) - 1];
+    auto* box = reinterpret_cast<int32_t*>(lying.data() + e.offset);
+    if (box[0] > 0) --box[0];
+    else ++box[2];  // hi x of a 2D box
+    e.crc32c = eodm::crc32c::compute(box, e.size);
+  }
+  h.headerCrc = 0;
+  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+  fs::remove(atlas / "manifest.eodm-atlas");
+  spit(atlas / "manifest.eodm-atlas", manifest);
+  eodm::test::nameAsTile(atlas.string(), 0, lying);
+  refused(eodm::Atlas::open(atlas).tilePath(0), ": byte ");
+  // A damaged manifest is named with its byte.
+  std::string damaged = manifest;
+  damaged[200] ^= 1;
+  fs::remove(atlas / "manifest.eodm-atlas");
+  spit(atlas / "manifest.eodm-atlas", damaged);
+  refused((atlas / "manifest.eodm-atlas").string(), "byte 128: record table checksum");
 }
 
 // Without --closest a row is the sphere and check()'s answer, and the summary times check() alone.

@@ -12,6 +12,9 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <iterator>
 #include <fstream>
 #include <random>
 #include <stdexcept>
@@ -19,6 +22,8 @@
 #include <vector>
 
 #include "eodm/atlas_format.hpp"
+#include "eodm/content_hash.hpp"
+#include "eodm/crc32c.hpp"
 #include "eodmc/node_list.hpp"
 #include "oracle.hpp"
 
@@ -121,6 +126,36 @@ inline void writeLinFile(const eodmc::NodeList& list, const std::string& path) {
     out << (digits.empty() ? "0" : digits) << " " << node.depth << "\n";
   }
   if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+// A self-consistent lying atlas: `tile` written under its own content hash in DIR/tiles and the
+// manifest's record `i` rewritten to name it (hash, size, both checksums), as a hostile writer
+// would, so that only the tile's frame or contents can tell.
+inline void nameAsTile(const std::string& dir, size_t i, const std::vector<char>& tile) {
+  namespace fmt = eodm::format;
+  const fmt::ContentHash hash = fmt::contentHash(tile.data(), tile.size());
+  const std::string path = dir + "/" + fmt::kTilesDirectory + "/" + fmt::toHex(hash) + ".eodm";
+  std::remove(path.c_str());
+  std::ofstream(path, std::ios::binary).write(tile.data(), static_cast<std::streamsize>(tile.size()));
+  const std::string manifest = dir + "/" + fmt::kManifestName;
+  std::vector<char> m;
+  {
+    std::ifstream in(manifest, std::ios::binary);
+    m.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  fmt::AtlasHeader h;
+  std::memcpy(&h, m.data(), sizeof h);
+  fmt::TileRecord r;
+  const size_t at = h.headerSize + i * h.recordSize;
+  std::memcpy(&r, m.data() + at, sizeof r);
+  r.hashLo = hash.lo, r.hashHi = hash.hi, r.byteSize = tile.size();
+  std::memcpy(m.data() + at, &r, sizeof r);
+  h.recordsCrc = eodm::crc32c::compute(m.data() + h.headerSize, size_t{h.tileCount} * h.recordSize);
+  h.headerCrc = 0;
+  h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+  std::memcpy(m.data(), &h, sizeof h);
+  std::remove(manifest.c_str());  // a new file: a mapped one is never rewritten
+  std::ofstream(manifest, std::ios::binary).write(m.data(), static_cast<std::streamsize>(m.size()));
 }
 
 }  // namespace eodm::test

@@ -1,7 +1,9 @@
 // eodmc verify: everything Map::open can check — header, every section's checksum, every
 // stored index, the black set and the bounds against the boxes — then the rebuild from the map's
 // own boxes, compared byte for byte (map_rebuild.hpp): a report, for a map that is about to be
-// shipped or was just received.
+// shipped or was just received. For an atlas directory: the manifest as Atlas::open checks it,
+// then every tile as the atlas checks it when mapping it (its size and content hash against its
+// record, its frame against the manifest's) and as a map (docs/atlas.md, "Errors").
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -10,6 +12,8 @@
 #include "command.hpp"
 #include "max_memory_option.hpp"
 #include "progress_line.hpp"
+#include "eodm/atlas.hpp"
+#include "eodm/atlas_format.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
@@ -25,7 +29,8 @@ namespace {
 class VerifyCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    addInputFile(cmd, "map", path_, ".eodm file, or a zstd-packed one", FileKind::CompiledMap)->required();
+    addInputFile(cmd, "map", path_, ".eodm file, a zstd-packed one, or an atlas directory (every tile)", FileKind::MapOrAtlas)
+        ->required();
     cmd.add_flag("--quick", quick_,
                  "skip the rebuild: checksums, indices, black set and bounds only (a fraction of the time)");
     cmd.add_option("--threads", threads_, "worker threads for the rebuild, 0: one per core")
@@ -49,6 +54,7 @@ class VerifyCommand : public Command {
 
  private:
   int verify() {
+    if (isAtlasDirectory(path_)) return verifyAtlas();
     const Clock::time_point start = Clock::now();
     const AlignedBytes bytes = readMapFile(path_);  // unpacks a packed file
     std::printf("map         %s%s\n", path_.c_str(), isPacked() ? " (zstd-packed)" : "");
@@ -68,24 +74,67 @@ class VerifyCommand : public Command {
     if (!quick_) {
       const MemoryWatch watch(maxMemory_.bytes(), path_,
                               MemoryWatch::Wording{"eodmc verify's rebuild", "raise --max-memory", kFailed});
-      ProgressLine progress("eodmc verify", true);
-      RebuildOptions options;
-      options.threads = threads_;
-      options.maxMemory = maxMemory_.bytes();
-      options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
-      RebuildComparison c;
-      try {
-        c = rebuildAndCompare(bytes.data(), bytes.size(), path_, options);
-      } catch (...) {
-        progress.clear();
-        throw;
-      }
-      progress.clear();
+      const RebuildComparison c = rebuild(bytes.data(), bytes.size(), path_);
       if (!c.identical) return failed(path_ + ": " + c.difference + ": not the map its own boxes build");
       std::printf("rebuild     ok (identical to the map its %llu obstacle nodes and recorded options build, %.3f s)\n",
                   static_cast<unsigned long long>(c.obstacleNodes), c.seconds);
     }
     std::printf("verified %zu bytes in %.3f s\n", bytes.size(), secondsSince(start));
+    return 0;
+  }
+
+  RebuildComparison rebuild(const unsigned char* data, size_t size, const std::string& name) const {
+    ProgressLine progress("eodmc verify", true);
+    RebuildOptions options;
+    options.threads = threads_;
+    options.maxMemory = maxMemory_.bytes();
+    options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
+    try {
+      RebuildComparison c = rebuildAndCompare(data, size, name, options);
+      progress.clear();
+      return c;
+    } catch (...) {
+      progress.clear();
+      throw;
+    }
+  }
+
+  // The manifest, then tile by tile in record order: mapped as a query maps it (Map::open, its
+  // size and content hash, its frame), then Verify::Full and the rebuild over the mapped bytes.
+  // One tile mapped at a time. The first bad file ends it, named by its FAILED line.
+  int verifyAtlas() {
+    const Clock::time_point start = Clock::now();
+    std::printf("atlas       %s\n", path_.c_str());
+    eodm::AtlasOptions options;
+    options.checkTileHashes = true;
+    options.maxMappedBytes = 1;  // each tile unmapped when the next is mapped
+    const eodm::Atlas atlas = eodm::Atlas::open(path_, options);
+    const eodm::format::AtlasHeader& h = atlas.header();
+    std::printf("manifest    ok (generation %llu, %zu tiles, header checksum 0x%08x, records crc32c 0x%08x)\n",
+                static_cast<unsigned long long>(atlas.generation()), atlas.tileCount(), h.headerCrc, h.recordsCrc);
+    const MemoryWatch watch(quick_ ? 0 : maxMemory_.bytes(), path_,
+                            MemoryWatch::Wording{"eodmc verify's rebuild", "raise --max-memory", kFailed});
+    uint64_t bytes = 0;
+    for (size_t i = 0; i < atlas.tileCount(); ++i) {
+      const std::string tile = atlas.tilePath(i);
+      const eodm::Map& map = atlas.tileMap(i);  // throws naming the file and the field
+      const eodm::Map full = eodm::Map::view(map.data(), map.byteSize(), eodm::OpenOptions{eodm::Verify::Full, tile.c_str()});
+      std::string rebuilt;
+      if (!quick_) {
+        const RebuildComparison c = rebuild(static_cast<const unsigned char*>(map.data()), map.byteSize(), tile);
+        if (!c.identical) return failed(tile + ": " + c.difference + ": not the map its own boxes build");
+        rebuilt = "; rebuild identical";
+      }
+      const eodm::format::TileRecord& r = atlas.tile(i);
+      std::string place = std::to_string(r.index[0]) + "," + std::to_string(r.index[1]);
+      if (atlas.dimension() == 3) place += "," + std::to_string(r.index[2]);
+      std::printf("tile %-6zu ok (%s: %s, %llu bytes; its hash and frame as the manifest says; indices and geometry, %u box%s%s)\n",
+                  i, place.c_str(), tile.c_str(), static_cast<unsigned long long>(map.byteSize()), full.header().boxCount,
+                  full.header().boxCount == 1 ? "" : "es", rebuilt.c_str());
+      bytes += map.byteSize();
+    }
+    std::printf("verified %zu tiles, %llu bytes in %.3f s\n", atlas.tileCount(), static_cast<unsigned long long>(bytes),
+                secondsSince(start));
     return 0;
   }
 
