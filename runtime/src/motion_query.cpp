@@ -1,8 +1,10 @@
 // Motion checks (docs/math.md §11): a sphere of radius r swept along a segment. A piece whose
 // bounding ball one collision check proves free is free; other pieces are halved, down to
 // pieces of at most 2 voxels, which are solved exactly against every box within reach, found in
-// the box tree. The work is bounded by the segment's length inside the extent.
+// the box tree. The work is bounded by the segment's length inside the extent. The walk itself
+// is swept_sphere.hpp's, which eodm::Atlas shares; this file solves against one map's boxes.
 #include "query_engine.hpp"
+#include "swept_sphere.hpp"
 
 namespace eodm {
 
@@ -230,123 +232,47 @@ double QueryEngine<D>::firstContactInTree(const Segment& s, double from, double 
   return best;
 }
 
+namespace {
+
+// What the walk of swept_sphere.hpp asks of one map, in voxels.
 template <int D>
-double QueryEngine<D>::contactAlong(const Segment& s, double exit, double length, bool anyContact) const {
-  // An L1 check of radius R at v (voxels): Free proves dist_L1(v) > R, Collision dist_L1(v) <= R.
-  auto checkL1 = [&](const double* v, double R) {
-    Pending q;
-    for (int a = 0; a < D; ++a) q.v[a] = std::min(std::max(v[a], double(m.extentLo[a])), double(m.extentHi[a]));
-    cellOf(q.v, q.cell);
+struct MapSweep {
+  const QueryEngine<D>& e;
+
+  // An L1 check of radius R at v: Free proves dist_L1(v) > R, Collision dist_L1(v) <= R.
+  Status checkL1(const double* v, double R) const {
+    typename QueryEngine<D>::Pending q;
+    for (int a = 0; a < D; ++a) q.v[a] = std::min(std::max(v[a], double(e.m.extentLo[a])), double(e.m.extentHi[a]));
+    e.cellOf(q.v, q.cell);
     q.rInHalfVoxels = 2.0 * R;
-    return decide(q);
-  };
-  // In L2 the check of the ball itself, radius r plus half the piece's length (§8: the lists
-  // answer it about as fast as L1's check, and it proves far more pieces free than L1's ball of
-  // sqrt(D) r plus half the L1 length, which holds it).
-  auto checkL2 = [&](const double* v, double R) {
+    return e.decide(q);
+  }
+  // The round sphere's check (§8: the lists answer it about as fast as L1's check).
+  Status checkL2(const double* v, double R) const {
     double w[D];
-    for (int a = 0; a < D; ++a) w[a] = std::min(std::max(v[a], double(m.extentLo[a])), double(m.extentHi[a]));
-    return checkEuclideanAt(w, R);
-  };
-  const bool l2 = s.metric == Metric::Euclidean;
-  auto farther = [&](const double* v, double R) { return checkL1(v, R) == Status::Free; };
-  // A piece lies in the L1 ball of radius half its L1 length around its middle, and a sphere of
-  // radius r in L1's ball of radius r (sqrt(D) r for L2's, §8): its swept sphere is free where
-  // an L1 check of the sum is.
-  const double widen = s.metric == Metric::L1 ? 1.0 : std::sqrt(double{D}) * (1 + 1e-12);
-  double l1Length = 0;
-  for (int a = 0; a < D; ++a) l1Length += std::fabs(s.dir[a]);
-  // The start first: a planner's motions begin at valid states, and one that does not is
-  // answered by one sphere check.
-  // The sphere at v (voxels) touches, exactly: dist <= r.
-  auto touches = [&](const double* v) { return (l2 ? checkL2(v, s.r) : checkL1(v, s.r)) == Status::Collision; };
-  // The piece of half length `half` (in the metric) and half L1 length `halfL1` around v is
-  // proven free.
-  auto pieceFree = [&](const double* v, double half, double halfL1) {
-    return l2 ? checkL2(v, s.r + half + s.slack) == Status::Free : farther(v, widen * s.r + halfL1 + s.slack);
-  };
-  if (!pieceFree(s.a, 0.0, 0.0)) {
-    if (touches(s.a)) return 0.0;  // dist_L2 <= dist_L1 <= r
-    if (firstContactInTree(s, 0.0, 0.0) <= 0.0) return 0.0;
+    for (int a = 0; a < D; ++a) w[a] = std::min(std::max(v[a], double(e.m.extentLo[a])), double(e.m.extentHi[a]));
+    return e.checkEuclideanAt(w, R);
   }
-  struct Piece {
-    double t0, t1;
-  };
-  Piece stack[128];
-  int top = 0;
-  stack[top++] = {0.0, exit};
-  while (top > 0) {
-    const Piece p = stack[--top];
-    const double half = 0.5 * (p.t1 - p.t0) * length;  // voxels, in the metric
-    double mid[D];
-    for (int a = 0; a < D; ++a) mid[a] = s.a[a] + 0.5 * (p.t0 + p.t1) * s.dir[a];
-    if (pieceFree(mid, half, 0.5 * (p.t1 - p.t0) * l1Length)) continue;
-    // Asked only whether the motion touches: a sphere in contact at the middle says so.
-    const double t = 0.5 * (p.t0 + p.t1);
-    if (anyContact && touches(mid)) return t;
-    if (half <= kLeafHalfLength || top + 2 > static_cast<int>(sizeof stack / sizeof stack[0])) {
-      const double c = firstContactThroughNodes(s, p.t0, p.t1);
-      if (c <= p.t1) return c;
-      continue;
-    }
-    // The first half is taken first, so that the first contact found is the least.
-    stack[top++] = {t, p.t1};
-    stack[top++] = {p.t0, t};
+  // Every box of the map is in it: the nodes along the span name the nearest ones.
+  double exact(const detail::SweptSphere<D>& s, double from, double to, const double*, double) const {
+    return from == to ? e.firstContactInTree(s, from, to) : e.firstContactThroughNodes(s, from, to);
   }
-  return kInf;
-}
+};
+
+}  // namespace
 
 template <int D>
 Motion QueryEngine<D>::firstContact(const double* from, const double* to, double r, Metric metric,
                                     bool anyContact) const {
-  Motion out;
-  Segment s;
-  s.metric = metric;
-  double exit = 1.0;  // the segment is in the closed extent for t in [0, exit]
-  for (int a = 0; a < D; ++a) {
-    s.a[a] = (from[a] - m.origin[a]) * m.invVoxelSize;
-    const double b = (to[a] - m.origin[a]) * m.invVoxelSize;
-    s.dir[a] = b - s.a[a];
-    if (!std::isfinite(s.a[a]) || !std::isfinite(b) || !std::isfinite(s.dir[a])) return out;  // Outside at 0
-    // A start within kBoundarySlack of the extent is on it, as toVoxels() has it.
-    const double lo = m.extentLo[a], hi = m.extentHi[a];
-    if (!(s.a[a] >= lo - kBoundarySlack && s.a[a] <= hi + kBoundarySlack)) return out;
-    if (s.dir[a] > 0) exit = std::min(exit, (hi - s.a[a]) / s.dir[a]);
-    if (s.dir[a] < 0) exit = std::min(exit, (lo - s.a[a]) / s.dir[a]);
-  }
-  exit = std::max(exit, 0.0);
-  if (anyContact && exit < 1.0 && r >= 0) return Motion{Status::Outside, exit};  // leaving the map is not free
-  out.t = 0.0;
-  out.status = Status::Collision;
-  if (!(r >= 0)) return out;  // a NaN or negative radius fails closed
-  s.r = r * m.invVoxelSize;
-  double scale = s.r;
-  for (int a = 0; a < D; ++a) scale = std::max(scale, std::fabs(s.a[a]) + std::fabs(s.dir[a]));
-  s.slack = 1e-12 * (1 + scale);
-  // The whole segment's length, voxels, in the metric. In L2 scaled by the largest component
-  // first: the squares of a segment 1e200 voxels long overflow, and an infinite length would
-  // keep every piece from ever being short enough to solve.
-  double largest = 0, length = 0;
-  for (int a = 0; a < D; ++a) largest = std::max(largest, std::fabs(s.dir[a]));
-  for (int a = 0; a < D; ++a) {
-    const double u = largest > 0 ? s.dir[a] / largest : 0.0;
-    length += metric == Metric::L1 ? std::fabs(s.dir[a]) : u * u;
-  }
-  if (metric == Metric::Euclidean) length = largest * std::sqrt(length);
-  const double contact = contactAlong(s, exit, length, anyContact);
-  if (contact <= exit) {
-    out.t = std::max(contact, 0.0);
-    return out;
-  }
-  if (exit < 1.0) {
-    out.status = Status::Outside;
-    out.t = exit;
-    return out;
-  }
-  out.status = Status::Free;
-  out.t = std::numeric_limits<double>::quiet_NaN();
-  return out;
+  const detail::SweepFrame frame{m.origin, m.invVoxelSize, m.extentLo, m.extentHi};
+  return detail::sweepSphere<D>(MapSweep<D>{*this}, frame, from, to, r, metric, anyContact);
 }
+
+// Used by atlas_motion.cpp, which solves a span against each tile's boxes.
+template double QueryEngine<2>::firstContactInTree(const Segment&, double, double) const;
+template double QueryEngine<3>::firstContactInTree(const Segment&, double, double) const;
+template double QueryEngine<2>::firstContactThroughNodes(const Segment&, double, double) const;
+template double QueryEngine<3>::firstContactThroughNodes(const Segment&, double, double) const;
 
 Motion Map::firstContact(const double* from, const double* to, double r, Metric metric) const {
   return s_.dimension == 2 ? QueryEngine<2>(*this).firstContact(from, to, r, metric)

@@ -22,6 +22,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
+#include "swept_sphere.hpp"
 
 namespace eodm {
 
@@ -757,9 +758,10 @@ struct QueryEngine {
   void searchFreeInList(const double* v, ListView l, uint64_t code, int height, FreeSearch& s) const;
   void searchFree(const double* v, uint64_t code, int height, FreeSearch& s) const;
 
-  // The distance in voxels from v (inside the extent) to the nearest free point, which goes to
-  // `nearest` (voxels) when finite; +inf when the extent holds no free point.
-  double freeDistanceInVoxels(const double* v, Metric metric, double* nearest) const;
+  // The distance in voxels from v to the nearest free point, which goes to `nearest` (voxels)
+  // when finite; +inf when the extent holds no free point nearer than `bound`. v may lie
+  // anywhere in the world, also off the extent (an atlas asking a neighbouring tile).
+  double freeDistanceInVoxels(const double* v, Metric metric, double* nearest, double bound = kInf) const;
   // The Morton code of the aligned cube of edge 2^height holding voxel `cell`.
   static uint64_t cubeCode(const uint32_t* cell, int height);
 
@@ -773,8 +775,6 @@ struct QueryEngine {
   // leads into free voxels only, otherwise the direction to the first of them (docs/math.md
   // §10, "ties"). False when none is free.
   bool surfaceDirection(const double* v, double* dir) const;
-  // Whether the ray from surface point v along dir enters only free voxels.
-  bool leadsIntoFree(const double* v, const double* dir) const;
 
   // closest()'s answer completed inside an obstacle: the signed distance and the nearest free
   // point (world units) in place of p.
@@ -782,20 +782,9 @@ struct QueryEngine {
 
   // --- Motion checks (motion_query.cpp, docs/math.md §11) ---
 
-  // A sphere of radius r (voxels) at a + t dir (voxels), t in [0, 1].
-  struct Segment {
-    double a[D];
-    double dir[D];
-    double r;
-    Metric metric;
-    // Distances within this of r count as contact: the rounding error of a + t dir, so that a
-    // touching motion is never missed (voxels, 1e-12 of the coordinates' scale).
-    double slack;
-  };
-
-  // Pieces of a segment at most twice this long (voxels) are solved exactly against the box
-  // tree; longer ones that a check does not prove free are halved.
-  static constexpr double kLeafHalfLength = 1.0;
+  // A sphere of radius r (voxels) at a + t dir (voxels), t in [0, 1] (swept_sphere.hpp, whose
+  // walk along the segment Map and Atlas share).
+  using Segment = detail::SweptSphere<D>;
 
   // The least t in [from, to] at which the sphere touches the box [lo, hi], or +inf.
   static double firstContactWithBox(const double* lo, const double* hi, const Segment& s, double from, double to);
@@ -812,9 +801,6 @@ struct QueryEngine {
   // The least t in [from, to], a span of the segment inside node n (entered at `from` through
   // the voxel of code `code`), at which the sphere touches, or +inf.
   double firstContactInNode(const Node& n, uint64_t code, const Segment& s, double from, double to) const;
-  // The least t in [0, exit] at which the sphere touches (the pieces' walk of §11), or +inf;
-  // `length` is the segment's in its metric, voxels.
-  double contactAlong(const Segment& s, double exit, double length, bool anyContact) const;
   Motion firstContact(const double* from, const double* to, double r, Metric metric, bool anyContact = false) const;
 };
 

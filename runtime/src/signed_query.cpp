@@ -3,6 +3,7 @@
 // points of the extent. The file stores nothing for it: the nodes already say which space is
 // white, and the search reads them as closest()'s fallback reads the black ones.
 #include "query_engine.hpp"
+#include "surface_direction.hpp"
 
 namespace eodm {
 
@@ -109,9 +110,11 @@ uint64_t QueryEngine<D>::cubeCode(const uint32_t* cell, int height) {
 }
 
 template <int D>
-double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, double* nearest) const {
+double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, double* nearest, double bound) const {
   FreeSearch s;
   s.metric = metric;
+  s.best = bound;  // only free points nearer than this are looked for
+  for (int a = 0; a < D; ++a) s.point[a] = v[a];
   // Each split divides a cube holding more than one node (fewer than the nodes), or a part of
   // a mixed cell that its boxes cover partly (at most a few per listed box and level): far
   // fewer than this in a well-formed file, and linear in the file's size in any.
@@ -119,9 +122,13 @@ double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, doub
   // Near v first: the cube four times the node holding v usually holds free space, and what it
   // finds bounds the answer by `best`. Every nearer free point then lies in the box v +- best,
   // which the at most 2^D aligned cubes of the next edge at least 2 best cover: searching them
-  // is exact. Only when the first cube is all obstacle does the search start at the root.
+  // is exact. Only when the first cube is all obstacle does the search start at the root. (v
+  // off the extent, as an atlas asks a neighbouring tile: the first cube is the one of the
+  // extent's voxel nearest to v.)
+  double w[D];
+  for (int a = 0; a < D; ++a) w[a] = std::min(std::max(v[a], double(m.extentLo[a])), double(m.extentHi[a]));
   uint32_t cell[D];
-  const uint64_t code = voxelOf(v, cell);
+  const uint64_t code = voxelOf(w, cell);
   const int local = std::min<int>(m.levels, __builtin_ctz(nodeOf(code, cell).size) + 2);
   searchFree(v, cubeCode(cell, local), local, s);
   if (std::isfinite(s.best)) {
@@ -143,8 +150,9 @@ double QueryEngine<D>::freeDistanceInVoxels(const double* v, Metric metric, doub
   } else {
     searchFree(v, 0, m.levels, s);
   }
-  for (int a = 0; a < D; ++a) nearest[a] = std::isfinite(s.best) ? s.point[a] : v[a];
-  return s.best;
+  const bool found = s.best < bound;
+  for (int a = 0; a < D; ++a) nearest[a] = found ? s.point[a] : v[a];
+  return found ? s.best : kInf;
 }
 
 template <int D>
@@ -171,59 +179,7 @@ void QueryEngine<D>::signedDistanceBatch(const double* points, size_t n, double*
 
 template <int D>
 bool QueryEngine<D>::surfaceDirection(const double* v, double* dir) const {
-  // Along an axis where v lies on a voxel boundary, the voxels on both sides hold it.
-  bool onBoundary[D];
-  for (int a = 0; a < D; ++a) onBoundary[a] = v[a] == std::floor(v[a]);
-  double first[D] = {};
-  bool any = false;
-  for (int a = 0; a < D; ++a) dir[a] = 0.0;
-  for (int c = 0; c < (1 << D); ++c) {
-    double centre[D];
-    bool valid = true;
-    for (int a = 0; a < D && valid; ++a) {
-      const bool low = (c >> a) & 1;
-      if (low && !onBoundary[a]) valid = false;
-      const double cell = low ? v[a] - 1 : std::floor(v[a]);
-      if (cell < m.extentLo[a] || cell + 1 > m.extentHi[a]) valid = false;
-      centre[a] = cell + 0.5;
-    }
-    // A voxel is black or white whole: free when its centre is off every obstacle.
-    if (!valid || distanceInHalfVoxels(centre) == 0.0) continue;
-    for (int a = 0; a < D; ++a) dir[a] += centre[a] - v[a];
-    if (!any)
-      for (int a = 0; a < D; ++a) first[a] = centre[a] - v[a];
-    any = true;
-  }
-  if (!any) return false;
-  if (!leadsIntoFree(v, dir))
-    for (int a = 0; a < D; ++a) dir[a] = first[a];
-  return true;
-}
-
-template <int D>
-bool QueryEngine<D>::leadsIntoFree(const double* v, const double* dir) const {
-  // The voxels the ray v + e dir enters for small e > 0: on an axis where it runs along a voxel
-  // boundary, those on both sides (a point of the boundary is free only if both are).
-  bool any = false;
-  for (int a = 0; a < D; ++a) any |= dir[a] != 0.0;
-  if (!any) return false;
-  for (int c = 0; c < (1 << D); ++c) {
-    double centre[D];
-    bool valid = true;
-    for (int a = 0; a < D && valid; ++a) {
-      const bool low = (c >> a) & 1;
-      const bool boundary = v[a] == std::floor(v[a]);
-      double cell;
-      if (!boundary) cell = std::floor(v[a]), valid = !low;
-      else if (dir[a] > 0) cell = v[a], valid = !low;
-      else if (dir[a] < 0) cell = v[a] - 1, valid = !low;
-      else cell = low ? v[a] - 1 : v[a];
-      centre[a] = cell + 0.5;
-      if (cell < m.extentLo[a] || cell + 1 > m.extentHi[a]) return false;
-    }
-    if (valid && distanceInHalfVoxels(centre) == 0.0) return false;
-  }
-  return true;
+  return detail::surfaceDirection<D>(v, m.extentLo, m.extentHi, [&](const double* centre) { return distanceInHalfVoxels(centre) != 0.0; }, dir);
 }
 
 template <int D>
@@ -240,6 +196,9 @@ template void QueryEngine<2>::completeInside(const double*, Metric, Hit&) const;
 template void QueryEngine<3>::completeInside(const double*, Metric, Hit&) const;
 template bool QueryEngine<2>::surfaceDirection(const double*, double*) const;
 template bool QueryEngine<3>::surfaceDirection(const double*, double*) const;
+// Used by atlas_signed.cpp too.
+template double QueryEngine<2>::freeDistanceInVoxels(const double*, Metric, double*, double) const;
+template double QueryEngine<3>::freeDistanceInVoxels(const double*, Metric, double*, double) const;
 
 double Map::signedDistance(const double* p, Metric metric) const {
   return s_.dimension == 2 ? QueryEngine<2>(*this).signedDistance(p, metric)

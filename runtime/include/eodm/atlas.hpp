@@ -83,13 +83,29 @@ class Atlas {
   bool collides(const double* p, double r, Metric metric = Metric::L1) const;
   // The distance and a nearest obstacle: the tile's own closest() where that tile decides,
   // otherwise the neighbouring tile's nearest box, whose black voxel at the nearest point is
-  // the node (depth levels()). signedDistance is the distance (0 inside): signed distances
-  // across tiles are not implemented yet.
+  // the node (depth levels()). Inside an obstacle, as Map::closest: signedDistance and point
+  // are the signed distance and a nearest free point, found across tiles as signedDistance().
   Hit closest(const double* p, Metric metric = Metric::L1) const;
+  // As Map::signedDistance (docs/math.md §10): the distance outside obstacles, minus the
+  // distance to the nearest free point of the extent inside one (-inf when there is none), NaN
+  // outside the map; the free point may lie in any tile (docs/atlas.md, "Signed distance").
+  double signedDistance(const double* p, Metric metric = Metric::L1) const;
+  // As Map::gradient, with its tie rule: from the tile whose answer it is, or from closest().
+  bool gradient(const double* p, Metric metric, double* g) const;
 
   void distance(const double* points, size_t n, double* out, Metric metric = Metric::L1) const;
   void check(const double* points, const double* radii, size_t n, Status* out, Metric metric = Metric::L1) const;
   void collides(const double* points, const double* radii, size_t n, bool* out, Metric metric = Metric::L1) const;
+  void signedDistance(const double* points, size_t n, double* out, Metric metric = Metric::L1) const;
+
+  // As Map::firstContact and Map::collides(from, to, r, metric) (docs/math.md §11): a sphere
+  // swept from `from` to `to` across tiles, the same answers for the same input (bad end
+  // points and radii too), the least t of contact within 1e-9 (docs/atlas.md, "Motions").
+  Motion firstContact(const double* from, const double* to, double r, Metric metric = Metric::L1) const;
+  bool collides(const double* from, const double* to, double r, Metric metric) const;
+  void firstContact(const double* from, const double* to, const double* radii, size_t n, Motion* out,
+                    Metric metric) const;
+  void collides(const double* from, const double* to, const double* radii, size_t n, bool* out, Metric metric) const;
 
  private:
   struct Impl;
