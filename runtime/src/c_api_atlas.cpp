@@ -154,4 +154,55 @@ eodm_result eodm_atlas_collides_batch(const eodm_atlas* atlas, const double* poi
       metric);
 }
 
+double eodm_atlas_signed_distance(const eodm_atlas* atlas, const double* p, eodm_metric metric) {
+  return guarded(atlas, kNaN, [&] { return atlas->atlas.signedDistance(p, toMetric(metric)); });
+}
+
+eodm_result eodm_atlas_signed_distance_batch(const eodm_atlas* atlas, const double* points, size_t n, double* out,
+                                             eodm_metric metric) {
+  const bool ok = guarded(atlas, false, [&] {
+    atlas->atlas.signedDistance(points, n, out, toMetric(metric));
+    return true;
+  });
+  if (ok) return EODM_OK;
+  std::fill(out, out + n, kNaN);
+  return EODM_ERROR_BAD_MAP;
+}
+
+int eodm_atlas_gradient(const eodm_atlas* atlas, const double* p, eodm_metric metric, double* g) {
+  const int found = guarded(atlas, -1, [&] { return atlas->atlas.gradient(p, toMetric(metric), g) ? 1 : 0; });
+  if (found < 0) std::fill(g, g + atlas->atlas.dimension(), 0.0);
+  return found;
+}
+
+eodm_motion eodm_atlas_first_contact(const eodm_atlas* atlas, const double* from, const double* to, double r,
+                                     eodm_metric metric) {
+  return guarded(atlas, eodm_motion{EODM_COLLISION, 0.0}, [&] {
+    const eodm::Motion m = atlas->atlas.firstContact(from, to, r, toMetric(metric));
+    return eodm_motion{toC(m.status), m.t};
+  });
+}
+
+int eodm_atlas_collides_motion(const eodm_atlas* atlas, const double* from, const double* to, double r,
+                               eodm_metric metric) {
+  return guarded(atlas, 1, [&] { return atlas->atlas.collides(from, to, r, toMetric(metric)) ? 1 : 0; });
+}
+
+eodm_result eodm_atlas_first_contact_batch(const eodm_atlas* atlas, const double* from, const double* to,
+                                           const double* radii, size_t n, eodm_motion* out, eodm_metric metric) {
+  const size_t d = static_cast<size_t>(atlas->atlas.dimension());
+  for (size_t i = 0; i < n; ++i) {
+    const bool ok = guarded(atlas, false, [&] {
+      const eodm::Motion m = atlas->atlas.firstContact(from + i * d, to + i * d, radii[i], toMetric(metric));
+      out[i] = eodm_motion{toC(m.status), m.t};
+      return true;
+    });
+    if (!ok) {
+      std::fill(out + i, out + n, eodm_motion{EODM_COLLISION, 0.0});
+      return EODM_ERROR_BAD_MAP;
+    }
+  }
+  return EODM_OK;
+}
+
 }  // extern "C"

@@ -250,6 +250,32 @@ static void checkAtlas(const char* eodmc, const char* lin, const char* dir, cons
       CHECK(hits[i] == (s != EODM_FREE), "%dD atlas batch collides %d", d, i);
       const eodm_hit h = eodm_atlas_closest(atlas, p, m);
       CHECK(near(h.distance, want) && h.depth >= 0 && h.depth <= kLevels, "%dD atlas closest %g, map %g", d, h.distance, want);
+      const double sd = eodm_signed_distance(map, p, m);
+      CHECK(near(eodm_atlas_signed_distance(atlas, p, m), sd), "%dD atlas signed distance %.17g, map %.17g", d,
+            eodm_atlas_signed_distance(atlas, p, m), sd);
+      CHECK(near(h.signed_distance, sd), "%dD atlas closest signed distance", d);
+      double g[3] = {0, 0, 0}, gm[3] = {0, 0, 0};
+      CHECK(eodm_atlas_gradient(atlas, p, m, g) == eodm_gradient(map, p, m, gm), "%dD atlas gradient found", d);
+      /* A segment from this point to the next: the same motion, the same first contact. */
+      const double* q = points + ((i + 1) % kAtlasPoints) * d;
+      const eodm_motion want_motion = eodm_first_contact(map, p, q, radii[i] / 4, m);
+      const eodm_motion got_motion = eodm_atlas_first_contact(atlas, p, q, radii[i] / 4, m);
+      CHECK(got_motion.status == want_motion.status &&
+                (got_motion.t == want_motion.t || (isnan(got_motion.t) && isnan(want_motion.t)) ||
+                 fabs(got_motion.t - want_motion.t) <= 1e-9),
+            "%dD atlas motion t %.17g, map %.17g", d, got_motion.t, want_motion.t);
+      CHECK(eodm_atlas_collides_motion(atlas, p, q, radii[i] / 4, m) == eodm_collides_motion(map, p, q, radii[i] / 4, m),
+            "%dD atlas collides motion", d);
+    }
+    double sds[kAtlasPoints];
+    eodm_motion motions[kAtlasPoints];
+    CHECK(eodm_atlas_signed_distance_batch(atlas, points, kAtlasPoints, sds, m) == EODM_OK, "atlas signed batch");
+    CHECK(eodm_atlas_first_contact_batch(atlas, points, points + d, radii, kAtlasPoints - 1, motions, m) == EODM_OK,
+          "atlas motion batch");
+    for (int i = 0; i < kAtlasPoints; ++i) CHECK(sds[i] == eodm_atlas_signed_distance(atlas, points + i * d, m), "signed batch %d", i);
+    for (int i = 0; i + 1 < kAtlasPoints; ++i) {
+      const eodm_motion one = eodm_atlas_first_contact(atlas, points + i * d, points + (i + 1) * d, radii[i], m);
+      CHECK(motions[i].status == one.status && (motions[i].t == one.t || (isnan(one.t) && isnan(motions[i].t))), "motion batch %d", i);
     }
   }
   const double outside[3] = {-1, 1, 1};
@@ -370,7 +396,16 @@ static void checkErrors(const char* work) {
     CHECK(eodm_atlas_closest(atlas, p, EODM_L1).status == EODM_OUTSIDE, "closest on a missing tile");
     CHECK(eodm_atlas_distance_batch(atlas, two, 2, out, EODM_L1) == EODM_ERROR_BAD_MAP && isnan(out[1]), "batch distance");
     CHECK(eodm_atlas_check_batch(atlas, two, r2, 2, s2, EODM_L1) == EODM_ERROR_BAD_MAP && s2[1] == EODM_COLLISION, "batch check");
-    CHECK(eodm_atlas_errors(atlas) == 6, "failed queries counted: %llu", (unsigned long long)eodm_atlas_errors(atlas));
+    CHECK(isnan(eodm_atlas_signed_distance(atlas, p, EODM_L1)), "signed distance on a missing tile");
+    double g[2] = {5, 5};
+    CHECK(eodm_atlas_gradient(atlas, p, EODM_L1, g) == -1 && g[0] == 0 && g[1] == 0, "gradient on a missing tile");
+    const eodm_motion m = eodm_atlas_first_contact(atlas, p, two + 2, 0.5, EODM_L1);
+    CHECK(m.status == EODM_COLLISION && m.t == 0, "motion on a missing tile fails closed");
+    CHECK(eodm_atlas_collides_motion(atlas, p, two + 2, 0.5, EODM_EUCLIDEAN) == 1, "collides motion on a missing tile");
+    eodm_motion ms[2];
+    CHECK(eodm_atlas_first_contact_batch(atlas, two, two, r2, 2, ms, EODM_L1) == EODM_ERROR_BAD_MAP &&
+              ms[1].status == EODM_COLLISION, "batch motion");
+    CHECK(eodm_atlas_errors(atlas) == 11, "failed queries counted: %llu", (unsigned long long)eodm_atlas_errors(atlas));
     eodm_atlas_close(atlas);
   }
 }

@@ -175,6 +175,21 @@ eodm_result eodm_atlas_check_batch(const eodm_atlas* atlas, const double* points
                                    eodm_status* out, eodm_metric metric);
 eodm_result eodm_atlas_collides_batch(const eodm_atlas* atlas, const double* points, const double* radii, size_t n,
                                       unsigned char* out, eodm_metric metric);
+/* The signed distance, its gradient and the motion checks, as the map calls of the same names
+ * (eodm::Atlas::signedDistance, gradient, firstContact). On a failed query: signed distance
+ * NaN, eodm_atlas_gradient() -1 with zeros (else 1, or 0 as eodm_gradient()), a motion
+ * EODM_COLLISION at t 0 and eodm_atlas_collides_motion() 1; the batch forms fill the rest so
+ * and return EODM_ERROR_BAD_MAP. */
+double eodm_atlas_signed_distance(const eodm_atlas* atlas, const double* p, eodm_metric metric);
+eodm_result eodm_atlas_signed_distance_batch(const eodm_atlas* atlas, const double* points, size_t n, double* out,
+                                             eodm_metric metric);
+int eodm_atlas_gradient(const eodm_atlas* atlas, const double* p, eodm_metric metric, double* g);
+eodm_motion eodm_atlas_first_contact(const eodm_atlas* atlas, const double* from, const double* to, double r,
+                                     eodm_metric metric);
+int eodm_atlas_collides_motion(const eodm_atlas* atlas, const double* from, const double* to, double r,
+                               eodm_metric metric);
+eodm_result eodm_atlas_first_contact_batch(const eodm_atlas* atlas, const double* from, const double* to,
+                                           const double* radii, size_t n, eodm_motion* out, eodm_metric metric);
 
 #ifdef __cplusplus
 }
