@@ -1,15 +1,14 @@
-// eodm.Atlas: the runtime's atlas (eodm/atlas.hpp, docs/atlas.md) with the numpy batch calls of
-// eodm.Map, releasing the GIL as they do, and refresh().
+// eodm.Atlas: the runtime's atlas (eodm/atlas.hpp, docs/atlas.md) with eodm.Map's query calls
+// (query_calls.hpp, one template for both), and refresh().
 #include <pybind11/numpy.h>
 
-#include <cmath>
 #include <mutex>
 #include <shared_mutex>
 #include <string>
 
 #include "bindings.hpp"
 #include "eodm/atlas.hpp"
-#include "numpy_batch.hpp"
+#include "query_calls.hpp"
 
 namespace eodm::python {
 
@@ -44,72 +43,15 @@ class PyAtlas {
     return py::make_tuple(l, h);
   }
 
+  const eodm::Atlas& target() const { return atlas_; }
+
+  // Every query releases the GIL and holds the shared lock, even for one point: refresh() may
+  // be waiting in another thread.
   template <class Query>
-  void run(Query query) const {
+  void run(bool, Query query) const {
     py::gil_scoped_release free;
     std::shared_lock<std::shared_mutex> lock(queries_);
     query();
-  }
-
-  py::object distance(const PointArray& points, const std::string& metric) const {
-    const PointBatch b = pointsOf(points, atlas_.dimension());
-    const eodm::Metric m = metricOf(metric);
-    py::array_t<double> out(b.n);
-    double* o = out.mutable_data();
-    run([&] { atlas_.distance(b.data, b.n, o, m); });
-    if (b.single) return py::float_(o[0]);
-    return out;
-  }
-
-  py::object collides(const PointArray& points, const py::object& radii, const std::string& metric) const {
-    const PointBatch b = pointsOf(points, atlas_.dimension());
-    const RadiusBatch r = radiiOf(radii, b.n);
-    const eodm::Metric m = metricOf(metric);
-    py::array_t<bool> out(b.n);
-    bool* o = out.mutable_data();
-    run([&] { atlas_.collides(b.data, r.data, b.n, o, m); });
-    if (b.single) return py::bool_(o[0]);
-    return out;
-  }
-
-  py::object check(const PointArray& points, const py::object& radii, const std::string& metric) const {
-    const PointBatch b = pointsOf(points, atlas_.dimension());
-    const RadiusBatch r = radiiOf(radii, b.n);
-    const eodm::Metric m = metricOf(metric);
-    static_assert(sizeof(eodm::Status) == sizeof(uint8_t));
-    py::array_t<uint8_t> out(b.n);
-    auto* o = reinterpret_cast<eodm::Status*>(out.mutable_data());
-    run([&] { atlas_.check(b.data, r.data, b.n, o, m); });
-    if (b.single) return py::int_(statusCode(o[0]));
-    return out;
-  }
-
-  // As Map.closest: a Closest of arrays, or of scalars and one point.
-  py::object closest(const PointArray& points, const std::string& metric) const {
-    const int d = atlas_.dimension();
-    const PointBatch b = pointsOf(points, d);
-    const eodm::Metric m = metricOf(metric);
-    py::array_t<double> distance(b.n), signedDistance(b.n);
-    py::array_t<double> point({static_cast<py::ssize_t>(b.n), static_cast<py::ssize_t>(d)});
-    py::array_t<int32_t> depth(b.n);
-    py::array_t<uint64_t> code(b.n);
-    double *dist = distance.mutable_data(), *pt = point.mutable_data(), *sd = signedDistance.mutable_data();
-    int32_t* dep = depth.mutable_data();
-    uint64_t* cod = code.mutable_data();
-    run([&] {
-      for (size_t i = 0; i < b.n; ++i) {
-        const eodm::Hit h = atlas_.closest(b.data + d * i, m);
-        dist[i] = h.distance;
-        sd[i] = h.signedDistance;
-        dep[i] = h.depth;
-        cod[i] = h.morton;
-        for (int a = 0; a < d; ++a) pt[d * i + a] = h.found() ? h.point[a] : std::nan("");
-      }
-    });
-    const py::object Closest = py::module_::import("eodm").attr("Closest");
-    if (b.single)
-      return Closest(py::float_(dist[0]), point[py::int_(0)], py::int_(dep[0]), py::int_(cod[0]), py::float_(sd[0]));
-    return Closest(distance, point, depth, code, signedDistance);
   }
 
   std::string repr() const {
@@ -132,9 +74,11 @@ class PyAtlas {
 }  // namespace
 
 void bindAtlas(py::module_& m) {
-  py::class_<PyAtlas>(m, "Atlas",
-                      "An atlas directory (eodmc atlas build): tiles plus a manifest, answering as the single map of "
-                      "the same source. Tiles are mapped on first touch.")
+  py::class_<PyAtlas> atlas(m, "Atlas",
+                            "An atlas directory (eodmc atlas build): tiles plus a manifest, answering as the single map "
+                            "of the same source (every query call of eodm.Map). Tiles are mapped on first touch.");
+  defineQueryCalls(atlas);
+  atlas
       .def(py::init<const std::string&, uint64_t, bool>(), py::arg("dir"), py::kw_only(), py::arg("max_mapped_bytes") = 0,
            py::arg("check_tile_hashes") = true,
            "Maps and checks DIR/manifest.eodm-atlas only. max_mapped_bytes > 0 unmaps the least recently used tiles "
@@ -150,14 +94,6 @@ void bindAtlas(py::module_& m) {
       .def_property_readonly("generation", [](const PyAtlas& p) { return p.atlas().generation(); })
       .def("refresh", &PyAtlas::refresh,
            "Moves to the newest generation (waiting for queries of other threads to end); True when it moved")
-      .def("distance", &PyAtlas::distance, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
-           "As Map.distance")
-      .def("collides", &PyAtlas::collides, py::arg("points"), py::arg("radii"), py::kw_only(), py::arg("metric") = "l1",
-           "As Map.collides")
-      .def("check", &PyAtlas::check, py::arg("points"), py::arg("radii"), py::kw_only(), py::arg("metric") = "l1",
-           "As Map.check")
-      .def("closest", &PyAtlas::closest, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
-           "As Map.closest; signed_distance is the distance (0 inside)")
       .def("__repr__", &PyAtlas::repr);
 }
 

@@ -1,7 +1,6 @@
 // eodm.Map: the runtime over a mapped file or a copy of bytes, with numpy batch calls that
 // release the GIL (docs/python.md).
 #include <cctype>
-#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -10,6 +9,7 @@
 #include "eodm/eodm.hpp"
 #include "eodmc/aligned_bytes.hpp"
 #include "numpy_batch.hpp"
+#include "query_calls.hpp"
 
 namespace eodm::python {
 
@@ -59,132 +59,14 @@ class PyMap {
     return py::make_tuple(l, h);
   }
 
-  py::object distance(const PointArray& points, const std::string& metric) const {
-    const PointBatch b = pointsOf(points, map_.dimension());
-    const eodm::Metric m = metricOf(metric);
-    if (b.single) return py::float_(map_.distance(b.data, m));
-    py::array_t<double> out(b.n);
-    double* o = out.mutable_data();
-    {
-      py::gil_scoped_release free;
-      map_.distance(b.data, b.n, o, m);
-    }
-    return out;
-  }
+  const eodm::Map& target() const { return map_; }
 
-  py::object collides(const PointArray& points, const py::object& radii, const std::string& metric) const {
-    const PointBatch b = pointsOf(points, map_.dimension());
-    const RadiusBatch r = radiiOf(radii, b.n);
-    const eodm::Metric m = metricOf(metric);
-    if (b.single) return py::bool_(map_.collides(b.data, r.data[0], m));
-    py::array_t<bool> out(b.n);
-    bool* o = out.mutable_data();
-    {
-      py::gil_scoped_release free;
-      map_.collides(b.data, r.data, b.n, o, m);
-    }
-    return out;
-  }
-
-  py::object check(const PointArray& points, const py::object& radii, const std::string& metric) const {
-    const PointBatch b = pointsOf(points, map_.dimension());
-    const RadiusBatch r = radiiOf(radii, b.n);
-    const eodm::Metric m = metricOf(metric);
-    if (b.single) return py::int_(statusCode(map_.check(b.data, r.data[0], m)));
-    // The runtime writes its Status bytes straight into the array: they are the module's codes.
-    static_assert(sizeof(eodm::Status) == sizeof(uint8_t));
-    static_assert(static_cast<uint8_t>(eodm::Status::Free) == kFree &&
-                  static_cast<uint8_t>(eodm::Status::Collision) == kCollision &&
-                  static_cast<uint8_t>(eodm::Status::Outside) == kOutside);
-    py::array_t<uint8_t> out(b.n);
-    auto* o = reinterpret_cast<eodm::Status*>(out.mutable_data());
-    {
-      py::gil_scoped_release free;
-      map_.check(b.data, r.data, b.n, o, m);
-    }
-    return out;
-  }
-
-  // A Closest(distance, point, depth, code) of arrays, or of scalars and one point.
-  py::object closest(const PointArray& points, const std::string& metric) const {
-    const int d = map_.dimension();
-    const PointBatch b = pointsOf(points, d);
-    const eodm::Metric m = metricOf(metric);
-    py::array_t<double> distance(b.n), signedDistance(b.n);
-    py::array_t<double> point({static_cast<py::ssize_t>(b.n), static_cast<py::ssize_t>(d)});
-    py::array_t<int32_t> depth(b.n);
-    py::array_t<uint64_t> code(b.n);
-    double *dist = distance.mutable_data(), *pt = point.mutable_data(), *sd = signedDistance.mutable_data();
-    int32_t* dep = depth.mutable_data();
-    uint64_t* cod = code.mutable_data();
-    {
-      py::gil_scoped_release free;
-      for (size_t i = 0; i < b.n; ++i) {
-        const eodm::Hit h = map_.closest(b.data + d * i, m);
-        dist[i] = h.distance;
-        sd[i] = h.signedDistance;
-        dep[i] = h.depth;
-        cod[i] = h.morton;
-        for (int a = 0; a < d; ++a) pt[d * i + a] = h.found() ? h.point[a] : std::nan("");
-      }
-    }
-    const py::object Closest = py::module_::import("eodm").attr("Closest");
-    if (b.single)
-      return Closest(py::float_(dist[0]), point[py::int_(0)], py::int_(dep[0]), py::int_(cod[0]), py::float_(sd[0]));
-    return Closest(distance, point, depth, code, signedDistance);
-  }
-
-  py::object signedDistance(const PointArray& points, const std::string& metric) const {
-    const PointBatch b = pointsOf(points, map_.dimension());
-    const eodm::Metric m = metricOf(metric);
-    if (b.single) return py::float_(map_.signedDistance(b.data, m));
-    py::array_t<double> out(b.n);
-    double* o = out.mutable_data();
-    {
-      py::gil_scoped_release free;
-      map_.signedDistance(b.data, b.n, o, m);
-    }
-    return out;
-  }
-
-  py::object gradient(const PointArray& points, const std::string& metric) const {
-    const int d = map_.dimension();
-    const PointBatch b = pointsOf(points, d);
-    const eodm::Metric m = metricOf(metric);
-    py::array_t<double> out({static_cast<py::ssize_t>(b.n), static_cast<py::ssize_t>(d)});
-    double* o = out.mutable_data();
-    {
-      py::gil_scoped_release free;
-      for (size_t i = 0; i < b.n; ++i) map_.gradient(b.data + d * i, m, o + d * i);
-    }
-    if (b.single) return out[py::int_(0)];
-    return out;
-  }
-
-  // Motion(status, t) for each segment start -> end swept by a sphere of its radius.
-  py::object firstContact(const PointArray& start, const PointArray& end, const py::object& radii,
-                          const std::string& metric) const {
-    const int d = map_.dimension();
-    const PointBatch a = pointsOf(start, d), b = pointsOf(end, d);
-    if (a.n != b.n || a.single != b.single)
-      throw py::value_error("start and end must have the same shape; got " + shapeText(start) + " and " + shapeText(end));
-    const RadiusBatch r = radiiOf(radii, a.n);
-    const eodm::Metric m = metricOf(metric);
-    py::array_t<uint8_t> status(a.n);
-    py::array_t<double> t(a.n);
-    uint8_t* st = status.mutable_data();
-    double* tt = t.mutable_data();
-    {
-      py::gil_scoped_release free;
-      for (size_t i = 0; i < a.n; ++i) {
-        const eodm::Motion motion = map_.firstContact(a.data + d * i, b.data + d * i, r.data[i], m);
-        st[i] = statusCode(motion.status);
-        tt[i] = motion.t;
-      }
-    }
-    const py::object Motion = py::module_::import("eodm").attr("Motion");
-    if (a.single) return Motion(py::int_(st[0]), py::float_(tt[0]));
-    return Motion(status, t);
+  // One point keeps the GIL: releasing it would cost more than the query.
+  template <class Query>
+  void run(bool single, Query query) const {
+    if (single) return query();
+    py::gil_scoped_release free;
+    query();
   }
 
   std::string repr() const {
@@ -224,8 +106,9 @@ void bindMap(py::module_& m) {
   // Where a batch call reads `points` from: the array's own buffer when it is C-contiguous
   // float64 (the zero-copy test).
   m.def("_batch_address", [](const PointArray& a) { return reinterpret_cast<uintptr_t>(a.data()); });
-  py::class_<PyMap>(m, "Map",
-                    "A compiled .eodm map, read-only: exact distances and sphere checks (docs/python.md).")
+  py::class_<PyMap> map(m, "Map", "A compiled .eodm map, read-only: exact distances and sphere checks (docs/python.md).");
+  defineQueryCalls(map);
+  map
       .def_static("open", &PyMap::open, py::arg("path"), py::arg("verify") = "header",
                   "Maps a .eodm file read-only (shared between processes); verify='full' also checks every "
                   "section and proves the geometry (eodm::Verify::Full).")
@@ -239,26 +122,6 @@ void bindMap(py::module_& m) {
       .def_property_readonly("nbytes", [](const PyMap& p) { return p.map().byteSize(); })
       .def_property_readonly("leaf_count", [](const PyMap& p) { return p.map().leafCount(); })
       .def_property_readonly("node_count", [](const PyMap& p) { return p.map().nodeCount(); })
-      .def("distance", &PyMap::distance, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
-           "Exact distance to the nearest obstacle: 0 inside one, inf without obstacles, NaN outside the map.")
-      .def("signed_distance", &PyMap::signedDistance, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
-           "Exact signed distance: the distance outside obstacles, minus the distance to the nearest free point "
-           "inside one, 0 on a surface; NaN outside the map (docs/math.md §10).")
-      .def("collides", &PyMap::collides, py::arg("points"), py::arg("radii"), py::kw_only(),
-           py::arg("metric") = "l1", "radius >= distance (contact collides); True outside the map.")
-      .def("check", &PyMap::check, py::arg("points"), py::arg("radii"), py::kw_only(), py::arg("metric") = "l1",
-           "eodm.FREE, eodm.COLLISION or eodm.OUTSIDE for every point (uint8).")
-      .def("closest", &PyMap::closest, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
-           "Closest(distance, point, depth, code, signed_distance): the nearest surface point (an obstacle point "
-           "outside, a free point inside), the black node at the distance and the signed distance (depth -1 and a "
-           "NaN point where there is none).")
-      .def("gradient", &PyMap::gradient, py::arg("points"), py::kw_only(), py::arg("metric") = "l1",
-           "The signed distance's gradient, a unit vector pointing away from obstacles (outside from a nearest "
-           "obstacle point, inside toward a nearest free point); zeros outside the map or without obstacles.")
-      .def("first_contact", &PyMap::firstContact, py::arg("start"), py::arg("end"), py::arg("radii"), py::kw_only(),
-           py::arg("metric") = "l1",
-           "Motion(status, t) of a sphere swept from start to end: COLLISION with t its first contact, OUTSIDE "
-           "with t where it leaves the map, FREE with t NaN (docs/math.md §11).")
       .def("locational_code", [](const PyMap& p, uint64_t code, int depth) { return p.map().locationalCode(code, depth); },
            py::arg("code"), py::arg("depth"), "The thesis' locational code of a node (closest()'s code and depth).")
       .def("__repr__", &PyMap::repr);

@@ -50,6 +50,37 @@ def test_atlas_answers_as_the_map(tmp_path, d, levels, count, seed, tile, halo):
     assert "Atlas" in repr(atlas)
 
 
+@pytest.mark.parametrize("d,levels,count,seed", [(2, 6, 12, 1), (3, 5, 10, 3)])
+@pytest.mark.parametrize("tile,halo", [(4, 0), (8, 2)])
+def test_atlas_signed_gradient_and_motions_as_the_map(tmp_path, d, levels, count, seed, tile, halo):
+    single, boxes = random_map(tmp_path, d, levels, count, seed)
+    atlas = eodm.Atlas(str(atlas_of(tmp_path, "a.atlas", tmp_path / f"map{d}-{seed}.lin", tile, halo)))
+    rng = np.random.default_rng(seed)
+    points = query_points(boxes, d, 1 << levels, rng, n=60)
+    ends = points[rng.permutation(len(points))]
+    radii = rng.uniform(0, 2, len(points))
+    for metric in ("l1", "euclidean"):
+        want = single.signed_distance(points, metric=metric)
+        assert (want < 0).any()
+        np.testing.assert_allclose(atlas.signed_distance(points, metric=metric), want, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(atlas.closest(points, metric=metric).signed_distance, want, rtol=1e-9, atol=1e-12)
+        assert atlas.signed_distance(points[0], metric=metric) == pytest.approx(want[0], rel=1e-9, abs=1e-12)
+        # Gradients: unit vectors where the map has one (ties may pick another nearest point).
+        g, gm = atlas.gradient(points, metric=metric), single.gradient(points, metric=metric)
+        norm = np.abs(g).sum(axis=1) if metric == "l1" else np.sqrt((g * g).sum(axis=1))
+        has = np.abs(gm).sum(axis=1) > 0
+        np.testing.assert_allclose(norm[has], 1.0, rtol=1e-9)
+        assert (np.abs(g[~has]).sum(axis=1) == 0).all()
+        assert np.mean(np.all(np.abs(g - gm) <= 1e-9, axis=1)) > 0.9
+        got, motion = atlas.first_contact(points, ends, radii, metric=metric), single.first_contact(points, ends, radii, metric=metric)
+        assert np.array_equal(got.status, motion.status)
+        both = ~np.isnan(motion.t)
+        assert np.array_equal(np.isnan(got.t), ~both)
+        np.testing.assert_allclose(got.t[both], motion.t[both], rtol=0, atol=1e-9)
+        one = atlas.first_contact(points[1], ends[1], radii[1], metric=metric)
+        assert one.status == motion.status[1]
+
+
 def test_refresh_moves_to_the_new_generation(tmp_path):
     first, _ = random_map(tmp_path, 3, 5, 10, 7)
     second, _ = random_map(tmp_path, 3, 5, 14, 8)
