@@ -263,8 +263,9 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
 }
 
 // An atlas directory goes where a map goes: `query DIR --in` prints the map's CSV (the distance
-// alone with --closest, as `atlas query`), `info DIR` what `atlas info DIR` prints; the options
-// that need a map are refused, naming the directory, with no output.
+// alone with --closest, as `atlas query`, the signed distance with --signed), `--segments` the
+// map's motions, `info DIR` what `atlas info DIR` prints; the options that need a map are
+// refused, naming the directory, with no output.
 TEST_F(Cli, QueryAndInfoTakeAnAtlasDirectory) {
   const fs::path map = build("map", k2D);
   const fs::path src = in("map.lin");
@@ -285,13 +286,37 @@ TEST_F(Cli, QueryAndInfoTakeAnAtlasDirectory) {
     ASSERT_EQ(closest.status, 0) << closest.err;
     EXPECT_EQ(closest.out, viaAtlas.out);
     EXPECT_EQ(splitLines(closest.out)[0], "x,y,r,status,distance");
+    // --signed: the map's signed distance column, row by row (the map adds its node columns).
+    const Result signedMap = run("query " + quote(map) + " --signed --metric " + metric + " --in " + quote(q));
+    const Result signedAtlas = run("query " + quote(atlas) + " --signed --metric " + metric + " --in " + quote(q));
+    ASSERT_EQ(signedAtlas.status, 0) << signedAtlas.err;
+    const std::vector<std::string> mapRows = splitLines(signedMap.out), atlasRows = splitLines(signedAtlas.out);
+    ASSERT_EQ(atlasRows.size(), mapRows.size());
+    EXPECT_EQ(atlasRows[0], "x,y,r,status,distance");
+    bool inside = false;
+    for (size_t i = 1; i < mapRows.size(); ++i) {
+      const std::string& row = mapRows[i];
+      size_t cut = row.size();
+      for (int comma = 0; comma < 2; ++comma) cut = row.rfind(',', cut - 1);  // drop obstacle,node_depth
+      EXPECT_EQ(atlasRows[i], row.substr(0, cut)) << i;
+      inside |= atlasRows[i].find(",-") != std::string::npos;
+    }
+    EXPECT_TRUE(inside) << "no sphere centre lies inside an obstacle";
+    // --segments: the map's CSV, segments crossing tiles, leaving the map, of no length.
+    const fs::path segments = writeInput("atlas_segments.txt",
+                                         "0.5 0.5 15.5 15.5 0.25\n2 13 14 3 1\n8 8 8 8 0\n3 3 40 3 0.5\n15.9 0.1 0.1 15.9 0\n"
+                                         "5.5 12.5 6 13 2\n1 8 15 8 0.75\n");
+    const Result motionMap = run("query " + quote(map) + " --segments " + quote(segments) + " --metric " + metric);
+    const Result motionAtlas = run("query " + quote(atlas) + " --segments " + quote(segments) + " --metric " + metric);
+    ASSERT_EQ(motionAtlas.status, 0) << motionAtlas.err;
+    EXPECT_EQ(motionAtlas.out, motionMap.out);
   }
   const Result info = run("info " + quote(atlas));
   const Result atlasInfo = run("atlas info " + quote(atlas));
   ASSERT_EQ(info.status, 0) << info.err;
   EXPECT_EQ(info.out, atlasInfo.out);
   EXPECT_TRUE(contains(info.out, "tiles ")) << info.out;
-  for (const char* option : {"--first-hit", "--closest-point", "--signed"}) {
+  for (const char* option : {"--first-hit", "--closest-point"}) {
     const Result r = run("query " + quote(atlas) + " --in " + quote(q) + " " + option);
     EXPECT_NE(r.status, 0) << option;
     EXPECT_TRUE(r.out.empty()) << r.out;

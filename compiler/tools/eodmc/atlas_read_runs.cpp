@@ -79,7 +79,7 @@ int runAtlasQuery(const AtlasQueryArgs& o) {
     std::string row;
     for (int a = 0; a < d; ++a) row += shortest(s.p[a]) + ",";
     row += shortest(s.r) + "," + eodm::toString(status);
-    if (o.closest) row += "," + distanceText(atlas.distance(s.p, metric));
+    if (o.closest) row += "," + distanceText(o.signedDistance ? atlas.signedDistance(s.p, metric) : atlas.distance(s.p, metric));
     rows.push_back(row + "\n");
   }
   Output out(o.out);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "atlas_runs.hpp"
+#include "eodm/atlas.hpp"
 #include "command.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/node_list.hpp"
@@ -213,8 +214,10 @@ void answerRandom(QueryRunner& runner, RandomSpheres& gen, uint64_t count) {
   }
 }
 
-// --segments: one row per swept sphere, its status and first contact (docs/math.md §11).
-int runSegmentQuery(const eodm::Map& map, const QueryArgs& o, eodm::Metric metric) {
+// --segments: one row per swept sphere, its status and first contact (docs/math.md §11), from a
+// map or an atlas (eodm::Atlas has the same motion call).
+template <class Target>
+int runSegmentQuery(const Target& map, const QueryArgs& o, eodm::Metric metric) {
   const int d = map.dimension();
   const std::vector<Segment> segments = readSegmentFile(o.segments, d);
   Output out(o.out);
@@ -247,13 +250,17 @@ int runSegmentQuery(const eodm::Map& map, const QueryArgs& o, eodm::Metric metri
 
 // An atlas directory: the spheres of --in answered by eodm::Atlas, the CSV of a map's.
 int runAtlasDirectoryQuery(const QueryArgs& o) {
-  const char* unsupported = o.random ? "--random" : !o.robot.urdf.empty() ? "--robot" : !o.segments.empty() ? "--segments"
-                            : o.closestPoint ? "--closest-point" : o.signedDistance ? "--signed" : o.firstHit ? "--first-hit" : nullptr;
+  const char* unsupported = o.random ? "--random" : !o.robot.urdf.empty() ? "--robot"
+                            : o.closestPoint ? "--closest-point" : o.firstHit ? "--first-hit" : nullptr;
   if (unsupported)
-    throw std::runtime_error(o.map + ": an atlas directory answers --in [--closest] [--metric]; " + std::string(unsupported) +
-                             " needs a .eodm map");
+    throw std::runtime_error(o.map + ": an atlas directory answers --in [--closest|--signed] [--metric] or --segments; " +
+                             std::string(unsupported) + " needs a .eodm map");
+  if (!o.segments.empty())
+    return runSegmentQuery(eodm::Atlas::open(o.map), o, o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1);
   AtlasQueryArgs args;
-  args.dir = o.map, args.in = o.in, args.out = o.out, args.metric = o.metric, args.closest = o.closest;
+  args.dir = o.map, args.in = o.in, args.out = o.out, args.metric = o.metric;
+  args.closest = o.closest || o.signedDistance;
+  args.signedDistance = o.signedDistance;
   return runAtlasQuery(args);
 }
 
