@@ -1,6 +1,7 @@
 // What an atlas costs against the single map of its source (docs/atlas.md, "Speed"): the same
-// uniform points asked of both in the same process, distance() and collides() in L1 and
-// Euclidean, the two measured in turn round by round; and the first-touch cost, a query that
+// uniform points asked of both in the same process, distance(), collides(), signedDistance()
+// (also at points inside obstacles), gradient() and firstContact() of segments 0.5 world units
+// long, the two measured in turn round by round; and the first-touch cost, a query that
 // maps its tile (opened, size and header checked, and hashed unless --no-hash).
 //
 //   build/bench/eodm_atlas_ratio_bench MAP.eodm ATLAS_DIR... [--points N] [--rounds R] [--radius M]
@@ -9,6 +10,7 @@
 // single map and the atlas, and their ratio; then the median first touch per tile.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -59,21 +61,53 @@ int main(int argc, char** argv) {
     std::mt19937 rng(1);
     std::vector<double> points(n * d), radii(n, radius);
     for (size_t i = 0; i < n * d; ++i) points[i] = std::uniform_real_distribution<double>(lo[i % d], hi[i % d])(rng);
+    // Points inside obstacles (of a larger uniform draw), where the signed distance searches
+    // for free space, and segments of 0.5 world units from the uniform points.
+    std::vector<double> inside, ends(n * d);
+    for (size_t tries = 0; inside.size() < n * d && tries < 50 * n; ++tries) {
+      double p[3];
+      for (int a = 0; a < d; ++a) p[a] = std::uniform_real_distribution<double>(lo[a], hi[a])(rng);
+      if (map.distance(p) == 0) inside.insert(inside.end(), p, p + d);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      double dir[3], norm = 0;
+      for (int a = 0; a < d; ++a) dir[a] = std::normal_distribution<double>()(rng), norm += dir[a] * dir[a];
+      for (int a = 0; a < d; ++a) ends[i * d + a] = points[i * d + a] + 0.5 * dir[a] / std::sqrt(norm);
+    }
     struct Kind {
       const char* name;
-      std::function<double(const eodm::Map&, const double*)> single;
-      std::function<double(const eodm::Atlas&, const double*)> tiled;
+      const std::vector<double>* at;  // the points it is asked at
+      std::function<double(const eodm::Map&, size_t)> single;
+      std::function<double(const eodm::Atlas&, size_t)> tiled;
     };
     const eodm::Metric L1 = eodm::Metric::L1, L2 = eodm::Metric::Euclidean;
+    auto P = [&](size_t i) { return &points[i * d]; };
+    auto I = [&](size_t i) { return &inside[i * d]; };
+    auto E = [&](size_t i) { return &ends[i * d]; };
+    double g[3];
     const std::vector<Kind> kinds = {
-        {"distance, L1", [&](const eodm::Map& m, const double* p) { return m.distance(p, L1); },
-         [&](const eodm::Atlas& a, const double* p) { return a.distance(p, L1); }},
-        {"distance, Euclidean", [&](const eodm::Map& m, const double* p) { return m.distance(p, L2); },
-         [&](const eodm::Atlas& a, const double* p) { return a.distance(p, L2); }},
-        {"collides, L1", [&](const eodm::Map& m, const double* p) { return double(m.collides(p, radius, L1)); },
-         [&](const eodm::Atlas& a, const double* p) { return double(a.collides(p, radius, L1)); }},
-        {"collides, Euclidean", [&](const eodm::Map& m, const double* p) { return double(m.collides(p, radius, L2)); },
-         [&](const eodm::Atlas& a, const double* p) { return double(a.collides(p, radius, L2)); }},
+        {"distance, L1", &points, [&](const eodm::Map& m, size_t i) { return m.distance(P(i), L1); },
+         [&](const eodm::Atlas& a, size_t i) { return a.distance(P(i), L1); }},
+        {"distance, Euclidean", &points, [&](const eodm::Map& m, size_t i) { return m.distance(P(i), L2); },
+         [&](const eodm::Atlas& a, size_t i) { return a.distance(P(i), L2); }},
+        {"collides, L1", &points, [&](const eodm::Map& m, size_t i) { return double(m.collides(P(i), radius, L1)); },
+         [&](const eodm::Atlas& a, size_t i) { return double(a.collides(P(i), radius, L1)); }},
+        {"collides, Euclidean", &points, [&](const eodm::Map& m, size_t i) { return double(m.collides(P(i), radius, L2)); },
+         [&](const eodm::Atlas& a, size_t i) { return double(a.collides(P(i), radius, L2)); }},
+        {"signed, L1", &points, [&](const eodm::Map& m, size_t i) { return m.signedDistance(P(i), L1); },
+         [&](const eodm::Atlas& a, size_t i) { return a.signedDistance(P(i), L1); }},
+        {"signed, Euclidean", &points, [&](const eodm::Map& m, size_t i) { return m.signedDistance(P(i), L2); },
+         [&](const eodm::Atlas& a, size_t i) { return a.signedDistance(P(i), L2); }},
+        {"signed inside, L1", &inside, [&](const eodm::Map& m, size_t i) { return m.signedDistance(I(i), L1); },
+         [&](const eodm::Atlas& a, size_t i) { return a.signedDistance(I(i), L1); }},
+        {"signed inside, Eucl.", &inside, [&](const eodm::Map& m, size_t i) { return m.signedDistance(I(i), L2); },
+         [&](const eodm::Atlas& a, size_t i) { return a.signedDistance(I(i), L2); }},
+        {"gradient, Euclidean", &points, [&](const eodm::Map& m, size_t i) { return double(m.gradient(P(i), L2, g)); },
+         [&](const eodm::Atlas& a, size_t i) { return double(a.gradient(P(i), L2, g)); }},
+        {"motion 0.5, L1", &points, [&](const eodm::Map& m, size_t i) { return m.firstContact(P(i), E(i), radius, L1).t; },
+         [&](const eodm::Atlas& a, size_t i) { return a.firstContact(P(i), E(i), radius, L1).t; }},
+        {"motion 0.5, Eucl.", &points, [&](const eodm::Map& m, size_t i) { return m.firstContact(P(i), E(i), radius, L2).t; },
+         [&](const eodm::Atlas& a, size_t i) { return a.firstContact(P(i), E(i), radius, L2).t; }},
     };
     volatile double sink = 0;
     for (size_t i = 0; i < n; ++i) sink = sink + atlas.distance(&points[i * d]);  // warm: every tile touched
@@ -81,14 +115,16 @@ int main(int argc, char** argv) {
     std::printf("  %-20s %12s %12s %8s\n", "query", "single ns", "atlas ns", "ratio");
     for (const Kind& kind : kinds) {
       std::vector<double> single, tiled;
+      const size_t count = kind.at->size() / d;
+      if (count == 0) continue;
       for (int r = 0; r < rounds; ++r) {
         double s = 0;
         auto t0 = Clock::now();
-        for (size_t i = 0; i < n; ++i) s += kind.single(map, &points[i * d]);
-        single.push_back(nsSince(t0) / n);
+        for (size_t i = 0; i < count; ++i) s += kind.single(map, i);
+        single.push_back(nsSince(t0) / count);
         t0 = Clock::now();
-        for (size_t i = 0; i < n; ++i) s += kind.tiled(atlas, &points[i * d]);
-        tiled.push_back(nsSince(t0) / n);
+        for (size_t i = 0; i < count; ++i) s += kind.tiled(atlas, i);
+        tiled.push_back(nsSince(t0) / count);
         sink = sink + s;
       }
       std::printf("  %-20s %12.1f %12.1f %7.2fx\n", kind.name, median(single), median(tiled), median(tiled) / median(single));

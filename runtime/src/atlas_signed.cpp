@@ -85,34 +85,37 @@ bool AtlasQueries::gradient(const double* p, Metric metric, double* g) const {
   Located q;
   if (!locate(p, q)) return false;
   // Outside obstacles, where the tile decides the distance, its nearest obstacles are the
-  // atlas's: its own gradient (Map::gradient's, from its lists) is the answer.
+  // atlas's: its own gradient (Map::gradient's, from its lists) is the answer. Where it does
+  // not, closest() walks the neighbours once for the distance and a nearest obstacle point.
+  double own;
   {
     const TileUse u = m.use(q.tile);
-    const double own = u->distance(p, metric);
+    own = u->distance(p, metric);
     if (own > 0 && decidedByTile(q, own)) return u->gradient(p, metric, g);
   }
-  // Inside an obstacle (not on its surface) toward the nearest free point, in voxels as
-  // Map::gradient has it (a point a rounding error inside keeps its tiny direction).
   double dir[3] = {0, 0, 0};
   auto normOf = [&](const double* u) {
     double l1 = 0, squares = 0;
     for (int a = 0; a < m.d; ++a) l1 += std::fabs(u[a]), squares += u[a] * u[a];
     return metric == Metric::L1 ? l1 : std::sqrt(squares);
   };
-  const double d = distance(p, metric);
-  bool surface = false;
-  if (d == 0.0) {
+  bool surface = false, inside = own == 0.0;
+  if (!inside) {
+    // Map::gradient's rule on closest()'s answer: away from the nearest obstacle point.
+    const Hit h = closest(p, metric);
+    if (!h.found() || !std::isfinite(h.distance)) return false;
+    inside = h.distance == 0.0;  // on a neighbour's obstacle
+    for (int a = 0; a < m.d; ++a) dir[a] = p[a] - h.point[a];
+    surface = !(normOf(dir) > 0);
+  }
+  if (inside) {
+    // Inside an obstacle (not on its surface) toward the nearest free point, in voxels as
+    // Map::gradient has it (a point a rounding error inside keeps its tiny direction).
     double nearest[3];
     const double free = freeDistance(q, metric, nearest);
     if (!std::isfinite(free)) return false;  // no free point
     for (int a = 0; a < m.d; ++a) dir[a] = nearest[a] - q.v[a];
     surface = !(free > 0) || !(normOf(dir) > 0);
-  } else {
-    // Outside, Map::gradient's rule on closest()'s answer: away from the nearest obstacle point.
-    const Hit h = closest(p, metric);
-    if (!h.found() || !std::isfinite(h.distance)) return false;
-    for (int a = 0; a < m.d; ++a) dir[a] = p[a] - h.point[a];
-    surface = !(normOf(dir) > 0);
   }
   // On a surface the free voxels' rule (docs/math.md §10), each voxel asked of its own tile.
   if (surface) {
