@@ -11,9 +11,9 @@
 // the seed atlases' tiles (fuzz/make_corpus.sh puts them in fuzz/corpus/atlas_tiles/), opened
 // with eodm::Atlas::open, which must accept it too, and asked every query at the corners, the
 // centre and the faces of its extent, just outside, at NaN and infinite coordinates and at
-// points drawn from the input. A tile the records do not name rightly makes that query throw
-// eodm::Error (accepted); whatever the records say, no query may crash, and check() is
-// Outside exactly where distance() is NaN.
+// points drawn from the input (the signed distance, gradient and motions from there too). A
+// tile the records do not name rightly makes that query throw eodm::Error (accepted); whatever
+// the records say, no query may crash, and check() is Outside exactly where distance() is NaN.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -225,6 +225,19 @@ void openAndQuery(const unsigned char* b, size_t size, uint64_t seed) {
         if (known) FUZZ_CHECK(std::isnan(h.distance) == std::isnan(dist), "closest is NaN exactly where distance is");
         FUZZ_CHECK(std::isnan(h.distance) || h.depth <= atlas->levels(), "closest's node is within the levels");
       });
+      tryQuery([&] {
+        const double sd = atlas->signedDistance(p.data(), metric);
+        if (known) FUZZ_CHECK(std::isnan(sd) == std::isnan(dist), "signedDistance is NaN exactly where distance is");
+        double g[3] = {0, 0, 0};
+        if (!atlas->gradient(p.data(), metric, g)) FUZZ_CHECK(g[0] == 0 && g[1] == 0 && g[2] == 0, "no gradient: zeros");
+      });
+      for (double r : {0.0, 0.5 * s, kInf})
+        tryQuery([&] {
+          const double to[3] = {p[0] + 3 * s, p[1] - 2 * s, p[2] + s};
+          const eodm::Motion mo = atlas->firstContact(p.data(), to, r, metric);
+          FUZZ_CHECK(mo.status == eodm::Status::Free ? std::isnan(mo.t) : (mo.t >= 0 && mo.t <= 1), "a motion's t is in [0, 1]");
+          atlas->collides(p.data(), to, r, metric);
+        });
     }
   }
 }
