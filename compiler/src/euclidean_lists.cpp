@@ -6,6 +6,12 @@ namespace eodmc {
 
 namespace {
 
+// How many times a cell is halved, at most, to show that a box is nowhere needed (each half
+// dominated by some kept box). Measured on factoryMapping (docs/benchmarks.md): 1 halving took
+// its parts from 2.75 to 2.20 million entries, 2 to 1.94 at the same build time, 3 to 1.82 at a
+// third more.
+constexpr int kPieceDepth = 2;
+
 // The gap from t to [lo, hi] along one axis.
 int64_t gapTo(int64_t t, int64_t lo, int64_t hi) { return std::max<int64_t>({0, lo - t, t - hi}); }
 
@@ -53,6 +59,26 @@ bool EuclideanLists<D>::nowhereFarther(const HalfBox& x, const HalfBox& y, const
 }
 
 template <int D>
+bool EuclideanLists<D>::dominatedPiecewise(const HalfBox& y, const int64_t* lo, const int64_t* hi, int depth) const {
+  // Each of the cell's 2^D halves (split at the middle of every axis) needs a kept box nowhere
+  // farther than y there, or else each of its own halves does, down to `depth`; the boxes may
+  // differ from piece to piece (docs/math.md §8). Pieces end on half-voxel coordinates, where
+  // nowhereFarther is exact.
+  for (int piece = 0; piece < (1 << D); ++piece) {
+    int64_t plo[D], phi[D];
+    for (int a = 0; a < D; ++a) {
+      const int64_t mid = (lo[a] + hi[a]) / 2;
+      if (piece >> a & 1) plo[a] = mid, phi[a] = hi[a];
+      else plo[a] = lo[a], phi[a] = mid;
+    }
+    bool covered = false;
+    for (size_t k = 0; k < kept_.size() && !covered; ++k) covered = nowhereFarther(kept_[k].box, y, plo, phi);
+    if (!covered && !(depth > 1 && phi[0] - plo[0] >= 2 && dominatedPiecewise(y, plo, phi, depth - 1))) return false;
+  }
+  return true;
+}
+
+template <int D>
 bool EuclideanLists<D>::extend(const int64_t* lo, const int64_t* hi, const std::vector<uint32_t>& listed,
                                std::vector<uint32_t>& extra) {
   extra.clear();
@@ -84,6 +110,7 @@ bool EuclideanLists<D>::extend(const int64_t* lo, const int64_t* hi, const std::
     // A box nowhere farther than y has no larger farthest distance, which rejects most pairs.
     for (size_t k = 0; k < kept_.size() && !dominated; ++k)
       dominated = kept_[k].far <= r.far && nowhereFarther(kept_[k].box, y, lo, hi);
+    if (!dominated && !kept_.empty()) dominated = dominatedPiecewise(y, lo, hi, kPieceDepth);
     if (dominated) continue;
     kept_.push_back({y, r.far});
     if (!std::binary_search(sortedListed_.begin(), sortedListed_.end(), r.box)) {

@@ -40,6 +40,8 @@ class EuclideanLists {
   Ranked rank(uint32_t box, const int64_t* lo, const int64_t* hi) const;
   // x's squared distance is nowhere larger than y's on the cell [lo, hi].
   static bool nowhereFarther(const HalfBox& x, const HalfBox& y, const int64_t* lo, const int64_t* hi);
+  // Some kept box is nowhere farther than y on each half of the cell.
+  bool dominatedPiecewise(const HalfBox& y, const int64_t* lo, const int64_t* hi, int depth) const;
 
   const BoxIndex<D>& index_;
   const size_t maxLength_;
