@@ -1117,6 +1117,32 @@ DecodedPng decodePng(const fs::path& path) {
 // Grids are drawn as their own viewers draw them: a MovingAI map with its first row on top (the
 // benchmark's pictures), a ROS map as its image (map_server and rviz: the image's top row is the
 // highest y, on top). Both maps here hold one obstacle, in the first row's first cell.
+// An atlas directory renders as its single map does: without outlines (an atlas outlines its
+// tiles' leaves) the same pixels, distance field, spheres and nearest points, in both metrics.
+TEST_F(Cli, RenderTakesAnAtlasDirectory) {
+  for (const char* source : {k2D, k3D}) {
+    const bool flat = source == k2D;
+    const fs::path map = build(flat ? "rmap2" : "rmap3", source);
+    const fs::path atlas = out(flat ? "r2.atlas" : "r3.atlas");
+    const Result built = run("atlas build " + quote(in(flat ? "rmap2.lin" : "rmap3.lin")) + " -o " + quote(atlas) +
+                             " --tile-size " + (flat ? "4" : "2") + " --halo " + (flat ? "1" : "0") + " -q");
+    ASSERT_EQ(built.status, 0) << built.err;
+    std::ofstream(out("rq.txt")) << (flat ? "5 12 1.5\n12 3 0.5\n8 8 3\n" : "2 2 2.5 1\n6 6 2.5 0.5\n4 4 4 2\n");
+    const std::string slice = flat ? "" : " --slice z=2.5";
+    for (const char* metric : {"l1", "euclidean"}) {
+      SCOPED_TRACE(std::string(flat ? "2D " : "3D ") + metric);
+      const std::string args = std::string(" --size 64 --no-outlines --metric ") + metric + slice + " --queries " +
+                               quote(out("rq.txt"));
+      const Result single = run("render " + quote(map) + " -o " + quote(out("rm.png")) + args);
+      const Result tiled = run("render " + quote(atlas) + " -o " + quote(out("ra.png")) + args);
+      ASSERT_EQ(single.status, 0) << single.err;
+      ASSERT_EQ(tiled.status, 0) << tiled.err;
+      EXPECT_EQ(slurp(out("ra.png")), slurp(out("rm.png")));
+    }
+    EXPECT_EQ(run("render " + quote(atlas) + " -o " + quote(out("ro.png")) + " --size 64" + slice).status, 0);
+  }
+}
+
 TEST_F(Cli, RenderDrawsGridsAsTheirViewersDo) {
   const fs::path movingAi = writeInput("corner.map", "type octile\nheight 2\nwidth 8\nmap\n@.......\n........\n");
   std::string pgm = "P5\n8 2\n255\n";

@@ -12,6 +12,8 @@
 
 #include "command.hpp"
 #include "query_input.hpp"
+#include "eodm/atlas.hpp"
+#include "eodm/atlas_format.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "compiled_map.hpp"
@@ -34,10 +36,49 @@ std::array<uint8_t, 3> ramp(double t) {
   return c;
 }
 
+// What render asks of a map, and the same of an atlas directory, whose outlines are its tiles'
+// leaves (the tile holding the point, then that tile's leaf there), so tile borders show too.
+struct MapSource {
+  const eodm::Map& map;
+  int dimension() const { return map.dimension(); }
+  double voxelSize() const { return map.voxelSize(); }
+  void extent(double* lo, double* hi) const { map.extent(lo, hi); }
+  double distance(const double* p, eodm::Metric m) const { return map.distance(p, m); }
+  eodm::Status check(const double* p, double r, eodm::Metric m) const { return map.check(p, r, m); }
+  eodm::Hit closest(const double* p, eodm::Metric m) const { return map.closest(p, m); }
+  uint64_t nodeAt(const double* p) const { return map.nodeAt(p); }
+  bool rowsDown() const { return eodm::format::pictureRowsDown(map.header()); }
+};
+
+struct AtlasSource {
+  const eodm::Atlas& atlas;
+  int dimension() const { return atlas.dimension(); }
+  double voxelSize() const { return atlas.voxelSize(); }
+  void extent(double* lo, double* hi) const { atlas.extent(lo, hi); }
+  double distance(const double* p, eodm::Metric m) const { return atlas.distance(p, m); }
+  eodm::Status check(const double* p, double r, eodm::Metric m) const { return atlas.check(p, r, m); }
+  eodm::Hit closest(const double* p, eodm::Metric m) const { return atlas.closest(p, m); }
+  uint64_t nodeAt(const double* p) const {
+    const eodm::format::AtlasHeader& h = atlas.header();
+    uint64_t tile = 0;
+    for (int a = atlas.dimension() - 1; a >= 0; --a) {
+      const double v = (p[a] - atlas.origin()[a]) / atlas.voxelSize();
+      if (!(v >= 0)) return ~uint64_t{0};
+      const int64_t cell = (static_cast<int64_t>(v) >> h.tileLevels) - int64_t{h.tileLo[a]};
+      if (cell < 0 || cell >= int64_t{h.tileDims[a]}) return ~uint64_t{0};
+      tile = tile * h.tileDims[a] + static_cast<uint64_t>(cell);
+    }
+    return tile << 40 ^ atlas.tileMap(tile).nodeAt(p);
+  }
+  // A grid's picture rows as its tiles' maps keep them (every tile has the source's flags).
+  bool rowsDown() const { return atlas.tileCount() > 0 && eodm::format::pictureRowsDown(atlas.tileMap(0).header()); }
+};
+
 class RenderCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed)", FileKind::CompiledMap)->required();
+    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed), or an atlas directory", FileKind::MapOrAtlas)
+        ->required();
     cmd.add_option("-o,--output", output_, "the PNG to write")->required();
     cmd.add_option("--slice", slice_,
                    "3D maps: the slice, as x=VALUE, y=VALUE or z=VALUE (world units; default z through the middle of "
@@ -58,8 +99,18 @@ class RenderCommand : public Command {
 
   int run() override {
     metric_ = metricName_ == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
+    if (isAtlasDirectory(path_)) {
+      const eodm::Atlas atlas = eodm::Atlas::open(path_);
+      return render(AtlasSource{atlas});
+    }
     const AlignedBytes bytes = readMapFile(path_);
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), {eodm::Verify::Header, path_.c_str()});
+    return render(MapSource{map});
+  }
+
+ private:
+  template <class Source>
+  int render(const Source& map) const {
     const Frame f = frameOf(map);
     // The spheres are read, as `eodmc query` reads them, before anything is drawn: a malformed
     // line is an error and no picture.
@@ -108,7 +159,6 @@ class RenderCommand : public Command {
     return 0;
   }
 
- private:
   // The picture's plane: the extent's rectangle across axes u (columns) and v (rows) at
   // coordinate `at` along `normal`, with square pixels of `pixel` world units. Row 0 is the
   // largest v, except where format::pictureRowsDown says otherwise (the viewer's rule too).
@@ -131,7 +181,8 @@ class RenderCommand : public Command {
     }
   };
 
-  Frame frameOf(const eodm::Map& map) const {
+  template <class Source>
+  Frame frameOf(const Source& map) const {
     Frame f;
     const int d = map.dimension();
     map.extent(f.lo, f.hi);
@@ -153,14 +204,15 @@ class RenderCommand : public Command {
     f.pixel = std::max(spanU, spanV) / size_;
     f.width = std::max(1, static_cast<int>(std::ceil(spanU / f.pixel - 1e-9)));
     f.height = std::max(1, static_cast<int>(std::ceil(spanV / f.pixel - 1e-9)));
-    f.rowsDown = eodm::format::pictureRowsDown(map.header());
+    f.rowsDown = map.rowsDown();
     return f;
   }
 
   // Each sphere where it cuts the image plane (an L1 diamond, or a Euclidean circle), green when
   // free, red in collision; a colliding sphere also marks the obstacle point it is nearest to
   // (closest()), projected onto the plane, with a white cross.
-  int drawSpheres(const eodm::Map& map, const std::vector<Sphere>& spheres, RgbImage& img, const Frame& frame) const {
+  template <class Source>
+  int drawSpheres(const Source& map, const std::vector<Sphere>& spheres, RgbImage& img, const Frame& frame) const {
     const int d = map.dimension();
     int drawn = 0;
     auto plot = [&](double wu, double wv, const uint8_t* colour) {
