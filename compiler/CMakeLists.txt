@@ -6,6 +6,10 @@
 add_library(eodm_compiler
   src/atlas_builder.cpp
   src/atlas_directory.cpp
+  src/atlas_plan.cpp
+  src/atlas_plan_make.cpp
+  src/atlas_plan_tile.cpp
+  src/atlas_streamed_build.cpp
   src/atlas_sources.cpp
   src/atlas_sync.cpp
   src/atlas_tile_digest.cpp
@@ -23,6 +27,8 @@ add_library(eodm_compiler
   src/octomap_reader.cpp
   src/pcd_header.cpp
   src/pcd_reader.cpp
+  src/tile_buckets.cpp
+  src/cloud_voxels.cpp
   src/point_cloud_input.cpp
   src/grid_input.cpp
   src/octree.cpp
@@ -73,6 +79,7 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(eodmc
   tools/eodmc/main.cpp
   tools/eodmc/atlas_command.cpp
+  tools/eodmc/atlas_plan_runs.cpp
   tools/eodmc/atlas_read_runs.cpp
   tools/eodmc/atlas_sync_runs.cpp
   tools/eodmc/atlas_write_runs.cpp

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <thread>
 
+#include "atlas_build_steps.hpp"
 #include "atlas_directory.hpp"
 #include "atlas_tile_digest.hpp"
 #include "atlas_tiling.hpp"
@@ -35,6 +36,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+}  // namespace
 
 // A tile's record before its file is known: place, flags, own bounds and source digest.
 fmt::TileRecord recordOf(const TileGrid& g, uint64_t i, const TileSummary& s) {
@@ -86,6 +89,8 @@ bool holdsBytes(const std::string& path, const AlignedBytes& bytes) {
          std::memcmp(there.data(), bytes.data(), bytes.size()) == 0;
 }
 
+namespace {
+
 // Compiles the tiles `wanted` marks, `jobs` at a time, writes each file (unless one of that
 // name holds those bytes already) and fills its record's hash and size.
 void compileTiles(const NodeList& source, const TileGrid& g, const std::vector<bool>& wanted, const std::string& dir,
@@ -136,8 +141,8 @@ void compileTiles(const NodeList& source, const TileGrid& g, const std::vector<b
   result.compiledTiles = order.size();
 }
 
-// The generation of a manifest already in place whose header is sound, else 0 (a build
-// replaces whatever is there).
+}  // namespace
+
 uint64_t currentGeneration(const std::string& dir) {
   try {
     eodm::AtlasOptions quick;
@@ -155,6 +160,8 @@ void countFiles(AtlasResult& result) {
     if (files.insert({r.hashLo, r.hashHi}).second) result.tileBytes += r.byteSize;
   result.distinctFiles = files.size();
 }
+
+namespace {
 
 // Writes the tiles `wanted` marks and publishes generation `generation` of the atlas.
 AtlasResult writeGeneration(const NodeList& source, const TileGrid& g, const std::vector<bool>& wanted,

@@ -35,6 +35,27 @@ uint64_t bitsOf(double v) {
   return w;
 }
 
+
+// The digest of tile i from its pieces' accumulator.
+fmt::ContentHash digestOf(const NodeList& source, const TileGrid& g, uint64_t i, const BuildOptions& build,
+                          const Accumulator& acc) {
+  int64_t t[3];
+  g.position(i, t);
+  std::vector<uint64_t> words{kDigestVersion, fmt::kVersionMajor, fmt::kVersionMinor, uint64_t(g.d), uint64_t(source.levels),
+                              bitsOf(source.voxelSize), source.sourceFlags, bitsOf(source.occupiedThreshold)};
+  for (int a = 0; a < 3; ++a) {
+    words.push_back(bitsOf(source.origin[a]));
+    if (a >= g.d) continue;
+    words.insert(words.end(), {uint64_t(t[a]), uint64_t(g.ownLo(a, t[a])), uint64_t(g.ownHi(a, t[a])),
+                               uint64_t(g.reachLo(a, t[a])), uint64_t(g.reachHi(a, t[a])), g.extentLoOf(a, t[a]),
+                               g.extentHiOf(a, t[a])});
+  }
+  words.insert(words.end(), {build.maxListLength, uint64_t(int64_t(build.maxSplitLevels)), build.maxLongListLength,
+                             build.maxBrickListLength, uint64_t(int64_t(build.maxMixedLevels)), build.maxMixedBricks});
+  words.insert(words.end(), {acc.pieces, acc.a, acc.b});
+  return fmt::contentHash(words.data(), words.size() * sizeof(uint64_t));
+}
+
 }  // namespace
 
 std::vector<TileSummary> summarizeTiles(const NodeList& source, const TileGrid& g, const BuildOptions& build) {
@@ -46,24 +67,21 @@ std::vector<TileSummary> summarizeTiles(const NodeList& source, const TileGrid& 
     g.position(piece.tile, t);
     out[piece.tile].own.add(g, t, piece);
   });
-  std::vector<uint64_t> words;
-  for (uint64_t i = 0; i < g.count; ++i) {
-    int64_t t[3];
-    g.position(i, t);
-    words.assign({kDigestVersion, fmt::kVersionMajor, fmt::kVersionMinor, uint64_t(g.d), uint64_t(source.levels),
-                  bitsOf(source.voxelSize), source.sourceFlags, bitsOf(source.occupiedThreshold)});
-    for (int a = 0; a < 3; ++a) {
-      words.push_back(bitsOf(source.origin[a]));
-      if (a >= g.d) continue;
-      words.insert(words.end(), {uint64_t(t[a]), uint64_t(g.ownLo(a, t[a])), uint64_t(g.ownHi(a, t[a])),
-                                 uint64_t(g.reachLo(a, t[a])), uint64_t(g.reachHi(a, t[a])), g.extentLoOf(a, t[a]),
-                                 g.extentHiOf(a, t[a])});
-    }
-    words.insert(words.end(), {build.maxListLength, uint64_t(int64_t(build.maxSplitLevels)), build.maxLongListLength,
-                               build.maxBrickListLength, uint64_t(int64_t(build.maxMixedLevels)), build.maxMixedBricks});
-    words.insert(words.end(), {acc[i].pieces, acc[i].a, acc[i].b});
-    out[i].source = fmt::contentHash(words.data(), words.size() * sizeof(uint64_t));
-  }
+  for (uint64_t i = 0; i < g.count; ++i) out[i].source = digestOf(source, g, i, build, acc[i]);
+  return out;
+}
+
+TileSummary summarizeTile(const NodeList& source, const TileGrid& g, uint64_t i, const BuildOptions& build) {
+  Accumulator acc;
+  TileSummary out;
+  int64_t t[3];
+  g.position(i, t);
+  forEachPiece(source, g, [&](const TilePiece& piece) {
+    if (piece.tile != i) return;
+    addBox(acc, piece.lo, piece.hi);
+    out.own.add(g, t, piece);
+  });
+  out.source = digestOf(source, g, i, build, acc);
   return out;
 }
 

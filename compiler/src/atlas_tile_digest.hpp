@@ -27,4 +27,8 @@ struct TileSummary {
 // One walk over the source: every tile's digest and own bounds.
 std::vector<TileSummary> summarizeTiles(const NodeList& source, const TileGrid& g, const BuildOptions& build);
 
+// Tile i's alone, from a source that holds (at least) all of that tile's pieces: what
+// summarizeTiles gives tile i of the whole world, from the tile's own list.
+TileSummary summarizeTile(const NodeList& source, const TileGrid& g, uint64_t i, const BuildOptions& build);
+
 }  // namespace eodmc

@@ -100,6 +100,27 @@ void forEachPiece(const NodeList& source, const TileGrid& g, Visit&& visit) {
   }
 }
 
+// Calls visit(tile) for every tile whose reach holds the voxel v (forEachPiece's pieces of a
+// one-voxel node, without the node): where a point cloud's streamed plan buckets a point.
+template <class Visit>
+void forEachTileReaching(const TileGrid& g, const uint32_t* v, Visit&& visit) {
+  int64_t from[3] = {0, 0, 0}, to[3] = {0, 0, 0};
+  for (int a = 0; a < g.d; ++a) {
+    from[a] = std::max<int64_t>(g.lo[a], ((int64_t{v[a]} - g.halo) >> g.k) - 1);
+    to[a] = std::min<int64_t>(int64_t{g.lo[a]} + g.dims[a] - 1, ((int64_t{v[a]} + 1 + g.halo) >> g.k) + 1);
+    while (from[a] <= to[a] && !(g.reachLo(a, from[a]) <= v[a] && v[a] < g.reachHi(a, from[a]))) ++from[a];
+    while (to[a] >= from[a] && !(g.reachLo(a, to[a]) <= v[a] && v[a] < g.reachHi(a, to[a]))) --to[a];
+    if (from[a] > to[a]) return;
+  }
+  int64_t t[3] = {from[0], from[1], from[2]};
+  while (true) {
+    visit(g.index(t));
+    int a = 0;
+    while (a < g.d && ++t[a] > to[a]) t[a] = from[a], ++a;
+    if (a == g.d) break;
+  }
+}
+
 // What a tile's record says of its own obstacles, gathered piece by piece: the bounding box of
 // the pieces' parts inside the tile's own part.
 struct OwnBounds {

@@ -14,6 +14,7 @@
 #include "input_checks.hpp"
 #include "memory_budget.hpp"
 #include "option_table.hpp"
+#include "cloud_voxels.hpp"
 #include "pcd_reader.hpp"
 #include "voxel_rays.hpp"
 
@@ -26,11 +27,8 @@ namespace {
 constexpr int kOffsetBits = 21;
 constexpr int64_t kReach = int64_t{1} << (kOffsetBits - 1);
 constexpr uint64_t kOffsetMask = (uint64_t{1} << kOffsetBits) - 1;
-constexpr int64_t kMaxEdge = int64_t{1} << eodm::format::kMaxLevels;
 // Coordinates beyond 2^40 voxels of 0 leave no world (eodm/world_units.hpp).
 constexpr double kFarthest = 0x1p40;
-
-using Voxel = std::array<int64_t, 3>;
 
 [[noreturn]] void fail(const std::string& where, const std::string& why) { throw InputError(where + ": " + why); }
 
@@ -52,40 +50,6 @@ Voxel unpack(uint64_t code, const Voxel& ref) {
   return v;
 }
 
-// Voxels [lo, hi) per axis.
-struct VoxelBox {
-  Voxel lo, hi;
-  bool holds(const Voxel& v) const {
-    for (int a = 0; a < 3; ++a)
-      if (v[a] < lo[a] || v[a] >= hi[a]) return false;
-    return true;
-  }
-};
-
-// The voxels a --bbox touches (floor of its low corner to ceiling of its high one).
-VoxelBox bboxVoxels(const std::string& path, const std::array<double, 6>& box, double r) {
-  VoxelBox b{};
-  for (int a = 0; a < 3; ++a) {
-    const double lo = box[a] / r, hi = box[a + 3] / r;
-    if (!std::isfinite(lo) || !std::isfinite(hi) || !(box[a] < box[a + 3]))
-      fail(path, std::string("--bbox: need ") + "xyz"[a] + "min < " + "xyz"[a] + "max, both finite");
-    if (!(std::fabs(lo) < kFarthest && std::fabs(hi) < kFarthest))
-      fail(path, "--bbox lies beyond 2^40 voxels of the resolution from 0");
-    b.lo[a] = static_cast<int64_t>(std::floor(lo));
-    b.hi[a] = std::max(static_cast<int64_t>(std::ceil(hi)), b.lo[a] + 1);
-    if (b.hi[a] - b.lo[a] > kMaxEdge)
-      fail(path, "--bbox spans " + std::to_string(b.hi[a] - b.lo[a]) + " voxels along " + "xyz"[a] +
-                     ", more than the 65536 a map holds");
-  }
-  return b;
-}
-
-int log2Ceil(uint64_t v) {
-  int l = 0;
-  while ((uint64_t{1} << l) < v) ++l;
-  return l;
-}
-
 // What the cloud's points made, before the map's world is chosen.
 struct Binned {
   std::unordered_map<uint64_t, uint32_t> counts;  // voxel (pack) -> points in it
@@ -102,14 +66,7 @@ Binned binPoints(PcdReader& reader, const std::string& path, double r, const std
   const uint64_t voxelLimit = maxMemory ? maxMemory / kBytesPerCloudVoxel : UINT64_MAX;
   b.file = reader.read([&](const PcdPoint* points, size_t n) {
     for (size_t i = 0; i < n; ++i) {
-      Voxel v;
-      for (int a = 0; a < 3; ++a) {
-        const double q = points[i].xyz[a] / r;
-        if (!(std::fabs(q) < kFarthest))
-          fail(reader.where(points[i].at), std::string(1, "xyz"[a]) + " = " + number(points[i].xyz[a]) +
-                                               " lies beyond 2^40 voxels of the resolution from 0");
-        v[a] = static_cast<int64_t>(std::floor(q));
-      }
+      const Voxel v = pointVoxel(reader, points[i], r);
       if (box && !box->holds(v)) {
         ++b.outsideBox;
         continue;
@@ -228,42 +185,20 @@ NodeList readPointCloud(const std::string& path, const CompileOptions& options, 
   if (box) {
     crop = *box;
   } else {
-    const int64_t margin = options.occupancy.margin.value_or(kDefaultMargin);
-    crop.lo = crop.hi = occupied.front();
+    Voxel lo = occupied.front(), hi = occupied.front();
     for (const Voxel& v : occupied)
-      for (int a = 0; a < 3; ++a) crop.lo[a] = std::min(crop.lo[a], v[a]), crop.hi[a] = std::max(crop.hi[a], v[a]);
-    if (rays)  // the sensor is then within 2^40 voxels of 0 (checked above)
-      for (int a = 0; a < 3; ++a) {
-        const int64_t sensorVoxel = static_cast<int64_t>(std::floor(sensor[a] / r));
-        crop.lo[a] = std::min(crop.lo[a], sensorVoxel), crop.hi[a] = std::max(crop.hi[a], sensorVoxel);
-      }
-    for (int a = 0; a < 3; ++a) {
-      crop.lo[a] -= margin;
-      crop.hi[a] += 1 + margin;
-      if (crop.hi[a] - crop.lo[a] > kMaxEdge)
-        fail(path, std::string("the occupied voxels") + (rays ? " and the sensor" : "") + " span " +
-                       std::to_string(crop.hi[a] - crop.lo[a]) + " voxels along " + "xyz"[a] +
-                       " with the margin, more than the 65536 a map holds: give --bbox to cut a part, or a "
-                       "coarser --resolution");
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+    std::optional<Voxel> sensorVoxel;
+    if (rays) {  // the sensor is then within 2^40 voxels of 0 (checked above)
+      sensorVoxel = Voxel{};
+      for (int a = 0; a < 3; ++a) (*sensorVoxel)[a] = static_cast<int64_t>(std::floor(sensor[a] / r));
     }
+    crop = cropAround(path, lo, hi, options.occupancy.margin.value_or(kDefaultMargin), sensorVoxel);
   }
 
-  NodeList list;
-  list.dimension = 3;
+  NodeList list = cloudFrame(path, crop, r, unknownOccupied);
   uint32_t span[3];
-  uint64_t reach = 2;  // at least 2 voxels: levels >= 1
-  for (int a = 0; a < 3; ++a) {
-    span[a] = static_cast<uint32_t>(crop.hi[a] - crop.lo[a]);
-    reach = std::max<uint64_t>(reach, span[a]);
-    list.origin[a] = static_cast<double>(crop.lo[a]) * r;
-  }
-  list.levels = log2Ceil(reach);
-  list.voxelSize = r;
-  checkWorldUnits(path, r, list.origin, 3);
-  Extent extent;
-  for (int a = 0; a < 3; ++a) extent.hi[a] = span[a];
-  list.extent = extent;
-  list.sourceFlags = eodm::format::kSourceHasUnknown | (unknownOccupied ? eodm::format::kSourceUnknownOccupied : 0);
+  for (int a = 0; a < 3; ++a) span[a] = list.extent->hi[a];
 
   auto codeOf = [&](const Voxel& v) {
     uint32_t xyz[3];

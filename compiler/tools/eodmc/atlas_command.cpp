@@ -3,6 +3,9 @@
 // copies in step: what one lacks of another, copying a generation over, removing old ones.
 //
 //   eodmc atlas build SOURCE... -o DIR --tile-size METRES [--halo METRES] [--jobs N]
+//   eodmc atlas plan CLOUD.pcd... -o PLAN --tile-size METRES [--halo METRES]
+//   eodmc atlas build-tile PLAN I
+//   eodmc atlas commit PLAN DIR
 //   eodmc atlas update DIR SOURCE... [--jobs N]
 //   eodmc atlas info DIR [--json]
 //   eodmc atlas query DIR --in FILE [--closest] [--metric l1|euclidean]
@@ -32,6 +35,28 @@ class AtlasCommand : public Command {
     build_->add_option("--halo", b_.halo, "how far each tile's map reaches beyond the tile, world units, rounded up to voxels")
         ->capture_default_str();
     addWriteOptions(*build_, b_);
+    b_.maxMemory.add(*build_, "a hard cap on the memory the build uses (point clouds are built a tile at a time under it)");
+
+    plan_ = cmd.add_subcommand("plan", "Cut point clouds into tile buckets on disk: the plan PLAN, whose tiles any engine builds");
+    addSources(*plan_, p_, "the point clouds (.pcd), read as eodmc build reads them, as one cloud");
+    plan_->add_option("-o,--output", p_.dir, "the plan directory (must not exist; written whole or not at all)")->required();
+    plan_->add_option("--tile-size", p_.tileSize, "tile edge, world units (metres), rounded to a power of two voxels")
+        ->required();
+    plan_->add_option("--halo", p_.halo, "how far each tile's map reaches beyond the tile, world units, rounded up to voxels")
+        ->capture_default_str();
+    addWriteOptions(*plan_, p_);
+    p_.maxMemory.add(*plan_, "a hard cap on the memory the plan uses");
+
+    buildTile_ = cmd.add_subcommand("build-tile", "Compile tile I of PLAN alone into PLAN/tiles (idempotent, atomic)");
+    buildTile_->add_option("plan", tilePlan_, "the plan directory (eodmc atlas plan)")->required();
+    buildTile_->add_option("tile", tile_, "the tile's index, 0 to the plan's tile count - 1")->required();
+    tileMemory_.add(*buildTile_, "a hard cap on the memory the tile's build uses");
+    buildTile_->add_flag("-q,--quiet", tileQuiet_, "print nothing");
+
+    commit_ = cmd.add_subcommand("commit", "Publish PLAN's tiles as the next generation of the atlas DIR once all are built");
+    commit_->add_option("plan", commitPlan_, "the plan directory, every tile built")->required();
+    commit_->add_option("dir", commitDir_, "the atlas directory (created if missing; its manifest replaced last)")->required();
+    commit_->add_flag("-q,--quiet", commitQuiet_, "print nothing");
 
     update_ = cmd.add_subcommand("update", "Recompile the tiles of DIR whose sources changed and publish a new generation");
     update_->add_option("dir", u_.dir, "the atlas directory")->required();
@@ -69,6 +94,9 @@ class AtlasCommand : public Command {
 
   int run() override {
     if (build_->parsed()) return runAtlasBuild(b_);
+    if (plan_->parsed()) return runAtlasPlan(p_);
+    if (buildTile_->parsed()) return runAtlasBuildTile(tilePlan_, tile_, tileMemory_, tileQuiet_);
+    if (commit_->parsed()) return runAtlasCommit(commitPlan_, commitDir_, commitQuiet_);
     if (update_->parsed()) return runAtlasUpdate(u_);
     if (info_->parsed()) return runAtlasInfo(infoDir_, json_);
     if (query_->parsed()) return runAtlasQuery(q_);
@@ -99,7 +127,12 @@ class AtlasCommand : public Command {
 
   CLI::App *build_ = nullptr, *update_ = nullptr, *info_ = nullptr, *query_ = nullptr, *diff_ = nullptr, *pull_ = nullptr,
            *gc_ = nullptr;
-  AtlasWriteArgs b_, u_;
+  CLI::App *plan_ = nullptr, *buildTile_ = nullptr, *commit_ = nullptr;
+  AtlasWriteArgs b_, u_, p_;
+  std::string tilePlan_, commitPlan_, commitDir_;
+  uint64_t tile_ = 0;
+  MaxMemoryOption tileMemory_;
+  bool tileQuiet_ = false, commitQuiet_ = false;
   std::string infoDir_;
   bool json_ = false;
   AtlasQueryArgs q_;
@@ -108,7 +141,7 @@ class AtlasCommand : public Command {
   size_t keep_ = 0;
 };
 
-const Registration kAtlas{"atlas", "Build, update, inspect, query and sync atlases: a large map as tiles plus a manifest (docs/atlas.md)",
+const Registration kAtlas{"atlas", "Build (also a tile at a time: plan, build-tile, commit), update, inspect, query and sync atlases: a large map as tiles plus a manifest (docs/atlas.md)",
                           [] { return std::make_unique<AtlasCommand>(); }};
 
 }  // namespace

@@ -27,9 +27,7 @@ std::string joined(const std::vector<std::string>& names) {
 }
 
 NodeList readSources(const AtlasWriteArgs& o) {
-  CompileOptions input;  // the front door refuses --unknown for a source without unknown space
-  if (o.unknown == "occupied") input.occupancy.unknown = UnknownSpace::Occupied;
-  for (const TableFlag& f : o.reading) f.apply(input);
+  const CompileOptions input = readingOptions(o);
   std::vector<NodeList> lists;
   for (const std::string& s : o.sources) lists.push_back(readSource(s, input));
   return mergeSources(std::move(lists), o.sources);
@@ -44,7 +42,15 @@ AtlasBuildOptions writeOptions(const AtlasWriteArgs& o, ProgressLine& progress) 
 
 }  // namespace
 
+CompileOptions readingOptions(const AtlasWriteArgs& o) {
+  CompileOptions input;  // the front door refuses --unknown for a source without unknown space
+  if (o.unknown == "occupied") input.occupancy.unknown = UnknownSpace::Occupied;
+  for (const TableFlag& f : o.reading) f.apply(input);
+  return input;
+}
+
 int runAtlasBuild(const AtlasWriteArgs& o) {
+  if (plannedBuild(o, readingOptions(o))) return runPlannedAtlasBuild(o);
   const Clock::time_point start = Clock::now();
   const NodeList source = readSources(o);
   ProgressLine progress("eodmc atlas build", !o.quiet);
@@ -53,7 +59,11 @@ int runAtlasBuild(const AtlasWriteArgs& o) {
   options.halo = haloVoxelsFor(o.halo, source.voxelSize, source.levels);
   const AtlasResult r = buildAtlas(source, o.dir, options);
   progress.clear();
-  if (o.quiet) return 0;
+  if (!o.quiet) printBuiltAtlas(o, r, secondsSince(start));
+  return 0;
+}
+
+void printBuiltAtlas(const AtlasWriteArgs& o, const AtlasResult& r, double seconds) {
   const fmt::AtlasHeader& h = r.header;
   const double edge = std::ldexp(1.0, h.tileLevels);
   std::printf("built atlas %s from %s\n", o.dir.c_str(), joined(o.sources).c_str());
@@ -65,8 +75,7 @@ int runAtlasBuild(const AtlasWriteArgs& o) {
   std::printf("  empty tiles     %zu (no obstacle of their own)\n", empty);
   std::printf("  files           %zu, %llu bytes\n", r.distinctFiles, static_cast<unsigned long long>(r.tileBytes));
   std::printf("  generation      %llu\n", static_cast<unsigned long long>(h.generation));
-  std::printf("  time (s)        %.3f (%d jobs)\n", secondsSince(start), o.jobs);
-  return 0;
+  std::printf("  time (s)        %.3f (%d jobs)\n", seconds, o.jobs);
 }
 
 int runAtlasUpdate(const AtlasWriteArgs& o) {
