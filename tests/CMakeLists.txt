@@ -187,8 +187,9 @@ endif()
 # Atlases (docs/atlas.md): tiles plus a manifest against the single map of the same source.
 # Updates, generations, sync and the cap on mapped bytes too; the eodmc binary is stopped at random
 # moments of its updates when it is built.
-add_executable(eodm_atlas_tests atlas_test.cpp atlas_signed_test.cpp atlas_update_test.cpp atlas_sync_test.cpp atlas_cap_test.cpp)
-target_link_libraries(eodm_atlas_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
+add_executable(eodm_atlas_tests atlas_test.cpp atlas_signed_test.cpp atlas_update_test.cpp atlas_sync_test.cpp atlas_cap_test.cpp
+               atlas_plan_test.cpp)
+target_link_libraries(eodm_atlas_tests PRIVATE eodm::compiler_internals eodm::runtime liblzf::liblzf GTest::gtest GTest::gtest_main Threads::Threads)
 target_include_directories(eodm_atlas_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eodm_atlas_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}")
 if(TARGET eodmc)
