@@ -59,3 +59,6 @@ if(TARGET eodm_robot)
   add_executable(eodm_robot_arm_bench robot_arm_bench.cpp)
   target_link_libraries(eodm_robot_arm_bench PRIVATE eodm::compiler_internals eodm::runtime eodm::robot eodm_bench_peers)
 endif()
+
+# A large point cloud for measuring an atlas build's memory (docs/atlas.md, "Planned builds").
+add_executable(eodm_cloud_generator cloud_generator.cpp)
