@@ -310,6 +310,23 @@ TEST_F(AtlasPlanCommands, PlanIsWrittenOnceAndWholeOrNotAtAll) {
   EXPECT_NE(r.status, 0);
   EXPECT_TRUE(contains(r.err, "--free-space rays is not planned")) << r.err;
   EXPECT_FALSE(fs::exists(at("rays")));
+  // A failed atlas build of a cloud leaves no directory.
+  r = scratch_.eodmc("atlas build " + quote(nan) + " -o " + quote(at("nanatlas")) + " --resolution 0.1 --tile-size 1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_FALSE(fs::exists(at("nanatlas")));
+}
+
+TEST_F(AtlasPlanCommands, RaysAndOtherSourcesStayWithTheInMemoryBuild) {
+  // atlas build with rays reads the cloud in memory, as before the plans.
+  eodm::test::RunResult r = scratch_.eodmc("atlas build " + quote(cloud_) + " -o " + quote(at("rays")) +
+                                           " --resolution 0.1 --tile-size 0.8 --free-space rays --unknown occupied -q");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(at("rays") + "/manifest.eodm-atlas"));
+  writeAll(at("box.lin"), "levels 3\n8 8 8\n0 3\n");
+  r = scratch_.eodmc("atlas plan " + quote(at("box.lin")) + " -o " + quote(at("linplan")) + " --tile-size 2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "box.lin: an atlas plan is made of point clouds")) << r.err;
+  EXPECT_FALSE(fs::exists(at("linplan")));
 }
 
 #endif

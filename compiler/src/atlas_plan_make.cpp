@@ -172,6 +172,8 @@ void syncPath(const std::string& path) {
 AtlasPlan makeAtlasPlan(const std::vector<std::string>& sources, const std::string& dir, const AtlasPlanOptions& options) {
   const CompileOptions& input = options.input;
   for (const std::string& s : sources) {
+    if (s.size() < 4 || s.compare(s.size() - 4, 4, ".pcd") != 0)
+      throw OptionError(s + ": an atlas plan is made of point clouds (.pcd); build other maps with eodmc atlas build");
     checkPointCloudOptions(input, s);
     if (input.pointCloud.freeSpace == FreeSpace::Rays)
       throw OptionError(s + ": --free-space rays is not planned: a ray crosses tiles and unknown space fills the "

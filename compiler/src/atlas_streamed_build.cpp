@@ -16,10 +16,10 @@
 
 namespace eodmc {
 
-AtlasResult buildAtlasFromClouds(const std::vector<std::string>& sources, const std::string& dir, const AtlasPlanOptions& options,
-                                 int jobs, const std::function<void(size_t done, size_t total)>& progress) {
-  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
-    throw std::runtime_error(dir + ": cannot create: " + std::strerror(errno));
+namespace {
+
+AtlasResult buildThroughPlan(const std::vector<std::string>& sources, const std::string& dir, const AtlasPlanOptions& options,
+                             int jobs, const std::function<void(size_t done, size_t total)>& progress) {
   std::string planDir = dir + "/plan.tmp.XXXXXX";
   if (::mkdtemp(planDir.data()) == nullptr) throw std::runtime_error(dir + ": cannot create a plan in it: " + std::strerror(errno));
   ::rmdir(planDir.c_str());  // makeAtlasPlan makes it, complete, by rename
@@ -56,6 +56,20 @@ AtlasResult buildAtlasFromClouds(const std::vector<std::string>& sources, const 
   for (std::thread& t : threads) t.join();
   if (error) std::rethrow_exception(error);
   return commitAtlasPlan(plan, dir);
+}
+
+}  // namespace
+
+AtlasResult buildAtlasFromClouds(const std::vector<std::string>& sources, const std::string& dir, const AtlasPlanOptions& options,
+                                 int jobs, const std::function<void(size_t done, size_t total)>& progress) {
+  const bool created = ::mkdir(dir.c_str(), 0755) == 0;
+  if (!created && errno != EEXIST) throw std::runtime_error(dir + ": cannot create: " + std::strerror(errno));
+  try {
+    return buildThroughPlan(sources, dir, options, jobs, progress);
+  } catch (...) {
+    if (created) ::rmdir(dir.c_str());  // a failed build leaves no directory it made (it is empty unless committed)
+    throw;
+  }
 }
 
 }  // namespace eodmc
