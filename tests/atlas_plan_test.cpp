@@ -316,6 +316,43 @@ TEST_F(AtlasPlanCommands, PlanIsWrittenOnceAndWholeOrNotAtAll) {
   EXPECT_FALSE(fs::exists(at("nanatlas")));
 }
 
+// A cloud four times --max-memory builds under it: a 60 m square of ground at 0.1 m, sixteen
+// points a voxel (5,760,000 points, 69.1 MB), under a cap of 16 MiB that the single map's
+// reading (~64 bytes for each of its 360,000 voxels) cannot stay under. MemoryWatch ends the
+// build with status 1 past the cap; the status is the measure, not a time. (Sanitizer builds
+// use far more memory for their own bookkeeping: skipped there.)
+TEST_F(AtlasPlanCommands, CloudFourTimesTheCapBuildsUnderIt) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the sanitizers' own memory passes any small cap";
+#endif
+  const std::string big = at("ground.pcd");
+  const int n = 600, per = 16;
+  {
+    std::ofstream out(big, std::ios::binary);
+    const uint64_t points = uint64_t{n} * n * per;
+    out << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << points << "\nHEIGHT 1\n"
+        << "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points << "\nDATA binary\n";
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<float> inside(0.05f, 0.95f);
+    std::vector<float> row;
+    for (int x = 0; x < n; ++x) {
+      row.clear();
+      for (int y = 0; y < n; ++y)
+        for (int k = 0; k < per; ++k) row.insert(row.end(), {(x + inside(rng)) * 0.1f, (y + inside(rng)) * 0.1f, inside(rng) * 0.1f});
+      out.write(reinterpret_cast<const char*>(row.data()), static_cast<std::streamsize>(row.size() * sizeof(float)));
+    }
+    ASSERT_TRUE(out.good());
+  }
+  ASSERT_GT(fs::file_size(big), uint64_t{4} * (16 << 20));
+  eodm::test::RunResult r = scratch_.eodmc("atlas build " + quote(big) + " -o " + quote(at("ground.atlas")) +
+                                           " --resolution 0.1 --tile-size 6.4 --halo 0.5 --jobs 2 --max-memory 16M -q");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(at("ground.atlas") + "/manifest.eodm-atlas"));
+  r = scratch_.eodmc("build " + quote(big) + " -o " + quote(at("ground.eodm")) + " --resolution 0.1 --max-memory 16M -q");
+  EXPECT_NE(r.status, 0) << "the single map was expected to need more than the cap";
+  EXPECT_TRUE(contains(r.err, "--max-memory")) << r.err;
+}
+
 TEST_F(AtlasPlanCommands, RaysAndOtherSourcesStayWithTheInMemoryBuild) {
   // atlas build with rays reads the cloud in memory, as before the plans.
   eodm::test::RunResult r = scratch_.eodmc("atlas build " + quote(cloud_) + " -o " + quote(at("rays")) +

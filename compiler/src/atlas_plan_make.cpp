@@ -5,7 +5,7 @@
 //      (a bucket holds every point of its voxels, so the counts are the cloud's);
 //   3. the frame the crop makes (cloud_voxels.hpp: what eodmc build reads the cloud into), the
 //      tile grid on it, and the points sorted into the tiles whose reach holds their voxel.
-// Memory: the bucket buffers (at most a quarter of --max-memory, at most 64 MiB) and, in step 2,
+// Memory: the bucket buffers (at most an eighth of --max-memory, at most 64 MiB) and, in step 2,
 // one bucket's voxels; never the cloud or the world's nodes.
 #include <fcntl.h>
 #include <stdlib.h>
@@ -198,8 +198,9 @@ AtlasPlan makeAtlasPlan(const std::vector<std::string>& sources, const std::stri
     plan.sources.push_back(planSourceOf(ec ? s : abs.lexically_normal().string()));
   }
   plan.minPoints = minPoints;
+  // An eighth: a buffer's vector may hold twice what it was given.
   const uint64_t bufferBytes =
-      std::max<uint64_t>(1 << 20, std::min(kMostBuffered, options.maxMemory ? options.maxMemory / 4 : kMostBuffered));
+      std::max<uint64_t>(256 << 10, std::min(kMostBuffered, options.maxMemory ? options.maxMemory / 8 : kMostBuffered));
 
   // Step 1.
   Bounds all;
