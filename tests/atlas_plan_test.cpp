@@ -219,6 +219,21 @@ TEST_F(AtlasPlanCommands, AllTilesThenCommitIsTheAtlasBuild) {
   EXPECT_TRUE(atlasFiles(at("atlas")) == atlasFiles(at("built")));
 }
 
+TEST_F(AtlasPlanCommands, DamagedTileIsRefusedAtCommit) {
+  const uint64_t n = tiles();
+  for (uint64_t i = 0; i < n; ++i) ASSERT_EQ(scratch_.eodmc("atlas build-tile " + quote(plan()) + " " + std::to_string(i) + " -q").status, 0);
+  const std::vector<std::string> files = eodm::test::namesIn(plan() + "/tiles");
+  ASSERT_FALSE(files.empty());
+  const std::string tile = plan() + "/tiles/" + files.front();
+  std::string bytes = readAll(tile);
+  bytes[bytes.size() / 2] ^= 0x10;
+  writeAll(tile, bytes);
+  const eodm::test::RunResult r = scratch_.eodmc("atlas commit " + quote(plan()) + " " + quote(at("atlas")));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, files.front() + " is missing or damaged")) << r.err;
+  EXPECT_FALSE(fs::exists(at("atlas")));
+}
+
 TEST_F(AtlasPlanCommands, AbsentOrDamagedPlanIsRefusedNamingTheFile) {
   eodm::test::RunResult r = scratch_.eodmc("atlas build-tile " + quote(at("nowhere")) + " 0");
   EXPECT_NE(r.status, 0);

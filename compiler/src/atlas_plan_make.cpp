@@ -174,6 +174,7 @@ AtlasPlan makeAtlasPlan(const std::vector<std::string>& sources, const std::stri
   for (const std::string& s : sources) {
     if (s.size() < 4 || s.compare(s.size() - 4, 4, ".pcd") != 0)
       throw OptionError(s + ": an atlas plan is made of point clouds (.pcd); build other maps with eodmc atlas build");
+    if (s.find('\n') != std::string::npos) throw OptionError("a source's name holds a newline, which plan.txt cannot list");
     checkPointCloudOptions(input, s);
     if (input.pointCloud.freeSpace == FreeSpace::Rays)
       throw OptionError(s + ": --free-space rays is not planned: a ray crosses tiles and unknown space fills the "
@@ -183,6 +184,8 @@ AtlasPlan makeAtlasPlan(const std::vector<std::string>& sources, const std::stri
   const double r = *input.resolution;
   const double zero[3] = {0, 0, 0};
   checkWorldUnits(sources[0] + " (--resolution)", r, zero, 3);
+  tileLevelsFor(options.tileSize, r, 16);  // refused before the clouds are read, not after
+  haloVoxelsFor(options.halo, r, 16);
   const uint32_t minPoints = input.pointCloud.minPoints.value_or(1);
   if (minPoints == 0) throw OptionError(sources[0] + ": --min-points must be at least 1");
   const std::optional<VoxelBox> box =

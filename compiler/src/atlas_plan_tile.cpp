@@ -92,7 +92,12 @@ std::optional<fmt::TileRecord> builtRecord(const AtlasPlan& plan, uint64_t i) {
   bool same = true;
   for (int a = 0; a < plan.grid.d; ++a) same &= r.index[a] == t[a];
   const std::string tile = tilePath(plan.dir, {r.hashLo, r.hashHi});
-  if (!same || !fileHasSize(tile, r.byteSize))
+  bool sound = same && fileHasSize(tile, r.byteSize);
+  if (sound) {  // its bytes are those its name and record say: the runtime would refuse it otherwise
+    const std::vector<unsigned char> bytes = readWhole(tile);
+    sound = bytes.size() == r.byteSize && fmt::contentHash(bytes.data(), bytes.size()) == fmt::ContentHash{r.hashLo, r.hashHi};
+  }
+  if (!sound)
     throw InputError(path + ": its tile " + tile + " is missing or damaged; run eodmc atlas build-tile " + plan.dir + " " +
                      std::to_string(i) + " again");
   return r;
