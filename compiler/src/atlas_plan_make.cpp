@@ -86,11 +86,15 @@ struct Occupied {
 Occupied occupiedBounds(const std::vector<std::string>& sources, double r, const Bounds& all, uint32_t minPoints, int k,
                         const std::string& scratch, uint64_t bufferBytes, uint64_t maxMemory) {
   uint64_t n[3];
-  for (int a = 0; a < 3; ++a) {
+  for (int a = 0; a < 3; ++a)
     if (all.hi[a] - all.lo[a] >= (int64_t{1} << 32))
       throw InputError(sources[0] + ": the points span 2^32 voxels or more along " + std::string(1, "xyz"[a]) +
                        ": give --bbox to cut a part, or a coarser --resolution");
-    n[a] = (static_cast<uint64_t>(all.hi[a] - all.lo[a]) >> k) + 1;
+  // Buckets numbered in 64 bits: larger ones where tiny tiles would number past them (at 2^16
+  // voxels a side there are at most 2^48).
+  for (;; ++k) {
+    for (int a = 0; a < 3; ++a) n[a] = (static_cast<uint64_t>(all.hi[a] - all.lo[a]) >> k) + 1;
+    if (k == 16 || double(n[0]) * double(n[1]) * double(n[2]) < 0x1p62) break;
   }
   if (::mkdir(scratch.c_str(), 0755) != 0) throw std::runtime_error(scratch + ": cannot create: " + std::strerror(errno));
   BucketWriter writer(scratch, 12, bufferBytes);
