@@ -1,0 +1,50 @@
+// A binary PCD v0.7 cloud of float x, y, z written as a stream: points go through a fixed buffer
+// to a temporary file beside the output, the header's WIDTH and POINTS (unknown until the end)
+// are patched in place, and the file is renamed into place only when complete, so an error or
+// a signal leaves nothing behind. Memory: the buffer, whatever the cloud's size.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace city {
+
+class PcdStream {
+ public:
+  // Opens a temporary beside `path`; throws std::runtime_error naming the path on failure.
+  explicit PcdStream(const std::string& path, size_t bufferPoints = 1 << 16);
+  PcdStream(const PcdStream&) = delete;
+  PcdStream& operator=(const PcdStream&) = delete;
+  ~PcdStream();  // without commit(): the temporary is removed
+
+  void add(double x, double y, double z) {
+    float* p = &buffer_[fill_ * 3];
+    p[0] = static_cast<float>(x);
+    p[1] = static_cast<float>(y);
+    p[2] = static_cast<float>(z);
+    if (++fill_ == bufferPoints_) flush();
+  }
+
+  uint64_t points() const { return written_ + fill_; }
+  uint64_t bytes() const { return header_.size() + 12 * points(); }
+
+  // Writes the rest, patches the header, syncs and renames the file into place.
+  void commit();
+
+  // The header for `points` points: fixed length, whatever the count (the counts are padded).
+  static std::string header(uint64_t points);
+
+ private:
+  void flush();
+  [[noreturn]] void fail(const char* what) const;
+
+  std::string path_, tmp_, header_;
+  FILE* file_ = nullptr;
+  std::vector<float> buffer_;
+  size_t bufferPoints_, fill_ = 0;
+  uint64_t written_ = 0;
+};
+
+}  // namespace city
