@@ -374,7 +374,7 @@ void City::generateBlock(size_t k, SurfaceSampler& sampler, std::string& layout)
         continue;
       }
       const double u = uni(rng, 0, 1);
-      const int floors = std::min(kMaxFloors, 1 + static_cast<int>(12 * u * u));
+      const int floors = std::min(kMaxFloors, 1 + static_cast<int>(kMaxFloors * u * u));  // most low, a few tall
       b.building({x, y, floors, {street[0], street[1], street[2], street[3]}});
       footprints.push_back(Rect{x, y});
     }
