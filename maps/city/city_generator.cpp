@@ -90,7 +90,10 @@ int main(int argc, char** argv) {
     std::string layout = town.layoutHeader();
     std::ofstream layoutFile;
     if (!layoutPath.empty()) {
-      tmpLayout = layoutPath + ".tmp";
+      // A hidden temporary beside it, named by the process (never an existing file of the user's).
+      const size_t slash = layoutPath.rfind('/');
+      tmpLayout = (slash == std::string::npos ? std::string() : layoutPath.substr(0, slash + 1)) + "." +
+                  layoutPath.substr(slash == std::string::npos ? 0 : slash + 1) + ".tmp-" + std::to_string(::getpid());
       layoutFile.open(tmpLayout, std::ios::binary | std::ios::trunc);
       if (!layoutFile) throw std::runtime_error(layoutPath + ": cannot write " + tmpLayout);
     }
