@@ -376,7 +376,7 @@ struct ContentVerifier {
     disjointBoxes();
     functions();
     lists();
-    detail::ObstacleVerifier<D> geometry(t, sortedLists.data(), m.levels, m.boundShift, name);
+    detail::ObstacleVerifier<D> geometry(t, sortedLists.data(), m.levels, m.boundShift, name, m.size);
     obstacles = &geometry;
     index();
     lowerGrid();

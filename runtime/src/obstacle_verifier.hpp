@@ -28,9 +28,17 @@ class ObstacleVerifier {
 
   // `tables` must have passed the structural checks: boxes inside the world, box tree bounds
   // exact, lists well formed; `sortedLists` is the Lists section with each list's boxes sorted.
+  // The mixed nodes may meet at most kMeetingsPerByte boxes in all per byte of the file (`size`),
+  // so that the walk stays linear in the file (each meeting costs about 55 ns: at most about
+  // 1.8 s per MB). A compiler-written map meets at most a brick's 64 boxes per mixed node, 8 per
+  // byte of its 8-byte node record; any list of L <= 256 boxes named by S nodes costs at most
+  // min(L / 8, S / 4) per byte. Only nodes sharing longer lists of boxes that cross them all go
+  // past it, which in an octree takes a file of some 300 MB (docs/fuzzing.md).
+  static constexpr uint64_t kMeetingsPerByte = 32;
+
   ObstacleVerifier(const Map::Tables& tables, const uint32_t* sortedLists, int levels, int boundShift,
-                   const std::string& name)
-      : t_(tables), sortedLists_(sortedLists), shift_(boundShift), name_(name) {
+                   const std::string& name, uint64_t size)
+      : t_(tables), sortedLists_(sortedLists), shift_(boundShift), name_(name), meetingBudget_(kMeetingsPerByte * size) {
     // The boxes' total volume, which the black volume met along the walk must equal (finish()).
     // Disjoint boxes in the world hold at most its volume: past it they overlap, and the sum
     // stops there rather than overflow.
@@ -227,6 +235,9 @@ class ObstacleVerifier {
     const uint32_t* first = r.kind() == NodeKind::Box ? &only : sortedLists_ + r.item() + 1;
     const uint32_t* last = r.kind() == NodeKind::Box ? &only + 1 : first + t_.lists[r.item()];
     meeting(n, 0, 0, t_.boxCount, [&](uint64_t b, uint64_t volume) {
+      if (++meetings_ > meetingBudget_)
+        fail(name_, where, "the mixed nodes meet more than " + std::to_string(meetingBudget_) + " boxes in all, " +
+                               std::to_string(kMeetingsPerByte) + " per byte of the file: no map this size holds that");
       if (!std::binary_search(first, last, static_cast<uint32_t>(b)))
         fail(name_, where, who + " holds part of box " + std::to_string(b) + " but does not list it");
       addBlack(volume, where);
@@ -273,6 +284,8 @@ class ObstacleVerifier {
   const std::string& name_;
   uint64_t boxVolume_ = 0;
   uint64_t blackVolume_ = 0;
+  const uint64_t meetingBudget_;
+  uint64_t meetings_ = 0;  // boxes met by mixed nodes so far
 };
 
 }  // namespace eodm::detail
