@@ -1,12 +1,12 @@
 #include "cloud_voxels.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 
 #include "eodm/format.hpp"
 #include "eodmc/input_error.hpp"
 #include "input_checks.hpp"
+#include "reader_messages.hpp"
 
 namespace eodmc {
 
@@ -16,13 +16,8 @@ constexpr int64_t kMaxEdge = int64_t{1} << eodm::format::kMaxLevels;
 // Coordinates beyond 2^40 voxels of 0 leave no world (eodm/world_units.hpp).
 constexpr double kFarthest = 0x1p40;
 
-[[noreturn]] void fail(const std::string& where, const std::string& why) { throw InputError(where + ": " + why); }
-
-std::string number(double v) {
-  char buf[32];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+[[noreturn]] void fail(const std::string& where, const std::string& why) { failAt(where, why); }
+std::string number(double v) { return shortestText(v); }
 
 int log2Ceil(uint64_t v) {
   int l = 0;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <optional>
 #include <unordered_map>
@@ -16,6 +15,7 @@
 #include "option_table.hpp"
 #include "cloud_voxels.hpp"
 #include "pcd_reader.hpp"
+#include "reader_messages.hpp"
 #include "voxel_rays.hpp"
 
 namespace eodmc {
@@ -30,13 +30,8 @@ constexpr uint64_t kOffsetMask = (uint64_t{1} << kOffsetBits) - 1;
 // Coordinates beyond 2^40 voxels of 0 leave no world (eodm/world_units.hpp).
 constexpr double kFarthest = 0x1p40;
 
-[[noreturn]] void fail(const std::string& where, const std::string& why) { throw InputError(where + ": " + why); }
-
-std::string number(double v) {
-  char buf[32];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+[[noreturn]] void fail(const std::string& where, const std::string& why) { failAt(where, why); }
+std::string number(double v) { return shortestText(v); }
 
 uint64_t pack(const Voxel& v, const Voxel& ref) {
   uint64_t code = 0;

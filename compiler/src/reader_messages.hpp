@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <string>
 
@@ -27,5 +28,15 @@ inline std::string shortened(const std::string& token) {
   if (token.size() > kMax) s += "... (" + std::to_string(token.size()) + " bytes)";
   return s;
 }
+
+// A number as a message quotes it: the shortest text that reads back as the same double.
+inline std::string shortestText(double v) {
+  char buf[32];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// Throws the InputError "where: why".
+[[noreturn]] inline void failAt(const std::string& where, const std::string& why) { throw InputError(where + ": " + why); }
 
 }  // namespace eodmc
