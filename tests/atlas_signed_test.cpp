@@ -66,21 +66,12 @@ void print(const char* what, const Counts& c) {
               s.surfaces, s.closestInside, m.segments, m.grazing, m.motions, m.bitwise, m.collisions, m.outside, m.free);
 }
 
-std::string name(const char* d, int i, int tileLevels, uint32_t halo) {
-  return std::string(d) + " #" + std::to_string(i) + " tiles 2^" + std::to_string(tileLevels) + " halo " + std::to_string(halo);
-}
-
 TEST(AtlasSigned, EqualsTheSingleMap2D) {
   std::mt19937 rng(21);
   Counts counts;
   for (int i = 0; i < 24; ++i) {
-    const int levels = 4 + i % 4;
-    auto list = eodm::test::randomBoxes(2, levels, 1 + rng() % 12, 1 + rng() % (1 << (levels - 1)), rng);
-    if (i % 3 == 1) list.extent = eodmc::Extent{{1, 2, 0}, {(1u << levels) - 3, (1u << levels) - 1, 0}};
-    if (i % 4 == 2) list.voxelSize = 0.05, list.origin[0] = -3.2, list.origin[1] = 1.7;
-    const int tileLevels = 1 + i % (levels - 1);
-    const uint32_t halo = (i / 2) % 3 == 0 ? 0 : 1 + rng() % 5;
-    compare(list, tileLevels, halo, 300, 300 + i, name("2D", i, tileLevels, halo), counts);
+    const eodm::test::RandomAtlasCase c = eodm::test::randomAtlasCase(2, i, rng);
+    compare(c.list, c.tileLevels, c.halo, 300, 300 + i, c.name, counts);
   }
   print("2D", counts);
 }
@@ -89,13 +80,8 @@ TEST(AtlasSigned, EqualsTheSingleMap3D) {
   std::mt19937 rng(22);
   Counts counts;
   for (int i = 0; i < 16; ++i) {
-    const int levels = 3 + i % 4;
-    auto list = eodm::test::randomBoxes(3, levels, 1 + rng() % 10, 1 + rng() % (1 << (levels - 1)), rng);
-    if (i % 3 == 1) list.extent = eodmc::Extent{{1, 0, 2}, {(1u << levels) - 1, (1u << levels) - 2, 1u << levels}};
-    if (i % 4 == 2) list.voxelSize = 0.1, list.origin[2] = -0.8;
-    const int tileLevels = 1 + i % (levels - 1);
-    const uint32_t halo = (i / 2) % 3 == 0 ? 0 : 1 + rng() % 4;
-    compare(list, tileLevels, halo, 200, 400 + i, name("3D", i, tileLevels, halo), counts);
+    const eodm::test::RandomAtlasCase c = eodm::test::randomAtlasCase(3, i, rng);
+    compare(c.list, c.tileLevels, c.halo, 200, 400 + i, c.name, counts);
   }
   print("3D", counts);
 }

@@ -55,14 +55,8 @@ TEST(Atlas, EqualsTheSingleMap2D) {
   std::mt19937 rng(11);
   Counts counts;
   for (int i = 0; i < 24; ++i) {
-    const int levels = 4 + i % 4;
-    auto list = eodm::test::randomBoxes(2, levels, 1 + rng() % 12, 1 + rng() % (1 << (levels - 1)), rng);
-    if (i % 3 == 1) list.extent = eodmc::Extent{{1, 2, 0}, {(1u << levels) - 3, (1u << levels) - 1, 0}};
-    if (i % 4 == 2) list.voxelSize = 0.05, list.origin[0] = -3.2, list.origin[1] = 1.7;
-    const int tileLevels = 1 + i % (levels - 1);
-    const uint32_t halo = (i / 2) % 3 == 0 ? 0 : 1 + rng() % 5;
-    compareAtlas(list, tileLevels, halo, 400, 100 + i, "2D #" + std::to_string(i) + " tiles 2^" +
-                 std::to_string(tileLevels) + " halo " + std::to_string(halo), counts);
+    const eodm::test::RandomAtlasCase c = eodm::test::randomAtlasCase(2, i, rng);
+    compareAtlas(c.list, c.tileLevels, c.halo, 400, 100 + i, c.name, counts);
   }
   std::printf("2D: %ld points, %ld distances (%ld bit for bit, %ld of them on the exact half grid), %ld checks, %ld closest\n",
               counts.points, counts.distanceChecks, counts.bitwise, counts.exactArithmetic, counts.collisionChecks,
@@ -73,14 +67,8 @@ TEST(Atlas, EqualsTheSingleMap3D) {
   std::mt19937 rng(12);
   Counts counts;
   for (int i = 0; i < 16; ++i) {
-    const int levels = 3 + i % 4;
-    auto list = eodm::test::randomBoxes(3, levels, 1 + rng() % 10, 1 + rng() % (1 << (levels - 1)), rng);
-    if (i % 3 == 1) list.extent = eodmc::Extent{{1, 0, 2}, {(1u << levels) - 1, (1u << levels) - 2, 1u << levels}};
-    if (i % 4 == 2) list.voxelSize = 0.1, list.origin[2] = -0.8;
-    const int tileLevels = 1 + i % (levels - 1);
-    const uint32_t halo = (i / 2) % 3 == 0 ? 0 : 1 + rng() % 4;
-    compareAtlas(list, tileLevels, halo, 300, 200 + i, "3D #" + std::to_string(i) + " tiles 2^" +
-                 std::to_string(tileLevels) + " halo " + std::to_string(halo), counts);
+    const eodm::test::RandomAtlasCase c = eodm::test::randomAtlasCase(3, i, rng);
+    compareAtlas(c.list, c.tileLevels, c.halo, 300, 200 + i, c.name, counts);
   }
   std::printf("3D: %ld points, %ld distances (%ld bit for bit, %ld of them on the exact half grid), %ld checks, %ld closest\n",
               counts.points, counts.distanceChecks, counts.bitwise, counts.exactArithmetic, counts.collisionChecks,

@@ -18,6 +18,7 @@
 #include "eodm/eodm.hpp"
 #include "eodm/morton.hpp"
 #include "eodmc/node_list.hpp"
+#include "oracle.hpp"
 
 namespace eodm::test {
 
@@ -359,6 +360,34 @@ inline void expectAtlasMotionsAreTheMap(const eodm::Atlas& atlas, const eodm::Ma
     }
   }
   EXPECT_EQ(failures, 0) << what;
+}
+
+// Case i of the atlas suites' random worlds in d dimensions: boxes in a cube of 2^levels, every
+// third with a smaller extent and every fourth with another frame, tiles of 2^tileLevels and a
+// halo of 0 for a third of them. The same rng gives the same cases.
+struct RandomAtlasCase {
+  eodmc::NodeList list;
+  int tileLevels;
+  uint32_t halo;
+  std::string name;
+};
+
+inline RandomAtlasCase randomAtlasCase(int d, int i, std::mt19937& rng) {
+  const int levels = (d == 2 ? 4 : 3) + i % 4;
+  RandomAtlasCase c;
+  c.list = randomBoxes(d, levels, 1 + rng() % (d == 2 ? 12 : 10), 1 + rng() % (1 << (levels - 1)), rng);
+  const uint32_t n = 1u << levels;
+  if (i % 3 == 1)
+    c.list.extent = d == 2 ? eodmc::Extent{{1, 2, 0}, {n - 3, n - 1, 0}} : eodmc::Extent{{1, 0, 2}, {n - 1, n - 2, n}};
+  if (i % 4 == 2) {
+    if (d == 2) c.list.voxelSize = 0.05, c.list.origin[0] = -3.2, c.list.origin[1] = 1.7;
+    else c.list.voxelSize = 0.1, c.list.origin[2] = -0.8;
+  }
+  c.tileLevels = 1 + i % (levels - 1);
+  c.halo = (i / 2) % 3 == 0 ? 0 : 1 + rng() % (d == 2 ? 5 : 4);
+  c.name = std::to_string(d) + "D #" + std::to_string(i) + " tiles 2^" + std::to_string(c.tileLevels) + " halo " +
+           std::to_string(c.halo);
+  return c;
 }
 
 }  // namespace eodm::test
