@@ -22,6 +22,14 @@
 
 namespace eodm::test {
 
+// The source's extent in voxels (the whole cube when it has none), per axis [lo, hi).
+inline void extentVoxels(const eodmc::NodeList& list, uint32_t* lo, uint32_t* hi) {
+  for (int a = 0; a < list.dimension; ++a) {
+    lo[a] = list.extent ? list.extent->lo[a] : 0;
+    hi[a] = list.extent ? list.extent->hi[a] : 1u << list.levels;
+  }
+}
+
 // Points of every kind in the extent [lo, hi) (voxels): uniform, on tile faces (and just off
 // them), on the half-voxel grid, on the extent's boundary; tile edges and corners come from
 // several axes landing on faces at once.
@@ -59,10 +67,7 @@ inline void expectAtlasIsTheMap(const eodm::Atlas& atlas, const eodm::Map& map, 
                                 int count, uint32_t seed, const std::string& what, AtlasCounts& counts) {
   const int d = list.dimension;
   uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (int a = 0; a < d; ++a) {
-    lo[a] = list.extent ? list.extent->lo[a] : 0;
-    hi[a] = list.extent ? list.extent->hi[a] : 1u << list.levels;
-  }
+  extentVoxels(list, lo, hi);
   std::mt19937 rng(seed);
   int failures = 0;
   auto fail = [&](const std::array<double, 3>& p, const std::string& why) {
@@ -169,10 +174,7 @@ inline void expectAtlasSignedIsTheMap(const eodm::Atlas& atlas, const eodm::Map&
                                       SignedCounts& counts) {
   const int d = list.dimension;
   uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (int a = 0; a < d; ++a) {
-    lo[a] = list.extent ? list.extent->lo[a] : 0;
-    hi[a] = list.extent ? list.extent->hi[a] : 1u << list.levels;
-  }
+  extentVoxels(list, lo, hi);
   std::mt19937 rng(seed);
   std::vector<std::array<double, 3>> voxels = atlasPoints(d, lo, hi, tileLevels, count, rng);
   for (const auto& v : obstaclePoints(list, count, rng)) voxels.push_back(v);
@@ -314,10 +316,7 @@ inline void expectAtlasMotionsAreTheMap(const eodm::Atlas& atlas, const eodm::Ma
                                         MotionCounts& counts) {
   const int d = list.dimension;
   uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (int a = 0; a < d; ++a) {
-    lo[a] = list.extent ? list.extent->lo[a] : 0;
-    hi[a] = list.extent ? list.extent->hi[a] : 1u << list.levels;
-  }
+  extentVoxels(list, lo, hi);
   std::mt19937 rng(seed);
   const std::vector<VoxelSegment> segments = atlasSegments(list, lo, hi, tileLevels, count, rng);
   int failures = 0;
