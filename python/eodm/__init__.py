@@ -6,6 +6,7 @@
     d2 = m.distance(points, metric="euclidean")             # exact Euclidean distance
     hit = m.collides(points, 0.1, metric="euclidean")       # spheres of radius 0.1
     eodm.build("scan.bt", "scan.eodm", unknown="occupied")   # the compiler, in-process
+    eodm.atlas.build("city.pcd", "city.atlas", tile_size=25.6, resolution=0.1)  # tiles as Dask tasks
 
 Batch calls take an (n, d) or (d,) array and release the GIL; C-contiguous float64 points are
 read in place. docs/python.md has the whole interface.
@@ -13,6 +14,7 @@ read in place. docs/python.md has the whole interface.
 from collections import namedtuple
 
 from ._eodm import COLLISION, FREE, NEAR, OUTSIDE, Atlas, Error, Map, Pose, Robot, build, info
+from . import atlas  # eodm.atlas.build (the module; eodm.Atlas is the class that reads an atlas)
 
 Closest = namedtuple("Closest", "distance point depth code signed_distance")
 Closest.__doc__ = """Map.closest()'s answer: the exact distance, the nearest surface point, the black octree
@@ -31,5 +33,5 @@ RobotCheck.__doc__ = """A pose checked against a map: per sphere, its status (FR
 with rule='conservative') and its centre's distance; the first sphere that is not free (or None); and
 whether any is not."""
 
-__all__ = ["Map", "Atlas", "Robot", "Pose", "Closest", "Motion", "RobotCheck", "Error", "build", "info",
+__all__ = ["Map", "Atlas", "atlas", "Robot", "Pose", "Closest", "Motion", "RobotCheck", "Error", "build", "info",
            "FREE", "COLLISION", "OUTSIDE", "NEAR"]
