@@ -9,6 +9,7 @@ It runs eodmc's three planned-build steps: `eodmc atlas plan` once, here; one Da
 which checks every tile's content hash before it writes the manifest. Distributed is imported
 only when build() runs, so `import eodm` does not need it.
 """
+import multiprocessing
 import os
 import re
 import shutil
@@ -144,6 +145,11 @@ def build(sources, out, client=None, *, plan=None, eodmc=None, retries=2, n_work
     (default find_eodmc()), the same on every worker. retries: how many times a failed task is run
     again. Returns the commit's summary as a dict; raises eodm.Error naming the step (or the tile)
     and eodmc's message."""
+    if client is None and getattr(multiprocessing.current_process(), "_inheriting", False):
+        # A LocalCluster's worker process starts by importing the script that made it (spawn): a
+        # call at the script's top level would plan again and start a cluster of its own there.
+        raise Error("eodm.atlas.build: called while a new process imports the script that started it; put the "
+                    "call under `if __name__ == \"__main__\":` (a LocalCluster's workers start so)")
     if "tile_size" not in options:
         raise TypeError("eodm.atlas.build() needs tile_size=")
     if isinstance(sources, (str, os.PathLike)):
