@@ -160,6 +160,8 @@ def build(sources, out, client=None, *, plan=None, eodmc=None, retries=2, n_work
     out = os.path.abspath(os.fspath(out))
     command = [eodmc] if isinstance(eodmc, (str, os.PathLike)) else list(eodmc) if eodmc else [find_eodmc()]
     command = [os.fspath(c) for c in command]
+    if os.sep in command[0]:
+        command[0] = os.path.abspath(command[0])  # a worker's working directory is not ours
     plan_flags = _flags(options)
     tile_flags = _flags({k: v for k, v in options.items() if k in _TILE_OPTIONS})
 

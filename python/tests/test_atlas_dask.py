@@ -61,9 +61,10 @@ def cluster():
 
 
 def flags(options):
+    """eodmc's flags, written out here as docs/cli.md spells them (not by eodm.atlas's mapping)."""
     args = []
     for k, v in options.items():
-        args += ["--" + k.replace("_", "-"), str(v)]
+        args += ["--" + k.replace("_", "-"), *(map(str, v) if k == "bbox" else [str(v)])]
     return args
 
 
@@ -82,14 +83,15 @@ def files_of(directory):
 SMALL = dict(tile_size=2, halo=0.5, resolution=0.25)
 
 
-@pytest.mark.parametrize("options", [SMALL, dict(SMALL, min_points=2, margin=2)])
+@pytest.mark.parametrize("options", [SMALL, dict(SMALL, min_points=2, margin=2),
+                                     dict(SMALL, bbox=(0.5, 0.25, 0.0, 7.0, 5.5, 2.5))])
 def test_local_cluster_builds_the_bytes_of_eodmc(tmp_path, small_cloud, cluster, options):
     want = files_of(reference(tmp_path, [small_cloud], options))
     summary = eodm.atlas.build(small_cloud, tmp_path / "dask.atlas", client=cluster, eodmc=EODMC, **options)
     got = files_of(tmp_path / "dask.atlas")
     assert got.keys() == want.keys() and got == want
     tiles = [k for k in got if k.startswith("tiles/")]
-    assert summary["generation"] == 1 and summary["files"] == len(tiles) > 1 and summary["tiles"] >= 32
+    assert summary["generation"] == 1 and summary["files"] == len(tiles) > 1 and summary["tiles"] >= 16
     assert sorted(os.listdir(tmp_path)) == ["dask.atlas", "reference.atlas"]  # the plan, beside it, is gone
     atlas = eodm.Atlas(str(tmp_path / "dask.atlas"))
     assert atlas.tile_count == summary["tiles"]
@@ -210,3 +212,14 @@ def test_eodmc_is_found_as_the_package_s(monkeypatch):
     assert eodm.atlas.find_eodmc() == EODMC
     monkeypatch.delenv("EODMC")  # then the build tree's, beside build/python/eodm
     assert os.path.samefile(eodm.atlas.find_eodmc(), EODMC)
+
+
+def test_options_become_eodmc_s_flags():
+    assert eodm.atlas._flags(dict(tile_size=25.6, halo=1, bbox=(0, 1.5, 2, 3, 4, 5), origin=[1, 2.25, 0],
+                                  max_memory="2G", quiet_flag=True, skipped=False, nothing=None)) == \
+        ["--tile-size", "25.6", "--halo", "1", "--bbox", "0", "1.5", "2", "3", "4", "5", "--origin", "1,2.25,0",
+         "--max-memory", "2G", "--quiet-flag"]
+    with pytest.raises(TypeError, match="'tile-size'"):
+        eodm.atlas._flags({"tile-size": 2})
+    with pytest.raises(TypeError, match="'output'"):
+        eodm.atlas._flags({"output": "x"})
