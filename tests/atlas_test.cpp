@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 #include <thread>
@@ -75,6 +76,58 @@ TEST(Atlas, EqualsTheSingleMap3D) {
               counts.closestChecks);
 }
 
+
+// A NaN or negative radius fails closed in the atlas as in the map (eodm.hpp, "Radii"): at
+// every point of the world a Collision, in check() and collides(), single and batch, for points
+// and motions, in tiles with obstacles and without, both metrics.
+TEST(Atlas, NaNAndNegativeRadiiCollideAsInTheMap) {
+  std::mt19937 rng(21);
+  for (int i = 0; i < 10; ++i) {
+    const int d = 2 + i % 2;
+    eodm::test::RandomAtlasCase c = eodm::test::randomAtlasCase(d, i, rng);
+    if (i >= 8) {  // one voxel of obstacle in a world of 2^(5d-2d) tiles: most tiles hold none
+      c.list = eodm::test::randomBoxes(d, 5, 1, 1, rng);
+      c.tileLevels = 2, c.halo = 0, c.name += " (one voxel)";
+    }
+    SCOPED_TRACE(c.name);
+    const eodmc::AlignedBytes bytes = eodmc::compile(c.list);
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+    const std::string dir = freshDirectory();
+    eodmc::AtlasBuildOptions options;
+    options.tileLevels = c.tileLevels;
+    options.halo = c.halo;
+    eodmc::buildAtlas(c.list, dir, options);
+    const eodm::Atlas atlas = eodm::Atlas::open(dir);
+    uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    eodm::test::extentVoxels(c.list, lo, hi);
+    const auto points = eodm::test::atlasPoints(d, lo, hi, c.tileLevels, 60, rng);
+    for (const double r : {std::nan(""), -1.0, -1e-300, -std::numeric_limits<double>::infinity()}) {
+      for (const Metric metric : {Metric::L1, Metric::Euclidean}) {
+        for (size_t k = 0; k < points.size(); ++k) {
+          double p[3], q[3];
+          for (int a = 0; a < d; ++a) {
+            p[a] = c.list.origin[a] + points[k][a] * c.list.voxelSize;
+            q[a] = c.list.origin[a] + points[(k + 1) % points.size()][a] * c.list.voxelSize;
+          }
+          ASSERT_EQ(atlas.check(p, r, metric), map.check(p, r, metric)) << "radius " << r;
+          ASSERT_NE(atlas.check(p, r, metric), Status::Free) << "radius " << r;
+          ASSERT_EQ(atlas.collides(p, r, metric), map.collides(p, r, metric)) << "radius " << r;
+          ASSERT_EQ(atlas.collides(p, q, r, metric), map.collides(p, q, r, metric)) << "radius " << r;
+          ASSERT_EQ(atlas.firstContact(p, q, r, metric).status, map.firstContact(p, q, r, metric).status) << "radius " << r;
+        }
+        double p[3];
+        for (int a = 0; a < d; ++a) p[a] = c.list.origin[a] + points[0][a] * c.list.voxelSize;
+        const double radii[1] = {r};
+        Status status[1];
+        bool hit[1];
+        atlas.check(p, radii, 1, status, metric);
+        atlas.collides(p, radii, 1, hit, metric);
+        EXPECT_EQ(status[0], map.check(p, r, metric));
+        EXPECT_EQ(hit[0], map.collides(p, r, metric));
+      }
+    }
+  }
+}
 
 // A small atlas for the tests of damage: 2D, four tiles with obstacles in each.
 struct SmallAtlas {
