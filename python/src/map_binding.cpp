@@ -103,9 +103,6 @@ uint8_t statusCode(eodm::Status s) {
 }
 
 void bindMap(py::module_& m) {
-  // Where a batch call reads `points` from: the array's own buffer when it is C-contiguous
-  // float64 (the zero-copy test).
-  m.def("_batch_address", [](const PointArray& a) { return reinterpret_cast<uintptr_t>(a.data()); });
   py::class_<PyMap> map(m, "Map", "A compiled .eodm map, read-only: exact distances and sphere checks (docs/python.md).");
   defineQueryCalls(map);
   map

@@ -24,12 +24,12 @@ struct QueryCalls {
     const eodm::Metric m = metricOf(metric);
     if (b.single) {
       double o = 0;
-      q.run(true, [&] { o = q.target().distance(b.data, m); });
+      q.run(true, [&] { o = q.target().distance(b.data(), m); });
       return py::float_(o);
     }
     py::array_t<double> out(b.n);
     double* o = out.mutable_data();
-    q.run(false, [&] { q.target().distance(b.data, b.n, o, m); });
+    q.run(false, [&] { q.target().distance(b.data(), b.n, o, m); });
     return out;
   }
 
@@ -38,12 +38,12 @@ struct QueryCalls {
     const eodm::Metric m = metricOf(metric);
     if (b.single) {
       double o = 0;
-      q.run(true, [&] { o = q.target().signedDistance(b.data, m); });
+      q.run(true, [&] { o = q.target().signedDistance(b.data(), m); });
       return py::float_(o);
     }
     py::array_t<double> out(b.n);
     double* o = out.mutable_data();
-    q.run(false, [&] { q.target().signedDistance(b.data, b.n, o, m); });
+    q.run(false, [&] { q.target().signedDistance(b.data(), b.n, o, m); });
     return out;
   }
 
@@ -53,12 +53,12 @@ struct QueryCalls {
     const eodm::Metric m = metricOf(metric);
     if (b.single) {
       bool o = false;
-      q.run(true, [&] { o = q.target().collides(b.data, r.data[0], m); });
+      q.run(true, [&] { o = q.target().collides(b.data(), r.data()[0], m); });
       return py::bool_(o);
     }
     py::array_t<bool> out(b.n);
     bool* o = out.mutable_data();
-    q.run(false, [&] { q.target().collides(b.data, r.data, b.n, o, m); });
+    q.run(false, [&] { q.target().collides(b.data(), r.data(), b.n, o, m); });
     return out;
   }
 
@@ -68,7 +68,7 @@ struct QueryCalls {
     const eodm::Metric m = metricOf(metric);
     if (b.single) {
       eodm::Status o = eodm::Status::Outside;
-      q.run(true, [&] { o = q.target().check(b.data, r.data[0], m); });
+      q.run(true, [&] { o = q.target().check(b.data(), r.data()[0], m); });
       return py::int_(statusCode(o));
     }
     // The runtime writes its Status bytes straight into the array: they are the module's codes.
@@ -78,7 +78,7 @@ struct QueryCalls {
                   static_cast<uint8_t>(eodm::Status::Outside) == kOutside);
     py::array_t<uint8_t> out(b.n);
     auto* o = reinterpret_cast<eodm::Status*>(out.mutable_data());
-    q.run(false, [&] { q.target().check(b.data, r.data, b.n, o, m); });
+    q.run(false, [&] { q.target().check(b.data(), r.data(), b.n, o, m); });
     return out;
   }
 
@@ -96,7 +96,7 @@ struct QueryCalls {
     uint64_t* cod = code.mutable_data();
     q.run(false, [&] {
       for (size_t i = 0; i < b.n; ++i) {
-        const eodm::Hit h = q.target().closest(b.data + d * i, m);
+        const eodm::Hit h = q.target().closest(b.data() + d * i, m);
         dist[i] = h.distance;
         sd[i] = h.signedDistance;
         dep[i] = h.depth;
@@ -117,7 +117,7 @@ struct QueryCalls {
     py::array_t<double> out({static_cast<py::ssize_t>(b.n), static_cast<py::ssize_t>(d)});
     double* o = out.mutable_data();
     q.run(false, [&] {
-      for (size_t i = 0; i < b.n; ++i) q.target().gradient(b.data + d * i, m, o + d * i);
+      for (size_t i = 0; i < b.n; ++i) q.target().gradient(b.data() + d * i, m, o + d * i);
     });
     if (b.single) return out[py::int_(0)];
     return out;
@@ -138,7 +138,7 @@ struct QueryCalls {
     double* tt = t.mutable_data();
     q.run(false, [&] {
       for (size_t i = 0; i < a.n; ++i) {
-        const eodm::Motion motion = q.target().firstContact(a.data + d * i, b.data + d * i, r.data[i], m);
+        const eodm::Motion motion = q.target().firstContact(a.data() + d * i, b.data() + d * i, r.data()[i], m);
         st[i] = statusCode(motion.status);
         tt[i] = motion.t;
       }

@@ -133,7 +133,9 @@ class PyRobot {
     const size_t n = static_cast<size_t>(configurations.shape(0));
     py::array_t<bool> out(n);
     bool* o = out.mutable_data();
-    const double* q = configurations.data();
+    // The call's own copy, read with the GIL released (numpy_batch.hpp says why).
+    const std::vector<double> copy(configurations.data(), configurations.data() + n * dof);
+    const double* q = copy.data();
     {
       py::gil_scoped_release free;
       RobotPose pose;
@@ -158,10 +160,11 @@ class PyRobot {
     const double tol = tolerance.is_none() ? -1.0 : tolerance.cast<double>();
     if (!tolerance.is_none() && !(tol > 0)) throw py::value_error("tolerance must be positive");
     eodm::robot::MotionCheck result;
+    const std::vector<double> from(q0.data(), q0.data() + dof), to(q1.data(), q1.data() + dof);  // as in collides()
     try {
       py::gil_scoped_release free;
       eodm::robot::MotionScratch scratch;
-      result = eodm::robot::checkMotion(m, *model_, placement, q0.data(), q1.data(), scratch, tol);
+      result = eodm::robot::checkMotion(m, *model_, placement, from.data(), to.data(), scratch, tol);
     } catch (const std::invalid_argument& e) {
       throw py::value_error(e.what());
     }

@@ -192,15 +192,39 @@ def test_every_call_defaults_to_l1_and_metric_names_ignore_case(tmp_path):
         np.testing.assert_array_equal(m.gradient(pts, metric=name), m.gradient(pts, metric=want))
 
 
-def test_points_are_read_in_place():
-    """C-contiguous float64 is not copied; anything else is converted once."""
-    a = np.zeros((100, 3))
-    assert eodm._eodm._batch_address(a) == a.__array_interface__["data"][0]
-    assert eodm._eodm._batch_address(a[10:20]) == a[10:20].__array_interface__["data"][0]
-    f = np.zeros((100, 3), dtype=np.float32)
-    assert eodm._eodm._batch_address(f) != f.__array_interface__["data"][0]
-    fortran = np.asfortranarray(np.zeros((100, 3)))
-    assert eodm._eodm._batch_address(fortran) != fortran.__array_interface__["data"][0]
+def test_an_array_resized_by_another_thread_during_a_batch_is_harmless(tmp_path):
+    """The GIL is released while a batch runs: another thread's resize(refcheck=False) frees the
+    caller's buffer (numpy allows it even with a buffer export held), so the call reads its own
+    copy. Run in a child process, so that a crash fails the test instead of the suite."""
+    m, boxes = random_map(tmp_path, 3, 6, 30, 8)
+    path = tmp_path / "map3-8.eodm"
+    code = """
+import sys, threading, time
+import numpy as np
+import eodm
+m = eodm.Map.open(sys.argv[1])
+rng = np.random.default_rng(3)
+for call in ("distance", "collides", "check", "closest", "gradient", "first_contact"):
+    pts, radii, ends = rng.uniform(0, 64, (400000, 3)), rng.uniform(0, 2, 400000), rng.uniform(0, 64, (400000, 3))
+    want = len(pts)
+    def resize():
+        time.sleep(0.005)
+        for a in (pts, radii, ends):
+            a.resize((1,) + a.shape[1:], refcheck=False)
+    t = threading.Thread(target=resize)
+    t.start()
+    if call in ("collides", "check"):
+        got = getattr(m, call)(pts, radii)
+    elif call == "first_contact":
+        got = m.first_contact(pts, ends, radii).status
+    else:
+        got = getattr(m, call)(pts)
+    t.join()
+    assert len(got if call != "closest" else got.distance) == want, call
+print("ok")
+"""
+    r = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", (r.returncode, r.stdout, r.stderr)
 
 
 def test_other_dtypes_and_layouts_give_the_same_answers(tmp_path):
