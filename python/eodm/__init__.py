@@ -8,8 +8,7 @@
     eodm.build("scan.bt", "scan.eodm", unknown="occupied")   # the compiler, in-process
     eodm.atlas.build("city.pcd", "city.atlas", tile_size=25.6, resolution=0.1)  # tiles as Dask tasks
 
-Batch calls take an (n, d) or (d,) array and release the GIL; C-contiguous float64 points are
-read in place. docs/python.md has the whole interface.
+Batch calls take an (n, d) or (d,) array, copy it once and release the GIL while they answer. docs/python.md has the whole interface.
 """
 from collections import namedtuple
 

@@ -1,6 +1,6 @@
 """The Python module against a numpy brute-force oracle, on random 2D and 3D maps built in-process,
 at the kinds of points the C++ suite queries (uniform, voxel corners, half voxels, on the boxes'
-faces, edges and corners, outside); zero-copy input, threads, robots, and bad input of every kind.
+faces, edges and corners, outside); arrays resized by another thread mid-call, threads, robots, and bad input of every kind.
 Run by ctest (python/CMakeLists.txt) with the build's eodm on PYTHONPATH."""
 import concurrent.futures
 import math
