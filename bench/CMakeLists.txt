@@ -10,6 +10,10 @@ find_package(Threads REQUIRED)
 add_executable(eodm_atlas_cap_bench atlas_cap_bench.cpp)
 target_link_libraries(eodm_atlas_cap_bench PRIVATE eodm::runtime Threads::Threads)
 # The atlas against the single map: query ratios at uniform points and the first touch (docs/atlas.md, "Speed").
+# A city atlas as a robot asks it: a street drive and uniform points (docs/atlas.md, "A synthetic city").
+add_executable(eodm_atlas_city_bench atlas_city_bench.cpp)
+target_link_libraries(eodm_atlas_city_bench PRIVATE eodm::runtime)
+
 add_executable(eodm_atlas_ratio_bench atlas_ratio_bench.cpp)
 target_link_libraries(eodm_atlas_ratio_bench PRIVATE eodm::runtime)
 add_executable(eodm_build_scaling build_scaling.cpp)
