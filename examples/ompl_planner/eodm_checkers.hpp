@@ -1,5 +1,6 @@
 // OMPL checkers for a spherical robot (a Euclidean ball of radius r, e.g. a drone) in R^3,
-// backed by an EODM map.
+// backed by an EODM map or atlas: `Space` is eodm::Map or eodm::Atlas, whose query calls are the
+// same and answer the same (an atlas exactly as its single map, docs/atlas.md).
 //
 // A state is valid when the exact Euclidean distance from the centre to the nearest obstacle
 // exceeds r (Map::collides in Metric::Euclidean, docs/math.md §8): no collision is missed and no
@@ -27,7 +28,8 @@ namespace eodm::examples {
 
 // The clearance of a Euclidean sphere of radius `radius` at p: > 0 means free. NaN (outside the
 // map) compares false everywhere, so it is never free.
-inline double clearanceOf(const Map& map, const double* p, double radius) {
+template <class Space>
+double clearanceOf(const Space& map, const double* p, double radius) {
   return map.distance(p, Metric::Euclidean) - radius;
 }
 
@@ -35,9 +37,10 @@ inline const double* coordinates(const ompl::base::State* s) {
   return s->as<ompl::base::RealVectorStateSpace::StateType>()->values;
 }
 
+template <class Space>
 class EodmStateValidityChecker : public ompl::base::StateValidityChecker {
  public:
-  EodmStateValidityChecker(const ompl::base::SpaceInformationPtr& si, const Map& map, double radius, CheckStats& stats)
+  EodmStateValidityChecker(const ompl::base::SpaceInformationPtr& si, const Space& map, double radius, CheckStats& stats)
       : StateValidityChecker(si), map_(map), radius_(radius), stats_(stats) {}
 
   bool isValid(const ompl::base::State* state) const override {
@@ -53,14 +56,15 @@ class EodmStateValidityChecker : public ompl::base::StateValidityChecker {
   }
 
  private:
-  const Map& map_;
+  const Space& map_;
   double radius_;
   CheckStats& stats_;
 };
 
+template <class Space>
 class ClearanceMotionValidator : public CountingMotionValidator {
  public:
-  ClearanceMotionValidator(const ompl::base::SpaceInformationPtr& si, const Map& map, double radius, CheckStats& stats)
+  ClearanceMotionValidator(const ompl::base::SpaceInformationPtr& si, const Space& map, double radius, CheckStats& stats)
       : CountingMotionValidator(si), map_(map), radius_(radius), stats_(stats),
         // Below this clearance the walk gives up (the motion grazes an obstacle): a millionth of
         // a voxel, so a motion is never refused for want of steps unless it nearly touches.
@@ -122,7 +126,7 @@ class ClearanceMotionValidator : public CountingMotionValidator {
     }
   }
 
-  const Map& map_;
+  const Space& map_;
   double radius_;
   CheckStats& stats_;
   double minStep_;
@@ -132,9 +136,10 @@ class ClearanceMotionValidator : public CountingMotionValidator {
 // The exact motion check (docs/math.md §11): the sphere swept along the segment touches no
 // obstacle, with no resolution and no step floor; the last valid state of a refused motion is
 // just before its first contact.
+template <class Space>
 class ExactMotionValidator : public CountingMotionValidator {
  public:
-  ExactMotionValidator(const ompl::base::SpaceInformationPtr& si, const Map& map, double radius, CheckStats& stats)
+  ExactMotionValidator(const ompl::base::SpaceInformationPtr& si, const Space& map, double radius, CheckStats& stats)
       : CountingMotionValidator(si), map_(map), radius_(radius), stats_(stats) {}
 
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {
@@ -157,7 +162,7 @@ class ExactMotionValidator : public CountingMotionValidator {
   }
 
  private:
-  const Map& map_;
+  const Space& map_;
   double radius_;
   CheckStats& stats_;
 };

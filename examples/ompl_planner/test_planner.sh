@@ -2,7 +2,9 @@
 # The planner example's test: plans through the bundled rooms-64 map and through a real scan
 # (fr_078_tidyup.bt of SHARED_DIR when present, else the bundled geb079.bt), with the EODM
 # checker (and the FCL one when built), and checks every returned path with ompl_path_oracle's
-# brute force. With ARM_PLANNER (built with eodm::robot), also plans for the bundled spherized
+# brute force; then plans again through atlases of both maps (small tiles, so that the paths cross
+# many, with and without a halo) and checks that each gives the single map's path byte for byte:
+# an atlas answers as its map, so RRT-Connect with the same seed makes the same plan. With ARM_PLANNER (built with eodm::robot), also plans for the bundled spherized
 # Panda mounted in the scan, and checks every sphere of every state of the path against the
 # obstacles.
 #   test_planner.sh EODMC PLANNER ORACLE SOURCE_DIR SHARED_DIR WORK_DIR HAVE_FCL [ARM_PLANNER]
@@ -26,6 +28,18 @@ plan rooms-rrtconnect "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm eucl
 plan rooms-discrete "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm euclidean "${rooms[@]}" --motion discrete
 plan rooms-prm "$src/maps/rooms-64.lin" "$work/rooms-64.eodm" 1 eodm euclidean "${rooms[@]}" --planner prm --time 2
 
+same_plan_through_atlas() {  # same_plan_through_atlas NAME SOURCE ATLAS_ARGS PLAN_NAME RADIUS [planner args...]
+  local name=$1 source=$2 atlas_args=$3 of=$4 radius=$5
+  shift 5
+  # shellcheck disable=SC2086  # the atlas options are words
+  "$eodmc" atlas build "$source" -o "$work/$name.atlas" $atlas_args -q
+  plan "$name" "$source" "$work/$name.atlas" "$radius" eodm euclidean "$@"
+  cmp "$work/$of.path" "$work/$name.path" || { echo "$name: the atlas's plan is not its single map's ($of)"; exit 1; }
+  echo "$name: the same path as $of"
+}
+same_plan_through_atlas rooms-atlas-halo "$src/maps/rooms-64.lin" "--tile-size 16 --halo 2" rooms-rrtconnect 1 "${rooms[@]}"
+same_plan_through_atlas rooms-atlas-nohalo "$src/maps/rooms-64.lin" "--tile-size 8 --halo 0" rooms-discrete 1 "${rooms[@]}" --motion discrete
+
 # A real scan: fr_078_tidyup.bt of the shared maps when they are there (run.sh's problem: across
 # the scanned room between 0.3 m and 2 m, where the furniture is), else the bundled corridor
 # geb079.bt (its length between 0.3 m and 2 m).
@@ -39,6 +53,7 @@ fi
 "$eodmc" build "$scan" -o "$work/scan.eodm" > /dev/null
 real=(--octomap "$scan" --bounds="$bounds")
 plan scan-eodm "$scan" "$work/scan.eodm" 0.1 eodm euclidean "${real[@]}"
+same_plan_through_atlas scan-atlas "$scan" "--tile-size 2.56 --halo 0.4 --jobs 2" scan-eodm 0.1 "${real[@]}"
 if [ "$fcl" = 1 ]; then
   plan scan-fcl "$scan" "$work/scan.eodm" 0.1 fcl euclidean "${real[@]}"
 fi
