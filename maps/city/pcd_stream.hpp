@@ -1,13 +1,15 @@
 // A binary PCD v0.7 cloud of float x, y, z written as a stream: points go through a fixed buffer
-// to a temporary file beside the output, the header's WIDTH and POINTS (unknown until the end)
-// are patched in place, and the file is renamed into place only when complete, so an error or
-// a signal leaves nothing behind. Memory: the buffer, whatever the cloud's size.
+// to a temporary file beside the output (temporary_file.hpp), the header's WIDTH and POINTS
+// (unknown until the end) are patched in place, and the file is renamed into place only when
+// complete, so an error or a signal leaves nothing behind. Memory: the buffer, whatever the
+// cloud's size.
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <vector>
+
+#include "temporary_file.hpp"
 
 namespace city {
 
@@ -17,7 +19,7 @@ class PcdStream {
   explicit PcdStream(const std::string& path, size_t bufferPoints = 1 << 16);
   PcdStream(const PcdStream&) = delete;
   PcdStream& operator=(const PcdStream&) = delete;
-  ~PcdStream();  // without commit(): the temporary is removed
+  // Without publish(): the temporary is removed.
 
   void add(double x, double y, double z) {
     float* p = &buffer_[fill_ * 3];
@@ -30,18 +32,19 @@ class PcdStream {
   uint64_t points() const { return written_ + fill_; }
   uint64_t bytes() const { return header_.size() + 12 * points(); }
 
-  // Writes the rest, patches the header, syncs and renames the file into place.
-  void commit();
+  // Writes the rest, patches the header, syncs and closes the temporary.
+  void finish();
+  // Renames the finished file into place.
+  void publish() { file_.publish(); }
 
   // The header for `points` points: fixed length, whatever the count (the counts are padded).
   static std::string header(uint64_t points);
 
  private:
   void flush();
-  [[noreturn]] void fail(const char* what) const;
 
-  std::string path_, tmp_, header_;
-  FILE* file_ = nullptr;
+  TemporaryFile file_;
+  std::string header_;
   std::vector<float> buffer_;
   size_t bufferPoints_, fill_ = 0;
   uint64_t written_ = 0;

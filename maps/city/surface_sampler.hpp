@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "pcd_stream.hpp"
+#include "point_sink.hpp"
 
 namespace city {
 
@@ -49,7 +49,7 @@ struct Wall {
 
 class SurfaceSampler {
  public:
-  SurfaceSampler(PcdStream& out, double spacing, uint64_t seed) : out_(out), s_(spacing), rng_(seed) {}
+  SurfaceSampler(PointSink& out, double spacing, uint64_t seed) : out_(out), s_(spacing), rng_(seed) {}
 
   // The plane `normal` = c, over r (in the plane's axes, see Rect), minus the `holes`.
   void rect(int normal, double c, const Rect& r, const std::vector<Rect>* holes = nullptr);
@@ -78,7 +78,7 @@ class SurfaceSampler {
     out_.add(p[0], p[1], p[2]);
   }
 
-  PcdStream& out_;
+  PointSink& out_;
   double s_;
   std::mt19937_64 rng_;  // its sequence is fixed by the standard: same seed, same points
 };
