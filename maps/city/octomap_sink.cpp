@@ -81,10 +81,10 @@ OctomapSink::OctomapSink(const std::string& path, double resolution, uint64_t ma
 
 OctomapSink::~OctomapSink() = default;
 
-void OctomapSink::add(double x, double y, double z) {
-  // As the cloud stores the point, and as eodmc bins it (not the library's coordToKey, which
-  // multiplies by 1 / resolution and may round the other way at a voxel's face).
-  const double p[3] = {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)};
+void OctomapSink::add(float x, float y, float z) {
+  // As eodmc bins the cloud's point (not the library's coordToKey, which multiplies by
+  // 1 / resolution and may round the other way near a voxel's face).
+  const double p[3] = {x, y, z};
   octomap::OcTreeKey key;
   bool same = true;
   for (int a = 0; a < 3; ++a) {

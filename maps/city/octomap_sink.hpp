@@ -2,8 +2,8 @@
 // OctoMap's of the same world: each point's voxel is set occupied, at the clamping maximum a
 // long run of hits converges to; nothing is ray cast, so free space stays unknown, as in a
 // surface cloud's map built with `--free-space none`. The voxel is the one `eodmc build` bins
-// the PCD's point into, floor(x / resolution) of the point as the cloud stores it (a float),
-// so the tree and the cloud give the same occupied voxels. The tree is pruned as it grows and
+// the PCD's point into, floor(x / resolution) of the point as the cloud stores it (the floats
+// point_sink.hpp makes), so the tree and the cloud give the same occupied voxels. The tree is pruned as it grows and
 // its memory checked against a cap every 65536 points; it is written (pruned, binary, .bt)
 // through a temporary renamed into place.
 #pragma once
@@ -31,7 +31,7 @@ class OctomapSink {
   OctomapSink(const OctomapSink&) = delete;
   OctomapSink& operator=(const OctomapSink&) = delete;
 
-  void add(double x, double y, double z);
+  void add(float x, float y, float z);
 
   // Prunes the tree and writes it to `out` (not finished: the caller finishes and publishes).
   void write(TemporaryFile& out);

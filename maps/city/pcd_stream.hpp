@@ -21,11 +21,11 @@ class PcdStream {
   PcdStream& operator=(const PcdStream&) = delete;
   // Without publish(): the temporary is removed.
 
-  void add(double x, double y, double z) {
+  void add(float x, float y, float z) {
     float* p = &buffer_[fill_ * 3];
-    p[0] = static_cast<float>(x);
-    p[1] = static_cast<float>(y);
-    p[2] = static_cast<float>(z);
+    p[0] = x;
+    p[1] = y;
+    p[2] = z;
     if (++fill_ == bufferPoints_) flush();
   }
 

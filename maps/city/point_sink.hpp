@@ -1,4 +1,8 @@
 // Where the sampled points go: the PCD stream, the OctoMap tree, or both, each point to each.
+// A point is rounded to float here, once, and both get those floats: the tree bins the point the
+// cloud stores. (Rounding inside the tree's code instead, as double(float(x)) kept in a double
+// array, is what GCC 12.2 at -O2 miscompiles: its SLP vectorizer drops the round trip for two of
+// the three coordinates, and 21 of the 60 m city's 2.2 million voxels at 0.1 m went missing.)
 #pragma once
 
 #include <cstdint>
@@ -14,8 +18,9 @@ class PointSink {
 
   void add(double x, double y, double z) {
     ++points_;
-    if (cloud_) cloud_->add(x, y, z);
-    if (tree_) tree_->add(x, y, z);
+    const float fx = static_cast<float>(x), fy = static_cast<float>(y), fz = static_cast<float>(z);
+    if (cloud_) cloud_->add(fx, fy, fz);
+    if (tree_) tree_->add(fx, fy, fz);
   }
 
   uint64_t points() const { return points_; }
