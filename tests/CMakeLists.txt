@@ -199,10 +199,14 @@ endif()
 gtest_discover_tests(eodm_atlas_tests DISCOVERY_TIMEOUT 60)
 
 # The synthetic city generator of maps/city/ end to end: its bytes by seed, its PCD header, and
-# the map `eodmc build` makes of a small city (walls solid in every voxel, streets free).
+# the map `eodmc build` makes of a small city (walls solid in every voxel, streets free), and its
+# OctoMap tree (read with liboctomap) against its cloud.
 if(TARGET eodmc AND TARGET eodm_city)
+  find_package(octomap REQUIRED)
   add_executable(eodm_city_tests city_test.cpp)
-  target_link_libraries(eodm_city_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main)
+  target_include_directories(eodm_city_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(eodm_city_tests PRIVATE eodm::compiler_internals eodm::runtime ${OCTOMAP_LIBRARIES}
+                                                GTest::gtest GTest::gtest_main)
   target_include_directories(eodm_city_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(eodm_city_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>"
                                                      EODM_CITY_PATH="$<TARGET_FILE:eodm_city>")

@@ -1,11 +1,16 @@
 // The synthetic city of maps/city/ (maps/README.md, "A synthetic city"): the same seed gives the
 // same bytes and another seed other bytes; the header is one eodmc's PCD reader accepts and says
 // what the data holds; and a 60 m x 60 m city built by `eodmc build --resolution 0.2` has its
-// buildings' walls and roofs as obstacles, in every voxel they cross, and free streets.
+// buildings' walls and roofs as obstacles, in every voxel they cross, and free streets. Its
+// OctoMap tree (--octomap) holds the cloud's voxels, no others, and builds the map the cloud
+// builds.
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -114,6 +119,27 @@ TEST(City, BadArgumentsWriteNothing) {
     EXPECT_FALSE(std::filesystem::exists(out)) << args;
   }
   EXPECT_NE(city(dir, "--size 60 60").status, 0) << "no -o";
+  // The tree: a resolution is required, only with it; one the .bt header would round (it keeps
+  // 6 digits); keys past OctoMap's 16 bits; a tree past --max-memory. Nothing written, the PCD
+  // beside it neither.
+  const std::string tree = (dir / "bad.bt").string();
+  for (const char* args : {"--size 60 60 --octomap TREE", "--size 60 60 --resolution 0.1 -o OUT",
+                           "--size 60 60 --max-memory 1G -o OUT", "--size 60 60 --octomap TREE --resolution 0",
+                           "--size 60 60 --octomap TREE --resolution 0.1234567 -o OUT",
+                           "--size 3300 60 --octomap TREE --resolution 0.1 -o OUT",
+                           "--size 60 60 --octomap TREE --resolution 0.1 --max-memory 2X",
+                           "--size 60 60 --octomap TREE --resolution 0.1 --max-memory 16M -o OUT --layout OUT.txt"}) {
+    std::string a = args;
+    for (size_t at; (at = a.find("TREE")) != std::string::npos;) a.replace(at, 4, quote(tree));
+    for (size_t at; (at = a.find("OUT")) != std::string::npos;) a.replace(at, 3, quote(out));
+    const RunResult r = city(dir, a);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.err.find("eodm_city: error:"), std::string::npos) << args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out) || std::filesystem::exists(tree)) << args;
+  }
+  EXPECT_NE(city(dir, "--size 60 60 --octomap " + quote(tree) + " --resolution 0.1 --max-memory 16M").err.find(
+                "more than --max-memory"),
+            std::string::npos);
   size_t entries = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) entries += e.path().filename().string()[0] != '.';
   EXPECT_EQ(entries, 0u) << "a temporary was left behind";
@@ -177,6 +203,141 @@ TEST(City, BuildsAMapWithSolidBuildingsAndFreeStreets) {
       }
   }
   EXPECT_GT(wall, 1000u);
+}
+
+// The voxels, as OctoMap keys (floor(x / r) + 2^15 each, 16 bits an axis), sorted and unique.
+using Keys = std::vector<uint64_t>;
+
+uint64_t packKey(uint64_t x, uint64_t y, uint64_t z) { return x | y << 16 | z << 32; }
+
+Keys cloudVoxels(const std::vector<float>& xyz, double r) {
+  Keys keys;
+  keys.reserve(xyz.size() / 3);
+  for (size_t i = 0; i < xyz.size(); i += 3) {
+    uint64_t k[3];
+    for (int a = 0; a < 3; ++a) k[a] = static_cast<uint64_t>(std::floor(double{xyz[i + a]} / r) + 32768);
+    keys.push_back(packKey(k[0], k[1], k[2]));
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  return keys;
+}
+
+// Every voxel of the tree's occupied leaves (a pruned leaf stands for 2^(16 - depth) a side);
+// `notOccupied` counts the leaves that are not.
+Keys treeVoxels(const octomap::OcTree& tree, size_t& notOccupied) {
+  Keys keys;
+  notOccupied = 0;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) {
+      ++notOccupied;
+      continue;
+    }
+    const uint32_t size = 1u << (16 - it.getDepth());
+    const octomap::OcTreeKey lo = it.getIndexKey();
+    for (uint32_t z = 0; z < size; ++z)
+      for (uint32_t y = 0; y < size; ++y)
+        for (uint32_t x = 0; x < size; ++x) keys.push_back(packKey(lo[0] + x, lo[1] + y, lo[2] + z));
+  }
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+std::vector<float> readCloud(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const eodmc::PcdHeader h = eodmc::readPcdHeader(in, path);
+  in.seekg(static_cast<std::streamoff>(h.dataOffset));
+  std::vector<float> xyz(3 * h.points);
+  in.read(reinterpret_cast<char*>(xyz.data()), static_cast<std::streamsize>(xyz.size() * sizeof(float)));
+  EXPECT_TRUE(in) << path;
+  return xyz;
+}
+
+TEST(City, OctomapTreeHoldsTheCloudsVoxelsAndBuildsTheSameMap) {
+  ScratchDir dir;
+  const std::string cloud = (dir / "city.pcd").string();
+  const std::vector<double> resolutions = {0.2, 0.1};  // multiples of the spacing
+  for (const double r : resolutions) {
+    const std::string tree = (dir / ("city-" + std::to_string(r) + ".bt")).string();
+    // The cloud with the first tree, the second tree alone: one run is a function of the seed.
+    const std::string pcd = r == resolutions.front() ? " -o " + quote(cloud) : std::string();
+    const RunResult made = dir.shell(quote(EODM_CITY_PATH) + " --size 50 50 --seed 3 --spacing 0.1" + pcd +
+                                     " --octomap " + quote(tree) + " --resolution " + std::to_string(r));
+    ASSERT_EQ(made.status, 0) << made.err;
+    const std::string summary = "octomap: resolution " + std::string(r == 0.2 ? "0.2" : "0.1") + " m, ";
+    EXPECT_NE(made.err.find(summary), std::string::npos) << made.err;
+    EXPECT_NE(made.err.find(", file " + std::to_string(std::filesystem::file_size(tree)) + " bytes\n"),
+              std::string::npos) << made.err;
+  }
+  const std::vector<float> xyz = readCloud(cloud);
+
+  for (const double r : resolutions) {
+    SCOPED_TRACE("resolution " + std::to_string(r));
+    const std::string tree = (dir / ("city-" + std::to_string(r) + ".bt")).string();
+    // The tree's occupied voxels are the cloud's, as eodmc bins it; it has no free leaf (no ray
+    // was cast) and is pruned (some leaf stands for more than one voxel).
+    {
+      octomap::OcTree t(0.1);
+      ASSERT_TRUE(t.readBinary(tree)) << tree;
+      EXPECT_EQ(t.getResolution(), r);
+      size_t notOccupied = 0;
+      const Keys fromTree = treeVoxels(t, notOccupied);
+      const Keys fromCloud = cloudVoxels(xyz, r);
+      EXPECT_EQ(notOccupied, 0u);
+      EXPECT_GT(fromTree.size(), t.getNumLeafNodes()) << "not pruned";
+      ASSERT_EQ(fromTree.size(), fromCloud.size());
+      EXPECT_TRUE(fromTree == fromCloud) << "the tree's voxels are not the cloud's";
+    }
+
+    // eodmc frames the two alike but for the cube: a cloud's starts at its crop's corner (the
+    // occupied voxels' bounding box and the 1-voxel margin), an OctoMap tree's at a multiple of
+    // its largest occupied leaf below that corner, here a pruned leaf of 2^3 voxels, so that every
+    // leaf is one node of the map (compiler/src/cloud_voxels.cpp, cloudFrame; octomap_reader.cpp,
+    // cubeAround). Same extent, same obstacles and unknown space free in both, but an octree
+    // shifted by a voxel: other bytes, the same answers.
+    const std::string fromTree = (dir / "tree.eodm").string(), fromCloud = (dir / "cloud.eodm").string();
+    const std::string rText = r == 0.2 ? "0.2" : "0.1";
+    // 1 KiB a tree node is eodmc's estimate, not its use (under 300 MB here): not the machine's
+    // memory to decide.
+    const RunResult a = dir.eodmc("build " + quote(tree) + " -q --max-memory 4G -o " + quote(fromTree));
+    ASSERT_EQ(a.status, 0) << a.err;
+    const RunResult b =
+        dir.eodmc("build " + quote(cloud) + " --resolution " + rText + " -q --max-memory 4G -o " + quote(fromCloud));
+    ASSERT_EQ(b.status, 0) << b.err;
+    const eodm::Map mt = eodm::Map::open(fromTree), mc = eodm::Map::open(fromCloud);
+    EXPECT_EQ(mt.voxelSize(), mc.voxelSize());
+    double lo[3], hi[3], loC[3], hiC[3];
+    mt.extent(lo, hi);
+    mc.extent(loC, hiC);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(lo[k], loC[k], 1e-9) << "axis " << k;
+      EXPECT_NEAR(hi[k], hiC[k], 1e-9) << "axis " << k;
+      lo[k] = std::max(lo[k], loC[k]);
+      hi[k] = std::min(hi[k], hiC[k]);
+    }
+
+    // Uniform points in the extent (mostly open air) and points within 2 voxels of the surfaces.
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> unit(0, 1);
+    size_t compared = 0;
+    for (int i = 0; i < 40000; ++i) {
+      double p[3];
+      if (i % 2 == 0) {
+        for (int k = 0; k < 3; ++k) p[k] = lo[k] + unit(rng) * (hi[k] - lo[k]);
+      } else {
+        const size_t at = 3 * static_cast<size_t>(unit(rng) * static_cast<double>(xyz.size() / 3));
+        for (int k = 0; k < 3; ++k) p[k] = std::clamp(xyz[at + k] + (2 * unit(rng) - 1) * 2 * r, lo[k], hi[k] - 1e-9);
+      }
+      for (const eodm::Metric metric : {eodm::Metric::L1, eodm::Metric::Euclidean}) {
+        const double dt = mt.distance(p, metric), dc = mc.distance(p, metric);
+        ASSERT_LE(std::fabs(dt - dc), 1e-9 * std::max(std::fabs(dt), std::fabs(dc)))
+            << (metric == eodm::Metric::L1 ? "L1" : "Euclidean") << " at " << p[0] << " " << p[1] << " " << p[2]
+            << ": tree " << dt << ", cloud " << dc;
+        ++compared;
+      }
+    }
+    EXPECT_EQ(compared, 80000u);
+  }
 }
 
 }  // namespace
