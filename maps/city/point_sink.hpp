@@ -1,8 +1,8 @@
 // Where the sampled points go: the PCD stream, the OctoMap tree, or both, each point to each.
-// A point is rounded to float here, once, and both get those floats: the tree bins the point the
-// cloud stores. (Rounding inside the tree's code instead, as double(float(x)) kept in a double
-// array, is what GCC 12.2 at -O2 miscompiles: its SLP vectorizer drops the round trip for two of
-// the three coordinates, and 21 of the 60 m city's 2.2 million voxels at 0.1 m went missing.)
+// A point is rounded to float here, once, and both get those floats: the tree bins exactly the
+// point the cloud stores. (A first version rounded a second time inside the tree's code; its
+// tree missed 21 of the 60 m city's 2.2 million voxels at 0.1 m. One rounding leaves no room for
+// the two to differ.)
 #pragma once
 
 #include <cstdint>
