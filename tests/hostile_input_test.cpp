@@ -520,6 +520,50 @@ TEST_F(HostileInput, OutputsAreReplacedByOneRule) {
       EXPECT_EQ(eodm::test::slurpFile(lin), source);
     }
   }
+
+  // By one rule in every command that reads a file and writes one (Command::checkFiles): no
+  // output may be any file the command reads, an atlas directory's manifest and tiles included,
+  // nor the directory it reads. Refused before anything is read or written.
+  const fs::path spheres = file("q.txt", "1 1 0.5\n"), segments = file("s.txt", "0.5 0.5 3 3 0.25\n");
+  const fs::path urdf = file("r.urdf", "<robot name=\"r\"/>\n"), atlas = dir_ / "one.atlas";
+  ASSERT_EQ(run(quote(EODMC_PATH) + " atlas build " + quote(lin) + " -o " + quote(atlas) + " --tile-size 2 -q").status, 0);
+  const fs::path manifest = atlas / "manifest.eodm-atlas";
+  const fs::path tile = fs::directory_iterator(atlas / "tiles")->path();
+  const std::string m = quote(map), q = quote(spheres), a = quote(atlas);
+  struct Case {
+    std::string args;
+    fs::path source;  // what the output names, which must stay as it was
+  };
+  const Case cases[] = {
+      {"pack " + m + " -o " + m, map},
+      {"unpack " + quote(packed) + " -o " + quote(packed), packed},
+      {"install " + m + " " + m, map},
+      {"query " + m + " --random 2 --radius 1 --out " + m, map},
+      {"query " + m + " --in " + q + " --out " + q, spheres},
+      {"query " + m + " --segments " + quote(segments) + " --out " + quote(segments), segments},
+      {"query " + m + " --robot " + quote(urdf) + " --joints 0 --out " + quote(urdf), urdf},
+      {"render " + m + " -o " + m, map},
+      {"render " + m + " --queries " + q + " -o " + q, spheres},
+      {"query " + a + " --in " + q + " --out " + quote(manifest), manifest},
+      {"render " + a + " -o " + quote(tile), tile},
+      {"atlas query " + a + " --in " + q + " -o " + q, spheres},
+      {"atlas query " + a + " --in " + q + " -o " + quote(manifest), manifest},
+      {"atlas build " + quote(lin) + " -o " + quote(lin) + " --tile-size 2", lin},
+      {"atlas update " + quote(lin) + " " + quote(lin), lin},
+      {"atlas pull " + a + " " + a, atlas},
+      {"atlas pull " + a + " " + quote(dir_ / "soft.atlas"), atlas},
+  };
+  fs::create_directory_symlink(atlas, dir_ / "soft.atlas");
+  const std::string manifestBytes = eodm::test::slurpFile(manifest);
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    const std::string before = fs::is_directory(c.source) ? manifestBytes : eodm::test::slurpFile(c.source);
+    r = run("exec timeout 20 " + quote(EODMC_PATH) + " " + c.args);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.err, "is the input " + c.source.string() + " itself")) << r.err;
+    EXPECT_EQ(fs::is_directory(c.source) ? eodm::test::slurpFile(manifest) : eodm::test::slurpFile(c.source), before);
+    EXPECT_EQ(eodm::test::slurpFile(manifest), manifestBytes);
+  }
 }
 
 // A build interrupted by TERM, INT, HUP or KILL at any moment leaves no temporary beside its

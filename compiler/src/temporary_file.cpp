@@ -94,11 +94,15 @@ bool writesInPlace(const std::string& path) {
 
 void refuseOutputOverInputs(const std::vector<std::string>& inputs, const std::string& output) {
   struct stat out {};
-  if (::stat(output.c_str(), &out) != 0) return;  // a new file
+  if (output == "-" || ::stat(output.c_str(), &out) != 0) return;  // stdout, or a new file
+  // A device or FIFO is written in place (writesInPlace), never replaced; stdin and stdout may
+  // be one terminal.
+  if (!S_ISREG(out.st_mode) && !S_ISDIR(out.st_mode)) return;
   for (const std::string& input : inputs) {
     struct stat in {};
-    if (::stat(input.c_str(), &in) == 0 && in.st_dev == out.st_dev && in.st_ino == out.st_ino)
-      throw std::runtime_error(output + ": is the input " + input + " itself; write the output to another file");
+    if (input != "-" && ::stat(input.c_str(), &in) == 0 && in.st_dev == out.st_dev && in.st_ino == out.st_ino)
+      throw std::runtime_error(output + ": is the input " + input + " itself; write the output to another " +
+                               (S_ISDIR(out.st_mode) ? "directory" : "file"));
   }
 }
 

@@ -55,8 +55,10 @@ class TemporaryFile {
 // directory.
 bool writesInPlace(const std::string& path);
 
-// Throws std::runtime_error when `output` is one of the files `inputs` (the same device and
-// inode, by any path or link): writing it would destroy a source it is made from.
+// Throws std::runtime_error when `output`, an existing regular file or directory, is one of
+// `inputs` (the same device and inode, by any path or link): writing it would destroy a source
+// it is made from. A device or FIFO output is written in place and replaces nothing; "-" is
+// stdin or stdout.
 void refuseOutputOverInputs(const std::vector<std::string>& inputs, const std::string& output);
 
 // Installs the TERM, INT and HUP handlers that remove registered temporaries (once; safe to call

@@ -29,7 +29,7 @@ class AtlasCommand : public Command {
     cmd.require_subcommand(1);
     build_ = cmd.add_subcommand("build", "Cut source maps into tiles and write the atlas DIR");
     addSources(*build_, b_, "the source maps, as eodmc build reads them (.lin, .bt/.ot, .map, .yaml), in one frame");
-    build_->add_option("-o,--output", b_.dir, "the atlas directory (created; its manifest replaced last, atomically)")->required();
+    addOutputFile(*build_, "-o,--output", b_.dir, "the atlas directory (created; its manifest replaced last, atomically)")->required();
     build_->add_option("--tile-size", b_.tileSize, "tile edge, world units (metres), rounded to a power of two voxels")
         ->required();
     build_->add_option("--halo", b_.halo, "how far each tile's map reaches beyond the tile, world units, rounded up to voxels")
@@ -39,7 +39,7 @@ class AtlasCommand : public Command {
 
     plan_ = cmd.add_subcommand("plan", "Cut point clouds into tile buckets on disk: the plan PLAN, whose tiles any engine builds");
     addSources(*plan_, p_, "the point clouds (.pcd), read as eodmc build reads them, as one cloud");
-    plan_->add_option("-o,--output", p_.dir, "the plan directory (must not exist; written whole or not at all)")->required();
+    addOutputFile(*plan_, "-o,--output", p_.dir, "the plan directory (must not exist; written whole or not at all)")->required();
     plan_->add_option("--tile-size", p_.tileSize, "tile edge, world units (metres), rounded to a power of two voxels")
         ->required();
     plan_->add_option("--halo", p_.halo, "how far each tile's map reaches beyond the tile, world units, rounded up to voxels")
@@ -54,12 +54,12 @@ class AtlasCommand : public Command {
     buildTile_->add_flag("-q,--quiet", tileQuiet_, "print nothing");
 
     commit_ = cmd.add_subcommand("commit", "Publish PLAN's tiles as the next generation of the atlas DIR once all are built");
-    commit_->add_option("plan", commitPlan_, "the plan directory, every tile built")->required();
-    commit_->add_option("dir", commitDir_, "the atlas directory (created if missing; its manifest replaced last)")->required();
+    addInputFile(*commit_, "plan", commitPlan_, "the plan directory, every tile built", FileKind::Directory)->required();
+    addOutputFile(*commit_, "dir", commitDir_, "the atlas directory (created if missing; its manifest replaced last)")->required();
     commit_->add_flag("-q,--quiet", commitQuiet_, "print nothing");
 
     update_ = cmd.add_subcommand("update", "Recompile the tiles of DIR whose sources changed and publish a new generation");
-    update_->add_option("dir", u_.dir, "the atlas directory")->required();
+    addOutputFile(*update_, "dir", u_.dir, "the atlas directory")->required();
     addSources(*update_, u_, "the atlas's source maps as they are now, read as eodmc atlas build reads them");
     addWriteOptions(*update_, u_);
 
@@ -68,11 +68,11 @@ class AtlasCommand : public Command {
     info_->add_flag("--json", json_, "as one JSON object");
 
     query_ = cmd.add_subcommand("query", "Sphere queries against an atlas, CSV out as eodmc query --in");
-    query_->add_option("dir", q_.dir, "the atlas directory")->required();
+    addInputFile(*query_, "dir", q_.dir, "the atlas directory", FileKind::Directory)->required();
     addInputFile(*query_, "--in", q_.in, "file of spheres, 'x y r' (2D) or 'x y z r' (3D) per line; '-' for stdin",
                  FileKind::File)
         ->required();
-    query_->add_option("-o,--out", q_.out, "CSV output ('-': stdout)")->capture_default_str();
+    addOutputFile(*query_, "-o,--out", q_.out, "CSV output ('-': stdout)")->capture_default_str();
     query_->add_flag("--closest", q_.closest, "also the distance column");
     query_->add_option("--metric", q_.metric, "l1 or euclidean")->check(CLI::IsMember({"l1", "euclidean"}))->capture_default_str();
 
@@ -82,8 +82,8 @@ class AtlasCommand : public Command {
     diff_->add_flag("--json", diffJson_, "as one JSON object");
 
     pull_ = cmd.add_subcommand("pull", "Copy SRC's current generation into DST: the new tiles first, the manifest last");
-    pull_->add_option("src", pullSrc_, "the atlas to copy from")->required();
-    pull_->add_option("dst", pullDst_, "the atlas directory to bring to SRC's generation (created if missing)")->required();
+    addInputFile(*pull_, "src", pullSrc_, "the atlas to copy from", FileKind::Directory)->required();
+    addOutputFile(*pull_, "dst", pullDst_, "the atlas directory to bring to SRC's generation (created if missing)")->required();
     pull_->add_flag("-q,--quiet", pullQuiet_, "print no summary");
 
     gc_ = cmd.add_subcommand("gc", "Remove the generations past the newest N and the tiles no kept generation names");

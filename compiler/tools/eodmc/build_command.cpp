@@ -27,7 +27,7 @@ class BuildCommand : public Command {
                  "map_server .yaml or a PCD point cloud .pcd (world units; a cloud needs --resolution)",
                  FileKind::SourceMap)
         ->required();
-    cmd.add_option("-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
+    addOutputFile(cmd, "-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
     for (size_t i = 0; i < flags_.size(); ++i) flags_[i].add(cmd, optionTable()[i]);
     cmd.add_flag("-q,--quiet", quiet_, "print neither the progress (shown on a terminal) nor the summary");
   }

@@ -22,13 +22,14 @@
 namespace eodmc::cli {
 
 // What an input file argument must be. Every command checks its inputs the same way before it
-// runs (Command::checkInputFiles), so that one mistake gets one answer whichever command it is
-// made with.
+// runs (Command::checkFiles), so that one mistake gets one answer whichever command it is made
+// with.
 enum class FileKind {
   CompiledMap,  // a .eodm map or a packed one: a source map's extension says to build it first
   MapOrAtlas,   // the same, or an atlas directory (one holding manifest.eodm-atlas, docs/atlas.md)
   SourceMap,    // what eodmc build reads: a .eodm or .eodm.zst is already compiled
   File,         // any other file read (spheres, a URDF)
+  Directory,    // an atlas or a plan directory, which the command's own reader checks
 };
 
 // A directory holding an atlas manifest: what eodmc query and info take for an atlas.
@@ -44,8 +45,12 @@ class Command {
   virtual int run() = 0;
 
   // Throws InputError for an input file given as a directory, or of the wrong FileKind; "-"
-  // (stdin) and options left out pass. main() calls it before run().
-  void checkInputFiles() const;
+  // (stdin) and options left out pass. Then the one rule for outputs over inputs: throws
+  // std::runtime_error when an output that exists is one of the inputs (the same device and
+  // inode, by any name or link; an atlas directory's inputs are its manifest, tiles and
+  // generations too), which writing it would destroy (refuseOutputOverInputs). main() calls it
+  // before run().
+  void checkFiles() const;
 
  protected:
   // Adds an option (or, for a name without dashes, a positional argument) naming an input file
@@ -55,6 +60,9 @@ class Command {
   // The same for a positional argument that takes one or more files.
   CLI::Option* addInputFiles(CLI::App& cmd, const std::string& name, std::vector<std::string>& paths,
                              const std::string& help, FileKind kind);
+  // An option (or positional argument) naming a file or directory the command writes: checked by
+  // checkFiles against every input of the command.
+  CLI::Option* addOutputFile(CLI::App& cmd, const std::string& name, std::string& path, const std::string& help);
 
  private:
   struct InputFile {
@@ -63,6 +71,7 @@ class Command {
     FileKind kind;
   };
   std::vector<InputFile> inputFiles_;
+  std::vector<const std::string*> outputFiles_;
 };
 
 using CommandFactory = std::function<std::unique_ptr<Command>()>;

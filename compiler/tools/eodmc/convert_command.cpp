@@ -19,7 +19,7 @@ class ConvertCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "input", input_, "any map eodmc build reads (.lin, .bt, .ot, .map, .yaml)", FileKind::SourceMap)->required();
-    cmd.add_option("-o,--output", output_, "the .lin file to write (replaced atomically)")->required();
+    addOutputFile(cmd, "-o,--output", output_, "the .lin file to write (replaced atomically)")->required();
     cmd.add_option("--unknown", unknown_, "OctoMap and ROS maps: unknown space is free (default) or occupied")
         ->check(CLI::IsMember({"free", "occupied"}));
   }

@@ -1,14 +1,17 @@
-// The checks every command makes of its input files before it runs (command.hpp, FileKind).
+// The checks every command makes of its input and output files before it runs (command.hpp,
+// FileKind, Command::checkFiles).
 #include <sys/stat.h>
 
 #include <optional>
 #include <string>
 
+#include "atlas_directory.hpp"
 #include "command.hpp"
 #include "eodm/atlas_format.hpp"
 #include "input_checks.hpp"
 #include "map_input.hpp"
 #include "eodmc/input_error.hpp"
+#include "temporary_file.hpp"
 
 namespace eodmc::cli {
 
@@ -35,6 +38,16 @@ void refuseCompiledMap(const std::string& path) {
                      sourceMapExtensions());
 }
 
+// The files `path` stands for as an input: itself and, for an atlas directory, the files a reader
+// of it reads (its manifest, its tiles, its kept generations), which no output may replace.
+void addReadFiles(const std::string& path, std::vector<std::string>& files) {
+  files.push_back(path);
+  if (!isAtlasDirectory(path)) return;
+  files.push_back(path + "/" + eodm::format::kManifestName);
+  for (const char* sub : {eodm::format::kTilesDirectory, eodm::format::kGenerationsDirectory})
+    for (const std::string& name : directoryEntries(path + "/" + sub)) files.push_back(path + "/" + sub + "/" + name);
+}
+
 }  // namespace
 
 bool isAtlasDirectory(const std::string& path) {
@@ -43,15 +56,28 @@ bool isAtlasDirectory(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && ::stat(manifest.c_str(), &st) == 0;
 }
 
-void Command::checkInputFiles() const {
+void Command::checkFiles() const {
+  std::vector<std::string> inputs;
   for (const InputFile& f : inputFiles_) {
     for (const std::string& path : f.path ? std::vector<std::string>{*f.path} : *f.paths) {
       if (path.empty() || path == "-") continue;
-      if (f.kind == FileKind::MapOrAtlas && isAtlasDirectory(path)) continue;
+      inputs.push_back(path);
+      if (f.kind == FileKind::Directory || (f.kind == FileKind::MapOrAtlas && isAtlasDirectory(path))) continue;
       refuseDirectory(path);
       if (f.kind == FileKind::CompiledMap || f.kind == FileKind::MapOrAtlas) refuseSourceMap(path);
       if (f.kind == FileKind::SourceMap) refuseCompiledMap(path);
     }
+  }
+  // An atlas's files are listed only when an output already exists: a new one replaces nothing.
+  std::vector<std::string> read;
+  bool listed = false;
+  for (const std::string* output : outputFiles_) {
+    struct stat st {};
+    if (output->empty() || *output == "-" || ::stat(output->c_str(), &st) != 0) continue;
+    if (!listed)
+      for (const std::string& path : inputs) addReadFiles(path, read);
+    listed = true;
+    refuseOutputOverInputs(read, *output);
   }
 }
 
@@ -65,6 +91,11 @@ CLI::Option* Command::addInputFiles(CLI::App& cmd, const std::string& name, std:
                                     const std::string& help, FileKind kind) {
   inputFiles_.push_back({nullptr, &paths, kind});
   return cmd.add_option(name, paths, help);
+}
+
+CLI::Option* Command::addOutputFile(CLI::App& cmd, const std::string& name, std::string& path, const std::string& help) {
+  outputFiles_.push_back(&path);
+  return cmd.add_option(name, path, help);
 }
 
 }  // namespace eodmc::cli

@@ -21,7 +21,7 @@ class InstallCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "map", input_, "the new map: a .eodm file, or a packed one (unpacked on the way)", FileKind::CompiledMap)->required();
-    cmd.add_option("destination", output_, "the map to replace (or create), atomically")->required();
+    addOutputFile(cmd, "destination", output_, "the map to replace (or create), atomically")->required();
   }
 
   int run() override {

@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
   try {
     for (const Added& c : commands) {
       if (!c.app->parsed()) continue;
-      c.command->checkInputFiles();
+      c.command->checkFiles();
       const int status = c.command->run();
       // A report that could not be written (a full disk, a closed pipe) is a failure too.
       if (std::fflush(stdout) != 0 || std::ferror(stdout)) {

@@ -17,7 +17,7 @@ class PackCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "map", input_, ".eodm file to pack", FileKind::CompiledMap)->required();
-    cmd.add_option("-o,--output", output_, "the packed file to write (replaced atomically), e.g. MAP.eodm.zst")
+    addOutputFile(cmd, "-o,--output", output_, "the packed file to write (replaced atomically), e.g. MAP.eodm.zst")
         ->required();
     cmd.add_option("--level", level_, "zstd level, 1 (fast) to 19 (small)")->check(CLI::Range(1, 19))->capture_default_str();
   }

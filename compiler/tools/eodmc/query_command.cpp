@@ -352,7 +352,7 @@ class QueryCommand : public Command {
                    "with --robot: map units per URDF metre (1 for maps in metres, 50 for 2 cm voxels)")
         ->capture_default_str()
         ->needs(robot);
-    cmd.add_option("--out", o.out, "CSV output file, '-' for stdout")->capture_default_str();
+    addOutputFile(cmd, "--out", o.out, "CSV output file, '-' for stdout")->capture_default_str();
     cmd.add_option("--metric", o.metric,
                    "l1 (the thesis' diamond spheres) or euclidean (round spheres): the metric of the check and of the "
                    "distance column")

@@ -79,7 +79,7 @@ class RenderCommand : public Command {
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed), or an atlas directory", FileKind::MapOrAtlas)
         ->required();
-    cmd.add_option("-o,--output", output_, "the PNG to write")->required();
+    addOutputFile(cmd, "-o,--output", output_, "the PNG to write")->required();
     cmd.add_option("--slice", slice_,
                    "3D maps: the slice, as x=VALUE, y=VALUE or z=VALUE (world units; default z through the middle of "
                    "the extent)");

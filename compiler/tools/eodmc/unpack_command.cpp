@@ -27,7 +27,7 @@ class UnpackCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "packed", input_, "zstd-packed map (eodmc pack, eodmc build --zstd)", FileKind::CompiledMap)->required();
-    cmd.add_option("-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
+    addOutputFile(cmd, "-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
     cmd.add_option("--max-size", maxSize_, "refuse a map that unpacks to more bytes than this (K/M/G/T)")
         ->capture_default_str();
   }
