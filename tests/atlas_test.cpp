@@ -25,6 +25,7 @@
 #include "eodmc/eodmc.hpp"
 #include "atlas_compare.hpp"
 #include "atlas_files.hpp"
+#include "fifo_guard.hpp"
 #include "oracle.hpp"
 
 namespace {
@@ -192,6 +193,34 @@ TEST(Atlas, TileWhoseHashLiesIsRefused) {
   writeAll(tile, readAll(eodm::Atlas::open(s.dir).tilePath(3)));
   const std::string swapped = errorAtTileZero(s.dir);
   EXPECT_NE(swapped.find(tile), std::string::npos) << swapped;
+}
+
+// A FIFO as the manifest, as a kept generation's manifest or as a tile is refused, naming it,
+// before it is opened (eodm/regular_file.hpp), never waited on: the manifest and generations
+// are opened as Map::open opens a map, and the tiles by Map::open.
+TEST(Atlas, FifosAreRefusedWithoutBlocking) {
+  const SmallAtlas s = smallAtlas();
+  const std::string tile = eodm::Atlas::open(s.dir).tilePath(0);
+  ASSERT_EQ(::unlink(tile.c_str()), 0);
+  ASSERT_EQ(::mkfifo(tile.c_str(), 0600), 0);
+  const std::string tileError = eodm::test::refusalOf(tile, [&s] {
+    const eodm::Atlas atlas = eodm::Atlas::open(s.dir);
+    const double p[2] = {3.5, 3.5};  // in tile 0
+    atlas.distance(p);
+  });
+  EXPECT_NE(tileError.find(tile + ": not a regular file (a FIFO)"), std::string::npos) << tileError;
+  eodm::AtlasOptions kept;
+  kept.generation = 1;
+  const std::string generation = s.dir + "/generations/1.eodm-atlas";
+  ASSERT_EQ(::unlink(generation.c_str()), 0);
+  ASSERT_EQ(::mkfifo(generation.c_str(), 0600), 0);
+  const std::string keptError = eodm::test::refusalOf(generation, [&] { eodm::Atlas::open(s.dir, kept); });
+  EXPECT_NE(keptError.find(generation + ": not a regular file (a FIFO)"), std::string::npos) << keptError;
+  const std::string manifest = s.dir + "/manifest.eodm-atlas";
+  ASSERT_EQ(::unlink(manifest.c_str()), 0);
+  ASSERT_EQ(::mkfifo(manifest.c_str(), 0600), 0);
+  const std::string error = eodm::test::refusalOf(manifest, [&s] { eodm::Atlas::open(s.dir); });
+  EXPECT_NE(error.find(manifest + ": not a regular file (a FIFO)"), std::string::npos) << error;
 }
 
 // A tile whose own header frame differs from the one its manifest record implies, every checksum

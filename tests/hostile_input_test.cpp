@@ -431,6 +431,71 @@ TEST_F(HostileInput, EveryReaderRefusesAFifoWithoutBlocking) {
     EXPECT_TRUE(contains(r.err, named.string() + ": not a regular file (a FIFO)")) << r.err;
     EXPECT_FALSE(fs::exists(out));
   }
+
+  // An atlas whose manifest is a FIFO, for every command that reads or writes an atlas: the
+  // manifest is opened as a map is (eodm/regular_file.hpp), by readers and writers alike.
+  const fs::path lin2 = file("one.lin", "2\n4 4 0\n0 2\n"), spheres = file("q.txt", "1 1 0.5\n");
+  const fs::path good = dir_ / "good.atlas", fifoAtlas = dir_ / "fifo.atlas";
+  ASSERT_EQ(run(quote(EODMC_PATH) + " atlas build " + quote(lin2) + " -o " + quote(good) + " --tile-size 2 -q").status, 0);
+  fs::create_directories(fifoAtlas / "tiles");
+  const fs::path manifest = fifoAtlas / "manifest.eodm-atlas";
+  ASSERT_EQ(::mkfifo(manifest.c_str(), 0600), 0);
+  const std::string f = quote(fifoAtlas), g = quote(good), q = quote(spheres), png = quote(dir_ / "never.png");
+  // A tile that is a FIFO, for every command that reads tiles: every tile of a copy replaced by one.
+  const fs::path fifoTiles = dir_ / "tiles.atlas";
+  fs::copy(good, fifoTiles, fs::copy_options::recursive);
+  for (const auto& e : fs::directory_iterator(fifoTiles / "tiles")) {
+    fs::remove(e.path());
+    ASSERT_EQ(::mkfifo(e.path().c_str(), 0600), 0);
+  }
+  const std::string t = quote(fifoTiles);
+  struct Case {
+    std::string args;
+    std::string named;  // the FIFO the message names
+  };
+  const std::string tiles = (fifoTiles / "tiles").string() + "/";
+  const Case cases[] = {
+      {"verify " + f, manifest},
+      {"verify --quick " + f, manifest},
+      {"info " + f, manifest},
+      {"query " + f + " --in " + q, manifest},
+      {"query " + f + " --segments " + q, manifest},
+      {"render " + f + " -o " + png, manifest},
+      {"atlas info " + f, manifest},
+      {"atlas query " + f + " --in " + q, manifest},
+      {"atlas update " + f + " " + quote(lin2), manifest},
+      {"atlas gc " + f + " --keep 1", manifest},
+      {"atlas diff " + f + " " + g, manifest},
+      {"atlas diff " + g + " " + f, manifest},
+      {"atlas pull " + f + " " + quote(dir_ / "never.atlas"), manifest},
+      {"atlas pull " + g + " " + f, manifest},
+      {"atlas build " + quote(lin2) + " -o " + f + " --tile-size 2", manifest},
+      {"verify " + t, tiles},
+      {"verify --quick " + t, tiles},
+      {"query " + t + " --in " + q, tiles},
+      {"render " + t + " -o " + png, tiles},
+      {"atlas query " + t + " --in " + q, tiles},
+      {"atlas pull " + t + " " + quote(dir_ / "never.atlas"), tiles},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    const RunResult r = run("exec timeout 20 " + quote(EODMC_PATH) + " " + c.args);
+    EXPECT_NE(r.status, 124) << "blocked on the FIFO";
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.err, c.named)) << r.err;
+    EXPECT_TRUE(contains(r.err, ": not a regular file (a FIFO)")) << r.err;
+    EXPECT_TRUE(fs::is_fifo(manifest));
+    EXPECT_FALSE(fs::exists(dir_ / "never.png"));
+  }
+
+  // The files of spheres and segments are text streams: a FIFO (or a pipe, or `-`) is read.
+  const fs::path mapFile = dir_ / "one.eodm", fifoIn = dir_ / "spheres.fifo";
+  ASSERT_EQ(run(quote(EODMC_PATH) + " build " + quote(lin2) + " -o " + quote(mapFile) + " -q").status, 0);
+  ASSERT_EQ(::mkfifo(fifoIn.c_str(), 0600), 0);
+  const RunResult piped = run("printf '1 1 0.5\\n' > " + quote(fifoIn) + " & timeout 20 " + quote(EODMC_PATH) + " query " +
+                              quote(mapFile) + " --in " + quote(fifoIn) + "; s=$?; wait; exit $s");
+  EXPECT_EQ(piped.status, 0) << piped.err;
+  EXPECT_TRUE(contains(piped.out, "1,1,0.5,")) << piped.out;
 }
 
 // Every command writes its output by one rule (temporary_file.hpp): a device or FIFO in place,

@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -24,6 +23,7 @@
 #include "atlas_tile_digest.hpp"
 #include "atlas_tiling.hpp"
 #include "compiled_map.hpp"
+#include "map_file_io.hpp"
 #include "eodm/atlas.hpp"
 #include "eodm/content_hash.hpp"
 #include "eodm/format.hpp"
@@ -83,10 +83,12 @@ bool fileHasSize(const std::string& path, uint64_t size) {
 // (the tile was just compiled, so this costs a read of one tile), and replaced if it differs.
 bool holdsBytes(const std::string& path, const AlignedBytes& bytes) {
   if (!fileHasSize(path, bytes.size())) return false;
-  std::ifstream in(path, std::ios::binary);
-  std::vector<char> there(bytes.size());
-  return in.read(there.data(), static_cast<std::streamsize>(there.size())) &&
-         std::memcmp(there.data(), bytes.data(), bytes.size()) == 0;
+  try {
+    const AlignedBytes there = readWholeFile(path);  // a regular file only, as every reader opens one
+    return there.size() == bytes.size() && std::memcmp(there.data(), bytes.data(), bytes.size()) == 0;
+  } catch (const std::exception&) {
+    return false;  // unreadable, or no longer a regular file: replaced
+  }
 }
 
 namespace {
@@ -118,7 +120,7 @@ void compileTiles(const NodeList& source, const TileGrid& g, const std::vector<b
         const fmt::ContentHash hash = fmt::contentHash(bytes.data(), bytes.size());
         const std::string path = tilePath(dir, hash);
         const bool present = holdsBytes(path, bytes);
-        if (!present) writeFileAtomically(path, bytes.data(), bytes.size());
+        if (!present) writeRegularFileAtomically(path, bytes.data(), bytes.size());
         records[i].hashLo = hash.lo, records[i].hashHi = hash.hi;
         records[i].byteSize = bytes.size();
         std::lock_guard<std::mutex> guard(lock);

@@ -172,10 +172,10 @@ void syncDirectory(const std::string& path) {
 
 void publishManifest(const std::string& dir, const std::vector<unsigned char>& bytes, uint64_t generation,
                      const AtlasStep& step) {
-  writeFileAtomically(generationPath(dir, generation), bytes.data(), bytes.size());
+  writeRegularFileAtomically(generationPath(dir, generation), bytes.data(), bytes.size());
   syncDirectory(dir + "/" + fmt::kGenerationsDirectory);
   if (step) step("generation");
-  writeFileAtomically(manifestPath(dir), bytes.data(), bytes.size());
+  writeRegularFileAtomically(manifestPath(dir), bytes.data(), bytes.size());
   syncDirectory(dir);
   if (step) step("manifest");
 }

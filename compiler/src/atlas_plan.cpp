@@ -11,13 +11,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "compiled_map.hpp"
 #include "eodm/content_hash.hpp"
 #include "eodmc/eodmc.hpp"
 #include "eodmc/input_error.hpp"
+#include "input_checks.hpp"
 
 namespace eodmc {
 
@@ -126,20 +126,23 @@ void writePlanFile(const AtlasPlan& p) {
   std::string text = s.str();
   const eodm::format::ContentHash h = eodm::format::contentHash(text.data(), text.size());
   text += "checksum " + hex64(h.lo) + "\n";
-  writeFileAtomically(p.planFile(), reinterpret_cast<const unsigned char*>(text.data()), text.size());
+  writeRegularFileAtomically(p.planFile(), reinterpret_cast<const unsigned char*>(text.data()), text.size());
 }
 
 AtlasPlan readAtlasPlan(const std::string& dir) {
   AtlasPlan p;
   p.dir = dir;
   const std::string file = p.planFile();
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw InputError(file + ": cannot read: " + std::strerror(errno) + " (" + dir +
-                     " is not an atlas plan: make one with eodmc atlas plan)");
-  std::ostringstream all;
-  all << in.rdbuf();
-  const std::string text = all.str();
+  // A regular file only (input_checks.hpp), refused, never waited on, when it is a FIFO.
+  std::string text;
+  try {
+    RegularFileStream in(file);
+    std::ostringstream all;
+    all << in.stream().rdbuf();
+    text = all.str();
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + " (" + dir + " is not an atlas plan: make one with eodmc atlas plan)");
+  }
   // The checksum line: the last one.
   const size_t mark = text.rfind("checksum ");
   const eodm::format::ContentHash h = eodm::format::contentHash(text.data(), mark == std::string::npos ? 0 : mark);

@@ -8,13 +8,13 @@
 #include <cerrno>
 #include <climits>
 #include <cstring>
-#include <fstream>
 #include <set>
 #include <unordered_map>
 
 #include "atlas_build_steps.hpp"
 #include "atlas_plan.hpp"
 #include "compiled_map.hpp"
+#include "map_file_io.hpp"
 #include "eodm/content_hash.hpp"
 #include "eodm/morton.hpp"
 #include "eodmc/eodmc.hpp"
@@ -71,9 +71,11 @@ NodeList tileList(const AtlasPlan& plan, uint64_t i, uint64_t maxMemory) {
   return list;
 }
 
+// Through the one rule for files read (map_file_io.hpp, readWholeFile): a FIFO or device put
+// in the plan is refused, naming it, never waited on.
 std::vector<unsigned char> readWhole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  const AlignedBytes bytes = readWholeFile(path);
+  return std::vector<unsigned char>(bytes.data(), bytes.data() + bytes.size());
 }
 
 // Tile i's record as build-tile wrote it, checked against the grid and its tile file.
@@ -113,7 +115,7 @@ bool placeTile(const std::string& from, const std::string& to) {
     return true;
   }
   const std::vector<unsigned char> bytes = readWhole(from);
-  writeFileAtomically(to, bytes.data(), bytes.size());
+  writeRegularFileAtomically(to, bytes.data(), bytes.size());
   return true;
 }
 
@@ -146,10 +148,10 @@ PlannedTile buildPlannedTile(const AtlasPlan& plan, uint64_t i, uint64_t maxMemo
   const fmt::ContentHash hash = fmt::contentHash(bytes.data(), bytes.size());
   out.path = tilePath(plan.dir, hash);
   out.written = !holdsBytes(out.path, bytes);
-  if (out.written) writeFileAtomically(out.path, bytes.data(), bytes.size());
+  if (out.written) writeRegularFileAtomically(out.path, bytes.data(), bytes.size());
   out.record.hashLo = hash.lo, out.record.hashHi = hash.hi;
   out.record.byteSize = bytes.size();
-  writeFileAtomically(plan.recordPath(i), reinterpret_cast<const unsigned char*>(&out.record), sizeof out.record);
+  writeRegularFileAtomically(plan.recordPath(i), reinterpret_cast<const unsigned char*>(&out.record), sizeof out.record);
   return out;
 }
 

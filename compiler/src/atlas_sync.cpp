@@ -9,7 +9,6 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
@@ -17,6 +16,7 @@
 
 #include "atlas_directory.hpp"
 #include "compiled_map.hpp"
+#include "map_file_io.hpp"
 #include "eodm/atlas.hpp"
 #include "eodm/atlas_format.hpp"
 
@@ -55,14 +55,6 @@ std::optional<eodm::Atlas> openIfPresent(const std::string& dir) {
 const unsigned char* manifestData(const eodm::Atlas& atlas) {
   // The header is the start of the manifest's one flat mapping, header().fileSize bytes long.
   return reinterpret_cast<const unsigned char*>(&atlas.header());
-}
-
-std::vector<unsigned char> readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error(path + ": read failed");
-  return bytes;
 }
 
 bool sameDirectory(const std::string& a, const std::string& b) {
@@ -125,7 +117,10 @@ AtlasPullResult pullAtlas(const std::string& src, const std::string& dst, const 
   try {
     current = openIfPresent(dst);
   } catch (const eodm::Error&) {
-    // A damaged manifest in DST is what the pull replaces.
+    // A damaged manifest in DST is what the pull replaces; a FIFO or device there is not, and is
+    // refused before anything is copied (as its writer would refuse it last).
+    struct stat st {};
+    if (::stat(manifestPath(dst).c_str(), &st) == 0 && !S_ISREG(st.st_mode)) throw;
   }
   if (current) {
     result.previousGeneration = current->generation();
@@ -147,11 +142,11 @@ AtlasPullResult pullAtlas(const std::string& src, const std::string& dst, const 
     const std::string to = tilePath(dst, hash);
     if (fileHasSize(to, r.byteSize)) continue;  // named by its content: already these bytes
     const std::string from = source.tilePath(i);
-    const std::vector<unsigned char> bytes = readFile(from);
+    const AlignedBytes bytes = readWholeFile(from);  // a regular file only: a FIFO is refused, never waited on
     if (bytes.size() != r.byteSize || fmt::contentHash(bytes.data(), bytes.size()) != hash)
       throw std::runtime_error(from + ": is not the tile " + manifestPath(src) + " names (its size or content hash differs); " +
                                dst + " keeps generation " + std::to_string(result.previousGeneration));
-    writeFileAtomically(to, bytes.data(), bytes.size());
+    writeRegularFileAtomically(to, bytes.data(), bytes.size());
     ++result.copiedFiles;
     result.copiedBytes += bytes.size();
     if (step) step("tile");
@@ -191,7 +186,7 @@ AtlasGcResult collectAtlas(const std::string& dir, size_t keep) {
   // The current generation's own file, should it be missing, so that later gcs know it.
   if (!exists(generationPath(dir, current.generation()))) {
     const unsigned char* bytes = manifestData(current);
-    writeFileAtomically(generationPath(dir, current.generation()), bytes, current.header().fileSize);
+    writeRegularFileAtomically(generationPath(dir, current.generation()), bytes, current.header().fileSize);
   }
   // Generation files first: a gc stopped between the two steps leaves tiles no generation
   // names (the next gc removes them), never a generation without its tiles.

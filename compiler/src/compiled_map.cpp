@@ -3,6 +3,7 @@
 #include "temporary_file.hpp"
 
 #include "eodm/crc32c.hpp"
+#include "eodm/regular_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -121,6 +122,17 @@ void writeFileAtomically(const std::string& path, const unsigned char* data, siz
     if (::close(fd) != 0) throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
     return;
   }
+  TemporaryFile tmp(path);
+  writeAll(tmp.fd(), data, size, path);
+  tmp.commit();
+}
+
+void writeRegularFileAtomically(const std::string& path, const unsigned char* data, size_t size) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw std::runtime_error(S_ISDIR(st.st_mode) ? eodm::isADirectory(path)
+                                                 : path + ": not a regular file (" + eodm::nonRegularKind(st.st_mode) +
+                                                       "), where this directory keeps a regular file: remove it");
   TemporaryFile tmp(path);
   writeAll(tmp.fd(), data, size, path);
   tmp.commit();

@@ -65,4 +65,10 @@ AlignedBytes serialize(const CompiledMap& image);
 // /dev/null) is written in place instead. Throws std::runtime_error.
 void writeFileAtomically(const std::string& path, const unsigned char* data, size_t size);
 
+// The same for a file of a directory eodmc keeps (an atlas's or a plan's, docs/atlas.md), whose
+// files are regular files it names itself: never written in place. Whatever else stands at
+// `path` (after its symbolic links), a FIFO or a device, is refused naming it, so that no writer
+// of the directory blocks on it, and no rename replaces a device.
+void writeRegularFileAtomically(const std::string& path, const unsigned char* data, size_t size);
+
 }  // namespace eodmc

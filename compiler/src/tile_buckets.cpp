@@ -8,6 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "eodm/regular_file.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace eodmc {
@@ -58,11 +59,12 @@ void BucketWriter::flush() {
 
 void readBucket(const std::string& path, size_t recordBytes, uint64_t expectBytes,
                 const std::function<void(const unsigned char* record, uint64_t byte)>& visit) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(path + ": cannot read the plan's bucket: " + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || static_cast<uint64_t>(st.st_size) != expectBytes) {
-    const uint64_t size = static_cast<uint64_t>(st.st_size);
+  // Refused before a blocking open when it is not a regular file (eodm/regular_file.hpp).
+  const eodm::RegularFile file = eodm::openRegularFile(path);
+  if (file.fd < 0) throw InputError(file.error + " (the plan's bucket)");
+  const int fd = file.fd;
+  if (file.size != expectBytes) {
+    const uint64_t size = file.size;
     ::close(fd);
     throw InputError(path + ": the plan's bucket holds " + std::to_string(size) + " bytes where the plan says " +
                      std::to_string(expectBytes) + ": damaged; make the plan again");

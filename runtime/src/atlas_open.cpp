@@ -1,6 +1,5 @@
 // Atlas::open: the manifest mapped and validated in full (it is small: one record per tile);
 // refresh(): the same for the directory's newest manifest, keeping the tiles it shares.
-#include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -14,6 +13,7 @@
 #include "eodm/content_hash.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/format.hpp"
+#include "eodm/regular_file.hpp"
 #include "eodm/world_units.hpp"
 #include "open_failure.hpp"
 
@@ -125,16 +125,14 @@ std::unique_ptr<Atlas::Impl> Atlas::Impl::openManifest(const std::string& dir, c
   impl->dir = dir;
   impl->options = options;
   impl->manifestPath = path;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(path + ": cannot open for reading: " + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw Error(path + ": not a regular file");
-  }
-  impl->device = static_cast<uint64_t>(st.st_dev);
-  impl->inode = static_cast<uint64_t>(st.st_ino);
-  const size_t size = static_cast<size_t>(st.st_size);
+  // Refused before a blocking open, as Map::open refuses one (eodm/regular_file.hpp): a FIFO as
+  // the manifest would hang every reader of the atlas, and every writer that opens it first.
+  const RegularFile file = openRegularFile(path);
+  if (file.fd < 0) throw Error(file.error);
+  const int fd = file.fd;
+  impl->device = file.device;
+  impl->inode = file.inode;
+  const size_t size = static_cast<size_t>(file.size);
   if (size < fmt::kAtlasHeaderSize) {
     ::close(fd);
     checkSize(size, path);

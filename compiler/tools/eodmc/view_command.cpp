@@ -5,10 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -18,6 +16,7 @@
 #include "local_http_server.hpp"
 #include "eodm/eodm.hpp"
 #include "compiled_map.hpp"
+#include "eodm/regular_file.hpp"
 #include "map_file_io.hpp"
 #ifdef EODMC_WITH_ROBOT
 #include "eodm/robot/robot_model.hpp"
@@ -49,14 +48,18 @@ constexpr WebFile kWebFiles[] = {
     {"eodm_wasm.wasm", "application/wasm"},
 };
 
+// The page's files, read as every file is (a regular file only: a FIFO put in --web-dir is
+// refused, never waited on).
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const AlignedBytes bytes = readWholeFile(path);
+  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-bool readable(const std::string& path) { return static_cast<bool>(std::ifstream(path)); }
+bool readable(const std::string& path) {
+  const eodm::RegularFile file = eodm::openRegularFile(path);
+  if (file.fd >= 0) ::close(file.fd);
+  return file.fd >= 0;
+}
 
 // The folder of the running binary ("" when the system does not say): an installed eodmc finds
 // its page from there, wherever the prefix was put or moved to, and without the build tree.

@@ -33,6 +33,7 @@ inline std::string isADirectory(const std::string& path) { return path + ": is a
 struct RegularFile {
   int fd = -1;
   uint64_t size = 0;
+  uint64_t device = 0, inode = 0;  // which file it is: a reader that reopens its path compares them
   std::string error;
 };
 
@@ -65,6 +66,8 @@ inline RegularFile openRegularFile(const std::string& path) {
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
   f.fd = fd;
   f.size = static_cast<uint64_t>(opened.st_size);
+  f.device = static_cast<uint64_t>(opened.st_dev);
+  f.inode = static_cast<uint64_t>(opened.st_ino);
   return f;
 }
 
