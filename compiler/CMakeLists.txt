@@ -91,6 +91,7 @@ add_executable(eodmc
   tools/eodmc/input_files.cpp
   tools/eodmc/install_command.cpp
   tools/eodmc/local_http_server.cpp
+  tools/eodmc/map_proof.cpp
   tools/eodmc/output_file.cpp
   tools/eodmc/pack_command.cpp
   tools/eodmc/query_command.cpp

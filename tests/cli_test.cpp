@@ -1179,7 +1179,9 @@ TEST_F(Cli, InstallReplacesAMappedMapSafely) {
   ASSERT_EQ(planner.distance(p), 0.0);
   const Result r = run("install " + quote(newMap) + " " + quote(live));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "checked as verify --quick checks")) << r.out;
+  EXPECT_TRUE(contains(r.out, "checked     header, checksums, indices and geometry (Verify::Full, as eodmc verify --quick); "
+                              "rebuild not run: --full runs it"))
+      << r.out;
   EXPECT_EQ(planner.distance(p), 0.0) << "the mapped old map changed under the planner";
   EXPECT_GT(eodm::Map::open(live.string()).distance(p), 0.0);
   // A damaged map is refused and the installed one stays.
@@ -1188,6 +1190,110 @@ TEST_F(Cli, InstallReplacesAMappedMapSafely) {
   std::ofstream(out("bad.eodm"), std::ios::binary) << bytes;
   EXPECT_NE(run("install " + quote(out("bad.eodm")) + " " + quote(live)).status, 0);
   EXPECT_EQ(bytesOf(live), bytesOf(newMap));
+}
+
+// A map whose candidate lists were swapped between two list nodes, every checksum recomputed, as
+// a hostile writer would: each list still names boxes and each node's bounds still hold, so
+// Verify::Full passes it, but the nodes answer from lists that are not theirs. Only the rebuild
+// sees it. Returns "" when no swap of `bytes`' list nodes gives such a file.
+std::string swappedLists(const std::string& bytes) {
+  namespace fmt = eodm::format;
+  fmt::Header h;
+  std::memcpy(&h, bytes.data(), sizeof h);
+  const fmt::SectionEntry& nodes = h.sections[static_cast<uint32_t>(fmt::SectionId::Nodes) - 1];
+  std::vector<uint64_t> lists;  // the list nodes, by record
+  for (uint64_t i = 0; i < nodes.size / sizeof(fmt::NodeRecord); ++i) {
+    fmt::NodeRecord n;
+    std::memcpy(&n, bytes.data() + nodes.offset + i * sizeof n, sizeof n);
+    if (n.kind() == fmt::NodeKind::List) lists.push_back(i);
+  }
+  for (size_t k = 0; k + 1 < lists.size(); ++k) {
+    std::string lying = bytes;
+    fmt::NodeRecord a, b;
+    char* at = lying.data() + nodes.offset;
+    std::memcpy(&a, at + lists[k] * sizeof a, sizeof a);
+    std::memcpy(&b, at + lists[k + 1] * sizeof b, sizeof b);
+    if (a.item() == b.item()) continue;
+    const fmt::NodeRecord swappedA = fmt::NodeRecord::make(fmt::NodeKind::List, b.item(), a.centre, a.lower);
+    const fmt::NodeRecord swappedB = fmt::NodeRecord::make(fmt::NodeKind::List, a.item(), b.centre, b.lower);
+    std::memcpy(at + lists[k] * sizeof a, &swappedA, sizeof a);
+    std::memcpy(at + lists[k + 1] * sizeof b, &swappedB, sizeof b);
+    fmt::Header& lh = *reinterpret_cast<fmt::Header*>(lying.data());
+    for (uint32_t i = 0; i < lh.sectionCount; ++i)
+      lh.sections[i].crc32c = eodm::crc32c::compute(lying.data() + lh.sections[i].offset, lh.sections[i].size);
+    lh.headerCrc = 0;
+    lh.headerCrc = eodm::crc32c::compute(&lh, sizeof lh);
+    std::vector<uint64_t> aligned((lying.size() + 7) / 8);
+    std::memcpy(aligned.data(), lying.data(), lying.size());
+    try {
+      eodm::Map::view(aligned.data(), lying.size(), eodm::OpenOptions{eodm::Verify::Full, "lying"});
+    } catch (const eodm::Error&) {
+      continue;  // Verify::Full sees this one: not the case
+    }
+    return lying;
+  }
+  return "";
+}
+
+// install, pack, unpack and view check a map as Verify::Full does and say so; with --full they
+// run eodmc verify's whole proof, the rebuild too, and refuse the map whose lists were swapped,
+// which without it they pass on (map_proof.hpp).
+TEST_F(Cli, FullRunsTheRebuildVerifyRuns) {
+  const fs::path honest = out("rooms.eodm");
+  ASSERT_EQ(run("build " + quote(std::string(EODM_MAPS_DIR) + "/rooms-64.lin") + " -o " + quote(honest) + " -q").status, 0);
+  const std::string lying = swappedLists(bytesOf(honest));
+  ASSERT_FALSE(lying.empty()) << "no swap of rooms-64's lists passes Verify::Full";
+  const fs::path swapped = writeInput("swapped.eodm", lying);
+  const Result verify = run("verify " + quote(swapped));
+  EXPECT_EQ(verify.status, 1);
+  EXPECT_TRUE(contains(verify.out, "FAILED")) << verify.out;
+  ASSERT_EQ(run("pack " + quote(swapped) + " -o " + quote(in("swapped.zst")) + " --level 1").status, 0);
+  ASSERT_EQ(run("pack " + quote(honest) + " -o " + quote(out("rooms.zst")) + " --level 1").status, 0);
+  const std::string without = "checked     header, checksums, indices and geometry (Verify::Full, as eodmc verify --quick); "
+                              "rebuild not run: --full runs it, as eodmc verify does";
+  const std::string with = "checked     header, checksums, indices, geometry and rebuild, as eodmc verify does";
+  struct Case {
+    std::string command;  // with its input; the output follows
+    fs::path output;
+  };
+  const Case cases[] = {
+      {"install " + quote(swapped) + " ", out("installed.eodm")},
+      {"pack " + quote(swapped) + " -o ", out("packed.zst")},
+      {"unpack " + quote(in("swapped.zst")) + " -o ", out("unpacked.eodm")},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.command);
+    Result r = run(c.command + quote(c.output));
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, without)) << r.out;
+    fs::remove(c.output);
+    r = run(c.command + quote(c.output) + " --full --threads 1");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(contains(r.err, "eodmc: error: ")) << r.err;
+    EXPECT_TRUE(contains(r.err, ": not the map its own boxes build")) << r.err;
+    EXPECT_FALSE(fs::exists(c.output)) << "a map the rebuild refuses was written";
+  }
+  // The honest map passes the whole proof, and each says it ran it.
+  for (const std::string& args : {"install " + quote(honest) + " " + quote(out("i.eodm")) + " --full",
+                                  "pack " + quote(honest) + " -o " + quote(out("p.zst")) + " --full",
+                                  "unpack " + quote(out("rooms.zst")) + " -o " + quote(out("u.eodm")) + " --full"}) {
+    SCOPED_TRACE(args);
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, with)) << r.out;
+  }
+  // view: --full refuses the lying map before it serves anything.
+  const Result view = run("view " + quote(swapped) + " --port 0 --full");
+  EXPECT_EQ(view.status, 1);
+  EXPECT_TRUE(contains(view.err, ": not the map its own boxes build")) << view.err;
+  // Each says in --help what it checks, and --threads and --max-memory go with --full only.
+  for (const char* command : {"install", "pack", "unpack", "view"}) {
+    SCOPED_TRACE(command);
+    const Result help = run(std::string(command) + " --help");
+    EXPECT_TRUE(contains(help.out, "--full")) << help.out;
+    EXPECT_TRUE(contains(help.out, "what eodmc verify --quick checks")) << help.out;
+  }
+  EXPECT_NE(run("pack " + quote(honest) + " -o " + quote(out("t.zst")) + " --threads 1").status, 0);
 }
 
 }  // namespace

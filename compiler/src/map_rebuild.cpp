@@ -53,7 +53,7 @@ size_t firstDifference(const unsigned char* a, const unsigned char* b, size_t n)
 // original build was handed, up to the order and overlap of its nodes, which the octree removes.
 template <int D>
 NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, const int32_t* boxes,
-                      const std::string& name, uint64_t maxMemory) {
+                      const std::string& name, const RebuildOptions& options) {
   NodeList list;
   list.dimension = D;
   list.levels = h.levels;
@@ -87,7 +87,7 @@ NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, cons
       throw std::runtime_error(name + ": the boxes decompose into more octree nodes (over " + std::to_string(limit) +
                                ") than the map's black leaves: not a map this compiler built");
   }
-  checkMemoryBudget(name, count, "obstacle nodes", maxMemory, kBytesPerInputNode, "eodmc verify's rebuild");
+  checkMemoryBudget(name, count, "obstacle nodes", options.maxMemory, kBytesPerInputNode, options.task.c_str());
   list.nodes.reserve(count);
   for (uint64_t i = 0; i < h.boxCount; ++i) {
     uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
@@ -124,8 +124,8 @@ RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, cons
       reinterpret_cast<const int32_t*>(data + h.sections[static_cast<uint32_t>(fmt::SectionId::Boxes) - 1].offset);
   if (options.progress) options.progress("decomposing the boxes", 0.0);
   const NodeList list =
-      h.dimension == 2 ? nodesOfBoxes<2>(h, record, boxes, name, options.maxMemory)
-                       : nodesOfBoxes<3>(h, record, boxes, name, options.maxMemory);
+      h.dimension == 2 ? nodesOfBoxes<2>(h, record, boxes, name, options)
+                       : nodesOfBoxes<3>(h, record, boxes, name, options);
   const AlignedBytes rebuilt = serialize(buildEodm(list, nullptr, build));
 
   RebuildComparison result;

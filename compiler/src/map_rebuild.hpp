@@ -23,6 +23,7 @@ struct RebuildOptions {
   // Bytes, 0 = no limit: a rebuild estimated (~1 KiB per obstacle node, counted before any is
   // stored) to need more is refused with InputError, as a build is.
   uint64_t maxMemory = 0;
+  std::string task = "eodmc verify's rebuild";  // what the memory messages call it
   std::function<void(const char* stage, double fraction)> progress;
 };
 

@@ -1,4 +1,5 @@
-// --max-memory, as `eodmc build` and `eodmc verify` (whose rebuild is a build) take it: a hard
+// --max-memory, as `eodmc build` and `eodmc verify` (whose rebuild is a build) take it, and
+// install, pack, unpack and view for the rebuild of --full (map_proof.hpp): a hard
 // cap in bytes or K/M/G/T, default half the physical memory, 0 no limit (memory_budget.hpp).
 #pragma once
 
@@ -14,9 +15,9 @@ namespace eodmc::cli {
 class MaxMemoryOption {
  public:
   // `what` says what the cap applies to and how it is enforced, for --help.
-  void add(CLI::App& cmd, const std::string& what) {
-    cmd.add_option("--max-memory", text_,
-                   what + "; bytes or K/M/G/T; default half the physical memory, 0 no limit");
+  CLI::Option* add(CLI::App& cmd, const std::string& what) {
+    return cmd.add_option("--max-memory", text_,
+                          what + "; bytes or K/M/G/T; default half the physical memory, 0 no limit");
   }
 
   uint64_t bytes() const {

@@ -1,7 +1,8 @@
 // eodmc unpack: restores the .eodm map of a zstd-packed file, byte for byte, streaming it into
-// a temporary beside the output through a fixed buffer and verifying it in full before it takes
-// the output's place. An output that is a device or FIFO is written in place, as every command
-// writes one (temporary_file.hpp), from an unnamed scratch file verified first.
+// a temporary beside the output through a fixed buffer and checking it (Verify::Full; with
+// --full also eodmc verify's rebuild: map_proof.hpp) before it takes the output's place. An
+// output that is a device or FIFO is written in place, as every command writes one
+// (temporary_file.hpp), from an unnamed scratch file checked first.
 #include <sys/mman.h>
 
 #include <cerrno>
@@ -12,9 +13,9 @@
 #include <string>
 
 #include "command.hpp"
-#include "eodm/eodm.hpp"
 #include "input_checks.hpp"
 #include "compiled_map.hpp"
+#include "map_proof.hpp"
 #include "memory_budget.hpp"
 #include "temporary_file.hpp"
 #include "map_file_io.hpp"
@@ -30,6 +31,7 @@ class UnpackCommand : public Command {
     addOutputFile(cmd, "-o,--output", output_, "the .eodm file to write (replaced atomically)")->required();
     cmd.add_option("--max-size", maxSize_, "refuse a map that unpacks to more bytes than this (K/M/G/T)")
         ->capture_default_str();
+    proof_.addToCommand(cmd, "eodmc unpack");
   }
 
   int run() override {
@@ -56,18 +58,19 @@ class UnpackCommand : public Command {
     std::printf("unpacked %s (%llu bytes) into %s (%llu bytes) in %.3f s\n", input_.c_str(),
                 static_cast<unsigned long long>(packedBytes), output_.c_str(), static_cast<unsigned long long>(size),
                 secondsSince(start));
+    std::printf("%s\n", checked_.c_str());
     return 0;
   }
 
  private:
-  // Maps the `size` unpacked bytes of `fd`, verifies them in full where they lie (nothing holds
-  // the whole map in memory) and hands them to `use`; throws if they are damaged.
+  // Maps the `size` unpacked bytes of `fd`, checks them where they lie (nothing holds the whole
+  // map in memory) and hands them to `use`; throws if they are damaged.
   template <class Use>
-  void verified(int fd, uint64_t size, Use use) const {
+  void verified(int fd, uint64_t size, Use use) {
     void* data = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
     if (data == MAP_FAILED) throw std::runtime_error(output_ + ": cannot map the unpacked map: " + std::strerror(errno));
     try {
-      eodm::Map::view(data, size, eodm::OpenOptions{eodm::Verify::Full, input_.c_str()});
+      checked_ = proof_.prove(static_cast<const unsigned char*>(data), size, input_).checked;
       use(static_cast<const unsigned char*>(data));
     } catch (...) {
       ::munmap(data, size);
@@ -78,6 +81,8 @@ class UnpackCommand : public Command {
 
   std::string input_, output_;
   std::string maxSize_ = std::to_string(kDefaultMaxUnpackedSize >> 30) + "G";
+  MapProof proof_;
+  std::string checked_;  // what verified() checked, for the report
 };
 
 const Registration kUnpack{"unpack", "Unpack a zstd-packed map into a .eodm file",

@@ -10,15 +10,13 @@
 #include <string>
 
 #include "command.hpp"
-#include "max_memory_option.hpp"
-#include "progress_line.hpp"
+#include "map_proof.hpp"
 #include "eodm/atlas.hpp"
 #include "eodm/atlas_format.hpp"
 #include "eodm/crc32c.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "compiled_map.hpp"
-#include "map_rebuild.hpp"
 #include "memory_watch.hpp"
 #include "map_file_io.hpp"
 
@@ -31,12 +29,7 @@ class VerifyCommand : public Command {
   void addOptions(CLI::App& cmd) override {
     addInputFile(cmd, "map", path_, ".eodm file, a zstd-packed one, or an atlas directory (every tile)", FileKind::MapOrAtlas)
         ->required();
-    cmd.add_flag("--quick", quick_,
-                 "skip the rebuild: checksums, indices, black set and bounds only (a fraction of the time)");
-    cmd.add_option("--threads", threads_, "worker threads for the rebuild, 0: one per core")
-        ->check(CLI::Range(0, 1024))
-        ->capture_default_str();
-    maxMemory_.add(cmd, "a hard cap on the memory the rebuild uses, checked against its measured use as in eodmc build");
+    proof_.addToVerify(cmd);  // --quick, --threads, --max-memory: the proof install, pack, unpack and view share
     cmd.footer(
         "Not proven: the header's world fields (origin, voxel size, extent, the unknown-space rule, the occupancy "
         "threshold) are taken as the rebuild's input; to prove them, build the source again and compare "
@@ -71,10 +64,9 @@ class VerifyCommand : public Command {
                 static_cast<unsigned long long>(map.nodeCount()));
     std::printf("geometry    ok (the black nodes are exactly the %u boxes' union; every node and top cell bound holds)\n",
                 h.boxCount);
-    if (!quick_) {
-      const MemoryWatch watch(maxMemory_.bytes(), path_,
-                              MemoryWatch::Wording{"eodmc verify's rebuild", "raise --max-memory", kFailed});
-      const RebuildComparison c = rebuild(bytes.data(), bytes.size(), path_);
+    if (proof_.rebuilds()) {
+      const MemoryWatch watch(proof_.maxMemory(), path_, wording());
+      const RebuildComparison c = proof_.rebuild(bytes.data(), bytes.size(), path_);
       if (!c.identical) return failed(path_ + ": " + c.difference + ": not the map its own boxes build");
       std::printf("rebuild     ok (identical to the map its %llu obstacle nodes and recorded options build, %.3f s)\n",
                   static_cast<unsigned long long>(c.obstacleNodes), c.seconds);
@@ -83,21 +75,7 @@ class VerifyCommand : public Command {
     return 0;
   }
 
-  RebuildComparison rebuild(const unsigned char* data, size_t size, const std::string& name) const {
-    ProgressLine progress("eodmc verify", true);
-    RebuildOptions options;
-    options.threads = threads_;
-    options.maxMemory = maxMemory_.bytes();
-    options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
-    try {
-      RebuildComparison c = rebuildAndCompare(data, size, name, options);
-      progress.clear();
-      return c;
-    } catch (...) {
-      progress.clear();
-      throw;
-    }
-  }
+  MemoryWatch::Wording wording() const { return MemoryWatch::Wording{proof_.task(), "raise --max-memory", kFailed}; }
 
   // The manifest, then tile by tile in record order: mapped as a query maps it (Map::open, its
   // size and content hash, its frame), then Verify::Full and the rebuild over the mapped bytes.
@@ -112,16 +90,15 @@ class VerifyCommand : public Command {
     const eodm::format::AtlasHeader& h = atlas.header();
     std::printf("manifest    ok (generation %llu, %zu tiles, header checksum 0x%08x, records crc32c 0x%08x)\n",
                 static_cast<unsigned long long>(atlas.generation()), atlas.tileCount(), h.headerCrc, h.recordsCrc);
-    const MemoryWatch watch(quick_ ? 0 : maxMemory_.bytes(), path_,
-                            MemoryWatch::Wording{"eodmc verify's rebuild", "raise --max-memory", kFailed});
+    const MemoryWatch watch(proof_.rebuilds() ? proof_.maxMemory() : 0, path_, wording());
     uint64_t bytes = 0;
     for (size_t i = 0; i < atlas.tileCount(); ++i) {
       const std::string tile = atlas.tilePath(i);
       const eodm::Map& map = atlas.tileMap(i);  // throws naming the file and the field
       const eodm::Map full = eodm::Map::view(map.data(), map.byteSize(), eodm::OpenOptions{eodm::Verify::Full, tile.c_str()});
       std::string rebuilt;
-      if (!quick_) {
-        const RebuildComparison c = rebuild(static_cast<const unsigned char*>(map.data()), map.byteSize(), tile);
+      if (proof_.rebuilds()) {
+        const RebuildComparison c = proof_.rebuild(static_cast<const unsigned char*>(map.data()), map.byteSize(), tile);
         if (!c.identical) return failed(tile + ": " + c.difference + ": not the map its own boxes build");
         rebuilt = "; rebuild identical";
       }
@@ -154,9 +131,7 @@ class VerifyCommand : public Command {
   }
 
   std::string path_;
-  bool quick_ = false;
-  int threads_ = 0;
-  MaxMemoryOption maxMemory_;
+  MapProof proof_;
 };
 
 const Registration kVerify{"verify",

@@ -18,6 +18,7 @@
 #include "compiled_map.hpp"
 #include "eodm/regular_file.hpp"
 #include "map_file_io.hpp"
+#include "map_proof.hpp"
 #ifdef EODMC_WITH_ROBOT
 #include "eodm/robot/robot_model.hpp"
 #endif
@@ -99,11 +100,13 @@ class ViewCommand : public Command {
         ->expected(3, 6);
     cmd.add_option("--units-per-metre", unitsPerMetre_, "with --robot: map units per URDF metre (50 for 2 cm voxels)")
         ->capture_default_str();
+    proof_.addToCommand(cmd, "eodmc view");
   }
 
   int run() override {
     const AlignedBytes bytes = readMapFile(path_);
-    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
+    const MapProof::Proven proven = proof_.prove(bytes.data(), bytes.size(), path_);
+    const eodm::Map& map = proven.map;
     const std::vector<std::string> dirs = webDir_.empty() ? defaultWebDirs() : std::vector<std::string>{webDir_};
     std::string dir, looked;
     for (const std::string& candidate : dirs) {
@@ -123,7 +126,9 @@ class ViewCommand : public Command {
     if (!urdf_.empty()) serveRobot(map);
 
     LocalHttpServer server(port_);
+    // The address first: scripts read the port from the first line.
     std::printf("eodmc view: %s at http://127.0.0.1:%u/ (Ctrl-C to stop)\n", path_.c_str(), unsigned{server.port()});
+    std::printf("%s\n", proven.checked.c_str());
     std::fflush(stdout);
     // files_ stays as it is from here on: the responses point into it.
     server.serve([this](const std::string& path) -> std::optional<HttpResponse> {
@@ -203,6 +208,7 @@ class ViewCommand : public Command {
   std::string webDir_;
   int pointCount_ = 100000;
   std::vector<Served> files_;
+  MapProof proof_;
 };
 
 const Registration kView{"view", "Serve the interactive viewer of a map on 127.0.0.1 (the runtime in WebAssembly)",

@@ -1,0 +1,78 @@
+// MapProof (map_proof.hpp): verify's proof, with the options and the wording every command that
+// runs it shares.
+#include "map_proof.hpp"
+
+#include <cstdio>
+#include <string>
+
+#include "memory_watch.hpp"
+#include "progress_line.hpp"
+
+namespace eodmc::cli {
+
+namespace {
+
+// The two answers of the `checked` line, the same words as verify's report ("indices ok",
+// "geometry ok", "rebuild ok").
+constexpr const char* kChecked = "checked     ";
+constexpr const char* kWithoutRebuild =
+    "header, checksums, indices and geometry (Verify::Full, as eodmc verify --quick); rebuild not run: --full runs it, as "
+    "eodmc verify does";
+
+}  // namespace
+
+void MapProof::addToVerify(CLI::App& cmd) {
+  verify_ = true;
+  cmd.add_flag("--quick", quick_,
+               "skip the rebuild: checksums, indices, black set and bounds only (a fraction of the time)");
+  cmd.add_option("--threads", threads_, "worker threads for the rebuild, 0: one per core")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  maxMemory_.add(cmd, "a hard cap on the memory the rebuild uses, checked against its measured use as in eodmc build");
+}
+
+void MapProof::addToCommand(CLI::App& cmd, const std::string& command) {
+  command_ = command;
+  task_ = command + " --full's rebuild";
+  CLI::Option* full = cmd.add_flag(
+      "--full", full_,
+      "also rebuild the map from its own boxes and compare it byte for byte, the proof eodmc verify runs (about as long "
+      "as a build's encoding)");
+  cmd.add_option("--threads", threads_, "with --full: worker threads for the rebuild, 0: one per core")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str()
+      ->needs(full);
+  maxMemory_.add(cmd, "with --full: a hard cap on the memory the rebuild uses, as in eodmc verify")->needs(full);
+  cmd.footer("Checks the map as Verify::Full does (header, checksums, indices and geometry: what eodmc verify --quick "
+             "checks) and says so in its `checked` line; --full adds the rebuild, the whole proof of eodmc verify "
+             "(docs/cli.md, \"What each command checks\").");
+}
+
+RebuildComparison MapProof::rebuild(const unsigned char* data, size_t size, const std::string& name) const {
+  ProgressLine progress(command_.c_str(), true);
+  RebuildOptions options;
+  options.threads = threads_;
+  options.maxMemory = maxMemory_.bytes();
+  options.task = task_;
+  options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
+  return rebuildAndCompare(data, size, name, options);  // ~ProgressLine clears the line, on a throw too
+}
+
+MapProof::Proven MapProof::prove(const unsigned char* data, size_t size, const std::string& name) const {
+  Proven p{eodm::Map::view(data, size, eodm::OpenOptions{eodm::Verify::Full, name.c_str()}), ""};  // throws if damaged
+  if (!rebuilds()) {
+    p.checked = std::string(kChecked) + kWithoutRebuild;
+    return p;
+  }
+  const MemoryWatch watch(maxMemory_.bytes(), name, MemoryWatch::Wording{task_, "raise --max-memory", ""});
+  const RebuildComparison c = rebuild(data, size, name);
+  if (!c.identical) throw std::runtime_error(name + ": " + c.difference + ": not the map its own boxes build");
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.3f", c.seconds);
+  p.checked = std::string(kChecked) + "header, checksums, indices, geometry and rebuild, as eodmc verify does (the map its " +
+              std::to_string(c.obstacleNodes) + (c.obstacleNodes == 1 ? " obstacle node" : " obstacle nodes") +
+              " and recorded options build is identical, " + seconds + " s)";
+  return p;
+}
+
+}  // namespace eodmc::cli
