@@ -52,14 +52,22 @@ printf 'image: ok#1.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n' > hash-name.yaml
 printf '2\n4 4 0\n0 2\n' > one.lin
 cp one.lin self.lin
 "$eodmc" build one.lin -o one.zst --zstd -q && cat one.zst one.zst > two-frames.zst
+# Outputs over inputs, and FIFOs in an atlas: its manifest, and every tile of a copy.
+"$eodmc" build one.lin -o one.eodm -q
+printf '1 1 0.5\n' > q.txt
+"$eodmc" atlas build one.lin -o one.atlas --tile-size 2 -q
+mkdir -p fifo.atlas/tiles && mkfifo fifo.atlas/manifest.eodm-atlas
+cp -r one.atlas fifo-tiles.atlas && for t in fifo-tiles.atlas/tiles/*; do rm "$t" && mkfifo "$t"; done
 { printf '4\n16 16 0\n'; head -c 30000000 /dev/zero | tr '\0' '7'; printf ' 4\n'; } > long-token.lin
 head -c 2147483648 /dev/zero | zstd -q -3 --stream-size=2147483648 -c > zeros.zst 2> /dev/null ||
   echo "(zstd not installed: the packed cases are skipped)" >&2
 # Maps that lie, their checksums recomputed (format/include/eodm/format.hpp's layout): a box
-# grown into free space with its box tree bounds to match, and a candidate list naming another box.
+# grown into free space with its box tree bounds to match, a candidate list naming another box,
+# and the candidate lists of two list nodes swapped (the $3-th pair of list nodes with different
+# lists: the first whose swap Verify::Full passes is kept).
 "$eodmc" build "$root/maps/rooms-64.lin" -o honest.eodm -q
 lie() {
-  python3 - "$1" "$2" <<'EOF'
+  python3 - "$1" "$2" "${3:-0}" <<'EOF'
 import struct, sys
 def crc32c(data, table=[]):
     if not table:
@@ -81,6 +89,15 @@ if sys.argv[1] == 'grow':  # box 0's low x one voxel lower, and every box tree b
     for k in range(n):
         if struct.unpack_from('<i', b, tree + 8 * d * k)[0] == lo:
             struct.pack_into('<i', b, tree + 8 * d * k, lo - 1)
+elif sys.argv[1] == 'swap':  # node records: a word (kind in bits 29-31, item below), two bounds
+    nodes, n = off(1), struct.unpack_from('<Q', b, sec[1] + 16)[0] // 8
+    lists = [i for i in range(n) if struct.unpack_from('<I', b, nodes + 8 * i)[0] >> 29 == 3]
+    pairs = [(i, j) for i, j in zip(lists, lists[1:])
+             if struct.unpack_from('<I', b, nodes + 8 * i)[0] != struct.unpack_from('<I', b, nodes + 8 * j)[0]]
+    i, j = pairs[int(sys.argv[3])]
+    wi, wj = struct.unpack_from('<I', b, nodes + 8 * i)[0], struct.unpack_from('<I', b, nodes + 8 * j)[0]
+    struct.pack_into('<I', b, nodes + 8 * i, wj)
+    struct.pack_into('<I', b, nodes + 8 * j, wi)
 else:  # the first list's first box: the next one
     struct.pack_into('<I', b, off(6) + 4, struct.unpack_from('<I', b, off(6) + 4)[0] + 1)
 for sid, at in sec.items():
@@ -93,6 +110,7 @@ EOF
 }
 lie grow grown-box.eodm
 lie list wrong-list.eodm
+for k in $(seq 0 50); do lie swap swapped-lists.eodm "$k" && "$eodmc" verify --quick swapped-lists.eodm > /dev/null 2>&1 && break; done
 # PCD point clouds: headers that lie, truncation, points no sensor measures, compressed sizes
 # that lie (pcd() writes a header of $1 points, DATA $2, then stdin).
 pcd() { printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH %s\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %s\nDATA %s\n' "$1" "$1" "$2"; cat; }
@@ -136,6 +154,13 @@ cases=(
   "--resolution 1e-320|build one.lin -o out.eodm --resolution 1e-320"
   "--origin 1e300,0|build one.lin -o out.eodm --origin 1e300,0"
   "the input as the output|build self.lin -o self.lin"
+  "the map as its own pack output|pack one.eodm -o one.eodm"
+  "the spheres as the query output|query one.eodm --in q.txt --out q.txt"
+  "an atlas's manifest as the query output|atlas query one.atlas --in q.txt -o one.atlas/manifest.eodm-atlas"
+  "an atlas pulled into itself|atlas pull one.atlas one.atlas"
+  "a FIFO as an atlas's manifest|verify fifo.atlas"
+  "a FIFO as the manifest of the atlas to update|atlas update fifo.atlas one.lin"
+  "FIFOs as an atlas's tiles|query fifo-tiles.atlas --in q.txt"
   "info on two zstd frames|info two-frames.zst"
   "a 30 MB .lin token|build long-token.lin -o out.eodm"
   "20,000 scattered voxels, faces only, --max-memory 100M|build scattered.lin -o out.eodm --max-list-length 0 --max-memory 100M"
@@ -152,6 +177,7 @@ cases=(
   "PCD LZF block declared 4 GiB, 8 bytes present|build lzf-huge.pcd -o out.eodm --resolution 0.1"
   "a map with a box grown into free space (checksums right)|verify grown-box.eodm"
   "a map whose candidate list names another box (checksums right)|verify wrong-list.eodm"
+  "a map whose candidate lists were swapped (checksums right), install --full|install swapped-lists.eodm out.eodm --full"
 )
 echo "| input | eodmc | exit | time | peak memory | message |"
 echo "|---|---|---:|---:|---:|---|"
