@@ -5,10 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -18,7 +16,9 @@
 #include "local_http_server.hpp"
 #include "eodm/eodm.hpp"
 #include "compiled_map.hpp"
+#include "eodm/regular_file.hpp"
 #include "map_file_io.hpp"
+#include "map_proof.hpp"
 #ifdef EODMC_WITH_ROBOT
 #include "eodm/robot/robot_model.hpp"
 #endif
@@ -49,14 +49,18 @@ constexpr WebFile kWebFiles[] = {
     {"eodm_wasm.wasm", "application/wasm"},
 };
 
+// The page's files, read as every file is (a regular file only: a FIFO put in --web-dir is
+// refused, never waited on).
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const AlignedBytes bytes = readWholeFile(path);
+  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-bool readable(const std::string& path) { return static_cast<bool>(std::ifstream(path)); }
+bool readable(const std::string& path) {
+  const eodm::RegularFile file = eodm::openRegularFile(path);
+  if (file.fd >= 0) ::close(file.fd);
+  return file.fd >= 0;
+}
 
 // The folder of the running binary ("" when the system does not say): an installed eodmc finds
 // its page from there, wherever the prefix was put or moved to, and without the build tree.
@@ -96,11 +100,13 @@ class ViewCommand : public Command {
         ->expected(3, 6);
     cmd.add_option("--units-per-metre", unitsPerMetre_, "with --robot: map units per URDF metre (50 for 2 cm voxels)")
         ->capture_default_str();
+    proof_.addToCommand(cmd, "eodmc view");
   }
 
   int run() override {
     const AlignedBytes bytes = readMapFile(path_);
-    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
+    const MapProof::Proven proven = proof_.prove(bytes.data(), bytes.size(), path_);
+    const eodm::Map& map = proven.map;
     const std::vector<std::string> dirs = webDir_.empty() ? defaultWebDirs() : std::vector<std::string>{webDir_};
     std::string dir, looked;
     for (const std::string& candidate : dirs) {
@@ -120,7 +126,9 @@ class ViewCommand : public Command {
     if (!urdf_.empty()) serveRobot(map);
 
     LocalHttpServer server(port_);
+    // The address first: scripts read the port from the first line.
     std::printf("eodmc view: %s at http://127.0.0.1:%u/ (Ctrl-C to stop)\n", path_.c_str(), unsigned{server.port()});
+    std::printf("%s\n", proven.checked.c_str());
     std::fflush(stdout);
     // files_ stays as it is from here on: the responses point into it.
     server.serve([this](const std::string& path) -> std::optional<HttpResponse> {
@@ -200,6 +208,7 @@ class ViewCommand : public Command {
   std::string webDir_;
   int pointCount_ = 100000;
   std::vector<Served> files_;
+  MapProof proof_;
 };
 
 const Registration kView{"view", "Serve the interactive viewer of a map on 127.0.0.1 (the runtime in WebAssembly)",
