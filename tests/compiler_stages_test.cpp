@@ -257,6 +257,38 @@ TEST(LeafIndexBuilder, EveryVoxelFindsItsNode) {
   }
 }
 
+// A small, cluttered extent in a large world (an atlas's tile in its world's frame, a crop of a
+// large scan): the finest top grid the nodes would justify is past the readers' bound of
+// format::kMaxGridBits, so the compiler stops at the bound, and the map opens and answers
+// exactly as the brute force.
+TEST(LeafIndexBuilder, ASmallExtentInALargeWorldStaysWithinTheReadersBound) {
+  for (int d : {2, 3}) {
+    std::mt19937 rng(40 + d);
+    eodmc::NodeList list;
+    list.dimension = d;
+    list.levels = d == 2 ? 16 : 14;
+    const uint32_t edge = d == 2 ? 256 : 48;
+    for (int i = 0; i < (d == 2 ? 3000 : 2500); ++i) {
+      uint32_t lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+      for (int a = 0; a < d; ++a) lo[a] = rng() % edge, hi[a] = lo[a] + 1;
+      eodm::test::addBox(list, lo, hi);
+    }
+    list.extent = eodmc::Extent{{0, 0, 0}, {edge, edge, d == 2 ? 0u : edge}};
+    const Built b = buildWith(list);
+    const eodm::Map map = eodm::Map::view(b.bytes.data(), b.bytes.size());
+    const auto& h = *reinterpret_cast<const eodm::format::Header*>(b.bytes.data());
+    EXPECT_LE((h.topLevels + h.topLowerLevels) * d, eodm::format::kMaxGridBits) << d << "D";
+    EXPECT_EQ(h.topLevels * d, eodm::format::kMaxGridBits / d * d) << d << "D: the bound, not below it";
+    const eodm::test::Oracle oracle = eodm::test::oracleOf(list);
+    for (int i = 0; i < 2000; ++i) {
+      double p[3] = {0, 0, 0};
+      for (int a = 0; a < d; ++a) p[a] = (rng() % (4 * edge)) / 4.0;
+      ASSERT_EQ(map.distance(p), oracle.distance(p)) << d << "D at " << p[0] << " " << p[1] << " " << p[2];
+      ASSERT_NEAR(map.distance(p, eodm::Metric::Euclidean), oracle.euclidean(p), 1e-9 * (1 + oracle.euclidean(p)));
+    }
+  }
+}
+
 // Every TopLower byte is its cell's least L1 distance to a stored box, by brute force, in bound
 // units and capped at 255; the grid is refined as far as format.md says.
 TEST(LowerGridBuilder, EveryByteIsItsCellsDistance) {

@@ -29,7 +29,10 @@ void LeafIndexBuilder::chooseGrid(CompiledMap& m, const uint32_t* lo, const uint
   const int d = m.dimension;
   int t = 0;
   uint32_t first[3], dims[3];
-  while (t < m.levels && gridCells(d, m.levels, t + 1, lo, hi, first, dims) <= std::max<uint64_t>(nodes, 1) &&
+  // Finer while the table stays no larger than the nodes (and 2^24 cells), within the readers'
+  // bound (fmt::kMaxGridBits), which a small extent in a large world would otherwise pass.
+  while (t < m.levels && (t + 1) * d <= fmt::kMaxGridBits &&
+         gridCells(d, m.levels, t + 1, lo, hi, first, dims) <= std::max<uint64_t>(nodes, 1) &&
          gridCells(d, m.levels, t + 1, lo, hi, first, dims) <= (uint64_t{1} << 24))
     ++t;
   m.topLevels = t;

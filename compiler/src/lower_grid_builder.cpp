@@ -16,7 +16,7 @@ void buildLowerGrid(const BoxIndex<D>& index, int threads, CompiledMap& m) {
   const int topHeight = m.levels - m.topLevels;
   // The finest refinement within the budget and no larger than TopCells (so that the map stays
   // small where the cache would hold all of it anyway), and within the reader's bound.
-  const int most = std::min(topHeight, 27 / D - m.topLevels);
+  const int most = std::min(topHeight, fmt::kMaxGridBits / D - m.topLevels);
   const uint64_t budget = std::min<uint64_t>(fmt::kTopLowerBudget, topCells * sizeof(fmt::TopCell));
   int k = 0;
   while (k < most && (topCells << (D * (k + 1))) <= budget) ++k;

@@ -100,10 +100,10 @@ void Map::checkHeader(const fmt::Header& h, size_t size, const std::string& name
     fail(name, offsetof(fmt::Header, dimension), "dimension " + std::to_string(h.dimension));
   if (h.levels < 1 || h.levels > fmt::kMaxLevels)
     fail(name, offsetof(fmt::Header, levels), "levels " + std::to_string(h.levels));
-  if (h.topLevels > h.levels || h.topLevels * h.dimension > 27)
+  if (h.topLevels > h.levels || h.topLevels * h.dimension > fmt::kMaxGridBits)
     fail(name, offsetof(fmt::Header, topLevels), "top table levels " + std::to_string(h.topLevels));
   if (h.boundShift > 16) fail(name, offsetof(fmt::Header, boundShift), "bound shift " + std::to_string(h.boundShift));
-  if (h.topLowerLevels > h.levels - h.topLevels || (h.topLevels + h.topLowerLevels) * h.dimension > 27)
+  if (h.topLowerLevels > h.levels - h.topLevels || (h.topLevels + h.topLowerLevels) * h.dimension > fmt::kMaxGridBits)
     fail(name, offsetof(fmt::Header, topLowerLevels), "lower grid levels " + std::to_string(h.topLowerLevels));
   // A later minor version may append sections; this reader knows the first kSectionCount and
   // needs the first kRequiredSections (a 2.0 file has no Build section).

@@ -117,6 +117,11 @@ struct SectionEntry {
 };
 static_assert(sizeof(SectionEntry) == 24);
 
+// The readers' bound on the grids' resolution: d * (topLevels + topLowerLevels) <= 27, so a
+// map of a small extent in a large world (an atlas's tile, a crop) still has a top table of at
+// most 2^27 nominal cells; the compiler's choice of the grids stops there (docs/format.md).
+constexpr int kMaxGridBits = 27;
+
 struct Header {
   unsigned char magic[8];
   uint16_t versionMajor;
