@@ -3,6 +3,7 @@
 #include "temporary_file.hpp"
 
 #include "eodm/crc32c.hpp"
+#include "eodm/eodm.hpp"
 #include "eodm/regular_file.hpp"
 
 #include <fcntl.h>
@@ -90,6 +91,12 @@ AlignedBytes serialize(const CompiledMap& m) {
   std::memcpy(out.data(), &h, sizeof h);
   for (uint32_t i = 0; i < fmt::kSectionCount; ++i)
     if (p[i].bytes) std::memcpy(out.data() + h.sections[i].offset, p[i].data, p[i].bytes);
+  // The writer never hands on bytes its reader refuses: the header's rules, as Map::open checks
+  // them (O(1)), are checked here, so a gap between the two fails the build that made the map,
+  // not the first query of a tile an atlas maps hours later.
+  eodm::OpenOptions written;
+  written.name = "the map being written";
+  eodm::Map::view(out.data(), out.size(), written);
   return out;
 }
 
