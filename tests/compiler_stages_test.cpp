@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <set>
 #include <vector>
@@ -618,22 +619,37 @@ void euclideanPartsAreSufficient(const eodmc::NodeList& list, const eodmc::Build
       }
       bound = std::min(bound, s);
     }
-    for (uint32_t x = 0; x < boxCount; ++x) {
-      if (nearSq(x) > bound) continue;
-      bool dominated = false;
-      for (size_t i = 0; i < cand.size() && !dominated; ++i) {
+    // Box x is not needed on [plo, phi] (half voxels) when a candidate is nowhere farther there,
+    // or, down to `depth` halvings of every axis, on each of its 2^D halves (each its own
+    // candidate): the compiler's piecewise thinning, kPieceDepth = 2 in euclidean_lists.cpp.
+    std::function<bool(uint32_t, const int64_t*, const int64_t*, int)> dominated = [&](uint32_t x, const int64_t* plo,
+                                                                                         const int64_t* phi, int depth) {
+      for (size_t i = 0; i < cand.size(); ++i) {
         int64_t worst = 0;
         for (int a = 0; a < D; ++a) {
           int64_t most = INT64_MIN;
-          for (int64_t t = lo[a]; t <= hi[a]; ++t) {
+          for (int64_t t = plo[a]; t <= phi[a]; ++t) {
             const int64_t gk = term(t, cand[i], a), gx = term(t, x, a);
             most = std::max(most, gk * gk - gx * gx);
           }
           worst += most;
         }
-        dominated = worst <= 0;
+        if (worst <= 0) return true;
       }
-      ASSERT_TRUE(dominated) << "node " << n << " (kind " << int(r.kind()) << ") has no box as near as box " << x;
+      if (depth == 0 || phi[0] - plo[0] < 2) return false;
+      for (int piece = 0; piece < (1 << D); ++piece) {
+        int64_t qlo[D], qhi[D];
+        for (int a = 0; a < D; ++a) {
+          const int64_t mid = (plo[a] + phi[a]) / 2;
+          qlo[a] = piece >> a & 1 ? mid : plo[a], qhi[a] = piece >> a & 1 ? phi[a] : mid;
+        }
+        if (!dominated(x, qlo, qhi, depth - 1)) return false;
+      }
+      return true;
+    };
+    for (uint32_t x = 0; x < boxCount; ++x) {
+      if (nearSq(x) > bound) continue;
+      ASSERT_TRUE(dominated(x, lo, hi, 2)) << "node " << n << " (kind " << int(r.kind()) << ") has no box as near as box " << x;
     }
     ++checked;
   }
