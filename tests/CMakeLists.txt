@@ -19,7 +19,8 @@ add_executable(eodm_tests
   motion_test.cpp
   verify_cost_test.cpp)
 target_link_libraries(eodm_tests PRIVATE eodm::compiler_internals eodm::runtime GTest::gtest GTest::gtest_main Threads::Threads)
-target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# runtime/src for Verify::Full's step budget as a parameter (map_verify.hpp), private to the runtime.
+target_include_directories(eodm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/runtime/src)
 target_compile_definitions(eodm_tests PRIVATE EODM_FORMAT_DOC="${PROJECT_SOURCE_DIR}/docs/format.md")
 gtest_discover_tests(eodm_tests DISCOVERY_TIMEOUT 60)
 

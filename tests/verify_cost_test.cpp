@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -23,6 +24,8 @@
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
 #include "eodm_builder.hpp"
+#include "map_verify.hpp"
+#include "obstacle_verifier.hpp"
 
 namespace {
 
@@ -92,6 +95,71 @@ eodmc::AlignedBytes lyingMap(eodmc::CompiledMap image, const std::vector<int32_t
   return eodmc::serialize(image);
 }
 
+// An honest map of one voxel at every multiple of 2^spacing along each axis of a world of 2^levels,
+// built with the compiler's defaults: as many boxes, each with its octree of white nodes around it.
+eodmc::CompiledMap voxelLattice(int d, int levels, int spacing, uint32_t side) {
+  eodmc::NodeList list;
+  list.dimension = d;
+  list.levels = levels;
+  const uint64_t count = d == 2 ? uint64_t{side} * side : uint64_t{side} * side * side;
+  for (uint64_t c = 0; c < count; ++c) {
+    uint32_t at[3] = {static_cast<uint32_t>(c % side) << spacing, static_cast<uint32_t>(c / side % side) << spacing,
+                      static_cast<uint32_t>(c / side / side) << spacing};
+    list.nodes.push_back({d == 2 ? eodm::morton::encode<2>(at) : eodm::morton::encode<3>(at), levels});
+  }
+  eodmc::BuildOptions options;
+  options.threads = 1;
+  return eodmc::buildEodm(list, nullptr, options);
+}
+
+// `image` with its boxes stored in the bit-reversed order of their index (the van der Corput
+// sequence), every reference to a box renamed and the box tree bounding the new order: the
+// writer's order is spatially coherent, so every run of consecutive boxes in the new one is
+// spread over the whole world, and so is every box tree node's bounding box. No walk of the tree
+// can prune: a query visits every node. Self-consistent (Verify::Full's checks hold, every
+// checksum is right); only the rebuild, which stores the boxes in its own order, differs.
+eodmc::CompiledMap withUnprunedBoxTree(eodmc::CompiledMap image) {
+  const int d = image.dimension;
+  const uint64_t count = image.boxes.size() / (2 * d);
+  int bits = 0;
+  while ((uint64_t{1} << bits) < count) ++bits;
+  auto reversed = [&](uint64_t i) {
+    uint64_t r = 0;
+    for (int b = 0; b < bits; ++b) r |= ((i >> b) & 1) << (bits - 1 - b);
+    return r;
+  };
+  std::vector<uint32_t> order(count);  // order[new] = old
+  for (uint64_t i = 0; i < count; ++i) order[i] = static_cast<uint32_t>(i);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return reversed(a) < reversed(b); });
+  std::vector<uint32_t> renamed(count);  // renamed[old] = new
+  std::vector<int32_t> boxes(image.boxes.size());
+  for (uint64_t i = 0; i < count; ++i) {
+    renamed[order[i]] = static_cast<uint32_t>(i);
+    std::copy_n(&image.boxes[2 * d * order[i]], 2 * d, &boxes[2 * d * i]);
+  }
+  image.boxes = boxes;
+  for (fmt::NodeRecord& r : image.nodes)
+    if (r.kind() == fmt::NodeKind::Box) r = fmt::NodeRecord::make(r.kind(), renamed[r.item()], r.centre, r.lower);
+  std::vector<uint32_t>& l = image.lists;
+  for (uint64_t at = 0; at < l.size();) {
+    const uint64_t words = fmt::listWords(l.data(), l.size(), at, true);
+    for (uint64_t k = at + 1; k < at + words; ++k)
+      if (k != at + 1 + l[at]) l[k] = renamed[l[k]];  // all but the Euclidean part's count
+    at += words;
+  }
+  std::function<void(uint64_t, uint64_t, uint64_t)> bound = [&](uint64_t node, uint64_t first, uint64_t n) {
+    int32_t* t = &image.boxTree[2 * d * node];
+    for (int a = 0; a < d; ++a) t[a] = INT32_MAX, t[d + a] = INT32_MIN;
+    for (uint64_t i = first; i < first + n; ++i)
+      for (int a = 0; a < d; ++a) t[a] = std::min(t[a], boxes[2 * d * i + a]), t[d + a] = std::max(t[d + a], boxes[2 * d * i + d + a]);
+    if (n <= fmt::kBoxTreeLeafBoxes) return;
+    bound(node + 1, first, n / 2);
+    bound(node + 1 + fmt::boxTreeNodes(n / 2), first + n / 2, n - n / 2);
+  };
+  if (count > 0) bound(0, 0, count);
+  return image;
+}
+
 // The error Verify::Full gives, or "".
 std::string fullError(const eodmc::AlignedBytes& bytes) {
   try {
@@ -101,6 +169,24 @@ std::string fullError(const eodmc::AlignedBytes& bytes) {
   }
   return "";
 }
+
+// Verify::Full's content checks with `stepsPerByte` for the geometry's budget (map_verify.hpp):
+// the steps taken, or the error.
+struct Checked {
+  uint64_t steps = 0;
+  std::string error;
+};
+Checked withBudget(const eodmc::AlignedBytes& bytes, uint64_t stepsPerByte) {
+  Checked c;
+  try {
+    const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Header, "lying"});
+    c.steps = eodm::detail::verifyContents(map, "lying", stepsPerByte);
+  } catch (const eodm::Error& e) {
+    c.error = e.what();
+  }
+  return c;
+}
+constexpr uint64_t kUnlimited = UINT64_MAX;
 
 int scale(const char* variable, int otherwise) {
   const char* v = std::getenv(variable);
@@ -217,6 +303,86 @@ TEST(VerifyCost, LongSlabsCrossingManyNodes) {
     over[2 * d * 1000 + d] += 2;  // slab 1000 over slab 1001
     const std::string e = fullError(lyingMap(base, over));
     EXPECT_NE(e.find("boxes 1000 and 1001 overlap (the boxes must be disjoint)"), std::string::npos) << d << "D: " << e;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+const char* const kBudgetRefusal = "the geometry's walks over the box tree take more than ";
+
+// The boxes of an honest 2D map of 56 x 56 voxels permuted so that no box tree node prunes
+// (withUnprunedBoxTree): each query visits the whole tree, 44 steps per byte of its 0.23 MB where
+// the writer's order takes 1, and the steps per byte grow with the boxes (170 at 0.93 MB, which
+// took 1.5 s before the budget). Refused within the budget; with an unlimited one it passes, so
+// the budget alone refuses it. EODM_VERIFY_COST_UNPRUNED=PATH writes it and
+// EODM_VERIFY_COST_LATTICE (56) scales it: 72 is 0.51 MB, 112 0.93 MB (docs/fuzzing.md,
+// "Verify's cost is bounded by the file").
+TEST(VerifyCost, ABoxTreeThatDoesNotPruneIsRefusedByTheBudget) {
+  const int side = scale("EODM_VERIFY_COST_LATTICE", 56);
+  const eodmc::CompiledMap honest = voxelLattice(2, 11, 4, static_cast<uint32_t>(side));
+  const eodmc::AlignedBytes good = eodmc::serialize(honest), unpruned = eodmc::serialize(withUnprunedBoxTree(honest));
+  writeIfAsked("EODM_VERIFY_COST_UNPRUNED", unpruned);
+  ASSERT_EQ(good.size(), unpruned.size());
+  const Checked g = withBudget(good, eodm::detail::kStepsPerByte);
+  EXPECT_EQ(g.error, "");
+  EXPECT_LT(g.steps, 4 * good.size()) << "the writer's order prunes";
+  const std::string e = fullError(unpruned);
+  EXPECT_NE(e.find(kBudgetRefusal), std::string::npos) << e;
+  EXPECT_NE(e.find("32 per byte of the file"), std::string::npos) << e;
+  EXPECT_EQ(e.rfind("lying: byte ", 0), 0u) << e;
+  const Checked u = withBudget(unpruned, kUnlimited);
+  EXPECT_EQ(u.error, "") << "self-consistent: only the budget refuses it";
+  EXPECT_GT(u.steps, 32 * unpruned.size());
+  EXPECT_GT(u.steps, 30 * g.steps);
+}
+
+// The budget is exact for every walk: a map whose walks take S steps passes with ceil(S / size)
+// steps per byte and is refused with floor(S / size) when that is less, with the message of the
+// refusal; with 0 it is refused at its first node. The maps exercise each walk: white nodes'
+// nearest boxes and TopLower cells (a lattice of voxels), black leaves inside one box and bricks
+// meeting their boxes (a map with large obstacles), mixed nodes meeting long lists (slabs
+// crossing every node, as LongSlabsCrossingManyNodes).
+TEST(VerifyCost, TheStepBudgetRefusesAMapOneStepPerByteOverIt) {
+  std::vector<std::pair<const char*, eodmc::AlignedBytes>> maps;
+  maps.push_back({"lattice", eodmc::serialize(voxelLattice(3, 6, 3, 8))});
+  {
+    eodmc::NodeList list;
+    list.dimension = 3;
+    list.levels = 7;
+    for (uint32_t k = 0; k < 6; ++k) {  // cubes of 8, 4, 2 and 1 voxels along a diagonal
+      uint32_t at[3] = {20 * k, 20 * k + 3, 20 * k + 1};
+      list.nodes.push_back({eodm::morton::encode<3>(at), 7});
+      at[0] = 16 * k, at[1] = 64, at[2] = 32;
+      list.nodes.push_back({eodm::morton::encode<3>(at), 7 - static_cast<int>(k % 4)});
+    }
+    eodmc::BuildOptions options;
+    options.threads = 1;
+    options.maxMixedLevels = 0;  // the voxels in bricks
+    maps.push_back({"obstacles", eodmc::serialize(eodmc::buildEodm(list, nullptr, options))});
+  }
+  {
+    std::vector<int32_t> slabs;
+    for (int32_t x = 0; x < 1024; x += 2) slabs.insert(slabs.end(), {x, 0, 0, x + 1, 1024, 1024});
+    maps.push_back({"slabs", lyingMap(mixedCells(3, 10, 7), slabs)});
+  }
+  for (const auto& [what, bytes] : maps) {
+    const Checked all = withBudget(bytes, kUnlimited);
+    ASSERT_EQ(all.error, "") << what;
+    const uint64_t size = bytes.size(), perByte = (all.steps + size - 1) / size;
+    ASSERT_GT(perByte, 0u) << what;
+    EXPECT_LE(perByte, 8u) << what << ": honest maps, and these lying ones, take few steps per byte";
+    EXPECT_EQ(withBudget(bytes, perByte).error, "") << what;
+    if (all.steps % size != 0) {
+      const std::string e = withBudget(bytes, perByte - 1).error;
+      EXPECT_NE(e.find(kBudgetRefusal + std::to_string((perByte - 1) * size) + " steps (tree nodes visited, boxes met), " +
+                       std::to_string(perByte - 1) + " per byte of the file"),
+                std::string::npos)
+          << what << ": " << e;
+    }
+    const std::string none = withBudget(bytes, 0).error;
+    EXPECT_NE(none.find(kBudgetRefusal + std::string("0 steps")), std::string::npos) << what << ": " << none;
   }
 }
 

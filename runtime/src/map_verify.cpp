@@ -16,6 +16,7 @@
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
 #include "box_disjointness.hpp"
+#include "map_verify.hpp"
 #include "obstacle_verifier.hpp"
 #include "open_failure.hpp"
 
@@ -31,6 +32,7 @@ struct ContentVerifier {
   const Map::Tables& t;
   const fmt::Header& h;
   const std::string& name;
+  uint64_t stepsPerByte;  // the geometry's budget (obstacle_verifier.hpp, kStepsPerByte)
   detail::ObstacleVerifier<D>* obstacles = nullptr;  // the geometric checks, fed by the walk
   std::vector<bool> listStart{};        // the words of Lists where a list starts (lists())
   std::vector<uint32_t> sortedLists{};  // Lists with each list's boxes sorted
@@ -368,7 +370,7 @@ struct ContentVerifier {
     boxTreeNode(0, 0, t.boxCount, lo, hi);
   }
 
-  void run() {
+  uint64_t run() {
     checksums();
     padding();
     boxes();
@@ -376,17 +378,30 @@ struct ContentVerifier {
     disjointBoxes();
     functions();
     lists();
-    detail::ObstacleVerifier<D> geometry(t, sortedLists.data(), m.levels, m.boundShift, name, m.size);
+    detail::ObstacleVerifier<D> geometry(t, sortedLists.data(), m.levels, m.boundShift, name, m.size, stepsPerByte);
     obstacles = &geometry;
     index();
     lowerGrid();
     geometry.finish(at(fmt::SectionId::Boxes, 0));
+    return geometry.steps();
+  }
+
+  static uint64_t check(const Map& map, const std::string& name, uint64_t stepsPerByte) {
+    return ContentVerifier{map.s_, map.s_.t, map.header(), name, stepsPerByte}.run();
   }
 };
 
+namespace detail {
+
+uint64_t verifyContents(const Map& map, const std::string& name, uint64_t stepsPerByte) {
+  return map.dimension() == 2 ? ContentVerifier<2>::check(map, name, stepsPerByte)
+                              : ContentVerifier<3>::check(map, name, stepsPerByte);
+}
+
+}  // namespace detail
+
 void Map::verifyContents(const std::string& name) const {
-  if (s_.dimension == 2) ContentVerifier<2>{s_, s_.t, header(), name}.run();
-  else ContentVerifier<3>{s_, s_.t, header(), name}.run();
+  detail::verifyContents(*this, name, detail::kStepsPerByte);
 }
 
 }  // namespace eodm

@@ -19,6 +19,23 @@
 
 namespace eodm::detail {
 
+// The geometry's walks over the box tree have a budget of kStepsPerByte steps per byte of the
+// file: a step is a box tree node visited, by any of the walks, or a box met by a mixed node or
+// a brick. Without it the work is not bounded by the file:
+// - the order of the boxes, which decides how well the tree prunes, is not checked: the writer's
+//   median split leaves ties in any order, so its order is not a property of the file that
+//   Verify::Full could recompute, and a check of the split alone would leave the cost to the
+//   boxes' shape. A lying file whose boxes are permuted so that every tree node's bounds cover
+//   the world, its bounds exact and every checksum right, makes every query visit every node:
+//   N x n for N nodes and n boxes (0.93 MB verified in 1.5 s, 1.7 MB in 12 s);
+// - mixed nodes sharing one long list meet its boxes once per node.
+// With the budget the work is linear in the file whatever the order or the lists (a step costs
+// at most about 55 ns, a mixed node's meeting: at most about 1.8 s per MB), and a file past it is
+// refused. Honest maps take 1 to 6 steps per byte (the real scans of docs/fuzzing.md, "Verify's
+// cost is bounded by the file"): a query prunes to a few paths of the tree, and a mixed node of
+// a compiler-written map meets at most a brick's 64 boxes.
+inline constexpr uint64_t kStepsPerByte = 32;
+
 template <int D>
 class ObstacleVerifier {
   using NodeKind = format::NodeKind;
@@ -28,17 +45,11 @@ class ObstacleVerifier {
 
   // `tables` must have passed the structural checks: boxes inside the world, box tree bounds
   // exact, lists well formed; `sortedLists` is the Lists section with each list's boxes sorted.
-  // The mixed nodes may meet at most kMeetingsPerByte boxes in all per byte of the file (`size`),
-  // so that the walk stays linear in the file (each meeting costs about 55 ns: at most about
-  // 1.8 s per MB). A compiler-written map meets at most a brick's 64 boxes per mixed node, 8 per
-  // byte of its 8-byte node record; any list of L <= 256 boxes named by S nodes costs at most
-  // min(L / 8, S / 4) per byte. Only nodes sharing longer lists of boxes that cross them all go
-  // past it, which in an octree takes a file of some 300 MB (docs/fuzzing.md).
-  static constexpr uint64_t kMeetingsPerByte = 32;
-
+  // `size` is the file's, whose bytes buy the walks' steps (kStepsPerByte; tests pass others).
   ObstacleVerifier(const Map::Tables& tables, const uint32_t* sortedLists, int levels, int boundShift,
-                   const std::string& name, uint64_t size)
-      : t_(tables), sortedLists_(sortedLists), shift_(boundShift), name_(name), meetingBudget_(kMeetingsPerByte * size) {
+                   const std::string& name, uint64_t size, uint64_t stepsPerByte = kStepsPerByte)
+      : t_(tables), sortedLists_(sortedLists), shift_(boundShift), name_(name), stepsPerByte_(stepsPerByte),
+        stepBudget_(size != 0 && stepsPerByte > UINT64_MAX / size ? UINT64_MAX : stepsPerByte * size) {
     // The boxes' total volume, which the black volume met along the walk must equal (finish()).
     // Disjoint boxes in the world hold at most its volume: past it they overlap, and the sum
     // stops there rather than overflow.
@@ -52,25 +63,8 @@ class ObstacleVerifier {
 
   // Node `i`, of height `height` at voxel `base`, as the leaf index places it.
   void node(uint64_t i, const uint32_t* base, int height, uint64_t where) {
-    const format::NodeRecord& r = t_.nodes[i];
-    Region n = regionOf(base, height);
-    const std::string who = "node " + std::to_string(i);
-    switch (r.kind()) {
-      case NodeKind::Black:
-        if (r.centre != 0 || r.lower != 0) fail(name_, where, who + " is black but its bounds are not 0");
-        if (!insideOneBox(n, 0, 0, t_.boxCount))
-          fail(name_, where, who + " is black but lies in no stored box (the boxes must cover every black leaf)");
-        addBlack(uint64_t{1} << (D * height), where);
-        return;
-      case NodeKind::Outside:
-        if (r.centre != format::kUnbounded || r.lower != format::kUnbounded)
-          fail(name_, where, who + " is outside the extent but has bounds");
-        return;
-      case NodeKind::Brick: brick(t_.bricks[r.item()], r, n, who, where); return;
-      case NodeKind::Box:
-      case NodeKind::List: mixedPart(r, n, who, where); [[fallthrough]];
-      default: centreAndLower(r, n, who, where); return;
-    }
+    checkNode(i, base, height, where);
+    charge(where);
   }
 
   // A top cell holding nodes [first, last]: its lower bound is at most theirs (0 where a node
@@ -94,6 +88,7 @@ class ObstacleVerifier {
     const Region n = regionOf(base, height);
     if (bound > 0 && t_.boxCount > 0) nearestIn(n, 0, 0, t_.boxCount, gap(n, treeBounds(0)), best);
     if (best < bound) fail(name_, where, "TopLower byte " + std::to_string(byte) + " exceeds the distance over its cell");
+    charge(where);
   }
 
   // After the walk: the black volume the nodes hold equals the boxes' volume. With every black
@@ -106,10 +101,45 @@ class ObstacleVerifier {
                std::to_string(blackVolume_) + " (the boxes must be disjoint and their union the black set)");
   }
 
+  // The steps the walks took (see kStepsPerByte).
+  uint64_t steps() const { return steps_; }
+
  private:
+  void checkNode(uint64_t i, const uint32_t* base, int height, uint64_t where) {
+    const format::NodeRecord& r = t_.nodes[i];
+    Region n = regionOf(base, height);
+    const std::string who = "node " + std::to_string(i);
+    switch (r.kind()) {
+      case NodeKind::Black:
+        if (r.centre != 0 || r.lower != 0) fail(name_, where, who + " is black but its bounds are not 0");
+        if (!insideOneBox(n, 0, 0, t_.boxCount))
+          fail(name_, where, who + " is black but lies in no stored box (the boxes must cover every black leaf)");
+        addBlack(uint64_t{1} << (D * height), where);
+        return;
+      case NodeKind::Outside:
+        if (r.centre != format::kUnbounded || r.lower != format::kUnbounded)
+          fail(name_, where, who + " is outside the extent but has bounds");
+        return;
+      case NodeKind::Brick: brick(t_.bricks[r.item()], r, n, who, where); return;
+      case NodeKind::Box:
+      case NodeKind::List: mixedPart(r, n, who, where); [[fallthrough]];
+      default: centreAndLower(r, n, who, where); return;
+    }
+  }
+
   struct Region {
     int64_t lo[D], hi[D];  // half voxels, closed
   };
+
+  // Past the budget after a node's or a cell's walks (one query's walk visits each tree node at
+  // most once, so the overshoot is bounded by the tree too): the file is refused.
+  void charge(uint64_t where) const {
+    if (steps_ > stepBudget_)
+      fail(name_, where, "the geometry's walks over the box tree take more than " + std::to_string(stepBudget_) +
+                             " steps (tree nodes visited, boxes met), " + std::to_string(stepsPerByte_) +
+                             " per byte of the file: no map this size needs that (a box tree that does not prune, "
+                             "or mixed nodes sharing long lists)");
+  }
 
   const int32_t* box(uint64_t i) const { return t_.boxes + 2 * D * i; }
   const int32_t* treeBounds(uint64_t node) const { return t_.boxTree + 2 * D * node; }
@@ -142,6 +172,7 @@ class ObstacleVerifier {
   }
   void nearestIn(const Region& r, uint64_t node, uint64_t first, uint64_t count,
                  int64_t nodeGap, int64_t& best) const {
+    ++steps_;
     if (nodeGap >= best) return;
     if (count <= format::kBoxTreeLeafBoxes) {
       for (uint64_t i = first; i < first + count; ++i) best = std::min(best, gap(r, box(i)));
@@ -166,6 +197,7 @@ class ObstacleVerifier {
         if (2 * int64_t{b[a]} > r.lo[a] || 2 * int64_t{b[D + a]} < r.hi[a]) return false;
       return true;
     };
+    ++steps_;
     if (count == 0 || !contains(treeBounds(node))) return false;
     if (count <= format::kBoxTreeLeafBoxes) {
       for (uint64_t i = first; i < first + count; ++i)
@@ -189,6 +221,7 @@ class ObstacleVerifier {
       }
       return v;
     };
+    ++steps_;
     if (count == 0 || overlap(treeBounds(node)) == 0) return;
     if (count <= format::kBoxTreeLeafBoxes) {
       for (uint64_t i = first; i < first + count; ++i)
@@ -235,9 +268,7 @@ class ObstacleVerifier {
     const uint32_t* first = r.kind() == NodeKind::Box ? &only : sortedLists_ + r.item() + 1;
     const uint32_t* last = r.kind() == NodeKind::Box ? &only + 1 : first + t_.lists[r.item()];
     meeting(n, 0, 0, t_.boxCount, [&](uint64_t b, uint64_t volume) {
-      if (++meetings_ > meetingBudget_)
-        fail(name_, where, "the mixed nodes meet more than " + std::to_string(meetingBudget_) + " boxes in all, " +
-                               std::to_string(kMeetingsPerByte) + " per byte of the file: no map this size holds that");
+      ++steps_;
       if (!std::binary_search(first, last, static_cast<uint32_t>(b)))
         fail(name_, where, who + " holds part of box " + std::to_string(b) + " but does not list it");
       addBlack(volume, where);
@@ -258,6 +289,7 @@ class ObstacleVerifier {
              uint64_t where) {
     uint64_t covered = 0;
     meeting(n, 0, 0, t_.boxCount, [&](uint64_t i, uint64_t) {
+      ++steps_;
       for (uint32_t v = 0; v < 64; ++v) {
         uint32_t at[D];
         morton::decode<D>(v, at);
@@ -284,8 +316,9 @@ class ObstacleVerifier {
   const std::string& name_;
   uint64_t boxVolume_ = 0;
   uint64_t blackVolume_ = 0;
-  const uint64_t meetingBudget_;
-  uint64_t meetings_ = 0;  // boxes met by mixed nodes so far
+  const uint64_t stepsPerByte_;
+  const uint64_t stepBudget_;
+  mutable uint64_t steps_ = 0;  // the walks' steps so far (kStepsPerByte)
 };
 
 }  // namespace eodm::detail
