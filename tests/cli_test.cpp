@@ -955,12 +955,39 @@ TEST_F(Cli, VerifyRefusesOnStdoutWhateverRefuses) {
   EXPECT_EQ(r.status, 1);
   EXPECT_TRUE(contains(r.out, "FAILED      " + out("hollow.eodm").string() + ": eodmc verify's rebuild would need about")) << r.out;
   EXPECT_TRUE(contains(r.err, "eodmc verify's rebuild would need about")) << r.err;
+  EXPECT_TRUE(contains(r.err, "more than --max-memory 1.0 GiB; raise --max-memory")) << "the user's cap, as given: " << r.err;
   EXPECT_FALSE(contains(r.err + r.out, "the build")) << r.err;
   for (const std::string& unreadable : {"verify " + quote(out("missing.eodm")), "verify --quick " + quote(out("missing.zst"))}) {
     r = run(unreadable);
     EXPECT_EQ(r.status, 1);
     EXPECT_TRUE(contains(r.out, "FAILED      ")) << unreadable << ": " << r.out;
   }
+}
+
+// Without --max-memory the rebuild is capped by the map's size, the larger of 256 MiB and 96
+// bytes per byte of it (map_rebuild.hpp): the few KiB of the hollow world, whose header claims
+// a rebuild of millions of obstacle nodes, are refused before anything is allocated, by verify
+// and by every command whose --full runs its proof.
+TEST_F(Cli, VerifyCapsTheRebuildByTheMapsSizeWithoutMaxMemory) {
+  const std::vector<unsigned char> hollow = eodm::test::hollowWorldMap(2048);
+  std::ofstream(out("hollow.eodm"), std::ios::binary).write(reinterpret_cast<const char*>(hollow.data()), hollow.size());
+  const std::string map = quote(out("hollow.eodm"));
+  const std::string cap = "more than 256.0 MiB, the default cap for a map of " + std::to_string(hollow.size()) + " bytes";
+  Result r = run("verify --threads 1 " + map);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.out, "FAILED      " + out("hollow.eodm").string() + ": eodmc verify's rebuild would need about")) << r.out;
+  EXPECT_TRUE(contains(r.out, cap)) << r.out;
+  EXPECT_TRUE(contains(r.err, "; raise --max-memory")) << r.err;
+  r = run("pack --full --threads 1 " + map + " -o " + quote(out("hollow.zst")));
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(contains(r.err, "eodmc pack --full's rebuild would need about")) << r.err;
+  EXPECT_TRUE(contains(r.err, cap)) << r.err;
+  EXPECT_FALSE(fs::exists(out("hollow.zst")));
+  // An honest map passes under its default cap.
+  const fs::path good = build("good", k2D);
+  r = run("verify " + quote(good));
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "rebuild     ok")) << r.out;
 }
 
 TEST_F(Cli, UnpackRefusesWhatIsNotACompletePackedMap) {

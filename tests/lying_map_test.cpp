@@ -22,6 +22,7 @@
 #include "eodm_builder.hpp"
 #include "compiled_map.hpp"
 #include "map_rebuild.hpp"
+#include "memory_budget.hpp"
 #include "eodmc/input_error.hpp"
 #include "hollow_world_map.hpp"
 #include "oracle.hpp"
@@ -359,6 +360,26 @@ TEST(LyingRebuild, TheRebuildIsBoundedBeforeItAllocates) {
   } catch (const eodmc::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("hollow: eodmc verify's rebuild would need about"), std::string::npos) << e.what();
   }
+  // Without --max-memory, verify caps the rebuild by the map's size (map_rebuild.hpp): 256 MiB for
+  // these few KiB, far below what the header claims.
+  auto atMostTheMachines = [](uint64_t cap) {
+    const uint64_t machine = eodmc::defaultMemoryBudget();
+    return machine == 0 ? cap : std::min(cap, machine);
+  };
+  options.maxMemory = eodmc::defaultRebuildMemory(copy.size());
+  options.maxMemoryText = eodmc::defaultRebuildMemoryText(copy.size());
+  EXPECT_EQ(options.maxMemory, atMostTheMachines(uint64_t{256} << 20));
+  try {
+    eodmc::rebuildAndCompare(copy.data(), copy.size(), "hollow", options);
+    ADD_FAILURE() << "rebuilt";
+  } catch (const eodmc::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("hollow: eodmc verify's rebuild would need about"), std::string::npos) << m;
+    EXPECT_NE(m.find("the default cap for a map of " + std::to_string(copy.size()) + " bytes"), std::string::npos) << m;
+    EXPECT_NE(m.find("raise --max-memory"), std::string::npos) << m;
+  }
+  EXPECT_EQ(eodmc::defaultRebuildMemory(uint64_t{10} << 20), atMostTheMachines(uint64_t{960} << 20))
+      << "96 bytes per byte of a map past 2.7 MB";
   // Larger still: past the 64 x 2^20 black leaves one mixed node can hold, whatever the memory.
   b = eodm::test::hollowWorldMap(8192);
   std::memcpy(copy.data(), b.data(), b.size());

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "eodm/format.hpp"
 #include "box_nodes.hpp"
@@ -87,7 +88,8 @@ NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, cons
       throw std::runtime_error(name + ": the boxes decompose into more octree nodes (over " + std::to_string(limit) +
                                ") than the map's black leaves: not a map this compiler built");
   }
-  checkMemoryBudget(name, count, "obstacle nodes", options.maxMemory, kBytesPerInputNode, options.task.c_str());
+  checkMemoryBudget(name, count, "obstacle nodes", options.maxMemory, kBytesPerInputNode, options.task.c_str(),
+                    options.maxMemoryText);
   list.nodes.reserve(count);
   for (uint64_t i = 0; i < h.boxCount; ++i) {
     uint32_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
@@ -98,6 +100,18 @@ NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, cons
 }
 
 }  // namespace
+
+uint64_t defaultRebuildMemory(uint64_t mapBytes) {
+  const uint64_t byFile = mapBytes > UINT64_MAX / kRebuildBytesPerMapByte ? UINT64_MAX : kRebuildBytesPerMapByte * mapBytes;
+  const uint64_t cap = std::max(kRebuildMemoryFloor, byFile), machine = defaultMemoryBudget();
+  return machine == 0 ? cap : std::min(cap, machine);
+}
+
+std::string defaultRebuildMemoryText(uint64_t mapBytes) {
+  return formatBytes(defaultRebuildMemory(mapBytes)) + ", the default cap for a map of " + std::to_string(mapBytes) +
+         " bytes (the larger of " + formatBytes(kRebuildMemoryFloor) + " and " + std::to_string(kRebuildBytesPerMapByte) +
+         " bytes per byte of the map, at most half the physical memory)";
+}
 
 RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, const std::string& name,
                                     const RebuildOptions& options) {

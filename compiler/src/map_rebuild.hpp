@@ -24,8 +24,23 @@ struct RebuildOptions {
   // stored) to need more is refused with InputError, as a build is.
   uint64_t maxMemory = 0;
   std::string task = "eodmc verify's rebuild";  // what the memory messages call it
+  std::string maxMemoryText;  // and the cap: "" for "--max-memory 1.0 GiB" (defaultRebuildMemoryText)
   std::function<void(const char* stage, double fraction)> progress;
 };
+
+// The cap on a rebuild's memory when the user sets none (eodmc verify, and --full): the larger of
+// kRebuildMemoryFloor and kRebuildBytesPerMapByte per byte of the map, never above a build's
+// default (half the physical memory). The rebuild is a function of the file, and an honest map's
+// grows with it; a file's header can claim far more (a 960-byte file claiming a 65536^3 world's
+// rebuild), which is refused before anything is allocated. The real scans' verify peaks at 7.0 to
+// 10.3 times their map, and their rebuilds are estimated (~1 KiB per obstacle node, the check
+// before allocating) at up to 40.8 times it (geb079): 96 is over twice the largest (docs/cli.md,
+// "verify", has the figures).
+inline constexpr uint64_t kRebuildMemoryFloor = uint64_t{256} << 20;
+inline constexpr uint64_t kRebuildBytesPerMapByte = 96;
+uint64_t defaultRebuildMemory(uint64_t mapBytes);
+// What the messages call that cap: "256.0 MiB, the default cap for a map of 960 bytes (...)".
+std::string defaultRebuildMemoryText(uint64_t mapBytes);
 
 // `data` holds a map that passed eodm::Verify::Full (so its sections are where the header says,
 // and its boxes lie in the world). Throws std::runtime_error naming `name` when the map cannot be

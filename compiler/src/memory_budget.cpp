@@ -49,12 +49,12 @@ std::string formatBytes(uint64_t bytes) {
 }
 
 void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget,
-                       uint64_t bytesEach, const char* task) {
+                       uint64_t bytesEach, const char* task, const std::string& cap) {
   if (budget == 0 || nodes <= budget / bytesEach) return;
   throw InputError(name + ": " + task + " would need about " + formatBytes(nodes * bytesEach) + " (" +
                    std::to_string(nodes) + " " + what + " at ~" +
                    (bytesEach % 1024 == 0 ? std::to_string(bytesEach / 1024) + " KiB" : std::to_string(bytesEach) + " bytes") +
-                   " each), more than --max-memory " + formatBytes(budget) +
+                   " each), more than " + (cap.empty() ? "--max-memory " + formatBytes(budget) : cap) +
                    (std::string(what).find("OctoMap") == 0 ? "; crop it with --bbox or raise --max-memory"
                                                            : "; raise --max-memory"));
 }

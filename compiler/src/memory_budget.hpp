@@ -28,8 +28,10 @@ std::string formatBytes(uint64_t bytes);
 
 // Throws InputError naming `name` when `nodes` items at `bytesEach` would need more than
 // `budget` bytes (0 = no limit). `what` says which items, e.g. "OctoMap tree nodes".
-// `task` is what the message says would need it ("the build", "eodmc verify's rebuild").
+// `task` is what the message says would need it ("the build", "eodmc verify's rebuild"), and
+// `cap` what it calls the budget ("" for "--max-memory 1.0 GiB", the user's own).
 void checkMemoryBudget(const std::string& name, uint64_t nodes, const char* what, uint64_t budget,
-                       uint64_t bytesEach = kBytesPerInputNode, const char* task = "the build");
+                       uint64_t bytesEach = kBytesPerInputNode, const char* task = "the build",
+                       const std::string& cap = "");
 
 }  // namespace eodmc

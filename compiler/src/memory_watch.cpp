@@ -40,8 +40,9 @@ void MemoryWatch::watch() {
     const uint64_t now = residentBytes();
     if (now > peak_.load()) peak_.store(now);
     if (now > cap_) {
-      const std::string what = name_ + ": " + wording_.task + " used " + formatBytes(now) + ", more than --max-memory " +
-                               formatBytes(cap_) + "; stopped (" + wording_.advice + ")\n";
+      const std::string cap = wording_.cap.empty() ? "--max-memory " + formatBytes(cap_) : wording_.cap;
+      const std::string what = name_ + ": " + wording_.task + " used " + formatBytes(now) + ", more than " + cap +
+                               "; stopped (" + wording_.advice + ")\n";
       std::fflush(stdout);
       if (!wording_.stdoutPrefix.empty()) {
         const std::string line = wording_.stdoutPrefix + what;

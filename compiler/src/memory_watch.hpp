@@ -24,6 +24,7 @@ class MemoryWatch {
     std::string task = "the build";
     std::string advice = "raise --max-memory, or crop the input";
     std::string stdoutPrefix;
+    std::string cap;  // what the message calls the cap: "" for "--max-memory 1.0 GiB", the user's own
   };
   MemoryWatch(uint64_t capBytes, std::string name) : MemoryWatch(capBytes, std::move(name), Wording{}) {}
   MemoryWatch(uint64_t capBytes, std::string name, Wording wording);

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <string>
 
-#include "memory_watch.hpp"
 #include "progress_line.hpp"
 
 namespace eodmc::cli {
@@ -19,6 +18,10 @@ constexpr const char* kWithoutRebuild =
     "header, checksums, indices and geometry (Verify::Full, as eodmc verify --quick); rebuild not run: --full runs it, as "
     "eodmc verify does";
 
+// Without --max-memory (defaultRebuildMemory, map_rebuild.hpp).
+const std::string kDefaultCap = "the larger of 256 MiB and 96 bytes per byte of the map (unpacked), at most half the "
+                                "physical memory";
+
 }  // namespace
 
 void MapProof::addToVerify(CLI::App& cmd) {
@@ -28,7 +31,8 @@ void MapProof::addToVerify(CLI::App& cmd) {
   cmd.add_option("--threads", threads_, "worker threads for the rebuild, 0: one per core")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
-  maxMemory_.add(cmd, "a hard cap on the memory the rebuild uses, checked against its measured use as in eodmc build");
+  maxMemory_.add(cmd, "a hard cap on the memory the rebuild uses, checked against its estimate and its measured use as in "
+                      "eodmc build", kDefaultCap);
 }
 
 void MapProof::addToCommand(CLI::App& cmd, const std::string& command) {
@@ -42,17 +46,27 @@ void MapProof::addToCommand(CLI::App& cmd, const std::string& command) {
       ->check(CLI::Range(0, 1024))
       ->capture_default_str()
       ->needs(full);
-  maxMemory_.add(cmd, "with --full: a hard cap on the memory the rebuild uses, as in eodmc verify")->needs(full);
+  maxMemory_.add(cmd, "with --full: a hard cap on the memory the rebuild uses, as in eodmc verify", kDefaultCap)->needs(full);
   cmd.footer("Checks the map as Verify::Full does (header, checksums, indices and geometry: what eodmc verify --quick "
              "checks) and says so in its `checked` line; --full adds the rebuild, the whole proof of eodmc verify "
              "(docs/cli.md, \"What each command checks\").");
+}
+
+uint64_t MapProof::maxMemory(uint64_t mapBytes) const {
+  return maxMemory_.given() ? maxMemory_.bytes() : defaultRebuildMemory(mapBytes);
+}
+
+MemoryWatch::Wording MapProof::wording(uint64_t mapBytes, const std::string& stdoutPrefix) const {
+  return MemoryWatch::Wording{task_, "raise --max-memory", stdoutPrefix,
+                              maxMemory_.given() ? "" : defaultRebuildMemoryText(mapBytes)};
 }
 
 RebuildComparison MapProof::rebuild(const unsigned char* data, size_t size, const std::string& name) const {
   ProgressLine progress(command_.c_str(), true);
   RebuildOptions options;
   options.threads = threads_;
-  options.maxMemory = maxMemory_.bytes();
+  options.maxMemory = maxMemory(size);
+  if (!maxMemory_.given()) options.maxMemoryText = defaultRebuildMemoryText(size);
   options.task = task_;
   options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
   return rebuildAndCompare(data, size, name, options);  // ~ProgressLine clears the line, on a throw too
@@ -64,7 +78,7 @@ MapProof::Proven MapProof::prove(const unsigned char* data, size_t size, const s
     p.checked = std::string(kChecked) + kWithoutRebuild;
     return p;
   }
-  const MemoryWatch watch(maxMemory_.bytes(), name, MemoryWatch::Wording{task_, "raise --max-memory", ""});
+  const MemoryWatch watch(maxMemory(size), name, wording(size, ""));
   const RebuildComparison c = rebuild(data, size, name);
   if (!c.identical) throw std::runtime_error(name + ": " + c.difference + ": not the map its own boxes build");
   char seconds[32];

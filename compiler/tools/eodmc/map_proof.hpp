@@ -18,6 +18,7 @@
 #include "eodm/eodm.hpp"
 #include "map_rebuild.hpp"
 #include "max_memory_option.hpp"
+#include "memory_watch.hpp"
 
 namespace eodmc::cli {
 
@@ -31,12 +32,15 @@ class MapProof {
   void addToCommand(CLI::App& cmd, const std::string& command);
 
   bool rebuilds() const { return verify_ ? !quick_ : full_; }
-  uint64_t maxMemory() const { return maxMemory_.bytes(); }
-  // What the memory cap's messages call the rebuild: "eodmc verify's rebuild".
-  const std::string& task() const { return task_; }
+  // The cap on the rebuild of a map of `mapBytes` (its unpacked size): --max-memory when given,
+  // else defaultRebuildMemory, so that what a file can make the rebuild allocate is bounded by
+  // the file (map_rebuild.hpp).
+  uint64_t maxMemory(uint64_t mapBytes) const;
+  // The MemoryWatch's wording for that cap, its messages after `stdoutPrefix` on stdout too.
+  MemoryWatch::Wording wording(uint64_t mapBytes, const std::string& stdoutPrefix) const;
 
   // The rebuild of `data` (which passed Verify::Full) compared with it, on the --threads under
-  // the --max-memory estimate, with the progress line on a terminal. The caller holds the
+  // the estimate of maxMemory(size), with the progress line on a terminal. The caller holds the
   // MemoryWatch: verify one for a whole atlas.
   RebuildComparison rebuild(const unsigned char* data, size_t size, const std::string& name) const;
 

@@ -4,6 +4,7 @@
 // shipped or was just received. For an atlas directory: the manifest as Atlas::open checks it,
 // then every tile as the atlas checks it when mapping it (its size and content hash against its
 // record, its frame against the manifest's) and as a map (docs/atlas.md, "Errors").
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -65,7 +66,7 @@ class VerifyCommand : public Command {
     std::printf("geometry    ok (the black nodes are exactly the %u boxes' union; every node and top cell bound holds)\n",
                 h.boxCount);
     if (proof_.rebuilds()) {
-      const MemoryWatch watch(proof_.maxMemory(), path_, wording());
+      const MemoryWatch watch(proof_.maxMemory(bytes.size()), path_, proof_.wording(bytes.size(), kFailed));
       const RebuildComparison c = proof_.rebuild(bytes.data(), bytes.size(), path_);
       if (!c.identical) return failed(path_ + ": " + c.difference + ": not the map its own boxes build");
       std::printf("rebuild     ok (identical to the map its %llu obstacle nodes and recorded options build, %.3f s)\n",
@@ -74,8 +75,6 @@ class VerifyCommand : public Command {
     std::printf("verified %zu bytes in %.3f s\n", bytes.size(), secondsSince(start));
     return 0;
   }
-
-  MemoryWatch::Wording wording() const { return MemoryWatch::Wording{proof_.task(), "raise --max-memory", kFailed}; }
 
   // The manifest, then tile by tile in record order: mapped as a query maps it (Map::open, its
   // size and content hash, its frame), then Verify::Full and the rebuild over the mapped bytes.
@@ -90,7 +89,11 @@ class VerifyCommand : public Command {
     const eodm::format::AtlasHeader& h = atlas.header();
     std::printf("manifest    ok (generation %llu, %zu tiles, header checksum 0x%08x, records crc32c 0x%08x)\n",
                 static_cast<unsigned long long>(atlas.generation()), atlas.tileCount(), h.headerCrc, h.recordsCrc);
-    const MemoryWatch watch(proof_.rebuilds() ? proof_.maxMemory() : 0, path_, wording());
+    // One watch for every tile's rebuild, under the cap of the largest (each rebuild's estimate
+    // is checked against its own tile's).
+    uint64_t largest = 0;
+    for (size_t i = 0; i < atlas.tileCount(); ++i) largest = std::max<uint64_t>(largest, atlas.tile(i).byteSize);
+    const MemoryWatch watch(proof_.rebuilds() ? proof_.maxMemory(largest) : 0, path_, proof_.wording(largest, kFailed));
     uint64_t bytes = 0;
     for (size_t i = 0; i < atlas.tileCount(); ++i) {
       const std::string tile = atlas.tilePath(i);
