@@ -8,6 +8,7 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 eodmc=$(cd "${1:-build}" && pwd)/compiler/eodmc
+tests=$(dirname "$(dirname "$eodmc")")/tests/eodm_tests
 [ -x "$eodmc" ] || { echo "hostile_inputs.sh: $eodmc not found: build it first" >&2; exit 1; }
 command -v /usr/bin/time > /dev/null || { echo "hostile_inputs.sh: /usr/bin/time is needed (Debian: time)" >&2; exit 1; }
 dir=$(mktemp -d)
@@ -111,6 +112,16 @@ EOF
 lie grow grown-box.eodm
 lie list wrong-list.eodm
 for k in $(seq 0 50); do lie swap swapped-lists.eodm "$k" && "$eodmc" verify --quick swapped-lists.eodm > /dev/null 2>&1 && break; done
+# Maps that make verify's work or memory outgrow the file, written by the tests that refuse them
+# (tests/verify_cost_test.cpp, tests/lying_map_test.cpp): 12,544 boxes permuted so that no box
+# tree node prunes (0.93 MB), and 1,792 bytes whose header claims a rebuild of 12 M obstacle nodes.
+if [ -x "$tests" ]; then
+  EODM_VERIFY_COST_LATTICE=112 EODM_VERIFY_COST_UNPRUNED=unpruned.eodm "$tests" \
+    --gtest_filter='VerifyCost.ABoxTreeThatDoesNotPrune*' > /dev/null
+  EODM_HOLLOW_WORLD_MAP=hollow.eodm "$tests" --gtest_filter='LyingRebuild.TheRebuildIsBoundedBeforeItAllocates' > /dev/null
+else
+  echo "($tests not built: the unpruned and hollow maps are skipped)" >&2
+fi
 # PCD point clouds: headers that lie, truncation, points no sensor measures, compressed sizes
 # that lie (pcd() writes a header of $1 points, DATA $2, then stdin).
 pcd() { printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH %s\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %s\nDATA %s\n' "$1" "$1" "$2"; cat; }
@@ -178,13 +189,15 @@ cases=(
   "a map with a box grown into free space (checksums right)|verify grown-box.eodm"
   "a map whose candidate list names another box (checksums right)|verify wrong-list.eodm"
   "a map whose candidate lists were swapped (checksums right), install --full|install swapped-lists.eodm out.eodm --full"
+  "a map whose 12,544 boxes are permuted so that its box tree never prunes (checksums right)|verify --quick unpruned.eodm"
+  "1,792 bytes whose header claims a rebuild of 12 M obstacle nodes (checksums right)|verify hollow.eodm"
 )
 echo "| input | eodmc | exit | time | peak memory | message |"
 echo "|---|---|---:|---:|---:|---|"
 for c in "${cases[@]}"; do
   name=${c%%|*}
   args=${c#*|}
-  case $args in *zeros.zst*) [ -s zeros.zst ] || continue ;; esac
+  case $args in *zeros.zst*) [ -s zeros.zst ] || continue ;; *unpruned.eodm | *hollow.eodm) [ -s "${args##* }" ] || continue ;; esac
   # shellcheck disable=SC2086
   timeout 120 /usr/bin/time -f "%e %M" -o time.txt "$eodmc" $args > out.txt 2> err.txt
   status=$?

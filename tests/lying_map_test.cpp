@@ -345,7 +345,13 @@ TEST(LyingLists, ManyNodesNamingOneLongListCostTheListOnce) {
 // A few KiB that Verify::Full accepts and whose header claims a rebuild of millions of obstacle
 // nodes (hollow_world_map.hpp): the rebuild counts them before storing any, and refuses what
 // --max-memory cannot hold, or more than the black leaves the file can hold, before allocating.
+// EODM_HOLLOW_WORLD_MAP=PATH writes the one of edge 1300 (1,792 bytes, 12 M obstacle nodes: an
+// estimate of 11.6 GiB, under the half of 24 GB that capped verify before, docs/fuzzing.md).
 TEST(LyingRebuild, TheRebuildIsBoundedBeforeItAllocates) {
+  if (const char* out = std::getenv("EODM_HOLLOW_WORLD_MAP")) {
+    const std::vector<unsigned char> hollow = eodm::test::hollowWorldMap(1300);
+    std::ofstream(out, std::ios::binary).write(reinterpret_cast<const char*>(hollow.data()), hollow.size());
+  }
   std::vector<unsigned char> b = eodm::test::hollowWorldMap(2048);
   ASSERT_LT(b.size(), 8192u);
   eodmc::AlignedBytes copy(b.size());
@@ -379,7 +385,7 @@ TEST(LyingRebuild, TheRebuildIsBoundedBeforeItAllocates) {
     EXPECT_NE(m.find("raise --max-memory"), std::string::npos) << m;
   }
   EXPECT_EQ(eodmc::defaultRebuildMemory(uint64_t{10} << 20), atMostTheMachines(uint64_t{960} << 20))
-      << "96 bytes per byte of a map past 2.7 MB";
+      << "96 bytes per byte of a map past 2.8 MB";
   // Larger still: past the 64 x 2^20 black leaves one mixed node can hold, whatever the memory.
   b = eodm::test::hollowWorldMap(8192);
   std::memcpy(copy.data(), b.data(), b.size());

@@ -386,4 +386,16 @@ TEST(VerifyCost, TheStepBudgetRefusesAMapOneStepPerByteOverIt) {
   }
 }
 
+// The steps per byte a map's geometry takes, for docs/fuzzing.md's table of real scans:
+// EODM_VERIFY_STEPS_OF=MAP.eodm build/tests/eodm_tests --gtest_filter='VerifyCost.StepsOfAMap'.
+TEST(VerifyCost, StepsOfAMap) {
+  const char* path = std::getenv("EODM_VERIFY_STEPS_OF");
+  if (!path) GTEST_SKIP() << "EODM_VERIFY_STEPS_OF names no map";
+  const eodm::Map map = eodm::Map::open(path);
+  const uint64_t steps = eodm::detail::verifyContents(map, path, kUnlimited);
+  std::printf("%s: %zu bytes, %llu steps, %.2f per byte (the budget: %llu)\n", path, map.byteSize(),
+              static_cast<unsigned long long>(steps), static_cast<double>(steps) / static_cast<double>(map.byteSize()),
+              static_cast<unsigned long long>(eodm::detail::kStepsPerByte));
+}
+
 }  // namespace
