@@ -315,7 +315,7 @@ const char* const kBudgetRefusal = "the geometry's walks over the box tree take 
 // The boxes of an honest 2D map of 56 x 56 voxels permuted so that no box tree node prunes
 // (withUnprunedBoxTree): each query visits the whole tree, 44 steps per byte of its 0.23 MB where
 // the writer's order takes 1, and the steps per byte grow with the boxes (170 at 0.93 MB, which
-// took 1.5 s before the budget). Refused within the budget; with an unlimited one it passes, so
+// took 0.84 s before the budget). Refused within the budget; with an unlimited one it passes, so
 // the budget alone refuses it. EODM_VERIFY_COST_UNPRUNED=PATH writes it and
 // EODM_VERIFY_COST_LATTICE (56) scales it: 72 is 0.51 MB, 112 0.93 MB (docs/fuzzing.md,
 // "Verify's cost is bounded by the file").

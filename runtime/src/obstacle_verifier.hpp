@@ -27,7 +27,7 @@ namespace eodm::detail {
 //   Verify::Full could recompute, and a check of the split alone would leave the cost to the
 //   boxes' shape. A lying file whose boxes are permuted so that every tree node's bounds cover
 //   the world, its bounds exact and every checksum right, makes every query visit every node:
-//   N x n for N nodes and n boxes (0.93 MB verified in 1.5 s, 1.7 MB in 12 s);
+//   N x n for N nodes and n boxes (0.93 MB verified in 0.84 s, 1.7 MB in 6.6 s);
 // - mixed nodes sharing one long list meet its boxes once per node.
 // With the budget the work is linear in the file whatever the order or the lists (a step costs
 // at most about 55 ns, a mixed node's meeting: at most about 1.8 s per MB), and a file past it is
