@@ -990,6 +990,37 @@ TEST_F(Cli, VerifyCapsTheRebuildByTheMapsSizeWithoutMaxMemory) {
   EXPECT_TRUE(contains(r.out, "rebuild     ok")) << r.out;
 }
 
+// A packed file is unpacked by verify only within the default cap of its own bytes (240 per
+// byte, at least 256 MiB): a frame of RLE blocks, a few kilobytes declaring 300 MiB of map, is
+// refused from its frame header, before anything is allocated or unpacked (docs/cli.md, "verify").
+TEST_F(Cli, VerifyUnpacksAPackedMapOnlyWithinItsCap) {
+  const uint64_t declared = uint64_t{300} << 20, block = uint64_t{128} << 10;
+  std::string frame = "\x28\xB5\x2F\xFD";  // zstd's magic
+  frame += '\xE0';                             // single segment, an 8-byte content size, no checksum
+  for (int i = 0; i < 8; ++i) frame += static_cast<char>(declared >> (8 * i) & 0xFF);
+  for (uint64_t done = 0; done < declared; done += block) {
+    const uint32_t header = static_cast<uint32_t>(block << 3 | 1 << 1 | (done + block == declared ? 1 : 0));  // RLE
+    for (int i = 0; i < 3; ++i) frame += static_cast<char>(header >> (8 * i) & 0xFF);
+    frame += '\0';
+  }
+  std::ofstream(out("bomb.zst"), std::ios::binary) << frame;
+  const std::string bomb = quote(out("bomb.zst"));
+  Result r = run("verify " + bomb);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.out, "FAILED      " + out("bomb.zst").string() + ": unpacks to 314572800 bytes, over 256.0 MiB, "
+                              "the default cap for a packed map of " + std::to_string(frame.size()) + " bytes")) << r.out;
+  EXPECT_TRUE(contains(r.err, "; raise --max-memory")) << r.err;
+  // Past the cap the frame is unpacked, and refused for what it holds.
+  r = run("verify --quick --max-memory 1G " + bomb);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_FALSE(contains(r.out, "over 256.0 MiB")) << r.out;
+  // An honest packed map passes under its default cap.
+  const fs::path good = build("good", k2D);
+  ASSERT_EQ(run("pack " + quote(good) + " -o " + quote(out("good.zst"))).status, 0);
+  r = run("verify " + quote(out("good.zst")));
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+}
+
 TEST_F(Cli, UnpackRefusesWhatIsNotACompletePackedMap) {
   const fs::path map = build("map", k2D);
   ASSERT_EQ(run("pack " + quote(map) + " -o " + quote(out("map.zst"))).status, 0);

@@ -49,7 +49,7 @@ AlignedBytes readWholeFile(const std::string& path, size_t limit) {
   return bytes;
 }
 
-AlignedBytes readMapFile(const std::string& path, uint64_t maxSize) {
+AlignedBytes readMapFile(const std::string& path, uint64_t maxSize, const std::string& maxSizeName) {
   const AlignedBytes head = readWholeFile(path, 4);
   if (!isZstdFrame(head.data(), head.size())) return readWholeFile(path);
   // Allocated once the frame's size has passed streamZstd's checks, filled as it unpacks.
@@ -60,11 +60,11 @@ AlignedBytes readMapFile(const std::string& path, uint64_t maxSize) {
     std::memcpy(bytes.data() + at, data, n);
     at += n;
     return true;
-  });
+  }, maxSizeName);
   return bytes;
 }
 
-uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink) {
+uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink, const std::string& maxSizeName) {
   RegularFileStream file(path);
   std::istream& in = file.stream();
   std::vector<unsigned char> inBuf(ZSTD_DStreamInSize());
@@ -94,8 +94,8 @@ uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& s
       if (size == ZSTD_CONTENTSIZE_UNKNOWN)
         throw std::runtime_error(path + ": the zstd frame does not state its size (not packed by eodmc)");
       if (size > maxSize)
-        throw std::runtime_error(path + ": unpacks to " + std::to_string(size) + " bytes, over --max-size " +
-                                 std::to_string(maxSize));
+        throw std::runtime_error(path + ": unpacks to " + std::to_string(size) + " bytes, over " +
+                                 (maxSizeName.empty() ? "--max-size " + std::to_string(maxSize) : maxSizeName));
       if (size < eodm::format::kHeaderSize)
         throw std::runtime_error(path + ": unpacks to " + std::to_string(size) + " bytes, less than a .eodm header");
       declared = size;

@@ -40,8 +40,9 @@ inline constexpr uint64_t kDefaultMaxUnpackedSize = uint64_t{16} << 30;
 // `maxSize`; first bytes out that are not a .eodm header whose fileSize is the declared size
 // (checked before anything more is unpacked); a frame holding more or fewer bytes than it
 // declares, or bytes after it. Returns the declared size.
+// `maxSizeName` is what the refusal calls the limit ("" for "--max-size N", eodmc unpack's).
 using ZstdSink = std::function<bool(const unsigned char* data, size_t size, uint64_t declared)>;
-uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink);
+uint64_t streamZstd(const std::string& path, uint64_t maxSize, const ZstdSink& sink, const std::string& maxSizeName = "");
 
 // The same into `outFd`; returns the bytes written.
 uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize);
@@ -54,6 +55,7 @@ uint64_t unpackZstdToFile(const std::string& path, int outFd, uint64_t maxSize);
 eodm::format::Header unpackZstdHeader(const std::string& path, uint64_t maxSize = kDefaultMaxUnpackedSize);
 
 // Reads a whole map file, unpacking it (streamZstd) if it is packed.
-AlignedBytes readMapFile(const std::string& path, uint64_t maxSize = kDefaultMaxUnpackedSize);
+AlignedBytes readMapFile(const std::string& path, uint64_t maxSize = kDefaultMaxUnpackedSize,
+                         const std::string& maxSizeName = "");
 
 }  // namespace eodmc

@@ -101,16 +101,19 @@ NodeList nodesOfBoxes(const fmt::Header& h, const fmt::BuildRecord& record, cons
 
 }  // namespace
 
-uint64_t defaultRebuildMemory(uint64_t mapBytes) {
-  const uint64_t byFile = mapBytes > UINT64_MAX / kRebuildBytesPerMapByte ? UINT64_MAX : kRebuildBytesPerMapByte * mapBytes;
+uint64_t defaultRebuildMemory(uint64_t fileBytes, bool packed) {
+  const uint64_t perByte = packed ? kRebuildBytesPerPackedByte : kRebuildBytesPerMapByte;
+  const uint64_t byFile = fileBytes > UINT64_MAX / perByte ? UINT64_MAX : perByte * fileBytes;
   const uint64_t cap = std::max(kRebuildMemoryFloor, byFile), machine = defaultMemoryBudget();
   return machine == 0 ? cap : std::min(cap, machine);
 }
 
-std::string defaultRebuildMemoryText(uint64_t mapBytes) {
-  return formatBytes(defaultRebuildMemory(mapBytes)) + ", the default cap for a map of " + std::to_string(mapBytes) +
-         " bytes (the larger of " + formatBytes(kRebuildMemoryFloor) + " and " + std::to_string(kRebuildBytesPerMapByte) +
-         " bytes per byte of the map, at most half the physical memory)";
+std::string defaultRebuildMemoryText(uint64_t fileBytes, bool packed) {
+  return formatBytes(defaultRebuildMemory(fileBytes, packed)) + ", the default cap for " +
+         (packed ? "a packed map of " : "a map of ") + std::to_string(fileBytes) + " bytes (the larger of " +
+         formatBytes(kRebuildMemoryFloor) + " and " +
+         std::to_string(packed ? kRebuildBytesPerPackedByte : kRebuildBytesPerMapByte) + " bytes per byte of the " +
+         (packed ? "packed file" : "map") + ", at most half the physical memory)";
 }
 
 RebuildComparison rebuildAndCompare(const unsigned char* data, size_t size, const std::string& name,

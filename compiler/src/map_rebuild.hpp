@@ -36,11 +36,17 @@ struct RebuildOptions {
 // 10.3 times their map, and their rebuilds are estimated (~1 KiB per obstacle node, the check
 // before allocating) at up to 40.8 times it (geb079): 96 is over twice the largest (docs/cli.md,
 // "verify", has the figures).
+//
+// A packed file is capped by its bytes on disk, kRebuildBytesPerPackedByte per byte, and is
+// unpacked only within that cap: otherwise a few kilobytes of zstd could claim gigabytes of map.
+// Honest maps pack 3.4 to 3.8 to 1, so their rebuilds' estimates reach about 155 bytes per packed
+// byte (geb079's 40.8 times 3.8); 240 leaves half as much again.
 inline constexpr uint64_t kRebuildMemoryFloor = uint64_t{256} << 20;
 inline constexpr uint64_t kRebuildBytesPerMapByte = 96;
-uint64_t defaultRebuildMemory(uint64_t mapBytes);
+inline constexpr uint64_t kRebuildBytesPerPackedByte = 240;
+uint64_t defaultRebuildMemory(uint64_t fileBytes, bool packed = false);
 // What the messages call that cap: "256.0 MiB, the default cap for a map of 960 bytes (...)".
-std::string defaultRebuildMemoryText(uint64_t mapBytes);
+std::string defaultRebuildMemoryText(uint64_t fileBytes, bool packed = false);
 
 // `data` holds a map that passed eodm::Verify::Full (so its sections are where the header says,
 // and its boxes lie in the world). Throws std::runtime_error naming `name` when the map cannot be

@@ -28,7 +28,7 @@ class InstallCommand : public Command {
 
   int run() override {
     const Clock::time_point start = Clock::now();
-    const AlignedBytes bytes = readMapFile(input_);
+    const AlignedBytes bytes = proof_.read(input_);
     const MapProof::Proven proven = proof_.prove(bytes.data(), bytes.size(), input_);  // throws if damaged
     writeFileAtomically(output_, bytes.data(), bytes.size());
     std::printf("installed %s as %s (%zu bytes) in %.3f s\n", input_.c_str(), output_.c_str(), bytes.size(),

@@ -3,6 +3,8 @@
 #include "map_proof.hpp"
 
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 #include <string>
 
 #include "progress_line.hpp"
@@ -19,8 +21,8 @@ constexpr const char* kWithoutRebuild =
     "eodmc verify does";
 
 // Without --max-memory (defaultRebuildMemory, map_rebuild.hpp).
-const std::string kDefaultCap = "the larger of 256 MiB and 96 bytes per byte of the map (unpacked), at most half the "
-                                "physical memory";
+const std::string kDefaultCap = "the larger of 256 MiB and 96 bytes per byte of the map (240 per byte of a packed file, "
+                                "which is unpacked only within that cap), at most half the physical memory";
 
 }  // namespace
 
@@ -52,13 +54,25 @@ void MapProof::addToCommand(CLI::App& cmd, const std::string& command) {
              "(docs/cli.md, \"What each command checks\").");
 }
 
+AlignedBytes MapProof::read(const std::string& path) {
+  const AlignedBytes head = readWholeFile(path, 4);
+  packed_ = isZstdFrame(head.data(), head.size());
+  fileBytes_ = std::filesystem::file_size(path);  // a regular file: readWholeFile refuses anything else
+  if (!packed_ || maxMemory_.given()) return readMapFile(path);
+  return readMapFile(path, defaultRebuildMemory(fileBytes_, true), defaultRebuildMemoryText(fileBytes_, true) +
+                                                                       "; raise --max-memory");
+}
+
 uint64_t MapProof::maxMemory(uint64_t mapBytes) const {
-  return maxMemory_.given() ? maxMemory_.bytes() : defaultRebuildMemory(mapBytes);
+  if (maxMemory_.given()) return maxMemory_.bytes();
+  return fileBytes_ ? defaultRebuildMemory(fileBytes_, packed_) : defaultRebuildMemory(mapBytes);
 }
 
 MemoryWatch::Wording MapProof::wording(uint64_t mapBytes, const std::string& stdoutPrefix) const {
   return MemoryWatch::Wording{task_, "raise --max-memory", stdoutPrefix,
-                              maxMemory_.given() ? "" : defaultRebuildMemoryText(mapBytes)};
+                              maxMemory_.given() ? ""
+                              : fileBytes_       ? defaultRebuildMemoryText(fileBytes_, packed_)
+                                                 : defaultRebuildMemoryText(mapBytes)};
 }
 
 RebuildComparison MapProof::rebuild(const unsigned char* data, size_t size, const std::string& name) const {
@@ -66,7 +80,8 @@ RebuildComparison MapProof::rebuild(const unsigned char* data, size_t size, cons
   RebuildOptions options;
   options.threads = threads_;
   options.maxMemory = maxMemory(size);
-  if (!maxMemory_.given()) options.maxMemoryText = defaultRebuildMemoryText(size);
+  if (!maxMemory_.given())
+    options.maxMemoryText = fileBytes_ ? defaultRebuildMemoryText(fileBytes_, packed_) : defaultRebuildMemoryText(size);
   options.task = task_;
   options.progress = [&progress](const char* stage, double fraction) { progress.report(stage, fraction); };
   return rebuildAndCompare(data, size, name, options);  // ~ProgressLine clears the line, on a throw too

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "eodm/eodm.hpp"
+#include "map_file_io.hpp"
 #include "map_rebuild.hpp"
 #include "max_memory_option.hpp"
 #include "memory_watch.hpp"
@@ -32,9 +33,13 @@ class MapProof {
   void addToCommand(CLI::App& cmd, const std::string& command);
 
   bool rebuilds() const { return verify_ ? !quick_ : full_; }
+  // Reads the map the proof is about (readMapFile): a packed file is unpacked only within the
+  // default cap of its bytes on disk when --max-memory is not given, and the caps below are then
+  // those of the file as given, packed or not (map_rebuild.hpp).
+  AlignedBytes read(const std::string& path);
   // The cap on the rebuild of a map of `mapBytes` (its unpacked size): --max-memory when given,
-  // else defaultRebuildMemory, so that what a file can make the rebuild allocate is bounded by
-  // the file (map_rebuild.hpp).
+  // else defaultRebuildMemory of the file read() read (of `mapBytes` if none), so that what a
+  // file can make the rebuild allocate is bounded by the file.
   uint64_t maxMemory(uint64_t mapBytes) const;
   // The MemoryWatch's wording for that cap, its messages after `stdoutPrefix` on stdout too.
   MemoryWatch::Wording wording(uint64_t mapBytes, const std::string& stdoutPrefix) const;
@@ -57,6 +62,8 @@ class MapProof {
   bool quick_ = false, full_ = false;
   int threads_ = 0;
   MaxMemoryOption maxMemory_;
+  uint64_t fileBytes_ = 0;  // set by read(): the file's bytes on disk
+  bool packed_ = false;
   std::string command_ = "eodmc verify";      // for the progress line
   std::string task_ = "eodmc verify's rebuild";
 };

@@ -26,7 +26,7 @@ class PackCommand : public Command {
 
   int run() override {
     const Clock::time_point start = Clock::now();
-    const AlignedBytes bytes = readMapFile(input_);
+    const AlignedBytes bytes = proof_.read(input_);
     const MapProof::Proven proven = proof_.prove(bytes.data(), bytes.size(), input_);  // throws if damaged
     const AlignedBytes packed = packZstd(bytes.data(), bytes.size(), level_);
     writeFileAtomically(output_, packed.data(), packed.size());

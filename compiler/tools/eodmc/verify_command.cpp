@@ -50,7 +50,7 @@ class VerifyCommand : public Command {
   int verify() {
     if (isAtlasDirectory(path_)) return verifyAtlas();
     const Clock::time_point start = Clock::now();
-    const AlignedBytes bytes = readMapFile(path_);  // unpacks a packed file
+    const AlignedBytes bytes = proof_.read(path_);  // unpacks a packed file, within its cap
     std::printf("map         %s%s\n", path_.c_str(), isPacked() ? " (zstd-packed)" : "");
     const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size(), eodm::OpenOptions{eodm::Verify::Full, path_.c_str()});
     const eodm::format::Header& h = map.header();

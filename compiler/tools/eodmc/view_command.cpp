@@ -104,7 +104,7 @@ class ViewCommand : public Command {
   }
 
   int run() override {
-    const AlignedBytes bytes = readMapFile(path_);
+    const AlignedBytes bytes = proof_.read(path_);
     const MapProof::Proven proven = proof_.prove(bytes.data(), bytes.size(), path_);
     const eodm::Map& map = proven.map;
     const std::vector<std::string> dirs = webDir_.empty() ? defaultWebDirs() : std::vector<std::string>{webDir_};
