@@ -174,6 +174,7 @@ struct Reader {
   const std::vector<std::vector<double>>& want;  // per generation (index g - 1)
   const std::vector<std::array<double, 2>>& points;
   std::atomic<bool> stop{false};
+  std::atomic<uint64_t> latest{0};  // the generation of the last round, for the test to wait on
   long rounds = 0, wrong = 0, errors = 0;
   std::set<uint64_t> seen;
 
@@ -189,6 +190,7 @@ struct Reader {
           wrong += !(got == w || std::fabs(got - w) <= 1e-12 * std::max(1.0, w));
         }
         ++rounds;
+        latest = g;
       } catch (const eodm::Error&) {
         ++errors;  // a tile missing: never, as the pull copies tiles before the manifest
       }
@@ -226,6 +228,10 @@ TEST(AtlasPull, AReaderOfTheCopySeesOnlyWholeGenerations) {
     EXPECT_EQ(r.copiedBytes, diff.shipBytes);
     std::this_thread::sleep_for(std::chrono::milliseconds(30));  // let the reader see it
   }
+  // The last generation is reached by the reader's next refresh, however slow the machine (a
+  // bounded wait: a reader that never moves fails the test below).
+  for (int i = 0; i < 2000 && reader.latest != static_cast<uint64_t>(generations); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   reader.stop = true;
   thread.join();
   EXPECT_EQ(reader.wrong, 0) << "answers of a mixed generation";
