@@ -51,13 +51,12 @@ eodmc::CompiledMap mixedCells(int d, int levels, int cellLevels) {
   return eodmc::buildEodm(list, nullptr, options);
 }
 
-// `image` with `boxes` (lo[d], hi[d] each) for its boxes, its box tree their bounds, and every node
-// that is not outside a list node naming the one list of them all with exact bounds
-// (docs/math.md §4: the centre's distance rounded up to the unit; 0 bounds every node from below).
-eodmc::AlignedBytes lyingMap(eodmc::CompiledMap image, const std::vector<int32_t>& boxes) {
+// The box tree of image.boxes in their order, as the format lays it out (docs/format.md,
+// "BoxTree"): each node the bounding box of its boxes, split in halves down to the leaves.
+void layBoxTree(eodmc::CompiledMap& image) {
   const int d = image.dimension;
-  const uint64_t count = boxes.size() / (2 * d);
-  image.boxes = boxes;
+  const uint64_t count = image.boxes.size() / (2 * d);
+  const std::vector<int32_t>& boxes = image.boxes;
   image.boxTree.assign(2 * d * fmt::boxTreeNodes(count), 0);
   std::function<void(uint64_t, uint64_t, uint64_t)> bound = [&](uint64_t node, uint64_t first, uint64_t n) {
     int32_t* t = &image.boxTree[2 * d * node];
@@ -69,6 +68,16 @@ eodmc::AlignedBytes lyingMap(eodmc::CompiledMap image, const std::vector<int32_t
     bound(node + 1 + fmt::boxTreeNodes(n / 2), first + n / 2, n - n / 2);
   };
   if (count > 0) bound(0, 0, count);
+}
+
+// `image` with `boxes` (lo[d], hi[d] each) for its boxes, its box tree their bounds, and every node
+// that is not outside a list node naming the one list of them all with exact bounds
+// (docs/math.md §4: the centre's distance rounded up to the unit; 0 bounds every node from below).
+eodmc::AlignedBytes lyingMap(eodmc::CompiledMap image, const std::vector<int32_t>& boxes) {
+  const int d = image.dimension;
+  const uint64_t count = boxes.size() / (2 * d);
+  image.boxes = boxes;
+  layBoxTree(image);
   image.lists = {static_cast<uint32_t>(count)};
   for (uint64_t i = 0; i < count; ++i) image.lists.push_back(static_cast<uint32_t>(i));
   image.lists.push_back(fmt::kNoEuclideanList);
@@ -147,16 +156,7 @@ eodmc::CompiledMap withUnprunedBoxTree(eodmc::CompiledMap image) {
       if (k != at + 1 + l[at]) l[k] = renamed[l[k]];  // all but the Euclidean part's count
     at += words;
   }
-  std::function<void(uint64_t, uint64_t, uint64_t)> bound = [&](uint64_t node, uint64_t first, uint64_t n) {
-    int32_t* t = &image.boxTree[2 * d * node];
-    for (int a = 0; a < d; ++a) t[a] = INT32_MAX, t[d + a] = INT32_MIN;
-    for (uint64_t i = first; i < first + n; ++i)
-      for (int a = 0; a < d; ++a) t[a] = std::min(t[a], boxes[2 * d * i + a]), t[d + a] = std::max(t[d + a], boxes[2 * d * i + d + a]);
-    if (n <= fmt::kBoxTreeLeafBoxes) return;
-    bound(node + 1, first, n / 2);
-    bound(node + 1 + fmt::boxTreeNodes(n / 2), first + n / 2, n - n / 2);
-  };
-  if (count > 0) bound(0, 0, count);
+  layBoxTree(image);
   return image;
 }
 

@@ -21,6 +21,7 @@
 #include "input_checks.hpp"
 #include "memory_budget.hpp"
 #include "octomap_file.hpp"
+#include "stderr_silence.hpp"
 #include "eodmc/input_error.hpp"
 
 namespace eodmc {
@@ -60,28 +61,6 @@ class CerrCapture {
  private:
   std::ostringstream text_;
   std::streambuf* old_;
-};
-
-// Some of liboctomap's progress lines ("Writing N nodes to output stream") go to the C stream
-// stderr, past std::cerr: file descriptor 2 points at /dev/null while such a call runs.
-class StderrSilence {
- public:
-  StderrSilence() {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
-    if (null >= 0) ::close(null);
-  }
-  ~StderrSilence() {
-    std::fflush(stderr);
-    if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
-  }
-  StderrSilence(const StderrSilence&) = delete;
-  StderrSilence& operator=(const StderrSilence&) = delete;
-
- private:
-  int saved_ = -1;
 };
 
 [[noreturn]] void fail(const std::string& name, const std::string& why) { throw InputError(name + ": " + why); }

@@ -4,4 +4,6 @@ add_executable(eodm_city city_generator.cpp city_layout.cpp surface_sampler.cpp 
                          temporary_file.cpp octomap_sink.cpp)
 find_package(octomap REQUIRED)
 target_include_directories(eodm_city SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+# One header of the compiler's, header-only (stderr_silence.hpp): the generator links nothing of it.
+target_include_directories(eodm_city PRIVATE ${PROJECT_SOURCE_DIR}/compiler/src)
 target_link_libraries(eodm_city PRIVATE ${OCTOMAP_LIBRARIES})

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "stderr_silence.hpp"
 #include "temporary_file.hpp"
 
 namespace city {
@@ -33,28 +34,6 @@ std::string mebibytes(uint64_t bytes) {
   std::snprintf(s, sizeof s, "%.0f MiB", static_cast<double>(bytes) / (1 << 20));
   return s;
 }
-
-// liboctomap reports progress on file descriptor 2 ("Writing N nodes to output stream"): it points
-// at /dev/null while the tree is written, so that the generator's output stays its own.
-class StderrSilence {
- public:
-  StderrSilence() {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
-    if (null >= 0) ::close(null);
-  }
-  ~StderrSilence() {
-    std::fflush(stderr);
-    if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
-  }
-  StderrSilence(const StderrSilence&) = delete;
-  StderrSilence& operator=(const StderrSilence&) = delete;
-
- private:
-  int saved_ = -1;
-};
 
 }  // namespace
 
@@ -117,7 +96,7 @@ void OctomapSink::write(TemporaryFile& out) {
   std::ostringstream bytes;
   bool written;
   {
-    StderrSilence quiet;
+    eodmc::StderrSilence quiet;
     written = tree_->writeBinary(bytes);
   }
   if (!written || !bytes) throw std::runtime_error(path_ + ": liboctomap could not write the tree");
