@@ -311,6 +311,27 @@ TEST_F(HostileInput, GridImagesAreBoundedByTheirBytes) {
   EXPECT_FALSE(fs::exists(dir_ / "never.eodm"));
 }
 
+// Query files may be pipes and devices (docs/cli.md), read to their end; a line is at most 4096
+// bytes, so an endless one (/dev/zero: no newline ever) is refused at that length, in bounded
+// memory and time, writing nothing.
+TEST_F(HostileInput, AnEndlessQueryLineIsRefusedAtItsLength) {
+  const fs::path lin = file("one.lin", "levels 3\n8 8 8\n0 1\n");
+  const std::string map = (dir_ / "one.eodm").string();
+  ASSERT_EQ(run(quote(EODMC_PATH) + " build " + quote(lin) + " -o " + quote(map) + " -q").status, 0);
+  for (const char* flag : {"--in", "--segments"}) {
+    const RunResult r = run(std::string(kLimit) + "exec timeout 60 " + quote(EODMC_PATH) + " query " + quote(map) + " " +
+                            flag + " /dev/zero --out " + quote(dir_ / "never.csv"));
+    EXPECT_EQ(r.status, 1) << flag << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, "/dev/zero:1: longer than 4096 bytes")) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "never.csv"));
+  }
+  // A line of 4096 bytes is read; the last line needs no newline.
+  const std::string longLine = "1 2 3 0.5" + std::string(4096 - 9, ' ');
+  const RunResult r = run(quote(EODMC_PATH) + " query " + quote(map) + " --in " +
+                          quote(file("long.txt", longLine + "\n4 4 4 1")) + " --out " + quote(dir_ / "ok.csv"));
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
 // Numbers in a map's .yaml are written in full: an exponent needs its digits.
 TEST_F(HostileInput, YamlNumbersNeedTheirExponentDigits) {
   file("two.pgm", std::string("P5\n2 2\n255\n") + std::string(4, char(255)));

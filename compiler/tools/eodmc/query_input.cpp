@@ -83,6 +83,11 @@ Segment parseSegment(const std::vector<std::string>& f, int d, const std::string
   return s;
 }
 
+// The longest line read: a sphere or a segment takes under 200 bytes, so an endless line (a
+// character device such as /dev/zero, a stream without newlines) is refused at this length
+// instead of growing the memory without bound.
+constexpr std::streamsize kMaxLineBytes = 4096;
+
 // Every non-blank line of a file (or stdin for "-"), '#' comments removed, parsed by `parse`.
 // The whole input is read and validated before any query runs, so that a malformed line
 // produces an error and no output at all.
@@ -96,15 +101,21 @@ std::vector<Record> readRecords(const std::string& path, int d, Parse parse) {
   std::istream& in = path == "-" ? std::cin : file;
   const std::string name = path == "-" ? "<stdin>" : path;
   std::vector<Record> records;
-  std::string raw;
+  std::vector<char> buffer(static_cast<size_t>(kMaxLineBytes) + 2);  // the line, its newline and the NUL getline adds
   long line = 0;
-  while (std::getline(in, raw)) {
+  while (true) {
+    in.getline(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const std::streamsize got = in.gcount();  // with the newline when one was read
+    if (in.bad()) throw InputError(name + ": read error");
+    if (in.fail() && !in.eof()) failAt(name, line + 1, "longer than " + std::to_string(kMaxLineBytes) + " bytes");
+    if (got == 0 && in.eof()) break;
     ++line;
+    const std::string raw(buffer.data(), static_cast<size_t>(in.eof() ? got : got - 1));
     const size_t hash = raw.find('#');
     const std::vector<std::string> f = splitFields(hash == std::string::npos ? raw : raw.substr(0, hash), name, line);
     if (!f.empty()) records.push_back(parse(f, d, name, line));
+    if (in.eof()) break;
   }
-  if (in.bad()) throw InputError(name + ": read error");
   return records;
 }
 
