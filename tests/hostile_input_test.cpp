@@ -325,11 +325,19 @@ TEST_F(HostileInput, AnEndlessQueryLineIsRefusedAtItsLength) {
     EXPECT_TRUE(contains(r.err, "/dev/zero:1: longer than 4096 bytes")) << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "never.csv"));
   }
-  // A line of 4096 bytes is read; the last line needs no newline.
+  // A line of 4096 bytes is read; the last line needs no newline. One of 4097 is refused, on a
+  // line of its own or the last one.
   const std::string longLine = "1 2 3 0.5" + std::string(4096 - 9, ' ');
-  const RunResult r = run(quote(EODMC_PATH) + " query " + quote(map) + " --in " +
-                          quote(file("long.txt", longLine + "\n4 4 4 1")) + " --out " + quote(dir_ / "ok.csv"));
+  RunResult r = run(quote(EODMC_PATH) + " query " + quote(map) + " --in " +
+                    quote(file("long.txt", longLine + "\n4 4 4 1")) + " --out " + quote(dir_ / "ok.csv"));
   EXPECT_EQ(r.status, 0) << r.err;
+  for (const std::string& lines : {"4 4 4 1\n" + longLine + " \n4 4 4 1\n", "4 4 4 1\n" + longLine + " "}) {
+    r = run(quote(EODMC_PATH) + " query " + quote(map) + " --in " + quote(file("longer.txt", lines)) + " --out " +
+            quote(dir_ / "never.csv"));
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_TRUE(contains(r.err, "longer.txt:2: longer than 4096 bytes")) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "never.csv"));
+  }
 }
 
 // Numbers in a map's .yaml are written in full: an exponent needs its digits.

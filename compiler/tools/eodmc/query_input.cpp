@@ -101,7 +101,7 @@ std::vector<Record> readRecords(const std::string& path, int d, Parse parse) {
   std::istream& in = path == "-" ? std::cin : file;
   const std::string name = path == "-" ? "<stdin>" : path;
   std::vector<Record> records;
-  std::vector<char> buffer(static_cast<size_t>(kMaxLineBytes) + 2);  // the line, its newline and the NUL getline adds
+  std::vector<char> buffer(static_cast<size_t>(kMaxLineBytes) + 1);  // the line and getline's NUL (the newline is not stored)
   long line = 0;
   while (true) {
     in.getline(buffer.data(), static_cast<std::streamsize>(buffer.size()));
