@@ -616,13 +616,15 @@ TEST_F(HostileInput, OutputsAreReplacedByOneRule) {
   }
 
   // By one rule in every command that reads a file and writes one (Command::checkFiles): no
-  // output may be any file the command reads, an atlas directory's manifest and tiles included,
-  // nor the directory it reads. Refused before anything is read or written.
+  // output may be any file the command reads, an atlas directory's manifest, tiles and kept
+  // generations included, nor the directory it reads. Refused before anything is read or written.
   const fs::path spheres = file("q.txt", "1 1 0.5\n"), segments = file("s.txt", "0.5 0.5 3 3 0.25\n");
   const fs::path urdf = file("r.urdf", "<robot name=\"r\"/>\n"), atlas = dir_ / "one.atlas";
   ASSERT_EQ(run(quote(EODMC_PATH) + " atlas build " + quote(lin) + " -o " + quote(atlas) + " --tile-size 2 -q").status, 0);
   const fs::path manifest = atlas / "manifest.eodm-atlas";
   const fs::path tile = fs::directory_iterator(atlas / "tiles")->path();
+  const fs::path generation = atlas / "generations" / "1.eodm-atlas";  // the build's, kept
+  ASSERT_TRUE(fs::is_regular_file(generation));
   const std::string m = quote(map), q = quote(spheres), a = quote(atlas);
   struct Case {
     std::string args;
@@ -640,6 +642,7 @@ TEST_F(HostileInput, OutputsAreReplacedByOneRule) {
       {"render " + m + " --queries " + q + " -o " + q, spheres},
       {"query " + a + " --in " + q + " --out " + quote(manifest), manifest},
       {"render " + a + " -o " + quote(tile), tile},
+      {"query " + a + " --in " + q + " --out " + quote(generation), generation},
       {"atlas query " + a + " --in " + q + " -o " + q, spheres},
       {"atlas query " + a + " --in " + q + " -o " + quote(manifest), manifest},
       {"atlas build " + quote(lin) + " -o " + quote(lin) + " --tile-size 2", lin},
