@@ -1021,6 +1021,32 @@ TEST_F(Cli, VerifyUnpacksAPackedMapOnlyWithinItsCap) {
   EXPECT_EQ(r.status, 0) << r.out << r.err;
 }
 
+// Past 1.1 MB of packed file its cap is 240 bytes per byte of it, above the 256 MiB floor and the
+// 96 per byte of a map: a frame of 2.4 MB (RLE blocks of 512 bytes, a 1 MiB window) declaring
+// 300 MiB is within its cap of 562.5 MiB, so it is unpacked, and refused for what its first 512
+// bytes hold; 96 per byte would have refused it from its frame header.
+TEST_F(Cli, APackedFileIsUnpackedWithin240BytesPerByteOfIt) {
+  const uint64_t declared = uint64_t{300} << 20, block = 512;
+  std::string frame = "\x28\xB5\x2F\xFD";  // zstd's magic
+  frame += '\xC0';                             // an 8-byte content size, a window descriptor, no checksum
+  frame += '\x50';                             // a window of 2^20 bytes
+  for (int i = 0; i < 8; ++i) frame += static_cast<char>(declared >> (8 * i) & 0xFF);
+  frame.reserve(frame.size() + 4 * (declared / block));
+  for (uint64_t done = 0; done < declared; done += block) {
+    const uint32_t header = static_cast<uint32_t>(block << 3 | 1 << 1 | (done + block == declared ? 1 : 0));  // RLE
+    for (int i = 0; i < 3; ++i) frame += static_cast<char>(header >> (8 * i) & 0xFF);
+    frame += '\0';
+  }
+  ASSERT_GT(240 * frame.size(), declared);
+  ASSERT_LT(96 * frame.size(), uint64_t{256} << 20);
+  std::ofstream(out("zeros.zst"), std::ios::binary) << frame;
+  const Result r = run("verify " + quote(out("zeros.zst")));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.out, "FAILED      " + out("zeros.zst").string() + ": the packed data is not a .eodm map (bad magic)"))
+      << r.out;
+  EXPECT_FALSE(contains(r.out, " over ")) << r.out;
+}
+
 TEST_F(Cli, UnpackRefusesWhatIsNotACompletePackedMap) {
   const fs::path map = build("map", k2D);
   ASSERT_EQ(run("pack " + quote(map) + " -o " + quote(out("map.zst"))).status, 0);
