@@ -169,6 +169,28 @@ TEST_F(Hostile, EachBadHeaderFieldHasItsOwnError) {
   EXPECT_NE(openError(withHeader(h, false)).find("header checksum"), std::string::npos);
 }
 
+// The top table and the lower grid are bounded together, (topLevels + topLowerLevels) * d <=
+// format::kMaxGridBits, which a header within each of their own bounds can pass: a map of
+// kMaxGridBits / d + 1 levels whose lower grid claims every level the top table leaves is refused
+// for its lower grid's levels, not for a section size they would make wrong later.
+TEST_F(Hostile, ALowerGridPastTheReadersBoundIsRefused) {
+  for (int d : {2, 3}) {
+    const int levels = fmt::kMaxGridBits / d + 1;
+    std::mt19937 rng(static_cast<unsigned>(5 + d));
+    const eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(eodm::test::randomBoxes(d, levels, 40, 16, rng)));
+    std::vector<unsigned char> b(bytes.data(), bytes.data() + bytes.size());
+    fmt::Header h = header(b);
+    ASSERT_GE(h.topLevels, 1) << d << "D";
+    h.topLowerLevels = static_cast<uint8_t>(levels - h.topLevels);  // within levels - topLevels
+    ASSERT_LE(h.topLowerLevels * d, fmt::kMaxGridBits) << d << "D: the lower grid's levels alone are within the bound";
+    h.headerCrc = 0;
+    h.headerCrc = eodm::crc32c::compute(&h, sizeof h);
+    std::memcpy(b.data(), &h, sizeof h);
+    const std::string e = openError(b);
+    EXPECT_NE(e.find("lower grid levels " + std::to_string(h.topLowerLevels)), std::string::npos) << d << "D: " << e;
+  }
+}
+
 // Any flipped bit after the header: a section's by its checksum, the padding's by its zeros.
 TEST_F(Hostile, FullVerificationCatchesAnyFlippedBit) {
   std::mt19937 rng(3);
