@@ -290,6 +290,31 @@ TEST(LeafIndexBuilder, ASmallExtentInALargeWorldStaysWithinTheReadersBound) {
   }
 }
 
+// The writer hands on no map its reader refuses (compiled_map.cpp, serialize): an image whose top
+// table is past format::kMaxGridBits, as a small extent in a large world made before the grid
+// stopped at the bound, or whose voxel size is 0, is refused as it is serialized, in the words of
+// the runtime's header check.
+TEST(Serialize, AMapItsReaderWouldRefuseIsNeverHandedOn) {
+  for (int d : {2, 3}) {
+    std::mt19937 rng(60 + d);
+    const int levels = eodm::format::kMaxGridBits / d + 1;
+    const eodmc::CompiledMap honest = eodmc::buildEodm(eodm::test::randomBoxes(d, levels, 20, 8, rng));
+    EXPECT_NO_THROW(eodmc::serialize(honest)) << d << "D";
+    eodmc::CompiledMap pastTheBound = honest, noVoxel = honest;
+    pastTheBound.topLevels = levels;
+    noVoxel.voxelSize = 0;
+    for (const auto& [image, expected] : {std::pair{&pastTheBound, "top table levels"}, std::pair{&noVoxel, "voxel size"}}) {
+      try {
+        eodmc::serialize(*image);
+        ADD_FAILURE() << d << "D: serialized a map with bad " << expected;
+      } catch (const eodm::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("the map being written"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 // Every TopLower byte is its cell's least L1 distance to a stored box, by brute force, in bound
 // units and capped at 255; the grid is refined as far as format.md says.
 TEST(LowerGridBuilder, EveryByteIsItsCellsDistance) {
