@@ -145,6 +145,27 @@ TEST(City, BadArgumentsWriteNothing) {
   EXPECT_EQ(entries, 0u) << "a temporary was left behind";
 }
 
+// OctoMap's 16-bit keys hold 32768 voxels each way from 0, and a point may lie on the city's
+// reach itself, so the reach's voxel, floor(reach / resolution), must be under 32768: a city
+// reaching 16384 m at 0.5 m (voxel 32768) is refused before anything is generated, along x or y;
+// one reaching 16383.5 m (voxel 32767) is generated, and stopped here by a 1 MiB cap on its tree.
+TEST(City, ACityWhoseReachIsVoxel32768IsRefusedForTheTree) {
+  ScratchDir dir;
+  const std::string tree = quote((dir / "city.bt").string());
+  for (const char* size : {"16384 60", "60 16384"}) {
+    const RunResult r = city(dir, std::string("--size ") + size + " --octomap " + tree + " --resolution 0.5 --max-memory 1M");
+    EXPECT_NE(r.status, 0) << size;
+    EXPECT_NE(r.err.find(std::string("the city reaches 16384 m from 0 along ") + (size[0] == '1' ? "x" : "y") +
+                         ", past the 32768 voxels of 0.5 m"),
+              std::string::npos)
+        << size << ": " << r.err;
+  }
+  const RunResult r = city(dir, "--size 16383.5 60 --octomap " + tree + " --resolution 0.5 --max-memory 1M");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("more than --max-memory 1 MiB"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "city.bt"));
+}
+
 TEST(City, BuildsAMapWithSolidBuildingsAndFreeStreets) {
   ScratchDir dir;
   const std::string cloud = (dir / "city.pcd").string(), layout = (dir / "city.txt").string();
