@@ -386,6 +386,39 @@ TEST(VerifyCost, TheStepBudgetRefusesAMapOneStepPerByteOverIt) {
   }
 }
 
+// A step is a box tree node visited or a box met (kStepsPerByte): a mixed node that meets M boxes
+// costs M steps besides the tree nodes it visits, which a walk to M consecutive boxes keeps near
+// M / 2. Slabs crossing every node (as LongSlabsCrossingManyNodes), 512 in each: the walks take at
+// least the boxes the nodes meet, counted here by brute force, and a visit of the tree's root each.
+TEST(VerifyCost, EveryBoxAMixedNodeMeetsIsAStep) {
+  for (int d : {2, 3}) {
+    const eodmc::CompiledMap base = mixedCells(d, 12, 10);
+    std::vector<int32_t> slabs;
+    for (int32_t x = 0; x < 4096; x += 2) {
+      slabs.insert(slabs.end(), {x, 0});
+      if (d == 3) slabs.push_back(0);
+      slabs.insert(slabs.end(), {x + 1, 4096});
+      if (d == 3) slabs.push_back(4096);
+    }
+    uint64_t met = 0;
+    for (const eodmc::NodePlace& place : base.places) {
+      uint32_t at[3] = {0, 0, 0};
+      if (d == 2) eodm::morton::decode<2>(place.code, at);
+      else eodm::morton::decode<3>(place.code, at);
+      for (size_t b = 0; b < slabs.size(); b += 2 * d) {
+        bool meets = true;
+        for (int a = 0; a < d; ++a)
+          meets &= slabs[b + a] < int64_t{at[a]} + (int64_t{1} << place.height) && slabs[b + d + a] > int64_t{at[a]};
+        met += meets;
+      }
+    }
+    ASSERT_EQ(met, base.places.size() * 512) << d << "D: each node meets the 512 slabs of its 1024 voxels";
+    const Checked c = withBudget(lyingMap(base, slabs), kUnlimited);
+    ASSERT_EQ(c.error, "") << d << "D";
+    EXPECT_GE(c.steps, met + base.places.size()) << d << "D: every box met is a step";
+  }
+}
+
 // The steps per byte a map's geometry takes, for docs/fuzzing.md's table of real scans:
 // EODM_VERIFY_STEPS_OF=MAP.eodm build/tests/eodm_tests --gtest_filter='VerifyCost.StepsOfAMap'.
 TEST(VerifyCost, StepsOfAMap) {
