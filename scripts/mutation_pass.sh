@@ -118,7 +118,7 @@ while IFS= read -r entry || [ -n "$entry" ]; do
   total=$((total + 1))
   result=survived
   # shellcheck disable=SC2086
-  if ! cmake --build "$build" -j "$jobs" --target $build_targets >>"$log" 2>&1; then
+  if [ -n "$build_targets" ] && ! cmake --build "$build" -j "$jobs" --target $build_targets >>"$log" 2>&1; then
     result="did not build"
   else
     for t in $targets; do
