@@ -803,6 +803,51 @@ TEST(MotionCheck, AStillMotionWithinTheToleranceCollides) {
   }
 }
 
+// At the map's face: a body whose ball (or whose spheres) reaches past the extent while every
+// centre is inside is not Outside, and a centre a hair outside is, still or moving; motions
+// along the face never miss what 1 mm samples find.
+TEST(MotionCheck, ACentrePastTheFaceIsOutsideAndABallPastItIsNot) {
+  SKIP_WITHOUT_PANDA();
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = 6;
+  const uint32_t lo[3] = {0, 0, 0}, hi[3] = {64, 64, 2};  // a floor; everything else free
+  eodm::test::addBox(list, lo, hi);
+  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const RobotModel m = RobotModel::load(kPanda.string());
+  const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+  RobotPlacement placement;
+  placement.unitsPerMetre = 20;
+  placement.base = Eigen::Translation3d(32, 32, 20) * Eigen::Isometry3d::Identity();
+  const RobotPose pose = m.pose(q, placement);
+  double farthest = -1e300;  // the largest x of a centre at this base
+  for (size_t i = 0; i < pose.size(); ++i) farthest = std::max(farthest, pose.centres[i].x());
+  const double tolerance = 1e-4 * placement.unitsPerMetre;  // a centre this near the face is leaving
+  for (const double past : {-3 * tolerance, 1e-3}) {
+    RobotPlacement moved = placement;
+    moved.base = Eigen::Translation3d(32 + 64 - farthest + past, 32, 20) * Eigen::Isometry3d::Identity();
+    const eodm::robot::MotionCheck still = eodm::robot::checkMotion(map, m, moved, q, q);
+    EXPECT_EQ(still.status, past > 0 ? eodm::Status::Outside : eodm::Status::Free) << "past " << past;
+    std::vector<double> q1 = q;
+    q1[0] += 0.2;  // joint 1 swings the arm along the face
+    const eodm::robot::MotionCheck moving = eodm::robot::checkMotion(map, m, moved, q1, q);
+    EXPECT_EQ(moving.status, past > 0 ? eodm::Status::Outside : eodm::Status::Free) << "past " << past;
+  }
+  std::mt19937 rng(17);
+  MotionTally tally;
+  for (int k = 0; k < 40; ++k) {
+    RobotPlacement moved = placement;
+    moved.base = Eigen::Translation3d(32 + 64 - farthest + std::uniform_real_distribution<double>(-4, 1)(rng), 32, 20) *
+                 Eigen::Isometry3d::Identity();
+    std::vector<double> q0 = q, q1 = q;
+    for (size_t j = 0; j < m.dof(); ++j) q1[j] += std::uniform_real_distribution<double>(-0.4, 0.4)(rng);
+    compareWithSamples(map, m, moved, q0, q1, tally, "motion " + std::to_string(k));
+  }
+  EXPECT_GT(tally.sampledHits, 5);
+  EXPECT_GT(tally.free, 5);
+}
+
 TEST(MotionCheck, BadInputIsRefusedAndScratchIsReused) {
   SKIP_WITHOUT_SHARED();
   const RobotModel m = RobotModel::load(kPanda.string());

@@ -1,6 +1,6 @@
 // The certified motion check of motion_check.hpp: conservative advancement over a straight
-// joint-space motion, each step proven by balls around the midpoints of the spheres' paths
-// (docs/robot.md, "Motions").
+// joint-space motion, each step proven by balls around the midpoints of the bodies' and the
+// spheres' paths (docs/robot.md, "Motions").
 #include "eodm/robot/motion_check.hpp"
 
 #include <algorithm>
@@ -17,95 +17,147 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // The first step: as long as moves the fastest sphere this far (metres), and each proven step
 // is followed by one this much longer. Measured on the shared scans (docs/robot.md): longer
 // steps need larger balls, which the map proves free less often and at a higher cost.
-constexpr double kFirstTravel = 0.5;
+constexpr double kFirstTravel = 0.3;
 constexpr double kGrowth = 1.1;
 // A step as long as a clearance allows, a rounding short of it, so that every ball it is proven
 // by is strictly free.
 constexpr double kShort = 1 - 1e-9;
 
-// Whether every centre of the pose lies in the box [lo, hi] (branch-free: it almost always does).
-bool allInside(const RobotPose& pose, const double* lo, const double* hi) {
-  bool in = true;
-  for (const Eigen::Vector3d& x : pose.centres)
-    in &= (x[0] >= lo[0]) & (x[0] <= hi[0]) & (x[1] >= lo[1]) & (x[1] <= hi[1]) & (x[2] >= lo[2]) & (x[2] <= hi[2]);
-  return in;
+// What every step of one motion reads.
+struct Motion {
+  const Map& map;
+  const RobotModel& model;
+  const RobotPlacement& placement;
+  const double* q0;
+  const double* q1;
+  double tolerance;
+  double lo[3], hi[3];  // the map's extent
+};
+
+// The radius of the largest ball around p within the extent (negative outside it). A centre
+// must not leave the map, so every proof treats the extent's faces as an obstacle of the
+// centres: what a ball proves is at most this plus the sphere's radius.
+double faceGap(const Motion& m, const Eigen::Vector3d& p) {
+  double gap = kInfinity;
+  for (int a = 0; a < 3; ++a) gap = std::min(gap, std::min(p[a] - m.lo[a], m.hi[a] - p[a]));
+  return gap;
 }
 
-// Whether the ball (centre, reach) is free of obstacles: by the map's lower bound there, else by
-// the exact Euclidean distance, which is kept as `distance` (NaN outside the map). A proven
-// ball's free radius, usually far larger than reach, becomes the sphere's known free ball, so
-// that its next steps may need no query.
-bool proveBall(const Map& map, const Eigen::Vector3d& centre, double reach, double& distance, size_t& calls) {
-  distance = map.distanceLowerBound(centre.data(), Metric::Euclidean);
-  if (distance > reach) return true;
+// Places the spheres of body b in `pose` (at the step's start or end: `placed` says which are),
+// once per pose.
+void placeBody(const Motion& m, const MotionScratch& s, size_t b, RobotPose& pose, std::vector<uint32_t>& placed) {
+  if (placed[b]) return;
+  for (size_t k = s.bodyStart[b]; k < s.bodyStart[b + 1]; ++k) m.model.place(s.byBody[k], m.placement, pose);
+  placed[b] = 1;
+}
+
+// Whether a sphere's centre of `pose` (the step's start or end, with its bodies' centres and
+// `placed`) lies outside the map: no body whose ball lies in the extent has one, and only the
+// others are placed and checked.
+bool anyOutside(const Motion& m, MotionScratch& s, RobotPose& pose, const std::vector<Eigen::Vector3d>& bodyCentres,
+                std::vector<uint32_t>& placed) {
+  for (size_t b = 0; b + 1 < s.bodyStart.size(); ++b) {
+    if (faceGap(m, bodyCentres[b]) >= s.bodies.radii[b] - s.bodies.inner[b]) continue;
+    placeBody(m, s, b, pose, placed);
+    for (size_t k = s.bodyStart[b]; k < s.bodyStart[b + 1]; ++k) {
+      const Eigen::Vector3d& centre = pose.centres[s.byBody[k]];
+      if (!(faceGap(m, centre) >= 0) && m.map.check(centre.data(), 0) == Status::Outside) return true;
+    }
+  }
+  return false;
+}
+
+// Whether the ball (centre, reach) is free of obstacles, and its centres `inner` short of it
+// within the extent: by the map's lower bound there, else by the exact Euclidean distance.
+// What is proven is kept as `free` (NaN outside the map): the radius of a ball there that is
+// free, usually far larger than reach, so that the next steps may need no query.
+bool proveBall(const Motion& m, const Eigen::Vector3d& centre, double reach, double inner, double& free,
+               size_t& calls) {
+  const double face = faceGap(m, centre) + inner;
+  free = std::min(m.map.distanceLowerBound(centre.data(), Metric::Euclidean), face);
+  if (free > reach) return true;
+  if (!(free < face)) return false;  // the extent decides: no distance would prove more
   ++calls;
-  distance = map.distance(centre.data(), Metric::Euclidean);
-  return distance > reach;
+  free = std::min(m.map.distance(centre.data(), Metric::Euclidean), face);
+  return free > reach;
 }
 
 // A free ball (centre, radius) for sphere i, at the pose s.pose of time t: it holds the sphere
 // until its centre may have moved the room between them, `freeUntil`, checked with no
-// arithmetic beyond one comparison.
-void keepBall(MotionScratch& s, size_t i, double t, const Eigen::Vector3d& centre, double radius, double tolerance) {
+// arithmetic beyond one comparison. Each such time is a fact about the motion, so a later,
+// smaller one does not make an earlier one false.
+void keepBall(const Motion& m, MotionScratch& s, size_t i, double t, const Eigen::Vector3d& centre, double radius) {
   s.ballCentres[i] = centre, s.ballRadii[i] = radius;
-  const double room = radius - s.pose.radii[i] - tolerance - (s.pose.centres[i] - centre).norm();
+  const double room = radius - s.pose.radii[i] - m.tolerance - (s.pose.centres[i] - centre).norm();
   s.freeUntil[i] = s.speeds[i] > 0 ? t + kShort * room / s.speeds[i] : room > 0 ? kInfinity : -kInfinity;
 }
 
-// Proves the spheres byBody[first, last) of one body free over the step of length h, or adds
-// them to `failed`: each by the free ball it knows, else all of them by one ball around their
-// balls (a body's spheres move together), else each by its own ball.
-void proveBody(const Map& map, MotionScratch& s, double t, double h, double tolerance, size_t first, size_t last,
-               size_t& calls) {
-  size_t open = 0;
-  Eigen::Vector3d sum(0, 0, 0);
-  for (size_t k = first; k < last; ++k) {
+// The same for a whole body, by its bounding ball (BodyBalls): until then every sphere of it is
+// free, with one comparison for all of them.
+void keepBodyBall(const Motion& m, MotionScratch& s, size_t b, double t, const Eigen::Vector3d& centre,
+                  double radius) {
+  BodyBalls& body = s.bodies;
+  body.ballCentres[b] = centre, body.ballRadii[b] = radius;
+  const double room = radius - body.radii[b] - m.tolerance - (body.at[b] - centre).norm();
+  body.freeUntil[b] = body.speeds[b] > 0 ? t + kShort * room / body.speeds[b] : room > 0 ? kInfinity : -kInfinity;
+}
+
+// Proves the spheres byBody[first, last) of body b free over the step of length h, or adds
+// them to `failed`: all of them by the body's bounding ball (by the free ball the body knows,
+// else by the map), else each by the free ball it knows, else each by its own ball.
+void proveBody(const Motion& m, MotionScratch& s, double t, double h, size_t b, size_t& calls) {
+  BodyBalls& body = s.bodies;
+  if (t + h <= body.freeUntil[b]) return;
+  // The body's centre moves no faster than its fastest sphere, and its ball, rigid, holds every
+  // sphere of it: the midpoint argument of the spheres' balls below, once for all of them. Its
+  // sphere centres lie `inner` inside the ball, which is how far it may reach past the extent.
+  const Eigen::Vector3d mid = 0.5 * (body.at[b] + body.next[b]);
+  const double reach = body.radii[b] + m.tolerance + 0.5 * body.speeds[b] * h;
+  const double bodyRoom = body.ballRadii[b] - reach;
+  if (bodyRoom > 0 && (mid - body.ballCentres[b]).squaredNorm() < bodyRoom * bodyRoom) return;
+  double bodyFree;
+  if (proveBall(m, mid, reach, body.inner[b], bodyFree, calls)) return keepBodyBall(m, s, b, t, mid, bodyFree);
+  placeBody(m, s, b, s.pose, s.bodies.placedAt);
+  placeBody(m, s, b, s.next, s.bodies.placedNext);
+  const double midFace = faceGap(m, mid);
+  double until = kInfinity;  // every sphere of the body is free until then, once all are proven
+  for (size_t k = s.bodyStart[b]; k < s.bodyStart[b + 1]; ++k) {
     const size_t i = s.byBody[k];
-    s.proven[i] = t + h <= s.freeUntil[i];
-    if (s.proven[i]) continue;
+    if (t + h <= s.freeUntil[i]) {
+      until = std::min(until, s.freeUntil[i]);
+      continue;
+    }
     s.mids[i] = 0.5 * (s.pose.centres[i] + s.next.centres[i]);
-    s.reaches[i] = s.pose.radii[i] + tolerance + 0.5 * s.speeds[i] * h;
+    s.reaches[i] = s.pose.radii[i] + m.tolerance + 0.5 * s.speeds[i] * h;
     s.midDistances[i] = -kInfinity;
-    const double room = s.ballRadii[i] - s.reaches[i];
-    s.proven[i] = room > 0 && (s.mids[i] - s.ballCentres[i]).squaredNorm() < room * room;
-    if (!s.proven[i]) ++open, sum += s.mids[i];
-  }
-  if (open == 0) return;
-  if (open > 1) {
-    const Eigen::Vector3d centre = sum / static_cast<double>(open);
-    double radius = 0, free;
-    for (size_t k = first; k < last; ++k) {
-      const size_t i = s.byBody[k];
-      if (!s.proven[i]) radius = std::max(radius, (s.mids[i] - centre).norm() + s.reaches[i]);
-    }
-    if (proveBall(map, centre, radius, free, calls)) {
-      for (size_t k = first; k < last; ++k) {
-        const size_t i = s.byBody[k];
-        if (!s.proven[i]) keepBall(s, i, t, centre, free, tolerance);
+    // The part of the body's ball that is proven free, as a ball of this sphere: its centre
+    // may reach only to the faces (the body's own `inner` may be more than this radius).
+    const double viaBody = std::min(bodyFree, midFace + s.pose.radii[i]);
+    const double room = s.ballRadii[i] - s.reaches[i], inBody = viaBody - s.reaches[i];
+    if (inBody > 0 && (s.mids[i] - mid).squaredNorm() < inBody * inBody) {
+      keepBall(m, s, i, t, mid, viaBody);
+    } else if (!(room > 0 && (s.mids[i] - s.ballCentres[i]).squaredNorm() < room * room)) {
+      double free;
+      if (proveBall(m, s.mids[i], s.reaches[i], s.pose.radii[i], free, calls)) {
+        keepBall(m, s, i, t, s.mids[i], free);
+      } else {
+        s.midDistances[i] = free;
+        s.failed.push_back(i);
+        until = -kInfinity;
+        continue;
       }
-      return;
     }
+    until = std::min(until, s.freeUntil[i]);
   }
-  for (size_t k = first; k < last; ++k) {
-    const size_t i = s.byBody[k];
-    if (s.proven[i]) continue;
-    double free;
-    if (proveBall(map, s.mids[i], s.reaches[i], free, calls)) {
-      keepBall(s, i, t, s.mids[i], free, tolerance);
-    } else {
-      s.midDistances[i] = free;
-      s.failed.push_back(i);
-    }
-  }
+  body.freeUntil[b] = std::max(body.freeUntil[b], until);
 }
 
 // How long sphere i at the pose s.pose stays within `clearance` of where it is: the longer of
 // the step its speed bound gives and the one its bound near this pose gives, whose travel over a
 // step u is at most a u + b u^2 / 2.
-double stepWithin(const RobotModel& model, const MotionScratch& s, size_t i, const double* q0, const double* q1,
-                  const RobotPlacement& placement, double clearance) {
+double stepWithin(const Motion& m, const MotionScratch& s, size_t i, double clearance) {
   double a, b;
-  model.sphereSpeedNear(i, s.pose, q0, q1, placement, a, b);
+  m.model.sphereSpeedNear(i, s.pose, m.q0, m.q1, m.placement, a, b);
   const double near = a > 0 || b > 0 ? 2 * clearance / (a + std::sqrt(a * a + 2 * b * clearance)) : kInfinity;
   return std::max(clearance / s.speeds[i], near);
 }
@@ -122,6 +174,44 @@ void groupByBody(const RobotModel& model, MotionScratch& s) {
   s.failed.clear();
 }
 
+// Each body's bounding ball, from the pose at t = 0: centred on the mean of its spheres'
+// centres, which moves no faster than the fastest of them, and reaching the farthest sphere,
+// with a margin for the rounding of the frames at later poses. A body without spheres has
+// nothing to prove.
+void boundBodies(const RobotModel& model, MotionScratch& s) {
+  BodyBalls& body = s.bodies;
+  const size_t count = model.bodyCount();
+  body.local.resize(count), body.at.resize(count), body.next.resize(count), body.ballCentres.resize(count);
+  body.radii.assign(count, 0), body.inner.assign(count, 0), body.speeds.assign(count, 0);
+  body.ballRadii.assign(count, -1.0);
+  body.freeUntil.assign(count, -kInfinity);
+  body.placedAt.assign(count, 1), body.placedNext.assign(count, 0);
+  for (size_t b = 0; b < count; ++b) {
+    const size_t first = s.bodyStart[b], last = s.bodyStart[b + 1];
+    if (first == last) {
+      body.freeUntil[b] = kInfinity;
+      continue;
+    }
+    Eigen::Vector3d centre(0, 0, 0);
+    for (size_t k = first; k < last; ++k) centre += s.pose.centres[s.byBody[k]];
+    centre /= static_cast<double>(last - first);
+    double radius = 0, centres = 0, speed = 0;
+    for (size_t k = first; k < last; ++k) {
+      const size_t i = s.byBody[k];
+      const double away = (s.pose.centres[i] - centre).norm();
+      radius = std::max(radius, away + s.pose.radii[i]);
+      centres = std::max(centres, away);
+      speed = std::max(speed, s.speeds[i]);
+    }
+    const Eigen::Isometry3d& frame = s.pose.frames[b];
+    const double margin = 1e-9 * (radius + centre.norm());
+    body.local[b] = frame.linear().transpose() * (centre - frame.translation());
+    body.radii[b] = radius + margin;
+    body.inner[b] = radius - centres;  // the sphere centres lie this far inside the ball
+    body.speeds[b] = speed;
+  }
+}
+
 }  // namespace
 
 MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlacement& placement, const double* q0,
@@ -134,8 +224,8 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
   for (size_t j = 0; j < dof; ++j)
     if (!std::isfinite(q0[j]) || !std::isfinite(q1[j]))
       throw std::invalid_argument("checkMotion: joint " + std::to_string(j) + " is not finite");
-  double lo[3], hi[3];
-  map.extent(lo, hi);
+  Motion m{map, model, placement, q0, q1, tolerance, {}, {}};
+  map.extent(m.lo, m.hi);
   MotionScratch& s = scratch;
   s.q.resize(dof);
   s.speeds.resize(n);
@@ -145,64 +235,75 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
   s.ballCentres.resize(n);
   s.ballRadii.assign(n, -1.0);  // no free ball known yet
   s.freeUntil.assign(n, -kInfinity);
-  s.proven.resize(n);
   model.sphereSpeeds(q0, q1, placement, s.speeds.data());
   groupByBody(model, s);
-  const auto poseAt = [&](double t, RobotPose& pose) {
+  const size_t bodies = model.bodyCount();
+  // The frames and the bodies' balls of the pose at t; its spheres are placed when needed.
+  const auto poseAt = [&](double t, RobotPose& pose, std::vector<Eigen::Vector3d>& bodyCentres,
+                          std::vector<uint32_t>& placed) {
     for (size_t j = 0; j < dof; ++j) s.q[j] = q0[j] + t * (q1[j] - q0[j]);
-    model.pose(s.q.data(), placement, pose);
+    model.posed(s.q.data(), placement, pose);
+    for (size_t b = 0; b < bodies; ++b) bodyCentres[b] = pose.frames[b] * s.bodies.local[b];
+    std::fill(placed.begin(), placed.end(), 0);
   };
   MotionCheck out;
   double fastest = 0;
   for (size_t i = 0; i < n; ++i) fastest = std::max(fastest, s.speeds[i]);
   // The motion is free on [0, t] and `pose` is the pose at t; h is the step tried next.
   double t = 0, h = fastest > 0 ? std::min(1.0, kFirstTravel * placement.unitsPerMetre / fastest) : 1.0;
-  poseAt(0, s.pose);
+  model.pose(q0, placement, s.pose);
+  boundBodies(model, s);
+  for (size_t b = 0; b < bodies; ++b) s.bodies.at[b] = s.pose.frames[b] * s.bodies.local[b];
   ++out.steps;
-  for (;;) {
-    if (!allInside(s.pose, lo, hi))
-      for (size_t i = 0; i < n; ++i)
-        if (map.check(s.pose.centres[i].data(), 0) == Status::Outside) return out.status = Status::Outside, out.t = t, out;
-    if (t >= 1.0) break;
+  if (anyOutside(m, s, s.pose, s.bodies.at, s.bodies.placedAt)) return out.status = Status::Outside, out.t = 0, out;
+  while (t < 1.0) {
     h = std::min(h, 1.0 - t);
     const double end = t + h;
-    poseAt(end, s.next);
+    poseAt(end, s.next, s.bodies.next, s.bodies.placedNext);
     ++out.steps;
+    // The motion is free and in the map on [0, t], and a centre is outside at `end`: it leaves
+    // the map after t. Found here, it costs no steps that approach the faces.
+    if (anyOutside(m, s, s.next, s.bodies.next, s.bodies.placedNext))
+      return out.status = Status::Outside, out.t = t, out;
     // Sphere i's centre moves at most speed_i per unit of t, so on [t, end] it stays within
     // speed_i h / 2 of the midpoint of its two ends: the step is free for it if the ball of
     // radius r_i + tolerance + speed_i h / 2 there is (within the tolerance counts as touching).
     s.failed.clear();
-    for (size_t b = 0; b + 1 < s.bodyStart.size(); ++b)
-      proveBody(map, s, t, h, tolerance, s.bodyStart[b], s.bodyStart[b + 1], out.distanceCalls);
+    for (size_t b = 0; b < bodies; ++b) proveBody(m, s, t, h, b, out.distanceCalls);
     if (s.failed.empty()) {
       t = end;
       std::swap(s.pose, s.next);
+      std::swap(s.bodies.at, s.bodies.next);
+      std::swap(s.bodies.placedAt, s.bodies.placedNext);
       h *= kGrowth;
       continue;
     }
-    // A sphere whose ball is not free: its clearance at t, bounded below by the distance at the
-    // midpoint less the way there, or else exact, is the step it is free for (conservative
+    // A sphere whose ball is not free: its clearance at t, bounded below by what was proven at
+    // the midpoint less the way there, or else exact, is the step it is free for (conservative
     // advancement, Schwarzer, Saha and Latombe, T-RO 2005); the other spheres are free on
-    // [t, end], so on a shorter step too. A clearance within the tolerance is a collision, so
-    // every step is at least tolerance / the fastest speed: the poses are bounded.
+    // [t, end], so on a shorter step too. A clearance within the tolerance of an obstacle is a
+    // collision, and of the extent's faces a centre leaving the map, so every step is at least
+    // tolerance / the fastest speed: the poses are bounded.
     double step = h;
     for (const size_t i : s.failed) {
       const Eigen::Vector3d& centre = s.pose.centres[i];
-      double clearance = s.midDistances[i] - (s.mids[i] - centre).norm() - s.pose.radii[i];
+      const double r = s.pose.radii[i];
+      double clearance = s.midDistances[i] - (s.mids[i] - centre).norm() - r;
       if (!(clearance > tolerance)) {
         ++out.distanceCalls;
-        const double distance = map.distance(centre.data(), Metric::Euclidean);
+        const double distance = map.distance(centre.data(), Metric::Euclidean), face = faceGap(m, centre);
         if (std::isnan(distance)) return out.status = Status::Outside, out.t = t, out;
-        clearance = distance - s.pose.radii[i];
-        if (clearance <= tolerance) return out.status = Status::Collision, out.t = t, out;
-        keepBall(s, i, t, centre, distance, tolerance);
+        if (distance - r <= tolerance) return out.status = Status::Collision, out.t = t, out;
+        if (!(face > tolerance)) return out.status = Status::Outside, out.t = t, out;
+        clearance = std::min(distance - r, face);
+        keepBall(m, s, i, t, centre, clearance + r);
       } else {
-        keepBall(s, i, t, s.mids[i], s.midDistances[i], tolerance);
+        keepBall(m, s, i, t, s.mids[i], s.midDistances[i]);
       }
-      if (s.speeds[i] > 0) step = std::min(step, kShort * stepWithin(model, s, i, q0, q1, placement, clearance));
+      if (s.speeds[i] > 0) step = std::min(step, kShort * stepWithin(m, s, i, clearance));
     }
     t = std::min(1.0, t + step);
-    poseAt(t, s.pose);
+    poseAt(t, s.pose, s.bodies.at, s.bodies.placedAt);
     ++out.steps;
     h = step * kGrowth;
   }

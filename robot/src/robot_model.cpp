@@ -29,6 +29,11 @@ std::vector<double> RobotModel::upperLimits() const {
 // transform is the same as scaling the whole robot frame (rotations do not change lengths), and
 // keeps every frame an isometry.
 void RobotModel::pose(const double* q, const RobotPlacement& placement, RobotPose& out) const {
+  posed(q, placement, out);
+  for (size_t i = 0; i < bodySpheres_.size(); ++i) place(i, placement, out);
+}
+
+void RobotModel::posed(const double* q, const RobotPlacement& placement, RobotPose& out) const {
   const double s = placement.unitsPerMetre;
   if (!(s > 0) || !std::isfinite(s))
     throw std::invalid_argument("RobotPlacement::unitsPerMetre must be positive and finite");
@@ -60,11 +65,8 @@ void RobotModel::pose(const double* q, const RobotPlacement& placement, RobotPos
     }
   }
   for (size_t i = 0; i < bodySpheres_.size(); ++i) {
-    const BodySphere& sphere = bodySpheres_[i];
-    const Eigen::Isometry3d& frame = out.frames[sphere.body];
-    out.centres[i] = frame.linear() * (s * sphere.centre) + frame.translation();
-    out.radii[i] = s * sphere.radius;
-    out.bodies[i] = static_cast<uint32_t>(sphere.body);
+    out.radii[i] = s * bodySpheres_[i].radius;
+    out.bodies[i] = static_cast<uint32_t>(bodySpheres_[i].body);
   }
 }
 

@@ -9,13 +9,15 @@
 // each sphere's centre moves at most speed_i per unit of t (RobotModel::sphereSpeeds, from the
 // kinematics), so over a step [t, t + h] it stays within speed_i h / 2 of the midpoint of its
 // two ends. The step is free if, for every sphere, the ball of radius r_i + tolerance + speed_i h / 2 around
-// that midpoint is: inside a free ball the sphere already knows (no query), or proven by one
-// ball around all the spheres of its rigid body, or by its own, each from the map's lower bound
-// or its exact Euclidean distance there. A step that passes is followed by a longer one; one
-// that fails is cut to the clearance of the spheres that failed, over their speed near that
-// pose (RobotModel::sphereSpeedNear). A clearance within `tolerance` of an obstacle (map units)
-// counts as touching, so no step but the last is shorter than about tolerance / max_i speed_i:
-// at most 2 (max_i speed_i / min(tolerance, 0.5 m) + 2) + 1 poses, whatever the motion
+// that midpoint is free and the centre cannot leave the extent. Each rigid body is proven first
+// by one ball that holds all its spheres (BodyBalls): by a free ball the body already knows (no
+// query), else from the map's lower bound or its exact Euclidean distance there. Only a body
+// near obstacles or the extent's faces is proven sphere by sphere, the same way. A step that
+// passes is followed by a longer one; one that fails is cut to the clearance of the spheres that
+// failed, over their speed near that pose (RobotModel::sphereSpeedNear). A clearance within
+// `tolerance` (map units) of an obstacle counts as touching, and of the extent's faces as
+// leaving the map, so no step but the last is shorter than about tolerance / max_i speed_i: at
+// most 2 (max_i speed_i / min(tolerance, 0.3 m) + 2) + 1 poses, whatever the motion
 // (docs/robot.md, "Motions").
 #pragma once
 
@@ -29,12 +31,28 @@
 namespace eodm::robot {
 
 struct MotionCheck {
-  // Collision: a sphere touches (or comes within the tolerance) at t; Outside: a sphere's
-  // centre leaves the map at t; Free: neither anywhere on [0, 1].
+  // Collision: a sphere touches (or comes within the tolerance) at t. Outside: the motion is
+  // free and in the map up to t, and a sphere's centre leaves the map after it (or comes within
+  // the tolerance of its faces at t); t = 0 when the start pose has a centre outside. Free:
+  // neither anywhere on [0, 1]. Either way the motion is valid on [0, t).
   Status status = Status::Outside;
   double t = 0.0;
   size_t steps = 0;          // poses checked
   size_t distanceCalls = 0;  // Map::distance calls, L1 and Euclidean (beside one check per sphere and pose)
+};
+
+// Per rigid body: one ball, fixed in the body's frame, holding every sphere of it, so that one
+// check proves all of them far from obstacles (docs/robot.md, "Motions").
+struct BodyBalls {
+  std::vector<Eigen::Vector3d> local;     // its centre in the body's frame, map units
+  std::vector<double> radii, speeds;      // its radius; how fast its centre moves at most
+  std::vector<double> inner;              // how far inside it every sphere's centre lies
+  std::vector<Eigen::Vector3d> at, next;  // its centre at the step's start and end
+  std::vector<Eigen::Vector3d> ballCentres;  // a ball the body knows is free
+  std::vector<double> ballRadii, freeUntil;  // and until when it holds the body
+  // Whether the body's spheres are placed in the pose at the step's start and end: only bodies
+  // that their ball does not prove need them (RobotModel::place).
+  std::vector<uint32_t> placedAt, placedNext;  // not a char type, which would alias every pointer
 };
 
 // What checkMotion() keeps between calls, sized on first use.
@@ -45,7 +63,7 @@ struct MotionScratch {
   std::vector<double> reaches, midDistances;  // the ball there that holds it, and its distance
   std::vector<Eigen::Vector3d> ballCentres;   // a ball each sphere knows is free
   std::vector<double> ballRadii, freeUntil;  // and until when it holds the sphere
-  std::vector<uint32_t> proven;  // not a char type, which would alias every vector's pointer
+  BodyBalls bodies;
   std::vector<size_t> failed, byBody, bodyStart;
 };
 

@@ -76,6 +76,16 @@ class RobotModel {
   // placement.unitsPerMetre is not positive and finite.
   void pose(const double* q, const RobotPlacement& placement, RobotPose& out) const;
 
+  // pose() in two halves, for a caller that needs only some spheres (the motion check proves
+  // most bodies by one ball each): posed() fills out.frames, out.radii and out.bodies, and
+  // place(i) then sphere i's centre from those frames. Same sizing and errors as pose().
+  void posed(const double* q, const RobotPlacement& placement, RobotPose& out) const;
+  void place(size_t i, const RobotPlacement& placement, RobotPose& out) const {
+    const BodySphere& sphere = bodySpheres_[i];
+    const Eigen::Isometry3d& frame = out.frames[sphere.body];
+    out.centres[i] = frame.linear() * (placement.unitsPerMetre * sphere.centre) + frame.translation();
+  }
+
   // The same into a new pose; throws std::invalid_argument unless q.size() == dof().
   RobotPose pose(const std::vector<double>& q, const RobotPlacement& placement = {}) const;
 
