@@ -477,6 +477,92 @@ TEST(AtlasSources, ADeltaListUpdatesTheTilesItReaches) {
   eodm::test::expectAtlasIsTheMap(eodm::Atlas::open(dir), single.map, both, 3, 300, 30, "base and delta", counts);
 }
 
+// Scans cropped differently: each source holds its part of one world of boxes in a frame of its
+// own (its origin a whole number of voxels from the others', its own levels and extent), which
+// splits their nodes differently. Merged, they are the world of the union: the same distances as
+// the union built in one frame, at random points of the box around their extents, and the atlas
+// of the merge is that map.
+TEST(AtlasSources, SourcesInFramesOfOneLatticeMergeIntoTheirUnion) {
+  std::mt19937 rng(21);
+  AtlasCounts counts;
+  for (int round = 0; round < 12; ++round) {
+    const int d = 2 + round % 2, levels = 6;
+    const double voxel = 0.25;
+    const double base[3] = {-3.0, 1.5, 0.25};  // the union's world: origin, voxels of `voxel`
+    std::vector<eodmc::NodeList> parts;
+    std::vector<VoxelBox> all;
+    std::vector<std::string> names;
+    for (int k = 0; k < 3; ++k) {
+      // Part k: a window of the union's world, at an offset of any whole number of voxels.
+      uint32_t shift[3] = {0, 0, 0}, size[3] = {1, 1, 1};
+      for (int a = 0; a < d; ++a)
+        shift[a] = std::uniform_int_distribution<uint32_t>(0, 40)(rng),
+        size[a] = std::uniform_int_distribution<uint32_t>(8, 64 - shift[a] < 8 ? 8 : 64 - shift[a])(rng);
+      std::vector<VoxelBox> local = eodm::test::randomVoxelBoxes(d, 5, 6, 12, rng);
+      std::vector<VoxelBox> kept;
+      for (VoxelBox b : local) {
+        bool inside = true;
+        for (int a = 0; a < d; ++a) inside = inside && b.hi[a] <= size[a] && shift[a] + b.hi[a] <= 64;
+        if (!inside) continue;
+        kept.push_back(b);
+        for (int a = 0; a < d; ++a) b.lo[a] += shift[a], b.hi[a] += shift[a];
+        all.push_back(b);
+      }
+      eodmc::NodeList part = eodm::test::listOfBoxes(d, 5 + k % 2, kept);
+      part.voxelSize = voxel;
+      eodmc::Extent extent{};
+      for (int a = 0; a < d; ++a) {
+        part.origin[a] = base[a] + shift[a] * voxel;
+        extent.lo[a] = 0, extent.hi[a] = std::min(size[a], 1u << part.levels);
+      }
+      if (d == 2) part.origin[2] = base[2];
+      part.extent = extent;
+      parts.push_back(part);
+      names.push_back("part" + std::to_string(k));
+    }
+    const eodmc::NodeList merged = eodmc::mergeSources(parts, names);
+    // The oracle: the union's boxes in the union's own frame, with the merge's extent.
+    eodmc::NodeList one = eodm::test::listOfBoxes(d, levels + 1, all);
+    one.voxelSize = voxel;
+    std::copy(base, base + 3, one.origin);
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    eodmc::Extent extent{};
+    for (int a = 0; a < d; ++a) {
+      const double mlo = merged.origin[a] + merged.extent->lo[a] * voxel, mhi = merged.origin[a] + merged.extent->hi[a] * voxel;
+      extent.lo[a] = static_cast<uint32_t>(std::lround((mlo - base[a]) / voxel));
+      extent.hi[a] = static_cast<uint32_t>(std::lround((mhi - base[a]) / voxel));
+      lo[a] = mlo, hi[a] = mhi;
+    }
+    one.extent = extent;
+    const eodmc::AlignedBytes mergedBytes = eodmc::compile(merged), oneBytes = eodmc::compile(one);
+    const eodm::Map got = eodm::Map::view(mergedBytes.data(), mergedBytes.size());
+    const eodm::Map want = eodm::Map::view(oneBytes.data(), oneBytes.size());
+    int wrong = 0;
+    for (int i = 0; i < 4000; ++i) {
+      double p[3] = {0, 0, 0};
+      for (int a = 0; a < d; ++a) {
+        p[a] = std::uniform_real_distribution<double>(lo[a], hi[a])(rng);
+        if (i % 4 == 0) p[a] = lo[a] + std::round((p[a] - lo[a]) / voxel * 2) * voxel / 2;  // grid lines, half voxels
+      }
+      if (d == 2) p[2] = 0;
+      for (const eodm::Metric metric : {eodm::Metric::L1, eodm::Metric::Euclidean}) {
+        const double g = got.distance(p, metric), w = want.distance(p, metric);
+        if (!(std::fabs(g - w) <= 1e-9 * std::max(1.0, w)) && ++wrong <= 5)
+          ADD_FAILURE() << "round " << round << " at (" << p[0] << ", " << p[1] << ", " << p[2] << "): " << g
+                        << " against the union's " << w;
+      }
+    }
+    EXPECT_EQ(wrong, 0) << "round " << round;
+    const std::string dir = eodm::test::freshAtlasDirectory();
+    eodmc::AtlasBuildOptions options;
+    options.tileLevels = 3;
+    options.halo = round % 3;
+    eodmc::buildAtlas(merged, dir, options);
+    eodm::test::expectAtlasIsTheMap(eodm::Atlas::open(dir), got, merged, options.tileLevels, 2000, 7 + round,
+                                    "merged round " + std::to_string(round), counts);
+  }
+}
+
 TEST(AtlasSources, SourcesOfAnotherFrameOrOtherRulesAreRefused) {
   const TwoSources s = twoSources(11);
   auto refused = [](std::vector<eodmc::NodeList> lists, const std::string& says) {
@@ -491,8 +577,11 @@ TEST(AtlasSources, SourcesOfAnotherFrameOrOtherRulesAreRefused) {
   other.voxelSize = 0.1;
   EXPECT_EQ(refused({s.a, other}, "second: its world"), "");
   other = s.b;
-  other.origin[1] = 3;
-  EXPECT_EQ(refused({s.a, other}, "share one frame"), "");
+  other.origin[1] = 3.5;  // half a voxel off: on no common lattice
+  EXPECT_EQ(refused({s.a, other}, "not a whole number of voxels apart"), "");
+  other = s.b;
+  other.dimension = 3;
+  EXPECT_EQ(refused({s.a, other}, "share a dimension and a voxel size"), "");
   eodmc::NodeList scan = s.a, otherScan = s.b;
   scan.sourceFlags = otherScan.sourceFlags = eodm::format::kSourceHasUnknown;
   scan.occupiedThreshold = 0.7, otherScan.occupiedThreshold = 0.5;

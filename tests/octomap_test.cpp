@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "eodm/atlas.hpp"
 #include "eodm/eodm.hpp"
 #include "eodmc/eodmc.hpp"
 #include "eodmc_runner.hpp"
@@ -301,6 +302,68 @@ TEST_F(OctomapInput, UnknownOccupiedMakesUnmappedSpaceBlack) {
   EXPECT_GT(conservative.distance(knownFree), 0.0);
   EXPECT_EQ(conservative.distance(unmappedPoint), 0.0);
   EXPECT_GT(free.distance(unmappedPoint), 0.0);
+}
+
+// Multi-session maps: two scans of one resolution that saw different parts of a world, so that
+// each is cropped (and framed) around its own part. Their atlas answers as the single map of
+// one scan that saw both parts, in both metrics, in the box around both crops.
+TEST_F(OctomapInput, ScansOfDifferentCropsMakeOneAtlas) {
+  const double res = 0.1;
+  std::mt19937 rng(31);
+  octomap::OcTree first(res), second(res), both(res);
+  const WorldBox firstPart{{-2.05, -0.6, -0.3}, {-0.3, 0.9, 0.55}}, secondPart{{0.4, -1.3, 0.1}, {2.2, 0.35, 1.2}};
+  for (int i = 0; i < 10; ++i) {
+    const WorldBox& part = i % 2 ? secondPart : firstPart;
+    WorldBox b{};
+    for (int a = 0; a < 3; ++a) {
+      const double lo = std::uniform_real_distribution<double>(part.lo[a], part.hi[a] - 0.2)(rng);
+      b.lo[a] = lo, b.hi[a] = std::min(part.hi[a], lo + std::uniform_real_distribution<double>(0.05, 0.6)(rng));
+    }
+    paint(i % 2 ? second : first, b, true);
+    paint(both, b, true);
+  }
+  paint(first, WorldBox{{-1.6, -0.2, 0.0}, {-1.2, 0.2, 0.3}}, true);  // 4^3 voxels: one larger leaf
+  paint(both, WorldBox{{-1.6, -0.2, 0.0}, {-1.2, 0.2, 0.3}}, true);
+  for (octomap::OcTree* t : {&first, &second, &both}) t->prune();
+  const fs::path a = dir_ / "first.bt", b = dir_ / "second.bt", one = dir_ / "both.bt";
+  ASSERT_TRUE(first.writeBinary(a.string()) && second.writeBinary(b.string()) && both.writeBinary(one.string()));
+  const eodm::Map single = build(one);
+  const fs::path atlasDir = dir_ / "merged.atlas";
+  const RunResult built = dir_.eodmc("atlas build " + quote(a) + " " + quote(b) + " -o " + quote(atlasDir) +
+                                     " --tile-size 0.8 --halo 0.2");
+  ASSERT_EQ(built.status, 0) << built.err;
+  const eodm::Atlas atlas = eodm::Atlas::open(atlasDir.string());
+  double lo[3], hi[3], alo[3], ahi[3];
+  single.extent(lo, hi);
+  atlas.extent(alo, ahi);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(alo[k], lo[k], 1e-9) << "axis " << k;
+    EXPECT_NEAR(ahi[k], hi[k], 1e-9) << "axis " << k;
+  }
+  int wrong = 0;
+  for (int i = 0; i < 20000; ++i) {
+    double p[3];
+    for (int k = 0; k < 3; ++k) {
+      p[k] = std::uniform_real_distribution<double>(lo[k], hi[k])(rng);
+      if (i % 3 == 0) p[k] = std::round(p[k] / res * 2) * res / 2;  // voxel faces, edges, corners and centres
+    }
+    for (const eodm::Metric m : {eodm::Metric::L1, eodm::Metric::Euclidean}) {
+      const double want = single.distance(p, m), got = atlas.distance(p, m);
+      const bool same = (std::isnan(want) && std::isnan(got)) || std::fabs(got - want) <= 1e-9 * std::max(1.0, want);
+      if (!same && ++wrong <= 5) ADD_FAILURE() << "at " << p[0] << " " << p[1] << " " << p[2] << ": " << got << " against " << want;
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+  // Another resolution is another lattice: refused, naming the scan.
+  octomap::OcTree coarse(2 * res);
+  paint(coarse, secondPart, true);
+  const fs::path c = dir_ / "coarse.bt";
+  ASSERT_TRUE(coarse.writeBinary(c.string()));
+  const RunResult refused = dir_.eodmc("atlas build " + quote(a) + " " + quote(c) + " -o " + quote(dir_ / "never.atlas") +
+                                       " --tile-size 0.8");
+  EXPECT_NE(refused.status, 0);
+  EXPECT_TRUE(contains(refused.err, c.string())) << refused.err;
+  EXPECT_FALSE(fs::exists(dir_ / "never.atlas" / "manifest.eodm-atlas"));
 }
 
 // The map's extent is the crop: the occupied voxels' bounding box and the margin. Beyond it, even
