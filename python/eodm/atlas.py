@@ -25,7 +25,7 @@ from . import _tile_task
 # every other list is one word X,Y[,Z] (--origin, --sensor-origin).
 _SEPARATE_WORDS = {"bbox"}
 # Options that build-tile takes too (the plan's other options are recorded in the plan).
-_TILE_OPTIONS = {"max_memory"}
+_TILE_OPTIONS = {"max_memory", "threads"}
 # Arguments build() sets itself.
 _RESERVED = {"output", "o", "quiet", "q", "plan", "dir"}
 
@@ -137,7 +137,8 @@ def build(sources, out, client=None, *, plan=None, eodmc=None, retries=2, n_work
 
     sources: a path or a list of paths. options: `eodmc atlas plan`'s with underscores
     (tile_size, required; halo, resolution, min_points, margin, bbox, unknown, max_memory, ...;
-    max_memory also caps each build-tile). client: a distributed.Client; without one, a
+    max_memory also caps each build-tile), and threads, each build-tile's encoding threads (default
+    1: one task a worker thread). client: a distributed.Client; without one, a
     LocalCluster of n_workers processes (default: the CPU count, at most the tiles) of one thread
     on 127.0.0.1 is made and closed. plan: where the plan directory is made and kept (must not
     exist); by default a temporary beside OUT, removed after, also on failure. With a cluster both
@@ -162,8 +163,10 @@ def build(sources, out, client=None, *, plan=None, eodmc=None, retries=2, n_work
     command = [os.fspath(c) for c in command]
     if os.sep in command[0]:
         command[0] = os.path.abspath(command[0])  # a worker's working directory is not ours
-    plan_flags = _flags(options)
-    tile_flags = _flags({k: v for k, v in options.items() if k in _TILE_OPTIONS})
+    plan_flags = _flags({k: v for k, v in options.items() if k != "threads"})
+    # One encoding thread a task by default: a worker runs one task a thread, so a tile that took
+    # every core would make two workers no faster than one.
+    tile_flags = _flags({"threads": 1, **{k: v for k, v in options.items() if k in _TILE_OPTIONS}})
 
     scratch = None
     if plan is None:

@@ -70,7 +70,8 @@ def flags(options):
 
 def reference(tmp_path, sources, options):
     out = tmp_path / "reference.atlas"
-    subprocess.run([EODMC, "atlas", "build", *map(str, sources), "-o", str(out), *flags(options), "-q"], check=True)
+    same = {k: v for k, v in options.items() if k != "threads"}  # build-tile's alone: the same bytes for any
+    subprocess.run([EODMC, "atlas", "build", *map(str, sources), "-o", str(out), *flags(same), "-q"], check=True)
     return out
 
 
@@ -84,7 +85,7 @@ SMALL = dict(tile_size=2, halo=0.5, resolution=0.25)
 
 
 @pytest.mark.parametrize("options", [SMALL, dict(SMALL, min_points=2, margin=2),
-                                     dict(SMALL, bbox=(0.5, 0.25, 0.0, 7.0, 5.5, 2.5))])
+                                     dict(SMALL, bbox=(0.5, 0.25, 0.0, 7.0, 5.5, 2.5)), dict(SMALL, threads=2)])
 def test_local_cluster_builds_the_bytes_of_eodmc(tmp_path, small_cloud, cluster, options):
     want = files_of(reference(tmp_path, [small_cloud], options))
     summary = eodm.atlas.build(small_cloud, tmp_path / "dask.atlas", client=cluster, eodmc=EODMC, **options)

@@ -51,6 +51,12 @@ class AtlasCommand : public Command {
     buildTile_->add_option("plan", tilePlan_, "the plan directory (eodmc atlas plan)")->required();
     buildTile_->add_option("tile", tile_, "the tile's index, 0 to the plan's tile count - 1")->required();
     tileMemory_.add(*buildTile_, "a hard cap on the memory the tile's build uses");
+    buildTile_
+        ->add_option("--threads", tileThreads_,
+                     "encoding threads, 0: one per core (the file is the same for any count); an engine running one "
+                     "task per core wants 1")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
     buildTile_->add_flag("-q,--quiet", tileQuiet_, "print nothing");
 
     commit_ = cmd.add_subcommand("commit", "Publish PLAN's tiles as the next generation of the atlas DIR once all are built");
@@ -95,7 +101,7 @@ class AtlasCommand : public Command {
   int run() override {
     if (build_->parsed()) return runAtlasBuild(b_);
     if (plan_->parsed()) return runAtlasPlan(p_);
-    if (buildTile_->parsed()) return runAtlasBuildTile(tilePlan_, tile_, tileMemory_, tileQuiet_);
+    if (buildTile_->parsed()) return runAtlasBuildTile(tilePlan_, tile_, tileMemory_, tileThreads_, tileQuiet_);
     if (commit_->parsed()) return runAtlasCommit(commitPlan_, commitDir_, commitQuiet_);
     if (update_->parsed()) return runAtlasUpdate(u_);
     if (info_->parsed()) return runAtlasInfo(infoDir_, json_);
@@ -132,6 +138,7 @@ class AtlasCommand : public Command {
   std::string tilePlan_, commitPlan_, commitDir_;
   uint64_t tile_ = 0;
   MaxMemoryOption tileMemory_;
+  int tileThreads_ = 0;
   bool tileQuiet_ = false, commitQuiet_ = false;
   std::string infoDir_;
   bool json_ = false;

@@ -70,11 +70,11 @@ int runAtlasPlan(const AtlasWriteArgs& o) {
   return 0;
 }
 
-int runAtlasBuildTile(const std::string& planDir, uint64_t tile, const MaxMemoryOption& maxMemory, bool quiet) {
+int runAtlasBuildTile(const std::string& planDir, uint64_t tile, const MaxMemoryOption& maxMemory, int threads, bool quiet) {
   const AtlasPlan plan = readAtlasPlan(planDir);
   const uint64_t cap = maxMemory.bytes();
   const MemoryWatch watch(cap, plan.planFile());
-  const PlannedTile t = buildPlannedTile(plan, tile, cap);
+  const PlannedTile t = buildPlannedTile(plan, tile, cap, threads);
   if (!quiet)
     std::printf("tile %llu: %s, %llu bytes%s\n", static_cast<unsigned long long>(tile), t.path.c_str(),
                 static_cast<unsigned long long>(t.record.byteSize), t.written ? "" : " (already there)");

@@ -38,7 +38,7 @@ int runPlannedAtlasBuild(const AtlasWriteArgs& args);
 void printBuiltAtlas(const AtlasWriteArgs& args, const AtlasResult& result, double seconds);
 
 int runAtlasPlan(const AtlasWriteArgs& args);
-int runAtlasBuildTile(const std::string& plan, uint64_t tile, const MaxMemoryOption& maxMemory, bool quiet);
+int runAtlasBuildTile(const std::string& plan, uint64_t tile, const MaxMemoryOption& maxMemory, int threads, bool quiet);
 int runAtlasCommit(const std::string& plan, const std::string& dir, bool quiet);
 
 int runAtlasInfo(const std::string& dir, bool json);
