@@ -5,6 +5,7 @@ import concurrent.futures
 import os
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -110,3 +111,23 @@ def test_threads_share_an_atlas_and_a_missing_tile_raises(tmp_path):
         fresh.distance(chunks[0])
     with pytest.raises(eodm.Error, match="manifest"):
         eodm.Atlas(str(tmp_path / "nothing.atlas"))
+
+
+@pytest.mark.parametrize("which", ["manifest", "tile"])
+def test_a_fifo_in_an_atlas_is_refused_without_blocking(tmp_path, which):
+    """In a child process with a timeout: opening a FIFO would wait for a writer for ever. The
+    manifest is read on open, a tile on its first touch."""
+    random_map(tmp_path, 3, 5, 10, 11)
+    directory = atlas_of(tmp_path, "a.atlas", tmp_path / "map3-11.lin", 8, 1)
+    if which == "manifest":
+        victim = directory / "manifest.eodm-atlas"
+        call = "eodm.Atlas(path)"
+    else:
+        victim = sorted((directory / "tiles").iterdir())[0]
+        call = "eodm.Atlas(path, check_tile_hashes=False).distance([[x, y, z] for x in range(0, 32, 8) " \
+               "for y in range(0, 32, 8) for z in range(0, 32, 8)])"
+    victim.unlink()
+    os.mkfifo(victim)
+    code = f"import eodm, sys\npath = sys.argv[1]\ntry:\n    {call}\nexcept eodm.Error as e:\n    print(e)\n"
+    r = subprocess.run([sys.executable, "-c", code, str(directory)], capture_output=True, text=True, timeout=30)
+    assert f"{victim}: not a regular file (a FIFO)" in r.stdout, r.stdout + r.stderr
