@@ -408,6 +408,22 @@ TestMap randomMap(int levels, int count, uint32_t maxSide, std::mt19937& rng) {
   return {std::move(boxes), std::move(bytes), std::move(map)};
 }
 
+// A 64^3 world of one box [lo, hi) voxels.
+TestMap oneBoxMap(const uint32_t* lo, const uint32_t* hi) {
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = 6;
+  eodm::test::addBox(list, lo, hi);
+  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  eodm::test::OracleBox box{};
+  for (int a = 0; a < 3; ++a) box.lo[a] = lo[a], box.hi[a] = hi[a];
+  return {{box}, std::move(bytes), std::move(map)};
+}
+
+// A pose of the Panda's arm reaching forward and down, for the tests at a wall and a face.
+const std::vector<double> kReachingPose = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+
 double l1Oracle(const std::vector<eodm::test::OracleBox>& boxes, const double* p) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& b : boxes) best = std::min(best, eodm::test::l1ToBox(p, b, 3));
@@ -772,15 +788,11 @@ TEST(SphereCheck, ASphereExactlyTouchingCollides) {
 // c = tolerance / 2, and is free for c = 2 tolerance (every other sphere is farther).
 TEST(MotionCheck, AStillMotionWithinTheToleranceCollides) {
   SKIP_WITHOUT_PANDA();
-  eodmc::NodeList list;
-  list.dimension = 3;
-  list.levels = 6;
   const uint32_t lo[3] = {40, 0, 0}, hi[3] = {48, 64, 64};  // a wall: the distance is 40 - x
-  eodm::test::addBox(list, lo, hi);
-  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
-  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const TestMap wall = oneBoxMap(lo, hi);
+  const eodm::Map& map = wall.map;
   const RobotModel m = RobotModel::load(kPanda.string());
-  const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+  const std::vector<double>& q = kReachingPose;
   RobotPlacement placement;
   placement.unitsPerMetre = 20;
   const double tolerance = 1e-4 * placement.unitsPerMetre;
@@ -808,15 +820,11 @@ TEST(MotionCheck, AStillMotionWithinTheToleranceCollides) {
 // along the face never miss what 1 mm samples find.
 TEST(MotionCheck, ACentrePastTheFaceIsOutsideAndABallPastItIsNot) {
   SKIP_WITHOUT_PANDA();
-  eodmc::NodeList list;
-  list.dimension = 3;
-  list.levels = 6;
   const uint32_t lo[3] = {0, 0, 0}, hi[3] = {64, 64, 2};  // a floor; everything else free
-  eodm::test::addBox(list, lo, hi);
-  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
-  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const TestMap floor = oneBoxMap(lo, hi);
+  const eodm::Map& map = floor.map;
   const RobotModel m = RobotModel::load(kPanda.string());
-  const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+  const std::vector<double>& q = kReachingPose;
   RobotPlacement placement;
   placement.unitsPerMetre = 20;
   placement.base = Eigen::Translation3d(32, 32, 20) * Eigen::Isometry3d::Identity();
