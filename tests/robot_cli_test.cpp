@@ -1,15 +1,19 @@
 // `eodmc query --robot` end to end: the rows are eodm::robot's answers on the bundled rooms-64
 // map, --first-hit stops where the library says, and every mistake fails cleanly (a message
-// naming the file or option, a non-zero status, no output).
+// naming the file or option, a non-zero status, no output). The sphere checks of an atlas of
+// rooms-64 (`eodmc atlas build`) are the single map's.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <random>
+#include <stdexcept>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "eodm/atlas.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/robot/robot_model.hpp"
 #include "eodm/robot/sphere_check.hpp"
@@ -173,6 +177,62 @@ TEST_F(RobotCli, MistakesFailCleanly) {
   EXPECT_EQ(flat.status, 1);
   EXPECT_TRUE(contains(flat.err, flatMap.string() + ": --robot needs a 3D map; this one is 2D")) << flat.err;
   EXPECT_TRUE(flat.out.empty());
+}
+
+// checkSpheres of an atlas (what the viewer's arm asks of one, docs/viewer.md) gives the single
+// map's answers: the Panda at random joint values within its limits, standing at random places,
+// against rooms-64 as tiles of 16 voxels with a halo of 2 and as tiles of 8 with none; every
+// status equal, every distance within 1e-12 relative (bit for bit where the arithmetic is exact).
+// A 2D atlas is refused as a 2D map is.
+TEST_F(RobotCli, AnAtlasChecksSpheresAsTheSingleMap) {
+  const eodm::Map map = eodm::Map::open(map_.string());
+  const eodm::robot::RobotModel model = eodm::robot::RobotModel::load(kPanda.string());
+  std::mt19937_64 rng(5);
+  int n = 0;
+  for (const char* tiling : {"--tile-size 16 --halo 2", "--tile-size 8 --halo 0"}) {
+    SCOPED_TRACE(tiling);
+    const fs::path dir = scratch_ / ("rooms-" + std::to_string(++n) + ".atlas");
+    const RunResult built = scratch_.eodmc("atlas build " + quote((fs::path(EODM_MAPS_DIR) / "rooms-64.lin").string()) +
+                                           " -o " + quote(dir.string()) + " " + tiling + " -q");
+    ASSERT_EQ(built.status, 0) << built.err;
+    const eodm::Atlas atlas = eodm::Atlas::open(dir.string());
+    size_t spheres = 0, exact = 0, notFree = 0;
+    for (int k = 0; k < 40; ++k) {
+      std::vector<double> q(model.dof());
+      for (size_t j = 0; j < q.size(); ++j)
+        q[j] = std::uniform_real_distribution<double>(model.joints()[j].lower, model.joints()[j].upper)(rng);
+      const double xyzRpy[6] = {std::uniform_real_distribution<double>(4, 60)(rng),
+                                std::uniform_real_distribution<double>(4, 60)(rng), 2.0, 0, 0,
+                                std::uniform_real_distribution<double>(-M_PI, M_PI)(rng)};
+      eodm::robot::RobotPlacement placement;
+      placement.base = eodm::robot::baseFromXyzRpy(xyzRpy);
+      placement.unitsPerMetre = 20;
+      const eodm::robot::RobotPose pose = model.pose(q, placement);
+      std::vector<eodm::robot::SphereCheck> single(pose.size()), tiled(pose.size());
+      const size_t a = eodm::robot::checkSpheres(map, pose, single.data());
+      const size_t b = eodm::robot::checkSpheres(atlas, pose, tiled.data());
+      EXPECT_EQ(a, b);
+      notFree += a;
+      for (size_t i = 0; i < pose.size(); ++i) {
+        EXPECT_EQ(tiled[i].status, single[i].status) << "pose " << k << " sphere " << i;
+        const double want = single[i].distance, got = tiled[i].distance;
+        const bool same = got == want || (std::isnan(got) && std::isnan(want));  // NaN: both outside
+        EXPECT_TRUE(same || std::fabs(got - want) <= 1e-12 * std::fabs(want)) << got << " vs " << want;
+        exact += same;
+        ++spheres;
+      }
+    }
+    EXPECT_GT(notFree, 0u);
+    EXPECT_LT(notFree, spheres);
+    std::printf("%s: %zu spheres, %zu not free, %zu distances bit for bit\n", tiling, spheres, notFree, exact);
+  }
+  std::ofstream(scratch_ / "flat.lin") << "4\n16 16 0\n2301 4\n";
+  const fs::path flat = scratch_ / "flat.atlas";
+  ASSERT_EQ(scratch_.eodmc("atlas build " + quote((scratch_ / "flat.lin").string()) + " -o " + quote(flat.string()) +
+                           " --tile-size 4 -q").status, 0);
+  const eodm::robot::RobotPose pose = model.pose(std::vector<double>(model.dof(), 0.0), eodm::robot::RobotPlacement{});
+  std::vector<eodm::robot::SphereCheck> out(pose.size());
+  EXPECT_THROW(eodm::robot::checkSpheres(eodm::Atlas::open(flat.string()), pose, out.data()), std::invalid_argument);
 }
 
 }  // namespace

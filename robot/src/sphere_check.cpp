@@ -9,11 +9,14 @@ namespace eodm::robot {
 
 namespace {
 
-void requireThreeDimensions(const Map& map) {
+// A Map or an Atlas: both answer distance() exactly.
+template <class Source>
+void requireThreeDimensions(const Source& map) {
   if (map.dimension() != 3) throw std::invalid_argument("eodm::robot: robot spheres need a 3D map");
 }
 
-SphereCheck checkOne(const Map& map, const double* centre, double radius, SphereRule rule) {
+template <class Source>
+SphereCheck checkOne(const Source& map, const double* centre, double radius, SphereRule rule) {
   SphereCheck c;
   if (rule == SphereRule::Conservative) {
     c.distance = map.distance(centre);
@@ -70,6 +73,17 @@ bool forEachRun(const RobotPose& pose, Visit&& visit) {
   return false;
 }
 
+template <class Source>
+size_t checkAll(const Source& map, const RobotPose& pose, SphereCheck* out, SphereRule rule) {
+  requireThreeDimensions(map);
+  size_t notFree = 0;
+  for (size_t i = 0; i < pose.size(); ++i) {
+    out[i] = checkOne(map, pose.centres[i].data(), pose.radii[i], rule);
+    notFree += out[i].status != SphereStatus::Free;
+  }
+  return notFree;
+}
+
 }  // namespace
 
 const char* toString(SphereStatus s) {
@@ -88,13 +102,16 @@ SphereCheck checkSphere(const Map& map, const double* centre, double radius, Sph
 }
 
 size_t checkSpheres(const Map& map, const RobotPose& pose, SphereCheck* out, SphereRule rule) {
-  requireThreeDimensions(map);
-  size_t notFree = 0;
-  for (size_t i = 0; i < pose.size(); ++i) {
-    out[i] = checkOne(map, pose.centres[i].data(), pose.radii[i], rule);
-    notFree += out[i].status != SphereStatus::Free;
-  }
-  return notFree;
+  return checkAll(map, pose, out, rule);
+}
+
+SphereCheck checkSphere(const Atlas& atlas, const double* centre, double radius, SphereRule rule) {
+  requireThreeDimensions(atlas);
+  return checkOne(atlas, centre, radius, rule);
+}
+
+size_t checkSpheres(const Atlas& atlas, const RobotPose& pose, SphereCheck* out, SphereRule rule) {
+  return checkAll(atlas, pose, out, rule);
 }
 
 bool collides(const Map& map, const RobotPose& pose, SphereRule rule) {

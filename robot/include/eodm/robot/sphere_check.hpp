@@ -32,6 +32,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "eodm/atlas.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/robot/robot_pose.hpp"
 
@@ -71,6 +72,11 @@ SphereCheck checkSphere(const Map& map, const double* centre, double radius, Sph
 // Every sphere of the pose: out[i] for sphere i (out holds pose.size() entries). Returns how
 // many are not Free.
 size_t checkSpheres(const Map& map, const RobotPose& pose, SphereCheck* out, SphereRule rule = SphereRule::Exact);
+
+// The same against an atlas (docs/atlas.md), whose distances are the single map's: what the
+// viewer's arm asks of an atlas (web/src/eodm_wasm.cpp). Throws std::invalid_argument unless 3D.
+SphereCheck checkSphere(const Atlas& atlas, const double* centre, double radius, SphereRule rule = SphereRule::Exact);
+size_t checkSpheres(const Atlas& atlas, const RobotPose& pose, SphereCheck* out, SphereRule rule = SphereRule::Exact);
 
 // Whether any sphere is not Free, stopping at the first one that is not: each sphere is one
 // Map::collides(centre, r, Euclidean) (conservative: Map::collides(centre, kL1PerEuclidean * r)),
