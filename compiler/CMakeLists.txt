@@ -99,6 +99,7 @@ add_executable(eodmc
   tools/eodmc/render_command.cpp
   tools/eodmc/unpack_command.cpp
   tools/eodmc/verify_command.cpp
+  tools/eodmc/view_atlas.cpp
   tools/eodmc/view_command.cpp)
 target_link_libraries(eodmc PRIVATE eodm::compiler_internals eodm::runtime CLI11::CLI11)
 # `eodmc view` serves the page and the WebAssembly module: installed, from where web/CMakeLists.txt

@@ -47,13 +47,13 @@ if(TARGET eodmc)
 endif()
 
 # `eodmc view`'s server: its request parser on bytes, and the binary on 127.0.0.1 (idle, slow
-# and duplicate-Host clients).
+# and duplicate-Host clients; an atlas's files and nothing else of its directory; broken atlases).
 if(TARGET eodmc)
   add_executable(eodm_view_server_tests http_request_test.cpp view_server_test.cpp
                  ${PROJECT_SOURCE_DIR}/compiler/tools/eodmc/http_request.cpp)
   target_include_directories(eodm_view_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support
                              ${PROJECT_SOURCE_DIR}/compiler/tools/eodmc)
-  target_link_libraries(eodm_view_server_tests PRIVATE GTest::gtest GTest::gtest_main)
+  target_link_libraries(eodm_view_server_tests PRIVATE eodm::runtime GTest::gtest GTest::gtest_main)
   target_compile_definitions(eodm_view_server_tests PRIVATE EODMC_PATH="$<TARGET_FILE:eodmc>")
   add_dependencies(eodm_view_server_tests eodmc)
   gtest_discover_tests(eodm_view_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -1,24 +1,29 @@
 // eodmc view: the thesis' interactive program (appendix C) in the browser (docs/viewer.md). It
 // serves, on 127.0.0.1 only, the viewer page, the runtime compiled to WebAssembly (web/build.sh)
-// and the map's bytes, with the native runtime's query time on a fixed set of points, which the
-// page times again in the browser.
+// and the map's bytes, or an atlas's manifest and tiles (view_atlas.hpp), with the native
+// runtime's query time on a fixed set of points, which the page times again in the browser.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <random>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <unistd.h>
 
 #include "command.hpp"
 #include "local_http_server.hpp"
+#include "eodm/atlas.hpp"
 #include "eodm/eodm.hpp"
 #include "compiled_map.hpp"
 #include "eodm/regular_file.hpp"
 #include "map_file_io.hpp"
 #include "map_proof.hpp"
+#include "memory_budget.hpp"
+#include "view_atlas.hpp"
 #ifdef EODMC_WITH_ROBOT
 #include "eodm/robot/robot_model.hpp"
 #endif
@@ -84,7 +89,9 @@ std::vector<std::string> defaultWebDirs() {
 class ViewCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed)", FileKind::CompiledMap)->required();
+    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed), or an atlas directory (every tile loaded into the page)",
+                 FileKind::MapOrAtlas)
+        ->required();
     cmd.add_option("--port", port_, "the port on 127.0.0.1 (0: any free one)")->capture_default_str();
     cmd.add_option("--web-dir", webDir_,
                    "where the page and the WebAssembly module are (default: the installed share/eodm/web beside this "
@@ -100,13 +107,25 @@ class ViewCommand : public Command {
         ->expected(3, 6);
     cmd.add_option("--units-per-metre", unitsPerMetre_, "with --robot: map units per URDF metre (50 for 2 cm voxels)")
         ->capture_default_str();
+    cmd.add_option("--max-page-memory", maxPageMemory_,
+                   "with an atlas: the most of the page's WebAssembly memory its tiles may take, bytes or K/M/G (each "
+                   "tile in whole 64 KiB pages; at most 1.5G)")
+        ->capture_default_str();
     proof_.addToCommand(cmd, "eodmc view");
   }
 
   int run() override {
-    const AlignedBytes bytes = proof_.read(path_);
-    const MapProof::Proven proven = proof_.prove(bytes.data(), bytes.size(), path_);
-    const eodm::Map& map = proven.map;
+    // The map or the atlas, checked before anything else is looked at; either lives as long as
+    // the server, which serves views into it.
+    std::unique_ptr<ViewedAtlas> atlas;
+    AlignedBytes bytes;
+    std::unique_ptr<MapProof::Proven> proven;
+    if (isAtlasDirectory(path_)) {
+      atlas = std::make_unique<ViewedAtlas>(path_, pageMemoryCap(), proof_);
+    } else {
+      bytes = proof_.read(path_);
+      proven = std::make_unique<MapProof::Proven>(proof_.prove(bytes.data(), bytes.size(), path_));
+    }
     const std::vector<std::string> dirs = webDir_.empty() ? defaultWebDirs() : std::vector<std::string>{webDir_};
     std::string dir, looked;
     for (const std::string& candidate : dirs) {
@@ -120,34 +139,59 @@ class ViewCommand : public Command {
       throw std::runtime_error("the viewer's WebAssembly module is not built (looked in " +
                                (looked.empty() ? std::string("no folder") : looked) +
                                "): run `bash web/build.sh` (needs emscripten; Debian: emscripten)");
-    for (const WebFile& f : kWebFiles) files_.push_back({f.name, f.type, slurp(dir + "/" + f.name)});
-    files_.push_back({"map.eodm", "application/octet-stream", std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size())});
-    timeNatively(map);
-    if (!urdf_.empty()) serveRobot(map);
+    for (const WebFile& f : kWebFiles) files_.push_back({f.name, f.type, slurp(dir + "/" + f.name), {}});
+    if (atlas) {
+      for (const AtlasFile& f : atlas->files()) files_.push_back({f.name, "application/octet-stream", {}, f.bytes});
+      timeNatively(atlas->atlas());
+      if (!urdf_.empty()) serveRobot(atlas->atlas());
+    } else {
+      files_.push_back({"map.eodm", "application/octet-stream",
+                        std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()), {}});
+      timeNatively(proven->map);
+      if (!urdf_.empty()) serveRobot(proven->map);
+    }
 
     LocalHttpServer server(port_);
     // The address first: scripts read the port from the first line.
     std::printf("eodmc view: %s at http://127.0.0.1:%u/ (Ctrl-C to stop)\n", path_.c_str(), unsigned{server.port()});
-    std::printf("%s\n", proven.checked.c_str());
+    std::printf("%s\n", atlas ? atlas->checked().c_str() : proven->checked.c_str());
     std::fflush(stdout);
-    // files_ stays as it is from here on: the responses point into it.
+    // files_ stays as it is from here on: the responses point into it. A path is only ever
+    // compared with these names; none reaches the filesystem.
     server.serve([this](const std::string& path) -> std::optional<HttpResponse> {
       if (path.empty() || path[0] != '/') return std::nullopt;
       const std::string name = path == "/" ? "index.html" : path.substr(1);
       for (const Served& f : files_)
-        if (f.name == name) return HttpResponse{f.type, f.body};
+        if (f.name == name) return HttpResponse{f.type, f.view.data() ? f.view : std::string_view(f.body)};
       return std::nullopt;
     });
   }
 
  private:
+  // A file's bytes: its own copy, or a view into the atlas's mappings.
   struct Served {
     std::string name, type, body;
+    std::string_view view;
   };
 
+  uint64_t pageMemoryCap() const {
+    uint64_t cap = 0;
+    try {
+      cap = parseByteSize(maxPageMemory_);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("--max-page-memory " + std::string(e.what()));
+    }
+    if (cap == 0 || cap > ViewedAtlas::kMaxPageMemory)
+      throw std::runtime_error("--max-page-memory " + maxPageMemory_ + ": must be more than 0 and at most " +
+                               formatBytes(ViewedAtlas::kMaxPageMemory) +
+                               " (the page's WebAssembly memory grows to 2 GiB at most)");
+    return cap;
+  }
+
   // The points the page times (points.bin, little-endian doubles) and the native time of a
-  // batch distance() over them in each metric, median of 5 (native.json).
-  void timeNatively(const eodm::Map& map) {
+  // batch distance() over them in each metric, median of 5 (native.json), of a map or an atlas.
+  template <class Source>
+  void timeNatively(const Source& map) {
     const int d = map.dimension();
     double lo[3], hi[3];
     map.extent(lo, hi);
@@ -165,19 +209,22 @@ class ViewCommand : public Command {
       std::sort(t.begin(), t.end());
       return t[2];
     };
-    std::string name;  // the file's name, as a JSON string's contents
-    for (const char c : path_.substr(path_.find_last_of('/') + 1))
+    std::string name;  // the file's or directory's name (city.atlas/ too), as a JSON string's contents
+    const std::string path = path_.substr(0, std::max<size_t>(1, path_.find_last_not_of('/') + 1));
+    for (const char c : path.substr(path.find_last_of('/') + 1))
       if (static_cast<unsigned char>(c) >= 0x20) name += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-    char figures[160];
-    std::snprintf(figures, sizeof figures, "\"points\": %d, \"l1_ns\": %.3f, \"euclidean_ns\": %.3f}\n", pointCount_,
-                  nsPerPoint(eodm::Metric::L1), nsPerPoint(eodm::Metric::Euclidean));
-    files_.push_back({"native.json", "application/json", "{\"map\": \"" + name + "\", " + figures});
+    const bool atlas = std::is_same_v<Source, eodm::Atlas>;
+    char figures[192];
+    std::snprintf(figures, sizeof figures, "\"atlas\": %s, \"points\": %d, \"l1_ns\": %.3f, \"euclidean_ns\": %.3f}\n",
+                  atlas ? "true" : "false", pointCount_, nsPerPoint(eodm::Metric::L1), nsPerPoint(eodm::Metric::Euclidean));
+    files_.push_back({"native.json", "application/json", "{\"map\": \"" + name + "\", " + figures, {}});
     files_.push_back({"points.bin", "application/octet-stream",
-                      std::string(reinterpret_cast<const char*>(pts.data()), pts.size() * sizeof(double))});
+                      std::string(reinterpret_cast<const char*>(pts.data()), pts.size() * sizeof(double)), {}});
   }
 
   // robot.bin (RobotModel::toBytes, which the page's module poses) and robot.json (where it stands).
-  void serveRobot(const eodm::Map& map) {
+  template <class Source>
+  void serveRobot(const Source& map) {
 #ifdef EODMC_WITH_ROBOT
     if (map.dimension() != 3) throw std::runtime_error("--robot needs a 3D map; " + path_ + " is 2D");
     if (!(unitsPerMetre_ > 0)) throw std::runtime_error("--units-per-metre must be positive");
@@ -192,8 +239,8 @@ class ViewCommand : public Command {
     char json[384];
     std::snprintf(json, sizeof json, "{\"base\": [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g], \"units_per_metre\": %.17g}\n",
                   base_[0], base_[1], base_[2], base_[3], base_[4], base_[5], unitsPerMetre_);
-    files_.push_back({"robot.json", "application/json", json});
-    files_.push_back({"robot.bin", "application/octet-stream", model.toBytes()});
+    files_.push_back({"robot.json", "application/json", json, {}});
+    files_.push_back({"robot.bin", "application/octet-stream", model.toBytes(), {}});
 #else
     (void)map;
     throw std::runtime_error("--robot needs eodmc built with eodm::robot (urdfdom and Eigen)");
@@ -207,11 +254,12 @@ class ViewCommand : public Command {
   uint16_t port_ = 8765;
   std::string webDir_;
   int pointCount_ = 100000;
+  std::string maxPageMemory_ = "1G";  // ViewedAtlas::kDefaultPageMemory
   std::vector<Served> files_;
   MapProof proof_;
 };
 
-const Registration kView{"view", "Serve the interactive viewer of a map on 127.0.0.1 (the runtime in WebAssembly)",
+const Registration kView{"view", "Serve the interactive viewer of a map or an atlas on 127.0.0.1 (the runtime in WebAssembly)",
                          [] { return std::make_unique<ViewCommand>(); }};
 
 }  // namespace
