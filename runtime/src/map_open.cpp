@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -24,6 +25,39 @@ namespace fmt = eodm::format;
 
 using detail::fail;
 using detail::hex;
+
+namespace {
+
+#ifdef __EMSCRIPTEN__
+// In WebAssembly (the viewer, web/build.sh) emscripten's mmap of a file is a copy into memory of
+// its own, in whole 64 KiB pages at a 64 KiB boundary: 128 KiB for an atlas tile of a few
+// hundred bytes. The same copy here, read into 64-byte aligned memory of the file's size.
+void* mapFile(int fd, size_t size) {
+  char* data = static_cast<char*>(std::aligned_alloc(64, (size + 63) / 64 * 64));
+  if (data == nullptr) {
+    errno = ENOMEM;
+    return MAP_FAILED;
+  }
+  for (size_t done = 0; done < size;) {
+    const ssize_t n = ::read(fd, data + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = n < 0 ? errno : EIO;  // shorter than its size said: changed under us
+      std::free(data);
+      errno = e;
+      return MAP_FAILED;
+    }
+    done += static_cast<size_t>(n);
+  }
+  return data;
+}
+void unmapFile(const void* data, size_t) { std::free(const_cast<void*>(data)); }
+#else
+void* mapFile(int fd, size_t size) { return ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0); }
+void unmapFile(const void* data, size_t size) { ::munmap(const_cast<void*>(data), size); }
+#endif
+
+}  // namespace
 
 namespace detail {
 
@@ -54,7 +88,7 @@ Map Map::open(const std::string& path, const OpenOptions& options) {
     fail(path, 0, "file is " + std::to_string(size) + " bytes, shorter than the " +
                       std::to_string(fmt::kHeaderSize) + "-byte header");
   }
-  void* data = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+  void* data = mapFile(fd, size);
   int e = errno;
   ::close(fd);  // the mapping keeps the file alive
   if (data == MAP_FAILED) throw Error(path + ": cannot mmap: " + std::strerror(e));
@@ -262,7 +296,7 @@ void Map::bind(const void* data, size_t size, const std::string& name, const Ope
 const fmt::Header& Map::header() const { return *static_cast<const fmt::Header*>(s_.data); }
 
 void Map::release() {
-  if (s_.mapped && s_.data != nullptr) ::munmap(const_cast<void*>(s_.data), s_.size);
+  if (s_.mapped && s_.data != nullptr) unmapFile(s_.data, s_.size);
   s_ = State{};
 }
 

@@ -42,9 +42,8 @@ eodm::Atlas openChecked(const std::string& dir, const std::string& realDir) {
 }  // namespace
 
 uint64_t ViewedAtlas::pageMemory(const eodm::Atlas& atlas) {
-  auto mapped = [](uint64_t bytes) { return (bytes + kWasmPage - 1) / kWasmPage * kWasmPage + kWasmPage; };
-  uint64_t total = mapped(atlas.header().fileSize);
-  for (size_t i = 0; i < atlas.tileCount(); ++i) total += mapped(atlas.tile(i).byteSize);
+  uint64_t total = (atlas.header().fileSize + kWasmPage - 1) / kWasmPage * kWasmPage + kWasmPage;
+  for (size_t i = 0; i < atlas.tileCount(); ++i) total += (atlas.tile(i).byteSize + 63) / 64 * 64;
   return total;
 }
 

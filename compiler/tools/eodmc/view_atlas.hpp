@@ -40,9 +40,10 @@ class ViewedAtlas {
   const std::vector<AtlasFile>& files() const { return files_; }
   const std::string& checked() const { return checked_; }  // the `checked` line
 
-  // What the page's module takes for the manifest and the tiles: each record's file mapped on
-  // its own (Atlas maps a tile per record), in whole 64 KiB pages, plus one page of alignment,
-  // as emscripten's mmap of a file allocates it.
+  // What the page's module takes for the manifest and the tiles: each record's file on its own
+  // (Atlas maps a tile per record), read into 64-byte aligned memory (Map::open in WebAssembly,
+  // runtime/src/map_open.cpp), and the manifest as emscripten's mmap copies a file, in whole
+  // 64 KiB pages plus one page of alignment.
   static uint64_t pageMemory(const eodm::Atlas& atlas);
 
  private:

@@ -108,8 +108,8 @@ class ViewCommand : public Command {
     cmd.add_option("--units-per-metre", unitsPerMetre_, "with --robot: map units per URDF metre (50 for 2 cm voxels)")
         ->capture_default_str();
     cmd.add_option("--max-page-memory", maxPageMemory_,
-                   "with an atlas: the most of the page's WebAssembly memory its tiles may take, bytes or K/M/G (each "
-                   "tile in whole 64 KiB pages; at most 1.5G)")
+                   "with an atlas: the most of the page's WebAssembly memory its tiles may take (the page loads "
+                   "them all), bytes or K/M/G, at most 1.5G")
         ->capture_default_str();
     proof_.addToCommand(cmd, "eodmc view");
   }
