@@ -181,7 +181,7 @@ if(TARGET eodmc AND EXISTS /usr/bin/python3)
   add_test(NAME Viewer.AnswersAsTheNativeRuntime
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py $<TARGET_FILE:eodmc>
             ${CMAKE_BINARY_DIR}/web ${PROJECT_SOURCE_DIR}/maps ${CMAKE_BINARY_DIR}/viewer-screenshots)
-  set_tests_properties(Viewer.AnswersAsTheNativeRuntime PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+  set_tests_properties(Viewer.AnswersAsTheNativeRuntime PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
                        ENVIRONMENT "EODM_SHARED_DIR=${EODM_SHARED_DIR}")
 endif()
 

@@ -2,7 +2,8 @@
 # Builds the runtime for the browser: the runtime's sources and eodm::robot's kinematics, unchanged
 # (Eigen from Debian's libeigen3-dev, header-only), and web/src/eodm_wasm.cpp,
 # with emscripten (Debian: emscripten), into OUT_DIR/eodm_wasm.js and eodm_wasm.wasm, and copies
-# the viewer page (web/page/) beside them: everything `eodmc view` serves (docs/viewer.md).
+# the viewer page (web/page/) beside them: everything `eodmc view` serves (docs/viewer.md). The
+# module keeps emscripten's in-memory file system (FS), where the page puts an atlas's files.
 #   bash web/build.sh [OUT_DIR]        (default: build/web)
 # Exits 0 with a message, building nothing, when em++ is absent.
 set -euo pipefail
@@ -26,12 +27,16 @@ exports=_eodm_buffer,_eodm_open,_eodm_error,_eodm_dimension,_eodm_levels,_eodm_v
 exports=$exports,_eodm_leaf_count,_eodm_node_count,_eodm_byte_size,_eodm_distance_batch,_eodm_check_batch
 exports=$exports,_eodm_node_batch,_eodm_probe,_eodm_probe_code,_eodm_robot_load,_eodm_robot_dof
 exports=$exports,_eodm_robot_sphere_count,_eodm_robot_limit,_eodm_robot_joint_name,_eodm_robot_sphere_link
-exports=$exports,_eodm_robot_check,_eodm_box_count,_eodm_boxes,_eodm_rows_down,_malloc,_free
+exports=$exports,_eodm_robot_check,_eodm_box_count,_eodm_boxes,_eodm_rows_down,_eodm_signed_distance_batch
+exports=$exports,_eodm_first_contact,_eodm_atlas_open,_eodm_atlas_tile_count,_eodm_atlas_tile_file
+exports=$exports,_eodm_atlas_map,_eodm_tile_count,_eodm_tile_edge,_eodm_tile_halo
+exports=$exports,_eodm_tile_batch,_malloc,_free
 em++ -std=c++17 -O3 -Wall -Wextra -fexceptions \
   -Iformat/include -Iruntime/include -Iruntime/src -Irobot/include -isystem /usr/include/eigen3 \
   "${runtime_sources[@]}" \
   robot/src/robot_model.cpp robot/src/robot_model_bytes.cpp robot/src/sphere_check.cpp web/src/eodm_wasm.cpp \
-  -sEXPORTED_FUNCTIONS="[$exports]" -sEXPORTED_RUNTIME_METHODS='["UTF8ToString","HEAPU8","HEAPF64"]' \
+  -sEXPORTED_FUNCTIONS="[$exports]" \
+  -sEXPORTED_RUNTIME_METHODS='["UTF8ToString","stringToUTF8","lengthBytesUTF8","HEAPU8","HEAPF64","FS"]' -sFORCE_FILESYSTEM=1 \
   -sALLOW_MEMORY_GROWTH=1 -sMODULARIZE=1 -sEXPORT_NAME=createEodmModule -sENVIRONMENT=web \
   -o "$out/eodm_wasm.js"
 cp web/page/* "$out/"

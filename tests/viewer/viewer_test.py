@@ -4,7 +4,10 @@ map and a 3D map; for each, real mouse events place spheres at known points, and
 distance must equal the native runtime's (`eodmc query`) within 1e-9 and its status the query's;
 a screenshot of each view is saved; the page must make no request outside 127.0.0.1. MovingAI
 grids (one written here, and a shared city map when present) are read back from the canvas and
-must match their .map text with its first row on top, as `eodmc render` draws them.
+must match their .map text with its first row on top, as `eodmc render` draws them. The same
+maps as atlases (`eodmc atlas build`) are served as directories: the panel against `eodmc query
+DIR` (eodm::Atlas natively), the module's atlas against it at random points, the arm against
+`eodmc query --robot` on the single map of the same source.
 
     viewer_test.py EODMC WEB_DIR MAPS_DIR SCREENSHOT_DIR
 
@@ -13,6 +16,7 @@ websocket module or the WebAssembly module is missing."""
 import base64
 import json
 import os
+import random
 import shutil
 import signal
 import subprocess
@@ -169,7 +173,8 @@ ARM = {"joints": [0.3, -0.4, 0.0, -2.2, 0.0, 1.9, 0.7], "base": [32.0, 32.0, 0.0
 
 def check_arm(browser, map_path):
     """The arm at known joint values (set through the sliders): every sphere's status and
-    distance as `eodmc query --robot` gives them."""
+    distance as `eodmc query --robot` gives them (on a .eodm map: for an atlas, the single map of
+    the same source, whose answers the atlas's are)."""
     for j, v in enumerate(ARM["joints"]):
         browser.eval(f"(() => {{ const s = document.getElementById('joint-{j}'); s.value = '{v!r}';"
                      " s.dispatchEvent(new Event('input')); return true; })()")
@@ -190,6 +195,55 @@ def check_arm(browser, map_path):
     if got["first"] != (hits[0] if hits else -1):
         failures.append(f"arm: the page's first hit {got['first']}, eodmc query's {hits[:1]}")
     print(f"arm: {len(rows)} spheres, {len(hits)} not free, first hit {got['first']}")
+
+
+def check_answers(browser, map_path, name, count=1500):
+    """The module's answers at random spheres (uniform in the extent, and half of them on the
+    half-voxel grid, where the arithmetic is exact) against the native runtime's, `eodmc query
+    MAP_OR_DIR --signed` and `--closest`: every status equal, every distance and signed distance
+    within 1e-9 relative (the bit-for-bit ones counted)."""
+    info = browser.eval("window.eodmViewer.info()")
+    d, voxel = info["d"], info["voxel"]
+    rng = random.Random(7)
+    points, radii = [], []
+    for i in range(count):
+        for a in range(d):
+            lo, hi = info["lo"][a], info["hi"][a]
+            x = rng.uniform(lo, hi)
+            if i % 2:  # a voxel corner or centre
+                x = min(hi, lo + round((x - lo) / voxel * 2) * voxel / 2)
+            points.append(x)
+        radii.append(rng.uniform(0, 4 * voxel))
+    with tempfile.NamedTemporaryFile("w", suffix=".txt", delete=False) as q:
+        for i in range(count):
+            q.write(" ".join(repr(c) for c in points[d * i:d * i + d]) + f" {radii[i]!r}\n")
+    for metric_index, metric in enumerate(["l1", "euclidean"]):
+        # Infinite and NaN answers cross as text ("Infinity", "-Infinity", "NaN"), which float() reads.
+        got = browser.eval(f"(() => {{ const r = window.eodmViewer.answers({json.dumps(points)}, {json.dumps(radii)},"
+                           f" {metric_index}); const f = (v) => v.map((x) => (isFinite(x) ? x : String(x)));"
+                           " return {distance: f(r.distance), signed: f(r.signed), status: r.status}; })()")
+        got = {k: [float(x) for x in v] if k != "status" else v for k, v in got.items()}
+        rows = {}
+        for flag in ["--closest", "--signed"]:
+            out = subprocess.run([eodmc, "query", map_path, "--in", q.name, "--metric", metric, flag],
+                                 capture_output=True, text=True, check=True).stdout.splitlines()
+            rows[flag] = [dict(zip(out[0].split(","), line.split(","))) for line in out[1:]]
+        exact = {"distance": 0, "signed": 0}
+        for i in range(count):
+            for key, flag in [("distance", "--closest"), ("signed", "--signed")]:
+                want, have = float(rows[flag][i]["distance"]), got[key][i]
+                exact[key] += want == have
+                if not (want == have or abs(have - want) <= 1e-9 * max(1.0, abs(want))):
+                    failures.append(f"{name} {metric} at {points[d * i:d * i + d]}: the module's {key} is {have}, "
+                                    f"eodmc query {want}")
+            status = ["free", "collision", "outside"][got["status"][i]]
+            if status != rows["--closest"][i]["status"]:
+                failures.append(f"{name} {metric} at {points[d * i:d * i + d]} r {radii[i]}: the module says {status}, "
+                                f"eodmc query {rows['--closest'][i]['status']}")
+        inside = sum(1 for x in got["signed"] if x < 0)
+        print(f"{name} {metric}: {count} random spheres ({inside} centres inside obstacles), every status as eodmc "
+              f"query's; distances bit for bit {exact['distance']}, signed {exact['signed']} (the rest within 1e-9)")
+    os.unlink(q.name)
 
 
 def movingai_cells(path):
@@ -230,7 +284,9 @@ def check_orientation(browser, text_path, name):
         failures.append(f"{name}: the canvas agrees with the .map text (first row on top) on {share:.3f} of the cells")
 
 
-def check_map(map_path, shot_name, workdir, robot=False, text_path=None):
+def check_map(map_path, shot_name, workdir, robot=False, text_path=None, robot_map=None):
+    """One `eodmc view` of map_path (a .eodm map or an atlas directory) in a fresh browser; the
+    arm's answers are checked against robot_map (default map_path)."""
     args = [eodmc, "view", map_path, "--port", "0", "--web-dir", web_dir]
     if robot:
         args += ["--robot", PANDA, "--base", ",".join(map(repr, ARM["base"])), "--units-per-metre",
@@ -275,7 +331,12 @@ def check_map(map_path, shot_name, workdir, robot=False, text_path=None):
             check_signed_and_segment(browser, map_path, shot_name, metric, left, top)
         if robot:
             browser.wait_for("window.eodmViewer.arm() && window.eodmViewer.arm().result")
-            check_arm(browser, map_path)
+            check_arm(browser, robot_map or map_path)
+        if os.path.isdir(map_path):
+            tiles = browser.eval("window.eodmViewer.info().tiles")
+            if not tiles:
+                failures.append(f"{shot_name}: the page did not open {map_path} as an atlas")
+            check_answers(browser, map_path, shot_name)
         speed = browser.eval("document.getElementById('speed').textContent")
         print(f"{shot_name}: distance query {speed}")
         if shot_name.endswith(".png"):  # the docs' pictures; the grids read back are not kept
@@ -287,6 +348,31 @@ def check_map(map_path, shot_name, workdir, robot=False, text_path=None):
         if outside:
             failures.append(f"{shot_name}: requests outside 127.0.0.1: {outside}")
         print(f"{shot_name}: {len(browser.requests)} requests, all to 127.0.0.1" if not outside else "")
+    finally:
+        browser.close()
+        server.terminate()
+        server.wait()
+
+
+def check_damaged_atlas(atlas_dir, workdir):
+    """A tile changed on disk after `eodmc view` checked it (the server serves the file's pages as
+    they are now): the module's atlas refuses it when it maps the tiles, and the page says which."""
+    server = subprocess.Popen([eodmc, "view", atlas_dir, "--port", "0", "--web-dir", web_dir], stdout=subprocess.PIPE, text=True)
+    url = server.stdout.readline().split(" at ")[1].split(" ")[0]
+    tiles = sorted(os.listdir(os.path.join(atlas_dir, "tiles")))
+    with open(os.path.join(atlas_dir, "tiles", tiles[0]), "r+b") as f:  # the same size: only a byte differs
+        f.seek(-1, os.SEEK_END)
+        last = f.read(1)[0]
+        f.seek(-1, os.SEEK_END)
+        f.write(bytes([last ^ 0x5a]))
+    browser = Browser(os.path.join(workdir, "profile-damaged"))
+    try:
+        browser.call("Page.navigate", url=url)
+        browser.wait_for("window.eodmViewer && window.eodmViewer.ready")
+        shown = browser.eval("document.getElementById('error').hidden ? '' : document.getElementById('error').textContent")
+        if f"tiles/{tiles[0]}" not in shown or "content hash" not in shown or browser.eval("window.eodmViewer.info()"):
+            failures.append(f"a tile damaged after eodmc view started: the page shows {shown!r}")
+        print(f"a tile damaged after eodmc view checked it: the page says {shown!r}")
     finally:
         browser.close()
         server.terminate()
@@ -318,6 +404,16 @@ with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as work:
         subprocess.run([eodmc, "build", grid, "-o", compiled, "-q"], check=True)
         check_map(compiled, os.path.basename(grid), work, text_path=grid)
     check_map(rooms, "viewer_3d.png", work, robot=True)
+    # The same as atlases: maze-128 in 16 tiles, rooms-64 in 64 (each with the arm), the lopsided
+    # grid in 15, read back as its .map text.
+    for source, atlas, tile, halo in [("maze-128.lin", "maze-128.atlas", "32", "2"), ("rooms-64.lin", "rooms-64.atlas", "16", "2"),
+                                      (lopsided, "lopsided.atlas", "8", "1")]:
+        subprocess.run([eodmc, "atlas", "build", os.path.join(maps_dir, source), "-o", os.path.join(work, atlas),
+                        "--tile-size", tile, "--halo", halo, "-q"], check=True)
+    check_map(os.path.join(work, "maze-128.atlas"), "viewer_atlas_2d.png", work)
+    check_map(os.path.join(work, "lopsided.atlas"), "lopsided.atlas", work, text_path=lopsided)
+    check_map(os.path.join(work, "rooms-64.atlas"), "viewer_atlas_3d.png", work, robot=True, robot_map=rooms)
+    check_damaged_atlas(os.path.join(work, "maze-128.atlas"), work)
 
 for f in failures:
     print("FAIL:", f)

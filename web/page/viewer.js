@@ -2,7 +2,8 @@
 // the exact distance as a colour ramp, the stored nodes outlined; 3D maps as a movable slice),
 // or the signed distance (reds inside obstacles); a probe sphere placed with the mouse, or a
 // motion dragged as a segment, answered by the runtime itself compiled to WebAssembly
-// (web/src/eodm_wasm.cpp) on the same .eodm bytes the native library reads.
+// (web/src/eodm_wasm.cpp) on the same .eodm bytes the native library reads: a map, or an atlas
+// (eodm::Atlas over its manifest and every tile, in the module's in-memory file system).
 'use strict';
 
 const kStatus = ['free', 'collision', 'outside'];
@@ -59,6 +60,59 @@ function load(bytes, name) {
     showError(wasm.UTF8ToString(wasm._eodm_error()));
     return false;
   }
+  opened(name);
+  return true;
+}
+
+// A string for the module, in its memory (freed by the caller).
+function cString(text) {
+  const n = wasm.lengthBytesUTF8(text) + 1, at = wasm._malloc(n);
+  wasm.stringToUTF8(text, at, n);
+  return at;
+}
+
+// Opens the atlas eodmc view serves (atlas/: its manifest and the tiles it names): the files are
+// put in the module's in-memory file system in the atlas's layout, eodm::Atlas opens the manifest
+// and then maps and checks every tile; the files are removed once mapped (the module keeps its
+// own copy of each). False (and the message shown) when the runtime refuses a file.
+let atlasCount = 0;
+async function loadAtlas(name) {
+  const fetchBytes = async (path) => {
+    const r = await fetch(path);
+    if (!r.ok) throw new Error(`${path}: ${r.status} ${r.statusText}`);
+    return new Uint8Array(await r.arrayBuffer());
+  };
+  const dir = `/atlas-${++atlasCount}`;
+  wasm.FS.mkdir(dir);
+  wasm.FS.mkdir(`${dir}/tiles`);
+  wasm.FS.writeFile(`${dir}/manifest.eodm-atlas`, await fetchBytes('atlas/manifest.eodm-atlas'), { canOwn: true });
+  const at = cString(dir), status = wasm._eodm_atlas_open(at);
+  wasm._free(at);
+  if (status !== 0) {
+    wasm.FS.unlink(`${dir}/manifest.eodm-atlas`);
+    showError(wasm.UTF8ToString(wasm._eodm_error()));
+    return false;
+  }
+  const files = new Set();
+  for (let i = 0; i < wasm._eodm_atlas_tile_count(); ++i) files.add(wasm.UTF8ToString(wasm._eodm_atlas_tile_file(i)));
+  let k = 0;
+  for (const file of files) {
+    $('memory').textContent = `loading tile file ${++k} of ${files.size}`;
+    wasm.FS.writeFile(`${dir}/${file}`, await fetchBytes(`atlas/${file}`), { canOwn: true });
+  }
+  const mapped = wasm._eodm_atlas_map() === 0;
+  for (const file of files) wasm.FS.unlink(`${dir}/${file}`);
+  wasm.FS.unlink(`${dir}/manifest.eodm-atlas`);
+  if (!mapped) {
+    showError(wasm.UTF8ToString(wasm._eodm_error()));
+    return false;
+  }
+  opened(name, files.size);
+  return true;
+}
+
+// The open map's or atlas's properties, and the panel and the picture made anew for it.
+function opened(name, tileFiles = 0) {
   $('error').hidden = true;
   const d = wasm._eodm_dimension();
   info = {
@@ -67,13 +121,19 @@ function load(bytes, name) {
     hi: [0, 1, 2].map((a) => (a < d ? wasm._eodm_extent(a, 1) : 0)),
     leaves: wasm._eodm_leaf_count(), nodes: wasm._eodm_node_count(), bytes: wasm._eodm_byte_size(),
     rowsDown: wasm._eodm_rows_down() === 1,  // render's rule for which way the rows run
+    tiles: wasm._eodm_tile_count(),  // 0 for a map
   };
   $('title').textContent = name;
   $('map-name').textContent = name;
   $('dimension').textContent = `${d}D, levels ${info.levels}, voxel ${info.voxel}`;
   $('leaves').textContent = info.leaves.toLocaleString('en');
   $('nodes').textContent = info.nodes.toLocaleString('en');
-  $('memory').textContent = `${(info.bytes / 1024).toFixed(1)} KiB (the file, read in place)`;
+  $('memory').textContent = info.tiles ? `${(info.bytes / 1024).toFixed(1)} KiB (the tiles' maps, as the module holds them)`
+                                        : `${(info.bytes / 1024).toFixed(1)} KiB (the file, read in place)`;
+  $('tiles').hidden = $('tiles-label').hidden = !info.tiles;
+  if (info.tiles)
+    $('tiles').textContent = `${info.tiles} tiles (${tileFiles} files) of edge ${wasm._eodm_tile_edge()}, ` +
+                             `halo ${wasm._eodm_tile_halo()}`;
   $('slice-controls').hidden = d !== 3;
   $('orbit').hidden = d !== 3;
   if (arm && d !== 3) {  // the arm stands in 3D maps only
@@ -90,7 +150,6 @@ function load(bytes, name) {
   segment = null;
   $('segment-radius').value = String(2 * info.voxel);
   setFrame();
-  return true;
 }
 
 // The plane: the extent's rectangle across u (columns) and v (rows: up, or down where the map's
@@ -135,6 +194,11 @@ function draw() {
   else wasm._eodm_distance_batch(pts, n, dist, Number($('metric').value));
   wasm._eodm_node_batch(pts, n, node);
   const ds = heapF64(dist, n).slice(), nodes = heapF64(node, n).slice();
+  let tiles = null;  // an atlas's tile at each pixel, for its borders
+  if (info.tiles) {
+    wasm._eodm_tile_batch(pts, n, node);
+    tiles = heapF64(node, n).slice();
+  }
   [pts, dist, node].forEach((ptr) => wasm._free(ptr));
   let far = 0, deep = 0;
   for (const x of ds) if (isFinite(x)) far = Math.max(far, x), deep = Math.max(deep, -x);
@@ -148,6 +212,10 @@ function draw() {
     const edge = (col + 1 < frame.width && nodes[i + 1] !== nodes[i]) ||
                  (i + frame.width < n && nodes[i + frame.width] !== nodes[i]);
     if (edge && ds[i] !== 0) c = c.map((x) => x / 2 + 100);
+    // An atlas's tile border, brighter than a node's outline (obstacles stay black).
+    const border = tiles && ((col + 1 < frame.width && tiles[i + 1] !== tiles[i]) ||
+                             (i + frame.width < n && tiles[i + frame.width] !== tiles[i]));
+    if (border && ds[i] !== 0) c = c.map((x) => x / 4 + 190);
     image.data.set([c[0], c[1], c[2], 255], 4 * i);
   }
   base = image;
@@ -417,19 +485,42 @@ function measure() {
       (there ? `, ${there.toFixed(0)} ns native (${(here / there).toFixed(2)}x)` : '') + `, ${n} points`;
 }
 
+// The module's answers at n spheres (points: n * d coordinates; radii: n), in one metric, as
+// plain arrays: distance, signed distance and check's status (0 free, 1 collision, 2 outside).
+function answers(points, radii, metric) {
+  const n = radii.length, at = doubles(points.length), r = doubles(n), dist = doubles(n), signed = doubles(n);
+  const codes = wasm._malloc(n);
+  heapF64(at, points.length).set(points);
+  heapF64(r, n).set(radii);
+  wasm._eodm_distance_batch(at, n, dist, metric);
+  wasm._eodm_signed_distance_batch(at, n, signed, metric);
+  wasm._eodm_check_batch(at, r, n, codes, metric);
+  const result = { distance: Array.from(heapF64(dist, n)), signed: Array.from(heapF64(signed, n)),
+                   status: Array.from(wasm.HEAPU8.subarray(codes, codes + n)) };
+  [at, r, dist, signed, codes].forEach((p) => wasm._free(p));
+  return result;
+}
+
 orbitControls(() => info && redraw());
 
 async function start() {
   wasm = await createEodmModule();
   native = await fetch('native.json').then((r) => (r.ok ? r.json() : null)).catch(() => null);
   if (native) points = new Float64Array(await (await fetch('points.bin')).arrayBuffer());
-  const r = await fetch('map.eodm');
-  if (r.ok && load(new Uint8Array(await r.arrayBuffer()), native ? native.map : 'map.eodm')) {
+  let ok = false;
+  if (native && native.atlas) {
+    ok = await loadAtlas(native.map);
+  } else {
+    const r = await fetch('map.eodm');
+    ok = r.ok && load(new Uint8Array(await r.arrayBuffer()), native ? native.map : 'map.eodm');
+  }
+  if (ok) {
     measure();
     await loadArm();
   }
-  // For the test (tests/viewer/viewer_test.py): the sphere as the page holds it, in full precision.
+  // For the test (tests/viewer/viewer_test.py): the sphere as the page holds it, in full
+  // precision, and the module's answers at any points.
   window.eodmViewer = { info: () => info, sphere: () => sphere, segment: () => segment, arm: () => arm, pixelOf, worldOf,
-                        ready: true };
+                        answers, ready: true };
 }
 start().catch((e) => showError(String(e)));

@@ -1,16 +1,20 @@
 // The runtime in the browser: eodm::Map::view over the bytes the page copied into the module's
-// memory, the queries the viewer asks, and eodm::robot's arm (its kinematics and sphere checks,
-// without the URDF reader), as plain C functions the page calls through emscripten's exports
-// (web/page/viewer.js). The runtime's and the robot's own sources are compiled unchanged
-// (web/build.sh); this file only adapts their interface to numbers.
+// memory, or eodm::Atlas over the manifest and tiles the page wrote into the module's file system
+// (emscripten's in-memory one), the queries the viewer asks, and eodm::robot's arm (its kinematics
+// and sphere checks, without the URDF reader), as plain C functions the page calls through
+// emscripten's exports (web/page/viewer.js). The runtime's and the robot's own sources are
+// compiled unchanged (web/build.sh); this file only adapts their interface to numbers.
 #include <emscripten/emscripten.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "eodm/atlas.hpp"
+#include "eodm/atlas_format.hpp"
 #include "eodm/eodm.hpp"
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
@@ -20,20 +24,107 @@
 
 namespace {
 
+// What the page has open: a map over bytes it copied in, or an atlas.
 struct Loaded {
-  void* bytes = nullptr;  // 64-byte aligned, owned
+  void* bytes = nullptr;  // a map's bytes: 64-byte aligned, owned
   std::unique_ptr<eodm::Map> map;
+  std::unique_ptr<eodm::Atlas> atlas;
+  std::vector<double> nodeBase;  // an atlas's: each tile's first node number, for the outlines
   ~Loaded() { std::free(bytes); }
 };
 
-std::unique_ptr<Loaded> loaded;   // the open map
-std::unique_ptr<Loaded> pending;  // bytes being loaded: they replace `loaded` only once they open
+std::unique_ptr<Loaded> loaded;   // the open map or atlas
+std::unique_ptr<Loaded> pending;  // one being loaded: it replaces `loaded` only once it opens
 std::string lastError;
 std::string probeCode;  // the last probe's node, by its locational code
+std::string tileFile;   // the last eodm_atlas_tile_file's answer
 std::unique_ptr<eodm::robot::RobotModel> robot;  // from the bytes eodmc view serves (RobotModel::toBytes)
 eodm::robot::RobotPose pose;
 
 eodm::Metric metricOf(int m) { return m == 1 ? eodm::Metric::Euclidean : eodm::Metric::L1; }
+
+// A call of the same name on the open map or atlas, which answer alike (eodm/atlas.hpp).
+template <class F>
+auto on(F&& f) {
+  return loaded->atlas ? f(*loaded->atlas) : f(*loaded->map);
+}
+
+// Where an atlas's lookups meet a map's: the tiles share the atlas's dimension and levels, so any
+// one of them names a node by its locational code and says which way a grid's rows run.
+const eodm::Map& someMap() { return loaded->atlas ? loaded->atlas->tileMap(0) : *loaded->map; }
+
+// The tile whose cube holds p (as eodmc render outlines an atlas), -1 past the tile grid.
+int64_t tileOf(const eodm::Atlas& atlas, const double* p) {
+  const eodm::format::AtlasHeader& h = atlas.header();
+  int64_t tile = 0;
+  for (int a = atlas.dimension() - 1; a >= 0; --a) {
+    const double v = (p[a] - atlas.origin()[a]) / atlas.voxelSize();
+    if (!(v >= 0 && v < static_cast<double>(int64_t{1} << h.levels))) return -1;
+    const int64_t cell = (static_cast<int64_t>(v) >> h.tileLevels) - int64_t{h.tileLo[a]};
+    if (cell < 0 || cell >= int64_t{h.tileDims[a]}) return -1;
+    tile = tile * h.tileDims[a] + cell;
+  }
+  return tile;
+}
+
+// A map's obstacle boxes in world coordinates, lo[d] then hi[d] each, clipped to the voxel box
+// [clipLo, clipHi) (boxes left empty by it dropped), read from the Boxes section the open map
+// validated (format.hpp).
+void appendBoxes(const eodm::Map& m, const int64_t* clipLo, const int64_t* clipHi, std::vector<double>& out) {
+  const eodm::format::Header& h = m.header();
+  const int d = m.dimension();
+  const eodm::format::SectionEntry& s = h.sections[static_cast<uint32_t>(eodm::format::SectionId::Boxes) - 1];
+  const int32_t* boxes = reinterpret_cast<const int32_t*>(static_cast<const char*>(m.data()) + s.offset);
+  for (uint64_t i = 0; i < h.boxCount; ++i) {
+    int64_t lo[3], hi[3];
+    bool empty = false;
+    for (int a = 0; a < d; ++a) {
+      lo[a] = std::max<int64_t>(boxes[2 * d * i + a], clipLo[a]);
+      hi[a] = std::min<int64_t>(boxes[2 * d * i + d + a], clipHi[a]);
+      empty |= lo[a] >= hi[a];
+    }
+    if (empty) continue;
+    for (int a = 0; a < d; ++a) out.push_back(m.origin()[a] + static_cast<double>(lo[a]) * m.voxelSize());
+    for (int a = 0; a < d; ++a) out.push_back(m.origin()[a] + static_cast<double>(hi[a]) * m.voxelSize());
+  }
+}
+
+// The boxes the 3D view draws: a map's, or each atlas tile's own (its cube, the first and last
+// along an axis reaching on to the world's edge, docs/atlas.md "Tiles"): a tile's map also holds
+// its halo's obstacles, which its neighbours own.
+std::vector<double> obstacleBoxes() {
+  std::vector<double> out;
+  const int64_t none[3] = {INT64_MIN, INT64_MIN, INT64_MIN}, all[3] = {INT64_MAX, INT64_MAX, INT64_MAX};
+  if (!loaded->atlas) {
+    appendBoxes(*loaded->map, none, all, out);
+    return out;
+  }
+  const eodm::Atlas& atlas = *loaded->atlas;
+  const eodm::format::AtlasHeader& h = atlas.header();
+  const int64_t edge = int64_t{1} << h.tileLevels;
+  for (size_t i = 0; i < atlas.tileCount(); ++i) {
+    const eodm::format::TileRecord& r = atlas.tile(i);
+    if (!(r.flags & eodm::format::kTileHasObstacles)) continue;
+    int64_t lo[3], hi[3];
+    for (int a = 0; a < atlas.dimension(); ++a) {
+      lo[a] = r.index[a] == h.tileLo[a] ? INT64_MIN : r.index[a] * edge;
+      hi[a] = r.index[a] + 1 == h.tileLo[a] + h.tileDims[a] ? INT64_MAX : (r.index[a] + 1) * edge;
+    }
+    appendBoxes(atlas.tileMap(i), lo, hi, out);
+  }
+  return out;
+}
+
+std::vector<double> boxes;  // obstacleBoxes() of the open map or atlas, for eodm_boxes
+
+// A map's leaves, nodes and bytes; an atlas's summed over its tiles, as the module holds them.
+template <class Count>
+double summed(Count count) {
+  if (!loaded->atlas) return static_cast<double>(count(*loaded->map));
+  double total = 0;
+  for (size_t i = 0; i < loaded->atlas->tileCount(); ++i) total += static_cast<double>(count(loaded->atlas->tileMap(i)));
+  return total;
+}
 
 }  // namespace
 
@@ -56,6 +147,7 @@ EMSCRIPTEN_KEEPALIVE int eodm_open(size_t n, int full) {
     eodm::OpenOptions options{full ? eodm::Verify::Full : eodm::Verify::Header, "map"};
     pending->map = std::make_unique<eodm::Map>(eodm::Map::view(pending->bytes, n, options));
     loaded = std::move(pending);
+    boxes.clear();
     return 0;
   } catch (const eodm::Error& e) {
     lastError = e.what();
@@ -66,87 +158,152 @@ EMSCRIPTEN_KEEPALIVE int eodm_open(size_t n, int full) {
 
 EMSCRIPTEN_KEEPALIVE const char* eodm_error() { return lastError.c_str(); }
 
-EMSCRIPTEN_KEEPALIVE int eodm_dimension() { return loaded->map->dimension(); }
-EMSCRIPTEN_KEEPALIVE int eodm_levels() { return loaded->map->levels(); }
-EMSCRIPTEN_KEEPALIVE double eodm_voxel_size() { return loaded->map->voxelSize(); }
-EMSCRIPTEN_KEEPALIVE double eodm_origin(int axis) { return loaded->map->origin()[axis]; }
+// An atlas: the page writes DIR/manifest.eodm-atlas into the module's file system and opens it
+// here (Atlas::open: the manifest checked, no tile), writes the tile files it names
+// (eodm_atlas_tile_file) into DIR, then maps them all (eodm_atlas_map). 0, or -1 with the
+// runtime's message in eodm_error(); the open map or atlas is kept until eodm_atlas_map succeeds.
+EMSCRIPTEN_KEEPALIVE int eodm_atlas_open(const char* dir) {
+  try {
+    pending = std::make_unique<Loaded>();
+    pending->atlas = std::make_unique<eodm::Atlas>(eodm::Atlas::open(dir));
+    return 0;
+  } catch (const eodm::Error& e) {
+    lastError = e.what();
+    pending.reset();
+    return -1;
+  }
+}
+EMSCRIPTEN_KEEPALIVE int eodm_atlas_tile_count() { return static_cast<int>(pending->atlas->tileCount()); }
+// Tile i's file in the directory, "tiles/<hash>.eodm" (Atlas::tilePath).
+EMSCRIPTEN_KEEPALIVE const char* eodm_atlas_tile_file(int i) {
+  const std::string path = pending->atlas->tilePath(static_cast<size_t>(i));
+  tileFile = path.substr(path.rfind('/', path.rfind('/') - 1) + 1);
+  return tileFile.c_str();
+}
+// Every tile mapped now and checked as the atlas checks it (its size, content hash and frame
+// against its record): a bad tile is refused here, and no query meets one later. The files may
+// then be removed: Map::open read each into the module's memory (runtime/src/map_open.cpp).
+EMSCRIPTEN_KEEPALIVE int eodm_atlas_map() {
+  try {
+    const eodm::Atlas& atlas = *pending->atlas;
+    double nodes = 0;
+    for (size_t i = 0; i < atlas.tileCount(); ++i) {
+      pending->nodeBase.push_back(nodes);
+      nodes += static_cast<double>(atlas.tileMap(i).nodeCount());
+    }
+    loaded = std::move(pending);
+    boxes.clear();
+    return 0;
+  } catch (const eodm::Error& e) {
+    lastError = e.what();
+    pending.reset();
+    return -1;
+  }
+}
+
+EMSCRIPTEN_KEEPALIVE int eodm_dimension() { return on([](const auto& m) { return m.dimension(); }); }
+EMSCRIPTEN_KEEPALIVE int eodm_levels() { return on([](const auto& m) { return m.levels(); }); }
+EMSCRIPTEN_KEEPALIVE double eodm_voxel_size() { return on([](const auto& m) { return m.voxelSize(); }); }
+EMSCRIPTEN_KEEPALIVE double eodm_origin(int axis) { return on([&](const auto& m) { return m.origin()[axis]; }); }
 EMSCRIPTEN_KEEPALIVE double eodm_extent(int axis, int high) {
   double lo[3], hi[3];
-  loaded->map->extent(lo, hi);
+  on([&](const auto& m) { m.extent(lo, hi); return 0; });
   return high ? hi[axis] : lo[axis];
 }
 // 1 when the picture's top row is the map's lowest y (format::pictureRowsDown, as eodmc render).
-EMSCRIPTEN_KEEPALIVE int eodm_rows_down() { return eodm::format::pictureRowsDown(loaded->map->header()) ? 1 : 0; }
-EMSCRIPTEN_KEEPALIVE double eodm_leaf_count() { return static_cast<double>(loaded->map->leafCount()); }
-EMSCRIPTEN_KEEPALIVE double eodm_node_count() { return static_cast<double>(loaded->map->nodeCount()); }
-EMSCRIPTEN_KEEPALIVE double eodm_byte_size() { return static_cast<double>(loaded->map->byteSize()); }
+EMSCRIPTEN_KEEPALIVE int eodm_rows_down() { return eodm::format::pictureRowsDown(someMap().header()) ? 1 : 0; }
+EMSCRIPTEN_KEEPALIVE double eodm_leaf_count() { return summed([](const eodm::Map& m) { return m.leafCount(); }); }
+EMSCRIPTEN_KEEPALIVE double eodm_node_count() { return summed([](const eodm::Map& m) { return m.nodeCount(); }); }
+EMSCRIPTEN_KEEPALIVE double eodm_byte_size() { return summed([](const eodm::Map& m) { return m.byteSize(); }); }
+// The atlas's tiles (0 for a map), their edge and halo in world units.
+EMSCRIPTEN_KEEPALIVE int eodm_tile_count() { return loaded->atlas ? static_cast<int>(loaded->atlas->tileCount()) : 0; }
+EMSCRIPTEN_KEEPALIVE double eodm_tile_edge() {
+  return loaded->atlas ? static_cast<double>(uint64_t{1} << loaded->atlas->header().tileLevels) * loaded->atlas->voxelSize() : 0;
+}
+EMSCRIPTEN_KEEPALIVE double eodm_tile_halo() {
+  return loaded->atlas ? loaded->atlas->header().halo * loaded->atlas->voxelSize() : 0;
+}
 
 // Batches over n points of dimension() coordinates: the page's drawing and its timing.
 EMSCRIPTEN_KEEPALIVE void eodm_distance_batch(const double* points, int n, double* out, int metric) {
-  loaded->map->distance(points, static_cast<size_t>(n), out, metricOf(metric));
+  on([&](const auto& m) { m.distance(points, static_cast<size_t>(n), out, metricOf(metric)); return 0; });
 }
 // The signed distance (docs/math.md §10): negative inside obstacles.
 EMSCRIPTEN_KEEPALIVE void eodm_signed_distance_batch(const double* points, int n, double* out, int metric) {
-  loaded->map->signedDistance(points, static_cast<size_t>(n), out, metricOf(metric));
+  on([&](const auto& m) { m.signedDistance(points, static_cast<size_t>(n), out, metricOf(metric)); return 0; });
 }
 // A sphere of `radius` swept from a to b (docs/math.md §11): status (0 free, 1 collision, 2
 // outside), and in *t the first contact, or where the segment leaves the map (NaN when free).
 EMSCRIPTEN_KEEPALIVE int eodm_first_contact(const double* a, const double* b, double radius, int metric, double* t) {
-  const eodm::Motion m = loaded->map->firstContact(a, b, radius, metricOf(metric));
+  const eodm::Motion m = on([&](const auto& s) { return s.firstContact(a, b, radius, metricOf(metric)); });
   *t = m.t;
   return static_cast<int>(m.status);
 }
 EMSCRIPTEN_KEEPALIVE void eodm_check_batch(const double* points, const double* radii, int n, uint8_t* out, int metric) {
   static_assert(sizeof(eodm::Status) == 1);
-  loaded->map->check(points, radii, static_cast<size_t>(n), reinterpret_cast<eodm::Status*>(out), metricOf(metric));
+  on([&](const auto& m) {
+    m.check(points, radii, static_cast<size_t>(n), reinterpret_cast<eodm::Status*>(out), metricOf(metric));
+    return 0;
+  });
 }
-// The stored node holding each point (as a double: indices stay below 2^53), -1 outside.
+// The stored node holding each point (as a double: indices stay below 2^53), -1 outside; in an
+// atlas a node of the tile holding the point, numbered after the nodes of the tiles before it.
 EMSCRIPTEN_KEEPALIVE void eodm_node_batch(const double* points, int n, double* out) {
-  const int d = loaded->map->dimension();
+  const int d = eodm_dimension();
   for (int i = 0; i < n; ++i) {
-    const uint64_t node = loaded->map->nodeAt(points + d * i);
-    out[i] = node == eodm::Map::kNoNode ? -1.0 : static_cast<double>(node);
+    const double* p = points + d * i;
+    const int64_t tile = loaded->atlas ? tileOf(*loaded->atlas, p) : 0;
+    const uint64_t node = tile < 0 ? eodm::Map::kNoNode
+                          : loaded->atlas ? loaded->atlas->tileMap(static_cast<size_t>(tile)).nodeAt(p)
+                                          : loaded->map->nodeAt(p);
+    out[i] = node == eodm::Map::kNoNode ? -1.0 : (loaded->atlas ? loaded->nodeBase[tile] : 0.0) + static_cast<double>(node);
   }
+}
+// The atlas tile whose cube holds each point (-1 past the grid; 0 everywhere in a map): the
+// tiles' borders, which the page outlines.
+EMSCRIPTEN_KEEPALIVE void eodm_tile_batch(const double* points, int n, double* out) {
+  const int d = eodm_dimension();
+  for (int i = 0; i < n; ++i) out[i] = loaded->atlas ? static_cast<double>(tileOf(*loaded->atlas, points + d * i)) : 0.0;
 }
 
 // The obstacle boxes, for the 3D view: their count, and each box's world corners (lo[d], hi[d])
-// into out, read from the Boxes section the open map validated (format.hpp).
-EMSCRIPTEN_KEEPALIVE int eodm_box_count() { return static_cast<int>(loaded->map->header().boxCount); }
+// into out.
+EMSCRIPTEN_KEEPALIVE int eodm_box_count() {
+  if (boxes.empty()) boxes = obstacleBoxes();
+  return static_cast<int>(boxes.size() / (2 * eodm_dimension()));
+}
 EMSCRIPTEN_KEEPALIVE void eodm_boxes(double* out) {
-  const eodm::Map& m = *loaded->map;
-  const eodm::format::Header& h = m.header();
-  const int d = m.dimension();
-  const eodm::format::SectionEntry& s = h.sections[static_cast<uint32_t>(eodm::format::SectionId::Boxes) - 1];
-  const int32_t* boxes = reinterpret_cast<const int32_t*>(static_cast<const char*>(m.data()) + s.offset);
-  for (uint64_t i = 0; i < h.boxCount; ++i)
-    for (int k = 0; k < 2 * d; ++k) out[2 * d * i + k] = m.origin()[k % d] + boxes[2 * d * i + k] * m.voxelSize();
+  if (boxes.empty()) boxes = obstacleBoxes();
+  std::copy(boxes.begin(), boxes.end(), out);
 }
 
 // The sphere of the panel: status (0 free, 1 collision, 2 outside), then closest() into out:
 // distance, depth, the nearest point (3 values), the node's world box (lo[3], hi[3]); the
-// node's locational code then in eodm_probe_code().
+// node's locational code then in eodm_probe_code(). An atlas's node is its tile's, or the
+// neighbouring tile's black voxel at the nearest point (Atlas::closest).
 EMSCRIPTEN_KEEPALIVE int eodm_probe(const double* centre, double radius, int metric, double* out) {
-  const eodm::Map& m = *loaded->map;
-  const eodm::Status s = m.check(centre, radius, metricOf(metric));
-  const eodm::Hit h = m.closest(centre, metricOf(metric));
-  out[0] = h.distance;
-  out[1] = h.depth;
-  for (int a = 0; a < 3; ++a) out[2 + a] = h.point[a];
-  probeCode = h.found() ? m.locationalCode(h.morton, h.depth) : "";
-  if (h.found()) {
-    // The node's voxel box from its Morton code and depth.
-    const int d = m.dimension();
-    uint32_t base[3] = {0, 0, 0};
-    if (d == 2) eodm::morton::decode<2>(h.morton, base);
-    else eodm::morton::decode<3>(h.morton, base);
-    const double size = static_cast<double>(uint64_t{1} << (m.levels() - h.depth));
-    for (int a = 0; a < 3; ++a) {
-      const double lo = a < d ? m.origin()[a] + base[a] * m.voxelSize() : 0;
-      out[5 + a] = lo;
-      out[8 + a] = a < d ? lo + size * m.voxelSize() : 0;
+  return on([&](const auto& m) {
+    const eodm::Status s = m.check(centre, radius, metricOf(metric));
+    const eodm::Hit h = m.closest(centre, metricOf(metric));
+    out[0] = h.distance;
+    out[1] = h.depth;
+    for (int a = 0; a < 3; ++a) out[2 + a] = h.point[a];
+    probeCode = h.found() ? someMap().locationalCode(h.morton, h.depth) : "";
+    if (h.found()) {
+      // The node's voxel box from its Morton code and depth.
+      const int d = m.dimension();
+      uint32_t base[3] = {0, 0, 0};
+      if (d == 2) eodm::morton::decode<2>(h.morton, base);
+      else eodm::morton::decode<3>(h.morton, base);
+      const double size = static_cast<double>(uint64_t{1} << (m.levels() - h.depth));
+      for (int a = 0; a < 3; ++a) {
+        const double lo = a < d ? m.origin()[a] + base[a] * m.voxelSize() : 0;
+        out[5 + a] = lo;
+        out[8 + a] = a < d ? lo + size * m.voxelSize() : 0;
+      }
     }
-  }
-  return static_cast<int>(s);
+    return static_cast<int>(s);
+  });
 }
 
 // The thesis' name of the last probe's node ("" when it found none).
@@ -184,7 +341,7 @@ EMSCRIPTEN_KEEPALIVE int eodm_robot_check(const double* q, const double* base, d
   placement.unitsPerMetre = unitsPerMetre;
   robot->pose(q, placement, pose);
   std::vector<eodm::robot::SphereCheck> checks(pose.size());
-  eodm::robot::checkSpheres(*loaded->map, pose, checks.data(), eodm::robot::SphereRule::Exact);
+  on([&](const auto& m) { return eodm::robot::checkSpheres(m, pose, checks.data(), eodm::robot::SphereRule::Exact); });
   int first = -1;
   for (size_t i = 0; i < pose.size(); ++i) {
     for (int a = 0; a < 3; ++a) out[5 * i + a] = pose.centres[i][a];
@@ -195,7 +352,7 @@ EMSCRIPTEN_KEEPALIVE int eodm_robot_check(const double* q, const double* base, d
     if (first < 0 && st != eodm::robot::SphereStatus::Free) first = static_cast<int>(i);
   }
   return first;
-} catch (const std::exception& e) {  // a 2D map, say: the arm needs a 3D one
+} catch (const std::exception& e) {  // a 2D map or atlas, say: the arm needs a 3D one
   lastError = e.what();
   return -2;
 }

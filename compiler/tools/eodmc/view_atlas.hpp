@@ -5,8 +5,10 @@
 // manifest as Atlas::open does, each tile as the atlas maps it (its size, content hash and frame
 // against its record) and as Verify::Full does, with --full also rebuilt. A file that resolves
 // out of the directory (a symbolic link to elsewhere) is refused, and so is anything that is not
-// a regular file (eodm/regular_file.hpp). The bytes served are the ones checked: views into the
-// atlas's own mappings, which stay mapped (no cap) while it serves.
+// a regular file (eodm/regular_file.hpp). The bytes served are views into the mappings the checks
+// read, which stay mapped (no cap) while it serves: a file swapped for another by a rename is not
+// seen; one rewritten in place (eodmc never does, docs/atlas.md) is refused by the page's module,
+// which checks every tile's hash again.
 #pragma once
 
 #include <cstdint>
