@@ -225,6 +225,16 @@ TEST_F(RobotCli, AnAtlasChecksSpheresAsTheSingleMap) {
     EXPECT_GT(notFree, 0u);
     EXPECT_LT(notFree, spheres);
     std::printf("%s: %zu spheres, %zu not free, %zu distances bit for bit\n", tiling, spheres, notFree, exact);
+    // eodmc query DIR --robot writes the single map's rows, with --first-hit too.
+    for (const char* extra : {"", " --first-hit", " --conservative"}) {
+      const fs::path want = scratch_ / "want.csv", got = scratch_ / "got.csv";
+      const RunResult a = query(robotArgs() + extra + " --out " + quote(want.string()));
+      const RunResult b = scratch_.eodmc("query " + quote(dir.string()) + " " + robotArgs() + extra + " --out " +
+                                         quote(got.string()));
+      ASSERT_EQ(a.status, 0) << a.err;
+      ASSERT_EQ(b.status, 0) << b.err;
+      EXPECT_EQ(eodm::test::slurpFile(got), eodm::test::slurpFile(want)) << extra;
+    }
   }
   std::ofstream(scratch_ / "flat.lin") << "4\n16 16 0\n2301 4\n";
   const fs::path flat = scratch_ / "flat.atlas";

@@ -250,11 +250,17 @@ int runSegmentQuery(const Target& map, const QueryArgs& o, eodm::Metric metric) 
 
 // An atlas directory: the spheres of --in answered by eodm::Atlas, the CSV of a map's.
 int runAtlasDirectoryQuery(const QueryArgs& o) {
-  const char* unsupported = o.random ? "--random" : !o.robot.urdf.empty() ? "--robot"
-                            : o.closestPoint ? "--closest-point" : o.firstHit ? "--first-hit" : nullptr;
+  if (!o.robot.urdf.empty()) {
+#ifdef EODMC_WITH_ROBOT
+    return runRobotQuery(eodm::Atlas::open(o.map), o.map, o.robot, o.out, o.firstHit);
+#else
+    throw std::runtime_error("--robot: this eodmc was built without eodm::robot (urdfdom or Eigen was not found)");
+#endif
+  }
+  const char* unsupported = o.random ? "--random" : o.closestPoint ? "--closest-point" : o.firstHit ? "--first-hit" : nullptr;
   if (unsupported)
-    throw std::runtime_error(o.map + ": an atlas directory answers --in [--closest|--signed] [--metric] or --segments; " +
-                             std::string(unsupported) + " needs a .eodm map");
+    throw std::runtime_error(o.map + ": an atlas directory answers --in [--closest|--signed] [--metric], --segments or "
+                             "--robot; " + std::string(unsupported) + " needs a .eodm map");
   if (!o.segments.empty())
     return runSegmentQuery(eodm::Atlas::open(o.map), o, o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1);
   AtlasQueryArgs args;

@@ -92,8 +92,12 @@ void printSummary(const RobotSummary& s, const robot::RobotModel& model) {
 
 }  // namespace
 
-int runRobotQuery(const eodm::Map& map, const std::string& mapName, const RobotQueryArgs& args,
-                  const std::string& outPath, bool firstHit) {
+namespace {
+
+// One run over a Map or an Atlas: both answer checkSphere exactly.
+template <class World>
+int robotQuery(const World& map, const std::string& mapName, const RobotQueryArgs& args, const std::string& outPath,
+               bool firstHit) {
   if (map.dimension() != 3)
     throw std::runtime_error(mapName + ": --robot needs a 3D map; this one is " + std::to_string(map.dimension()) + "D");
   const robot::RobotModel model = robot::RobotModel::load(args.urdf);
@@ -123,6 +127,18 @@ int runRobotQuery(const eodm::Map& map, const std::string& mapName, const RobotQ
   out.commit();
   printSummary(summary, model);
   return 0;
+}
+
+}  // namespace
+
+int runRobotQuery(const eodm::Map& map, const std::string& mapName, const RobotQueryArgs& args,
+                  const std::string& outPath, bool firstHit) {
+  return robotQuery(map, mapName, args, outPath, firstHit);
+}
+
+int runRobotQuery(const eodm::Atlas& atlas, const std::string& atlasName, const RobotQueryArgs& args,
+                  const std::string& outPath, bool firstHit) {
+  return robotQuery(atlas, atlasName, args, outPath, firstHit);
 }
 
 }  // namespace eodmc::cli

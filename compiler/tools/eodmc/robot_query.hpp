@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "eodm/atlas.hpp"
 #include "eodm/eodm.hpp"
 
 namespace eodmc::cli {
@@ -24,6 +25,9 @@ struct RobotQueryArgs {
 // sphere to `out` ("-" for stdout) and the summary to stderr. With firstHit, stops after the
 // first sphere that is not free. Returns the exit status; throws on any error.
 int runRobotQuery(const eodm::Map& map, const std::string& mapName, const RobotQueryArgs& args,
+                  const std::string& out, bool firstHit);
+// The same against an atlas directory, whose answers are the single map's (docs/atlas.md).
+int runRobotQuery(const eodm::Atlas& atlas, const std::string& atlasName, const RobotQueryArgs& args,
                   const std::string& out, bool firstHit);
 
 }  // namespace eodmc::cli
