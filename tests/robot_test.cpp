@@ -408,6 +408,22 @@ TestMap randomMap(int levels, int count, uint32_t maxSide, std::mt19937& rng) {
   return {std::move(boxes), std::move(bytes), std::move(map)};
 }
 
+// A 64^3 world of one box [lo, hi) voxels.
+TestMap oneBoxMap(const uint32_t* lo, const uint32_t* hi) {
+  eodmc::NodeList list;
+  list.dimension = 3;
+  list.levels = 6;
+  eodm::test::addBox(list, lo, hi);
+  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
+  eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  eodm::test::OracleBox box{};
+  for (int a = 0; a < 3; ++a) box.lo[a] = lo[a], box.hi[a] = hi[a];
+  return {{box}, std::move(bytes), std::move(map)};
+}
+
+// A pose of the Panda's arm reaching forward and down, for the tests at a wall and a face.
+const std::vector<double> kReachingPose = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+
 double l1Oracle(const std::vector<eodm::test::OracleBox>& boxes, const double* p) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& b : boxes) best = std::min(best, eodm::test::l1ToBox(p, b, 3));
@@ -772,15 +788,11 @@ TEST(SphereCheck, ASphereExactlyTouchingCollides) {
 // c = tolerance / 2, and is free for c = 2 tolerance (every other sphere is farther).
 TEST(MotionCheck, AStillMotionWithinTheToleranceCollides) {
   SKIP_WITHOUT_PANDA();
-  eodmc::NodeList list;
-  list.dimension = 3;
-  list.levels = 6;
   const uint32_t lo[3] = {40, 0, 0}, hi[3] = {48, 64, 64};  // a wall: the distance is 40 - x
-  eodm::test::addBox(list, lo, hi);
-  eodmc::AlignedBytes bytes = eodmc::serialize(eodmc::buildEodm(list));
-  const eodm::Map map = eodm::Map::view(bytes.data(), bytes.size());
+  const TestMap wall = oneBoxMap(lo, hi);
+  const eodm::Map& map = wall.map;
   const RobotModel m = RobotModel::load(kPanda.string());
-  const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.1, 1.5, 0.7};
+  const std::vector<double>& q = kReachingPose;
   RobotPlacement placement;
   placement.unitsPerMetre = 20;
   const double tolerance = 1e-4 * placement.unitsPerMetre;
@@ -801,6 +813,47 @@ TEST(MotionCheck, AStillMotionWithinTheToleranceCollides) {
       EXPECT_EQ(got.t, 0.0);
     }
   }
+}
+
+// At the map's face: a body whose ball (or whose spheres) reaches past the extent while every
+// centre is inside is not Outside, and a centre a hair outside is, still or moving; motions
+// along the face never miss what 1 mm samples find.
+TEST(MotionCheck, ACentrePastTheFaceIsOutsideAndABallPastItIsNot) {
+  SKIP_WITHOUT_PANDA();
+  const uint32_t lo[3] = {0, 0, 0}, hi[3] = {64, 64, 2};  // a floor; everything else free
+  const TestMap floor = oneBoxMap(lo, hi);
+  const eodm::Map& map = floor.map;
+  const RobotModel m = RobotModel::load(kPanda.string());
+  const std::vector<double>& q = kReachingPose;
+  RobotPlacement placement;
+  placement.unitsPerMetre = 20;
+  placement.base = Eigen::Translation3d(32, 32, 20) * Eigen::Isometry3d::Identity();
+  const RobotPose pose = m.pose(q, placement);
+  double farthest = -1e300;  // the largest x of a centre at this base
+  for (size_t i = 0; i < pose.size(); ++i) farthest = std::max(farthest, pose.centres[i].x());
+  const double tolerance = 1e-4 * placement.unitsPerMetre;  // a centre this near the face is leaving
+  for (const double past : {-3 * tolerance, 1e-3}) {
+    RobotPlacement moved = placement;
+    moved.base = Eigen::Translation3d(32 + 64 - farthest + past, 32, 20) * Eigen::Isometry3d::Identity();
+    const eodm::robot::MotionCheck still = eodm::robot::checkMotion(map, m, moved, q, q);
+    EXPECT_EQ(still.status, past > 0 ? eodm::Status::Outside : eodm::Status::Free) << "past " << past;
+    std::vector<double> q1 = q;
+    q1[0] += 0.2;  // joint 1 swings the arm along the face
+    const eodm::robot::MotionCheck moving = eodm::robot::checkMotion(map, m, moved, q1, q);
+    EXPECT_EQ(moving.status, past > 0 ? eodm::Status::Outside : eodm::Status::Free) << "past " << past;
+  }
+  std::mt19937 rng(17);
+  MotionTally tally;
+  for (int k = 0; k < 40; ++k) {
+    RobotPlacement moved = placement;
+    moved.base = Eigen::Translation3d(32 + 64 - farthest + std::uniform_real_distribution<double>(-4, 1)(rng), 32, 20) *
+                 Eigen::Isometry3d::Identity();
+    std::vector<double> q0 = q, q1 = q;
+    for (size_t j = 0; j < m.dof(); ++j) q1[j] += std::uniform_real_distribution<double>(-0.4, 0.4)(rng);
+    compareWithSamples(map, m, moved, q0, q1, tally, "motion " + std::to_string(k));
+  }
+  EXPECT_GT(tally.sampledHits, 5);
+  EXPECT_GT(tally.free, 5);
 }
 
 TEST(MotionCheck, BadInputIsRefusedAndScratchIsReused) {
