@@ -1,6 +1,6 @@
 """Two workers against one on one cloud (docs/atlas.md, "A synthetic city"), side by side:
 eodm.atlas.build on a LocalCluster of W workers (the whole call: plan, tiles as tasks, commit);
-the plan's tiles by `xargs -P W eodmc atlas build-tile` (the plan made once, apart); and a pure
+the plan's tiles by `xargs -P W eodmc atlas build-tile --threads 1` (the plan made once, apart); and a pure
 CPU loop in W processes, for what the machine's cores themselves give.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/atlas_dask_speedup.py CLOUD.pcd \\
@@ -58,7 +58,7 @@ def main():
                 (plan / d).mkdir()
             indices = "\n".join(str(i) for i in range(tiles)) + "\n"
             rows.setdefault("xargs -P W eodmc atlas build-tile", []).append(timed(lambda: subprocess.run(
-                ["xargs", "-P", str(w), "-I{}", a.eodmc, "atlas", "build-tile", str(plan), "{}", "-q"],
+                ["xargs", "-P", str(w), "-I{}", a.eodmc, "atlas", "build-tile", str(plan), "{}", "--threads", "1", "-q"],
                 input=indices, text=True, check=True)))
         for w in (1, 2):
             with multiprocessing.Pool(w) as pool:
