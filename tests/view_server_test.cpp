@@ -116,11 +116,15 @@ std::string exchangeWith(uint16_t port, const std::string& request) {
   return answer;
 }
 
-// The stand-ins for the page's files, in `web`.
-void writeWebStandIns(const fs::path& web) {
+// What every server of these tests is started on, in `dir`: stand-ins for the page's files in
+// dir/web (returned), and the 16x16 map dir/m.lin.
+fs::path writeServedFiles(const fs::path& dir) {
+  const fs::path web = dir / "web";
   fs::create_directory(web);
   for (const char* name : {"index.html", "viewer.js", "viewer.css", "orbit_view.js", "eodm_wasm.js", "eodm_wasm.wasm"})
     std::ofstream(web / name) << "stand-in for " << name << "\n";
+  std::ofstream(dir / "m.lin") << "4\n16 16 0\n2301 4\n0 2\n33 2\n";
+  return web;
 }
 
 // Starts `eodmc view ARGS` and returns its port (0 when it did not start) from its first line,
@@ -171,9 +175,7 @@ class ViewServer : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scratch_ = new eodm::test::ScratchDir();
-    const fs::path web = *scratch_ / "web";
-    writeWebStandIns(web);
-    std::ofstream(*scratch_ / "m.lin") << "4\n16 16 0\n2301 4\n0 2\n33 2\n";
+    const fs::path web = writeServedFiles(scratch_->path());
     const auto built = scratch_->eodmc("build " + eodm::test::quote(*scratch_ / "m.lin") + " -o " +
                                        eodm::test::quote(*scratch_ / "m.eodm") + " -q");
     ASSERT_EQ(built.status, 0) << built.err;
@@ -326,9 +328,7 @@ class ViewAtlasServer : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scratch_ = new eodm::test::ScratchDir();
-    const fs::path web = *scratch_ / "web";
-    writeWebStandIns(web);
-    std::ofstream(*scratch_ / "m.lin") << "4\n16 16 0\n2301 4\n0 2\n33 2\n";
+    const fs::path web = writeServedFiles(scratch_->path());
     const auto built = scratch_->eodmc("atlas build " + eodm::test::quote(*scratch_ / "m.lin") + " -o " +
                                        eodm::test::quote(dir()) + " --tile-size 4 --halo 1 -q");
     ASSERT_EQ(built.status, 0) << built.err;
@@ -408,9 +408,7 @@ TEST_F(ViewAtlasServer, ServesTheManifestAndTheTilesItNamesAndNothingElse) {
 // waited on), a link out of the directory, and tiles that would not fit the page's memory.
 TEST(ViewAtlas, ABrokenAtlasIsRefusedNamingTheFile) {
   eodm::test::ScratchDir scratch;
-  const fs::path web = scratch / "web";
-  writeWebStandIns(web);
-  std::ofstream(scratch / "m.lin") << "4\n16 16 0\n2301 4\n0 2\n33 2\n";
+  const fs::path web = writeServedFiles(scratch.path());
   const fs::path good = scratch / "good.atlas";
   const auto built = scratch.eodmc("atlas build " + eodm::test::quote(scratch / "m.lin") + " -o " + eodm::test::quote(good) +
                                    " --tile-size 4 --halo 1 -q");

@@ -181,7 +181,9 @@ void groupByBody(const RobotModel& model, MotionScratch& s) {
 void boundBodies(const RobotModel& model, MotionScratch& s) {
   BodyBalls& body = s.bodies;
   const size_t count = model.bodyCount();
-  body.local.resize(count), body.at.resize(count), body.next.resize(count), body.ballCentres.resize(count);
+  body.local.assign(count, Eigen::Vector3d::Zero());
+  body.at.assign(count, Eigen::Vector3d::Zero()), body.next.assign(count, Eigen::Vector3d::Zero());
+  body.ballCentres.resize(count);
   body.radii.assign(count, 0), body.inner.assign(count, 0), body.speeds.assign(count, 0);
   body.ballRadii.assign(count, -1.0);
   body.freeUntil.assign(count, -kInfinity);
@@ -206,6 +208,7 @@ void boundBodies(const RobotModel& model, MotionScratch& s) {
     const Eigen::Isometry3d& frame = s.pose.frames[b];
     const double margin = 1e-9 * (radius + centre.norm());
     body.local[b] = frame.linear().transpose() * (centre - frame.translation());
+    body.at[b] = frame * body.local[b];
     body.radii[b] = radius + margin;
     body.inner[b] = radius - centres;  // the sphere centres lie this far inside the ball
     body.speeds[b] = speed;
@@ -253,7 +256,6 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
   double t = 0, h = fastest > 0 ? std::min(1.0, kFirstTravel * placement.unitsPerMetre / fastest) : 1.0;
   model.pose(q0, placement, s.pose);
   boundBodies(model, s);
-  for (size_t b = 0; b < bodies; ++b) s.bodies.at[b] = s.pose.frames[b] * s.bodies.local[b];
   ++out.steps;
   if (anyOutside(m, s, s.pose, s.bodies.at, s.bodies.placedAt)) return out.status = Status::Outside, out.t = 0, out;
   while (t < 1.0) {
