@@ -97,6 +97,7 @@ add_executable(eodmc
   tools/eodmc/query_command.cpp
   tools/eodmc/query_input.cpp
   tools/eodmc/render_command.cpp
+  tools/eodmc/sphere_query.cpp
   tools/eodmc/unpack_command.cpp
   tools/eodmc/verify_command.cpp
   tools/eodmc/view_atlas.cpp

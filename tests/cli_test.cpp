@@ -266,9 +266,9 @@ TEST_F(Cli, Query2DMatchesTheOracle) {
 }
 
 // An atlas directory goes where a map goes: `query DIR --in` prints the map's CSV (the distance
-// alone with --closest, as `atlas query`, the signed distance with --signed), `--segments` the
-// map's motions, `info DIR` what `atlas info DIR` prints; the options that need a map are
-// refused, naming the directory, with no output.
+// alone with --closest, as `atlas query`, the signed distance with --signed), `--random` and
+// `--first-hit` the map's rows, `--segments` the map's motions, `info DIR` what `atlas info DIR`
+// prints.
 TEST_F(Cli, QueryAndInfoTakeAnAtlasDirectory) {
   const fs::path map = build("map", k2D);
   const fs::path src = in("map.lin");
@@ -319,11 +319,38 @@ TEST_F(Cli, QueryAndInfoTakeAnAtlasDirectory) {
   ASSERT_EQ(info.status, 0) << info.err;
   EXPECT_EQ(info.out, atlasInfo.out);
   EXPECT_TRUE(contains(info.out, "tiles ")) << info.out;
-  for (const char* option : {"--first-hit", "--closest-point"}) {
-    const Result r = run("query " + quote(atlas) + " --in " + quote(q) + " " + option);
-    EXPECT_NE(r.status, 0) << option;
-    EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_TRUE(contains(r.err, atlas.string() + ": an atlas directory answers --in")) << r.err;
+  // --random draws the single map's spheres (the same extent); --closest-point adds a nearest
+  // surface point, at the row's distance from the centre (ties may pick another than the map's);
+  // --first-hit stops at the map's sphere.
+  for (const char* metric : {"l1", "euclidean"}) {
+    SCOPED_TRACE(metric);
+    const std::string random = " --random 400 --radius 0:2 --seed 7 --signed --closest-point --metric " + std::string(metric);
+    const Result single = run("query " + quote(map) + random), tiled = run("query " + quote(atlas) + random);
+    ASSERT_EQ(tiled.status, 0) << tiled.err;
+    EXPECT_TRUE(contains(tiled.err, "400 queries, ")) << tiled.err;
+    EXPECT_TRUE(contains(tiled.err, " tiles mapped")) << tiled.err;
+    const std::vector<std::string> mapRows = splitLines(single.out), atlasRows = splitLines(tiled.out);
+    ASSERT_EQ(atlasRows.size(), 401u);
+    ASSERT_EQ(mapRows.size(), 401u);
+    EXPECT_EQ(atlasRows[0], "x,y,r,status,distance,closest_x,closest_y");
+    int inside = 0;
+    for (size_t i = 1; i < atlasRows.size(); ++i) {
+      const std::vector<std::string> a = splitCsv(atlasRows[i]), m = splitCsv(mapRows[i]);
+      ASSERT_EQ(a.size(), 7u) << atlasRows[i];
+      ASSERT_EQ(m.size(), 9u) << mapRows[i];
+      for (int k = 0; k < 5; ++k) EXPECT_EQ(a[k], m[k]) << i;  // x, y, r, status, signed distance
+      const double dx = std::stod(a[5]) - std::stod(a[0]), dy = std::stod(a[6]) - std::stod(a[1]);
+      const double gap = std::string(metric) == "l1" ? std::abs(dx) + std::abs(dy) : std::hypot(dx, dy);
+      EXPECT_NEAR(gap, std::abs(std::stod(a[4])), 1e-9) << atlasRows[i];
+      inside += std::stod(a[4]) < 0;
+    }
+    EXPECT_GT(inside, 0) << "no centre inside an obstacle";
+    const Result firstMap = run("query " + quote(map) + " --first-hit --metric " + metric + " --in " + quote(q));
+    const Result firstAtlas = run("query " + quote(atlas) + " --first-hit --metric " + metric + " --in " + quote(q));
+    ASSERT_EQ(firstAtlas.status, 0) << firstAtlas.err;
+    EXPECT_EQ(firstAtlas.out, firstMap.out);
+    EXPECT_LT(splitLines(firstAtlas.out).size(), splitLines(spheres).size() + 1);
+    EXPECT_TRUE(contains(firstAtlas.err, "first hit: sphere ")) << firstAtlas.err;
   }
   // A directory that is no atlas stays refused as before.
   const Result plain = run("info " + quote(in("")));

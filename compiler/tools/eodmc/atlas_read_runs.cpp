@@ -10,8 +10,7 @@
 #include "eodm/atlas_format.hpp"
 #include "eodm/content_hash.hpp"
 #include "number_text.hpp"
-#include "output_file.hpp"
-#include "query_input.hpp"
+#include "sphere_query.hpp"
 
 namespace eodmc::cli {
 
@@ -63,33 +62,12 @@ int runAtlasInfo(const std::string& dir, bool json) {
   return 0;
 }
 
-// The CSV of `eodmc query --in`: x,y[,z],r,status and, with --closest, the distance.
+// eodmc atlas query: the rows of eodmc query DIR --in (sphere_query.cpp).
 int runAtlasQuery(const AtlasQueryArgs& o) {
-  const eodm::Atlas atlas = eodm::Atlas::open(o.dir);
-  const int d = atlas.dimension();
-  const std::vector<Sphere> spheres = readSphereFile(o.in, d);  // all of it before any output
-  const eodm::Metric metric = o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
-  std::vector<std::string> rows;
-  rows.reserve(spheres.size());
-  unsigned long long collisions = 0, outside = 0;
-  for (const Sphere& s : spheres) {  // every answer before the output: a damaged tile leaves none
-    const eodm::Status status = atlas.check(s.p, s.r, metric);
-    collisions += status == eodm::Status::Collision;
-    outside += status == eodm::Status::Outside;
-    std::string row;
-    for (int a = 0; a < d; ++a) row += shortest(s.p[a]) + ",";
-    row += shortest(s.r) + "," + eodm::toString(status);
-    if (o.closest) row += "," + distanceText(o.signedDistance ? atlas.signedDistance(s.p, metric) : atlas.distance(s.p, metric));
-    rows.push_back(row + "\n");
-  }
-  Output out(o.out);
-  std::fputs(d == 2 ? "x,y,r,status" : "x,y,z,r,status", out.get());
-  std::fputs(o.closest ? ",distance\n" : "\n", out.get());
-  for (const std::string& row : rows) std::fwrite(row.data(), 1, row.size(), out.get());
-  out.commit();
-  std::fprintf(stderr, "%zu queries, %llu collisions, %llu outside; %zu of %zu tiles mapped\n", spheres.size(), collisions,
-               outside, atlas.mappedTiles(), atlas.tileCount());
-  return 0;
+  SphereQueryArgs spheres;
+  spheres.in = o.in, spheres.out = o.out, spheres.closest = o.closest;
+  spheres.metric = o.metric == "euclidean" ? eodm::Metric::Euclidean : eodm::Metric::L1;
+  return runSphereQuery(eodm::Atlas::open(o.dir), spheres);
 }
 
 }  // namespace eodmc::cli

@@ -45,8 +45,7 @@ int runAtlasInfo(const std::string& dir, bool json);
 
 struct AtlasQueryArgs {
   std::string dir, in, out = "-", metric = "l1";
-  bool closest = false;         // a distance column
-  bool signedDistance = false;  // that column holds the signed distance (eodm query DIR --signed)
+  bool closest = false;  // a distance column
 };
 int runAtlasQuery(const AtlasQueryArgs& args);
 

@@ -22,6 +22,9 @@ class Output {
   ~Output();
 
   FILE* get() const { return file_; }
+  // True when what is written reaches its reader at once (stdout, a device or a pipe): there an
+  // error part way leaves what was written, and a writer that can fail holds its rows back.
+  bool direct() const { return !tmp_; }
 
   // Flushes and, for a regular file, syncs and renames it into place. Throws on any failure.
   void commit();
