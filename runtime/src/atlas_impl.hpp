@@ -96,11 +96,6 @@ struct Atlas::Impl {
     return i;
   }
 
-  // The voxel box a tile's obstacles are complete in (its "reach"): the tile, the first and
-  // last along an axis reaching on to the world's edge, grown by the halo and clipped to the
-  // world. `own` without the halo: the tiles' own boxes partition the world.
-  void ownBox(size_t i, int64_t* lo, int64_t* hi) const;
-  void reachBox(size_t i, int64_t* lo, int64_t* hi) const;
   // The extent a tile's map must have: the tile grown by the halo, clipped to the extent.
   void tileExtent(size_t i, uint32_t* lo, uint32_t* hi) const;
 

@@ -203,20 +203,6 @@ bool Atlas::refresh() {
   return true;
 }
 
-void Atlas::Impl::ownBox(size_t i, int64_t* lo, int64_t* hi) const {
-  const int64_t edge = int64_t{1} << tileLevels;
-  for (int a = 0; a < d; ++a) {
-    const uint32_t t = records[i].index[a];
-    lo[a] = t == tileLo[a] ? 0 : t * edge;
-    hi[a] = t + 1 == tileLo[a] + tileDims[a] ? int64_t{world} : (t + 1) * edge;
-  }
-}
-
-void Atlas::Impl::reachBox(size_t i, int64_t* lo, int64_t* hi) const {
-  ownBox(i, lo, hi);
-  for (int a = 0; a < d; ++a) lo[a] = std::max<int64_t>(0, lo[a] - halo), hi[a] = std::min<int64_t>(world, hi[a] + halo);
-}
-
 void Atlas::Impl::tileExtent(size_t i, uint32_t* lo, uint32_t* hi) const {
   const int64_t edge = int64_t{1} << tileLevels;
   for (int a = 0; a < d; ++a) {

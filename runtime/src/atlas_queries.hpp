@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "atlas_impl.hpp"
+#include "query_engine.hpp"
 
 namespace eodm {
 
@@ -27,8 +28,9 @@ struct AtlasQueries {
   static constexpr double kLowerBoundSlack = 1e-9;
 
   struct Located {
-    double v[3];  // voxels, clamped into the extent
-    size_t tile;  // the record of the tile holding v
+    double v[3];                 // voxels, clamped into the extent
+    uint32_t cell[3] = {0, 0, 0};  // the tile's grid position, relative to tileLo
+    size_t tile;                 // the record of the tile holding v (record i is grid cell i)
   };
 
   // The distance in `metric` (voxels) from v to the box [lo, hi].
@@ -43,7 +45,6 @@ struct AtlasQueries {
   }
 
   bool locate(const double* p, Located& q) const {
-    uint32_t cell[3] = {0, 0, 0};
     for (int a = 0; a < m.d; ++a) {
       double v = (p[a] - m.origin[a]) * m.invVoxelSize;
       const double lo = m.extentLo[a], hi = m.extentHi[a];
@@ -51,21 +52,26 @@ struct AtlasQueries {
       v = std::min(std::max(v, lo), hi);
       q.v[a] = v;
       const uint32_t voxel = std::min(static_cast<uint32_t>(v), m.extentHi[a] - 1);
-      cell[a] = (voxel >> m.tileLevels) - m.tileLo[a];
+      q.cell[a] = (voxel >> m.tileLevels) - m.tileLo[a];
     }
-    q.tile = m.tileIndex(cell);
+    q.tile = m.tileIndex(q.cell);
     return true;
   }
 
   // How far the tile's answers are complete: the least distance from v to a face of its reach
-  // that is not on the world's edge (voxels; +inf when its reach is the world).
+  // that is not on the world's edge (voxels; +inf when its reach is the world). A tile's reach,
+  // the voxel box its obstacles are complete in, is the tile (the first and last along an axis
+  // reaching on to the world's edge) grown by the halo and clipped to the world; computed from
+  // the tile's grid position alone, so that a query reads no record.
   double completeWithin(const Located& q) const {
-    int64_t lo[3], hi[3];
-    m.reachBox(q.tile, lo, hi);
+    const int64_t edge = int64_t{1} << m.tileLevels, world = m.world, halo = m.halo;
     double least = kInfinity;
     for (int a = 0; a < m.d; ++a) {
-      if (lo[a] > 0) least = std::min(least, q.v[a] - lo[a]);
-      if (hi[a] < m.world) least = std::min(least, hi[a] - q.v[a]);
+      const int64_t t = int64_t{q.cell[a]} + m.tileLo[a];
+      const int64_t lo = q.cell[a] == 0 ? 0 : t * edge - halo;
+      const int64_t hi = q.cell[a] + 1 == m.tileDims[a] ? world : (t + 1) * edge + halo;
+      if (lo > 0) least = std::min(least, q.v[a] - static_cast<double>(lo));
+      if (hi < world) least = std::min(least, static_cast<double>(hi) - q.v[a]);
     }
     return least;
   }
@@ -208,9 +214,21 @@ struct AtlasQueries {
   }
 
   Status check(const double* p, double r, Metric metric) const {
+    return m.d == 3 ? checkIn<3>(p, r, metric) : checkIn<2>(p, r, metric);
+  }
+
+  // check() with the tile's engine called directly: the tile is in the atlas's frame, so it
+  // takes the same world point.
+  template <int D>
+  Status checkIn(const double* p, double r, Metric metric) const {
     Located q;
     if (!locate(p, q)) return Status::Outside;
-    const Status own = m.use(q.tile)->check(p, r, metric);
+    Status own;
+    {
+      const TileUse u = m.use(q.tile);
+      const QueryEngine<D> tile(*u);
+      own = metric == Metric::L1 ? tile.check(p, r) : tile.checkEuclidean(p, r);
+    }
     if (own != Status::Free || decidedByTile(q, r)) return own;
     bool hit = false;
     const double bound = r;

@@ -216,6 +216,9 @@ bool QueryEngine<D>::gradient(const double* p, Metric metric, double* g) const {
 // Used by signed_query.cpp (through distance(p, metric)).
 template double QueryEngine<2>::euclideanInVoxels(const double*, int64_t&) const;
 template double QueryEngine<3>::euclideanInVoxels(const double*, int64_t&) const;
+// Called by the atlas (atlas_queries.hpp) on a tile's engine.
+template Status QueryEngine<2>::checkEuclidean(const double*, double) const;
+template Status QueryEngine<3>::checkEuclidean(const double*, double) const;
 
 double Map::distance(const double* p, Metric metric) const {
   return s_.dimension == 2 ? QueryEngine<2>(*this).distance(p, metric) : QueryEngine<3>(*this).distance(p, metric);
