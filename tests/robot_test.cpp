@@ -697,16 +697,91 @@ void compareWithSamples(const eodm::Map& map, const RobotModel& m, const RobotPl
   }
 }
 
+// The speed bounds the certified check steps by, against the spheres' motion itself: along
+// random straight motions, sampled finely, no centre moves farther between two samples than
+// sphereSpeeds allows, nor from a pose farther within h than sphereSpeedNear's a h + b h^2 / 2.
+// The robots: the Panda, the UR5 (three parallel joints in a row) and a hand-made chain with
+// parallel joints, a prismatic joint between two of them, a joint nearly parallel to its
+// parent's (off by 1e-7 rad), a turned fixed joint and an axis off the frame's axes.
+void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937& rng) {
+  RobotPlacement placement;
+  placement.unitsPerMetre = 20;
+  placement.base = Eigen::Translation3d(3, -2, 5) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  std::vector<double> speeds(m.sphereCount()), q(m.dof());
+  RobotPose previous, pose, at;
+  for (int motion = 0; motion < 40; ++motion) {
+    std::vector<double> q0 = randomJoints(m, rng), q1 = randomJoints(m, rng);
+    if (motion % 2)
+      for (size_t j = 0; j < m.dof(); ++j) q1[j] = q0[j] + 0.1 * (q1[j] - q0[j]);
+    m.sphereSpeeds(q0.data(), q1.data(), placement, speeds.data());
+    constexpr int kSamples = 4000;
+    const double dt = 1.0 / kSamples;
+    // sphereSpeedNear at a random t, over the next 200 samples.
+    const int from = static_cast<int>(rng() % (kSamples - 200));
+    for (size_t j = 0; j < m.dof(); ++j) q[j] = q0[j] + from * dt * (q1[j] - q0[j]);
+    m.pose(q.data(), placement, at);
+    std::vector<double> a(m.sphereCount()), b(m.sphereCount());
+    for (size_t i = 0; i < m.sphereCount(); ++i) m.sphereSpeedNear(i, at, q0.data(), q1.data(), placement, a[i], b[i]);
+    int failures = 0;
+    for (int k = 0; k <= kSamples && failures < 5; ++k) {
+      for (size_t j = 0; j < m.dof(); ++j) q[j] = q0[j] + k * dt * (q1[j] - q0[j]);
+      m.pose(q.data(), placement, pose);
+      for (size_t i = 0; i < pose.size() && k > 0; ++i) {
+        const double moved = (pose.centres[i] - previous.centres[i]).norm();
+        if (moved > speeds[i] * dt * (1 + 1e-9) + 1e-12) {
+          ADD_FAILURE() << what << " motion " << motion << " sphere " << i << ": moved " << moved << " in dt, bound " << speeds[i] * dt;
+          ++failures;
+        }
+      }
+      if (k > from && k <= from + 200) {
+        const double h = (k - from) * dt;
+        for (size_t i = 0; i < pose.size(); ++i) {
+          const double away = (pose.centres[i] - at.centres[i]).norm();
+          if (away > (a[i] * h + 0.5 * b[i] * h * h) * (1 + 1e-9) + 1e-12) {
+            ADD_FAILURE() << what << " motion " << motion << " sphere " << i << ": " << away << " from t " << from * dt
+                          << " after " << h << ", bound " << a[i] * h + 0.5 * b[i] * h * h;
+            ++failures;
+          }
+        }
+      }
+      std::swap(previous, pose);
+    }
+  }
+}
+
+TEST(MotionCheck, SpeedBoundsHoldAlongMotions) {
+  std::mt19937 rng(17);
+  UrdfDir dir;
+  const std::string limit = "<limit lower=\"-3.1\" upper=\"3.1\" effort=\"1\" velocity=\"1\"/>";
+  const std::string text = urdf(
+      sphereLink("base", "0 0 0", 0.1) + sphereLink("l1", "0.1 0.2 0.3", 0.1) + sphereLink("l2", "0.4 0 0.1", 0.05) +
+      sphereLink("l3", "0.3 -0.1 0", 0.05) + sphereLink("l4", "0.2 0.1 0.1", 0.05) + sphereLink("l5", "0.1 0.3 -0.2", 0.05) +
+      sphereLink("l5b", "0 0.1 0.2", 0.04) + sphereLink("l6", "0.05 0 0.15", 0.03) +
+      joint("j1", "revolute", "base", "l1", "0 0 0.2", "0 0 0", "<axis xyz=\"0 0 1\"/>" + limit) +
+      joint("j2", "revolute", "l1", "l2", "0 0.15 0.1", "0 1.5707963267948966 0", "<axis xyz=\"0 1 0\"/>" + limit) +
+      joint("j3", "revolute", "l2", "l3", "0.4 0 0.05", "0 0 0", "<axis xyz=\"0 1 0\"/>" + limit) +
+      joint("j4", "prismatic", "l3", "l4", "0.3 0 0", "0 0 0",
+            "<axis xyz=\"1 0 0\"/><limit lower=\"-0.2\" upper=\"0.5\" effort=\"1\" velocity=\"1\"/>") +
+      joint("j5", "revolute", "l4", "l5", "0.1 0.05 0", "0.0000001 0 0", "<axis xyz=\"0 1 0\"/>" + limit) +
+      joint("j5b", "fixed", "l5", "l5b", "0.1 0 0.1", "0.3 0.2 0.1", "") +
+      joint("j6", "continuous", "l5b", "l6", "0.1 0.1 0", "0 0 0", "<axis xyz=\"0.6 0.8 0\"/>"));
+  checkSpeedBounds(RobotModel::load(dir.write("parallel.urdf", text)), "hand-made chain", rng);
+  if (fs::exists(kPanda)) checkSpeedBounds(RobotModel::load(kPanda.string()), "Panda", rng);
+  if (fs::exists(kUr5)) checkSpeedBounds(RobotModel::load(kUr5.string()), "UR5", rng);
+}
+
 TEST(MotionCheck, NeverMissesWhatOneMillimetreSamplesFind) {
   SKIP_WITHOUT_SHARED();
-  const RobotModel m = RobotModel::load(kPanda.string());
+  const RobotModel panda = RobotModel::load(kPanda.string()), ur5 = RobotModel::load(kUr5.string());
   std::mt19937 rng(11);
   RobotPlacement placement;
   placement.base = Eigen::Translation3d(32, 32, 24) * Eigen::Isometry3d::Identity();
   placement.unitsPerMetre = 20;  // 5 cm voxels
   MotionTally tally;
-  for (int mapIndex = 0; mapIndex < 10; ++mapIndex) {
-    const TestMap tm = randomMap(6, 10 + mapIndex * 4, 10, rng);
+  for (int mapIndex = 0; mapIndex < 14; ++mapIndex) {
+    // The UR5 on every third map: its three parallel joints take the bounds' parallel rule.
+    const RobotModel& m = mapIndex % 3 == 2 ? ur5 : panda;
+    const TestMap tm = randomMap(6, 10 + (mapIndex % 10) * 4, 10, rng);
     for (int k = 0; k < 12; ++k) {
       std::vector<double> q0 = randomJoints(m, rng), q1 = randomJoints(m, rng);
       if (k % 2)  // short motions too: a tenth of the way

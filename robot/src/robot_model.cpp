@@ -79,26 +79,71 @@ RobotPose RobotModel::pose(const std::vector<double>& q, const RobotPlacement& p
   return out;
 }
 
+namespace {
+
+// |v| less its component along the unit vector `axis`: how far v is from the axis.
+double offAxis(const Eigen::Vector3d& v, const Eigen::Vector3d& axis) { return (v - v.dot(axis) * axis).norm(); }
+
+}  // namespace
+
+void RobotModel::deriveAxisOffsets() {
+  for (size_t b = 1; b < bodies_.size(); ++b) {
+    Body& body = bodies_[b];
+    if (body.parent <= 0) continue;  // below the root, whose frame does not turn
+    const Body& parent = bodies_[body.parent];
+    body.offParentAxis = offAxis(body.fixed.translation(), parent.axis);
+    const Eigen::Vector3d axis = body.fixed.linear() * body.axis;
+    body.offParallel = std::min((axis - parent.axis).norm(), (axis + parent.axis).norm());
+  }
+  for (BodySphere& sphere : bodySpheres_) sphere.offAxis = offAxis(sphere.centre, bodies_[sphere.body].axis);
+}
+
+// Walks sphere i's chain from its body to the root, calling visit(body, reach, offAxisReach)
+// for each joint: bounds, over the motion q0 -> q1 (map units), of the sphere's distance from
+// the joint's origin and from its axis. The first is the lengths of the links between them (a
+// prismatic joint below adds its travel, the larger of its two ends). The second is exact for
+// the sphere's own body (the centre is fixed in its frame); above it, it is the child joint's
+// offset off the axis plus, where the child turns about a parallel axis (the UR arms' three
+// shoulder, elbow and wrist joints), the child's own off-axis bound, since turning about a
+// parallel axis keeps a point's distance from it: otherwise the child's whole reach. A rounding
+// off parallel is paid for in full (docs/robot.md, "Motions").
+template <class Visit>
+void RobotModel::walkChain(size_t i, const double* q0, const double* q1, double s, Visit visit) const {
+  const BodySphere& sphere = bodySpheres_[i];
+  double reach = s * sphere.centre.norm();  // from the current body's joint to the centre
+  const Body* child = nullptr;              // the body below the current one on the chain
+  double childReach = 0, childOffAxis = 0;
+  for (int b = sphere.body; b > 0; b = bodies_[b].parent) {
+    const Body& body = bodies_[b];
+    double offAxisReach;
+    if (child == nullptr) {
+      offAxisReach = std::min(reach, s * sphere.offAxis);
+    } else {
+      const double offset = s * child->offParentAxis;
+      offAxisReach = std::min(reach, offset + childReach);
+      if (child->type != JointType::Prismatic)
+        offAxisReach = std::min(offAxisReach, offset + childOffAxis + 2 * child->offParallel * childReach);
+    }
+    visit(body, reach, offAxisReach);
+    if (body.type == JointType::Prismatic) {
+      const double travel = std::max(std::fabs(body.multiplier * q0[body.dof] + body.offset),
+                                     std::fabs(body.multiplier * q1[body.dof] + body.offset));
+      reach += s * travel;
+    }
+    child = &body, childReach = reach, childOffAxis = offAxisReach;
+    reach += s * body.fixed.translation().norm();
+  }
+}
+
 void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement,
                               double* out) const {
   const double s = placement.unitsPerMetre;
   for (size_t i = 0; i < bodySpheres_.size(); ++i) {
-    const BodySphere& sphere = bodySpheres_[i];
-    double reach = s * sphere.centre.norm();  // from the current body's frame to the centre
     double speed = 0;
-    for (int b = sphere.body; b > 0; b = bodies_[b].parent) {
-      const Body& body = bodies_[b];
+    walkChain(i, q0, q1, s, [&](const Body& body, double, double offAxisReach) {
       const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
-      if (body.type == JointType::Prismatic) {
-        speed += rate * s;
-        const double travel = std::max(std::fabs(body.multiplier * q0[body.dof] + body.offset),
-                                       std::fabs(body.multiplier * q1[body.dof] + body.offset));
-        reach += s * travel;
-      } else {
-        speed += rate * reach;
-      }
-      reach += s * body.fixed.translation().norm();
-    }
+      speed += rate * (body.type == JointType::Prismatic ? s : offAxisReach);
+    });
     out[i] = speed;
   }
 }
@@ -110,30 +155,25 @@ void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPla
 void RobotModel::sphereSpeedNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
                                  const RobotPlacement& placement, double& a, double& b) const {
   const double s = placement.unitsPerMetre;
-  const BodySphere& sphere = bodySpheres_[i];
   const Eigen::Vector3d& centre = at.centres[i];
-  double reach = s * sphere.centre.norm();
   double beyond = 0;  // sphereSpeeds' sum over the joints walked so far, those nearer the sphere
   a = 0, b = 0;
-  for (int k = sphere.body; k > 0; k = bodies_[k].parent) {
-    const Body& body = bodies_[k];
+  size_t k = static_cast<size_t>(bodySpheres_[i].body);
+  walkChain(i, q0, q1, s, [&](const Body& body, double, double offAxisReach) {
     const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
     if (body.type == JointType::Prismatic) {
       a += rate * s;
       beyond += rate * s;
-      const double travel = std::max(std::fabs(body.multiplier * q0[body.dof] + body.offset),
-                                     std::fabs(body.multiplier * q1[body.dof] + body.offset));
-      reach += s * travel;
     } else {
       const Eigen::Isometry3d& frame = at.frames[k];
       const Eigen::Vector3d axis = frame.linear() * body.axis;
       const double fromAxis = (centre - frame.translation()).cross(axis).norm();
-      a += rate * std::min(fromAxis, reach);
+      a += rate * std::min(fromAxis, offAxisReach);
       b += rate * beyond;
-      beyond += rate * reach;
+      beyond += rate * offAxisReach;
     }
-    reach += s * body.fixed.translation().norm();
-  }
+    k = static_cast<size_t>(body.parent);
+  });
 }
 
 }  // namespace eodm::robot

@@ -174,6 +174,7 @@ RobotModel RobotModel::fromBytes(const std::string& bytes) {
   }
   if (m.spheres_.empty()) Reader::fail("no spheres");
   if (!r.atEnd()) Reader::fail("bytes after the model");
+  m.deriveAxisOffsets();
   return m;
 }
 

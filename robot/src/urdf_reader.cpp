@@ -138,6 +138,7 @@ class UrdfLoader {
     addDofs();
     addBodies();
     addSpheres();
+    model_.deriveAxisOffsets();
     return std::move(model_);
   }
 

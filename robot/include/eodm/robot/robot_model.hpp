@@ -92,9 +92,8 @@ class RobotModel {
   // Along the straight joint-space motion q(t) = q0 + t (q1 - q0), t in [0, 1]: for each sphere
   // an upper bound of how fast its centre moves, map units per unit of t, into out[0 ..
   // sphereCount()-1]. A revolute joint moves a point at most as fast as its distance from the
-  // joint's origin, which is at most the lengths of the links between them (a prismatic joint
-  // below adds its travel, the larger of its two ends); a prismatic joint moves it at its own
-  // rate (docs/robot.md, "Motions"). Allocation-free.
+  // joint's axis, bounded from the links between them (walkChain); a prismatic joint moves it at
+  // its own rate (docs/robot.md, "Motions"). Allocation-free.
   void sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
 
   // A tighter bound for sphere i near the pose `at` (this model's pose at some t of the same
@@ -110,6 +109,14 @@ class RobotModel {
   static RobotModel fromBytes(const std::string& bytes);
 
  private:
+  struct Body;
+  // Sphere i's chain to the root with its bounds per joint (robot_model.cpp).
+  template <class Visit>
+  void walkChain(size_t i, const double* q0, const double* q1, double s, Visit visit) const;
+  // Fills the bodies' and spheres' distances from the joint axes that walkChain reads (after
+  // load() and fromBytes() have filled the tables).
+  void deriveAxisOffsets();
+
   friend class UrdfLoader;  // urdf_reader.cpp: load()'s stages, filling the tables below
 
   // A rigid body: the root link, or the child link of a movable joint, with every link hung
@@ -126,11 +133,15 @@ class RobotModel {
     int dof = -1;
     JointType type = JointType::Revolute;
     double multiplier = 1, offset = 0;
+    // Derived (deriveAxisOffsets): how far the joint's origin is from the parent's axis, and how
+    // far the joint's axis, in the parent's frame, is from parallel to it (|a - a'| or |a + a'|).
+    double offParentAxis = 0, offParallel = 2;
   };
   struct BodySphere {
     Eigen::Vector3d centre{0, 0, 0};  // in the body's frame, metres
     double radius = 0;
     int body = 0;
+    double offAxis = 0;  // derived: the centre's distance from its body's joint axis, metres
   };
 
   std::string name_;
