@@ -360,7 +360,8 @@ TEST_F(Cli, QueryAndInfoTakeAnAtlasDirectory) {
 
 // `verify DIR` checks the manifest, then every tile as a map and against its record: a tile of
 // another atlas copied over one's file is refused by its hash, one named by a rewritten manifest
-// by its frame, one whose lists lie (checksums right) by the rebuild; each names the file.
+// by its frame, one whose lists lie (checksums right) by the rebuild; each names the file. A
+// query meeting the first stops there with no row written.
 TEST_F(Cli, VerifyTakesAnAtlasDirectory) {
   const fs::path src = writeInput("map.lin", k2D);
   const fs::path atlas = out("map.atlas"), other = out("other.atlas");
@@ -392,6 +393,11 @@ TEST_F(Cli, VerifyTakesAnAtlasDirectory) {
   fs::remove(tile0);
   spit(tile0, foreign);
   refused(tile0, "content hash");
+  // A query that meets the tile part way stops there, naming it, and writes no row to stdout.
+  const Result partWay = run("query " + quote(atlas) + " --random 400 --radius 0:1 --closest-point");
+  EXPECT_EQ(partWay.status, 1) << partWay.err;
+  EXPECT_TRUE(partWay.out.empty()) << partWay.out;
+  EXPECT_TRUE(contains(partWay.err, tile0 + ": content hash")) << partWay.err;
   fs::remove(tile0);
   spit(tile0, good);
   const std::string manifest = slurp(atlas / "manifest.eodm-atlas");
