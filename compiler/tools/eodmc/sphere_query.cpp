@@ -3,8 +3,11 @@
 #include "sphere_query.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <memory>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -102,13 +105,13 @@ struct QuerySummary {
 };
 
 // Answers spheres in batches: the calls of a batch are timed together, away from parsing and
-// formatting, so the summary measures the runtime and not this tool. Rows go to `out` at each
-// batch, or into `held` until the end when `hold` is set.
+// formatting, so the summary measures the runtime and not this tool. Each batch's rows go to
+// `sink` once it is answered.
 template <class Target>
 class QueryRunner {
  public:
-  QueryRunner(const Target& map, FILE* out, bool hold, bool firstHit, eodm::Metric metric, Columns columns)
-      : map_(map), out_(out), hold_(hold), firstHit_(firstHit), metric_(metric), columns_(columns) {
+  QueryRunner(const Target& map, FILE* sink, bool firstHit, eodm::Metric metric, Columns columns)
+      : map_(map), sink_(sink), firstHit_(firstHit), metric_(metric), columns_(columns) {
     summary_.closest = columns.closest;
     writeHeader(text_, map.dimension(), columns);
   }
@@ -129,13 +132,14 @@ class QueryRunner {
     }
     summary_.nanoseconds += std::chrono::duration<double, std::nano>(Clock::now() - start).count();
     for (size_t i = 0; i < done; ++i) record(spheres[i], status_[i], hits_[i]);
-    if (!hold_) flush();
+    flush();
     if (stop) summary_.firstHit = spheres[done - 1];
     return !stop;
   }
 
   void flush() {
-    std::fwrite(text_.data(), 1, text_.size(), out_);
+    if (std::fwrite(text_.data(), 1, text_.size(), sink_) != text_.size())
+      throw std::runtime_error(std::string("cannot write the rows: ") + std::strerror(errno));
     text_.clear();
   }
 
@@ -160,8 +164,7 @@ class QueryRunner {
   }
 
   const Target& map_;
-  FILE* out_;
-  bool hold_;
+  FILE* sink_;
   bool firstHit_;
   eodm::Metric metric_;
   Columns columns_;
@@ -197,8 +200,15 @@ int runSpheres(const Target& map, const SphereQueryArgs& o) {
 
   Output out(o.out);
   const Columns columns{o.closest || o.closestPoint || o.signedDistance, !kAtlas, o.closestPoint, o.signedDistance};
-  // A map answers every query once open; an atlas may still fail to map a tile part way.
-  QueryRunner<Target> runner(map, out.get(), kAtlas && out.direct(), o.firstHit, o.metric, columns);
+  // A map answers every query once open; an atlas may still fail to map a tile part way, so
+  // where what is written reaches its reader at once its rows wait in an unnamed temporary file
+  // (on disk, not in memory: --random may ask for any number) until every answer is found.
+  std::unique_ptr<FILE, int (*)(FILE*)> held(nullptr, &std::fclose);
+  if (kAtlas && out.direct()) {
+    held.reset(std::tmpfile());
+    if (!held) throw std::runtime_error(std::string("cannot make a temporary file for the rows: ") + std::strerror(errno));
+  }
+  QueryRunner<Target> runner(map, held ? held.get() : out.get(), o.firstHit, o.metric, columns);
   using Runner = QueryRunner<Target>;
   if (random) {
     RandomSpheres gen(map, o.seed, radius);
@@ -213,6 +223,13 @@ int runSpheres(const Target& map, const SphereQueryArgs& o) {
       if (!runner.run(input.data() + i, std::min(Runner::kBatch, input.size() - i))) break;
   }
   runner.flush();
+  if (held) {
+    std::rewind(held.get());
+    char chunk[1 << 16];
+    for (size_t n; (n = std::fread(chunk, 1, sizeof chunk, held.get())) > 0;)
+      if (std::fwrite(chunk, 1, n, out.get()) != n) break;  // commit() reports it
+    if (std::ferror(held.get())) throw std::runtime_error(std::string("cannot read the rows back: ") + std::strerror(errno));
+  }
   out.commit();
   std::string tiles;
   if constexpr (kAtlas)

@@ -27,8 +27,8 @@ struct SphereQueryArgs {
 // Reads every sphere (or draws them) before writing anything, answers them and writes the CSV
 // to args.out and the summary to stderr. Returns the exit status; throws on any error, leaving
 // no output. An atlas's rows have no obstacle-node columns (its nodes are its tiles', not the
-// single map's) and, written to stdout or a pipe, are held until every answer is found, so a
-// tile that fails to map leaves no partial output there either.
+// single map's) and, written to stdout or a pipe, are held in a temporary file until every
+// answer is found, so a tile that fails to map leaves no partial output there either.
 int runSphereQuery(const eodm::Map& map, const SphereQueryArgs& args);
 int runSphereQuery(const eodm::Atlas& atlas, const SphereQueryArgs& args);
 
