@@ -28,9 +28,9 @@ struct AtlasQueries {
   static constexpr double kLowerBoundSlack = 1e-9;
 
   struct Located {
-    double v[3];                 // voxels, clamped into the extent
+    double v[3];                   // voxels, clamped into the extent
     uint32_t cell[3] = {0, 0, 0};  // the tile's grid position, relative to tileLo
-    size_t tile;                 // the record of the tile holding v (record i is grid cell i)
+    size_t tile;                   // the record of the tile holding v (record i is grid cell i)
   };
 
   // The distance in `metric` (voxels) from v to the box [lo, hi].
