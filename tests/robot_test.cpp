@@ -699,7 +699,8 @@ void compareWithSamples(const eodm::Map& map, const RobotModel& m, const RobotPl
 
 // The speed bounds the certified check steps by, against the spheres' motion itself: along
 // random straight motions, sampled finely, no centre moves farther between two samples than
-// sphereSpeeds allows, nor from a pose farther within h than sphereSpeedNear's a h + b h^2 / 2.
+// sphereSpeeds allows, nor from a pose farther within h than either of sphereTravelNear's two
+// bounds, a h + b h^2 / 2 and velocity h + change h^2 / 2.
 // The robots: the Panda, the UR5 (three parallel joints in a row) and a hand-made chain with
 // parallel joints, a prismatic joint between two of them, a joint nearly parallel to its
 // parent's (off by 1e-7 rad), a turned fixed joint and an axis off the frame's axes.
@@ -716,12 +717,12 @@ void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937
     m.sphereSpeeds(q0.data(), q1.data(), placement, speeds.data());
     constexpr int kSamples = 4000;
     const double dt = 1.0 / kSamples;
-    // sphereSpeedNear at a random t, over the next 200 samples.
+    // sphereTravelNear at a random t, over the next 200 samples.
     const int from = static_cast<int>(rng() % (kSamples - 200));
     for (size_t j = 0; j < m.dof(); ++j) q[j] = q0[j] + from * dt * (q1[j] - q0[j]);
     m.pose(q.data(), placement, at);
-    std::vector<double> a(m.sphereCount()), b(m.sphereCount());
-    for (size_t i = 0; i < m.sphereCount(); ++i) m.sphereSpeedNear(i, at, q0.data(), q1.data(), placement, a[i], b[i]);
+    std::vector<RobotModel::NearTravel> near(m.sphereCount());
+    for (size_t i = 0; i < m.sphereCount(); ++i) near[i] = m.sphereTravelNear(i, at, q0.data(), q1.data(), placement);
     int failures = 0;
     for (int k = 0; k <= kSamples && failures < 5; ++k) {
       for (size_t j = 0; j < m.dof(); ++j) q[j] = q0[j] + k * dt * (q1[j] - q0[j]);
@@ -737,9 +738,11 @@ void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937
         const double h = (k - from) * dt;
         for (size_t i = 0; i < pose.size(); ++i) {
           const double away = (pose.centres[i] - at.centres[i]).norm();
-          if (away > (a[i] * h + 0.5 * b[i] * h * h) * (1 + 1e-9) + 1e-12) {
+          const double lengths = near[i].a * h + 0.5 * near[i].b * h * h;
+          const double vectors = near[i].velocity * h + 0.5 * near[i].change * h * h;
+          if (away > std::min(lengths, vectors) * (1 + 1e-9) + 1e-12) {
             ADD_FAILURE() << what << " motion " << motion << " sphere " << i << ": " << away << " from t " << from * dt
-                          << " after " << h << ", bound " << a[i] * h + 0.5 * b[i] * h * h;
+                          << " after " << h << ", bounds " << lengths << " and " << vectors;
             ++failures;
           }
         }

@@ -152,14 +152,15 @@ void proveBody(const Motion& m, MotionScratch& s, double t, double h, size_t b, 
   body.freeUntil[b] = std::max(body.freeUntil[b], until);
 }
 
-// How long sphere i at the pose s.pose stays within `clearance` of where it is: the longer of
-// the step its speed bound gives and the one its bound near this pose gives, whose travel over a
-// step u is at most a u + b u^2 / 2.
+// How long sphere i at the pose s.pose stays within `clearance` of where it is: the longest of
+// the step its speed bound gives and those its two bounds near this pose give, whose travel over
+// a step u is at most a u + b u^2 / 2.
 double stepWithin(const Motion& m, const MotionScratch& s, size_t i, double clearance) {
-  double a, b;
-  m.model.sphereSpeedNear(i, s.pose, m.q0, m.q1, m.placement, a, b);
-  const double near = a > 0 || b > 0 ? 2 * clearance / (a + std::sqrt(a * a + 2 * b * clearance)) : kInfinity;
-  return std::max(clearance / s.speeds[i], near);
+  auto within = [clearance](double a, double b) {
+    return a > 0 || b > 0 ? 2 * clearance / (a + std::sqrt(a * a + 2 * b * clearance)) : kInfinity;
+  };
+  const RobotModel::NearTravel near = m.model.sphereTravelNear(i, s.pose, m.q0, m.q1, m.placement);
+  return std::max({clearance / s.speeds[i], within(near.a, near.b), within(near.velocity, near.change)});
 }
 
 // The spheres in the order of their bodies, and where each body's begin (a counting sort).

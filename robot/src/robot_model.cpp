@@ -148,32 +148,54 @@ void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPla
   }
 }
 
-// Over [t, t + h], sphere i's distance from a revolute joint's axis is at most its distance at t
-// plus how far the joints between that joint and the sphere move it in the meantime, which
-// sphereSpeeds' sum over them bounds per unit of t: so speed <= a + b h (docs/robot.md,
-// "Motions"). A prismatic joint adds its rate, as in sphereSpeeds.
-void RobotModel::sphereSpeedNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
-                                 const RobotPlacement& placement, double& a, double& b) const {
+// Two bounds of sphere i's travel from the pose `at` (docs/robot.md, "Motions"), from one walk
+// up its chain:
+// - Lengths: over [t, t + h] its distance from a revolute joint's axis is at most its distance
+//   at t plus how far the joints between that joint and the sphere move it in the meantime,
+//   which sphereSpeeds' sum over them bounds per unit of t: so speed <= a + b h. A prismatic
+//   joint adds its rate, as in sphereSpeeds.
+// - Vectors: its velocity at t, summed as vectors over the joints (each revolute joint turns it
+//   about its axis, each prismatic one moves it along its own), is exact; over the motion it
+//   changes at most at rate `change`: a joint's term turns with the joints above it (their
+//   rates, U), and the sphere moves relative to the joint's origin with all of them and with
+//   the joints below (D), so change = the sum of rate (2 U reach + D), a prismatic term's rate U.
+RobotModel::NearTravel RobotModel::sphereTravelNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
+                                                    const RobotPlacement& placement) const {
   const double s = placement.unitsPerMetre;
   const Eigen::Vector3d& centre = at.centres[i];
+  double turning = 0;  // the revolute rates of the whole chain
+  for (int k = bodySpheres_[i].body; k > 0; k = bodies_[k].parent)
+    if (bodies_[k].type != JointType::Prismatic)
+      turning += std::fabs(bodies_[k].multiplier * (q1[bodies_[k].dof] - q0[bodies_[k].dof]));
+  NearTravel out;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double beyond = 0;  // sphereSpeeds' sum over the joints walked so far, those nearer the sphere
-  a = 0, b = 0;
+  double below = 0;   // their revolute rates
   size_t k = static_cast<size_t>(bodySpheres_[i].body);
-  walkChain(i, q0, q1, s, [&](const Body& body, double, double offAxisReach) {
-    const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
+  walkChain(i, q0, q1, s, [&](const Body& body, double reach, double offAxisReach) {
+    const double signedRate = body.multiplier * (q1[body.dof] - q0[body.dof]), rate = std::fabs(signedRate);
+    const Eigen::Isometry3d& frame = at.frames[k];
+    const Eigen::Vector3d axis = frame.linear() * body.axis;
     if (body.type == JointType::Prismatic) {
-      a += rate * s;
+      velocity += (signedRate * s) * axis;
+      out.a += rate * s;
+      out.change += rate * s * (turning - below);
       beyond += rate * s;
     } else {
-      const Eigen::Isometry3d& frame = at.frames[k];
-      const Eigen::Vector3d axis = frame.linear() * body.axis;
-      const double fromAxis = (centre - frame.translation()).cross(axis).norm();
-      a += rate * std::min(fromAxis, offAxisReach);
-      b += rate * beyond;
+      const Eigen::Vector3d turn = axis.cross(centre - frame.translation());
+      velocity += signedRate * turn;
+      out.a += rate * std::min(turn.norm(), offAxisReach);
+      out.b += rate * beyond;
+      below += rate;
       beyond += rate * offAxisReach;
+      out.change += rate * (2 * (turning - below) * reach + beyond);
     }
     k = static_cast<size_t>(body.parent);
   });
+  // The vector sum's rounding, and the frames' (a rounding of the pose itself), covered.
+  out.velocity = velocity.norm() * (1 + 1e-9) + 1e-12 * s;
+  out.change *= 1 + 1e-9;
+  return out;
 }
 
 }  // namespace eodm::robot

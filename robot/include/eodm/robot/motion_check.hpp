@@ -14,7 +14,7 @@
 // query), else from the map's lower bound or its exact Euclidean distance there. Only a body
 // near obstacles or the extent's faces is proven sphere by sphere, the same way. A step that
 // passes is followed by a longer one; one that fails is cut to the clearance of the spheres that
-// failed, over their speed near that pose (RobotModel::sphereSpeedNear). A clearance within
+// failed, over their speed near that pose (RobotModel::sphereTravelNear). A clearance within
 // `tolerance` (map units) of an obstacle counts as touching, and of the extent's faces as
 // leaving the map, so no step but the last is shorter than about tolerance / max_i speed_i: at
 // most 2 (max_i speed_i / min(tolerance, 0.3 m) + 2) + 1 poses, whatever the motion

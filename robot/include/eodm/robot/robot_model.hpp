@@ -96,11 +96,18 @@ class RobotModel {
   // its own rate (docs/robot.md, "Motions"). Allocation-free.
   void sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
 
-  // A tighter bound for sphere i near the pose `at` (this model's pose at some t of the same
-  // motion): over [t, t + h] its centre moves at most a + b h per unit of t, from its distances
-  // to the joint axes at t. Allocation-free.
-  void sphereSpeedNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
-                       const RobotPlacement& placement, double& a, double& b) const;
+  // Tighter bounds for sphere i near the pose `at` (this model's pose at some t of the same
+  // motion): over [t, t + u] its centre moves at most a u + b u^2 / 2 from where it is at t,
+  // and also at most velocity u + change u^2 / 2. The first pair is from its distances to the
+  // joint axes at t (the joints' motions summed as lengths), the second from its velocity at t
+  // itself (summed as vectors, better where they partly cancel) and how fast that can change.
+  // Allocation-free.
+  struct NearTravel {
+    double a = 0, b = 0;
+    double velocity = 0, change = 0;
+  };
+  NearTravel sphereTravelNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
+                              const RobotPlacement& placement) const;
 
   // The model as bytes (the kinematic chain and the spheres, no URDF), and back: for a process
   // without urdfdom, such as the viewer's WebAssembly build (robot_model_bytes.cpp). fromBytes
