@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "atlas_runs.hpp"
 #include "command.hpp"
 #include "eodm/atlas.hpp"
 #include "eodm/eodm.hpp"
