@@ -233,6 +233,51 @@ TEST(Atlas, MissingTileNamesTheFile) {
   EXPECT_NO_THROW(atlas.check(far, 0.25));
 }
 
+// An absent tile file is a TileMissing saying which tile (a damaged one is not): a caller that
+// fetches tiles on demand places the file and the same Atlas then answers as the single map.
+TEST(Atlas, AbsentTileIsMissingUntilItsFileIsPlaced) {
+  const SmallAtlas s = smallAtlas();
+  const eodm::Atlas whole = eodm::Atlas::open(s.dir);
+  std::vector<std::vector<char>> files;
+  for (size_t i = 0; i < whole.tileCount(); ++i) files.push_back(readAll(whole.tilePath(i)));
+  for (size_t i = 0; i < whole.tileCount(); ++i) ASSERT_EQ(::unlink(whole.tilePath(i).c_str()), 0);
+  const eodm::Atlas atlas = eodm::Atlas::open(s.dir);
+  std::mt19937 rng(4);
+  for (int k = 0; k < 200; ++k) {
+    const double p[2] = {std::uniform_real_distribution<double>(0, 32)(rng), std::uniform_real_distribution<double>(0, 32)(rng)};
+    double got = 0;
+    for (size_t fetched = 0;; ++fetched) {
+      ASSERT_LE(fetched, atlas.tileCount());
+      try {
+        got = atlas.distance(p, eodm::Metric::Euclidean);
+        break;
+      } catch (const eodm::TileMissing& e) {
+        ASSERT_LT(e.tile(), atlas.tileCount());
+        EXPECT_EQ(atlas.mappedTile(e.tile()), nullptr);
+        EXPECT_NE(std::string(e.what()).find(atlas.tilePath(e.tile())), std::string::npos) << e.what();
+        writeAll(atlas.tilePath(e.tile()), files[e.tile()]);
+      }
+    }
+    EXPECT_EQ(got, whole.distance(p, eodm::Metric::Euclidean)) << p[0] << " " << p[1];
+  }
+  for (size_t i = 0; i < atlas.tileCount(); ++i)
+    if (atlas.mappedTile(i)) EXPECT_EQ(atlas.mappedTile(i), &atlas.tileMap(i));
+  // A file that is there but not the tile is an Error, not a TileMissing.
+  std::vector<char> bytes = files[0];
+  bytes.back() ^= 0x10;
+  writeAll(atlas.tilePath(0), bytes);
+  const eodm::Atlas fresh = eodm::Atlas::open(s.dir);
+  const double p[2] = {3.5, 3.5};
+  try {
+    fresh.distance(p);
+    ADD_FAILURE() << "a damaged tile answered";
+  } catch (const eodm::TileMissing& e) {
+    ADD_FAILURE() << "a damaged tile is not missing: " << e.what();
+  } catch (const eodm::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("content hash"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Atlas, TileWhoseHashLiesIsRefused) {
   const SmallAtlas s = smallAtlas();
   const std::string tile = eodm::Atlas::open(s.dir).tilePath(0);

@@ -2,8 +2,10 @@
 // recently used first under a cap on mapped bytes, and carried over a refresh where the new
 // generation names the same file (docs/atlas.md, "Threads" and "Updates").
 #include <sys/mman.h>
+#include <sys/stat.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -57,7 +59,10 @@ std::unique_ptr<Map> Atlas::Impl::openTile(size_t i) const {
     try {
       return std::make_unique<Map>(Map::open(path));
     } catch (const Error& e) {
-      throw Error(std::string(e.what()) + " (" + tileName(i) + ")");
+      const std::string what = std::string(e.what()) + " (" + tileName(i) + ")";
+      struct stat st;
+      if (::lstat(path.c_str(), &st) != 0 && errno == ENOENT) throw TileMissing(i, what);
+      throw Error(what);
     }
   }();
   if (map->byteSize() != r.byteSize)
@@ -154,6 +159,7 @@ void Atlas::Impl::carryTilesFrom(Impl& old) {
 
 std::string Atlas::tilePath(size_t i) const { return impl_->tilePath(i); }
 const Map& Atlas::tileMap(size_t i) const { return *impl_->use(i); }
+const Map* Atlas::mappedTile(size_t i) const { return impl_->slots[i].map.load(std::memory_order_acquire); }
 
 size_t Atlas::mappedTiles() const {
   std::lock_guard<std::mutex> lock(impl_->mapping);

@@ -7,8 +7,8 @@
 // Points are world coordinates, as for eodm::Map; a point outside the atlas's extent is
 // Outside (distance() NaN). Every query is const and thread-safe. A tile is mapped the first
 // time a query needs it (under a lock, once); after that a query reads it without a lock. A
-// tile that is missing or is not the file the manifest names makes that query throw
-// eodm::Error naming the file; the atlas stays usable and a later query tries again.
+// tile that is missing (TileMissing) or is not the file the manifest names makes that query
+// throw eodm::Error naming the file; the atlas stays usable and a later query tries again.
 //
 // An atlas changes by generations (eodmc atlas update, pull): new tiles, then a new manifest
 // renamed into place. An open Atlas keeps answering from the generation it opened, whose files
@@ -28,6 +28,18 @@ namespace format {
 struct AtlasHeader;
 struct TileRecord;
 }  // namespace format
+
+// What a query throws when a tile it needs has no file (DIR/tiles/<hash>.eodm does not exist): an
+// Error naming the file, which also says which tile. A caller that fetches tiles on demand (the
+// viewer's page, a robot that pulls only the tiles around it) places the file and asks again.
+class TileMissing : public Error {
+ public:
+  TileMissing(size_t tile, const std::string& what) : Error(what), tile_(tile) {}
+  size_t tile() const { return tile_; }
+
+ private:
+  size_t tile_;
+};
 
 struct AtlasOptions {
   // Hash each tile's bytes when it is first mapped and compare with the manifest (reads the
@@ -69,6 +81,9 @@ class Atlas {
   // Tile i's map, mapped and checked now if it was not yet. Throws Error naming the file. The
   // reference lasts until refresh() or, under maxMappedBytes, until another tile is mapped.
   const Map& tileMap(size_t i) const;
+  // Tile i's map if it is mapped now, else nullptr; never maps it. The pointer lasts as
+  // tileMap()'s reference does.
+  const Map* mappedTile(size_t i) const;
 
   // Moves to the newest generation: reopens DIR/manifest.eodm-atlas if it was replaced since,
   // checks it as open() does, and keeps the tiles mapped that the new generation names too
