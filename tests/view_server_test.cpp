@@ -405,7 +405,7 @@ TEST_F(ViewAtlasServer, ServesTheManifestAndTheTilesItNamesAndNothingElse) {
 
 // A broken atlas is refused before anything is served, naming the file at fault, with status 1
 // and nothing on stdout: a damaged manifest or tile, a missing tile, a FIFO in a tile's place (not
-// waited on), a link out of the directory, and tiles that would not fit the page's memory.
+// waited on), a link out of the directory, and a tile that alone would not fit the page's memory.
 TEST(ViewAtlas, ABrokenAtlasIsRefusedNamingTheFile) {
   eodm::test::ScratchDir scratch;
   const fs::path web = writeServedFiles(scratch.path());
@@ -414,6 +414,7 @@ TEST(ViewAtlas, ABrokenAtlasIsRefusedNamingTheFile) {
                                    " --tile-size 4 --halo 1 -q");
   ASSERT_EQ(built.status, 0) << built.err;
   const std::string tile = fs::relative(eodm::Atlas::open(good.string()).tilePath(5), good).string();
+  const std::string first = fs::relative(eodm::Atlas::open(good.string()).tilePath(0), good).string();
   auto flipByte = [](const fs::path& path, std::streamoff at) {  // at < 0: from the end
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
     const std::ios::seekdir from = at < 0 ? std::ios::end : std::ios::beg;
@@ -445,8 +446,8 @@ TEST(ViewAtlas, ABrokenAtlasIsRefusedNamingTheFile) {
          fs::remove(d / tile);
          fs::create_symlink(scratch / "elsewhere.eodm", d / tile);
        }, tile, "outside the atlas directory"},
-      {"tiles beyond --max-page-memory", [](const fs::path&) {}, "", "more than --max-page-memory 64.0 KiB allows",
-       " --max-page-memory 64K"},
+      {"a tile beyond --max-page-memory", [](const fs::path&) {}, first, "where --max-page-memory lets it hold 1 bytes of tiles",
+       " --max-page-memory 1"},
   };
   int k = 0;
   for (const Case& c : cases) {

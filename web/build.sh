@@ -28,8 +28,8 @@ exports=$exports,_eodm_leaf_count,_eodm_node_count,_eodm_byte_size,_eodm_distanc
 exports=$exports,_eodm_node_batch,_eodm_probe,_eodm_probe_code,_eodm_robot_load,_eodm_robot_dof
 exports=$exports,_eodm_robot_sphere_count,_eodm_robot_limit,_eodm_robot_joint_name,_eodm_robot_sphere_link
 exports=$exports,_eodm_robot_check,_eodm_box_count,_eodm_boxes,_eodm_rows_down,_eodm_signed_distance_batch
-exports=$exports,_eodm_first_contact,_eodm_atlas_open,_eodm_atlas_tile_count,_eodm_atlas_tile_file
-exports=$exports,_eodm_atlas_map,_eodm_tile_count,_eodm_tile_edge,_eodm_tile_halo
+exports=$exports,_eodm_first_contact,_eodm_atlas_open,_eodm_missing_tile,_eodm_tile_file,_eodm_tile_mapped
+exports=$exports,_eodm_mapped_bytes,_eodm_held_changes,_eodm_tile_bytes,_eodm_tiles_meeting,_eodm_tile_count,_eodm_tile_edge,_eodm_tile_halo
 exports=$exports,_eodm_tile_batch,_malloc,_free
 em++ -std=c++17 -O3 -Wall -Wextra -fexceptions \
   -Iformat/include -Iruntime/include -Iruntime/src -Irobot/include -isystem /usr/include/eigen3 \

@@ -17,89 +17,25 @@ import base64
 import json
 import os
 import random
-import shutil
-import signal
 import subprocess
 import sys
 import tempfile
-import time
-import urllib.request
 
 SKIP = 77
 eodmc, web_dir, maps_dir, shots = sys.argv[1:5]
 
-try:
-    import websocket
-except ImportError:
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from browser import CHROMIUM, Browser, websocket  # noqa: E402 (beside this file)
+
+if websocket is None:
     print("skipped: python3-websocket is not installed (Debian: python3-websocket)")
     sys.exit(SKIP)
-chromium = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
-if not chromium:
+if not CHROMIUM:
     print("skipped: Chromium is not installed (Debian: chromium)")
     sys.exit(SKIP)
 if not os.path.exists(os.path.join(web_dir, "eodm_wasm.wasm")):
     print(f"skipped: {web_dir}/eodm_wasm.wasm is not built (web/build.sh needs emscripten)")
     sys.exit(SKIP)
-
-
-class Browser:
-    """One headless Chromium page over the DevTools protocol."""
-
-    def __init__(self, profile):
-        self.proc = subprocess.Popen(
-            [chromium, "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run", "--no-default-browser-check",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={profile}", "--remote-debugging-port=0", "--window-size=1100,1120", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        port_file = os.path.join(profile, "DevToolsActivePort")
-        for _ in range(200):
-            if os.path.exists(port_file) and open(port_file).read().count("\n") >= 1:
-                break
-            time.sleep(0.05)
-        port = open(port_file).read().split("\n")[0]
-        targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json"))
-        page = next(t for t in targets if t["type"] == "page")
-        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=60)
-        self.next_id = 0
-        self.requests = []
-        self.call("Network.enable")
-        self.call("Page.enable")
-        self.call("Runtime.enable")
-
-    def call(self, method, **params):
-        self.next_id += 1
-        self.ws.send(json.dumps({"id": self.next_id, "method": method, "params": params}))
-        while True:
-            msg = json.loads(self.ws.recv())
-            if msg.get("method") == "Network.requestWillBeSent":
-                self.requests.append(msg["params"]["request"]["url"])
-            if msg.get("id") == self.next_id:
-                if "error" in msg:
-                    raise RuntimeError(f"{method}: {msg['error']}")
-                return msg.get("result", {})
-
-    def eval(self, expression):
-        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
-        if "exceptionDetails" in r:
-            raise RuntimeError(f"{expression}: {r['exceptionDetails']}")
-        return r["result"].get("value")
-
-    def wait_for(self, expression, seconds=60):
-        end = time.time() + seconds
-        while time.time() < end:
-            if self.eval(expression):
-                return
-            time.sleep(0.1)
-        raise RuntimeError(f"timed out waiting for {expression}")
-
-    def mouse(self, kind, x, y, buttons):
-        self.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", buttons=buttons,
-                  clickCount=1 if kind != "mouseMoved" else 0)
-
-    def close(self):
-        self.ws.close()
-        os.killpg(self.proc.pid, signal.SIGTERM)  # the browser and its helper processes
-        self.proc.wait()
 
 
 def native(map_path, point, radius, metric, signed=False):
@@ -128,6 +64,7 @@ def native_segment(map_path, a, b, radius, metric):
 def set_control(browser, name, value, event="change"):
     browser.eval(f"(() => {{ const s = document.getElementById('{name}'); s.value = '{value}';"
                  f" s.dispatchEvent(new Event('{event}')); return true; }})()")
+    browser.settle()
 
 
 def check_signed_and_segment(browser, map_path, shot_name, metric, left, top):
@@ -176,8 +113,7 @@ def check_arm(browser, map_path):
     distance as `eodmc query --robot` gives them (on a .eodm map: for an atlas, the single map of
     the same source, whose answers the atlas's are)."""
     for j, v in enumerate(ARM["joints"]):
-        browser.eval(f"(() => {{ const s = document.getElementById('joint-{j}'); s.value = '{v!r}';"
-                     " s.dispatchEvent(new Event('input')); return true; })()")
+        set_control(browser, f"joint-{j}", repr(v), "input")
     got = browser.eval("(() => { const r = window.eodmViewer.arm().result;"
                        " return {first: r.first, status: Array.from(r.status), spheres: Array.from(r.spheres)}; })()")
     out = subprocess.run([eodmc, "query", map_path, "--robot", PANDA, "--joints", ",".join(map(repr, ARM["joints"])),
@@ -197,18 +133,19 @@ def check_arm(browser, map_path):
     print(f"arm: {len(rows)} spheres, {len(hits)} not free, first hit {got['first']}")
 
 
-def check_answers(browser, map_path, name, count=1500):
-    """The module's answers at random spheres (uniform in the extent, and half of them on the
-    half-voxel grid, where the arithmetic is exact) against the native runtime's, `eodmc query
-    MAP_OR_DIR --signed` and `--closest`: every status equal, every distance and signed distance
-    within 1e-9 relative (the bit-for-bit ones counted)."""
+def check_answers(browser, map_path, name, count=1500, box=None):
+    """The module's answers at random spheres (uniform in the extent, or in box {lo, hi}, and half
+    of them on the half-voxel grid, where the arithmetic is exact) against the native runtime's,
+    `eodmc query MAP_OR_DIR --signed` and `--closest`: every status equal, every distance and
+    signed distance within 1e-9 relative (the bit-for-bit ones counted)."""
     info = browser.eval("window.eodmViewer.info()")
     d, voxel = info["d"], info["voxel"]
+    box = box or info
     rng = random.Random(7)
     points, radii = [], []
     for i in range(count):
         for a in range(d):
-            lo, hi = info["lo"][a], info["hi"][a]
+            lo, hi = box["lo"][a], box["hi"][a]
             x = rng.uniform(lo, hi)
             if i % 2:  # a voxel corner or centre
                 x = min(hi, lo + round((x - lo) / voxel * 2) * voxel / 2)
@@ -219,7 +156,7 @@ def check_answers(browser, map_path, name, count=1500):
             q.write(" ".join(repr(c) for c in points[d * i:d * i + d]) + f" {radii[i]!r}\n")
     for metric_index, metric in enumerate(["l1", "euclidean"]):
         # Infinite and NaN answers cross as text ("Infinity", "-Infinity", "NaN"), which float() reads.
-        got = browser.eval(f"(() => {{ const r = window.eodmViewer.answers({json.dumps(points)}, {json.dumps(radii)},"
+        got = browser.eval(f"(async () => {{ const r = await window.eodmViewer.answers({json.dumps(points)}, {json.dumps(radii)},"
                            f" {metric_index}); const f = (v) => v.map((x) => (isFinite(x) ? x : String(x)));"
                            " return {distance: f(r.distance), signed: f(r.signed), status: r.status}; })()")
         got = {k: [float(x) for x in v] if k != "status" else v for k, v in got.items()}
@@ -301,14 +238,12 @@ def check_map(map_path, shot_name, workdir, robot=False, text_path=None, robot_m
         if text_path:  # before any sphere is drawn over the map
             check_orientation(browser, text_path, shot_name)
         if browser.eval("window.eodmViewer.info().d") == 3:  # a slice through the rooms' walls
-            browser.eval("(() => { const s = document.getElementById('slice-at'); s.value = '140';"
-                         " s.dispatchEvent(new Event('input')); return true; })()")
+            set_control(browser, "slice-at", "140", "input")
         left, top = browser.eval("(() => { const r = document.getElementById('map').getBoundingClientRect();"
                                  " return [r.left, r.top]; })()")
         metrics = ["l1", "euclidean"]
         for metric_index, metric in enumerate(metrics):
-            browser.eval(f"(() => {{ const s = document.getElementById('metric'); s.value = '{metric_index}';"
-                         " s.dispatchEvent(new Event('change')); return true; })()")
+            set_control(browser, "metric", metric_index)
             for fx, fy in [(0.23, 0.31), (0.5, 0.5), (0.71, 0.62), (0.125, 0.875)]:
                 # A click at a point of the canvas and a drag of 9 pixels, as real mouse events.
                 x = round(left + fx * browser.eval("document.getElementById('map').getBoundingClientRect().width"))
@@ -379,6 +314,92 @@ def check_damaged_atlas(atlas_dir, workdir):
         server.wait()
 
 
+def check_lazy_atlas(atlas_dir, cap, workdir):
+    """An atlas larger than the page may hold (--max-page-memory cap): the page shows a part of it
+    first and fetches only the tiles its view needs, holds at most cap bytes of tiles whatever it
+    is asked, answers as eodmc query DIR in its view and across the whole extent, and shows all of
+    it when zoomed out (a row at a time); a pan moves the view and the answers there are exact."""
+    name = "lazy " + os.path.basename(atlas_dir)
+    server = subprocess.Popen([eodmc, "view", atlas_dir, "--port", "0", "--web-dir", web_dir, "--max-page-memory", str(cap)],
+                              stdout=subprocess.PIPE, text=True)
+    url = server.stdout.readline().split(" at ")[1].split(" ")[0]
+    browser = Browser(os.path.join(workdir, "profile-lazy"))
+    tile_files = len(os.listdir(os.path.join(atlas_dir, "tiles")))
+
+    def held_within_cap(when):
+        held = browser.eval("window.eodmViewer.heldBytes()")
+        if held > cap:
+            failures.append(f"{name}: {when}, the page holds {held} bytes of tiles, more than the cap {cap}")
+        error = browser.eval("document.getElementById('error').hidden ? '' : document.getElementById('error').textContent")
+        if error:
+            failures.append(f"{name}: {when}, the page says {error!r}")
+        return held
+
+    def fetched():
+        return {u for u in browser.requests if "/atlas/tiles/" in u}
+
+    try:
+        browser.call("Page.navigate", url=url)
+        browser.wait_for("window.eodmViewer && window.eodmViewer.ready")
+        info, view = browser.eval("window.eodmViewer.info()"), browser.eval("window.eodmViewer.view()")
+        first = len(fetched())
+        print(f"{name}: first view {view['lo'][:info['d']]}..{view['hi'][:info['d']]} of the extent "
+              f"{info['lo'][:info['d']]}..{info['hi'][:info['d']]}: {first} of {tile_files} tile files fetched, "
+              f"{held_within_cap('first')} bytes held (cap {cap})")
+        if not all(view["hi"][a] - view["lo"][a] < info["hi"][a] - info["lo"][a] for a in range(2)):
+            failures.append(f"{name}: the first view {view} is the whole extent, though its tiles exceed the cap")
+        if first >= tile_files:
+            failures.append(f"{name}: the first view fetched every tile file ({first})")
+        check_answers(browser, atlas_dir, name + " (view)", 600, box=view)
+        held_within_cap("after answers in the view")
+        check_answers(browser, atlas_dir, name + " (extent)", 600)
+        held_within_cap("after answers across the extent")
+        # A pan by a quarter of the picture to the left: the view moves right by a quarter.
+        rect = browser.eval("(() => { const r = document.getElementById('map').getBoundingClientRect();"
+                            " return [r.left, r.top, r.width, r.height]; })()")
+        set_control(browser, "tool", "2")
+        cx, cy = round(rect[0] + rect[2] / 2), round(rect[1] + rect[3] / 2)
+        browser.mouse("mousePressed", cx, cy, 1)
+        browser.mouse("mouseMoved", cx - round(rect[2] / 4), cy, 1)
+        browser.mouse("mouseReleased", cx - round(rect[2] / 4), cy, 0)
+        moved = browser.eval("window.eodmViewer.view()")
+        if not moved["lo"][0] > view["lo"][0]:
+            failures.append(f"{name}: a pan left by a quarter of the picture moved the view from {view} to {moved}")
+        held_within_cap("after the pan")
+        set_control(browser, "tool", "0")
+        for metric_index, metric in enumerate(["l1", "euclidean"]):
+            set_control(browser, "metric", metric_index)
+            for fx, fy in [(0.2, 0.3), (0.8, 0.7)]:
+                x, y = round(rect[0] + fx * rect[2]), round(rect[1] + fy * rect[3])
+                browser.mouse("mousePressed", x, y, 1)
+                browser.mouse("mouseMoved", x + 5, y, 1)
+                browser.mouse("mouseReleased", x + 5, y, 0)
+                s = browser.eval("window.eodmViewer.sphere()")
+                got = browser.eval("document.getElementById('distance').textContent")
+                want = native(atlas_dir, s["centre"], s["radius"], metric)["distance"]
+                if abs(float(got) - float(want)) > 1e-9 * max(1.0, abs(float(want))):
+                    failures.append(f"{name} {metric} at {s['centre']} after the pan: the page says {got}, eodmc query {want}")
+        # Zoomed out with the wheel over the picture until it shows the whole extent.
+        for _ in range(40):
+            browser.call("Input.dispatchMouseEvent", type="mouseWheel", x=cx, y=cy, deltaX=0, deltaY=120)
+            browser.settle()
+            v = browser.eval("window.eodmViewer.view()")
+            if all(v["hi"][a] - v["lo"][a] >= info["hi"][a] - info["lo"][a] for a in range(2)):
+                break
+        else:
+            failures.append(f"{name}: 40 turns of the wheel did not zoom out to the whole extent: {v}")
+        print(f"{name}: zoomed out to {v['lo'][:info['d']]}..{v['hi'][:info['d']]}: {len(fetched())} tile requests in all, "
+              f"{held_within_cap('zoomed out')} bytes held")
+        if shots:
+            png = browser.call("Page.captureScreenshot", format="png", captureBeyondViewport=True)["data"]
+            with open(os.path.join(shots, "viewer_atlas_lazy.png"), "wb") as f:
+                f.write(base64.b64decode(png))
+    finally:
+        browser.close()
+        server.terminate()
+        server.wait()
+
+
 with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as work:
     maze = os.path.join(work, "maze-128.eodm")
     rooms = os.path.join(work, "rooms-64.eodm")
@@ -414,6 +435,10 @@ with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as work:
     check_map(os.path.join(work, "lopsided.atlas"), "lopsided.atlas", work, text_path=lopsided)
     check_map(os.path.join(work, "rooms-64.atlas"), "viewer_atlas_3d.png", work, robot=True, robot_map=rooms)
     check_damaged_atlas(os.path.join(work, "maze-128.atlas"), work)
+    # maze-128 in 256 tiles of 8 voxels (355 KiB of tiles), the page holding at most 80 KiB of them.
+    subprocess.run([eodmc, "atlas", "build", os.path.join(maps_dir, "maze-128.lin"), "-o", os.path.join(work, "maze-8.atlas"),
+                    "--tile-size", "8", "--halo", "2", "-q"], check=True)
+    check_lazy_atlas(os.path.join(work, "maze-8.atlas"), 80 * 1024, work)
 
 for f in failures:
     print("FAIL:", f)

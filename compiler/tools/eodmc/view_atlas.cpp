@@ -2,6 +2,8 @@
 // files of it that the server offers.
 #include "view_atlas.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <set>
@@ -14,8 +16,6 @@
 namespace eodmc::cli {
 
 namespace {
-
-constexpr uint64_t kWasmPage = 65536;
 
 std::string realPath(const std::string& path) {
   const std::unique_ptr<char, void (*)(void*)> real(::realpath(path.c_str(), nullptr), std::free);
@@ -41,20 +41,56 @@ eodm::Atlas openChecked(const std::string& dir, const std::string& realDir) {
 
 }  // namespace
 
-uint64_t ViewedAtlas::pageMemory(const eodm::Atlas& atlas) {
-  uint64_t total = (atlas.header().fileSize + kWasmPage - 1) / kWasmPage * kWasmPage + kWasmPage;
-  for (size_t i = 0; i < atlas.tileCount(); ++i) total += (atlas.tile(i).byteSize + 63) / 64 * 64;
+uint64_t ViewedAtlas::tileMemory(size_t i) const { return (atlas_.tile(i).byteSize + 63) / 64 * 64; }
+
+uint64_t ViewedAtlas::memoryMeeting(const double* lo, const double* hi) const {
+  const eodm::format::AtlasHeader& h = atlas_.header();
+  const double edge = static_cast<double>(uint64_t{1} << h.tileLevels) * atlas_.voxelSize();
+  uint64_t total = 0;
+  for (size_t i = 0; i < atlas_.tileCount(); ++i) {
+    const eodm::format::TileRecord& r = atlas_.tile(i);
+    bool meets = true;
+    for (int a = 0; a < 2; ++a) {
+      // The first and last tiles along an axis reach on to the world's edge (docs/atlas.md, "Tiles").
+      const double tlo = r.index[a] == h.tileLo[a] ? -HUGE_VAL : atlas_.origin()[a] + r.index[a] * edge;
+      const double thi = r.index[a] + 1 == h.tileLo[a] + h.tileDims[a] ? HUGE_VAL : atlas_.origin()[a] + (r.index[a] + 1) * edge;
+      meets &= tlo < hi[a] && lo[a] < thi;
+    }
+    if (meets) total += tileMemory(i);
+  }
   return total;
 }
 
+std::vector<double> ViewedAtlas::firstView() const {
+  const int d = atlas_.dimension();
+  double lo[3], hi[3];
+  atlas_.extent(lo, hi);
+  uint64_t all = 0;
+  for (size_t i = 0; i < atlas_.tileCount(); ++i) all += tileMemory(i);
+  if (all > maxPageMemory_) {
+    const eodm::format::AtlasHeader& h = atlas_.header();
+    const double edge = static_cast<double>(uint64_t{1} << h.tileLevels) * atlas_.voxelSize();
+    const double centre[2] = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2};
+    double half = std::max(h.tileDims[0], h.tileDims[1]) * edge / 2, viewLo[2], viewHi[2];
+    do {
+      half /= 2;
+      for (int a = 0; a < 2; ++a) viewLo[a] = std::max(lo[a], centre[a] - half), viewHi[a] = std::min(hi[a], centre[a] + half);
+    } while (half > edge / 2 && memoryMeeting(viewLo, viewHi) > maxPageMemory_ / 2);
+    for (int a = 0; a < 2; ++a) lo[a] = viewLo[a], hi[a] = viewHi[a];
+  }
+  std::vector<double> view(lo, lo + d);
+  view.insert(view.end(), hi, hi + d);
+  return view;
+}
+
 ViewedAtlas::ViewedAtlas(const std::string& dir, uint64_t maxPageMemory, const MapProof& proof)
-    : atlas_(openChecked(dir, realPath(dir))) {
+    : atlas_(openChecked(dir, realPath(dir))), maxPageMemory_(maxPageMemory) {
   const std::string realDir = realPath(dir);
-  const uint64_t memory = pageMemory(atlas_);
-  if (memory > maxPageMemory)
-    throw std::runtime_error(dir + ": its " + std::to_string(atlas_.tileCount()) + " tiles take " + formatBytes(memory) +
-                             " of the page's WebAssembly memory, which loads them all, more than --max-page-memory " +
-                             formatBytes(maxPageMemory) + " allows; eodmc render " + dir + " draws it without a browser");
+  for (size_t i = 0; i < atlas_.tileCount(); ++i)
+    if (tileMemory(i) > maxPageMemory)
+      throw std::runtime_error(atlas_.tilePath(i) + ": needs " + formatBytes(tileMemory(i)) +
+                               " of the page's WebAssembly memory, where --max-page-memory lets it hold " +
+                               formatBytes(maxPageMemory) + " of tiles at once; eodmc render " + dir + " draws it without a browser");
   files_.push_back({std::string("atlas/") + eodm::format::kManifestName,
                     std::string_view(reinterpret_cast<const char*>(&atlas_.header()), atlas_.header().fileSize)});
   std::set<std::string> served;

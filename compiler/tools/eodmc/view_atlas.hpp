@@ -28,28 +28,37 @@ struct AtlasFile {
 
 class ViewedAtlas {
  public:
-  // The WebAssembly module's memory can grow to 2 GiB (wasm32, emscripten); the page loads every
-  // tile into it. By default at most 1 GiB of it holds tiles, and at most 1.5 GiB when raised,
-  // leaving the rest to the page's pictures and the module's own allocations.
+  // The WebAssembly module's memory can grow to 2 GiB (wasm32, emscripten). The page loads the
+  // tiles its view needs and unloads the least recently used past a cap on their bytes: 1 GiB
+  // by default, at most 1.5 GiB, leaving the rest to the page's pictures and the module's own
+  // allocations.
   static constexpr uint64_t kDefaultPageMemory = uint64_t{1} << 30;
   static constexpr uint64_t kMaxPageMemory = uint64_t{3} << 29;
 
-  // Opens and checks DIR; throws naming the file at fault, or when the tiles would take more
-  // than `maxPageMemory` of the page's memory (pageMemory()).
+  // Opens and checks DIR; throws naming the file at fault, or when a tile alone would take more
+  // than `maxPageMemory` of the page's memory (tileMemory()).
   ViewedAtlas(const std::string& dir, uint64_t maxPageMemory, const MapProof& proof);
 
   const eodm::Atlas& atlas() const { return atlas_; }
   const std::vector<AtlasFile>& files() const { return files_; }
   const std::string& checked() const { return checked_; }  // the `checked` line
 
-  // What the page's module takes for the manifest and the tiles: each record's file on its own
-  // (Atlas maps a tile per record), read into 64-byte aligned memory (Map::open in WebAssembly,
-  // runtime/src/map_open.cpp), and the manifest as emscripten's mmap copies a file, in whole
-  // 64 KiB pages plus one page of alignment.
-  static uint64_t pageMemory(const eodm::Atlas& atlas);
+  // What the page's module takes for tile i: its record's file on its own (Atlas maps a tile per
+  // record), read into 64-byte aligned memory (Map::open in WebAssembly, runtime/src/map_open.cpp).
+  uint64_t tileMemory(size_t i) const;
+
+  // The box the page shows first, lo[d] then hi[d] in world units: the whole extent when every
+  // tile fits the page's cap, else the largest square (across the first two axes, all of the
+  // third) around the extent's centre, in halvings of the tile grid, whose tiles take at most
+  // half the cap, leaving the other half to the neighbours its queries consult.
+  std::vector<double> firstView() const;
 
  private:
+  // The tiles' memory whose cubes meet [lo, hi) across the first two axes.
+  uint64_t memoryMeeting(const double* lo, const double* hi) const;
+
   eodm::Atlas atlas_;
+  uint64_t maxPageMemory_;
   std::vector<AtlasFile> files_;
   std::string checked_;
 };

@@ -89,7 +89,7 @@ std::vector<std::string> defaultWebDirs() {
 class ViewCommand : public Command {
  public:
   void addOptions(CLI::App& cmd) override {
-    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed), or an atlas directory (every tile loaded into the page)",
+    addInputFile(cmd, "map", path_, ".eodm map (or zstd-packed), or an atlas directory (the page loads the tiles its view needs)",
                  FileKind::MapOrAtlas)
         ->required();
     cmd.add_option("--port", port_, "the port on 127.0.0.1 (0: any free one)")->capture_default_str();
@@ -108,8 +108,8 @@ class ViewCommand : public Command {
     cmd.add_option("--units-per-metre", unitsPerMetre_, "with --robot: map units per URDF metre (50 for 2 cm voxels)")
         ->capture_default_str();
     cmd.add_option("--max-page-memory", maxPageMemory_,
-                   "with an atlas: the most of the page's WebAssembly memory its tiles may take (the page loads "
-                   "them all), bytes or K/M/G, at most 1.5G")
+                   "with an atlas: the most of the page's WebAssembly memory its tiles may take at once (it loads "
+                   "the tiles its view needs and unloads the least recently used), bytes or K/M/G, at most 1.5G")
         ->capture_default_str();
     proof_.addToCommand(cmd, "eodmc view");
   }
@@ -142,12 +142,16 @@ class ViewCommand : public Command {
     for (const WebFile& f : kWebFiles) files_.push_back({f.name, f.type, slurp(dir + "/" + f.name), {}});
     if (atlas) {
       for (const AtlasFile& f : atlas->files()) files_.push_back({f.name, "application/octet-stream", {}, f.bytes});
-      timeNatively(atlas->atlas());
+      timeNatively(atlas->atlas(), atlas->firstView(), pageMemoryCap());
       if (!urdf_.empty()) serveRobot(atlas->atlas());
     } else {
       files_.push_back({"map.eodm", "application/octet-stream",
                         std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()), {}});
-      timeNatively(proven->map);
+      double lo[3], hi[3];
+      proven->map.extent(lo, hi);
+      std::vector<double> extent(lo, lo + proven->map.dimension());
+      extent.insert(extent.end(), hi, hi + proven->map.dimension());
+      timeNatively(proven->map, extent, 0);
       if (!urdf_.empty()) serveRobot(proven->map);
     }
 
@@ -188,17 +192,17 @@ class ViewCommand : public Command {
     return cap;
   }
 
-  // The points the page times (points.bin, little-endian doubles) and the native time of a
-  // batch distance() over them in each metric, median of 5 (native.json), of a map or an atlas.
+  // The points the page times (points.bin, little-endian doubles), uniform in the box the page
+  // shows first (`view`: lo[d], hi[d]), and the native time of a batch distance() over them in
+  // each metric, median of 5 (native.json), of a map or an atlas; an atlas's box and the cap on
+  // its tiles' bytes in the page (`pageMemory`) too.
   template <class Source>
-  void timeNatively(const Source& map) {
+  void timeNatively(const Source& map, const std::vector<double>& view, uint64_t pageMemory) {
     const int d = map.dimension();
-    double lo[3], hi[3];
-    map.extent(lo, hi);
     std::mt19937_64 rng(1);
     std::vector<double> pts(static_cast<size_t>(pointCount_) * d), out(static_cast<size_t>(pointCount_));
     for (size_t i = 0; i < pts.size(); ++i)
-      pts[i] = std::uniform_real_distribution<double>(lo[i % d], hi[i % d])(rng);
+      pts[i] = std::uniform_real_distribution<double>(view[i % d], view[d + i % d])(rng);
     auto nsPerPoint = [&](eodm::Metric metric) {
       std::vector<double> t;
       for (int k = 0; k < 5; ++k) {
@@ -215,9 +219,19 @@ class ViewCommand : public Command {
       if (static_cast<unsigned char>(c) >= 0x20) name += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
     const bool atlas = std::is_same_v<Source, eodm::Atlas>;
     char figures[192];
-    std::snprintf(figures, sizeof figures, "\"atlas\": %s, \"points\": %d, \"l1_ns\": %.3f, \"euclidean_ns\": %.3f}\n",
+    std::snprintf(figures, sizeof figures, "\"atlas\": %s, \"points\": %d, \"l1_ns\": %.3f, \"euclidean_ns\": %.3f",
                   atlas ? "true" : "false", pointCount_, nsPerPoint(eodm::Metric::L1), nsPerPoint(eodm::Metric::Euclidean));
-    files_.push_back({"native.json", "application/json", "{\"map\": \"" + name + "\", " + figures, {}});
+    std::string json = "{\"map\": \"" + name + "\", " + figures;
+    if (atlas) {
+      json += ", \"page_memory\": " + std::to_string(pageMemory) + ", \"view\": [";
+      for (size_t k = 0; k < view.size(); ++k) {
+        char number[32];
+        std::snprintf(number, sizeof number, "%.17g", view[k]);
+        json += (k ? ", " : "") + std::string(number);
+      }
+      json += "]";
+    }
+    files_.push_back({"native.json", "application/json", json + "}\n", {}});
     files_.push_back({"points.bin", "application/octet-stream",
                       std::string(reinterpret_cast<const char*>(pts.data()), pts.size() * sizeof(double)), {}});
   }
