@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -700,7 +701,10 @@ void compareWithSamples(const eodm::Map& map, const RobotModel& m, const RobotPl
 // The speed bounds the certified check steps by, against the spheres' motion itself: along
 // random straight motions, sampled finely, no centre moves farther between two samples than
 // sphereSpeeds allows, nor from a pose farther within h than either of sphereTravelNear's two
-// bounds, a h + b h^2 / 2 and velocity h + change h^2 / 2.
+// bounds, a h + b h^2 / 2 and velocity h + change h^2 / 2. No centre's second difference over
+// three samples exceeds sphereChanges' bound times dt^2 (the mean of x'' over a hat of that
+// area), and between the two ends of random spans, short and long, no centre strays farther
+// from their midpoint than pathReach allows.
 // The robots: the Panda, the UR5 (three parallel joints in a row) and a hand-made chain with
 // parallel joints, a prismatic joint between two of them, a joint nearly parallel to its
 // parent's (off by 1e-7 rad), a turned fixed joint and an axis off the frame's axes.
@@ -708,14 +712,17 @@ void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937
   RobotPlacement placement;
   placement.unitsPerMetre = 20;
   placement.base = Eigen::Translation3d(3, -2, 5) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
-  std::vector<double> speeds(m.sphereCount()), q(m.dof());
+  const size_t n = m.sphereCount();
+  std::vector<double> speeds(n), changes(n), q(m.dof());
   RobotPose previous, pose, at;
+  constexpr int kSamples = 4000;
+  std::vector<Eigen::Vector3d> path((kSamples + 1) * n);  // every sample's centres
   for (int motion = 0; motion < 40; ++motion) {
     std::vector<double> q0 = randomJoints(m, rng), q1 = randomJoints(m, rng);
     if (motion % 2)
       for (size_t j = 0; j < m.dof(); ++j) q1[j] = q0[j] + 0.1 * (q1[j] - q0[j]);
     m.sphereSpeeds(q0.data(), q1.data(), placement, speeds.data());
-    constexpr int kSamples = 4000;
+    m.sphereChanges(q0.data(), q1.data(), placement, changes.data());
     const double dt = 1.0 / kSamples;
     // sphereTravelNear at a random t, over the next 200 samples.
     const int from = static_cast<int>(rng() % (kSamples - 200));
@@ -727,6 +734,7 @@ void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937
     for (int k = 0; k <= kSamples && failures < 5; ++k) {
       for (size_t j = 0; j < m.dof(); ++j) q[j] = q0[j] + k * dt * (q1[j] - q0[j]);
       m.pose(q.data(), placement, pose);
+      std::copy(pose.centres.begin(), pose.centres.end(), path.begin() + k * n);
       for (size_t i = 0; i < pose.size() && k > 0; ++i) {
         const double moved = (pose.centres[i] - previous.centres[i]).norm();
         if (moved > speeds[i] * dt * (1 + 1e-9) + 1e-12) {
@@ -748,6 +756,34 @@ void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937
         }
       }
       std::swap(previous, pose);
+    }
+    for (int k = 1; k < kSamples && failures < 5; ++k) {
+      for (size_t i = 0; i < n; ++i) {
+        const double bend = (path[(k + 1) * n + i] - 2 * path[k * n + i] + path[(k - 1) * n + i]).norm();
+        if (bend > changes[i] * dt * dt * (1 + 1e-6) + 1e-11) {
+          ADD_FAILURE() << what << " motion " << motion << " sphere " << i << ": second difference " << bend
+                        << " at t " << k * dt << ", bound " << changes[i] * dt * dt;
+          ++failures;
+        }
+      }
+    }
+    // Spans of 1 to 4000 samples (a step of the check is a few hundred).
+    for (int span = 0; span < 24 && failures < 5; ++span) {
+      const int length = std::clamp(static_cast<int>(std::pow(kSamples, (span % 8) / 7.0)), 1, kSamples);
+      const int first = static_cast<int>(rng() % (kSamples - length + 1)), last = first + length;
+      const double h = length * dt;
+      for (size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d &from = path[first * n + i], &to = path[last * n + i];
+        const Eigen::Vector3d mid = 0.5 * (from + to);
+        const double reach = eodm::robot::pathReach((to - from).norm(), changes[i], h);
+        double farthest = 0;
+        for (int k = first; k <= last; ++k) farthest = std::max(farthest, (path[k * n + i] - mid).norm());
+        if (farthest > reach * (1 + 1e-9) + 1e-12) {
+          ADD_FAILURE() << what << " motion " << motion << " sphere " << i << ": strays " << farthest << " from the midpoint of ["
+                        << first * dt << ", " << last * dt << "], pathReach " << reach;
+          ++failures;
+        }
+      }
     }
   }
 }

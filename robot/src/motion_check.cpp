@@ -11,6 +11,18 @@
 
 namespace eodm::robot {
 
+// Over the step, with x(lambda) the point at t + lambda h and L(lambda) = x(0) + lambda (x(1) -
+// x(0)) the chord: for any unit vector u, g = u . (x - L) is 0 at both ends and |g''| <= c =
+// change h^2, so g -+ c lambda (1 - lambda) / 2 is convex and at most 0: x strays at most
+// c lambda (1 - lambda) / 2 from the chord, whose point is |lambda - 1/2| chord from the
+// midpoint. With mu = |lambda - 1/2| in [0, 1/2], mu chord + c (1/4 - mu^2) / 2 is largest at
+// mu = chord / c where that is below 1/2, else at the ends (docs/robot.md, "Motions").
+double pathReach(double chord, double change, double h) {
+  const double c = change * h * h;
+  const double reach = chord >= 0.5 * c ? 0.5 * chord : 0.125 * c + 0.5 * chord * chord / c;
+  return reach * (1 + 1e-9);  // the rounding of the arithmetic
+}
+
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -102,6 +114,13 @@ void keepBodyBall(const Motion& m, MotionScratch& s, size_t b, double t, const E
   body.freeUntil[b] = body.speeds[b] > 0 ? t + kShort * room / body.speeds[b] : room > 0 ? kInfinity : -kInfinity;
 }
 
+// How far a centre moving from `from` to `to` over a step of length h strays from their
+// midpoint: at most speed h / 2 (from either end at most at its speed bound), and at most
+// pathReach (its velocity changes at most at `change`): the smaller.
+double stray(double speed, double change, const Eigen::Vector3d& from, const Eigen::Vector3d& to, double h) {
+  return std::min(0.5 * speed * h, pathReach((to - from).norm(), change, h));
+}
+
 // Proves the spheres byBody[first, last) of body b free over the step of length h, or adds
 // them to `failed`: all of them by the body's bounding ball (by the free ball the body knows,
 // else by the map), else each by the free ball it knows, else each by its own ball.
@@ -112,7 +131,8 @@ void proveBody(const Motion& m, MotionScratch& s, double t, double h, size_t b, 
   // sphere of it: the midpoint argument of the spheres' balls below, once for all of them. Its
   // sphere centres lie `inner` inside the ball, which is how far it may reach past the extent.
   const Eigen::Vector3d mid = 0.5 * (body.at[b] + body.next[b]);
-  const double reach = body.radii[b] + m.tolerance + 0.5 * body.speeds[b] * h;
+  const double reach =
+      body.radii[b] + m.tolerance + stray(body.speeds[b], body.changes[b], body.at[b], body.next[b], h);
   const double bodyRoom = body.ballRadii[b] - reach;
   if (bodyRoom > 0 && (mid - body.ballCentres[b]).squaredNorm() < bodyRoom * bodyRoom) return;
   double bodyFree;
@@ -128,7 +148,8 @@ void proveBody(const Motion& m, MotionScratch& s, double t, double h, size_t b, 
       continue;
     }
     s.mids[i] = 0.5 * (s.pose.centres[i] + s.next.centres[i]);
-    s.reaches[i] = s.pose.radii[i] + m.tolerance + 0.5 * s.speeds[i] * h;
+    s.reaches[i] =
+        s.pose.radii[i] + m.tolerance + stray(s.speeds[i], s.changes[i], s.pose.centres[i], s.next.centres[i], h);
     s.midDistances[i] = -kInfinity;
     // The part of the body's ball that is proven free, as a ball of this sphere: its centre
     // may reach only to the faces (the body's own `inner` may be more than this radius).
@@ -176,7 +197,8 @@ void groupByBody(const RobotModel& model, MotionScratch& s) {
 }
 
 // Each body's bounding ball, from the pose at t = 0: centred on the mean of its spheres'
-// centres, which moves no faster than the fastest of them, and reaching the farthest sphere,
+// centres, which moves no faster than the fastest of them (its velocity, the mean of theirs,
+// changes no faster than the fastest of theirs either), and reaching the farthest sphere,
 // with a margin for the rounding of the frames at later poses. A body without spheres has
 // nothing to prove.
 void boundBodies(const RobotModel& model, MotionScratch& s) {
@@ -185,7 +207,7 @@ void boundBodies(const RobotModel& model, MotionScratch& s) {
   body.local.assign(count, Eigen::Vector3d::Zero());
   body.at.assign(count, Eigen::Vector3d::Zero()), body.next.assign(count, Eigen::Vector3d::Zero());
   body.ballCentres.resize(count);
-  body.radii.assign(count, 0), body.inner.assign(count, 0), body.speeds.assign(count, 0);
+  body.radii.assign(count, 0), body.inner.assign(count, 0), body.speeds.assign(count, 0), body.changes.assign(count, 0);
   body.ballRadii.assign(count, -1.0);
   body.freeUntil.assign(count, -kInfinity);
   body.placedAt.assign(count, 1), body.placedNext.assign(count, 0);
@@ -198,13 +220,14 @@ void boundBodies(const RobotModel& model, MotionScratch& s) {
     Eigen::Vector3d centre(0, 0, 0);
     for (size_t k = first; k < last; ++k) centre += s.pose.centres[s.byBody[k]];
     centre /= static_cast<double>(last - first);
-    double radius = 0, centres = 0, speed = 0;
+    double radius = 0, centres = 0, speed = 0, change = 0;
     for (size_t k = first; k < last; ++k) {
       const size_t i = s.byBody[k];
       const double away = (s.pose.centres[i] - centre).norm();
       radius = std::max(radius, away + s.pose.radii[i]);
       centres = std::max(centres, away);
       speed = std::max(speed, s.speeds[i]);
+      change = std::max(change, s.changes[i]);
     }
     const Eigen::Isometry3d& frame = s.pose.frames[b];
     const double margin = 1e-9 * (radius + centre.norm());
@@ -213,6 +236,7 @@ void boundBodies(const RobotModel& model, MotionScratch& s) {
     body.radii[b] = radius + margin;
     body.inner[b] = radius - centres;  // the sphere centres lie this far inside the ball
     body.speeds[b] = speed;
+    body.changes[b] = change;
   }
 }
 
@@ -233,6 +257,7 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
   MotionScratch& s = scratch;
   s.q.resize(dof);
   s.speeds.resize(n);
+  s.changes.resize(n);
   s.mids.resize(n);
   s.reaches.resize(n);
   s.midDistances.resize(n);
@@ -240,6 +265,7 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
   s.ballRadii.assign(n, -1.0);  // no free ball known yet
   s.freeUntil.assign(n, -kInfinity);
   model.sphereSpeeds(q0, q1, placement, s.speeds.data());
+  model.sphereChanges(q0, q1, placement, s.changes.data());
   groupByBody(model, s);
   const size_t bodies = model.bodyCount();
   // The frames and the bodies' balls of the pose at t; its spheres are placed when needed.
@@ -269,8 +295,9 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
     if (anyOutside(m, s, s.next, s.bodies.next, s.bodies.placedNext))
       return out.status = Status::Outside, out.t = t, out;
     // Sphere i's centre moves at most speed_i per unit of t, so on [t, end] it stays within
-    // speed_i h / 2 of the midpoint of its two ends: the step is free for it if the ball of
-    // radius r_i + tolerance + speed_i h / 2 there is (within the tolerance counts as touching).
+    // speed_i h / 2 of the midpoint of its two ends, and its path bends at most at change_i, so
+    // within pathReach of it too: the step is free for it if the ball of radius r_i + tolerance
+    // + the smaller there is (within the tolerance counts as touching).
     s.failed.clear();
     for (size_t b = 0; b < bodies; ++b) proveBody(m, s, t, h, b, out.distanceCalls);
     if (s.failed.empty()) {

@@ -148,53 +148,77 @@ void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPla
   }
 }
 
-// Two bounds of sphere i's travel from the pose `at` (docs/robot.md, "Motions"), from one walk
-// up its chain:
+// How fast sphere i's velocity changes at most, anywhere on the motion (the "vectors" bound of
+// sphereTravelNear below): its velocity is the sum over the joints of rate_j a_j x (c - o_j) (a
+// revolute joint's axis a_j through its origin o_j) or rate_j a_j (a prismatic one), the rates
+// constant along a straight joint-space motion. A term's derivative is rate_j (a_j' x (c - o_j) +
+// a_j x (c' - o_j')): a_j turns at most at U_j, the revolute rates above j; c - o_j turns with
+// those joints too (at most U_j reach_j) and moves with the joints at and below j (D_j, their
+// sphereSpeeds terms). So the change is at most the sum of rate_j (2 U_j reach_j + D_j), a
+// prismatic term's rate_j U_j; every factor is a bound over the whole motion (walkChain).
+double RobotModel::sphereChange(size_t i, const double* q0, const double* q1, double s) const {
+  double turning = 0;  // the revolute rates of the whole chain
+  for (int k = bodySpheres_[i].body; k > 0; k = bodies_[k].parent)
+    if (bodies_[k].type != JointType::Prismatic)
+      turning += std::fabs(bodies_[k].multiplier * (q1[bodies_[k].dof] - q0[bodies_[k].dof]));
+  double change = 0;
+  double beyond = 0;  // sphereSpeeds' sum over the joints walked so far, those nearer the sphere
+  double below = 0;   // their revolute rates
+  walkChain(i, q0, q1, s, [&](const Body& body, double reach, double offAxisReach) {
+    const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
+    if (body.type == JointType::Prismatic) {
+      change += rate * s * (turning - below);
+      beyond += rate * s;
+    } else {
+      below += rate;
+      beyond += rate * offAxisReach;
+      change += rate * (2 * (turning - below) * reach + beyond);
+    }
+  });
+  return change * (1 + 1e-9);  // the sums' rounding
+}
+
+void RobotModel::sphereChanges(const double* q0, const double* q1, const RobotPlacement& placement,
+                               double* out) const {
+  for (size_t i = 0; i < bodySpheres_.size(); ++i) out[i] = sphereChange(i, q0, q1, placement.unitsPerMetre);
+}
+
+// Two bounds of sphere i's travel from the pose `at` (docs/robot.md, "Motions"):
 // - Lengths: over [t, t + h] its distance from a revolute joint's axis is at most its distance
 //   at t plus how far the joints between that joint and the sphere move it in the meantime,
 //   which sphereSpeeds' sum over them bounds per unit of t: so speed <= a + b h. A prismatic
 //   joint adds its rate, as in sphereSpeeds.
 // - Vectors: its velocity at t, summed as vectors over the joints (each revolute joint turns it
 //   about its axis, each prismatic one moves it along its own), is exact; over the motion it
-//   changes at most at rate `change`: a joint's term turns with the joints above it (their
-//   rates, U), and the sphere moves relative to the joint's origin with all of them and with
-//   the joints below (D), so change = the sum of rate (2 U reach + D), a prismatic term's rate U.
+//   changes at most at rate sphereChange.
 RobotModel::NearTravel RobotModel::sphereTravelNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
                                                     const RobotPlacement& placement) const {
   const double s = placement.unitsPerMetre;
   const Eigen::Vector3d& centre = at.centres[i];
-  double turning = 0;  // the revolute rates of the whole chain
-  for (int k = bodySpheres_[i].body; k > 0; k = bodies_[k].parent)
-    if (bodies_[k].type != JointType::Prismatic)
-      turning += std::fabs(bodies_[k].multiplier * (q1[bodies_[k].dof] - q0[bodies_[k].dof]));
   NearTravel out;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double beyond = 0;  // sphereSpeeds' sum over the joints walked so far, those nearer the sphere
-  double below = 0;   // their revolute rates
   size_t k = static_cast<size_t>(bodySpheres_[i].body);
-  walkChain(i, q0, q1, s, [&](const Body& body, double reach, double offAxisReach) {
+  walkChain(i, q0, q1, s, [&](const Body& body, double, double offAxisReach) {
     const double signedRate = body.multiplier * (q1[body.dof] - q0[body.dof]), rate = std::fabs(signedRate);
     const Eigen::Isometry3d& frame = at.frames[k];
     const Eigen::Vector3d axis = frame.linear() * body.axis;
     if (body.type == JointType::Prismatic) {
       velocity += (signedRate * s) * axis;
       out.a += rate * s;
-      out.change += rate * s * (turning - below);
       beyond += rate * s;
     } else {
       const Eigen::Vector3d turn = axis.cross(centre - frame.translation());
       velocity += signedRate * turn;
       out.a += rate * std::min(turn.norm(), offAxisReach);
       out.b += rate * beyond;
-      below += rate;
       beyond += rate * offAxisReach;
-      out.change += rate * (2 * (turning - below) * reach + beyond);
     }
     k = static_cast<size_t>(body.parent);
   });
   // The vector sum's rounding, and the frames' (a rounding of the pose itself), covered.
   out.velocity = velocity.norm() * (1 + 1e-9) + 1e-12 * s;
-  out.change *= 1 + 1e-9;
+  out.change = sphereChange(i, q0, q1, s);
   return out;
 }
 

@@ -8,7 +8,9 @@
 // Conservative advancement (Schwarzer, Saha and Latombe, T-RO 2005) with steps proven by balls:
 // each sphere's centre moves at most speed_i per unit of t (RobotModel::sphereSpeeds, from the
 // kinematics), so over a step [t, t + h] it stays within speed_i h / 2 of the midpoint of its
-// two ends. The step is free if, for every sphere, the ball of radius r_i + tolerance + speed_i h / 2 around
+// two ends; its velocity changes at most at change_i (RobotModel::sphereChanges), so it also
+// stays within pathReach of that midpoint, about half the distance between the two ends. The
+// step is free if, for every sphere, the ball of radius r_i + tolerance + the smaller around
 // that midpoint is free and the centre cannot leave the extent. Each rigid body is proven first
 // by one ball that holds all its spheres (BodyBalls): by a free ball the body already knows (no
 // query), else from the map's lower bound or its exact Euclidean distance there. Only a body
@@ -46,6 +48,7 @@ struct MotionCheck {
 struct BodyBalls {
   std::vector<Eigen::Vector3d> local;     // its centre in the body's frame, map units
   std::vector<double> radii, speeds;      // its radius; how fast its centre moves at most
+  std::vector<double> changes;            // and how fast its velocity changes at most
   std::vector<double> inner;              // how far inside it every sphere's centre lies
   std::vector<Eigen::Vector3d> at, next;  // its centre at the step's start and end
   std::vector<Eigen::Vector3d> ballCentres;  // a ball the body knows is free
@@ -58,7 +61,7 @@ struct BodyBalls {
 // What checkMotion() keeps between calls, sized on first use.
 struct MotionScratch {
   RobotPose pose, next;  // at the start and the end of the step tried
-  std::vector<double> q, speeds;
+  std::vector<double> q, speeds, changes;  // each sphere's RobotModel::sphereSpeeds and sphereChanges
   std::vector<Eigen::Vector3d> mids;          // each sphere's path's midpoint over the step
   std::vector<double> reaches, midDistances;  // the ball there that holds it, and its distance
   std::vector<Eigen::Vector3d> ballCentres;   // a ball each sphere knows is free
@@ -66,6 +69,12 @@ struct MotionScratch {
   BodyBalls bodies;
   std::vector<size_t> failed, byBody, bodyStart;
 };
+
+// How far from the midpoint of its two ends a point strays over a step of length h whose ends
+// are `chord` apart, when its velocity changes at most at rate `change` (for a sphere's centre,
+// RobotModel::sphereChanges): at most chord / 2 where chord >= change h^2 / 2, else
+// change h^2 / 8 + chord^2 / (2 change h^2) (docs/robot.md, "Motions").
+double pathReach(double chord, double change, double h);
 
 // Throws std::invalid_argument unless the map is 3D, q0 and q1 are finite (dof() values each)
 // and the tolerance is positive and finite. Default tolerance: 1e-4 m (0.1 mm) in map units.

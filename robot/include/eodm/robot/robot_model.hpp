@@ -96,6 +96,13 @@ class RobotModel {
   // its own rate (docs/robot.md, "Motions"). Allocation-free.
   void sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
 
+  // The same motion: for each sphere an upper bound of how fast its centre's velocity changes
+  // (map units per unit of t squared), at every t of the motion, into out[0 .. sphereCount()-1]:
+  // NearTravel::change below, which depends on the motion only, not on the pose. Bounding the
+  // path's bend, it bounds how far the centre strays from the chord between two of its poses
+  // (pathReach in motion_check.hpp). Allocation-free.
+  void sphereChanges(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
+
   // Tighter bounds for sphere i near the pose `at` (this model's pose at some t of the same
   // motion): over [t, t + u] its centre moves at most a u + b u^2 / 2 from where it is at t,
   // and also at most velocity u + change u^2 / 2. The first pair is from its distances to the
@@ -120,6 +127,8 @@ class RobotModel {
   // Sphere i's chain to the root with its bounds per joint (robot_model.cpp).
   template <class Visit>
   void walkChain(size_t i, const double* q0, const double* q1, double s, Visit visit) const;
+  // sphereChanges' bound for sphere i (robot_model.cpp).
+  double sphereChange(size_t i, const double* q0, const double* q1, double s) const;
   // Fills the bodies' and spheres' distances from the joint axes that walkChain reads (after
   // load() and fromBytes() have filled the tables).
   void deriveAxisOffsets();
