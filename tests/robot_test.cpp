@@ -702,7 +702,7 @@ void compareWithSamples(const eodm::Map& map, const RobotModel& m, const RobotPl
 // random straight motions, sampled finely, no centre moves farther between two samples than
 // sphereSpeeds allows, nor from a pose farther within h than either of sphereTravelNear's two
 // bounds, a h + b h^2 / 2 and velocity h + change h^2 / 2. No centre's second difference over
-// three samples exceeds sphereChanges' bound times dt^2 (the mean of x'' over a hat of that
+// three samples exceeds sphereSpeeds' bound of its change times dt^2 (the mean of x'' over a hat of that
 // area), and between the two ends of random spans, short and long, no centre strays farther
 // from their midpoint than pathReach allows.
 // The robots: the Panda, the UR5 (three parallel joints in a row) and a hand-made chain with
@@ -721,8 +721,7 @@ void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937
     std::vector<double> q0 = randomJoints(m, rng), q1 = randomJoints(m, rng);
     if (motion % 2)
       for (size_t j = 0; j < m.dof(); ++j) q1[j] = q0[j] + 0.1 * (q1[j] - q0[j]);
-    m.sphereSpeeds(q0.data(), q1.data(), placement, speeds.data());
-    m.sphereChanges(q0.data(), q1.data(), placement, changes.data());
+    m.sphereSpeeds(q0.data(), q1.data(), placement, speeds.data(), changes.data());
     const double dt = 1.0 / kSamples;
     // sphereTravelNear at a random t, over the next 200 samples.
     const int from = static_cast<int>(rng() % (kSamples - 200));

@@ -264,8 +264,7 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
   s.ballCentres.resize(n);
   s.ballRadii.assign(n, -1.0);  // no free ball known yet
   s.freeUntil.assign(n, -kInfinity);
-  model.sphereSpeeds(q0, q1, placement, s.speeds.data());
-  model.sphereChanges(q0, q1, placement, s.changes.data());
+  model.sphereSpeeds(q0, q1, placement, s.speeds.data(), s.changes.data());
   groupByBody(model, s);
   const size_t bodies = model.bodyCount();
   // The frames and the bodies' balls of the pose at t; its spheres are placed when needed.

@@ -135,52 +135,44 @@ void RobotModel::walkChain(size_t i, const double* q0, const double* q1, double 
   }
 }
 
-void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement,
-                              double* out) const {
-  const double s = placement.unitsPerMetre;
-  for (size_t i = 0; i < bodySpheres_.size(); ++i) {
-    double speed = 0;
-    walkChain(i, q0, q1, s, [&](const Body& body, double, double offAxisReach) {
-      const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
-      speed += rate * (body.type == JointType::Prismatic ? s : offAxisReach);
-    });
-    out[i] = speed;
-  }
-}
-
-// How fast sphere i's velocity changes at most, anywhere on the motion (the "vectors" bound of
-// sphereTravelNear below): its velocity is the sum over the joints of rate_j a_j x (c - o_j) (a
-// revolute joint's axis a_j through its origin o_j) or rate_j a_j (a prismatic one), the rates
-// constant along a straight joint-space motion. A term's derivative is rate_j (a_j' x (c - o_j) +
-// a_j x (c' - o_j')): a_j turns at most at U_j, the revolute rates above j; c - o_j turns with
-// those joints too (at most U_j reach_j) and moves with the joints at and below j (D_j, their
-// sphereSpeeds terms). So the change is at most the sum of rate_j (2 U_j reach_j + D_j), a
-// prismatic term's rate_j U_j; every factor is a bound over the whole motion (walkChain).
-double RobotModel::sphereChange(size_t i, const double* q0, const double* q1, double s) const {
+// Sphere i's speed bound (the sum over its joints of sphereSpeeds' terms) and how fast its
+// velocity changes at most, anywhere on the motion (also the "vectors" bound of sphereTravelNear
+// below): its velocity is the sum over the joints of rate_j a_j x (c - o_j) (a revolute joint's
+// axis a_j through its origin o_j) or rate_j a_j (a prismatic one), the rates constant along a
+// straight joint-space motion. A term's derivative is rate_j (a_j' x (c - o_j) + a_j x (c' -
+// o_j')): a_j turns at most at U_j, the revolute rates above j; c - o_j turns with those joints
+// too (at most U_j reach_j) and moves with the joints at and below j (D_j, their speed terms).
+// So the change is at most the sum of rate_j (2 U_j reach_j + D_j), a prismatic term's rate_j
+// U_j; every factor is a bound over the whole motion (walkChain).
+RobotModel::ChainSums RobotModel::chainSums(size_t i, const double* q0, const double* q1, double s) const {
   double turning = 0;  // the revolute rates of the whole chain
   for (int k = bodySpheres_[i].body; k > 0; k = bodies_[k].parent)
     if (bodies_[k].type != JointType::Prismatic)
       turning += std::fabs(bodies_[k].multiplier * (q1[bodies_[k].dof] - q0[bodies_[k].dof]));
-  double change = 0;
-  double beyond = 0;  // sphereSpeeds' sum over the joints walked so far, those nearer the sphere
-  double below = 0;   // their revolute rates
+  ChainSums out;    // out.speed: the sum over the joints walked so far, those nearer the sphere
+  double below = 0;  // their revolute rates
   walkChain(i, q0, q1, s, [&](const Body& body, double reach, double offAxisReach) {
     const double rate = std::fabs(body.multiplier * (q1[body.dof] - q0[body.dof]));
     if (body.type == JointType::Prismatic) {
-      change += rate * s * (turning - below);
-      beyond += rate * s;
+      out.change += rate * s * (turning - below);
+      out.speed += rate * s;
     } else {
       below += rate;
-      beyond += rate * offAxisReach;
-      change += rate * (2 * (turning - below) * reach + beyond);
+      out.speed += rate * offAxisReach;
+      out.change += rate * (2 * (turning - below) * reach + out.speed);
     }
   });
-  return change * (1 + 1e-9);  // the sums' rounding
+  out.change *= 1 + 1e-9;  // the sums' rounding
+  return out;
 }
 
-void RobotModel::sphereChanges(const double* q0, const double* q1, const RobotPlacement& placement,
-                               double* out) const {
-  for (size_t i = 0; i < bodySpheres_.size(); ++i) out[i] = sphereChange(i, q0, q1, placement.unitsPerMetre);
+void RobotModel::sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* speeds,
+                              double* changes) const {
+  for (size_t i = 0; i < bodySpheres_.size(); ++i) {
+    const ChainSums sums = chainSums(i, q0, q1, placement.unitsPerMetre);
+    speeds[i] = sums.speed;
+    if (changes != nullptr) changes[i] = sums.change;
+  }
 }
 
 // Two bounds of sphere i's travel from the pose `at` (docs/robot.md, "Motions"):
@@ -190,7 +182,7 @@ void RobotModel::sphereChanges(const double* q0, const double* q1, const RobotPl
 //   joint adds its rate, as in sphereSpeeds.
 // - Vectors: its velocity at t, summed as vectors over the joints (each revolute joint turns it
 //   about its axis, each prismatic one moves it along its own), is exact; over the motion it
-//   changes at most at rate sphereChange.
+//   changes at most at chainSums' rate.
 RobotModel::NearTravel RobotModel::sphereTravelNear(size_t i, const RobotPose& at, const double* q0, const double* q1,
                                                     const RobotPlacement& placement) const {
   const double s = placement.unitsPerMetre;
@@ -218,7 +210,7 @@ RobotModel::NearTravel RobotModel::sphereTravelNear(size_t i, const RobotPose& a
   });
   // The vector sum's rounding, and the frames' (a rounding of the pose itself), covered.
   out.velocity = velocity.norm() * (1 + 1e-9) + 1e-12 * s;
-  out.change = sphereChange(i, q0, q1, s);
+  out.change = chainSums(i, q0, q1, s).change;
   return out;
 }
 

@@ -8,7 +8,7 @@
 // Conservative advancement (Schwarzer, Saha and Latombe, T-RO 2005) with steps proven by balls:
 // each sphere's centre moves at most speed_i per unit of t (RobotModel::sphereSpeeds, from the
 // kinematics), so over a step [t, t + h] it stays within speed_i h / 2 of the midpoint of its
-// two ends; its velocity changes at most at change_i (RobotModel::sphereChanges), so it also
+// two ends; its velocity changes at most at change_i (RobotModel::sphereSpeeds), so it also
 // stays within pathReach of that midpoint, about half the distance between the two ends. The
 // step is free if, for every sphere, the ball of radius r_i + tolerance + the smaller around
 // that midpoint is free and the centre cannot leave the extent. Each rigid body is proven first
@@ -61,7 +61,7 @@ struct BodyBalls {
 // What checkMotion() keeps between calls, sized on first use.
 struct MotionScratch {
   RobotPose pose, next;  // at the start and the end of the step tried
-  std::vector<double> q, speeds, changes;  // each sphere's RobotModel::sphereSpeeds and sphereChanges
+  std::vector<double> q, speeds, changes;  // each sphere's RobotModel::sphereSpeeds
   std::vector<Eigen::Vector3d> mids;          // each sphere's path's midpoint over the step
   std::vector<double> reaches, midDistances;  // the ball there that holds it, and its distance
   std::vector<Eigen::Vector3d> ballCentres;   // a ball each sphere knows is free
@@ -72,7 +72,7 @@ struct MotionScratch {
 
 // How far from the midpoint of its two ends a point strays over a step of length h whose ends
 // are `chord` apart, when its velocity changes at most at rate `change` (for a sphere's centre,
-// RobotModel::sphereChanges): at most chord / 2 where chord >= change h^2 / 2, else
+// RobotModel::sphereSpeeds): at most chord / 2 where chord >= change h^2 / 2, else
 // change h^2 / 8 + chord^2 / (2 change h^2) (docs/robot.md, "Motions").
 double pathReach(double chord, double change, double h);
 

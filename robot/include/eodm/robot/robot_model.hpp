@@ -90,18 +90,16 @@ class RobotModel {
   RobotPose pose(const std::vector<double>& q, const RobotPlacement& placement = {}) const;
 
   // Along the straight joint-space motion q(t) = q0 + t (q1 - q0), t in [0, 1]: for each sphere
-  // an upper bound of how fast its centre moves, map units per unit of t, into out[0 ..
+  // an upper bound of how fast its centre moves, map units per unit of t, into speeds[0 ..
   // sphereCount()-1]. A revolute joint moves a point at most as fast as its distance from the
   // joint's axis, bounded from the links between them (walkChain); a prismatic joint moves it at
-  // its own rate (docs/robot.md, "Motions"). Allocation-free.
-  void sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
-
-  // The same motion: for each sphere an upper bound of how fast its centre's velocity changes
-  // (map units per unit of t squared), at every t of the motion, into out[0 .. sphereCount()-1]:
-  // NearTravel::change below, which depends on the motion only, not on the pose. Bounding the
-  // path's bend, it bounds how far the centre strays from the chord between two of its poses
-  // (pathReach in motion_check.hpp). Allocation-free.
-  void sphereChanges(const double* q0, const double* q1, const RobotPlacement& placement, double* out) const;
+  // its own rate (docs/robot.md, "Motions"). With `changes`, also an upper bound of how fast its
+  // velocity changes (map units per unit of t squared), at every t of the motion: NearTravel::
+  // change below, which depends on the motion only, not on the pose. Bounding the path's bend,
+  // it bounds how far the centre strays from the chord between two of its poses (pathReach in
+  // motion_check.hpp). Allocation-free.
+  void sphereSpeeds(const double* q0, const double* q1, const RobotPlacement& placement, double* speeds,
+                    double* changes = nullptr) const;
 
   // Tighter bounds for sphere i near the pose `at` (this model's pose at some t of the same
   // motion): over [t, t + u] its centre moves at most a u + b u^2 / 2 from where it is at t,
@@ -127,8 +125,11 @@ class RobotModel {
   // Sphere i's chain to the root with its bounds per joint (robot_model.cpp).
   template <class Visit>
   void walkChain(size_t i, const double* q0, const double* q1, double s, Visit visit) const;
-  // sphereChanges' bound for sphere i (robot_model.cpp).
-  double sphereChange(size_t i, const double* q0, const double* q1, double s) const;
+  // sphereSpeeds' two bounds for sphere i, from one walk up its chain (robot_model.cpp).
+  struct ChainSums {
+    double speed = 0, change = 0;
+  };
+  ChainSums chainSums(size_t i, const double* q0, const double* q1, double s) const;
   // Fills the bodies' and spheres' distances from the joint axes that walkChain reads (after
   // load() and fromBytes() have filled the tables).
   void deriveAxisOffsets();
