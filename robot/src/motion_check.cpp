@@ -31,6 +31,10 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // steps need larger balls, which the map proves free less often and at a higher cost.
 constexpr double kFirstTravel = 0.3;
 constexpr double kGrowth = 1.1;
+// Or up to this much longer where every body's ball had room for it in the free ball that
+// proved it (proveBody's `growth`): 2 took 6-12 % fewer poses than 1.1 alone on the shared scans
+// for 0.5-0.7 more distance calls per motion, 2-4 % less time; 3 was no faster.
+constexpr double kMaxGrowth = 2;
 // A step as long as a clearance allows, a rounding short of it, so that every ball it is proven
 // by is strictly free.
 constexpr double kShort = 1 - 1e-9;
@@ -121,22 +125,40 @@ double stray(double speed, double change, const Eigen::Vector3d& from, const Eig
   return std::min(0.5 * speed * h, pathReach((to - from).norm(), change, h));
 }
 
+// How many times longer the next step may be for a ball that strays `stray` from its centre
+// over this step and has `room` beyond its sphere's radius and the tolerance in a free ball:
+// the next midpoint is at most stray + k stray away and its stray k stray, if the stray grows in
+// proportion to the step (a guess for choosing the step, not a proof).
+double roomFor(double room, double stray) { return stray > 0 ? (room / stray - 1) / 2 : kInfinity; }
+
 // Proves the spheres byBody[first, last) of body b free over the step of length h, or adds
 // them to `failed`: all of them by the body's bounding ball (by the free ball the body knows,
-// else by the map), else each by the free ball it knows, else each by its own ball.
-void proveBody(const Motion& m, MotionScratch& s, double t, double h, size_t b, size_t& calls) {
+// else by the map), else each by the free ball it knows, else each by its own ball. Lowers
+// `growth` to how many times longer the next step may be for the body's ball to fit the free
+// ball that proved it (no more than kGrowth if its spheres had to be proven one by one).
+void proveBody(const Motion& m, MotionScratch& s, double t, double h, size_t b, size_t& calls, double& growth) {
   BodyBalls& body = s.bodies;
-  if (t + h <= body.freeUntil[b]) return;
+  if (t + h <= body.freeUntil[b]) {
+    growth = std::min(growth, (body.freeUntil[b] - t) / h - 1);
+    return;
+  }
   // The body's centre moves no faster than its fastest sphere, and its ball, rigid, holds every
   // sphere of it: the midpoint argument of the spheres' balls below, once for all of them. Its
   // sphere centres lie `inner` inside the ball, which is how far it may reach past the extent.
   const Eigen::Vector3d mid = 0.5 * (body.at[b] + body.next[b]);
-  const double reach =
-      body.radii[b] + m.tolerance + stray(body.speeds[b], body.changes[b], body.at[b], body.next[b], h);
+  const double bodyStray = stray(body.speeds[b], body.changes[b], body.at[b], body.next[b], h);
+  const double reach = body.radii[b] + m.tolerance + bodyStray;
   const double bodyRoom = body.ballRadii[b] - reach;
-  if (bodyRoom > 0 && (mid - body.ballCentres[b]).squaredNorm() < bodyRoom * bodyRoom) return;
+  if (bodyRoom > 0 && (mid - body.ballCentres[b]).squaredNorm() < bodyRoom * bodyRoom) {
+    growth = std::min(growth, roomFor(bodyRoom + bodyStray - (mid - body.ballCentres[b]).norm(), bodyStray));
+    return;
+  }
   double bodyFree;
-  if (proveBall(m, mid, reach, body.inner[b], bodyFree, calls)) return keepBodyBall(m, s, b, t, mid, bodyFree);
+  if (proveBall(m, mid, reach, body.inner[b], bodyFree, calls)) {
+    growth = std::min(growth, roomFor(bodyFree - reach + bodyStray, bodyStray));
+    return keepBodyBall(m, s, b, t, mid, bodyFree);
+  }
+  growth = std::min(growth, kGrowth);
   placeBody(m, s, b, s.pose, s.bodies.placedAt);
   placeBody(m, s, b, s.next, s.bodies.placedNext);
   const double midFace = faceGap(m, mid);
@@ -298,13 +320,14 @@ MotionCheck checkMotion(const Map& map, const RobotModel& model, const RobotPlac
     // within pathReach of it too: the step is free for it if the ball of radius r_i + tolerance
     // + the smaller there is (within the tolerance counts as touching).
     s.failed.clear();
-    for (size_t b = 0; b < bodies; ++b) proveBody(m, s, t, h, b, out.distanceCalls);
+    double growth = kMaxGrowth;
+    for (size_t b = 0; b < bodies; ++b) proveBody(m, s, t, h, b, out.distanceCalls, growth);
     if (s.failed.empty()) {
       t = end;
       std::swap(s.pose, s.next);
       std::swap(s.bodies.at, s.bodies.next);
       std::swap(s.bodies.placedAt, s.bodies.placedNext);
-      h *= kGrowth;
+      h *= std::max(kGrowth, growth);
       continue;
     }
     // A sphere whose ball is not free: its clearance at t, bounded below by what was proven at
