@@ -704,7 +704,7 @@ void compareWithSamples(const eodm::Map& map, const RobotModel& m, const RobotPl
 // bounds, a h + b h^2 / 2 and velocity h + change h^2 / 2. No centre's second difference over
 // three samples exceeds sphereSpeeds' bound of its change times dt^2 (the mean of x'' over a hat of that
 // area), and between the two ends of random spans, short and long, no centre strays farther
-// from their midpoint than pathReach allows.
+// from their midpoint than pathReach allows, nor a body's centre (the mean of its spheres').
 // The robots: the Panda, the UR5 (three parallel joints in a row) and a hand-made chain with
 // parallel joints, a prismatic joint between two of them, a joint nearly parallel to its
 // parent's (off by 1e-7 rad), a turned fixed joint and an axis off the frame's axes.
@@ -780,6 +780,29 @@ void checkSpeedBounds(const RobotModel& m, const std::string& what, std::mt19937
         if (farthest > reach * (1 + 1e-9) + 1e-12) {
           ADD_FAILURE() << what << " motion " << motion << " sphere " << i << ": strays " << farthest << " from the midpoint of ["
                         << first * dt << ", " << last * dt << "], pathReach " << reach;
+          ++failures;
+        }
+      }
+      // A body's ball is centred on the mean of its spheres' centres, whose velocity changes no
+      // faster than the fastest of theirs.
+      for (size_t b = 0; b < m.bodyCount(); ++b) {
+        const auto centreAt = [&](int k) {
+          Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+          int count = 0;
+          for (size_t i = 0; i < n; ++i)
+            if (static_cast<size_t>(m.sphereBody(i)) == b) sum += path[k * n + i], ++count;
+          return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+        };
+        double change = 0;
+        for (size_t i = 0; i < n; ++i)
+          if (static_cast<size_t>(m.sphereBody(i)) == b) change = std::max(change, changes[i]);
+        const Eigen::Vector3d from = centreAt(first), to = centreAt(last), mid = 0.5 * (from + to);
+        const double reach = eodm::robot::pathReach((to - from).norm(), change, h);
+        double farthest = 0;
+        for (int k = first; k <= last; ++k) farthest = std::max(farthest, (centreAt(k) - mid).norm());
+        if (farthest > reach * (1 + 1e-9) + 1e-12) {
+          ADD_FAILURE() << what << " motion " << motion << " body " << b << ": its centre strays " << farthest
+                        << " from the midpoint of [" << first * dt << ", " << last * dt << "], pathReach " << reach;
           ++failures;
         }
       }
