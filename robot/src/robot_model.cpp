@@ -89,13 +89,17 @@ double offAxis(const Eigen::Vector3d& v, const Eigen::Vector3d& axis) { return (
 void RobotModel::deriveAxisOffsets() {
   for (size_t b = 1; b < bodies_.size(); ++b) {
     Body& body = bodies_[b];
+    body.length = body.fixed.translation().norm();
     if (body.parent <= 0) continue;  // below the root, whose frame does not turn
     const Body& parent = bodies_[body.parent];
     body.offParentAxis = offAxis(body.fixed.translation(), parent.axis);
     const Eigen::Vector3d axis = body.fixed.linear() * body.axis;
     body.offParallel = std::min((axis - parent.axis).norm(), (axis + parent.axis).norm());
   }
-  for (BodySphere& sphere : bodySpheres_) sphere.offAxis = offAxis(sphere.centre, bodies_[sphere.body].axis);
+  for (BodySphere& sphere : bodySpheres_) {
+    sphere.offAxis = offAxis(sphere.centre, bodies_[sphere.body].axis);
+    sphere.reach = sphere.centre.norm();
+  }
 }
 
 // Walks sphere i's chain from its body to the root, calling visit(body, reach, offAxisReach)
@@ -110,7 +114,7 @@ void RobotModel::deriveAxisOffsets() {
 template <class Visit>
 void RobotModel::walkChain(size_t i, const double* q0, const double* q1, double s, Visit visit) const {
   const BodySphere& sphere = bodySpheres_[i];
-  double reach = s * sphere.centre.norm();  // from the current body's joint to the centre
+  double reach = s * sphere.reach;  // from the current body's joint to the centre
   const Body* child = nullptr;              // the body below the current one on the chain
   double childReach = 0, childOffAxis = 0;
   for (int b = sphere.body; b > 0; b = bodies_[b].parent) {
@@ -131,7 +135,7 @@ void RobotModel::walkChain(size_t i, const double* q0, const double* q1, double 
       reach += s * travel;
     }
     child = &body, childReach = reach, childOffAxis = offAxisReach;
-    reach += s * body.fixed.translation().norm();
+    reach += s * body.length;
   }
 }
 

@@ -153,12 +153,14 @@ class RobotModel {
     // Derived (deriveAxisOffsets): how far the joint's origin is from the parent's axis, and how
     // far the joint's axis, in the parent's frame, is from parallel to it (|a - a'| or |a + a'|).
     double offParentAxis = 0, offParallel = 2;
+    double length = 0;  // derived: |fixed.translation()|, which walkChain adds up per sphere
   };
   struct BodySphere {
     Eigen::Vector3d centre{0, 0, 0};  // in the body's frame, metres
     double radius = 0;
     int body = 0;
     double offAxis = 0;  // derived: the centre's distance from its body's joint axis, metres
+    double reach = 0;    // derived: its distance from the joint's origin, |centre|, metres
   };
 
   std::string name_;
