@@ -13,9 +13,9 @@ namespace eodm::robot {
 
 // Over the step, with x(lambda) the point at t + lambda h and L(lambda) = x(0) + lambda (x(1) -
 // x(0)) the chord: for any unit vector u, g = u . (x - L) is 0 at both ends and |g''| <= c =
-// change h^2, so g -+ c lambda (1 - lambda) / 2 is convex and at most 0: x strays at most
-// c lambda (1 - lambda) / 2 from the chord, whose point is |lambda - 1/2| chord from the
-// midpoint. With mu = |lambda - 1/2| in [0, 1/2], mu chord + c (1/4 - mu^2) / 2 is largest at
+// change h^2, so with p = c lambda (1 - lambda) / 2, g - p is convex and g + p concave, both 0
+// at the ends: |g| <= p, and x strays at most p from the chord, whose point is
+// |lambda - 1/2| chord from the midpoint. With mu = |lambda - 1/2| in [0, 1/2], mu chord + c (1/4 - mu^2) / 2 is largest at
 // mu = chord / c where that is below 1/2, else at the ends (docs/robot.md, "Motions").
 double pathReach(double chord, double change, double h) {
   const double c = change * h * h;
