@@ -77,9 +77,12 @@ struct AtlasQueries {
   }
 
   // A world distance r (or a radius) that the tile alone decides: every obstacle within r of v
-  // lies in its reach, since both metrics' balls lie in the L-infinity ball of radius r.
+  // lies in its reach, since both metrics' balls lie in the L-infinity ball of radius r. Any
+  // point of a tile's cube lies at least the halo inside its reach, which settles most checks
+  // with one comparison.
   bool decidedByTile(const Located& q, double r) const {
-    return r * m.invVoxelSize * (1 + kRoundingMargin) < completeWithin(q);
+    const double reach = r * m.invVoxelSize * (1 + kRoundingMargin);
+    return reach < static_cast<double>(m.halo) || reach < completeWithin(q);
   }
 
   // Calls visit(tile) for every tile other than q's that has obstacles whose own bounding box
@@ -202,9 +205,15 @@ struct AtlasQueries {
   }
 
   double distance(const double* p, Metric metric) const {
+    return m.d == 3 ? distanceIn<3>(p, metric) : distanceIn<2>(p, metric);
+  }
+
+  // distance() with the tile's engine called directly, as checkIn() calls it.
+  template <int D>
+  double distanceIn(const double* p, Metric metric) const {
     Located q;
     if (!locate(p, q)) return kNaN;
-    double best = m.use(q.tile)->distance(p, metric);
+    double best = QueryEngine<D>(*m.use(q.tile)).distanceAt(q.v, metric);
     if (decidedByTile(q, best)) return best;
     forNeighbours(q, metric, &best, [&](size_t i) {
       best = std::min(best, neighbourDistance(i, p, metric, best));
@@ -218,7 +227,7 @@ struct AtlasQueries {
   }
 
   // check() with the tile's engine called directly: the tile is in the atlas's frame, so it
-  // takes the same world point.
+  // takes the same point in voxels, which lies in its cube and so in its extent.
   template <int D>
   Status checkIn(const double* p, double r, Metric metric) const {
     Located q;
@@ -227,7 +236,8 @@ struct AtlasQueries {
     {
       const TileUse u = m.use(q.tile);
       const QueryEngine<D> tile(*u);
-      own = metric == Metric::L1 ? tile.check(p, r) : tile.checkEuclidean(p, r);
+      own = metric == Metric::L1 ? tile.checkAt(q.v, r)
+                                 : tile.checkEuclideanAt(q.v, (r >= 0 ? r : kInfinity) * m.invVoxelSize);
     }
     if (own != Status::Free || decidedByTile(q, r)) return own;
     bool hit = false;

@@ -545,6 +545,15 @@ struct QueryEngine {
     if (!locate(p, r, q)) return Status::Outside;
     return decide(q);
   }
+  // check() of a point already in voxels, v within the extent as toVoxels() gives it: an atlas
+  // has them from finding the tile, whose frame is its own.
+  Status checkAt(const double* v, double r) const {
+    Pending q;
+    for (int a = 0; a < D; ++a) q.v[a] = v[a];
+    q.rInHalfVoxels = 2.0 * failClosed(r) * m.invVoxelSize;
+    cellOf(q.v, q.cell);
+    return decide(q);
+  }
 
   // The queries a batch call takes each step for together: enough misses in flight to hide DRAM
   // latency, and a few KiB of state.
@@ -708,6 +717,11 @@ struct QueryEngine {
     if (metric == Metric::L1) return distance(p);
     double v[D];
     if (!toVoxels(p, v)) return std::numeric_limits<double>::quiet_NaN();
+    return distanceAt(v, metric);
+  }
+  // distance() of a point already in voxels, as checkAt() takes it.
+  double distanceAt(const double* v, Metric metric) const {
+    if (metric == Metric::L1) return 0.5 * distanceInHalfVoxels(v) * m.voxelSize;
     int64_t box;
     return euclideanInVoxels(v, box) * m.voxelSize;
   }
