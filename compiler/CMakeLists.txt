@@ -23,6 +23,7 @@ add_library(eodm_compiler
   src/map_input.cpp
   src/memory_budget.cpp
   src/memory_watch.cpp
+  src/binary_octree.cpp
   src/octomap_file.cpp
   src/octomap_reader.cpp
   src/pcd_header.cpp

@@ -78,6 +78,13 @@ if(TARGET eodmc)
   find_package(octomap REQUIRED)
   set(EODM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
       "The shared test data (maps/octomap/ ...); tests that need it skip when it is absent")
+  # The .bt decoder against liboctomap's own tree (compiler/src/binary_octree.hpp).
+  add_executable(eodm_binary_octree_tests binary_octree_test.cpp)
+  target_include_directories(eodm_binary_octree_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(eodm_binary_octree_tests PRIVATE eodm::compiler_internals ${OCTOMAP_LIBRARIES} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(eodm_binary_octree_tests PRIVATE EODM_SHARED_DIR="${EODM_SHARED_DIR}"
+                             EODM_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/maps/samples")
+  gtest_discover_tests(eodm_binary_octree_tests DISCOVERY_TIMEOUT 60)
   add_executable(eodm_octomap_tests octomap_test.cpp)
   target_include_directories(eodm_octomap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_include_directories(eodm_octomap_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

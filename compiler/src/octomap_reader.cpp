@@ -17,6 +17,7 @@
 
 #include "eodm/format.hpp"
 #include "eodm/morton.hpp"
+#include "binary_octree.hpp"
 #include "box_nodes.hpp"
 #include "input_checks.hpp"
 #include "memory_budget.hpp"
@@ -286,6 +287,11 @@ NodeList OctomapReader::readFile(const std::string& path, OctomapSummary* summar
   OctomapSummary summary;
   summary.treeType = file.id;
   summary.binary = file.encoding == OctomapEncoding::Binary;
+  if (summary.binary && file.walked) {  // the stream checked: decoded without the library's tree
+    const BinaryOctree tree(file, options_.occupiedThreshold);
+    summary.threshold = tree.occupancyThreshold();
+    return fromTree(tree, path, summary, summaryOut);
+  }
   const std::unique_ptr<octomap::OcTree> tree = loadTree(file, options_.occupiedThreshold, summary);
   return fromTree(OccupancyTreeAdapter<octomap::OcTree>(*tree), path, summary, summaryOut);
 }
