@@ -260,8 +260,11 @@ TEST(Atlas, AbsentTileIsMissingUntilItsFileIsPlaced) {
     }
     EXPECT_EQ(got, whole.distance(p, eodm::Metric::Euclidean)) << p[0] << " " << p[1];
   }
-  for (size_t i = 0; i < atlas.tileCount(); ++i)
-    if (atlas.mappedTile(i)) EXPECT_EQ(atlas.mappedTile(i), &atlas.tileMap(i));
+  for (size_t i = 0; i < atlas.tileCount(); ++i) {
+    if (atlas.mappedTile(i)) {
+      EXPECT_EQ(atlas.mappedTile(i), &atlas.tileMap(i));
+    }
+  }
   // A file that is there but not the tile is an Error, not a TileMissing.
   std::vector<char> bytes = files[0];
   bytes.back() ^= 0x10;

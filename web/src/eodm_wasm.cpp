@@ -12,7 +12,6 @@
 #include <emscripten/emscripten.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -254,16 +253,12 @@ EMSCRIPTEN_KEEPALIVE double eodm_tile_bytes(int i) { return static_cast<double>(
 EMSCRIPTEN_KEEPALIVE int eodm_tiles_meeting(const double* lo, const double* hi, int* out, int room) {
   if (!loaded->atlas) return 0;
   const eodm::Atlas& atlas = *loaded->atlas;
-  const eodm::format::AtlasHeader& h = atlas.header();
-  const double edge = static_cast<double>(uint64_t{1} << h.tileLevels) * atlas.voxelSize();
   int count = 0;
   for (size_t i = 0; i < atlas.tileCount(); ++i) {
-    const eodm::format::TileRecord& r = atlas.tile(i);
     bool meets = true;
     for (int a = 0; a < atlas.dimension(); ++a) {
-      // The first and last tiles along an axis reach on to the world's edge (docs/atlas.md, "Tiles").
-      const double tlo = r.index[a] == h.tileLo[a] ? -HUGE_VAL : atlas.origin()[a] + r.index[a] * edge;
-      const double thi = r.index[a] + 1 == h.tileLo[a] + h.tileDims[a] ? HUGE_VAL : atlas.origin()[a] + (r.index[a] + 1) * edge;
+      double tlo, thi;
+      eodm::format::ownPartAlong(atlas.header(), atlas.tile(i), a, tlo, thi);
       meets &= tlo <= hi[a] && lo[a] <= thi;
     }
     if (!meets) continue;

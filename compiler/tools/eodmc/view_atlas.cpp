@@ -3,7 +3,6 @@
 #include "view_atlas.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <set>
@@ -44,16 +43,12 @@ eodm::Atlas openChecked(const std::string& dir, const std::string& realDir) {
 uint64_t ViewedAtlas::tileMemory(size_t i) const { return (atlas_.tile(i).byteSize + 63) / 64 * 64; }
 
 uint64_t ViewedAtlas::memoryMeeting(const double* lo, const double* hi) const {
-  const eodm::format::AtlasHeader& h = atlas_.header();
-  const double edge = static_cast<double>(uint64_t{1} << h.tileLevels) * atlas_.voxelSize();
   uint64_t total = 0;
   for (size_t i = 0; i < atlas_.tileCount(); ++i) {
-    const eodm::format::TileRecord& r = atlas_.tile(i);
     bool meets = true;
     for (int a = 0; a < 2; ++a) {
-      // The first and last tiles along an axis reach on to the world's edge (docs/atlas.md, "Tiles").
-      const double tlo = r.index[a] == h.tileLo[a] ? -HUGE_VAL : atlas_.origin()[a] + r.index[a] * edge;
-      const double thi = r.index[a] + 1 == h.tileLo[a] + h.tileDims[a] ? HUGE_VAL : atlas_.origin()[a] + (r.index[a] + 1) * edge;
+      double tlo, thi;
+      eodm::format::ownPartAlong(atlas_.header(), atlas_.tile(i), a, tlo, thi);
       meets &= tlo < hi[a] && lo[a] < thi;
     }
     if (meets) total += tileMemory(i);

@@ -12,6 +12,7 @@
 // generations it keeps name.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -101,5 +102,13 @@ static_assert(offsetof(TileRecord, ownLo) == 40);
 static_assert(offsetof(TileRecord, ownHi) == 52);
 static_assert(offsetof(TileRecord, sourceLo) == 64);
 static_assert(offsetof(TileRecord, sourceHi) == 72);
+
+// Tile r's own part along axis a in world units, [lo, hi): its cube, the first and last tiles
+// along the axis reaching on to the world's edge (-inf and +inf).
+inline void ownPartAlong(const AtlasHeader& h, const TileRecord& r, int a, double& lo, double& hi) {
+  const double edge = static_cast<double>(uint64_t{1} << h.tileLevels) * h.voxelSize;
+  lo = r.index[a] == h.tileLo[a] ? -HUGE_VAL : h.origin[a] + r.index[a] * edge;
+  hi = r.index[a] + 1 == h.tileLo[a] + h.tileDims[a] ? HUGE_VAL : h.origin[a] + (r.index[a] + 1) * edge;
+}
 
 }  // namespace eodm::format
