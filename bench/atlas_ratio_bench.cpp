@@ -7,7 +7,9 @@
 //   build/bench/eodm_atlas_ratio_bench MAP.eodm ATLAS_DIR... [--points N] [--rounds R] [--radius M]
 // MAP.eodm is the single map of the atlases' source. Prints, per atlas, each query kind's median
 // ns per query over the rounds (default 200000 points, 7 rounds, radius 0.2 world units) for the
-// single map and the atlas, and their ratio; then the median first touch per tile.
+// single map and the atlas, and their ratio; the share of the points whose own tile cannot
+// decide the distance alone (its answer reaches past the tile's reach, so neighbours are asked);
+// then the median first touch per tile.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,9 +22,40 @@
 #include <vector>
 
 #include "eodm/atlas.hpp"
+#include "eodm/atlas_format.hpp"
 #include "eodm/eodm.hpp"
 
 namespace {
+
+// The share of `points` whose tile's own distance reaches a face of its reach that is not the
+// world's edge (docs/atlas.md, "Speed"): where the atlas asks the neighbours.
+double undecidedShare(const eodm::Atlas& atlas, const std::vector<double>& points, eodm::Metric metric) {
+  const eodm::format::AtlasHeader& h = atlas.header();
+  const int d = atlas.dimension();
+  const int64_t edge = int64_t{1} << h.tileLevels, world = int64_t{1} << h.levels;
+  const size_t n = points.size() / d;
+  size_t undecided = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double* p = &points[i * d];
+    size_t tile = 0;
+    double v[3], room = INFINITY;
+    int64_t cell[3];
+    for (int a = d - 1; a >= 0; --a) {
+      v[a] = (p[a] - h.origin[a]) / h.voxelSize;
+      const int64_t voxel = std::min<int64_t>(static_cast<int64_t>(v[a]), h.extentHi[a] - 1);
+      cell[a] = voxel / edge - h.tileLo[a];
+      tile = tile * h.tileDims[a] + static_cast<size_t>(cell[a]);
+    }
+    for (int a = 0; a < d; ++a) {
+      const int64_t t = cell[a] + h.tileLo[a];
+      const int64_t lo = cell[a] == 0 ? 0 : t * edge - h.halo, hi = cell[a] + 1 == h.tileDims[a] ? world : (t + 1) * edge + h.halo;
+      if (lo > 0) room = std::min(room, v[a] - static_cast<double>(lo));
+      if (hi < world) room = std::min(room, static_cast<double>(hi) - v[a]);
+    }
+    undecided += atlas.tileMap(tile).distance(p, metric) / h.voxelSize >= room;
+  }
+  return n ? static_cast<double>(undecided) / static_cast<double>(n) : 0.0;
+}
 
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -112,6 +145,8 @@ int main(int argc, char** argv) {
     volatile double sink = 0;
     for (size_t i = 0; i < n; ++i) sink = sink + atlas.distance(&points[i * d]);  // warm: every tile touched
     std::printf("%s: %zu tiles, %zu uniform points, radius %g, %d rounds\n", dir.c_str(), atlas.tileCount(), n, radius, rounds);
+    std::printf("  points whose tile cannot decide the distance alone: L1 %.1f %%, Euclidean %.1f %%\n",
+                100 * undecidedShare(atlas, points, L1), 100 * undecidedShare(atlas, points, L2));
     std::printf("  %-20s %12s %12s %8s\n", "query", "single ns", "atlas ns", "ratio");
     for (const Kind& kind : kinds) {
       std::vector<double> single, tiled;

@@ -7,8 +7,8 @@
 Each run starts `eodmc view` (with --max-page-memory for an atlas) and a fresh headless Chromium,
 and times, from the navigation: the first picture (the page's first draw, with the tiles it
 fetched for it) and the page being ready (the timing batch over eodmc view's points done too).
-Prints per run: the server's start-up, both times, the tile files fetched and the bytes of tiles
-the page holds; then the medians.
+Prints per run: the server's start-up, both times with the tile files fetched by then, and the
+bytes of tiles the page holds; then the medians.
 """
 import argparse
 import os
@@ -47,6 +47,7 @@ for run in range(args.runs):
             # The first picture: the timing line is written after it, ready after that.
             browser.wait_for("(() => { const e = document.getElementById('leaves'); return e && e.textContent !== '-'; })()", 600)
             first = time.time() - shown
+            first_tiles = len({u for u in browser.requests if "/atlas/tiles/" in u})
             browser.wait_for("window.eodmViewer && window.eodmViewer.ready", 600)
             ready = time.time() - shown
             held = browser.eval("window.eodmViewer.heldBytes()")
@@ -55,9 +56,9 @@ for run in range(args.runs):
             browser.close()
             server.terminate()
             server.wait()
-    rows.append((up, first, ready, tiles, held))
-    print(f"run {run + 1}: server up {up:.2f} s, first picture {first:.2f} s, ready {ready:.2f} s, "
-          f"{tiles} tile files fetched, {held / 1048576:.1f} MiB of tiles held")
-median = [statistics.median(r[k] for r in rows) for k in range(5)]
-print(f"median: server up {median[0]:.2f} s, first picture {median[1]:.2f} s, ready {median[2]:.2f} s, "
-      f"{median[3]:.0f} tile files, {median[4] / 1048576:.1f} MiB held")
+    rows.append((up, first, ready, first_tiles, tiles, held))
+    print(f"run {run + 1}: server up {up:.2f} s, first picture {first:.2f} s ({first_tiles} tile files), ready {ready:.2f} s "
+          f"({tiles} tile files), {held / 1048576:.1f} MiB of tiles held")
+median = [statistics.median(r[k] for r in rows) for k in range(6)]
+print(f"median: server up {median[0]:.2f} s, first picture {median[1]:.2f} s ({median[3]:.0f} tile files), "
+      f"ready {median[2]:.2f} s ({median[4]:.0f} tile files), {median[5] / 1048576:.1f} MiB held")

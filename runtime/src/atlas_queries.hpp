@@ -237,7 +237,7 @@ struct AtlasQueries {
       const TileUse u = m.use(q.tile);
       const QueryEngine<D> tile(*u);
       own = metric == Metric::L1 ? tile.checkAt(q.v, r)
-                                 : tile.checkEuclideanAt(q.v, (r >= 0 ? r : kInfinity) * m.invVoxelSize);
+                                 : tile.checkEuclideanAt(q.v, QueryEngine<D>::failClosed(r) * m.invVoxelSize);
     }
     if (own != Status::Free || decidedByTile(q, r)) return own;
     bool hit = false;

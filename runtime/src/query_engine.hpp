@@ -458,9 +458,13 @@ struct QueryEngine {
   // Step 1: false when p is outside the world.
   bool locate(const double* p, double r, Pending& q) const {
     if (!toVoxels(p, q.v)) return false;
+    locateAt(r, q);
+    return true;
+  }
+  // The same for q.v already in voxels.
+  void locateAt(double r, Pending& q) const {
     q.rInHalfVoxels = 2.0 * failClosed(r) * m.invVoxelSize;
     cellOf(q.v, q.cell);
-    return true;
   }
 
   // Step 2: the voxel's TopLower byte settles most queries far from obstacles, from a table
@@ -550,8 +554,7 @@ struct QueryEngine {
   Status checkAt(const double* v, double r) const {
     Pending q;
     for (int a = 0; a < D; ++a) q.v[a] = v[a];
-    q.rInHalfVoxels = 2.0 * failClosed(r) * m.invVoxelSize;
-    cellOf(q.v, q.cell);
+    locateAt(r, q);
     return decide(q);
   }
 

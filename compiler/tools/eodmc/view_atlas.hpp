@@ -42,6 +42,7 @@ class ViewedAtlas {
   const eodm::Atlas& atlas() const { return atlas_; }
   const std::vector<AtlasFile>& files() const { return files_; }
   const std::string& checked() const { return checked_; }  // the `checked` line
+  uint64_t maxPageMemory() const { return maxPageMemory_; }
 
   // What the page's module takes for tile i: its record's file on its own (Atlas maps a tile per
   // record), read into 64-byte aligned memory (Map::open in WebAssembly, runtime/src/map_open.cpp).

@@ -142,7 +142,7 @@ class ViewCommand : public Command {
     for (const WebFile& f : kWebFiles) files_.push_back({f.name, f.type, slurp(dir + "/" + f.name), {}});
     if (atlas) {
       for (const AtlasFile& f : atlas->files()) files_.push_back({f.name, "application/octet-stream", {}, f.bytes});
-      timeNatively(atlas->atlas(), atlas->firstView(), pageMemoryCap());
+      timeNatively(atlas->atlas(), atlas->firstView(), atlas->maxPageMemory());
       if (!urdf_.empty()) serveRobot(atlas->atlas());
     } else {
       files_.push_back({"map.eodm", "application/octet-stream",
